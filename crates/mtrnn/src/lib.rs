@@ -1,0 +1,2 @@
+//! Multiple Timescales Recurrent Neural Network.
+#![warn(missing_docs)]

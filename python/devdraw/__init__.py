@@ -1,0 +1,29 @@
+"""devdraw: developmental robot imitation learning with Multiple Timescales RNNs.
+
+A NAO robot that learns to draw by body babbling and incremental imitation (paper 1), and one that
+turns a demonstrator's actions seen from any viewpoint into its own (paper 2).
+"""
+
+from __future__ import annotations
+
+from devdraw._core import __version__
+from devdraw.errors import (
+    ConfigError,
+    DevdrawError,
+    DivergenceError,
+    FormatError,
+    NonFiniteError,
+    ShapeError,
+    UnreachableError,
+)
+
+__all__ = [
+    "__version__",
+    "DevdrawError",
+    "ShapeError",
+    "NonFiniteError",
+    "ConfigError",
+    "UnreachableError",
+    "DivergenceError",
+    "FormatError",
+]
