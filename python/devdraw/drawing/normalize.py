@@ -1,0 +1,98 @@
+"""Scaling of the MTRNN's io channels (2 joints + 2 pen coordinates) into the sigmoid's range.
+
+The drawing MTRNN's outputs are sigmoids, so its data must lie inside (0, 1); each channel i is
+mapped linearly from its physical range [low_i, high_i] (radians for joints, metres for the pen) to
+[target_low, target_high] (default [0.1, 0.9], leaving headroom at the sigmoid's flat ends).
+Values outside the range map outside the target range (they are not clipped); NaN stays NaN.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
+
+__all__ = ["Normalizer"]
+
+
+@dataclass(frozen=True)
+class Normalizer:
+    """Affine per-channel map physical ↔ network units; ``low``/``high`` are (n,) physical bounds."""
+
+    low: np.ndarray
+    high: np.ndarray
+    target_low: float = 0.1
+    target_high: float = 0.9
+
+    def __post_init__(self) -> None:
+        lo = np.asarray(self.low, dtype=np.float64).reshape(-1)
+        hi = np.asarray(self.high, dtype=np.float64).reshape(-1)
+        if lo.shape != hi.shape or lo.size == 0:
+            raise ShapeError(f"low {lo.shape} and high {hi.shape} must be non-empty and alike")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise NonFiniteError("normalizer bounds must be finite")
+        if np.any(hi <= lo):
+            raise ConfigError(f"every high must exceed its low: low={lo}, high={hi}")
+        if not (0.0 < self.target_low < self.target_high < 1.0):
+            raise ConfigError("need 0 < target_low < target_high < 1 (the sigmoid's open range)")
+        object.__setattr__(self, "low", lo)
+        object.__setattr__(self, "high", hi)
+
+    @classmethod
+    def for_arm(cls, joint_limits: object, pen_low: object, pen_high: object, **kw: float) -> Normalizer:
+        """Joints scaled by their limits (2, 2) and the pen by the box [pen_low, pen_high] (2,) m."""
+        lim = np.asarray(joint_limits, dtype=np.float64)
+        if lim.shape != (2, 2):
+            raise ShapeError(f"joint_limits must be (2, 2) [[min, max] per joint], got {lim.shape}")
+        low = np.concatenate([lim[:, 0], np.asarray(pen_low, dtype=np.float64).reshape(2)])
+        high = np.concatenate([lim[:, 1], np.asarray(pen_high, dtype=np.float64).reshape(2)])
+        return cls(low, high, **kw)
+
+    @property
+    def n_channels(self) -> int:
+        return int(self.low.size)
+
+    def _check(self, x: object) -> np.ndarray:
+        a = np.asarray(x, dtype=np.float64)
+        if a.ndim == 0 or a.shape[-1] != self.n_channels:
+            raise ShapeError(f"last axis must have {self.n_channels} channels, got shape {a.shape}")
+        return a
+
+    def _scale(self) -> np.ndarray:
+        return (self.target_high - self.target_low) / (self.high - self.low)
+
+    def transform(self, x: object) -> np.ndarray:
+        """Physical (..., n) → network units (..., n)."""
+        a = self._check(x)
+        return self.target_low + (a - self.low) * self._scale()
+
+    def inverse(self, y: object) -> np.ndarray:
+        """Network units (..., n) → physical (..., n)."""
+        b = self._check(y)
+        return self.low + (b - self.target_low) / self._scale()
+
+    def channels(self, sl: slice) -> Normalizer:
+        """The normalizer of a subset of channels, e.g. ``channels(slice(2, 4))`` for the pen."""
+        return Normalizer(self.low[sl], self.high[sl], self.target_low, self.target_high)
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "low": [float(v) for v in self.low],
+            "high": [float(v) for v in self.high],
+            "target_low": float(self.target_low),
+            "target_high": float(self.target_high),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, object]) -> Normalizer:
+        try:
+            return cls(
+                np.asarray(d["low"], dtype=np.float64),
+                np.asarray(d["high"], dtype=np.float64),
+                float(d["target_low"]),  # type: ignore[arg-type]
+                float(d["target_high"]),  # type: ignore[arg-type]
+            )
+        except KeyError as e:
+            raise FormatError(f"normalizer dict lacks {e}") from None
