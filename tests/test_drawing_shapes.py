@@ -1,0 +1,83 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from devdraw import ConfigError, ShapeError
+from devdraw.drawing import metrics, shapes
+
+
+def signed_area(p: np.ndarray) -> float:
+    x, y = p.T
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+@pytest.mark.parametrize("name", shapes.SHAPES)
+def test_demonstrations_turn_the_named_way_start_at_the_top_and_close(name):
+    spec = shapes.shape_spec(name)
+    c = np.array([0.02, -0.03])
+    d = shapes.demonstration(name, center=c, radius=0.025, n_steps=100)
+    assert d.shape == (100, 2)
+    # Anticlockwise (L) has positive signed area in the (x forward, y left) frame.
+    assert np.sign(signed_area(d)) == (1 if spec.direction == "L" else -1)
+    np.testing.assert_allclose(d[0], d[-1], atol=1e-12)
+    assert d[0, 0] > c[0]  # starts in the far half (the "top" as the robot sees it)
+    if spec.kind == "square":
+        assert d[0, 1] > c[1]  # top-left corner
+    else:
+        np.testing.assert_allclose(d[0], c + [0.025, 0.0], atol=1e-12)
+    assert np.max(np.linalg.norm(d - c, axis=1)) == pytest.approx(0.025, rel=1e-9)
+    expected = {"circle": 1.0, "triangle": np.pi * np.sqrt(3) / 9, "square": np.pi / 4}[spec.kind]
+    # 99 frame intervals do not split into 4 equal strokes, so a sampled square cuts its corners a hair.
+    assert metrics.roundness(d) == pytest.approx(expected, rel=2e-2 if spec.kind == "square" else 2e-3)
+
+
+def test_square_L_starts_downwards_as_in_table_one():
+    d = shapes.demonstration("Square(L)", center=(0.0, 0.0), radius=1.0)
+    step = d[1] - d[0]
+    assert step[0] < 0 and abs(step[1]) < 1e-12  # towards the robot, along the left edge
+
+
+def test_human_speed_slows_into_corners_and_uniform_does_not():
+    uni = shapes.demonstration("square_R", center=(0, 0), radius=1.0, speed="uniform")
+    hum = shapes.demonstration("square_R", center=(0, 0), radius=1.0, speed="human")
+    v_uni = np.linalg.norm(np.diff(uni, axis=0), axis=1)
+    v_hum = np.linalg.norm(np.diff(hum, axis=0), axis=1)
+    assert v_uni.std() / v_uni.mean() < 0.05
+    assert v_hum.std() / v_hum.mean() > 0.3
+    # Same geometry either way.
+    assert metrics.chamfer(uni, hum) < 1e-2
+
+
+def test_noise_is_seeded_smooth_and_of_the_asked_size():
+    a = shapes.demonstration("circle_L", center=(0, 0), radius=0.03, noise=0.001, seed=4)
+    b = shapes.demonstration("circle_L", center=(0, 0), radius=0.03, noise=0.001, seed=4)
+    c = shapes.demonstration("circle_L", center=(0, 0), radius=0.03, noise=0.001, seed=5)
+    clean = shapes.demonstration("circle_L", center=(0, 0), radius=0.03)
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a, c)
+    dev = a - clean
+    np.testing.assert_allclose(dev.std(axis=0), 0.001, rtol=1e-9)
+    # Smooth: neighbouring displacements are strongly correlated.
+    assert np.corrcoef(dev[:-1, 0], dev[1:, 0])[0, 1] > 0.8
+    all6 = shapes.demonstrations(center=(0, 0), radius=0.03, noise=0.001, seed=4)
+    assert list(all6) == list(shapes.SHAPES)
+    np.testing.assert_array_equal(all6["circle_R"], shapes.demonstration("circle_R", center=(0, 0), radius=0.03, noise=0.001, seed=4))
+
+
+def test_names_and_bad_input():
+    assert shapes.canonical_name("Circle(R)") == "circle_R"
+    assert shapes.canonical_name("triangle-l") == "triangle_L"
+    assert shapes.label("square_L") == "Square(L)"
+    with pytest.raises(ConfigError, match="known shapes"):
+        shapes.demonstration("hexagon_R", center=(0, 0), radius=1.0)
+    with pytest.raises(ConfigError):
+        shapes.demonstration("circle_X", center=(0, 0), radius=1.0)
+    with pytest.raises(ConfigError):
+        shapes.demonstration("circle_R", center=(0, 0), radius=-1.0)
+    with pytest.raises(ConfigError):
+        shapes.demonstration("circle_R", center=(0, 0), radius=1.0, speed="fast")
+    with pytest.raises(ShapeError):
+        shapes.demonstration("circle_R", center=(0, 0, 0), radius=1.0)
+    with pytest.raises(ValueError):
+        shapes.demonstration("circle_R", center=(np.nan, 0), radius=1.0)
