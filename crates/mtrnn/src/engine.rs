@@ -1,0 +1,354 @@
+//! Forward pass and exact BPTT over a chunk of sequences (DESIGN.md's equations).
+//!
+//! Storage per chunk of `s` sequences and `T` steps, all column-major with one column per
+//! sequence:
+//! * `z`, slot k (n_z × s): `[x̃_k; c_fast(k); c_slow(k)]`, the input of step k+1;
+//! * `y`, slot k (n_io × s): the output y_k;
+//! * `e`, slot k (n_rec × s): β ⊙ ∂L/∂u_rec(k+1), the error driving step k+1's weights;
+//! * `dout`, slot k (n_io × s): ∂L/∂(readout pre-activation at k) (`seq2seq` only).
+//!
+//! Weight gradients are then two large products over all steps at once (`E·Zᵀ`, `Dout·C_fastᵀ`),
+//! instead of one small product per step.
+
+use crate::config::{Layout, Preset};
+use crate::data::Batch;
+use crate::params::Params;
+use crate::real::Real;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+
+#[inline]
+fn act<T: Real>(preset: Preset, u: T) -> T {
+    match preset {
+        Preset::Drawing => T::one() / (T::one() + (-u).exp()),
+        Preset::Seq2Seq => u.tanh(),
+    }
+}
+
+/// Derivative of the activation, written in terms of its output c.
+#[inline]
+fn act_grad<T: Real>(preset: Preset, c: T) -> T {
+    match preset {
+        Preset::Drawing => c * (T::one() - c),
+        Preset::Seq2Seq => T::one() - c * c,
+    }
+}
+
+/// Buffers of one chunk of sequences; reused across calls of the same shape.
+#[derive(Debug, Clone)]
+pub(crate) struct Chunk<T> {
+    /// First sequence of the chunk in the batch.
+    pub s0: usize,
+    /// Sequences in the chunk.
+    pub s: usize,
+    t: usize,
+    z: Vec<T>,
+    y: Vec<T>,
+    e: Vec<T>,
+    dout: Vec<T>,
+    u: Vec<T>,
+    drive: Vec<T>,
+    du: Vec<T>,
+    gz: Vec<T>,
+    gy: Vec<T>,
+    /// Partial weight gradient of this chunk.
+    pub grad_w: Vec<T>,
+    /// Partial loss of this chunk.
+    pub loss: f64,
+}
+
+impl<T: Real> Chunk<T> {
+    pub fn new(lay: &Layout, s0: usize, s: usize, t: usize) -> Self {
+        let readout = if lay.has_readout() {
+            lay.n_x * s * t
+        } else {
+            0
+        };
+        Chunk {
+            s0,
+            s,
+            t,
+            z: vec![T::zero(); lay.n_z * s * t],
+            y: vec![T::zero(); lay.n_x * s * t],
+            e: vec![T::zero(); lay.n_rec * s * t.saturating_sub(1)],
+            dout: vec![T::zero(); readout],
+            u: vec![T::zero(); lay.n_rec * s],
+            drive: vec![T::zero(); lay.n_rec * s],
+            du: vec![T::zero(); lay.n_rec * s],
+            gz: vec![T::zero(); lay.n_z * s],
+            gy: vec![T::zero(); lay.n_x * s],
+            grad_w: vec![T::zero(); lay.n_weights()],
+            loss: 0.0,
+        }
+    }
+
+    /// True when the buffers fit this chunk shape.
+    pub fn fits(&self, s0: usize, s: usize, t: usize) -> bool {
+        self.s0 == s0 && self.s == s && self.t == t
+    }
+
+    fn slot_len(&self, lay: &Layout) -> (usize, usize, usize) {
+        (lay.n_z * self.s, lay.n_x * self.s, lay.n_rec * self.s)
+    }
+
+    /// Runs the network over the chunk's sequences; accumulates the chunk's loss.
+    pub fn forward(&mut self, p: &Params<T>, batch: &Batch<T>) {
+        let lay = &p.layout;
+        let preset = lay.config.preset;
+        let (nx, nz, nr, nir, nf) = (
+            lay.n_x,
+            lay.n_z,
+            lay.n_rec,
+            lay.n_io_rows,
+            lay.config.n_fast,
+        );
+        let (zl, yl, _) = self.slot_len(lay);
+        let s = self.s;
+        let [ow, ob, owo, obo, _] = lay.offsets();
+        let w = MatRef::from_column_major_slice(&p.weights[ow..ob], nr, nz);
+        let bias = &p.weights[ob..ob + nr];
+        let alpha: Vec<T> = lay.alpha.iter().map(|v| T::of(*v)).collect();
+        let beta: Vec<T> = lay.beta.iter().map(|v| T::of(*v)).collect();
+        let ratio = batch.ratio();
+        let mut loss = 0.0f64;
+
+        // Step 0: u_io(0) = 0, u_ctx(0) = u0.
+        for j in 0..s {
+            let g = self.s0 + j;
+            for r in 0..nr {
+                let u = if r < nir {
+                    T::zero()
+                } else {
+                    p.u0[g * lay.n_ctx + r - nir]
+                };
+                self.u[j * nr + r] = u;
+                let c = act(preset, u);
+                if r < nir {
+                    self.y[j * nx + r] = c;
+                } else {
+                    self.z[j * nz + nx + r - nir] = c;
+                }
+            }
+        }
+        for t in 0..self.t {
+            if t > 0 {
+                let (prev, cur) = self.z.split_at_mut(t * zl);
+                let zin = MatRef::from_column_major_slice(&prev[(t - 1) * zl..], nz, s);
+                let drive = MatMut::from_column_major_slice_mut(&mut self.drive, nr, s);
+                matmul(drive, Accum::Replace, w, zin, T::one(), Par::Seq);
+                let zt = &mut cur[..zl];
+                let yt = &mut self.y[t * yl..(t + 1) * yl];
+                for j in 0..s {
+                    for r in 0..nr {
+                        let k = j * nr + r;
+                        let u = alpha[r] * self.u[k] + beta[r] * (self.drive[k] + bias[r]);
+                        self.u[k] = u;
+                        let c = act(preset, u);
+                        if r < nir {
+                            yt[j * nx + r] = c;
+                        } else {
+                            zt[j * nz + nx + r - nir] = c;
+                        }
+                    }
+                }
+            }
+            if preset == Preset::Seq2Seq {
+                // y_t = tanh(Wo c_fast(t) + bo)
+                let wo = MatRef::from_column_major_slice(&p.weights[owo..obo], nx, nf);
+                let bo = &p.weights[obo..obo + nx];
+                let zt = &self.z[t * zl..(t + 1) * zl];
+                let cf = MatRef::from_column_major_slice(zt, nz, s).subrows(nx, nf);
+                let yt = &mut self.y[t * yl..(t + 1) * yl];
+                let ym = MatMut::from_column_major_slice_mut(yt, nx, s);
+                matmul(ym, Accum::Replace, wo, cf, T::one(), Par::Seq);
+                for j in 0..s {
+                    for i in 0..nx {
+                        yt[j * nx + i] = (yt[j * nx + i] + bo[i]).tanh();
+                    }
+                }
+            }
+            // Loss of y_t and the next input x̃_t.
+            let (zt, yt) = (
+                &mut self.z[t * zl..(t + 1) * zl],
+                &self.y[t * yl..(t + 1) * yl],
+            );
+            for j in 0..s {
+                let g = self.s0 + j;
+                let (x, m) = (batch.x(t, g), batch.mask(t, g));
+                let sw = batch.seq_weight(g);
+                let mut seq_loss = T::zero();
+                for i in 0..nx {
+                    let y = yt[j * nx + i];
+                    if t > 0 && m[i] > T::zero() {
+                        let d = y - x[i];
+                        seq_loss = seq_loss + d * d;
+                    }
+                    let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
+                    zt[j * nz + i] = if fed > T::zero() {
+                        y + fed * (x[i] - y)
+                    } else {
+                        y
+                    };
+                }
+                loss += (sw * seq_loss).as_f64();
+            }
+        }
+        self.loss = loss;
+    }
+
+    /// Back-propagates through time after [`Chunk::forward`]; writes ∂L/∂u0 of the chunk's
+    /// sequences into `grad_u0` (n_ctx × s, the chunk's own columns) and, when `weights` is set,
+    /// the chunk's weight gradient into `grad_w`.
+    pub fn backward(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
+        let lay = &p.layout;
+        let preset = lay.config.preset;
+        let (nx, nz, nr, nir, nf) = (
+            lay.n_x,
+            lay.n_z,
+            lay.n_rec,
+            lay.n_io_rows,
+            lay.config.n_fast,
+        );
+        let (zl, yl, el) = self.slot_len(lay);
+        let (s, tt) = (self.s, self.t);
+        let [ow, ob, owo, obo, _] = lay.offsets();
+        let w = MatRef::from_column_major_slice(&p.weights[ow..ob], nr, nz);
+        let wo = (preset == Preset::Seq2Seq)
+            .then(|| MatRef::from_column_major_slice(&p.weights[owo..obo], nx, nf));
+        let alpha: Vec<T> = lay.alpha.iter().map(|v| T::of(*v)).collect();
+        let beta: Vec<T> = lay.beta.iter().map(|v| T::of(*v)).collect();
+        let ratio = batch.ratio();
+        let two = T::of(2.0);
+        self.du.fill(T::zero());
+        self.gz.fill(T::zero());
+
+        for t in (0..tt).rev() {
+            // ∂L/∂y_t: its own error plus what flowed back through x̃_t = ... + (1 − m r) y_t.
+            let yt = &self.y[t * yl..(t + 1) * yl];
+            for j in 0..s {
+                let g = self.s0 + j;
+                let (x, m) = (batch.x(t, g), batch.mask(t, g));
+                let sw = batch.seq_weight(g);
+                for i in 0..nx {
+                    let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
+                    let mut gy = (T::one() - fed) * self.gz[j * nz + i];
+                    if t > 0 && m[i] > T::zero() {
+                        gy = gy + two * sw * (yt[j * nx + i] - x[i]);
+                    }
+                    self.gy[j * nx + i] = gy;
+                }
+            }
+            if let Some(wo) = wo {
+                let dt = &mut self.dout[t * yl..(t + 1) * yl];
+                for k in 0..yl {
+                    dt[k] = self.gy[k] * act_grad(preset, yt[k]);
+                }
+                let gz =
+                    MatMut::from_column_major_slice_mut(&mut self.gz, nz, s).subrows_mut(nx, nf);
+                let dm = MatRef::from_column_major_slice(&*dt, nx, s);
+                matmul(gz, Accum::Add, wo.transpose(), dm, T::one(), Par::Seq);
+            }
+            let zt = &self.z[t * zl..(t + 1) * zl];
+            if t == 0 {
+                for j in 0..s {
+                    for r in nir..nr {
+                        let k = j * nr + r;
+                        let c = zt[j * nz + nx + r - nir];
+                        let d = self.gz[j * nz + nx + r - nir] * act_grad(preset, c)
+                            + alpha[r] * self.du[k];
+                        grad_u0[j * lay.n_ctx + r - nir] = d;
+                    }
+                }
+                break;
+            }
+            let et = &mut self.e[(t - 1) * el..t * el];
+            for j in 0..s {
+                for r in 0..nr {
+                    let k = j * nr + r;
+                    let (c, gc) = if r < nir {
+                        (yt[j * nx + r], self.gy[j * nx + r])
+                    } else {
+                        let i = j * nz + nx + r - nir;
+                        (zt[i], self.gz[i])
+                    };
+                    let d = gc * act_grad(preset, c) + alpha[r] * self.du[k];
+                    self.du[k] = d;
+                    et[k] = beta[r] * d;
+                }
+            }
+            let em = MatRef::from_column_major_slice(&*et, nr, s);
+            let gz = MatMut::from_column_major_slice_mut(&mut self.gz, nz, s);
+            matmul(gz, Accum::Replace, w.transpose(), em, T::one(), Par::Seq);
+        }
+
+        if !weights {
+            return;
+        }
+        self.grad_w.fill(T::zero());
+        let (gw, rest) = self.grad_w.split_at_mut(ob);
+        let (gb, rest) = rest.split_at_mut(owo - ob);
+        let (gwo, gbo) = rest.split_at_mut(obo - owo);
+        let steps = tt - 1;
+        if steps > 0 {
+            let e_all = MatRef::from_column_major_slice(&self.e[..el * steps], nr, s * steps);
+            let z_all = MatRef::from_column_major_slice(&self.z[..zl * steps], nz, s * steps);
+            let gwm = MatMut::from_column_major_slice_mut(gw, nr, nz);
+            matmul(
+                gwm,
+                Accum::Replace,
+                e_all,
+                z_all.transpose(),
+                T::one(),
+                Par::Seq,
+            );
+            row_sums(&self.e[..el * steps], nr, gb);
+            for ((r0, nrows), (c0, ncols)) in lay.zero_blocks() {
+                for c in c0..c0 + ncols {
+                    gw[c * nr + r0..c * nr + r0 + nrows].fill(T::zero());
+                }
+            }
+        }
+        if preset == Preset::Seq2Seq {
+            let d_all = MatRef::from_column_major_slice(&self.dout, nx, s * tt);
+            let cf_all = MatRef::from_column_major_slice(&self.z, nz, s * tt).subrows(nx, nf);
+            let gwom = MatMut::from_column_major_slice_mut(gwo, nx, nf);
+            matmul(
+                gwom,
+                Accum::Replace,
+                d_all,
+                cf_all.transpose(),
+                T::one(),
+                Par::Seq,
+            );
+            row_sums(&self.dout, nx, &mut gbo[..nx]);
+        }
+    }
+
+    /// Copies the chunk's outputs and context activations into sequence-major (S, T, ·) arrays.
+    pub fn write_outputs(&self, lay: &Layout, y: &mut [T], fast: &mut [T], slow: &mut [T]) {
+        let (nx, nz, nf, ns) = (lay.n_x, lay.n_z, lay.config.n_fast, lay.config.n_slow);
+        let (zl, yl, _) = self.slot_len(lay);
+        for t in 0..self.t {
+            for j in 0..self.s {
+                let g = self.s0 + j;
+                let yi = (g * self.t + t) * nx;
+                y[yi..yi + nx].copy_from_slice(&self.y[t * yl + j * nx..t * yl + (j + 1) * nx]);
+                let zc = t * zl + j * nz + nx;
+                let fi = (g * self.t + t) * nf;
+                fast[fi..fi + nf].copy_from_slice(&self.z[zc..zc + nf]);
+                let si = (g * self.t + t) * ns;
+                slow[si..si + ns].copy_from_slice(&self.z[zc + nf..zc + nf + ns]);
+            }
+        }
+    }
+}
+
+/// `out[r] = Σ_k m[k·rows + r]` for a column-major matrix with `rows` rows.
+fn row_sums<T: Real>(m: &[T], rows: usize, out: &mut [T]) {
+    out[..rows].fill(T::zero());
+    for col in m.chunks_exact(rows) {
+        for (o, v) in out.iter_mut().zip(col) {
+            *o = *o + *v;
+        }
+    }
+}

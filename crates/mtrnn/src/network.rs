@@ -1,0 +1,370 @@
+//! The network: parameters, optimiser state and reusable buffers, with the operations of
+//! paper 1 (training, recognition, generation/association) and paper 2 (seq2seq training).
+
+use crate::config::{Config, Layout};
+use crate::data::Batch;
+use crate::engine::Chunk;
+use crate::error::{MtrnnError, Result};
+use crate::optim::{Settings, State, Trainable};
+use crate::params::Params;
+use crate::real::Real;
+
+/// Loss and gradients of a batch, laid out like [`Params`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gradients<T> {
+    /// DESIGN.md's masked loss.
+    pub loss: f64,
+    /// ∂L/∂weights (zero in unconnected blocks).
+    pub weights: Vec<T>,
+    /// ∂L/∂u0, n_ctx × S column-major.
+    pub u0: Vec<T>,
+}
+
+/// What a forward pass produced, sequence-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outputs<T> {
+    /// Loss of the outputs against the batch (observed targets only; 0 when nothing observed).
+    pub loss: f64,
+    /// y_t for t = 0…T−1, shape (S, T, n_io).
+    pub outputs: Vec<T>,
+    /// c_fast(t), shape (S, T, n_fast).
+    pub fast: Vec<T>,
+    /// c_slow(t), shape (S, T, n_slow).
+    pub slow: Vec<T>,
+}
+
+/// Result of a recognition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recognition<T> {
+    /// Recognised initial states, n_ctx × S column-major.
+    pub u0: Vec<T>,
+    /// Loss before each iteration.
+    pub history: Vec<f64>,
+    /// Loss at the recognised states.
+    pub loss: f64,
+}
+
+/// Reusable per-thread buffers: one chunk of sequences per thread.
+#[derive(Debug, Clone, Default)]
+struct Workspace<T> {
+    chunks: Vec<Chunk<T>>,
+}
+
+impl<T: Real> Workspace<T> {
+    /// Splits S sequences into at most `n_threads` chunks of at least two sequences and makes
+    /// sure each chunk's buffers fit (reallocating only when the shape changed).
+    fn prepare(&mut self, lay: &Layout, n_seq: usize, n_steps: usize, n_threads: usize) {
+        let n_chunks = n_threads.clamp(1, (n_seq / 2).max(1));
+        let (base, extra) = (n_seq / n_chunks, n_seq % n_chunks);
+        let mut shapes = Vec::with_capacity(n_chunks);
+        let mut s0 = 0;
+        for k in 0..n_chunks {
+            let s = base + usize::from(k < extra);
+            shapes.push((s0, s));
+            s0 += s;
+        }
+        let fits =
+            self.chunks.len() == n_chunks
+                && self.chunks.iter().zip(&shapes).all(|(c, &(s0, s))| {
+                    c.fits(s0, s, n_steps) && c.grad_w.len() == lay.n_weights()
+                });
+        if !fits {
+            self.chunks = shapes
+                .into_iter()
+                .map(|(s0, s)| Chunk::new(lay, s0, s, n_steps))
+                .collect();
+        }
+    }
+
+    /// Runs forward, and backward when `grad_u0` is given, on every chunk in parallel.
+    /// Returns the loss; per-chunk weight gradients stay in the chunks.
+    fn run(
+        &mut self,
+        p: &Params<T>,
+        batch: &Batch<T>,
+        n_threads: usize,
+        grad_u0: Option<&mut [T]>,
+        weights: bool,
+    ) -> f64 {
+        self.prepare(&p.layout, batch.n_seq, batch.n_steps, n_threads);
+        let n_ctx = p.layout.n_ctx;
+        let mut parts: Vec<Option<&mut [T]>> = Vec::with_capacity(self.chunks.len());
+        match grad_u0 {
+            Some(mut rest) => {
+                for c in &self.chunks {
+                    let (head, tail) = rest.split_at_mut(c.s * n_ctx);
+                    parts.push(Some(head));
+                    rest = tail;
+                }
+            }
+            None => parts.resize_with(self.chunks.len(), || None),
+        }
+        let work = |chunk: &mut Chunk<T>, part: Option<&mut [T]>| {
+            chunk.forward(p, batch);
+            if let Some(part) = part {
+                chunk.backward(p, batch, part, weights);
+            }
+        };
+        if self.chunks.len() == 1 {
+            work(&mut self.chunks[0], parts.pop().flatten());
+        } else {
+            std::thread::scope(|scope| {
+                for (chunk, part) in self.chunks.iter_mut().zip(parts) {
+                    let work = &work;
+                    scope.spawn(move || work(chunk, part));
+                }
+            });
+        }
+        self.chunks.iter().map(|c| c.loss).sum()
+    }
+
+    /// Sums the chunks' weight gradients into `out`.
+    fn sum_weight_grads(&self, out: &mut [T]) {
+        out.fill(T::zero());
+        for c in &self.chunks {
+            for (o, g) in out.iter_mut().zip(&c.grad_w) {
+                *o = *o + *g;
+            }
+        }
+    }
+}
+
+/// An MTRNN with its per-sequence initial states, optimiser state and buffers.
+#[derive(Debug, Clone)]
+pub struct Network<T> {
+    /// Weights and initial states.
+    pub params: Params<T>,
+    /// Adam's moments (kept across training calls, so training can resume).
+    pub optimizer: State<T>,
+    /// Threads used (sequences are split between them).
+    pub n_threads: usize,
+    workspace: Workspace<T>,
+}
+
+impl<T: Real> Network<T> {
+    /// A freshly initialised network with `n_seq` initial states (see [`Params::init`]).
+    pub fn new(config: Config, n_seq: usize, seed: u64, n_threads: usize) -> Result<Self> {
+        Ok(Self::from_params(
+            Params::init(Layout::new(config)?, n_seq, seed)?,
+            n_threads,
+        ))
+    }
+
+    /// Wraps existing parameters.
+    pub fn from_params(params: Params<T>, n_threads: usize) -> Self {
+        Network {
+            params,
+            optimizer: State::default(),
+            n_threads: n_threads.max(1),
+            workspace: Workspace::default(),
+        }
+    }
+
+    /// The layout of this network.
+    pub fn layout(&self) -> &Layout {
+        &self.params.layout
+    }
+
+    /// Replaces the initial-state table (any number of sequences) and resets the optimiser,
+    /// whose moments belonged to the old table.
+    pub fn set_initial_states(&mut self, u0: Vec<T>, n_seq: usize) -> Result<()> {
+        self.params = self.params.with_u0(u0, n_seq)?;
+        self.optimizer = State::default();
+        Ok(())
+    }
+
+    fn check_batch(&self, batch: &Batch<T>, n_seq: usize) -> Result<()> {
+        let lay = self.layout();
+        if batch.n_dim != lay.n_x {
+            return Err(MtrnnError::Shape(format!(
+                "frames have {} dimensions but the network has {} io units",
+                batch.n_dim, lay.n_x
+            )));
+        }
+        if batch.n_seq != n_seq {
+            return Err(MtrnnError::Shape(format!(
+                "the batch has {} sequences but there are {n_seq} initial states",
+                batch.n_seq
+            )));
+        }
+        Ok(())
+    }
+
+    fn check_loss_batch(&self, batch: &Batch<T>, n_seq: usize) -> Result<()> {
+        self.check_batch(batch, n_seq)?;
+        if batch.n_steps < 2 {
+            return Err(MtrnnError::Shape(
+                "a loss needs sequences of at least 2 steps (y_1 predicts x_1)".into(),
+            ));
+        }
+        if !batch.observes_anything() {
+            return Err(MtrnnError::Config(
+                "the mask observes no target in frames 1…T−1: nothing to learn from".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The loss and its gradient with respect to every parameter (exact BPTT).
+    pub fn loss_and_gradients(&mut self, batch: &Batch<T>) -> Result<Gradients<T>> {
+        self.check_loss_batch(batch, self.params.n_seq)?;
+        Ok(gradients(
+            &self.params,
+            batch,
+            &mut self.workspace,
+            self.n_threads,
+            true,
+        ))
+    }
+
+    /// Runs the network over a batch from its own initial states (`u0 = None`) or from
+    /// given ones (n_ctx × S column-major). With a mask of zeros this is free generation; with
+    /// some channels observed it is association.
+    pub fn forward(&mut self, batch: &Batch<T>, u0: Option<Vec<T>>) -> Result<Outputs<T>> {
+        let owned;
+        let p = match u0 {
+            Some(u0) => {
+                owned = self.params.with_u0(u0, batch.n_seq)?;
+                &owned
+            }
+            None => &self.params,
+        };
+        self.check_batch(batch, p.n_seq)?;
+        let loss = self.workspace.run(p, batch, self.n_threads, None, false);
+        let lay = &p.layout;
+        let (s, t) = (batch.n_seq, batch.n_steps);
+        let mut out = Outputs {
+            loss,
+            outputs: vec![T::zero(); s * t * lay.n_x],
+            fast: vec![T::zero(); s * t * lay.config.n_fast],
+            slow: vec![T::zero(); s * t * lay.config.n_slow],
+        };
+        for c in &self.workspace.chunks {
+            c.write_outputs(lay, &mut out.outputs, &mut out.fast, &mut out.slow);
+        }
+        Ok(out)
+    }
+
+    /// Takes `n_updates` optimisation steps on `batch` (one per full pass over all sequences),
+    /// returning the loss before each. Stops with [`MtrnnError::Diverged`], parameters left as
+    /// they were before the failing step, if a loss or gradient is not finite.
+    pub fn train(
+        &mut self,
+        batch: &Batch<T>,
+        n_updates: usize,
+        settings: &Settings,
+        trainable: Trainable,
+    ) -> Result<Vec<f64>> {
+        settings.validate()?;
+        self.check_loss_batch(batch, self.params.n_seq)?;
+        let mut history = Vec::with_capacity(n_updates);
+        for k in 0..n_updates {
+            let mut g = gradients(
+                &self.params,
+                batch,
+                &mut self.workspace,
+                self.n_threads,
+                trainable.weights,
+            );
+            check_finite(&g, self.optimizer.step + 1, k)?;
+            mask_groups(&self.params.layout, &mut g, trainable);
+            let Params { weights, u0, .. } = &mut self.params;
+            self.optimizer
+                .apply(settings, weights, u0, &mut g.weights, &mut g.u0);
+            history.push(g.loss);
+        }
+        Ok(history)
+    }
+
+    /// Recognition (paper 1): with the weights frozen, finds initial states that make the
+    /// network reproduce the observed parts of `batch`, starting from `u0_init` (n_ctx × S).
+    /// `trainable` says which initial states are inferred (fast and slow, or slow only).
+    pub fn recognize(
+        &self,
+        batch: &Batch<T>,
+        u0_init: Vec<T>,
+        n_iterations: usize,
+        settings: &Settings,
+        trainable: Trainable,
+    ) -> Result<Recognition<T>> {
+        settings.validate()?;
+        let mut params = self.params.with_u0(u0_init, batch.n_seq)?;
+        self.check_loss_batch(batch, params.n_seq)?;
+        let trainable = Trainable {
+            weights: false,
+            ..trainable
+        };
+        let mut ws = Workspace::default();
+        let mut state = State::default();
+        let mut history = Vec::with_capacity(n_iterations);
+        let mut no_weights: Vec<T> = Vec::new();
+        let mut no_grad: Vec<T> = Vec::new();
+        for k in 0..n_iterations {
+            let mut g = gradients(&params, batch, &mut ws, self.n_threads, false);
+            check_finite(&g, k as u64 + 1, k)?;
+            mask_groups(&params.layout, &mut g, trainable);
+            state.apply(
+                settings,
+                &mut no_weights,
+                &mut params.u0,
+                &mut no_grad,
+                &mut g.u0,
+            );
+            history.push(g.loss);
+        }
+        let loss = ws.run(&params, batch, self.n_threads, None, false);
+        Ok(Recognition {
+            u0: params.u0,
+            history,
+            loss,
+        })
+    }
+}
+
+fn gradients<T: Real>(
+    p: &Params<T>,
+    batch: &Batch<T>,
+    ws: &mut Workspace<T>,
+    n_threads: usize,
+    weights: bool,
+) -> Gradients<T> {
+    let mut u0 = vec![T::zero(); p.u0.len()];
+    let loss = ws.run(p, batch, n_threads, Some(&mut u0), weights);
+    let mut w = vec![T::zero(); if weights { p.weights.len() } else { 0 }];
+    if weights {
+        ws.sum_weight_grads(&mut w);
+    }
+    Gradients {
+        loss,
+        weights: w,
+        u0,
+    }
+}
+
+fn check_finite<T: Real>(g: &Gradients<T>, step: u64, k: usize) -> Result<()> {
+    let bad = !g.loss.is_finite() || g.weights.iter().chain(&g.u0).any(|v| !v.is_finite());
+    if bad {
+        return Err(MtrnnError::Diverged(format!(
+            "loss or gradient is not finite at update {step} (iteration {k} of this call; loss = {}); \
+             parameters are those before this update — lower the learning rate or clip gradients",
+            g.loss
+        )));
+    }
+    Ok(())
+}
+
+/// Zeroes the gradient of the groups that are not trained.
+fn mask_groups<T: Real>(lay: &Layout, g: &mut Gradients<T>, trainable: Trainable) {
+    if !trainable.weights {
+        g.weights.iter_mut().for_each(|v| *v = T::zero());
+    }
+    let nf = lay.config.n_fast;
+    for col in g.u0.chunks_exact_mut(lay.n_ctx) {
+        if !trainable.u0_fast {
+            col[..nf].fill(T::zero());
+        }
+        if !trainable.u0_slow {
+            col[nf..].fill(T::zero());
+        }
+    }
+}

@@ -1,0 +1,171 @@
+//! Learnable parameters: the flat weight vector and the per-sequence initial states.
+
+use crate::config::{Layout, Tensor};
+use crate::error::{MtrnnError, Result};
+use crate::real::Real;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// All learnable numbers of a network.
+///
+/// `weights` is `[W (n_rec × n_z, column-major); b (n_rec); Wo (n_io × n_fast); bo (n_io)]`
+/// (the readout only for `seq2seq`); `u0` is `n_ctx × n_seq` column-major, column s being
+/// `[u0_fast[s]; u0_slow[s]]`, the initial internal state of sequence s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params<T> {
+    /// Where each named block lives.
+    pub layout: Layout,
+    /// The flat weight vector.
+    pub weights: Vec<T>,
+    /// Initial internal states, one column per sequence.
+    pub u0: Vec<T>,
+    /// Number of sequences (columns of `u0`).
+    pub n_seq: usize,
+}
+
+impl<T: Real> Params<T> {
+    /// Seeded initialisation. Each connected weight of a unit is drawn from U(−1/√k, 1/√k), k the
+    /// number of inputs connected to that unit (the readout likewise with k = n_fast); biases and
+    /// initial states start at 0. Structurally unconnected blocks are 0.
+    pub fn init(layout: Layout, n_seq: usize, seed: u64) -> Result<Self> {
+        if n_seq == 0 {
+            return Err(MtrnnError::Shape(
+                "a network needs at least one sequence".into(),
+            ));
+        }
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let mut weights = vec![T::zero(); layout.n_weights()];
+        let blocks = layout.blocks();
+        let mut fan_in = vec![0usize; layout.n_rec];
+        for b in blocks.iter().filter(|b| b.tensor == Tensor::W) {
+            for r in 0..b.nrows {
+                fan_in[b.row + r] += b.ncols;
+            }
+        }
+        for b in &blocks {
+            if !matches!(b.tensor, Tensor::W | Tensor::Wo) {
+                continue;
+            }
+            for c in 0..b.ncols {
+                for r in 0..b.nrows {
+                    let k = match b.tensor {
+                        Tensor::W => fan_in[b.row + r],
+                        _ => layout.config.n_fast,
+                    };
+                    let bound = 1.0 / (k as f64).sqrt();
+                    let v: f64 = rng.random_range(-bound..bound);
+                    weights[layout.index(b, r, c)] = T::of(v);
+                }
+            }
+        }
+        let u0 = vec![T::zero(); layout.n_ctx * n_seq];
+        Ok(Params {
+            layout,
+            weights,
+            u0,
+            n_seq,
+        })
+    }
+
+    /// The same weights with other initial states (`u0`: n_ctx × n_seq column-major).
+    pub fn with_u0(&self, u0: Vec<T>, n_seq: usize) -> Result<Self> {
+        if n_seq == 0 || u0.len() != self.layout.n_ctx * n_seq {
+            return Err(MtrnnError::Shape(format!(
+                "initial states need {} values per sequence for {n_seq} sequences, got {} values",
+                self.layout.n_ctx,
+                u0.len()
+            )));
+        }
+        Ok(Params {
+            layout: self.layout.clone(),
+            weights: self.weights.clone(),
+            u0,
+            n_seq,
+        })
+    }
+
+    /// Copies a named block out, row-major (`nrows × ncols`); `u0_fast`/`u0_slow` are (n_seq × n).
+    pub fn get(&self, name: &str) -> Result<(Vec<T>, usize, usize)> {
+        if let Some((start, n)) = self.u0_rows(name) {
+            let nctx = self.layout.n_ctx;
+            let mut out = Vec::with_capacity(self.n_seq * n);
+            for s in 0..self.n_seq {
+                out.extend_from_slice(&self.u0[s * nctx + start..s * nctx + start + n]);
+            }
+            return Ok((out, self.n_seq, n));
+        }
+        let b = self.block(name)?;
+        let mut out = Vec::with_capacity(b.nrows * b.ncols);
+        for r in 0..b.nrows {
+            for c in 0..b.ncols {
+                out.push(self.weights[self.layout.index(&b, r, c)]);
+            }
+        }
+        Ok((out, b.nrows, b.ncols))
+    }
+
+    /// Overwrites a named block from row-major values of its exact shape. For `u0_*` the number
+    /// of rows must equal the current number of sequences.
+    pub fn set(&mut self, name: &str, values: &[T], nrows: usize, ncols: usize) -> Result<()> {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(MtrnnError::NonFinite(format!("{name} holds {v:?}")));
+        }
+        if let Some((start, n)) = self.u0_rows(name) {
+            check_shape(name, (nrows, ncols), (self.n_seq, n), values.len())?;
+            let nctx = self.layout.n_ctx;
+            for s in 0..self.n_seq {
+                self.u0[s * nctx + start..s * nctx + start + n]
+                    .copy_from_slice(&values[s * n..(s + 1) * n]);
+            }
+            return Ok(());
+        }
+        let b = self.block(name)?;
+        check_shape(name, (nrows, ncols), (b.nrows, b.ncols), values.len())?;
+        for r in 0..b.nrows {
+            for c in 0..b.ncols {
+                let i = self.layout.index(&b, r, c);
+                self.weights[i] = values[r * b.ncols + c];
+            }
+        }
+        Ok(())
+    }
+
+    /// Canonical names of this preset's parameters, weights first, then `u0_fast`, `u0_slow`.
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut names: Vec<_> = self.layout.blocks().iter().map(|b| b.name).collect();
+        names.extend(["u0_fast", "u0_slow"]);
+        names
+    }
+
+    fn u0_rows(&self, name: &str) -> Option<(usize, usize)> {
+        let nf = self.layout.config.n_fast;
+        match name {
+            "u0_fast" => Some((0, nf)),
+            "u0_slow" => Some((nf, self.layout.config.n_slow)),
+            _ => None,
+        }
+    }
+
+    fn block(&self, name: &str) -> Result<crate::config::Block> {
+        self.layout
+            .blocks()
+            .into_iter()
+            .find(|b| b.name == name)
+            .ok_or_else(|| {
+                MtrnnError::Config(format!(
+                    "{name:?} is not a parameter of the {} preset (it has {:?})",
+                    self.layout.config.preset.name(),
+                    self.names()
+                ))
+            })
+    }
+}
+
+fn check_shape(name: &str, got: (usize, usize), want: (usize, usize), len: usize) -> Result<()> {
+    if got != want || len != want.0 * want.1 {
+        return Err(MtrnnError::Shape(format!(
+            "{name} must have shape {want:?}, got {got:?}"
+        )));
+    }
+    Ok(())
+}
