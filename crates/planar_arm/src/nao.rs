@@ -77,6 +77,11 @@ pub const JOINT_LIMITS: [JointLimit; 10] = [
     limit("RElbowRoll", 2.0, 88.5),
 ];
 
+/// The right arm's planar joints (RShoulderRoll, RElbowRoll), taken from [`JOINT_LIMITS`].
+pub const RIGHT_ROLL_LIMITS: [JointLimit; 2] = [JOINT_LIMITS[7], JOINT_LIMITS[9]];
+/// The left arm's planar joints (LShoulderRoll, LElbowRoll), taken from [`JOINT_LIMITS`].
+pub const LEFT_ROLL_LIMITS: [JointLimit; 2] = [JOINT_LIMITS[3], JOINT_LIMITS[5]];
+
 /// HeadPitch limits depend on HeadYaw (the head would hit the shoulders): rows of
 /// (HeadYaw, HeadPitch min, HeadPitch max) in degrees, from Aldebaran's joint documentation;
 /// limits between rows are linear interpolations.
