@@ -24,7 +24,7 @@ A path of zero length has roundness 0.
 "the corners are sharply drawn" or "round"): the closed path is resampled at equal arc length,
 smoothed lightly (Gaussian, σ = window / 4 of the perimeter, so that tremor is not turning), its signed turning angle per sample is summed over windows of ``window`` × perimeter, the
 ``n_corners`` non-overlapping windows with the largest absolute turning are picked, and the
-fraction c of 2π (the turning every simple closed curve does) that they hold is rescaled so that uniform turning (a
+fraction c of the path's total absolute turning (at least 2π) that they hold is rescaled so that uniform turning (a
 circle) gives 0 and turning concentrated at ``n_corners`` points (a polygon) gives 1:
 sharpness = clip((c − k·w) / (1 − k·w), 0, 1) with k = n_corners, w = window.
 
@@ -198,8 +198,8 @@ def corner_sharpness(
     )
     heading = np.arctan2(*(np.roll(q, -1, axis=0) - q).T[::-1])
     turn = np.angle(np.exp(1j * (np.roll(heading, -1) - heading)))
-    # A closed drawing must turn by 2π in all; what matters is how much of it happens at corners.
-    total = 2.0 * np.pi
+    # Fraction of all the (smoothed) turning; at least 2π, what every simple closed curve turns.
+    total = max(float(np.sum(np.abs(turn))), 2.0 * np.pi)
     width = max(1, int(round(window * n_samples)))
     # Windowed signed turning, cyclic: windows[i] sums turn[i : i + width].
     padded = np.concatenate([turn, turn[: width - 1]])

@@ -17,7 +17,7 @@ from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 __all__ = ["Normalizer"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Normalizer:
     """Affine per-channel map physical ↔ network units; ``low``/``high`` are (n,) physical bounds."""
 
@@ -39,6 +39,18 @@ class Normalizer:
             raise ConfigError("need 0 < target_low < target_high < 1 (the sigmoid's open range)")
         object.__setattr__(self, "low", lo)
         object.__setattr__(self, "high", hi)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Normalizer):
+            return NotImplemented
+        return (
+            np.array_equal(self.low, other.low)
+            and np.array_equal(self.high, other.high)
+            and self.target_low == other.target_low
+            and self.target_high == other.target_high
+        )
+
+    __hash__ = None  # type: ignore[assignment]
 
     @classmethod
     def for_arm(cls, joint_limits: object, pen_low: object, pen_high: object, **kw: float) -> Normalizer:

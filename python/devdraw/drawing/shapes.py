@@ -137,12 +137,15 @@ def demonstration(
     speed: str = "uniform",
     noise: float = 0.0,
     seed: int = 0,
+    start: str = "top",
 ) -> np.ndarray:
     """The pen trajectory (n_steps, 2), metres, of a human drawing shape ``name``.
 
     ``center`` (2,) and ``radius`` (m) place the shape's circumscribed circle (see
     :func:`fit_to_arm` for one sized to the arm's reachable region); ``speed`` is "uniform" or
-    "human"; ``noise`` the standard deviation (m) of seeded smooth displacement noise.
+    "human"; ``noise`` the standard deviation (m) of seeded smooth displacement noise;
+    ``start="bottom"`` turns the shape by 180° about its centre (same direction of drawing, start
+    point nearest the robot; an ablation of the start point).
     """
     spec = shape_spec(name)
     c = np.asarray(center, dtype=np.float64)
@@ -158,7 +161,10 @@ def demonstration(
         raise ConfigError(f"speed must be 'uniform' or 'human', got {speed!r}")
     if noise < 0:
         raise ConfigError(f"noise must be ≥ 0, got {noise}")
-    path = c + radius * _unit_path(spec, int(n_steps), speed)
+    if start not in ("top", "bottom"):
+        raise ConfigError(f"start must be 'top' or 'bottom', got {start!r}")
+    unit = _unit_path(spec, int(n_steps), speed)
+    path = c + radius * (unit if start == "top" else -unit)
     if noise > 0:
         path = path + _smooth_noise(int(n_steps), noise, seed)
     return path
@@ -173,11 +179,12 @@ def demonstrations(
     speed: str = "uniform",
     noise: float = 0.0,
     seed: int = 0,
+    start: str = "top",
 ) -> dict[str, np.ndarray]:
     """:func:`demonstration` for several shapes: {canonical name: (n_steps, 2)}; shape i uses seed + i."""
     return {
         canonical_name(n): demonstration(
-            n, center=center, radius=radius, n_steps=n_steps, speed=speed, noise=noise, seed=seed + i
+            n, center=center, radius=radius, n_steps=n_steps, speed=speed, noise=noise, seed=seed + i, start=start
         )
         for i, n in enumerate(names)
     }

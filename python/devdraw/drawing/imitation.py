@@ -1,0 +1,501 @@
+"""Phase 2 of paper 1, incremental imitation: the drawing agent and the Steps 1–7 loop.
+
+A :class:`DrawingAgent` is the robot: its self-model (a drawing-preset MTRNN over the channels
+ShoulderRoll, ElbowRoll, pen x, pen y), the normalizer that maps them into the sigmoid's range,
+and its body (arm, motor model, tablet). ``agent.draw(pen_trajectory)`` performs Steps 2–5 for
+one shown trajectory:
+
+2. **recognize**: find initial states (Cf0, Cs0) whose free-running output reproduces the shown
+   pen channels; the joint channels are not observed (masked). The network sees, at frame 0, the
+   pose the robot starts from and the shown start point (see below), and afterwards feeds its
+   own outputs back (``closed_loop`` = 0 by default), so recognition optimizes exactly the
+   trajectory that generation will produce;
+3. **generate** the joint trajectory from those states (the same computation, association);
+4. **execute** it on the arm through the motor model and read the pen on the tablet;
+5. **errors**: squared distance between the drawn pen path and the MTRNN's predicted one (Step 5,
+   the quantity the selection uses), and against the shown trajectory.
+
+Frame 0: the MTRNN's output y_0 is the constant output of the initial state (sigmoid(0)), never
+trained; the robot starts from its first prediction y_1 instead. By default (``start =
+"demonstration"``) the experimenter places the pen on the shown start point before the drawing,
+so the start pose is the arm's inverse kinematics of that point and the network is told it (all
+channels observed at frame 0, as in training). With ``start = "rest"`` (or when the start point
+is out of reach) the robot starts from the middle of its joint ranges and the joint channels are
+unobserved at frame 0 too.
+
+:func:`incremental_imitation` repeats Steps 2–7 for several rounds: draw every demonstration,
+keep the experiences with medial Step-5 errors (:func:`devdraw.drawing.selection.select_medial`),
+retrain the MTRNN on them together with the babbling data (experiences accumulate over rounds),
+and draw again.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from devdraw.drawing import metrics
+from devdraw.drawing.normalize import Normalizer
+from devdraw.drawing.selection import select_medial
+from devdraw.drawing.shapes import canonical_name, shape_spec
+from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError, UnreachableError
+
+__all__ = [
+    "RecognitionSettings",
+    "RetrainSettings",
+    "Attempt",
+    "DrawingAgent",
+    "RoundResult",
+    "incremental_imitation",
+    "AGENT_FORMAT",
+]
+
+AGENT_FORMAT = "devdraw.drawing.agent/1"
+
+
+@dataclass(frozen=True)
+class RecognitionSettings:
+    """Step 2: ``n_iterations`` Adam steps of size ``lr`` on the initial states (``infer`` "both"
+    or "slow"); ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the
+    network's own predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest"."""
+
+    n_iterations: int = 300
+    lr: float = 0.05
+    closed_loop: float = 0.0
+    infer: str = "both"
+    start: str = "demonstration"
+
+    def validate(self) -> None:
+        if int(self.n_iterations) < 1:
+            raise ConfigError(f"recognition needs n_iterations ≥ 1, got {self.n_iterations}")
+        if not (np.isfinite(self.lr) and self.lr > 0):
+            raise ConfigError(f"recognition lr must be positive, got {self.lr}")
+        if not 0.0 <= self.closed_loop <= 1.0:
+            raise ConfigError(f"closed_loop must lie in [0, 1], got {self.closed_loop}")
+        if self.infer not in ("both", "slow"):
+            raise ConfigError(f"infer must be 'both' or 'slow', got {self.infer!r}")
+        if self.start not in ("demonstration", "rest"):
+            raise ConfigError(f"start must be 'demonstration' or 'rest', got {self.start!r}")
+
+
+@dataclass(frozen=True)
+class RetrainSettings:
+    """Step 6: ``n_updates`` Adam updates of size ``lr`` on babbling + kept experiences, with the
+    training ``closed_loop`` ratio; experiences with rank fractions in [``low``, ``high``] are kept;
+    ``accumulate`` keeps the experiences of earlier rounds in the retraining set."""
+
+    n_updates: int = 300
+    lr: float = 0.01
+    closed_loop: float = 1.0
+    low: float = 1.0 / 6.0
+    high: float = 5.0 / 6.0
+    accumulate: bool = True
+
+
+@dataclass
+class Attempt:
+    """One drawing (Steps 2–5) of a shown pen trajectory. Arrays are (T, 2) unless noted.
+
+    ``demonstration`` the shown path (m); ``u0_fast`` (n_fast,) and ``u0_slow`` (n_slow,) the
+    recognized initial states; ``commands`` the generated joint targets (rad);
+    ``predicted_pen`` the MTRNN's pen prediction (m); ``joints`` the executed joints (rad);
+    ``pen`` the true pen tip (m); ``reading`` the tablet's reading (m, NaN where none);
+    ``in_proximity`` (T,) bool. Scalars: ``recognition_loss`` (network units²),
+    ``error_prediction`` (Step 5, m²: reading vs prediction), ``error_demonstration`` (m²: reading
+    vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness``,
+    ``corner_sharpness`` (NaN unless the shape has corners), ``proximity`` (fraction of frames
+    with a reading). ``name`` is the shape's name, or None for a user trajectory.
+    """
+
+    name: str | None
+    demonstration: np.ndarray
+    u0_fast: np.ndarray
+    u0_slow: np.ndarray
+    recognition_loss: float
+    commands: np.ndarray
+    predicted_pen: np.ndarray
+    joints: np.ndarray
+    pen: np.ndarray
+    reading: np.ndarray
+    in_proximity: np.ndarray
+    start_joints: np.ndarray
+    error_prediction: float = float("nan")
+    error_demonstration: float = float("nan")
+    chamfer: float = float("nan")
+    roundness: float = float("nan")
+    corner_sharpness: float = float("nan")
+    proximity: float = float("nan")
+
+    def score(self) -> Attempt:
+        """Fill in the scalar measures from the trajectories; returns self."""
+        drawn = self.reading
+        ok = np.all(np.isfinite(drawn), axis=1)
+        self.proximity = float(ok.mean())
+        self.error_prediction = metrics.mse(drawn, self.predicted_pen)
+        self.error_demonstration = metrics.mse(drawn, self.demonstration)
+        if ok.sum() >= 2:
+            self.chamfer = metrics.chamfer(drawn, self.demonstration, missing="drop")
+            self.roundness = metrics.roundness(drawn, missing="drop")
+            k = shape_spec(self.name).n_corners if self.name is not None else 0
+            if k > 0:
+                self.corner_sharpness = metrics.corner_sharpness(drawn, k, missing="drop")
+        return self
+
+    def experience(self, normalizer: Normalizer) -> tuple[np.ndarray, np.ndarray]:
+        """This attempt as training data: x (T, 4) network units and mask (T, 4) (pen masked where no reading)."""
+        raw = np.concatenate([self.joints, self.reading], axis=1)
+        x = normalizer.transform(raw)
+        mask = np.ones_like(x)
+        missing = ~np.all(np.isfinite(self.reading), axis=1)
+        mask[missing, 2:] = 0.0
+        x[mask == 0] = 0.5
+        return x, mask
+
+    def summary(self) -> dict[str, object]:
+        """The scalar measures as a JSON-ready dict (errors also in mm² / mm)."""
+        return {
+            "shape": self.name,
+            "recognition_loss": self.recognition_loss,
+            "error_prediction_mm2": 1e6 * self.error_prediction,
+            "error_demonstration_mm2": 1e6 * self.error_demonstration,
+            "chamfer_mm": 1e3 * self.chamfer,
+            "roundness": self.roundness,
+            "corner_sharpness": self.corner_sharpness,
+            "proximity": self.proximity,
+        }
+
+
+def _check_trajectories(trajectories: object) -> np.ndarray:
+    p = np.asarray(trajectories, dtype=np.float64)
+    if p.ndim == 2:
+        p = p[None]
+    if p.ndim != 3 or p.shape[-1] != 2:
+        raise ShapeError(f"a pen trajectory must be (T, 2) metres (or (B, T, 2)), got shape {p.shape}")
+    if p.shape[0] == 0 or p.shape[1] == 0:
+        raise ShapeError(f"pen trajectory is empty (shape {p.shape})")
+    if p.shape[1] < 3:
+        raise ShapeError(f"a pen trajectory needs at least 3 frames, got {p.shape[1]}")
+    if not np.all(np.isfinite(p)):
+        raise NonFiniteError("pen trajectory holds NaN or infinity")
+    return p
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+class DrawingAgent:
+    """The drawing robot: self-model ``net`` (a drawing-preset ``devdraw.MTRNN`` with 4 io units),
+    ``normalizer`` (4 channels), ``arm`` (:class:`devdraw.arm.NaoArm`), ``motor``
+    (:class:`devdraw.arm.MotorModel` or None for the arm's default), ``tablet``
+    (:class:`devdraw.arm.PenTablet` or None), ``recognition`` settings."""
+
+    def __init__(
+        self,
+        net: object,
+        normalizer: Normalizer,
+        arm: object,
+        *,
+        motor: object | None = None,
+        tablet: object | None = None,
+        recognition: RecognitionSettings | None = None,
+    ) -> None:
+        self.net = net
+        self.normalizer = normalizer
+        self.arm = arm
+        self.motor = motor
+        self.tablet = tablet
+        self.recognition = recognition or RecognitionSettings()
+
+    # --- Step 2 and 3 -------------------------------------------------------------------------
+
+    def start_pose(self, point: np.ndarray) -> np.ndarray | None:
+        """Joints (2,) that put the pen on ``point`` (2,) m, or None if unreachable / ``start="rest"``."""
+        if self.recognition.start == "rest":
+            return None
+        try:
+            return np.asarray(self.arm.inverse(np.asarray(point, dtype=np.float64)), dtype=np.float64)  # type: ignore[attr-defined]
+        except UnreachableError:
+            return None
+
+    def _inputs(self, pens: np.ndarray, starts: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
+        b, t, _ = pens.shape
+        x = np.full((b, t, 4), 0.5)
+        x[..., 2:] = self.normalizer.channels(slice(2, 4)).transform(pens)
+        mask = np.zeros((b, t, 4))
+        mask[..., 2:] = 1.0
+        for i, q in enumerate(starts):
+            if q is not None:
+                x[i, 0, :2] = self.normalizer.channels(slice(0, 2)).transform(q)
+                mask[i, 0, :2] = 1.0
+        return x, mask
+
+    def _initial_guess(self, b: int) -> tuple[np.ndarray, np.ndarray]:
+        sd = self.net.state_dict()  # type: ignore[attr-defined]
+        f = np.asarray(sd["u0_fast"], dtype=np.float64)
+        s = np.asarray(sd["u0_slow"], dtype=np.float64)
+        return np.repeat(f.mean(axis=0, keepdims=True), b, 0), np.repeat(s.mean(axis=0, keepdims=True), b, 0)
+
+    def recognize(self, trajectories: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Step 2 for pen trajectories (B, T, 2) or (T, 2), metres.
+
+        Returns (u0_fast (B, n_fast), u0_slow (B, n_slow), loss (B,) per trajectory in network
+        units², the mean squared pen error of the recognized states' free run).
+        """
+        pens = _check_trajectories(trajectories)
+        starts = [self.start_pose(p[0]) for p in pens]
+        return self._recognize(pens, starts)
+
+    def _recognize(self, pens: np.ndarray, starts: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        rs = self.recognition
+        rs.validate()
+        x, mask = self._inputs(pens, starts)
+        f0, s0 = self._initial_guess(len(pens))
+        rec = self.net.recognize(  # type: ignore[attr-defined]
+            x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations), lr=rs.lr,
+            infer=rs.infer, u0_fast=f0, u0_slow=s0, progress=False,
+        )
+        u0f = np.asarray(rec.u0_fast, dtype=np.float64)
+        u0s = np.asarray(rec.u0_slow, dtype=np.float64)
+        y = self._generate(u0f, u0s, x, mask)
+        loss = np.mean((y[:, 1:, 2:] - x[:, 1:, 2:]) ** 2, axis=(1, 2))
+        return u0f, u0s, loss
+
+    def _generate(self, u0f: np.ndarray, u0s: np.ndarray, x: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        out = self.net.generate(u0f, u0s, x.shape[1], x=x, mask=mask, closed_loop=self.recognition.closed_loop)  # type: ignore[attr-defined]
+        return np.asarray(out.outputs, dtype=np.float64)
+
+    def generate(self, u0_fast: np.ndarray, u0_slow: np.ndarray, trajectories: object) -> tuple[np.ndarray, np.ndarray]:
+        """Step 3: (joint commands (B, T, 2) rad, predicted pen (B, T, 2) m) from initial states.
+
+        Frame 0 repeats frame 1 (y_0 is the untrained constant output of the initial state).
+        """
+        pens = _check_trajectories(trajectories)
+        starts = [self.start_pose(p[0]) for p in pens]
+        return self._commands(np.atleast_2d(u0_fast), np.atleast_2d(u0_slow), pens, starts)
+
+    def _commands(self, u0f: np.ndarray, u0s: np.ndarray, pens: np.ndarray, starts: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
+        x, mask = self._inputs(pens, starts)
+        y = self._generate(u0f, u0s, x, mask)
+        y[:, 0] = y[:, 1]
+        phys = self.normalizer.inverse(y)
+        return phys[..., :2], phys[..., 2:]
+
+    # --- Step 4 and 5 -------------------------------------------------------------------------
+
+    def execute(self, commands: np.ndarray, *, start: np.ndarray | None = None, seed: int = 0) -> object:
+        """Step 4: run joint commands (T, 2) on the arm; returns the arm's execution record."""
+        kw: dict[str, object] = {"motor": self.motor, "tablet": self.tablet, "seed": int(seed)}
+        if start is not None:
+            kw["start"] = start
+        return self.arm.execute(commands, **kw)  # type: ignore[attr-defined]
+
+    def draw(self, trajectory: object, *, seed: int = 0, name: str | None = None) -> Attempt:
+        """Steps 2–5 for one pen trajectory (T, 2) metres; ``name`` a shape name (for corner
+        sharpness) or None. The motor noise of the execution is seeded by ``seed``."""
+        pen = _check_trajectories(trajectory)
+        if pen.shape[0] != 1:
+            raise ShapeError(f"draw takes one trajectory (T, 2); use draw_all for a batch of {pen.shape[0]}")
+        return self.draw_all({name: pen[0]} if name is not None else [pen[0]], seed=seed)[0]
+
+    def draw_all(self, trajectories: Mapping[str, np.ndarray] | Sequence[np.ndarray] | np.ndarray, *, seed: int = 0) -> list[Attempt]:
+        """Steps 2–5 for several trajectories of the same length at once (recognition batched).
+
+        ``trajectories`` maps shape names to (T, 2) paths, or is a sequence / (B, T, 2) array of
+        user paths (names None). Trajectory i is executed with seed ``seed + i``.
+        """
+        if isinstance(trajectories, Mapping):
+            names: list[str | None] = [canonical_name(n) for n in trajectories]
+            pens = _check_trajectories(np.stack([np.asarray(v, dtype=np.float64) for v in trajectories.values()]))
+        else:
+            arr = np.asarray(trajectories, dtype=np.float64) if not isinstance(trajectories, np.ndarray) else trajectories
+            pens = _check_trajectories(arr)
+            names = [None] * len(pens)
+        starts = [self.start_pose(p[0]) for p in pens]
+        u0f, u0s, loss = self._recognize(pens, starts)
+        commands, predicted = self._commands(u0f, u0s, pens, starts)
+        attempts = []
+        for i, name in enumerate(names):
+            ex = self.execute(commands[i], start=starts[i] if starts[i] is not None else commands[i, 0], seed=seed + i)
+            attempts.append(
+                Attempt(
+                    name=name,
+                    demonstration=pens[i],
+                    u0_fast=u0f[i],
+                    u0_slow=u0s[i],
+                    recognition_loss=float(loss[i]),
+                    commands=commands[i],
+                    predicted_pen=predicted[i],
+                    joints=np.asarray(ex.joints, dtype=np.float64),  # type: ignore[attr-defined]
+                    pen=np.asarray(ex.pen, dtype=np.float64),  # type: ignore[attr-defined]
+                    reading=np.asarray(ex.reading, dtype=np.float64),  # type: ignore[attr-defined]
+                    in_proximity=np.asarray(ex.in_proximity, dtype=bool),  # type: ignore[attr-defined]
+                    start_joints=starts[i] if starts[i] is not None else commands[i, 0],
+                ).score()
+            )
+        return attempts
+
+    # --- Step 6 -------------------------------------------------------------------------------
+
+    def retrain(
+        self,
+        x: np.ndarray,
+        mask: np.ndarray,
+        u0_fast: np.ndarray,
+        u0_slow: np.ndarray,
+        settings: RetrainSettings,
+        *,
+        callback: Callable[..., object] | None = None,
+    ) -> np.ndarray:
+        """Retrain the self-model on x (S, T, 4) with mask, starting its per-sequence initial
+        states from u0_fast (S, n_fast) / u0_slow (S, n_slow); returns the loss history."""
+        self.net.set_initial_states(u0_fast, u0_slow)  # type: ignore[attr-defined]
+        self.net.fit(  # type: ignore[attr-defined]
+            x, mask=mask, closed_loop=settings.closed_loop, n_updates=int(settings.n_updates),
+            optimizer="adam", lr=settings.lr, progress=False, callback=callback,
+        )
+        return np.asarray(self.net.history_, dtype=np.float64)  # type: ignore[attr-defined]
+
+    # --- persistence --------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, object]:
+        """Everything but the weights, JSON-ready."""
+        return {
+            "format": AGENT_FORMAT,
+            "normalizer": self.normalizer.to_dict(),
+            "arm": self.arm.to_dict(),  # type: ignore[attr-defined]
+            "motor": None if self.motor is None else self.motor.to_dict(),  # type: ignore[attr-defined]
+            "tablet": None if self.tablet is None else self.tablet.to_dict(),  # type: ignore[attr-defined]
+            "recognition": asdict(self.recognition),
+        }
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the agent (model, normalizer, arm/motor/tablet settings) to one ``.npz`` file, atomically."""
+        path = Path(path)
+        buf = io.BytesIO()
+        fd, tmp_model = tempfile.mkstemp(suffix=".mtrnn")
+        os.close(fd)
+        try:
+            self.net.save(tmp_model)  # type: ignore[attr-defined]
+            model_bytes = Path(tmp_model).read_bytes()
+        finally:
+            os.remove(tmp_model)
+        np.savez(
+            buf,
+            meta=np.frombuffer(json.dumps(self.to_dict()).encode(), dtype=np.uint8),
+            model=np.frombuffer(model_bytes, dtype=np.uint8),
+        )
+        _atomic_write(path, buf.getvalue())
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> DrawingAgent:
+        """Read an agent written by :meth:`save`."""
+        from devdraw import MTRNN
+        from devdraw.arm import MotorModel, NaoArm, PenTablet
+
+        try:
+            with np.load(Path(path), allow_pickle=False) as z:
+                meta = json.loads(bytes(z["meta"]).decode())
+                model_bytes = bytes(z["model"])
+        except (OSError, KeyError, ValueError) as e:
+            raise FormatError(f"{path} is not a devdraw drawing agent: {e}") from None
+        if meta.get("format") != AGENT_FORMAT:
+            raise FormatError(f"{path}: format {meta.get('format')!r}, this devdraw reads {AGENT_FORMAT!r}")
+        fd, tmp_model = tempfile.mkstemp(suffix=".mtrnn")
+        os.close(fd)
+        try:
+            Path(tmp_model).write_bytes(model_bytes)
+            net = MTRNN.load(tmp_model)
+        finally:
+            os.remove(tmp_model)
+        return cls(
+            net,
+            Normalizer.from_dict(meta["normalizer"]),
+            NaoArm.from_dict(meta["arm"]),
+            motor=None if meta["motor"] is None else MotorModel.from_dict(meta["motor"]),
+            tablet=None if meta["tablet"] is None else PenTablet.from_dict(meta["tablet"]),
+            recognition=RecognitionSettings(**meta["recognition"]),
+        )
+
+
+@dataclass
+class RoundResult:
+    """One round of Steps 2–7: the attempts (in demonstration order), the indices kept for
+    retraining (``selected``), and the retraining loss history (empty after the last round)."""
+
+    round: int
+    attempts: list[Attempt]
+    selected: np.ndarray
+    retrain_history: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+
+def incremental_imitation(
+    agent: DrawingAgent,
+    demonstrations: Mapping[str, np.ndarray],
+    babbling_x: np.ndarray,
+    babbling_mask: np.ndarray,
+    *,
+    rounds: int = 3,
+    retrain: RetrainSettings | None = None,
+    seed: int = 0,
+    on_round: Callable[[RoundResult], object] | None = None,
+) -> list[RoundResult]:
+    """Steps 2–7 for ``rounds`` rounds; the agent's model is retrained in place between rounds.
+
+    ``babbling_x`` / ``babbling_mask`` (S, T, 4) are the Phase-1 data the model was trained on
+    (its current per-sequence initial states are kept for them). Round r draws every
+    demonstration with motor seeds ``seed + 1000 r + i``; after every round but the last it keeps
+    the medial experiences and retrains. ``on_round`` is called with each finished round.
+    """
+    if int(rounds) < 1:
+        raise ConfigError(f"rounds must be ≥ 1, got {rounds}")
+    retrain = retrain or RetrainSettings()
+    sd = agent.net.state_dict()  # type: ignore[attr-defined]
+    n_babble = len(babbling_x)
+    if np.asarray(sd["u0_fast"]).shape[0] != n_babble:
+        raise ShapeError(f"the model holds {np.asarray(sd['u0_fast']).shape[0]} initial states, babbling has {n_babble} sequences")
+    kept_x: list[np.ndarray] = []
+    kept_m: list[np.ndarray] = []
+    results: list[RoundResult] = []
+    for r in range(int(rounds)):
+        attempts = agent.draw_all(demonstrations, seed=seed + 1000 * r)
+        selected = select_medial([a.error_prediction for a in attempts], low=retrain.low, high=retrain.high)
+        result = RoundResult(round=r, attempts=attempts, selected=selected)
+        if r < int(rounds) - 1:
+            # The model's initial-state table is [babbling rows, kept experiences' rows] in the
+            # order of kept_x; new experiences start from the states that recognized them.
+            sd = agent.net.state_dict()  # type: ignore[attr-defined]
+            n_rows = n_babble + (len(kept_x) if retrain.accumulate else 0)
+            u0f = [np.asarray(sd["u0_fast"], dtype=np.float64)[:n_rows]]
+            u0s = [np.asarray(sd["u0_slow"], dtype=np.float64)[:n_rows]]
+            if not retrain.accumulate:
+                kept_x, kept_m = [], []
+            for i in selected:
+                xe, me = attempts[i].experience(agent.normalizer)
+                kept_x.append(xe)
+                kept_m.append(me)
+                u0f.append(attempts[i].u0_fast[None])
+                u0s.append(attempts[i].u0_slow[None])
+            x = np.concatenate([babbling_x, *[e[None] for e in kept_x]])
+            m = np.concatenate([babbling_mask, *[e[None] for e in kept_m]])
+            result.retrain_history = agent.retrain(x, m, np.concatenate(u0f), np.concatenate(u0s), retrain)
+        results.append(result)
+        if on_round is not None:
+            on_round(result)
+    return results

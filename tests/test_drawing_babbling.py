@@ -1,0 +1,98 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from devdraw import ConfigError
+from devdraw.arm import MotorModel, NaoArm, PenTablet
+from devdraw.drawing.babbling import BabblingConfig, babble, command_chain, joint_box
+from devdraw.drawing.normalize import Normalizer
+
+
+@pytest.fixture(scope="module")
+def arm() -> NaoArm:
+    return NaoArm("right")
+
+
+def test_commands_move_at_constant_speed_between_random_targets(arm):
+    cfg = BabblingConfig(n_sequences=10, n_steps=50, speed=0.6)
+    commands, targets = command_chain(arm, cfg, fps=30.0, seed=3)
+    assert commands.shape == (500, 2)
+    box = joint_box(arm, cfg, PenTablet.default())
+    assert np.all(targets >= box[:, 0] - 1e-12) and np.all(targets <= box[:, 1] + 1e-12)
+    step = np.linalg.norm(np.diff(commands, axis=0), axis=1)
+    # Each frame advances 0.6/30 rad along the polyline of targets; a frame that turns at a
+    # target covers less straight-line distance, never more.
+    assert np.all(step <= 0.6 / 30 + 1e-12)
+    assert np.median(step) == pytest.approx(0.6 / 30, rel=1e-9)
+    # Every target but possibly the last is reached exactly by the command chain's path.
+    assert len(targets) > 3
+    assert np.allclose(commands[0], targets[0])
+
+
+def test_joint_box_covers_the_tablet_part_of_the_limits(arm):
+    tablet = PenTablet.default()
+    box = joint_box(arm, BabblingConfig(box="tablet"), tablet)
+    full = joint_box(arm, BabblingConfig(box="limits"), tablet)
+    np.testing.assert_allclose(full, arm.limits)
+    assert np.all(box[:, 0] >= full[:, 0]) and np.all(box[:, 1] <= full[:, 1])
+    assert box[0, 1] - box[0, 0] < full[0, 1] - full[0, 0]
+    # Poses in the box put the pen on the tablet far more often than poses in the full range.
+    rng = np.random.default_rng(0)
+    frac = [tablet.contains(arm.forward(b[:, 0] + rng.random((4000, 2)) * (b[:, 1] - b[:, 0]))).mean() for b in (box, full)]
+    assert frac[0] > 1.5 * frac[1]
+
+
+def test_babbling_cuts_the_chain_and_masks_missing_readings(arm):
+    cfg = BabblingConfig(n_sequences=6, n_steps=40)
+    b = babble(arm, cfg, motor=MotorModel(), tablet=PenTablet.default(), seed=1)
+    joints, reading, prox = b.sequences()
+    assert joints.shape == (6, 40, 2) and reading.shape == (6, 40, 2) and prox.shape == (6, 40)
+    np.testing.assert_array_equal(joints.reshape(-1, 2), b.joints)
+    assert not prox.all() and prox.any()
+    np.testing.assert_array_equal(np.isnan(reading).any(-1), ~prox)
+    t = PenTablet.default()
+    norm = Normalizer.for_arm(arm.limits, (t.x_range[0], t.y_range[0]), (t.x_range[1], t.y_range[1]))
+    x, mask = b.dataset(norm)
+    assert x.shape == (6, 40, 4) and np.all(np.isfinite(x))
+    np.testing.assert_array_equal(mask[..., 2] == 0, ~prox)
+    assert np.all(mask[..., :2] == 1)
+    # Where observed, the data lie inside the sigmoid's range.
+    assert np.all((x[mask > 0] > 0.0) & (x[mask > 0] < 1.0))
+    np.testing.assert_allclose(norm.inverse(x)[..., :2], joints, atol=1e-12)
+
+
+def test_babbling_is_seeded(arm):
+    cfg = BabblingConfig(n_sequences=3, n_steps=30)
+    a = babble(arm, cfg, seed=5)
+    b = babble(arm, cfg, seed=5)
+    c = babble(arm, cfg, seed=6)
+    np.testing.assert_array_equal(a.joints, b.joints)
+    np.testing.assert_array_equal(a.reading, b.reading)
+    assert not np.allclose(a.joints, c.joints)
+
+
+def test_pen_uniform_babbling_stays_on_the_tablet(arm):
+    tablet = PenTablet.default()
+    commands, targets = command_chain(arm, BabblingConfig(n_sequences=4, n_steps=100, distribution="pen"), tablet=tablet, seed=0)
+    assert tablet.contains(arm.forward(targets)).all()
+
+
+def test_bad_babbling_settings(arm):
+    for bad in (BabblingConfig(speed=0.0), BabblingConfig(distribution="gauss"), BabblingConfig(box="room"),
+                BabblingConfig(n_sequences=0), BabblingConfig(margin=0.6)):
+        with pytest.raises(ConfigError):
+            babble(arm, bad)
+
+
+def test_normalizer_round_trip_and_errors():
+    n = Normalizer(np.array([0.0, -1.0]), np.array([2.0, 1.0]))
+    x = np.array([[0.0, -1.0], [2.0, 1.0], [1.0, 0.0]])
+    np.testing.assert_allclose(n.transform(x), [[0.1, 0.1], [0.9, 0.9], [0.5, 0.5]])
+    np.testing.assert_allclose(n.inverse(n.transform(x)), x)
+    assert Normalizer.from_dict(n.to_dict()) == n
+    assert n.channels(slice(1, 2)) == Normalizer(np.array([-1.0]), np.array([1.0]))
+    with pytest.raises(ConfigError):
+        Normalizer(np.array([1.0]), np.array([0.0]))
+    with pytest.raises(ValueError):
+        n.transform(np.zeros((3, 3)))
