@@ -16,9 +16,14 @@ from devdraw.errors import (
     ShapeError,
     UnreachableError,
 )
+from devdraw.mtrnn import MTRNN, MTRNNConfig, MTRNNOutput, Recognition
 
 __all__ = [
     "__version__",
+    "MTRNN",
+    "MTRNNConfig",
+    "MTRNNOutput",
+    "Recognition",
     "DevdrawError",
     "ShapeError",
     "NonFiniteError",

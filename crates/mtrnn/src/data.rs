@@ -64,11 +64,13 @@ impl<T: Real> Batch<T> {
             Some(m) if m.len() == s * t * n => {
                 Mask::PerFrame(time_major(check_binary(m)?, s, t, n))
             }
-            Some(m) => return Err(MtrnnError::Shape(format!(
+            Some(m) => {
+                return Err(MtrnnError::Shape(format!(
                 "mask must have n = {n} values (per dimension) or S·T·n = {} (per frame), got {}",
                 s * t * n,
                 m.len()
-            ))),
+            )))
+            }
         };
         let ratio = match ratio.len() {
             1 => vec![ratio[0]; n],

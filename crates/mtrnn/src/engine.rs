@@ -13,15 +13,16 @@
 use crate::config::{Layout, Preset};
 use crate::data::Batch;
 use crate::params::Params;
-use crate::real::Real;
+use crate::real::{sigmoid_slice, tanh, tanh_slice, Real};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
+/// c = act(u) elementwise (vectorised).
 #[inline]
-fn act<T: Real>(preset: Preset, u: T) -> T {
+fn activate<T: Real>(preset: Preset, u: &[T], c: &mut [T]) {
     match preset {
-        Preset::Drawing => T::one() / (T::one() + (-u).exp()),
-        Preset::Seq2Seq => u.tanh(),
+        Preset::Drawing => sigmoid_slice(u, c),
+        Preset::Seq2Seq => tanh_slice(u, c),
     }
 }
 
@@ -115,42 +116,29 @@ impl<T: Real> Chunk<T> {
         // Step 0: u_io(0) = 0, u_ctx(0) = u0.
         for j in 0..s {
             let g = self.s0 + j;
-            for r in 0..nr {
-                let u = if r < nir {
-                    T::zero()
-                } else {
-                    p.u0[g * lay.n_ctx + r - nir]
-                };
-                self.u[j * nr + r] = u;
-                let c = act(preset, u);
-                if r < nir {
-                    self.y[j * nx + r] = c;
-                } else {
-                    self.z[j * nz + nx + r - nir] = c;
-                }
-            }
+            self.u[j * nr..j * nr + nir].fill(T::zero());
+            self.u[j * nr + nir..(j + 1) * nr]
+                .copy_from_slice(&p.u0[g * lay.n_ctx..(g + 1) * lay.n_ctx]);
         }
         for t in 0..self.t {
+            let (prev, cur) = self.z.split_at_mut(t * zl);
             if t > 0 {
-                let (prev, cur) = self.z.split_at_mut(t * zl);
                 let zin = MatRef::from_column_major_slice(&prev[(t - 1) * zl..], nz, s);
                 let drive = MatMut::from_column_major_slice_mut(&mut self.drive, nr, s);
                 matmul(drive, Accum::Replace, w, zin, T::one(), Par::Seq);
-                let zt = &mut cur[..zl];
-                let yt = &mut self.y[t * yl..(t + 1) * yl];
-                for j in 0..s {
+                for (u, d) in self.u.chunks_exact_mut(nr).zip(self.drive.chunks_exact(nr)) {
                     for r in 0..nr {
-                        let k = j * nr + r;
-                        let u = alpha[r] * self.u[k] + beta[r] * (self.drive[k] + bias[r]);
-                        self.u[k] = u;
-                        let c = act(preset, u);
-                        if r < nir {
-                            yt[j * nx + r] = c;
-                        } else {
-                            zt[j * nz + nx + r - nir] = c;
-                        }
+                        u[r] = alpha[r] * u[r] + beta[r] * (d[r] + bias[r]);
                     }
                 }
+            }
+            // c(t) = act(u(t)), then scattered: io rows are y_t, context rows go into z slot t.
+            activate(preset, &self.u, &mut self.drive);
+            let zt = &mut cur[..zl];
+            let yt = &mut self.y[t * yl..(t + 1) * yl];
+            for (j, c) in self.drive.chunks_exact(nr).enumerate() {
+                yt[j * nx..j * nx + nir].copy_from_slice(&c[..nir]);
+                zt[j * nz + nx..(j + 1) * nz].copy_from_slice(&c[nir..]);
             }
             if preset == Preset::Seq2Seq {
                 // y_t = tanh(Wo c_fast(t) + bo)
@@ -161,9 +149,9 @@ impl<T: Real> Chunk<T> {
                 let yt = &mut self.y[t * yl..(t + 1) * yl];
                 let ym = MatMut::from_column_major_slice_mut(yt, nx, s);
                 matmul(ym, Accum::Replace, wo, cf, T::one(), Par::Seq);
-                for j in 0..s {
-                    for i in 0..nx {
-                        yt[j * nx + i] = (yt[j * nx + i] + bo[i]).tanh();
+                for col in yt.chunks_exact_mut(nx) {
+                    for (v, b) in col.iter_mut().zip(bo) {
+                        *v = tanh(*v + *b);
                     }
                 }
             }

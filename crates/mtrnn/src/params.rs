@@ -86,11 +86,36 @@ impl<T: Real> Params<T> {
 
     /// Copies a named block out, row-major (`nrows × ncols`); `u0_fast`/`u0_slow` are (n_seq × n).
     pub fn get(&self, name: &str) -> Result<(Vec<T>, usize, usize)> {
+        self.extract(name, &self.weights, &self.u0)
+    }
+
+    /// Splits a weight-shaped and a u0-shaped vector (e.g. gradients) into the named blocks,
+    /// in the order of [`Params::names`]: (name, row-major values, nrows, ncols).
+    pub fn split_named(
+        &self,
+        weights: &[T],
+        u0: &[T],
+    ) -> Result<Vec<(&'static str, Vec<T>, usize, usize)>> {
+        if weights.len() != self.weights.len() || u0.len() != self.u0.len() {
+            return Err(MtrnnError::Shape(
+                "vectors do not match this network's parameters".into(),
+            ));
+        }
+        self.names()
+            .into_iter()
+            .map(|name| {
+                let (v, r, c) = self.extract(name, weights, u0)?;
+                Ok((name, v, r, c))
+            })
+            .collect()
+    }
+
+    fn extract(&self, name: &str, weights: &[T], u0: &[T]) -> Result<(Vec<T>, usize, usize)> {
         if let Some((start, n)) = self.u0_rows(name) {
             let nctx = self.layout.n_ctx;
             let mut out = Vec::with_capacity(self.n_seq * n);
             for s in 0..self.n_seq {
-                out.extend_from_slice(&self.u0[s * nctx + start..s * nctx + start + n]);
+                out.extend_from_slice(&u0[s * nctx + start..s * nctx + start + n]);
             }
             return Ok((out, self.n_seq, n));
         }
@@ -98,7 +123,7 @@ impl<T: Real> Params<T> {
         let mut out = Vec::with_capacity(b.nrows * b.ncols);
         for r in 0..b.nrows {
             for c in 0..b.ncols {
-                out.push(self.weights[self.layout.index(&b, r, c)]);
+                out.push(weights[self.layout.index(&b, r, c)]);
             }
         }
         Ok((out, b.nrows, b.ncols))

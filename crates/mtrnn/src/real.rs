@@ -1,4 +1,9 @@
-//! The floating-point types the core runs in (f32 and f64).
+//! The floating-point types the core runs in (f32 and f64), and the activation functions.
+//!
+//! The activations are branch-free loops over slices so that the compiler vectorises them: the
+//! elementwise work of a step would otherwise cost more than its matrix product. libm's own
+//! `tanhf`/`expm1f` are also compiled with legacy SSE encodings that pay the SSE/AVX transition
+//! penalty after faer's AVX-512 kernels.
 
 /// A real scalar the MTRNN can run in: faer's field (for its matrix products) plus the usual
 /// elementary functions.
@@ -16,6 +21,9 @@ pub trait Real:
     fn of(v: f64) -> Self;
     /// Converts to f64 (exact).
     fn as_f64(self) -> f64;
+    /// e^x, branch-free (vectorisable), relative error below 1e-15 (f64) or correctly rounded
+    /// to f32 in almost all cases; arguments are clamped to [−708, 709] (NaN stays NaN).
+    fn exp_vec(self) -> Self;
 }
 
 impl Real for f32 {
@@ -27,6 +35,10 @@ impl Real for f32 {
     fn as_f64(self) -> f64 {
         f64::from(self)
     }
+    #[inline(always)]
+    fn exp_vec(self) -> Self {
+        exp_f64(f64::from(self)) as f32
+    }
 }
 
 impl Real for f64 {
@@ -37,5 +49,116 @@ impl Real for f64 {
     #[inline]
     fn as_f64(self) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn exp_vec(self) -> Self {
+        exp_f64(self)
+    }
+}
+
+/// e^x = 2^k · e^r with k = round(x / ln 2), |r| ≤ ln 2 / 2; e^r by a degree-12 Taylor
+/// polynomial (truncation below 4e-16), 2^k built directly in the exponent bits.
+#[inline(always)]
+fn exp_f64(x: f64) -> f64 {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: adding it rounds to an integer
+    let x = if x < -708.0 {
+        -708.0
+    } else if x > 709.0 {
+        709.0
+    } else {
+        x
+    };
+    let k = (x * LOG2E + ROUND) - ROUND;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 479_001_600.0;
+    for c in [
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        p = p * r + c;
+    }
+    // k + 1023 as the low bits of a double in [2^52, 2^53), shifted into the exponent field.
+    let biased = (k + (1023.0 + 4_503_599_627_370_496.0)).to_bits();
+    p * f64::from_bits(biased << 52)
+}
+
+/// c = sigmoid(u) elementwise.
+pub(crate) fn sigmoid_slice<T: Real>(u: &[T], c: &mut [T]) {
+    for (c, u) in c.iter_mut().zip(u) {
+        *c = T::one() / (T::one() + (-*u).exp_vec());
+    }
+}
+
+/// c = tanh(u) elementwise: (1 − e^{−2|u|}) / (1 + e^{−2|u|}) with the sign of u, and a Taylor
+/// series below |u| = 1/16 where that quotient would lose digits.
+pub(crate) fn tanh_slice<T: Real>(u: &[T], c: &mut [T]) {
+    for (c, u) in c.iter_mut().zip(u) {
+        *c = tanh(*u);
+    }
+}
+
+/// tanh of one value (see [`tanh_slice`]).
+#[inline(always)]
+pub(crate) fn tanh<T: Real>(u: T) -> T {
+    let a = u.abs();
+    let e = (T::of(-2.0) * a).exp_vec();
+    let big = (T::one() - e) / (T::one() + e);
+    let a2 = u * u;
+    let p = T::of(62.0 / 2835.0);
+    let p = p * a2 - T::of(17.0 / 315.0);
+    let p = p * a2 + T::of(2.0 / 15.0);
+    let p = p * a2 - T::of(1.0 / 3.0);
+    let small = a + a * a2 * p;
+    let t = if a < T::of(0.0625) { small } else { big };
+    if u < T::zero() {
+        -t
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for k in -70_000..=70_000 {
+            let x = k as f64 * 0.01 + 1e-9;
+            let (a, b) = (x.exp_vec(), x.exp());
+            worst = worst.max(((a - b) / b).abs());
+        }
+        assert!(worst < 2e-15, "worst relative error {worst}");
+        assert!(f64::NAN.exp_vec().is_nan());
+        assert!((-1e4f64).exp_vec() < 1e-300 && (1e4f64).exp_vec() > 1e300);
+        assert_eq!(0.5f32.exp_vec(), 0.5f32.exp());
+    }
+
+    #[test]
+    fn tanh_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for k in -20_000..=20_000 {
+            let u = k as f64 * 1e-3 + 1e-7;
+            let (a, b) = (tanh(u), u.tanh());
+            worst = worst.max((a - b).abs() / b.abs().max(1e-300));
+        }
+        assert!(worst < 1e-14, "worst relative error {worst}");
+        assert_eq!(tanh(0.0f64), 0.0);
+        assert!((tanh(40.0f32) - 1.0).abs() < 1e-7 && (tanh(-40.0f64) + 1.0).abs() < 1e-15);
+        assert!(tanh(f64::NAN).is_nan());
     }
 }

@@ -1,0 +1,553 @@
+"""The Python face of the Rust MTRNN (``crates/mtrnn``): configs, numpy in and out, progress, save/load.
+
+Shapes: a batch of sequences is ``x`` of shape ``(S, T, n)`` (sequences, steps, frame width). At step
+``t = 1 … T−1`` the network consumes ``x̃_{t−1}`` and emits ``y_t``, a prediction of ``x_t``; ``y_0``
+is the output of the initial state. ``closed_loop`` is the ratio r (scalar or one value per dimension;
+1 = teacher forcing, 0 = free generation); ``mask`` (``(n,)`` or ``(S, T, n)``, 0/1) marks observed
+entries: unobserved inputs are replaced by the network's own output and carry no loss. DESIGN.md
+gives the exact equations and the loss.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from devdraw import _core
+from devdraw.errors import ConfigError, FormatError, ShapeError
+
+__all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "Recognition"]
+
+FORMAT = "devdraw.mtrnn"
+FORMAT_VERSION = 1
+_DTYPES = {"float64": np.float64, "float32": np.float32}
+_PRESETS = ("drawing", "seq2seq")
+
+
+@dataclass(frozen=True)
+class MTRNNConfig:
+    """Sizes and time constants of an MTRNN. Build it with :meth:`drawing` or :meth:`seq2seq`.
+
+    ``n_io`` is the frame width: io units for ``drawing``, inputs (= outputs) for ``seq2seq``.
+    ``tau_io`` is used by ``drawing`` only.
+    """
+
+    preset: str
+    n_io: int
+    n_fast: int
+    n_slow: int
+    tau_io: float
+    tau_fast: float
+    tau_slow: float
+
+    def __post_init__(self) -> None:
+        if self.preset not in _PRESETS:
+            raise ConfigError(f"unknown preset {self.preset!r} (expected one of {_PRESETS})")
+        for name in ("n_io", "n_fast", "n_slow"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ConfigError(f"{name} must be a positive integer, got {v!r}")
+        taus = ("tau_fast", "tau_slow") + (("tau_io",) if self.preset == "drawing" else ())
+        for name in taus:
+            v = float(getattr(self, name))
+            if not math.isfinite(v) or v < 1.0:
+                raise ConfigError(f"{name} must be a finite number ≥ 1, got {v}")
+
+    @classmethod
+    def drawing(
+        cls,
+        n_io: int,
+        n_fast: int,
+        n_slow: int,
+        tau_io: float = 2.0,
+        tau_fast: float = 5.0,
+        tau_slow: float = 70.0,
+    ) -> MTRNNConfig:
+        """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani)."""
+        return cls("drawing", n_io, n_fast, n_slow, float(tau_io), float(tau_fast), float(tau_slow))
+
+    @classmethod
+    def seq2seq(
+        cls, n_in: int, n_fast: int, n_slow: int, tau_fast: float = 2.0, tau_slow: float = 64.0
+    ) -> MTRNNConfig:
+        """Paper 2's form (eq. 4): inputs drive the fast layer, tanh, readout from the fast layer."""
+        return cls("seq2seq", n_in, n_fast, n_slow, 1.0, float(tau_fast), float(tau_slow))
+
+    @property
+    def n_in(self) -> int:
+        """Frame width (the name paper 2 uses)."""
+        return self.n_io
+
+    @property
+    def n_context(self) -> int:
+        """Fast plus slow units: the size of one sequence's initial state."""
+        return self.n_fast + self.n_slow
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> MTRNNConfig:
+        return cls(**d)
+
+
+@dataclass(frozen=True)
+class MTRNNOutput:
+    """A forward pass: ``outputs`` (S, T, n) are y_0 … y_{T−1}; ``fast`` (S, T, n_fast) and
+    ``slow`` (S, T, n_slow) the context activations c(t) of every step (for PCA); ``loss`` the
+    masked loss against the observed targets (0 when nothing is observed)."""
+
+    outputs: np.ndarray
+    fast: np.ndarray
+    slow: np.ndarray
+    loss: float
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """Initial states inferred for new sequences: ``u0_fast`` (S, n_fast), ``u0_slow`` (S, n_slow),
+    ``loss`` at those states, ``history_`` the loss before each iteration."""
+
+    u0_fast: np.ndarray
+    u0_slow: np.ndarray
+    loss: float
+    history_: np.ndarray = field(repr=False)
+
+
+class MTRNN:
+    """A Multiple Timescales RNN with one learnable initial state per training sequence.
+
+    ``MTRNN(config, n_sequences, *, seed=0, dtype="float64", n_threads=None)`` initialises the
+    weights from ``seed`` (each weight of a unit uniform in ±1/√k, k its connected inputs; biases
+    and initial states 0). ``n_threads`` (default: all cores) splits the sequences of a batch
+    between threads; results are deterministic for a given seed and thread count.
+    """
+
+    def __init__(
+        self,
+        config: MTRNNConfig,
+        n_sequences: int,
+        *,
+        seed: int = 0,
+        dtype: str = "float64",
+        n_threads: int | None = None,
+    ) -> None:
+        if not isinstance(config, MTRNNConfig):
+            raise ConfigError(f"config must be an MTRNNConfig, got {type(config).__name__}")
+        if str(dtype) not in _DTYPES:
+            raise ConfigError(f"dtype must be 'float64' or 'float32', got {dtype!r}")
+        if isinstance(n_sequences, bool) or not isinstance(n_sequences, (int, np.integer)) or n_sequences < 1:
+            raise ConfigError(f"n_sequences must be a positive integer, got {n_sequences!r}")
+        if not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
+        self.config = config
+        self.seed = int(seed)
+        self.dtype = np.dtype(_DTYPES[str(dtype)])
+        threads = os.cpu_count() or 1 if n_threads is None else int(n_threads)
+        if threads < 1:
+            raise ConfigError(f"n_threads must be ≥ 1, got {n_threads}")
+        cls = _core.NetworkF64 if self.dtype == np.float64 else _core.NetworkF32
+        c = config
+        self._net = cls(
+            c.preset, c.n_io, c.n_fast, c.n_slow, c.tau_io, c.tau_fast, c.tau_slow,
+            int(n_sequences), self.seed, threads,
+        )  # fmt: skip
+        self.history_ = np.zeros(0)
+
+    # ----------------------------------------------------------------- parameters
+
+    @property
+    def n_sequences(self) -> int:
+        """Rows of the initial-state table."""
+        return self._net.n_sequences
+
+    @property
+    def n_threads(self) -> int:
+        return self._net.n_threads
+
+    @n_threads.setter
+    def n_threads(self, n: int) -> None:
+        if int(n) < 1:
+            raise ConfigError(f"n_threads must be ≥ 1, got {n}")
+        self._net.n_threads = int(n)
+
+    @property
+    def n_updates_(self) -> int:
+        """Optimiser updates taken so far (survives save/load, so training can resume)."""
+        return int(self._net.optimizer_state()[0])
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """Parameters keyed by DESIGN.md's canonical names (this preset's subset): matrices
+        (to, from), biases (n,), ``u0_fast`` (S, n_fast) and ``u0_slow`` (S, n_slow), row s
+        belonging to sequence s. Returns copies."""
+        return _unflatten(self._net.state())
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        """Sets every parameter from ``state`` (the keys of :meth:`state_dict`, exact shapes).
+        Initial states with a different number of rows replace the table (and reset the
+        optimiser, whose moments belonged to the old table)."""
+        names = list(self._net.names())
+        missing, unknown = set(names) - set(state), set(state) - set(names)
+        if missing or unknown:
+            raise ConfigError(
+                f"state_dict keys do not match the {self.config.preset} preset: "
+                f"missing {sorted(missing)}, unknown {sorted(unknown)}"
+            )
+        u0f, u0s = (np.asarray(state[k]) for k in ("u0_fast", "u0_slow"))
+        if u0f.ndim == 2 and u0f.shape[0] != self.n_sequences:
+            self.set_initial_states(u0f, u0s)
+        current = self.state_dict()
+        for name in names:
+            v = np.asarray(state[name])
+            if v.shape != current[name].shape:
+                raise ShapeError(f"{name} must have shape {current[name].shape}, got {v.shape}")
+            v2 = v.reshape(current[name].shape[0], -1) if v.ndim == 1 else v
+            self._net.set(name, self._flat(v2), (v2.shape[0], v2.shape[1] if v2.ndim == 2 else 1))
+
+    def set_initial_states(self, u0_fast: np.ndarray, u0_slow: np.ndarray) -> None:
+        """Replaces the per-sequence initial states with ``u0_fast`` (S, n_fast) and ``u0_slow``
+        (S, n_slow) for any S, e.g. to retrain on more sequences. Resets the optimiser state."""
+        u0 = self._u0(u0_fast, u0_slow)
+        self._net.set_initial_states(self._flat(u0), u0.shape[0])
+
+    # ----------------------------------------------------------------- computation
+
+    def loss_and_gradients(
+        self, x: np.ndarray, *, closed_loop: float | np.ndarray = 1.0, mask: np.ndarray | None = None
+    ) -> tuple[float, dict[str, np.ndarray]]:
+        """DESIGN.md's masked loss of ``x`` (S, T, n), S = ``n_sequences``, and its exact gradient
+        (BPTT through the closed loop) keyed like :meth:`state_dict`."""
+        loss, grads = self._net.loss_and_gradients(self._batch(x, mask, closed_loop))
+        return loss, _unflatten(grads)
+
+    def forward(
+        self,
+        x: np.ndarray,
+        *,
+        closed_loop: float | np.ndarray = 1.0,
+        mask: np.ndarray | None = None,
+        u0_fast: np.ndarray | None = None,
+        u0_slow: np.ndarray | None = None,
+    ) -> MTRNNOutput:
+        """Runs over ``x`` (S, T, n) from the network's own initial states, or from given
+        ``u0_fast`` (S, n_fast) and ``u0_slow`` (S, n_slow)."""
+        batch = self._batch(x, mask, closed_loop)
+        u0 = None
+        if u0_fast is not None or u0_slow is not None:
+            if u0_fast is None or u0_slow is None:
+                raise ConfigError("give both u0_fast and u0_slow, or neither")
+            u0 = self._flat(self._u0(u0_fast, u0_slow, n=batch.shape[0]))
+        return self._output(batch, u0)
+
+    def generate(
+        self,
+        u0_fast: np.ndarray,
+        u0_slow: np.ndarray,
+        n_steps: int,
+        *,
+        x: np.ndarray | None = None,
+        mask: np.ndarray | None = None,
+        closed_loop: float | np.ndarray = 1.0,
+    ) -> MTRNNOutput:
+        """Generation: runs ``n_steps`` closed loop from initial states ``u0_fast`` (S, n_fast),
+        ``u0_slow`` (S, n_slow). With ``x`` (S, n_steps, n) and a ``mask`` this is association:
+        the observed channels are fed (with ratio ``closed_loop``), the others generated."""
+        u0 = self._u0(u0_fast, u0_slow)
+        s = u0.shape[0]
+        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+            raise ConfigError(f"n_steps must be a positive integer, got {n_steps!r}")
+        if x is None:
+            if mask is not None:
+                raise ConfigError("a mask needs the observations x it applies to")
+            x = np.zeros((s, int(n_steps), self.config.n_io), dtype=self.dtype)
+            mask = np.zeros(self.config.n_io)
+        elif mask is None:
+            raise ConfigError("association needs a mask saying which channels of x are observed")
+        x = self._sequences(x)
+        if x.shape[:2] != (s, n_steps):
+            raise ShapeError(f"x must have shape ({s}, {n_steps}, {self.config.n_io}), got {x.shape}")
+        return self._output(self._batch(x, mask, closed_loop), self._flat(u0))
+
+    def fit(
+        self,
+        x: np.ndarray,
+        *,
+        mask: np.ndarray | None = None,
+        closed_loop: float | np.ndarray = 1.0,
+        n_updates: int = 1000,
+        optimizer: str = "adam",
+        lr: float = 0.01,
+        lr_u0: float | None = None,
+        betas: tuple[float, float] = (0.9, 0.99),
+        eps: float = 1e-8,
+        clip: float | None = None,
+        progress: bool = True,
+        callback: Callable[[int, float], bool | None] | None = None,
+        checkpoint: str | os.PathLike | None = None,
+        checkpoint_every: int = 1000,
+    ) -> MTRNN:
+        """Trains weights and initial states on ``x`` (S, T, n), S = ``n_sequences``, for
+        ``n_updates`` full-batch updates. ``optimizer``: ``"adam"`` (paper 2: lr 0.01, betas
+        (0.9, 0.99)) or ``"sgd"`` (paper 1 eq. 4–5: ``lr`` for weights, ``lr_u0`` for initial
+        states; ``lr_u0`` defaults to ``lr``). ``clip`` rescales the gradient to that global norm.
+        ``callback(update, loss)`` runs every few updates; returning True stops early. With
+        ``checkpoint`` the network is saved there atomically every ``checkpoint_every`` updates and
+        at the end; ``MTRNN.load`` then resumes (optimiser moments included). Appends the loss
+        before each update to ``history_``. Raises :class:`devdraw.DivergenceError` on NaN/inf,
+        with the parameters of the last finite update kept. Returns self."""
+        if isinstance(n_updates, bool) or not isinstance(n_updates, (int, np.integer)) or n_updates < 0:
+            raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
+        if checkpoint_every < 1:
+            raise ConfigError(f"checkpoint_every must be ≥ 1, got {checkpoint_every}")
+        batch = self._batch(x, mask, closed_loop)
+        args = _optimizer_args(optimizer, lr, lr if lr_u0 is None else lr_u0, betas, eps, clip)
+        losses: list[float] = []
+        bar = _progress(n_updates, "training", progress)
+        chunk, done, since_ckpt = 1, 0, 0
+        try:
+            while done < n_updates:
+                k = min(chunk, n_updates - done, checkpoint_every - since_ckpt if checkpoint else n_updates)
+                t0 = time.perf_counter()
+                got = self._net.train(batch, k, *args)
+                elapsed = time.perf_counter() - t0
+                losses.extend(got)
+                done, since_ckpt = done + k, since_ckpt + k
+                # Aim for a progress refresh (and a chance to interrupt) about every 0.2 s.
+                chunk = max(1, min(1000, int(0.2 * k / max(elapsed, 1e-9))))
+                if bar is not None:
+                    bar.update(k)
+                    bar.set_postfix(loss=f"{got[-1]:.3g}")
+                if checkpoint and since_ckpt >= checkpoint_every:
+                    self._append_history(losses)
+                    losses = []
+                    self.save(checkpoint)
+                    since_ckpt = 0
+                if callback is not None and callback(self.n_updates_, got[-1]):
+                    break
+        finally:
+            if bar is not None:
+                bar.close()
+            self._append_history(losses)
+        if checkpoint:
+            self.save(checkpoint)
+        return self
+
+    def recognize(
+        self,
+        x: np.ndarray,
+        *,
+        mask: np.ndarray | None = None,
+        closed_loop: float | np.ndarray = 1.0,
+        n_iterations: int = 1000,
+        lr: float = 0.05,
+        optimizer: str = "adam",
+        betas: tuple[float, float] = (0.9, 0.99),
+        eps: float = 1e-8,
+        clip: float | None = None,
+        infer: str = "both",
+        u0_fast: np.ndarray | None = None,
+        u0_slow: np.ndarray | None = None,
+        progress: bool = False,
+    ) -> Recognition:
+        """Recognition (paper 1): infers initial states for new sequences ``x`` (S, T, n), any S,
+        from their observed entries (``mask``; e.g. the pen channels only), weights frozen.
+        ``infer``: ``"both"`` (fast and slow) or ``"slow"`` (fast kept at ``u0_fast``). Starts from
+        ``u0_fast``/``u0_slow`` (default zeros) and runs ``n_iterations`` of the optimiser with
+        learning rate ``lr``."""
+        if infer not in ("both", "slow"):
+            raise ConfigError(f"infer must be 'both' or 'slow', got {infer!r}")
+        if isinstance(n_iterations, bool) or not isinstance(n_iterations, (int, np.integer)) or n_iterations < 0:
+            raise ConfigError(f"n_iterations must be a non-negative integer, got {n_iterations!r}")
+        batch = self._batch(x, mask, closed_loop)
+        s = batch.shape[0]
+        c = self.config
+        f0 = np.zeros((s, c.n_fast)) if u0_fast is None else u0_fast
+        s0 = np.zeros((s, c.n_slow)) if u0_slow is None else u0_slow
+        u0 = self._flat(self._u0(f0, s0, n=s))
+        args = _optimizer_args(optimizer, 0.0, lr, betas, eps, clip)
+        method, _, lr_u0, b1, b2, ep, cl = args
+        bar = _progress(n_iterations, "recognition", progress)
+        history: list[float] = []
+        remaining, loss = int(n_iterations), math.nan
+        chunk = n_iterations if bar is None else max(1, n_iterations // 20)
+        while True:
+            k = min(chunk, remaining)
+            u0, hist, loss = self._net.recognize(batch, u0, k, method, lr_u0, b1, b2, ep, cl, infer == "both", True)
+            history.extend(hist)
+            remaining -= k
+            if bar is not None:
+                bar.update(k)
+            if remaining <= 0:
+                break
+        if bar is not None:
+            bar.close()
+        u0 = np.asarray(u0).reshape(s, c.n_context)
+        return Recognition(u0[:, : c.n_fast].copy(), u0[:, c.n_fast :].copy(), float(loss), np.asarray(history))
+
+    # ----------------------------------------------------------------- persistence
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Writes the network (config, dtype, seed, parameters, optimiser state, history) to
+        ``path`` (.npz) atomically: a crash never leaves a half-written file. Returns the path."""
+        path = Path(path)
+        step, m_w, v_w, m_u0, v_u0 = self._net.optimizer_state()
+        meta = {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "config": self.config.to_dict(),
+            "dtype": self.dtype.name,
+            "seed": self.seed,
+            "n_threads": self.n_threads,
+            "optimizer_step": int(step),
+        }
+        arrays = {f"param/{k}": v for k, v in self.state_dict().items()}
+        arrays.update({"opt/m_w": m_w, "opt/v_w": v_w, "opt/m_u0": m_u0, "opt/v_u0": v_u0})
+        arrays["history"] = self.history_
+        arrays["meta"] = np.array(json.dumps(meta))
+        _atomic_savez(path, arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, *, n_threads: int | None = None) -> MTRNN:
+        """Reads a file written by :meth:`save`; the round trip is bit-identical."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                data = {k: f[k] for k in f.files}
+        except (OSError, ValueError) as e:
+            raise FormatError(f"{path} is not a readable devdraw MTRNN file: {e}") from e
+        try:
+            meta = json.loads(str(data["meta"]))
+        except (KeyError, json.JSONDecodeError) as e:
+            raise FormatError(f"{path} has no devdraw metadata") from e
+        if meta.get("format") != FORMAT:
+            raise FormatError(f"{path} is not a devdraw MTRNN file (format {meta.get('format')!r})")
+        if meta.get("version") != FORMAT_VERSION:
+            raise FormatError(f"{path} has format version {meta.get('version')}, this devdraw reads {FORMAT_VERSION}")
+        state = {k.removeprefix("param/"): v for k, v in data.items() if k.startswith("param/")}
+        net = cls(
+            MTRNNConfig.from_dict(meta["config"]),
+            state["u0_fast"].shape[0],
+            seed=meta["seed"],
+            dtype=meta["dtype"],
+            n_threads=n_threads or meta.get("n_threads"),
+        )
+        net.load_state_dict(state)
+        net._net.set_optimizer_state(
+            meta["optimizer_step"], data["opt/m_w"], data["opt/v_w"], data["opt/m_u0"], data["opt/v_u0"]
+        )
+        net.history_ = data["history"]
+        return net
+
+    # ----------------------------------------------------------------- helpers
+
+    def _append_history(self, losses: list[float]) -> None:
+        if losses:
+            self.history_ = np.concatenate([self.history_, np.asarray(losses)])
+
+    def _flat(self, a: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(a, dtype=self.dtype).reshape(-1)
+
+    def _sequences(self, x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x)
+        if x.ndim != 3:
+            raise ShapeError(f"sequences must be an array of shape (S, T, n), got {x.ndim} dimensions {x.shape}")
+        if x.shape[2] != self.config.n_io:
+            raise ShapeError(f"frames must have {self.config.n_io} dimensions, got shape {x.shape}")
+        if 0 in x.shape:
+            raise ShapeError(f"sequences must not be empty, got shape {x.shape}")
+        if not np.issubdtype(x.dtype, np.number):
+            raise ShapeError(f"sequences must be numeric, got dtype {x.dtype}")
+        return x
+
+    def _batch(self, x, mask, closed_loop):
+        x = self._sequences(x)
+        n = x.shape[2]
+        flat_mask = None
+        if mask is not None:
+            m = np.asarray(mask)
+            if m.shape not in ((n,), x.shape):
+                raise ShapeError(f"mask must have shape ({n},) or {x.shape}, got {m.shape}")
+            flat_mask = self._flat(m.astype(self.dtype) if m.dtype == bool else m)
+        r = np.asarray(closed_loop, dtype=float)
+        if r.shape not in ((), (n,)):
+            raise ShapeError(f"closed_loop must be a scalar or have shape ({n},), got {r.shape}")
+        cls = _core.BatchF64 if self.dtype == np.float64 else _core.BatchF32
+        return cls(self._flat(x), x.shape, flat_mask, self._flat(r))
+
+    def _u0(self, u0_fast, u0_slow, n: int | None = None) -> np.ndarray:
+        c = self.config
+        f, s = np.asarray(u0_fast, dtype=float), np.asarray(u0_slow, dtype=float)
+        if f.ndim != 2 or f.shape[1] != c.n_fast:
+            raise ShapeError(f"u0_fast must have shape (S, {c.n_fast}), got {f.shape}")
+        if s.ndim != 2 or s.shape[1] != c.n_slow:
+            raise ShapeError(f"u0_slow must have shape (S, {c.n_slow}), got {s.shape}")
+        if f.shape[0] != s.shape[0] or f.shape[0] == 0:
+            raise ShapeError(f"u0_fast and u0_slow need the same, non-zero number of rows: {f.shape}, {s.shape}")
+        if n is not None and f.shape[0] != n:
+            raise ShapeError(f"initial states have {f.shape[0]} rows for {n} sequences")
+        return np.concatenate([f, s], axis=1)
+
+    def _output(self, batch, u0) -> MTRNNOutput:
+        loss, y, fast, slow = self._net.forward(batch, u0)
+        s, t, n = batch.shape
+        c = self.config
+        return MTRNNOutput(
+            np.asarray(y).reshape(s, t, n),
+            np.asarray(fast).reshape(s, t, c.n_fast),
+            np.asarray(slow).reshape(s, t, c.n_slow),
+            float(loss),
+        )
+
+    def __repr__(self) -> str:
+        c = self.config
+        return (
+            f"MTRNN({c.preset}: io {c.n_io}, fast {c.n_fast} (τ {c.tau_fast:g}), slow {c.n_slow} "
+            f"(τ {c.tau_slow:g}); {self.n_sequences} sequences; {self.dtype.name}; {self.n_updates_} updates)"
+        )
+
+
+def _unflatten(named: dict) -> dict[str, np.ndarray]:
+    out = {}
+    for name, (values, (r, c)) in named.items():
+        a = np.asarray(values)
+        out[name] = a.reshape(r) if name.startswith("b_") else a.reshape(r, c)
+    return out
+
+
+def _optimizer_args(optimizer, lr, lr_u0, betas, eps, clip):
+    if optimizer not in ("adam", "sgd"):
+        raise ConfigError(f"optimizer must be 'adam' or 'sgd', got {optimizer!r}")
+    b1, b2 = (float(b) for b in betas)
+    return (optimizer, float(lr), float(lr_u0), b1, b2, float(eps), None if clip is None else float(clip))
+
+
+def _progress(total: int, desc: str, enabled: bool):
+    if not enabled or total <= 0:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="upd", leave=False)
+
+
+def _atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
