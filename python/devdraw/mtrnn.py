@@ -298,7 +298,7 @@ class MTRNN:
         ``n_updates`` full-batch updates. ``optimizer``: ``"adam"`` (paper 2: lr 0.01, betas
         (0.9, 0.99)) or ``"sgd"`` (paper 1 eq. 4–5: ``lr`` for weights, ``lr_u0`` for initial
         states; ``lr_u0`` defaults to ``lr``). ``clip`` rescales the gradient to that global norm.
-        ``callback(update, loss)`` runs every few updates; returning True stops early. With
+        ``callback(update, loss)`` runs after every update; returning True stops early. With
         ``checkpoint`` the network is saved there atomically every ``checkpoint_every`` updates and
         at the end; ``MTRNN.load`` then resumes (optimiser moments included). Appends the loss
         before each update to ``history_``. Raises :class:`devdraw.DivergenceError` on NaN/inf,
@@ -321,7 +321,8 @@ class MTRNN:
                 losses.extend(got)
                 done, since_ckpt = done + k, since_ckpt + k
                 # Aim for a progress refresh (and a chance to interrupt) about every 0.2 s.
-                chunk = max(1, min(1000, int(0.2 * k / max(elapsed, 1e-9))))
+                if callback is None:
+                    chunk = max(1, min(1000, int(0.2 * k / max(elapsed, 1e-9))))
                 if bar is not None:
                     bar.update(k)
                     bar.set_postfix(loss=f"{got[-1]:.3g}")

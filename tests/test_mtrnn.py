@@ -1,0 +1,225 @@
+"""devdraw.MTRNN behaviour: recognition, generation, training, persistence, determinism, errors.
+
+Gradient parity with an independent PyTorch implementation lives in test_mtrnn_parity.py; the
+Rust crate has finite-difference checks of every gradient.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import devdraw
+from devdraw import MTRNN, MTRNNConfig
+
+
+def _lively(net: MTRNN, scale: float, seed: int) -> MTRNN:
+    """Random weights large enough that the initial state shapes the whole trajectory."""
+    rng = np.random.default_rng(seed)
+    sd = net.state_dict()
+    for k, v in sd.items():
+        if k.startswith("w_"):
+            sd[k] = rng.normal(0.0, scale / np.sqrt(v.shape[1]), v.shape)
+    net.load_state_dict(sd)
+    return net
+
+
+@pytest.fixture
+def drawing_net() -> MTRNN:
+    return _lively(MTRNN(MTRNNConfig.drawing(4, 12, 4, tau_slow=20.0), 5, seed=3), 2.0, 0)
+
+
+def test_initial_output_is_sigmoid_zero_and_shapes(drawing_net: MTRNN) -> None:
+    x = np.full((5, 30, 4), 0.5)
+    out = drawing_net.forward(x)
+    assert out.outputs.shape == (5, 30, 4) and out.fast.shape == (5, 30, 12) and out.slow.shape == (5, 30, 4)
+    np.testing.assert_array_equal(out.outputs[:, 0], 0.5)
+    assert np.all((out.fast > 0) & (out.fast < 1))
+
+
+@pytest.mark.parametrize("observed", [[1.0, 1.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]])
+def test_generation_from_recognized_states_reproduces_the_sequence(drawing_net: MTRNN, observed) -> None:
+    rng = np.random.default_rng(1)
+    u0f, u0s = rng.normal(0, 2.0, (5, 12)), rng.normal(0, 2.0, (5, 4))
+    target = drawing_net.generate(u0f, u0s, 40).outputs
+    # closed_loop=0: the network runs free, as in generation; only observed channels carry loss
+    # (paper 1 observes the pen channels, not the joints).
+    mask = np.array(observed)
+    rec = drawing_net.recognize(target, mask=mask, closed_loop=0.0, n_iterations=1500, lr=0.05)
+    assert rec.u0_fast.shape == (5, 12) and rec.u0_slow.shape == (5, 4)
+    assert rec.history_.shape == (1500,) and rec.loss < rec.history_[0] / 1000
+    again = drawing_net.generate(rec.u0_fast, rec.u0_slow, 40).outputs
+    zero = drawing_net.generate(np.zeros((5, 12)), np.zeros((5, 4)), 40).outputs
+    seen = mask > 0
+    err = np.mean((again[..., seen] - target[..., seen]) ** 2)
+    baseline = np.mean((zero[..., seen] - target[..., seen]) ** 2)
+    assert err < baseline / 1000, (err, baseline)
+    # An untrained random network need not tie unobserved channels to observed ones, so the
+    # hidden channels are only checked where every channel was observed.
+
+
+def test_recognize_slow_only_keeps_fast_states(drawing_net: MTRNN) -> None:
+    x = drawing_net.generate(np.ones((5, 12)), np.ones((5, 4)), 20).outputs
+    f0 = np.full((5, 12), 0.25)
+    rec = drawing_net.recognize(x, n_iterations=50, infer="slow", u0_fast=f0)
+    np.testing.assert_array_equal(rec.u0_fast, f0)
+    assert not np.allclose(rec.u0_slow, 0.0)
+
+
+def test_association_feeds_observed_channels(drawing_net: MTRNN) -> None:
+    x = np.random.default_rng(2).uniform(0.2, 0.8, (5, 25, 4))
+    mask = np.array([1.0, 1.0, 0.0, 0.0])
+    u0f, u0s = np.zeros((5, 12)), np.zeros((5, 4))
+    assoc = drawing_net.generate(u0f, u0s, 25, x=x, mask=mask)
+    free = drawing_net.generate(u0f, u0s, 25)
+    assert not np.allclose(assoc.outputs[:, 2:], free.outputs[:, 2:])
+    # Feeding channels 0–1 is what forward with the same mask does.
+    np.testing.assert_array_equal(assoc.outputs, drawing_net.forward(x, mask=mask, u0_fast=u0f, u0_slow=u0s).outputs)
+
+
+@pytest.mark.parametrize("optimizer", ["adam", "sgd"])
+def test_fit_lowers_the_loss_and_records_history(optimizer: str) -> None:
+    rng = np.random.default_rng(0)
+    t = np.linspace(0, 4 * np.pi, 60)
+    x = np.stack([0.5 + 0.3 * np.stack([np.sin(t + p), np.cos(t + p)], -1) for p in rng.uniform(0, 6, 4)])
+    net = MTRNN(MTRNNConfig.drawing(2, 16, 4), 4, seed=0)
+    lr = 0.02 if optimizer == "adam" else 20.0
+    net.fit(x, n_updates=300, optimizer=optimizer, lr=lr, progress=False)
+    assert net.history_.shape == (300,) and net.n_updates_ == 300
+    assert net.history_[-1] < net.history_[0] / 3
+    assert net.loss_and_gradients(x)[0] < net.history_[0] / 3
+
+
+def test_callback_can_stop_training() -> None:
+    x = np.full((2, 10, 3), 0.5)
+    net = MTRNN(MTRNNConfig.drawing(3, 4, 2), 2)
+    seen = []
+    net.fit(x, n_updates=100, progress=False, callback=lambda step, loss: seen.append(step) or step >= 3)
+    assert net.n_updates_ < 100 and seen[-1] >= 3 and len(net.history_) == net.n_updates_
+
+
+def test_seeds_and_threads_are_deterministic() -> None:
+    cfg = MTRNNConfig.seq2seq(3, 10, 4)
+    x = np.random.default_rng(0).uniform(-0.5, 0.5, (6, 20, 3))
+    runs = [MTRNN(cfg, 6, seed=5, n_threads=2).fit(x, n_updates=20, progress=False) for _ in range(2)]
+    for k, v in runs[0].state_dict().items():
+        np.testing.assert_array_equal(v, runs[1].state_dict()[k])
+    other = MTRNN(cfg, 6, seed=6)
+    assert not np.array_equal(other.state_dict()["w_fast_in"], MTRNN(cfg, 6, seed=5).state_dict()["w_fast_in"])
+    one = MTRNN(cfg, 6, seed=5, n_threads=1).fit(x, n_updates=20, progress=False)
+    np.testing.assert_allclose(one.state_dict()["w_fast_fast"], runs[0].state_dict()["w_fast_fast"], rtol=1e-9, atol=1e-12)
+
+
+def test_float32_runs_and_tracks_float64() -> None:
+    cfg = MTRNNConfig.seq2seq(3, 8, 3)
+    x = np.random.default_rng(0).uniform(-0.5, 0.5, (4, 15, 3))
+    n64 = MTRNN(cfg, 4, seed=1)
+    n32 = MTRNN(cfg, 4, seed=1, dtype="float32")
+    n32.load_state_dict(n64.state_dict())
+    l64, g64 = n64.loss_and_gradients(x, closed_loop=0.5)
+    l32, g32 = n32.loss_and_gradients(x, closed_loop=0.5)
+    assert g32["w_fast_in"].dtype == np.float32
+    assert abs(l32 - l64) < 1e-5 * l64
+    np.testing.assert_allclose(g32["w_fast_fast"], g64["w_fast_fast"], rtol=1e-3, atol=1e-6)
+
+
+def test_save_load_is_bit_identical_and_resumes(tmp_path) -> None:
+    cfg = MTRNNConfig.drawing(3, 6, 2)
+    x = np.random.default_rng(0).uniform(0.1, 0.9, (3, 12, 3))
+    straight = MTRNN(cfg, 3, seed=2, n_threads=1).fit(x, n_updates=40, progress=False)
+    first = MTRNN(cfg, 3, seed=2, n_threads=1).fit(x, n_updates=25, progress=False, checkpoint=tmp_path / "ck.npz", checkpoint_every=10)
+    resumed = MTRNN.load(tmp_path / "ck.npz")
+    for k, v in first.state_dict().items():
+        np.testing.assert_array_equal(v, resumed.state_dict()[k])
+    assert resumed.n_updates_ == 25 and resumed.config == cfg
+    resumed.fit(x, n_updates=15, progress=False)
+    for k, v in straight.state_dict().items():
+        np.testing.assert_array_equal(v, resumed.state_dict()[k], err_msg=k)
+    np.testing.assert_array_equal(straight.history_, resumed.history_)
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_load_rejects_foreign_files(tmp_path) -> None:
+    np.savez(tmp_path / "other.npz", a=np.zeros(3))
+    with pytest.raises(devdraw.FormatError):
+        MTRNN.load(tmp_path / "other.npz")
+    (tmp_path / "junk.npz").write_bytes(b"not a zip")
+    with pytest.raises(devdraw.FormatError):
+        MTRNN.load(tmp_path / "junk.npz")
+
+
+def test_set_initial_states_grows_the_table() -> None:
+    net = MTRNN(MTRNNConfig.drawing(2, 5, 3), 2)
+    net.set_initial_states(np.ones((7, 5)), np.zeros((7, 3)))
+    assert net.n_sequences == 7 and net.state_dict()["u0_fast"].shape == (7, 5)
+    net.fit(np.full((7, 9, 2), 0.3), n_updates=2, progress=False)
+
+
+@pytest.mark.parametrize(
+    "make, error",
+    [
+        (lambda: MTRNNConfig.drawing(4, 20, 8, tau_slow=0.5), devdraw.ConfigError),
+        (lambda: MTRNNConfig.seq2seq(4, 0, 8), devdraw.ConfigError),
+        (lambda: MTRNNConfig("lstm", 1, 1, 1, 1.0, 1.0, 1.0), devdraw.ConfigError),
+        (lambda: MTRNN(MTRNNConfig.drawing(2, 3, 2), 2, dtype="float16"), devdraw.ConfigError),
+        (lambda: MTRNN(MTRNNConfig.drawing(2, 3, 2), 0), devdraw.ConfigError),
+    ],
+)
+def test_bad_configs(make, error) -> None:
+    with pytest.raises(error):
+        make()
+
+
+@pytest.fixture
+def small() -> MTRNN:
+    return MTRNN(MTRNNConfig.drawing(2, 3, 2), 2)
+
+
+@pytest.mark.parametrize(
+    "call, error",
+    [
+        (lambda n: n.loss_and_gradients(np.zeros((2, 5))), devdraw.ShapeError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 3))), devdraw.ShapeError),
+        (lambda n: n.loss_and_gradients(np.zeros((3, 5, 2))), devdraw.ShapeError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 0, 2))), devdraw.ShapeError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 1, 2))), devdraw.ShapeError),
+        (lambda n: n.loss_and_gradients(np.full((2, 5, 2), np.nan)), devdraw.NonFiniteError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.array([0.5, 1.0])), devdraw.ConfigError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.zeros(3)), devdraw.ShapeError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.zeros(2)), devdraw.ConfigError),
+        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), closed_loop=1.5), devdraw.ConfigError),
+        (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer="rmsprop", progress=False), devdraw.ConfigError),
+        (lambda n: n.fit(np.zeros((2, 5, 2)), lr=-1.0, progress=False), devdraw.ConfigError),
+        (lambda n: n.recognize(np.zeros((1, 5, 2)), infer="fast"), devdraw.ConfigError),
+        (lambda n: n.generate(np.zeros((1, 3)), np.zeros((1, 3)), 5), devdraw.ShapeError),
+        (lambda n: n.load_state_dict({"w_io_fast": np.zeros((2, 3))}), devdraw.ConfigError),
+    ],
+)
+def test_bad_input_raises_devdraw_errors_that_are_value_errors(small: MTRNN, call, error) -> None:
+    with pytest.raises(error) as info:
+        call(small)
+    assert isinstance(info.value, devdraw.DevdrawError) and isinstance(info.value, ValueError)
+
+
+def test_masked_nan_padding_is_allowed(small: MTRNN) -> None:
+    x = np.random.default_rng(0).uniform(0.1, 0.9, (2, 6, 2))
+    m = np.ones_like(x)
+    x[1, 4:] = np.nan
+    m[1, 4:] = 0.0
+    loss, grads = small.loss_and_gradients(x, mask=m)
+    assert np.isfinite(loss) and all(np.all(np.isfinite(g)) for g in grads.values())
+
+
+def test_divergence_stops_with_an_error_and_keeps_the_last_finite_parameters() -> None:
+    net = MTRNN(MTRNNConfig.seq2seq(2, 6, 2), 2, seed=0)
+    sd = net.state_dict()
+    # Huge input weights and inputs that flip sign each step: the drive overflows to +inf, then
+    # to −inf, and the leaky state becomes inf − inf = NaN.
+    sd["w_fast_in"] = np.full((6, 2), 1e308)
+    net.load_state_dict(sd)
+    x = np.broadcast_to(0.9 * (-1.0) ** np.arange(30)[None, :, None], (2, 30, 2)).copy()
+    with pytest.raises(devdraw.DivergenceError, match="not finite"):
+        net.fit(x, n_updates=5, progress=False)
+    for k, v in net.state_dict().items():
+        np.testing.assert_array_equal(v, sd[k])
+    assert net.n_updates_ == 0
