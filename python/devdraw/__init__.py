@@ -16,6 +16,7 @@ from devdraw.errors import (
     ShapeError,
     UnreachableError,
 )
+from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.mtrnn import MTRNN, MTRNNConfig, MTRNNOutput, Recognition
 
 __all__ = [
@@ -24,6 +25,10 @@ __all__ = [
     "MTRNNConfig",
     "MTRNNOutput",
     "Recognition",
+    "NaoArm",
+    "PenTablet",
+    "MotorModel",
+    "Execution",
     "DevdrawError",
     "ShapeError",
     "NonFiniteError",

@@ -101,4 +101,94 @@ class MotorModelCore:
 # --- end arm ---
 
 # --- mtrnn ---
+# Arrays cross flat and C-contiguous, shapes beside them; devdraw/mtrnn.py reshapes.
+_Named = dict[str, tuple[npt.NDArray[Any], tuple[int, int]]]
+
+class BatchF64:
+    def __init__(
+        self,
+        x: npt.NDArray[np.float64],
+        shape: tuple[int, int, int],
+        mask: npt.NDArray[np.float64] | None,
+        ratio: npt.NDArray[np.float64],
+    ) -> None: ...
+    @property
+    def shape(self) -> tuple[int, int, int]: ...
+
+class BatchF32:
+    def __init__(
+        self,
+        x: npt.NDArray[np.float32],
+        shape: tuple[int, int, int],
+        mask: npt.NDArray[np.float32] | None,
+        ratio: npt.NDArray[np.float32],
+    ) -> None: ...
+    @property
+    def shape(self) -> tuple[int, int, int]: ...
+
+class NetworkF64:
+    def __init__(
+        self,
+        preset: str,
+        n_io: int,
+        n_fast: int,
+        n_slow: int,
+        tau_io: float,
+        tau_fast: float,
+        tau_slow: float,
+        n_seq: int,
+        seed: int,
+        n_threads: int,
+    ) -> None: ...
+    n_threads: int
+    @property
+    def n_sequences(self) -> int: ...
+    def names(self) -> list[str]: ...
+    def state(self) -> _Named: ...
+    def set(self, name: str, values: npt.NDArray[Any], shape: tuple[int, int]) -> None: ...
+    def set_initial_states(self, u0: npt.NDArray[Any], n_seq: int) -> None: ...
+    def loss_and_gradients(self, batch: BatchF64 | BatchF32) -> tuple[float, _Named]: ...
+    def forward(
+        self, batch: BatchF64 | BatchF32, u0: npt.NDArray[Any] | None = None
+    ) -> tuple[float, npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]: ...
+    def train(
+        self,
+        batch: BatchF64 | BatchF32,
+        n_updates: int,
+        method: str,
+        lr: float,
+        lr_u0: float,
+        beta1: float,
+        beta2: float,
+        eps: float,
+        clip: float | None,
+    ) -> list[float]: ...
+    def recognize(
+        self,
+        batch: BatchF64 | BatchF32,
+        u0_init: npt.NDArray[Any],
+        n_iterations: int,
+        method: str,
+        lr: float,
+        beta1: float,
+        beta2: float,
+        eps: float,
+        clip: float | None,
+        infer_fast: bool,
+        infer_slow: bool,
+    ) -> tuple[npt.NDArray[Any], list[float], float]: ...
+    def optimizer_state(
+        self,
+    ) -> tuple[int, npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]: ...
+    def set_optimizer_state(
+        self,
+        step: int,
+        m_w: npt.NDArray[Any],
+        v_w: npt.NDArray[Any],
+        m_u0: npt.NDArray[Any],
+        v_u0: npt.NDArray[Any],
+    ) -> None: ...
+
+class NetworkF32(NetworkF64): ...
+
 # --- end mtrnn ---
