@@ -223,3 +223,12 @@ def test_divergence_stops_with_an_error_and_keeps_the_last_finite_parameters() -
     for k, v in net.state_dict().items():
         np.testing.assert_array_equal(v, sd[k])
     assert net.n_updates_ == 0
+
+
+def test_biases_can_be_switched_off() -> None:
+    x = np.random.default_rng(0).uniform(0.1, 0.9, (2, 10, 2))
+    net = MTRNN(MTRNNConfig.drawing(2, 4, 2, bias=False), 2).fit(x, n_updates=20, progress=False)
+    sd = net.state_dict()
+    assert all(np.all(sd[k] == 0.0) for k in ("b_io", "b_fast", "b_slow"))
+    assert np.any(net.loss_and_gradients(x)[1]["w_fast_io"] != 0.0)
+    assert all(np.all(g == 0.0) for k, g in net.loss_and_gradients(x)[1].items() if k.startswith("b_"))

@@ -136,6 +136,7 @@ class NetworkF64:
         tau_io: float,
         tau_fast: float,
         tau_slow: float,
+        use_bias: bool,
         n_seq: int,
         seed: int,
         n_threads: int,

@@ -37,7 +37,7 @@ class MTRNNConfig:
     """Sizes and time constants of an MTRNN. Build it with :meth:`drawing` or :meth:`seq2seq`.
 
     ``n_io`` is the frame width: io units for ``drawing``, inputs (= outputs) for ``seq2seq``.
-    ``tau_io`` is used by ``drawing`` only.
+    ``tau_io`` is used by ``drawing`` only. ``bias=False`` keeps every bias at 0.
     """
 
     preset: str
@@ -47,6 +47,7 @@ class MTRNNConfig:
     tau_io: float
     tau_fast: float
     tau_slow: float
+    bias: bool = True
 
     def __post_init__(self) -> None:
         if self.preset not in _PRESETS:
@@ -70,16 +71,25 @@ class MTRNNConfig:
         tau_io: float = 2.0,
         tau_fast: float = 5.0,
         tau_slow: float = 70.0,
+        *,
+        bias: bool = True,
     ) -> MTRNNConfig:
         """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani)."""
-        return cls("drawing", n_io, n_fast, n_slow, float(tau_io), float(tau_fast), float(tau_slow))
+        return cls("drawing", n_io, n_fast, n_slow, float(tau_io), float(tau_fast), float(tau_slow), bool(bias))
 
     @classmethod
     def seq2seq(
-        cls, n_in: int, n_fast: int, n_slow: int, tau_fast: float = 2.0, tau_slow: float = 64.0
+        cls,
+        n_in: int,
+        n_fast: int,
+        n_slow: int,
+        tau_fast: float = 2.0,
+        tau_slow: float = 64.0,
+        *,
+        bias: bool = True,
     ) -> MTRNNConfig:
         """Paper 2's form (eq. 4): inputs drive the fast layer, tanh, readout from the fast layer."""
-        return cls("seq2seq", n_in, n_fast, n_slow, 1.0, float(tau_fast), float(tau_slow))
+        return cls("seq2seq", n_in, n_fast, n_slow, 1.0, float(tau_fast), float(tau_slow), bool(bias))
 
     @property
     def n_in(self) -> int:
@@ -157,7 +167,7 @@ class MTRNN:
         cls = _core.NetworkF64 if self.dtype == np.float64 else _core.NetworkF32
         c = config
         self._net = cls(
-            c.preset, c.n_io, c.n_fast, c.n_slow, c.tau_io, c.tau_fast, c.tau_slow,
+            c.preset, c.n_io, c.n_fast, c.n_slow, c.tau_io, c.tau_fast, c.tau_slow, c.bias,
             int(n_sequences), self.seed, threads,
         )  # fmt: skip
         self.history_ = np.zeros(0)
@@ -375,21 +385,16 @@ class MTRNN:
         u0 = self._flat(self._u0(f0, s0, n=s))
         args = _optimizer_args(optimizer, 0.0, lr, betas, eps, clip)
         method, _, lr_u0, b1, b2, ep, cl = args
+        # One call: Adam's moments live in the core for the whole recognition.
         bar = _progress(n_iterations, "recognition", progress)
-        history: list[float] = []
-        remaining, loss = int(n_iterations), math.nan
-        chunk = n_iterations if bar is None else max(1, n_iterations // 20)
-        while True:
-            k = min(chunk, remaining)
-            u0, hist, loss = self._net.recognize(batch, u0, k, method, lr_u0, b1, b2, ep, cl, infer == "both", True)
-            history.extend(hist)
-            remaining -= k
+        try:
+            u0, history, loss = self._net.recognize(
+                batch, u0, int(n_iterations), method, lr_u0, b1, b2, ep, cl, infer == "both", True
+            )
+        finally:
             if bar is not None:
-                bar.update(k)
-            if remaining <= 0:
-                break
-        if bar is not None:
-            bar.close()
+                bar.update(n_iterations)
+                bar.close()
         u0 = np.asarray(u0).reshape(s, c.n_context)
         return Recognition(u0[:, : c.n_fast].copy(), u0[:, c.n_fast :].copy(), float(loss), np.asarray(history))
 

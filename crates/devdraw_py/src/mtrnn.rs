@@ -100,6 +100,7 @@ macro_rules! bind {
                 tau_io: f64,
                 tau_fast: f64,
                 tau_slow: f64,
+                use_bias: bool,
                 n_seq: usize,
                 seed: u64,
                 n_threads: usize,
@@ -112,6 +113,7 @@ macro_rules! bind {
                     tau_io,
                     tau_fast,
                     tau_slow,
+                    use_bias,
                 };
                 let inner = Network::new(config, n_seq, seed, n_threads).map_err(to_py)?;
                 Ok(Self { inner })

@@ -51,6 +51,8 @@ pub struct Config {
     pub tau_fast: f64,
     /// Time constant of the slow context.
     pub tau_slow: f64,
+    /// Learn biases (on by default); when off they stay 0.
+    pub use_bias: bool,
 }
 
 impl Config {
@@ -64,6 +66,7 @@ impl Config {
             tau_io: 2.0,
             tau_fast: 5.0,
             tau_slow: 70.0,
+            use_bias: true,
         }
     }
 
@@ -77,6 +80,7 @@ impl Config {
             tau_io: 1.0,
             tau_fast: 2.0,
             tau_slow: 64.0,
+            use_bias: true,
         }
     }
 

@@ -289,7 +289,9 @@ impl<T: Real> Chunk<T> {
                 T::one(),
                 Par::Seq,
             );
-            row_sums(&self.e[..el * steps], nr, gb);
+            if lay.config.use_bias {
+                row_sums(&self.e[..el * steps], nr, gb);
+            }
             for ((r0, nrows), (c0, ncols)) in lay.zero_blocks() {
                 for c in c0..c0 + ncols {
                     gw[c * nr + r0..c * nr + r0 + nrows].fill(T::zero());
@@ -308,7 +310,9 @@ impl<T: Real> Chunk<T> {
                 T::one(),
                 Par::Seq,
             );
-            row_sums(&self.dout, nx, &mut gbo[..nx]);
+            if lay.config.use_bias {
+                row_sums(&self.dout, nx, &mut gbo[..nx]);
+            }
         }
     }
 
