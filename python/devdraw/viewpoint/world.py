@@ -1,0 +1,595 @@
+"""Paper 2's world: contact physics (pymunk) in each phase's action plane, the neck PID, and one
+imitative interaction cycle with the robot's camera images.
+
+This is the only module of devdraw that imports pymunk. Each phase's contacts run in a vertical
+plane (see :mod:`devdraw.viewpoint.tasks`): the table top is a static segment, the toy a dynamic
+convex polygon (its silhouette in the plane) under gravity with friction, and each hand a
+kinematic circle that follows its designed path. While a hand is closed and touches the toy, a
+grasp holds it: a pivot joint and a gear joint (a weld, with a finite force so the table still
+wins) between the toy and a kinematic grip that follows the hands. A hand off the plane (passing
+around, |w| > 1.5 cm) does not collide.
+
+The neck PID turns the head so the toy's centroid (the centre of its bounding box) stays at the
+image centre: on the centroid's image offset, as horizontal and vertical angles, at 10 Hz,
+within HeadYaw's limits and HeadPitch's yaw-dependent limits (no integration while saturated).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pymunk
+
+from devdraw import nao
+from devdraw.errors import ConfigError, DivergenceError
+from devdraw.viewpoint import robot, tasks
+from devdraw.viewpoint.render import BlobShadow, Camera, Scene, render
+from devdraw.viewpoint.scene import (
+    ROBOT_WORKSPOT,
+    TABLE_CENTER,
+    TABLE_HEIGHT,
+    TABLE_RADIUS,
+    demonstrator_pose,
+    demonstrator_primitives,
+    demonstrator_workspot,
+    object_model,
+    object_primitives,
+    robot_arm_primitives,
+    rot_axis,
+    rot_z,
+    table_primitive,
+)
+from devdraw.viewpoint.tasks import PHASE_STEPS, PHASES, STEP_SECONDS, HandTrack, Plane, Silhouette
+
+__all__ = [
+    "PIDGains",
+    "CycleConfig",
+    "PhaseResult",
+    "simulate_phase",
+    "Cycle",
+    "simulate_cycle",
+    "cycle_seed",
+    "GRASP_NONE",
+    "GRASP_DEMONSTRATOR",
+    "GRASP_ROBOT",
+]
+
+GRASP_NONE, GRASP_DEMONSTRATOR, GRASP_ROBOT = 0, 1, 2
+"""Who holds the toy during a step."""
+
+_GRAVITY = 9.81
+_W_TOLERANCE = 0.015  # a hand farther than this from the plane does not touch the toy
+_GRASP_TOLERANCE = 0.005  # a closed hand this close to the toy's outline grips it
+_GRASP_FORCE = 30.0  # N, the weld's strength (the toys weigh 40 g and 80 g)
+_GRASP_TORQUE = 2.0  # N m
+_SAMPLES_PER_STEP = 4  # PID updates per recorded step (10 Hz at 400 ms)
+_REST_DEPTH = 1e-4  # m: how far a toy resting on the table sinks into it (half the collision slop)
+_HAND_MASS = 1.0  # kg: a hand is much heavier than a toy
+_HAND_FORCE = 40.0  # N: how hard a hand can be pulled along its path
+
+
+def _without_gravity(body: pymunk.Body, gravity: pymunk.Vec2d, damping: float, dt: float) -> None:
+    """A hand's velocity update: held up by its arm, it feels no gravity."""
+    pymunk.Body.update_velocity(body, (0.0, 0.0), damping, dt)
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """Neck PID gains on the angular image offset: ``kp`` 1/s, ``ki`` 1/s^2, ``kd`` (dimensionless);
+    ``max_speed`` rad/s limits each head joint's speed."""
+
+    kp: float = 6.0
+    ki: float = 2.0
+    kd: float = 0.1
+    max_speed: float = 2.0
+
+
+@dataclass(frozen=True)
+class CycleConfig:
+    """How a cycle is simulated.
+
+    ``phase_steps``: steps of (demonstration, pass_to_robot, imitation, pass_back);
+    ``step_seconds``: the recording period; ``substeps``: physics steps per recorded step;
+    ``noise_variance``: variance (rad^2) of the Gaussian noise added to every planned arm joint
+    at every step (the paper's augmentation, 1e-4); ``camera``: ``"bottom"`` (the mouth camera,
+    as in the paper) or ``"top"``; ``pid``: the neck's gains.
+    """
+
+    phase_steps: tuple[int, int, int, int] = PHASE_STEPS
+    step_seconds: float = STEP_SECONDS
+    substeps: int = 20
+    noise_variance: float = 1e-4
+    camera: str = "bottom"
+    pid: PIDGains = field(default_factory=PIDGains)
+
+    def __post_init__(self) -> None:
+        steps = tuple(int(s) for s in self.phase_steps)
+        if len(steps) != 4 or min(steps) < 4:
+            raise ConfigError(f"phase_steps must be four counts of at least 4 steps, got {self.phase_steps}")
+        object.__setattr__(self, "phase_steps", steps)
+        if not (self.step_seconds > 0 and np.isfinite(self.step_seconds)):
+            raise ConfigError(f"step_seconds must be positive, got {self.step_seconds}")
+        if int(self.substeps) < _SAMPLES_PER_STEP or int(self.substeps) % _SAMPLES_PER_STEP:
+            raise ConfigError(f"substeps must be a positive multiple of {_SAMPLES_PER_STEP}, got {self.substeps}")
+        if not (self.noise_variance >= 0 and np.isfinite(self.noise_variance)):
+            raise ConfigError(f"noise_variance must be >= 0, got {self.noise_variance}")
+        if self.camera not in robot.CAMERAS:
+            raise ConfigError(f"unknown camera {self.camera!r}; expected one of {robot.CAMERAS}")
+
+    @classmethod
+    def quick(cls, **overrides: object) -> CycleConfig:
+        """A short cycle (40 + 15 + 40 + 15 steps, the same motions four times faster) for tests."""
+        return cls(phase_steps=(40, 15, 40, 15), **overrides)  # type: ignore[arg-type]
+
+    @property
+    def total_steps(self) -> int:
+        """Steps in one cycle."""
+        return sum(self.phase_steps)
+
+    def to_dict(self) -> dict:
+        """A JSON-ready description."""
+        return {
+            "phase_steps": list(self.phase_steps),
+            "step_seconds": self.step_seconds,
+            "substeps": self.substeps,
+            "noise_variance": self.noise_variance,
+            "camera": self.camera,
+            "pid": {"kp": self.pid.kp, "ki": self.pid.ki, "kd": self.pid.kd, "max_speed": self.pid.max_speed},
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> CycleConfig:
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            phase_steps=tuple(d["phase_steps"]),  # type: ignore[arg-type]
+            step_seconds=float(d["step_seconds"]),
+            substeps=int(d["substeps"]),
+            noise_variance=float(d["noise_variance"]),
+            camera=str(d["camera"]),
+            pid=PIDGains(**d["pid"]),
+        )
+
+
+# --- contact physics in one plane -----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PhaseResult:
+    """The toy through one phase: ``poses`` (n * k + 1, 3) its origin (u, v) in metres and its tilt
+    in radians in the plane at every PID sample (k per step, the last is the phase's end);
+    ``grasped`` (n,) bool, whether the hands held it at the end of each step."""
+
+    poses: np.ndarray
+    grasped: np.ndarray
+
+
+def _table_span(plane: Plane) -> tuple[float, float]:
+    """Where the plane's line crosses the round table, as (u_min, u_max)."""
+    c = np.array([TABLE_CENTER[0], TABLE_CENTER[1]])
+    o = plane.origin[:2] - c
+    e = plane.e_u[:2]
+    b = o @ e
+    disc = b * b - (o @ o - TABLE_RADIUS**2)
+    if disc <= 0:
+        raise ConfigError("an action plane misses the table")
+    s = math.sqrt(disc)
+    return -b - s, -b + s
+
+
+def simulate_phase(
+    *,
+    silhouette: Silhouette,
+    mass: float,
+    plane: Plane,
+    start: tuple[float, float, float],
+    hands: list[HandTrack],
+    step_seconds: float,
+    substeps: int,
+    samples_per_step: int = _SAMPLES_PER_STEP,
+) -> PhaseResult:
+    """Simulate one phase's contacts in ``plane``.
+
+    ``silhouette``: the toy's outline in the plane (its frame); ``mass`` kg; ``start`` (u, v,
+    tilt) of the toy's origin; ``hands``: the hands of one actor (all must be closed and touching
+    to grip); ``substeps`` physics steps per recorded step of ``step_seconds``.
+    """
+    n = len(hands[0].closed)
+    if any(len(h.closed) != n for h in hands):
+        raise ConfigError("all hands of a phase need the same number of steps")
+    if substeps % samples_per_step:
+        raise ConfigError("substeps must be a multiple of samples_per_step")
+    dt = step_seconds / substeps
+    space = pymunk.Space()
+    space.gravity = (0.0, -_GRAVITY)
+    space.iterations = 20
+    space.collision_slop = 2e-4
+
+    u0, u1 = _table_span(plane)
+    table = pymunk.Segment(space.static_body, (u0, -0.005), (u1, -0.005), 0.005)
+    table.friction = 0.8
+    space.add(table)
+
+    body = pymunk.Body()
+    toy = pymunk.Poly(body, [tuple(p) for p in silhouette.hull])
+    toy.mass = mass
+    toy.friction = 0.7
+    v0 = float(start[1])
+    if v0 < -silhouette.bottom + 1e-3:  # on the table: start at its resting depth, not above it
+        v0 = -silhouette.bottom - _REST_DEPTH
+    body.position = (float(start[0]), v0)
+    body.angle = float(start[2])
+    space.add(body, toy)
+
+    # hand paths at every physics step, in plane coordinates
+    uvw = [plane.to_plane(h.positions) for h in hands]
+    frac = (np.arange(substeps) + 1.0) / substeps
+    targets = []
+    for c in uvw:
+        seg = c[:-1, None, :] + frac[None, :, None] * (c[1:] - c[:-1])[:, None, :]
+        targets.append(seg.reshape(-1, 3))
+    # each hand is a heavy body without gravity, pulled along its path by a force-limited pivot
+    # to a kinematic target (a squeeze against the table or the other hand stays bounded)
+    hand_bodies, hand_shapes, hand_targets = [], [], []
+    for h, c in zip(hands, uvw, strict=True):
+        target = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        target.position = (float(c[0, 0]), float(c[0, 1]))
+        hb = pymunk.Body(mass=_HAND_MASS, moment=float("inf"))
+        hb.position = target.position
+        hb.velocity_func = _without_gravity
+        hs = pymunk.Circle(hb, h.radius)
+        hs.friction = 1.0
+        drive = pymunk.PivotJoint(target, hb, (0.0, 0.0), (0.0, 0.0))
+        drive.max_force = _HAND_FORCE
+        drive.max_bias = 1.0
+        space.add(target, hb, hs, drive)
+        hand_bodies.append(hb)
+        hand_shapes.append(hs)
+        hand_targets.append(target)
+    grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    mean0 = np.mean([c[0, :2] for c in uvw], axis=0)
+    grip.position = (float(mean0[0]), float(mean0[1]))
+    space.add(grip)
+    mean_targets = np.mean(targets, axis=0)
+
+    no_touch = pymunk.ShapeFilter(mask=0)
+    free = pymunk.ShapeFilter()
+    held = pymunk.ShapeFilter(group=1)
+    filters = [None] * len(hands)
+    weld: list[pymunk.Constraint] = []
+    poses = np.empty((n * samples_per_step + 1, 3))
+    poses[0] = (body.position.x, body.position.y, body.angle)
+    grasped = np.zeros(n, dtype=bool)
+    every = substeps // samples_per_step
+    inv_dt = 1.0 / dt
+    i_sample = 1
+    for k in range(n):
+        closed = all(bool(h.closed[k]) for h in hands)
+        first_closed = closed and (k == 0 or not all(bool(h.closed[k - 1]) for h in hands))
+        if weld and not closed:
+            space.remove(*weld)
+            weld = []
+            toy.filter = free
+        for s in range(substeps):
+            j = k * substeps + s
+            for i, (tb, hs) in enumerate(zip(hand_targets, hand_shapes, strict=True)):
+                tx, ty, tw = targets[i][j]
+                p = tb.position
+                tb.velocity = ((tx - p.x) * inv_dt, (ty - p.y) * inv_dt)
+                want = held if weld else (free if abs(tw) < _W_TOLERANCE else no_touch)
+                if filters[i] is not want:
+                    hs.filter = want
+                    filters[i] = want
+            g = grip.position
+            grip.velocity = ((mean_targets[j, 0] - g.x) * inv_dt, (mean_targets[j, 1] - g.y) * inv_dt)
+            if first_closed and not weld:
+                touching = all(
+                    abs(targets[i][j][2]) < _W_TOLERANCE
+                    and toy.point_query(hb.position).distance <= hs.radius + _GRASP_TOLERANCE
+                    for i, (hb, hs) in enumerate(zip(hand_bodies, hand_shapes, strict=True))
+                )
+                if touching:
+                    pivot = pymunk.PivotJoint(grip, body, body.position)
+                    gear = pymunk.GearJoint(grip, body, body.angle - grip.angle, 1.0)
+                    pivot.max_force = _GRASP_FORCE
+                    gear.max_force = _GRASP_TORQUE
+                    weld = [pivot, gear]
+                    space.add(*weld)
+                    toy.filter = held
+                    for i, hs in enumerate(hand_shapes):
+                        hs.filter = held
+                        filters[i] = held
+            space.step(dt)
+            if (s + 1) % every == 0:
+                poses[i_sample] = (body.position.x, body.position.y, body.angle)
+                i_sample += 1
+        grasped[k] = bool(weld)
+    if not np.all(np.isfinite(poses)) or np.any(np.abs(poses[:, :2] - poses[0, :2]) > 1.0):
+        raise DivergenceError("the contact simulation diverged (the toy left the table)")
+    return PhaseResult(poses=poses, grasped=grasped)
+
+
+# --- the neck PID -----------------------------------------------------------------------------------
+
+
+class _Neck:
+    """Projects a point into the head camera and runs the PID, with plain floats (it runs often)."""
+
+    def __init__(self, camera: str, gains: PIDGains, dt: float) -> None:
+        offset = nao.BOTTOM_CAMERA_POSITION if camera == "bottom" else nao.TOP_CAMERA_POSITION
+        self.offset = tuple(float(x) for x in offset)
+        self.cam_pitch = float(nao.BOTTOM_CAMERA_PITCH if camera == "bottom" else nao.TOP_CAMERA_PITCH)
+        self.gains = gains
+        self.dt = dt
+        self.yaw = 0.0
+        self.pitch = 0.0
+        self.integral = [0.0, 0.0]
+        self.previous: list[float] | None = None
+
+    def angles(self, p: np.ndarray) -> tuple[float, float]:
+        """Horizontal and vertical angles (left and up positive) of a world point in the camera."""
+        x, y, z = float(p[0]), float(p[1]), float(p[2]) - nao.NECK_OFFSET_Z
+        cy, sy = math.cos(self.yaw), math.sin(self.yaw)
+        x, y = cy * x + sy * y, -sy * x + cy * y  # undo HeadYaw
+        cp, sp = math.cos(self.pitch), math.sin(self.pitch)
+        x, z = cp * x - sp * z, sp * x + cp * z  # undo HeadPitch (about y)
+        x, y, z = x - self.offset[0], y - self.offset[1], z - self.offset[2]
+        cc, sc = math.cos(self.cam_pitch), math.sin(self.cam_pitch)
+        x, z = cc * x - sc * z, sc * x + cc * z  # undo the camera's pitch
+        return math.atan2(y, x), math.atan2(z, x)
+
+    def update(self, target: np.ndarray) -> None:
+        """One PID step towards centring ``target`` (3,)."""
+        g = self.gains
+        e = self.angles(target)
+        d = [0.0, 0.0] if self.previous is None else [(e[i] - self.previous[i]) / self.dt for i in range(2)]
+        self.previous = [e[0], e[1]]
+        rate = []
+        for i in range(2):
+            r = g.kp * e[i] + g.ki * (self.integral[i] + e[i] * self.dt) + g.kd * d[i]
+            rate.append(max(-g.max_speed, min(g.max_speed, r)))
+        yaw = self.yaw + rate[0] * self.dt
+        pitch = self.pitch - rate[1] * self.dt  # the object above the centre: look up (pitch down)
+        cy, cp = robot.clamp_head(yaw, pitch)
+        if cy == yaw:
+            self.integral[0] += e[0] * self.dt
+        if cp == pitch:
+            self.integral[1] += e[1] * self.dt
+        self.yaw, self.pitch = cy, cp
+
+    def settle(self, target: np.ndarray, iterations: int = 200) -> None:
+        """Run the PID on a still target until it has settled; then forget its history."""
+        for _ in range(iterations):
+            self.update(target)
+        self.integral = [0.0, 0.0]
+        self.previous = None
+
+
+# --- one cycle -------------------------------------------------------------------------------------
+
+
+def cycle_seed(seed: int, object_name: str, action: str, position: float, recording: int) -> np.random.SeedSequence:
+    """The seed sequence of one recording: it depends on the combination, not on what else is built."""
+    from devdraw.viewpoint.scene import OBJECTS
+
+    return np.random.SeedSequence(
+        [int(seed), OBJECTS.index(object_name), tasks.ACTIONS.index(action), int(round(position * 1000)), int(recording)]
+    )
+
+
+@dataclass(frozen=True)
+class Cycle:
+    """One simulated imitative interaction cycle (T steps).
+
+    ``joints`` (T, 10) float64 radians in :data:`~devdraw.viewpoint.robot.JOINT_NAMES` order;
+    ``phases`` (T,) int8 index into :data:`~devdraw.viewpoint.tasks.PHASES`; ``images`` (T, 120,
+    160, 3) uint8 RGB from the head camera, or None if not rendered; ``object_positions`` (T, 3)
+    and ``object_rotations`` (T, 3, 3): the toy's origin (metres) and orientation;
+    ``object_pixels`` (T, 2): where its centroid appears in the image (u right, v down, pixels);
+    ``demonstrator_hands`` (T, 2, 3): the demonstrator's right and left hands (metres);
+    ``grasped`` (T,) int8: GRASP_NONE, GRASP_DEMONSTRATOR or GRASP_ROBOT.
+    """
+
+    object: str
+    action: str
+    position: float
+    recording: int
+    seed: int
+    config: CycleConfig
+    joints: np.ndarray
+    phases: np.ndarray
+    object_positions: np.ndarray
+    object_rotations: np.ndarray
+    object_pixels: np.ndarray
+    demonstrator_hands: np.ndarray
+    grasped: np.ndarray
+    images: np.ndarray | None
+
+    def __len__(self) -> int:
+        return len(self.joints)
+
+    def camera(self, k: int) -> Camera:
+        """The head camera at step ``k``."""
+        pose = robot.camera_pose(float(self.joints[k, 0]), float(self.joints[k, 1]), camera=self.config.camera)
+        w, h = nao.CAMERA_RESOLUTION
+        return Camera(pose.position, pose.rotation, int(w), int(h), nao.CAMERA_HFOV, nao.CAMERA_VFOV)
+
+    def scene(self, k: int) -> Scene:
+        """Everything in the room at step ``k``, as renderer primitives."""
+        model = object_model(self.object)
+        prims = [table_primitive()]
+        prims += object_primitives(model, self.object_positions[k], self.object_rotations[k])
+        pose = demonstrator_pose(self.position, self.demonstrator_hands[k, 0], self.demonstrator_hands[k, 1])
+        prims += demonstrator_primitives(pose)
+        arms = np.stack(
+            [robot.arm_points(self.joints[k, robot.ARM_JOINTS[s]], s) for s in ("left", "right")]
+        )
+        prims += robot_arm_primitives(arms)
+        height = max(float(self.object_positions[k, 2]) - model.half_height - TABLE_HEIGHT, 0.0)
+        shadows = [
+            BlobShadow(tuple(self.object_positions[k, :2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height)),
+            BlobShadow(tuple(self.demonstrator_hands[k, 0, :2]), 0.05, 0.25),
+        ]
+        return Scene(primitives=prims, shadows=shadows)
+
+    def render(self, k: int, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+        """Render step ``k`` (see :func:`devdraw.viewpoint.render.render`)."""
+        return render(self.scene(k), self.camera(k), return_labels=return_labels)
+
+
+def _tilted(plane: Plane, tilt: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Rotations (N, 3, 3): a toy turned by ``yaw`` (N,) about the vertical, then tilted by
+    ``tilt`` (N,) in the plane."""
+    n = plane.normal
+    return np.stack([rot_axis(n, float(t)) @ rot_z(float(y)) for t, y in zip(tilt, yaw, strict=True)])
+
+
+def _blend_yaw(a: float, b: float, s: np.ndarray) -> np.ndarray:
+    d = (b - a + np.pi) % (2.0 * np.pi) - np.pi  # the shorter way round
+    return a + s * d
+
+
+def simulate_cycle(
+    object: str,
+    action: str,
+    position: float,
+    *,
+    recording: int = 0,
+    seed: int = 0,
+    config: CycleConfig | None = None,
+    render_images: bool = True,
+) -> Cycle:
+    """Simulate one imitative interaction cycle.
+
+    ``object`` ("chick" | "watering-can"), ``action`` ("move-side" | "move-up"), ``position``:
+    the positional relation in degrees, [0, 360); ``recording``: which of the repeated recordings
+    (each draws its own arm noise); ``seed``: the base seed. Same arguments, same cycle, bit for
+    bit. ``render_images=False`` skips the camera images (``images`` is None).
+    """
+    object_name = tasks.parse_object(object)
+    action = tasks.parse_action(action)
+    theta = tasks.parse_position(position)
+    cfg = config if config is not None else CycleConfig()
+    if int(recording) < 0:
+        raise ConfigError(f"recording must be >= 0, got {recording}")
+    rng = np.random.default_rng(cycle_seed(seed, object_name, action, theta, int(recording)))
+    model = object_model(object_name)
+    n_demo, n_pass, n_imit, n_back = cfg.phase_steps
+    total = cfg.total_steps
+    k = _SAMPLES_PER_STEP
+
+    # the robot's arms: the designed trajectories plus the augmentation noise
+    plan = tasks.robot_plan(object_name, action, cfg.phase_steps)
+    arms = plan.arms + rng.normal(0.0, math.sqrt(cfg.noise_variance), size=plan.arms.shape)
+    lim = robot.joint_limits()[2:]
+    arms = np.clip(arms, lim[:, 0], lim[:, 1])
+    arms[-1] = plan.arms[-1]  # the state after the cycle is not recorded
+    hands_robot = np.stack(
+        [robot.arm_points(arms[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3] for s in ("left", "right")],
+        axis=1,
+    )  # (T + 1, 2, 3)
+
+    rest_right, rest_left = tasks.demonstrator_rest(theta)
+    yaw_demo = tasks.object_yaw_demonstration(theta)
+    yaw_robot = tasks.OBJECT_YAW_ROBOT
+    positions, rotations, grasped, right_hand = [], [], [], []
+
+    def run(plane: Plane, sil: Silhouette, start_xyz: np.ndarray, tracks: list[HandTrack], yaw: np.ndarray, who: int) -> np.ndarray:
+        start = plane.to_plane(start_xyz)
+        res = simulate_phase(
+            silhouette=sil,
+            mass=model.mass,
+            plane=plane,
+            start=(float(start[0]), max(float(start[1]), -sil.bottom), 0.0),
+            hands=tracks,
+            step_seconds=cfg.step_seconds,
+            substeps=cfg.substeps,
+        )
+        positions.append(plane.to_world(res.poses[:-1, :2]))
+        rotations.append(_tilted(plane, res.poses[:-1, 2], yaw[:-1]))
+        grasped.append(np.where(res.grasped, who, GRASP_NONE).astype(np.int8))
+        return plane.to_world(res.poses[-1, :2])
+
+    # (i) demonstration
+    plane, track = tasks.demonstration_track(model, action, theta, n_demo)
+    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
+    start = plane.to_world(np.array([0.0, -sil.bottom]))
+    end = run(plane, sil, start, [track], np.full(n_demo * k + 1, yaw_demo), GRASP_DEMONSTRATOR)
+    right_hand.append(track.positions[:-1])
+
+    # (ii) the demonstrator passes the toy to the robot's spot
+    plane, track, carry = tasks.pass_track(model, end, ROBOT_WORKSPOT, yaw_demo, rest_right, n_pass)
+    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
+    yaw = _blend_yaw(yaw_demo, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
+    end = run(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
+    right_hand.append(track.positions[:-1])
+
+    # (iii) the robot imitates with both hands, in its own plane through the toy
+    plane = Plane(origin=np.array([end[0], end[1], TABLE_HEIGHT]), e_u=np.array([0.0, 1.0, 0.0]))
+    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
+    s0 = n_demo + n_pass
+    robot_tracks = [
+        HandTrack(hands_robot[s0 : s0 + n_imit + 1, i], plan.closed, tasks.ROBOT_HAND_RADIUS) for i in range(2)
+    ]
+    end = run(plane, sil, end, robot_tracks, np.full(n_imit * k + 1, yaw_robot), GRASP_ROBOT)
+    right_hand.append(np.repeat(rest_right[None], n_imit, axis=0))
+
+    # (iv) the demonstrator takes it back to their spot
+    spot = demonstrator_workspot(theta)
+    plane, track, carry = tasks.pass_track(model, end, spot, yaw_robot, rest_right, n_back)
+    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
+    yaw = _blend_yaw(yaw_robot, yaw_demo, np.interp(np.arange(n_back * k + 1) / k, np.arange(n_back + 1), carry))
+    run(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
+    right_hand.append(track.positions[:-1])
+
+    pos_samples = np.concatenate(positions)  # (T * k, 3)
+    rot_samples = np.concatenate(rotations)
+    centroid = pos_samples  # the toy's origin is the centre of its bounding box
+
+    # the neck follows the toy
+    neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
+    neck.settle(centroid[0])
+    head = np.empty((total, 2))
+    for i in range(total * k):
+        if i % k == 0:
+            head[i // k] = (neck.yaw, neck.pitch)
+        neck.update(centroid[i])
+
+    joints = np.concatenate([head, arms[:total]], axis=1)
+    phases = np.repeat(np.arange(4, dtype=np.int8), cfg.phase_steps)
+    obj_pos = pos_samples[::k]
+    obj_rot = rot_samples[::k]
+    left = np.repeat(rest_left[None], total, axis=0)
+    dem_hands = np.stack([np.concatenate(right_hand), left], axis=1)
+    pixels = np.empty((total, 2))
+    w, h = nao.CAMERA_RESOLUTION
+    fx = 0.5 * w / math.tan(0.5 * nao.CAMERA_HFOV)
+    fy = 0.5 * h / math.tan(0.5 * nao.CAMERA_VFOV)
+    for i in range(total):
+        neck.yaw, neck.pitch = head[i]
+        a_h, a_v = neck.angles(obj_pos[i])
+        pixels[i] = (0.5 * w - fx * math.tan(a_h), 0.5 * h - fy * math.tan(a_v))
+    cycle = Cycle(
+        object=object_name,
+        action=action,
+        position=theta,
+        recording=int(recording),
+        seed=int(seed),
+        config=cfg,
+        joints=joints,
+        phases=phases,
+        object_positions=obj_pos,
+        object_rotations=obj_rot,
+        object_pixels=pixels,
+        demonstrator_hands=dem_hands,
+        grasped=np.concatenate(grasped),
+        images=None,
+    )
+    if render_images:
+        images = np.empty((total, int(h), int(w), 3), dtype=np.uint8)
+        for i in range(total):
+            images[i] = cycle.render(i)
+        cycle = dataclasses.replace(cycle, images=images)
+    return cycle
