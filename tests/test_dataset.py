@@ -67,7 +67,7 @@ def test_iterating_frames_in_batches(small: ViewpointDataset) -> None:
 
 
 def test_same_seed_same_bytes_and_other_seeds_differ(small: ViewpointDataset, tmp_path) -> None:
-    again = build_dataset(tmp_path / "again", seed=7, **SMALL)
+    again = build_dataset(tmp_path / "again", seed=7, workers=2, **SMALL)  # in two processes
     for name in ("images", "joints", "object_positions", "grasped"):
         np.testing.assert_array_equal(again._arrays[name], small._arrays[name])
     other = build_dataset(tmp_path / "other", seed=8, **{**SMALL, "recordings": 1, "positions": (150.0,)})

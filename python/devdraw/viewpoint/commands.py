@@ -93,6 +93,13 @@ def _world(args: argparse.Namespace) -> int:
               f"centroid off centre by {off.mean():4.1f} px on average")
     with viz.viewer_from_arg(args.rerun, application_id="devdraw_world") as viewer:
         log_cycle(viewer, cycle)
+        if viewer.mode == "serve":
+            print("serving the recording; press Ctrl-C to stop")
+            try:
+                while True:
+                    time.sleep(1.0)
+            except KeyboardInterrupt:
+                pass
     if args.sheet:
         from devdraw.viewpoint.figures import contact_sheet
 

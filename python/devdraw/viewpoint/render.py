@@ -40,6 +40,7 @@ LABEL_BACKGROUND = 0
 """The label of pixels that see no primitive (floor or backdrop)."""
 
 _NEAR = 1e-3
+_FAR = 1e4  # stands in for "no hit" where arithmetic needs a finite distance
 _LIGHT = np.array([-0.35, 0.45, 1.0]) / np.linalg.norm([-0.35, 0.45, 1.0])
 
 
@@ -192,66 +193,112 @@ def _camera_rays(width: int, height: int, hfov: float, vfov: float) -> tuple[np.
     return unit, fwd
 
 
-def _sphere_extent(cam: Camera, c: np.ndarray, radius: float) -> tuple[float, float, float, float]:
-    """Pixel bounds (u_lo, u_hi, v_lo, v_hi), not clipped to the image, of the projection of a
-    sphere given in camera coordinates ``c`` (forward, left, up) that lies in front of the camera."""
-    x, y, z = float(c[0]), float(c[1]), float(c[2])
-    fx, fy = cam.focal
-    out = []
-    for lat, f, n in ((y, fx, cam.width), (z, fy, cam.height)):
-        # the planes through the optical centre that hold the other image axis and touch the sphere
-        alpha = math.atan2(lat, x)
-        beta = math.asin(min(radius / math.hypot(x, lat), 1.0))
-        out += [0.5 * n - f * math.tan(alpha + beta), 0.5 * n - f * math.tan(alpha - beta)]
-    return out[0], out[1], out[2], out[3]
+# --- screen bounds (plain floats: these run once per primitive and frame) -----------------------
+
+Vec = tuple[float, float, float]
 
 
-def _clamp_rect(cam: Camera, e: tuple[float, float, float, float]) -> tuple[int, int, int, int] | None:
-    u0, u1 = max(int(math.floor(e[0])), 0), min(int(math.ceil(e[1])) + 1, cam.width)
-    v0, v1 = max(int(math.floor(e[2])), 0), min(int(math.ceil(e[3])) + 1, cam.height)
-    return (u0, u1, v0, v1) if (u1 > u0 and v1 > v0) else None
+def _v(x: object) -> Vec:
+    a, b, c = np.asarray(x, dtype=np.float64).tolist()
+    return a, b, c
 
 
-def _sphere_rect(cam: Camera, c: np.ndarray, radius: float) -> tuple[int, int, int, int] | None:
-    """Pixel rectangle (u0, u1, v0, v1) holding the projection of a sphere given in camera
-    coordinates ``c``, or None if it is out of view (the whole image if it reaches the camera)."""
-    if c[0] + radius <= _NEAR:
-        return None
-    if c[0] - radius <= _NEAR:
-        return 0, cam.width, 0, cam.height
-    return _clamp_rect(cam, _sphere_extent(cam, c, radius))
+def _dot3(a: Vec, b: Vec) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _ellipsoid_extent(cam: Camera, c: np.ndarray, a_mat: np.ndarray) -> tuple[float, float, float, float] | None:
-    """Exact pixel bounds of the image of the ellipsoid {c + A s : |s| <= 1} (camera coordinates),
-    or None unless it lies wholly in front of the camera.
+class _View:
+    """The camera as plain floats: position, axes (forward, left, up), focal lengths, size."""
 
-    A plane through the optical centre, y = k x (or z = k x), touches the ellipsoid where
-    (c_y - k c_x)^2 = n^T A A^T n with n = (-k, 1, 0): a quadratic in the slope k.
+    def __init__(self, cam: Camera) -> None:
+        self.pos = _v(cam.position)
+        r = np.asarray(cam.rotation, dtype=np.float64)
+        self.axes = (_v(r[:, 0]), _v(r[:, 1]), _v(r[:, 2]))
+        self.fx, self.fy = cam.focal
+        self.width, self.height = cam.width, cam.height
+
+    def to_cam(self, p: Vec) -> Vec:
+        d = (p[0] - self.pos[0], p[1] - self.pos[1], p[2] - self.pos[2])
+        return _dot3(d, self.axes[0]), _dot3(d, self.axes[1]), _dot3(d, self.axes[2])
+
+    def dir_to_cam(self, v: Vec) -> Vec:
+        return _dot3(v, self.axes[0]), _dot3(v, self.axes[1]), _dot3(v, self.axes[2])
+
+    def clamp(self, e: tuple[float, float, float, float]) -> tuple[int, int, int, int] | None:
+        u0, u1 = max(int(math.floor(e[0])), 0), min(int(math.ceil(e[1])) + 1, self.width)
+        v0, v1 = max(int(math.floor(e[2])), 0), min(int(math.ceil(e[3])) + 1, self.height)
+        return (u0, u1, v0, v1) if (u1 > u0 and v1 > v0) else None
+
+    def sphere_extent(self, c: Vec, radius: float) -> tuple[float, float, float, float]:
+        """Pixel bounds (u_lo, u_hi, v_lo, v_hi), unclipped, of a sphere in camera coordinates
+        lying in front of the camera: the planes through the optical centre that hold the other
+        image axis and touch the sphere."""
+        x = c[0]
+        out = []
+        for lat, f, n in ((c[1], self.fx, self.width), (c[2], self.fy, self.height)):
+            alpha = math.atan2(lat, x)
+            beta = math.asin(min(radius / math.hypot(x, lat), 1.0))
+            out += [0.5 * n - f * math.tan(alpha + beta), 0.5 * n - f * math.tan(alpha - beta)]
+        return out[0], out[1], out[2], out[3]
+
+    def sphere_rect(self, c: Vec, radius: float) -> tuple[int, int, int, int] | None:
+        """Pixel rectangle (u0, u1, v0, v1) holding a sphere in camera coordinates, or None if
+        it is out of view (the whole image if it reaches the camera)."""
+        if c[0] + radius <= _NEAR:
+            return None
+        if c[0] - radius <= _NEAR:
+            return 0, self.width, 0, self.height
+        return self.clamp(self.sphere_extent(c, radius))
+
+    def in_view(self, c: Vec, radius: float) -> bool:
+        """A cheap test: could a sphere in camera coordinates be seen at all?"""
+        if c[0] + radius <= _NEAR:
+            return False
+        if c[0] - radius <= _NEAR:
+            return True
+        return self.sphere_rect(c, radius) is not None
+
+
+def _ellipsoid_rect(view: _View, p: Ellipsoid) -> tuple[int, int, int, int] | None:
+    """Exact pixel bounds of an ellipsoid's image.
+
+    A plane through the optical centre, y = k x (or z = k x), touches the ellipsoid {c + A s :
+    |s| <= 1} (camera coordinates) where (c_y - k c_x)^2 = n^T A A^T n with n = (-k, 1, 0): a
+    quadratic in the slope k.
     """
-    sm = a_mat @ a_mat.T
-    cx = float(c[0])
-    qa = cx * cx - float(sm[0, 0])
-    if cx <= 0.0 or qa <= 1e-12:
+    c = view.to_cam(_v(p.center))
+    half = _v(p.half_sizes)
+    rmax = max(half)
+    if not view.in_view(c, rmax):
         return None
-    fx, fy = cam.focal
+    rot = np.asarray(p.rotation, dtype=np.float64)
+    cols = [view.dir_to_cam(_v(rot[:, j])) for j in range(3)]
+    # A = C^T R diag(half): column j is half_j times the camera-frame axis j
+    a_cols = [(cols[j][0] * half[j], cols[j][1] * half[j], cols[j][2] * half[j]) for j in range(3)]
+
+    def s(i: int, k: int) -> float:
+        return a_cols[0][i] * a_cols[0][k] + a_cols[1][i] * a_cols[1][k] + a_cols[2][i] * a_cols[2][k]
+
+    cx = c[0]
+    qa = cx * cx - s(0, 0)
+    if cx <= 0.0 or qa <= 1e-12:
+        return view.sphere_rect(c, rmax)
     out = []
-    for i, f, n in ((1, fx, cam.width), (2, fy, cam.height)):
-        ci = float(c[i])
-        qb = cx * ci - float(sm[0, i])
-        qc = ci * ci - float(sm[i, i])
+    for i, f, n in ((1, view.fx, view.width), (2, view.fy, view.height)):
+        qb = cx * c[i] - s(0, i)
+        qc = c[i] * c[i] - s(i, i)
         root = math.sqrt(max(qb * qb - qa * qc, 0.0))
-        k_lo, k_hi = (qb - root) / qa, (qb + root) / qa
-        out += [0.5 * n - f * k_hi, 0.5 * n - f * k_lo]
-    return out[0], out[1], out[2], out[3]
+        out += [0.5 * n - f * (qb + root) / qa, 0.5 * n - f * (qb - root) / qa]
+    return view.clamp((out[0], out[1], out[2], out[3]))
 
 
-def _prepare(p: Primitive, cam: Camera) -> tuple[Primitive, tuple[int, int, int, int]] | None:
+def _prepare(p: Primitive, view: _View) -> tuple[Primitive, tuple[int, int, int, int]] | None:
     """The primitive clipped to what can be in front of the camera, and its pixel rectangle."""
-    to_cam = cam.rotation
-    if isinstance(p, Capsule | Cylinder):
-        a, b = np.asarray(p.a, dtype=np.float64), np.asarray(p.b, dtype=np.float64)
-        ca, cb = (a - cam.position) @ to_cam, (b - cam.position) @ to_cam
+    if isinstance(p, Ellipsoid):
+        rect = _ellipsoid_rect(view, p)
+    elif isinstance(p, Capsule | Cylinder):
+        a, b = _v(p.a), _v(p.b)
+        ca, cb = view.to_cam(a), view.to_cam(b)
         r = float(p.radius)
         # a capsule is the hull of its end spheres, and so is its image (a cylinder lies inside
         # that capsule); a capsule reaching behind the camera is cut off there
@@ -260,56 +307,62 @@ def _prepare(p: Primitive, cam: Camera) -> tuple[Primitive, tuple[int, int, int,
             return None
         if ca[0] < margin or cb[0] < margin:
             if isinstance(p, Cylinder):
-                return p, (0, cam.width, 0, cam.height)
+                return p, (0, view.width, 0, view.height)
             s = (margin - ca[0]) / (cb[0] - ca[0])
-            cut = a + s * (b - a)
-            p = Capsule(cut, b, r, p.color, p.label) if ca[0] < margin else Capsule(a, cut, r, p.color, p.label)
-            ca, cb = (p.a - cam.position) @ to_cam, (p.b - cam.position) @ to_cam
-        ea, eb = _sphere_extent(cam, ca, r), _sphere_extent(cam, cb, r)
-        rect = _clamp_rect(cam, (min(ea[0], eb[0]), max(ea[1], eb[1]), min(ea[2], eb[2]), max(ea[3], eb[3])))
+            cut = np.array([a[k] + s * (b[k] - a[k]) for k in range(3)])
+            p = Capsule(cut, p.b, r, p.color, p.label) if ca[0] < margin else Capsule(p.a, cut, r, p.color, p.label)
+            ca, cb = view.to_cam(_v(p.a)), view.to_cam(_v(p.b))
+        ea, eb = view.sphere_extent(ca, r), view.sphere_extent(cb, r)
+        rect = view.clamp((min(ea[0], eb[0]), max(ea[1], eb[1]), min(ea[2], eb[2]), max(ea[3], eb[3])))
     elif isinstance(p, Disk):
-        rect = _sphere_rect(cam, (np.asarray(p.center) - cam.position) @ to_cam, float(p.radius))
-    elif isinstance(p, Ellipsoid):
-        c = (np.asarray(p.center) - cam.position) @ to_cam
-        e = _ellipsoid_extent(cam, c, to_cam.T @ np.asarray(p.rotation) * np.asarray(p.half_sizes))
-        rect = _clamp_rect(cam, e) if e is not None else _sphere_rect(cam, c, float(np.max(p.half_sizes)))
+        rect = view.sphere_rect(view.to_cam(_v(p.center)), float(p.radius))
     else:
+        half = np.asarray(p.half_sizes, dtype=np.float64)
+        c = view.to_cam(_v(p.center))
+        if not view.in_view(c, float(np.linalg.norm(half))):
+            return None
         signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=np.float64)
-        corners = np.asarray(p.center) + (signs * np.asarray(p.half_sizes)) @ np.asarray(p.rotation).T
-        cc = (corners - cam.position) @ to_cam
+        corners = np.asarray(p.center) + (signs * half) @ np.asarray(p.rotation).T
+        cc = (corners - np.asarray(view.pos)) @ np.asarray(view.axes).T
         if np.all(cc[:, 0] > _NEAR):
-            fx, fy = cam.focal
-            u = 0.5 * cam.width - fx * cc[:, 1] / cc[:, 0]
-            v = 0.5 * cam.height - fy * cc[:, 2] / cc[:, 0]
-            rect = _clamp_rect(cam, (float(u.min()), float(u.max()), float(v.min()), float(v.max())))
+            u = 0.5 * view.width - view.fx * cc[:, 1] / cc[:, 0]
+            v = 0.5 * view.height - view.fy * cc[:, 2] / cc[:, 0]
+            rect = view.clamp((float(u.min()), float(u.max()), float(v.min()), float(v.max())))
         else:
-            rect = _sphere_rect(cam, (np.asarray(p.center) - cam.position) @ to_cam, float(np.linalg.norm(p.half_sizes)))
+            rect = view.sphere_rect(c, float(np.linalg.norm(half)))
     return None if rect is None else (p, rect)
 
 
+# --- surfaces -----------------------------------------------------------------------------------
+#
 # Ray directions travel as tuples of three float32 arrays (x, y, z components): numpy runs
 # fastest on long contiguous loops, not on a trailing axis of length 3. Geometry constants enter
 # as Python floats so that the arithmetic stays in float32.
+#
+# Each surface function takes a primitive, the camera position and the rays of its rectangle and
+# returns (t, light): t the distance to the nearest hit along each unit ray (inf for a miss), and
+# light(sel, t_sel) the shading intensity at the selected rays (sel = (iy, ix) into the rectangle,
+# or None for all of it) from quantities the hit test already has.
+
 Rays = tuple[np.ndarray, np.ndarray, np.ndarray]
-Vec = tuple[float, float, float]
+Sel = tuple[np.ndarray, np.ndarray] | None
+_AMBIENT, _DIFFUSE, _FACING = 0.30, 0.55, 0.20
 
 
-def _v(x: np.ndarray) -> Vec:
-    a, b, c = np.asarray(x, dtype=np.float64).tolist()
-    return a, b, c
+def _pick(x: np.ndarray, sel: Sel) -> np.ndarray:
+    return x if sel is None else x[sel]
+
+
+def _where(cond: np.ndarray, a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
+    """``np.where(cond, a, b)`` in float32; a masked copy is several times faster for the
+    region-shaped masks of a rendering."""
+    out = np.full(cond.shape, b, dtype=np.float32) if np.ndim(b) == 0 else np.array(b, dtype=np.float32)
+    np.copyto(out, a, where=cond)
+    return out
 
 
 def _dot(d: Rays, v: Vec) -> np.ndarray:
     return d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
-
-
-def _from_local(n: Rays, rot: np.ndarray) -> Rays:
-    r = np.asarray(rot, dtype=np.float64).tolist()
-    return (
-        n[0] * r[0][0] + n[1] * r[0][1] + n[2] * r[0][2],
-        n[0] * r[1][0] + n[1] * r[1][1] + n[2] * r[1][2],
-        n[0] * r[2][0] + n[1] * r[2][1] + n[2] * r[2][2],
-    )
 
 
 def _columns(rot: np.ndarray) -> tuple[Vec, Vec, Vec]:
@@ -317,203 +370,191 @@ def _columns(rot: np.ndarray) -> tuple[Vec, Vec, Vec]:
     return _v(r[:, 0]), _v(r[:, 1]), _v(r[:, 2])
 
 
-# Each primitive has a ray-distance function (the nearest hit along each unit ray, inf for a
-# miss) and a normal function (the outward normal at given surface points, not normalised;
-# None when it is straight up everywhere).
+def _light(n_dot_l: np.ndarray | float, n_dot_view: np.ndarray) -> np.ndarray:
+    """Ambient + Lambert under the fixed light + a little light from the camera, from the unit
+    normal's products with the light direction and with the direction towards the camera."""
+    return _AMBIENT + _DIFFUSE * np.maximum(n_dot_l, 0.0) + _FACING * np.maximum(n_dot_view, 0.0)
 
 
-def _t_ellipsoid(p: Ellipsoid, o: np.ndarray, d: Rays) -> np.ndarray:
+_LIGHT_V = _v(_LIGHT)
+
+
+def _ellipsoid(p: Ellipsoid, o: Vec, d: Rays):  # noqa: ANN202
     rot = np.asarray(p.rotation, dtype=np.float64)
-    inv_a = 1.0 / np.asarray(p.half_sizes, dtype=np.float64)
-    oc = (rot.T @ (o - p.center)) * inv_a
-    m = rot * inv_a  # columns scaled: world direction -> scaled local coordinates
-    c0, c1, c2 = _columns(m)
-    dl = (_dot(d, c0), _dot(d, c1), _dot(d, c2))
+    inv_a = (1.0 / np.asarray(p.half_sizes, dtype=np.float64)).tolist()
+    rel = (o[0] - float(p.center[0]), o[1] - float(p.center[1]), o[2] - float(p.center[2]))
+    cols = _columns(rot)
+    oc = [_dot3(rel, cols[k]) * inv_a[k] for k in range(3)]
+    dl = [_dot(d, cols[k]) * inv_a[k] for k in range(3)]  # ray directions in the unit-sphere frame
     qa = dl[0] * dl[0] + dl[1] * dl[1] + dl[2] * dl[2]
-    qb = _dot(dl, _v(oc))
-    disc = qb * qb - qa * (float(oc @ oc) - 1.0)
+    qb = dl[0] * oc[0] + dl[1] * oc[1] + dl[2] * oc[2]
+    disc = qb * qb - qa * (oc[0] ** 2 + oc[1] ** 2 + oc[2] ** 2 - 1.0)
     t = (-qb - np.sqrt(np.maximum(disc, 0.0))) / qa
-    return np.where((disc >= 0.0) & (t > _NEAR), t, np.inf)
+    t = _where((disc >= 0.0) & (t > _NEAR), t, np.inf)
+    # the normal is R g with g = s / a, s the hit on the unit sphere; n.L = g . R^T L, n.d = s . dl
+    l_loc = [_dot3(_LIGHT_V, cols[k]) for k in range(3)]
+
+    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
+        dls = [_pick(x, sel) for x in dl]
+        sv = [oc[k] + ts * dls[k] for k in range(3)]
+        g = [sv[k] * inv_a[k] for k in range(3)]
+        inv = 1.0 / np.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+        n_l = (g[0] * l_loc[0] + g[1] * l_loc[1] + g[2] * l_loc[2]) * inv
+        n_v = -(sv[0] * dls[0] + sv[1] * dls[1] + sv[2] * dls[2]) * inv
+        return _light(n_l, n_v)
+
+    return t, light
 
 
-def _n_ellipsoid(p: Ellipsoid, x: Rays) -> Rays:
-    rot = np.asarray(p.rotation, dtype=np.float64)
-    inv_a2 = (1.0 / np.asarray(p.half_sizes, dtype=np.float64) ** 2).tolist()
-    cx, cy, cz = _v(p.center)
-    rel = (x[0] - cx, x[1] - cy, x[2] - cz)
-    cols = _columns(rot)
-    local = (_dot(rel, cols[0]) * inv_a2[0], _dot(rel, cols[1]) * inv_a2[1], _dot(rel, cols[2]) * inv_a2[2])
-    return _from_local(local, rot)
-
-
-def _t_box(p: Box, o: np.ndarray, d: Rays) -> np.ndarray:
-    rot = np.asarray(p.rotation, dtype=np.float64)
-    a = np.asarray(p.half_sizes, dtype=np.float64).tolist()
-    ol = (rot.T @ (o - p.center)).tolist()
-    cols = _columns(rot)
+def _box(p: Box, o: Vec, d: Rays):  # noqa: ANN202
+    cols = _columns(p.rotation)
+    a = _v(p.half_sizes)
+    rel = (o[0] - float(p.center[0]), o[1] - float(p.center[1]), o[2] - float(p.center[2]))
+    ol = [_dot3(rel, cols[k]) for k in range(3)]
+    dl = [_dot(d, cols[k]) for k in range(3)]
     tnear: np.ndarray | float = -np.inf
     tfar: np.ndarray | float = np.inf
+    axis = None
     for k in range(3):
-        dk = _dot(d, cols[k])
-        inv = 1.0 / np.where(np.abs(dk) < 1e-12, 1e-12, dk)
+        inv = 1.0 / _where(np.abs(dl[k]) < 1e-12, 1e-12, dl[k])
         t1 = (-a[k] - ol[k]) * inv
         t2 = (a[k] - ol[k]) * inv
-        tnear = np.maximum(tnear, np.minimum(t1, t2))
+        tn = np.minimum(t1, t2)
+        axis = np.zeros(tn.shape, dtype=np.float32) if axis is None else _where(tn > tnear, float(k), axis)
+        tnear = np.maximum(tnear, tn)
         tfar = np.minimum(tfar, np.maximum(t1, t2))
-    return np.where((tnear <= tfar) & (tnear > _NEAR), tnear, np.inf)
+    t = _where((tnear <= tfar) & (tnear > _NEAR), tnear, np.inf)
+    l_loc = [_dot3(_LIGHT_V, cols[k]) for k in range(3)]
+
+    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
+        # the face entered on axis k faces against the ray: n = -sign(dl_k) R e_k
+        ax = _pick(axis, sel)
+        out = None
+        for k in range(3):
+            dk = _pick(dl[k], sel)
+            lk = _light(-np.sign(dk) * l_loc[k], np.abs(dk))
+            out = lk if out is None else _where(ax == k, lk, out)
+        return out
+
+    return t, light
 
 
-def _n_box(p: Box, x: Rays) -> Rays:
-    rot = np.asarray(p.rotation, dtype=np.float64)
-    a = np.asarray(p.half_sizes, dtype=np.float64).tolist()
-    cx, cy, cz = _v(p.center)
-    rel = (x[0] - cx, x[1] - cy, x[2] - cz)
-    cols = _columns(rot)
-    local = [_dot(rel, cols[k]) * (1.0 / a[k]) for k in range(3)]
-    axis = np.argmax(np.abs(np.stack(local)), axis=0)
-    n = tuple(np.where(axis == k, np.sign(local[k]), 0.0).astype(np.float32) for k in range(3))
-    return _from_local(n, rot)
-
-
-def _t_capsule(p: Capsule, o: np.ndarray, d: Rays) -> np.ndarray:
-    a, b, r = np.asarray(p.a, dtype=np.float64), np.asarray(p.b, dtype=np.float64), float(p.radius)
-    ba = b - a
-    oa = o - a
-    ob = o - b
-    baba = float(ba @ ba)
-    baoa = float(ba @ oa)
-    oaoa = float(oa @ oa)
-    obob = float(ob @ ob)
-    bard = _dot(d, _v(ba))
-    rdoa = _dot(d, _v(oa))
+def _capsule(p: Capsule, o: Vec, d: Rays):  # noqa: ANN202
+    a, b, r = _v(p.a), _v(p.b), float(p.radius)
+    ba = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+    oa = (o[0] - a[0], o[1] - a[1], o[2] - a[2])
+    ob = (o[0] - b[0], o[1] - b[1], o[2] - b[2])
+    baba, baoa, oaoa, obob = _dot3(ba, ba), _dot3(ba, oa), _dot3(oa, oa), _dot3(ob, ob)
+    bard = _dot(d, ba)
+    rdoa = _dot(d, oa)
     k2 = baba - bard * bard
     k1 = baba * rdoa - baoa * bard
     h = k1 * k1 - k2 * (baba * oaoa - baoa * baoa - r * r * baba)
     degenerate = np.abs(k2) < 1e-9
-    t_body = (-k1 - np.sqrt(np.maximum(h, 0.0))) / np.where(degenerate, 1.0, k2)
+    t_body = (-k1 - np.sqrt(np.maximum(h, 0.0))) / _where(degenerate, 1.0, k2)
     y = baoa + t_body * bard
     body = (h >= 0.0) & ~degenerate & (y > 0.0) & (y < baba)
     # the end caps: the sphere at a where y <= 0, else the one at b
     at_a = y <= 0.0
-    b2 = np.where(at_a, rdoa, _dot(d, _v(ob)))
-    h2 = b2 * b2 - (np.where(at_a, oaoa, obob) - r * r)
-    t_cap = np.where((h >= 0.0) & (h2 > 0.0), -b2 - np.sqrt(np.maximum(h2, 0.0)), np.inf)
-    t = np.where(body, t_body, t_cap)
-    return np.where(t > _NEAR, t, np.inf)
+    b2 = _where(at_a, rdoa, _dot(d, ob))
+    h2 = b2 * b2 - (_where(at_a, oaoa, obob) - r * r)
+    t_cap = _where((h >= 0.0) & (h2 > 0.0), -b2 - np.sqrt(np.maximum(h2, 0.0)), np.inf)
+    t = _where(body, t_body, t_cap)
+    t = _where(t > _NEAR, t, np.inf)
+    # the normal n = oa + t d - s ba (s the closest point on the axis) has length r everywhere
+    oa_l, ba_l, inv_r = _dot3(oa, _LIGHT_V), _dot3(ba, _LIGHT_V), 1.0 / r
+
+    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
+        bd = _pick(bard, sel)
+        s = np.clip((baoa + ts * bd) * (1.0 / baba), 0.0, 1.0)
+        d_l = _pick(d[0], sel) * _LIGHT_V[0] + _pick(d[1], sel) * _LIGHT_V[1] + _pick(d[2], sel) * _LIGHT_V[2]
+        n_l = (oa_l + ts * d_l - s * ba_l) * inv_r
+        n_v = -(_pick(rdoa, sel) + ts - s * bd) * inv_r
+        return _light(n_l, n_v)
+
+    return t, light
 
 
-def _n_capsule(p: Capsule, x: Rays) -> Rays:
-    a, b = np.asarray(p.a, dtype=np.float64), np.asarray(p.b, dtype=np.float64)
-    ba = b - a
-    baba = float(ba @ ba)
-    ax, ay, az = _v(a)
-    rel = (x[0] - ax, x[1] - ay, x[2] - az)
-    bx, by, bz = _v(ba)
-    s = np.clip(_dot(rel, (bx, by, bz)) * (1.0 / baba), 0.0, 1.0) if baba > 0.0 else 0.0
-    return rel[0] - s * bx, rel[1] - s * by, rel[2] - s * bz
-
-
-def _t_cylinder(p: Cylinder, o: np.ndarray, d: Rays) -> np.ndarray:
-    a, b, r = np.asarray(p.a, dtype=np.float64), np.asarray(p.b, dtype=np.float64), float(p.radius)
-    ba = b - a
-    oc = o - a
-    baba = float(ba @ ba)
-    baoc = float(ba @ oc)
-    bard = _dot(d, _v(ba))
+def _cylinder(p: Cylinder, o: Vec, d: Rays):  # noqa: ANN202
+    a, b, r = _v(p.a), _v(p.b), float(p.radius)
+    ba = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+    oc = (o[0] - a[0], o[1] - a[1], o[2] - a[2])
+    baba, baoc, ococ = _dot3(ba, ba), _dot3(ba, oc), _dot3(oc, oc)
+    bard = _dot(d, ba)
+    rdoc = _dot(d, oc)
     k2 = baba - bard * bard
-    k1 = baba * _dot(d, _v(oc)) - baoc * bard
-    h = k1 * k1 - k2 * (baba * float(oc @ oc) - baoc * baoc - r * r * baba)
+    k1 = baba * rdoc - baoc * bard
+    h = k1 * k1 - k2 * (baba * ococ - baoc * baoc - r * r * baba)
     ok = h >= 0.0
     sh = np.sqrt(np.maximum(h, 0.0))
     degenerate = np.abs(k2) < 1e-9
-    t_side = (-k1 - sh) / np.where(degenerate, 1.0, k2)
+    t_side = (-k1 - sh) / _where(degenerate, 1.0, k2)
     y = baoc + t_side * bard
     side = ok & ~degenerate & (y > 0.0) & (y < baba)
-    t_cap = (np.where(y < 0.0, 0.0, baba) - baoc) / np.where(np.abs(bard) < 1e-9, 1e-9, bard)
+    below = y < 0.0
+    t_cap = (_where(below, 0.0, baba) - baoc) / _where(np.abs(bard) < 1e-9, 1e-9, bard)
     cap = ok & (np.abs(k1 + k2 * t_cap) < sh)
-    t = np.where(side, t_side, np.where(cap, t_cap, np.inf))
-    return np.where(t > _NEAR, t, np.inf)
+    t = _where(side, t_side, _where(cap, t_cap, np.inf))
+    t = _where(t > _NEAR, t, np.inf)
+    oc_l, ba_l, inv_r, inv_len = _dot3(oc, _LIGHT_V), _dot3(ba, _LIGHT_V), 1.0 / r, 1.0 / math.sqrt(baba)
+
+    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
+        bd = _pick(bard, sel)
+        sd = _pick(side, sel)
+        # the side: n = oc + t d - ba (y / baba), of length r; the caps: n = -/+ ba / |ba|
+        f = (baoc + ts * bd) * (1.0 / baba)
+        d_l = _pick(d[0], sel) * _LIGHT_V[0] + _pick(d[1], sel) * _LIGHT_V[1] + _pick(d[2], sel) * _LIGHT_V[2]
+        side_light = _light((oc_l + ts * d_l - f * ba_l) * inv_r, -(_pick(rdoc, sel) + ts - f * bd) * inv_r)
+        sign = _where(_pick(below, sel), -1.0, 1.0)
+        cap_light = _light(sign * (ba_l * inv_len), -sign * bd * inv_len)
+        return _where(sd, side_light, cap_light)
+
+    return t, light
 
 
-def _n_cylinder(p: Cylinder, x: Rays) -> Rays:
-    a, b = np.asarray(p.a, dtype=np.float64), np.asarray(p.b, dtype=np.float64)
-    ba = b - a
-    baba = float(ba @ ba)
-    ax, ay, az = _v(a)
-    bav = _v(ba)
-    rel = (x[0] - ax, x[1] - ay, x[2] - az)
-    s = _dot(rel, bav) * (1.0 / baba)
-    radial = (rel[0] - s * bav[0], rel[1] - s * bav[1], rel[2] - s * bav[2])
-    rad = np.sqrt(radial[0] ** 2 + radial[1] ** 2 + radial[2] ** 2) * (1.0 / p.radius)
-    axial = np.maximum(-s, s - 1.0) * (math.sqrt(baba) / p.radius)  # > 0 beyond a cap
-    on_cap = axial > rad - 1.0
-    cap_dir = np.where(s < 0.5, -1.0, 1.0)
-    return tuple(np.where(on_cap, cap_dir * bav[k], radial[k]) for k in range(3))
-
-
-def _t_disk(p: Disk, o: np.ndarray, d: Rays) -> np.ndarray:
+def _disk(p: Disk, o: Vec, d: Rays):  # noqa: ANN202
     cx, cy, cz = _v(p.center)
-    ox, oy, oz = _v(o)
-    if oz <= cz:
-        return np.full(d[0].shape, np.inf, dtype=np.float32)
-    t = (cz - oz) / np.minimum(d[2], -1e-12)
-    hx = (ox - cx) + t * d[0]
-    hy = (oy - cy) + t * d[1]
-    return np.where((t > _NEAR) & (hx * hx + hy * hy <= float(p.radius) ** 2), t, np.inf)
+    if o[2] <= cz:
+        return np.full(d[0].shape, np.inf, dtype=np.float32), None
+    t = (cz - o[2]) / np.minimum(d[2], -1e-12)
+    hx = (o[0] - cx) + t * d[0]
+    hy = (o[1] - cy) + t * d[1]
+    t = _where((t > _NEAR) & (hx * hx + hy * hy <= float(p.radius) ** 2), t, np.inf)
+
+    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
+        return _light(_LIGHT_V[2], -_pick(d[2], sel))  # facing straight up
+
+    return t, light
 
 
-def _n_disk(p: Disk, x: Rays) -> None:
-    return None
-
-
-_SURFACES = {
-    Ellipsoid: (_t_ellipsoid, _n_ellipsoid),
-    Box: (_t_box, _n_box),
-    Capsule: (_t_capsule, _n_capsule),
-    Cylinder: (_t_cylinder, _n_cylinder),
-    Disk: (_t_disk, _n_disk),
-}
-_LIGHT_V = _v(_LIGHT)
-
-
-def _shade(n: Rays | None, d: Rays) -> np.ndarray:
-    """Light intensity: ambient + Lambert under the fixed light + a little from the camera."""
-    if n is None:  # facing straight up
-        return (0.30 + 0.55 * max(_LIGHT_V[2], 0.0)) + 0.20 * np.maximum(-d[2], 0.0)
-    inv = 1.0 / np.maximum(np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1e-12)
-    diffuse = np.maximum(_dot(n, _LIGHT_V) * inv, 0.0)
-    facing = np.maximum(-_dot(n, d) * inv, 0.0)
-    return 0.30 + 0.55 * diffuse + 0.20 * facing
+_SURFACES = {Ellipsoid: _ellipsoid, Box: _box, Capsule: _capsule, Cylinder: _cylinder, Disk: _disk}
 
 
 def _apply_shadows(
     scene: Scene,
-    camera: Camera,
-    o: np.ndarray,
+    view: _View,
     dirs: np.ndarray,
     fwd: np.ndarray,
     depth: np.ndarray,
     receiver: np.ndarray,
-    img: np.ndarray,
+    lum: np.ndarray,
 ) -> None:
     """Darken receiving pixels near each blob shadow (within 2.2 radii, where exp(-2 r^2) ~ 0)."""
-    ox, oy, _ = _v(o)
+    o = view.pos
     for s in scene.shadows:
-        centre = np.array([s.center[0], s.center[1], s.height])
-        rect = _sphere_rect(camera, (centre - o) @ camera.rotation, 2.2 * s.radius)
+        rect = view.sphere_rect(view.to_cam((float(s.center[0]), float(s.center[1]), float(s.height))), 2.2 * s.radius)
         if rect is None:
             continue
         u0, u1, v0, v1 = rect
-        iy, ix = np.nonzero(receiver[v0:v1, u0:u1])
-        if len(iy) == 0:
+        rec = receiver[v0:v1, u0:u1]
+        if not rec.any():
             continue
-        iy += v0
-        ix += u0
-        t = depth[iy, ix] / fwd[iy, ix]
-        dx = (ox - float(s.center[0])) + t * dirs[0, iy, ix]
-        dy = (oy - float(s.center[1])) + t * dirs[1, iy, ix]
+        t = np.minimum(depth[v0:v1, u0:u1], _FAR) / fwd[v0:v1, u0:u1]
+        dx = (o[0] - float(s.center[0])) + t * dirs[0, v0:v1, u0:u1]
+        dy = (o[1] - float(s.center[1])) + t * dirs[1, v0:v1, u0:u1]
         dark = 1.0 - float(s.strength) * np.exp((-2.0 / float(s.radius) ** 2) * (dx * dx + dy * dy))
-        img[:, iy, ix] *= dark
+        np.copyto(dark, 1.0, where=~rec)
+        lum[v0:v1, u0:u1] *= dark
 
 
 def render(scene: Scene, camera: Camera, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
@@ -523,68 +564,57 @@ def render(scene: Scene, camera: Camera, *, return_labels: bool = False) -> np.n
     int16, the ``label`` of the primitive each pixel sees (:data:`LABEL_BACKGROUND` for none).
     """
     unit_cam, fwd = _camera_rays(camera.width, camera.height, float(camera.hfov), float(camera.vfov))
-    rot = np.asarray(camera.rotation, dtype=np.float64)
-    o = np.asarray(camera.position, dtype=np.float64)
-    dirs = np.tensordot(rot.astype(np.float32), unit_cam, axes=1)  # (3, H, W) unit world directions
+    view = _View(camera)
+    o = view.pos
+    rot = np.asarray(camera.rotation, dtype=np.float32)
+    dirs = np.tensordot(rot, unit_cam, axes=1)  # (3, H, W) unit world directions
     h, w = camera.height, camera.width
+    # per pixel: the nearest surface's depth along the optical axis, which primitive it belongs
+    # to (-1: none) and its light intensity; colours are looked up at the end
     depth = np.full((h, w), np.inf, dtype=np.float32)
-    labels = np.zeros((h, w), dtype=np.int16)
-    receiver = np.zeros((h, w), dtype=bool)  # pixels whose surface takes blob shadows
-
-    # backdrop, and the floor below the horizon, fading into the backdrop with distance
-    t_floor = (float(scene.floor_height) - float(o[2])) / np.minimum(dirs[2], -1e-6)
-    fade = np.where(t_floor > 0.0, np.minimum(t_floor * (1.0 / 8.0), 1.0), 1.0)
-    floor_c, back_c = [float(c) for c in scene.floor_color], [float(c) for c in scene.backdrop_color]
-    img = np.stack([floor_c[k] + (back_c[k] - floor_c[k]) * fade for k in range(3)])  # (3, H, W)
-    ox, oy, oz = _v(o)
+    index = np.full((h, w), -1, dtype=np.int16)
+    lum = np.ones((h, w), dtype=np.float32)
+    drawn: list[Primitive] = []
 
     for prim in scene.primitives:
-        prepared = _prepare(prim, camera)
+        prepared = _prepare(prim, view)
         if prepared is None:
             continue
         prim, (u0, u1, v0, v1) = prepared
-        t_fn, n_fn = _SURFACES[type(prim)]
         d = (dirs[0, v0:v1, u0:u1], dirs[1, v0:v1, u0:u1], dirs[2, v0:v1, u0:u1])
-        t = t_fn(prim, o, d)
+        t, light = _SURFACES[type(prim)](prim, o, d)
         z = t * fwd[v0:v1, u0:u1]
         sub = depth[v0:v1, u0:u1]
         closer = z < sub
-        count = int(np.count_nonzero(closer))
-        if count == 0:
+        if not closer.any():
             continue
-        takes = bool(getattr(prim, "receives_shadows", False))
-        color = [float(c) for c in prim.color]
-        if count * 3 > closer.size:  # mostly covered: work on the whole rectangle
-            np.copyto(sub, z, where=closer)
-            np.copyto(labels[v0:v1, u0:u1], np.int16(prim.label), where=closer)
-            np.copyto(receiver[v0:v1, u0:u1], takes, where=closer)
-            if isinstance(prim, Disk):
-                light = _shade(None, d)
-            else:
-                tt = np.where(closer, t, 0.0)
-                light = _shade(n_fn(prim, (ox + tt * d[0], oy + tt * d[1], oz + tt * d[2])), d)
-            for k in range(3):
-                np.copyto(img[k, v0:v1, u0:u1], light * color[k], where=closer)
-        else:  # a few pixels: gather them
-            iy, ix = np.nonzero(closer)
-            ts = t[iy, ix]
-            sub[iy, ix] = z[iy, ix]
-            iy += v0
-            ix += u0
-            labels[iy, ix] = prim.label
-            receiver[iy, ix] = takes
-            ds = (dirs[0, iy, ix], dirs[1, iy, ix], dirs[2, iy, ix])
-            light = _shade(n_fn(prim, (ox + ts * ds[0], oy + ts * ds[1], oz + ts * ds[2])), ds)
-            for k in range(3):
-                img[k, iy, ix] = light * color[k]
+        # every pixel of the rectangle at once: masked copies of region-shaped masks are cheap,
+        # unlike gathering the pixels
+        np.minimum(sub, z, out=sub)
+        np.copyto(index[v0:v1, u0:u1], np.int16(len(drawn)), where=closer)
+        np.copyto(lum[v0:v1, u0:u1], light(None, np.minimum(t, _FAR)), where=closer)  # misses are masked out
+        drawn.append(prim)
 
-    _apply_shadows(scene, camera, o, dirs, fwd, depth, receiver, img)
+    colors = np.array([p.color for p in drawn] + [(0.0, 0.0, 0.0)], dtype=np.float32)  # index -1: the last row
+    if scene.shadows:
+        takes = np.array([bool(getattr(p, "receives_shadows", False)) for p in drawn] + [False])
+        _apply_shadows(scene, view, dirs, fwd, depth, takes[index], lum)
 
+    # backdrop, and the floor below the horizon, fading into the backdrop with distance
+    t_floor = (float(scene.floor_height) - o[2]) / np.minimum(dirs[2], -1e-6)
+    fade = np.minimum(np.maximum(t_floor, 0.0) * (1.0 / 8.0), 1.0)
+    np.copyto(fade, 1.0, where=t_floor <= 0.0)
+    empty = index < 0
     out = np.empty((h, w, 3), dtype=np.uint8)
-    np.multiply(img, 255.0, out=img)
-    np.add(img, 0.5, out=img)
-    np.clip(img, 0.0, 255.0, out=img)
-    out[:] = np.moveaxis(img, 0, -1)
+    for k in range(3):
+        ch = colors[index, k] * lum
+        floor_c, back_c = float(scene.floor_color[k]), float(scene.backdrop_color[k])
+        np.copyto(ch, floor_c + (back_c - floor_c) * fade, where=empty)
+        np.multiply(ch, 255.0, out=ch)
+        np.add(ch, 0.5, out=ch)
+        np.clip(ch, 0.0, 255.0, out=ch)
+        out[:, :, k] = ch
     if return_labels:
+        labels = np.array([p.label for p in drawn] + [LABEL_BACKGROUND], dtype=np.int16)[index]
         return out, labels
     return out

@@ -72,6 +72,15 @@ _NAO_WHITE = (0.93, 0.93, 0.92)
 _NAO_GREY = (0.55, 0.56, 0.60)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross is slow on single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / max(float(np.sqrt(v @ v)), 1e-9)
+
+
 def rot_z(angle: float) -> np.ndarray:
     """Rotation (3, 3) by ``angle`` radians about the vertical axis."""
     c, s = np.cos(angle), np.sin(angle)
@@ -211,7 +220,7 @@ def demonstrator_frame(theta_deg: float) -> tuple[np.ndarray, np.ndarray, np.nda
     out = np.array([-np.cos(th), -np.sin(th), 0.0])  # from the table centre towards the demonstrator
     hip = np.array([TABLE_CENTER[0], TABLE_CENTER[1], TABLE_HEIGHT - _HIP_DEPTH]) + DEMONSTRATOR_HIP_RADIUS * out
     facing = -out
-    right = np.cross(facing, [0.0, 0.0, 1.0])
+    right = _cross(facing, np.array([0.0, 0.0, 1.0]))
     return hip, facing, right
 
 
@@ -285,10 +294,8 @@ def demonstrator_pose(theta_deg: float, right_hand: np.ndarray, left_hand: np.nd
 def demonstrator_primitives(pose: DemonstratorPose) -> list[Primitive]:
     """The demonstrator's torso, head, arms and hands as primitives."""
     up = np.array([0.0, 0.0, 1.0])
-    axis_up = pose.neck - pose.hip
-    axis_up /= np.linalg.norm(axis_up)
-    fwd = np.cross(axis_up, pose.right)  # facing direction tilted with the lean
-    fwd /= np.linalg.norm(fwd)
+    axis_up = _unit(pose.neck - pose.hip)
+    fwd = _unit(_cross(axis_up, pose.right))  # the facing direction, tilted with the lean
     torso_rot = np.stack([fwd, -pose.right, axis_up], axis=1)
     torso_c = pose.hip + 0.5 * (pose.neck - pose.hip) - 0.02 * axis_up
     head_c = pose.neck + 0.14 * axis_up + 0.02 * fwd
@@ -304,11 +311,9 @@ def demonstrator_primitives(pose: DemonstratorPose) -> list[Primitive]:
     ):
         out.append(Capsule(s, e, 0.042, _SHIRT, LABEL_DEMONSTRATOR))
         out.append(Capsule(e, w, 0.030, _SKIN, LABEL_DEMONSTRATOR))
-        along = h - w
-        along /= max(np.linalg.norm(along), 1e-9)
-        side = np.cross(up, along)
-        side /= max(np.linalg.norm(side), 1e-9)
-        hand_rot = np.stack([along, side, np.cross(along, side)], axis=1)
+        along = _unit(h - w)
+        side = _unit(_cross(up, along))
+        hand_rot = np.stack([along, side, _cross(along, side)], axis=1)
         out.append(Ellipsoid(h + 0.01 * along, np.array([0.048, 0.040, 0.020]), hand_rot, _SKIN, LABEL_DEMONSTRATOR))
     return out
 

@@ -309,15 +309,19 @@ def demonstration_track(model: ObjectModel, action: str, theta_deg: float, n_ste
     touch = v_obj + sil.top_at(0.0) + r + 0.0005
     hover = touch + _HOVER
     rest = plane.to_plane(demonstrator_rest(theta_deg)[0])[:2]
-    keys: list[tuple[float, np.ndarray]] = [(0.0, rest), (0.10, rest), (0.25, [0.0, hover]), (0.35, [0.0, touch])]
+    raised = [rest[0], hover]  # hands go up before they go over, and come down where they land
+    keys: list[tuple[float, np.ndarray]] = [
+        (0.0, rest), (0.10, rest), (0.17, raised), (0.27, [0.0, hover]), (0.35, [0.0, touch])
+    ]
     if action == "move-side":
         d = -_SIDE_DISTANCE_DEMONSTRATOR
-        keys += [(0.45, [0.0, touch]), (0.70, [d, touch]), (0.76, [d, touch]), (0.83, [d, hover]), (0.95, rest)]
+        keys += [(0.45, [0.0, touch]), (0.70, [d, touch]), (0.76, [d, touch]), (0.82, [d, hover]),
+                 (0.90, raised), (0.97, rest)]
         close, open_ = 0.37, 0.74
     else:
         lift = touch + _LIFT_DEMONSTRATOR
         keys += [(0.42, [0.0, touch]), (0.55, [0.0, lift]), (0.65, [0.0, lift]), (0.78, [0.0, touch + 0.001]),
-                 (0.82, [0.0, touch + 0.001]), (0.88, [0.0, hover]), (0.97, rest)]
+                 (0.82, [0.0, touch + 0.001]), (0.86, [0.0, hover]), (0.92, raised), (0.98, rest)]
         close, open_ = 0.37, 0.80
     uv = keyframe_path(n_steps, keys)
     pos = plane.to_world(uv)
@@ -350,9 +354,11 @@ def pass_track(
     touch = v_obj + sil.top_at(0.0) + r + 0.0005
     hover, carry_v = touch + _HOVER, touch + _CARRY_LIFT
     rest_uvw = plane.to_plane(rest)
+    raised = [rest_uvw[0], hover, rest_uvw[2]]  # up before over, and down only where it lands
     keys = [
         (0.0, rest_uvw),
-        (0.05, rest_uvw),
+        (0.04, rest_uvw),
+        (0.10, raised),
         (0.17, [0.0, hover, 0.0]),
         (0.25, [0.0, touch, 0.0]),
         (0.29, [0.0, touch, 0.0]),
@@ -361,7 +367,8 @@ def pass_track(
         (0.69, [dist, touch + 0.001, 0.0]),
         (0.73, [dist, touch + 0.001, 0.0]),
         (0.79, [dist, hover, 0.0]),
-        (0.93, plane.to_plane(rest)),
+        (0.87, raised),
+        (0.94, rest_uvw),
     ]
     uvw = keyframe_path(n_steps, keys)
     t = np.arange(n_steps + 1) / n_steps

@@ -17,6 +17,7 @@ within HeadYaw's limits and HeadPitch's yaw-dependent limits (no integration whi
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -423,16 +424,15 @@ class Cycle:
         prims += object_primitives(model, self.object_positions[k], self.object_rotations[k])
         pose = demonstrator_pose(self.position, self.demonstrator_hands[k, 0], self.demonstrator_hands[k, 1])
         prims += demonstrator_primitives(pose)
-        arms = np.stack(
-            [robot.arm_points(self.joints[k, robot.ARM_JOINTS[s]], s) for s in ("left", "right")]
-        )
-        prims += robot_arm_primitives(arms)
+        prims += robot_arm_primitives(self.robot_arm_points[k])
         height = max(float(self.object_positions[k, 2]) - model.half_height - TABLE_HEIGHT, 0.0)
-        shadows = [
-            BlobShadow(tuple(self.object_positions[k, :2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height)),
-            BlobShadow(tuple(self.demonstrator_hands[k, 0, :2]), 0.05, 0.25),
-        ]
-        return Scene(primitives=prims, shadows=shadows)
+        shadow = BlobShadow(tuple(self.object_positions[k, :2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height))
+        return Scene(primitives=prims, shadows=[shadow])
+
+    @functools.cached_property
+    def robot_arm_points(self) -> np.ndarray:
+        """The robot's shoulders, elbows, wrists and hands, (T, 2, 4, 3) metres (left arm first)."""
+        return np.stack([robot.arm_points(self.joints[:, robot.ARM_JOINTS[s]], s) for s in ("left", "right")], axis=1)
 
     def render(self, k: int, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """Render step ``k`` (see :func:`devdraw.viewpoint.render.render`)."""
