@@ -9,7 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from devdraw.errors import ConfigError
+from devdraw.errors import ConfigError, DevdrawError
 
 __all__ = ["register", "main", "parse_rerun"]
 
@@ -65,7 +65,15 @@ def _config(args: argparse.Namespace) -> Any:
 
 
 def main(args: argparse.Namespace) -> int:
-    """Runs the experiment the parsed ``args`` describe; returns the exit code."""
+    """Runs the experiment the parsed ``args`` describe; returns the exit code (2 for bad settings)."""
+    try:
+        return _main(args)
+    except DevdrawError as e:
+        print(f"devdraw drawing: error: {e}", file=sys.stderr)
+        return 2
+
+
+def _main(args: argparse.Namespace) -> int:
     from devdraw.drawing.experiment import ABLATIONS, format_table2, run_drawing, write_ablation
 
     if args.seeds < 1:
@@ -79,7 +87,7 @@ def main(args: argparse.Namespace) -> int:
         from devdraw.drawing.replay import log_run
         from devdraw.viz import Viewer
 
-        viewer = Viewer("devdraw drawing", mode=mode, path=path)
+        viewer = Viewer(mode, path=path, application_id="devdraw-drawing")
     try:
         on_result = None if viewer is None else (lambda r: log_run(viewer, r))
         t0 = time.perf_counter()

@@ -72,7 +72,9 @@ class DrawingConfig:
     ``train_lr`` and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing).
     Demonstrations: the six shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of
     the largest disc the arm reaches on the tablet, with speed profile ``demo_speed``, noise
-    ``demo_noise`` (m) and start point ``demo_start``. Body: ``arm`` "right"/"left", ``pen_offset``,
+    ``demo_noise`` (m) and start point ``demo_start``. ``joint_scaling`` "limits" maps each joint's
+    limits to the sigmoid's [0.1, 0.9] (so the network's neutral output 0.5 is the middle of the
+    joint range), "babbling" maps the babbling box instead. Body: ``arm`` "right"/"left", ``pen_offset``,
     ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings), ``tablet`` (overrides of
     :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread count.
     """
@@ -85,7 +87,7 @@ class DrawingConfig:
     tau_io: float = 2.0
     tau_fast: float = 5.0
     tau_slow: float = 70.0
-    train_updates: int = 1500
+    train_updates: int = 4000
     train_lr: float = 0.01
     train_closed_loop: float = 1.0
     recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
@@ -96,6 +98,7 @@ class DrawingConfig:
     demo_speed: str = "uniform"
     demo_noise: float = 0.0
     demo_start: str = "top"
+    joint_scaling: str = "limits"
     pen_offset: tuple[float, float] = (0.0, 0.0)
     motor: dict[str, float] = field(default_factory=dict)
     tablet: dict[str, float] = field(default_factory=dict)
@@ -122,6 +125,8 @@ class DrawingConfig:
             raise ConfigError(f"rounds must be ≥ 1, got {self.rounds}")
         if int(self.train_updates) < 0:
             raise ConfigError(f"train_updates must be ≥ 0, got {self.train_updates}")
+        if self.joint_scaling not in ("limits", "babbling"):
+            raise ConfigError(f"joint_scaling must be 'limits' or 'babbling', got {self.joint_scaling!r}")
         if not 0.0 < self.shape_scale <= 1.0:
             raise ConfigError(f"shape_scale must lie in (0, 1], got {self.shape_scale}")
         self.babbling.validate()
@@ -266,10 +271,11 @@ class DrawingExperiment:
         return self.babbling_
 
     def normalizer(self) -> Normalizer:
-        """Joints scaled by their limits, the pen by the tablet's active area."""
+        """Joints scaled by their limits (or the babbling box), the pen by the tablet's active area."""
         t = self.tablet_
+        joints = self.arm_.limits if self.config.joint_scaling == "limits" else joint_box(self.arm_, self.config.babbling, t)  # type: ignore[attr-defined]
         return Normalizer.for_arm(
-            self.arm_.limits,  # type: ignore[attr-defined]
+            joints,
             (t.x_range[0], t.y_range[0]),  # type: ignore[attr-defined]
             (t.x_range[1], t.y_range[1]),  # type: ignore[attr-defined]
         )
@@ -406,7 +412,6 @@ class DrawingExperiment:
             "grid": grid,
             "familiarity": familiarity,
             "cs0_by_round": [np.stack([a.u0_slow for a in r.attempts]) for r in self.rounds_],
-            "slow_by_round": None,
         }
         return self.analysis_
 
@@ -468,6 +473,7 @@ def _attempt_arrays(a: Attempt) -> dict[str, np.ndarray]:
         "joints": a.joints,
         "u0_slow": a.u0_slow,
         "u0_fast": a.u0_fast,
+        "slow": a.slow,
     }
 
 
@@ -697,11 +703,15 @@ def run_drawing(
     return results, summary
 
 
+#: Embodiment ablations (overrides of the default configuration) for ``devdraw drawing --ablation``.
 ABLATIONS: dict[str, dict[str, Any]] = {
     "baseline": {},
+    "first prediction held at the start pose": {"recognition": {"hold_start": 2}},
+    "pen-only recognition, no start pose": {"recognition": {"start": "rest"}},
+    "joints scaled by the babbling box": {"joint_scaling": "babbling"},
     "no outward roughness": {"motor": {"outward_roughness_sd": 0.0, "outward_lift_sd": 0.0}},
     "noiseless motor": {"motor": {"noise_sd": 0.0, "outward_roughness_sd": 0.0, "lift_sd": 0.0, "outward_lift_sd": 0.0}},
-    "babbling over full joint limits": {"babbling": {"box": "limits"}},
+    "babbling over the full joint limits": {"babbling": {"box": "limits"}},
     "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
     "shapes start at the bottom": {"demo_start": "bottom"},
 }

@@ -18,10 +18,15 @@ one shown trajectory:
 Frame 0: the MTRNN's output y_0 is the constant output of the initial state (sigmoid(0)), never
 trained; the robot starts from its first prediction y_1 instead. By default (``start =
 "demonstration"``) the experimenter places the pen on the shown start point before the drawing,
-so the start pose is the arm's inverse kinematics of that point and the network is told it (all
-channels observed at frame 0, as in training). With ``start = "rest"`` (or when the start point
-is out of reach) the robot starts from the middle of its joint ranges and the joint channels are
-unobserved at frame 0 too.
+so the start pose is the arm's inverse kinematics of that point and the network is told it: all
+channels are observed at frame 0, as in training (the MTRNN is a predictor whose first input is
+the current state). ``hold_start`` = k > 1 also asks the first k − 1 predictions to stay at the
+start pose. The io units start from u = 0 (sigmoid 0.5, the middle of every joint range) and
+integrate with τ_io = 2, so without that constraint y_1 lies between the start pose and the middle
+of the joint ranges and the arm jerks towards the middle at its first step (for NAO's ShoulderRoll,
+whose range −76°…18° (right) lies mostly away from the body, that is outwards). With
+``start = "rest"`` (or when the start point is out of reach) the joints are not observed at all
+and the arm starts at y_1.
 
 :func:`incremental_imitation` repeats Steps 2–7 for several rounds: draw every demonstration,
 keep the experiences with medial Step-5 errors (:func:`devdraw.drawing.selection.select_medial`),
@@ -64,13 +69,15 @@ AGENT_FORMAT = "devdraw.drawing.agent/1"
 class RecognitionSettings:
     """Step 2: ``n_iterations`` Adam steps of size ``lr`` on the initial states (``infer`` "both"
     or "slow"); ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the
-    network's own predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest"."""
+    network's own predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest";
+    ``hold_start`` the number of frames (from 0) whose joints are observed at the start pose."""
 
-    n_iterations: int = 300
+    n_iterations: int = 500
     lr: float = 0.05
     closed_loop: float = 0.0
     infer: str = "both"
     start: str = "demonstration"
+    hold_start: int = 1
 
     def validate(self) -> None:
         if int(self.n_iterations) < 1:
@@ -83,6 +90,8 @@ class RecognitionSettings:
             raise ConfigError(f"infer must be 'both' or 'slow', got {self.infer!r}")
         if self.start not in ("demonstration", "rest"):
             raise ConfigError(f"start must be 'demonstration' or 'rest', got {self.start!r}")
+        if int(self.hold_start) < 1:
+            raise ConfigError(f"hold_start must be ≥ 1, got {self.hold_start}")
 
 
 @dataclass(frozen=True)
@@ -91,7 +100,7 @@ class RetrainSettings:
     training ``closed_loop`` ratio; experiences with rank fractions in [``low``, ``high``] are kept;
     ``accumulate`` keeps the experiences of earlier rounds in the retraining set."""
 
-    n_updates: int = 300
+    n_updates: int = 1000
     lr: float = 0.01
     closed_loop: float = 1.0
     low: float = 1.0 / 6.0
@@ -107,7 +116,9 @@ class Attempt:
     recognized initial states; ``commands`` the generated joint targets (rad);
     ``predicted_pen`` the MTRNN's pen prediction (m); ``joints`` the executed joints (rad);
     ``pen`` the true pen tip (m); ``reading`` the tablet's reading (m, NaN where none);
-    ``in_proximity`` (T,) bool. Scalars: ``recognition_loss`` (network units²),
+    ``in_proximity`` (T,) bool; ``start_joints`` (2,) the pose the drawing started from;
+    ``slow`` (T, n_slow) and ``fast`` (T, n_fast) the context activations of the generation.
+    Scalars: ``recognition_loss`` (network units²),
     ``error_prediction`` (Step 5, m²: reading vs prediction), ``error_demonstration`` (m²: reading
     vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness``,
     ``corner_sharpness`` (NaN unless the shape has corners), ``proximity`` (fraction of frames
@@ -126,6 +137,8 @@ class Attempt:
     reading: np.ndarray
     in_proximity: np.ndarray
     start_joints: np.ndarray
+    slow: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    fast: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     error_prediction: float = float("nan")
     error_demonstration: float = float("nan")
     chamfer: float = float("nan")
@@ -239,10 +252,11 @@ class DrawingAgent:
         x[..., 2:] = self.normalizer.channels(slice(2, 4)).transform(pens)
         mask = np.zeros((b, t, 4))
         mask[..., 2:] = 1.0
+        k = min(int(self.recognition.hold_start), t)
         for i, q in enumerate(starts):
             if q is not None:
-                x[i, 0, :2] = self.normalizer.channels(slice(0, 2)).transform(q)
-                mask[i, 0, :2] = 1.0
+                x[i, :k, :2] = self.normalizer.channels(slice(0, 2)).transform(q)
+                mask[i, :k, :2] = 1.0
         return x, mask
 
     def _initial_guess(self, b: int) -> tuple[np.ndarray, np.ndarray]:
@@ -272,13 +286,12 @@ class DrawingAgent:
         )
         u0f = np.asarray(rec.u0_fast, dtype=np.float64)
         u0s = np.asarray(rec.u0_slow, dtype=np.float64)
-        y = self._generate(u0f, u0s, x, mask)
+        y = self._generate(u0f, u0s, x, mask).outputs
         loss = np.mean((y[:, 1:, 2:] - x[:, 1:, 2:]) ** 2, axis=(1, 2))
         return u0f, u0s, loss
 
-    def _generate(self, u0f: np.ndarray, u0s: np.ndarray, x: np.ndarray, mask: np.ndarray) -> np.ndarray:
-        out = self.net.generate(u0f, u0s, x.shape[1], x=x, mask=mask, closed_loop=self.recognition.closed_loop)  # type: ignore[attr-defined]
-        return np.asarray(out.outputs, dtype=np.float64)
+    def _generate(self, u0f: np.ndarray, u0s: np.ndarray, x: np.ndarray, mask: np.ndarray) -> object:
+        return self.net.generate(u0f, u0s, x.shape[1], x=x, mask=mask, closed_loop=self.recognition.closed_loop)  # type: ignore[attr-defined]
 
     def generate(self, u0_fast: np.ndarray, u0_slow: np.ndarray, trajectories: object) -> tuple[np.ndarray, np.ndarray]:
         """Step 3: (joint commands (B, T, 2) rad, predicted pen (B, T, 2) m) from initial states.
@@ -287,14 +300,18 @@ class DrawingAgent:
         """
         pens = _check_trajectories(trajectories)
         starts = [self.start_pose(p[0]) for p in pens]
-        return self._commands(np.atleast_2d(u0_fast), np.atleast_2d(u0_slow), pens, starts)
+        commands, predicted, _ = self._commands(np.atleast_2d(u0_fast), np.atleast_2d(u0_slow), pens, starts)
+        return commands, predicted
 
-    def _commands(self, u0f: np.ndarray, u0s: np.ndarray, pens: np.ndarray, starts: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
+    def _commands(
+        self, u0f: np.ndarray, u0s: np.ndarray, pens: np.ndarray, starts: list[np.ndarray | None]
+    ) -> tuple[np.ndarray, np.ndarray, object]:
         x, mask = self._inputs(pens, starts)
-        y = self._generate(u0f, u0s, x, mask)
+        out = self._generate(u0f, u0s, x, mask)
+        y = np.array(out.outputs, dtype=np.float64)  # type: ignore[attr-defined]
         y[:, 0] = y[:, 1]
         phys = self.normalizer.inverse(y)
-        return phys[..., :2], phys[..., 2:]
+        return phys[..., :2], phys[..., 2:], out
 
     # --- Step 4 and 5 -------------------------------------------------------------------------
 
@@ -328,7 +345,9 @@ class DrawingAgent:
             names = [None] * len(pens)
         starts = [self.start_pose(p[0]) for p in pens]
         u0f, u0s, loss = self._recognize(pens, starts)
-        commands, predicted = self._commands(u0f, u0s, pens, starts)
+        commands, predicted, out = self._commands(u0f, u0s, pens, starts)
+        slow = np.asarray(out.slow, dtype=np.float64)  # type: ignore[attr-defined]
+        fast = np.asarray(out.fast, dtype=np.float64)  # type: ignore[attr-defined]
         attempts = []
         for i, name in enumerate(names):
             ex = self.execute(commands[i], start=starts[i] if starts[i] is not None else commands[i, 0], seed=seed + i)
@@ -346,6 +365,8 @@ class DrawingAgent:
                     reading=np.asarray(ex.reading, dtype=np.float64),  # type: ignore[attr-defined]
                     in_proximity=np.asarray(ex.in_proximity, dtype=bool),  # type: ignore[attr-defined]
                     start_joints=starts[i] if starts[i] is not None else commands[i, 0],
+                    slow=slow[i],
+                    fast=fast[i],
                 ).score()
             )
         return attempts
@@ -365,11 +386,12 @@ class DrawingAgent:
         """Retrain the self-model on x (S, T, 4) with mask, starting its per-sequence initial
         states from u0_fast (S, n_fast) / u0_slow (S, n_slow); returns the loss history."""
         self.net.set_initial_states(u0_fast, u0_slow)  # type: ignore[attr-defined]
+        before = len(self.net.history_)  # type: ignore[attr-defined]
         self.net.fit(  # type: ignore[attr-defined]
             x, mask=mask, closed_loop=settings.closed_loop, n_updates=int(settings.n_updates),
             optimizer="adam", lr=settings.lr, progress=False, callback=callback,
         )
-        return np.asarray(self.net.history_, dtype=np.float64)  # type: ignore[attr-defined]
+        return np.asarray(self.net.history_, dtype=np.float64)[before:]  # type: ignore[attr-defined]
 
     # --- persistence --------------------------------------------------------------------------
 
