@@ -230,6 +230,33 @@ class CAENetwork(nn.Module):
         self.dec = nn.ModuleList(
             _Deconv(chans[i + 1], chans[i], c.kernels[i], c.strides[i], pads[i]) for i in reversed(range(n))
         )
+        self._initialise()
+
+    def _initialise(self) -> None:
+        """He-normal weights before a ReLU, Glorot-normal before a tanh, zero biases. (torch's
+        default, uniform ±1/√fan_in, shrinks the signal about 2.5× per ReLU layer: after four
+        convolutions the features barely depend on the image and training collapses to the mean
+        image.) A transposed convolution's fan-in is what one output pixel sums over:
+        in_channels · kh·kw / (sh·sw)."""
+        last_dec = len(self.dec) - 1
+        layers: list[tuple[nn.Module, float, bool]] = [(m.conv, float(np.prod(m.conv.weight.shape[1:])), True) for m in self.enc]
+        for i, lin in enumerate(self.fc):
+            layers.append((lin, float(lin.in_features), i != 1))
+        for i, m in enumerate(self.dec):
+            w = m.deconv.weight  # (in, out, kh, kw)
+            kh, kw = w.shape[2:]
+            sh, sw = m.deconv.stride
+            layers.append((m.deconv, w.shape[0] * kh * kw / (sh * sw), i != last_dec))
+        with torch.no_grad():
+            for module, fan_in, relu in layers:
+                w = module.weight
+                if relu:
+                    std = math.sqrt(2.0 / fan_in)
+                else:
+                    fan_out = float(w.numel()) / fan_in if isinstance(module, nn.Linear) else fan_in
+                    std = math.sqrt(2.0 / (fan_in + fan_out))
+                w.normal_(0.0, std)
+                module.bias.zero_()
 
     def encode(self, x: torch.Tensor) -> torch.Tensor:
         for layer in self.enc:
@@ -352,12 +379,12 @@ class CAE:
 
     def _tensor(self, batch: np.ndarray) -> torch.Tensor:
         if batch.dtype == np.uint8:
-            t = torch.from_numpy(np.ascontiguousarray(batch)).to(self.device).float().mul_(1.0 / 127.5).sub_(1.0)
+            t = torch.from_numpy(np.array(batch, copy=True)).to(self.device).float().mul_(1.0 / 127.5).sub_(1.0)
         else:
             a = np.asarray(batch, dtype=np.float32)
             if not np.all(np.isfinite(a)):
                 raise NonFiniteError("images hold NaN or infinity")
-            t = torch.from_numpy(np.ascontiguousarray(a)).to(self.device)
+            t = torch.from_numpy(np.array(a, copy=True)).to(self.device)
         return t.permute(0, 3, 1, 2).contiguous()
 
     # --------------------------------------------------------------------------- training

@@ -341,16 +341,11 @@ def _prepare(p: Primitive, view: _View) -> tuple[Primitive, tuple[int, int, int,
 #
 # Each surface function takes a primitive, the camera position and the rays of its rectangle and
 # returns (t, light): t the distance to the nearest hit along each unit ray (inf for a miss), and
-# light(sel, t_sel) the shading intensity at the selected rays (sel = (iy, ix) into the rectangle,
-# or None for all of it) from quantities the hit test already has.
+# light(t) the shading intensity of the rectangle's rays hitting at (finite) distances t, from
+# quantities the hit test already has.
 
 Rays = tuple[np.ndarray, np.ndarray, np.ndarray]
-Sel = tuple[np.ndarray, np.ndarray] | None
 _AMBIENT, _DIFFUSE, _FACING = 0.30, 0.55, 0.20
-
-
-def _pick(x: np.ndarray, sel: Sel) -> np.ndarray:
-    return x if sel is None else x[sel]
 
 
 def _where(cond: np.ndarray, a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
@@ -394,8 +389,8 @@ def _ellipsoid(p: Ellipsoid, o: Vec, d: Rays):  # noqa: ANN202
     # the normal is R g with g = s / a, s the hit on the unit sphere; n.L = g . R^T L, n.d = s . dl
     l_loc = [_dot3(_LIGHT_V, cols[k]) for k in range(3)]
 
-    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
-        dls = [_pick(x, sel) for x in dl]
+    def light(ts: np.ndarray) -> np.ndarray:
+        dls = dl
         sv = [oc[k] + ts * dls[k] for k in range(3)]
         g = [sv[k] * inv_a[k] for k in range(3)]
         inv = 1.0 / np.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
@@ -426,12 +421,12 @@ def _box(p: Box, o: Vec, d: Rays):  # noqa: ANN202
     t = _where((tnear <= tfar) & (tnear > _NEAR), tnear, np.inf)
     l_loc = [_dot3(_LIGHT_V, cols[k]) for k in range(3)]
 
-    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
+    def light(ts: np.ndarray) -> np.ndarray:
         # the face entered on axis k faces against the ray: n = -sign(dl_k) R e_k
-        ax = _pick(axis, sel)
+        ax = axis
         out = None
         for k in range(3):
-            dk = _pick(dl[k], sel)
+            dk = dl[k]
             lk = _light(-np.sign(dk) * l_loc[k], np.abs(dk))
             out = lk if out is None else _where(ax == k, lk, out)
         return out
@@ -464,12 +459,12 @@ def _capsule(p: Capsule, o: Vec, d: Rays):  # noqa: ANN202
     # the normal n = oa + t d - s ba (s the closest point on the axis) has length r everywhere
     oa_l, ba_l, inv_r = _dot3(oa, _LIGHT_V), _dot3(ba, _LIGHT_V), 1.0 / r
 
-    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
-        bd = _pick(bard, sel)
+    def light(ts: np.ndarray) -> np.ndarray:
+        bd = bard
         s = np.clip((baoa + ts * bd) * (1.0 / baba), 0.0, 1.0)
-        d_l = _pick(d[0], sel) * _LIGHT_V[0] + _pick(d[1], sel) * _LIGHT_V[1] + _pick(d[2], sel) * _LIGHT_V[2]
+        d_l = d[0] * _LIGHT_V[0] + d[1] * _LIGHT_V[1] + d[2] * _LIGHT_V[2]
         n_l = (oa_l + ts * d_l - s * ba_l) * inv_r
-        n_v = -(_pick(rdoa, sel) + ts - s * bd) * inv_r
+        n_v = -(rdoa + ts - s * bd) * inv_r
         return _light(n_l, n_v)
 
     return t, light
@@ -498,14 +493,14 @@ def _cylinder(p: Cylinder, o: Vec, d: Rays):  # noqa: ANN202
     t = _where(t > _NEAR, t, np.inf)
     oc_l, ba_l, inv_r, inv_len = _dot3(oc, _LIGHT_V), _dot3(ba, _LIGHT_V), 1.0 / r, 1.0 / math.sqrt(baba)
 
-    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
-        bd = _pick(bard, sel)
-        sd = _pick(side, sel)
+    def light(ts: np.ndarray) -> np.ndarray:
+        bd = bard
+        sd = side
         # the side: n = oc + t d - ba (y / baba), of length r; the caps: n = -/+ ba / |ba|
         f = (baoc + ts * bd) * (1.0 / baba)
-        d_l = _pick(d[0], sel) * _LIGHT_V[0] + _pick(d[1], sel) * _LIGHT_V[1] + _pick(d[2], sel) * _LIGHT_V[2]
-        side_light = _light((oc_l + ts * d_l - f * ba_l) * inv_r, -(_pick(rdoc, sel) + ts - f * bd) * inv_r)
-        sign = _where(_pick(below, sel), -1.0, 1.0)
+        d_l = d[0] * _LIGHT_V[0] + d[1] * _LIGHT_V[1] + d[2] * _LIGHT_V[2]
+        side_light = _light((oc_l + ts * d_l - f * ba_l) * inv_r, -(rdoc + ts - f * bd) * inv_r)
+        sign = _where(below, -1.0, 1.0)
         cap_light = _light(sign * (ba_l * inv_len), -sign * bd * inv_len)
         return _where(sd, side_light, cap_light)
 
@@ -521,8 +516,8 @@ def _disk(p: Disk, o: Vec, d: Rays):  # noqa: ANN202
     hy = (o[1] - cy) + t * d[1]
     t = _where((t > _NEAR) & (hx * hx + hy * hy <= float(p.radius) ** 2), t, np.inf)
 
-    def light(sel: Sel, ts: np.ndarray) -> np.ndarray:
-        return _light(_LIGHT_V[2], -_pick(d[2], sel))  # facing straight up
+    def light(ts: np.ndarray) -> np.ndarray:
+        return _light(_LIGHT_V[2], -d[2])  # facing straight up
 
     return t, light
 
@@ -592,7 +587,7 @@ def render(scene: Scene, camera: Camera, *, return_labels: bool = False) -> np.n
         # unlike gathering the pixels
         np.minimum(sub, z, out=sub)
         np.copyto(index[v0:v1, u0:u1], np.int16(len(drawn)), where=closer)
-        np.copyto(lum[v0:v1, u0:u1], light(None, np.minimum(t, _FAR)), where=closer)  # misses are masked out
+        np.copyto(lum[v0:v1, u0:u1], light(np.minimum(t, _FAR)), where=closer)  # misses are masked out
         drawn.append(prim)
 
     colors = np.array([p.color for p in drawn] + [(0.0, 0.0, 0.0)], dtype=np.float32)  # index -1: the last row

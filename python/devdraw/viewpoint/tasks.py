@@ -77,6 +77,7 @@ HELD_OUT_POSITIONS: tuple[float, ...] = (135.0, 165.0, 195.0, 225.0)
 
 DEMONSTRATOR_HAND_RADIUS = 0.02
 """Half the thickness of the demonstrator's flat hand: its contact circle in a plane, metres."""
+# LOCAL NAO VALUE (not in the arm crate's constants yet): half the thickness of the NAO hand.
 ROBOT_HAND_RADIUS = 0.018
 """Radius of the NAO hand's contact circle (the grey hand capsule), metres."""
 

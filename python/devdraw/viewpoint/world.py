@@ -29,6 +29,7 @@ from devdraw.errors import ConfigError, DivergenceError
 from devdraw.viewpoint import robot, tasks
 from devdraw.viewpoint.render import BlobShadow, Camera, Scene, render
 from devdraw.viewpoint.scene import (
+    OBJECTS,
     ROBOT_WORKSPOT,
     TABLE_CENTER,
     TABLE_HEIGHT,
@@ -373,8 +374,6 @@ class _Neck:
 
 def cycle_seed(seed: int, object_name: str, action: str, position: float, recording: int) -> np.random.SeedSequence:
     """The seed sequence of one recording: it depends on the combination, not on what else is built."""
-    from devdraw.viewpoint.scene import OBJECTS
-
     return np.random.SeedSequence(
         [int(seed), OBJECTS.index(object_name), tasks.ACTIONS.index(action), int(round(position * 1000)), int(recording)]
     )
