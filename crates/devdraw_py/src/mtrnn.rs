@@ -319,7 +319,7 @@ macro_rules! bind {
 
 fn named<'py, T: numpy::Element>(
     py: Python<'py>,
-    blocks: Vec<(&'static str, Vec<T>, usize, usize)>,
+    blocks: Vec<mtrnn::params::NamedBlock<T>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, values, r, c) in blocks {

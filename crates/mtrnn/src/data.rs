@@ -202,8 +202,8 @@ mod tests {
     fn layout_mask_and_weights() {
         let x: Vec<f64> = (0..2 * 3 * 2).map(|v| v as f64).collect();
         let mut m = vec![1.0; 12];
-        m[(1 * 3 + 2) * 2] = 0.0; // sequence 1, step 2, dim 0
-        m[(1 * 3 + 2) * 2 + 1] = 0.0;
+        m[(3 + 2) * 2] = 0.0; // sequence 1, step 2, dim 0
+        m[(3 + 2) * 2 + 1] = 0.0;
         let b = Batch::new(&x, (2, 3, 2), Some(&m), &[0.5]).expect("valid");
         assert_eq!(b.x(2, 1), &[10.0, 11.0]);
         assert_eq!(b.mask(2, 1), &[0.0, 0.0]);

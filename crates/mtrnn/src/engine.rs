@@ -169,7 +169,7 @@ impl<T: Real> Chunk<T> {
                     let y = yt[j * nx + i];
                     if t > 0 && m[i] > T::zero() {
                         let d = y - x[i];
-                        seq_loss = seq_loss + d * d;
+                        seq_loss += d * d;
                     }
                     let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
                     zt[j * nz + i] = if fed > T::zero() {
@@ -221,7 +221,7 @@ impl<T: Real> Chunk<T> {
                     let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
                     let mut gy = (T::one() - fed) * self.gz[j * nz + i];
                     if t > 0 && m[i] > T::zero() {
-                        gy = gy + two * sw * (yt[j * nx + i] - x[i]);
+                        gy += two * sw * (yt[j * nx + i] - x[i]);
                     }
                     self.gy[j * nx + i] = gy;
                 }
@@ -340,7 +340,7 @@ fn row_sums<T: Real>(m: &[T], rows: usize, out: &mut [T]) {
     out[..rows].fill(T::zero());
     for col in m.chunks_exact(rows) {
         for (o, v) in out.iter_mut().zip(col) {
-            *o = *o + *v;
+            *o += *v;
         }
     }
 }

@@ -123,7 +123,7 @@ impl<T: Real> Workspace<T> {
         out.fill(T::zero());
         for c in &self.chunks {
             for (o, g) in out.iter_mut().zip(&c.grad_w) {
-                *o = *o + *g;
+                *o += *g;
             }
         }
     }

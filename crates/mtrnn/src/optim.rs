@@ -133,7 +133,7 @@ impl<T: Real> State<T> {
                 grad_w
                     .iter_mut()
                     .chain(grad_u0.iter_mut())
-                    .for_each(|g| *g = *g * scale);
+                    .for_each(|g| *g *= scale);
             }
         }
         self.step += 1;
@@ -185,7 +185,7 @@ fn resize<T: Real>(v: &mut Vec<T>, n: usize) {
 
 fn sgd<T: Real>(p: &mut [T], g: &[T], lr: T) {
     for (p, g) in p.iter_mut().zip(g) {
-        *p = *p - lr * *g;
+        *p -= lr * *g;
     }
 }
 
@@ -203,7 +203,7 @@ fn adam<T: Real>(p: &mut [T], g: &[T], m: &mut [T], v: &mut [T], lr: T, c: &Adam
         m[i] = c.b1 * m[i] + (T::one() - c.b1) * g[i];
         v[i] = c.b2 * v[i] + (T::one() - c.b2) * g[i] * g[i];
         let denom = v[i].sqrt() / c.corr2_sqrt + c.eps;
-        p[i] = p[i] - step * m[i] / denom;
+        p[i] -= step * m[i] / denom;
     }
 }
 

@@ -6,6 +6,9 @@ use crate::real::Real;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
+/// One named parameter: (canonical name, row-major values, rows, columns).
+pub type NamedBlock<T> = (&'static str, Vec<T>, usize, usize);
+
 /// All learnable numbers of a network.
 ///
 /// `weights` is `[W (n_rec × n_z, column-major); b (n_rec); Wo (n_io × n_fast); bo (n_io)]`
@@ -91,11 +94,7 @@ impl<T: Real> Params<T> {
 
     /// Splits a weight-shaped and a u0-shaped vector (e.g. gradients) into the named blocks,
     /// in the order of [`Params::names`]: (name, row-major values, nrows, ncols).
-    pub fn split_named(
-        &self,
-        weights: &[T],
-        u0: &[T],
-    ) -> Result<Vec<(&'static str, Vec<T>, usize, usize)>> {
+    pub fn split_named(&self, weights: &[T], u0: &[T]) -> Result<Vec<NamedBlock<T>>> {
         if weights.len() != self.weights.len() || u0.len() != self.u0.len() {
             return Err(MtrnnError::Shape(
                 "vectors do not match this network's parameters".into(),

@@ -61,9 +61,11 @@ impl Real for f64 {
 #[inline(always)]
 fn exp_f64(x: f64) -> f64 {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
-    const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
     const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: adding it rounds to an integer
+                                                // Not `clamp`: these comparisons keep NaN as NaN, so divergence is never hidden.
+    #[allow(clippy::manual_clamp)]
     let x = if x < -708.0 {
         -708.0
     } else if x > 709.0 {

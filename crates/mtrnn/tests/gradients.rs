@@ -49,6 +49,7 @@ fn check(cfg: Config, mask: Option<Vec<f64>>, ratio: Vec<f64>, label: &str) {
             structural[c * lay.n_rec + r0..c * lay.n_rec + r0 + nr].fill(true);
         }
     }
+    #[allow(clippy::needless_range_loop)]
     for i in 0..n_w + net.params.u0.len() {
         if i < n_w && structural[i] {
             continue; // never trained; checked to stay zero below

@@ -61,7 +61,9 @@ fn non_finite_parameters_stop_training_without_an_update() {
     net.params.weights[3] = f64::INFINITY;
     let before = net.params.clone();
     let b = Batch::new(&waves(2, 10), (2, 10, 2), None, &[1.0]).expect("batch");
-    let err = net.train(&b, 3, &adam(0.01), Trainable::ALL).unwrap_err();
+    let err = net
+        .train(&b, 3, &adam(0.01), Trainable::ALL)
+        .expect_err("must diverge");
     assert!(matches!(err, MtrnnError::Diverged(_)));
     assert_eq!(net.params, before);
 }
