@@ -424,3 +424,35 @@ def test_sgd_updates_match_plain_gradient_descent(preset: str) -> None:
     bad = {k: _rel_err(sd[k], want[k]) for k in want if not _rel_err(sd[k], want[k]) <= RTOL}
     assert not bad, f"{preset}: parameter rel errors after SGD {bad}"
     np.testing.assert_allclose(np.asarray(net.history_), losses, rtol=RTOL)
+
+
+@pytest.mark.parametrize("infer", ["both", "slow"])
+@pytest.mark.parametrize("preset", ref.PRESETS)
+def test_recognition_matches_torch_adam_on_u0(preset: str, infer: str) -> None:
+    """Recognition is Adam on the initial states only, weights frozen, masked observations: it
+    equals torch.optim.Adam on u0 of the reference (``infer="slow"`` leaves u0_fast as given)."""
+    params, x, taus, kw = _case(preset, "mask_per_dim_closed", 6)
+    rng = _rng("recognition", preset, infer)
+    s = x.shape[0]
+    f0 = rng.normal(0, 0.5, size=(s, params["u0_fast"].shape[1]))
+    s0 = rng.normal(0, 0.5, size=(s, params["u0_slow"].shape[1]))
+    net = _devdraw_net(preset, params, taus)
+    got = net.recognize(x, n_iterations=8, lr=0.05, infer=infer, u0_fast=f0, u0_slow=s0, **kw)
+
+    p = {k: torch.tensor(v) for k, v in params.items()}
+    p["u0_fast"] = torch.tensor(f0, requires_grad=infer == "both")
+    p["u0_slow"] = torch.tensor(s0, requires_grad=True)
+    opt = torch.optim.Adam([v for v in p.values() if v.requires_grad], lr=0.05, betas=(0.9, 0.99), eps=1e-8)
+    xt, losses = torch.tensor(x), []
+    for _ in range(8):
+        opt.zero_grad()
+        y, _, _ = ref.mtrnn_forward(preset, p, xt, taus=taus, **kw)
+        loss = ref.mtrnn_loss(y, xt, kw["mask"])
+        loss.backward()
+        opt.step()
+        losses.append(float(loss.detach()))
+    assert _rel_err(got.u0_fast, p["u0_fast"].detach().numpy()) <= RTOL
+    assert _rel_err(got.u0_slow, p["u0_slow"].detach().numpy()) <= RTOL
+    np.testing.assert_allclose(np.asarray(got.history_), losses, rtol=RTOL)
+    for name in params:  # the weights stay frozen
+        np.testing.assert_array_equal(net.state_dict()[name], params[name], err_msg=name)
