@@ -251,18 +251,16 @@ impl<T: Real> Chunk<T> {
             }
             let et = &mut self.e[(t - 1) * el..t * el];
             for j in 0..s {
-                for r in 0..nr {
-                    let k = j * nr + r;
-                    let (c, gc) = if r < nir {
-                        (yt[j * nx + r], self.gy[j * nx + r])
-                    } else {
-                        let i = j * nz + nx + r - nir;
-                        (zt[i], self.gz[i])
-                    };
-                    let d = gc * act_grad(preset, c) + alpha[r] * self.du[k];
-                    self.du[k] = d;
-                    et[k] = beta[r] * d;
-                }
+                let (du_io, du_ctx) = self.du[j * nr..(j + 1) * nr].split_at_mut(nir);
+                let (e_io, e_ctx) = et[j * nr..(j + 1) * nr].split_at_mut(nir);
+                let (a_io, a_ctx) = alpha.split_at(nir);
+                let (b_io, b_ctx) = beta.split_at(nir);
+                let y_io = &yt[j * nx..j * nx + nir];
+                let gy_io = &self.gy[j * nx..j * nx + nir];
+                leaky_grad(preset, y_io, gy_io, a_io, b_io, du_io, e_io);
+                let ctx = j * nz + nx..(j + 1) * nz;
+                let (c_ctx, g_ctx) = (&zt[ctx.clone()], &self.gz[ctx]);
+                leaky_grad(preset, c_ctx, g_ctx, a_ctx, b_ctx, du_ctx, e_ctx);
             }
             let em = MatRef::from_column_major_slice(&*et, nr, s);
             let gz = MatMut::from_column_major_slice_mut(&mut self.gz, nz, s);
@@ -330,6 +328,37 @@ impl<T: Real> Chunk<T> {
                 fast[fi..fi + nf].copy_from_slice(&self.z[zc..zc + nf]);
                 let si = (g * self.t + t) * ns;
                 slow[si..si + ns].copy_from_slice(&self.z[zc + nf..zc + nf + ns]);
+            }
+        }
+    }
+}
+
+/// One step of the leaky units' error: d = gc ⊙ act'(c) + α ⊙ d_next; stores d (the next
+/// step's carry) in `du` and β ⊙ d in `e`. One monomorphic loop per activation, so it vectorises.
+fn leaky_grad<T: Real>(
+    preset: Preset,
+    c: &[T],
+    gc: &[T],
+    alpha: &[T],
+    beta: &[T],
+    du: &mut [T],
+    e: &mut [T],
+) {
+    let n = c.len();
+    let (gc, alpha, beta, du, e) = (&gc[..n], &alpha[..n], &beta[..n], &mut du[..n], &mut e[..n]);
+    match preset {
+        Preset::Drawing => {
+            for i in 0..n {
+                let d = gc[i] * (c[i] * (T::one() - c[i])) + alpha[i] * du[i];
+                du[i] = d;
+                e[i] = beta[i] * d;
+            }
+        }
+        Preset::Seq2Seq => {
+            for i in 0..n {
+                let d = gc[i] * (T::one() - c[i] * c[i]) + alpha[i] * du[i];
+                du[i] = d;
+                e[i] = beta[i] * d;
             }
         }
     }

@@ -37,7 +37,7 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn exp_vec(self) -> Self {
-        exp_f64(f64::from(self)) as f32
+        exp_f32(self)
     }
 }
 
@@ -97,6 +97,40 @@ fn exp_f64(x: f64) -> f64 {
     p * f64::from_bits(biased << 52)
 }
 
+/// The same scheme in f32: degree-7 polynomial on |r| ≤ ln 2 / 2 (truncation below 2e-9),
+/// arguments clamped to [−87, 88].
+#[inline(always)]
+fn exp_f32(x: f32) -> f32 {
+    const LOG2E: f32 = std::f32::consts::LOG2_E;
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    const ROUND: f32 = 12_582_912.0; // 1.5 · 2^23
+    #[allow(clippy::manual_clamp)]
+    let x = if x < -87.0 {
+        -87.0
+    } else if x > 88.0 {
+        88.0
+    } else {
+        x
+    };
+    let k = (x * LOG2E + ROUND) - ROUND;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 5_040.0;
+    for c in [
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        p = p * r + c;
+    }
+    let biased = (k + (127.0 + 8_388_608.0)).to_bits();
+    p * f32::from_bits(biased << 23)
+}
+
 /// c = sigmoid(u) elementwise.
 pub(crate) fn sigmoid_slice<T: Real>(u: &[T], c: &mut [T]) {
     for (c, u) in c.iter_mut().zip(u) {
@@ -147,7 +181,14 @@ mod tests {
         assert!(worst < 2e-15, "worst relative error {worst}");
         assert!(f64::NAN.exp_vec().is_nan());
         assert!((-1e4f64).exp_vec() < 1e-300 && (1e4f64).exp_vec() > 1e300);
-        assert_eq!(0.5f32.exp_vec(), 0.5f32.exp());
+        let mut worst32: f64 = 0.0;
+        for k in -8_600..=8_700 {
+            let x = k as f32 * 0.01 + 1e-4;
+            let (a, b) = (f64::from(x.exp_vec()), f64::from(x).exp());
+            worst32 = worst32.max(((a - b) / b).abs());
+        }
+        assert!(worst32 < 3e-7, "f32 worst relative error {worst32}");
+        assert!(f32::NAN.exp_vec().is_nan());
     }
 
     #[test]
