@@ -35,6 +35,10 @@ def test_quick_command_writes_the_run_folder(quick_run, capsys):
     assert {r["shape"] for r in rows} == {"circle_R", "circle_L", "triangle_R", "triangle_L", "square_R", "square_L"}
     assert sum(int(r["selected"]) for r in rows if r["round"] == "0") == 4
     assert (out / "fig5_imitation_right.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    from devdraw.drawing import DrawingAgent
+
+    agent = DrawingAgent.load(out / "agents" / "agent_right_seed0.npz")
+    assert agent.arm.side == "right" and agent.net.n_sequences == 16 + 4
 
 
 def test_rerun_recording_has_the_expected_entities(quick_run):

@@ -200,6 +200,8 @@ class RunResult:
                 "explained_variance_ratio": a.get("explained"),
                 "shape_scores": {n: list(map(float, v)) for n, v in zip(a.get("names", []), a.get("shape_scores", []))},
                 "babbling_familiarity": a.get("familiarity"),
+                "direction_separation": a.get("direction_separation"),
+                "circle_pair_rank": a.get("circle_pair_rank"),
             },
             "timings_s": self.timings,
         }
@@ -373,7 +375,10 @@ class DrawingExperiment:
         Cs0 is taken as the slow context *activation* at frame 0, sigmoid(u0_slow), so that it
         lives in the same space as the slow activations c_slow(t) the network runs through. The
         PCA is fitted on the six shapes' Cs0 of the last round (Fig. 7); babbling's c_slow(t) of
-        every frame is projected on it and gridded (Fig. 8). ``familiarity`` of a shape is the
+        every frame is projected on it and gridded (Fig. 8). ``direction_separation`` is the
+        distance between the mean Cs0 of the clockwise and of the anticlockwise shapes over their mean
+        RMS spread (8-D; > 1: the directions separate), ``circle_pair_rank`` the rank of the
+        Circle(R)–Circle(L) distance among the 15 pairwise distances (1 = the closest pair). ``familiarity`` of a shape is the
         grid frequency of the cell its Cs0 falls in (what Fig. 8 shows), and ``distance`` the mean
         8-D distance from its Cs0 to the 20 nearest babbling slow states, in units of the babbling
         states' RMS spread (how far outside the part of Cs that babbling used it lies).
@@ -403,8 +408,17 @@ class DrawingExperiment:
             nm: {"grid_frequency": float(freq[i]), "distance": float(d_babble[i].mean() / max(spread, 1e-12))}
             for i, nm in enumerate(names)
         }
+        # Paper's Fig. 7 claims: clockwise and anticlockwise separate; the two circles lie close.
+        is_r = np.array([nm.endswith("_R") for nm in names])
+        within = np.mean([np.sqrt(np.mean(np.sum((cs0[g] - cs0[g].mean(0)) ** 2, axis=1))) for g in (is_r, ~is_r)])
+        separation = float(np.linalg.norm(cs0[is_r].mean(0) - cs0[~is_r].mean(0)) / max(within, 1e-12))
+        pair = np.linalg.norm(cs0[:, None] - cs0[None], axis=-1)[np.triu_indices(len(names), 1)]
+        circles = float(np.linalg.norm(cs0[names.index("circle_R")] - cs0[names.index("circle_L")]))
+        circle_rank = int(np.sum(pair < circles)) + 1
         self.analysis_ = {
             "names": names,
+            "direction_separation": separation,
+            "circle_pair_rank": circle_rank,
             "shape_scores": shape_scores,
             "explained": [float(v) for v in pca.explained_variance_ratio_],
             "babble_scores": babble_scores,
@@ -477,8 +491,12 @@ def _attempt_arrays(a: Attempt) -> dict[str, np.ndarray]:
     }
 
 
-def _run_one(config: DrawingConfig) -> RunResult:
-    return DrawingExperiment(config).run()
+def _run_one(config: DrawingConfig, agent_dir: str | None = None) -> RunResult:
+    exp = DrawingExperiment(config)
+    result = exp.run()
+    if agent_dir is not None:
+        exp.agent_.save(Path(agent_dir) / f"agent_{config.arm}_seed{config.seed}.npz")
+    return result
 
 
 # --- many runs ---------------------------------------------------------------------------------
@@ -518,30 +536,43 @@ def _pool_context() -> mp.context.BaseContext:
     return mp.get_context("spawn")
 
 
+def _spawn_can_import_main() -> bool:
+    """Spawned workers re-import ``__main__`` from its file; a script read from stdin has none."""
+    import __main__
+
+    path = getattr(__main__, "__file__", None)
+    return path is None or os.path.exists(path)
+
+
 def run_many(
     configs: Sequence[DrawingConfig],
     *,
     processes: int = 2,
     progress: bool = True,
     on_result: Callable[[RunResult], object] | None = None,
+    agent_dir: str | os.PathLike[str] | None = None,
 ) -> list[RunResult]:
     """Runs every config (in a pool of ``processes``; 1 = in this process) and returns the results
-    in the order of ``configs``. ``on_result`` is called as each run finishes."""
+    in the order of ``configs``. ``on_result`` is called as each run finishes; with ``agent_dir``
+    each run's trained agent is saved there as ``agent_<arm>_seed<k>.npz`` (final model)."""
     from tqdm.auto import tqdm
 
+    adir = None if agent_dir is None else os.fspath(agent_dir)
+    if adir is not None:
+        Path(adir).mkdir(parents=True, exist_ok=True)
     results: list[RunResult | None] = [None] * len(configs)
     bar = tqdm(total=len(configs), desc="drawing runs", unit="run", disable=not progress)
     try:
-        if processes <= 1 or len(configs) == 1:
+        if processes <= 1 or len(configs) == 1 or not _spawn_can_import_main():
             for i, c in enumerate(configs):
                 bar.set_postfix_str(f"{c.arm} arm, seed {c.seed}")
-                results[i] = _run_one(c)
+                results[i] = _run_one(c, adir)
                 if on_result is not None:
                     on_result(results[i])  # type: ignore[arg-type]
                 bar.update(1)
         else:
             with ProcessPoolExecutor(max_workers=int(processes), mp_context=_pool_context()) as pool:
-                futures = {pool.submit(_run_one, c): i for i, c in enumerate(configs)}
+                futures = {pool.submit(_run_one, c, adir): i for i, c in enumerate(configs)}
                 for fut in as_completed(futures):
                     i = futures[fut]
                     results[i] = fut.result()
@@ -603,7 +634,8 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
     _write_text(out / "table2.csv", buf.getvalue())
     buf = io.StringIO()
     w = csv.writer(buf)
-    cols = ["recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm", "roundness", "corner_sharpness", "proximity"]
+    cols = ["recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm", "roundness", "corner_sharpness",
+            "proximity", "start_jump_deg", "start_alignment"]
     w.writerow(["arm", "seed", "round", "shape", *cols, "selected"])
     for r in results:
         for k, shapes in enumerate(r.scores):
@@ -611,9 +643,59 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
                 w.writerow([r.arm, r.seed, k, name, *[("" if s[c] is None or not math.isfinite(float(s[c])) else f"{float(s[c]):.6g}") for c in cols],
                             int(name in r.selected[k])])
     _write_text(out / "rounds.csv", buf.getvalue())
+    _write_text(out / "summary.md", summary_markdown(results, extra=extra))
     if figures:
         write_figures(results, out)
     return summary
+
+
+def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | None = None) -> str:
+    """A short human-readable account of a run folder: Table II, the per-shape outcome from the
+    first to the last round, how each drawing set off, and babbling statistics (measured values
+    only, mean ± sd over seeds)."""
+
+    def ms(vals: list[Any], fmt: str = ".3f") -> str:
+        a = np.array([np.nan if v is None else float(v) for v in vals])
+        if not np.isfinite(a).any():
+            return "–"
+        sd = float(np.nanstd(a, ddof=1)) if np.isfinite(a).sum() > 1 else 0.0
+        return f"{np.nanmean(a):{fmt}} ± {sd:{fmt}}"
+
+    lines = ["# devdraw drawing — results", ""]
+    if extra:
+        lines.append(f"{len(results)} runs, seeds {extra.get('seeds')}, wall time {extra.get('wall_time_s', float('nan')):.1f} s.")
+        lines.append("")
+    lines += ["## Table II: roundness of the drawn circles (final round)", "",
+              "| arm | clockwise (devdraw) | paper | anticlockwise (devdraw) | paper |", "|---|---|---|---|---|"]
+    for arm, row in table2(results).items():
+        cw, acw = row["clockwise"], row["anticlockwise"]
+        lines.append(f"| {arm} | {cw['mean']:.3f} ± {cw['sd']:.3f} | {cw['paper']:.3f} | {acw['mean']:.3f} ± {acw['sd']:.3f} | {acw['paper']:.3f} |")
+    lines += ["", "## Per shape, round 0 → final round", "",
+              "start alignment: cosine between how the drawing and the shown shape set off (first 5 frames); "
+              "start jump: first joint command's distance from the start pose.", "",
+              "| arm | shape | roundness r0 | roundness final | error to shown r0 (mm²) | final | corner sharpness r0 | final | start alignment r0 | start jump r0 (°) |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for arm in ARMS:
+        runs = [r for r in results if r.arm == arm]
+        if not runs:
+            continue
+        for shape in SHAPES:
+            def col(key: str, k: int) -> str:
+                fmt = ".0f" if key.startswith("error") else ".1f" if key.endswith("deg") else ".2f"
+                return ms([r.scores[k][shape][key] for r in runs], fmt)
+            lines.append(f"| {arm} | {shape} | {col('roundness', 0)} | {col('roundness', -1)} | {col('error_demonstration_mm2', 0)} | "
+                         f"{col('error_demonstration_mm2', -1)} | {col('corner_sharpness', 0)} | {col('corner_sharpness', -1)} | "
+                         f"{col('start_alignment', 0)} | {col('start_jump_deg', 0)} |")
+    lines += ["", "## Babbling and Cs space", "", "| arm | pen on the tablet | anticlockwise share of babbling's turning | "
+              "CW/CCW separation of Cs0 | rank of the circle pair's Cs0 distance (1–15) |", "|---|---|---|---|---|"]
+    for arm in ARMS:
+        runs = [r for r in results if r.arm == arm]
+        if not runs:
+            continue
+        lines.append(f"| {arm} | {ms([r.babbling_stats['proximity_fraction'] for r in runs])} | "
+                     f"{ms([r.babbling_stats['anticlockwise_turning_fraction'] for r in runs])} | "
+                     f"{ms([r.analysis.get('direction_separation') for r in runs])} | {ms([r.analysis.get('circle_pair_rank') for r in runs])} |")
+    return "\n".join(lines) + "\n"
 
 
 def write_figures(results: Sequence[RunResult], out: Path) -> list[Path]:
@@ -678,7 +760,8 @@ def run_drawing(
     on_result: Callable[[RunResult], object] | None = None,
     figures: bool = True,
 ) -> tuple[list[RunResult], dict[str, Any]]:
-    """Runs ``base`` for every arm and seed; writes the run folder if ``out`` is given.
+    """Runs ``base`` for every arm and seed; writes the run folder if ``out`` is given (with the
+    trained agents in ``out/agents/``, loadable with :meth:`DrawingAgent.load`).
 
     Returns (results, summary dict with Table II). ``seeds`` is a count (0 … N−1) or a list.
     """
@@ -693,7 +776,8 @@ def run_drawing(
     for c in configs:
         c.validate()
     t0 = time.perf_counter()
-    results = run_many(configs, processes=processes, progress=progress, on_result=on_result)
+    agent_dir = None if out is None else Path(out) / "agents"
+    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
     wall = time.perf_counter() - t0
     extra = {"wall_time_s": wall, "processes": processes, "seeds": seed_list, "arms": list(arms)}
     if out is not None:
@@ -752,6 +836,7 @@ def _outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
         for s in ("circle_R", "circle_L"):
             row[f"{s} roundness r0"] = mean([val(r.scores[0][s]["roundness"]) for r in runs])
             row[f"{s} roundness final"] = mean([val(r.scores[-1][s]["roundness"]) for r in runs])
+            row[f"{s} start alignment r0"] = mean([val(r.scores[0][s]["start_alignment"]) for r in runs])
         for s in ("triangle_R", "triangle_L", "square_R", "square_L"):
             row[f"{s} sharpness final"] = mean([val(r.scores[-1][s]["corner_sharpness"]) for r in runs])
             row[f"{s} error change mm2"] = mean([val(r.scores[-1][s]["error_demonstration_mm2"]) - val(r.scores[0][s]["error_demonstration_mm2"]) for r in runs])

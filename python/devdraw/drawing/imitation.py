@@ -122,7 +122,9 @@ class Attempt:
     ``error_prediction`` (Step 5, m²: reading vs prediction), ``error_demonstration`` (m²: reading
     vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness``,
     ``corner_sharpness`` (NaN unless the shape has corners), ``proximity`` (fraction of frames
-    with a reading). ``name`` is the shape's name, or None for a user trajectory.
+    with a reading), ``start_jump_deg`` (how far the first command lies from the start pose,
+    degrees) and ``start_alignment`` (cosine between the true pen's and the shown path's
+    displacement over the first 5 frames: 1 = the drawing sets off the way the shown one does). ``name`` is the shape's name, or None for a user trajectory.
     """
 
     name: str | None
@@ -145,6 +147,8 @@ class Attempt:
     roundness: float = float("nan")
     corner_sharpness: float = float("nan")
     proximity: float = float("nan")
+    start_jump_deg: float = float("nan")
+    start_alignment: float = float("nan")
 
     def score(self) -> Attempt:
         """Fill in the scalar measures from the trajectories; returns self."""
@@ -153,6 +157,11 @@ class Attempt:
         self.proximity = float(ok.mean())
         self.error_prediction = metrics.mse(drawn, self.predicted_pen)
         self.error_demonstration = metrics.mse(drawn, self.demonstration)
+        self.start_jump_deg = float(np.rad2deg(np.linalg.norm(self.commands[0] - self.start_joints)))
+        k = min(5, len(self.pen) - 1)
+        a, b = self.pen[k] - self.pen[0], self.demonstration[k] - self.demonstration[0]
+        na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+        self.start_alignment = float(a @ b / (na * nb)) if na > 0 and nb > 0 else float("nan")
         if ok.sum() >= 2:
             self.chamfer = metrics.chamfer(drawn, self.demonstration, missing="drop")
             self.roundness = metrics.roundness(drawn, missing="drop")
@@ -182,6 +191,8 @@ class Attempt:
             "roundness": self.roundness,
             "corner_sharpness": self.corner_sharpness,
             "proximity": self.proximity,
+            "start_jump_deg": self.start_jump_deg,
+            "start_alignment": self.start_alignment,
         }
 
 
