@@ -6,8 +6,6 @@ import json
 import pytest
 
 from devdraw.cli import main
-from devdraw.drawing.commands import parse_rerun
-from devdraw import ConfigError
 
 
 @pytest.fixture(scope="module")
@@ -64,8 +62,7 @@ def test_bad_command_lines_are_rejected(tmp_path, capsys):
     assert "seeds" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["drawing", "--arm", "middle"])
-    assert main(["drawing", "--quick", "--rerun", "save", "--out", str(tmp_path)]) == 2
-    assert parse_rerun(["save", "x.rrd"]) == ("save", "x.rrd")
-    assert parse_rerun(None) == ("off", None)
-    with pytest.raises(ConfigError):
-        parse_rerun(["record"])
+    assert main(["drawing", "--quick", "--rounds", "0", "--out", str(tmp_path)]) == 2
+    for bad in (["--rerun", "save"], ["--rerun", "record"], ["--rerun", "spawn", "x.rrd"]):
+        with pytest.raises(SystemExit):
+            main(["drawing", "--quick", *bad])

@@ -10,22 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from devdraw.errors import ConfigError, DevdrawError
+from devdraw.viz import add_rerun_argument, viewer_from_arg
 
-__all__ = ["register", "main", "parse_rerun"]
-
-
-def parse_rerun(tokens: list[str] | None) -> tuple[str, str | None]:
-    """``--rerun`` tokens → (mode, path): off | save PATH | spawn | serve."""
-    if not tokens:
-        return "off", None
-    mode = tokens[0]
-    if mode == "save":
-        if len(tokens) != 2:
-            raise ConfigError("--rerun save needs exactly one PATH (an .rrd file)")
-        return "save", tokens[1]
-    if mode in ("off", "spawn", "serve") and len(tokens) == 1:
-        return mode, None
-    raise ConfigError(f"--rerun must be off, save PATH, spawn or serve; got {' '.join(tokens)!r}")
+__all__ = ["register", "main"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -44,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--rounds", type=int, default=None, help="imitation rounds (default 3; 2 with --quick)")
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
-    p.add_argument("--rerun", nargs="+", metavar="MODE", default=None, help="off | save PATH | spawn | serve")
+    add_rerun_argument(p)
     p.add_argument("--processes", type=int, default=2, help="runs in parallel (default 2)")
     p.add_argument("--ablation", action="store_true",
                    help="also run the embodiment ablations (motor roughness, babbling range and distribution, start point)")
@@ -78,21 +65,26 @@ def _main(args: argparse.Namespace) -> int:
 
     if args.seeds < 1:
         raise ConfigError(f"--seeds must be ≥ 1, got {args.seeds}")
-    mode, path = parse_rerun(args.rerun)
     arms = ["right", "left"] if args.arm == "both" else [args.arm]
     base = _config(args)
     out = args.out or Path("runs") / time.strftime("drawing-%Y%m%d-%H%M%S")
     viewer = None
-    if mode != "off":
-        from devdraw.drawing.replay import log_run
-        from devdraw.viz import Viewer
-
-        viewer = Viewer(mode, path=path, application_id="devdraw-drawing")
+    if tuple(args.rerun)[0] != "off":
+        viewer = viewer_from_arg(args.rerun, application_id="devdraw-drawing")
     try:
-        on_result = None if viewer is None else (lambda r: log_run(viewer, r))
+        replayed: set[str] = set()
+
+        def log(r: Any) -> None:
+            from devdraw.drawing.replay import log_run
+
+            # Replay the babbling frame by frame for the first finished run of each arm only.
+            log_run(viewer, r, live_babbling=r.arm not in replayed)
+            replayed.add(r.arm)
+
         t0 = time.perf_counter()
         results, summary = run_drawing(arms=arms, seeds=args.seeds, base=base, out=out, processes=args.processes,
-                                       progress=not args.no_progress, on_result=on_result, figures=not args.no_figures)
+                                       progress=not args.no_progress, on_result=None if viewer is None else log,
+                                       figures=not args.no_figures)
         wall = time.perf_counter() - t0
         if viewer is not None:
             from devdraw.drawing.replay import log_summary

@@ -106,7 +106,7 @@ def babbling_figure(
     n_panels = int(min(n_panels, len(r)))
     cols = 4
     rows = max(1, int(np.ceil(n_panels / cols)))
-    fig = Figure(figsize=(4 + 1.8 * cols, max(4.0, 1.8 * rows)), layout="constrained")
+    fig = Figure(figsize=(4 + 1.8 * cols, max(3.4, 1.35 * rows)), layout="constrained")
     gs = fig.add_gridspec(rows, cols + 2)
     big = fig.add_subplot(gs[:, :2])
     for s in range(len(r)):
@@ -115,12 +115,19 @@ def babbling_figure(
     if region is not None:
         c, rad = region
         big.add_patch(Circle(_page(np.asarray(c)), 1000 * rad, fill=False, ec="k", lw=0.8, ls=":"))
-    _style(big, f"{title}: all {len(r)} sequences")
+    _style(big, f"{title}: all {len(r)} sequences", adjustable="box")
+    axes = [big]
     for i in range(n_panels):
         ax = fig.add_subplot(gs[i // cols, 2 + i % cols])
         _draw_path(ax, r[i], lw=0.8, color="k")
         _tablet_patch(ax, tablet_box)
-        _style(ax, f"sequence {i}", labels=False)
+        _style(ax, f"sequence {i}", labels=False, adjustable="box")
+        axes.append(ax)
+    if tablet_box is not None:
+        x0, x1, y0, y1 = (1000 * v for v in tablet_box)
+        for ax in axes:
+            ax.set_xlim(-y1 - 8, -y0 + 8)
+            ax.set_ylim(x0 - 8, x1 + 8)
     return fig
 
 

@@ -2,8 +2,8 @@
 
 Entity layout, per run ``drawing/<arm>/seed<k>/``:
 
-- ``babbling/pen`` — the pen reading, frame by frame on the ``babble_frame`` timeline (the first
-  seed of each arm; the babbling is replayed as it was recorded), and
+- ``babbling/pen`` — the pen reading, frame by frame on the ``babble_frame`` timeline (``devdraw
+  drawing`` replays the first finished run of each arm so), and
   ``babbling/sequences/<i>`` — every babbling sequence as a line strip (static);
 - ``round<r>/<shape>/demonstration``, ``…/predicted`` (the MTRNN's pen prediction) and
   ``…/executed`` (the tablet reading) — line strips on the ``round`` timeline;
@@ -46,15 +46,14 @@ def _finite_runs(p: np.ndarray) -> list[np.ndarray]:
     return [p[r] for r in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1) if len(r) >= 2]
 
 
-def log_run(viewer: object, result: RunResult, *, live_babbling: bool | None = None) -> None:
-    """Log one finished run (see the module docstring for the entities)."""
+def log_run(viewer: object, result: RunResult, *, live_babbling: bool = True) -> None:
+    """Log one finished run (see the module docstring for the entities); ``live_babbling``
+    replays its babbling frame by frame (8000 points for the paper's chain)."""
     v = viewer
     if not getattr(v, "enabled", False):
         return
     root = f"drawing/{result.arm}/seed{result.seed}"
     reading = np.asarray(result.babbling_reading)
-    if live_babbling is None:
-        live_babbling = result.seed == int(result.config.get("seed", 0)) and result.seed == 0
     for i, seq in enumerate(reading):
         for k, part in enumerate(_finite_runs(seq)):
             v.set_time("babble_frame", i * reading.shape[1])  # type: ignore[attr-defined]
