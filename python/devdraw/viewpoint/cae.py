@@ -354,7 +354,7 @@ class CAE:
         gen_state = torch.random.get_rng_state()
         torch.manual_seed(self.seed)
         try:
-            self.network = CAENetwork(self.config).to(self.device)
+            self.network = CAENetwork(self.config).to(self.device, memory_format=torch.channels_last)
         finally:
             torch.random.set_rng_state(gen_state)
         self.history_ = np.zeros(0)
@@ -385,7 +385,9 @@ class CAE:
             if not np.all(np.isfinite(a)):
                 raise NonFiniteError("images hold NaN or infinity")
             t = torch.from_numpy(np.array(a, copy=True)).to(self.device)
-        return t.permute(0, 3, 1, 2).contiguous()
+        # (B, H, W, C) viewed as (B, C, H, W) is already channels-last in memory, the layout in
+        # which oneDNN's convolutions run about twice as fast on a CPU.
+        return t.permute(0, 3, 1, 2).contiguous(memory_format=torch.channels_last)
 
     # --------------------------------------------------------------------------- training
 

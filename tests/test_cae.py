@@ -1,0 +1,155 @@
+"""Paper 2's CAE: Table 1 layer by layer, the derived paddings, eq. 3's slow penalty by hand,
+training on tiny images (losses fall, seeded determinism, checkpoint resume), clear errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError
+from devdraw.viewpoint.cae import CAE, CAEConfig, CAENetwork, slow_penalty
+
+TABLE1 = [
+    ("conv", (120, 160, 3), (60, 80, 16)),
+    ("conv", (60, 80, 16), (30, 40, 32)),
+    ("conv", (30, 40, 32), (10, 10, 64)),
+    ("conv", (10, 10, 64), (2, 2, 128)),
+    ("linear", (512,), (250,)),
+    ("linear", (250,), (10,)),
+    ("linear", (10,), (250,)),
+    ("linear", (250,), (512,)),
+    ("deconv", (2, 2, 128), (10, 10, 64)),
+    ("deconv", (10, 10, 64), (30, 40, 32)),
+    ("deconv", (30, 40, 32), (60, 80, 16)),
+    ("deconv", (60, 80, 16), (120, 160, 3)),
+]
+
+
+def test_table1_shapes_layer_by_layer():
+    torch.manual_seed(0)
+    net = CAENetwork(CAEConfig.paper())
+    assert net.trace_shapes(torch.zeros(2, 3, 120, 160)) == TABLE1
+    assert CAEConfig.paper().layer_shapes() == TABLE1
+    kernels = [m.conv.kernel_size for m in net.enc] + [m.deconv.kernel_size for m in net.dec]
+    strides = [m.conv.stride for m in net.enc] + [m.deconv.stride for m in net.dec]
+    assert kernels == [(4, 4), (4, 4), (6, 8), (10, 10), (10, 10), (6, 8), (4, 4), (4, 4)]
+    assert strides == [(2, 2), (2, 2), (3, 4), (5, 5), (5, 5), (3, 4), (2, 2), (2, 2)]
+    recon, feats = net(torch.zeros(2, 3, 120, 160))
+    assert recon.shape == (2, 3, 120, 160) and feats.shape == (2, 10)
+
+
+def test_paddings_are_derived_from_the_shapes():
+    # (top, bottom), (left, right): the smallest total padding that gives each printed shape
+    assert CAEConfig.paper().paddings() == [((1, 1), (1, 1)), ((1, 1), (1, 1)), ((1, 2), (2, 2)), ((2, 3), (2, 3))]
+    # The printed padding column cannot give the printed shapes: layer 1 would be 63 × 83.
+    printed = torch.nn.Conv2d(3, 16, (4, 4), (2, 2), padding=(4, 4))
+    assert printed(torch.zeros(1, 3, 120, 160)).shape[2:] == (63, 83)
+    with pytest.raises(ConfigError):
+        CAEConfig(conv_shapes=((61, 80), (30, 40), (10, 10), (2, 2)))  # 120 px cannot give 61 with k4 s2
+
+
+def test_slow_penalty_against_a_hand_computation():
+    rng = np.random.default_rng(0)
+    f = rng.normal(size=(8, 3))  # two windows of four consecutive frames
+    eta = 1e-5
+    terms = []
+    for w in range(2):
+        g = f[4 * w : 4 * w + 4]
+        for t in range(2):
+            d = (g[t + 2] - g[t + 1]) - (g[t + 1] - g[t])
+            terms.append(eta * float(d @ d))
+    want = np.mean(terms)
+    got = float(slow_penalty(torch.tensor(f), window=4, eta=eta))
+    assert got == pytest.approx(want, rel=1e-12)
+    # constant velocity costs nothing; windows shorter than three frames have no triplet
+    line = torch.arange(12.0).reshape(6, 2)
+    assert float(slow_penalty(line, window=6, eta=1.0)) == pytest.approx(0.0, abs=1e-12)
+    assert float(slow_penalty(torch.tensor(f), window=2, eta=1.0)) == 0.0
+    with pytest.raises(ConfigError):
+        slow_penalty(torch.tensor(f), window=3, eta=1.0)
+
+
+def _tiny_recordings(n: int = 3, t: int = 20, seed: int = 0) -> np.ndarray:
+    """Recordings (n, t, 24, 32, 3) uint8: a bright square drifting across a dark field."""
+    rng = np.random.default_rng(seed)
+    x = np.full((n, t, 24, 32, 3), 30, dtype=np.uint8)
+    for i in range(n):
+        r0, c0 = rng.integers(0, 14), rng.integers(0, 10)
+        for k in range(t):
+            r, c = r0 + (k * (i + 1)) % 10, c0 + k % 14
+            x[i, k, r : r + 6, c : c + 8] = (220, 180 - 40 * i, 60 + 60 * i)
+    return x
+
+
+def test_tiny_training_learns_and_is_deterministic(tmp_path):
+    x = _tiny_recordings()
+    a = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, lr=0.003, progress=False)
+    assert a.history_.shape == (60,) and a.n_updates_ == 60
+    assert a.mse_history_[-10:].mean() < 0.7 * a.mse_history_[:5].mean()
+    np.testing.assert_allclose(a.history_, a.mse_history_ + a.penalty_history_, rtol=1e-6)
+    b = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, lr=0.003, progress=False)
+    np.testing.assert_array_equal(a.history_, b.history_)
+    np.testing.assert_array_equal(a.encode(x[0]), b.encode(x[0]))
+    c = CAE(CAEConfig.tiny(), seed=2).fit(x, n_updates=5, batch_size=20, window=5, progress=False)
+    assert not np.array_equal(a.history_[:5], c.history_)
+
+    f = a.encode(x)
+    assert f.shape == (3, 20, 4) and f.dtype == np.float32 and np.abs(f).max() < 1.0
+    rec = a.reconstruct(x[0, :4])
+    assert rec.shape == (4, 24, 32, 3) and rec.min() >= -1.0 and rec.max() <= 1.0
+    mse = a.reconstruction_mse(x[0, :4])
+    want = np.mean((rec - (x[0, :4].astype(np.float32) / 127.5 - 1.0)) ** 2, axis=(1, 2, 3))
+    np.testing.assert_allclose(mse, want, rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(a.decode(f[0, :4]), rec, atol=1e-6)
+
+
+def test_checkpoint_resume_gives_the_uninterrupted_run(tmp_path):
+    x = _tiny_recordings()
+    kw = dict(batch_size=10, window=5, lr=0.003, progress=False)
+    whole = CAE(CAEConfig.tiny(), seed=4).fit(x, n_updates=8, **kw)
+    ckpt = tmp_path / "cae.pt"
+    part = CAE(CAEConfig.tiny(), seed=4)
+    part.fit(x, n_updates=8, checkpoint=ckpt, checkpoint_every=2, callback=lambda k, _l: k == 4, **kw)
+    assert part.n_updates_ == 4
+    resumed = CAE.load(ckpt)
+    assert resumed.n_updates_ == 4
+    resumed.fit(x, n_updates=8, **kw)
+    np.testing.assert_array_equal(resumed.history_, whole.history_)
+    for (k, v), w in zip(resumed.network.state_dict().items(), whole.network.state_dict().values(), strict=True):
+        assert torch.equal(v, w), k
+    again = CAE.load(resumed.save(tmp_path / "b.pt"))
+    np.testing.assert_array_equal(again.encode(x[1]), resumed.encode(x[1]))
+
+
+def test_clear_errors(tmp_path):
+    cae = CAE(CAEConfig.tiny())
+    with pytest.raises(ShapeError, match="24, 32, 3"):
+        cae.encode(np.zeros((2, 120, 160, 3), dtype=np.uint8))
+    with pytest.raises(ShapeError):
+        cae.fit(np.zeros((5, 24, 32, 3), dtype=np.uint8), n_updates=1, progress=False)  # frames, not recordings
+    bad = np.zeros((1, 24, 32, 3), dtype=np.float32)
+    bad[0, 0, 0, 0] = np.nan
+    with pytest.raises(NonFiniteError):
+        cae.encode(bad)
+    with pytest.raises(ShapeError):
+        cae.decode(np.zeros((3, 5)))
+    with pytest.raises(ShapeError):
+        cae.encode(np.zeros((2, 24, 32, 3), dtype=np.int64))
+    x = _tiny_recordings(1, 10)
+    with pytest.raises(ConfigError):
+        cae.fit(x, n_updates=1, batch_size=12, window=5, progress=False)
+    with pytest.raises(ConfigError):
+        cae.fit(x, n_updates=1, batch_size=20, window=20, progress=False)
+    with pytest.raises(ConfigError):
+        cae.fit(x, n_updates=1, instances=[3], progress=False)
+    with pytest.raises(ConfigError):
+        CAE(seed=-1)
+    if not torch.cuda.is_available():
+        with pytest.raises(ConfigError, match="cuda"):
+            CAE(CAEConfig.tiny(), device="cuda")
+    with pytest.raises(ConfigError):
+        CAE(CAEConfig.tiny(), device="tpu")
+    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(FormatError):
+        CAE.load(tmp_path / "junk.pt")
