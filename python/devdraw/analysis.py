@@ -158,3 +158,146 @@ def occupancy_grid(
     inside = int(counts.sum())
     freq = counts / inside if inside > 0 else counts.copy()
     return OccupancyGrid(counts=counts, frequency=freq, x_edges=xe, y_edges=ye, n_outside=len(p) - inside)
+
+
+# --- cluster separation and linear probes (paper 2's internal states) ---------------------------
+
+__all__ += ["silhouette_samples", "silhouette_score", "ProbeResult", "linear_probe_accuracy"]
+
+
+def _labels_for(x: np.ndarray, labels: object) -> tuple[np.ndarray, np.ndarray]:
+    """Integer codes (N,) and the distinct labels of ``labels`` (N,), any hashable values."""
+    lab = list(labels)  # type: ignore[call-overload]
+    if len(lab) != len(x):
+        raise ShapeError(f"{len(lab)} labels for {len(x)} samples")
+    keys = sorted(set(lab), key=repr)
+    index = {k: i for i, k in enumerate(keys)}
+    return np.array([index[v] for v in lab], dtype=np.int64), np.array(keys, dtype=object)
+
+
+def silhouette_samples(x: object, labels: object) -> np.ndarray:
+    """Silhouette of each sample (N,) (Rousseeuw 1987), Euclidean distances in ``x`` (N, d).
+
+    s_i = (b_i − a_i) / max(a_i, b_i), with a_i the mean distance to the other members of its
+    cluster and b_i the smallest mean distance to another cluster; 0 for a sample alone in its
+    cluster. Needs 2 ≤ clusters ≤ N − 1.
+    """
+    a = _as_matrix(x, "x")
+    codes, keys = _labels_for(a, labels)
+    k, n = len(keys), len(a)
+    if not 2 <= k <= n - 1:
+        raise ConfigError(f"silhouette needs 2 to N-1 = {n - 1} clusters, got {k}")
+    sq = np.sum(a * a, axis=1)
+    d = np.sqrt(np.maximum(sq[:, None] + sq[None, :] - 2.0 * a @ a.T, 0.0))
+    np.fill_diagonal(d, 0.0)
+    onehot = np.zeros((n, k))
+    onehot[np.arange(n), codes] = 1.0
+    sums = d @ onehot  # (N, K): total distance to each cluster
+    counts = onehot.sum(axis=0)
+    own = counts[codes]
+    a_i = sums[np.arange(n), codes] / np.maximum(own - 1.0, 1.0)
+    other = sums / counts[None, :]
+    other[np.arange(n), codes] = np.inf
+    b_i = other.min(axis=1)
+    s = (b_i - a_i) / np.maximum(np.maximum(a_i, b_i), 1e-300)
+    s[own == 1] = 0.0
+    return s
+
+
+def silhouette_score(x: object, labels: object) -> float:
+    """Mean silhouette of the samples in ``x`` (N, d) grouped by ``labels`` (N,), in [−1, 1]:
+    near 1 compact, well separated clusters; near 0 overlapping ones."""
+    return float(np.mean(silhouette_samples(x, labels)))
+
+
+@dataclass(frozen=True)
+class ProbeResult:
+    """A cross-validated probe: ``accuracy`` over all held-out samples, ``fold_accuracies``
+    (folds,), ``chance`` the accuracy of always answering the most frequent label,
+    ``classifier`` ``"logistic"`` or ``"centroid"``."""
+
+    accuracy: float
+    fold_accuracies: np.ndarray
+    chance: float
+    classifier: str
+
+
+def _stratified_folds(codes: np.ndarray, folds: int, rng: np.random.Generator) -> np.ndarray:
+    fold = np.empty(len(codes), dtype=np.int64)
+    offset = 0
+    for c in np.unique(codes):
+        idx = rng.permutation(np.flatnonzero(codes == c))
+        fold[idx] = (np.arange(len(idx)) + offset) % folds
+        offset += len(idx)
+    return fold
+
+
+def _fit_logistic(x: np.ndarray, y: np.ndarray, k: int, l2: float, iterations: int) -> tuple[np.ndarray, np.ndarray]:
+    """Multinomial logistic regression by gradient descent on standardized x: (W (d, K), b (K,))."""
+    n, d = x.shape
+    w = np.zeros((d, k))
+    b = np.zeros(k)
+    onehot = np.zeros((n, k))
+    onehot[np.arange(n), y] = 1.0
+    # The loss is convex with curvature at most ‖x‖²/4 + l2 (per sample); step below 1/L.
+    lip = 0.25 * float(np.mean(np.sum(x * x, axis=1))) + 0.25 + l2
+    step = 1.0 / lip
+    for _ in range(int(iterations)):
+        z = x @ w + b
+        z -= z.max(axis=1, keepdims=True)
+        p = np.exp(z)
+        p /= p.sum(axis=1, keepdims=True)
+        g = (p - onehot) / n
+        w -= step * (x.T @ g + l2 * w)
+        b -= step * g.sum(axis=0)
+    return w, b
+
+
+def linear_probe_accuracy(
+    x: object,
+    labels: object,
+    *,
+    folds: int = 5,
+    seed: int = 0,
+    classifier: str = "logistic",
+    l2: float = 1e-2,
+    iterations: int = 500,
+) -> ProbeResult:
+    """How well a linear read-out recovers ``labels`` (N,) from ``x`` (N, d), cross-validated.
+
+    Stratified ``folds``-fold split drawn with ``seed``; features standardized on each training
+    fold. ``classifier``: ``"logistic"`` (multinomial, L2 penalty ``l2`` on the weights,
+    ``iterations`` of gradient descent from zero) or ``"centroid"`` (nearest class mean).
+    """
+    a = _as_matrix(x, "x")
+    codes, keys = _labels_for(a, labels)
+    k = len(keys)
+    if k < 2:
+        raise ConfigError("a probe needs at least two different labels")
+    if classifier not in ("logistic", "centroid"):
+        raise ConfigError(f"classifier must be 'logistic' or 'centroid', got {classifier!r}")
+    folds = int(folds)
+    if not 2 <= folds <= len(a):
+        raise ConfigError(f"folds must lie in [2, N = {len(a)}], got {folds}")
+    fold = _stratified_folds(codes, folds, np.random.default_rng(seed))
+    correct = np.zeros(len(a), dtype=bool)
+    per_fold = np.zeros(folds)
+    for f in range(folds):
+        test, train = fold == f, fold != f
+        mu = a[train].mean(axis=0)
+        sd = a[train].std(axis=0)
+        sd[sd < 1e-12] = 1.0
+        xtr, xte = (a[train] - mu) / sd, (a[test] - mu) / sd
+        ytr = codes[train]
+        if classifier == "logistic":
+            w, b = _fit_logistic(xtr, ytr, k, float(l2), iterations)
+            pred = np.argmax(xte @ w + b, axis=1)
+        else:
+            present = np.unique(ytr)
+            cent = np.stack([xtr[ytr == c].mean(axis=0) for c in present])
+            dist = np.sum((xte[:, None, :] - cent[None]) ** 2, axis=-1)
+            pred = present[np.argmin(dist, axis=1)]
+        correct[test] = pred == codes[test]
+        per_fold[f] = float(np.mean(correct[test])) if test.any() else float("nan")
+    chance = float(np.bincount(codes).max() / len(codes))
+    return ProbeResult(float(correct.mean()), per_fold, chance, classifier)

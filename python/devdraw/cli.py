@@ -8,7 +8,11 @@ import sys
 
 # Modules with a ``register(subparsers)`` function that adds their subcommands; each subcommand
 # sets ``func`` (called with the parsed namespace, returning an exit code).
-COMMAND_MODULES: tuple[str, ...] = ("devdraw.drawing.commands", "devdraw.viewpoint.commands")
+COMMAND_MODULES: tuple[str, ...] = (
+    "devdraw.drawing.commands",
+    "devdraw.viewpoint.commands",
+    "devdraw.viewpoint.learning_commands",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
