@@ -136,6 +136,17 @@ impl<T: Real> Batch<T> {
         self.seq_weight[s]
     }
 
+    /// True when some input x̃_t depends on the network's own output y_t, i.e. not every entry
+    /// is observed with closed-loop ratio 1 (pure teacher forcing).
+    pub fn output_feeds_input(&self) -> bool {
+        let ratio_one = self.ratio.iter().all(|r| *r == T::one());
+        let all_observed = match &self.mask {
+            Mask::All => true,
+            Mask::PerDim(m) | Mask::PerFrame(m) => m.iter().all(|v| *v == T::one()),
+        };
+        !(ratio_one && all_observed)
+    }
+
     /// True when at least one target (frames 1…T−1) is observed.
     pub fn observes_anything(&self) -> bool {
         self.seq_weight.iter().any(|w| *w > T::zero())

@@ -17,9 +17,33 @@ use crate::real::{sigmoid_slice, tanh, tanh_slice, Real};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// c = act(u) elementwise (vectorised).
+/// One step of a run of leaky units: u ← α u + β (drive + b) (when `leak`; at t = 0 u keeps
+/// its initial value), then c = act(u). One monomorphic loop per activation, so it vectorises.
+#[allow(clippy::too_many_arguments)]
 #[inline]
-fn activate<T: Real>(preset: Preset, u: &[T], c: &mut [T]) {
+fn leaky_step<T: Real>(
+    preset: Preset,
+    leak: bool,
+    u: &mut [T],
+    drive: &[T],
+    alpha: &[T],
+    beta: &[T],
+    bias: &[T],
+    c: &mut [T],
+) {
+    let n = u.len();
+    let (drive, alpha, beta, bias, c) = (
+        &drive[..n],
+        &alpha[..n],
+        &beta[..n],
+        &bias[..n],
+        &mut c[..n],
+    );
+    if leak {
+        for i in 0..n {
+            u[i] = alpha[i] * u[i] + beta[i] * (drive[i] + bias[i]);
+        }
+    }
     match preset {
         Preset::Drawing => sigmoid_slice(u, c),
         Preset::Seq2Seq => tanh_slice(u, c),
@@ -126,19 +150,24 @@ impl<T: Real> Chunk<T> {
                 let zin = MatRef::from_column_major_slice(&prev[(t - 1) * zl..], nz, s);
                 let drive = MatMut::from_column_major_slice_mut(&mut self.drive, nr, s);
                 matmul(drive, Accum::Replace, w, zin, T::one(), Par::Seq);
-                for (u, d) in self.u.chunks_exact_mut(nr).zip(self.drive.chunks_exact(nr)) {
-                    for r in 0..nr {
-                        u[r] = alpha[r] * u[r] + beta[r] * (d[r] + bias[r]);
-                    }
-                }
             }
-            // c(t) = act(u(t)), then scattered: io rows are y_t, context rows go into z slot t.
-            activate(preset, &self.u, &mut self.drive);
+            // u(t) = α u(t−1) + β (drive + b) and c(t) = act(u(t)) in one pass per column:
+            // io rows become y_t, context rows go straight into z slot t.
+            let leak = t > 0;
             let zt = &mut cur[..zl];
             let yt = &mut self.y[t * yl..(t + 1) * yl];
-            for (j, c) in self.drive.chunks_exact(nr).enumerate() {
-                yt[j * nx..j * nx + nir].copy_from_slice(&c[..nir]);
-                zt[j * nz + nx..(j + 1) * nz].copy_from_slice(&c[nir..]);
+            for j in 0..s {
+                let u = &mut self.u[j * nr..(j + 1) * nr];
+                let d = &self.drive[j * nr..(j + 1) * nr];
+                let (u_io, u_ctx) = u.split_at_mut(nir);
+                let (d_io, d_ctx) = d.split_at(nir);
+                let (a_io, a_ctx) = alpha.split_at(nir);
+                let (b_io, b_ctx) = beta.split_at(nir);
+                let (bias_io, bias_ctx) = bias.split_at(nir);
+                let y_io = &mut yt[j * nx..j * nx + nir];
+                leaky_step(preset, leak, u_io, d_io, a_io, b_io, bias_io, y_io);
+                let z_ctx = &mut zt[j * nz + nx..(j + 1) * nz];
+                leaky_step(preset, leak, u_ctx, d_ctx, a_ctx, b_ctx, bias_ctx, z_ctx);
             }
             if preset == Preset::Seq2Seq {
                 // y_t = tanh(Wo c_fast(t) + bo)
@@ -206,6 +235,7 @@ impl<T: Real> Chunk<T> {
         let alpha: Vec<T> = lay.alpha.iter().map(|v| T::of(*v)).collect();
         let beta: Vec<T> = lay.beta.iter().map(|v| T::of(*v)).collect();
         let ratio = batch.ratio();
+        let feeds_back = batch.output_feeds_input();
         let two = T::of(2.0);
         self.du.fill(T::zero());
         self.gz.fill(T::zero());
@@ -262,9 +292,16 @@ impl<T: Real> Chunk<T> {
                 let (c_ctx, g_ctx) = (&zt[ctx.clone()], &self.gz[ctx]);
                 leaky_grad(preset, c_ctx, g_ctx, a_ctx, b_ctx, du_ctx, e_ctx);
             }
+            // ∂L/∂z_t = Wᵀ e. Under full teacher forcing no gradient reaches x̃ (it is data), so
+            // its rows are skipped (they stay 0).
             let em = MatRef::from_column_major_slice(&*et, nr, s);
             let gz = MatMut::from_column_major_slice_mut(&mut self.gz, nz, s);
-            matmul(gz, Accum::Replace, w.transpose(), em, T::one(), Par::Seq);
+            let skip = if feeds_back { 0 } else { nx };
+            let (gz, wt) = (
+                gz.subrows_mut(skip, nz - skip),
+                w.transpose().subrows(skip, nz - skip),
+            );
+            matmul(gz, Accum::Replace, wt, em, T::one(), Par::Seq);
         }
 
         if !weights {

@@ -270,7 +270,7 @@ impl<T: Real> Network<T> {
             mask_groups(&self.params.layout, &mut g, trainable);
             let Params { weights, u0, .. } = &mut self.params;
             self.optimizer
-                .apply(settings, weights, u0, &mut g.weights, &mut g.u0);
+                .apply(settings, weights, u0, &mut g.weights, &mut g.u0)?;
             history.push(g.loss);
         }
         Ok(history)
@@ -309,7 +309,7 @@ impl<T: Real> Network<T> {
                 &mut params.u0,
                 &mut no_grad,
                 &mut g.u0,
-            );
+            )?;
             history.push(g.loss);
         }
         let loss = ws.run(&params, batch, self.n_threads, None, false);

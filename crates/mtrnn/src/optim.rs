@@ -112,7 +112,9 @@ pub struct State<T> {
 
 impl<T: Real> State<T> {
     /// Applies one update to `weights` and `u0` from gradients that already hold zeros for the
-    /// groups not being trained.
+    /// groups not being trained. Nothing changes, and [`MtrnnError::Diverged`] is returned, when
+    /// a parameter is already non-finite or the update would make one so (e.g. an SGD step that
+    /// overflows).
     pub fn apply(
         &mut self,
         settings: &Settings,
@@ -120,7 +122,7 @@ impl<T: Real> State<T> {
         u0: &mut [T],
         grad_w: &mut [T],
         grad_u0: &mut [T],
-    ) {
+    ) -> Result<()> {
         if let Some(max_norm) = settings.clip {
             let sq: f64 = grad_w
                 .iter()
@@ -136,14 +138,20 @@ impl<T: Real> State<T> {
                     .for_each(|g| *g *= scale);
             }
         }
-        self.step += 1;
+        let step = self.step + 1;
+        let (lr, lr_u0) = (T::of(settings.lr), T::of(settings.lr_u0));
         match settings.method {
             Method::Sgd => {
-                sgd(weights, grad_w, T::of(settings.lr));
-                sgd(u0, grad_u0, T::of(settings.lr_u0));
+                // A dry run first: the update is applied only if every new value is finite.
+                for write in [false, true] {
+                    let ok = sgd(weights, grad_w, lr, write) & sgd(u0, grad_u0, lr_u0, write);
+                    if !ok {
+                        return Err(diverged(step));
+                    }
+                }
             }
             Method::Adam { beta1, beta2, eps } => {
-                let k = self.step as i32;
+                let k = step as i32;
                 let c = AdamConstants {
                     b1: T::of(beta1),
                     b2: T::of(beta2),
@@ -155,25 +163,33 @@ impl<T: Real> State<T> {
                 resize(&mut self.v_w, weights.len());
                 resize(&mut self.m_u0, u0.len());
                 resize(&mut self.v_u0, u0.len());
-                adam(
-                    weights,
-                    grad_w,
-                    &mut self.m_w,
-                    &mut self.v_w,
-                    T::of(settings.lr),
-                    &c,
-                );
-                adam(
-                    u0,
-                    grad_u0,
-                    &mut self.m_u0,
-                    &mut self.v_u0,
-                    T::of(settings.lr_u0),
-                    &c,
-                );
+                for write in [false, true] {
+                    let ok = adam(weights, grad_w, &mut self.m_w, &mut self.v_w, lr, &c, write)
+                        & adam(
+                            u0,
+                            grad_u0,
+                            &mut self.m_u0,
+                            &mut self.v_u0,
+                            lr_u0,
+                            &c,
+                            write,
+                        );
+                    if !ok {
+                        return Err(diverged(step));
+                    }
+                }
             }
         }
+        self.step = step;
+        Ok(())
     }
+}
+
+fn diverged(step: u64) -> MtrnnError {
+    MtrnnError::Diverged(format!(
+        "update {step} would leave a non-finite parameter (or one already is); parameters are \
+         those before this update — lower the learning rate or clip gradients"
+    ))
 }
 
 fn resize<T: Real>(v: &mut Vec<T>, n: usize) {
@@ -183,10 +199,17 @@ fn resize<T: Real>(v: &mut Vec<T>, n: usize) {
     }
 }
 
-fn sgd<T: Real>(p: &mut [T], g: &[T], lr: T) {
+/// p ← p − lr g; with `write` false only reports whether every result (and p) would be finite.
+fn sgd<T: Real>(p: &mut [T], g: &[T], lr: T, write: bool) -> bool {
+    let mut ok = true;
     for (p, g) in p.iter_mut().zip(g) {
-        *p -= lr * *g;
+        let new = *p - lr * *g;
+        ok &= new.is_finite() && p.is_finite();
+        if write {
+            *p = new;
+        }
     }
+    ok
 }
 
 struct AdamConstants<T> {
@@ -197,14 +220,31 @@ struct AdamConstants<T> {
     eps: T,
 }
 
-fn adam<T: Real>(p: &mut [T], g: &[T], m: &mut [T], v: &mut [T], lr: T, c: &AdamConstants<T>) {
+/// One Adam step; with `write` false only reports whether every result would be finite.
+fn adam<T: Real>(
+    p: &mut [T],
+    g: &[T],
+    m: &mut [T],
+    v: &mut [T],
+    lr: T,
+    c: &AdamConstants<T>,
+    write: bool,
+) -> bool {
     let step = lr / c.corr1;
+    let mut ok = true;
     for i in 0..p.len() {
-        m[i] = c.b1 * m[i] + (T::one() - c.b1) * g[i];
-        v[i] = c.b2 * v[i] + (T::one() - c.b2) * g[i] * g[i];
-        let denom = v[i].sqrt() / c.corr2_sqrt + c.eps;
-        p[i] -= step * m[i] / denom;
+        let mi = c.b1 * m[i] + (T::one() - c.b1) * g[i];
+        let vi = c.b2 * v[i] + (T::one() - c.b2) * g[i] * g[i];
+        let denom = vi.sqrt() / c.corr2_sqrt + c.eps;
+        let new = p[i] - step * mi / denom;
+        ok &= new.is_finite() && p[i].is_finite();
+        if write {
+            m[i] = mi;
+            v[i] = vi;
+            p[i] = new;
+        }
     }
+    ok
 }
 
 #[cfg(test)]
@@ -228,12 +268,14 @@ mod tests {
         let mut p = vec![1.0];
         let mut u = vec![];
         let mut g = vec![1.0];
-        st.apply(&s, &mut p, &mut u, &mut g, &mut []);
+        st.apply(&s, &mut p, &mut u, &mut g, &mut [])
+            .expect("finite");
         // step 1: m = 0.1, v = 0.01, m̂ = 1, v̂ = 1 → p = 1 − 0.1·1/(1 + 1e-8)
         let p1 = 1.0 - 0.1 / (1.0 + 1e-8);
         assert!((p[0] - p1).abs() < 1e-15);
         let mut g = vec![p1];
-        st.apply(&s, &mut p, &mut u, &mut g, &mut []);
+        st.apply(&s, &mut p, &mut u, &mut g, &mut [])
+            .expect("finite");
         let m = 0.9 * 0.1 + 0.1 * p1;
         let v = 0.99 * 0.01 + 0.01 * p1 * p1;
         let (mh, vh) = (m / (1.0 - 0.81), v / (1.0 - 0.9801));
@@ -252,7 +294,8 @@ mod tests {
         let mut st = State::<f64>::default();
         let (mut w, mut u) = (vec![0.0], vec![0.0]);
         let (mut gw, mut gu) = (vec![3.0], vec![4.0]); // norm 5 → scaled to 0.6, 0.8
-        st.apply(&s, &mut w, &mut u, &mut gw, &mut gu);
+        st.apply(&s, &mut w, &mut u, &mut gw, &mut gu)
+            .expect("finite");
         assert!((w[0] + 0.3).abs() < 1e-15 && (u[0] + 1.6).abs() < 1e-15);
     }
 
