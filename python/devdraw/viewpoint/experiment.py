@@ -17,9 +17,14 @@ checkpoints), so an interrupted run picks up where it stopped::
       summary.json  timings.json  the paper's numbers beside devdraw's; wall time per stage
 
 Profiles: :meth:`ViewpointConfig.full` is the paper (440-step cycles, 5 recordings, CAE 7,500
-updates of 200 images, MTRNN 100 sequences and 10,000 updates); :meth:`ViewpointConfig.quick` is
-a small version that runs in minutes on two cores (110-step cycles, 2 recordings, a few hundred
-CAE updates, 24 sequences) through the same code.
+updates of 200 images, MTRNN 100 sequences and 10,000 updates; about 4 h on two idle cores);
+:meth:`ViewpointConfig.quick` is a small version that runs in 3–6 minutes on two cores (110-step
+cycles, 2 recordings, 160 CAE updates of 40 images, 24 sequences, 2,000 MTRNN updates) through the
+same code.
+
+The imitation test starts each unseen cycle from the mean of the trained initial states, feeds
+every channel for ``observe`` (the demonstration and the hand-over by default) and then lets the
+network generate everything — joints and visual features — closed loop.
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ from devdraw.viewpoint.learning import (
     train_mtrnn,
 )
 from devdraw.viewpoint.sequences import SequenceSet, build_sequences, combination_key, is_trained
-from devdraw.viewpoint.tasks import HELD_OUT_POSITIONS, PHASES, TRAINED_POSITIONS
+from devdraw.viewpoint.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
 from devdraw.viewpoint.world import CycleConfig
 
 __all__ = ["PAPER", "STAGES", "ViewpointConfig", "ViewpointExperiment", "format_table"]
@@ -562,31 +567,12 @@ class ViewpointExperiment:
                     for p in self.config.heldout_positions
                 }
 
-        # internal states (section 4.3)
-        snaps = E.context_snapshots(out, ps)
+        # internal states (section 4.3), beside the same measures for an untrained network: a random
+        # recurrent net driven by the same inputs also carries their information in its states
         pos = np.array([lab["position"] for lab in labels])
         act = np.array([lab["action"] for lab in labels], dtype=object)
         obj = np.array([lab["object"] for lab in labels], dtype=object)
-        combo = np.array([f"{a}/{o}" for a, o in zip(act, obj, strict=True)], dtype=object)
         on_trained = np.array([lab["dataset"] == "main" for lab in labels])
-        states: dict[str, Any] = {}
-        fd = snaps["fast_demo_end"]
-        states["fig7_fast_demo_end_position"] = E.separation(fd[on_trained], list(pos[on_trained]), seed=c.seed)
-        states["fig7_heldout_between_neighbours"] = E.heldout_neighbours(fd[on_trained], pos[on_trained], fd[~on_trained], pos[~on_trained])
-        sd = snaps["slow_demo_end"]
-        states["fig8_slow_demo_end_action"] = E.separation(sd, list(act), seed=c.seed)
-        states["fig8_slow_demo_end_object"] = E.separation(sd, list(obj), seed=c.seed)
-        sr = snaps["slow_robot_start"]
-        states["fig9_slow_robot_start_combination"] = E.separation(sr, list(combo), seed=c.seed)
-        states["fig9_slow_robot_start_action"] = E.separation(sr, list(act), seed=c.seed)
-        states["fig9_slow_robot_start_object"] = E.separation(sr, list(obj), seed=c.seed)
-        fr = snaps["fast_robot_step"]
-        states["fig10_fast_robot_step_combination"] = E.separation(fr, list(combo), seed=c.seed)
-        states["fig10_fast_robot_step_position"] = E.separation(fr[on_trained], list(pos[on_trained]), seed=c.seed)
-        states["fig5_features_demo_start_position"] = E.separation(frames[on_trained, 0, 10:], list(pos[on_trained]), seed=c.seed)
-        states["fig5_features_robot_start_object"] = E.separation(frames[:, s0, 10:], list(obj), seed=c.seed)
-        # Fig. 11: slow context through one cycle at 120 degrees (the paper's; else the first relation
-        # recorded), one recording per combination
         rel11 = 120.0 if 120.0 in c.positions else c.positions[0]
         traj_idx = []
         for a in sorted(set(act)):
@@ -595,12 +581,17 @@ class ViewpointExperiment:
                        and lab["action"] == a and lab["object"] == o]  # fmt: skip
                 if hit:
                     traj_idx.append(hit[0])
-        slow = np.asarray(out.slow, dtype=np.float64)
         marks = {"demonstration_start": 0, "robot_start": s0, "pass_back_start": s0 + ni, "cycle_end": len(main.phases) - 1}
+        snaps = E.context_snapshots(out, ps)
+        states = _state_measures(out, snaps, frames, pos, act, obj, on_trained, traj_idx, marks, s0, c.seed)
         states["fig11_position"] = rel11
-        states["fig11_dispersion"] = {k: E.dispersion(slow[traj_idx, t]) for k, t in marks.items()}
-        d0 = states["fig11_dispersion"]["robot_start"]
-        states["fig11_dispersion"]["end_over_robot_start"] = states["fig11_dispersion"]["cycle_end"] / d0 if d0 > 0 else float("nan")
+        from devdraw.viewpoint.learning import new_mtrnn
+
+        control = new_mtrnn(frames.shape[2], 1, c.mtrnn, seed=c.seed + 7, n_threads=c.n_threads)
+        out0 = E.imitate(control, frames, ps, observe_steps=c.observe_steps, closed_loop=r)
+        states_untrained = _state_measures(out0, E.context_snapshots(out0, ps), frames, pos, act, obj, on_trained,
+                                           traj_idx, marks, s0, c.seed)  # fmt: skip
+        slow = np.asarray(out.slow, dtype=np.float64)
 
         # Fig. 6: the untrained [move-side, chick] observed from 150 degrees (first recording)
         fig6 = [i for i, lab in enumerate(labels) if lab["dataset"] == "main" and lab["object"] == "chick"
@@ -625,7 +616,8 @@ class ViewpointExperiment:
             {"split": n, "sequence": j, "mse": float(v), "hold_last_mse": float(b), "n_untrained_cycles": int((~seqs[n].trained[j]).sum())}
             for n in seqs for j, (v, b) in enumerate(zip(per_seq[n], E.hold_last_errors(seqs[n]), strict=True))
         ])  # fmt: skip
-        result = {"prediction": pred, "imitation": imitation, "states": states, "closed_loop": r}
+        result = {"prediction": pred, "imitation": imitation, "states": states, "states_untrained_network": states_untrained,
+                  "closed_loop": r}
         _write_json(path, result)
         self._timed("evaluation", t0)
         return result
@@ -682,6 +674,35 @@ class ViewpointExperiment:
         timings = _read_json(self.out / "timings.json") if (self.out / "timings.json").exists() else {}
         mt = _read_json(self.out / "mtrnn.done") if (self.out / "mtrnn.done").exists() else {}
         return {"profile": self.config.profile, "paper": PAPER, "cae": cae, "evaluation": ev, "timings": timings, "mtrnn": mt}
+
+
+def _state_measures(out: Any, snaps: dict[str, np.ndarray], frames: np.ndarray, pos: np.ndarray, act: np.ndarray,
+                    obj: np.ndarray, on_trained: np.ndarray, traj_idx: list[int], marks: dict[str, int], s0: int,
+                    seed: int) -> dict[str, Any]:  # fmt: skip
+    """The numbers beside Figs. 5 and 7–11 (see :func:`devdraw.viewpoint.evaluation.separation`)."""
+    combo = np.array([f"{a}/{o}" for a, o in zip(act, obj, strict=True)], dtype=object)
+    states: dict[str, Any] = {}
+    fd = snaps["fast_demo_end"]
+    states["fig7_fast_demo_end_position"] = E.separation(fd[on_trained], list(pos[on_trained]), seed=seed)
+    states["fig7_heldout_between_neighbours"] = E.heldout_neighbours(fd[on_trained], pos[on_trained], fd[~on_trained], pos[~on_trained])
+    sd = snaps["slow_demo_end"]
+    states["fig8_slow_demo_end_action"] = E.separation(sd, list(act), seed=seed)
+    states["fig8_slow_demo_end_object"] = E.separation(sd, list(obj), seed=seed)
+    sr = snaps["slow_robot_start"]
+    states["fig9_slow_robot_start_combination"] = E.separation(sr, list(combo), seed=seed)
+    states["fig9_slow_robot_start_action"] = E.separation(sr, list(act), seed=seed)
+    states["fig9_slow_robot_start_object"] = E.separation(sr, list(obj), seed=seed)
+    fr = snaps["fast_robot_step"]
+    states["fig10_fast_robot_step_combination"] = E.separation(fr, list(combo), seed=seed)
+    states["fig10_fast_robot_step_position"] = E.separation(fr[on_trained], list(pos[on_trained]), seed=seed)
+    states["fig5_features_demo_start_position"] = E.separation(frames[on_trained, 0, 10:], list(pos[on_trained]), seed=seed)
+    states["fig5_features_robot_start_object"] = E.separation(frames[:, s0, 10:], list(obj), seed=seed)
+    slow = np.asarray(out.slow, dtype=np.float64)
+    disp = {k: E.dispersion(slow[traj_idx, t]) for k, t in marks.items()}
+    d0 = disp["robot_start"]
+    disp["end_over_robot_start"] = disp["cycle_end"] / d0 if d0 > 0 else float("nan")
+    states["fig11_dispersion"] = disp
+    return states
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -745,7 +766,8 @@ def format_table(summary: dict[str, Any]) -> str:
     if sep:
         lines.append(f"  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in sep.items()))
     lines.append("")
-    lines.append("Internal states (silhouette in the full space; 5-fold logistic probe, chance)")
+    lines.append("Internal states (silhouette in the full space; 5-fold logistic probe, chance; the same for an untrained "
+                 "network fed the same inputs)")
     for key, paper_says in (
         ("fig5_features_demo_start_position", "separated"),
         ("fig5_features_robot_start_object", "separated"),
@@ -757,12 +779,17 @@ def format_table(summary: dict[str, Any]) -> str:
         ("fig10_fast_robot_step_position", "not shown"),
     ):
         s = st[key]
+        u = ev.get("states_untrained_network", {}).get(key, {})
         lines.append(f"  {key:56s} {paper_says:>10s}  silhouette {f(s['silhouette'], '.2f')}, probe {pct(s['probe_accuracy'])} "
-                     f"(chance {pct(s['chance'])})")
+                     f"(chance {pct(s['chance'])})" + ("" if key.startswith("fig5") else
+                     f"; untrained net {f(u.get('silhouette'), '.2f')}, {pct(u.get('probe_accuracy'))}"))
+    un = ev.get("states_untrained_network", {})
     lines.append(f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {'between':>10s}  "
-                 f"{pct(st['fig7_heldout_between_neighbours'])}")
+                 f"{pct(st['fig7_heldout_between_neighbours'])}; untrained net {pct(un.get('fig7_heldout_between_neighbours'))}")
     d = st["fig11_dispersion"]
-    lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {'same point':>10s}  {f(d['end_over_robot_start'], '.2f')}")
+    du = un.get("fig11_dispersion", {})
+    lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {'same point':>10s}  {f(d['end_over_robot_start'], '.2f')}"
+                 f"; untrained net {f(du.get('end_over_robot_start'), '.2f')}")
     t = summary.get("timings", {})
     lines.append("")
     lines.append("Time: " + ", ".join(f"{k} {v:.0f} s" for k, v in t.items() if k in STAGES)
