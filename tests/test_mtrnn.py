@@ -107,6 +107,7 @@ def test_seeds_and_threads_are_deterministic() -> None:
     other = MTRNN(cfg, 6, seed=6)
     assert not np.array_equal(other.state_dict()["w_fast_in"], MTRNN(cfg, 6, seed=5).state_dict()["w_fast_in"])
     one = MTRNN(cfg, 6, seed=5, n_threads=1).fit(x, n_updates=20, progress=False)
+    assert one.n_threads == 1 and runs[0].n_threads == 2
     np.testing.assert_allclose(one.state_dict()["w_fast_fast"], runs[0].state_dict()["w_fast_fast"], rtol=1e-9, atol=1e-12)
 
 

@@ -161,7 +161,7 @@ class MTRNN:
         self.config = config
         self.seed = int(seed)
         self.dtype = np.dtype(_DTYPES[str(dtype)])
-        threads = os.cpu_count() or 1 if n_threads is None else int(n_threads)
+        threads = (os.cpu_count() or 1) if n_threads is None else int(n_threads)
         if threads < 1:
             raise ConfigError(f"n_threads must be ≥ 1, got {n_threads}")
         cls = _core.NetworkF64 if self.dtype == np.float64 else _core.NetworkF32
