@@ -372,7 +372,8 @@ class MTRNN:
         from their observed entries (``mask``; e.g. the pen channels only), weights frozen.
         ``infer``: ``"both"`` (fast and slow) or ``"slow"`` (fast kept at ``u0_fast``). Starts from
         ``u0_fast``/``u0_slow`` (default zeros) and runs ``n_iterations`` of the optimiser with
-        learning rate ``lr``."""
+        learning rate ``lr``. Recognition is one call into the core (so Adam's moments persist);
+        with ``progress`` the bar completes when that call returns."""
         if infer not in ("both", "slow"):
             raise ConfigError(f"infer must be 'both' or 'slow', got {infer!r}")
         if isinstance(n_iterations, bool) or not isinstance(n_iterations, (int, np.integer)) or n_iterations < 0:

@@ -59,6 +59,48 @@ fn act_grad<T: Real>(preset: Preset, c: T) -> T {
     }
 }
 
+/// Views of a network's weights and its per-row constants, shared by forward and backward.
+struct View<'a, T> {
+    preset: Preset,
+    nx: usize,
+    nz: usize,
+    nr: usize,
+    nir: usize,
+    /// Recurrent weights (n_rec × n_z).
+    w: MatRef<'a, T>,
+    /// Recurrent biases (n_rec).
+    bias: &'a [T],
+    /// Readout weights (n_io × n_fast) and biases (`seq2seq` only).
+    readout: Option<(MatRef<'a, T>, &'a [T])>,
+    /// Per-row decay α = 1 − 1/τ and gain β = 1/τ.
+    alpha: Vec<T>,
+    beta: Vec<T>,
+}
+
+impl<'a, T: Real> View<'a, T> {
+    fn new(p: &'a Params<T>) -> Self {
+        let lay = &p.layout;
+        let (nx, nz, nr, nf) = (lay.n_x, lay.n_z, lay.n_rec, lay.config.n_fast);
+        let [ow, ob, owo, obo, end] = lay.offsets();
+        let readout = lay.has_readout().then(|| {
+            let wo = MatRef::from_column_major_slice(&p.weights[owo..obo], nx, nf);
+            (wo, &p.weights[obo..end])
+        });
+        View {
+            preset: lay.config.preset,
+            nx,
+            nz,
+            nr,
+            nir: lay.n_io_rows,
+            w: MatRef::from_column_major_slice(&p.weights[ow..ob], nr, nz),
+            bias: &p.weights[ob..ob + nr],
+            readout,
+            alpha: lay.alpha.iter().map(|v| T::of(*v)).collect(),
+            beta: lay.beta.iter().map(|v| T::of(*v)).collect(),
+        }
+    }
+}
+
 /// Buffers of one chunk of sequences; reused across calls of the same shape.
 #[derive(Debug, Clone)]
 pub(crate) struct Chunk<T> {
@@ -118,22 +160,21 @@ impl<T: Real> Chunk<T> {
 
     /// Runs the network over the chunk's sequences; accumulates the chunk's loss.
     pub fn forward(&mut self, p: &Params<T>, batch: &Batch<T>) {
+        let v = View::new(p);
+        let View {
+            preset,
+            nx,
+            nz,
+            nr,
+            nir,
+            w,
+            bias,
+            ..
+        } = v;
+        let (alpha, beta) = (&v.alpha[..], &v.beta[..]);
         let lay = &p.layout;
-        let preset = lay.config.preset;
-        let (nx, nz, nr, nir, nf) = (
-            lay.n_x,
-            lay.n_z,
-            lay.n_rec,
-            lay.n_io_rows,
-            lay.config.n_fast,
-        );
         let (zl, yl, _) = self.slot_len(lay);
         let s = self.s;
-        let [ow, ob, owo, obo, _] = lay.offsets();
-        let w = MatRef::from_column_major_slice(&p.weights[ow..ob], nr, nz);
-        let bias = &p.weights[ob..ob + nr];
-        let alpha: Vec<T> = lay.alpha.iter().map(|v| T::of(*v)).collect();
-        let beta: Vec<T> = lay.beta.iter().map(|v| T::of(*v)).collect();
         let ratio = batch.ratio();
         let mut loss = 0.0f64;
 
@@ -169,10 +210,9 @@ impl<T: Real> Chunk<T> {
                 let z_ctx = &mut zt[j * nz + nx..(j + 1) * nz];
                 leaky_step(preset, leak, u_ctx, d_ctx, a_ctx, b_ctx, bias_ctx, z_ctx);
             }
-            if preset == Preset::Seq2Seq {
+            if let Some((wo, bo)) = v.readout {
                 // y_t = tanh(Wo c_fast(t) + bo)
-                let wo = MatRef::from_column_major_slice(&p.weights[owo..obo], nx, nf);
-                let bo = &p.weights[obo..obo + nx];
+                let nf = lay.config.n_fast;
                 let zt = &self.z[t * zl..(t + 1) * zl];
                 let cf = MatRef::from_column_major_slice(zt, nz, s).subrows(nx, nf);
                 let yt = &mut self.y[t * yl..(t + 1) * yl];
@@ -217,23 +257,22 @@ impl<T: Real> Chunk<T> {
     /// sequences into `grad_u0` (n_ctx × s, the chunk's own columns) and, when `weights` is set,
     /// the chunk's weight gradient into `grad_w`.
     pub fn backward(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
+        let v = View::new(p);
+        let View {
+            preset,
+            nx,
+            nz,
+            nr,
+            nir,
+            w,
+            ..
+        } = v;
+        let (alpha, beta) = (&v.alpha[..], &v.beta[..]);
         let lay = &p.layout;
-        let preset = lay.config.preset;
-        let (nx, nz, nr, nir, nf) = (
-            lay.n_x,
-            lay.n_z,
-            lay.n_rec,
-            lay.n_io_rows,
-            lay.config.n_fast,
-        );
+        let nf = lay.config.n_fast;
         let (zl, yl, el) = self.slot_len(lay);
         let (s, tt) = (self.s, self.t);
-        let [ow, ob, owo, obo, _] = lay.offsets();
-        let w = MatRef::from_column_major_slice(&p.weights[ow..ob], nr, nz);
-        let wo = (preset == Preset::Seq2Seq)
-            .then(|| MatRef::from_column_major_slice(&p.weights[owo..obo], nx, nf));
-        let alpha: Vec<T> = lay.alpha.iter().map(|v| T::of(*v)).collect();
-        let beta: Vec<T> = lay.beta.iter().map(|v| T::of(*v)).collect();
+        let wo = v.readout.map(|(wo, _)| wo);
         let ratio = batch.ratio();
         let feeds_back = batch.output_feeds_input();
         let two = T::of(2.0);
@@ -308,6 +347,7 @@ impl<T: Real> Chunk<T> {
             return;
         }
         self.grad_w.fill(T::zero());
+        let [_, ob, owo, obo, _] = lay.offsets();
         let (gw, rest) = self.grad_w.split_at_mut(ob);
         let (gb, rest) = rest.split_at_mut(owo - ob);
         let (gwo, gbo) = rest.split_at_mut(obo - owo);
