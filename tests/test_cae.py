@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError
-from devdraw.viewpoint.cae import CAE, CAEConfig, CAENetwork, slow_penalty
+from devdraw.viewpoint.learning.cae import CAE, CAEConfig, CAENetwork, slow_penalty
 
 TABLE1 = [
     ("conv", (120, 160, 3), (60, 80, 16)),

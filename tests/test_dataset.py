@@ -10,7 +10,8 @@ import pytest
 import devdraw
 from devdraw.cli import main
 from devdraw.viewpoint import JOINT_NAMES, ViewpointDataset, build_dataset, scale_images, unscale_images
-from devdraw.viewpoint import CycleConfig, robot
+from devdraw.viewpoint import CycleConfig
+from devdraw.viewpoint.world import robot
 
 TINY = CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
 SMALL = dict(config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False)

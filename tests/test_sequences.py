@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from devdraw import ConfigError, NonFiniteError, ShapeError
-from devdraw.viewpoint.sequences import (
+from devdraw.viewpoint.learning.sequences import (
     HOLD_PHASE,
     TABLE2,
     SequenceSet,
@@ -15,7 +15,7 @@ from devdraw.viewpoint.sequences import (
     trained_combinations,
     untrained_combinations,
 )
-from devdraw.viewpoint.tasks import ACTIONS, HELD_OUT_POSITIONS, OBJECTS, TRAINED_POSITIONS
+from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, OBJECTS, TRAINED_POSITIONS
 
 T = 12  # steps of one toy cycle
 

@@ -12,12 +12,12 @@ import pytest
 from devdraw import ConfigError, ShapeError
 from devdraw.analysis import linear_probe_accuracy, silhouette_samples, silhouette_score
 from devdraw.cli import main as cli_main
-from devdraw.viewpoint import evaluation as E
-from devdraw.viewpoint import tasks
-from devdraw.viewpoint.experiment import STAGES, ViewpointConfig, ViewpointExperiment, format_table
-from devdraw.viewpoint.learning import CAESettings, MTRNNSettings, new_mtrnn, sensorimotor_frames, train_mtrnn
-from devdraw.viewpoint.sequences import build_sequences
-from devdraw.viewpoint.world import CycleConfig
+from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.learning.experiment import STAGES, ViewpointConfig, ViewpointExperiment, format_table
+from devdraw.viewpoint.learning.training import CAESettings, MTRNNSettings, new_mtrnn, sensorimotor_frames, train_mtrnn
+from devdraw.viewpoint.learning.sequences import build_sequences
+from devdraw.viewpoint.world.physics import CycleConfig
 
 TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps: the paper's motions, fast
 
@@ -92,8 +92,8 @@ def test_recorded_joints_are_classified_and_move_the_toy_as_demonstrated(tiny_ru
 
 
 def test_execution_in_the_world_reproduces_the_recording():
-    from devdraw.viewpoint.robot import scale_joints
-    from devdraw.viewpoint.world import simulate_cycle
+    from devdraw.viewpoint.world.robot import scale_joints
+    from devdraw.viewpoint.world.physics import simulate_cycle
 
     cfg = CycleConfig.quick()  # 40-step imitation: slow enough to grip
     s0 = 55

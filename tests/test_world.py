@@ -9,8 +9,11 @@ import pytest
 
 import devdraw
 from devdraw import nao
-from devdraw.viewpoint import robot, scene, tasks, world
-from devdraw.viewpoint.render import Box, Camera, Capsule, Cylinder, Disk, Ellipsoid, Scene, render
+from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world import scene
+from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world import physics as world
+from devdraw.viewpoint.world.render import Box, Camera, Capsule, Cylinder, Disk, Ellipsoid, Scene, render
 
 QUICK = world.CycleConfig.quick()
 W, H = nao.CAMERA_RESOLUTION

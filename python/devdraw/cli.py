@@ -1,18 +1,50 @@
-"""The ``devdraw`` command. Each experiment module registers its own subcommands."""
+"""The ``devdraw`` command: the subcommands of both papers, registered here in one place.
+
+Each module in :data:`COMMAND_MODULES` has a ``register(subparsers)`` function that adds its
+subcommands; each subcommand sets ``func`` (called with the parsed namespace, returning an exit
+code). Bad input is caught at parse time where argparse can see it (the argument types below);
+every :class:`~devdraw.DevdrawError` raised later, and every file system error, ends as one line on
+stderr and exit code 2 (``--debug`` shows the traceback instead). Ctrl-C exits with 130.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
+from collections.abc import Callable
 
-# Modules with a ``register(subparsers)`` function that adds their subcommands; each subcommand
-# sets ``func`` (called with the parsed namespace, returning an exit code).
+from devdraw.errors import DevdrawError
+
+__all__ = ["COMMAND_MODULES", "build_parser", "main", "positive_int", "non_negative_int", "positive_float", "fraction"]
+
 COMMAND_MODULES: tuple[str, ...] = (
-    "devdraw.drawing.commands",
-    "devdraw.viewpoint.commands",
-    "devdraw.viewpoint.learning_commands",
+    "devdraw.drawing.commands",  # drawing
+    "devdraw.viewpoint.world.commands",  # world, dataset
+    "devdraw.viewpoint.learning.commands",  # viewpoint
 )
+"""Modules that register subcommands, in the order ``devdraw --help`` lists them."""
+
+
+def _number(kind: Callable[[str], float], test: Callable[[float], bool], what: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if not test(v):
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return v
+
+    parse.__name__ = what  # argparse names the type in its messages
+    return parse
+
+
+positive_int = _number(int, lambda v: v >= 1, "an integer ≥ 1")
+non_negative_int = _number(int, lambda v: v >= 0, "an integer ≥ 0")
+positive_float = _number(float, lambda v: math.isfinite(v) and v > 0, "a number > 0")
+fraction = _number(float, lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -20,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="devdraw",
         description="Developmental robot imitation learning with MTRNNs (NAO drawing; viewpoint seq2seq).",
     )
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)
@@ -27,12 +60,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Runs ``devdraw`` with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except (DevdrawError, OSError) as e:
+        if args.debug:
+            raise
+        print(f"devdraw {args.command}: error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

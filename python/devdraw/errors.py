@@ -15,6 +15,7 @@ __all__ = [
     "UnreachableError",
     "DivergenceError",
     "FormatError",
+    "MissingExtraError",
 ]
 
 
@@ -44,3 +45,8 @@ class DivergenceError(DevdrawError, FloatingPointError):
 
 class FormatError(DevdrawError, ValueError):
     """A saved file is not a devdraw file, or has a format version this devdraw cannot read."""
+
+
+class MissingExtraError(DevdrawError, ImportError):
+    """A command or function needs an optional dependency that is not installed (the message names
+    the extra to install, e.g. ``pip install 'devdraw[viewpoint]'``)."""

@@ -1,19 +1,19 @@
 """Paper 2's world: a NAO watches a demonstrator manipulate a toy from a positional relation,
 receives it, imitates, and hands it back; its head camera records what it sees.
 
-- :mod:`~devdraw.viewpoint.world`: contact physics (pymunk) per action plane, the neck PID,
+- :mod:`~devdraw.viewpoint.world.physics`: contact physics (pymunk) per action plane, the neck PID,
   :func:`simulate_cycle` for one 440-step imitative interaction cycle.
-- :mod:`~devdraw.viewpoint.robot`: NAO arm and head kinematics and the camera pose.
-- :mod:`~devdraw.viewpoint.render`: the software renderer.
-- :mod:`~devdraw.viewpoint.scene`, :mod:`~devdraw.viewpoint.tasks`: the room, the toys, the
+- :mod:`~devdraw.viewpoint.world.robot`: NAO arm and head kinematics and the camera pose.
+- :mod:`~devdraw.viewpoint.world.render`: the software renderer.
+- :mod:`~devdraw.viewpoint.world.scene`, :mod:`~devdraw.viewpoint.world.tasks`: the room, the toys, the
   phases and the designed motions.
-- :mod:`~devdraw.viewpoint.dataset`: :func:`build_dataset` and :class:`ViewpointDataset`.
-- :mod:`~devdraw.viewpoint.figures`: :func:`contact_sheet`.
+- :mod:`~devdraw.viewpoint.world.dataset`: :func:`build_dataset` and :class:`ViewpointDataset`.
+- :mod:`~devdraw.viewpoint.world.figures`: :func:`contact_sheet`.
 """
 
 from __future__ import annotations
 
-from devdraw.viewpoint.dataset import (
+from devdraw.viewpoint.world.dataset import (
     FORMAT_NAME,
     FORMAT_VERSION,
     ViewpointDataset,
@@ -22,10 +22,10 @@ from devdraw.viewpoint.dataset import (
     scale_images,
     unscale_images,
 )
-from devdraw.viewpoint.figures import contact_sheet
-from devdraw.viewpoint.robot import JOINT_NAMES, scale_joints, unscale_joints
-from devdraw.viewpoint.scene import OBJECTS
-from devdraw.viewpoint.tasks import (
+from devdraw.viewpoint.world.figures import contact_sheet
+from devdraw.viewpoint.world.robot import JOINT_NAMES, scale_joints, unscale_joints
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import (
     ACTIONS,
     HELD_OUT_POSITIONS,
     PHASE_STEPS,
@@ -33,7 +33,7 @@ from devdraw.viewpoint.tasks import (
     STEP_SECONDS,
     TRAINED_POSITIONS,
 )
-from devdraw.viewpoint.world import Cycle, CycleConfig, PIDGains, simulate_cycle
+from devdraw.viewpoint.world.physics import Cycle, CycleConfig, PIDGains, simulate_cycle
 
 __all__ = [
     "OBJECTS",

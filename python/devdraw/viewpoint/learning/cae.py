@@ -59,7 +59,7 @@ __all__ = [
     "FORMAT_VERSION",
 ]
 
-FORMAT = "devdraw.viewpoint.cae"
+FORMAT = "devdraw.viewpoint.learning.cae"
 FORMAT_VERSION = 1
 
 Pair = tuple[int, int]

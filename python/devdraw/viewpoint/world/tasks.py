@@ -10,7 +10,7 @@ Every motion is designed here as keyframes over a phase (fractions of the phase,
 phases give the same motions faster), for the demonstrator's right hand and for the robot's two
 hands; the robot's joint trajectories come from inverse kinematics of its hand keyframes and do
 not depend on the positional relation (the paper's pre-designed arm trajectories). The contact
-physics of each phase runs in :mod:`devdraw.viewpoint.world`.
+physics of each phase runs in :mod:`devdraw.viewpoint.world.physics`.
 
 Action planes: each phase's contacts happen in one vertical plane, with a horizontal unit vector
 ``e_u`` and the vertical; a point (u, v, w) of a plane is ``origin + u e_u + v z + w n`` with
@@ -25,8 +25,8 @@ from functools import lru_cache
 import numpy as np
 
 from devdraw.errors import ConfigError, ShapeError
-from devdraw.viewpoint import robot
-from devdraw.viewpoint.scene import (
+from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world.scene import (
     OBJECTS,
     ROBOT_WORKSPOT,
     TABLE_HEIGHT,

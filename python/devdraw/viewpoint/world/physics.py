@@ -2,7 +2,7 @@
 imitative interaction cycle with the robot's camera images.
 
 This is the only module of devdraw that imports pymunk. Each phase's contacts run in a vertical
-plane (see :mod:`devdraw.viewpoint.tasks`): the table top is a static segment, the toy a dynamic
+plane (see :mod:`devdraw.viewpoint.world.tasks`): the table top is a static segment, the toy a dynamic
 convex polygon (its silhouette in the plane) under gravity with friction, and each hand a
 kinematic circle that follows its designed path. While a hand is closed and touches the toy, a
 grasp holds it: a pivot joint and a gear joint (a weld, with a finite force so the table still
@@ -26,9 +26,10 @@ import pymunk
 
 from devdraw import nao
 from devdraw.errors import ConfigError, DivergenceError
-from devdraw.viewpoint import robot, tasks
-from devdraw.viewpoint.render import BlobShadow, Camera, Scene, render
-from devdraw.viewpoint.scene import (
+from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world.render import BlobShadow, Camera, Scene, render
+from devdraw.viewpoint.world.scene import (
     OBJECTS,
     ROBOT_WORKSPOT,
     TABLE_CENTER,
@@ -44,7 +45,7 @@ from devdraw.viewpoint.scene import (
     rot_z,
     table_primitive,
 )
-from devdraw.viewpoint.tasks import PHASE_STEPS, PHASES, STEP_SECONDS, HandTrack, Plane, Silhouette
+from devdraw.viewpoint.world.tasks import PHASE_STEPS, PHASES, STEP_SECONDS, HandTrack, Plane, Silhouette
 
 __all__ = [
     "PIDGains",
@@ -383,8 +384,8 @@ def cycle_seed(seed: int, object_name: str, action: str, position: float, record
 class Cycle:
     """One simulated imitative interaction cycle (T steps).
 
-    ``joints`` (T, 10) float64 radians in :data:`~devdraw.viewpoint.robot.JOINT_NAMES` order;
-    ``phases`` (T,) int8 index into :data:`~devdraw.viewpoint.tasks.PHASES`; ``images`` (T, 120,
+    ``joints`` (T, 10) float64 radians in :data:`~devdraw.viewpoint.world.robot.JOINT_NAMES` order;
+    ``phases`` (T,) int8 index into :data:`~devdraw.viewpoint.world.tasks.PHASES`; ``images`` (T, 120,
     160, 3) uint8 RGB from the head camera, or None if not rendered; ``object_positions`` (T, 3)
     and ``object_rotations`` (T, 3, 3): the toy's origin (metres) and orientation;
     ``object_pixels`` (T, 2): where its centroid appears in the image (u right, v down, pixels);
@@ -434,7 +435,7 @@ class Cycle:
         return np.stack([robot.arm_points(self.joints[:, robot.ARM_JOINTS[s]], s) for s in ("left", "right")], axis=1)
 
     def render(self, k: int, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-        """Render step ``k`` (see :func:`devdraw.viewpoint.render.render`)."""
+        """Render step ``k`` (see :func:`devdraw.viewpoint.world.render.render`)."""
         return render(self.scene(k), self.camera(k), return_labels=return_labels)
 
 

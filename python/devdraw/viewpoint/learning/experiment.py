@@ -44,9 +44,9 @@ from typing import Any
 import numpy as np
 
 from devdraw.errors import ConfigError
-from devdraw.viewpoint import evaluation as E
-from devdraw.viewpoint.dataset import ViewpointDataset, build_dataset
-from devdraw.viewpoint.learning import (
+from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.world.dataset import ViewpointDataset, build_dataset
+from devdraw.viewpoint.learning.training import (
     CAESettings,
     MTRNNSettings,
     cae_split,
@@ -55,9 +55,9 @@ from devdraw.viewpoint.learning import (
     train_cae,
     train_mtrnn,
 )
-from devdraw.viewpoint.sequences import SequenceSet, build_sequences, combination_key, is_trained
-from devdraw.viewpoint.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
-from devdraw.viewpoint.world import CycleConfig
+from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences, combination_key, is_trained
+from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
+from devdraw.viewpoint.world.physics import CycleConfig
 
 __all__ = ["PAPER", "STAGES", "ViewpointConfig", "ViewpointExperiment", "format_table"]
 
@@ -319,7 +319,7 @@ class ViewpointExperiment:
 
     def cae(self) -> Any:
         """The trained CAE (resumes from ``cae.pt``)."""
-        from devdraw.viewpoint.cae import CAE
+        from devdraw.viewpoint.learning.cae import CAE
 
         c = self.config
         ckpt = self.out / "cae.pt"
@@ -515,7 +515,7 @@ class ViewpointExperiment:
         recorded = E.classify_robot_action(frames, ps)
         s0 = nd + npass
         obj_pos = np.stack([inst.object_positions[s0] for ds in (main, held) for inst in ds])  # where the passing left the toy
-        from devdraw.viewpoint import tasks
+        from devdraw.viewpoint.world import tasks
 
         rows = []
         for i, lab in enumerate(labels):
@@ -585,7 +585,7 @@ class ViewpointExperiment:
         snaps = E.context_snapshots(out, ps)
         states = _state_measures(out, snaps, frames, pos, act, obj, on_trained, traj_idx, marks, s0, c.seed)
         states["fig11_position"] = rel11
-        from devdraw.viewpoint.learning import new_mtrnn
+        from devdraw.viewpoint.learning.training import new_mtrnn
 
         control = new_mtrnn(frames.shape[2], 1, c.mtrnn, seed=c.seed + 7, n_threads=c.n_threads)
         out0 = E.imitate(control, frames, ps, observe_steps=c.observe_steps, closed_loop=r)
@@ -624,7 +624,7 @@ class ViewpointExperiment:
 
     def figures(self) -> list[Path]:
         """Writes the PNG figures into ``figures/``."""
-        from devdraw.viewpoint import learning_figures as LF
+        from devdraw.viewpoint.learning import figures as LF
 
         folder = self.out / "figures"
         if self.done("figures"):
@@ -679,7 +679,7 @@ class ViewpointExperiment:
 def _state_measures(out: Any, snaps: dict[str, np.ndarray], frames: np.ndarray, pos: np.ndarray, act: np.ndarray,
                     obj: np.ndarray, on_trained: np.ndarray, traj_idx: list[int], marks: dict[str, int], s0: int,
                     seed: int) -> dict[str, Any]:  # fmt: skip
-    """The numbers beside Figs. 5 and 7–11 (see :func:`devdraw.viewpoint.evaluation.separation`)."""
+    """The numbers beside Figs. 5 and 7–11 (see :func:`devdraw.viewpoint.learning.evaluation.separation`)."""
     combo = np.array([f"{a}/{o}" for a, o in zip(act, obj, strict=True)], dtype=object)
     states: dict[str, Any] = {}
     fd = snaps["fast_demo_end"]

@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 
 from devdraw.errors import ConfigError
-from devdraw.viewpoint.render import Box, Capsule, Cylinder, Disk, Ellipsoid, Primitive
+from devdraw.viewpoint.world.render import Box, Capsule, Cylinder, Disk, Ellipsoid, Primitive
 
 __all__ = [
     "OBJECTS",
@@ -322,7 +322,7 @@ def demonstrator_primitives(pose: DemonstratorPose) -> list[Primitive]:
 
 
 def robot_arm_primitives(points: np.ndarray) -> list[Primitive]:
-    """The robot's arms as capsules, from :func:`devdraw.viewpoint.robot.arm_points` of both arms:
+    """The robot's arms as capsules, from :func:`devdraw.viewpoint.world.robot.arm_points` of both arms:
     ``points`` (2, 4, 3) or (4, 3): shoulder, elbow, wrist, hand of each arm, metres."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 4, 3)
     out: list[Primitive] = []

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
-from devdraw.viewpoint.scene import OBJECTS
-from devdraw.viewpoint.tasks import ACTIONS, PHASES, TRAINED_POSITIONS, parse_action, parse_object, parse_position
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import ACTIONS, PHASES, TRAINED_POSITIONS, parse_action, parse_object, parse_position
 
 __all__ = [
     "TABLE2",
@@ -96,7 +96,7 @@ class SequenceSet:
     ``mask`` (S, T, n) float32, 1 on real steps, 0 on padding (the MTRNN's per-frame mask);
     ``lengths`` (S,) real steps; ``cycles`` (S, K) the source index of each joined cycle;
     ``starts`` (S, K) the step where each cycle begins; ``holds`` (S, K − 1) hold lengths;
-    ``phase`` (S, T) int8: 0–3 the phase of :data:`~devdraw.viewpoint.tasks.PHASES`, 4 a hold,
+    ``phase`` (S, T) int8: 0–3 the phase of :data:`~devdraw.viewpoint.world.tasks.PHASES`, 4 a hold,
     −1 padding; ``trained`` (S, K) bool, whether each cycle's combination is in Table 2;
     ``cycle_length`` steps of one cycle; ``split`` how the cycles were drawn.
     """

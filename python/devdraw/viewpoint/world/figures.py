@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from devdraw.viewpoint.scene import OBJECTS
-from devdraw.viewpoint.tasks import HELD_OUT_POSITIONS, PHASES, TRAINED_POSITIONS, parse_action, parse_object, parse_position
-from devdraw.viewpoint.world import CycleConfig, simulate_cycle
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, PHASES, TRAINED_POSITIONS, parse_action, parse_object, parse_position
+from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle
 
 __all__ = ["first_frames", "contact_sheet"]
 

@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from devdraw.analysis import PCA
-from devdraw.viewpoint.robot import JOINT_NAMES
-from devdraw.viewpoint.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
+from devdraw.viewpoint.world.robot import JOINT_NAMES
+from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
 __all__ = [
     "save",
@@ -336,7 +336,7 @@ def write_all(run: str | os.PathLike[str], folder: str | os.PathLike[str], *, ph
         examples = {k: f[k] for k in f.files}
     with np.load(run / "states.npz") as f:
         s = {k: f[k] for k in f.files}
-    from devdraw.viewpoint.cae import CAE  # the checkpoint is a torch file: read its histories through the CAE
+    from devdraw.viewpoint.learning.cae import CAE  # the checkpoint is a torch file: read its histories through the CAE
 
     cae = CAE.load(run / "cae.pt")
     net = MTRNN.load(run / "mtrnn.npz")

@@ -53,7 +53,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 
 def _config(args: argparse.Namespace) -> Any:
-    from devdraw.viewpoint.experiment import ViewpointConfig
+    from devdraw.viewpoint.learning.experiment import ViewpointConfig
 
     cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.full()
     over: dict[str, Any] = {"seed": int(args.seed), "device": args.device, "n_threads": int(args.threads), "workers": int(args.workers)}
@@ -86,7 +86,7 @@ def main(args: argparse.Namespace) -> int:
 
 
 def _main(args: argparse.Namespace) -> int:
-    from devdraw.viewpoint.experiment import ViewpointExperiment, format_table
+    from devdraw.viewpoint.learning.experiment import ViewpointExperiment, format_table
 
     cfg = _config(args)
     out = args.out or Path("runs") / f"viewpoint-{cfg.profile}"
@@ -109,9 +109,9 @@ def log_imitations(viewer: viz.Viewer, run: str | Path, *, n_cycles: int = 4) ->
     and every recorded and generated channel."""
     import json
 
-    from devdraw.viewpoint.cae import CAE
-    from devdraw.viewpoint.dataset import ViewpointDataset
-    from devdraw.viewpoint.robot import JOINT_NAMES
+    from devdraw.viewpoint.learning.cae import CAE
+    from devdraw.viewpoint.world.dataset import ViewpointDataset
+    from devdraw.viewpoint.world.robot import JOINT_NAMES
 
     run = Path(run)
     with np.load(run / "states.npz") as f:

@@ -9,7 +9,7 @@
 - :func:`designed_trajectories` / :func:`classify_robot_action`: which (object, action) the
   generated arm joints of the imitation perform, by the nearest pre-designed robot trajectory.
 - :func:`execute_imitation`: the generated arm joints driven in the world (contact physics of the
-  imitation phase, :func:`devdraw.viewpoint.world.simulate_phase`) and how the toy moved.
+  imitation phase, :func:`devdraw.viewpoint.world.physics.simulate_phase`) and how the toy moved.
 - :func:`context_snapshots`, :func:`separation`: the context states the paper's Figs. 7–10 show,
   with a silhouette score and a cross-validated linear probe beside each picture.
 
@@ -30,11 +30,12 @@ import numpy as np
 from devdraw.analysis import linear_probe_accuracy, silhouette_score
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.mtrnn import MTRNN, MTRNNOutput
-from devdraw.viewpoint import robot, tasks
-from devdraw.viewpoint.scene import OBJECTS, TABLE_HEIGHT, object_model
-from devdraw.viewpoint.sequences import SequenceSet
-from devdraw.viewpoint.tasks import ACTIONS, HandTrack, Plane
-from devdraw.viewpoint.world import CycleConfig, simulate_phase
+from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world.scene import OBJECTS, TABLE_HEIGHT, object_model
+from devdraw.viewpoint.learning.sequences import SequenceSet
+from devdraw.viewpoint.world.tasks import ACTIONS, HandTrack, Plane
+from devdraw.viewpoint.world.physics import CycleConfig, simulate_phase
 
 __all__ = [
     "ARM_COLUMNS",
@@ -147,7 +148,7 @@ def imitate(
 
 def designed_trajectories(phase_steps: Sequence[int]) -> dict[tuple[str, str], np.ndarray]:
     """The robot's pre-designed arm joints for each (object, action), scaled to [−1, 1] like the
-    dataset: (T, 8) per key, in :data:`~devdraw.viewpoint.robot.JOINT_NAMES` [2:] order."""
+    dataset: (T, 8) per key, in :data:`~devdraw.viewpoint.world.robot.JOINT_NAMES` [2:] order."""
     out = {}
     steps = tuple(int(p) for p in phase_steps)
     for o in OBJECTS:

@@ -1,7 +1,7 @@
 """Paper 2's training data: 2 objects x 2 actions x 5 positional relations x 5 recordings = 100
 imitative interaction cycles of 440 steps, each step 10 joint angles and a 120x160 RGB image.
 
-On disk (format ``devdraw.viewpoint.dataset``, version 1) a dataset is a folder::
+On disk (format ``devdraw.viewpoint.world.dataset``, version 1) a dataset is a folder::
 
     manifest.json        format, version, seed, cycle config, joint names and limits, phases,
                          the instances' labels, and each array's file, dtype and shape
@@ -34,10 +34,11 @@ import numpy as np
 
 from devdraw import __version__, nao
 from devdraw.errors import ConfigError, FormatError, ShapeError
-from devdraw.viewpoint import robot, tasks
-from devdraw.viewpoint.scene import OBJECTS
-from devdraw.viewpoint.tasks import ACTIONS, PHASES, TRAINED_POSITIONS
-from devdraw.viewpoint.world import CycleConfig, simulate_cycle
+from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import ACTIONS, PHASES, TRAINED_POSITIONS
+from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle
 
 __all__ = [
     "FORMAT_NAME",
@@ -49,7 +50,7 @@ __all__ = [
     "ViewpointDataset",
 ]
 
-FORMAT_NAME = "devdraw.viewpoint.dataset"
+FORMAT_NAME = "devdraw.viewpoint.world.dataset"
 FORMAT_VERSION = 1
 _MANIFEST = "manifest.json"
 _ARRAYS = ("images", "joints", "object_positions", "object_pixels", "grasped")

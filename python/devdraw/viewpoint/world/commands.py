@@ -9,11 +9,11 @@ import time
 import numpy as np
 
 from devdraw import nao, viz
-from devdraw.viewpoint import robot
-from devdraw.viewpoint.render import Box, Capsule, Cylinder, Disk, Ellipsoid, Primitive
-from devdraw.viewpoint.scene import OBJECTS
-from devdraw.viewpoint.tasks import ACTIONS, PHASES, TRAINED_POSITIONS, parse_position
-from devdraw.viewpoint.world import Cycle, CycleConfig, simulate_cycle
+from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world.render import Box, Capsule, Cylinder, Disk, Ellipsoid, Primitive
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import ACTIONS, PHASES, TRAINED_POSITIONS, parse_position
+from devdraw.viewpoint.world.physics import Cycle, CycleConfig, simulate_cycle
 
 __all__ = ["register", "log_cycle"]
 
@@ -101,7 +101,7 @@ def _world(args: argparse.Namespace) -> int:
             except KeyboardInterrupt:
                 pass
     if args.sheet:
-        from devdraw.viewpoint.figures import contact_sheet
+        from devdraw.viewpoint.world.figures import contact_sheet
 
         out = contact_sheet(args.sheet, object=cycle.object, action=cycle.action, position=cycle.position,
                             seed=args.seed, config=config)
@@ -124,7 +124,7 @@ def _positions(text: str) -> tuple[float, ...]:
 
 
 def _dataset(args: argparse.Namespace) -> int:
-    from devdraw.viewpoint.dataset import build_dataset
+    from devdraw.viewpoint.world.dataset import build_dataset
 
     started = time.perf_counter()
     ds = build_dataset(args.out, seed=args.seed, recordings=args.recordings, positions=args.positions,
@@ -136,7 +136,7 @@ def _dataset(args: argparse.Namespace) -> int:
     print(f"{len(ds)} instances x {len(ds.phases)} steps = {frames} frames in {elapsed:.1f} s "
           f"({1000 * elapsed / frames:.2f} ms a frame, {args.workers} worker(s)); {size / 1e9:.2f} GB at {ds.path}")
     if args.sheet:
-        from devdraw.viewpoint.figures import contact_sheet
+        from devdraw.viewpoint.world.figures import contact_sheet
 
         print(f"contact sheet: {contact_sheet(args.sheet, seed=args.seed, config=ds.config)}")
     return 0

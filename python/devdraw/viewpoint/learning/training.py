@@ -2,13 +2,13 @@
 
 - :func:`cae_split`: which recordings train the CAE (all but the last recording of every
   combination; the last one is its "untrained images").
-- :func:`train_cae`: :class:`~devdraw.viewpoint.cae.CAE` training with checkpoints and resume.
+- :func:`train_cae`: :class:`~devdraw.viewpoint.learning.cae.CAE` training with checkpoints and resume.
 - :func:`extract_features`: the 10 features of every frame of a dataset, (N, T, 10).
 - :func:`sensorimotor_frames`: joints scaled to [−1, 1] beside the features, (N, T, 20).
 - :func:`train_mtrnn`: the Rust MTRNN's ``seq2seq`` preset (fast 180, τ 2; slow 20, τ 64) on
   joined sequences, Adam α = 0.01, β = (0.9, 0.99), with checkpoints and resume.
 
-Only :mod:`devdraw.viewpoint.cae` imports torch; this module reaches it through that class.
+Only :mod:`devdraw.viewpoint.learning.cae` imports torch; this module reaches it through that class.
 """
 
 from __future__ import annotations
@@ -23,12 +23,12 @@ import numpy as np
 
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.mtrnn import MTRNN, MTRNNConfig
-from devdraw.viewpoint.dataset import ViewpointDataset
-from devdraw.viewpoint.robot import JOINT_NAMES
-from devdraw.viewpoint.sequences import SequenceSet
+from devdraw.viewpoint.world.dataset import ViewpointDataset
+from devdraw.viewpoint.world.robot import JOINT_NAMES
+from devdraw.viewpoint.learning.sequences import SequenceSet
 
 if TYPE_CHECKING:
-    from devdraw.viewpoint.cae import CAE
+    from devdraw.viewpoint.learning.cae import CAE
 
 __all__ = [
     "CAESettings",
@@ -151,9 +151,9 @@ def train_cae(
 ) -> CAE:
     """Trains (or, from ``checkpoint`` if it exists, resumes training) the CAE on the images of
     ``instances`` of ``dataset`` (default :func:`cae_split`'s training part) up to
-    ``settings.n_updates`` updates. ``cae_config``: a :class:`~devdraw.viewpoint.cae.CAEConfig`
+    ``settings.n_updates`` updates. ``cae_config``: a :class:`~devdraw.viewpoint.learning.cae.CAEConfig`
     (default Table 1). Returns the CAE, saved at ``checkpoint`` when given."""
-    from devdraw.viewpoint.cae import CAE
+    from devdraw.viewpoint.learning.cae import CAE
 
     s = settings or CAESettings()
     inst = cae_split(dataset)[0] if instances is None else list(instances)

@@ -1,0 +1,177 @@
+"""Files: the one place devdraw writes and reads them.
+
+Every writer of the package goes through :func:`atomic_write`: the content goes to a temporary
+file beside the target, is flushed and fsynced, then renamed over the target, so a crash (or
+``kill -9``) leaves either the old file or the new one, never half of one, and no temporary file
+behind. On top of it:
+
+- :func:`write_text`, :func:`write_json` / :func:`read_json` (numpy scalars and arrays become
+  plain JSON; NaN and infinity become ``null``), :func:`write_csv` (rows of dicts);
+- :func:`save_npz` (plain arrays) and :func:`save_versioned_npz` / :func:`load_versioned_npz`:
+  an ``.npz`` whose ``meta`` entry (JSON) names its format and version, read back with one
+  :class:`~devdraw.FormatError` for anything that is not such a file (corrupt, truncated, foreign,
+  another version). Both take a path or an open binary file object.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+import zipfile
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import IO, Any, BinaryIO, Union
+
+import numpy as np
+
+from devdraw.errors import FormatError
+
+__all__ = [
+    "PathLike",
+    "atomic_write",
+    "write_text",
+    "write_bytes",
+    "jsonable",
+    "write_json",
+    "read_json",
+    "write_csv",
+    "save_npz",
+    "save_versioned_npz",
+    "load_versioned_npz",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+"""A file system path."""
+
+
+def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: bool = False) -> Path:
+    """Calls ``write(f)`` on a temporary file beside ``path`` (text, UTF-8, or binary), fsyncs it and
+    renames it over ``path``; on any error (or interrupt) the temporary file is removed and
+    ``path`` is left as it was. Creates missing parent folders. Returns ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_text(path: PathLike, text: str) -> Path:
+    """Writes ``text`` (UTF-8) to ``path`` atomically."""
+    return atomic_write(path, lambda f: f.write(text))
+
+
+def write_bytes(path: PathLike, data: bytes) -> Path:
+    """Writes ``data`` to ``path`` atomically."""
+    return atomic_write(path, lambda f: f.write(data), binary=True)
+
+
+def jsonable(o: Any) -> Any:
+    """``o`` with numpy arrays and scalars turned into lists and Python numbers, tuples into lists,
+    keys into strings, and non-finite floats into ``None`` (JSON has no NaN)."""
+    if isinstance(o, Mapping):
+        return {str(k): jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [jsonable(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return jsonable(o.tolist())
+    if isinstance(o, (np.bool_, bool)):
+        return bool(o)
+    if isinstance(o, (np.floating, float)):
+        v = float(o)
+        return v if math.isfinite(v) else None
+    if isinstance(o, np.integer):
+        return int(o)
+    return o
+
+
+def write_json(path: PathLike, obj: Any, *, indent: int | None = 1) -> Path:
+    """Writes ``jsonable(obj)`` as JSON to ``path`` atomically."""
+    return atomic_write(path, lambda f: json.dump(jsonable(obj), f, indent=indent))
+
+
+def read_json(path: PathLike) -> Any:
+    """Reads a JSON file; raises :class:`~devdraw.FormatError` if it is not valid JSON."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise FormatError(f"{path} is not a readable JSON file: {e}") from e
+
+
+def _csv_cell(v: Any) -> Any:
+    if isinstance(v, (float, np.floating)):
+        return f"{float(v):.6g}" if math.isfinite(float(v)) else ""
+    return v
+
+
+def write_csv(path: PathLike, rows: Iterable[Mapping[str, Any]], *, columns: list[str] | None = None) -> Path:
+    """Writes rows (dicts) as CSV with a header (``columns``, default the first row's keys); floats
+    are written with 6 significant digits and non-finite ones as empty cells. No rows and no
+    ``columns`` give an empty file."""
+    rows = list(rows)
+    cols = columns if columns is not None else (list(rows[0]) if rows else [])
+    buf = io.StringIO()
+    if cols:
+        w = csv.DictWriter(buf, fieldnames=cols)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: _csv_cell(v) for k, v in row.items()})
+    return write_text(path, buf.getvalue())
+
+
+def save_npz(path: PathLike, arrays: Mapping[str, np.ndarray], *, compressed: bool = False) -> Path:
+    """Writes ``arrays`` as an ``.npz`` to ``path`` atomically."""
+    save = np.savez_compressed if compressed else np.savez
+    return atomic_write(path, lambda f: save(f, **arrays), binary=True)
+
+
+def save_versioned_npz(
+    target: PathLike | BinaryIO, arrays: Mapping[str, np.ndarray], *, format: str, version: int, meta: Mapping[str, Any] | None = None
+) -> None:
+    """Writes ``arrays`` and a ``meta`` entry (JSON: ``format``, ``version`` and ``meta``'s items) as
+    an ``.npz``: atomically to a path, or into an open binary file object."""
+    if "meta" in arrays:
+        raise ValueError("'meta' is reserved for the file's metadata")
+    header = {"format": format, "version": int(version), **(meta or {})}
+    payload = {**arrays, "meta": np.array(json.dumps(jsonable(header)))}
+    if isinstance(target, (str, os.PathLike)):
+        atomic_write(target, lambda f: np.savez(f, **payload), binary=True)
+    else:
+        np.savez(target, **payload)
+
+
+def load_versioned_npz(source: PathLike | BinaryIO, *, format: str, version: int) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Reads a file written by :func:`save_versioned_npz` (a path or an open binary file object):
+    (arrays without ``meta``, metadata). Anything else — a missing, corrupt, truncated or foreign
+    file, another format or version — raises :class:`~devdraw.FormatError`."""
+    name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else getattr(source, "name", "the file")
+    try:
+        with np.load(source, allow_pickle=False) as f:
+            data = {k: f[k] for k in f.files}
+    except FileNotFoundError as e:
+        raise FormatError(f"{name} does not exist") from e
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError, TypeError) as e:
+        raise FormatError(f"{name} is not a readable {format} file: {e}") from e
+    try:
+        meta = json.loads(str(data.pop("meta")))
+    except (KeyError, json.JSONDecodeError) as e:
+        raise FormatError(f"{name} is not a {format} file (no devdraw metadata)") from e
+    if not isinstance(meta, dict) or meta.get("format") != format:
+        got = meta.get("format") if isinstance(meta, dict) else None
+        raise FormatError(f"{name} is not a {format} file (format {got!r})")
+    if meta.get("version") != version:
+        raise FormatError(f"{name} has {format} format version {meta.get('version')}; this devdraw reads version {version}")
+    return data, meta
