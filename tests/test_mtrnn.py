@@ -6,6 +6,9 @@ Rust crate has finite-difference checks of every gradient.
 
 from __future__ import annotations
 
+import io
+import json
+
 import numpy as np
 import pytest
 
@@ -140,13 +143,68 @@ def test_save_load_is_bit_identical_and_resumes(tmp_path) -> None:
     assert not list(tmp_path.glob("*.tmp"))
 
 
-def test_load_rejects_foreign_files(tmp_path) -> None:
+def _trained(n_updates: int = 7) -> MTRNN:
+    x = np.random.default_rng(1).uniform(0.1, 0.9, (2, 8, 3))
+    return MTRNN(MTRNNConfig.drawing(3, 5, 2), 2, seed=4, n_threads=1).fit(x, n_updates=n_updates, progress=False)
+
+
+def _assert_same_network(a: MTRNN, b: MTRNN) -> None:
+    assert a.config == b.config and a.seed == b.seed and a.dtype == b.dtype and a.n_updates_ == b.n_updates_
+    for k, v in a.state_dict().items():
+        np.testing.assert_array_equal(v, b.state_dict()[k], err_msg=k)
+    for u, v in zip(a._net.optimizer_state(), b._net.optimizer_state()):
+        np.testing.assert_array_equal(u, v)
+    np.testing.assert_array_equal(a.history_, b.history_)
+
+
+def test_save_load_through_a_file_object_matches_the_path_round_trip(tmp_path) -> None:
+    net = _trained()
+    buf = io.BytesIO()
+    net.save(buf)
+    net.save(tmp_path / "n.npz")
+    assert buf.getvalue() == (tmp_path / "n.npz").read_bytes()
+    buf.seek(0)
+    _assert_same_network(net, MTRNN.load(buf))
+    with open(tmp_path / "n.npz", "rb") as f:
+        _assert_same_network(net, MTRNN.load(f))
+
+
+def test_version_1_files_written_by_hand_still_load(tmp_path) -> None:
+    """The on-disk layout is fixed: ``meta`` JSON (format, version, config, dtype, seed, n_threads,
+    optimizer_step), ``param/<name>``, ``opt/{m_w,v_w,m_u0,v_u0}`` and ``history``."""
+    net = _trained()
+    step, m_w, v_w, m_u0, v_u0 = net._net.optimizer_state()
+    meta = {"format": "devdraw.mtrnn", "version": 1, "config": net.config.to_dict(), "dtype": "float64",
+            "seed": 4, "n_threads": 1, "optimizer_step": int(step)}
+    arrays = {f"param/{k}": v for k, v in net.state_dict().items()}
+    np.savez(tmp_path / "v1.npz", **arrays, **{"opt/m_w": m_w, "opt/v_w": v_w, "opt/m_u0": m_u0, "opt/v_u0": v_u0},
+             history=net.history_, meta=np.array(json.dumps(meta)))
+    _assert_same_network(net, MTRNN.load(tmp_path / "v1.npz"))
+
+
+def test_load_rejects_foreign_corrupt_and_truncated_files(tmp_path) -> None:
+    net = _trained()
+    net.save(tmp_path / "good.npz")
+    good = (tmp_path / "good.npz").read_bytes()
     np.savez(tmp_path / "other.npz", a=np.zeros(3))
-    with pytest.raises(devdraw.FormatError):
-        MTRNN.load(tmp_path / "other.npz")
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
+    (tmp_path / "empty.npz").write_bytes(b"")
+    (tmp_path / "truncated.npz").write_bytes(good[: len(good) // 2])
+    corrupt = bytearray(good)
+    corrupt[len(corrupt) // 3 : len(corrupt) // 3 + 64] = b"\xff" * 64
+    (tmp_path / "corrupt.npz").write_bytes(bytes(corrupt))
+    data = dict(np.load(tmp_path / "good.npz"))
+    np.savez(tmp_path / "no_param.npz", **{k: v for k, v in data.items() if k != "param/u0_slow"})
+    meta = json.loads(str(data["meta"]))
+    np.savez(tmp_path / "v2.npz", **{**data, "meta": np.array(json.dumps({**meta, "version": 2}))})
+    np.savez(tmp_path / "no_config.npz", **{**data, "meta": np.array(json.dumps({**meta, "config": None}))})
+    np.savez(tmp_path / "bad_shape.npz", **{**data, "opt/m_w": np.zeros(3)})
+    names = ["other", "junk", "empty", "truncated", "corrupt", "no_param", "v2", "no_config", "bad_shape", "missing"]
+    for name in names:
+        with pytest.raises(devdraw.FormatError):
+            MTRNN.load(tmp_path / f"{name}.npz")
     with pytest.raises(devdraw.FormatError):
-        MTRNN.load(tmp_path / "junk.npz")
+        MTRNN.load(io.BytesIO(good[:100]))
 
 
 def test_set_initial_states_grows_the_table() -> None:

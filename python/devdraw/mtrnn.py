@@ -10,19 +10,17 @@ gives the exact equations and the loss.
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import tempfile
 import time
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
-from typing import Callable
+from typing import BinaryIO, Callable
 
 import numpy as np
 
 from devdraw import _core
 from devdraw.errors import ConfigError, FormatError, ShapeError
+from devdraw.io import PathLike, load_versioned_npz, save_versioned_npz
 
 __all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "Recognition"]
 
@@ -301,7 +299,7 @@ class MTRNN:
         clip: float | None = None,
         progress: bool = True,
         callback: Callable[[int, float], bool | None] | None = None,
-        checkpoint: str | os.PathLike | None = None,
+        checkpoint: PathLike | None = None,
         checkpoint_every: int = 1000,
     ) -> MTRNN:
         """Trains weights and initial states on ``x`` (S, T, n), S = ``n_sequences``, for
@@ -401,14 +399,12 @@ class MTRNN:
 
     # ----------------------------------------------------------------- persistence
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Writes the network (config, dtype, seed, parameters, optimiser state, history) to
-        ``path`` (.npz) atomically: a crash never leaves a half-written file. Returns the path."""
-        path = Path(path)
+    def save(self, target: PathLike | BinaryIO) -> None:
+        """Writes the network (config, dtype, seed, parameters, optimiser state, history) as a
+        versioned ``.npz`` (format ``devdraw.mtrnn``, version 1): to a path atomically (a crash
+        never leaves a half-written file), or into an open binary file object (e.g. ``io.BytesIO``)."""
         step, m_w, v_w, m_u0, v_u0 = self._net.optimizer_state()
         meta = {
-            "format": FORMAT,
-            "version": FORMAT_VERSION,
             "config": self.config.to_dict(),
             "dtype": self.dtype.name,
             "seed": self.seed,
@@ -418,40 +414,39 @@ class MTRNN:
         arrays = {f"param/{k}": v for k, v in self.state_dict().items()}
         arrays.update({"opt/m_w": m_w, "opt/v_w": v_w, "opt/m_u0": m_u0, "opt/v_u0": v_u0})
         arrays["history"] = self.history_
-        arrays["meta"] = np.array(json.dumps(meta))
-        _atomic_savez(path, arrays)
-        return path
+        save_versioned_npz(target, arrays, format=FORMAT, version=FORMAT_VERSION, meta=meta)
 
     @classmethod
-    def load(cls, path: str | os.PathLike, *, n_threads: int | None = None) -> MTRNN:
-        """Reads a file written by :meth:`save`; the round trip is bit-identical."""
-        path = Path(path)
+    def load(cls, source: PathLike | BinaryIO, *, n_threads: int | None = None) -> MTRNN:
+        """Reads a network written by :meth:`save` from a path or an open binary file object; the
+        round trip is bit-identical. A missing, corrupt, truncated or foreign file, or one whose
+        contents do not fit together, raises :class:`devdraw.FormatError`."""
+        if isinstance(source, (str, os.PathLike)):
+            # Opened here: np.load leaks the handle of a path whose zip directory is damaged.
+            try:
+                with open(source, "rb") as f:
+                    return cls.load(f, n_threads=n_threads)
+            except FileNotFoundError as e:
+                raise FormatError(f"{os.fspath(source)} does not exist") from e
+        data, meta = load_versioned_npz(source, format=FORMAT, version=FORMAT_VERSION)
+        name = getattr(source, "name", "the MTRNN file")
         try:
-            with np.load(path, allow_pickle=False) as f:
-                data = {k: f[k] for k in f.files}
-        except (OSError, ValueError) as e:
-            raise FormatError(f"{path} is not a readable devdraw MTRNN file: {e}") from e
-        try:
-            meta = json.loads(str(data["meta"]))
-        except (KeyError, json.JSONDecodeError) as e:
-            raise FormatError(f"{path} has no devdraw metadata") from e
-        if meta.get("format") != FORMAT:
-            raise FormatError(f"{path} is not a devdraw MTRNN file (format {meta.get('format')!r})")
-        if meta.get("version") != FORMAT_VERSION:
-            raise FormatError(f"{path} has format version {meta.get('version')}, this devdraw reads {FORMAT_VERSION}")
-        state = {k.removeprefix("param/"): v for k, v in data.items() if k.startswith("param/")}
-        net = cls(
-            MTRNNConfig.from_dict(meta["config"]),
-            state["u0_fast"].shape[0],
-            seed=meta["seed"],
-            dtype=meta["dtype"],
-            n_threads=n_threads or meta.get("n_threads"),
-        )
-        net.load_state_dict(state)
-        net._net.set_optimizer_state(
-            meta["optimizer_step"], data["opt/m_w"], data["opt/v_w"], data["opt/m_u0"], data["opt/v_u0"]
-        )
-        net.history_ = data["history"]
+            state = {k.removeprefix("param/"): v for k, v in data.items() if k.startswith("param/")}
+            net = cls(
+                MTRNNConfig.from_dict(meta["config"]),
+                state["u0_fast"].shape[0],
+                seed=meta["seed"],
+                dtype=meta["dtype"],
+                n_threads=n_threads or meta.get("n_threads"),
+            )
+            net.load_state_dict(state)
+            net._net.set_optimizer_state(
+                int(meta["optimizer_step"]), data["opt/m_w"], data["opt/v_w"], data["opt/m_u0"], data["opt/v_u0"]
+            )
+            net.history_ = data["history"]
+        except (KeyError, TypeError, IndexError, AttributeError, ValueError) as e:
+            # ValueError covers devdraw's ConfigError and ShapeError: contents that do not fit.
+            raise FormatError(f"{name} is not a consistent devdraw MTRNN file: {e}") from e
         return net
 
     # ----------------------------------------------------------------- helpers
@@ -544,17 +539,3 @@ def _progress(total: int, desc: str, enabled: bool):
 
     return tqdm(total=total, desc=desc, unit="upd", leave=False)
 
-
-def _atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
