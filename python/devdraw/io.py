@@ -56,7 +56,8 @@ def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: 
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
+        f: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
+        with f:
             write(f)
             f.flush()
             os.fsync(f.fileno())
@@ -135,7 +136,8 @@ def write_csv(path: PathLike, rows: Iterable[Mapping[str, Any]], *, columns: lis
 def save_npz(path: PathLike, arrays: Mapping[str, np.ndarray], *, compressed: bool = False) -> Path:
     """Writes ``arrays`` as an ``.npz`` to ``path`` atomically."""
     save = np.savez_compressed if compressed else np.savez
-    return atomic_write(path, lambda f: save(f, **arrays), binary=True)
+    named: dict[str, Any] = dict(arrays)  # typed loosely: numpy's stubs read ** as its keyword options
+    return atomic_write(path, lambda f: save(f, **named), binary=True)
 
 
 def save_versioned_npz(
@@ -146,7 +148,7 @@ def save_versioned_npz(
     if "meta" in arrays:
         raise ValueError("'meta' is reserved for the file's metadata")
     header = {"format": format, "version": int(version), **(meta or {})}
-    payload = {**arrays, "meta": np.array(json.dumps(jsonable(header)))}
+    payload: dict[str, Any] = {**arrays, "meta": np.array(json.dumps(jsonable(header)))}
     if isinstance(target, (str, os.PathLike)):
         atomic_write(target, lambda f: np.savez(f, **payload), binary=True)
     else:
