@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -12,9 +13,11 @@ from devdraw.cli import main
 from devdraw.viewpoint import JOINT_NAMES, ViewpointDataset, build_dataset, scale_images, unscale_images
 from devdraw.viewpoint import CycleConfig
 from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world.dataset import FORMAT_NAME, default_workers
 
 TINY = CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
-SMALL = dict(config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False)
+SMALL = dict(config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False,
+             workers=1)
 
 
 @pytest.fixture(scope="module")
@@ -67,12 +70,23 @@ def test_iterating_frames_in_batches(small: ViewpointDataset) -> None:
     assert np.array_equal(np.sort(sums), np.sort(small.images.reshape(192, -1).sum(1)))
 
 
-def test_same_seed_same_bytes_and_other_seeds_differ(small: ViewpointDataset, tmp_path) -> None:
-    again = build_dataset(tmp_path / "again", seed=7, workers=2, **SMALL)  # in two processes
-    for name in ("images", "joints", "object_positions", "grasped"):
+def test_same_seed_same_bytes_whatever_the_workers(small: ViewpointDataset, tmp_path) -> None:
+    again = build_dataset(tmp_path / "again", seed=7, **{**SMALL, "workers": 2})  # in two processes
+    for name in ("images", "joints", "object_positions", "object_pixels", "grasped"):
         np.testing.assert_array_equal(again._arrays[name], small._arrays[name])
+    # a recording depends on its own combination only, not on what else the dataset holds
+    part = build_dataset(tmp_path / "part", seed=7, **{**SMALL, "positions": (210.0,)})
+    np.testing.assert_array_equal(part.images, small.images[2:])
+    np.testing.assert_array_equal(part.joint_angles, small.joint_angles[2:])
     other = build_dataset(tmp_path / "other", seed=8, **{**SMALL, "recordings": 1, "positions": (150.0,)})
     assert not np.array_equal(other.joint_angles[0], small.joint_angles[0])
+
+
+def test_default_workers_use_the_cores_but_no_more_than_the_recordings() -> None:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    assert default_workers(1) == 1 and default_workers(0) == 1
+    assert default_workers(10_000) == cores
+    assert default_workers(2) == min(2, cores)
 
 
 def test_format_checks_and_overwriting(small: ViewpointDataset, tmp_path) -> None:
@@ -83,10 +97,21 @@ def test_format_checks_and_overwriting(small: ViewpointDataset, tmp_path) -> Non
         build_dataset(tmp_path / "d", seed=1, **{**SMALL, "recordings": 1, "positions": (180.0,)})
     ds2 = build_dataset(tmp_path / "d", seed=2, overwrite=True, **{**SMALL, "recordings": 1, "positions": (180.0,)})
     assert ds2.seed == 2 and sorted(p.name for p in tmp_path.iterdir()) == ["d"]  # no temporary folders left
+    arrays = ["grasped.npy", "images.npy", "joints.npy", "object_pixels.npy", "object_positions.npy"]
+    assert sorted(p.name for p in ds2.path.iterdir()) == sorted([*arrays, "manifest.json"])  # nor temporary files
+    assert json.loads((ds2.path / "manifest.json").read_text())["format"] == FORMAT_NAME == "devdraw.viewpoint.dataset"
     manifest = json.loads((ds.path / "manifest.json").read_text())
     manifest["version"] = 99
     (ds.path / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(devdraw.FormatError, match="version 99"):
+        ViewpointDataset.load(ds.path)
+    del manifest["arrays"]
+    manifest["version"] = 1
+    (ds.path / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(devdraw.FormatError, match="malformed"):
+        ViewpointDataset.load(ds.path)
+    (ds.path / "manifest.json").write_text("{not json")
+    with pytest.raises(devdraw.FormatError):
         ViewpointDataset.load(ds.path)
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine")
@@ -101,12 +126,27 @@ def test_format_checks_and_overwriting(small: ViewpointDataset, tmp_path) -> Non
 def test_dataset_command(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "cli"
     args = ["dataset", "--out", str(out), "--quick", "--recordings", "1", "--positions", "165,195",
-            "--objects", "watering-can", "--actions", "move-side", "--no-progress"]
+            "--objects", "Watering_Can", "--actions", "move-side", "--no-progress", "--workers", "1"]
     assert main(args) == 0
     ds = ViewpointDataset.load(out)
     assert [(lab["object"], lab["action"], lab["position"]) for lab in ds.labels] == [
         ("watering-can", "move-side", 165.0), ("watering-can", "move-side", 195.0)
     ]
     assert ds.images.shape[1] == 110 and "2 instances" in capsys.readouterr().out
-    with pytest.raises(SystemExit):
-        main(["dataset", "--out", str(out), "--positions", "400"])
+    # an existing folder: one line on stderr, exit code 2, nothing touched
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    assert main(["dataset", "--out", str(out), "--quick", "--recordings", "1", "--no-progress"]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.count("\n") == 1 and "exists" in captured.err and "Traceback" not in captured.err
+    assert captured.err.startswith("devdraw dataset: error:") and captured.out == ""
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
+
+
+@pytest.mark.parametrize("bad", [["--positions", "400"], ["--positions", "150,150"], ["--positions", ","],
+                                 ["--objects", "duck"], ["--actions", "move-up,throw"], ["--workers", "0"],
+                                 ["--recordings", "0"], ["--seed", "-1"]])
+def test_dataset_arguments_are_checked_as_they_are_parsed(tmp_path, bad: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["dataset", "--out", str(tmp_path / "never"), "--quick", *bad])
+    assert exc.value.code == 2 and bad[0] in capsys.readouterr().err
+    assert not (tmp_path / "never").exists()

@@ -1,21 +1,28 @@
-"""Paper 2's world: NAO kinematics, the renderer, contact physics, the neck PID and whole cycles."""
+"""Paper 2's world: NAO kinematics, the renderer, contact physics, the neck PID and whole cycles.
+
+The whole-cycle tests use quick (110-step) or tiny (48-step) cycles; the paper's 440-step cycle
+is checked once, in a test marked slow."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 
 import numpy as np
 import pytest
 
 import devdraw
-from devdraw import nao
+from devdraw import nao, viz
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world import scene
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world import physics as world
+from devdraw.viewpoint.world.stream import log_primitives
 from devdraw.viewpoint.world.render import Box, Camera, Capsule, Cylinder, Disk, Ellipsoid, Scene, render
 
 QUICK = world.CycleConfig.quick()
+TINY = world.CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
 W, H = nao.CAMERA_RESOLUTION
 
 
@@ -120,6 +127,15 @@ def test_nearer_surface_occludes_and_every_primitive_draws() -> None:
     ys, xs = np.nonzero(lab == 5)
     assert xs.mean() > W / 2 + 10
     assert (lab == 6).sum() > 100 and np.nonzero(lab == 6)[0].min() > H / 2  # the disc lies below
+
+
+def test_every_kind_of_primitive_streams_to_rerun(tmp_path) -> None:
+    c = world.simulate_cycle("watering-can", "move-up", 180.0, config=TINY, render_images=False)
+    path = tmp_path / "scene.rrd"
+    with viz.Viewer("save", path=path) as viewer:
+        log_primitives(viewer, "room", c.scene(0).primitives)  # a toy of cylinders and capsules, a person
+    entities = viz.read_recording_entities(path)
+    assert {f"/room/{k}" for k in ("ellipsoids", "boxes", "capsules", "cylinders", "discs")} <= set(entities)
 
 
 # --- contact physics ---------------------------------------------------------------------------
@@ -237,34 +253,77 @@ def test_images_differ_across_relations_and_objects() -> None:
     assert means["watering-can"][2] > means["watering-can"][0] + 80  # blue
 
 
-def test_cycle_shapes_ranges_and_dtypes() -> None:
-    c = world.simulate_cycle("chick", "move-side", 165.0, render_images=False)
-    assert len(c) == 440 and c.joints.shape == (440, 10) and c.joints.dtype == np.float64
-    assert [int((c.phases == i).sum()) for i in range(4)] == [160, 60, 160, 60]
+def _check_cycle(c: world.Cycle, steps: tuple[int, int, int, int]) -> None:
+    t = sum(steps)
+    assert len(c) == t and c.joints.shape == (t, 10) and c.joints.dtype == np.float64
+    assert [int((c.phases == i).sum()) for i in range(4)] == list(steps)
+    assert np.all(np.diff(c.phases) >= 0)  # the phases come in order
     lim = robot.joint_limits()
     assert np.all(c.joints >= lim[:, 0]) and np.all(c.joints <= lim[:, 1])
-    assert c.object_positions.shape == (440, 3) and c.object_pixels.shape == (440, 2) and c.grasped.dtype == np.int8
+    assert c.object_positions.shape == (t, 3) and c.object_pixels.shape == (t, 2) and c.grasped.dtype == np.int8
+    assert c.object_rotations.shape == (t, 3, 3) and c.demonstrator_hands.shape == (t, 2, 3)
+    np.testing.assert_allclose(c.object_rotations @ np.swapaxes(c.object_rotations, 1, 2), np.broadcast_to(np.eye(3), (t, 3, 3)), atol=1e-9)
+
+
+def test_cycle_shapes_ranges_and_dtypes() -> None:
     q = world.simulate_cycle("chick", "move-side", 165.0, config=QUICK)
-    assert q.images.shape == (110, H, W, 3) and q.images.dtype == np.uint8
-    assert (c.object, c.action, c.position) == ("chick", "move-side", 165.0)
+    _check_cycle(q, QUICK.phase_steps)
+    assert q.images is not None and q.images.shape == (110, H, W, 3) and q.images.dtype == np.uint8
+    np.testing.assert_array_equal(q.images[7], q.render(7))  # the recorded image is the rendered step
+    assert (q.object, q.action, q.position) == ("chick", "move-side", 165.0)
 
 
-def test_arm_noise_has_the_papers_variance() -> None:
-    c = world.simulate_cycle("watering-can", "move-up", 210.0, render_images=False)
-    plan = tasks.robot_plan("watering-can", "move-up")
-    noise = c.joints[:, 2:] - plan.arms[:-1]
-    assert noise.var() == pytest.approx(1e-4, rel=0.1)
-    assert abs(noise.mean()) < 1e-3
+@pytest.mark.slow
+def test_the_default_cycle_is_the_papers_440_steps() -> None:
+    c = world.simulate_cycle("chick", "move-side", 165.0, render_images=False)
+    _check_cycle(c, (160, 60, 160, 60))
+    assert c.images is None
+
+
+def test_config_round_trips_and_quick_takes_overrides() -> None:
+    c = world.CycleConfig.quick(camera="top", noise_variance=2e-4)
+    assert c.phase_steps == (40, 15, 40, 15) and c.camera == "top" and c.noise_variance == 2e-4
+    assert world.CycleConfig.from_dict(json.loads(json.dumps(c.to_dict()))) == c
+    with pytest.raises(devdraw.ConfigError):
+        world.CycleConfig.quick(camera="nose")
+
+
+def test_arm_noise_has_the_configured_variance() -> None:
+    plan = tasks.robot_plan("watering-can", "move-up", QUICK.phase_steps)
+    for variance in (1e-4, 4e-4):
+        config = dataclasses.replace(QUICK, noise_variance=variance)
+        c = world.simulate_cycle("watering-can", "move-up", 210.0, config=config, render_images=False)
+        noise = c.joints[:, 2:] - plan.arms[:-1]
+        assert noise.var() == pytest.approx(variance, rel=0.15)
+        assert abs(noise.mean()) < 0.1 * math.sqrt(variance)
+    quiet = dataclasses.replace(QUICK, noise_variance=0.0)
+    c = world.simulate_cycle("watering-can", "move-up", 210.0, config=quiet, render_images=False)
+    np.testing.assert_array_equal(c.joints[:, 2:], plan.arms[:-1])  # no noise: the designed trajectories
 
 
 def test_same_seed_same_cycle() -> None:
-    a = world.simulate_cycle("chick", "move-up", 195.0, config=QUICK, seed=3)
-    b = world.simulate_cycle("chick", "move-up", 195.0, config=QUICK, seed=3)
+    a = world.simulate_cycle("chick", "move-up", 195.0, config=TINY, seed=3)
+    world.simulate_cycle("watering-can", "move-side", 150.0, config=TINY, seed=3, render_images=False)  # in between
+    b = world.simulate_cycle("chick", "move-up", 195.0, config=TINY, seed=3)
+    assert a.images is not None and b.images is not None
     np.testing.assert_array_equal(a.images, b.images)
     np.testing.assert_array_equal(a.joints, b.joints)
     np.testing.assert_array_equal(a.object_positions, b.object_positions)
-    c = world.simulate_cycle("chick", "move-up", 195.0, config=QUICK, seed=3, recording=1)
-    assert not np.array_equal(a.joints[:, 2:], c.joints[:, 2:])
+    for other in ({"recording": 1}, {"seed": 4}):
+        c = world.simulate_cycle("chick", "move-up", 195.0, config=TINY, render_images=False, **{"seed": 3, **other})
+        assert not np.array_equal(a.joints[:, 2:], c.joints[:, 2:])
+
+
+def test_each_recording_has_its_own_seed() -> None:
+    seeds = {
+        tuple(world.cycle_seed(s, o, a, p, r).generate_state(4))
+        for s in (0, 1)
+        for o in scene.OBJECTS
+        for a in tasks.ACTIONS
+        for p in (150.0, 150.5, 210.0)
+        for r in (0, 1)
+    }
+    assert len(seeds) == 2 * 2 * 2 * 3 * 2
 
 
 def test_bad_input_gives_clear_errors() -> None:

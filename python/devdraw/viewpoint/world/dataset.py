@@ -1,7 +1,7 @@
 """Paper 2's training data: 2 objects x 2 actions x 5 positional relations x 5 recordings = 100
 imitative interaction cycles of 440 steps, each step 10 joint angles and a 120x160 RGB image.
 
-On disk (format ``devdraw.viewpoint.world.dataset``, version 1) a dataset is a folder::
+On disk (format ``devdraw.viewpoint.dataset``, version 1) a dataset is a folder::
 
     manifest.json        format, version, seed, cycle config, joint names and limits, phases,
                          the instances' labels, and each array's file, dtype and shape
@@ -19,7 +19,6 @@ uint8 and are read only when touched. Scaling to [-1, 1] (joints by their limits
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import time
@@ -29,11 +28,14 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hints
 
 from devdraw import __version__, nao
 from devdraw.errors import ConfigError, FormatError, ShapeError
+from devdraw.io import read_json, write_json
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -45,12 +47,15 @@ __all__ = [
     "FORMAT_VERSION",
     "scale_images",
     "unscale_images",
+    "default_workers",
+    "check_out_dir",
     "build_dataset",
     "ViewpointInstance",
     "ViewpointDataset",
 ]
 
-FORMAT_NAME = "devdraw.viewpoint.world.dataset"
+FORMAT_NAME = "devdraw.viewpoint.dataset"
+"""The format's name in a manifest (a name on disk, not a module path: it stays when modules move)."""
 FORMAT_VERSION = 1
 _MANIFEST = "manifest.json"
 _ARRAYS = ("images", "joints", "object_positions", "object_pixels", "grasped")
@@ -73,7 +78,14 @@ def unscale_images(scaled: np.ndarray) -> np.ndarray:
 # --- building -----------------------------------------------------------------------------------
 
 
-def _instances(objects: Sequence[str], actions: Sequence[str], positions: Sequence[float], recordings: int) -> list[dict]:
+def default_workers(n_tasks: int) -> int:
+    """Processes worth starting for ``n_tasks`` recordings: the cores this process may use
+    (``os.sched_getaffinity``, else ``os.cpu_count``), at most one per recording, at least one."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, min(cores, int(n_tasks)))
+
+
+def _instances(objects: Sequence[str], actions: Sequence[str], positions: Sequence[float], recordings: int) -> list[dict[str, Any]]:
     return [
         {"object": o, "action": a, "position": float(p), "recording": r}
         for o in objects
@@ -83,12 +95,23 @@ def _instances(objects: Sequence[str], actions: Sequence[str], positions: Sequen
     ]
 
 
-def _write_instance(task: tuple[str, int, dict, int, dict]) -> int:
+@dataclass(frozen=True)
+class _Job:
+    """One recording to simulate into slot ``index`` of the arrays in ``folder`` (sent to workers)."""
+
+    folder: str
+    index: int
+    label: dict[str, Any]
+    seed: int
+    config: dict[str, Any]
+
+
+def _write_instance(job: _Job) -> int:
     """Simulate one recording and write it into its slot of the arrays (runs in workers too)."""
-    folder, index, label, seed, config = task
+    label = job.label
     cycle = simulate_cycle(
         label["object"], label["action"], label["position"],
-        recording=label["recording"], seed=seed, config=CycleConfig.from_dict(config),
+        recording=label["recording"], seed=job.seed, config=CycleConfig.from_dict(job.config),
     )
     values = {
         "images": cycle.images,
@@ -98,19 +121,66 @@ def _write_instance(task: tuple[str, int, dict, int, dict]) -> int:
         "grasped": cycle.grasped.astype(np.int8),
     }
     for name, value in values.items():
-        arr = np.load(os.path.join(folder, f"{name}.npy"), mmap_mode="r+")
-        arr[index] = value
+        arr = np.load(os.path.join(job.folder, f"{name}.npy"), mmap_mode="r+")
+        arr[job.index] = value
         arr.flush()
         del arr
-    return index
+    return job.index
 
 
 def _is_dataset_folder(path: Path) -> bool:
     try:
-        with open(path / _MANIFEST, encoding="utf-8") as f:
-            return json.load(f).get("format") == FORMAT_NAME
-    except (OSError, ValueError):
+        manifest = read_json(path / _MANIFEST)
+    except (OSError, FormatError):
         return False
+    return isinstance(manifest, dict) and manifest.get("format") == FORMAT_NAME
+
+
+def check_out_dir(out_dir: str | os.PathLike[str], *, overwrite: bool) -> Path:
+    """Where a new dataset may go: raises :class:`~devdraw.ConfigError` if ``out_dir`` holds
+    something and ``overwrite`` is not set, or holds something other than a dataset."""
+    out = Path(out_dir)
+    if out.exists() and not overwrite and (not out.is_dir() or any(out.iterdir())):
+        raise ConfigError(f"{out} exists; pass overwrite=True (--overwrite) to replace it")
+    if out.exists() and overwrite and out.is_dir() and any(out.iterdir()) and not _is_dataset_folder(out):
+        raise ConfigError(f"{out} is not a devdraw dataset; refusing to overwrite it")
+    return out
+
+
+def _array_specs(n: int, t: int) -> dict[str, tuple[tuple[int, ...], str]]:
+    """Each array's (shape, dtype) for ``n`` instances of ``t`` steps."""
+    w, h = nao.CAMERA_RESOLUTION
+    return {
+        "images": ((n, t, int(h), int(w), 3), "uint8"),
+        "joints": ((n, t, len(robot.JOINT_NAMES)), "float32"),
+        "object_positions": ((n, t, 3), "float32"),
+        "object_pixels": ((n, t, 2), "float32"),
+        "grasped": ((n, t), "int8"),
+    }
+
+
+def _simulate(jobs: list[_Job], workers: int, progress: bool) -> None:
+    """Run every job, in ``workers`` processes (spawned: no state shared with this one) or here."""
+    with tqdm(total=len(jobs), desc="dataset", unit="cycle", disable=not progress) as bar:
+        if workers == 1:
+            for job in jobs:
+                _write_instance(job)
+                bar.update(1)
+        else:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+                for _ in pool.map(_write_instance, jobs):
+                    bar.update(1)
+
+
+def _move_into_place(tmp: Path, out: Path) -> None:
+    """Rename the finished folder ``tmp`` to ``out``, replacing an old dataset there."""
+    if out.exists():
+        old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
+        os.replace(out, old)
+        os.replace(tmp, out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(tmp, out)
 
 
 def build_dataset(
@@ -123,7 +193,7 @@ def build_dataset(
     actions: Sequence[str] = ACTIONS,
     config: CycleConfig | None = None,
     quick: bool = False,
-    workers: int = 1,
+    workers: int | None = None,
     overwrite: bool = False,
     progress: bool = True,
 ) -> ViewpointDataset:
@@ -131,16 +201,17 @@ def build_dataset(
 
     ``positions`` in degrees; ``config`` the cycle settings (default: the paper's 440 steps);
     ``quick`` uses :meth:`CycleConfig.quick` (110 steps) for tests; ``workers`` processes
-    simulate in parallel (the result does not depend on it: every recording has its own seed);
-    an existing dataset at ``out_dir`` is replaced only with ``overwrite``. Shows a tqdm bar
-    when ``progress``. Returns the loaded dataset.
+    simulate in parallel (default :func:`default_workers`; the result does not depend on it:
+    every recording has its own seed, :func:`~devdraw.viewpoint.world.physics.cycle_seed`);
+    an existing dataset at ``out_dir`` is replaced only with ``overwrite``. Everything is checked
+    before any simulation. Shows a tqdm bar when ``progress``. Returns the loaded dataset.
     """
     if quick and config is not None:
         raise ConfigError("give either quick=True or a config, not both")
     cfg = CycleConfig.quick() if quick else (config if config is not None else CycleConfig())
     if int(recordings) < 1:
         raise ConfigError(f"recordings must be >= 1, got {recordings}")
-    if int(workers) < 1:
+    if workers is not None and int(workers) < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
     objs = [tasks.parse_object(o) for o in objects]
     acts = [tasks.parse_action(a) for a in actions]
@@ -148,22 +219,10 @@ def build_dataset(
     for name, values in (("objects", objs), ("actions", acts), ("positions", pos)):
         if not values or len(set(values)) != len(values):
             raise ConfigError(f"{name} must be a non-empty list without repeats, got {values}")
-    out = Path(out_dir)
-    if out.exists() and not overwrite and (not out.is_dir() or any(out.iterdir())):
-        raise ConfigError(f"{out} exists; pass overwrite=True (--overwrite) to replace it")
-    if out.exists() and overwrite and out.is_dir() and any(out.iterdir()) and not _is_dataset_folder(out):
-        raise ConfigError(f"{out} is not a devdraw dataset; refusing to overwrite it")
+    out = check_out_dir(out_dir, overwrite=overwrite)
 
     labels = _instances(objs, acts, pos, int(recordings))
-    n, t = len(labels), cfg.total_steps
-    w, h = nao.CAMERA_RESOLUTION
-    shapes = {
-        "images": ((n, t, int(h), int(w), 3), "uint8"),
-        "joints": ((n, t, len(robot.JOINT_NAMES)), "float32"),
-        "object_positions": ((n, t, 3), "float32"),
-        "object_pixels": ((n, t, 2), "float32"),
-        "grasped": ((n, t), "int8"),
-    }
+    shapes = _array_specs(len(labels), cfg.total_steps)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.parent / f".{out.name}.tmp-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
@@ -171,25 +230,9 @@ def build_dataset(
         for name, (shape, dtype) in shapes.items():
             arr = np.lib.format.open_memmap(tmp / f"{name}.npy", mode="w+", dtype=dtype, shape=shape)
             del arr
-        jobs = [(str(tmp), i, lab, int(seed), cfg.to_dict()) for i, lab in enumerate(labels)]
+        jobs = [_Job(str(tmp), i, lab, int(seed), cfg.to_dict()) for i, lab in enumerate(labels)]
         started = time.perf_counter()
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=n, desc="dataset", unit="cycle")
-        if workers == 1:
-            for job in jobs:
-                _write_instance(job)
-                if bar is not None:
-                    bar.update(1)
-        else:
-            with ProcessPoolExecutor(max_workers=int(workers), mp_context=get_context("spawn")) as pool:
-                for _ in pool.map(_write_instance, jobs):
-                    if bar is not None:
-                        bar.update(1)
-        if bar is not None:
-            bar.close()
+        _simulate(jobs, int(workers) if workers is not None else default_workers(len(jobs)), progress)
         manifest = {
             "format": FORMAT_NAME,
             "version": FORMAT_VERSION,
@@ -208,19 +251,8 @@ def build_dataset(
             "arrays": {k: {"file": f"{k}.npy", "dtype": d, "shape": list(s)} for k, (s, d) in shapes.items()},
             "build_seconds": round(time.perf_counter() - started, 3),
         }
-        part = tmp / (_MANIFEST + ".part")
-        with open(part, "w", encoding="utf-8") as f:
-            json.dump(manifest, f, indent=1)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(part, tmp / _MANIFEST)
-        if out.exists():
-            old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
-            os.replace(out, old)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
+        write_json(tmp / _MANIFEST, manifest, indent=1)
+        _move_into_place(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -266,9 +298,34 @@ class ViewpointInstance:
         return [PHASES[i] for i in self.phases]
 
     @property
-    def labels(self) -> dict:
+    def labels(self) -> dict[str, Any]:
         """The instance's labels: object, action, position (degrees), recording."""
         return {"object": self.object, "action": self.action, "position": self.position, "recording": self.recording}
+
+
+def _read_manifest(folder: Path) -> dict[str, Any]:
+    try:
+        manifest = read_json(folder / _MANIFEST)
+    except FileNotFoundError as exc:
+        raise FormatError(f"{folder} holds no {_MANIFEST}: not a devdraw dataset") from exc
+    except OSError as exc:
+        raise FormatError(f"cannot read {folder / _MANIFEST}: {exc}") from exc
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT_NAME:
+        raise FormatError(f"{folder} is not a {FORMAT_NAME} folder")
+    if manifest.get("version") != FORMAT_VERSION:
+        raise FormatError(f"{folder} has format version {manifest.get('version')}; this devdraw reads version {FORMAT_VERSION}")
+    return manifest
+
+
+def _open_array(folder: Path, spec: dict[str, Any]) -> np.ndarray:
+    """One array of the folder, memory-mapped read-only, checked against its ``spec`` in the manifest."""
+    try:
+        arr = np.load(folder / spec["file"], mmap_mode="r")
+    except (OSError, ValueError) as exc:
+        raise FormatError(f"cannot open {folder / spec['file']}: {exc}") from exc
+    if list(arr.shape) != list(spec["shape"]) or str(arr.dtype) != spec["dtype"]:
+        raise FormatError(f"{spec['file']} is {arr.dtype}{list(arr.shape)}, the manifest says {spec['dtype']}{spec['shape']}")
+    return arr
 
 
 class ViewpointDataset:
@@ -279,13 +336,13 @@ class ViewpointDataset:
     ``ds.phases`` (T,) int8; ``ds.labels`` a list of dicts.
     """
 
-    def __init__(self, path: Path, manifest: dict, arrays: dict[str, np.ndarray]) -> None:
+    def __init__(self, path: Path, manifest: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
         self.path = path
         self.manifest = manifest
         self._arrays = arrays
         self.config = CycleConfig.from_dict(manifest["config"])
         self.seed = int(manifest["seed"])
-        self.labels: list[dict] = [dict(x) for x in manifest["instances"]]
+        self.labels: list[dict[str, Any]] = [dict(x) for x in manifest["instances"]]
         self.phases = np.repeat(np.arange(len(PHASES), dtype=np.int8), manifest["phase_steps"])
         self.phases.setflags(write=False)
 
@@ -294,34 +351,14 @@ class ViewpointDataset:
         """Open a dataset folder; raises :class:`~devdraw.FormatError` if it is not one this
         devdraw can read."""
         folder = Path(path)
+        manifest = _read_manifest(folder)
         try:
-            with open(folder / _MANIFEST, encoding="utf-8") as f:
-                manifest = json.load(f)
-        except FileNotFoundError as exc:
-            raise FormatError(f"{folder} holds no {_MANIFEST}: not a devdraw dataset") from exc
-        except (OSError, ValueError) as exc:
-            raise FormatError(f"cannot read {folder / _MANIFEST}: {exc}") from exc
-        if not isinstance(manifest, dict) or manifest.get("format") != FORMAT_NAME:
-            raise FormatError(f"{folder} is not a {FORMAT_NAME} folder")
-        if manifest.get("version") != FORMAT_VERSION:
-            raise FormatError(
-                f"{folder} has format version {manifest.get('version')}; this devdraw reads version {FORMAT_VERSION}"
-            )
-        arrays = {}
-        for name in _ARRAYS:
-            spec = manifest["arrays"][name]
-            try:
-                arr = np.load(folder / spec["file"], mmap_mode="r")
-            except (OSError, ValueError) as exc:
-                raise FormatError(f"cannot open {folder / spec['file']}: {exc}") from exc
-            if list(arr.shape) != list(spec["shape"]) or str(arr.dtype) != spec["dtype"]:
-                raise FormatError(
-                    f"{spec['file']} is {arr.dtype}{list(arr.shape)}, the manifest says {spec['dtype']}{spec['shape']}"
-                )
-            arrays[name] = arr
-        if len(manifest["instances"]) != arrays["images"].shape[0]:
-            raise FormatError("the manifest's instances do not match the arrays")
-        return cls(folder, manifest, arrays)
+            arrays = {name: _open_array(folder, manifest["arrays"][name]) for name in _ARRAYS}
+            if len(manifest["instances"]) != arrays["images"].shape[0]:
+                raise FormatError("the manifest's instances do not match the arrays")
+            return cls(folder, manifest, arrays)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise FormatError(f"{folder / _MANIFEST} is incomplete or malformed ({type(exc).__name__}: {exc})") from exc
 
     def __len__(self) -> int:
         return len(self.labels)

@@ -6,12 +6,14 @@ then frames spread through one whole cycle, each titled with its step and phase.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
+from devdraw.io import PathLike, atomic_write
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, PHASES, TRAINED_POSITIONS, parse_action, parse_object, parse_position
 from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle
@@ -36,7 +38,7 @@ def first_frames(
 
 
 def contact_sheet(
-    path: str | os.PathLike[str],
+    path: PathLike,
     *,
     object: str = "chick",
     action: str = "move-up",
@@ -52,9 +54,6 @@ def contact_sheet(
     and held-out relations, 120 to 240 degrees, held-out ones marked); then ``frames`` frames
     spread through the cycle of ``object``/``action`` at ``position``.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     object = parse_object(object)
     action = parse_action(action)
     position = parse_position(position)
@@ -84,9 +83,4 @@ def contact_sheet(
         fontsize=9,
     )
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}.png")
-    fig.savefig(tmp, format="png")
-    os.replace(tmp, out)
-    return out
+    return atomic_write(path, lambda f: fig.savefig(f, format="png"), binary=True)

@@ -1,8 +1,9 @@
 """Paper 2's world: contact physics (pymunk) in each phase's action plane, the neck PID, and one
 imitative interaction cycle with the robot's camera images.
 
-This is the only module of devdraw that imports pymunk. Each phase's contacts run in a vertical
-plane (see :mod:`devdraw.viewpoint.world.tasks`): the table top is a static segment, the toy a dynamic
+This is the only module of devdraw that imports pymunk (the ``viewpoint`` extra: without it,
+importing this module raises a one-line :class:`~devdraw.MissingExtraError`). Each phase's
+contacts run in a vertical plane (see :mod:`devdraw.viewpoint.world.tasks`): the table top is a static segment, the toy a dynamic
 convex polygon (its silhouette in the plane) under gravity with friction, and each hand a
 kinematic circle that follows its designed path. While a hand is closed and touches the toy, a
 grasp holds it: a pivot joint and a gear joint (a weld, with a finite force so the table still
@@ -12,6 +13,7 @@ around, |w| > 1.5 cm) does not collide.
 The neck PID turns the head so the toy's centroid (the centre of its bounding box) stays at the
 image centre: on the centroid's image offset, as horizontal and vertical angles, at 10 Hz,
 within HeadYaw's limits and HeadPitch's yaw-dependent limits (no integration while saturated).
+The world as a whole, its frames and its deviations from the paper: ``docs/world.md``.
 """
 
 from __future__ import annotations
@@ -19,19 +21,22 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any, Literal, overload
 
 import numpy as np
-import pymunk
 
 from devdraw import nao
 from devdraw.errors import ConfigError, DivergenceError
+from devdraw.extras import require
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world import tasks
-from devdraw.viewpoint.world.render import BlobShadow, Camera, Scene, render
+from devdraw.viewpoint.world.render import BlobShadow, Camera, Primitive, Scene, render
 from devdraw.viewpoint.world.scene import (
     OBJECTS,
     ROBOT_WORKSPOT,
+    ObjectModel,
     TABLE_CENTER,
     TABLE_HEIGHT,
     TABLE_RADIUS,
@@ -45,7 +50,13 @@ from devdraw.viewpoint.world.scene import (
     rot_z,
     table_primitive,
 )
-from devdraw.viewpoint.world.tasks import PHASE_STEPS, PHASES, STEP_SECONDS, HandTrack, Plane, Silhouette
+from devdraw.viewpoint.world.tasks import PHASE_STEPS, STEP_SECONDS, HandTrack, Plane, Silhouette
+
+try:
+    import pymunk
+except ModuleNotFoundError:
+    require("pymunk", purpose="paper 2's world")  # raises the one-line MissingExtraError naming the extra
+    raise
 
 __all__ = [
     "PIDGains",
@@ -123,16 +134,17 @@ class CycleConfig:
             raise ConfigError(f"unknown camera {self.camera!r}; expected one of {robot.CAMERAS}")
 
     @classmethod
-    def quick(cls, **overrides: object) -> CycleConfig:
-        """A short cycle (40 + 15 + 40 + 15 steps, the same motions four times faster) for tests."""
-        return cls(phase_steps=(40, 15, 40, 15), **overrides)  # type: ignore[arg-type]
+    def quick(cls, **overrides: Any) -> CycleConfig:
+        """A short cycle (40 + 15 + 40 + 15 steps, the same motions four times faster) for tests;
+        ``overrides`` set other fields (e.g. ``camera="top"``)."""
+        return dataclasses.replace(cls(phase_steps=(40, 15, 40, 15)), **overrides)
 
     @property
     def total_steps(self) -> int:
         """Steps in one cycle."""
         return sum(self.phase_steps)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """A JSON-ready description."""
         return {
             "phase_steps": list(self.phase_steps),
@@ -144,10 +156,10 @@ class CycleConfig:
         }
 
     @classmethod
-    def from_dict(cls, d: dict) -> CycleConfig:
+    def from_dict(cls, d: Mapping[str, Any]) -> CycleConfig:
         """Inverse of :meth:`to_dict`."""
         return cls(
-            phase_steps=tuple(d["phase_steps"]),  # type: ignore[arg-type]
+            phase_steps=tuple(d["phase_steps"]),  # checked and made ints by __post_init__
             step_seconds=float(d["step_seconds"]),
             substeps=int(d["substeps"]),
             noise_variance=float(d["noise_variance"]),
@@ -182,6 +194,86 @@ def _table_span(plane: Plane) -> tuple[float, float]:
     return -b - s, -b + s
 
 
+_NO_TOUCH = pymunk.ShapeFilter(mask=0)  # a hand off the plane
+_FREE = pymunk.ShapeFilter()
+_HELD = pymunk.ShapeFilter(group=1)  # the toy and the hands that hold it do not collide
+
+
+def _space(plane: Plane) -> pymunk.Space:
+    """An empty space under gravity holding the table top: a static segment where the plane's
+    line crosses the table (v = 0 is the table's surface)."""
+    space = pymunk.Space()
+    space.gravity = (0.0, -_GRAVITY)
+    space.iterations = 20
+    space.collision_slop = 2e-4
+    u0, u1 = _table_span(plane)
+    table = pymunk.Segment(space.static_body, (u0, -0.005), (u1, -0.005), 0.005)
+    table.friction = 0.8
+    space.add(table)
+    return space
+
+
+def _add_toy(space: pymunk.Space, silhouette: Silhouette, mass: float, start: tuple[float, float, float]) -> tuple[pymunk.Body, pymunk.Poly]:
+    """The toy, a convex polygon of ``mass`` kg, at ``start`` (u, v, tilt); one starting on the
+    table starts at its resting depth, not above it."""
+    body = pymunk.Body()
+    toy = pymunk.Poly(body, [(float(p[0]), float(p[1])) for p in silhouette.hull])
+    toy.mass = mass
+    toy.friction = 0.7
+    v0 = float(start[1])
+    if v0 < -silhouette.bottom + 1e-3:
+        v0 = -silhouette.bottom - _REST_DEPTH
+    body.position = (float(start[0]), v0)
+    body.angle = float(start[2])
+    space.add(body, toy)
+    return body, toy
+
+
+@dataclass(frozen=True)
+class _Hand:
+    """A hand in the plane: a heavy ``body`` without gravity and its contact circle ``shape``,
+    pulled by a force-limited pivot to a kinematic ``target`` that moves along the hand's path
+    (so a squeeze against the table or the other hand stays bounded)."""
+
+    target: pymunk.Body
+    body: pymunk.Body
+    shape: pymunk.Circle
+
+
+def _add_hand(space: pymunk.Space, radius: float, start_uv: np.ndarray) -> _Hand:
+    target = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    target.position = (float(start_uv[0]), float(start_uv[1]))
+    body = pymunk.Body(mass=_HAND_MASS, moment=float("inf"))
+    body.position = target.position
+    body.velocity_func = _without_gravity
+    shape = pymunk.Circle(body, radius)
+    shape.friction = 1.0
+    drive = pymunk.PivotJoint(target, body, (0.0, 0.0), (0.0, 0.0))
+    drive.max_force = _HAND_FORCE
+    drive.max_bias = 1.0
+    space.add(target, body, shape, drive)
+    return _Hand(target, body, shape)
+
+
+def _substep_targets(uvw: np.ndarray, substeps: int) -> np.ndarray:
+    """A path (n + 1, 3) at the step boundaries, linearly interpolated to the end of every
+    physics step: (n * substeps, 3)."""
+    frac = (np.arange(substeps) + 1.0) / substeps
+    seg = uvw[:-1, None, :] + frac[None, :, None] * (uvw[1:] - uvw[:-1])[:, None, :]
+    return seg.reshape(-1, 3)
+
+
+def _weld(space: pymunk.Space, grip: pymunk.Body, body: pymunk.Body) -> list[pymunk.Constraint]:
+    """Hold the toy to the grip: a pivot and a gear joint with finite force and torque."""
+    pivot = pymunk.PivotJoint(grip, body, body.position)
+    gear = pymunk.GearJoint(grip, body, body.angle - grip.angle, 1.0)
+    pivot.max_force = _GRASP_FORCE
+    gear.max_force = _GRASP_TORQUE
+    weld: list[pymunk.Constraint] = [pivot, gear]
+    space.add(*weld)
+    return weld
+
+
 def simulate_phase(
     *,
     silhouette: Silhouette,
@@ -196,8 +288,9 @@ def simulate_phase(
     """Simulate one phase's contacts in ``plane``.
 
     ``silhouette``: the toy's outline in the plane (its frame); ``mass`` kg; ``start`` (u, v,
-    tilt) of the toy's origin; ``hands``: the hands of one actor (all must be closed and touching
-    to grip); ``substeps`` physics steps per recorded step of ``step_seconds``.
+    tilt) of the toy's origin, metres and radians; ``hands``: the hands of one actor (all must be
+    closed and touching to grip); ``substeps`` physics steps per recorded step of
+    ``step_seconds``, the toy's pose sampled ``samples_per_step`` times per step.
     """
     n = len(hands[0].closed)
     if any(len(h.closed) != n for h in hands):
@@ -205,62 +298,18 @@ def simulate_phase(
     if substeps % samples_per_step:
         raise ConfigError("substeps must be a multiple of samples_per_step")
     dt = step_seconds / substeps
-    space = pymunk.Space()
-    space.gravity = (0.0, -_GRAVITY)
-    space.iterations = 20
-    space.collision_slop = 2e-4
-
-    u0, u1 = _table_span(plane)
-    table = pymunk.Segment(space.static_body, (u0, -0.005), (u1, -0.005), 0.005)
-    table.friction = 0.8
-    space.add(table)
-
-    body = pymunk.Body()
-    toy = pymunk.Poly(body, [tuple(p) for p in silhouette.hull])
-    toy.mass = mass
-    toy.friction = 0.7
-    v0 = float(start[1])
-    if v0 < -silhouette.bottom + 1e-3:  # on the table: start at its resting depth, not above it
-        v0 = -silhouette.bottom - _REST_DEPTH
-    body.position = (float(start[0]), v0)
-    body.angle = float(start[2])
-    space.add(body, toy)
-
-    # hand paths at every physics step, in plane coordinates
-    uvw = [plane.to_plane(h.positions) for h in hands]
-    frac = (np.arange(substeps) + 1.0) / substeps
-    targets = []
-    for c in uvw:
-        seg = c[:-1, None, :] + frac[None, :, None] * (c[1:] - c[:-1])[:, None, :]
-        targets.append(seg.reshape(-1, 3))
-    # each hand is a heavy body without gravity, pulled along its path by a force-limited pivot
-    # to a kinematic target (a squeeze against the table or the other hand stays bounded)
-    hand_bodies, hand_shapes, hand_targets = [], [], []
-    for h, c in zip(hands, uvw, strict=True):
-        target = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        target.position = (float(c[0, 0]), float(c[0, 1]))
-        hb = pymunk.Body(mass=_HAND_MASS, moment=float("inf"))
-        hb.position = target.position
-        hb.velocity_func = _without_gravity
-        hs = pymunk.Circle(hb, h.radius)
-        hs.friction = 1.0
-        drive = pymunk.PivotJoint(target, hb, (0.0, 0.0), (0.0, 0.0))
-        drive.max_force = _HAND_FORCE
-        drive.max_bias = 1.0
-        space.add(target, hb, hs, drive)
-        hand_bodies.append(hb)
-        hand_shapes.append(hs)
-        hand_targets.append(target)
+    space = _space(plane)
+    body, toy = _add_toy(space, silhouette, mass, start)
+    uvw = [plane.to_plane(h.positions) for h in hands]  # hand paths in plane coordinates
+    targets = [_substep_targets(c, substeps) for c in uvw]
+    actors = [_add_hand(space, h.radius, c[0]) for h, c in zip(hands, uvw, strict=True)]
     grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
     mean0 = np.mean([c[0, :2] for c in uvw], axis=0)
     grip.position = (float(mean0[0]), float(mean0[1]))
     space.add(grip)
     mean_targets = np.mean(targets, axis=0)
 
-    no_touch = pymunk.ShapeFilter(mask=0)
-    free = pymunk.ShapeFilter()
-    held = pymunk.ShapeFilter(group=1)
-    filters = [None] * len(hands)
+    filters: list[pymunk.ShapeFilter | None] = [None] * len(hands)
     weld: list[pymunk.Constraint] = []
     poses = np.empty((n * samples_per_step + 1, 3))
     poses[0] = (body.position.x, body.position.y, body.angle)
@@ -274,36 +323,31 @@ def simulate_phase(
         if weld and not closed:
             space.remove(*weld)
             weld = []
-            toy.filter = free
+            toy.filter = _FREE
         for s in range(substeps):
             j = k * substeps + s
-            for i, (tb, hs) in enumerate(zip(hand_targets, hand_shapes, strict=True)):
+            for i, hand in enumerate(actors):
                 tx, ty, tw = targets[i][j]
-                p = tb.position
-                tb.velocity = ((tx - p.x) * inv_dt, (ty - p.y) * inv_dt)
-                want = held if weld else (free if abs(tw) < _W_TOLERANCE else no_touch)
+                p = hand.target.position
+                hand.target.velocity = ((tx - p.x) * inv_dt, (ty - p.y) * inv_dt)
+                want = _HELD if weld else (_FREE if abs(tw) < _W_TOLERANCE else _NO_TOUCH)
                 if filters[i] is not want:
-                    hs.filter = want
+                    hand.shape.filter = want
                     filters[i] = want
             g = grip.position
             grip.velocity = ((mean_targets[j, 0] - g.x) * inv_dt, (mean_targets[j, 1] - g.y) * inv_dt)
             if first_closed and not weld:
                 touching = all(
                     abs(targets[i][j][2]) < _W_TOLERANCE
-                    and toy.point_query(hb.position).distance <= hs.radius + _GRASP_TOLERANCE
-                    for i, (hb, hs) in enumerate(zip(hand_bodies, hand_shapes, strict=True))
+                    and toy.point_query(hand.body.position).distance <= hand.shape.radius + _GRASP_TOLERANCE
+                    for i, hand in enumerate(actors)
                 )
                 if touching:
-                    pivot = pymunk.PivotJoint(grip, body, body.position)
-                    gear = pymunk.GearJoint(grip, body, body.angle - grip.angle, 1.0)
-                    pivot.max_force = _GRASP_FORCE
-                    gear.max_force = _GRASP_TORQUE
-                    weld = [pivot, gear]
-                    space.add(*weld)
-                    toy.filter = held
-                    for i, hs in enumerate(hand_shapes):
-                        hs.filter = held
-                        filters[i] = held
+                    weld = _weld(space, grip, body)
+                    toy.filter = _HELD
+                    for i, hand in enumerate(actors):
+                        hand.shape.filter = _HELD
+                        filters[i] = _HELD
             space.step(dt)
             if (s + 1) % every == 0:
                 poses[i_sample] = (body.position.x, body.position.y, body.angle)
@@ -420,7 +464,7 @@ class Cycle:
     def scene(self, k: int) -> Scene:
         """Everything in the room at step ``k``, as renderer primitives."""
         model = object_model(self.object)
-        prims = [table_primitive()]
+        prims: list[Primitive] = [table_primitive()]
         prims += object_primitives(model, self.object_positions[k], self.object_rotations[k])
         pose = demonstrator_pose(self.position, self.demonstrator_hands[k, 0], self.demonstrator_hands[k, 1])
         prims += demonstrator_primitives(pose)
@@ -434,9 +478,16 @@ class Cycle:
         """The robot's shoulders, elbows, wrists and hands, (T, 2, 4, 3) metres (left arm first)."""
         return np.stack([robot.arm_points(self.joints[:, robot.ARM_JOINTS[s]], s) for s in ("left", "right")], axis=1)
 
+    @overload
+    def render(self, k: int, *, return_labels: Literal[False] = False) -> np.ndarray: ...
+    @overload
+    def render(self, k: int, *, return_labels: Literal[True]) -> tuple[np.ndarray, np.ndarray]: ...
     def render(self, k: int, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-        """Render step ``k`` (see :func:`devdraw.viewpoint.world.render.render`)."""
-        return render(self.scene(k), self.camera(k), return_labels=return_labels)
+        """Render step ``k``: the image (120, 160, 3) uint8, with ``return_labels`` also the labels
+        (120, 160) int16 (see :func:`devdraw.viewpoint.world.render.render`)."""
+        if return_labels:
+            return render(self.scene(k), self.camera(k), return_labels=True)
+        return render(self.scene(k), self.camera(k))
 
 
 def _tilted(plane: Plane, tilt: np.ndarray, yaw: np.ndarray) -> np.ndarray:
@@ -449,6 +500,129 @@ def _tilted(plane: Plane, tilt: np.ndarray, yaw: np.ndarray) -> np.ndarray:
 def _blend_yaw(a: float, b: float, s: np.ndarray) -> np.ndarray:
     d = (b - a + np.pi) % (2.0 * np.pi) - np.pi  # the shorter way round
     return a + s * d
+
+
+def _noisy_arms(plan: tasks.RobotPlan, noise_variance: float, rng: np.random.Generator) -> np.ndarray:
+    """The designed arm joints (T + 1, 8) plus the augmentation noise, clipped into the joint
+    limits; the state after the cycle (not recorded) stays as designed."""
+    arms = plan.arms + rng.normal(0.0, math.sqrt(noise_variance), size=plan.arms.shape)
+    lim = robot.joint_limits()[2:]
+    arms = np.clip(arms, lim[:, 0], lim[:, 1])
+    arms[-1] = plan.arms[-1]
+    return arms
+
+
+def _robot_hands(arms: np.ndarray) -> np.ndarray:
+    """The robot's hand positions (T + 1, 2, 3) metres (left first) for arm joints (T + 1, 8)."""
+    return np.stack(
+        [robot.arm_points(arms[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3] for s in ("left", "right")],
+        axis=1,
+    )
+
+
+class _ToyPath:
+    """The toy through the phases of a cycle, phase after phase, at every PID sample: positions
+    (metres), rotations and who holds it."""
+
+    def __init__(self, model: ObjectModel, cfg: CycleConfig) -> None:
+        self.model = model
+        self.cfg = cfg
+        self.positions: list[np.ndarray] = []
+        self.rotations: list[np.ndarray] = []
+        self.grasped: list[np.ndarray] = []
+
+    def phase(self, plane: Plane, sil: Silhouette, start_xyz: np.ndarray, tracks: list[HandTrack], yaw: np.ndarray, who: int) -> np.ndarray:
+        """Simulate a phase from the toy at ``start_xyz`` (3,) with the hands ``tracks`` of
+        ``who``, the toy turned by ``yaw`` (one per sample and the end); returns where it ends (3,)."""
+        start = plane.to_plane(start_xyz)
+        res = simulate_phase(
+            silhouette=sil,
+            mass=self.model.mass,
+            plane=plane,
+            start=(float(start[0]), max(float(start[1]), -sil.bottom), 0.0),
+            hands=tracks,
+            step_seconds=self.cfg.step_seconds,
+            substeps=self.cfg.substeps,
+        )
+        self.positions.append(plane.to_world(res.poses[:-1, :2]))
+        self.rotations.append(_tilted(plane, res.poses[:-1, 2], yaw[:-1]))
+        self.grasped.append(np.where(res.grasped, who, GRASP_NONE).astype(np.int8))
+        return plane.to_world(res.poses[-1, :2])
+
+
+def _play_phases(
+    path: _ToyPath, object_name: str, action: str, theta: float, plan: tasks.RobotPlan, hands_robot: np.ndarray
+) -> np.ndarray:
+    """Run the four phases of a cycle into ``path``; returns the demonstrator's right hand at
+    every step (T, 3) metres."""
+    model, cfg, k = path.model, path.cfg, _SAMPLES_PER_STEP
+    n_demo, n_pass, n_imit, n_back = cfg.phase_steps
+    rest_right, _ = tasks.demonstrator_rest(theta)
+    yaw_demo = tasks.object_yaw_demonstration(theta)
+    yaw_robot = tasks.OBJECT_YAW_ROBOT
+    right_hand = []
+
+    # (i) demonstration
+    plane, track = tasks.demonstration_track(model, action, theta, n_demo)
+    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
+    start = plane.to_world(np.array([0.0, -sil.bottom]))
+    end = path.phase(plane, sil, start, [track], np.full(n_demo * k + 1, yaw_demo), GRASP_DEMONSTRATOR)
+    right_hand.append(track.positions[:-1])
+
+    # (ii) the demonstrator passes the toy to the robot's spot
+    plane, track, carry = tasks.pass_track(model, end, ROBOT_WORKSPOT, yaw_demo, rest_right, n_pass)
+    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
+    yaw = _blend_yaw(yaw_demo, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
+    end = path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
+    right_hand.append(track.positions[:-1])
+
+    # (iii) the robot imitates with both hands, in its own plane through the toy
+    plane = Plane(origin=np.array([end[0], end[1], TABLE_HEIGHT]), e_u=np.array([0.0, 1.0, 0.0]))
+    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
+    s0 = n_demo + n_pass
+    robot_tracks = [
+        HandTrack(hands_robot[s0 : s0 + n_imit + 1, i], plan.closed, tasks.ROBOT_HAND_RADIUS) for i in range(2)
+    ]
+    end = path.phase(plane, sil, end, robot_tracks, np.full(n_imit * k + 1, yaw_robot), GRASP_ROBOT)
+    right_hand.append(np.repeat(rest_right[None], n_imit, axis=0))
+
+    # (iv) the demonstrator takes it back to their spot
+    spot = demonstrator_workspot(theta)
+    plane, track, carry = tasks.pass_track(model, end, spot, yaw_robot, rest_right, n_back)
+    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
+    yaw = _blend_yaw(yaw_robot, yaw_demo, np.interp(np.arange(n_back * k + 1) / k, np.arange(n_back + 1), carry))
+    path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
+    right_hand.append(track.positions[:-1])
+    return np.concatenate(right_hand)
+
+
+def _follow(cfg: CycleConfig, centroid: np.ndarray) -> tuple[np.ndarray, _Neck]:
+    """The neck following the toy's centroid (T * k, 3), k PID samples a step, settled on its
+    first position beforehand: head joints (T, 2) radians at the start of every step, and the neck."""
+    k = _SAMPLES_PER_STEP
+    total = len(centroid) // k
+    neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
+    neck.settle(centroid[0])
+    head = np.empty((total, 2))
+    for i in range(total * k):
+        if i % k == 0:
+            head[i // k] = (neck.yaw, neck.pitch)
+        neck.update(centroid[i])
+    return head, neck
+
+
+def _image_points(neck: _Neck, head: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Where the world points (T, 3) appear in the image with the head at ``head`` (T, 2): (T, 2)
+    pixels, u right and v down."""
+    pixels = np.empty((len(points), 2))
+    w, h = nao.CAMERA_RESOLUTION
+    fx = 0.5 * w / math.tan(0.5 * nao.CAMERA_HFOV)
+    fy = 0.5 * h / math.tan(0.5 * nao.CAMERA_VFOV)
+    for i in range(len(points)):
+        neck.yaw, neck.pitch = head[i]
+        a_h, a_v = neck.angles(points[i])
+        pixels[i] = (0.5 * w - fx * math.tan(a_h), 0.5 * h - fy * math.tan(a_v))
+    return pixels
 
 
 def simulate_cycle(
@@ -465,8 +639,9 @@ def simulate_cycle(
 
     ``object`` ("chick" | "watering-can"), ``action`` ("move-side" | "move-up"), ``position``:
     the positional relation in degrees, [0, 360); ``recording``: which of the repeated recordings
-    (each draws its own arm noise); ``seed``: the base seed. Same arguments, same cycle, bit for
-    bit. ``render_images=False`` skips the camera images (``images`` is None).
+    (each draws its own arm noise); ``seed``: the base seed (with the combination and the
+    recording it keys the cycle's random stream, :func:`cycle_seed`). Same arguments, same
+    cycle, bit for bit. ``render_images=False`` skips the camera images (``images`` is None).
     """
     object_name = tasks.parse_object(object)
     action = tasks.parse_action(action)
@@ -475,102 +650,17 @@ def simulate_cycle(
     if int(recording) < 0:
         raise ConfigError(f"recording must be >= 0, got {recording}")
     rng = np.random.default_rng(cycle_seed(seed, object_name, action, theta, int(recording)))
-    model = object_model(object_name)
-    n_demo, n_pass, n_imit, n_back = cfg.phase_steps
-    total = cfg.total_steps
-    k = _SAMPLES_PER_STEP
+    total, k = cfg.total_steps, _SAMPLES_PER_STEP
 
-    # the robot's arms: the designed trajectories plus the augmentation noise
     plan = tasks.robot_plan(object_name, action, cfg.phase_steps)
-    arms = plan.arms + rng.normal(0.0, math.sqrt(cfg.noise_variance), size=plan.arms.shape)
-    lim = robot.joint_limits()[2:]
-    arms = np.clip(arms, lim[:, 0], lim[:, 1])
-    arms[-1] = plan.arms[-1]  # the state after the cycle is not recorded
-    hands_robot = np.stack(
-        [robot.arm_points(arms[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3] for s in ("left", "right")],
-        axis=1,
-    )  # (T + 1, 2, 3)
-
-    rest_right, rest_left = tasks.demonstrator_rest(theta)
-    yaw_demo = tasks.object_yaw_demonstration(theta)
-    yaw_robot = tasks.OBJECT_YAW_ROBOT
-    positions, rotations, grasped, right_hand = [], [], [], []
-
-    def run(plane: Plane, sil: Silhouette, start_xyz: np.ndarray, tracks: list[HandTrack], yaw: np.ndarray, who: int) -> np.ndarray:
-        start = plane.to_plane(start_xyz)
-        res = simulate_phase(
-            silhouette=sil,
-            mass=model.mass,
-            plane=plane,
-            start=(float(start[0]), max(float(start[1]), -sil.bottom), 0.0),
-            hands=tracks,
-            step_seconds=cfg.step_seconds,
-            substeps=cfg.substeps,
-        )
-        positions.append(plane.to_world(res.poses[:-1, :2]))
-        rotations.append(_tilted(plane, res.poses[:-1, 2], yaw[:-1]))
-        grasped.append(np.where(res.grasped, who, GRASP_NONE).astype(np.int8))
-        return plane.to_world(res.poses[-1, :2])
-
-    # (i) demonstration
-    plane, track = tasks.demonstration_track(model, action, theta, n_demo)
-    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
-    start = plane.to_world(np.array([0.0, -sil.bottom]))
-    end = run(plane, sil, start, [track], np.full(n_demo * k + 1, yaw_demo), GRASP_DEMONSTRATOR)
-    right_hand.append(track.positions[:-1])
-
-    # (ii) the demonstrator passes the toy to the robot's spot
-    plane, track, carry = tasks.pass_track(model, end, ROBOT_WORKSPOT, yaw_demo, rest_right, n_pass)
-    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
-    yaw = _blend_yaw(yaw_demo, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
-    end = run(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
-    right_hand.append(track.positions[:-1])
-
-    # (iii) the robot imitates with both hands, in its own plane through the toy
-    plane = Plane(origin=np.array([end[0], end[1], TABLE_HEIGHT]), e_u=np.array([0.0, 1.0, 0.0]))
-    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
-    s0 = n_demo + n_pass
-    robot_tracks = [
-        HandTrack(hands_robot[s0 : s0 + n_imit + 1, i], plan.closed, tasks.ROBOT_HAND_RADIUS) for i in range(2)
-    ]
-    end = run(plane, sil, end, robot_tracks, np.full(n_imit * k + 1, yaw_robot), GRASP_ROBOT)
-    right_hand.append(np.repeat(rest_right[None], n_imit, axis=0))
-
-    # (iv) the demonstrator takes it back to their spot
-    spot = demonstrator_workspot(theta)
-    plane, track, carry = tasks.pass_track(model, end, spot, yaw_robot, rest_right, n_back)
-    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
-    yaw = _blend_yaw(yaw_robot, yaw_demo, np.interp(np.arange(n_back * k + 1) / k, np.arange(n_back + 1), carry))
-    run(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
-    right_hand.append(track.positions[:-1])
-
-    pos_samples = np.concatenate(positions)  # (T * k, 3)
-    rot_samples = np.concatenate(rotations)
-    centroid = pos_samples  # the toy's origin is the centre of its bounding box
-
-    # the neck follows the toy
-    neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
-    neck.settle(centroid[0])
-    head = np.empty((total, 2))
-    for i in range(total * k):
-        if i % k == 0:
-            head[i // k] = (neck.yaw, neck.pitch)
-        neck.update(centroid[i])
-
-    joints = np.concatenate([head, arms[:total]], axis=1)
-    phases = np.repeat(np.arange(4, dtype=np.int8), cfg.phase_steps)
+    arms = _noisy_arms(plan, cfg.noise_variance, rng)
+    path = _ToyPath(object_model(object_name), cfg)
+    right_hand = _play_phases(path, object_name, action, theta, plan, _robot_hands(arms))
+    pos_samples = np.concatenate(path.positions)  # (T * k, 3)
+    rot_samples = np.concatenate(path.rotations)
+    head, neck = _follow(cfg, pos_samples)  # the toy's origin is the centre of its bounding box
     obj_pos = pos_samples[::k]
-    obj_rot = rot_samples[::k]
-    left = np.repeat(rest_left[None], total, axis=0)
-    dem_hands = np.stack([np.concatenate(right_hand), left], axis=1)
-    pixels = np.empty((total, 2))
-    w, h = nao.CAMERA_RESOLUTION
-    fx = 0.5 * w / math.tan(0.5 * nao.CAMERA_HFOV)
-    fy = 0.5 * h / math.tan(0.5 * nao.CAMERA_VFOV)
-    for i in range(total):
-        neck.yaw, neck.pitch = head[i]
-        a_h, a_v = neck.angles(obj_pos[i])
-        pixels[i] = (0.5 * w - fx * math.tan(a_h), 0.5 * h - fy * math.tan(a_v))
+    left = np.repeat(tasks.demonstrator_rest(theta)[1][None], total, axis=0)
     cycle = Cycle(
         object=object_name,
         action=action,
@@ -578,16 +668,17 @@ def simulate_cycle(
         recording=int(recording),
         seed=int(seed),
         config=cfg,
-        joints=joints,
-        phases=phases,
+        joints=np.concatenate([head, arms[:total]], axis=1),
+        phases=np.repeat(np.arange(4, dtype=np.int8), cfg.phase_steps),
         object_positions=obj_pos,
-        object_rotations=obj_rot,
-        object_pixels=pixels,
-        demonstrator_hands=dem_hands,
-        grasped=np.concatenate(grasped),
+        object_rotations=rot_samples[::k],
+        object_pixels=_image_points(neck, head, obj_pos),
+        demonstrator_hands=np.stack([right_hand, left], axis=1),
+        grasped=np.concatenate(path.grasped),
         images=None,
     )
     if render_images:
+        w, h = nao.CAMERA_RESOLUTION
         images = np.empty((total, int(h), int(w), 3), dtype=np.uint8)
         for i in range(total):
             images[i] = cycle.render(i)

@@ -15,10 +15,13 @@ right, v down, pixel (i, j) centred at (i + 0.5, j + 0.5), principal point at th
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Literal, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, ShapeError
 
@@ -198,7 +201,7 @@ def _camera_rays(width: int, height: int, hfov: float, vfov: float) -> tuple[np.
 Vec = tuple[float, float, float]
 
 
-def _v(x: object) -> Vec:
+def _v(x: npt.ArrayLike) -> Vec:
     a, b, c = np.asarray(x, dtype=np.float64).tolist()
     return a, b, c
 
@@ -345,6 +348,10 @@ def _prepare(p: Primitive, view: _View) -> tuple[Primitive, tuple[int, int, int,
 # quantities the hit test already has.
 
 Rays = tuple[np.ndarray, np.ndarray, np.ndarray]
+Shading = Callable[[np.ndarray], np.ndarray]
+"""light(t): the light intensity of a rectangle's rays that hit at distances t (the rectangle's shape)."""
+Hit = tuple[np.ndarray, Shading]
+"""(t, light): distances to the nearest hit along each ray of a rectangle (inf for a miss), and the shading."""
 _AMBIENT, _DIFFUSE, _FACING = 0.30, 0.55, 0.20
 
 
@@ -374,7 +381,7 @@ def _light(n_dot_l: np.ndarray | float, n_dot_view: np.ndarray) -> np.ndarray:
 _LIGHT_V = _v(_LIGHT)
 
 
-def _ellipsoid(p: Ellipsoid, o: Vec, d: Rays):  # noqa: ANN202
+def _ellipsoid(p: Ellipsoid, o: Vec, d: Rays) -> Hit:
     rot = np.asarray(p.rotation, dtype=np.float64)
     inv_a = (1.0 / np.asarray(p.half_sizes, dtype=np.float64)).tolist()
     rel = (o[0] - float(p.center[0]), o[1] - float(p.center[1]), o[2] - float(p.center[2]))
@@ -401,21 +408,23 @@ def _ellipsoid(p: Ellipsoid, o: Vec, d: Rays):  # noqa: ANN202
     return t, light
 
 
-def _box(p: Box, o: Vec, d: Rays):  # noqa: ANN202
+def _box(p: Box, o: Vec, d: Rays) -> Hit:
     cols = _columns(p.rotation)
     a = _v(p.half_sizes)
     rel = (o[0] - float(p.center[0]), o[1] - float(p.center[1]), o[2] - float(p.center[2]))
     ol = [_dot3(rel, cols[k]) for k in range(3)]
     dl = [_dot(d, cols[k]) for k in range(3)]
-    tnear: np.ndarray | float = -np.inf
-    tfar: np.ndarray | float = np.inf
-    axis = None
+    # slabs: the ray is inside the box between the largest entry and the smallest exit distance
+    tnear = np.full(dl[0].shape, -np.inf, dtype=np.float32)
+    tfar = np.full(dl[0].shape, np.inf, dtype=np.float32)
+    axis = np.zeros(dl[0].shape, dtype=np.float32)  # the axis of the face entered
     for k in range(3):
         inv = 1.0 / _where(np.abs(dl[k]) < 1e-12, 1e-12, dl[k])
         t1 = (-a[k] - ol[k]) * inv
         t2 = (a[k] - ol[k]) * inv
         tn = np.minimum(t1, t2)
-        axis = np.zeros(tn.shape, dtype=np.float32) if axis is None else _where(tn > tnear, float(k), axis)
+        if k:
+            axis = _where(tn > tnear, float(k), axis)
         tnear = np.maximum(tnear, tn)
         tfar = np.minimum(tfar, np.maximum(t1, t2))
     t = _where((tnear <= tfar) & (tnear > _NEAR), tnear, np.inf)
@@ -423,18 +432,15 @@ def _box(p: Box, o: Vec, d: Rays):  # noqa: ANN202
 
     def light(ts: np.ndarray) -> np.ndarray:
         # the face entered on axis k faces against the ray: n = -sign(dl_k) R e_k
-        ax = axis
-        out = None
-        for k in range(3):
-            dk = dl[k]
-            lk = _light(-np.sign(dk) * l_loc[k], np.abs(dk))
-            out = lk if out is None else _where(ax == k, lk, out)
+        out = _light(-np.sign(dl[0]) * l_loc[0], np.abs(dl[0]))
+        for k in (1, 2):
+            out = _where(axis == k, _light(-np.sign(dl[k]) * l_loc[k], np.abs(dl[k])), out)
         return out
 
     return t, light
 
 
-def _capsule(p: Capsule, o: Vec, d: Rays):  # noqa: ANN202
+def _capsule(p: Capsule, o: Vec, d: Rays) -> Hit:
     a, b, r = _v(p.a), _v(p.b), float(p.radius)
     ba = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
     oa = (o[0] - a[0], o[1] - a[1], o[2] - a[2])
@@ -470,7 +476,7 @@ def _capsule(p: Capsule, o: Vec, d: Rays):  # noqa: ANN202
     return t, light
 
 
-def _cylinder(p: Cylinder, o: Vec, d: Rays):  # noqa: ANN202
+def _cylinder(p: Cylinder, o: Vec, d: Rays) -> Hit:
     a, b, r = _v(p.a), _v(p.b), float(p.radius)
     ba = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
     oc = (o[0] - a[0], o[1] - a[1], o[2] - a[2])
@@ -507,10 +513,10 @@ def _cylinder(p: Cylinder, o: Vec, d: Rays):  # noqa: ANN202
     return t, light
 
 
-def _disk(p: Disk, o: Vec, d: Rays):  # noqa: ANN202
+def _disk(p: Disk, o: Vec, d: Rays) -> Hit:
     cx, cy, cz = _v(p.center)
-    if o[2] <= cz:
-        return np.full(d[0].shape, np.inf, dtype=np.float32), None
+    if o[2] <= cz:  # seen from below: never hit, never shaded
+        return np.full(d[0].shape, np.inf, dtype=np.float32), lambda ts: np.ones_like(ts)
     t = (cz - o[2]) / np.minimum(d[2], -1e-12)
     hx = (o[0] - cx) + t * d[0]
     hy = (o[1] - cy) + t * d[1]
@@ -522,7 +528,17 @@ def _disk(p: Disk, o: Vec, d: Rays):  # noqa: ANN202
     return t, light
 
 
-_SURFACES = {Ellipsoid: _ellipsoid, Box: _box, Capsule: _capsule, Cylinder: _cylinder, Disk: _disk}
+def _surface(p: Primitive, o: Vec, d: Rays) -> Hit:
+    """The hit test and shading of any primitive (see above)."""
+    if isinstance(p, Ellipsoid):
+        return _ellipsoid(p, o, d)
+    if isinstance(p, Box):
+        return _box(p, o, d)
+    if isinstance(p, Capsule):
+        return _capsule(p, o, d)
+    if isinstance(p, Cylinder):
+        return _cylinder(p, o, d)
+    return _disk(p, o, d)
 
 
 def _apply_shadows(
@@ -552,6 +568,10 @@ def _apply_shadows(
         lum[v0:v1, u0:u1] *= dark
 
 
+@overload
+def render(scene: Scene, camera: Camera, *, return_labels: Literal[False] = False) -> np.ndarray: ...
+@overload
+def render(scene: Scene, camera: Camera, *, return_labels: Literal[True]) -> tuple[np.ndarray, np.ndarray]: ...
 def render(scene: Scene, camera: Camera, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Render ``scene`` through ``camera``.
 
@@ -577,7 +597,7 @@ def render(scene: Scene, camera: Camera, *, return_labels: bool = False) -> np.n
             continue
         prim, (u0, u1, v0, v1) = prepared
         d = (dirs[0, v0:v1, u0:u1], dirs[1, v0:v1, u0:u1], dirs[2, v0:v1, u0:u1])
-        t, light = _SURFACES[type(prim)](prim, o, d)
+        t, light = _surface(prim, o, d)
         z = t * fwd[v0:v1, u0:u1]
         sub = depth[v0:v1, u0:u1]
         closer = z < sub

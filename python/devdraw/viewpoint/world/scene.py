@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Literal
 
 import numpy as np
 
@@ -31,6 +32,9 @@ __all__ = [
     "TABLE_RADIUS",
     "TABLE_HEIGHT",
     "ROBOT_WORKSPOT",
+    "EllipsoidPart",
+    "SegmentPart",
+    "ToyPart",
     "ObjectModel",
     "object_model",
     "object_primitives",
@@ -98,25 +102,53 @@ def rot_axis(axis: np.ndarray, angle: float) -> np.ndarray:
 # --- the toys ------------------------------------------------------------------------------------
 
 
+Point3 = tuple[float, float, float]
+Color = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class EllipsoidPart:
+    """An ellipsoid of a toy, axis-aligned in the toy's frame: ``center`` and ``half_sizes``
+    metres, ``color`` RGB in [0, 1]."""
+
+    center: Point3
+    half_sizes: Point3
+    color: Color
+
+
+@dataclass(frozen=True)
+class SegmentPart:
+    """A capsule or a capped cylinder of a toy: its axis from ``a`` to ``b`` (metres, in the
+    toy's frame), ``radius`` metres, ``color`` RGB in [0, 1]."""
+
+    kind: Literal["capsule", "cylinder"]
+    a: Point3
+    b: Point3
+    radius: float
+    color: Color
+
+
+ToyPart = EllipsoidPart | SegmentPart
+
+
 @dataclass(frozen=True)
 class ObjectModel:
     """A toy: its parts in its own frame, its mass, and points on its surface.
 
-    ``parts``: tuples (kind, geometry, color) with kind "ellipsoid" (center, half sizes), "capsule"
-    (a, b, radius) or "cylinder" (a, b, radius), in metres in the toy's frame. ``surface`` (K, 3):
-    points on the toy's surface (for its silhouette in an action plane). ``mass`` in kg.
-    ``half_height``: the toy's bottom lies at z = -half_height in its frame.
+    ``parts`` in metres in the toy's frame. ``surface`` (K, 3): points on the toy's surface (for
+    its silhouette in an action plane). ``mass`` in kg. ``half_height``: the toy's bottom lies
+    at z = -half_height in its frame.
     """
 
     name: str
-    parts: tuple
+    parts: tuple[ToyPart, ...]
     mass: float
     surface: np.ndarray
     half_height: float
     color: tuple[float, float, float]
 
 
-def _sample_surface(parts: tuple) -> np.ndarray:
+def _sample_surface(parts: tuple[ToyPart, ...]) -> np.ndarray:
     # Fibonacci directions: an even spread of points over a sphere
     n = 64
     i = np.arange(n) + 0.5
@@ -125,16 +157,15 @@ def _sample_surface(parts: tuple) -> np.ndarray:
     sphere = np.stack([np.cos(th) * np.sin(phi), np.sin(th) * np.sin(phi), np.cos(phi)], axis=1)
     ring = np.stack([np.cos(np.linspace(0, 2 * np.pi, 24, endpoint=False)), np.sin(np.linspace(0, 2 * np.pi, 24, endpoint=False))], 1)
     pts = []
-    for kind, geom, _ in parts:
-        if kind == "ellipsoid":
-            c, a = np.asarray(geom[0]), np.asarray(geom[1])
-            pts.append(c + sphere * a)
-        elif kind == "capsule":
-            a, b, r = np.asarray(geom[0]), np.asarray(geom[1]), geom[2]
+    for part in parts:
+        if isinstance(part, EllipsoidPart):
+            pts.append(np.asarray(part.center) + sphere * np.asarray(part.half_sizes))
+            continue
+        a, b, r = np.asarray(part.a), np.asarray(part.b), part.radius
+        if part.kind == "capsule":
             for s in np.linspace(0.0, 1.0, 5):
                 pts.append(a + s * (b - a) + r * sphere[::4])
-        elif kind == "cylinder":
-            a, b, r = np.asarray(geom[0]), np.asarray(geom[1]), geom[2]
+        else:
             axis = (b - a) / np.linalg.norm(b - a)
             e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
             e1 /= np.linalg.norm(e1)
@@ -151,28 +182,28 @@ def object_model(name: str) -> ObjectModel:
     a cylinder with a spout and a handle over the top). Both are about 6 cm wide and 8 cm tall."""
     if name == "chick":
         yellow, dark, orange, black = (0.98, 0.82, 0.12), (0.88, 0.66, 0.08), (1.0, 0.48, 0.05), (0.05, 0.05, 0.05)
-        parts = (
-            ("ellipsoid", ((-0.006, 0.0, -0.010), (0.034, 0.029, 0.027)), yellow),
-            ("ellipsoid", ((0.016, 0.0, 0.021), (0.018, 0.018, 0.017)), yellow),
-            ("ellipsoid", ((0.037, 0.0, 0.019), (0.010, 0.006, 0.004)), orange),
-            ("ellipsoid", ((0.029, 0.010, 0.027), (0.0035, 0.0035, 0.0035)), black),
-            ("ellipsoid", ((0.029, -0.010, 0.027), (0.0035, 0.0035, 0.0035)), black),
-            ("ellipsoid", ((-0.008, 0.026, -0.006), (0.020, 0.007, 0.014)), dark),
-            ("ellipsoid", ((-0.008, -0.026, -0.006), (0.020, 0.007, 0.014)), dark),
-            ("ellipsoid", ((-0.039, 0.0, 0.004), (0.009, 0.008, 0.010)), dark),
-            ("cylinder", ((-0.004, 0.0, -0.037), (-0.004, 0.0, -0.029), 0.021), orange),  # feet: a flat base
+        parts: tuple[ToyPart, ...] = (
+            EllipsoidPart((-0.006, 0.0, -0.010), (0.034, 0.029, 0.027), yellow),  # body
+            EllipsoidPart((0.016, 0.0, 0.021), (0.018, 0.018, 0.017), yellow),  # head
+            EllipsoidPart((0.037, 0.0, 0.019), (0.010, 0.006, 0.004), orange),  # beak
+            EllipsoidPart((0.029, 0.010, 0.027), (0.0035, 0.0035, 0.0035), black),  # eyes
+            EllipsoidPart((0.029, -0.010, 0.027), (0.0035, 0.0035, 0.0035), black),
+            EllipsoidPart((-0.008, 0.026, -0.006), (0.020, 0.007, 0.014), dark),  # wings
+            EllipsoidPart((-0.008, -0.026, -0.006), (0.020, 0.007, 0.014), dark),
+            EllipsoidPart((-0.039, 0.0, 0.004), (0.009, 0.008, 0.010), dark),  # tail
+            SegmentPart("cylinder", (-0.004, 0.0, -0.037), (-0.004, 0.0, -0.029), 0.021, orange),  # feet: a flat base
         )
         mass, half_height, color = 0.04, 0.037, yellow
     elif name == "watering-can":
         blue, dark = (0.16, 0.45, 0.90), (0.08, 0.25, 0.60)
         parts = (
-            ("cylinder", ((-0.008, 0.0, -0.040), (-0.008, 0.0, 0.020), 0.030), blue),
-            ("cylinder", ((-0.008, 0.0, 0.020), (-0.008, 0.0, 0.025), 0.022), dark),
-            ("capsule", ((0.014, 0.0, -0.022), (0.056, 0.0, 0.020), 0.006), blue),
-            ("cylinder", ((0.053, 0.0, 0.017), (0.061, 0.0, 0.025), 0.011), dark),
-            ("capsule", ((-0.036, 0.0, 0.010), (-0.030, 0.0, 0.035), 0.005), dark),
-            ("capsule", ((-0.030, 0.0, 0.035), (0.006, 0.0, 0.036), 0.005), dark),
-            ("capsule", ((0.006, 0.0, 0.036), (0.010, 0.0, 0.024), 0.005), dark),
+            SegmentPart("cylinder", (-0.008, 0.0, -0.040), (-0.008, 0.0, 0.020), 0.030, blue),  # body
+            SegmentPart("cylinder", (-0.008, 0.0, 0.020), (-0.008, 0.0, 0.025), 0.022, dark),  # lid
+            SegmentPart("capsule", (0.014, 0.0, -0.022), (0.056, 0.0, 0.020), 0.006, blue),  # spout
+            SegmentPart("cylinder", (0.053, 0.0, 0.017), (0.061, 0.0, 0.025), 0.011, dark),  # rose
+            SegmentPart("capsule", (-0.036, 0.0, 0.010), (-0.030, 0.0, 0.035), 0.005, dark),  # handle
+            SegmentPart("capsule", (-0.030, 0.0, 0.035), (0.006, 0.0, 0.036), 0.005, dark),
+            SegmentPart("capsule", (0.006, 0.0, 0.036), (0.010, 0.0, 0.024), 0.005, dark),
         )
         mass, half_height, color = 0.08, 0.040, blue
     else:
@@ -185,13 +216,13 @@ def object_primitives(model: ObjectModel, position: np.ndarray, rotation: np.nda
     p = np.asarray(position, dtype=np.float64)
     r = np.asarray(rotation, dtype=np.float64)
     out: list[Primitive] = []
-    for kind, geom, color in model.parts:
-        if kind == "ellipsoid":
-            out.append(Ellipsoid(p + r @ np.asarray(geom[0]), np.asarray(geom[1]), r, color, LABEL_OBJECT))
-        elif kind == "capsule":
-            out.append(Capsule(p + r @ np.asarray(geom[0]), p + r @ np.asarray(geom[1]), geom[2], color, LABEL_OBJECT))
+    for part in model.parts:
+        if isinstance(part, EllipsoidPart):
+            out.append(Ellipsoid(p + r @ np.asarray(part.center), np.asarray(part.half_sizes), r, part.color, LABEL_OBJECT))
+        elif part.kind == "capsule":
+            out.append(Capsule(p + r @ np.asarray(part.a), p + r @ np.asarray(part.b), part.radius, part.color, LABEL_OBJECT))
         else:
-            out.append(Cylinder(p + r @ np.asarray(geom[0]), p + r @ np.asarray(geom[1]), geom[2], color, LABEL_OBJECT))
+            out.append(Cylinder(p + r @ np.asarray(part.a), p + r @ np.asarray(part.b), part.radius, part.color, LABEL_OBJECT))
     return out
 
 

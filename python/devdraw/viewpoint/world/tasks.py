@@ -19,10 +19,12 @@ Action planes: each phase's contacts happen in one vertical plane, with a horizo
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.viewpoint.world import robot
@@ -220,7 +222,11 @@ def _smooth(s: np.ndarray) -> np.ndarray:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-def keyframe_path(n_steps: int, keys: list[tuple[float, np.ndarray]]) -> np.ndarray:
+Keyframes = Sequence[tuple[float, npt.ArrayLike]]
+"""(fraction of a phase in [0, 1], position (D,)) pairs, in increasing order of the fraction."""
+
+
+def keyframe_path(n_steps: int, keys: Keyframes) -> np.ndarray:
     """Positions at the step boundaries 0..n_steps of a phase, (n_steps + 1, D).
 
     ``keys``: (fraction of the phase in [0, 1], position (D,)) in increasing order; between two
@@ -311,7 +317,7 @@ def demonstration_track(model: ObjectModel, action: str, theta_deg: float, n_ste
     hover = touch + _HOVER
     rest = plane.to_plane(demonstrator_rest(theta_deg)[0])[:2]
     raised = [rest[0], hover]  # hands go up before they go over, and come down where they land
-    keys: list[tuple[float, np.ndarray]] = [
+    keys: list[tuple[float, npt.ArrayLike]] = [
         (0.0, rest), (0.10, rest), (0.17, raised), (0.27, [0.0, hover]), (0.35, [0.0, touch])
     ]
     if action == "move-side":
@@ -356,7 +362,7 @@ def pass_track(
     hover, carry_v = touch + _HOVER, touch + _CARRY_LIFT
     rest_uvw = plane.to_plane(rest)
     raised = [rest_uvw[0], hover, rest_uvw[2]]  # up before over, and down only where it lands
-    keys = [
+    keys: Keyframes = [
         (0.0, rest_uvw),
         (0.04, rest_uvw),
         (0.10, raised),
@@ -401,9 +407,16 @@ class RobotPlan:
     closed: np.ndarray
 
 
-def _ik_path(keys_left: list, keys_right: list, n_steps: int, start: dict[str, np.ndarray]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+HandKeys = list[tuple[float, tuple[np.ndarray, np.ndarray]]]
+"""Keyframes of both robot hands: (fraction of the phase, (left hand (3,), right hand (3,)) metres)."""
+
+
+def _ik_path(
+    keys_left: Keyframes, keys_right: Keyframes, n_steps: int, start: dict[str, np.ndarray]
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Joint angles (n + 1, 8) for both hands' keyframe paths, solved keyframe by keyframe (each
-    warm-started from the last) and then along the whole path from the joint-space blend."""
+    warm-started from the last, from the postures ``start`` by side) and then along the whole
+    path from the joint-space blend; and the last posture of each side."""
     cols = []
     end = {}
     for side, keys in (("left", keys_left), ("right", keys_right)):
@@ -454,14 +467,14 @@ def robot_plan(object_name: str, action: str, phase_steps: tuple[int, int, int, 
         start[side] = robot.arm_ik(rest[i][None], side, rest=_POSTURE[side])[0]
     demo = np.repeat(np.concatenate([start["left"], start["right"]])[None], n_demo, axis=0)
 
-    def split(keys: list) -> tuple[list, list]:
+    def split(keys: HandKeys) -> tuple[Keyframes, Keyframes]:
         return [(f, p[0]) for f, p in keys], [(f, p[1]) for f, p in keys]
 
-    keys_pass = [(0.0, rest), (0.35, rest), (0.75, ready), (1.0, ready)]
+    keys_pass: HandKeys = [(0.0, rest), (0.35, rest), (0.75, ready), (1.0, ready)]
     q_pass, end = _ik_path(*split(keys_pass), n_pass, start)
     if action == "move-side":
         d = -_SIDE_DISTANCE_ROBOT
-        keys_imit = [(0.0, ready), (0.08, ready), (0.22, grip), (0.30, grip), (0.62, hands(_GRIP_GAP, d)),
+        keys_imit: HandKeys = [(0.0, ready), (0.08, ready), (0.22, grip), (0.30, grip), (0.62, hands(_GRIP_GAP, d)),
                      (0.68, hands(_GRIP_GAP, d)), (0.76, hands(_READY_GAP, d)), (1.0, hands(_READY_GAP, d))]
         close, open_ = 0.24, 0.66
     else:
@@ -472,7 +485,7 @@ def robot_plan(object_name: str, action: str, phase_steps: tuple[int, int, int, 
         close, open_ = 0.24, 0.75
     q_imit, end = _ik_path(*split(keys_imit), n_imit, end)
     last = keys_imit[-1][1]
-    keys_back = [(0.0, last), (0.10, last), (0.45, rest), (1.0, rest)]
+    keys_back: HandKeys = [(0.0, last), (0.10, last), (0.45, rest), (1.0, rest)]
     q_back, _ = _ik_path(*split(keys_back), n_back, end)
     arms = np.concatenate([demo, q_pass[:-1], q_imit[:-1], q_back], axis=0)
     arms.setflags(write=False)
