@@ -1,17 +1,25 @@
+"""One tiny run of paper 1 (a few seconds): its phases, its typed results, the agent's round trip."""
+
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import replace
+import pickle
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
 
 from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.drawing.babbling import BabblingConfig
-from devdraw.drawing.experiment import DrawingConfig, DrawingExperiment, run_drawing, table2
-from devdraw.drawing.imitation import DrawingAgent, RecognitionSettings, RetrainSettings
+from devdraw.drawing.config import DrawingConfig, RecognitionSettings, RetrainSettings
+from devdraw.drawing.experiment import DrawingExperiment
+from devdraw.drawing.imitation import DrawingAgent
+from devdraw.drawing.results import RunResult, Score
+from devdraw.drawing.runs import run_drawing
 from devdraw.drawing.shapes import SHAPES
+from devdraw.io import jsonable
+from devdraw.optim import OptimizerSettings
 
 
 def tiny(**kw) -> DrawingConfig:
@@ -25,6 +33,11 @@ def tiny(**kw) -> DrawingConfig:
     )
 
 
+def same_scores(a: Score, b: Score) -> bool:
+    """Equal measure by measure, NaN equal to NaN."""
+    return all(x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)) for x, y in zip(asdict(a).values(), asdict(b).values()))
+
+
 @pytest.fixture(scope="module")
 def experiment() -> DrawingExperiment:
     exp = DrawingExperiment(tiny(arm="right", seed=3))
@@ -34,36 +47,68 @@ def experiment() -> DrawingExperiment:
 
 def test_quick_run_gives_finite_errors_for_every_shape_and_round(experiment):
     res = experiment.result()
-    assert len(res.scores) == 2
-    for r in range(2):
-        assert list(res.scores[r]) == list(SHAPES)
-        for name, s in res.scores[r].items():
+    assert len(res.rounds) == 2
+    for r, rec in enumerate(res.rounds):
+        assert rec.round == r and list(rec.scores) == list(SHAPES) == list(rec.arrays)
+        for name, s in rec.scores.items():
+            assert s.shape == name
             for key in ("recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm", "roundness"):
-                assert math.isfinite(s[key]), (r, name, key)
-            assert 0.0 <= s["roundness"] <= 1.0
+                assert math.isfinite(getattr(s, key)), (r, name, key)
+            assert 0.0 <= s.roundness <= 1.0
             if name.startswith("circle"):
-                assert math.isnan(s["corner_sharpness"])
+                assert math.isnan(s.corner_sharpness)
             else:
-                assert 0.0 <= s["corner_sharpness"] <= 1.0
-    # The medial rule kept four of the six round-0 experiences for retraining.
-    assert len(res.selected[0]) == 4
+                assert 0.0 <= s.corner_sharpness <= 1.0
+    # The medial rule kept four of the six round-0 experiences for retraining; the model grew by them.
+    assert len(res.rounds[0].selected) == 4 and set(res.rounds[0].selected) <= set(SHAPES)
     assert experiment.agent_.net.n_sequences == 12 + 4
+
+
+def test_scores_are_the_attempts_measures_in_the_reported_units(experiment):
+    last = experiment.rounds_[-1]
+    rec = experiment.result().rounds[-1]
+    for a in last.attempts:
+        s = rec.scores[a.name]
+        assert s.error_prediction_mm2 == pytest.approx(1e6 * a.error_prediction, rel=1e-15)
+        assert s.chamfer_mm == pytest.approx(1e3 * a.chamfer, rel=1e-15)
+        # Step 5's error is the mean squared distance between the reading and the prediction.
+        ok = np.all(np.isfinite(a.reading), axis=1)
+        mse = np.mean(np.sum((a.reading[ok] - a.predicted_pen[ok]) ** 2, axis=1))
+        assert s.error_prediction_mm2 == pytest.approx(1e6 * mse, rel=1e-9)
+        np.testing.assert_array_equal(rec.arrays[a.name].reading, a.reading)
 
 
 def test_recognition_on_babbling_beats_an_untrained_network(experiment):
     a = experiment.result().association
-    assert a["n_sequences"] >= 1
-    assert a["trained_pen_loss"] < a["untrained_pen_loss"]
-    assert a["trained_joint_mse_rad2"] < a["untrained_joint_mse_rad2"]
+    assert a is not None and a.n_sequences >= 1
+    assert a.trained.pen_loss < a.untrained.pen_loss
+    assert a.trained.joint_mse_rad2 < a.untrained.joint_mse_rad2
 
 
 def test_analysis_has_the_figure_data(experiment):
     a = experiment.analysis_
-    assert a["shape_scores"].shape == (6, 2)
-    assert a["babble_scores"].shape == (12 * 100, 2)
-    assert a["grid"].counts.sum() + a["grid"].n_outside == 12 * 100
-    assert set(a["familiarity"]) == set(SHAPES)
-    json.dumps(experiment.result().summary(), default=float)
+    assert a.names == list(SHAPES)
+    assert a.shape_scores.shape == (6, 2)
+    assert a.babble_scores.shape == (12 * 100, 2)
+    assert a.grid.counts.sum() + a.grid.n_outside == 12 * 100
+    assert set(a.familiarity) == set(SHAPES)
+    assert 1 <= a.circle_pair_rank <= 15
+    # Cs0 of the last round is what the PCA plane was fitted on: its scores are centred.
+    np.testing.assert_allclose(a.shape_scores.mean(axis=0), 0.0, atol=1e-12)
+    np.testing.assert_array_equal(a.cs0_by_round[-1], np.stack([x.u0_slow for x in experiment.rounds_[-1].attempts]))
+
+
+def test_results_cross_processes_and_their_summary_is_plain_json(experiment):
+    res = experiment.result()
+    back = pickle.loads(pickle.dumps(res))
+    assert isinstance(back, RunResult) and back.config == res.config
+    assert all(same_scores(back.rounds[1].scores[n], res.rounds[1].scores[n]) for n in SHAPES)
+    s = json.loads(json.dumps(jsonable(res.summary()), allow_nan=False))
+    assert s["arm"] == "right" and s["seed"] == 3
+    assert DrawingConfig.from_dict(s["config"]) == res.config
+    assert [r["selected"] for r in s["rounds"]] == [r.selected for r in res.rounds]
+    assert s["rounds"][0]["shapes"]["circle_R"]["roundness"] == res.rounds[0].scores["circle_R"].roundness
+    assert s["association"]["trained_pen_loss"] == res.association.trained.pen_loss
 
 
 def test_runs_are_deterministic_by_seed():
@@ -72,10 +117,10 @@ def test_runs_are_deterministic_by_seed():
     b = DrawingExperiment(cfg).run()
     c = DrawingExperiment(replace(cfg, seed=6)).run()
     for name in SHAPES:
-        np.testing.assert_array_equal(a.rounds[0][name]["reading"], b.rounds[0][name]["reading"])
-        np.testing.assert_array_equal(a.rounds[0][name]["u0_slow"], b.rounds[0][name]["u0_slow"])
-    assert a.scores == b.scores
-    assert not np.allclose(a.rounds[0]["circle_R"]["commands"], c.rounds[0]["circle_R"]["commands"])
+        np.testing.assert_array_equal(a.rounds[0].arrays[name].reading, b.rounds[0].arrays[name].reading)
+        np.testing.assert_array_equal(a.rounds[0].arrays[name].u0_slow, b.rounds[0].arrays[name].u0_slow)
+        assert same_scores(a.rounds[0].scores[name], b.rounds[0].scores[name])
+    assert not np.allclose(a.rounds[0].arrays["circle_R"].commands, c.rounds[0].arrays["circle_R"].commands)
 
 
 def test_agent_draws_any_trajectory_and_round_trips_through_save(experiment, tmp_path):
@@ -88,15 +133,20 @@ def test_agent_draws_any_trajectory_and_round_trips_through_save(experiment, tmp
     assert math.isfinite(att.error_prediction) and math.isnan(att.corner_sharpness)
     path = agent.save(tmp_path / "agent.npz")
     back = DrawingAgent.load(path)
+    for k, v in agent.net.state_dict().items():
+        np.testing.assert_array_equal(back.net.state_dict()[k], v)
     again = back.draw(line, seed=2)
     np.testing.assert_array_equal(att.commands, again.commands)
     np.testing.assert_array_equal(att.reading, again.reading)
     assert back.normalizer == agent.normalizer
     assert back.arm.to_dict() == agent.arm.to_dict()
-    assert back.motor.to_dict() == agent.motor.to_dict()
+    assert back.motor is not None and agent.motor is not None and back.motor.to_dict() == agent.motor.to_dict()
+    assert back.recognition == agent.recognition
     (tmp_path / "junk.npz").write_bytes(b"not a file")
     with pytest.raises(FormatError):
         DrawingAgent.load(tmp_path / "junk.npz")
+    with pytest.raises(FormatError):
+        DrawingAgent.load(tmp_path / "missing.npz")
 
 
 def test_bad_input_gives_clear_errors(experiment):
@@ -117,17 +167,17 @@ def test_bad_input_gives_clear_errors(experiment):
         run_drawing(arms=["middle"], seeds=1, base=tiny(), progress=False)
     with pytest.raises(ConfigError):
         DrawingConfig.from_dict({"arm": "right", "colour": "red"})
+    with pytest.raises(ConfigError):
+        DrawingConfig.from_dict({"recognition": {"rate": 0.1}})
+    with pytest.raises(ConfigError, match="rate"):
+        replace(tiny(), recognition=RecognitionSettings(optimizer=OptimizerSettings(lr=0.0))).validate()
 
 
 def test_config_round_trips_through_dict():
-    cfg = tiny(arm="left", seed=2, motor={"lag": 0.1})
+    cfg = replace(tiny(arm="left", seed=2, motor={"lag": 0.1}, optimizer=OptimizerSettings(method="sgd", lr=0.5, lr_u0=0.1)),
+                  retrain=RetrainSettings(optimizer=OptimizerSettings(clip=1.0)))
     assert DrawingConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
-
-
-def test_table2_aggregates_runs(experiment):
-    res = experiment.result()
-    t = table2([res])
-    assert set(t) == {"right"}
-    cw = t["right"]["clockwise"]
-    assert cw["n"] == 1 and cw["sd"] == 0.0 and cw["paper"] == 0.663
-    assert cw["mean"] == pytest.approx(res.scores[-1]["circle_R"]["roundness"])
+    # The defaults are the original code's: Adam at 0.01 for training and retraining, 0.05 for recognition.
+    d = DrawingConfig()
+    assert d.optimizer == d.retrain.optimizer == OptimizerSettings(method="adam", lr=0.01)
+    assert d.recognition.optimizer == OptimizerSettings(method="adam", lr=0.05)

@@ -32,12 +32,46 @@ def _log_everything(v: viz.Viewer, steps: int) -> None:
         v.text("log", f"step {k}")
 
 
-def test_off_does_nothing(tmp_path) -> None:
+class _FakeStream:
+    """Stands in for rerun.RecordingStream and counts what reaches it."""
+
+    made: list[_FakeStream] = []
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        self.logged: list[str] = []
+        _FakeStream.made.append(self)
+
+    def save(self, path: str) -> None:
+        pass
+
+    def log(self, path: str, archetype: object, *, static: bool = False) -> None:
+        self.logged.append(path)
+
+    def set_time(self, *args: object, **kwargs: object) -> None:
+        pass
+
+    def flush(self) -> None:
+        pass
+
+    def disconnect(self) -> None:
+        pass
+
+
+def test_off_logs_nothing_and_writes_nothing(tmp_path, monkeypatch: pytest.MonkeyPatch) -> None:
+    rr = pytest.importorskip("rerun")
+    monkeypatch.setattr(rr, "RecordingStream", _FakeStream)
+    monkeypatch.setattr(_FakeStream, "made", [])
+    monkeypatch.chdir(tmp_path)
     v = viz.Viewer("off")
     assert not v.enabled
     _log_everything(v, 2)
     v.close()
-    assert list(tmp_path.iterdir()) == []
+    assert _FakeStream.made == [] and list(tmp_path.iterdir()) == []
+    # The same calls through a viewer that is on reach the stream: 14 logs a step (the pinhole is two).
+    on = viz.Viewer("save", path=tmp_path / "x.rrd")
+    _log_everything(on, 2)
+    on.close()
+    assert len(_FakeStream.made) == 1 and len(_FakeStream.made[0].logged) == 2 * 14
 
 
 def test_save_writes_a_recording_that_reads_back(tmp_path) -> None:
@@ -94,7 +128,9 @@ def test_quaternions_of_rotations() -> None:
     np.testing.assert_allclose(np.abs(np.sum(back * q, axis=1)), 1.0, atol=1e-9)  # same rotation, up to sign
 
 
+@pytest.mark.slow
 def test_world_command_streams_a_cycle(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("pymunk")
     path = tmp_path / "world.rrd"
     args = ["world", "--object", "chick", "--action", "move-up", "--position", "150", "--quick", "--rerun", "save", str(path)]
     assert main(args) == 0

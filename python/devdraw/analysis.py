@@ -7,16 +7,18 @@ paper 2 uses the same PCA on its context activations.
 
 from __future__ import annotations
 
+from collections.abc import Hashable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
 __all__ = ["PCA", "occupancy_grid", "OccupancyGrid"]
 
 
-def _as_matrix(x: object, name: str) -> np.ndarray:
+def _as_matrix(x: npt.ArrayLike, name: str) -> np.ndarray:
     a = np.asarray(x, dtype=np.float64)
     if a.ndim != 2:
         raise ShapeError(f"{name} must be 2-D (samples, features), got shape {a.shape}")
@@ -40,7 +42,7 @@ class PCA:
     def __init__(self, n_components: int = 2) -> None:
         self.n_components = n_components
 
-    def fit(self, x: object) -> PCA:
+    def fit(self, x: npt.ArrayLike) -> PCA:
         """Learn the components of ``x`` (samples, features); returns self."""
         a = _as_matrix(x, "x")
         k = self.n_components
@@ -67,7 +69,7 @@ class PCA:
         self.n_features_in_ = a.shape[1]
         return self
 
-    def transform(self, x: object) -> np.ndarray:
+    def transform(self, x: npt.ArrayLike) -> np.ndarray:
         """Project ``x`` (samples, features) onto the components: (samples, n_components)."""
         self._check_fitted()
         a = _as_matrix(x, "x")
@@ -75,11 +77,11 @@ class PCA:
             raise ShapeError(f"x has {a.shape[1]} features, the PCA was fitted on {self.n_features_in_}")
         return (a - self.mean_) @ self.components_.T
 
-    def fit_transform(self, x: object) -> np.ndarray:
+    def fit_transform(self, x: npt.ArrayLike) -> np.ndarray:
         """``fit(x)`` then ``transform(x)``."""
         return self.fit(x).transform(x)
 
-    def inverse_transform(self, z: object) -> np.ndarray:
+    def inverse_transform(self, z: npt.ArrayLike) -> np.ndarray:
         """Map scores (samples, n_components) back to feature space (samples, features)."""
         self._check_fitted()
         b = _as_matrix(z, "z")
@@ -107,7 +109,7 @@ class OccupancyGrid:
     y_edges: np.ndarray
     n_outside: int
 
-    def cell_of(self, points: object) -> np.ndarray:
+    def cell_of(self, points: npt.ArrayLike) -> np.ndarray:
         """Grid indices (N, 2) of points (N, 2); -1 where a point lies outside the grid."""
         p = _as_matrix(points, "points")
         if p.shape[1] != 2:
@@ -121,7 +123,7 @@ class OccupancyGrid:
         out[(out < 0).any(axis=1)] = -1
         return out
 
-    def frequency_at(self, points: object) -> np.ndarray:
+    def frequency_at(self, points: npt.ArrayLike) -> np.ndarray:
         """Frequency of the cell holding each point (N,); 0 for points outside the grid."""
         cells = self.cell_of(points)
         f = np.zeros(len(cells))
@@ -131,7 +133,7 @@ class OccupancyGrid:
 
 
 def occupancy_grid(
-    points: object,
+    points: npt.ArrayLike,
     *,
     bins: int | tuple[int, int] = 20,
     extent: tuple[float, float, float, float] | None = None,
@@ -144,7 +146,7 @@ def occupancy_grid(
     p = _as_matrix(points, "points")
     if p.shape[1] != 2:
         raise ShapeError(f"points must be (N, 2), got {p.shape}")
-    bx, by = (bins, bins) if np.isscalar(bins) else tuple(bins)  # type: ignore[misc]
+    bx, by = (bins, bins) if isinstance(bins, (int, np.integer)) else bins
     if int(bx) < 1 or int(by) < 1:
         raise ConfigError(f"bins must be positive, got {bins!r}")
     if extent is None:
@@ -165,9 +167,9 @@ def occupancy_grid(
 __all__ += ["silhouette_samples", "silhouette_score", "ProbeResult", "linear_probe_accuracy"]
 
 
-def _labels_for(x: np.ndarray, labels: object) -> tuple[np.ndarray, np.ndarray]:
+def _labels_for(x: np.ndarray, labels: Iterable[Hashable]) -> tuple[np.ndarray, np.ndarray]:
     """Integer codes (N,) and the distinct labels of ``labels`` (N,), any hashable values."""
-    lab = list(labels)  # type: ignore[call-overload]
+    lab = list(labels)
     if len(lab) != len(x):
         raise ShapeError(f"{len(lab)} labels for {len(x)} samples")
     keys = sorted(set(lab), key=repr)
@@ -175,7 +177,7 @@ def _labels_for(x: np.ndarray, labels: object) -> tuple[np.ndarray, np.ndarray]:
     return np.array([index[v] for v in lab], dtype=np.int64), np.array(keys, dtype=object)
 
 
-def silhouette_samples(x: object, labels: object) -> np.ndarray:
+def silhouette_samples(x: npt.ArrayLike, labels: Iterable[Hashable]) -> np.ndarray:
     """Silhouette of each sample (N,) (Rousseeuw 1987), Euclidean distances in ``x`` (N, d).
 
     s_i = (b_i − a_i) / max(a_i, b_i), with a_i the mean distance to the other members of its
@@ -204,7 +206,7 @@ def silhouette_samples(x: object, labels: object) -> np.ndarray:
     return s
 
 
-def silhouette_score(x: object, labels: object) -> float:
+def silhouette_score(x: npt.ArrayLike, labels: Iterable[Hashable]) -> float:
     """Mean silhouette of the samples in ``x`` (N, d) grouped by ``labels`` (N,), in [−1, 1]:
     near 1 compact, well separated clusters; near 0 overlapping ones."""
     return float(np.mean(silhouette_samples(x, labels)))
@@ -254,8 +256,8 @@ def _fit_logistic(x: np.ndarray, y: np.ndarray, k: int, l2: float, iterations: i
 
 
 def linear_probe_accuracy(
-    x: object,
-    labels: object,
+    x: npt.ArrayLike,
+    labels: Iterable[Hashable],
     *,
     folds: int = 5,
     seed: int = 0,

@@ -18,10 +18,15 @@ import argparse
 import os
 from collections.abc import Sequence
 from types import TracebackType
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, ShapeError
+
+if TYPE_CHECKING:  # rerun is imported only when a viewer is on (start-up time)
+    import rerun as rr
 
 __all__ = ["MODES", "Viewer", "add_rerun_argument", "viewer_from_arg", "read_recording_entities", "matrix_to_quaternion"]
 
@@ -54,7 +59,8 @@ def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
     return out.reshape(*m.shape[:-2], 4)
 
 
-def _colors(colors: object) -> object:
+def _colors(colors: npt.ArrayLike | None) -> np.ndarray | None:
+    """Colours as uint8 (floats in [0, 1] are scaled to 0…255)."""
     if colors is None:
         return None
     c = np.asarray(colors)
@@ -89,17 +95,16 @@ class Viewer:
         self.mode = mode
         self.path = None if path is None else os.fspath(path)
         self.url: str | None = None
-        self._rec = None
-        self._rr = None
+        self._rec: rr.RecordingStream | None = None
         if mode == "off":
             return
         import rerun as rr
 
+        # Set only when the viewer is on; every method checks ``enabled`` before using it.
         self._rr = rr
         rec = rr.RecordingStream(application_id, recording_id=recording_id)
-        if mode == "save":
-            parent = os.path.dirname(os.path.abspath(self.path))
-            os.makedirs(parent, exist_ok=True)
+        if self.path is not None:
+            os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
             rec.save(self.path)
         elif mode == "spawn":
             rec.spawn()
@@ -114,20 +119,21 @@ class Viewer:
         """Whether anything is logged (False in mode "off" or after :meth:`close`)."""
         return self._rec is not None
 
-    def _log(self, path: str, archetype: object, *, static: bool = False) -> None:
-        self._rec.log(path, archetype, static=static)  # type: ignore[union-attr]
+    def _log(self, path: str, archetype: rr.AsComponents, *, static: bool = False) -> None:
+        if self._rec is not None:
+            self._rec.log(path, archetype, static=static)
 
     def set_time(self, timeline: str, step: int | None = None, *, seconds: float | None = None) -> None:
         """Set the time of what is logged next: a step on a sequence ``timeline``, or ``seconds``
         on a duration timeline (exactly one of them)."""
-        if not self.enabled:
+        if self._rec is None:
             return
-        if (step is None) == (seconds is None):
-            raise ConfigError("set_time needs exactly one of step or seconds")
-        if step is not None:
-            self._rec.set_time(timeline, sequence=int(step))  # type: ignore[union-attr]
+        if step is not None and seconds is None:
+            self._rec.set_time(timeline, sequence=int(step))
+        elif seconds is not None and step is None:
+            self._rec.set_time(timeline, duration=float(seconds))
         else:
-            self._rec.set_time(timeline, duration=float(seconds))  # type: ignore[union-attr]
+            raise ConfigError("set_time needs exactly one of step or seconds")
 
     def image(self, path: str, rgb: np.ndarray) -> None:
         """An image (H, W, 3) or (H, W) uint8 (or float in [0, 1])."""
@@ -152,32 +158,32 @@ class Viewer:
             return
         self._log(path, self._rr.Scalars(np.asarray(values, dtype=np.float64).reshape(-1)))
 
-    def points2d(self, path: str, xy: np.ndarray, *, colors: object = None, radii: object = None) -> None:
+    def points2d(self, path: str, xy: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None) -> None:
         """Points (N, 2) in image or plot coordinates."""
         if not self.enabled:
             return
         self._log(path, self._rr.Points2D(np.asarray(xy, dtype=np.float64).reshape(-1, 2), colors=_colors(colors), radii=radii))
 
-    def points3d(self, path: str, xyz: np.ndarray, *, colors: object = None, radii: object = None) -> None:
+    def points3d(self, path: str, xyz: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None) -> None:
         """Points (N, 3)."""
         if not self.enabled:
             return
         self._log(path, self._rr.Points3D(np.asarray(xyz, dtype=np.float64).reshape(-1, 3), colors=_colors(colors), radii=radii))
 
-    def line_strip2d(self, path: str, xy: np.ndarray, *, color: object = None, radius: float | None = None) -> None:
+    def line_strip2d(self, path: str, xy: np.ndarray, *, color: npt.ArrayLike | None = None, radius: float | None = None) -> None:
         """One polyline (N, 2)."""
         if not self.enabled:
             return
         self._log(path, self._rr.LineStrips2D([np.asarray(xy, dtype=np.float64).reshape(-1, 2)], colors=_colors(color), radii=radius))
 
-    def line_strips3d(self, path: str, strips: Sequence[np.ndarray], *, colors: object = None, radii: object = None) -> None:
+    def line_strips3d(self, path: str, strips: Sequence[np.ndarray], *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None) -> None:
         """Polylines, each (N_i, 3)."""
         if not self.enabled:
             return
         pts = [np.asarray(s, dtype=np.float64).reshape(-1, 3) for s in strips]
         self._log(path, self._rr.LineStrips3D(pts, colors=_colors(colors), radii=radii))
 
-    def boxes3d(self, path: str, *, centers: np.ndarray, half_sizes: np.ndarray, rotations: np.ndarray | None = None, colors: object = None) -> None:
+    def boxes3d(self, path: str, *, centers: np.ndarray, half_sizes: np.ndarray, rotations: np.ndarray | None = None, colors: npt.ArrayLike | None = None) -> None:
         """Solid boxes: centres (N, 3), half sizes (N, 3), rotations (N, 3, 3)."""
         if not self.enabled:
             return
@@ -193,7 +199,7 @@ class Viewer:
             ),
         )
 
-    def ellipsoids3d(self, path: str, *, centers: np.ndarray, half_sizes: np.ndarray, rotations: np.ndarray | None = None, colors: object = None) -> None:
+    def ellipsoids3d(self, path: str, *, centers: np.ndarray, half_sizes: np.ndarray, rotations: np.ndarray | None = None, colors: npt.ArrayLike | None = None) -> None:
         """Solid ellipsoids: centres (N, 3), half sizes (N, 3), rotations (N, 3, 3)."""
         if not self.enabled:
             return
@@ -209,7 +215,7 @@ class Viewer:
             ),
         )
 
-    def capsules3d(self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: object = None) -> None:
+    def capsules3d(self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: npt.ArrayLike | None = None) -> None:
         """Capsules from ``starts`` (N, 3) to ``ends`` (N, 3) with ``radii`` (N,)."""
         if not self.enabled:
             return
@@ -230,7 +236,7 @@ class Viewer:
             ),
         )
 
-    def cylinders3d(self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: object = None) -> None:
+    def cylinders3d(self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: npt.ArrayLike | None = None) -> None:
         """Flat-capped cylinders from ``starts`` (N, 3) to ``ends`` (N, 3) with ``radii`` (N,)."""
         if not self.enabled:
             return
@@ -303,7 +309,7 @@ def _z_to(v: np.ndarray) -> np.ndarray:
 
 
 class _RerunAction(argparse.Action):
-    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: object, option_string: str | None = None) -> None:
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: str | Sequence[Any] | None, option_string: str | None = None) -> None:
         vals = list(values) if isinstance(values, list) else [values]
         mode = vals[0]
         if mode not in MODES:

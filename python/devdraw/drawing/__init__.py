@@ -9,8 +9,15 @@ Phases and pieces:
   execute, score any pen trajectory; save/load) and Steps 1–7 (:func:`incremental_imitation`);
 - :mod:`~devdraw.drawing.selection` — the medial-error rule (:func:`select_medial`);
 - :mod:`~devdraw.drawing.metrics` — roundness, corner sharpness, errors;
-- :mod:`~devdraw.drawing.experiment` — one run (:class:`DrawingExperiment`) and many
-  (:func:`run_drawing`), Table II, ablations;
+- :mod:`~devdraw.drawing.config` — what a run depends on (:class:`DrawingConfig`,
+  :class:`RecognitionSettings`, :class:`RetrainSettings`);
+- :mod:`~devdraw.drawing.experiment` — one run's phases (:class:`DrawingExperiment`);
+- :mod:`~devdraw.drawing.analysis` — babbling's turning, the association check, Cs space;
+- :mod:`~devdraw.drawing.results` — typed results (:class:`Score`, :class:`RoundRecord`,
+  :class:`RunResult`, …);
+- :mod:`~devdraw.drawing.runs` — many runs in a process pool (:func:`run_drawing`);
+- :mod:`~devdraw.drawing.report` — Table II (:func:`table2`) and the run folder;
+- :mod:`~devdraw.drawing.ablation` — the embodiment ablations (:data:`ABLATIONS`);
 - :mod:`~devdraw.drawing.figures` — Figs. 4, 5, 7, 8 and Table II as PNG;
 - :mod:`~devdraw.drawing.replay` — streaming runs to rerun; :mod:`~devdraw.drawing.commands` —
   ``devdraw drawing``.
@@ -18,26 +25,16 @@ Phases and pieces:
 
 from __future__ import annotations
 
+from devdraw.drawing.ablation import ABLATIONS
 from devdraw.drawing.babbling import Babbling, BabblingConfig, babble
-from devdraw.drawing.experiment import (
-    ABLATIONS,
-    PAPER_TABLE2,
-    DrawingConfig,
-    DrawingExperiment,
-    RunResult,
-    run_drawing,
-    table2,
-)
-from devdraw.drawing.imitation import (
-    Attempt,
-    DrawingAgent,
-    RecognitionSettings,
-    RetrainSettings,
-    RoundResult,
-    incremental_imitation,
-)
+from devdraw.drawing.config import DrawingConfig, RecognitionSettings, RetrainSettings
+from devdraw.drawing.experiment import DrawingExperiment
+from devdraw.drawing.imitation import Attempt, DrawingAgent, RoundResult, incremental_imitation
 from devdraw.drawing.metrics import chamfer, corner_sharpness, mse, roundness
 from devdraw.drawing.normalize import Normalizer
+from devdraw.drawing.report import PAPER_TABLE2, Table2Cell, format_table2, table2
+from devdraw.drawing.results import AttemptArrays, RoundRecord, RunResult, Score
+from devdraw.drawing.runs import run_drawing, run_many
 from devdraw.drawing.selection import select_medial
 from devdraw.drawing.shapes import SHAPES, demonstration, demonstrations, fit_to_arm
 
@@ -46,6 +43,7 @@ __all__ = [
     "PAPER_TABLE2",
     "SHAPES",
     "Attempt",
+    "AttemptArrays",
     "Babbling",
     "BabblingConfig",
     "DrawingAgent",
@@ -54,18 +52,23 @@ __all__ = [
     "Normalizer",
     "RecognitionSettings",
     "RetrainSettings",
+    "RoundRecord",
     "RoundResult",
     "RunResult",
+    "Score",
+    "Table2Cell",
     "babble",
     "chamfer",
     "corner_sharpness",
     "demonstration",
     "demonstrations",
     "fit_to_arm",
+    "format_table2",
     "incremental_imitation",
     "mse",
     "roundness",
     "run_drawing",
+    "run_many",
     "select_medial",
     "table2",
 ]

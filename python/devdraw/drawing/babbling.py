@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.normalize import Normalizer
 from devdraw.errors import ConfigError
 
@@ -110,16 +111,16 @@ class Babbling:
         return float(np.mean(self.in_proximity))
 
 
-def joint_box(arm: object, config: BabblingConfig, tablet: object | None = None) -> np.ndarray:
-    """The (2, 2) [[min, max] per joint] box babbling targets are drawn from (radians)."""
-    lim = np.asarray(arm.limits, dtype=np.float64)  # type: ignore[attr-defined]
+def joint_box(arm: NaoArm, config: BabblingConfig, tablet: PenTablet | None = None) -> np.ndarray:
+    """The (2, 2) [[min, max] per joint] box babbling targets are drawn from (radians); with
+    ``box="tablet"`` over ``tablet`` (default :meth:`PenTablet.default`)."""
+    lim = np.asarray(arm.limits, dtype=np.float64)
     if config.box == "tablet":
-        if tablet is None:
-            from devdraw.arm import PenTablet
-
-            tablet = PenTablet.default()
-        g = np.stack(np.meshgrid(np.linspace(*lim[0], 301), np.linspace(*lim[1], 301), indexing="ij"), -1).reshape(-1, 2)
-        on = np.asarray(tablet.contains(arm.forward(g)), dtype=bool)  # type: ignore[attr-defined]
+        tablet = PenTablet.default() if tablet is None else tablet
+        g0 = np.linspace(lim[0, 0], lim[0, 1], 301)
+        g1 = np.linspace(lim[1, 0], lim[1, 1], 301)
+        g = np.stack(np.meshgrid(g0, g1, indexing="ij"), -1).reshape(-1, 2)
+        on = np.asarray(tablet.contains(arm.forward(g)), dtype=np.bool_)
         if not on.any():
             raise ConfigError("no pose within the joint limits puts the pen on the tablet")
         lim = np.column_stack([g[on].min(axis=0), g[on].max(axis=0)])
@@ -128,8 +129,9 @@ def joint_box(arm: object, config: BabblingConfig, tablet: object | None = None)
 
 
 def _random_targets(
-    arm: object, config: BabblingConfig, rng: np.random.Generator, n: int, box: np.ndarray, tablet: object | None
+    arm: NaoArm, config: BabblingConfig, rng: np.random.Generator, n: int, box: np.ndarray, tablet: PenTablet | None
 ) -> np.ndarray:
+    """``n`` babbling targets (n, 2) rad inside ``box`` (2, 2), drawn as ``config.distribution`` says."""
     lo, hi = box[:, 0], box[:, 1]
     if config.distribution == "joint":
         return lo + rng.random((n, 2)) * (hi - lo)
@@ -137,19 +139,19 @@ def _random_targets(
     # of the tablet the arm reaches. Uniform joints give pen density ∝ 1/|det J|, so accept each
     # pose with probability ∝ |det J| (and 0 off the tablet).
     grid = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 64), np.linspace(lo[1], hi[1], 64)), -1).reshape(-1, 2)
-    det_max = 1.05 * float(np.abs(np.linalg.det(arm.jacobian(grid))).max())  # type: ignore[attr-defined]
+    det_max = 1.05 * float(np.abs(np.linalg.det(arm.jacobian(grid))).max())
     out = np.empty((0, 2))
     while len(out) < n:
         q = lo + rng.random((4 * n, 2)) * (hi - lo)
-        accept = np.minimum(np.abs(np.linalg.det(arm.jacobian(q))) / det_max, 1.0)  # type: ignore[attr-defined]
+        accept = np.minimum(np.abs(np.linalg.det(arm.jacobian(q))) / det_max, 1.0)
         if tablet is not None:
-            accept = accept * np.asarray(tablet.contains(arm.forward(q)), dtype=float)  # type: ignore[attr-defined]
+            accept = accept * np.asarray(tablet.contains(arm.forward(q)), dtype=np.float64)
         out = np.vstack([out, q[rng.random(len(q)) < accept]])
     return out[:n]
 
 
 def command_chain(
-    arm: object, config: BabblingConfig, *, fps: float = 30.0, tablet: object | None = None, seed: int = 0
+    arm: NaoArm, config: BabblingConfig, *, fps: float = 30.0, tablet: PenTablet | None = None, seed: int = 0
 ) -> tuple[np.ndarray, np.ndarray]:
     """The babbling command stream: (commands (N, 2) one joint target per frame, targets (K, 2)).
 
@@ -159,7 +161,7 @@ def command_chain(
     rng = np.random.default_rng(seed)
     n = int(config.n_sequences) * int(config.n_steps)
     step = config.speed / fps
-    lim = np.asarray(arm.limits, dtype=np.float64)  # type: ignore[attr-defined]
+    lim = np.asarray(arm.limits, dtype=np.float64)
     box = joint_box(arm, config, tablet)
     pool = _random_targets(arm, config, rng, max(16, n // 40), box, tablet)
     commands = np.empty((n, 2))
@@ -188,18 +190,19 @@ def command_chain(
 
 
 def babble(
-    arm: object,
+    arm: NaoArm,
     config: BabblingConfig | None = None,
     *,
-    motor: object | None = None,
-    tablet: object | None = None,
+    motor: MotorModel | None = None,
+    tablet: PenTablet | None = None,
     seed: int = 0,
 ) -> Babbling:
-    """Body babbling with ``arm`` (a :class:`devdraw.arm.NaoArm`): commands, execution, readings."""
+    """Body babbling with ``arm``: commands, execution (``motor``, default :class:`MotorModel()`,
+    at its ``fps``), readings on ``tablet`` (default :meth:`PenTablet.default`)."""
     config = config or BabblingConfig()
-    fps = float(getattr(motor, "fps", 30.0)) if motor is not None else 30.0
+    fps = float(motor.fps) if motor is not None else 30.0
     commands, targets = command_chain(arm, config, fps=fps, tablet=tablet, seed=seed)
-    ex = arm.execute(commands, motor=motor, tablet=tablet, seed=seed + 1)  # type: ignore[attr-defined]
+    ex = arm.execute(commands, motor=motor, tablet=tablet, seed=seed + 1)
     reading = np.asarray(ex.reading, dtype=np.float64)
     return Babbling(
         config=config,

@@ -11,16 +11,18 @@ Every function takes plain numpy data and returns a :class:`matplotlib.figure.Fi
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
 from devdraw.analysis import OccupancyGrid
 from devdraw.drawing.shapes import label, shape_spec
+from devdraw.io import atomic_write
 
 __all__ = [
     "save",
@@ -39,18 +41,8 @@ MARKERS = {"circle": "o", "triangle": "^", "square": "s"}
 
 
 def save(fig: Figure, path: str | os.PathLike[str], *, dpi: int = 110) -> Path:
-    """Write ``fig`` as PNG to ``path`` atomically (temporary file, then rename); returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png.tmp")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, format="png")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
+    """Write ``fig`` as PNG to ``path`` atomically (see :func:`devdraw.io.atomic_write`); returns the path."""
+    return atomic_write(path, lambda f: fig.savefig(f, dpi=dpi, format="png"), binary=True)
 
 
 def _page(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -59,33 +51,34 @@ def _page(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return -1000.0 * p[..., 1], 1000.0 * p[..., 0]
 
 
-def _tablet_patch(ax: object, tablet_box: Sequence[float] | None) -> None:
+def _tablet_patch(ax: Axes, tablet_box: Sequence[float] | None) -> None:
     if tablet_box is None:
         return
     x0, x1, y0, y1 = tablet_box
-    ax.add_patch(  # type: ignore[attr-defined]
+    ax.add_patch(
         Rectangle((-1000 * y1, 1000 * x0), 1000 * (y1 - y0), 1000 * (x1 - x0), fill=False, ec="0.6", lw=0.8, ls="--")
     )
 
 
-def _style(ax: object, title: str | None = None, *, labels: bool = True, adjustable: str = "datalim") -> None:
-    ax.set_aspect("equal", adjustable=adjustable)  # type: ignore[attr-defined]
+def _style(ax: Axes, title: str | None = None, *, labels: bool = True, adjustable: Literal["box", "datalim"] = "datalim") -> None:
+    ax.set_aspect("equal", adjustable=adjustable)
     if title:
-        ax.set_title(title, fontsize=9)  # type: ignore[attr-defined]
+        ax.set_title(title, fontsize=9)
     if labels:
-        ax.set_xlabel("robot's right → (mm)", fontsize=7)  # type: ignore[attr-defined]
-        ax.set_ylabel("away from robot ↑ (mm)", fontsize=7)  # type: ignore[attr-defined]
-    ax.tick_params(labelsize=6)  # type: ignore[attr-defined]
+        ax.set_xlabel("robot's right → (mm)", fontsize=7)
+        ax.set_ylabel("away from robot ↑ (mm)", fontsize=7)
+    ax.tick_params(labelsize=6)
 
 
-def _draw_path(ax: object, path: np.ndarray, **kw: object) -> None:
-    """A pen path with gaps where readings are missing; isolated readings become dots."""
+def _draw_path(ax: Axes, path: np.ndarray, **kw: Any) -> None:
+    """A pen path (T, 2) m with gaps where readings are missing; isolated readings become dots.
+    ``kw`` are matplotlib line properties."""
     h, v = _page(path)
-    ax.plot(h, v, **kw)  # type: ignore[attr-defined]
+    ax.plot(h, v, **kw)
     ok = np.isfinite(h) & np.isfinite(v)
     lonely = ok & ~np.roll(ok, 1) & ~np.roll(ok, -1)
     if lonely.any():
-        ax.plot(h[lonely], v[lonely], ls="none", marker=".", ms=2, color=kw.get("color", "k"))  # type: ignore[attr-defined]
+        ax.plot(h[lonely], v[lonely], ls="none", marker=".", ms=2, color=kw.get("color", "k"))
 
 
 def babbling_figure(
@@ -114,7 +107,8 @@ def babbling_figure(
     _tablet_patch(big, tablet_box)
     if region is not None:
         c, rad = region
-        big.add_patch(Circle(_page(np.asarray(c)), 1000 * rad, fill=False, ec="k", lw=0.8, ls=":"))
+        h, v = _page(np.asarray(c))
+        big.add_patch(Circle((float(h), float(v)), 1000 * rad, fill=False, ec="k", lw=0.8, ls=":"))
     _style(big, f"{title}: all {len(r)} sequences", adjustable="box")
     axes = [big]
     for i in range(n_panels):
@@ -174,10 +168,10 @@ def imitation_figure(
     return fig
 
 
-def _shape_scatter(ax: object, points: np.ndarray, names: Sequence[str], *, size: float = 60) -> None:
+def _shape_scatter(ax: Axes, points: np.ndarray, names: Sequence[str], *, size: float = 60) -> None:
     for p, name in zip(points, names):
         spec = shape_spec(name)
-        ax.scatter(  # type: ignore[attr-defined]
+        ax.scatter(
             [p[0]], [p[1]], marker=MARKERS[spec.kind], s=size, color=COLORS[spec.direction],
             edgecolors="k", linewidths=0.6, label=label(name), zorder=3,
         )

@@ -37,20 +37,24 @@ and draw again.
 from __future__ import annotations
 
 import io
-import json
 import os
-import tempfile
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
+from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.drawing import metrics
+from devdraw.drawing.config import RecognitionSettings, RetrainSettings, optimizer_keywords
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.selection import select_medial
 from devdraw.drawing.shapes import canonical_name, shape_spec
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError, UnreachableError
+from devdraw.io import load_versioned_npz, save_versioned_npz
+from devdraw.mtrnn import MTRNN, MTRNNOutput
 
 __all__ = [
     "RecognitionSettings",
@@ -60,52 +64,13 @@ __all__ = [
     "RoundResult",
     "incremental_imitation",
     "AGENT_FORMAT",
+    "AGENT_VERSION",
 ]
 
-AGENT_FORMAT = "devdraw.drawing.agent/1"
-
-
-@dataclass(frozen=True)
-class RecognitionSettings:
-    """Step 2: ``n_iterations`` Adam steps of size ``lr`` on the initial states (``infer`` "both"
-    or "slow"); ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the
-    network's own predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest";
-    ``hold_start`` the number of frames (from 0) whose joints are observed at the start pose."""
-
-    n_iterations: int = 500
-    lr: float = 0.05
-    closed_loop: float = 0.0
-    infer: str = "both"
-    start: str = "demonstration"
-    hold_start: int = 1
-
-    def validate(self) -> None:
-        if int(self.n_iterations) < 1:
-            raise ConfigError(f"recognition needs n_iterations ≥ 1, got {self.n_iterations}")
-        if not (np.isfinite(self.lr) and self.lr > 0):
-            raise ConfigError(f"recognition lr must be positive, got {self.lr}")
-        if not 0.0 <= self.closed_loop <= 1.0:
-            raise ConfigError(f"closed_loop must lie in [0, 1], got {self.closed_loop}")
-        if self.infer not in ("both", "slow"):
-            raise ConfigError(f"infer must be 'both' or 'slow', got {self.infer!r}")
-        if self.start not in ("demonstration", "rest"):
-            raise ConfigError(f"start must be 'demonstration' or 'rest', got {self.start!r}")
-        if int(self.hold_start) < 1:
-            raise ConfigError(f"hold_start must be ≥ 1, got {self.hold_start}")
-
-
-@dataclass(frozen=True)
-class RetrainSettings:
-    """Step 6: ``n_updates`` Adam updates of size ``lr`` on babbling + kept experiences, with the
-    training ``closed_loop`` ratio; experiences with rank fractions in [``low``, ``high``] are kept;
-    ``accumulate`` keeps the experiences of earlier rounds in the retraining set."""
-
-    n_updates: int = 1000
-    lr: float = 0.01
-    closed_loop: float = 1.0
-    low: float = 1.0 / 6.0
-    high: float = 5.0 / 6.0
-    accumulate: bool = True
+AGENT_FORMAT = "devdraw.drawing.agent"
+"""The format name in a saved agent's metadata (see :meth:`DrawingAgent.save`)."""
+AGENT_VERSION = 2
+"""The agent file layout this devdraw writes and reads (1: the MTRNN's bytes beside raw JSON)."""
 
 
 @dataclass
@@ -124,7 +89,9 @@ class Attempt:
     ``corner_sharpness`` (NaN unless the shape has corners), ``proximity`` (fraction of frames
     with a reading), ``start_jump_deg`` (how far the first command lies from the start pose,
     degrees) and ``start_alignment`` (cosine between the true pen's and the shown path's
-    displacement over the first 5 frames: 1 = the drawing sets off the way the shown one does). ``name`` is the shape's name, or None for a user trajectory.
+    displacement over the first 5 frames: 1 = the drawing sets off the way the shown one does).
+    ``name`` is the shape's name, or None for a user trajectory. :class:`~devdraw.drawing.results.Score`
+    holds the scalars in the run folder's units.
     """
 
     name: str | None
@@ -180,23 +147,9 @@ class Attempt:
         x[mask == 0] = 0.5
         return x, mask
 
-    def summary(self) -> dict[str, object]:
-        """The scalar measures as a JSON-ready dict (errors also in mm² / mm)."""
-        return {
-            "shape": self.name,
-            "recognition_loss": self.recognition_loss,
-            "error_prediction_mm2": 1e6 * self.error_prediction,
-            "error_demonstration_mm2": 1e6 * self.error_demonstration,
-            "chamfer_mm": 1e3 * self.chamfer,
-            "roundness": self.roundness,
-            "corner_sharpness": self.corner_sharpness,
-            "proximity": self.proximity,
-            "start_jump_deg": self.start_jump_deg,
-            "start_alignment": self.start_alignment,
-        }
 
-
-def _check_trajectories(trajectories: object) -> np.ndarray:
+def _check_trajectories(trajectories: npt.ArrayLike) -> np.ndarray:
+    """Pen trajectories as a (B, T, 2) float64 array, metres; (T, 2) becomes (1, T, 2)."""
     p = np.asarray(trajectories, dtype=np.float64)
     if p.ndim == 2:
         p = p[None]
@@ -211,32 +164,19 @@ def _check_trajectories(trajectories: object) -> np.ndarray:
     return p
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-
-
 class DrawingAgent:
-    """The drawing robot: self-model ``net`` (a drawing-preset ``devdraw.MTRNN`` with 4 io units),
-    ``normalizer`` (4 channels), ``arm`` (:class:`devdraw.arm.NaoArm`), ``motor``
-    (:class:`devdraw.arm.MotorModel` or None for the arm's default), ``tablet``
-    (:class:`devdraw.arm.PenTablet` or None), ``recognition`` settings."""
+    """The drawing robot: self-model ``net`` (a drawing-preset MTRNN with 4 io units),
+    ``normalizer`` (4 channels), ``arm``, ``motor`` (None: :class:`MotorModel()`), ``tablet``
+    (None: :meth:`PenTablet.default`), ``recognition`` settings."""
 
     def __init__(
         self,
-        net: object,
+        net: MTRNN,
         normalizer: Normalizer,
-        arm: object,
+        arm: NaoArm,
         *,
-        motor: object | None = None,
-        tablet: object | None = None,
+        motor: MotorModel | None = None,
+        tablet: PenTablet | None = None,
         recognition: RecognitionSettings | None = None,
     ) -> None:
         self.net = net
@@ -248,16 +188,18 @@ class DrawingAgent:
 
     # --- Step 2 and 3 -------------------------------------------------------------------------
 
-    def start_pose(self, point: np.ndarray) -> np.ndarray | None:
-        """Joints (2,) that put the pen on ``point`` (2,) m, or None if unreachable / ``start="rest"``."""
+    def start_pose(self, point: npt.ArrayLike) -> np.ndarray | None:
+        """Joints (2,) rad that put the pen on ``point`` (2,) m, or None if unreachable / ``start="rest"``."""
         if self.recognition.start == "rest":
             return None
         try:
-            return np.asarray(self.arm.inverse(np.asarray(point, dtype=np.float64)), dtype=np.float64)  # type: ignore[attr-defined]
+            return np.asarray(self.arm.inverse(np.asarray(point, dtype=np.float64)), dtype=np.float64)
         except UnreachableError:
             return None
 
-    def _inputs(self, pens: np.ndarray, starts: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
+    def _inputs(self, pens: np.ndarray, starts: Sequence[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
+        """Network inputs x (B, T, 4) and mask (B, T, 4) for pens (B, T, 2) m: the pen observed
+        throughout, the joints at the first ``hold_start`` frames where a start pose is known."""
         b, t, _ = pens.shape
         x = np.full((b, t, 4), 0.5)
         x[..., 2:] = self.normalizer.channels(slice(2, 4)).transform(pens)
@@ -271,12 +213,13 @@ class DrawingAgent:
         return x, mask
 
     def _initial_guess(self, b: int) -> tuple[np.ndarray, np.ndarray]:
-        sd = self.net.state_dict()  # type: ignore[attr-defined]
+        """Recognition's start: the mean learned initial states, (b, n_fast) and (b, n_slow)."""
+        sd = self.net.state_dict()
         f = np.asarray(sd["u0_fast"], dtype=np.float64)
         s = np.asarray(sd["u0_slow"], dtype=np.float64)
         return np.repeat(f.mean(axis=0, keepdims=True), b, 0), np.repeat(s.mean(axis=0, keepdims=True), b, 0)
 
-    def recognize(self, trajectories: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def recognize(self, trajectories: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Step 2 for pen trajectories (B, T, 2) or (T, 2), metres.
 
         Returns (u0_fast (B, n_fast), u0_slow (B, n_slow), loss (B,) per trajectory in network
@@ -286,14 +229,14 @@ class DrawingAgent:
         starts = [self.start_pose(p[0]) for p in pens]
         return self._recognize(pens, starts)
 
-    def _recognize(self, pens: np.ndarray, starts: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _recognize(self, pens: np.ndarray, starts: Sequence[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         rs = self.recognition
         rs.validate()
         x, mask = self._inputs(pens, starts)
         f0, s0 = self._initial_guess(len(pens))
-        rec = self.net.recognize(  # type: ignore[attr-defined]
-            x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations), lr=rs.lr,
-            infer=rs.infer, u0_fast=f0, u0_slow=s0, progress=False,
+        rec = self.net.recognize(
+            x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations),
+            infer=rs.infer, u0_fast=f0, u0_slow=s0, progress=False, **optimizer_keywords(rs.optimizer, initial_states=True),
         )
         u0f = np.asarray(rec.u0_fast, dtype=np.float64)
         u0s = np.asarray(rec.u0_slow, dtype=np.float64)
@@ -301,11 +244,12 @@ class DrawingAgent:
         loss = np.mean((y[:, 1:, 2:] - x[:, 1:, 2:]) ** 2, axis=(1, 2))
         return u0f, u0s, loss
 
-    def _generate(self, u0f: np.ndarray, u0s: np.ndarray, x: np.ndarray, mask: np.ndarray) -> object:
-        return self.net.generate(u0f, u0s, x.shape[1], x=x, mask=mask, closed_loop=self.recognition.closed_loop)  # type: ignore[attr-defined]
+    def _generate(self, u0f: np.ndarray, u0s: np.ndarray, x: np.ndarray, mask: np.ndarray) -> MTRNNOutput:
+        return self.net.generate(u0f, u0s, x.shape[1], x=x, mask=mask, closed_loop=self.recognition.closed_loop)
 
-    def generate(self, u0_fast: np.ndarray, u0_slow: np.ndarray, trajectories: object) -> tuple[np.ndarray, np.ndarray]:
-        """Step 3: (joint commands (B, T, 2) rad, predicted pen (B, T, 2) m) from initial states.
+    def generate(self, u0_fast: np.ndarray, u0_slow: np.ndarray, trajectories: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Step 3: (joint commands (B, T, 2) rad, predicted pen (B, T, 2) m) from initial states
+        (B, n_fast) and (B, n_slow) for the shown ``trajectories`` (B, T, 2) m.
 
         Frame 0 repeats frame 1 (y_0 is the untrained constant output of the initial state).
         """
@@ -315,25 +259,24 @@ class DrawingAgent:
         return commands, predicted
 
     def _commands(
-        self, u0f: np.ndarray, u0s: np.ndarray, pens: np.ndarray, starts: list[np.ndarray | None]
-    ) -> tuple[np.ndarray, np.ndarray, object]:
+        self, u0f: np.ndarray, u0s: np.ndarray, pens: np.ndarray, starts: Sequence[np.ndarray | None]
+    ) -> tuple[np.ndarray, np.ndarray, MTRNNOutput]:
         x, mask = self._inputs(pens, starts)
         out = self._generate(u0f, u0s, x, mask)
-        y = np.array(out.outputs, dtype=np.float64)  # type: ignore[attr-defined]
+        y = np.array(out.outputs, dtype=np.float64)
         y[:, 0] = y[:, 1]
         phys = self.normalizer.inverse(y)
         return phys[..., :2], phys[..., 2:], out
 
     # --- Step 4 and 5 -------------------------------------------------------------------------
 
-    def execute(self, commands: np.ndarray, *, start: np.ndarray | None = None, seed: int = 0) -> object:
-        """Step 4: run joint commands (T, 2) on the arm; returns the arm's execution record."""
-        kw: dict[str, object] = {"motor": self.motor, "tablet": self.tablet, "seed": int(seed)}
-        if start is not None:
-            kw["start"] = start
-        return self.arm.execute(commands, **kw)  # type: ignore[attr-defined]
+    def execute(self, commands: np.ndarray, *, start: np.ndarray | None = None, seed: int = 0) -> Execution:
+        """Step 4: run joint commands (T, 2) rad on the arm from the pose ``start`` (2,) rad
+        (default the first command), motor noise seeded by ``seed``."""
+        pose = None if start is None else (float(start[0]), float(start[1]))
+        return self.arm.execute(commands, motor=self.motor, tablet=self.tablet, seed=int(seed), start=pose)
 
-    def draw(self, trajectory: object, *, seed: int = 0, name: str | None = None) -> Attempt:
+    def draw(self, trajectory: npt.ArrayLike, *, seed: int = 0, name: str | None = None) -> Attempt:
         """Steps 2–5 for one pen trajectory (T, 2) metres; ``name`` a shape name (for corner
         sharpness) or None. The motor noise of the execution is seeded by ``seed``."""
         pen = _check_trajectories(trajectory)
@@ -347,21 +290,23 @@ class DrawingAgent:
         ``trajectories`` maps shape names to (T, 2) paths, or is a sequence / (B, T, 2) array of
         user paths (names None). Trajectory i is executed with seed ``seed + i``.
         """
+        names: list[str | None]
         if isinstance(trajectories, Mapping):
-            names: list[str | None] = [canonical_name(n) for n in trajectories]
+            names = [canonical_name(n) for n in trajectories]
             pens = _check_trajectories(np.stack([np.asarray(v, dtype=np.float64) for v in trajectories.values()]))
         else:
-            arr = np.asarray(trajectories, dtype=np.float64) if not isinstance(trajectories, np.ndarray) else trajectories
-            pens = _check_trajectories(arr)
+            pens = _check_trajectories(np.asarray(trajectories, dtype=np.float64))
             names = [None] * len(pens)
         starts = [self.start_pose(p[0]) for p in pens]
         u0f, u0s, loss = self._recognize(pens, starts)
         commands, predicted, out = self._commands(u0f, u0s, pens, starts)
-        slow = np.asarray(out.slow, dtype=np.float64)  # type: ignore[attr-defined]
-        fast = np.asarray(out.fast, dtype=np.float64)  # type: ignore[attr-defined]
+        slow = np.asarray(out.slow, dtype=np.float64)
+        fast = np.asarray(out.fast, dtype=np.float64)
         attempts = []
         for i, name in enumerate(names):
-            ex = self.execute(commands[i], start=starts[i] if starts[i] is not None else commands[i, 0], seed=seed + i)
+            q0 = starts[i]
+            start = commands[i, 0] if q0 is None else q0
+            ex = self.execute(commands[i], start=start, seed=seed + i)
             attempts.append(
                 Attempt(
                     name=name,
@@ -371,11 +316,11 @@ class DrawingAgent:
                     recognition_loss=float(loss[i]),
                     commands=commands[i],
                     predicted_pen=predicted[i],
-                    joints=np.asarray(ex.joints, dtype=np.float64),  # type: ignore[attr-defined]
-                    pen=np.asarray(ex.pen, dtype=np.float64),  # type: ignore[attr-defined]
-                    reading=np.asarray(ex.reading, dtype=np.float64),  # type: ignore[attr-defined]
-                    in_proximity=np.asarray(ex.in_proximity, dtype=bool),  # type: ignore[attr-defined]
-                    start_joints=starts[i] if starts[i] is not None else commands[i, 0],
+                    joints=np.asarray(ex.joints, dtype=np.float64),
+                    pen=np.asarray(ex.pen, dtype=np.float64),
+                    reading=np.asarray(ex.reading, dtype=np.float64),
+                    in_proximity=np.asarray(ex.in_proximity, dtype=np.bool_),
+                    start_joints=start,
                     slow=slow[i],
                     fast=fast[i],
                 ).score()
@@ -392,79 +337,55 @@ class DrawingAgent:
         u0_slow: np.ndarray,
         settings: RetrainSettings,
         *,
-        callback: Callable[..., object] | None = None,
+        callback: Callable[[int, float], bool | None] | None = None,
     ) -> np.ndarray:
         """Retrain the self-model on x (S, T, 4) with mask, starting its per-sequence initial
-        states from u0_fast (S, n_fast) / u0_slow (S, n_slow); returns the loss history."""
-        self.net.set_initial_states(u0_fast, u0_slow)  # type: ignore[attr-defined]
-        before = len(self.net.history_)  # type: ignore[attr-defined]
-        self.net.fit(  # type: ignore[attr-defined]
+        states from u0_fast (S, n_fast) / u0_slow (S, n_slow); returns the loss history (updates,)."""
+        self.net.set_initial_states(u0_fast, u0_slow)
+        before = len(self.net.history_)
+        self.net.fit(
             x, mask=mask, closed_loop=settings.closed_loop, n_updates=int(settings.n_updates),
-            optimizer="adam", lr=settings.lr, progress=False, callback=callback,
+            progress=False, callback=callback, **optimizer_keywords(settings.optimizer),
         )
-        return np.asarray(self.net.history_, dtype=np.float64)[before:]  # type: ignore[attr-defined]
+        return np.asarray(self.net.history_, dtype=np.float64)[before:]
 
     # --- persistence --------------------------------------------------------------------------
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         """Everything but the weights, JSON-ready."""
         return {
-            "format": AGENT_FORMAT,
             "normalizer": self.normalizer.to_dict(),
-            "arm": self.arm.to_dict(),  # type: ignore[attr-defined]
-            "motor": None if self.motor is None else self.motor.to_dict(),  # type: ignore[attr-defined]
-            "tablet": None if self.tablet is None else self.tablet.to_dict(),  # type: ignore[attr-defined]
-            "recognition": asdict(self.recognition),
+            "arm": self.arm.to_dict(),
+            "motor": None if self.motor is None else self.motor.to_dict(),
+            "tablet": None if self.tablet is None else self.tablet.to_dict(),
+            "recognition": self.recognition.to_dict(),
         }
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the agent (model, normalizer, arm/motor/tablet settings) to one ``.npz`` file, atomically."""
-        path = Path(path)
-        buf = io.BytesIO()
-        fd, tmp_model = tempfile.mkstemp(suffix=".mtrnn")
-        os.close(fd)
-        try:
-            self.net.save(tmp_model)  # type: ignore[attr-defined]
-            model_bytes = Path(tmp_model).read_bytes()
-        finally:
-            os.remove(tmp_model)
-        np.savez(
-            buf,
-            meta=np.frombuffer(json.dumps(self.to_dict()).encode(), dtype=np.uint8),
-            model=np.frombuffer(model_bytes, dtype=np.uint8),
-        )
-        _atomic_write(path, buf.getvalue())
-        return path
+        """Write the agent (model, normalizer, arm/motor/tablet settings) to one ``.npz`` file,
+        atomically: the MTRNN's own file as the ``model`` bytes, the rest as metadata."""
+        model = io.BytesIO()
+        self.net.save(model)
+        arrays = {"model": np.frombuffer(model.getvalue(), dtype=np.uint8)}
+        save_versioned_npz(path, arrays, format=AGENT_FORMAT, version=AGENT_VERSION, meta=self.to_dict())
+        return Path(path)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> DrawingAgent:
-        """Read an agent written by :meth:`save`."""
-        from devdraw import MTRNN
-        from devdraw.arm import MotorModel, NaoArm, PenTablet
-
+        """Read an agent written by :meth:`save`; anything else raises :class:`~devdraw.FormatError`."""
+        arrays, meta = load_versioned_npz(path, format=AGENT_FORMAT, version=AGENT_VERSION)
         try:
-            with np.load(Path(path), allow_pickle=False) as z:
-                meta = json.loads(bytes(z["meta"]).decode())
-                model_bytes = bytes(z["model"])
-        except (OSError, KeyError, ValueError) as e:
-            raise FormatError(f"{path} is not a devdraw drawing agent: {e}") from None
-        if meta.get("format") != AGENT_FORMAT:
-            raise FormatError(f"{path}: format {meta.get('format')!r}, this devdraw reads {AGENT_FORMAT!r}")
-        fd, tmp_model = tempfile.mkstemp(suffix=".mtrnn")
-        os.close(fd)
-        try:
-            Path(tmp_model).write_bytes(model_bytes)
-            net = MTRNN.load(tmp_model)
-        finally:
-            os.remove(tmp_model)
-        return cls(
-            net,
-            Normalizer.from_dict(meta["normalizer"]),
-            NaoArm.from_dict(meta["arm"]),
-            motor=None if meta["motor"] is None else MotorModel.from_dict(meta["motor"]),
-            tablet=None if meta["tablet"] is None else PenTablet.from_dict(meta["tablet"]),
-            recognition=RecognitionSettings(**meta["recognition"]),
-        )
+            net = MTRNN.load(io.BytesIO(arrays["model"].tobytes()))
+            return cls(
+                net,
+                Normalizer.from_dict(meta["normalizer"]),
+                NaoArm.from_dict(meta["arm"]),
+                motor=None if meta["motor"] is None else MotorModel.from_dict(meta["motor"]),
+                tablet=None if meta["tablet"] is None else PenTablet.from_dict(meta["tablet"]),
+                recognition=RecognitionSettings.from_dict(meta["recognition"]),
+            )
+        except (KeyError, TypeError, ConfigError, ShapeError) as e:
+            raise FormatError(f"{os.fspath(path)} is not a consistent devdraw drawing agent: {e}") from e
 
 
 @dataclass
@@ -499,7 +420,7 @@ def incremental_imitation(
     if int(rounds) < 1:
         raise ConfigError(f"rounds must be ≥ 1, got {rounds}")
     retrain = retrain or RetrainSettings()
-    sd = agent.net.state_dict()  # type: ignore[attr-defined]
+    sd = agent.net.state_dict()
     n_babble = len(babbling_x)
     if np.asarray(sd["u0_fast"]).shape[0] != n_babble:
         raise ShapeError(f"the model holds {np.asarray(sd['u0_fast']).shape[0]} initial states, babbling has {n_babble} sequences")
@@ -513,7 +434,7 @@ def incremental_imitation(
         if r < int(rounds) - 1:
             # The model's initial-state table is [babbling rows, kept experiences' rows] in the
             # order of kept_x; new experiences start from the states that recognized them.
-            sd = agent.net.state_dict()  # type: ignore[attr-defined]
+            sd = agent.net.state_dict()
             n_rows = n_babble + (len(kept_x) if retrain.accumulate else 0)
             u0f = [np.asarray(sd["u0_fast"], dtype=np.float64)[:n_rows]]
             u0s = [np.asarray(sd["u0_slow"], dtype=np.float64)[:n_rows]]

@@ -39,6 +39,7 @@ Missing readings (NaN rows, e.g. the pen out of the tablet's proximity) are an e
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
@@ -53,7 +54,7 @@ __all__ = [
 ]
 
 
-def _path(path: object, *, missing: str = "raise", name: str = "path") -> np.ndarray:
+def _path(path: npt.ArrayLike, *, missing: str = "raise", name: str = "path") -> np.ndarray:
     if missing not in ("raise", "drop"):
         raise ConfigError(f"missing must be 'raise' or 'drop', got {missing!r}")
     p = np.asarray(path, dtype=np.float64)
@@ -74,13 +75,13 @@ def _path(path: object, *, missing: str = "raise", name: str = "path") -> np.nda
     return p
 
 
-def path_length(path: object, *, missing: str = "raise") -> float:
+def path_length(path: npt.ArrayLike, *, missing: str = "raise") -> float:
     """Length (m) of the open polyline ``path`` (T, 2)."""
     p = _path(path, missing=missing)
     return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
 
 
-def closed_length(path: object, *, missing: str = "raise") -> float:
+def closed_length(path: npt.ArrayLike, *, missing: str = "raise") -> float:
     """Perimeter (m) of ``path`` (T, 2) closed by its chord p_{T-1} → p_0."""
     p = _path(path, missing=missing)
     return float(np.sum(np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)))
@@ -106,7 +107,7 @@ def _edge_intersection_heights(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[i[hit], 1] + t[hit] * di[hit, 1]
 
 
-def enclosed_area(path: object, *, missing: str = "raise", chunk: int = 2048) -> float:
+def enclosed_area(path: npt.ArrayLike, *, missing: str = "raise", chunk: int = 2048) -> float:
     """Area (m²) the chord-closed ``path`` (T, 2) winds around at least once (non-zero rule)."""
     p = _path(path, missing=missing)
     a = p
@@ -143,7 +144,7 @@ def enclosed_area(path: object, *, missing: str = "raise", chunk: int = 2048) ->
     return area
 
 
-def roundness(path: object, *, missing: str = "raise") -> float:
+def roundness(path: npt.ArrayLike, *, missing: str = "raise") -> float:
     """Isoperimetric quotient 4πS/L² of ``path`` (T, 2), closed by its chord; in [0, 1].
 
     See the module docstring for the treatment of open and self-crossing paths.
@@ -166,7 +167,7 @@ def _resample_closed(p: np.ndarray, n: int) -> np.ndarray:
 
 
 def corner_sharpness(
-    path: object,
+    path: npt.ArrayLike,
     n_corners: int,
     *,
     window: float = 0.05,
@@ -222,7 +223,7 @@ def corner_sharpness(
     return float(np.clip((c - base) / (1.0 - base), 0.0, 1.0))
 
 
-def mse(drawn: object, reference: object) -> float:
+def mse(drawn: npt.ArrayLike, reference: npt.ArrayLike) -> float:
     """Time-aligned mean squared distance (m²) between two paths of the same length (T, 2).
 
     Frames where either path is non-finite (a missing reading) are left out; if no frame is left
@@ -254,7 +255,7 @@ def _point_to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
     return np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
 
 
-def chamfer(drawn: object, reference: object, *, missing: str = "raise") -> float:
+def chamfer(drawn: npt.ArrayLike, reference: npt.ArrayLike, *, missing: str = "raise") -> float:
     """Symmetric mean distance (m) between two polylines (lengths may differ); ignores timing."""
     a = _path(drawn, missing=missing, name="drawn")
     b = _path(reference, missing=missing, name="reference")

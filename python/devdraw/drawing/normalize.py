@@ -8,9 +8,12 @@ Values outside the range map outside the target range (they are not clipped); Na
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 
@@ -50,10 +53,10 @@ class Normalizer:
             and self.target_high == other.target_high
         )
 
-    __hash__ = None  # type: ignore[assignment]
+    __hash__ = None  # type: ignore[assignment]  # equality compares arrays: unhashable, like ndarray
 
     @classmethod
-    def for_arm(cls, joint_limits: object, pen_low: object, pen_high: object, **kw: float) -> Normalizer:
+    def for_arm(cls, joint_limits: npt.ArrayLike, pen_low: npt.ArrayLike, pen_high: npt.ArrayLike, **kw: float) -> Normalizer:
         """Joints scaled by their limits (2, 2) and the pen by the box [pen_low, pen_high] (2,) m."""
         lim = np.asarray(joint_limits, dtype=np.float64)
         if lim.shape != (2, 2):
@@ -66,7 +69,7 @@ class Normalizer:
     def n_channels(self) -> int:
         return int(self.low.size)
 
-    def _check(self, x: object) -> np.ndarray:
+    def _check(self, x: npt.ArrayLike) -> np.ndarray:
         a = np.asarray(x, dtype=np.float64)
         if a.ndim == 0 or a.shape[-1] != self.n_channels:
             raise ShapeError(f"last axis must have {self.n_channels} channels, got shape {a.shape}")
@@ -75,12 +78,12 @@ class Normalizer:
     def _scale(self) -> np.ndarray:
         return (self.target_high - self.target_low) / (self.high - self.low)
 
-    def transform(self, x: object) -> np.ndarray:
+    def transform(self, x: npt.ArrayLike) -> np.ndarray:
         """Physical (..., n) → network units (..., n)."""
         a = self._check(x)
         return self.target_low + (a - self.low) * self._scale()
 
-    def inverse(self, y: object) -> np.ndarray:
+    def inverse(self, y: npt.ArrayLike) -> np.ndarray:
         """Network units (..., n) → physical (..., n)."""
         b = self._check(y)
         return self.low + (b - self.target_low) / self._scale()
@@ -89,7 +92,7 @@ class Normalizer:
         """The normalizer of a subset of channels, e.g. ``channels(slice(2, 4))`` for the pen."""
         return Normalizer(self.low[sl], self.high[sl], self.target_low, self.target_high)
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "low": [float(v) for v in self.low],
             "high": [float(v) for v in self.high],
@@ -98,13 +101,13 @@ class Normalizer:
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, object]) -> Normalizer:
+    def from_dict(cls, d: Mapping[str, Any]) -> Normalizer:
         try:
             return cls(
                 np.asarray(d["low"], dtype=np.float64),
                 np.asarray(d["high"], dtype=np.float64),
-                float(d["target_low"]),  # type: ignore[arg-type]
-                float(d["target_high"]),  # type: ignore[arg-type]
+                float(d["target_low"]),
+                float(d["target_high"]),
             )
         except KeyError as e:
             raise FormatError(f"normalizer dict lacks {e}") from None

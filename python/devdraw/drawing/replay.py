@@ -26,7 +26,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from devdraw.analysis import PCA
-from devdraw.drawing.experiment import RunResult, format_table2, table2
+from devdraw.drawing.report import format_table2, table2
+from devdraw.drawing.results import RoundRecord, RunResult
+from devdraw.viz import Viewer
 
 __all__ = ["log_run", "log_summary"]
 
@@ -34,11 +36,13 @@ _COLOURS = {"R": (31, 119, 180), "L": (255, 127, 14)}
 
 
 def _page(p: np.ndarray) -> np.ndarray:
+    """Tablet frame (N, 2) m → rerun's 2-D view (N, 2) mm (robot's right first, away from the robot up)."""
     p = np.asarray(p, dtype=np.float64)
     return np.column_stack([-1000.0 * p[:, 1], -1000.0 * p[:, 0]])
 
 
 def _finite_runs(p: np.ndarray) -> list[np.ndarray]:
+    """The gap-free pieces (≥ 2 frames) of a path (T, 2) with NaN gaps."""
     ok = np.all(np.isfinite(p), axis=1)
     idx = np.flatnonzero(ok)
     if len(idx) == 0:
@@ -46,52 +50,59 @@ def _finite_runs(p: np.ndarray) -> list[np.ndarray]:
     return [p[r] for r in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1) if len(r) >= 2]
 
 
-def log_run(viewer: object, result: RunResult, *, live_babbling: bool = True) -> None:
-    """Log one finished run (see the module docstring for the entities); ``live_babbling``
-    replays its babbling frame by frame (8000 points for the paper's chain)."""
-    v = viewer
-    if not getattr(v, "enabled", False):
-        return
-    root = f"drawing/{result.arm}/seed{result.seed}"
-    reading = np.asarray(result.babbling_reading)
+def _log_babbling(v: Viewer, root: str, reading: np.ndarray, *, live: bool) -> None:
     for i, seq in enumerate(reading):
         for k, part in enumerate(_finite_runs(seq)):
-            v.set_time("babble_frame", i * reading.shape[1])  # type: ignore[attr-defined]
-            v.line_strip2d(f"{root}/babbling/sequences/{i}/{k}", _page(part), color=(120, 120, 120))  # type: ignore[attr-defined]
-    if live_babbling:
+            v.set_time("babble_frame", i * reading.shape[1])
+            v.line_strip2d(f"{root}/babbling/sequences/{i}/{k}", _page(part), color=(120, 120, 120))
+    if live:
         chain = reading.reshape(-1, 2)
         for t in range(0, len(chain)):
-            v.set_time("babble_frame", t)  # type: ignore[attr-defined]
+            v.set_time("babble_frame", t)
             if np.all(np.isfinite(chain[t])):
-                v.points2d(f"{root}/babbling/pen", _page(chain[t : t + 1]), radii=0.8)  # type: ignore[attr-defined]
-    slow_all = np.concatenate([np.asarray(a["slow"]) for rd in result.rounds for a in rd.values()])
-    pca = PCA(3).fit(slow_all) if slow_all.shape[0] >= 3 and slow_all.shape[1] >= 3 else None
-    for r, (arrays, scores) in enumerate(zip(result.rounds, result.scores)):
-        v.set_time("round", r)  # type: ignore[attr-defined]
-        for name, a in arrays.items():
-            colour = _COLOURS[name[-1]]
-            base = f"{root}/round{r}/{name}"
-            v.line_strip2d(f"{base}/demonstration", _page(a["demonstration"]), color=(200, 200, 200), radius=1.2)  # type: ignore[attr-defined]
-            v.line_strip2d(f"{base}/predicted", _page(a["predicted_pen"]), color=(90, 90, 90), radius=0.4)  # type: ignore[attr-defined]
-            for k, part in enumerate(_finite_runs(np.asarray(a["reading"]))):
-                v.line_strip2d(f"{base}/executed/{k}", _page(part), color=colour, radius=0.6)  # type: ignore[attr-defined]
-            s = scores[name]
-            for key, label in (("error_prediction_mm2", "step5"), ("error_demonstration_mm2", "to_shown")):
-                if s[key] is not None and np.isfinite(s[key]):
-                    v.scalar(f"{root}/errors/{name}/{label}", s[key])  # type: ignore[attr-defined]
-            if s["roundness"] is not None and np.isfinite(s["roundness"]):
-                v.scalar(f"{root}/roundness/{name}", s["roundness"])  # type: ignore[attr-defined]
-            if pca is not None:
-                v.line_strips3d(f"{root}/contexts/{name}", [pca.transform(np.asarray(a["slow"]))], colors=[colour])  # type: ignore[attr-defined]
-        for name, a in arrays.items():
-            joints = np.asarray(a["joints"])
-            for t in range(len(joints)):
-                v.set_time("step", t)  # type: ignore[attr-defined]
-                v.scalars(f"{root}/round{r}/{name}/joints", np.rad2deg(joints[t]))  # type: ignore[attr-defined]
+                v.points2d(f"{root}/babbling/pen", _page(chain[t : t + 1]), radii=0.8)
 
 
-def log_summary(viewer: object, results: Sequence[RunResult]) -> None:
-    """Log Table II over all runs as text at ``drawing/table2``."""
-    if not getattr(viewer, "enabled", False) or not results:
+def _log_round(v: Viewer, root: str, rec: RoundRecord, pca: PCA | None) -> None:
+    r = rec.round
+    v.set_time("round", r)
+    for name, a in rec.arrays.items():
+        colour = _COLOURS[name[-1]]
+        base = f"{root}/round{r}/{name}"
+        v.line_strip2d(f"{base}/demonstration", _page(a.demonstration), color=(200, 200, 200), radius=1.2)
+        v.line_strip2d(f"{base}/predicted", _page(a.predicted_pen), color=(90, 90, 90), radius=0.4)
+        for k, part in enumerate(_finite_runs(np.asarray(a.reading))):
+            v.line_strip2d(f"{base}/executed/{k}", _page(part), color=colour, radius=0.6)
+        s = rec.scores[name]
+        for value, label in ((s.error_prediction_mm2, "step5"), (s.error_demonstration_mm2, "to_shown")):
+            if np.isfinite(value):
+                v.scalar(f"{root}/errors/{name}/{label}", value)
+        if np.isfinite(s.roundness):
+            v.scalar(f"{root}/roundness/{name}", s.roundness)
+        if pca is not None:
+            v.line_strips3d(f"{root}/contexts/{name}", [pca.transform(np.asarray(a.slow))], colors=[colour])
+    for name, a in rec.arrays.items():
+        joints = np.asarray(a.joints)
+        for t in range(len(joints)):
+            v.set_time("step", t)
+            v.scalars(f"{root}/round{r}/{name}/joints", np.rad2deg(joints[t]))
+
+
+def log_run(viewer: Viewer, result: RunResult, *, live_babbling: bool = True) -> None:
+    """Log one finished run (see the module docstring for the entities); ``live_babbling``
+    replays its babbling frame by frame (8000 points for the paper's chain)."""
+    if not viewer.enabled:
         return
-    viewer.text("drawing/table2", format_table2(table2(results)))  # type: ignore[attr-defined]
+    root = f"drawing/{result.arm}/seed{result.seed}"
+    _log_babbling(viewer, root, np.asarray(result.babbling_reading), live=live_babbling)
+    slow_all = np.concatenate([np.asarray(a.slow) for rd in result.rounds for a in rd.arrays.values()])
+    pca = PCA(3).fit(slow_all) if slow_all.shape[0] >= 3 and slow_all.shape[1] >= 3 else None
+    for rec in result.rounds:
+        _log_round(viewer, root, rec, pca)
+
+
+def log_summary(viewer: Viewer, results: Sequence[RunResult]) -> None:
+    """Log Table II over all runs as text at ``drawing/table2``."""
+    if not viewer.enabled or not results:
+        return
+    viewer.text("drawing/table2", format_table2(table2(results)))

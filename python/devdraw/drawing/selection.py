@@ -16,13 +16,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from devdraw.errors import ConfigError, ShapeError
 
 __all__ = ["select_medial"]
 
 
-def select_medial(errors: object, *, low: float = 1.0 / 6.0, high: float = 5.0 / 6.0) -> np.ndarray:
+def select_medial(errors: npt.ArrayLike, *, low: float = 1.0 / 6.0, high: float = 5.0 / 6.0) -> np.ndarray:
     """Indices (sorted ascending) of the experiences with medial errors; ``errors`` is (n,).
 
     ``low`` and ``high`` (0 ≤ low < high ≤ 1) are the rank fractions kept; see the module

@@ -17,10 +17,13 @@ Gaussian displacement with that standard deviation in metres.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from devdraw.arm import NaoArm, PenTablet
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
 __all__ = [
@@ -197,25 +200,23 @@ class Region:
     center: np.ndarray
     radius: float
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         return {"center": [float(v) for v in self.center], "radius": float(self.radius)}
 
     @classmethod
-    def from_dict(cls, d: dict[str, object]) -> Region:
-        return cls(center=np.asarray(d["center"], dtype=np.float64), radius=float(d["radius"]))  # type: ignore[arg-type]
+    def from_dict(cls, d: Mapping[str, Any]) -> Region:
+        return cls(center=np.asarray(d["center"], dtype=np.float64), radius=float(d["radius"]))
 
 
-def _contains(tablet: object, points: np.ndarray) -> np.ndarray:
-    try:
-        inside = np.asarray(tablet.contains(points), dtype=bool)  # type: ignore[attr-defined]
-        if inside.shape == (len(points),):
-            return inside
-    except (TypeError, ValueError):
-        pass
-    return np.asarray([bool(tablet.contains(p)) for p in points])  # type: ignore[attr-defined]
+def _neighbours(grid: np.ndarray, *, centre: bool) -> np.ndarray:
+    """For a bool grid (X, Y): how many of each cell's 8 neighbours (and itself, with ``centre``)
+    are set, cells beyond the edge counting as unset."""
+    padded = np.pad(grid, 1)
+    shifts = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if centre or dx or dy]
+    return np.sum([np.roll(np.roll(padded, dx, 0), dy, 1) for dx, dy in shifts], axis=0)[1:-1, 1:-1]
 
 
-def fit_to_arm(arm: object, tablet: object | None = None, *, resolution: float = 0.001, n_joint: int = 400) -> Region:
+def fit_to_arm(arm: NaoArm, tablet: PenTablet | None = None, *, resolution: float = 0.001, n_joint: int = 400) -> Region:
     """The largest disc of pen positions the arm reaches within its joint limits (and on ``tablet``).
 
     The reachable set is rasterized with cells of ``resolution`` metres from an ``n_joint`` ×
@@ -223,13 +224,13 @@ def fit_to_arm(arm: object, tablet: object | None = None, *, resolution: float =
     farthest from every unreachable cell. Shapes scaled to a fraction of its radius lie where the
     arm can draw them.
     """
-    lim = np.asarray(arm.limits, dtype=np.float64)  # type: ignore[attr-defined]
+    lim = np.asarray(arm.limits, dtype=np.float64)
     g0 = np.linspace(lim[0, 0], lim[0, 1], n_joint)
     g1 = np.linspace(lim[1, 0], lim[1, 1], n_joint)
     q = np.stack(np.meshgrid(g0, g1, indexing="ij"), axis=-1).reshape(-1, 2)
-    pen = np.asarray(arm.forward(q), dtype=np.float64)  # type: ignore[attr-defined]
+    pen = np.asarray(arm.forward(q), dtype=np.float64)
     if tablet is not None:
-        pen = pen[_contains(tablet, pen)]
+        pen = pen[tablet.contains(pen)]
     if len(pen) == 0:
         raise ConfigError("the arm reaches no point of the tablet")
     lo = pen.min(axis=0) - 2 * resolution
@@ -239,14 +240,9 @@ def fit_to_arm(arm: object, tablet: object | None = None, *, resolution: float =
     idx = np.floor((pen - lo) / resolution).astype(int)
     grid[idx[:, 0], idx[:, 1]] = True
     # Close pinholes left by the non-uniform joint sampling.
-    padded = np.pad(grid, 1)
-    neighbours = sum(
-        np.roll(np.roll(padded, dx, 0), dy, 1) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy
-    )[1:-1, 1:-1]
-    grid |= neighbours >= 6
+    grid |= _neighbours(grid, centre=False) >= 6
     # Only unreachable cells that touch reachable ones can be the nearest hole.
-    padded = np.pad(grid, 1)
-    touches = sum(np.roll(np.roll(padded, dx, 0), dy, 1) for dx in (-1, 0, 1) for dy in (-1, 0, 1))[1:-1, 1:-1]
+    touches = _neighbours(grid, centre=True)
     centres = lo + (np.argwhere(grid) + 0.5) * resolution
     holes = lo + (np.argwhere(~grid & (touches > 0)) + 0.5) * resolution
     best_d, best_c = -1.0, centres[0]

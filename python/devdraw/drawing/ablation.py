@@ -1,0 +1,114 @@
+"""Embodiment ablations of paper 1 (``devdraw drawing --ablation``): the default run beside
+variants that change one thing about the body, babbling or the shown shapes, compared by the
+outcomes Table II and Fig. 5 are about.
+
+:data:`ABLATIONS` names the variants (overrides of a :class:`DrawingConfig`, see
+:func:`apply_overrides`); :func:`outcomes` measures a set of runs; :func:`write_ablation` runs
+every variant and writes ablation.json and ablation.csv.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from devdraw.drawing.config import ARMS, DrawingConfig
+from devdraw.drawing.report import by_arm, table2, table2_dict
+from devdraw.drawing.results import RunResult
+from devdraw.drawing.runs import run_drawing
+from devdraw.io import write_csv, write_json
+
+__all__ = ["ABLATIONS", "apply_overrides", "outcomes", "write_ablation"]
+
+ABLATIONS: dict[str, dict[str, Any]] = {
+    "baseline": {},
+    "first prediction held at the start pose": {"recognition": {"hold_start": 2}},
+    "pen-only recognition, no start pose": {"recognition": {"start": "rest"}},
+    "joints scaled by the babbling box": {"joint_scaling": "babbling"},
+    "no outward roughness": {"motor": {"outward_roughness_sd": 0.0, "outward_lift_sd": 0.0}},
+    "noiseless motor": {"motor": {"noise_sd": 0.0, "outward_roughness_sd": 0.0, "lift_sd": 0.0, "outward_lift_sd": 0.0}},
+    "babbling over the full joint limits": {"babbling": {"box": "limits"}},
+    "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
+    "shapes start at the bottom": {"demo_start": "bottom"},
+}
+"""Embodiment ablations: name -> overrides of the default configuration."""
+
+_NESTED = ("babbling", "recognition", "retrain", "optimizer")
+
+
+def apply_overrides(base: DrawingConfig, overrides: Mapping[str, Any]) -> DrawingConfig:
+    """``base`` with ``overrides`` applied; nested settings (babbling, recognition, retrain,
+    optimizer) and the motor/tablet dicts are merged key by key."""
+    kw: dict[str, Any] = {}
+    for k, v in overrides.items():
+        cur = getattr(base, k)
+        if k in _NESTED:
+            kw[k] = replace(cur, **v)
+        elif k in ("motor", "tablet"):
+            kw[k] = {**cur, **v}
+        else:
+            kw[k] = v
+    return replace(base, **kw)
+
+
+def _mean(vals: Sequence[float]) -> float:
+    """Mean of the finite values; NaN if there is none."""
+    a = np.asarray(vals, dtype=np.float64)
+    return float(np.nanmean(a)) if np.isfinite(a).any() else float("nan")
+
+
+def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
+    """Per arm, means over its runs: circle roundness (round 0 and final) and start alignment;
+    for triangles and squares the final corner sharpness and the change of the error to the
+    shown shape from round 0 to the final round (mm²); babbling's anticlockwise turning and
+    proximity."""
+    out: dict[str, dict[str, float]] = {}
+    for arm, runs in by_arm(results):
+        first, final = [r.rounds[0].scores for r in runs], [r.rounds[-1].scores for r in runs]
+        row: dict[str, float] = {}
+        for s in ("circle_R", "circle_L"):
+            row[f"{s} roundness r0"] = _mean([sc[s].roundness for sc in first])
+            row[f"{s} roundness final"] = _mean([sc[s].roundness for sc in final])
+            row[f"{s} start alignment r0"] = _mean([sc[s].start_alignment for sc in first])
+        for s in ("triangle_R", "triangle_L", "square_R", "square_L"):
+            row[f"{s} sharpness final"] = _mean([sc[s].corner_sharpness for sc in final])
+            row[f"{s} error change mm2"] = _mean([b[s].error_demonstration_mm2 - a[s].error_demonstration_mm2 for a, b in zip(first, final)])
+        row["babbling anticlockwise turning"] = _mean([r.babbling_stats.anticlockwise_turning_fraction for r in runs])
+        row["babbling proximity"] = _mean([r.babbling_stats.proximity_fraction for r in runs])
+        out[arm] = row
+    return out
+
+
+def write_ablation(
+    variants: Mapping[str, Mapping[str, Any]],
+    *,
+    arms: Sequence[str] = ARMS,
+    seeds: int | Sequence[int] = 5,
+    base: DrawingConfig | None = None,
+    out: str | os.PathLike[str],
+    processes: int = 2,
+    progress: bool = True,
+) -> str:
+    """Runs every ablation variant (overrides of ``base``) for the arms and seeds, writes
+    ablation.json and ablation.csv into ``out`` and returns the table as text."""
+    base = base or DrawingConfig()
+    out = Path(out)
+    table: dict[str, Any] = {}
+    for name, overrides in variants.items():
+        results, _ = run_drawing(arms=arms, seeds=seeds, base=apply_overrides(base, overrides), out=None,
+                                 processes=processes, progress=progress, figures=False)
+        table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(table2(results))}
+    write_json(out / "ablation.json", table)
+    rows, lines = [], []
+    for name, entry in table.items():
+        for arm, row in entry["outcomes"].items():
+            rows.append({"variant": name, "arm": arm, **{c: f"{v:.4f}" for c, v in row.items()}})
+            lines.append(f"{name:34s} {arm:5s} circle R {row['circle_R roundness final']:.3f} (r0 {row['circle_R roundness r0']:.3f})"
+                         f"  circle L {row['circle_L roundness final']:.3f} (r0 {row['circle_L roundness r0']:.3f})")
+    write_csv(out / "ablation.csv", rows)
+    return "\n".join(lines)

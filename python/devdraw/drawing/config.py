@@ -1,0 +1,232 @@
+"""Everything one run of paper 1 depends on: :class:`DrawingConfig` and the settings of its steps
+(:class:`RecognitionSettings` for Step 2, :class:`RetrainSettings` for Step 6; babbling's own
+:class:`~devdraw.drawing.babbling.BabblingConfig` lives with babbling).
+
+Every optimiser of paper 1 — training the self-model on babbling, recognition, retraining — is
+described by one :class:`devdraw.optim.OptimizerSettings`. All settings are frozen dataclasses
+that round-trip through plain dicts (:meth:`DrawingConfig.to_dict` / :meth:`DrawingConfig.from_dict`,
+what a run folder's ``results.json`` holds).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+
+from devdraw.arm import MotorModel, NaoArm, PenTablet
+from devdraw.drawing.babbling import BabblingConfig
+from devdraw.errors import ConfigError
+from devdraw.optim import OptimizerSettings
+
+__all__ = ["ARMS", "DrawingConfig", "RecognitionSettings", "RetrainSettings", "optimizer_keywords"]
+
+ARMS: tuple[str, ...] = ("right", "left")
+"""The arms that draw, in the order reports list them."""
+
+_RECOGNITION_OPTIMIZER = OptimizerSettings(lr=0.05)
+
+
+def optimizer_keywords(settings: OptimizerSettings, *, initial_states: bool = False) -> dict[str, Any]:
+    """``settings`` as the optimiser keywords of :meth:`devdraw.MTRNN.fit` (or, with
+    ``initial_states``, of :meth:`devdraw.MTRNN.recognize`, whose ``lr`` is the initial states' rate)."""
+    kw: dict[str, Any] = {"optimizer": settings.method, "betas": settings.betas, "eps": settings.eps, "clip": settings.clip}
+    if initial_states:
+        return {**kw, "lr": settings.initial_state_lr}
+    return {**kw, "lr": settings.lr, "lr_u0": settings.lr_u0}
+
+
+def _settings_from_dict(cls: type, d: Mapping[str, Any], what: str) -> dict[str, Any]:
+    """``d`` as keyword arguments of ``cls``, its ``optimizer`` entry turned into settings."""
+    kw = dict(d)
+    unknown = set(kw) - {f.name for f in fields(cls)}
+    if unknown:
+        raise ConfigError(f"unknown {what} settings: {sorted(unknown)}")
+    if isinstance(kw.get("optimizer"), Mapping):
+        kw["optimizer"] = OptimizerSettings.from_dict(dict(kw["optimizer"]))
+    return kw
+
+
+@dataclass(frozen=True)
+class RecognitionSettings:
+    """Step 2: ``n_iterations`` steps of ``optimizer`` (default Adam, rate 0.05) on the initial
+    states (``infer`` "both" or "slow"; the rate is the optimiser's initial-state rate);
+    ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the network's own
+    predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest"; ``hold_start`` the
+    number of frames (from 0) whose joints are observed at the start pose."""
+
+    n_iterations: int = 500
+    optimizer: OptimizerSettings = _RECOGNITION_OPTIMIZER
+    closed_loop: float = 0.0
+    infer: str = "both"
+    start: str = "demonstration"
+    hold_start: int = 1
+
+    def validate(self) -> None:
+        if int(self.n_iterations) < 1:
+            raise ConfigError(f"recognition needs n_iterations ≥ 1, got {self.n_iterations}")
+        if not self.optimizer.initial_state_lr > 0:
+            raise ConfigError(f"recognition's rate must be positive, got {self.optimizer.initial_state_lr}")
+        if not 0.0 <= self.closed_loop <= 1.0:
+            raise ConfigError(f"closed_loop must lie in [0, 1], got {self.closed_loop}")
+        if self.infer not in ("both", "slow"):
+            raise ConfigError(f"infer must be 'both' or 'slow', got {self.infer!r}")
+        if self.start not in ("demonstration", "rest"):
+            raise ConfigError(f"start must be 'demonstration' or 'rest', got {self.start!r}")
+        if int(self.hold_start) < 1:
+            raise ConfigError(f"hold_start must be ≥ 1, got {self.hold_start}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "optimizer": self.optimizer.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> RecognitionSettings:
+        return cls(**_settings_from_dict(cls, d, "recognition"))
+
+
+@dataclass(frozen=True)
+class RetrainSettings:
+    """Step 6: ``n_updates`` updates of ``optimizer`` (default Adam, rate 0.01) on babbling + kept
+    experiences, with the training ``closed_loop`` ratio; experiences with rank fractions in
+    [``low``, ``high``] are kept; ``accumulate`` keeps the experiences of earlier rounds in the
+    retraining set."""
+
+    n_updates: int = 1000
+    optimizer: OptimizerSettings = field(default_factory=OptimizerSettings)
+    closed_loop: float = 1.0
+    low: float = 1.0 / 6.0
+    high: float = 5.0 / 6.0
+    accumulate: bool = True
+
+    def validate(self) -> None:
+        if int(self.n_updates) < 0:
+            raise ConfigError(f"retraining needs n_updates ≥ 0, got {self.n_updates}")
+        if not 0.0 <= self.low <= self.high <= 1.0:
+            raise ConfigError(f"need 0 ≤ low ≤ high ≤ 1 for the kept rank fractions, got {self.low}, {self.high}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "optimizer": self.optimizer.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> RetrainSettings:
+        return cls(**_settings_from_dict(cls, d, "retrain"))
+
+
+@dataclass(frozen=True)
+class DrawingConfig:
+    """Everything one run of paper 1 depends on.
+
+    Network: the ``drawing`` preset with 4 io units, ``n_fast`` / ``n_slow`` context units and
+    time constants ``tau_*``, trained on babbling with ``train_updates`` updates of ``optimizer``
+    (default Adam, rate 0.01) and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing).
+    Demonstrations: the six shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of
+    the largest disc the arm reaches on the tablet, with speed profile ``demo_speed``, noise
+    ``demo_noise`` (m) and start point ``demo_start``. ``joint_scaling`` "limits" maps each joint's
+    limits to the sigmoid's [0.1, 0.9] (so the network's neutral output 0.5 is the middle of the
+    joint range), "babbling" maps the babbling box instead. Body: ``arm`` "right"/"left", ``pen_offset``
+    (m), ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings), ``tablet`` (overrides
+    of :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread count.
+    """
+
+    arm: str = "right"
+    seed: int = 0
+    babbling: BabblingConfig = field(default_factory=BabblingConfig)
+    n_fast: int = 20
+    n_slow: int = 8
+    tau_io: float = 2.0
+    tau_fast: float = 5.0
+    tau_slow: float = 70.0
+    train_updates: int = 4000
+    optimizer: OptimizerSettings = field(default_factory=OptimizerSettings)
+    train_closed_loop: float = 1.0
+    recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
+    retrain: RetrainSettings = field(default_factory=RetrainSettings)
+    rounds: int = 3
+    shape_scale: float = 0.8
+    demo_steps: int = 100
+    demo_speed: str = "uniform"
+    demo_noise: float = 0.0
+    demo_start: str = "top"
+    joint_scaling: str = "limits"
+    pen_offset: tuple[float, float] = (0.0, 0.0)
+    motor: dict[str, float] = field(default_factory=dict)
+    tablet: dict[str, float] = field(default_factory=dict)
+    n_threads: int = 1
+
+    @classmethod
+    def quick(cls, **overrides: Any) -> DrawingConfig:
+        """A small, fast configuration for tests and smoke runs (seconds, not minutes)."""
+        base = cls(
+            babbling=BabblingConfig(n_sequences=16, n_steps=100),
+            train_updates=150,
+            recognition=RecognitionSettings(n_iterations=60),
+            retrain=RetrainSettings(n_updates=40),
+            rounds=2,
+        )
+        return replace(base, **overrides)
+
+    def validate(self) -> None:
+        """Raises :class:`~devdraw.ConfigError` for settings no run can use."""
+        if self.arm not in ARMS:
+            raise ConfigError(f"arm must be 'right' or 'left', got {self.arm!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if int(self.rounds) < 1:
+            raise ConfigError(f"rounds must be ≥ 1, got {self.rounds}")
+        if int(self.train_updates) < 0:
+            raise ConfigError(f"train_updates must be ≥ 0, got {self.train_updates}")
+        if self.joint_scaling not in ("limits", "babbling"):
+            raise ConfigError(f"joint_scaling must be 'limits' or 'babbling', got {self.joint_scaling!r}")
+        if not (math.isfinite(self.shape_scale) and 0.0 < self.shape_scale <= 1.0):
+            raise ConfigError(f"shape_scale must lie in (0, 1], got {self.shape_scale}")
+        self.babbling.validate()
+        self.recognition.validate()
+        self.retrain.validate()
+
+    # --- the body this configuration describes ---------------------------------------------------
+
+    def nao_arm(self) -> NaoArm:
+        """The drawing arm, with the pen at ``pen_offset``."""
+        return NaoArm(self.arm, pen_offset=self.pen_offset)
+
+    def motor_model(self) -> MotorModel:
+        """The motor model: defaults with ``motor``'s overrides."""
+        return MotorModel.from_dict(self.motor) if self.motor else MotorModel()
+
+    def pen_tablet(self) -> PenTablet:
+        """The pen tablet: the default one with ``tablet``'s overrides."""
+        return PenTablet.from_dict(self.tablet) if self.tablet else PenTablet.default()
+
+    # --- plain data ------------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """The settings as plain data (nested dicts and lists; JSON-ready)."""
+        d = asdict(self)
+        d["pen_offset"] = list(self.pen_offset)
+        d["optimizer"] = self.optimizer.to_dict()
+        d["recognition"] = self.recognition.to_dict()
+        d["retrain"] = self.retrain.to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> DrawingConfig:
+        """The configuration :meth:`to_dict` wrote; missing keys take the defaults, unknown ones
+        raise :class:`~devdraw.ConfigError`."""
+        kw = dict(d)
+        unknown = set(kw) - {f.name for f in fields(cls)}
+        if unknown:
+            raise ConfigError(f"unknown DrawingConfig settings: {sorted(unknown)}")
+        if "babbling" in kw:
+            kw["babbling"] = BabblingConfig(**kw["babbling"])
+        if "optimizer" in kw:
+            kw["optimizer"] = OptimizerSettings.from_dict(dict(kw["optimizer"]))
+        if "recognition" in kw:
+            kw["recognition"] = RecognitionSettings.from_dict(kw["recognition"])
+        if "retrain" in kw:
+            kw["retrain"] = RetrainSettings.from_dict(kw["retrain"])
+        if "pen_offset" in kw:
+            kw["pen_offset"] = tuple(kw["pen_offset"])
+        return cls(**kw)

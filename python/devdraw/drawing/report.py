@@ -1,0 +1,243 @@
+"""Paper 1's reports over many runs: Table II (:func:`table2`, :func:`format_table2`), the run
+folder (:func:`write_run_folder`: results.json, table2.json, table2.csv, rounds.csv, summary.md
+and the PNG figures of :mod:`devdraw.drawing.figures`).
+
+Everything here reads :class:`~devdraw.drawing.results.RunResult` and writes through
+:mod:`devdraw.io`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from devdraw.drawing import figures as F
+from devdraw.drawing.config import ARMS
+from devdraw.drawing.results import RunResult, Score
+from devdraw.drawing.shapes import SHAPES
+from devdraw.io import write_csv, write_json, write_text
+
+__all__ = [
+    "PAPER_TABLE2",
+    "TABLE2_SHAPES",
+    "RUN_FORMAT",
+    "Table2Cell",
+    "by_arm",
+    "table2",
+    "table2_dict",
+    "format_table2",
+    "summary_markdown",
+    "write_run_folder",
+    "write_figures",
+]
+
+PAPER_TABLE2: dict[str, dict[str, float]] = {
+    "left": {"clockwise": 0.617, "anticlockwise": 0.703},
+    "right": {"clockwise": 0.663, "anticlockwise": 0.103},
+}
+"""Table II of paper 1: roundness of the drawn circles, per arm and direction."""
+
+TABLE2_SHAPES: tuple[tuple[str, str], ...] = (("clockwise", "circle_R"), ("anticlockwise", "circle_L"))
+"""Table II's columns: (direction, the shape whose roundness it reports)."""
+
+RUN_FORMAT = "devdraw.drawing.run/1"
+"""The ``format`` entry of a run folder's results.json."""
+
+ROUND_COLUMNS: tuple[str, ...] = ("recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm",
+                                  "roundness", "corner_sharpness", "proximity", "start_jump_deg", "start_alignment")
+"""The measures of :class:`~devdraw.drawing.results.Score` that rounds.csv holds, in its order."""
+
+
+@dataclass(frozen=True)
+class Table2Cell:
+    """One cell of Table II: the ``values`` over runs (one per seed), their ``mean``, ``sd``
+    (ddof = 1 when more than one is finite, else 0) and count ``n``, beside the ``paper``'s value."""
+
+    mean: float
+    sd: float
+    n: int
+    values: list[float]
+    paper: float
+
+    @classmethod
+    def of(cls, values: Sequence[float], paper: float) -> Table2Cell:
+        vals = np.array(values, dtype=np.float64)
+        sd = float(np.nanstd(vals, ddof=1)) if np.sum(np.isfinite(vals)) > 1 else 0.0
+        return cls(mean=float(np.nanmean(vals)), sd=sd, n=int(len(vals)), values=[float(v) for v in vals], paper=paper)
+
+
+Table2 = dict[str, dict[str, Table2Cell]]
+"""Table II: arm -> direction ("clockwise", "anticlockwise") -> cell."""
+
+
+def by_arm(results: Sequence[RunResult]) -> Iterator[tuple[str, list[RunResult]]]:
+    """(arm, its runs) for every arm that has runs, in :data:`ARMS` order."""
+    for arm in ARMS:
+        runs = [r for r in results if r.arm == arm]
+        if runs:
+            yield arm, runs
+
+
+def table2(results: Sequence[RunResult], *, round_index: int = -1) -> Table2:
+    """Table II: roundness of the clockwise (circle_R) and anticlockwise (circle_L) circles per
+    arm over the runs, at round ``round_index``."""
+    return {
+        arm: {d: Table2Cell.of([r.rounds[round_index].scores[s].roundness for r in runs], PAPER_TABLE2[arm][d]) for d, s in TABLE2_SHAPES}
+        for arm, runs in by_arm(results)
+    }
+
+
+def table2_dict(table: Table2) -> dict[str, dict[str, dict[str, Any]]]:
+    """Table II as plain data (what table2.json and results.json hold)."""
+    return {arm: {d: asdict(c) for d, c in row.items()} for arm, row in table.items()}
+
+
+def format_table2(table: Table2, *, title: str = "Table II — roundness of drawn circles") -> str:
+    """Table II as text: measured mean ± sd beside the paper's value."""
+    lines = [title, f"{'':10s} {'clockwise':>26s} {'anticlockwise':>26s}"]
+    for arm, row in table.items():
+        cells = [f"{c.mean:.3f} ± {c.sd:.3f} (paper {c.paper:.3f})" for c in (row["clockwise"], row["anticlockwise"])]
+        lines.append(f"{arm + ' arm':10s} {cells[0]:>26s} {cells[1]:>26s}")
+    return "\n".join(lines)
+
+
+def _table2_rows(t2: Table2, t2_first: Table2) -> list[dict[str, Any]]:
+    rows = []
+    for label, tab in (("final", t2), ("0", t2_first)):
+        for arm, row in tab.items():
+            for d, c in row.items():
+                rows.append({"arm": arm, "direction": d, "round": label, "mean": f"{c.mean:.4f}", "sd": f"{c.sd:.4f}", "n": c.n,
+                             "paper": str(c.paper), "values": " ".join(f"{v:.4f}" for v in c.values)})
+    return rows
+
+
+def _rounds_rows(results: Sequence[RunResult]) -> list[dict[str, Any]]:
+    rows = []
+    for r in results:
+        for k, rec in enumerate(r.rounds):
+            for name, s in rec.scores.items():
+                measures = asdict(s)
+                rows.append({"arm": r.arm, "seed": r.seed, "round": k, "shape": name, **{c: float(measures[c]) for c in ROUND_COLUMNS},
+                             "selected": int(name in rec.selected)})
+    return rows
+
+
+def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], *, extra: dict[str, Any] | None = None,
+                     figures: bool = True) -> dict[str, Any]:
+    """Writes results.json, table2.json, table2.csv, rounds.csv, summary.md and (with
+    ``figures``) the PNG figures into ``out``; returns results.json's content. ``extra`` (wall
+    time, seeds, …) is added to results.json and named in summary.md."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t2, t2_first = table2(results), table2(results, round_index=0)
+    summary = {
+        "format": RUN_FORMAT,
+        "table2": table2_dict(t2),
+        "table2_round0": table2_dict(t2_first),
+        "runs": [r.summary() for r in results],
+        **(extra or {}),
+    }
+    write_json(out / "results.json", summary)
+    write_json(out / "table2.json", {"final_round": table2_dict(t2), "round0": table2_dict(t2_first)})
+    write_csv(out / "table2.csv", _table2_rows(t2, t2_first), columns=["arm", "direction", "round", "mean", "sd", "n", "paper", "values"])
+    write_csv(out / "rounds.csv", _rounds_rows(results), columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "selected"])
+    write_text(out / "summary.md", summary_markdown(results, extra=extra))
+    if figures:
+        write_figures(results, out)
+    return summary
+
+
+def _mean_sd(vals: Sequence[float | None], fmt: str = ".3f") -> str:
+    """``mean ± sd`` (ddof = 1) of the finite values, or "–" if there is none."""
+    a = np.array([np.nan if v is None else float(v) for v in vals])
+    if not np.isfinite(a).any():
+        return "–"
+    sd = float(np.nanstd(a, ddof=1)) if np.isfinite(a).sum() > 1 else 0.0
+    return f"{np.nanmean(a):{fmt}} ± {sd:{fmt}}"
+
+
+def _shape_row(arm: str, shape: str, runs: list[RunResult]) -> str:
+    def col(key: str, k: int) -> str:
+        fmt = ".0f" if key.startswith("error") else ".1f" if key.endswith("deg") else ".2f"
+        return _mean_sd([float(getattr(r.rounds[k].scores[shape], key)) for r in runs], fmt)
+
+    cells = [col("roundness", 0), col("roundness", -1), col("error_demonstration_mm2", 0), col("error_demonstration_mm2", -1),
+             col("corner_sharpness", 0), col("corner_sharpness", -1), col("start_alignment", 0), col("start_jump_deg", 0)]
+    return f"| {arm} | {shape} | " + " | ".join(cells) + " |"
+
+
+def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | None = None) -> str:
+    """A short human-readable account of a run folder: Table II, the per-shape outcome from the
+    first to the last round, how each drawing set off, and babbling statistics (measured values
+    only, mean ± sd over seeds)."""
+    lines = ["# devdraw drawing — results", ""]
+    if extra:
+        lines.append(f"{len(results)} runs, seeds {extra.get('seeds')}, wall time {extra.get('wall_time_s', float('nan')):.1f} s.")
+        lines.append("")
+    lines += ["## Table II: roundness of the drawn circles (final round)", "",
+              "| arm | clockwise (devdraw) | paper | anticlockwise (devdraw) | paper |", "|---|---|---|---|---|"]
+    for arm, row in table2(results).items():
+        cw, acw = row["clockwise"], row["anticlockwise"]
+        lines.append(f"| {arm} | {cw.mean:.3f} ± {cw.sd:.3f} | {cw.paper:.3f} | {acw.mean:.3f} ± {acw.sd:.3f} | {acw.paper:.3f} |")
+    lines += ["", "## Per shape, round 0 → final round", "",
+              "start alignment: cosine between how the drawing and the shown shape set off (first 5 frames); "
+              "start jump: first joint command's distance from the start pose.", "",
+              "| arm | shape | roundness r0 | roundness final | error to shown r0 (mm²) | final | corner sharpness r0 | final | start alignment r0 | start jump r0 (°) |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for arm, runs in by_arm(results):
+        lines += [_shape_row(arm, shape, runs) for shape in SHAPES]
+    lines += ["", "## Babbling and Cs space", "", "| arm | pen on the tablet | anticlockwise share of babbling's turning | "
+              "CW/CCW separation of Cs0 | rank of the circle pair's Cs0 distance (1–15) |", "|---|---|---|---|---|"]
+    for arm, runs in by_arm(results):
+        sep = _mean_sd([None if r.analysis is None else r.analysis.direction_separation for r in runs])
+        rank = _mean_sd([None if r.analysis is None else r.analysis.circle_pair_rank for r in runs])
+        lines.append(f"| {arm} | {_mean_sd([r.babbling_stats.proximity_fraction for r in runs])} | "
+                     f"{_mean_sd([r.babbling_stats.anticlockwise_turning_fraction for r in runs])} | {sep} | {rank} |")
+    return "\n".join(lines) + "\n"
+
+
+def _score_text(s: Score) -> str:
+    """A drawing's measures under it in Fig. 5: roundness, corner sharpness, error to the shown path."""
+    parts = [f"R {s.roundness:.2f}" if math.isfinite(s.roundness) else "R –"]
+    if math.isfinite(s.corner_sharpness):
+        parts.append(f"C {s.corner_sharpness:.2f}")
+    if math.isfinite(s.error_demonstration_mm2):
+        parts.append(f"e {s.error_demonstration_mm2:.0f}mm²")
+    return " ".join(parts)
+
+
+def write_figures(results: Sequence[RunResult], out: Path) -> list[Path]:
+    """Figs. 4, 5, 7, 8 (first seed of each arm), errors over rounds, and Table II as bars."""
+    paths = []
+    tablet = results[0].config.pen_tablet()
+    box = (*tablet.x_range, *tablet.y_range)
+    for arm, runs in by_arm(results):
+        r0 = runs[0]
+        reg = (np.asarray(r0.region.center), float(r0.region.radius))
+        paths.append(F.save(F.babbling_figure(r0.babbling_reading, tablet_box=box, region=reg,
+                                              title=f"Body babbling, {arm} arm, seed {r0.seed} (Fig. 4)"), out / f"fig4_babbling_{arm}.png"))
+        demos = {n: v.demonstration for n, v in r0.rounds[0].arrays.items()}
+        drawn = [{n: v.reading for n, v in rd.arrays.items()} for rd in r0.rounds]
+        pred = [{n: v.predicted_pen for n, v in rd.arrays.items()} for rd in r0.rounds]
+        scores = [{n: _score_text(s) for n, s in rd.scores.items()} for rd in r0.rounds]
+        paths.append(F.save(F.imitation_figure(demos, drawn, predicted=pred, scores=scores,
+                                               title=f"Incremental imitation, {arm} arm, seed {r0.seed} (Fig. 5)"), out / f"fig5_imitation_{arm}.png"))
+        a = r0.analysis
+        if a is not None:
+            paths.append(F.save(F.cs0_pca_figure(a.shape_scores, a.names, explained=a.explained,
+                                                 title=f"Cs0 of the shapes, PCA, {arm} arm (Fig. 7)"), out / f"fig7_cs0_pca_{arm}.png"))
+            paths.append(F.save(F.cs_grid_figure(a.shape_scores, a.names, a.grid, babbling_cs0=a.babble_cs0,
+                                                 title=f"Cs space used during babbling, {arm} arm (Fig. 8)"), out / f"fig8_cs_grid_{arm}.png"))
+    errors = {arm: {n: np.array([[rd.scores[n].error_demonstration_mm2 for rd in r.rounds] for r in runs]) for n in SHAPES}
+              for arm, runs in by_arm(results)}
+    measured = {arm: {d: np.array([r.rounds[-1].scores[s].roundness for r in runs]) for d, s in TABLE2_SHAPES}
+                for arm, runs in by_arm(results)}
+    paths.append(F.save(F.errors_figure(errors, title="Error to the shown shape over rounds (mean ± sd over seeds)"), out / "errors_over_rounds.png"))
+    paths.append(F.save(F.roundness_figure(measured, PAPER_TABLE2), out / "table2_roundness.png"))
+    return paths

@@ -1,0 +1,133 @@
+"""Many runs of paper 1: every arm and seed of a configuration (:func:`run_drawing`), run in a
+pool of processes (:func:`run_many`), the trained agents saved and the run folder written.
+
+Workers are started with ``spawn`` (a forked child could inherit locks held by the parent's Rust
+thread pools); each run is independent and deterministic given its configuration, so the pool
+changes how long a run takes, never what it computes.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import replace
+from multiprocessing.context import BaseContext
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type information
+
+from devdraw.drawing.config import ARMS, DrawingConfig
+from devdraw.drawing.experiment import DrawingExperiment
+from devdraw.drawing.report import table2, table2_dict, write_run_folder
+from devdraw.drawing.results import RunResult
+from devdraw.errors import ConfigError
+
+__all__ = ["run_drawing", "run_many", "agent_file_name"]
+
+
+def agent_file_name(config: DrawingConfig) -> str:
+    """The file name of a run's saved agent: ``agent_<arm>_seed<k>.npz``."""
+    return f"agent_{config.arm}_seed{config.seed}.npz"
+
+
+def _run_one(config: DrawingConfig, agent_dir: str | None = None) -> RunResult:
+    """One run (in a worker); with ``agent_dir`` its final agent is saved there."""
+    exp = DrawingExperiment(config)
+    result = exp.run()
+    if agent_dir is not None:
+        exp.agent_.save(Path(agent_dir) / agent_file_name(config))
+    return result
+
+
+def _pool_context() -> BaseContext:
+    # Fork would copy a parent whose Rust thread pools may hold locks; spawn starts clean.
+    return mp.get_context("spawn")
+
+
+def _spawn_can_import_main() -> bool:
+    """Spawned workers re-import ``__main__`` from its file; a script read from stdin has none."""
+    import __main__
+
+    path = getattr(__main__, "__file__", None)
+    return path is None or os.path.exists(path)
+
+
+def run_many(
+    configs: Sequence[DrawingConfig],
+    *,
+    processes: int = 2,
+    progress: bool = True,
+    on_result: Callable[[RunResult], object] | None = None,
+    agent_dir: str | os.PathLike[str] | None = None,
+) -> list[RunResult]:
+    """Runs every config (in a pool of ``processes``; 1 = in this process) and returns the results
+    in the order of ``configs``. ``on_result`` is called as each run finishes; with ``agent_dir``
+    each run's trained agent is saved there as :func:`agent_file_name` (final model)."""
+    adir = None if agent_dir is None else os.fspath(agent_dir)
+    if adir is not None:
+        Path(adir).mkdir(parents=True, exist_ok=True)
+    results: list[RunResult | None] = [None] * len(configs)
+    bar = tqdm(total=len(configs), desc="drawing runs", unit="run", disable=not progress)
+
+    def finished(i: int, result: RunResult, note: str) -> None:
+        results[i] = result
+        if on_result is not None:
+            on_result(result)
+        bar.set_postfix_str(note)
+        bar.update(1)
+
+    try:
+        if processes <= 1 or len(configs) == 1 or not _spawn_can_import_main():
+            for i, c in enumerate(configs):
+                bar.set_postfix_str(f"{c.arm} arm, seed {c.seed}")
+                finished(i, _run_one(c, adir), f"{c.arm} arm, seed {c.seed} done")
+        else:
+            with ProcessPoolExecutor(max_workers=int(processes), mp_context=_pool_context()) as pool:
+                futures = {pool.submit(_run_one, c, adir): i for i, c in enumerate(configs)}
+                for fut in as_completed(futures):
+                    i = futures[fut]
+                    finished(i, fut.result(), f"{configs[i].arm} arm, seed {configs[i].seed} done")
+    finally:
+        bar.close()
+    return [r for r in results if r is not None]
+
+
+def run_drawing(
+    *,
+    arms: Sequence[str] = ARMS,
+    seeds: int | Sequence[int] = 5,
+    base: DrawingConfig | None = None,
+    out: str | os.PathLike[str] | None = None,
+    processes: int = 2,
+    progress: bool = True,
+    on_result: Callable[[RunResult], object] | None = None,
+    figures: bool = True,
+) -> tuple[list[RunResult], dict[str, Any]]:
+    """Runs ``base`` for every arm and seed; writes the run folder if ``out`` is given (with the
+    trained agents in ``out/agents/``, loadable with :meth:`DrawingAgent.load`).
+
+    Returns (results, summary: results.json's content, or Table II and the run's settings without
+    ``out``). ``seeds`` is a count (0 … N−1) or a list.
+    """
+    base = base or DrawingConfig()
+    for a in arms:
+        if a not in ARMS:
+            raise ConfigError(f"unknown arm {a!r}; choose from {ARMS} or 'both'")
+    seed_list = list(range(int(seeds))) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
+    if not seed_list:
+        raise ConfigError("need at least one seed")
+    configs = [replace(base, arm=a, seed=s) for a in arms for s in seed_list]
+    for c in configs:
+        c.validate()
+    t0 = time.perf_counter()
+    agent_dir = None if out is None else Path(out) / "agents"
+    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
+    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
+    if out is not None:
+        return results, write_run_folder(results, out, extra=extra, figures=figures)
+    return results, {"table2": table2_dict(table2(results)), "table2_round0": table2_dict(table2(results, round_index=0)), **extra}

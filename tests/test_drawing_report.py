@@ -1,0 +1,93 @@
+"""Table II, the run folder's files and the ablations' bookkeeping, from typed results."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from devdraw.drawing.ablation import ABLATIONS, apply_overrides, outcomes
+from devdraw.drawing.babbling import BabblingConfig
+from devdraw.drawing.config import DrawingConfig, RecognitionSettings, RetrainSettings
+from devdraw.drawing.experiment import DrawingExperiment
+from devdraw.drawing.report import Table2Cell, format_table2, table2, write_run_folder
+from devdraw.drawing.results import RunResult
+from devdraw.drawing.shapes import SHAPES
+from devdraw.io import jsonable
+
+
+@pytest.fixture(scope="module")
+def runs() -> list[RunResult]:
+    """Two tiny runs of the right arm (seeds 0 and 1) and one of the left."""
+    base = DrawingConfig.quick(babbling=BabblingConfig(n_sequences=8, n_steps=60), train_updates=60,
+                               recognition=RecognitionSettings(n_iterations=20), retrain=RetrainSettings(n_updates=10), demo_steps=60)
+    return [DrawingExperiment(replace(base, arm=a, seed=s)).run() for a, s in (("right", 0), ("right", 1), ("left", 0))]
+
+
+def test_table2_cells_are_mean_and_sample_sd():
+    c = Table2Cell.of([0.2, 0.4, 0.9], 0.5)
+    assert c.mean == pytest.approx(0.5) and c.n == 3
+    assert c.sd == pytest.approx(math.sqrt(((0.3**2) + (0.1**2) + (0.4**2)) / 2))
+    # A missing value (no reading) is left out of mean and sd but still counts as a run.
+    c = Table2Cell.of([0.2, float("nan"), 0.4], 0.5)
+    assert c.mean == pytest.approx(0.3) and c.sd == pytest.approx(math.sqrt(0.02)) and c.n == 3
+    assert Table2Cell.of([0.7], 0.5).sd == 0.0
+
+
+def test_table2_reads_the_circles_of_the_asked_round(runs):
+    t = table2(runs)
+    assert list(t) == ["right", "left"]
+    right = [r for r in runs if r.arm == "right"]
+    assert t["right"]["clockwise"].values == [r.rounds[-1].scores["circle_R"].roundness for r in right]
+    assert t["right"]["anticlockwise"].values == [r.rounds[-1].scores["circle_L"].roundness for r in right]
+    assert table2(runs, round_index=0)["left"]["clockwise"].values == [runs[2].rounds[0].scores["circle_R"].roundness]
+    text = format_table2(t)
+    assert f"{t['right']['clockwise'].mean:.3f} ± {t['right']['clockwise'].sd:.3f}" in text
+
+
+def test_run_folder_holds_the_results(runs, tmp_path):
+    summary = write_run_folder(runs, tmp_path, extra={"seeds": [0, 1]}, figures=False)
+    on_disk = json.loads((tmp_path / "results.json").read_text())
+    assert on_disk == jsonable(summary)
+    assert on_disk["table2"]["right"]["clockwise"]["values"] == table2(runs)["right"]["clockwise"].values
+    assert json.loads((tmp_path / "table2.json").read_text())["final_round"] == on_disk["table2"]
+    with (tmp_path / "rounds.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == sum(len(r.rounds) for r in runs) * len(SHAPES)
+    for row in rows:
+        run = next(r for r in runs if r.arm == row["arm"] and r.seed == int(row["seed"]))
+        rec = run.rounds[int(row["round"])]
+        s = rec.scores[row["shape"]]
+        assert int(row["selected"]) == (row["shape"] in rec.selected)
+        for key in ("roundness", "error_prediction_mm2", "corner_sharpness"):
+            v = getattr(s, key)
+            assert (row[key] == "") if not math.isfinite(v) else float(row[key]) == pytest.approx(v, rel=1e-5)
+    with (tmp_path / "table2.csv").open(newline="") as f:
+        t2 = list(csv.DictReader(f))
+    assert len(t2) == 2 * 2 * 2  # final and round 0 × two arms × two directions
+    assert "| right | circle_R |" in (tmp_path / "summary.md").read_text()
+
+
+def test_ablation_overrides_merge_into_nested_settings():
+    base = DrawingConfig(motor={"lag": 0.1})
+    held = apply_overrides(base, ABLATIONS["first prediction held at the start pose"])
+    assert held.recognition == replace(base.recognition, hold_start=2)
+    quiet = apply_overrides(base, ABLATIONS["noiseless motor"])
+    assert quiet.motor["lag"] == 0.1 and quiet.motor["noise_sd"] == 0.0
+    assert apply_overrides(base, {"optimizer": {"lr": 0.02}}).optimizer.lr == 0.02
+    assert apply_overrides(base, ABLATIONS["baseline"]) == base
+    for overrides in ABLATIONS.values():
+        apply_overrides(DrawingConfig(), overrides).validate()
+
+
+def test_outcomes_average_the_runs_of_each_arm(runs):
+    out = outcomes(runs)
+    right = [r for r in runs if r.arm == "right"]
+    assert out["right"]["circle_R roundness final"] == pytest.approx(np.mean([r.rounds[-1].scores["circle_R"].roundness for r in right]))
+    change = [r.rounds[-1].scores["square_L"].error_demonstration_mm2 - r.rounds[0].scores["square_L"].error_demonstration_mm2 for r in right]
+    assert out["right"]["square_L error change mm2"] == pytest.approx(np.mean(change))
+    assert out["left"]["babbling proximity"] == runs[2].babbling_stats.proximity_fraction
