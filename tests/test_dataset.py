@@ -16,8 +16,7 @@ from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.dataset import FORMAT_NAME, default_workers
 
 TINY = CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
-SMALL = dict(config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False,
-             workers=1)
+SMALL = dict(config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False)
 
 
 @pytest.fixture(scope="module")

@@ -147,6 +147,31 @@ def check_out_dir(out_dir: str | os.PathLike[str], *, overwrite: bool) -> Path:
     return out
 
 
+def _combinations(
+    objects: Sequence[str], actions: Sequence[str], positions: Sequence[float]
+) -> tuple[list[str], list[str], list[float]]:
+    """The canonical objects, actions and positions (degrees), each a non-empty list without repeats."""
+    objs = [tasks.parse_object(o) for o in objects]
+    acts = [tasks.parse_action(a) for a in actions]
+    pos = [tasks.parse_position(p) for p in positions]
+    for name, values in (("objects", objs), ("actions", acts), ("positions", pos)):
+        if not values or len(set(values)) != len(values):
+            raise ConfigError(f"{name} must be a non-empty list without repeats, got {values}")
+    return objs, acts, pos
+
+
+def _world_description(cfg: CycleConfig) -> dict[str, Any]:
+    """What a reader of the arrays needs to know of the world: the cycle settings, the joints and
+    their limits (radians), the phases."""
+    return {
+        "config": cfg.to_dict(),
+        "joint_names": list(robot.JOINT_NAMES),
+        "joint_limits": robot.joint_limits().tolist(),
+        "phases": list(PHASES),
+        "phase_steps": list(cfg.phase_steps),
+    }
+
+
 def _array_specs(n: int, t: int) -> dict[str, tuple[tuple[int, ...], str]]:
     """Each array's (shape, dtype) for ``n`` instances of ``t`` steps."""
     w, h = nao.CAMERA_RESOLUTION
@@ -193,7 +218,7 @@ def build_dataset(
     actions: Sequence[str] = ACTIONS,
     config: CycleConfig | None = None,
     quick: bool = False,
-    workers: int | None = None,
+    workers: int = 1,
     overwrite: bool = False,
     progress: bool = True,
 ) -> ViewpointDataset:
@@ -201,8 +226,10 @@ def build_dataset(
 
     ``positions`` in degrees; ``config`` the cycle settings (default: the paper's 440 steps);
     ``quick`` uses :meth:`CycleConfig.quick` (110 steps) for tests; ``workers`` processes
-    simulate in parallel (default :func:`default_workers`; the result does not depend on it:
-    every recording has its own seed, :func:`~devdraw.viewpoint.world.physics.cycle_seed`);
+    simulate in parallel (1: in this process; more are spawned, so a script that asks for them
+    needs the ``if __name__ == "__main__":`` guard; ``devdraw dataset`` takes
+    :func:`default_workers`). The result does not depend on ``workers``: every recording has its
+    own seed, :func:`~devdraw.viewpoint.world.physics.cycle_seed`;
     an existing dataset at ``out_dir`` is replaced only with ``overwrite``. Everything is checked
     before any simulation. Shows a tqdm bar when ``progress``. Returns the loaded dataset.
     """
@@ -211,14 +238,9 @@ def build_dataset(
     cfg = CycleConfig.quick() if quick else (config if config is not None else CycleConfig())
     if int(recordings) < 1:
         raise ConfigError(f"recordings must be >= 1, got {recordings}")
-    if workers is not None and int(workers) < 1:
+    if int(workers) < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
-    objs = [tasks.parse_object(o) for o in objects]
-    acts = [tasks.parse_action(a) for a in actions]
-    pos = [tasks.parse_position(p) for p in positions]
-    for name, values in (("objects", objs), ("actions", acts), ("positions", pos)):
-        if not values or len(set(values)) != len(values):
-            raise ConfigError(f"{name} must be a non-empty list without repeats, got {values}")
+    objs, acts, pos = _combinations(objects, actions, positions)
     out = check_out_dir(out_dir, overwrite=overwrite)
 
     labels = _instances(objs, acts, pos, int(recordings))
@@ -232,7 +254,7 @@ def build_dataset(
             del arr
         jobs = [_Job(str(tmp), i, lab, int(seed), cfg.to_dict()) for i, lab in enumerate(labels)]
         started = time.perf_counter()
-        _simulate(jobs, int(workers) if workers is not None else default_workers(len(jobs)), progress)
+        _simulate(jobs, int(workers), progress)
         manifest = {
             "format": FORMAT_NAME,
             "version": FORMAT_VERSION,
@@ -242,11 +264,7 @@ def build_dataset(
             "objects": objs,
             "actions": acts,
             "positions": pos,
-            "config": cfg.to_dict(),
-            "joint_names": list(robot.JOINT_NAMES),
-            "joint_limits": robot.joint_limits().tolist(),
-            "phases": list(PHASES),
-            "phase_steps": list(cfg.phase_steps),
+            **_world_description(cfg),
             "instances": labels,
             "arrays": {k: {"file": f"{k}.npy", "dtype": d, "shape": list(s)} for k, (s, d) in shapes.items()},
             "build_seconds": round(time.perf_counter() - started, 3),

@@ -274,6 +274,65 @@ def _weld(space: pymunk.Space, grip: pymunk.Body, body: pymunk.Body) -> list[pym
     return weld
 
 
+class _Contacts:
+    """One phase's space and what changes in it while it runs: the hands' kinematic targets and
+    the grip (the hands' mean) follow their paths, a hand off the plane stops touching, and a weld
+    holds the toy while the hands grip it."""
+
+    def __init__(
+        self, plane: Plane, silhouette: Silhouette, mass: float, start: tuple[float, float, float], hands: list[HandTrack], substeps: int
+    ) -> None:
+        self.space = _space(plane)
+        self.body, self.toy = _add_toy(self.space, silhouette, mass, start)
+        uvw = [plane.to_plane(h.positions) for h in hands]  # hand paths in plane coordinates
+        self.targets = [_substep_targets(c, substeps) for c in uvw]
+        self.hands = [_add_hand(self.space, h.radius, c[0]) for h, c in zip(hands, uvw, strict=True)]
+        self.grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        mean0 = np.mean([c[0, :2] for c in uvw], axis=0)
+        self.grip.position = (float(mean0[0]), float(mean0[1]))
+        self.space.add(self.grip)
+        self.grip_targets = np.mean(self.targets, axis=0)
+        self.filters: list[pymunk.ShapeFilter | None] = [None] * len(hands)
+        self.weld: list[pymunk.Constraint] = []
+
+    def pose(self) -> tuple[float, float, float]:
+        """The toy's (u, v, tilt), metres and radians."""
+        return (self.body.position.x, self.body.position.y, self.body.angle)
+
+    def drive(self, j: int, inv_dt: float) -> None:
+        """Aim the hands' targets and the grip at where they are at the end of physics step ``j``
+        (``inv_dt`` = 1 / its length, 1/s)."""
+        for i, hand in enumerate(self.hands):
+            tx, ty, tw = self.targets[i][j]
+            p = hand.target.position
+            hand.target.velocity = ((tx - p.x) * inv_dt, (ty - p.y) * inv_dt)
+            want = _HELD if self.weld else (_FREE if abs(tw) < _W_TOLERANCE else _NO_TOUCH)
+            if self.filters[i] is not want:
+                hand.shape.filter = want
+                self.filters[i] = want
+        g = self.grip.position
+        self.grip.velocity = ((self.grip_targets[j, 0] - g.x) * inv_dt, (self.grip_targets[j, 1] - g.y) * inv_dt)
+
+    def grasp_if_touching(self, j: int) -> None:
+        """Weld the toy to the grip if every hand is in the plane and on the toy's outline."""
+        touching = all(
+            abs(self.targets[i][j][2]) < _W_TOLERANCE
+            and self.toy.point_query(hand.body.position).distance <= hand.shape.radius + _GRASP_TOLERANCE
+            for i, hand in enumerate(self.hands)
+        )
+        if touching:
+            self.weld = _weld(self.space, self.grip, self.body)
+            self.toy.filter = _HELD
+            for i, hand in enumerate(self.hands):
+                hand.shape.filter = _HELD
+                self.filters[i] = _HELD
+
+    def release(self) -> None:
+        self.space.remove(*self.weld)
+        self.weld = []
+        self.toy.filter = _FREE
+
+
 def simulate_phase(
     *,
     silhouette: Silhouette,
@@ -298,21 +357,9 @@ def simulate_phase(
     if substeps % samples_per_step:
         raise ConfigError("substeps must be a multiple of samples_per_step")
     dt = step_seconds / substeps
-    space = _space(plane)
-    body, toy = _add_toy(space, silhouette, mass, start)
-    uvw = [plane.to_plane(h.positions) for h in hands]  # hand paths in plane coordinates
-    targets = [_substep_targets(c, substeps) for c in uvw]
-    actors = [_add_hand(space, h.radius, c[0]) for h, c in zip(hands, uvw, strict=True)]
-    grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-    mean0 = np.mean([c[0, :2] for c in uvw], axis=0)
-    grip.position = (float(mean0[0]), float(mean0[1]))
-    space.add(grip)
-    mean_targets = np.mean(targets, axis=0)
-
-    filters: list[pymunk.ShapeFilter | None] = [None] * len(hands)
-    weld: list[pymunk.Constraint] = []
+    contacts = _Contacts(plane, silhouette, mass, start, hands, substeps)
     poses = np.empty((n * samples_per_step + 1, 3))
-    poses[0] = (body.position.x, body.position.y, body.angle)
+    poses[0] = contacts.pose()
     grasped = np.zeros(n, dtype=bool)
     every = substeps // samples_per_step
     inv_dt = 1.0 / dt
@@ -320,39 +367,18 @@ def simulate_phase(
     for k in range(n):
         closed = all(bool(h.closed[k]) for h in hands)
         first_closed = closed and (k == 0 or not all(bool(h.closed[k - 1]) for h in hands))
-        if weld and not closed:
-            space.remove(*weld)
-            weld = []
-            toy.filter = _FREE
+        if contacts.weld and not closed:
+            contacts.release()
         for s in range(substeps):
             j = k * substeps + s
-            for i, hand in enumerate(actors):
-                tx, ty, tw = targets[i][j]
-                p = hand.target.position
-                hand.target.velocity = ((tx - p.x) * inv_dt, (ty - p.y) * inv_dt)
-                want = _HELD if weld else (_FREE if abs(tw) < _W_TOLERANCE else _NO_TOUCH)
-                if filters[i] is not want:
-                    hand.shape.filter = want
-                    filters[i] = want
-            g = grip.position
-            grip.velocity = ((mean_targets[j, 0] - g.x) * inv_dt, (mean_targets[j, 1] - g.y) * inv_dt)
-            if first_closed and not weld:
-                touching = all(
-                    abs(targets[i][j][2]) < _W_TOLERANCE
-                    and toy.point_query(hand.body.position).distance <= hand.shape.radius + _GRASP_TOLERANCE
-                    for i, hand in enumerate(actors)
-                )
-                if touching:
-                    weld = _weld(space, grip, body)
-                    toy.filter = _HELD
-                    for i, hand in enumerate(actors):
-                        hand.shape.filter = _HELD
-                        filters[i] = _HELD
-            space.step(dt)
+            contacts.drive(j, inv_dt)
+            if first_closed and not contacts.weld:
+                contacts.grasp_if_touching(j)
+            contacts.space.step(dt)
             if (s + 1) % every == 0:
-                poses[i_sample] = (body.position.x, body.position.y, body.angle)
+                poses[i_sample] = contacts.pose()
                 i_sample += 1
-        grasped[k] = bool(weld)
+        grasped[k] = bool(contacts.weld)
     if not np.all(np.isfinite(poses)) or np.any(np.abs(poses[:, :2] - poses[0, :2]) > 1.0):
         raise DivergenceError("the contact simulation diverged (the toy left the table)")
     return PhaseResult(poses=poses, grasped=grasped)
