@@ -5,6 +5,7 @@ import pytest
 
 from devdraw import ConfigError, ShapeError
 from devdraw.drawing import metrics, shapes
+from devdraw.seeds import derive_seed
 
 
 def signed_area(p: np.ndarray) -> float:
@@ -62,7 +63,13 @@ def test_noise_is_seeded_smooth_and_of_the_asked_size():
     assert np.corrcoef(dev[:-1, 0], dev[1:, 0])[0, 1] > 0.8
     all6 = shapes.demonstrations(center=(0, 0), radius=0.03, noise=0.001, seed=4)
     assert list(all6) == list(shapes.SHAPES)
-    np.testing.assert_array_equal(all6["circle_R"], shapes.demonstration("circle_R", center=(0, 0), radius=0.03, noise=0.001, seed=4))
+    # Each shape's noise is its own named stream of the seed: the same whatever the other shapes.
+    np.testing.assert_array_equal(all6["circle_R"], shapes.demonstration("circle_R", center=(0, 0), radius=0.03, noise=0.001,
+                                                                          seed=derive_seed(4, "demonstration", "circle_R")))
+    two = shapes.demonstrations(["square_L", "Circle(R)"], center=(0, 0), radius=0.03, noise=0.001, seed=4)
+    assert list(two) == ["square_L", "circle_R"]
+    np.testing.assert_array_equal(two["circle_R"], all6["circle_R"])
+    assert not np.allclose(all6["circle_R"] - clean, all6["circle_L"] - shapes.demonstration("circle_L", center=(0, 0), radius=0.03))
 
 
 def test_names_and_bad_input():

@@ -31,6 +31,7 @@ import numpy as np
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.normalize import Normalizer
 from devdraw.errors import ConfigError
+from devdraw.seeds import derive_seed
 
 __all__ = ["BabblingConfig", "Babbling", "babble", "command_chain", "joint_box"]
 
@@ -47,6 +48,7 @@ class BabblingConfig:
     margin: float = 0.0
 
     def validate(self) -> None:
+        """Raises :class:`~devdraw.ConfigError` for settings babbling cannot use."""
         if int(self.n_sequences) < 1 or int(self.n_steps) < 2:
             raise ConfigError(f"need n_sequences ≥ 1 and n_steps ≥ 2, got {self.n_sequences}, {self.n_steps}")
         if not (np.isfinite(self.speed) and self.speed > 0):
@@ -59,6 +61,7 @@ class BabblingConfig:
             raise ConfigError(f"babbling margin must lie in [0, 0.5), got {self.margin}")
 
     def to_dict(self) -> dict[str, object]:
+        """The settings as a plain dict."""
         return asdict(self)
 
 
@@ -81,6 +84,7 @@ class Babbling:
 
     @property
     def n_frames(self) -> int:
+        """N, the number of frames of the chain."""
         return len(self.joints)
 
     def _cut(self, a: np.ndarray) -> np.ndarray:
@@ -198,11 +202,12 @@ def babble(
     seed: int = 0,
 ) -> Babbling:
     """Body babbling with ``arm``: commands, execution (``motor``, default :class:`MotorModel()`,
-    at its ``fps``), readings on ``tablet`` (default :meth:`PenTablet.default`)."""
+    at its ``fps``), readings on ``tablet`` (default :meth:`PenTablet.default`). ``seed`` seeds
+    the random targets; the motor noise comes from the stream ``derive_seed(seed, "motor")``."""
     config = config or BabblingConfig()
     fps = float(motor.fps) if motor is not None else 30.0
     commands, targets = command_chain(arm, config, fps=fps, tablet=tablet, seed=seed)
-    ex = arm.execute(commands, motor=motor, tablet=tablet, seed=seed + 1)
+    ex = arm.execute(commands, motor=motor, tablet=tablet, seed=derive_seed(seed, "motor"))
     reading = np.asarray(ex.reading, dtype=np.float64)
     return Babbling(
         config=config,

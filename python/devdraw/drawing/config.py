@@ -66,6 +66,7 @@ class RecognitionSettings:
     hold_start: int = 1
 
     def validate(self) -> None:
+        """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
         if int(self.n_iterations) < 1:
             raise ConfigError(f"recognition needs n_iterations ≥ 1, got {self.n_iterations}")
         if not self.optimizer.initial_state_lr > 0:
@@ -80,10 +81,12 @@ class RecognitionSettings:
             raise ConfigError(f"hold_start must be ≥ 1, got {self.hold_start}")
 
     def to_dict(self) -> dict[str, Any]:
+        """The settings as plain data (the optimiser as a dict)."""
         return {**asdict(self), "optimizer": self.optimizer.to_dict()}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> RecognitionSettings:
+        """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`."""
         return cls(**_settings_from_dict(cls, d, "recognition"))
 
 
@@ -102,16 +105,19 @@ class RetrainSettings:
     accumulate: bool = True
 
     def validate(self) -> None:
+        """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
         if int(self.n_updates) < 0:
             raise ConfigError(f"retraining needs n_updates ≥ 0, got {self.n_updates}")
         if not 0.0 <= self.low <= self.high <= 1.0:
             raise ConfigError(f"need 0 ≤ low ≤ high ≤ 1 for the kept rank fractions, got {self.low}, {self.high}")
 
     def to_dict(self) -> dict[str, Any]:
+        """The settings as plain data (the optimiser as a dict)."""
         return {**asdict(self), "optimizer": self.optimizer.to_dict()}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> RetrainSettings:
+        """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`."""
         return cls(**_settings_from_dict(cls, d, "retrain"))
 
 

@@ -10,6 +10,17 @@ and the measurements, as the phases of :class:`DrawingExperiment`::
 
 (``exp.run()`` does all of it, and the association check.) Many runs and the run folder:
 :mod:`devdraw.drawing.runs`; Table II and the reports: :mod:`devdraw.drawing.report`.
+
+Seeds: every random stream of a run comes from its ``seed`` s and a name
+(:func:`devdraw.seeds.derive_seed`), so no stream of one run is another's or another run's:
+
+- babbling: its targets from s, its motor noise from ``derive_seed(s, "motor")``;
+- the self-model's initial weights: s (the MTRNN's own generator);
+- the association check: fresh babbling from ``derive_seed(s, "association", "babbling")``, the
+  untrained control network from ``derive_seed(s, "association", "untrained network")``;
+- the demonstrations' noise: ``derive_seed(s, "demonstration", <shape>)``;
+- imitation: i = ``derive_seed(s, "imitation")``; round r draws with ``derive_seed(i, "round", r)``,
+  whose ``derive_seed(·, "execution", k)`` seeds the motor noise of the k-th shape's execution.
 """
 
 from __future__ import annotations
@@ -29,6 +40,7 @@ from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.results import AssociationCheck, CsAnalysis, RoundRecord, RunResult
 from devdraw.drawing.shapes import SHAPES, Region, demonstrations, fit_to_arm
 from devdraw.mtrnn import MTRNN, MTRNNConfig
+from devdraw.seeds import derive_seed
 
 __all__ = ["DrawingExperiment"]
 
@@ -111,10 +123,10 @@ class DrawingExperiment:
         Compared with the same recognition through an untrained network (sets ``association_``)."""
         c = self.config
         fresh_cfg = replace(c.babbling, n_sequences=max(1, int(n_sequences)))
-        fresh = babble(self.arm_, fresh_cfg, motor=self.motor_, tablet=self.tablet_, seed=c.seed + 7919)
+        fresh = babble(self.arm_, fresh_cfg, motor=self.motor_, tablet=self.tablet_, seed=derive_seed(c.seed, "association", "babbling"))
         norm = self.agent_.normalizer
         x, mask, joints = analysis.association_data(fresh, norm)
-        untrained = self.new_network(1, seed=c.seed + 1)
+        untrained = self.new_network(1, seed=derive_seed(c.seed, "association", "untrained network"))
         self.association_ = AssociationCheck(
             n_sequences=len(x),
             trained=analysis.association_errors(self.agent_.net, x, mask, joints, norm, c.recognition),
@@ -144,7 +156,7 @@ class DrawingExperiment:
         t0 = time.perf_counter()
         self.demos_ = self.demonstrations()
         self.rounds_ = incremental_imitation(self.agent_, self.demos_, self.x_, self.mask_, rounds=int(self.config.rounds),
-                                             retrain=self.config.retrain, seed=self.config.seed * 7 + 11, on_round=on_round)
+                                             retrain=self.config.retrain, seed=derive_seed(self.config.seed, "imitation"), on_round=on_round)
         self._time("imitate", t0)
         return self.rounds_
 

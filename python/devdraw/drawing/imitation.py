@@ -55,6 +55,7 @@ from devdraw.drawing.shapes import canonical_name, shape_spec
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError, UnreachableError
 from devdraw.io import load_versioned_npz, save_versioned_npz
 from devdraw.mtrnn import MTRNN, MTRNNOutput
+from devdraw.seeds import derive_seed
 
 __all__ = [
     "RecognitionSettings",
@@ -288,7 +289,8 @@ class DrawingAgent:
         """Steps 2–5 for several trajectories of the same length at once (recognition batched).
 
         ``trajectories`` maps shape names to (T, 2) paths, or is a sequence / (B, T, 2) array of
-        user paths (names None). Trajectory i is executed with seed ``seed + i``.
+        user paths (names None). Trajectory i is executed with the motor seed
+        ``derive_seed(seed, "execution", i)``.
         """
         names: list[str | None]
         if isinstance(trajectories, Mapping):
@@ -306,7 +308,7 @@ class DrawingAgent:
         for i, name in enumerate(names):
             q0 = starts[i]
             start = commands[i, 0] if q0 is None else q0
-            ex = self.execute(commands[i], start=start, seed=seed + i)
+            ex = self.execute(commands[i], start=start, seed=derive_seed(seed, "execution", i))
             attempts.append(
                 Attempt(
                     name=name,
@@ -414,7 +416,8 @@ def incremental_imitation(
 
     ``babbling_x`` / ``babbling_mask`` (S, T, 4) are the Phase-1 data the model was trained on
     (its current per-sequence initial states are kept for them). Round r draws every
-    demonstration with motor seeds ``seed + 1000 r + i``; after every round but the last it keeps
+    demonstration with the seed ``derive_seed(seed, "round", r)`` (see :meth:`DrawingAgent.draw_all`
+    for each execution's); after every round but the last it keeps
     the medial experiences and retrains. ``on_round`` is called with each finished round.
     """
     if int(rounds) < 1:
@@ -428,7 +431,7 @@ def incremental_imitation(
     kept_m: list[np.ndarray] = []
     results: list[RoundResult] = []
     for r in range(int(rounds)):
-        attempts = agent.draw_all(demonstrations, seed=seed + 1000 * r)
+        attempts = agent.draw_all(demonstrations, seed=derive_seed(seed, "round", r))
         selected = select_medial([a.error_prediction for a in attempts], low=retrain.low, high=retrain.high)
         result = RoundResult(round=r, attempts=attempts, selected=selected)
         if r < int(rounds) - 1:

@@ -67,6 +67,7 @@ class Normalizer:
 
     @property
     def n_channels(self) -> int:
+        """n, the number of channels."""
         return int(self.low.size)
 
     def _check(self, x: npt.ArrayLike) -> np.ndarray:
@@ -93,6 +94,7 @@ class Normalizer:
         return Normalizer(self.low[sl], self.high[sl], self.target_low, self.target_high)
 
     def to_dict(self) -> dict[str, Any]:
+        """The bounds and target range as plain data."""
         return {
             "low": [float(v) for v in self.low],
             "high": [float(v) for v in self.high],
@@ -102,6 +104,7 @@ class Normalizer:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Normalizer:
+        """The normalizer :meth:`to_dict` wrote; a missing key raises :class:`~devdraw.FormatError`."""
         try:
             return cls(
                 np.asarray(d["low"], dtype=np.float64),

@@ -67,6 +67,7 @@ class Table2Cell:
 
     @classmethod
     def of(cls, values: Sequence[float], paper: float) -> Table2Cell:
+        """The cell of the per-run ``values`` (NaN: no reading) beside the ``paper``'s value."""
         vals = np.array(values, dtype=np.float64)
         sd = float(np.nanstd(vals, ddof=1)) if np.sum(np.isfinite(vals)) > 1 else 0.0
         return cls(mean=float(np.nanmean(vals)), sd=sd, n=int(len(vals)), values=[float(v) for v in vals], paper=paper)

@@ -71,6 +71,7 @@ class Score:
         )
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain data, as results.json holds it."""
         return asdict(self)
 
 
@@ -93,6 +94,7 @@ class AttemptArrays:
 
     @classmethod
     def of(cls, a: Attempt) -> AttemptArrays:
+        """The record of what the imitation loop produced."""
         return cls(
             demonstration=a.demonstration,
             reading=a.reading,
@@ -118,6 +120,7 @@ class RoundRecord:
 
     @classmethod
     def of(cls, r: RoundResult) -> RoundRecord:
+        """The record of what the imitation loop produced."""
         names = [a.name for a in r.attempts]
         if any(n is None for n in names):
             raise ConfigError("a round record needs named shapes, not user trajectories")
@@ -146,6 +149,7 @@ class BabblingStats:
     joint_box_deg: list[list[float]]
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain data, as results.json holds it."""
         return asdict(self)
 
 
@@ -168,6 +172,7 @@ class AssociationCheck:
     untrained: AssociationErrors
 
     def to_dict(self) -> dict[str, float]:
+        """Plain data, as results.json holds it."""
         out = {"n_sequences": float(self.n_sequences)}
         for label, e in (("trained", self.trained), ("untrained", self.untrained)):
             out[f"{label}_joint_mse_rad2"] = e.joint_mse_rad2
@@ -228,10 +233,12 @@ class RunResult:
 
     @property
     def arm(self) -> str:
+        """"right" or "left"."""
         return self.config.arm
 
     @property
     def seed(self) -> int:
+        """The run's root seed."""
         return int(self.config.seed)
 
     def summary(self) -> dict[str, Any]:

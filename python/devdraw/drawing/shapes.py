@@ -25,6 +25,7 @@ import numpy as np
 
 from devdraw.arm import NaoArm, PenTablet
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
+from devdraw.seeds import derive_seed
 
 __all__ = [
     "SHAPES",
@@ -60,10 +61,12 @@ class ShapeSpec:
 
     @property
     def n_corners(self) -> int:
+        """k, the number of corners (0 for the circle)."""
         return len(self.vertices)
 
     @property
     def label(self) -> str:
+        """The paper's label, e.g. "Circle(R)"."""
         return f"{self.kind.capitalize()}({self.direction})"
 
 
@@ -184,12 +187,15 @@ def demonstrations(
     seed: int = 0,
     start: str = "top",
 ) -> dict[str, np.ndarray]:
-    """:func:`demonstration` for several shapes: {canonical name: (n_steps, 2)}; shape i uses seed + i."""
+    """:func:`demonstration` for several shapes: {canonical name: (n_steps, 2)}; the noise of a
+    shape comes from the stream ``derive_seed(seed, "demonstration", <canonical name>)``, whatever
+    the other shapes."""
     return {
-        canonical_name(n): demonstration(
-            n, center=center, radius=radius, n_steps=n_steps, speed=speed, noise=noise, seed=seed + i, start=start
+        name: demonstration(
+            name, center=center, radius=radius, n_steps=n_steps, speed=speed, noise=noise,
+            seed=derive_seed(seed, "demonstration", name), start=start,
         )
-        for i, n in enumerate(names)
+        for name in map(canonical_name, names)
     }
 
 
@@ -201,10 +207,12 @@ class Region:
     radius: float
 
     def to_dict(self) -> dict[str, Any]:
+        """Centre and radius as plain data."""
         return {"center": [float(v) for v in self.center], "radius": float(self.radius)}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Region:
+        """The region :meth:`to_dict` wrote."""
         return cls(center=np.asarray(d["center"], dtype=np.float64), radius=float(d["radius"]))
 
 
