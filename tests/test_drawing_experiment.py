@@ -20,6 +20,7 @@ from devdraw.drawing.runs import run_drawing
 from devdraw.drawing.shapes import SHAPES
 from devdraw.io import jsonable
 from devdraw.optim import OptimizerSettings
+from devdraw.seeds import derive_seed
 
 
 def tiny(**kw) -> DrawingConfig:
@@ -181,3 +182,12 @@ def test_config_round_trips_through_dict():
     d = DrawingConfig()
     assert d.optimizer == d.retrain.optimizer == OptimizerSettings(method="adam", lr=0.01)
     assert d.recognition.optimizer == OptimizerSettings(method="adam", lr=0.05)
+
+
+def test_the_untrained_control_is_no_other_runs_self_model():
+    """The association check's control network once had the seed seed + 1: the next run's self-model."""
+    exp = DrawingExperiment(tiny(seed=0))
+    control = exp.new_network(1, seed=derive_seed(0, "association", "untrained network")).state_dict()
+    for s in range(4):
+        other = DrawingExperiment(tiny(seed=s)).new_network(1).state_dict()
+        assert not any(np.array_equal(control[k], other[k]) for k in control if k.startswith("w"))

@@ -401,6 +401,33 @@ class RoundResult:
     retrain_history: np.ndarray = field(default_factory=lambda: np.empty(0))
 
 
+def _retrain(
+    agent: DrawingAgent,
+    chosen: Sequence[Attempt],
+    kept: list[tuple[np.ndarray, np.ndarray]],
+    babbling_x: np.ndarray,
+    babbling_mask: np.ndarray,
+    settings: RetrainSettings,
+) -> np.ndarray:
+    """Step 6: add the ``chosen`` attempts to the ``kept`` experiences (x, mask) (emptied first
+    unless ``settings.accumulate``) and retrain the agent on babbling + ``kept``; returns the loss
+    history. The model's initial-state table is [babbling rows, kept experiences' rows] in the
+    order of ``kept``; new experiences start from the states that recognized them."""
+    sd = agent.net.state_dict()
+    n_rows = len(babbling_x) + (len(kept) if settings.accumulate else 0)
+    u0f = [np.asarray(sd["u0_fast"], dtype=np.float64)[:n_rows]]
+    u0s = [np.asarray(sd["u0_slow"], dtype=np.float64)[:n_rows]]
+    if not settings.accumulate:
+        kept.clear()
+    for a in chosen:
+        kept.append(a.experience(agent.normalizer))
+        u0f.append(a.u0_fast[None])
+        u0s.append(a.u0_slow[None])
+    x = np.concatenate([babbling_x, *[xe[None] for xe, _ in kept]])
+    m = np.concatenate([babbling_mask, *[me[None] for _, me in kept]])
+    return agent.retrain(x, m, np.concatenate(u0f), np.concatenate(u0s), settings)
+
+
 def incremental_imitation(
     agent: DrawingAgent,
     demonstrations: Mapping[str, np.ndarray],
@@ -417,41 +444,23 @@ def incremental_imitation(
     ``babbling_x`` / ``babbling_mask`` (S, T, 4) are the Phase-1 data the model was trained on
     (its current per-sequence initial states are kept for them). Round r draws every
     demonstration with the seed ``derive_seed(seed, "round", r)`` (see :meth:`DrawingAgent.draw_all`
-    for each execution's); after every round but the last it keeps
-    the medial experiences and retrains. ``on_round`` is called with each finished round.
+    for each execution's); after every round but the last it keeps the medial experiences and
+    retrains (Step 6). ``on_round`` is called with each finished round.
     """
     if int(rounds) < 1:
         raise ConfigError(f"rounds must be ≥ 1, got {rounds}")
     retrain = retrain or RetrainSettings()
-    sd = agent.net.state_dict()
-    n_babble = len(babbling_x)
-    if np.asarray(sd["u0_fast"]).shape[0] != n_babble:
-        raise ShapeError(f"the model holds {np.asarray(sd['u0_fast']).shape[0]} initial states, babbling has {n_babble} sequences")
-    kept_x: list[np.ndarray] = []
-    kept_m: list[np.ndarray] = []
+    n_states = np.asarray(agent.net.state_dict()["u0_fast"]).shape[0]
+    if n_states != len(babbling_x):
+        raise ShapeError(f"the model holds {n_states} initial states, babbling has {len(babbling_x)} sequences")
+    kept: list[tuple[np.ndarray, np.ndarray]] = []
     results: list[RoundResult] = []
     for r in range(int(rounds)):
         attempts = agent.draw_all(demonstrations, seed=derive_seed(seed, "round", r))
         selected = select_medial([a.error_prediction for a in attempts], low=retrain.low, high=retrain.high)
         result = RoundResult(round=r, attempts=attempts, selected=selected)
         if r < int(rounds) - 1:
-            # The model's initial-state table is [babbling rows, kept experiences' rows] in the
-            # order of kept_x; new experiences start from the states that recognized them.
-            sd = agent.net.state_dict()
-            n_rows = n_babble + (len(kept_x) if retrain.accumulate else 0)
-            u0f = [np.asarray(sd["u0_fast"], dtype=np.float64)[:n_rows]]
-            u0s = [np.asarray(sd["u0_slow"], dtype=np.float64)[:n_rows]]
-            if not retrain.accumulate:
-                kept_x, kept_m = [], []
-            for i in selected:
-                xe, me = attempts[i].experience(agent.normalizer)
-                kept_x.append(xe)
-                kept_m.append(me)
-                u0f.append(attempts[i].u0_fast[None])
-                u0s.append(attempts[i].u0_slow[None])
-            x = np.concatenate([babbling_x, *[e[None] for e in kept_x]])
-            m = np.concatenate([babbling_mask, *[e[None] for e in kept_m]])
-            result.retrain_history = agent.retrain(x, m, np.concatenate(u0f), np.concatenate(u0s), retrain)
+            result.retrain_history = _retrain(agent, [attempts[i] for i in selected], kept, babbling_x, babbling_mask, retrain)
         results.append(result)
         if on_round is not None:
             on_round(result)
