@@ -1,14 +1,22 @@
 """Paper 2's CAE: Table 1 layer by layer, the derived paddings, eq. 3's slow penalty by hand,
-training on tiny images (losses fall, seeded determinism, checkpoint resume), clear errors."""
+training on tiny images (losses fall, seeded determinism, k updates then n − k more = n, state
+round trips, optimiser settings), clear errors."""
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 import pytest
-import torch
 
-from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError
-from devdraw.viewpoint.learning.cae import CAE, CAEConfig, CAENetwork, slow_penalty
+torch = pytest.importorskip("torch")  # the viewpoint extra
+
+from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError  # noqa: E402
+from devdraw.optim import OptimizerSettings  # noqa: E402
+from devdraw.viewpoint.learning.cae import CAE, CAEConfig, CAENetwork, slow_penalty  # noqa: E402
+from devdraw.viewpoint.learning.settings import CAESettings  # noqa: E402
+
+ADAM_003 = OptimizerSettings(lr=0.003)
 
 TABLE1 = [
     ("conv", (120, 160, 3), (60, 80, 16)),
@@ -84,11 +92,11 @@ def _tiny_recordings(n: int = 3, t: int = 20, seed: int = 0) -> np.ndarray:
 
 def test_tiny_training_learns_and_is_deterministic(tmp_path):
     x = _tiny_recordings()
-    a = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, lr=0.003, progress=False)
+    a = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, optimizer=ADAM_003, progress=False)
     assert a.history_.shape == (60,) and a.n_updates_ == 60
     assert a.mse_history_[-10:].mean() < 0.7 * a.mse_history_[:5].mean()
     np.testing.assert_allclose(a.history_, a.mse_history_ + a.penalty_history_, rtol=1e-6)
-    b = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, lr=0.003, progress=False)
+    b = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, optimizer=ADAM_003, progress=False)
     np.testing.assert_array_equal(a.history_, b.history_)
     np.testing.assert_array_equal(a.encode(x[0]), b.encode(x[0]))
     c = CAE(CAEConfig.tiny(), seed=2).fit(x, n_updates=5, batch_size=20, window=5, progress=False)
@@ -106,7 +114,7 @@ def test_tiny_training_learns_and_is_deterministic(tmp_path):
 
 def test_checkpoint_resume_gives_the_uninterrupted_run(tmp_path):
     x = _tiny_recordings()
-    kw = dict(batch_size=10, window=5, lr=0.003, progress=False)
+    kw = dict(batch_size=10, window=5, optimizer=ADAM_003, progress=False)
     whole = CAE(CAEConfig.tiny(), seed=4).fit(x, n_updates=8, **kw)
     ckpt = tmp_path / "cae.pt"
     part = CAE(CAEConfig.tiny(), seed=4)
@@ -114,12 +122,77 @@ def test_checkpoint_resume_gives_the_uninterrupted_run(tmp_path):
     assert part.n_updates_ == 4
     resumed = CAE.load(ckpt)
     assert resumed.n_updates_ == 4
-    resumed.fit(x, n_updates=8, **kw)
+    resumed.fit(x, n_updates=4, **kw)  # n_updates means that many MORE, as in MTRNN.fit
+    assert resumed.n_updates_ == 8
     np.testing.assert_array_equal(resumed.history_, whole.history_)
     for (k, v), w in zip(resumed.network.state_dict().items(), whole.network.state_dict().values(), strict=True):
         assert torch.equal(v, w), k
-    again = CAE.load(resumed.save(tmp_path / "b.pt"))
+    resumed.save(tmp_path / "b.pt")
+    again = CAE.load(tmp_path / "b.pt")
     np.testing.assert_array_equal(again.encode(x[1]), resumed.encode(x[1]))
+    # and k updates then n - k more in one object give the n of one call
+    split = CAE(CAEConfig.tiny(), seed=4).fit(x, n_updates=3, **kw).fit(x, n_updates=5, **kw)
+    np.testing.assert_array_equal(split.history_, whole.history_)
+
+
+def test_state_dict_round_trip(tmp_path):
+    x = _tiny_recordings()
+    kw = dict(batch_size=10, window=5, optimizer=ADAM_003, progress=False)
+    a = CAE(CAEConfig.tiny(), seed=4).fit(x, n_updates=5, **kw)
+    state = a.state_dict()
+    b = CAE(CAEConfig.tiny(), seed=99)  # other weights, other sampler seed: all replaced
+    assert not np.array_equal(b.encode(x[0]), a.encode(x[0]))
+    b.load_state_dict(state)
+    assert b.n_updates_ == 5 and b.seed == 4
+    np.testing.assert_array_equal(b.encode(x[0]), a.encode(x[0]))
+    np.testing.assert_array_equal(b.history_, a.history_)
+    # the state is a copy: training on changes neither it nor the other CAE, and both continue alike
+    a.fit(x, n_updates=3, **kw)
+    b.fit(x, n_updates=3, **kw)
+    np.testing.assert_array_equal(b.history_, a.history_)
+    np.testing.assert_array_equal(b.encode(x[2]), a.encode(x[2]))
+    c = CAE(CAEConfig.tiny(), seed=0)
+    c.load_state_dict(state)
+    assert c.n_updates_ == 5
+    assert not np.array_equal(c.encode(x[0]), a.encode(x[0]))
+    # through a file object too
+    buf = io.BytesIO()
+    a.save(buf)
+    buf.seek(0)
+    np.testing.assert_array_equal(CAE.load(buf).encode(x[1]), a.encode(x[1]))
+    with pytest.raises(FormatError, match="architecture"):
+        CAE(CAEConfig.paper()).load_state_dict(state)
+    with pytest.raises(FormatError):
+        c.load_state_dict({"format": "something else"})
+
+
+def test_optimizer_settings():
+    x = _tiny_recordings()
+    kw = dict(n_updates=4, batch_size=10, window=5, progress=False)
+    # the default rate is CAESettings' 0.001, not the paper's 0.01 that kills this network's ReLUs
+    default = CAE(CAEConfig.tiny(), seed=4).fit(x, **kw)
+    assert default.state_dict()["optimizer_settings"]["lr"] == CAESettings().lr == 0.001
+    explicit = CAE(CAEConfig.tiny(), seed=4).fit(x, optimizer=CAESettings().optimizer, **kw)
+    np.testing.assert_array_equal(default.history_, explicit.history_)
+    sgd = CAE(CAEConfig.tiny(), seed=4).fit(x, optimizer=OptimizerSettings(method="sgd", lr=0.05), **kw)
+    assert sgd.history_[0] == default.history_[0]  # same weights, same first batch
+    assert not np.array_equal(sgd.history_[1:], default.history_[1:])
+
+    # clip: one plain gradient step of rate 1 moves the weights by the clipped gradient, norm <= clip
+    def step_norm(clip: float | None) -> float:
+        cae = CAE(CAEConfig.tiny(), seed=4)
+        before = torch.cat([p.detach().flatten().clone() for p in cae.network.parameters()])
+        cae.fit(x, n_updates=1, batch_size=10, window=5, optimizer=OptimizerSettings(method="sgd", lr=1.0, clip=clip),
+                progress=False)
+        after = torch.cat([p.detach().flatten() for p in cae.network.parameters()])
+        return float((after - before).norm())
+
+    assert step_norm(None) > 0.01
+    assert step_norm(1e-3) == pytest.approx(1e-3, rel=1e-3)
+    with pytest.raises(ConfigError, match="initial states"):
+        CAE(CAEConfig.tiny()).fit(x, optimizer=OptimizerSettings(lr_u0=0.1), **kw)
+    with pytest.raises(ConfigError):
+        CAE(CAEConfig.tiny()).fit(x, optimizer=OptimizerSettings(lr=0.0), **kw)
 
 
 def test_clear_errors(tmp_path):

@@ -1,25 +1,42 @@
-"""Paper 2's learning and evaluation: silhouette and probes, frames, the imitation decision and its
-execution in the world, prediction errors, and a tiny end-to-end run through the real pipeline
-(losses fall, imitation beats chance, stages resume, the command line)."""
+"""Paper 2's learning and evaluation: silhouette and probes, the internal-state measures, the typed
+results, prediction errors, the MTRNN learning far beyond its baselines, the imitation decision and
+its execution in the world, the command line, the learning layer without torch, and (slow) a tiny
+end-to-end run through the real pipeline (it learns and imitates far beyond its baselines, stages
+resume)."""
 
 from __future__ import annotations
 
 import json
+import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from devdraw import ConfigError, ShapeError
 from devdraw.analysis import linear_probe_accuracy, silhouette_samples, silhouette_score
+from devdraw.cli import build_parser
 from devdraw.cli import main as cli_main
+from devdraw.io import jsonable
+from devdraw.mtrnn import MTRNNOutput
+from devdraw.viewpoint.learning import STAGES
+from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.learning.commands import config_from_args
+from devdraw.viewpoint.learning.config import ViewpointConfig
+from devdraw.viewpoint.learning.experiment import ViewpointExperiment
+from devdraw.viewpoint.learning.report import format_table
+from devdraw.viewpoint.learning.results import Dispersion, Evaluation, Separation, StateMeasures
+from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences
+from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
+from devdraw.viewpoint.learning.training import new_mtrnn, sensorimotor_frames, train_mtrnn
 from devdraw.viewpoint.world import tasks
-from devdraw.viewpoint.learning.experiment import STAGES, ViewpointConfig, ViewpointExperiment, format_table
-from devdraw.viewpoint.learning.training import CAESettings, MTRNNSettings, new_mtrnn, sensorimotor_frames, train_mtrnn
-from devdraw.viewpoint.learning.sequences import build_sequences
 from devdraw.viewpoint.world.physics import CycleConfig
 
 TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps: the paper's motions, fast
+REPO = Path(__file__).resolve().parents[1]
 
 
 # --- analysis -------------------------------------------------------------------------------------
@@ -61,39 +78,150 @@ def test_linear_probe_separates_what_is_separable_only():
         linear_probe_accuracy(x, ["a"] * 90)
 
 
+def test_separation_neighbours_and_dispersion():
+    rng = np.random.default_rng(0)
+    y = np.repeat([120.0, 150.0, 180.0], 12)
+    x = rng.normal(scale=0.1, size=(36, 4)) + y[:, None] / 30.0  # clusters 1 apart, spread 0.1
+    s = A.separation(x, list(y), seed=0)
+    assert isinstance(s, Separation) and s.n == 36.0
+    assert s.silhouette > 0.8 and s.probe_accuracy == 1.0 and s.chance == pytest.approx(1 / 3)
+    shuffled = A.separation(x, list(rng.permutation(y)), seed=0)
+    assert shuffled.silhouette < 0.1 and shuffled.probe_accuracy < 0.7
+    assert all(math.isnan(v) for v in (A.separation(x, ["a"] * 36).silhouette, A.separation(x[:3], [1, 2, 3]).chance))
+    # centroids near 4, 5, 6: a 135° state at 4.4 lies nearest 120° (a neighbour), one at 5.9 nearest 180° (not one);
+    # a 165° state at 5.1 lies nearest 150° (a neighbour)
+    near, far, mid = np.full(4, 4.4), np.full(4, 5.9), np.full(4, 5.1)
+    assert A.heldout_neighbours(x, y, np.stack([near, mid]), [135.0, 165.0]) == 1.0
+    assert A.heldout_neighbours(x, y, np.stack([far, mid]), [135.0, 165.0]) == 0.5
+    # mean pairwise distance of a 3-4-5 triangle's corners
+    assert A.dispersion(np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])) == pytest.approx(4.0)
+    assert A.dispersion(np.zeros((1, 3))) == 0.0
+
+
+def test_context_snapshots_index_the_phases():
+    ps = (5, 3, 6, 2)
+    t = sum(ps)
+    fast = np.arange(2 * t * 3, dtype=np.float64).reshape(2, t, 3)
+    slow = -fast[..., :2]
+    out = MTRNNOutput(outputs=np.zeros((2, t, 1)), fast=fast, slow=slow, loss=0.0)
+    snaps = A.context_snapshots(out, ps)
+    np.testing.assert_array_equal(snaps["fast_demo_end"], fast[:, 5])  # all 5 demonstration frames consumed
+    np.testing.assert_array_equal(snaps["slow_robot_start"], slow[:, 8])
+    np.testing.assert_array_equal(snaps["fast_robot_step"], fast[:, 8 + 3])  # the middle of the 6-step imitation
+    assert A.trajectory_marks(ps) == {"demonstration_start": 0, "robot_start": 8, "pass_back_start": 14, "cycle_end": 15}
+    with pytest.raises(ConfigError):
+        A.context_snapshots(out, ps, robot_step=6)
+
+
+def test_results_round_trip_through_json_with_nan_as_null():
+    sep = Separation(0.5, 1.0, 0.25, 40.0)
+    nan_sep = Separation(math.nan, math.nan, math.nan, 3.0)
+    st = StateMeasures(sep, math.nan, sep, nan_sep, sep, sep, sep, sep, sep, sep, sep,
+                       Dispersion(1.0, 2.0, 3.0, 4.0, 2.0))  # fmt: skip
+    text = json.dumps(jsonable(st.to_dict()))
+    assert '"silhouette": null' in text and '"fig7_heldout_between_neighbours": null' in text
+    back = StateMeasures.from_dict(json.loads(text))
+    assert back.fig8_slow_demo_end_action == sep and math.isnan(back.fig8_slow_demo_end_object.silhouette)
+    assert back.fig11_dispersion == st.fig11_dispersion and math.isnan(back.fig7_heldout_between_neighbours)
+    assert json.dumps(jsonable(back.to_dict())) == text
+
+
+# --- prediction and learning --------------------------------------------------------------------
+
+
+def _synthetic_cycles(t: int = 24) -> tuple[np.ndarray, list[dict]]:
+    """Eight 'cycles' (one per object × action × relation 120°/150°) of 12 smooth channels whose
+    frequency depends on the action and object and whose phase on the relation."""
+    labels = [{"object": o, "action": a, "position": p}
+              for o in ("chick", "watering-can") for a in ("move-side", "move-up") for p in (120.0, 150.0)]  # fmt: skip
+    s = np.arange(t) / t
+    x = np.zeros((len(labels), t, 12), np.float32)
+    for i, lab in enumerate(labels):
+        f = 1 + (lab["action"] == "move-up") + 0.5 * (lab["object"] == "chick")
+        x[i] = 0.8 * np.sin(2 * np.pi * f * s[:, None] + lab["position"] / 180 * np.pi + 0.4 * np.arange(12))
+    return x, labels
+
+
+def _synthetic_sequences(seed: int = 0) -> SequenceSet:
+    x, labels = _synthetic_cycles()
+    return build_sequences(x, labels, n_sequences=6, tasks_per_sequence=2, hold=(2, 4), seed=seed)
+
+
+def test_prediction_errors_are_eq_5_6_per_sequence():
+    rng = np.random.default_rng(0)
+    x = np.tanh(rng.normal(size=(6, 20, 12))).astype(np.float32)
+    labels = [{"object": o, "action": a, "position": p} for o, a, p in
+              [("chick", "move-side", 120.0), ("watering-can", "move-up", 120.0), ("chick", "move-up", 150.0),
+               ("watering-can", "move-side", 150.0), ("chick", "move-up", 120.0), ("chick", "move-side", 150.0)]]  # fmt: skip
+    seqs = build_sequences(x, labels, n_sequences=3, tasks_per_sequence=2, hold=(1, 4), seed=0)
+    net = new_mtrnn(12, 3, MTRNNSettings(n_fast=8, n_slow=3), seed=0)
+    errs = E.prediction_errors(net, seqs, trained=True)
+    for s in range(3):
+        n = int(seqs.lengths[s])
+        y = net.forward(seqs.x[s : s + 1, :n], u0_fast=net.state_dict()["u0_fast"][s : s + 1],
+                        u0_slow=net.state_dict()["u0_slow"][s : s + 1]).outputs[0]  # fmt: skip
+        assert errs[s] == pytest.approx(np.mean((y[1:] - seqs.x[s, 1:n]) ** 2), rel=1e-5)
+    hold = E.hold_last_errors(seqs)
+    n = int(seqs.lengths[0])
+    assert hold[0] == pytest.approx(np.mean((seqs.x[0, 1:n] - seqs.x[0, : n - 1]) ** 2), rel=1e-6)
+    stats, per_seq = E.evaluate_prediction(net, {"train": seqs}, closed_loop=0.5)
+    assert stats["train"].errors.worst == pytest.approx(per_seq["train"].max()) and stats["train"].errors.n == 3
+    assert stats["train"].hold_last_baseline.mean == pytest.approx(hold.mean())
+    assert stats["train"].one_step.mean == pytest.approx(errs.mean())  # r = 1: the errors above
+    with pytest.raises(ShapeError):
+        train_mtrnn(seqs, settings=MTRNNSettings(n_updates=1), n_in=20)
+
+
+def test_mtrnn_learns_far_beyond_its_baselines():
+    """Training must cut the prediction error far below both "nothing changes" (hold-last) and
+    the same network untrained: margins of 3.5× and 6× over what five seeds give, so kernel-level
+    float differences cannot decide the verdict, while a training that learns nothing fails it."""
+    seqs = _synthetic_sequences()
+    s = MTRNNSettings(n_fast=24, n_slow=4, tau_slow=8.0, n_updates=300, lr=0.01, clip=None, closed_loop=1.0)
+    net = train_mtrnn(seqs, settings=s, seed=0, progress=False)
+    assert net.n_updates_ == 300
+    trained = E.prediction_errors(net, seqs, trained=True).mean()
+    untrained = E.prediction_errors(new_mtrnn(12, len(seqs), s, seed=0), seqs, trained=True).mean()
+    hold_last = E.hold_last_errors(seqs).mean()
+    assert trained < 0.25 * hold_last  # five seeds: 0.03-0.07
+    assert trained < 0.1 * untrained  # five seeds: 0.007-0.017
+
+
+def test_mtrnn_training_is_deterministic_and_resumes(tmp_path):
+    seqs = _synthetic_sequences(1)
+    s = MTRNNSettings(n_fast=12, n_slow=4, n_updates=30, checkpoint_every=10)
+    a = train_mtrnn(seqs, settings=s, seed=5, progress=False)
+    b = train_mtrnn(seqs, settings=s, seed=5, progress=False)
+    np.testing.assert_array_equal(a.history_, b.history_)
+    ckpt = tmp_path / "m.npz"
+    train_mtrnn(seqs, settings=MTRNNSettings(n_fast=12, n_slow=4, n_updates=10), seed=5, checkpoint=ckpt, progress=False)
+    c = train_mtrnn(seqs, settings=s, seed=5, checkpoint=ckpt, progress=False)
+    assert c.n_updates_ == 30
+    np.testing.assert_allclose(c.history_, a.history_, rtol=1e-6)
+
+
+def test_settings_and_their_optimizers():
+    assert MTRNNSettings().optimizer.lr == 0.002 and MTRNNSettings().optimizer.clip == 0.02
+    paper = MTRNNSettings.paper(MTRNNSettings(n_updates=7, n_fast=9))
+    assert (paper.lr, paper.clip, paper.closed_loop, paper.n_updates, paper.n_fast) == (0.01, None, 1.0, 7, 9)
+    assert MTRNNSettings.paper().optimizer.clip is None
+    assert CAESettings().optimizer.lr == 0.001 and CAESettings().optimizer.method == "adam"
+    for bad in (dict(betas=(0.9, 1.5)), dict(clip=-1.0), dict(closed_loop=2.0)):
+        with pytest.raises(ConfigError):
+            MTRNNSettings(**bad)
+    with pytest.raises(ConfigError):
+        CAESettings(lr=0.0)
+    cfg = ViewpointConfig.quick(seed=4)
+    assert ViewpointConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+
+
 # --- the imitation decision and the world ------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[ViewpointExperiment, dict]:
-    """A whole run at toy size: 2 relations (120°, 150°: each of the four object × action pairs is
-    trained at one of them and untrained at the other) + 165° held out; the Table-1 CAE for a few
-    updates; a small MTRNN."""
-    cfg = ViewpointConfig(
-        profile="custom", seed=3, cycle=TINY_CYCLE, recordings=1, positions=(120.0, 150.0),
-        heldout_recordings=1, heldout_positions=(165.0,),
-        cae=CAESettings(n_updates=6, batch_size=8, window=4, checkpoint_every=3),
-        mtrnn=MTRNNSettings(n_fast=30, n_slow=6, tau_slow=16.0, n_updates=400, checkpoint_every=200),
-        n_sequences=8, n_test_sequences=3, hold=(2, 6), feature_stride=3,
-    )  # fmt: skip
-    exp = ViewpointExperiment(cfg, tmp_path_factory.mktemp("vp") / "run", progress=False, log=None)
-    return exp, exp.run()
-
-
-def test_recorded_joints_are_classified_and_move_the_toy_as_demonstrated(tiny_run):
-    exp, _ = tiny_run
-    main, _ = exp.dataset()
-    ps = main.config.phase_steps
-    frames = main.joints(scaled=True)
-    d = E.classify_robot_action(frames, ps)
-    assert d.actions == [lab["action"] for lab in main.labels]
-    assert d.objects == [lab["object"] for lab in main.labels]
-    assert d.distances.shape == (len(main), 4)
-
-
+@pytest.mark.slow
 def test_execution_in_the_world_reproduces_the_recording():
-    from devdraw.viewpoint.world.robot import scale_joints
     from devdraw.viewpoint.world.physics import simulate_cycle
+    from devdraw.viewpoint.world.robot import scale_joints
 
     cfg = CycleConfig.quick()  # 40-step imitation: slow enough to grip
     s0 = 55
@@ -114,85 +242,160 @@ def test_execution_in_the_world_reproduces_the_recording():
     assert E.motion_of(0.05, 0.0) == "move-up" and E.motion_of(0.0, -0.05) == "move-side" and E.motion_of(0.0, 0.0) == "none"
 
 
-def test_prediction_errors_are_eq_5_6_per_sequence():
-    rng = np.random.default_rng(0)
-    x = np.tanh(rng.normal(size=(6, 20, 12))).astype(np.float32)
-    labels = [{"object": o, "action": a, "position": p} for o, a, p in
-              [("chick", "move-side", 120.0), ("watering-can", "move-up", 120.0), ("chick", "move-up", 150.0),
-               ("watering-can", "move-side", 150.0), ("chick", "move-up", 120.0), ("chick", "move-side", 150.0)]]  # fmt: skip
-    seqs = build_sequences(x, labels, n_sequences=3, tasks_per_sequence=2, hold=(1, 4), seed=0)
-    net = new_mtrnn(12, 3, MTRNNSettings(n_fast=8, n_slow=3), seed=0)
-    errs = E.prediction_errors(net, seqs, trained=True)
-    for s in range(3):
-        n = int(seqs.lengths[s])
-        y = net.forward(seqs.x[s : s + 1, :n], u0_fast=net.state_dict()["u0_fast"][s : s + 1],
-                        u0_slow=net.state_dict()["u0_slow"][s : s + 1]).outputs[0]  # fmt: skip
-        assert errs[s] == pytest.approx(np.mean((y[1:] - seqs.x[s, 1:n]) ** 2), rel=1e-5)
-    hold = E.hold_last_errors(seqs)
-    n = int(seqs.lengths[0])
-    assert hold[0] == pytest.approx(np.mean((seqs.x[0, 1:n] - seqs.x[0, : n - 1]) ** 2), rel=1e-6)
-    with pytest.raises(ShapeError):
-        train_mtrnn(seqs, settings=MTRNNSettings(n_updates=1), n_in=20)
+def test_designed_trajectories_are_classified_as_themselves():
+    ps = TINY_CYCLE.phase_steps
+    plans = E.designed_trajectories(ps)
+    frames = np.zeros((4, sum(ps), 20))
+    for i, arms in enumerate(plans.values()):
+        frames[i, :, E.ARM_COLUMNS] = arms
+    d = E.classify_robot_action(frames, ps)
+    assert list(zip(d.objects, d.actions, strict=True)) == list(plans)
+    np.testing.assert_allclose(np.diag(d.distances), 0.0, atol=1e-15)
+    sep = E.designed_separation(ps)
+    assert len(sep) == 6 and min(sep.values()) > 0.0
 
 
-# --- end to end ---------------------------------------------------------------------------------
+# --- the command line and the install ------------------------------------------------------------
 
 
-def test_tiny_run_learns_and_imitates_better_than_chance(tiny_run):
+def _parse(*argv: str):
+    return build_parser().parse_args(["viewpoint", *argv])
+
+
+def test_command_line(capsys, tmp_path):
+    with pytest.raises(SystemExit):
+        cli_main(["viewpoint", "--help"])
+    assert "--quick" in capsys.readouterr().out
+    for bad in (["--redo", "bogus"], ["--threads", "0"], ["--closed-loop", "1.5"], ["--mtrnn-lr", "-1"], ["--seed", "-2"]):
+        with pytest.raises(SystemExit) as e:
+            cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r"), *bad])
+        assert e.value.code == 2
+        assert "error: argument" in capsys.readouterr().err  # refused by the parser, before anything runs
+    assert not (tmp_path / "r").exists()
+    quick = ViewpointConfig.quick()
+    cfg = config_from_args(_parse("--quick", "--mtrnn-paper", "--mtrnn-updates", "9", "--seed", "3"))
+    assert cfg.mtrnn == MTRNNSettings.paper(quick.mtrnn, n_updates=9) and cfg.seed == 3 and cfg.cae == quick.cae
+    # a folder holding another run: one line on stderr, exit code 2 (devdraw.cli reports it)
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "config.json").write_text(json.dumps(ViewpointConfig.full().to_dict()))
+    assert cli_main(["viewpoint", "--quick", "--out", str(other), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "other settings" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_learning_layer_imports_without_torch():
+    """torch is the viewpoint extra: without it the learning modules import, ``--help`` works, and
+    the CAE says in one line which extra to install."""
+    code = (
+        "import sys; sys.modules['torch'] = None\n"
+        "import devdraw.viewpoint.learning.experiment, devdraw.viewpoint.learning.commands\n"
+        "import devdraw.viewpoint.learning.report, devdraw.viewpoint.learning.figures\n"
+        "from devdraw.errors import MissingExtraError\n"
+        "try:\n    import devdraw.viewpoint.learning.cae\nexcept MissingExtraError as e:\n    print('MISSING', e)\n"
+        "from devdraw.cli import main\n"
+        "try:\n    main(['viewpoint', '--help'])\nexcept SystemExit as e:\n    print('HELP', e.code)\n"
+    )
+    env = {"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "MISSING paper 2's CAE needs torch" in r.stdout and "pip install 'devdraw[viewpoint]'" in r.stdout
+    assert "HELP 0" in r.stdout and "--mtrnn-paper" in r.stdout
+
+
+# --- end to end (slow) -------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory: pytest.TempPathFactory):
+    """A whole run at toy size: 2 relations (120°, 150°: each of the four object × action pairs is
+    trained at one of them and untrained at the other) + 165° held out; the Table-1 CAE for a few
+    updates; a small MTRNN."""
+    cfg = ViewpointConfig(
+        profile="custom", seed=3, cycle=TINY_CYCLE, recordings=1, positions=(120.0, 150.0),
+        heldout_recordings=1, heldout_positions=(165.0,),
+        cae=CAESettings(n_updates=6, batch_size=8, window=4, checkpoint_every=3),
+        mtrnn=MTRNNSettings(n_fast=30, n_slow=6, tau_slow=16.0, n_updates=400, checkpoint_every=200),
+        n_sequences=8, n_test_sequences=3, hold=(2, 6), feature_stride=3,
+    )  # fmt: skip
+    exp = ViewpointExperiment(cfg, tmp_path_factory.mktemp("vp") / "run", progress=False, log=None)
+    return exp, exp.run()
+
+
+@pytest.mark.slow
+def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
+    """Continuous measures with wide margins (seeds 3, 4, 11 give the numbers in the comments), never
+    a count of 12 right or wrong decisions: a verdict float noise cannot cross, which a pipeline
+    that does not learn fails."""
     exp, summary = tiny_run
-    out = exp.out
     cae = exp.cae()
     assert cae.n_updates_ == 6 and cae.mse_history_[-2:].mean() < cae.mse_history_[:2].mean()
     net = exp.mtrnn()
-    assert net.n_updates_ == 400 and net.history_[-20:].mean() < 0.3 * net.history_[:5].mean()
-    ev = summary["evaluation"]
-    pred = ev["prediction"]
-    # the network predicts better than "nothing changes"
-    assert pred["train"]["mean"] < pred["train"]["hold_last_baseline"]["mean"]
-    im = ev["imitation"]
-    n_all = sum(im[c]["n"] for c in ("trained_combination", "untrained_combination", "heldout_relation"))
-    correct = sum(im[c]["action_accuracy"] * im[c]["n"] for c in ("trained_combination", "untrained_combination", "heldout_relation"))
-    assert n_all == 12
-    assert correct / n_all > 0.5 + 1e-9  # the imitated action beats chance (50 %)
+    assert net.n_updates_ == 400 and net.history_[-20:].mean() < 0.1 * net.history_[:5].mean()  # 0.02-0.04
+    ev = summary.evaluation
+    train = ev.prediction["train"]
+    assert train.errors.mean < 0.75 * train.hold_last_baseline.mean  # 0.46-0.54
+    seqs = exp.sequences()["train"]
+    untrained = E.prediction_errors(new_mtrnn(20, len(seqs), exp.config.mtrnn, seed=123), seqs, closed_loop=0.5, trained=True)
+    assert train.errors.mean < 0.1 * untrained.mean()  # 0.017-0.031
+    # the imitation, generated closed loop after the passing, against the untrained network and the mean frame
+    with np.load(exp.out / "states.npz") as f:
+        generated, frames = f["generated"].astype(np.float64), f["frames"].astype(np.float64)
+    ps = TINY_CYCLE.phase_steps
+    imit = slice(ps[0] + ps[1], ps[0] + ps[1] + ps[2])
+    err = np.mean((generated[:, imit] - frames[:, imit]) ** 2)
+    control = new_mtrnn(20, 1, exp.config.mtrnn, seed=123)
+    err0 = np.mean((E.imitate(control, frames, ps, closed_loop=0.5).outputs[:, imit] - frames[:, imit]) ** 2)
+    assert err < 0.25 * err0  # 0.06-0.10
+    assert err < 0.6 * np.mean((frames.mean(axis=(0, 1)) - frames[:, imit]) ** 2)  # 0.15-0.33
+    im = ev.imitation
+    assert sum(c.n for c in im.conditions.values()) == 12 and set(im.conditions) == {
+        "trained_combination", "untrained_combination", "heldout_relation"}  # fmt: skip
+
+
+@pytest.mark.slow
+def test_tiny_run_writes_its_files_and_report(tiny_run):
+    exp, summary = tiny_run
+    out = exp.out
     for name in ("fig4_cae_reconstructions", "fig7_fast_demo_end", "fig11_slow_trajectories", "imitation_accuracy"):
         assert (out / "figures" / f"{name}.png").stat().st_size > 1000
     for f in ("summary.json", "evaluation.json", "imitation.csv", "prediction.csv", "cae.json", "timings.json"):
         assert (out / f).exists()
     rows = (out / "imitation.csv").read_text().splitlines()
     assert len(rows) == 13 and rows[0].startswith("index,dataset,condition")
+    assert "distances" not in rows[0]
+    # the typed results are the files' contents
+    ev = json.loads((out / "evaluation.json").read_text())
+    assert jsonable(Evaluation.from_dict(ev).to_dict()) == ev == jsonable(summary.to_dict())["evaluation"]
     text = format_table(summary)
     assert "0.0141" in text and "0.00164" in text and "action" in text
 
 
+@pytest.mark.slow
+def test_recorded_joints_are_classified_as_demonstrated(tiny_run):
+    exp, _ = tiny_run
+    main, _ = exp.dataset()
+    d = E.classify_robot_action(main.joints(scaled=True), main.config.phase_steps)
+    assert d.actions == [lab["action"] for lab in main.labels]
+    assert d.objects == [lab["object"] for lab in main.labels]
+    assert d.distances.shape == (len(main), 4)
+
+
+@pytest.mark.slow
 def test_a_finished_run_resumes_without_recomputing(tiny_run):
     exp, summary = tiny_run
-    before = {s: exp.done(s) for s in STAGES}
-    assert all(before.values())
+    assert all(exp.done(s) for s in STAGES)
     again = ViewpointExperiment(exp.config, exp.out, progress=False, log=None)
     s2 = again.run()
     assert again.timings == {}  # nothing was recomputed
-    assert s2["evaluation"] == json.loads(json.dumps(summary["evaluation"]))
-    other = ViewpointConfig.quick()
+    assert jsonable(s2.evaluation.to_dict()) == jsonable(summary.evaluation.to_dict())
     with pytest.raises(ConfigError, match="other settings"):
-        ViewpointExperiment(other, exp.out, progress=False, log=None).run()
+        ViewpointExperiment(ViewpointConfig.quick(), exp.out, progress=False, log=None).run()
     with pytest.raises(ConfigError, match="unknown stage"):
         again.run(redo=["nonsense"])
 
 
-def test_mtrnn_training_is_deterministic_and_resumes(tiny_run, tmp_path):
-    exp, _ = tiny_run
-    seqs = exp.sequences()["train"]
-    s = MTRNNSettings(n_fast=12, n_slow=4, n_updates=30, checkpoint_every=10)
-    a = train_mtrnn(seqs, settings=s, seed=5, progress=False)
-    b = train_mtrnn(seqs, settings=s, seed=5, progress=False)
-    np.testing.assert_array_equal(a.history_, b.history_)
-    ckpt = tmp_path / "m.npz"
-    train_mtrnn(seqs, settings=MTRNNSettings(n_fast=12, n_slow=4, n_updates=10), seed=5, checkpoint=ckpt, progress=False)
-    c = train_mtrnn(seqs, settings=s, seed=5, checkpoint=ckpt, progress=False)
-    assert c.n_updates_ == 30
-    np.testing.assert_allclose(c.history_, a.history_, rtol=1e-6)
-
-
+@pytest.mark.slow
 def test_frames_and_features_must_fit(tiny_run):
     exp, _ = tiny_run
     main, _ = exp.dataset()
@@ -205,11 +408,3 @@ def test_frames_and_features_must_fit(tiny_run):
         sensorimotor_frames(main, f[:-1])
     with pytest.raises(ShapeError, match="24, 32, 3|120, 160, 3"):
         exp.cae().encode(np.zeros((2, 60, 80, 3), dtype=np.uint8))
-
-
-def test_command_line(capsys, tmp_path):
-    with pytest.raises(SystemExit):
-        cli_main(["viewpoint", "--help"])
-    assert "--quick" in capsys.readouterr().out
-    assert cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r"), "--redo", "bogus"]) == 2
-    assert "unknown stage" in capsys.readouterr().err

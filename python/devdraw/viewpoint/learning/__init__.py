@@ -1,3 +1,10 @@
-"""Paper 2's learning: the CAE (cae), the training sequences (sequences), training (training),
-the evaluation (evaluation), the internal-state analyses, the report and the figures, and the
-staged, resumable experiment that runs them (experiment)."""
+"""Paper 2's learning: the CAE (cae), the training sequences (sequences), the training settings
+(settings) and training (training), the run's config (config), the evaluation (evaluation), the
+internal-state analyses (analysis), the typed results (results), the report (report), the figures
+(figures), and the staged, resumable experiment that runs them (experiment); ``devdraw viewpoint``
+(commands).
+
+Only :mod:`~devdraw.viewpoint.learning.cae` imports torch (the ``viewpoint`` extra)."""
+
+STAGES: tuple[str, ...] = ("dataset", "cae", "features", "sequences", "mtrnn", "evaluation", "figures")
+"""The stages of a run, in order; redoing one redoes those after it."""

@@ -29,25 +29,35 @@ the reconstructed image, whose pixels are scaled to [−1, 1].
 plus the slow penalty of eq. 3, ``η ‖(f_{t+2} − f_{t+1}) − (f_{t+1} − f_t)‖²``, averaged over every
 triplet of consecutive frames in the batch (:func:`slow_penalty`). So that triplets exist, a
 mini-batch is made of ``batch_size / window`` windows of ``window`` consecutive frames of one
-recording each. Adam with the paper's α = 0.01, β = (0.9, 0.99), batches of 200.
+recording each. Adam, β = (0.9, 0.99), batches of 200 as in the paper, but α = 0.001 by default
+(:class:`~devdraw.viewpoint.learning.settings.CAESettings`: the paper's 0.01 kills this network's
+ReLUs); any :class:`~devdraw.optim.OptimizerSettings` may be given.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import os
-import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
-from pathlib import Path
+from typing import Any, BinaryIO
 
 import numpy as np
+
+from devdraw.extras import require
+
+require("torch", purpose="paper 2's CAE")  # a one-line MissingExtraError naming the extra, before the imports below fail
+
 import torch
 from torch import nn
 from torch.nn import functional as F
 
 from devdraw.errors import ConfigError, DivergenceError, FormatError, NonFiniteError, ShapeError
+from devdraw.io import PathLike, atomic_write
+from devdraw.optim import OptimizerSettings
+from devdraw.viewpoint.learning.settings import CAESettings
 
 __all__ = [
     "CAEConfig",
@@ -64,12 +74,15 @@ FORMAT_VERSION = 1
 
 Pair = tuple[int, int]
 
+_DEFAULTS = CAESettings()
+"""The training defaults of :meth:`CAE.fit` (Adam α = 0.001: the paper's 0.01 collapses)."""
+
 
 def _pair(v: Sequence[int], name: str) -> Pair:
     t = tuple(int(x) for x in v)
     if len(t) != 2 or min(t) < 1:
         raise ConfigError(f"{name} must be two positive integers, got {v!r}")
-    return t  # type: ignore[return-value]
+    return (t[0], t[1])
 
 
 @dataclass(frozen=True)
@@ -162,21 +175,22 @@ class CAEConfig:
             rows.append(("deconv", a, b))
         return rows
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """JSON-ready (lists for tuples)."""
         d = asdict(self)
         return {k: (list(map(list, v)) if isinstance(v, tuple) and v and isinstance(v[0], tuple) else list(v) if isinstance(v, tuple) else v)
                 for k, v in d.items()}
 
     @classmethod
-    def from_dict(cls, d: dict) -> CAEConfig:
+    def from_dict(cls, d: dict[str, Any]) -> CAEConfig:
         """Inverse of :meth:`to_dict`."""
+        h, w, c = (int(x) for x in d["image_shape"])
         return cls(
-            image_shape=tuple(d["image_shape"]),  # type: ignore[arg-type]
-            conv_channels=tuple(d["conv_channels"]),
-            conv_shapes=tuple(tuple(x) for x in d["conv_shapes"]),  # type: ignore[arg-type]
-            kernels=tuple(tuple(x) for x in d["kernels"]),  # type: ignore[arg-type]
-            strides=tuple(tuple(x) for x in d["strides"]),  # type: ignore[arg-type]
+            image_shape=(h, w, c),
+            conv_channels=tuple(int(x) for x in d["conv_channels"]),
+            conv_shapes=tuple(_pair(x, "conv_shapes") for x in d["conv_shapes"]),
+            kernels=tuple(_pair(x, "kernels") for x in d["kernels"]),
+            strides=tuple(_pair(x, "strides") for x in d["strides"]),
             hidden=int(d["hidden"]),
             n_features=int(d["n_features"]),
         )
@@ -238,15 +252,19 @@ class CAENetwork(nn.Module):
         convolutions the features barely depend on the image and training collapses to the mean
         image.) A transposed convolution's fan-in is what one output pixel sums over:
         in_channels · kh·kw / (sh·sw)."""
-        last_dec = len(self.dec) - 1
-        layers: list[tuple[nn.Module, float, bool]] = [(m.conv, float(np.prod(m.conv.weight.shape[1:])), True) for m in self.enc]
-        for i, lin in enumerate(self.fc):
+        convs = [m.conv for m in self.enc if isinstance(m, _Conv)]
+        linears = [m for m in self.fc if isinstance(m, nn.Linear)]
+        deconvs = [m.deconv for m in self.dec if isinstance(m, _Deconv)]
+        layers: list[tuple[nn.Conv2d | nn.Linear | nn.ConvTranspose2d, float, bool]] = [
+            (conv, float(np.prod(conv.weight.shape[1:])), True) for conv in convs
+        ]
+        for i, lin in enumerate(linears):
             layers.append((lin, float(lin.in_features), i != 1))
-        for i, m in enumerate(self.dec):
-            w = m.deconv.weight  # (in, out, kh, kw)
+        for i, deconv in enumerate(deconvs):
+            w = deconv.weight  # (in, out, kh, kw)
             kh, kw = w.shape[2:]
-            sh, sw = m.deconv.stride
-            layers.append((m.deconv, w.shape[0] * kh * kw / (sh * sw), i != last_dec))
+            sh, sw = deconv.stride
+            layers.append((deconv, w.shape[0] * kh * kw / (sh * sw), i != len(deconvs) - 1))
         with torch.no_grad():
             for module, fan_in, relu in layers:
                 w = module.weight
@@ -256,7 +274,8 @@ class CAENetwork(nn.Module):
                     fan_out = float(w.numel()) / fan_in if isinstance(module, nn.Linear) else fan_in
                     std = math.sqrt(2.0 / (fan_in + fan_out))
                 w.normal_(0.0, std)
-                module.bias.zero_()
+                if module.bias is not None:  # every layer here has one
+                    module.bias.zero_()
 
     def encode(self, x: torch.Tensor) -> torch.Tensor:
         for layer in self.enc:
@@ -333,7 +352,7 @@ class CAE:
     """Paper 2's convolutional autoencoder with numpy in and out.
 
     ``CAE(config=None, *, seed=0, device="cpu", n_threads=2)``: Table 1 by default; weights drawn
-    from ``seed`` (torch's default initialisation); ``n_threads`` caps torch's CPU threads.
+    from ``seed`` (He- and Glorot-normal, :meth:`CAENetwork._initialise`); ``n_threads`` caps torch's CPU threads.
     Images are (..., H, W, C), uint8 [0, 255] or float in [−1, 1] (paper 2's scaling).
     Learned attributes: ``history_`` (loss per update, the MSE and penalty parts in
     ``mse_history_`` / ``penalty_history_``), ``n_updates_``, ``seconds_`` (training wall time).
@@ -354,7 +373,7 @@ class CAE:
         gen_state = torch.random.get_rng_state()
         torch.manual_seed(self.seed)
         try:
-            self.network = CAENetwork(self.config).to(self.device, memory_format=torch.channels_last)
+            self.network = CAENetwork(self.config).to(self.device).to(memory_format=torch.channels_last)
         finally:
             torch.random.set_rng_state(gen_state)
         self.history_ = np.zeros(0)
@@ -363,8 +382,8 @@ class CAE:
         self.n_updates_ = 0
         self.seconds_ = 0.0
         self._opt: torch.optim.Optimizer | None = None
-        self._opt_settings: dict | None = None
-        self._rng_state: dict | None = None
+        self._opt_settings: OptimizerSettings | None = None
+        self._rng_state: Mapping[str, Any] | None = None  # the batch sampler's numpy bit-generator state
 
     # --------------------------------------------------------------------------- inputs
 
@@ -396,89 +415,56 @@ class CAE:
         images: np.ndarray,
         *,
         instances: Sequence[int] | None = None,
-        n_updates: int = 7500,
-        batch_size: int = 200,
-        window: int = 10,
-        lr: float = 0.01,
-        betas: tuple[float, float] = (0.9, 0.99),
-        eta: float = 1e-5,
+        n_updates: int = _DEFAULTS.n_updates,
+        batch_size: int = _DEFAULTS.batch_size,
+        window: int = _DEFAULTS.window,
+        optimizer: OptimizerSettings | None = None,
+        eta: float = _DEFAULTS.eta,
         progress: bool = True,
         callback: Callable[[int, float], bool | None] | None = None,
-        checkpoint: str | os.PathLike[str] | None = None,
-        checkpoint_every: int = 250,
+        checkpoint: PathLike | None = None,
+        checkpoint_every: int = _DEFAULTS.checkpoint_every,
     ) -> CAE:
-        """Trains on recordings ``images`` (N, T, H, W, C) (uint8 or float; a memory map is read
-        batch by batch) — only the recordings listed in ``instances`` (default all) — until
-        ``n_updates`` updates have been taken in total (a loaded checkpoint resumes where it
-        stopped, with the same batches it would have drawn). Each mini-batch holds
-        ``batch_size / window`` windows of ``window`` consecutive frames, drawn with the seed.
-        Adam (``lr``, ``betas``), loss eq. 1–2 + ``eta`` × eq. 3. ``callback(update, loss)`` after
-        each update may return True to stop. With ``checkpoint`` the model (optimiser and sampler
-        included) is saved there every ``checkpoint_every`` updates and at the end. Raises
+        """Takes ``n_updates`` more updates (as :meth:`MTRNN.fit <devdraw.mtrnn.MTRNN.fit>` does) on
+        recordings ``images`` (N, T, H, W, C) (uint8 or float; a memory map is read batch by batch),
+        only the recordings listed in ``instances`` (default all). A loaded checkpoint resumes where
+        it stopped, with the batches it would have drawn: ``k`` updates then ``n − k`` more give the
+        ``n`` of one call. Each mini-batch holds ``batch_size / window`` windows of ``window``
+        consecutive frames, drawn with the seed. ``optimizer`` (default
+        :attr:`CAESettings().optimizer <devdraw.viewpoint.learning.settings.CAESettings.optimizer>`:
+        Adam α = 0.001, β = (0.9, 0.99)): ``"adam"`` or ``"sgd"`` at rate ``lr``, ``clip`` the
+        gradient's global norm; the CAE has no initial states, so ``lr_u0`` must be None. Loss
+        eq. 1–2 + ``eta`` × eq. 3. ``callback(update, loss)`` after each update may return True to
+        stop. With ``checkpoint`` the model (optimiser and sampler included) is saved there at
+        every multiple of ``checkpoint_every`` updates and at the end. Raises
         :class:`~devdraw.DivergenceError` on a non-finite loss. Returns self."""
         x = self._check_images(images)
-        if x.ndim != 5:
-            raise ShapeError(f"training images must be recordings (N, T, H, W, C), got shape {x.shape}")
-        if isinstance(n_updates, bool) or int(n_updates) < 0:
-            raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
         window, batch_size = int(window), int(batch_size)
-        if window < 1 or batch_size < window or batch_size % window:
-            raise ConfigError(f"batch_size ({batch_size}) must be a positive multiple of window ({window})")
-        if window > x.shape[1]:
-            raise ConfigError(f"window ({window}) is longer than the recordings ({x.shape[1]} frames)")
-        if not (lr > 0 and math.isfinite(lr)) or not (eta >= 0 and math.isfinite(eta)):
-            raise ConfigError(f"lr must be > 0 and eta >= 0, got lr={lr}, eta={eta}")
-        if int(checkpoint_every) < 1:
-            raise ConfigError(f"checkpoint_every must be >= 1, got {checkpoint_every}")
-        inst = np.arange(x.shape[0]) if instances is None else np.asarray(list(instances), dtype=np.int64)
-        if inst.size == 0 or inst.min() < 0 or inst.max() >= x.shape[0]:
-            raise ConfigError(f"instances must be non-empty indices into {x.shape[0]} recordings")
-        settings = {"lr": float(lr), "betas": [float(b) for b in betas]}
-        if self._opt is None:
-            self._opt = torch.optim.Adam(self.network.parameters(), lr=float(lr), betas=tuple(settings["betas"]))
-        elif self._opt_settings != settings:
-            for g in self._opt.param_groups:
-                g["lr"], g["betas"] = float(lr), tuple(settings["betas"])
-        self._opt_settings = settings
+        inst = self._check_fit(x, instances, n_updates, batch_size, window, eta, checkpoint_every)
+        settings = _DEFAULTS.optimizer if optimizer is None else optimizer
+        opt = self._optimizer(settings)
         rng = np.random.default_rng(self.seed)
         if self._rng_state is not None:
             rng.bit_generator.state = self._rng_state
         torch.set_num_threads(self.n_threads)
-        n_windows = batch_size // window
-        t_len = x.shape[1]
-        todo = int(n_updates) - self.n_updates_
-        bar = None
-        if progress and todo > 0:
-            from tqdm.auto import tqdm
-
-            bar = tqdm(total=todo, desc="CAE", unit="upd", leave=False)
-        losses, mses, pens = [], [], []
+        target = self.n_updates_ + int(n_updates)
+        bar = _progress_bar(int(n_updates), progress)
+        losses: list[float] = []
+        mses: list[float] = []
+        pens: list[float] = []
         t_start = time.perf_counter()
         self.network.train()
         try:
-            while self.n_updates_ < int(n_updates):
-                which = inst[rng.integers(0, len(inst), n_windows)]
-                starts = rng.integers(0, t_len - window + 1, n_windows)
-                batch = np.concatenate([x[i, s : s + window] for i, s in zip(which, starts, strict=True)])
-                xb = self._tensor(batch)
-                recon, feats = self.network(xb)
-                mse = (recon - xb).pow(2).mean()
-                pen = slow_penalty(feats, window=window, eta=eta)
-                loss = mse + pen
-                value = float(loss.detach())
-                if not math.isfinite(value):
-                    raise DivergenceError(f"CAE training diverged at update {self.n_updates_ + 1} (loss {value})")
-                self._opt.zero_grad(set_to_none=True)
-                loss.backward()
-                self._opt.step()
-                self.n_updates_ += 1
+            while self.n_updates_ < target:
+                batch = self._draw_batch(x, inst, rng, batch_size, window)
+                value, mse, pen = self._update(opt, batch, window=window, eta=eta, clip=settings.clip)
                 losses.append(value)
-                mses.append(float(mse.detach()))
-                pens.append(float(pen.detach()))
+                mses.append(mse)
+                pens.append(pen)
                 if bar is not None:
                     bar.update(1)
                     if self.n_updates_ % 10 == 0:
-                        bar.set_postfix(mse=f"{mses[-1]:.4f}")
+                        bar.set_postfix(mse=f"{mse:.4f}")
                 if checkpoint is not None and self.n_updates_ % int(checkpoint_every) == 0:
                     self._rng_state = rng.bit_generator.state
                     self._append(losses, mses, pens, time.perf_counter() - t_start)
@@ -495,6 +481,73 @@ class CAE:
         if checkpoint is not None:
             self.save(checkpoint)
         return self
+
+    def _check_fit(self, x: np.ndarray, instances: Sequence[int] | None, n_updates: int, batch_size: int, window: int,
+                   eta: float, checkpoint_every: int) -> np.ndarray:  # fmt: skip
+        """The training arguments checked; returns the recordings to train on (indices)."""
+        if x.ndim != 5:
+            raise ShapeError(f"training images must be recordings (N, T, H, W, C), got shape {x.shape}")
+        if isinstance(n_updates, bool) or int(n_updates) < 0:
+            raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
+        if window < 1 or batch_size < window or batch_size % window:
+            raise ConfigError(f"batch_size ({batch_size}) must be a positive multiple of window ({window})")
+        if window > x.shape[1]:
+            raise ConfigError(f"window ({window}) is longer than the recordings ({x.shape[1]} frames)")
+        if not (eta >= 0 and math.isfinite(eta)):
+            raise ConfigError(f"eta must be a finite number >= 0, got {eta}")
+        if int(checkpoint_every) < 1:
+            raise ConfigError(f"checkpoint_every must be >= 1, got {checkpoint_every}")
+        inst = np.arange(x.shape[0]) if instances is None else np.asarray(list(instances), dtype=np.int64)
+        if inst.size == 0 or inst.min() < 0 or inst.max() >= x.shape[0]:
+            raise ConfigError(f"instances must be non-empty indices into {x.shape[0]} recordings")
+        return inst
+
+    def _optimizer(self, settings: OptimizerSettings) -> torch.optim.Optimizer:
+        """The torch optimiser for ``settings``: the existing one (moments kept, rates updated)
+        when the method is unchanged, else a new one."""
+        if not isinstance(settings, OptimizerSettings):
+            raise ConfigError(f"optimizer must be an OptimizerSettings, got {type(settings).__name__}")
+        if settings.lr <= 0:
+            raise ConfigError(f"the CAE's lr must be > 0, got {settings.lr}")
+        if settings.lr_u0 is not None:
+            raise ConfigError("the CAE has no initial states: lr_u0 must be None")
+        if self._opt is None or self._opt_settings is None or self._opt_settings.method != settings.method:
+            self._opt = _torch_optimizer(self.network, settings)
+        elif self._opt_settings != settings:
+            for g in self._opt.param_groups:
+                g["lr"] = settings.lr
+                if settings.method == "adam":
+                    g["betas"], g["eps"] = settings.betas, settings.eps
+        self._opt_settings = settings
+        return self._opt
+
+    @staticmethod
+    def _draw_batch(x: np.ndarray, inst: np.ndarray, rng: np.random.Generator, batch_size: int, window: int) -> np.ndarray:
+        """``batch_size / window`` windows of ``window`` consecutive frames (B, H, W, C), each from a
+        random recording of ``inst`` at a random start."""
+        n_windows = batch_size // window
+        which = inst[rng.integers(0, len(inst), n_windows)]
+        starts = rng.integers(0, x.shape[1] - window + 1, n_windows)
+        return np.concatenate([x[i, s : s + window] for i, s in zip(which, starts, strict=True)])
+
+    def _update(self, opt: torch.optim.Optimizer, batch: np.ndarray, *, window: int, eta: float,
+                clip: float | None) -> tuple[float, float, float]:  # fmt: skip
+        """One update on ``batch``; returns (loss, its MSE part, its slow-penalty part)."""
+        xb = self._tensor(batch)
+        recon, feats = self.network(xb)
+        mse = (recon - xb).pow(2).mean()
+        pen = slow_penalty(feats, window=window, eta=eta)
+        loss = mse + pen
+        value = float(loss.detach())
+        if not math.isfinite(value):
+            raise DivergenceError(f"CAE training diverged at update {self.n_updates_ + 1} (loss {value})")
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        if clip is not None:
+            nn.utils.clip_grad_norm_(self.network.parameters(), clip)
+        opt.step()
+        self.n_updates_ += 1
+        return value, float(mse.detach()), float(pen.detach())
 
     def _append(self, losses: list[float], mses: list[float], pens: list[float], seconds: float) -> None:
         self.history_ = np.concatenate([self.history_, losses])
@@ -555,8 +608,9 @@ class CAE:
 
     # --------------------------------------------------------------------------- persistence
 
-    def state_dict(self) -> dict:
-        """Everything needed to resume: config, seed, weights, optimiser, sampler, histories."""
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to resume: config, seed, weights, optimiser, sampler, histories — a
+        copy (training on does not change it), of torch tensors and plain Python values."""
         return {
             "format": FORMAT,
             "version": FORMAT_VERSION,
@@ -564,61 +618,93 @@ class CAE:
             "seed": self.seed,
             "n_updates": self.n_updates_,
             "seconds": self.seconds_,
-            "model": {k: v.detach().cpu() for k, v in self.network.state_dict().items()},
-            "optimizer": None if self._opt is None else self._opt.state_dict(),
-            "optimizer_settings": self._opt_settings,
-            "sampler": self._rng_state,
-            "history": torch.from_numpy(np.asarray(self.history_, dtype=np.float64)),
-            "mse_history": torch.from_numpy(np.asarray(self.mse_history_, dtype=np.float64)),
-            "penalty_history": torch.from_numpy(np.asarray(self.penalty_history_, dtype=np.float64)),
+            "model": {k: v.detach().cpu().clone() for k, v in self.network.state_dict().items()},
+            "optimizer": None if self._opt is None else copy.deepcopy(self._opt.state_dict()),
+            "optimizer_settings": None if self._opt_settings is None else self._opt_settings.to_dict(),
+            "sampler": copy.deepcopy(self._rng_state),
+            "history": torch.tensor(np.asarray(self.history_, dtype=np.float64)),
+            "mse_history": torch.tensor(np.asarray(self.mse_history_, dtype=np.float64)),
+            "penalty_history": torch.tensor(np.asarray(self.penalty_history_, dtype=np.float64)),
         }
 
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Writes :meth:`state_dict` to ``path`` atomically (a crash never leaves half a file)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Takes over a :meth:`state_dict` of a CAE of the same architecture: weights, seed,
+        optimiser, sampler and histories (training then continues as the other one would have).
+        Raises :class:`~devdraw.FormatError` for anything else."""
+        if not isinstance(state, dict) or state.get("format") != FORMAT:
+            raise FormatError("not a devdraw CAE state")
+        if state.get("version") != FORMAT_VERSION:
+            raise FormatError(f"CAE state of format version {state.get('version')}; this devdraw reads {FORMAT_VERSION}")
         try:
-            with os.fdopen(fd, "wb") as f:
-                torch.save(self.state_dict(), f)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+            if CAEConfig.from_dict(state["config"]) != self.config:
+                raise FormatError("the state is of a CAE of another architecture")
+            self.network.load_state_dict(state["model"])
+            self.seed = int(state["seed"])
+            self.n_updates_ = int(state["n_updates"])
+            self.seconds_ = float(state["seconds"])
+            self.history_ = state["history"].numpy().copy()
+            self.mse_history_ = state["mse_history"].numpy().copy()
+            self.penalty_history_ = state["penalty_history"].numpy().copy()
+            self._rng_state = copy.deepcopy(state["sampler"])
+            self._opt, self._opt_settings = None, None
+            if state["optimizer"] is not None:
+                settings = OptimizerSettings.from_dict(state["optimizer_settings"])
+                self._opt = _torch_optimizer(self.network, settings)
+                self._opt.load_state_dict(copy.deepcopy(state["optimizer"]))
+                self._opt_settings = settings
+        except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as e:
+            # ValueError covers devdraw's ConfigError; torch reports mismatched weights as RuntimeError
+            raise FormatError(f"not a consistent devdraw CAE state: {e}") from e
+        self.network.eval()
+
+    def save(self, target: PathLike | BinaryIO) -> None:
+        """Writes :meth:`state_dict` (a torch file): to a path atomically (a crash never leaves half
+        a file), or into an open binary file object."""
+        state = self.state_dict()
+        if isinstance(target, (str, os.PathLike)):
+            atomic_write(target, lambda f: torch.save(state, f), binary=True)
+        else:
+            torch.save(state, target)
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str], *, device: str = "cpu", n_threads: int = 2) -> CAE:
-        """Reads a file written by :meth:`save` (weights bit-identical; training resumes)."""
-        path = Path(path)
+    def load(cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2) -> CAE:
+        """Reads a file written by :meth:`save` (a path or an open binary file object): weights
+        bit-identical, training resumes. Raises :class:`~devdraw.FormatError` for anything else."""
+        name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else "the CAE file"
         try:
-            d = torch.load(path, map_location="cpu", weights_only=True)
+            d = torch.load(source, map_location="cpu", weights_only=True)
         except Exception as e:  # torch raises many kinds for a bad file
-            raise FormatError(f"{path} is not a readable devdraw CAE file: {e}") from e
-        if not isinstance(d, dict) or d.get("format") != FORMAT:
-            raise FormatError(f"{path} is not a devdraw CAE file")
-        if d.get("version") != FORMAT_VERSION:
-            raise FormatError(f"{path} has format version {d.get('version')}, this devdraw reads {FORMAT_VERSION}")
-        cae = cls(CAEConfig.from_dict(d["config"]), seed=int(d["seed"]), device=device, n_threads=n_threads)
-        cae.network.load_state_dict(d["model"])
-        cae.n_updates_ = int(d["n_updates"])
-        cae.seconds_ = float(d["seconds"])
-        cae.history_ = d["history"].numpy().copy()
-        cae.mse_history_ = d["mse_history"].numpy().copy()
-        cae.penalty_history_ = d["penalty_history"].numpy().copy()
-        cae._rng_state = d["sampler"]
-        if d["optimizer"] is not None:
-            s = d["optimizer_settings"]
-            cae._opt = torch.optim.Adam(cae.network.parameters(), lr=s["lr"], betas=tuple(s["betas"]))
-            cae._opt.load_state_dict(d["optimizer"])
-            cae._opt_settings = s
-        cae.network.eval()
+            raise FormatError(f"{name} is not a readable devdraw CAE file: {e}") from e
+        if not isinstance(d, dict) or d.get("format") != FORMAT or not isinstance(d.get("config"), dict):
+            raise FormatError(f"{name} is not a devdraw CAE file")
+        try:
+            config = CAEConfig.from_dict(d["config"])
+        except (KeyError, TypeError, ValueError) as e:
+            raise FormatError(f"{name} holds no valid CAE architecture: {e}") from e
+        cae = cls(config, seed=0, device=device, n_threads=n_threads)
+        try:
+            cae.load_state_dict(d)
+        except FormatError as e:
+            raise FormatError(f"{name}: {e}") from e
         return cae
 
     def __repr__(self) -> str:
         c = self.config
         h, w, ch = c.image_shape
         return f"CAE({h}×{w}×{ch} → {c.n_features} features; {self.n_updates_} updates; {self.device.type})"
+
+
+def _torch_optimizer(network: nn.Module, settings: OptimizerSettings) -> torch.optim.Optimizer:
+    """A torch Adam or SGD over ``network``'s parameters with ``settings``' rate (and betas, eps)."""
+    if settings.method == "adam":
+        return torch.optim.Adam(network.parameters(), lr=settings.lr, betas=settings.betas, eps=settings.eps)
+    return torch.optim.SGD(network.parameters(), lr=settings.lr)
+
+
+def _progress_bar(total: int, enabled: bool) -> Any:
+    """A tqdm bar over ``total`` updates, or None."""
+    if not enabled or total <= 0:
+        return None
+    from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hints (no types-tqdm here)
+
+    return tqdm(total=total, desc="CAE", unit="upd", leave=False)

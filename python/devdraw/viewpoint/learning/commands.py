@@ -1,23 +1,32 @@
-"""``devdraw viewpoint``: paper 2's learning end to end, printing the paper's numbers beside devdraw's."""
+"""``devdraw viewpoint``: paper 2's learning end to end, printing the paper's numbers beside devdraw's.
+
+Imports without torch or pymunk (``devdraw --help`` works on a core install); running the command
+needs the ``viewpoint`` extra, and says so in one line when it is missing. Bad arguments are
+refused at parse time; every other error is reported by :func:`devdraw.cli.main`.
+"""
 
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from devdraw import viz
-from devdraw.errors import DevdrawError
+from devdraw.cli import fraction, non_negative_int, positive_float, positive_int
+from devdraw.viewpoint.learning import STAGES
+from devdraw.viewpoint.learning.settings import MTRNNSettings
+
+if TYPE_CHECKING:
+    from devdraw.viewpoint.learning.config import ViewpointConfig
 
 __all__ = ["register", "main", "log_imitations"]
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``viewpoint`` subcommand."""
     p = subparsers.add_parser(
         "viewpoint",
@@ -25,7 +34,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         description=(
             "World -> dataset -> CAE (Table 1) -> visual features -> training sequences (Table 2) -> MTRNN "
             "(fast 180, slow 20) -> evaluation (prediction error, imitation of unseen demonstrations, internal "
-            "states) -> figures, in one resumable run folder; prints the paper's numbers beside devdraw's."
+            "states) -> figures, in one resumable run folder; prints the paper's numbers beside devdraw's. "
+            "Needs the viewpoint extra: pip install 'devdraw[viewpoint]'."
         ),
     )
     prof = p.add_mutually_exclusive_group()
@@ -33,62 +43,59 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     prof.add_argument("--full", action="store_true", help="the paper's sizes (default); hours on a CPU")
     p.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)")
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=2, help="CPU threads for torch and the MTRNN (default 2)")
-    p.add_argument("--workers", type=int, default=1, help="processes simulating the datasets (default 1)")
-    p.add_argument("--cae-updates", type=int, default=None, help="override the CAE's number of updates")
-    p.add_argument("--cae-lr", type=float, default=None, help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)")
-    p.add_argument("--mtrnn-updates", type=int, default=None, help="override the MTRNN's number of updates")
-    p.add_argument("--closed-loop", type=float, default=None, help="MTRNN training ratio r (default 0.5; 1 = teacher forcing)")
-    p.add_argument("--mtrnn-lr", type=float, default=None, help="MTRNN Adam rate (default 0.002)")
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--threads", type=positive_int, default=2, help="CPU threads for torch and the MTRNN (default 2)")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes simulating the datasets (default 1)")
+    p.add_argument("--cae-updates", type=non_negative_int, default=None, help="override the CAE's number of updates")
+    p.add_argument("--cae-lr", type=positive_float, default=None,
+                   help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)")
+    p.add_argument("--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates")
+    p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 0.5; 1 = teacher forcing)")
+    p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
     p.add_argument("--mtrnn-paper", action="store_true",
                    help="the paper's MTRNN training exactly: teacher forcing, Adam 0.01, no clipping")
     p.add_argument("--observe", choices=["demonstration", "pass_to_robot"], default=None,
                    help="imitation test: observe through the end of this phase, then generate (default pass_to_robot)")
-    p.add_argument("--redo", nargs="+", default=[], metavar="STAGE",
-                   help="recompute these stages and those after them (dataset cae features sequences mtrnn evaluation figures)")
+    p.add_argument("--redo", nargs="+", default=[], metavar="STAGE", choices=STAGES,
+                   help=f"recompute these stages and those after them ({' '.join(STAGES)})")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     viz.add_rerun_argument(p)
     p.set_defaults(func=main)
 
 
-def _config(args: argparse.Namespace) -> Any:
-    from devdraw.viewpoint.learning.experiment import ViewpointConfig
+def _mtrnn_settings(base: MTRNNSettings, args: argparse.Namespace) -> MTRNNSettings:
+    mt = MTRNNSettings.paper(base) if args.mtrnn_paper else base
+    if args.mtrnn_lr is not None:
+        mt = replace(mt, lr=args.mtrnn_lr)
+    if args.mtrnn_updates is not None:
+        mt = replace(mt, n_updates=args.mtrnn_updates)
+    if args.closed_loop is not None:
+        mt = replace(mt, closed_loop=args.closed_loop)
+    return mt
+
+
+def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
+    """The :class:`~devdraw.viewpoint.learning.config.ViewpointConfig` the parsed ``args`` describe."""
+    from devdraw.viewpoint.learning.config import ViewpointConfig  # the world: the viewpoint extra
 
     cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.full()
-    over: dict[str, Any] = {"seed": int(args.seed), "device": args.device, "n_threads": int(args.threads), "workers": int(args.workers)}
+    over: dict[str, Any] = {"seed": args.seed, "device": args.device, "n_threads": args.threads, "workers": args.workers}
     if args.observe is not None:
         over["observe"] = args.observe
     cae = cfg.cae
     if args.cae_updates is not None:
-        cae = replace(cae, n_updates=int(args.cae_updates))
+        cae = replace(cae, n_updates=args.cae_updates)
     if args.cae_lr is not None:
-        cae = replace(cae, lr=float(args.cae_lr))
-    mt = cfg.mtrnn
-    if args.mtrnn_paper:
-        mt = replace(mt, lr=0.01, clip=None, closed_loop=1.0)
-    if args.mtrnn_lr is not None:
-        mt = replace(mt, lr=float(args.mtrnn_lr))
-    if args.mtrnn_updates is not None:
-        mt = replace(mt, n_updates=int(args.mtrnn_updates))
-    if args.closed_loop is not None:
-        mt = replace(mt, closed_loop=float(args.closed_loop))
-    return replace(cfg, cae=cae, mtrnn=mt, **over)
+        cae = replace(cae, lr=args.cae_lr)
+    return replace(cfg, cae=cae, mtrnn=_mtrnn_settings(cfg.mtrnn, args), **over)
 
 
 def main(args: argparse.Namespace) -> int:
-    """Runs the experiment the parsed ``args`` describe; returns the exit code (2 for bad settings)."""
-    try:
-        return _main(args)
-    except DevdrawError as e:
-        print(f"devdraw viewpoint: error: {e}", file=sys.stderr)
-        return 2
+    """Runs the experiment the parsed ``args`` describe and prints its table; returns 0."""
+    from devdraw.viewpoint.learning.experiment import ViewpointExperiment
+    from devdraw.viewpoint.learning.report import format_table
 
-
-def _main(args: argparse.Namespace) -> int:
-    from devdraw.viewpoint.learning.experiment import ViewpointExperiment, format_table
-
-    cfg = _config(args)
+    cfg = config_from_args(args)
     out = args.out or Path("runs") / f"viewpoint-{cfg.profile}"
     exp = ViewpointExperiment(cfg, out, progress=not args.no_progress)
     t0 = time.perf_counter()
@@ -107,17 +114,16 @@ def log_imitations(viewer: viz.Viewer, run: str | Path, *, n_cycles: int = 4) ->
     """Stream a few evaluated cycles of the run folder ``run``: per step the camera image, what the
     CAE makes of the network's generated features (its imagined view, after the observed part),
     and every recorded and generated channel."""
-    import json
-
+    from devdraw.io import read_json
     from devdraw.viewpoint.learning.cae import CAE
+    from devdraw.viewpoint.learning.results import Evaluation
     from devdraw.viewpoint.world.dataset import ViewpointDataset
     from devdraw.viewpoint.world.robot import JOINT_NAMES
 
     run = Path(run)
     with np.load(run / "states.npz") as f:
         gen, frames = f["generated"], f["frames"]
-    with open(run / "evaluation.json", encoding="utf-8") as fh:
-        observe = int(json.load(fh)["imitation"]["observe_steps"])
+    observe = Evaluation.from_dict(read_json(run / "evaluation.json")).imitation.observe_steps
     main_ds = ViewpointDataset.load(run / "dataset")
     held_ds = ViewpointDataset.load(run / "dataset_heldout")
     cae = CAE.load(run / "cae.pt")

@@ -1,8 +1,11 @@
-"""Paper 2's claims, measured (sections 4.2–4.3): prediction error, imitation, internal states.
+"""Paper 2's claims, measured (sections 4.1–4.2): reconstruction, prediction error, imitation.
 
+- :func:`cae_metrics`: eq. 2 over the CAE's training images, the recordings it kept back and the
+  held-out relations, beside the mean-image predictor (:class:`~.results.CAEMetrics`).
 - :func:`prediction_errors`: eq. 5–6 per sequence (one-step prediction, inputs observed), the
   paper's "worst case" being the maximum over sequences; :func:`hold_last_errors` the same for
-  the trivial predictor x̂_t = x_{t−1}, as a yardstick.
+  the trivial predictor x̂_t = x_{t−1}, as a yardstick; :func:`evaluate_prediction` both for every
+  split (:class:`~.results.SplitPrediction`).
 - :func:`imitate`: a cycle the network never saw is observed up to a step (by default the end of
   the passing: the whole demonstration and the hand-over), then the network runs closed loop —
   every channel, joints and vision, is its own prediction — through the robot's imitation.
@@ -10,50 +13,69 @@
   generated arm joints of the imitation perform, by the nearest pre-designed robot trajectory.
 - :func:`execute_imitation`: the generated arm joints driven in the world (contact physics of the
   imitation phase, :func:`devdraw.viewpoint.world.physics.simulate_phase`) and how the toy moved.
-- :func:`context_snapshots`, :func:`separation`: the context states the paper's Figs. 7–10 show,
-  with a silhouette score and a cross-validated linear probe beside each picture.
+- :func:`imitation_rows`, :func:`evaluate_imitation`: all of that per evaluated cycle
+  (:class:`EvaluationCycles`) and per condition (:class:`~.results.Imitation`).
 
-Step indexing follows DESIGN.md: ``outputs[:, t]`` predicts frame t, and the context ``c(t)`` is
-the state that emits it, having consumed frames 0 … t − 1. "When the demonstration ends" is
-therefore t = n_demo (all demonstration frames consumed); "when the robot starts" t = n_demo +
-n_pass; "robot step k" t = n_demo + n_pass + k.
+The internal states (section 4.3) are :mod:`devdraw.viewpoint.learning.analysis`'s. Step indexing:
+``outputs[:, t]`` predicts frame t, having consumed frames 0 … t − 1.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+import json
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from devdraw.analysis import linear_probe_accuracy, silhouette_score
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.mtrnn import MTRNN, MTRNNOutput
-from devdraw.viewpoint.world import robot
-from devdraw.viewpoint.world import tasks
-from devdraw.viewpoint.world.scene import OBJECTS, TABLE_HEIGHT, object_model
-from devdraw.viewpoint.learning.sequences import SequenceSet
-from devdraw.viewpoint.world.tasks import ACTIONS, HandTrack, Plane
+from devdraw.viewpoint.learning.results import (
+    CAE_GROUPS,
+    CONDITIONS,
+    CAEMetrics,
+    ConditionSummary,
+    Imitation,
+    ImitationRow,
+    PredictionStats,
+    ReconstructionStats,
+    SplitPrediction,
+)
+from devdraw.viewpoint.learning.sequences import SequenceSet, combination_key, is_trained
+from devdraw.viewpoint.learning.settings import CAESettings
+from devdraw.viewpoint.learning.training import cae_split, sensorimotor_frames
+from devdraw.viewpoint.world import robot, tasks
+from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.physics import CycleConfig, simulate_phase
+from devdraw.viewpoint.world.scene import OBJECTS, TABLE_HEIGHT, object_model
+from devdraw.viewpoint.world.tasks import ACTIONS, HandTrack, Plane
+
+if TYPE_CHECKING:
+    from devdraw.viewpoint.learning.cae import CAE
 
 __all__ = [
     "ARM_COLUMNS",
+    "CHANCE",
+    "phase_bounds",
     "mean_initial_state",
     "prediction_errors",
     "hold_last_errors",
+    "evaluate_prediction",
     "observation_mask",
     "imitate",
     "designed_trajectories",
+    "designed_separation",
     "RobotDecision",
     "classify_robot_action",
     "Execution",
     "execute_imitation",
     "motion_of",
-    "context_snapshots",
-    "separation",
-    "heldout_neighbours",
-    "dispersion",
+    "EvaluationCycles",
+    "imitation_rows",
+    "evaluate_imitation",
+    "cae_metrics",
+    "reconstruction_examples",
 ]
 
 ARM_COLUMNS = slice(2, 10)
@@ -65,7 +87,8 @@ SLIDE_THRESHOLD = 0.025
 """A toy displaced sideways more than this (m) without being lifted was slid: move-side (designed: 5 cm)."""
 
 
-def _phase_bounds(phase_steps: Sequence[int]) -> tuple[int, int, int, int]:
+def phase_bounds(phase_steps: Sequence[int]) -> tuple[int, int, int, int]:
+    """(n_demo, n_pass, n_imit, n_back): the steps of the cycle's four phases."""
     nd, npass, ni, nb = (int(p) for p in phase_steps)
     return nd, npass, ni, nb
 
@@ -137,7 +160,7 @@ def imitate(
     x = np.asarray(frames)
     if x.ndim != 3:
         raise ShapeError(f"frames must be (cycles, steps, width), got shape {x.shape}")
-    nd, npass, ni, nb = _phase_bounds(phase_steps)
+    nd, npass, ni, nb = phase_bounds(phase_steps)
     if x.shape[1] != nd + npass + ni + nb:
         raise ShapeError(f"cycles of {x.shape[1]} steps do not match phases {tuple(phase_steps)}")
     obs = nd + npass if observe_steps is None else int(observe_steps)
@@ -150,10 +173,10 @@ def designed_trajectories(phase_steps: Sequence[int]) -> dict[tuple[str, str], n
     """The robot's pre-designed arm joints for each (object, action), scaled to [−1, 1] like the
     dataset: (T, 8) per key, in :data:`~devdraw.viewpoint.world.robot.JOINT_NAMES` [2:] order."""
     out = {}
-    steps = tuple(int(p) for p in phase_steps)
+    steps = phase_bounds(phase_steps)
     for o in OBJECTS:
         for a in ACTIONS:
-            arms = tasks.robot_plan(o, a, steps).arms[:-1]  # type: ignore[arg-type]
+            arms = tasks.robot_plan(o, a, steps).arms[:-1]
             q = np.zeros((len(arms), len(robot.JOINT_NAMES)))
             q[:, ARM_COLUMNS] = arms
             out[(o, a)] = robot.scale_joints(q, dtype=np.float64)[:, ARM_COLUMNS]
@@ -176,7 +199,7 @@ def classify_robot_action(frames: np.ndarray, phase_steps: Sequence[int], *, win
     """Nearest pre-designed trajectory to the arm joints of ``frames`` (M, T, ≥ 10) over the
     imitation phase (``window="imitation"``) or the passing and the imitation (``"robot"``)."""
     x = np.asarray(frames, dtype=np.float64)
-    nd, npass, ni, _ = _phase_bounds(phase_steps)
+    nd, npass, ni, _ = phase_bounds(phase_steps)
     if x.ndim != 3 or x.shape[2] < 10:
         raise ShapeError(f"frames must be (cycles, steps, >= 10) with the joints first, got {x.shape}")
     if window not in ("imitation", "robot"):
@@ -256,63 +279,197 @@ def execute_imitation(
     return Execution(lift, slide, float(np.mean(res.grasped)), motion_of(lift, slide), path)
 
 
-def context_snapshots(out: MTRNNOutput, phase_steps: Sequence[int], *, robot_step: int | None = None) -> dict[str, np.ndarray]:
-    """The states of Figs. 7–10 from a forward pass over whole cycles: ``fast_demo_end`` and
-    ``slow_demo_end`` (t = n_demo), ``slow_robot_start`` (t = n_demo + n_pass), ``fast_robot_step``
-    (t = n_demo + n_pass + ``robot_step``; default the middle of the imitation, step 80 of the
-    paper's 160), each (M, units)."""
-    nd, npass, ni, _ = _phase_bounds(phase_steps)
-    k = ni // 2 if robot_step is None else int(robot_step)
-    if not 0 <= k < ni:
-        raise ConfigError(f"robot_step must lie in [0, {ni}), got {robot_step}")
-    fast, slow = np.asarray(out.fast), np.asarray(out.slow)
+# --- the whole evaluation ---------------------------------------------------------------------------
+
+CHANCE: dict[str, float] = {"action": 0.5, "object": 0.5, "both": 0.25}
+"""Chance levels of the imitation decision: two actions, two objects, four pairs."""
+
+
+def evaluate_prediction(
+    net: MTRNN, sequences: Mapping[str, SequenceSet], *, closed_loop: float
+) -> tuple[dict[str, SplitPrediction], dict[str, np.ndarray]]:
+    """Eq. 5–6 for every split of ``sequences`` (``"train"`` from its learned initial states, the
+    others from the mean one) with the ratio ``closed_loop``, with r = 1 and for hold-last: (the
+    summaries, the per-sequence errors (S,) with ``closed_loop``)."""
+    summaries: dict[str, SplitPrediction] = {}
+    per_sequence: dict[str, np.ndarray] = {}
+    for name, s in sequences.items():
+        trained = name == "train"
+        e = prediction_errors(net, s, closed_loop=closed_loop, trained=trained)
+        e1 = e if closed_loop == 1.0 else prediction_errors(net, s, closed_loop=1.0, trained=trained)
+        per_sequence[name] = e
+        summaries[name] = SplitPrediction(PredictionStats.of(e), PredictionStats.of(e1), PredictionStats.of(hold_last_errors(s)))
+    return summaries, per_sequence
+
+
+def designed_separation(phase_steps: Sequence[int]) -> dict[str, float]:
+    """The MSE (scaled joints) over the imitation phase between every two designed trajectories,
+    keyed ``"object/action vs object/action"``: how different the choices of the decision are."""
+    nd, npass, ni, _ = phase_bounds(phase_steps)
+    s0 = nd + npass
+    plans = designed_trajectories(phase_steps)
+    keys = list(plans)
     return {
-        "fast_demo_end": fast[:, nd].astype(np.float64),
-        "slow_demo_end": slow[:, nd].astype(np.float64),
-        "slow_robot_start": slow[:, nd + npass].astype(np.float64),
-        "fast_robot_step": fast[:, nd + npass + k].astype(np.float64),
-    }
+        f"{a[0]}/{a[1]} vs {b[0]}/{b[1]}": float(np.mean((plans[a][s0 : s0 + ni] - plans[b][s0 : s0 + ni]) ** 2))
+        for i, a in enumerate(keys) for b in keys[i + 1 :]
+    }  # fmt: skip
 
 
-def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5) -> dict[str, float]:
-    """How well ``labels`` (N,) separate the states ``x`` (N, d): the silhouette score in the full
-    space, and the accuracy of a 5-fold logistic probe (with the majority-class chance level)."""
-    x = np.asarray(x, dtype=np.float64)
-    lab = list(labels)
-    n_classes = len(set(lab))
-    if n_classes < 2 or n_classes >= len(lab):
-        return {"silhouette": float("nan"), "probe_accuracy": float("nan"), "chance": float("nan"), "n": float(len(lab))}
-    counts = np.unique(np.array([repr(v) for v in lab]), return_counts=True)[1]
-    k = int(max(2, min(folds, counts.min()))) if counts.min() >= 2 else 2
-    probe = linear_probe_accuracy(x, lab, folds=k, seed=seed)
-    return {
-        "silhouette": silhouette_score(x, lab),
-        "probe_accuracy": probe.accuracy,
-        "chance": probe.chance,
-        "n": float(len(lab)),
-    }
+@dataclass(frozen=True)
+class EvaluationCycles:
+    """The whole cycles the imitation test runs on: the trained relations' recordings, then the
+    held-out relations'. ``frames`` (M, T, 10 + F) the sensorimotor frames; ``labels`` M dataset
+    labels with ``dataset`` (``"main"`` or ``"heldout"``) added; ``conditions`` M of
+    :data:`~.results.CONDITIONS`; ``object_starts`` (M, 3) where the passing left the toy
+    (metres), where the robot's imitation starts."""
+
+    frames: np.ndarray
+    labels: list[dict[str, Any]]
+    conditions: list[str]
+    object_starts: np.ndarray
+
+    @classmethod
+    def of(cls, main: ViewpointDataset, heldout: ViewpointDataset, features_main: np.ndarray,
+           features_heldout: np.ndarray) -> EvaluationCycles:  # fmt: skip
+        """The cycles of both datasets, with their CAE features (N, T, F) each."""
+        frames = np.concatenate([sensorimotor_frames(main, features_main), sensorimotor_frames(heldout, features_heldout)])
+        labels = [dict(lab, dataset="main") for lab in main.labels] + [dict(lab, dataset="heldout") for lab in heldout.labels]
+        conditions = []
+        for lab in labels:
+            if lab["dataset"] == "heldout":
+                conditions.append("heldout_relation")
+            else:
+                conditions.append("trained_combination" if is_trained(*combination_key(lab)) else "untrained_combination")
+        nd, npass, _, _ = phase_bounds(main.config.phase_steps)
+        starts = np.stack([inst.object_positions[nd + npass] for ds in (main, heldout) for inst in ds])
+        return cls(frames, labels, conditions, starts)
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    @property
+    def position(self) -> np.ndarray:
+        """(M,) float relations, degrees."""
+        return np.array([lab["position"] for lab in self.labels])
+
+    @property
+    def action(self) -> np.ndarray:
+        """(M,) object array of actions."""
+        return np.array([lab["action"] for lab in self.labels], dtype=object)
+
+    @property
+    def object(self) -> np.ndarray:
+        """(M,) object array of objects."""
+        return np.array([lab["object"] for lab in self.labels], dtype=object)
+
+    @property
+    def on_trained(self) -> np.ndarray:
+        """(M,) bool: recorded at a trained relation."""
+        return np.array([lab["dataset"] == "main" for lab in self.labels])
 
 
-def heldout_neighbours(trained_x: np.ndarray, trained_pos: Sequence[float], heldout_x: np.ndarray, heldout_pos: Sequence[float]) -> float:
-    """The fraction of held-out-relation states (e.g. 135°) whose nearest trained-relation centroid
-    is one of its two neighbours (120° or 150°): do unseen viewpoints fall between the seen ones?"""
-    tx, hx = np.asarray(trained_x, dtype=np.float64), np.asarray(heldout_x, dtype=np.float64)
-    tp = np.asarray(trained_pos, dtype=np.float64)
-    rel = np.unique(tp)
-    cent = np.stack([tx[tp == r].mean(axis=0) for r in rel])
-    hits = []
-    for v, p in zip(hx, heldout_pos, strict=True):
-        nearest = rel[int(np.argmin(np.sum((cent - v) ** 2, axis=1)))]
-        below, above = rel[rel < p], rel[rel > p]
-        neighbours = {float(below.max()) if below.size else math.nan, float(above.min()) if above.size else math.nan}
-        hits.append(float(nearest) in neighbours)
-    return float(np.mean(hits)) if hits else float("nan")
+def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: CycleConfig) -> list[ImitationRow]:
+    """Each cycle's imitation: the decision on the ``generated`` frames (M, T, n) and on the
+    recorded ones, both executed in the world of ``config`` (the recorded joints with the grip of
+    the demonstrated trajectory, the generated ones with that of the chosen one)."""
+    ps = config.phase_steps
+    nd, npass, ni, _ = phase_bounds(ps)
+    s0 = nd + npass
+    frames = cycles.frames
+    decision = classify_robot_action(generated, ps)
+    recorded = classify_robot_action(frames, ps)
+    rows = []
+    for i, lab in enumerate(cycles.labels):
+        closed = tasks.robot_plan(decision.objects[i], decision.actions[i], phase_bounds(ps)).closed
+        ex = execute_imitation(generated[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
+                               closed=closed, config=config)  # fmt: skip
+        closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps)).closed
+        ref = execute_imitation(frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
+                                closed=closed_true, config=config)  # fmt: skip
+        rows.append(ImitationRow(
+            index=i, dataset=lab["dataset"], condition=cycles.conditions[i], object=lab["object"], action=lab["action"],
+            position=lab["position"], recording=lab["recording"],
+            decided_object=decision.objects[i], decided_action=decision.actions[i],
+            action_correct=decision.actions[i] == lab["action"], object_correct=decision.objects[i] == lab["object"],
+            recorded_action_correct=recorded.actions[i] == lab["action"],
+            recorded_object_correct=recorded.objects[i] == lab["object"],
+            imitation_mse=float(np.mean((generated[i, s0 : s0 + ni] - frames[i, s0 : s0 + ni]) ** 2)),
+            world_motion=ex.motion, world_lift_m=ex.lift, world_slide_m=ex.slide, world_grasped=ex.grasped,
+            world_correct=ex.motion == lab["action"], reference_motion=ref.motion, reference_correct=ref.motion == lab["action"],
+            distances=decision.distances[i].tolist(),
+        ))  # fmt: skip
+    return rows
 
 
-def dispersion(states: np.ndarray) -> float:
-    """Mean pairwise Euclidean distance between the rows of ``states`` (M, d)."""
-    s = np.asarray(states, dtype=np.float64)
-    if len(s) < 2:
-        return 0.0
-    d = np.sqrt(np.sum((s[:, None] - s[None]) ** 2, axis=-1))
-    return float(d[np.triu_indices(len(s), 1)].mean())
+def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], observe_steps: int,
+                       heldout_positions: Sequence[float]) -> Imitation:  # fmt: skip
+    """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
+    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation."""
+    conditions = {}
+    for name in CONDITIONS:
+        sel = [r for r in rows if r.condition == name]
+        if sel:
+            conditions[name] = ConditionSummary.of(sel, relations=heldout_positions if name == "heldout_relation" else None)
+    return Imitation(keys=list(designed_trajectories(phase_steps)), observe_steps=int(observe_steps), chance=dict(CHANCE),
+                     designed_separation=designed_separation(phase_steps), conditions=conditions)  # fmt: skip
+
+
+# --- the CAE ----------------------------------------------------------------------------------------
+
+
+def _unit(images: np.ndarray) -> np.ndarray:
+    """uint8 images in [0, 255] as float64 in [−1, 1] (the CAE's scale)."""
+    return np.asarray(images, dtype=np.float64) / 127.5 - 1.0
+
+
+def cae_metrics(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset, *, settings: CAESettings, frame_stride: int,
+                encode_images_per_s: float) -> CAEMetrics:  # fmt: skip
+    """Reconstruction MSE (eq. 2, pixels in [−1, 1]) of every ``frame_stride``-th frame of the
+    trained images, the untrained recording and the held-out relations, per image and per cycle,
+    beside the mean training image as a predictor. ``settings``: what the CAE trained with;
+    ``encode_images_per_s``: how fast its features were extracted."""
+    train, untrained = cae_split(main)
+    st = int(frame_stride)
+    mean_img = np.zeros(cae.config.image_shape)
+    count = 0
+    for i in train:
+        frames = _unit(main.images[i, ::st])
+        mean_img += frames.sum(axis=0)
+        count += len(frames)
+    mean_img /= max(count, 1)
+    groups = dict(zip(CAE_GROUPS, ((main, train), (main, untrained), (heldout, list(range(len(heldout))))), strict=True))
+    stats = {}
+    for name, (ds, idx) in groups.items():
+        errs = [cae.reconstruction_mse(ds.images[i, ::st]) for i in idx]
+        if not errs:
+            continue
+        base = [np.mean((_unit(ds.images[i, ::st]) - mean_img) ** 2, axis=(1, 2, 3)) for i in idx]
+        allv = np.concatenate(errs)
+        stats[name] = ReconstructionStats(
+            mean=float(allv.mean()), worst_image=float(allv.max()), worst_cycle=float(max(float(e.mean()) for e in errs)),
+            n_images=int(allv.size), mean_image_baseline=float(np.concatenate(base).mean()),
+        )  # fmt: skip
+    return CAEMetrics(
+        n_updates=cae.n_updates_, train_seconds=cae.seconds_,
+        train_images_per_s=settings.batch_size * len(cae.history_) / max(cae.seconds_, 1e-9), lr=settings.lr,
+        lr_note=("the paper's alpha = 0.01 collapsed to the mean image (constant features) in our "
+                 "tests; this run used the lr above") if settings.lr != 0.01 else "paper's alpha",
+        final_train_mse=float(cae.mse_history_[-1]) if len(cae.mse_history_) else None,
+        frame_stride=st, groups=stats, encode_images_per_s=encode_images_per_s,
+    )  # fmt: skip
+
+
+def reconstruction_examples(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset) -> dict[str, np.ndarray]:
+    """Fig. 4's images: six frames of a trained and of an untrained recording (a held-out one when
+    every recording trained the CAE) and their reconstructions, with the steps and labels."""
+    train, untrained = cae_split(main)
+    pick = {"trained": (main, train[0]), "untrained": (main, untrained[0]) if untrained else (heldout, 0)}
+    ex = {}
+    for name, (ds, i) in pick.items():
+        steps = np.linspace(0, len(ds.phases) - 1, 6).round().astype(int)
+        imgs = np.asarray(ds.images[i, steps])
+        ex[f"{name}_original"] = imgs
+        ex[f"{name}_reconstruction"] = cae.reconstruct(imgs)
+        ex[f"{name}_steps"] = steps
+        ex[f"{name}_label"] = np.array(json.dumps(ds.labels[i]))
+    return ex

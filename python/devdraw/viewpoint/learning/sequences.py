@@ -15,8 +15,9 @@ the caller gives per step (the 10 scaled joints and the 10 CAE features for the 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -83,7 +84,7 @@ def untrained_combinations(positions: Sequence[float] = TRAINED_POSITIONS) -> li
     ]
 
 
-def combination_key(label: dict) -> tuple[str, str, float]:
+def combination_key(label: Mapping[str, Any]) -> tuple[str, str, float]:
     """(object, action, position) of a dataset label dict."""
     return (parse_object(label["object"]), parse_action(label["action"]), parse_position(label["position"]))
 
@@ -129,7 +130,7 @@ class SequenceSet:
         }  # fmt: skip
 
     @classmethod
-    def from_arrays(cls, d: dict[str, np.ndarray], *, prefix: str = "") -> SequenceSet:
+    def from_arrays(cls, d: Mapping[str, np.ndarray], *, prefix: str = "") -> SequenceSet:
         """Inverse of :meth:`to_arrays` (keys optionally under ``prefix``)."""
         g = {k: d[prefix + k] for k in ("x", "mask", "lengths", "cycles", "starts", "holds", "phase", "trained")}
         return cls(**g, cycle_length=int(d[prefix + "cycle_length"]), split=str(d[prefix + "split"]))
@@ -137,7 +138,7 @@ class SequenceSet:
 
 def build_sequences(
     frames: np.ndarray,
-    labels: Sequence[dict],
+    labels: Sequence[Mapping[str, Any]],
     *,
     n_sequences: int = 100,
     tasks_per_sequence: int = 4,
@@ -180,10 +181,10 @@ def build_sequences(
         raise ShapeError(f"phases must have shape ({t_cycle},), got {ph.shape}")
 
     keys = [combination_key(lab) for lab in labels]
-    trained_flags = np.array([is_trained(*k) for k in keys])
+    trained_flags = np.array([is_trained(*key) for key in keys])
     by_combo: dict[tuple[str, str, float], list[int]] = {}
-    for i, k in enumerate(keys):
-        by_combo.setdefault(k, []).append(i)
+    for i, key in enumerate(keys):
+        by_combo.setdefault(key, []).append(i)
     combos = list(by_combo)
     trained_c = [c for c in combos if is_trained(*c)]
     untrained_c = [c for c in combos if not is_trained(*c)]

@@ -6,29 +6,33 @@
 - :func:`extract_features`: the 10 features of every frame of a dataset, (N, T, 10).
 - :func:`sensorimotor_frames`: joints scaled to [−1, 1] beside the features, (N, T, 20).
 - :func:`train_mtrnn`: the Rust MTRNN's ``seq2seq`` preset (fast 180, τ 2; slow 20, τ 64) on
-  joined sequences, Adam α = 0.01, β = (0.9, 0.99), with checkpoints and resume.
+  joined sequences, Adam (:class:`~devdraw.viewpoint.learning.settings.MTRNNSettings`), with
+  checkpoints and resume.
 
-Only :mod:`devdraw.viewpoint.learning.cae` imports torch; this module reaches it through that class.
+The settings (:class:`CAESettings`, :class:`MTRNNSettings`) live in
+:mod:`devdraw.viewpoint.learning.settings` and are re-exported here. Only
+:mod:`devdraw.viewpoint.learning.cae` imports torch; this module reaches it through that class
+(a missing torch is a one-line :class:`~devdraw.MissingExtraError` there).
 """
 
 from __future__ import annotations
 
-import math
-import os
-from dataclasses import asdict, dataclass
+from collections.abc import Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
+from devdraw.errors import FormatError, NonFiniteError, ShapeError
+from devdraw.io import PathLike
 from devdraw.mtrnn import MTRNN, MTRNNConfig
+from devdraw.viewpoint.learning.sequences import SequenceSet
+from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.robot import JOINT_NAMES
-from devdraw.viewpoint.learning.sequences import SequenceSet
 
 if TYPE_CHECKING:
-    from devdraw.viewpoint.learning.cae import CAE
+    from devdraw.viewpoint.learning.cae import CAE, CAEConfig
 
 __all__ = [
     "CAESettings",
@@ -42,86 +46,6 @@ __all__ = [
 ]
 
 N_JOINTS = len(JOINT_NAMES)
-
-
-@dataclass(frozen=True)
-class CAESettings:
-    """CAE training (section 3.3.1): ``n_updates`` Adam updates (7,500 in the paper) of
-    ``batch_size`` images (200) in windows of ``window`` consecutive frames, rate ``lr``,
-    ``betas``, slow-penalty strength ``eta`` (1e-5); ``checkpoint_every`` updates.
-
-    ``lr`` defaults to 0.001, not the paper's 0.01: with α = 0.01 this network's ReLUs die within
-    a few dozen updates and it only ever outputs the mean image (features constant); see the
-    report of the run (``cae.lr_note`` in its results).
-    """
-
-    n_updates: int = 7500
-    batch_size: int = 200
-    window: int = 10
-    lr: float = 0.001
-    betas: tuple[float, float] = (0.9, 0.99)
-    eta: float = 1e-5
-    checkpoint_every: int = 250
-
-    def __post_init__(self) -> None:
-        if int(self.n_updates) < 0 or int(self.batch_size) < 1 or int(self.window) < 1:
-            raise ConfigError(f"bad CAE settings: {self}")
-        if int(self.batch_size) % int(self.window):
-            raise ConfigError(f"batch_size ({self.batch_size}) must be a multiple of window ({self.window})")
-        if not (self.lr > 0 and math.isfinite(self.lr)) or self.eta < 0:
-            raise ConfigError(f"lr must be > 0 and eta >= 0, got {self.lr}, {self.eta}")
-        object.__setattr__(self, "betas", tuple(float(b) for b in self.betas))
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["betas"] = list(self.betas)
-        return d
-
-
-@dataclass(frozen=True)
-class MTRNNSettings:
-    """MTRNN training (section 3.3.2): the ``seq2seq`` preset with ``n_fast`` (180) units of
-    ``tau_fast`` (2) and ``n_slow`` (20) of ``tau_slow`` (64); ``n_updates`` (10,000) full-batch
-    Adam updates with ``betas`` (0.9, 0.99), rate ``lr``; ``clip`` a gradient-norm limit;
-    ``closed_loop`` the training ratio r (the input is r·x + (1 − r)·y; 1 = teacher forcing);
-    ``dtype`` of the Rust core; ``checkpoint_every`` updates.
-
-    Defaults that differ from the paper, and why (measured on the quick profile, see the run
-    report): with teacher forcing (r = 1) and the paper's α = 0.01 the loss falls, but the
-    network cannot run on its own predictions — generated imitations are at chance. Training
-    with r = 0.5 teaches it to; with α = 0.01 that training blew up (loss 0.0015 → 0.3 after
-    1,000–2,000 updates, with or without clipping), with α = 0.002 and norm clipping at 0.02 it
-    is stable. ``MTRNNSettings.paper()`` gives the paper's r = 1, α = 0.01, no clipping.
-    """
-
-    n_fast: int = 180
-    n_slow: int = 20
-    tau_fast: float = 2.0
-    tau_slow: float = 64.0
-    n_updates: int = 10000
-    lr: float = 0.002
-    betas: tuple[float, float] = (0.9, 0.99)
-    clip: float | None = 0.02
-    closed_loop: float = 0.5
-    dtype: str = "float32"
-    checkpoint_every: int = 500
-
-    @classmethod
-    def paper(cls, **overrides: Any) -> MTRNNSettings:
-        """Exactly section 3.3.2: teacher forcing, Adam α = 0.01, no clipping."""
-        return cls(**{"lr": 0.01, "clip": None, "closed_loop": 1.0, **overrides})
-
-    def __post_init__(self) -> None:
-        if int(self.n_updates) < 0 or int(self.checkpoint_every) < 1:
-            raise ConfigError(f"bad MTRNN settings: {self}")
-        if not 0.0 <= float(self.closed_loop) <= 1.0:
-            raise ConfigError(f"closed_loop must lie in [0, 1], got {self.closed_loop}")
-        object.__setattr__(self, "betas", tuple(float(b) for b in self.betas))
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["betas"] = list(self.betas)
-        return d
 
 
 def cae_split(dataset: ViewpointDataset) -> tuple[list[int], list[int]]:
@@ -145,13 +69,13 @@ def train_cae(
     seed: int = 0,
     device: str = "cpu",
     n_threads: int = 2,
-    checkpoint: str | os.PathLike[str] | None = None,
+    checkpoint: PathLike | None = None,
     progress: bool = True,
-    cae_config: Any = None,
+    cae_config: CAEConfig | None = None,
 ) -> CAE:
     """Trains (or, from ``checkpoint`` if it exists, resumes training) the CAE on the images of
-    ``instances`` of ``dataset`` (default :func:`cae_split`'s training part) up to
-    ``settings.n_updates`` updates. ``cae_config``: a :class:`~devdraw.viewpoint.learning.cae.CAEConfig`
+    ``instances`` of ``dataset`` (default :func:`cae_split`'s training part) until it has taken
+    ``settings.n_updates`` updates in all. ``cae_config``: a :class:`~devdraw.viewpoint.learning.cae.CAEConfig`
     (default Table 1). Returns the CAE, saved at ``checkpoint`` when given."""
     from devdraw.viewpoint.learning.cae import CAE
 
@@ -163,9 +87,13 @@ def train_cae(
             raise FormatError(f"{checkpoint} holds a CAE of another architecture")
     else:
         cae = CAE(cae_config, seed=seed, device=device, n_threads=n_threads)
-    cae.fit(dataset.images, instances=inst, n_updates=int(s.n_updates), batch_size=int(s.batch_size),
-            window=int(s.window), lr=float(s.lr), betas=s.betas, eta=float(s.eta), progress=progress,
-            checkpoint=checkpoint, checkpoint_every=int(s.checkpoint_every))  # fmt: skip
+    todo = int(s.n_updates) - cae.n_updates_  # CAE.fit takes that many more
+    if todo > 0:
+        cae.fit(dataset.images, instances=inst, n_updates=todo, batch_size=int(s.batch_size), window=int(s.window),
+                optimizer=s.optimizer, eta=float(s.eta), progress=progress, checkpoint=checkpoint,
+                checkpoint_every=int(s.checkpoint_every))  # fmt: skip
+    elif checkpoint is not None and not Path(checkpoint).exists():
+        cae.save(checkpoint)
     return cae
 
 
@@ -174,9 +102,9 @@ def extract_features(cae: CAE, dataset: ViewpointDataset, *, batch_size: int = 4
     recording at a time."""
     n, t = len(dataset), len(dataset.phases)
     out = np.empty((n, t, cae.config.n_features), dtype=np.float32)
-    it = range(n)
+    it: Iterable[int] = range(n)
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hints (no types-tqdm here)
 
         it = tqdm(it, desc="features", unit="cycle", leave=False)
     for i in it:
@@ -213,7 +141,7 @@ def train_mtrnn(
     settings: MTRNNSettings | None = None,
     seed: int = 0,
     n_threads: int = 2,
-    checkpoint: str | os.PathLike[str] | None = None,
+    checkpoint: PathLike | None = None,
     progress: bool = True,
     n_in: int | None = None,
 ) -> MTRNN:
@@ -233,11 +161,12 @@ def train_mtrnn(
             raise FormatError(f"{checkpoint} holds an MTRNN for other sequences ({net.config.n_in} wide, {net.n_sequences} sequences)")
     else:
         net = new_mtrnn(width, len(sequences), s, seed=seed, n_threads=n_threads)
-    todo = int(s.n_updates) - net.n_updates_
+    todo = int(s.n_updates) - net.n_updates_  # MTRNN.fit takes that many more
     if todo > 0:
+        opt = s.optimizer
         net.fit(sequences.x, mask=sequences.mask, closed_loop=float(s.closed_loop), n_updates=todo,
-                optimizer="adam", lr=float(s.lr), betas=s.betas, clip=s.clip, progress=progress,
-                checkpoint=checkpoint, checkpoint_every=int(s.checkpoint_every))  # fmt: skip
+                optimizer=opt.method, lr=opt.lr, lr_u0=opt.lr_u0, betas=opt.betas, eps=opt.eps, clip=opt.clip,
+                progress=progress, checkpoint=checkpoint, checkpoint_every=int(s.checkpoint_every))  # fmt: skip
     elif checkpoint is not None and not Path(checkpoint).exists():
         net.save(checkpoint)
     return net

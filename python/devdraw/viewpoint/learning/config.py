@@ -1,0 +1,138 @@
+"""What a run of paper 2 depends on: :class:`ViewpointConfig` and its two profiles.
+
+:meth:`ViewpointConfig.full` is the paper (440-step cycles, 5 recordings, CAE 7,500 updates of
+200 images, MTRNN 100 sequences and 10,000 updates; about 4 h on two idle cores);
+:meth:`ViewpointConfig.quick` is a small version that runs in 3–6 minutes on two cores (110-step
+cycles, 2 recordings, 160 CAE updates of 40 images, 24 sequences, 2,000 MTRNN updates) through the
+same code. A run folder's ``config.json`` is :meth:`ViewpointConfig.to_dict`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+from devdraw.errors import ConfigError
+from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
+from devdraw.viewpoint.world.physics import CycleConfig
+from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
+
+__all__ = ["ViewpointConfig", "RUNTIME_KEYS", "OBSERVE"]
+
+RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
+"""Settings that may change between invocations of one run (they do not change its numbers)."""
+
+OBSERVE: tuple[str, ...] = ("demonstration", "pass_to_robot")
+"""Through the end of which phase the imitation test observes a cycle."""
+
+
+@dataclass(frozen=True)
+class ViewpointConfig:
+    """Everything a run depends on.
+
+    ``cycle``: the world's cycle (phase lengths, noise); ``recordings`` per (object, action,
+    relation) at the trained ``positions`` (degrees; default all five), ``heldout_recordings`` at
+    the ``heldout_positions`` (default 135°, 165°, 195°, 225°); ``cae``,
+    ``mtrnn``: training settings; ``n_sequences`` training sequences of ``tasks_per_sequence``
+    cycles joined by holds of ``hold`` steps, and ``n_test_sequences`` per test split;
+    ``observe``: the imitation test observes every channel through the end of this phase
+    (``"demonstration"`` or ``"pass_to_robot"``) and generates the rest closed loop;
+    ``feature_stride``: every how many frames the CAE's reconstruction error is measured;
+    ``device`` for the CAE (``"cpu"`` | ``"cuda"``); ``n_threads`` for torch and the MTRNN;
+    ``workers`` processes building the datasets.
+    """
+
+    profile: str = "full"
+    seed: int = 0
+    cycle: CycleConfig = field(default_factory=CycleConfig)
+    recordings: int = 5
+    positions: tuple[float, ...] = TRAINED_POSITIONS
+    heldout_recordings: int = 2
+    heldout_positions: tuple[float, ...] = HELD_OUT_POSITIONS
+    cae: CAESettings = field(default_factory=CAESettings)
+    mtrnn: MTRNNSettings = field(default_factory=MTRNNSettings)
+    n_sequences: int = 100
+    n_test_sequences: int = 20
+    tasks_per_sequence: int = 4
+    hold: tuple[int, int] = (5, 30)
+    observe: str = "pass_to_robot"
+    feature_stride: int = 4
+    device: str = "cpu"
+    n_threads: int = 2
+    workers: int = 1
+
+    def __post_init__(self) -> None:
+        if self.profile not in ("quick", "full", "custom"):
+            raise ConfigError(f"profile must be 'quick', 'full' or 'custom', got {self.profile!r}")
+        if self.observe not in OBSERVE:
+            raise ConfigError(f"observe must be 'demonstration' or 'pass_to_robot', got {self.observe!r}")
+        if isinstance(self.seed, bool) or int(self.seed) < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
+        for name in ("recordings", "heldout_recordings", "n_sequences", "n_test_sequences", "tasks_per_sequence",
+                     "feature_stride", "n_threads", "workers"):  # fmt: skip
+            if int(getattr(self, name)) < 1:
+                raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.device not in ("cpu", "cuda"):
+            raise ConfigError(f"device must be 'cpu' or 'cuda', got {self.device!r}")
+        lo, hi = (int(h) for h in self.hold)
+        object.__setattr__(self, "hold", (lo, hi))
+        object.__setattr__(self, "heldout_positions", tuple(float(p) for p in self.heldout_positions))
+        object.__setattr__(self, "positions", tuple(float(p) for p in self.positions))
+        if not self.positions or not set(self.positions) <= set(TRAINED_POSITIONS):
+            raise ConfigError(f"positions must be some of the trained relations {TRAINED_POSITIONS}, got {self.positions}")
+        if not self.heldout_positions or set(self.heldout_positions) & set(TRAINED_POSITIONS):
+            raise ConfigError(f"heldout_positions must be a non-empty set of untrained relations, got {self.heldout_positions}")
+
+    @classmethod
+    def full(cls, **overrides: Any) -> ViewpointConfig:
+        """The paper's sizes (section 3)."""
+        return replace(cls(), **overrides)
+
+    @classmethod
+    def quick(cls, **overrides: Any) -> ViewpointConfig:
+        """Minutes on two cores: 110-step cycles (the same motions 4× faster), 2 recordings, CAE
+        160 updates of 40 images, MTRNN 24 sequences × 2,000 updates; the same code paths."""
+        base = cls(
+            profile="quick",
+            cycle=CycleConfig.quick(),
+            recordings=2,
+            heldout_recordings=1,
+            cae=CAESettings(n_updates=160, batch_size=40, window=10, checkpoint_every=40),
+            mtrnn=MTRNNSettings(n_updates=2000, checkpoint_every=250),
+            n_sequences=24,
+            n_test_sequences=12,
+            feature_stride=2,
+        )
+        return replace(base, **overrides)
+
+    @property
+    def observe_steps(self) -> int:
+        """Steps of a cycle the imitation test observes."""
+        ps = self.cycle.phase_steps
+        return ps[0] if self.observe == "demonstration" else ps[0] + ps[1]
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["cycle"] = self.cycle.to_dict()
+        d["cae"] = self.cae.to_dict()
+        d["mtrnn"] = self.mtrnn.to_dict()
+        d["hold"] = list(self.hold)
+        d["heldout_positions"] = list(self.heldout_positions)
+        d["positions"] = list(self.positions)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> ViewpointConfig:
+        """Inverse of :meth:`to_dict`."""
+        d = dict(d)
+        d["cycle"] = CycleConfig.from_dict(d["cycle"])
+        d["cae"] = CAESettings.from_dict(d["cae"])
+        d["mtrnn"] = MTRNNSettings.from_dict(d["mtrnn"])
+        d["hold"] = tuple(d["hold"])
+        d["heldout_positions"] = tuple(d["heldout_positions"])
+        d["positions"] = tuple(d["positions"])
+        return cls(**d)
+
+    def runtime_free(self) -> dict[str, Any]:
+        """:meth:`to_dict` without :data:`RUNTIME_KEYS`: what two invocations of one run share."""
+        return {k: v for k, v in self.to_dict().items() if k not in RUNTIME_KEYS}

@@ -1,0 +1,158 @@
+"""Paper 2's numbers beside devdraw's: :data:`PAPER`, the run's :class:`Summary` and
+:func:`format_table`, the text ``devdraw viewpoint`` prints.
+
+The summary is read from the run folder's files (``cae.json``, ``evaluation.json``,
+``timings.json``, ``mtrnn.done``), so a finished run reports without recomputing anything;
+``summary.json`` is :meth:`Summary.to_dict`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from devdraw.io import PathLike, read_json
+from devdraw.viewpoint.learning import STAGES
+from devdraw.viewpoint.learning.results import CAEMetrics, Evaluation, MTRNNTraining, ReconstructionStats
+
+__all__ = ["PAPER", "Summary", "format_table"]
+
+PAPER: dict[str, float] = {
+    "cae_mse_trained": 0.0141,
+    "cae_mse_untrained": 0.0150,
+    "mtrnn_mse_trained": 0.00140,
+    "mtrnn_mse_untrained": 0.00164,
+}
+"""Paper 2's reported numbers (section 4): CAE reconstruction MSE, trained images at most /
+untrained images at worst; MTRNN prediction MSE, trained sequences / sequences with untrained
+combinations, at worst."""
+
+# what the paper says of each internal-state picture (section 4.3)
+_STATE_CLAIMS: tuple[tuple[str, str], ...] = (
+    ("fig5_features_demo_start_position", "separated"),
+    ("fig5_features_robot_start_object", "separated"),
+    ("fig7_fast_demo_end_position", "separated"),
+    ("fig8_slow_demo_end_action", "clustered"),
+    ("fig8_slow_demo_end_object", "separated"),
+    ("fig9_slow_robot_start_combination", "clustered"),
+    ("fig10_fast_robot_step_combination", "distinct"),
+    ("fig10_fast_robot_step_position", "not shown"),
+)
+
+
+@dataclass(frozen=True)
+class Summary:
+    """A run's results beside the paper's: ``profile``, ``paper`` (:data:`PAPER`), the CAE's
+    reconstruction (``cae``), the ``evaluation``, the ``timings`` (seconds per stage, summed over
+    invocations) and the MTRNN's training (``mtrnn``; None before it finished)."""
+
+    profile: str
+    paper: dict[str, float]
+    cae: CAEMetrics
+    evaluation: Evaluation
+    timings: dict[str, float]
+    mtrnn: MTRNNTraining | None
+
+    @classmethod
+    def read(cls, run: PathLike, *, profile: str) -> Summary:
+        """The summary of the run folder ``run`` (its CAE and evaluation stages done)."""
+        run = Path(run)
+        timings = read_json(run / "timings.json") if (run / "timings.json").exists() else {}
+        mt = MTRNNTraining.from_dict(read_json(run / "mtrnn.done")) if (run / "mtrnn.done").exists() else None
+        return cls(profile, dict(PAPER), CAEMetrics.from_dict(read_json(run / "cae.json")),
+                   Evaluation.from_dict(read_json(run / "evaluation.json")), timings, mt)  # fmt: skip
+
+    def to_dict(self) -> dict[str, Any]:
+        """``summary.json``."""
+        return {"profile": self.profile, "paper": dict(self.paper), "cae": self.cae.to_dict(),
+                "evaluation": self.evaluation.to_dict(), "timings": dict(self.timings),
+                "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict()}  # fmt: skip
+
+
+def _f(v: float | None, fmt: str = ".4f") -> str:
+    return "–" if v is None or not math.isfinite(v) else format(v, fmt)
+
+
+def _pct(v: float | None) -> str:
+    return "–" if v is None or not math.isfinite(v) else f"{100 * v:.0f}%"
+
+
+def _cae_lines(summary: Summary) -> list[str]:
+    paper, groups = summary.paper, summary.cae.groups
+
+    def stat(g: ReconstructionStats | None, name: str) -> str:
+        return _f(None if g is None else getattr(g, name))
+
+    tr, un, ho = (groups.get(k) for k in ("trained", "untrained_recording", "heldout_relation"))
+    return [
+        f"{'CAE reconstruction MSE, trained images (worst cycle)':58s} {paper['cae_mse_trained']:>10.4f}  "
+        f"{stat(tr, 'worst_cycle')} (mean {stat(tr, 'mean')}; mean image {stat(tr, 'mean_image_baseline')})",
+        f"{'CAE reconstruction MSE, untrained recording (worst cycle)':58s} {paper['cae_mse_untrained']:>10.4f}  "
+        f"{stat(un, 'worst_cycle')} (mean {stat(un, 'mean')}; mean image {stat(un, 'mean_image_baseline')})",
+        f"{'CAE reconstruction MSE, held-out relations (worst cycle)':58s} {'–':>10s}  "
+        f"{stat(ho, 'worst_cycle')} (mean {stat(ho, 'mean')})",
+    ]
+
+
+def _prediction_lines(summary: Summary) -> list[str]:
+    ev, paper = summary.evaluation, summary.paper
+    lines = [f"MTRNN prediction MSE (eq. 5-6 per sequence; input r·x + (1-r)·y as in training, r = {ev.closed_loop:g}; "
+             "hold-last: x̂_t = x_(t-1))"]  # fmt: skip
+    for key, name, ref in (("train", "trained sequences (worst)", f"{paper['mtrnn_mse_trained']:.5f}"),
+                           ("test_untrained", "with untrained combinations (worst)", f"{paper['mtrnn_mse_untrained']:.5f}"),
+                           ("test_trained", "new joins of trained combinations (worst)", "–"),
+                           ("test_heldout", "held-out relations (worst)", "–")):  # fmt: skip
+        q = ev.prediction[key]
+        lines.append(f"  {name:56s} {ref:>10s}  {_f(q.errors.worst, '.5f')} (mean {_f(q.errors.mean, '.5f')}; "
+                     f"hold-last worst {_f(q.hold_last_baseline.worst, '.5f')}, mean {_f(q.hold_last_baseline.mean, '.5f')})")
+    if ev.closed_loop != 1.0:
+        lines.append(f"  (fed the recorded frames unmixed, r = 1, this network's worst error is {_f(ev.prediction['train'].one_step.worst, '.5f')}: "
+                     "it learned to run on half its own predictions)")
+    return lines
+
+
+def _imitation_lines(summary: Summary) -> list[str]:
+    im = summary.evaluation.imitation
+    lines = [f"Imitation (observed to step {im.observe_steps}, then closed loop; chance: action 50%, object 50%)"]
+    for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
+                             ("heldout_relation", "all proper")):  # fmt: skip
+        r = im.conditions.get(name)
+        if r is None:
+            continue
+        lines.append(f"  {name.replace('_', ' '):56s} {paper_says:>10s}  action {_pct(r.action_accuracy)}, object "
+                     f"{_pct(r.object_accuracy)}, both {_pct(r.both_accuracy)}; toy moved as shown {_pct(r.world_success)} "
+                     f"(recorded joints: {_pct(r.reference_world_success)}); n={r.n}")
+    if im.designed_separation:
+        lines.append("  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items()))
+    return lines
+
+
+def _state_lines(summary: Summary) -> list[str]:
+    st, un = summary.evaluation.states, summary.evaluation.states_untrained_network
+    lines = ["Internal states (silhouette in the full space; 5-fold logistic probe, chance; the same for an untrained "
+             "network fed the same inputs)"]  # fmt: skip
+    for key, paper_says in _STATE_CLAIMS:
+        s, u = st.separation(key), un.separation(key)
+        lines.append(f"  {key:56s} {paper_says:>10s}  silhouette {_f(s.silhouette, '.2f')}, probe {_pct(s.probe_accuracy)} "
+                     f"(chance {_pct(s.chance)})" + ("" if key.startswith("fig5") else
+                     f"; untrained net {_f(u.silhouette, '.2f')}, {_pct(u.probe_accuracy)}"))  # fmt: skip
+    lines.append(f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {'between':>10s}  "
+                 f"{_pct(st.fig7_heldout_between_neighbours)}; untrained net {_pct(un.fig7_heldout_between_neighbours)}")
+    lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {'same point':>10s}  "
+                 f"{_f(st.fig11_dispersion.end_over_robot_start, '.2f')}"
+                 f"; untrained net {_f(un.fig11_dispersion.end_over_robot_start, '.2f')}")
+    return lines
+
+
+def format_table(summary: Summary) -> str:
+    """The paper's numbers beside devdraw's, as text: the CAE, the MTRNN's prediction, the
+    imitation test, the internal states, and the time the stages took."""
+    head = [f"Paper 2 — {summary.profile} profile", "", f"{'measure':58s} {'paper':>10s}  devdraw", "-" * 100]
+    t = summary.timings
+    time_line = ("Time: " + ", ".join(f"{k} {v:.0f} s" for k, v in t.items() if k in STAGES)
+                 + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
+                 + (f"; MTRNN {summary.mtrnn.seconds_per_update:.3f} s/update" if summary.mtrnn is not None else ""))  # fmt: skip
+    lines = head + _cae_lines(summary) + _prediction_lines(summary) + [""] + _imitation_lines(summary) + [""]
+    return "\n".join(lines + _state_lines(summary) + ["", time_line])

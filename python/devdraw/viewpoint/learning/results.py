@@ -1,0 +1,429 @@
+"""The results of a paper-2 run, typed: what the evaluation computes and the report, the figures and
+the viewer read.
+
+Each class writes itself with ``to_dict()`` as the JSON of the run folder (``cae.json``,
+``evaluation.json``, ``mtrnn.done``: the keys and values those files have always had) and reads
+itself back with ``from_dict()``; a number JSON cannot hold (NaN) is written as ``null`` and read
+back as NaN.
+
+- :class:`ReconstructionStats`, :class:`CAEMetrics`: the CAE's reconstruction errors (``cae.json``).
+- :class:`MTRNNTraining`: what the MTRNN's training took (``mtrnn.done``).
+- :class:`PredictionStats`, :class:`SplitPrediction`: prediction errors per sequence split.
+- :class:`ImitationRow`, :class:`ConditionSummary`, :class:`Imitation`: the imitation test.
+- :class:`Separation`, :class:`Dispersion`, :class:`StateMeasures`: the internal states.
+- :class:`Evaluation`: all of the evaluation (``evaluation.json``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "CONDITIONS",
+    "CAE_GROUPS",
+    "ReconstructionStats",
+    "CAEMetrics",
+    "MTRNNTraining",
+    "PredictionStats",
+    "SplitPrediction",
+    "ImitationRow",
+    "ConditionSummary",
+    "Imitation",
+    "Separation",
+    "Dispersion",
+    "StateMeasures",
+    "Evaluation",
+]
+
+CONDITIONS: tuple[str, ...] = ("trained_combination", "untrained_combination", "heldout_relation")
+"""The imitation test's conditions: Table 2's combinations, the other ten, the held-out relations."""
+
+CAE_GROUPS: tuple[str, ...] = ("trained", "untrained_recording", "heldout_relation")
+"""The CAE's image groups: its training images, the recordings it kept back, the held-out relations."""
+
+
+def _num(v: Any) -> float:
+    """A JSON number back as a float (``null``, written for NaN, as NaN)."""
+    return math.nan if v is None else float(v)
+
+
+# --- the CAE and the MTRNN's training -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ReconstructionStats:
+    """Eq. 2 (pixels in [−1, 1]) over one group of images: ``mean`` over images, ``worst_image``,
+    ``worst_cycle`` the largest per-cycle mean, ``n_images``, and ``mean_image_baseline`` the error
+    of predicting every image by the mean training image."""
+
+    mean: float
+    worst_image: float
+    worst_cycle: float
+    n_images: int
+    mean_image_baseline: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> ReconstructionStats:
+        return cls(_num(d["mean"]), _num(d["worst_image"]), _num(d["worst_cycle"]), int(d["n_images"]),
+                   _num(d["mean_image_baseline"]))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class CAEMetrics:
+    """``cae.json``: the CAE's training (``n_updates``, ``train_seconds``, ``train_images_per_s``,
+    ``lr`` and ``lr_note``, ``final_train_mse``), ``frame_stride`` (every how many frames the
+    errors were measured), the errors per image group of :data:`CAE_GROUPS` present in ``groups``,
+    and ``encode_images_per_s``."""
+
+    n_updates: int
+    train_seconds: float
+    train_images_per_s: float
+    lr: float
+    lr_note: str
+    final_train_mse: float | None
+    frame_stride: int
+    groups: dict[str, ReconstructionStats]
+    encode_images_per_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {k: getattr(self, k) for k in ("n_updates", "train_seconds", "train_images_per_s", "lr",
+                                                           "lr_note", "final_train_mse", "frame_stride")}  # fmt: skip
+        d.update({name: g.to_dict() for name, g in self.groups.items()})
+        d["encode_images_per_s"] = self.encode_images_per_s
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> CAEMetrics:
+        return cls(
+            n_updates=int(d["n_updates"]), train_seconds=float(d["train_seconds"]),
+            train_images_per_s=float(d["train_images_per_s"]), lr=d["lr"], lr_note=str(d["lr_note"]),
+            final_train_mse=d["final_train_mse"], frame_stride=int(d["frame_stride"]),
+            groups={g: ReconstructionStats.from_dict(d[g]) for g in CAE_GROUPS if g in d},
+            encode_images_per_s=float(d["encode_images_per_s"]),
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class MTRNNTraining:
+    """``mtrnn.done``: ``n_updates`` in all, the seconds of the last training session and per
+    update, and the ``final_loss`` (eq. 5–6)."""
+
+    n_updates: int
+    seconds_this_session: float
+    seconds_per_update: float
+    final_loss: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> MTRNNTraining:
+        return cls(int(d["n_updates"]), float(d["seconds_this_session"]), float(d["seconds_per_update"]),
+                   _num(d["final_loss"]))  # fmt: skip
+
+
+# --- prediction -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PredictionStats:
+    """Per-sequence errors summarised: ``mean``, ``worst`` (the paper's measure), ``best``, ``n``."""
+
+    mean: float
+    worst: float
+    best: float
+    n: int
+
+    @classmethod
+    def of(cls, errors: np.ndarray) -> PredictionStats:
+        """The summary of per-sequence errors ``errors`` (S,)."""
+        a = np.asarray(errors, dtype=np.float64)
+        return cls(float(a.mean()), float(a.max()), float(a.min()), int(a.size))
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> PredictionStats:
+        return cls(_num(d["mean"]), _num(d["worst"]), _num(d["best"]), int(d["n"]))
+
+
+@dataclass(frozen=True)
+class SplitPrediction:
+    """One split's prediction errors: ``errors`` with the training's input mix r, ``one_step`` fed
+    the recorded frames (r = 1), and the ``hold_last_baseline`` x̂_t = x_(t−1)."""
+
+    errors: PredictionStats
+    one_step: PredictionStats
+    hold_last_baseline: PredictionStats
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.errors.to_dict(), "one_step": self.one_step.to_dict(),
+                "hold_last_baseline": self.hold_last_baseline.to_dict()}  # fmt: skip
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> SplitPrediction:
+        return cls(PredictionStats.from_dict(d), PredictionStats.from_dict(d["one_step"]),
+                   PredictionStats.from_dict(d["hold_last_baseline"]))  # fmt: skip
+
+
+# --- imitation ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ImitationRow:
+    """One imitated cycle (a row of ``imitation.csv``): which it is (``index`` into the evaluated
+    cycles, ``dataset`` ``"main"``/``"heldout"``, ``condition`` of :data:`CONDITIONS`, its
+    ``object``, ``action``, ``position`` degrees, ``recording``), what the generated joints chose
+    (``decided_*`` and whether right), whether the recorded joints are classified right, the
+    ``imitation_mse`` of the generated frames over the imitation phase, what the toy did when the
+    generated joints were executed (``world_*``: motion, lift and slide in metres, fraction of steps
+    grasped, whether the motion is the demonstrated action) and when the recorded ones were
+    (``reference_*``), and ``distances`` (4,) to the designed trajectories (not in the CSV)."""
+
+    index: int
+    dataset: str
+    condition: str
+    object: str
+    action: str
+    position: float
+    recording: int
+    decided_object: str
+    decided_action: str
+    action_correct: bool
+    object_correct: bool
+    recorded_action_correct: bool
+    recorded_object_correct: bool
+    imitation_mse: float
+    world_motion: str
+    world_lift_m: float
+    world_slide_m: float
+    world_grasped: float
+    world_correct: bool
+    reference_motion: str
+    reference_correct: bool
+    distances: list[float] = field(default_factory=list)
+
+    def csv_row(self) -> dict[str, Any]:
+        """The row of ``imitation.csv``: every field but ``distances``."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "distances"}
+
+
+@dataclass(frozen=True)
+class ConditionSummary:
+    """The imitation test over the ``n`` cycles of one condition: fractions right (``action``,
+    ``object``, ``both``), the toy moved as demonstrated (``world_success``; with the recorded
+    joints ``reference_world_success``), the recorded joints classified right, the mean
+    ``imitation_mse``; for held-out relations the action accuracy per relation (keys like ``"135"``)."""
+
+    n: int
+    action_accuracy: float
+    object_accuracy: float
+    both_accuracy: float
+    world_success: float
+    reference_world_success: float
+    recorded_action_accuracy: float
+    recorded_object_accuracy: float
+    imitation_mse: float
+    per_relation_action_accuracy: dict[str, float] | None = None
+
+    @classmethod
+    def of(cls, rows: Sequence[ImitationRow], *, relations: Sequence[float] | None = None) -> ConditionSummary:
+        """The summary of ``rows`` (non-empty); ``relations``: also the action accuracy per relation."""
+
+        def mean(v: Sequence[bool] | Sequence[float]) -> float:
+            return float(np.mean(v))
+
+        per_relation = None
+        if relations is not None:
+            per_relation = {f"{p:g}": mean([r.action_correct for r in rows if r.position == p]) for p in relations}
+        return cls(
+            n=len(rows),
+            action_accuracy=mean([r.action_correct for r in rows]),
+            object_accuracy=mean([r.object_correct for r in rows]),
+            both_accuracy=mean([r.action_correct and r.object_correct for r in rows]),
+            world_success=mean([r.world_correct for r in rows]),
+            reference_world_success=mean([r.reference_correct for r in rows]),
+            recorded_action_accuracy=mean([r.recorded_action_correct for r in rows]),
+            recorded_object_accuracy=mean([r.recorded_object_correct for r in rows]),
+            imitation_mse=mean([r.imitation_mse for r in rows]),
+            per_relation_action_accuracy=per_relation,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        if self.per_relation_action_accuracy is None:
+            del d["per_relation_action_accuracy"]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> ConditionSummary:
+        per = d.get("per_relation_action_accuracy")
+        return cls(
+            n=int(d["n"]), **{k: _num(d[k]) for k in ("action_accuracy", "object_accuracy", "both_accuracy", "world_success",
+                                                        "reference_world_success", "recorded_action_accuracy",
+                                                        "recorded_object_accuracy", "imitation_mse")},
+            per_relation_action_accuracy=None if per is None else {k: _num(v) for k, v in per.items()},
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Imitation:
+    """The imitation test: the designed trajectories' ``keys`` ((object, action), the order of
+    :attr:`ImitationRow.distances`), ``observe_steps``, the ``chance`` levels, the
+    ``designed_separation`` (MSE between every two designed trajectories over the imitation) and a
+    :class:`ConditionSummary` per condition of :data:`CONDITIONS` that has cycles."""
+
+    keys: list[tuple[str, str]]
+    observe_steps: int
+    chance: dict[str, float]
+    designed_separation: dict[str, float]
+    conditions: dict[str, ConditionSummary]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"keys": [list(k) for k in self.keys], "observe_steps": self.observe_steps, "chance": dict(self.chance),
+                "designed_separation": dict(self.designed_separation),
+                **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Imitation:
+        return cls(
+            keys=[(str(k[0]), str(k[1])) for k in d["keys"]], observe_steps=int(d["observe_steps"]),
+            chance={k: float(v) for k, v in d["chance"].items()},
+            designed_separation={k: _num(v) for k, v in d["designed_separation"].items()},
+            conditions={c: ConditionSummary.from_dict(d[c]) for c in CONDITIONS if c in d},
+        )  # fmt: skip
+
+
+# --- internal states ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Separation:
+    """How well labels separate states: the ``silhouette`` score in the full space, the accuracy of
+    a cross-validated logistic probe (``probe_accuracy``) beside its majority-class ``chance``,
+    over ``n`` states; NaN where there is nothing to separate."""
+
+    silhouette: float
+    probe_accuracy: float
+    chance: float
+    n: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Separation:
+        return cls(_num(d["silhouette"]), _num(d["probe_accuracy"]), _num(d["chance"]), _num(d["n"]))
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """Fig. 11: the mean pairwise distance between the slow states of one cycle per (action,
+    object) at the start of the demonstration, of the robot's action and of the passing back, and at
+    the end of the cycle; ``end_over_robot_start`` their ratio (do the cycles end where they began?)."""
+
+    demonstration_start: float
+    robot_start: float
+    pass_back_start: float
+    cycle_end: float
+    end_over_robot_start: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Dispersion:
+        return cls(**{f.name: _num(d[f.name]) for f in fields(cls)})
+
+
+@dataclass(frozen=True)
+class StateMeasures:
+    """The numbers beside Figs. 5 and 7–11: each ``figN_<state>_<label>`` is how well ``label``
+    separates that state (:class:`Separation`); ``fig7_heldout_between_neighbours`` the fraction
+    of held-out-relation states nearest a neighbouring trained relation; ``fig11_dispersion``."""
+
+    fig7_fast_demo_end_position: Separation
+    fig7_heldout_between_neighbours: float
+    fig8_slow_demo_end_action: Separation
+    fig8_slow_demo_end_object: Separation
+    fig9_slow_robot_start_combination: Separation
+    fig9_slow_robot_start_action: Separation
+    fig9_slow_robot_start_object: Separation
+    fig10_fast_robot_step_combination: Separation
+    fig10_fast_robot_step_position: Separation
+    fig5_features_demo_start_position: Separation
+    fig5_features_robot_start_object: Separation
+    fig11_dispersion: Dispersion
+
+    def separation(self, name: str) -> Separation:
+        """The :class:`Separation` field ``name`` (e.g. ``"fig8_slow_demo_end_action"``)."""
+        v = getattr(self, name)
+        if not isinstance(v, Separation):
+            raise KeyError(f"{name} is not a separation measure")
+        return v
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            out[f.name] = v.to_dict() if isinstance(v, (Separation, Dispersion)) else v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> StateMeasures:
+        kw: dict[str, Any] = {}
+        for f in fields(cls):
+            if f.name == "fig7_heldout_between_neighbours":
+                kw[f.name] = _num(d[f.name])
+            elif f.name == "fig11_dispersion":
+                kw[f.name] = Dispersion.from_dict(d[f.name])
+            else:
+                kw[f.name] = Separation.from_dict(d[f.name])
+        return cls(**kw)
+
+
+# --- all of it ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """``evaluation.json``: ``prediction`` per sequence split, the ``imitation`` test, the internal
+    ``states`` of the trained network and the same measures of an untrained one fed the same inputs
+    (``states_untrained_network``), the ``closed_loop`` ratio r the network ran with, and the
+    relation whose cycles Fig. 11 follows (``fig11_position``, stored among the states)."""
+
+    prediction: dict[str, SplitPrediction]
+    imitation: Imitation
+    states: StateMeasures
+    states_untrained_network: StateMeasures
+    closed_loop: float
+    fig11_position: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "prediction": {k: v.to_dict() for k, v in self.prediction.items()},
+            "imitation": self.imitation.to_dict(),
+            "states": {**self.states.to_dict(), "fig11_position": self.fig11_position},
+            "states_untrained_network": self.states_untrained_network.to_dict(),
+            "closed_loop": self.closed_loop,
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Evaluation:
+        return cls(
+            prediction={k: SplitPrediction.from_dict(v) for k, v in d["prediction"].items()},
+            imitation=Imitation.from_dict(d["imitation"]),
+            states=StateMeasures.from_dict(d["states"]),
+            states_untrained_network=StateMeasures.from_dict(d["states_untrained_network"]),
+            closed_loop=float(d["closed_loop"]),
+            fig11_position=float(d["states"]["fig11_position"]),
+        )
