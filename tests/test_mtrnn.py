@@ -14,6 +14,7 @@ import pytest
 
 import devdraw
 from devdraw import MTRNN, MTRNNConfig
+from devdraw.optim import OptimizerSettings
 
 
 def _lively(net: MTRNN, scale: float, seed: int) -> MTRNN:
@@ -252,6 +253,11 @@ def small() -> MTRNN:
         (lambda n: n.recognize(np.zeros((1, 5, 2)), infer="fast"), devdraw.ConfigError),
         (lambda n: n.generate(np.zeros((1, 3)), np.zeros((1, 3)), 5), devdraw.ShapeError),
         (lambda n: n.load_state_dict({"w_io_fast": np.zeros((2, 3))}), devdraw.ConfigError),
+        (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=OptimizerSettings(), lr=0.1, progress=False), devdraw.ConfigError),
+        (lambda n: n.recognize(np.zeros((1, 5, 2)), optimizer=OptimizerSettings(), clip=1.0), devdraw.ConfigError),
+        (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=0.01, progress=False), devdraw.ConfigError),
+        (lambda n: n.fit(np.zeros((2, 5, 2)), betas=(0.9, 1.0), progress=False), devdraw.ConfigError),
+        (lambda n: setattr(n, "n_threads", 0), devdraw.ConfigError),
     ],
 )
 def test_bad_input_raises_devdraw_errors_that_are_value_errors(small: MTRNN, call, error) -> None:
@@ -282,6 +288,57 @@ def test_divergence_stops_with_an_error_and_keeps_the_last_finite_parameters() -
     for k, v in net.state_dict().items():
         np.testing.assert_array_equal(v, sd[k])
     assert net.n_updates_ == 0
+
+
+@pytest.mark.parametrize(
+    "keywords, settings",
+    [
+        (dict(optimizer="adam", lr=0.02), OptimizerSettings("adam", lr=0.02)),
+        (dict(optimizer="adam", lr=0.01, betas=(0.8, 0.95), eps=1e-6, clip=0.5),
+         OptimizerSettings("adam", lr=0.01, betas=(0.8, 0.95), eps=1e-6, clip=0.5)),
+        (dict(optimizer="sgd", lr=0.05, lr_u0=0.2), OptimizerSettings("sgd", lr=0.05, lr_u0=0.2)),
+        (dict(), OptimizerSettings()),
+    ],
+)
+def test_fit_takes_settings_or_keywords_with_the_same_result(keywords: dict, settings: OptimizerSettings) -> None:
+    x = np.random.default_rng(2).uniform(0.1, 0.9, (3, 10, 2))
+    a = MTRNN(MTRNNConfig.drawing(2, 5, 2), 3, seed=1, n_threads=1).fit(x, n_updates=12, progress=False, **keywords)
+    b = MTRNN(MTRNNConfig.drawing(2, 5, 2), 3, seed=1, n_threads=1).fit(x, n_updates=12, progress=False, optimizer=settings)
+    _assert_same_network(a, b)
+    assert a.n_updates_ == 12
+
+
+def test_sgd_settings_take_paper_1s_two_rates() -> None:
+    """One SGD update: weights move by −lr·∂L/∂w, initial states by −lr_u0·∂L/∂u0 (paper 1 eq. 4–5)."""
+    x = np.random.default_rng(3).uniform(0.1, 0.9, (2, 8, 2))
+    net = MTRNN(MTRNNConfig.drawing(2, 4, 2), 2, seed=5)
+    before = net.state_dict()
+    _, grads = net.loss_and_gradients(x)
+    net.fit(x, n_updates=1, optimizer=OptimizerSettings("sgd", lr=0.3, lr_u0=2.0), progress=False)
+    after = net.state_dict()
+    for k in before:
+        rate = 2.0 if k.startswith("u0_") else 0.3
+        np.testing.assert_allclose(after[k], before[k] - rate * grads[k], rtol=0, atol=1e-15, err_msg=k)
+
+
+def test_n_updates_counts_more_updates_and_two_calls_equal_one() -> None:
+    x = np.random.default_rng(4).uniform(0.1, 0.9, (2, 8, 2))
+    once = MTRNN(MTRNNConfig.drawing(2, 4, 2), 2, seed=6, n_threads=1).fit(x, n_updates=10, progress=False)
+    twice = MTRNN(MTRNNConfig.drawing(2, 4, 2), 2, seed=6, n_threads=1)
+    twice.fit(x, n_updates=4, progress=False).fit(x, n_updates=6, progress=False)
+    _assert_same_network(once, twice)
+    assert twice.n_updates_ == 10 and len(twice.history_) == 10
+
+
+def test_recognition_takes_settings_at_their_initial_state_rate(drawing_net: MTRNN) -> None:
+    x = drawing_net.forward(np.zeros((5, 15, 4)), mask=np.zeros(4)).outputs[:2]
+    by_keywords = drawing_net.recognize(x, n_iterations=30, lr=0.07, optimizer="sgd")
+    # The weights' rate does not matter to recognition: only the initial states move.
+    settings = OptimizerSettings("sgd", lr=123.0, lr_u0=0.07)
+    by_settings = drawing_net.recognize(x, n_iterations=30, optimizer=settings)
+    np.testing.assert_array_equal(by_keywords.u0_slow, by_settings.u0_slow)
+    np.testing.assert_array_equal(by_keywords.history_, by_settings.history_)
+    assert drawing_net.n_updates_ == 0
 
 
 def test_biases_can_be_switched_off() -> None:

@@ -1,9 +1,12 @@
 """Type stubs of the Rust extension ``devdraw._core`` (hand-written; keep in step with crates/devdraw_py)."""
 
-from typing import Any
+from typing import Any, Generic, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
+
+from devdraw.mtrnn import MTRNNConfig
+from devdraw.optim import OptimizerSettings
 
 __version__: str
 
@@ -101,95 +104,79 @@ class MotorModelCore:
 # --- end arm ---
 
 # --- mtrnn ---
-# Arrays cross flat and C-contiguous, shapes beside them; devdraw/mtrnn.py reshapes.
-_Named = dict[str, tuple[npt.NDArray[Any], tuple[int, int]]]
+# Arrays cross flat and C-contiguous in the class's own dtype, shapes beside them; devdraw/mtrnn.py
+# reshapes. Settings cross as the Python dataclasses, read by attribute in crates/devdraw_py.
+_F = TypeVar("_F", np.float32, np.float64)
+_Named = dict[str, tuple[npt.NDArray[_F], tuple[int, int]]]
 
-class BatchF64:
+class _Batch(Generic[_F]):
+    """Stub-only base of BatchF64 / BatchF32 (mtrnn::Batch): x (S·T·n) in (S, T, n) order, mask
+    None, (n,) or (S·T·n,) of 0/1, ratio (1,) or (n,) in [0, 1]."""
+
     def __init__(
         self,
-        x: npt.NDArray[np.float64],
+        x: npt.NDArray[_F],
         shape: tuple[int, int, int],
-        mask: npt.NDArray[np.float64] | None,
-        ratio: npt.NDArray[np.float64],
+        mask: npt.NDArray[_F] | None,
+        ratio: npt.NDArray[_F],
     ) -> None: ...
     @property
     def shape(self) -> tuple[int, int, int]: ...
 
-class BatchF32:
-    def __init__(
-        self,
-        x: npt.NDArray[np.float32],
-        shape: tuple[int, int, int],
-        mask: npt.NDArray[np.float32] | None,
-        ratio: npt.NDArray[np.float32],
-    ) -> None: ...
-    @property
-    def shape(self) -> tuple[int, int, int]: ...
+class BatchF64(_Batch[np.float64]): ...
+class BatchF32(_Batch[np.float32]): ...
 
-class NetworkF64:
-    def __init__(
-        self,
-        preset: str,
-        n_io: int,
-        n_fast: int,
-        n_slow: int,
-        tau_io: float,
-        tau_fast: float,
-        tau_slow: float,
-        use_bias: bool,
-        n_seq: int,
-        seed: int,
-        n_threads: int,
-    ) -> None: ...
-    n_threads: int
+class _Network(Generic[_F]):
+    """Stub-only base of NetworkF64 / NetworkF32 (mtrnn::Network). A batch of the other dtype
+    raises TypeError."""
+
+    def __init__(self, config: MTRNNConfig, n_seq: int, seed: int, n_threads: int) -> None: ...
+    @property
+    def n_threads(self) -> int: ...
+    @n_threads.setter
+    def n_threads(self, n: int) -> None: ...
     @property
     def n_sequences(self) -> int: ...
+    @property
+    def n_updates(self) -> int: ...
     def names(self) -> list[str]: ...
-    def state(self) -> _Named: ...
-    def set(self, name: str, values: npt.NDArray[Any], shape: tuple[int, int]) -> None: ...
-    def set_initial_states(self, u0: npt.NDArray[Any], n_seq: int) -> None: ...
-    def loss_and_gradients(self, batch: BatchF64 | BatchF32) -> tuple[float, _Named]: ...
+    def state(self) -> _Named[_F]: ...
+    def set(self, name: str, values: npt.NDArray[_F], shape: tuple[int, int]) -> None: ...
+    def set_initial_states(self, u0: npt.NDArray[_F], n_seq: int) -> None: ...
+    def loss_and_gradients(self, batch: BatchF64 | BatchF32) -> tuple[float, _Named[_F]]: ...
     def forward(
-        self, batch: BatchF64 | BatchF32, u0: npt.NDArray[Any] | None = None
-    ) -> tuple[float, npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]: ...
+        self, batch: BatchF64 | BatchF32, u0: npt.NDArray[_F] | None = None
+    ) -> tuple[float, npt.NDArray[_F], npt.NDArray[_F], npt.NDArray[_F]]:
+        """(loss, outputs (S·T·n), fast (S·T·n_fast), slow (S·T·n_slow))."""
+        ...
     def train(
-        self,
-        batch: BatchF64 | BatchF32,
-        n_updates: int,
-        method: str,
-        lr: float,
-        lr_u0: float,
-        beta1: float,
-        beta2: float,
-        eps: float,
-        clip: float | None,
+        self, batch: BatchF64 | BatchF32, n_updates: int, optimizer: OptimizerSettings
     ) -> list[float]: ...
     def recognize(
         self,
         batch: BatchF64 | BatchF32,
-        u0_init: npt.NDArray[Any],
+        u0_init: npt.NDArray[_F],
+        optimizer: OptimizerSettings,
         n_iterations: int,
-        method: str,
-        lr: float,
-        beta1: float,
-        beta2: float,
-        eps: float,
-        clip: float | None,
-        infer_fast: bool,
-        infer_slow: bool,
-    ) -> tuple[npt.NDArray[Any], list[float], float]: ...
+        infer: Literal["both", "slow"] | str,
+    ) -> tuple[npt.NDArray[_F], list[float], float]:
+        """(u0 (S·n_ctx), loss before each iteration, final loss)."""
+        ...
     def optimizer_state(
         self,
-    ) -> tuple[int, npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]: ...
+    ) -> tuple[int, npt.NDArray[_F], npt.NDArray[_F], npt.NDArray[_F], npt.NDArray[_F]]:
+        """(step, m_w, v_w, m_u0, v_u0); the moments are empty before any Adam step."""
+        ...
     def set_optimizer_state(
         self,
         step: int,
-        m_w: npt.NDArray[Any],
-        v_w: npt.NDArray[Any],
-        m_u0: npt.NDArray[Any],
-        v_u0: npt.NDArray[Any],
+        m_w: npt.NDArray[_F],
+        v_w: npt.NDArray[_F],
+        m_u0: npt.NDArray[_F],
+        v_u0: npt.NDArray[_F],
     ) -> None: ...
 
-class NetworkF32(NetworkF64): ...
+class NetworkF64(_Network[np.float64]): ...
+class NetworkF32(_Network[np.float32]): ...
 
 # --- end mtrnn ---

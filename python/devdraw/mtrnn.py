@@ -14,13 +14,15 @@ import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
-from typing import BinaryIO, Callable
+from collections.abc import Callable, Mapping
+from typing import Any, BinaryIO
 
 import numpy as np
 
 from devdraw import _core
 from devdraw.errors import ConfigError, FormatError, ShapeError
 from devdraw.io import PathLike, load_versioned_npz, save_versioned_npz
+from devdraw.optim import OptimizerSettings
 
 __all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "Recognition"]
 
@@ -99,11 +101,11 @@ class MTRNNConfig:
         """Fast plus slow units: the size of one sequence's initial state."""
         return self.n_fast + self.n_slow
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, d: dict) -> MTRNNConfig:
+    def from_dict(cls, d: Mapping[str, Any]) -> MTRNNConfig:
         return cls(**d)
 
 
@@ -163,11 +165,7 @@ class MTRNN:
         if threads < 1:
             raise ConfigError(f"n_threads must be ≥ 1, got {n_threads}")
         cls = _core.NetworkF64 if self.dtype == np.float64 else _core.NetworkF32
-        c = config
-        self._net = cls(
-            c.preset, c.n_io, c.n_fast, c.n_slow, c.tau_io, c.tau_fast, c.tau_slow, c.bias,
-            int(n_sequences), self.seed, threads,
-        )  # fmt: skip
+        self._net: _core.NetworkF64 | _core.NetworkF32 = cls(config, int(n_sequences), self.seed, threads)
         self.history_ = np.zeros(0)
 
     # ----------------------------------------------------------------- parameters
@@ -190,7 +188,7 @@ class MTRNN:
     @property
     def n_updates_(self) -> int:
         """Optimiser updates taken so far (survives save/load, so training can resume)."""
-        return int(self._net.optimizer_state()[0])
+        return self._net.n_updates
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """Parameters keyed by DESIGN.md's canonical names (this preset's subset): matrices
@@ -291,11 +289,11 @@ class MTRNN:
         mask: np.ndarray | None = None,
         closed_loop: float | np.ndarray = 1.0,
         n_updates: int = 1000,
-        optimizer: str = "adam",
-        lr: float = 0.01,
+        optimizer: str | OptimizerSettings = "adam",
+        lr: float | None = None,
         lr_u0: float | None = None,
-        betas: tuple[float, float] = (0.9, 0.99),
-        eps: float = 1e-8,
+        betas: tuple[float, float] | None = None,
+        eps: float | None = None,
         clip: float | None = None,
         progress: bool = True,
         callback: Callable[[int, float], bool | None] | None = None,
@@ -303,9 +301,13 @@ class MTRNN:
         checkpoint_every: int = 1000,
     ) -> MTRNN:
         """Trains weights and initial states on ``x`` (S, T, n), S = ``n_sequences``, for
-        ``n_updates`` full-batch updates. ``optimizer``: ``"adam"`` (paper 2: lr 0.01, betas
-        (0.9, 0.99)) or ``"sgd"`` (paper 1 eq. 4–5: ``lr`` for weights, ``lr_u0`` for initial
-        states; ``lr_u0`` defaults to ``lr``). ``clip`` rescales the gradient to that global norm.
+        ``n_updates`` MORE full-batch updates (on top of the :attr:`n_updates_` already taken;
+        optimiser moments carry over, so ``fit(k)`` twice equals ``fit(2k)`` once).
+        ``optimizer`` is an :class:`~devdraw.optim.OptimizerSettings`, or a method name
+        (``"adam"``: paper 2, or ``"sgd"``: paper 1 eq. 4–5) completed by the keywords ``lr``
+        (weights; default 0.01), ``lr_u0`` (initial states; default ``lr``), ``betas`` (default
+        (0.9, 0.99)), ``eps`` (1e-8) and ``clip`` (global gradient-norm cap; default none);
+        giving those keywords with an ``OptimizerSettings`` is a :class:`devdraw.ConfigError`.
         ``callback(update, loss)`` runs after every update; returning True stops early. With
         ``checkpoint`` the network is saved there atomically every ``checkpoint_every`` updates and
         at the end; ``MTRNN.load`` then resumes (optimiser moments included). Appends the loss
@@ -316,7 +318,7 @@ class MTRNN:
         if checkpoint_every < 1:
             raise ConfigError(f"checkpoint_every must be ≥ 1, got {checkpoint_every}")
         batch = self._batch(x, mask, closed_loop)
-        args = _optimizer_args(optimizer, lr, lr if lr_u0 is None else lr_u0, betas, eps, clip)
+        settings = _optimizer_settings(optimizer, lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip, default_lr=0.01)
         losses: list[float] = []
         bar = _progress(n_updates, "training", progress)
         chunk, done, since_ckpt = 1, 0, 0
@@ -324,7 +326,7 @@ class MTRNN:
             while done < n_updates:
                 k = min(chunk, n_updates - done, checkpoint_every - since_ckpt if checkpoint else n_updates)
                 t0 = time.perf_counter()
-                got = self._net.train(batch, k, *args)
+                got = self._net.train(batch, k, settings)
                 elapsed = time.perf_counter() - t0
                 losses.extend(got)
                 done, since_ckpt = done + k, since_ckpt + k
@@ -356,10 +358,10 @@ class MTRNN:
         mask: np.ndarray | None = None,
         closed_loop: float | np.ndarray = 1.0,
         n_iterations: int = 1000,
-        lr: float = 0.05,
-        optimizer: str = "adam",
-        betas: tuple[float, float] = (0.9, 0.99),
-        eps: float = 1e-8,
+        lr: float | None = None,
+        optimizer: str | OptimizerSettings = "adam",
+        betas: tuple[float, float] | None = None,
+        eps: float | None = None,
         clip: float | None = None,
         infer: str = "both",
         u0_fast: np.ndarray | None = None,
@@ -369,11 +371,12 @@ class MTRNN:
         """Recognition (paper 1): infers initial states for new sequences ``x`` (S, T, n), any S,
         from their observed entries (``mask``; e.g. the pen channels only), weights frozen.
         ``infer``: ``"both"`` (fast and slow) or ``"slow"`` (fast kept at ``u0_fast``). Starts from
-        ``u0_fast``/``u0_slow`` (default zeros) and runs ``n_iterations`` of the optimiser with
-        learning rate ``lr``. Recognition is one call into the core (so Adam's moments persist);
+        ``u0_fast``/``u0_slow`` (default zeros) and runs ``n_iterations`` updates of the
+        optimiser: an :class:`~devdraw.optim.OptimizerSettings` (whose ``initial_state_lr`` is the
+        rate), or a method name completed by ``lr`` (default 0.05), ``betas``, ``eps`` and
+        ``clip`` as in :meth:`fit`. Recognition is one call into the core with an optimiser state
+        of its own (so Adam's moments persist across iterations and the network's are untouched);
         with ``progress`` the bar completes when that call returns."""
-        if infer not in ("both", "slow"):
-            raise ConfigError(f"infer must be 'both' or 'slow', got {infer!r}")
         if isinstance(n_iterations, bool) or not isinstance(n_iterations, (int, np.integer)) or n_iterations < 0:
             raise ConfigError(f"n_iterations must be a non-negative integer, got {n_iterations!r}")
         batch = self._batch(x, mask, closed_loop)
@@ -382,14 +385,11 @@ class MTRNN:
         f0 = np.zeros((s, c.n_fast)) if u0_fast is None else u0_fast
         s0 = np.zeros((s, c.n_slow)) if u0_slow is None else u0_slow
         u0 = self._flat(self._u0(f0, s0, n=s))
-        args = _optimizer_args(optimizer, 0.0, lr, betas, eps, clip)
-        method, _, lr_u0, b1, b2, ep, cl = args
+        settings = _optimizer_settings(optimizer, lr=lr, lr_u0=None, betas=betas, eps=eps, clip=clip, default_lr=0.05)
         # One call: Adam's moments live in the core for the whole recognition.
         bar = _progress(n_iterations, "recognition", progress)
         try:
-            u0, history, loss = self._net.recognize(
-                batch, u0, int(n_iterations), method, lr_u0, b1, b2, ep, cl, infer == "both", True
-            )
+            u0, history, loss = self._net.recognize(batch, u0, settings, int(n_iterations), str(infer))
         finally:
             if bar is not None:
                 bar.update(n_iterations)
@@ -470,7 +470,9 @@ class MTRNN:
             raise ShapeError(f"sequences must be numeric, got dtype {x.dtype}")
         return x
 
-    def _batch(self, x, mask, closed_loop):
+    def _batch(
+        self, x: np.ndarray, mask: np.ndarray | None, closed_loop: float | np.ndarray
+    ) -> _core.BatchF64 | _core.BatchF32:
         x = self._sequences(x)
         n = x.shape[2]
         flat_mask = None
@@ -485,7 +487,7 @@ class MTRNN:
         cls = _core.BatchF64 if self.dtype == np.float64 else _core.BatchF32
         return cls(self._flat(x), x.shape, flat_mask, self._flat(r))
 
-    def _u0(self, u0_fast, u0_slow, n: int | None = None) -> np.ndarray:
+    def _u0(self, u0_fast: np.ndarray, u0_slow: np.ndarray, n: int | None = None) -> np.ndarray:
         c = self.config
         f, s = np.asarray(u0_fast, dtype=float), np.asarray(u0_slow, dtype=float)
         if f.ndim != 2 or f.shape[1] != c.n_fast:
@@ -498,7 +500,7 @@ class MTRNN:
             raise ShapeError(f"initial states have {f.shape[0]} rows for {n} sequences")
         return np.concatenate([f, s], axis=1)
 
-    def _output(self, batch, u0) -> MTRNNOutput:
+    def _output(self, batch: _core.BatchF64 | _core.BatchF32, u0: np.ndarray | None) -> MTRNNOutput:
         loss, y, fast, slow = self._net.forward(batch, u0)
         s, t, n = batch.shape
         c = self.config
@@ -517,7 +519,8 @@ class MTRNN:
         )
 
 
-def _unflatten(named: dict) -> dict[str, np.ndarray]:
+def _unflatten(named: Mapping[str, tuple[np.ndarray, tuple[int, int]]]) -> dict[str, np.ndarray]:
+    """The core's ``{name: (flat values, (rows, cols))}`` as arrays: biases (rows,), others (rows, cols)."""
     out = {}
     for name, (values, (r, c)) in named.items():
         a = np.asarray(values)
@@ -525,17 +528,34 @@ def _unflatten(named: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _optimizer_args(optimizer, lr, lr_u0, betas, eps, clip):
-    if optimizer not in ("adam", "sgd"):
-        raise ConfigError(f"optimizer must be 'adam' or 'sgd', got {optimizer!r}")
-    b1, b2 = (float(b) for b in betas)
-    return (optimizer, float(lr), float(lr_u0), b1, b2, float(eps), None if clip is None else float(clip))
+def _optimizer_settings(
+    optimizer: str | OptimizerSettings,
+    *,
+    lr: float | None,
+    lr_u0: float | None,
+    betas: tuple[float, float] | None,
+    eps: float | None,
+    clip: float | None,
+    default_lr: float,
+) -> OptimizerSettings:
+    """``optimizer`` itself, or the settings named by a method and the keywords (None: default)."""
+    given: dict[str, Any] = {
+        k: v for k, v in dict(lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip).items() if v is not None
+    }
+    if isinstance(optimizer, OptimizerSettings):
+        if given:
+            raise ConfigError(f"give either OptimizerSettings or the keywords {sorted(given)}, not both")
+        return optimizer
+    if not isinstance(optimizer, str):
+        raise ConfigError(f"optimizer must be a method name or an OptimizerSettings, got {type(optimizer).__name__}")
+    return OptimizerSettings(optimizer, lr=default_lr).with_(**given)
 
 
-def _progress(total: int, desc: str, enabled: bool):
+def _progress(total: int, desc: str, enabled: bool) -> Any:
+    """A tqdm bar over ``total`` updates, or None when disabled or empty (tqdm is imported lazily: it is slow to import)."""
     if not enabled or total <= 0:
         return None
-    from tqdm.auto import tqdm
+    from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type information
 
     return tqdm(total=total, desc=desc, unit="upd", leave=False)
 

@@ -1,8 +1,13 @@
 //! Bindings of the `mtrnn` core. Arrays cross as flat, C-contiguous numpy vectors with their
-//! shapes beside them; `python/devdraw/mtrnn.py` does the reshaping and all the checking that
-//! needs Python types. One class per dtype (`NetworkF32`, `NetworkF64`, `BatchF32`, `BatchF64`).
+//! shapes beside them; `python/devdraw/mtrnn.py` does the reshaping. Settings cross as the
+//! Python dataclasses themselves (`MTRNNConfig`, `devdraw.optim.OptimizerSettings`), read here
+//! attribute by attribute into the core's checked types. One class per dtype (`NetworkF32`,
+//! `NetworkF64`, `BatchF32`, `BatchF64`).
 use crate::errors::{raise, Kind};
-use mtrnn::{Batch, Config, Method, MtrnnError, Network, Preset, Settings, Trainable};
+use mtrnn::{
+    Batch, Config, Inferred, Method, MtrnnError, Network, OptimizerSettings, OptimizerState,
+    Preset, RecognitionSettings, Trainable,
+};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -22,32 +27,36 @@ fn slice<'a, T: numpy::Element>(a: &'a PyReadonlyArray1<'_, T>) -> PyResult<&'a 
         .map_err(|_| raise(Kind::Shape, "arrays passed to the core must be contiguous"))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn settings(
-    method: &str,
-    lr: f64,
-    lr_u0: f64,
-    beta1: f64,
-    beta2: f64,
-    eps: f64,
-    clip: Option<f64>,
-) -> PyResult<Settings> {
-    let method = match method {
-        "sgd" => Method::Sgd,
-        "adam" => Method::Adam { beta1, beta2, eps },
-        other => {
-            return Err(raise(
-                Kind::Config,
-                format!("unknown optimizer {other:?} (expected \"adam\" or \"sgd\")"),
-            ))
-        }
-    };
-    Ok(Settings {
-        method,
-        lr,
-        lr_u0,
-        clip,
+fn attr<'py, V: for<'a> FromPyObject<'a, 'py>>(o: &Bound<'py, PyAny>, name: &str) -> PyResult<V>
+where
+    for<'a> <V as FromPyObject<'a, 'py>>::Error: Into<PyErr>,
+{
+    o.getattr(name)?.extract::<V>().map_err(Into::into)
+}
+
+/// `mtrnn::Config` from a `devdraw.mtrnn.MTRNNConfig`.
+fn config(c: &Bound<'_, PyAny>) -> PyResult<Config> {
+    let preset: String = attr(c, "preset")?;
+    Ok(Config {
+        preset: Preset::from_name(&preset).map_err(to_py)?,
+        n_io: attr(c, "n_io")?,
+        n_fast: attr(c, "n_fast")?,
+        n_slow: attr(c, "n_slow")?,
+        tau_io: attr(c, "tau_io")?,
+        tau_fast: attr(c, "tau_fast")?,
+        tau_slow: attr(c, "tau_slow")?,
+        use_bias: attr(c, "bias")?,
     })
+}
+
+/// `mtrnn::OptimizerSettings` from a `devdraw.optim.OptimizerSettings` (its `initial_state_lr`
+/// is the core's `lr_u0`).
+fn optimizer(o: &Bound<'_, PyAny>) -> PyResult<OptimizerSettings> {
+    let name: String = attr(o, "method")?;
+    let (beta1, beta2): (f64, f64) = attr(o, "betas")?;
+    let method = Method::from_name(&name, beta1, beta2, attr(o, "eps")?).map_err(to_py)?;
+    let (lr, lr_u0) = (attr(o, "lr")?, attr(o, "initial_state_lr")?);
+    OptimizerSettings::new(method, lr, lr_u0, attr(o, "clip")?).map_err(to_py)
 }
 
 macro_rules! bind {
@@ -78,7 +87,7 @@ macro_rules! bind {
 
             #[getter]
             fn shape(&self) -> (usize, usize, usize) {
-                (self.inner.n_seq, self.inner.n_steps, self.inner.n_dim)
+                self.inner.shape()
             }
         }
 
@@ -90,59 +99,49 @@ macro_rules! bind {
 
         #[pymethods]
         impl $net {
+            /// `config` is a `devdraw.mtrnn.MTRNNConfig`.
             #[new]
-            #[allow(clippy::too_many_arguments)]
             fn new(
-                preset: &str,
-                n_io: usize,
-                n_fast: usize,
-                n_slow: usize,
-                tau_io: f64,
-                tau_fast: f64,
-                tau_slow: f64,
-                use_bias: bool,
+                config: &Bound<'_, PyAny>,
                 n_seq: usize,
                 seed: u64,
                 n_threads: usize,
             ) -> PyResult<Self> {
-                let config = Config {
-                    preset: Preset::from_name(preset).map_err(to_py)?,
-                    n_io,
-                    n_fast,
-                    n_slow,
-                    tau_io,
-                    tau_fast,
-                    tau_slow,
-                    use_bias,
-                };
-                let inner = Network::new(config, n_seq, seed, n_threads).map_err(to_py)?;
+                let inner =
+                    Network::new(self::config(config)?, n_seq, seed, n_threads).map_err(to_py)?;
                 Ok(Self { inner })
             }
 
             #[getter]
             fn n_sequences(&self) -> usize {
-                self.inner.params.n_seq
+                self.inner.n_seq()
             }
 
             #[getter]
             fn n_threads(&self) -> usize {
-                self.inner.n_threads
+                self.inner.n_threads()
             }
 
             #[setter]
-            fn set_n_threads(&mut self, n: usize) {
-                self.inner.n_threads = n.max(1);
+            fn set_n_threads(&mut self, n: usize) -> PyResult<()> {
+                self.inner.set_n_threads(n).map_err(to_py)
+            }
+
+            /// Optimiser updates taken so far.
+            #[getter]
+            fn n_updates(&self) -> u64 {
+                self.inner.n_updates()
             }
 
             /// Canonical parameter names of this preset.
             fn names(&self) -> Vec<&'static str> {
-                self.inner.params.names()
+                self.inner.params().names()
             }
 
             /// `{name: (flat row-major values, (nrows, ncols))}` of every parameter.
             fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                let p = &self.inner.params;
-                named(py, p.split_named(&p.weights, &p.u0).map_err(to_py)?)
+                let p = self.inner.params();
+                named(py, p.split_named(p.weights(), p.u0()).map_err(to_py)?)
             }
 
             /// Overwrites one parameter from flat row-major values of its exact shape.
@@ -153,8 +152,7 @@ macro_rules! bind {
                 shape: (usize, usize),
             ) -> PyResult<()> {
                 self.inner
-                    .params
-                    .set(name, slice(&values)?, shape.0, shape.1)
+                    .set_param(name, slice(&values)?, shape.0, shape.1)
                     .map_err(to_py)
             }
 
@@ -178,7 +176,7 @@ macro_rules! bind {
                 let g = py
                     .detach(|| net.loss_and_gradients(&batch.inner))
                     .map_err(to_py)?;
-                let p = &self.inner.params;
+                let p = self.inner.params();
                 Ok((
                     g.loss,
                     named(py, p.split_named(&g.weights, &g.u0).map_err(to_py)?)?,
@@ -212,54 +210,40 @@ macro_rules! bind {
                 ))
             }
 
-            /// Takes `n_updates` steps; returns the loss before each.
-            #[allow(clippy::too_many_arguments)]
+            /// Takes `n_updates` steps with `optimizer` (a `devdraw.optim.OptimizerSettings`);
+            /// returns the loss before each.
             fn train(
                 &mut self,
                 py: Python<'_>,
                 batch: &$batch,
                 n_updates: usize,
-                method: &str,
-                lr: f64,
-                lr_u0: f64,
-                beta1: f64,
-                beta2: f64,
-                eps: f64,
-                clip: Option<f64>,
+                optimizer: &Bound<'_, PyAny>,
             ) -> PyResult<Vec<f64>> {
-                let s = settings(method, lr, lr_u0, beta1, beta2, eps, clip)?;
+                let s = self::optimizer(optimizer)?;
                 let net = &mut self.inner;
                 py.detach(|| net.train(&batch.inner, n_updates, &s, Trainable::ALL))
                     .map_err(to_py)
             }
 
-            /// `(u0 (S·n_ctx), history, loss)` of a recognition from `u0_init` (S, n_ctx) flattened.
-            #[allow(clippy::too_many_arguments)]
+            /// `(u0 (S·n_ctx), history, loss)` of a recognition from `u0_init` (S, n_ctx)
+            /// flattened: `n_iterations` updates by `optimizer` (an `OptimizerSettings`) of the
+            /// initial states named by `infer` (`"both"` or `"slow"`).
             fn recognize<'py>(
                 &self,
                 py: Python<'py>,
                 batch: &$batch,
                 u0_init: PyReadonlyArray1<'_, $t>,
+                optimizer: &Bound<'_, PyAny>,
                 n_iterations: usize,
-                method: &str,
-                lr: f64,
-                beta1: f64,
-                beta2: f64,
-                eps: f64,
-                clip: Option<f64>,
-                infer_fast: bool,
-                infer_slow: bool,
+                infer: &str,
             ) -> PyResult<(Bound<'py, PyArray1<$t>>, Vec<f64>, f64)> {
-                let s = settings(method, 0.0, lr, beta1, beta2, eps, clip)?;
+                let inferred = Inferred::from_name(infer).map_err(to_py)?;
+                let s =
+                    RecognitionSettings::new(self::optimizer(optimizer)?, n_iterations, inferred);
                 let init = slice(&u0_init)?.to_vec();
-                let trainable = Trainable {
-                    weights: false,
-                    u0_fast: infer_fast,
-                    u0_slow: infer_slow,
-                };
                 let net = &self.inner;
                 let r = py
-                    .detach(|| net.recognize(&batch.inner, init, n_iterations, &s, trainable))
+                    .detach(|| net.recognize(&batch.inner, init, &s))
                     .map_err(to_py)?;
                 Ok((PyArray1::from_vec(py, r.u0), r.history, r.loss))
             }
@@ -276,13 +260,13 @@ macro_rules! bind {
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
             ) {
-                let o = &self.inner.optimizer;
+                let o = self.inner.optimizer();
                 (
-                    o.step,
-                    PyArray1::from_slice(py, &o.m_w),
-                    PyArray1::from_slice(py, &o.v_w),
-                    PyArray1::from_slice(py, &o.m_u0),
-                    PyArray1::from_slice(py, &o.v_u0),
+                    o.step(),
+                    PyArray1::from_slice(py, o.m_w()),
+                    PyArray1::from_slice(py, o.v_w()),
+                    PyArray1::from_slice(py, o.m_u0()),
+                    PyArray1::from_slice(py, o.v_u0()),
                 )
             }
 
@@ -294,24 +278,15 @@ macro_rules! bind {
                 m_u0: PyReadonlyArray1<'_, $t>,
                 v_u0: PyReadonlyArray1<'_, $t>,
             ) -> PyResult<()> {
-                let p = &self.inner.params;
-                let (nw, nu) = (p.weights.len(), p.u0.len());
-                let (m_w, v_w, m_u0, v_u0) =
-                    (slice(&m_w)?, slice(&v_w)?, slice(&m_u0)?, slice(&v_u0)?);
-                let ok = |v: &[$t], n: usize| v.is_empty() || v.len() == n;
-                if !(ok(m_w, nw) && ok(v_w, nw) && ok(m_u0, nu) && ok(v_u0, nu)) {
-                    return Err(raise(
-                        Kind::Shape,
-                        "optimizer state does not match the network",
-                    ));
-                }
-                let o = &mut self.inner.optimizer;
-                o.step = step;
-                o.m_w = m_w.to_vec();
-                o.v_w = v_w.to_vec();
-                o.m_u0 = m_u0.to_vec();
-                o.v_u0 = v_u0.to_vec();
-                Ok(())
+                let state = OptimizerState::from_parts(
+                    step,
+                    slice(&m_w)?.to_vec(),
+                    slice(&v_w)?.to_vec(),
+                    slice(&m_u0)?.to_vec(),
+                    slice(&v_u0)?.to_vec(),
+                )
+                .map_err(to_py)?;
+                self.inner.set_optimizer_state(state).map_err(to_py)
             }
         }
     };

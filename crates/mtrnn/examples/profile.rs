@@ -1,6 +1,6 @@
 //! Times training updates at the benchmark sizes:
 //! `cargo run --release -p mtrnn --example profile [a|b] [threads]`.
-use mtrnn::{Batch, Config, Method, Network, Settings, Trainable};
+use mtrnn::{Batch, Config, Network, OptimizerSettings, Trainable};
 use std::time::Instant;
 
 fn main() {
@@ -16,12 +16,7 @@ fn main() {
         .map(|i| ((i % 97) as f32 / 97.0) * 0.8 + 0.1)
         .collect();
     let b = Batch::new(&x, (s, t, cfg.n_io), None, &[1.0]).expect("batch");
-    let st = Settings {
-        method: Method::adam(),
-        lr: 0.01,
-        lr_u0: 0.01,
-        clip: None,
-    };
+    let st = OptimizerSettings::adam(0.01).expect("settings");
     net.train(&b, 1, &st, Trainable::ALL).expect("warm");
     let t0 = Instant::now();
     net.train(&b, n, &st, Trainable::ALL).expect("train");

@@ -113,25 +113,18 @@ impl Config {
 /// Where everything lives. The recurrent layers are one matrix product per step:
 /// `u_rec(t) = α ⊙ u_rec(t−1) + β ⊙ (W z_t + b)` with `z_t = [x̃_{t−1}; c_fast(t−1); c_slow(t−1)]`,
 /// rows of `W` ordered `[io (drawing only); fast; slow]` and columns `[x; fast; slow]`. Blocks
-/// that the preset does not connect are structurally zero and never trained.
+/// that the preset does not connect are structurally zero and never trained. Built only by
+/// [`Layout::new`] from a validated [`Config`]; read through its accessors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
-    /// The configuration this layout was made from.
-    pub config: Config,
-    /// Width of a frame.
-    pub n_x: usize,
-    /// Rows of W belonging to the io layer (n_io for `drawing`, 0 for `seq2seq`).
-    pub n_io_rows: usize,
-    /// Rows of W: all leaky units.
-    pub n_rec: usize,
-    /// Columns of W: the step input z.
-    pub n_z: usize,
-    /// Context units (fast + slow): the rows of one sequence's initial state.
-    pub n_ctx: usize,
-    /// Per-row decay α = 1 − 1/τ.
-    pub alpha: Vec<f64>,
-    /// Per-row input gain β = 1/τ.
-    pub beta: Vec<f64>,
+    pub(crate) config: Config,
+    pub(crate) n_x: usize,
+    pub(crate) n_io_rows: usize,
+    pub(crate) n_rec: usize,
+    pub(crate) n_z: usize,
+    pub(crate) n_ctx: usize,
+    pub(crate) alpha: Vec<f64>,
+    pub(crate) beta: Vec<f64>,
 }
 
 /// A rectangular block of a parameter matrix that is a named parameter.
@@ -188,6 +181,46 @@ impl Layout {
             alpha: taus.iter().map(|t| 1.0 - 1.0 / t).collect(),
             beta: taus.iter().map(|t| 1.0 / t).collect(),
         })
+    }
+
+    /// The configuration this layout was made from.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Width of a frame.
+    pub fn n_x(&self) -> usize {
+        self.n_x
+    }
+
+    /// Rows of W belonging to the io layer (n_io for `drawing`, 0 for `seq2seq`).
+    pub fn n_io_rows(&self) -> usize {
+        self.n_io_rows
+    }
+
+    /// Rows of W: all leaky units.
+    pub fn n_rec(&self) -> usize {
+        self.n_rec
+    }
+
+    /// Columns of W: the step input z.
+    pub fn n_z(&self) -> usize {
+        self.n_z
+    }
+
+    /// Context units (fast + slow): the rows of one sequence's initial state.
+    pub fn n_ctx(&self) -> usize {
+        self.n_ctx
+    }
+
+    /// Per-row decay α = 1 − 1/τ.
+    pub fn alpha(&self) -> &[f64] {
+        &self.alpha
+    }
+
+    /// Per-row input gain β = 1/τ.
+    pub fn beta(&self) -> &[f64] {
+        &self.beta
     }
 
     /// True when the readout is a separate layer (`seq2seq`).

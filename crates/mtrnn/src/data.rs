@@ -18,12 +18,9 @@ pub enum Mask<T> {
 /// frames of one step for all sequences are contiguous.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Batch<T> {
-    /// Number of sequences.
-    pub n_seq: usize,
-    /// Frames per sequence.
-    pub n_steps: usize,
-    /// Width of a frame.
-    pub n_dim: usize,
+    pub(crate) n_seq: usize,
+    pub(crate) n_steps: usize,
+    pub(crate) n_dim: usize,
     x: Vec<T>,
     mask: Mask<T>,
     ones: Vec<T>,
@@ -102,6 +99,26 @@ impl<T: Real> Batch<T> {
         batch.check_observed_finite()?;
         batch.seq_weight = batch.sequence_weights();
         Ok(batch)
+    }
+
+    /// Number of sequences S.
+    pub fn n_seq(&self) -> usize {
+        self.n_seq
+    }
+
+    /// Frames per sequence T.
+    pub fn n_steps(&self) -> usize {
+        self.n_steps
+    }
+
+    /// Width of a frame n.
+    pub fn n_dim(&self) -> usize {
+        self.n_dim
+    }
+
+    /// (S, T, n).
+    pub fn shape(&self) -> (usize, usize, usize) {
+        (self.n_seq, self.n_steps, self.n_dim)
     }
 
     /// Frame t of sequence s (n values).

@@ -20,6 +20,8 @@ pub use config::{Config, Layout, Preset};
 pub use data::Batch;
 pub use error::{MtrnnError, Result};
 pub use network::{Gradients, Network, Outputs, Recognition};
-pub use optim::{Method, Settings, Trainable};
+pub use optim::{
+    Inferred, Method, OptimizerSettings, OptimizerState, RecognitionSettings, Trainable,
+};
 pub use params::Params;
 pub use real::Real;

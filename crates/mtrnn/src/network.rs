@@ -5,7 +5,7 @@ use crate::config::{Config, Layout};
 use crate::data::Batch;
 use crate::engine::Chunk;
 use crate::error::{MtrnnError, Result};
-use crate::optim::{Settings, State, Trainable};
+use crate::optim::{OptimizerSettings, OptimizerState, RecognitionSettings, Trainable};
 use crate::params::Params;
 use crate::real::Real;
 
@@ -129,47 +129,102 @@ impl<T: Real> Workspace<T> {
     }
 }
 
-/// An MTRNN with its per-sequence initial states, optimiser state and buffers.
+/// An MTRNN with its per-sequence initial states, optimiser state and buffers. Its fields are
+/// private: parameters change only through checked setters and the optimiser, so they stay
+/// finite, shaped like the layout, and the optimiser's moments always fit them.
 #[derive(Debug, Clone)]
 pub struct Network<T> {
-    /// Weights and initial states.
-    pub params: Params<T>,
-    /// Adam's moments (kept across training calls, so training can resume).
-    pub optimizer: State<T>,
-    /// Threads used (sequences are split between them).
-    pub n_threads: usize,
+    params: Params<T>,
+    optimizer: OptimizerState<T>,
+    n_threads: usize,
     workspace: Workspace<T>,
 }
 
 impl<T: Real> Network<T> {
-    /// A freshly initialised network with `n_seq` initial states (see [`Params::init`]).
+    /// A freshly initialised network with `n_seq` initial states (see [`Params::init`]) that
+    /// splits batches between `n_threads` ≥ 1 threads.
     pub fn new(config: Config, n_seq: usize, seed: u64, n_threads: usize) -> Result<Self> {
-        Ok(Self::from_params(
-            Params::init(Layout::new(config)?, n_seq, seed)?,
-            n_threads,
-        ))
+        Self::from_params(Params::init(Layout::new(config)?, n_seq, seed)?, n_threads)
     }
 
-    /// Wraps existing parameters.
-    pub fn from_params(params: Params<T>, n_threads: usize) -> Self {
-        Network {
+    /// Wraps existing parameters, with a fresh optimiser.
+    pub fn from_params(params: Params<T>, n_threads: usize) -> Result<Self> {
+        check_threads(n_threads)?;
+        Ok(Network {
             params,
-            optimizer: State::default(),
-            n_threads: n_threads.max(1),
+            optimizer: OptimizerState::default(),
+            n_threads,
             workspace: Workspace::default(),
-        }
+        })
     }
 
     /// The layout of this network.
     pub fn layout(&self) -> &Layout {
-        &self.params.layout
+        self.params.layout()
+    }
+
+    /// Weights and initial states.
+    pub fn params(&self) -> &Params<T> {
+        &self.params
+    }
+
+    /// The optimiser's step count and moments (kept across training calls, so training resumes).
+    pub fn optimizer(&self) -> &OptimizerState<T> {
+        &self.optimizer
+    }
+
+    /// Optimiser updates taken so far.
+    pub fn n_updates(&self) -> u64 {
+        self.optimizer.step()
+    }
+
+    /// Number of sequences (initial states).
+    pub fn n_seq(&self) -> usize {
+        self.params.n_seq()
+    }
+
+    /// Threads a batch is split between.
+    pub fn n_threads(&self) -> usize {
+        self.n_threads
+    }
+
+    /// Sets the number of threads (≥ 1; results are deterministic for a given count).
+    pub fn set_n_threads(&mut self, n_threads: usize) -> Result<()> {
+        check_threads(n_threads)?;
+        self.n_threads = n_threads;
+        Ok(())
+    }
+
+    /// Overwrites one named parameter (see [`Params::set`]); the optimiser's moments are kept.
+    pub fn set_param(
+        &mut self,
+        name: &str,
+        values: &[T],
+        nrows: usize,
+        ncols: usize,
+    ) -> Result<()> {
+        self.params.set(name, values, nrows, ncols)
+    }
+
+    /// Restores a saved optimiser state. Its moments must be empty or fit this network's
+    /// weights and initial states ([`MtrnnError::Shape`] otherwise).
+    pub fn set_optimizer_state(&mut self, state: OptimizerState<T>) -> Result<()> {
+        if !state.fits(self.params.weights().len(), self.params.u0().len()) {
+            return Err(MtrnnError::Shape(format!(
+                "optimizer state does not match the network ({} weights, {} initial-state values)",
+                self.params.weights().len(),
+                self.params.u0().len()
+            )));
+        }
+        self.optimizer = state;
+        Ok(())
     }
 
     /// Replaces the initial-state table (any number of sequences) and resets the optimiser,
     /// whose moments belonged to the old table.
     pub fn set_initial_states(&mut self, u0: Vec<T>, n_seq: usize) -> Result<()> {
         self.params = self.params.with_u0(u0, n_seq)?;
-        self.optimizer = State::default();
+        self.optimizer = OptimizerState::default();
         Ok(())
     }
 
@@ -207,7 +262,7 @@ impl<T: Real> Network<T> {
 
     /// The loss and its gradient with respect to every parameter (exact BPTT).
     pub fn loss_and_gradients(&mut self, batch: &Batch<T>) -> Result<Gradients<T>> {
-        self.check_loss_batch(batch, self.params.n_seq)?;
+        self.check_loss_batch(batch, self.params.n_seq())?;
         Ok(gradients(
             &self.params,
             batch,
@@ -229,7 +284,7 @@ impl<T: Real> Network<T> {
             }
             None => &self.params,
         };
-        self.check_batch(batch, p.n_seq)?;
+        self.check_batch(batch, p.n_seq())?;
         let loss = self.workspace.run(p, batch, self.n_threads, None, false);
         let lay = &p.layout;
         let (s, t) = (batch.n_seq, batch.n_steps);
@@ -252,11 +307,10 @@ impl<T: Real> Network<T> {
         &mut self,
         batch: &Batch<T>,
         n_updates: usize,
-        settings: &Settings,
+        settings: &OptimizerSettings,
         trainable: Trainable,
     ) -> Result<Vec<f64>> {
-        settings.validate()?;
-        self.check_loss_batch(batch, self.params.n_seq)?;
+        self.check_loss_batch(batch, self.params.n_seq())?;
         let mut history = Vec::with_capacity(n_updates);
         for k in 0..n_updates {
             let mut g = gradients(
@@ -266,8 +320,8 @@ impl<T: Real> Network<T> {
                 self.n_threads,
                 trainable.weights,
             );
-            check_finite(&g, self.optimizer.step + 1, k)?;
-            mask_groups(&self.params.layout, &mut g, trainable);
+            check_finite(&g, self.optimizer.step() + 1, k)?;
+            mask_groups(self.params.layout(), &mut g, trainable);
             let Params { weights, u0, .. } = &mut self.params;
             self.optimizer
                 .apply(settings, weights, u0, &mut g.weights, &mut g.u0)?;
@@ -277,34 +331,31 @@ impl<T: Real> Network<T> {
     }
 
     /// Recognition (paper 1): with the weights frozen, finds initial states that make the
-    /// network reproduce the observed parts of `batch`, starting from `u0_init` (n_ctx × S).
-    /// `trainable` says which initial states are inferred (fast and slow, or slow only).
+    /// network reproduce the observed parts of `batch`, starting from `u0_init` (n_ctx × S):
+    /// `settings.n_iterations()` updates of the inferred states by `settings.optimizer()` (at
+    /// its `lr_u0`), with an optimiser state of their own, so Adam's moments persist across the
+    /// iterations but never touch the network's.
     pub fn recognize(
         &self,
         batch: &Batch<T>,
         u0_init: Vec<T>,
-        n_iterations: usize,
-        settings: &Settings,
-        trainable: Trainable,
+        settings: &RecognitionSettings,
     ) -> Result<Recognition<T>> {
-        settings.validate()?;
-        let mut params = self.params.with_u0(u0_init, batch.n_seq)?;
-        self.check_loss_batch(batch, params.n_seq)?;
-        let trainable = Trainable {
-            weights: false,
-            ..trainable
-        };
+        let mut params = self.params.with_u0(u0_init, batch.n_seq())?;
+        self.check_loss_batch(batch, params.n_seq())?;
+        let trainable = settings.inferred().trainable();
+        let n_iterations = settings.n_iterations();
         let mut ws = Workspace::default();
-        let mut state = State::default();
+        let mut state = OptimizerState::default();
         let mut history = Vec::with_capacity(n_iterations);
         let mut no_weights: Vec<T> = Vec::new();
         let mut no_grad: Vec<T> = Vec::new();
         for k in 0..n_iterations {
             let mut g = gradients(&params, batch, &mut ws, self.n_threads, false);
             check_finite(&g, k as u64 + 1, k)?;
-            mask_groups(&params.layout, &mut g, trainable);
+            mask_groups(params.layout(), &mut g, trainable);
             state.apply(
-                settings,
+                settings.optimizer(),
                 &mut no_weights,
                 &mut params.u0,
                 &mut no_grad,
@@ -319,6 +370,13 @@ impl<T: Real> Network<T> {
             loss,
         })
     }
+}
+
+fn check_threads(n_threads: usize) -> Result<()> {
+    if n_threads == 0 {
+        return Err(MtrnnError::Config("n_threads must be at least 1".into()));
+    }
+    Ok(())
 }
 
 fn gradients<T: Real>(

@@ -29,32 +29,44 @@ impl Method {
             eps: 1e-8,
         }
     }
+
+    /// The method called `name` (`"adam"` with the given constants, or `"sgd"`, which ignores
+    /// them), as named at the Python boundary and in `devdraw.optim.METHODS`.
+    pub fn from_name(name: &str, beta1: f64, beta2: f64, eps: f64) -> Result<Self> {
+        match name {
+            "sgd" => Ok(Method::Sgd),
+            "adam" => Ok(Method::Adam { beta1, beta2, eps }),
+            other => Err(MtrnnError::Config(format!(
+                "unknown optimizer {other:?} (expected \"adam\" or \"sgd\")"
+            ))),
+        }
+    }
 }
 
-/// How to optimise.
+/// How to optimise: the core's mirror of `devdraw.optim.OptimizerSettings`. Built only by
+/// [`OptimizerSettings::new`], which checks every value, so a value of this type is always valid.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Settings {
-    /// Update rule.
-    pub method: Method,
-    /// Learning rate of the weights and biases (α).
-    pub lr: f64,
-    /// Learning rate of the initial states (β of paper 1).
-    pub lr_u0: f64,
-    /// Rescale the gradient to this global L2 norm when it is larger.
-    pub clip: Option<f64>,
+pub struct OptimizerSettings {
+    method: Method,
+    lr: f64,
+    lr_u0: f64,
+    clip: Option<f64>,
 }
 
-impl Settings {
-    /// Checks rates (finite, ≥ 0), Adam's constants and the clipping norm.
-    pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("lr", self.lr), ("lr_u0", self.lr_u0)] {
+impl OptimizerSettings {
+    /// `method` with learning rate `lr` for the weights and biases (α of paper 1) and `lr_u0` for
+    /// the initial states (β of paper 1); `clip` rescales the whole gradient to at most that
+    /// global L2 norm. Rates must be finite and ≥ 0, Adam's β in [0, 1), ε and `clip` finite
+    /// and > 0; anything else is a [`MtrnnError::Config`].
+    pub fn new(method: Method, lr: f64, lr_u0: f64, clip: Option<f64>) -> Result<Self> {
+        for (name, v) in [("lr", lr), ("lr_u0", lr_u0)] {
             if !v.is_finite() || v < 0.0 {
                 return Err(MtrnnError::Config(format!(
                     "{name} must be finite and ≥ 0, got {v}"
                 )));
             }
         }
-        if let Method::Adam { beta1, beta2, eps } = self.method {
+        if let Method::Adam { beta1, beta2, eps } = method {
             for (name, b) in [("beta1", beta1), ("beta2", beta2)] {
                 if !(0.0..1.0).contains(&b) {
                     return Err(MtrnnError::Config(format!(
@@ -66,12 +78,42 @@ impl Settings {
                 return Err(MtrnnError::Config(format!("eps must be > 0, got {eps}")));
             }
         }
-        if let Some(c) = self.clip {
+        if let Some(c) = clip {
             if !(c > 0.0 && c.is_finite()) {
                 return Err(MtrnnError::Config(format!("clip must be > 0, got {c}")));
             }
         }
-        Ok(())
+        Ok(OptimizerSettings {
+            method,
+            lr,
+            lr_u0,
+            clip,
+        })
+    }
+
+    /// Paper 2's Adam ([`Method::adam`]) at rate `lr` for weights and initial states, no clipping.
+    pub fn adam(lr: f64) -> Result<Self> {
+        Self::new(Method::adam(), lr, lr, None)
+    }
+
+    /// The update rule.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Learning rate of the weights and biases.
+    pub fn lr(&self) -> f64 {
+        self.lr
+    }
+
+    /// Learning rate of the initial states.
+    pub fn lr_u0(&self) -> f64 {
+        self.lr_u0
+    }
+
+    /// The global gradient norm that updates are clipped to, if any.
+    pub fn clip(&self) -> Option<f64> {
+        self.clip
     }
 }
 
@@ -95,29 +137,163 @@ impl Trainable {
     };
 }
 
-/// Moments and step count of Adam (empty for SGD or before the first step).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct State<T> {
-    /// Number of updates taken.
-    pub step: u64,
-    /// First moments of the weights.
-    pub m_w: Vec<T>,
-    /// Second moments of the weights.
-    pub v_w: Vec<T>,
-    /// First moments of the initial states.
-    pub m_u0: Vec<T>,
-    /// Second moments of the initial states.
-    pub v_u0: Vec<T>,
+/// Which initial states a recognition infers; the weights are always frozen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Inferred {
+    /// Fast and slow initial states (`"both"`).
+    FastAndSlow,
+    /// Slow initial states only, the fast ones kept where they start (`"slow"`).
+    SlowOnly,
 }
 
-impl<T: Real> State<T> {
+impl Inferred {
+    /// `"both"` or `"slow"`, as named at the Python boundary.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "both" => Ok(Inferred::FastAndSlow),
+            "slow" => Ok(Inferred::SlowOnly),
+            other => Err(MtrnnError::Config(format!(
+                "infer must be \"both\" or \"slow\", got {other:?}"
+            ))),
+        }
+    }
+
+    /// The parameter groups a recognition of these states changes.
+    pub fn trainable(self) -> Trainable {
+        Trainable {
+            weights: false,
+            u0_fast: self == Inferred::FastAndSlow,
+            u0_slow: true,
+        }
+    }
+}
+
+/// How to recognise (paper 1): the optimiser (its `lr_u0` is the rate of the initial states;
+/// its weight rate is unused), the number of iterations, and which initial states are inferred.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecognitionSettings {
+    optimizer: OptimizerSettings,
+    n_iterations: usize,
+    inferred: Inferred,
+}
+
+impl RecognitionSettings {
+    /// `n_iterations` updates of the `inferred` initial states by `optimizer`.
+    pub fn new(optimizer: OptimizerSettings, n_iterations: usize, inferred: Inferred) -> Self {
+        RecognitionSettings {
+            optimizer,
+            n_iterations,
+            inferred,
+        }
+    }
+
+    /// The optimiser of the initial states.
+    pub fn optimizer(&self) -> &OptimizerSettings {
+        &self.optimizer
+    }
+
+    /// Number of updates.
+    pub fn n_iterations(&self) -> usize {
+        self.n_iterations
+    }
+
+    /// Which initial states are inferred.
+    pub fn inferred(&self) -> Inferred {
+        self.inferred
+    }
+}
+
+/// The optimiser's memory across calls: the number of updates taken and Adam's moments (all
+/// four empty for SGD or before the first Adam step). Moments are finite, second moments ≥ 0.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OptimizerState<T> {
+    step: u64,
+    m_w: Vec<T>,
+    v_w: Vec<T>,
+    m_u0: Vec<T>,
+    v_u0: Vec<T>,
+}
+
+impl<T: Real> OptimizerState<T> {
+    /// A saved state: `step` updates taken, first and second moments of the weights and of the
+    /// initial states. Each pair (first, second) has one length; first
+    /// moments must be finite and second moments ≥ 0 (a [`MtrnnError::Shape`] or
+    /// [`MtrnnError::NonFinite`] otherwise). [`crate::Network::set_optimizer_state`] checks
+    /// that the lengths fit its parameters.
+    pub fn from_parts(
+        step: u64,
+        m_w: Vec<T>,
+        v_w: Vec<T>,
+        m_u0: Vec<T>,
+        v_u0: Vec<T>,
+    ) -> Result<Self> {
+        if m_w.len() != v_w.len() || m_u0.len() != v_u0.len() {
+            return Err(MtrnnError::Shape(format!(
+                "optimizer moments must all be empty or come in pairs of one length, got {} / {} \
+                 (weights) and {} / {} (initial states)",
+                m_w.len(),
+                v_w.len(),
+                m_u0.len(),
+                v_u0.len()
+            )));
+        }
+        let bad_m = m_w.iter().chain(&m_u0).any(|m| !m.is_finite());
+        let bad_v = v_w
+            .iter()
+            .chain(&v_u0)
+            .any(|v| v.is_nan() || *v < T::zero());
+        if bad_m || bad_v {
+            return Err(MtrnnError::NonFinite(
+                "optimizer moments must be finite (first) and ≥ 0 (second)".into(),
+            ));
+        }
+        Ok(OptimizerState {
+            step,
+            m_w,
+            v_w,
+            m_u0,
+            v_u0,
+        })
+    }
+
+    /// Updates taken so far.
+    pub fn step(&self) -> u64 {
+        self.step
+    }
+
+    /// First moments of the weights.
+    pub fn m_w(&self) -> &[T] {
+        &self.m_w
+    }
+
+    /// Second moments of the weights.
+    pub fn v_w(&self) -> &[T] {
+        &self.v_w
+    }
+
+    /// First moments of the initial states.
+    pub fn m_u0(&self) -> &[T] {
+        &self.m_u0
+    }
+
+    /// Second moments of the initial states.
+    pub fn v_u0(&self) -> &[T] {
+        &self.v_u0
+    }
+
+    /// Whether the moments fit `n_weights` weights and `n_u0` initial-state values.
+    pub(crate) fn fits(&self, n_weights: usize, n_u0: usize) -> bool {
+        let none = self.m_w.is_empty() && self.m_u0.is_empty();
+        none || (self.m_w.len() == n_weights && self.m_u0.len() == n_u0)
+    }
+
     /// Applies one update to `weights` and `u0` from gradients that already hold zeros for the
     /// groups not being trained. Nothing changes, and [`MtrnnError::Diverged`] is returned, when
     /// a parameter is already non-finite or the update would make one so (e.g. an SGD step that
     /// overflows).
     pub fn apply(
         &mut self,
-        settings: &Settings,
+        settings: &OptimizerSettings,
         weights: &mut [T],
         u0: &mut [T],
         grad_w: &mut [T],
@@ -251,20 +427,15 @@ fn adam<T: Real>(
 mod tests {
     use super::*;
 
+    fn adam(lr: f64) -> OptimizerSettings {
+        OptimizerSettings::new(Method::adam(), lr, 0.0, None).expect("valid")
+    }
+
     /// Two Adam steps on f(p) = p²/2 (g = p), computed by hand.
     #[test]
     fn adam_matches_hand_computed_steps() {
-        let s = Settings {
-            method: Method::Adam {
-                beta1: 0.9,
-                beta2: 0.99,
-                eps: 1e-8,
-            },
-            lr: 0.1,
-            lr_u0: 0.0,
-            clip: None,
-        };
-        let mut st = State::<f64>::default();
+        let s = adam(0.1);
+        let mut st = OptimizerState::<f64>::default();
         let mut p = vec![1.0];
         let mut u = vec![];
         let mut g = vec![1.0];
@@ -281,41 +452,84 @@ mod tests {
         let (mh, vh) = (m / (1.0 - 0.81), v / (1.0 - 0.9801));
         let p2 = p1 - 0.1 * mh / (vh.sqrt() + 1e-8);
         assert!((p[0] - p2).abs() < 1e-14, "{} vs {}", p[0], p2);
+        assert_eq!(st.step(), 2);
+        assert!((st.m_w()[0] - m).abs() < 1e-16 && (st.v_w()[0] - v).abs() < 1e-16);
     }
 
     #[test]
     fn sgd_uses_separate_rates_and_clipping_scales_globally() {
-        let s = Settings {
-            method: Method::Sgd,
-            lr: 0.5,
-            lr_u0: 2.0,
-            clip: Some(1.0),
-        };
-        let mut st = State::<f64>::default();
+        let s = OptimizerSettings::new(Method::Sgd, 0.5, 2.0, Some(1.0)).expect("valid");
+        let mut st = OptimizerState::<f64>::default();
         let (mut w, mut u) = (vec![0.0], vec![0.0]);
         let (mut gw, mut gu) = (vec![3.0], vec![4.0]); // norm 5 → scaled to 0.6, 0.8
         st.apply(&s, &mut w, &mut u, &mut gw, &mut gu)
             .expect("finite");
         assert!((w[0] + 0.3).abs() < 1e-15 && (u[0] + 1.6).abs() < 1e-15);
+        assert!(st.m_w().is_empty() && st.step() == 1);
     }
 
     #[test]
-    fn settings_are_validated() {
-        let mut s = Settings {
-            method: Method::adam(),
-            lr: 0.01,
-            lr_u0: 0.01,
-            clip: None,
+    fn an_overflowing_update_is_refused_and_changes_nothing() {
+        let s = OptimizerSettings::new(Method::Sgd, 1e300, 1e300, None).expect("valid");
+        let mut st = OptimizerState::<f64>::default();
+        let (mut w, mut u) = (vec![1.0, 2.0], vec![3.0]);
+        let (mut gw, mut gu) = (vec![1.0, -1e10], vec![0.5]);
+        let err = st.apply(&s, &mut w, &mut u, &mut gw, &mut gu);
+        assert!(matches!(err, Err(MtrnnError::Diverged(_))));
+        assert_eq!((w, u, st.step()), (vec![1.0, 2.0], vec![3.0], 0));
+    }
+
+    #[test]
+    fn settings_are_checked_when_built() {
+        let ok = |m, lr, lr_u0, clip| OptimizerSettings::new(m, lr, lr_u0, clip).is_ok();
+        assert!(ok(Method::adam(), 0.01, 0.0, None));
+        assert!(ok(Method::Sgd, 0.0, 0.1, Some(2.0)));
+        assert!(!ok(Method::adam(), -1.0, 0.01, None));
+        assert!(!ok(Method::adam(), 0.01, f64::NAN, None));
+        assert!(!ok(Method::Sgd, 0.01, f64::INFINITY, None));
+        assert!(!ok(Method::adam(), 0.01, 0.01, Some(0.0)));
+        for (beta1, beta2, eps) in [(1.0, 0.99, 1e-8), (0.9, -0.1, 1e-8), (0.9, 0.99, 0.0)] {
+            let m = Method::Adam { beta1, beta2, eps };
+            assert!(matches!(
+                OptimizerSettings::new(m, 0.01, 0.01, None),
+                Err(MtrnnError::Config(_))
+            ));
+        }
+        // SGD ignores Adam's constants, so bad ones given by name do not matter.
+        assert!(ok(
+            Method::from_name("sgd", 7.0, 7.0, -1.0).expect("sgd"),
+            0.1,
+            0.1,
+            None
+        ));
+        assert!(Method::from_name("rmsprop", 0.9, 0.99, 1e-8).is_err());
+    }
+
+    #[test]
+    fn saved_states_are_checked() {
+        let ok = |m_w: Vec<f64>, v_w: Vec<f64>| {
+            OptimizerState::from_parts(3, m_w, v_w, vec![0.0], vec![1.0]).is_ok()
         };
-        assert!(s.validate().is_ok());
-        s.lr = -1.0;
-        assert!(s.validate().is_err());
-        s.lr = 0.01;
-        s.method = Method::Adam {
-            beta1: 1.0,
-            beta2: 0.99,
-            eps: 1e-8,
-        };
-        assert!(s.validate().is_err());
+        assert!(ok(vec![0.1, -0.2], vec![0.0, 1.0]));
+        assert!(!ok(vec![0.1, -0.2], vec![0.0]));
+        assert!(!ok(vec![f64::NAN, 0.0], vec![0.0, 1.0]));
+        assert!(!ok(vec![0.0, 0.0], vec![-1.0, 1.0]));
+        let st = OptimizerState::<f64>::from_parts(5, vec![], vec![], vec![], vec![]).expect("SGD");
+        assert!(st.fits(10, 4) && st.step() == 5);
+        let st = OptimizerState::from_parts(1, vec![0.0; 2], vec![0.0; 2], vec![0.0], vec![0.0])
+            .expect("valid");
+        assert!(st.fits(2, 1) && !st.fits(3, 1) && !st.fits(2, 2));
+    }
+
+    #[test]
+    fn inferred_states_name_the_trained_groups() {
+        let both = Inferred::from_name("both").expect("both").trainable();
+        let slow = Inferred::from_name("slow").expect("slow").trainable();
+        assert!(!both.weights && both.u0_fast && both.u0_slow);
+        assert!(!slow.weights && !slow.u0_fast && slow.u0_slow);
+        assert!(matches!(
+            Inferred::from_name("fast"),
+            Err(MtrnnError::Config(_))
+        ));
     }
 }

@@ -14,16 +14,16 @@ pub type NamedBlock<T> = (&'static str, Vec<T>, usize, usize);
 /// `weights` is `[W (n_rec × n_z, column-major); b (n_rec); Wo (n_io × n_fast); bo (n_io)]`
 /// (the readout only for `seq2seq`); `u0` is `n_ctx × n_seq` column-major, column s being
 /// `[u0_fast[s]; u0_slow[s]]`, the initial internal state of sequence s.
+///
+/// Invariants, held by every constructor and setter: the vectors have the layout's lengths,
+/// `n_seq` ≥ 1, every value is finite, the blocks the preset leaves unconnected are zero, and so
+/// are the biases when the configuration has none.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params<T> {
-    /// Where each named block lives.
-    pub layout: Layout,
-    /// The flat weight vector.
-    pub weights: Vec<T>,
-    /// Initial internal states, one column per sequence.
-    pub u0: Vec<T>,
-    /// Number of sequences (columns of `u0`).
-    pub n_seq: usize,
+    pub(crate) layout: Layout,
+    pub(crate) weights: Vec<T>,
+    pub(crate) u0: Vec<T>,
+    pub(crate) n_seq: usize,
 }
 
 impl<T: Real> Params<T> {
@@ -70,6 +70,56 @@ impl<T: Real> Params<T> {
         })
     }
 
+    /// Parameters from their flat vectors (laid out as described on [`Params`]), checked
+    /// against every invariant: [`MtrnnError::Shape`] for wrong lengths, [`MtrnnError::NonFinite`]
+    /// for NaN or infinity, [`MtrnnError::Config`] for a non-zero unconnected weight or bias.
+    pub fn new(layout: Layout, weights: Vec<T>, u0: Vec<T>, n_seq: usize) -> Result<Self> {
+        if weights.len() != layout.n_weights() {
+            return Err(MtrnnError::Shape(format!(
+                "the weight vector needs {} values, got {}",
+                layout.n_weights(),
+                weights.len()
+            )));
+        }
+        if let Some(v) = weights.iter().find(|v| !v.is_finite()) {
+            return Err(MtrnnError::NonFinite(format!("a weight holds {v:?}")));
+        }
+        let fixed = fixed_zeros(&layout);
+        if let Some(i) = fixed.iter().position(|&i| weights[i] != T::zero()) {
+            return Err(MtrnnError::Config(format!(
+                "weight {} is unconnected (or a bias of a network without biases) and must be 0",
+                fixed[i]
+            )));
+        }
+        let empty = Params {
+            layout,
+            weights,
+            u0: Vec::new(),
+            n_seq: 0,
+        };
+        empty.with_u0(u0, n_seq)
+    }
+
+    /// Where each named block lives.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The flat weight vector.
+    pub fn weights(&self) -> &[T] {
+        &self.weights
+    }
+
+    /// Initial internal states, one column of n_ctx values per sequence.
+    pub fn u0(&self) -> &[T] {
+        &self.u0
+    }
+
+    /// Number of sequences (columns of `u0`).
+    pub fn n_seq(&self) -> usize {
+        self.n_seq
+    }
+
     /// The same weights with other initial states (`u0`: n_ctx × n_seq column-major).
     pub fn with_u0(&self, u0: Vec<T>, n_seq: usize) -> Result<Self> {
         if n_seq == 0 || u0.len() != self.layout.n_ctx * n_seq {
@@ -77,6 +127,11 @@ impl<T: Real> Params<T> {
                 "initial states need {} values per sequence for {n_seq} sequences, got {} values",
                 self.layout.n_ctx,
                 u0.len()
+            )));
+        }
+        if let Some(v) = u0.iter().find(|v| !v.is_finite()) {
+            return Err(MtrnnError::NonFinite(format!(
+                "an initial state holds {v:?}"
             )));
         }
         Ok(Params {
@@ -129,7 +184,8 @@ impl<T: Real> Params<T> {
     }
 
     /// Overwrites a named block from row-major values of its exact shape. For `u0_*` the number
-    /// of rows must equal the current number of sequences.
+    /// of rows must equal the current number of sequences. Values must be finite, and a bias of
+    /// a network without biases must stay 0.
     pub fn set(&mut self, name: &str, values: &[T], nrows: usize, ncols: usize) -> Result<()> {
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
             return Err(MtrnnError::NonFinite(format!("{name} holds {v:?}")));
@@ -145,6 +201,12 @@ impl<T: Real> Params<T> {
         }
         let b = self.block(name)?;
         check_shape(name, (nrows, ncols), (b.nrows, b.ncols), values.len())?;
+        let is_bias = matches!(b.tensor, Tensor::B | Tensor::Bo);
+        if is_bias && !self.layout.config.use_bias && values.iter().any(|v| *v != T::zero()) {
+            return Err(MtrnnError::Config(format!(
+                "{name} must stay 0: the network was configured without biases"
+            )));
+        }
         for r in 0..b.nrows {
             for c in 0..b.ncols {
                 let i = self.layout.index(&b, r, c);
@@ -183,6 +245,25 @@ impl<T: Real> Params<T> {
                 ))
             })
     }
+}
+
+/// Indices of the weights that must stay 0: unconnected blocks of W, and every bias when the
+/// configuration has none.
+fn fixed_zeros(lay: &Layout) -> Vec<usize> {
+    let mut out = Vec::new();
+    for ((r0, nr), (c0, nc)) in lay.zero_blocks() {
+        for c in c0..c0 + nc {
+            out.extend((r0..r0 + nr).map(|r| c * lay.n_rec + r));
+        }
+    }
+    if !lay.config.use_bias {
+        for b in lay.blocks() {
+            if matches!(b.tensor, Tensor::B | Tensor::Bo) {
+                out.extend((0..b.nrows).map(|r| lay.index(&b, r, 0)));
+            }
+        }
+    }
+    out
 }
 
 fn check_shape(name: &str, got: (usize, usize), want: (usize, usize), len: usize) -> Result<()> {

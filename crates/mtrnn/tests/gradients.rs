@@ -16,7 +16,7 @@ fn random_network(cfg: Config, seed: u64) -> Network<f64> {
         let fresh: Vec<f64> = v.iter().map(|_| rng.random_range(-0.9..0.9)).collect();
         p.set(name, &fresh, r, c).expect("set");
     }
-    Network::from_params(p, 1)
+    Network::from_params(p, 1).expect("network")
 }
 
 fn data(n: usize, seed: u64, preset: Preset) -> Vec<f64> {
@@ -41,25 +41,22 @@ fn check(cfg: Config, mask: Option<Vec<f64>>, ratio: Vec<f64>, label: &str) {
     let g = net.loss_and_gradients(&b).expect("grads");
     let h = 1e-6;
     let mut worst: f64 = 0.0;
-    let n_w = net.params.weights.len();
+    let n_w = net.params().weights().len();
     let lay = net.layout().clone();
+    let n_rec = lay.n_rec();
     let mut structural = vec![false; n_w];
     for ((r0, nr), (c0, nc)) in lay.zero_blocks() {
         for c in c0..c0 + nc {
-            structural[c * lay.n_rec + r0..c * lay.n_rec + r0 + nr].fill(true);
+            structural[c * n_rec + r0..c * n_rec + r0 + nr].fill(true);
         }
     }
     #[allow(clippy::needless_range_loop)]
-    for i in 0..n_w + net.params.u0.len() {
+    for i in 0..n_w + net.params().u0().len() {
         if i < n_w && structural[i] {
             continue; // never trained; checked to stay zero below
         }
-        let orig = unsafe_get(&net, i, n_w);
-        set(&mut net, i, n_w, orig + h);
-        let lp = loss(&mut net, &b);
-        set(&mut net, i, n_w, orig - h);
-        let lm = loss(&mut net, &b);
-        set(&mut net, i, n_w, orig);
+        let lp = loss(&mut nudged(&net, i, h), &b);
+        let lm = loss(&mut nudged(&net, i, -h), &b);
         let fd = (lp - lm) / (2.0 * h);
         let an = if i < n_w { g.weights[i] } else { g.u0[i - n_w] };
         let err = (fd - an).abs() / (fd.abs().max(an.abs()).max(1e-4));
@@ -72,20 +69,18 @@ fn check(cfg: Config, mask: Option<Vec<f64>>, ratio: Vec<f64>, label: &str) {
     assert!(g.loss > 0.0 && worst < 1e-5, "{label}");
 }
 
-fn unsafe_get(net: &Network<f64>, i: usize, n_w: usize) -> f64 {
+/// A copy of `net` with parameter `i` (weights first, then initial states) moved by `h`.
+fn nudged(net: &Network<f64>, i: usize, h: f64) -> Network<f64> {
+    let p = net.params();
+    let (mut w, mut u) = (p.weights().to_vec(), p.u0().to_vec());
+    let n_w = w.len();
     if i < n_w {
-        net.params.weights[i]
+        w[i] += h;
     } else {
-        net.params.u0[i - n_w]
+        u[i - n_w] += h;
     }
-}
-
-fn set(net: &mut Network<f64>, i: usize, n_w: usize, v: f64) {
-    if i < n_w {
-        net.params.weights[i] = v;
-    } else {
-        net.params.u0[i - n_w] = v;
-    }
+    let p = Params::new(p.layout().clone(), w, u, p.n_seq()).expect("params");
+    Network::from_params(p, 1).expect("network")
 }
 
 fn configs() -> [Config; 2] {
@@ -157,12 +152,12 @@ fn unconnected_blocks_have_zero_gradient_and_threads_agree() {
         for ((r0, nr), (c0, nc)) in lay.zero_blocks() {
             for c in c0..c0 + nc {
                 for r in r0..r0 + nr {
-                    assert_eq!(g1.weights[c * lay.n_rec + r], 0.0);
-                    assert_eq!(net.params.weights[c * lay.n_rec + r], 0.0);
+                    assert_eq!(g1.weights[c * lay.n_rec() + r], 0.0);
+                    assert_eq!(net.params().weights()[c * lay.n_rec() + r], 0.0);
                 }
             }
         }
-        net.n_threads = 2;
+        net.set_n_threads(2).expect("threads");
         let g2 = net.loss_and_gradients(&b).expect("g");
         assert!((g1.loss - g2.loss).abs() < 1e-14);
         for (a, b) in g1

@@ -1,6 +1,9 @@
 //! Training, recognition and divergence handling of the core.
 
-use mtrnn::{Batch, Config, Method, MtrnnError, Network, Settings, Trainable};
+use mtrnn::{
+    Batch, Config, Inferred, Method, MtrnnError, Network, OptimizerSettings, OptimizerState,
+    RecognitionSettings, Trainable,
+};
 
 fn waves(s: usize, t: usize) -> Vec<f64> {
     let mut x = Vec::with_capacity(s * t * 2);
@@ -13,13 +16,8 @@ fn waves(s: usize, t: usize) -> Vec<f64> {
     x
 }
 
-fn adam(lr: f64) -> Settings {
-    Settings {
-        method: Method::adam(),
-        lr,
-        lr_u0: lr,
-        clip: Some(10.0),
-    }
+fn adam(lr: f64) -> OptimizerSettings {
+    OptimizerSettings::new(Method::adam(), lr, lr, Some(10.0)).expect("settings")
 }
 
 #[test]
@@ -31,7 +29,8 @@ fn training_lowers_the_loss() {
         .expect("train");
     assert_eq!(h.len(), 300);
     assert!(h[299] < h[0] / 5.0, "{} → {}", h[0], h[299]);
-    assert_eq!(net.optimizer.step, 300);
+    assert_eq!(net.n_updates(), 300);
+    assert_eq!(net.optimizer().m_w().len(), net.params().weights().len());
 }
 
 #[test]
@@ -46,26 +45,84 @@ fn recognition_recovers_generating_states() {
     let free = Batch::new(&zeros, (4, 40, 2), Some(&free_mask), &[1.0]).expect("batch");
     let target = net.forward(&free, None).expect("gen").outputs;
     let tb = Batch::new(&target, (4, 40, 2), None, &[0.0]).expect("batch");
-    let init = vec![0.0; net.params.u0.len()];
-    let rec = net
-        .recognize(&tb, init.clone(), 1500, &adam(0.05), Trainable::ALL)
-        .expect("rec");
+    let init = vec![0.0; net.params().u0().len()];
+    let settings = RecognitionSettings::new(adam(0.05), 1500, Inferred::FastAndSlow);
+    let rec = net.recognize(&tb, init.clone(), &settings).expect("rec");
     let start = net.forward(&tb, Some(init)).expect("fwd").loss;
     assert!(rec.loss < start / 100.0, "{start} → {}", rec.loss);
     assert_eq!(rec.history.len(), 1500);
 }
 
 #[test]
-fn non_finite_parameters_stop_training_without_an_update() {
+fn a_non_finite_loss_stops_training_without_changing_anything() {
     let mut net = Network::<f64>::new(Config::seq2seq(2, 5, 2), 2, 0, 1).expect("net");
-    net.params.weights[3] = f64::INFINITY;
-    let before = net.params.clone();
     let b = Batch::new(&waves(2, 10), (2, 10, 2), None, &[1.0]).expect("batch");
+    net.train(&b, 2, &adam(0.01), Trainable::ALL)
+        .expect("train");
+    let (params, state) = (net.params().clone(), net.optimizer().clone());
+    // Finite targets whose squared error overflows: the loss is infinite at the first update.
+    let far: Vec<f64> = waves(2, 10).iter().map(|v| v * 1e200).collect();
+    let bad = Batch::new(&far, (2, 10, 2), None, &[1.0]).expect("batch");
     let err = net
-        .train(&b, 3, &adam(0.01), Trainable::ALL)
+        .train(&bad, 3, &adam(0.01), Trainable::ALL)
         .expect_err("must diverge");
     assert!(matches!(err, MtrnnError::Diverged(_)));
-    assert_eq!(net.params, before);
+    assert_eq!(net.params(), &params);
+    assert_eq!(net.optimizer(), &state);
+    assert_eq!(net.n_updates(), 2);
+}
+
+#[test]
+fn recognition_of_slow_states_keeps_the_fast_ones_and_the_network() {
+    let mut net = Network::<f64>::new(Config::drawing(2, 6, 3), 3, 2, 1).expect("net");
+    let b = Batch::new(&waves(3, 20), (3, 20, 2), None, &[1.0]).expect("batch");
+    net.train(&b, 20, &adam(0.02), Trainable::ALL)
+        .expect("train");
+    let before = net.clone();
+    let init: Vec<f64> = (0..net.params().u0().len())
+        .map(|i| 0.01 * i as f64)
+        .collect();
+    let settings = RecognitionSettings::new(adam(0.05), 30, Inferred::SlowOnly);
+    let rec = net.recognize(&b, init.clone(), &settings).expect("rec");
+    let n_ctx = net.layout().n_ctx();
+    let nf = net.layout().config().n_fast;
+    for (got, start) in rec.u0.chunks(n_ctx).zip(init.chunks(n_ctx)) {
+        assert_eq!(got[..nf], start[..nf]);
+        assert_ne!(got[nf..], start[nf..]);
+    }
+    assert_eq!(net.params(), before.params());
+    assert_eq!(net.optimizer(), before.optimizer());
+}
+
+#[test]
+fn optimizer_states_that_do_not_fit_are_refused() {
+    let mut net = Network::<f64>::new(Config::seq2seq(2, 5, 2), 2, 0, 1).expect("net");
+    let (nw, nu) = (net.params().weights().len(), net.params().u0().len());
+    let fitting = OptimizerState::from_parts(
+        4,
+        vec![0.0; nw],
+        vec![0.0; nw],
+        vec![0.0; nu],
+        vec![0.0; nu],
+    )
+    .expect("state");
+    net.set_optimizer_state(fitting).expect("fits");
+    assert_eq!(net.n_updates(), 4);
+    let short = OptimizerState::from_parts(
+        1,
+        vec![0.0; nw - 1],
+        vec![0.0; nw - 1],
+        vec![0.0; nu],
+        vec![0.0; nu],
+    )
+    .expect("state");
+    assert!(matches!(
+        net.set_optimizer_state(short),
+        Err(MtrnnError::Shape(_))
+    ));
+    assert_eq!(net.n_updates(), 4);
+    assert!(matches!(net.set_n_threads(0), Err(MtrnnError::Config(_))));
+    assert!(Network::<f64>::new(Config::seq2seq(2, 5, 2), 2, 0, 0).is_err());
 }
 
 #[test]
