@@ -284,3 +284,28 @@ def test_motor_defaults_are_documented_values() -> None:
     assert m.max_speed == pytest.approx(nao.ROLL_JOINT_MAX_SPEED * nao.SUSTAINED_SPEED_FRACTION)
     assert (m.lag, m.noise_sd, m.outward_roughness_sd) == (0.05, 0.0015, 0.012)
     assert (m.roughness_speed, m.lift_sd, m.outward_lift_sd) == (0.5, 0.0005, 0.005)
+
+
+def test_python_nao_constants_are_exactly_the_cores() -> None:
+    """devdraw.nao types each constant the crate defines, no more and no fewer, with its value."""
+    from devdraw import _core
+
+    ours = {k for k in nao.__all__ if k != "head_pitch_limits"}
+    assert ours == set(_core.NAO)
+    for name, value in _core.NAO.items():
+        got = getattr(nao, name)
+        if isinstance(value, dict):
+            assert got == {k: tuple(v) for k, v in value.items()}, name
+        elif isinstance(value, list):
+            assert np.array_equal(np.asarray(got), np.asarray(value)), name
+        else:
+            assert got == value and isinstance(got, float), name
+
+
+def test_head_pitch_limits_interpolate_the_table_and_clamp_the_yaw() -> None:
+    rows = np.array(nao.HEAD_PITCH_LIMITS_DEG)
+    for yaw_deg in (-100.0, -30.0, 10.0, 47.0, 119.0):
+        lo, hi = nao.head_pitch_limits(np.radians(yaw_deg))
+        assert np.degrees(lo) == pytest.approx(np.interp(yaw_deg, rows[:, 0], rows[:, 1]), abs=1e-9)
+        assert np.degrees(hi) == pytest.approx(np.interp(yaw_deg, rows[:, 0], rows[:, 2]), abs=1e-9)
+    assert nao.head_pitch_limits(np.radians(170.0)) == nao.head_pitch_limits(np.radians(119.52))

@@ -11,6 +11,8 @@ from devdraw.optim import OptimizerSettings
 __version__: str
 
 # --- nao ---
+# Every constant of planar_arm::nao by name: float, list[float] (vectors), list[int] (sizes),
+# dict[str, tuple[float, float]] (joint limits) or list[list[float]] (tables); devdraw/nao.py types each.
 NAO: dict[str, Any]
 
 def head_pitch_limits(head_yaw: float) -> tuple[float, float]: ...

@@ -1,5 +1,6 @@
-//! Exports `planar_arm::nao` (the one definition of NAO's constants) to Python.
-use planar_arm::nao;
+//! Exports `planar_arm::nao` (the one definition of NAO's constants) to Python as the dict
+//! `NAO`, by iterating `nao::constants()`: no constant is named here.
+use planar_arm::nao::{self, Constant};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -9,38 +10,32 @@ fn head_pitch_limits(head_yaw: f64) -> (f64, f64) {
     nao::head_pitch_limits(head_yaw)
 }
 
+/// A constant as Python values: float, list of floats or ints, `{joint: (min, max)}`, or rows.
+fn value<'py>(py: Python<'py>, c: Constant) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match c {
+        Constant::Number(v) => v.into_pyobject(py)?.into_any(),
+        Constant::Vector(v) => v.to_vec().into_pyobject(py)?.into_any(),
+        Constant::Size(v) => v.to_vec().into_pyobject(py)?.into_any(),
+        Constant::Limits(limits) => {
+            let d = PyDict::new(py);
+            for l in limits {
+                d.set_item(l.name, (l.min, l.max))?;
+            }
+            d.into_any()
+        }
+        Constant::Table(rows) => {
+            let rows: Vec<Vec<f64>> = rows.iter().map(|r| r.to_vec()).collect();
+            rows.into_pyobject(py)?.into_any()
+        }
+    })
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     let d = PyDict::new(py);
-    d.set_item("SHOULDER_OFFSET_Y", nao::SHOULDER_OFFSET_Y)?;
-    d.set_item("SHOULDER_OFFSET_Z", nao::SHOULDER_OFFSET_Z)?;
-    d.set_item("UPPER_ARM_LENGTH", nao::UPPER_ARM_LENGTH)?;
-    d.set_item("ELBOW_OFFSET_Y", nao::ELBOW_OFFSET_Y)?;
-    d.set_item("LOWER_ARM_LENGTH", nao::LOWER_ARM_LENGTH)?;
-    d.set_item("HAND_OFFSET_X", nao::HAND_OFFSET_X)?;
-    d.set_item("NECK_OFFSET_Z", nao::NECK_OFFSET_Z)?;
-    d.set_item("TOP_CAMERA_POSITION", nao::TOP_CAMERA_POSITION.to_vec())?;
-    d.set_item("TOP_CAMERA_PITCH", nao::TOP_CAMERA_PITCH)?;
-    d.set_item(
-        "BOTTOM_CAMERA_POSITION",
-        nao::BOTTOM_CAMERA_POSITION.to_vec(),
-    )?;
-    d.set_item("BOTTOM_CAMERA_PITCH", nao::BOTTOM_CAMERA_PITCH)?;
-    d.set_item("CAMERA_HFOV", nao::CAMERA_HFOV)?;
-    d.set_item("CAMERA_VFOV", nao::CAMERA_VFOV)?;
-    d.set_item("CAMERA_RESOLUTION", nao::CAMERA_RESOLUTION.to_vec())?;
-    d.set_item("ROLL_JOINT_MAX_SPEED", nao::ROLL_JOINT_MAX_SPEED)?;
-    d.set_item("SUSTAINED_SPEED_FRACTION", nao::SUSTAINED_SPEED_FRACTION)?;
-    let limits = PyDict::new(py);
-    for l in nao::JOINT_LIMITS {
-        limits.set_item(l.name, (l.min, l.max))?;
+    for (name, c) in nao::constants() {
+        d.set_item(name, value(py, c)?)?;
     }
-    d.set_item("JOINT_LIMITS", limits)?;
-    let table: Vec<Vec<f64>> = nao::HEAD_PITCH_LIMITS_DEG
-        .iter()
-        .map(|r| r.to_vec())
-        .collect();
-    d.set_item("HEAD_PITCH_LIMITS_DEG", table)?;
     m.add("NAO", d)?;
     m.add_function(wrap_pyfunction!(head_pitch_limits, m)?)?;
     Ok(())

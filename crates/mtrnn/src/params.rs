@@ -274,3 +274,60 @@ fn check_shape(name: &str, got: (usize, usize), want: (usize, usize), len: usize
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    fn layout(use_bias: bool) -> Layout {
+        Layout::new(Config {
+            use_bias,
+            ..Config::drawing(2, 3, 2)
+        })
+        .expect("valid")
+    }
+
+    #[test]
+    fn new_checks_lengths_values_and_fixed_zeros() {
+        let lay = layout(true);
+        let p = Params::<f64>::init(lay.clone(), 2, 1).expect("init");
+        let (w, u) = (p.weights().to_vec(), p.u0().to_vec());
+        let again = Params::new(lay.clone(), w.clone(), u.clone(), 2).expect("same");
+        assert_eq!(again, p);
+        let short = Params::new(lay.clone(), w[1..].to_vec(), u.clone(), 2);
+        assert!(matches!(short, Err(MtrnnError::Shape(_))));
+        assert!(matches!(
+            Params::new(lay.clone(), w.clone(), u.clone(), 3),
+            Err(MtrnnError::Shape(_))
+        ));
+        let mut nan = u.clone();
+        nan[1] = f64::NAN;
+        assert!(matches!(
+            Params::new(lay.clone(), w.clone(), nan, 2),
+            Err(MtrnnError::NonFinite(_))
+        ));
+        // Row 0 (io) of W does not read the slow context: column n_x + n_fast is unconnected.
+        let mut unconnected = w.clone();
+        unconnected[(2 + 3) * lay.n_rec()] = 0.5;
+        assert!(matches!(
+            Params::new(lay, unconnected, u, 2),
+            Err(MtrnnError::Config(_))
+        ));
+    }
+
+    #[test]
+    fn biases_stay_zero_without_biases() {
+        let mut p = Params::<f64>::init(layout(false), 1, 0).expect("init");
+        assert!(matches!(
+            p.set("b_fast", &[0.0, 0.1, 0.0], 3, 1),
+            Err(MtrnnError::Config(_))
+        ));
+        p.set("b_fast", &[0.0; 3], 3, 1).expect("zeros are fine");
+        let mut w = p.weights().to_vec();
+        let [_, b, ..] = p.layout().offsets();
+        w[b] = 1.0;
+        let u = p.u0().to_vec();
+        assert!(Params::new(p.layout().clone(), w, u, 1).is_err());
+    }
+}
