@@ -18,6 +18,7 @@ from devdraw.errors import (
 )
 from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.mtrnn import MTRNN, MTRNNConfig, MTRNNOutput, Recognition
+from devdraw.optim import OptimizerSettings
 
 __all__ = [
     "__version__",
@@ -25,6 +26,7 @@ __all__ = [
     "MTRNNConfig",
     "MTRNNOutput",
     "Recognition",
+    "OptimizerSettings",
     "NaoArm",
     "PenTablet",
     "MotorModel",

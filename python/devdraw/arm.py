@@ -19,6 +19,7 @@ tablet contact) when ShoulderRoll moves away from the body, as paper 1 observed.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -26,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from devdraw import _core
+from devdraw._core import MotorModelCore
 from devdraw.errors import ConfigError, ShapeError
 
 __all__ = [
@@ -111,10 +113,20 @@ class MotorModel:
     outward_lift_sd: float = _MOTOR_DEFAULTS["outward_lift_sd"]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_core", _core.MotorModelCore(*self._values()))
+        _ = self._core  # built now, so that bad settings raise here
+
+    @functools.cached_property
+    def _core(self) -> MotorModelCore:
+        """The validated core model (not a dataclass field: ``asdict`` and ``==`` ignore it)."""
+        return MotorModelCore(*self._values())
+
+    @classmethod
+    def _names(cls) -> tuple[str, ...]:
+        """The settings, in the core constructor's order."""
+        return tuple(f.name for f in dataclasses.fields(cls))
 
     def _values(self) -> tuple[float, ...]:
-        return tuple(_number(getattr(self, f.name), f.name) for f in dataclasses.fields(self))
+        return tuple(_number(getattr(self, name), name) for name in self._names())
 
     def noiseless(self) -> MotorModel:
         """This model without noise, roughness or pen bounce (its deterministic part)."""
@@ -124,12 +136,12 @@ class MotorModel:
 
     def to_dict(self) -> dict[str, float]:
         """The settings as a plain JSON-able dict."""
-        return dict(zip((f.name for f in dataclasses.fields(self)), self._values()))
+        return dict(zip(self._names(), self._values()))
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> MotorModel:
         """The model :meth:`to_dict` described; missing keys take the defaults."""
-        return cls(**_settings(cls, d, tuple(f.name for f in dataclasses.fields(cls))))
+        return cls(**_settings(cls, d, cls._names()))
 
 
 class PenTablet:
@@ -171,12 +183,12 @@ class PenTablet:
     @property
     def x_range(self) -> tuple[float, float]:
         """(x_min, x_max) of the active area, metres."""
-        return tuple(self._core.x_range)  # type: ignore[return-value]
+        return self._core.x_range
 
     @property
     def y_range(self) -> tuple[float, float]:
         """(y_min, y_max) of the active area, metres."""
-        return tuple(self._core.y_range)  # type: ignore[return-value]
+        return self._core.y_range
 
     @property
     def corners(self) -> np.ndarray:
@@ -283,7 +295,8 @@ class NaoArm:
     @property
     def joint_names(self) -> tuple[str, str]:
         """Aldebaran's joint names, e.g. ("RShoulderRoll", "RElbowRoll")."""
-        return tuple(self._core.joint_names)  # type: ignore[return-value]
+        shoulder, elbow = self._core.joint_names
+        return (shoulder, elbow)
 
     @property
     def limits(self) -> np.ndarray:
@@ -293,12 +306,12 @@ class NaoArm:
     @property
     def pen_offset(self) -> tuple[float, float]:
         """Pen tip offset from the hand frame (along the forearm, towards the midline), metres."""
-        return tuple(self._core.pen_offset)  # type: ignore[return-value]
+        return _pair(self._core.pen_offset, "pen_offset")
 
     @property
     def tablet_centre(self) -> tuple[float, float]:
         """The tablet's active-area centre in the torso frame, metres."""
-        return tuple(self._core.tablet_centre)  # type: ignore[return-value]
+        return _pair(self._core.tablet_centre, "tablet_centre")
 
     @property
     def shoulder(self) -> np.ndarray:
@@ -308,7 +321,7 @@ class NaoArm:
     @property
     def reach(self) -> tuple[float, float]:
         """(nearest, farthest) shoulder–pen distance the links allow, ignoring limits, metres."""
-        return tuple(self._core.reach)  # type: ignore[return-value]
+        return self._core.reach
 
     def forward(self, q: npt.ArrayLike) -> np.ndarray:
         """Forward kinematics: joints ``q`` (..., 2), radians → pen tips (..., 2), metres."""
@@ -388,7 +401,7 @@ class NaoArm:
             raise ConfigError(f"seed must be in [0, 2**64), got {seed}")
         joints, pen, height, reading, near = self._core.execute(
             np.ascontiguousarray(a),
-            motor._core,  # type: ignore[attr-defined]
+            motor._core,
             tablet._core,
             int(seed),
             None if start is None else _pair(start, "start"),
