@@ -15,7 +15,7 @@ import numpy as np
 from devdraw.analysis import PCA, occupancy_grid
 from devdraw.arm import NaoArm, PenTablet
 from devdraw.drawing.babbling import Babbling, joint_box
-from devdraw.drawing.config import RecognitionSettings, optimizer_keywords
+from devdraw.drawing.config import RecognitionSettings
 from devdraw.drawing.imitation import RoundResult
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.results import AssociationErrors, BabblingStats, CsAnalysis, Familiarity
@@ -95,7 +95,7 @@ def association_errors(
     f0 = np.repeat(np.asarray(sd["u0_fast"]).mean(0, keepdims=True), len(x), 0)
     s0 = np.repeat(np.asarray(sd["u0_slow"]).mean(0, keepdims=True), len(x), 0)
     rec = net.recognize(x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations), infer=rs.infer,
-                        u0_fast=f0, u0_slow=s0, **optimizer_keywords(rs.optimizer, initial_states=True))
+                        u0_fast=f0, u0_slow=s0, optimizer=rs.optimizer)
     y = np.asarray(net.generate(rec.u0_fast, rec.u0_slow, x.shape[1], x=x, mask=mask, closed_loop=rs.closed_loop).outputs)
     q = normalizer.channels(slice(0, 2)).inverse(y[..., :2])
     pen_err = np.nanmean(np.where(mask[:, 1:, 2:] > 0, (y[:, 1:, 2:] - x[:, 1:, 2:]) ** 2, np.nan))

@@ -22,21 +22,12 @@ from devdraw.drawing.babbling import BabblingConfig
 from devdraw.errors import ConfigError
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["ARMS", "DrawingConfig", "RecognitionSettings", "RetrainSettings", "optimizer_keywords"]
+__all__ = ["ARMS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
 
 ARMS: tuple[str, ...] = ("right", "left")
 """The arms that draw, in the order reports list them."""
 
 _RECOGNITION_OPTIMIZER = OptimizerSettings(lr=0.05)
-
-
-def optimizer_keywords(settings: OptimizerSettings, *, initial_states: bool = False) -> dict[str, Any]:
-    """``settings`` as the optimiser keywords of :meth:`devdraw.MTRNN.fit` (or, with
-    ``initial_states``, of :meth:`devdraw.MTRNN.recognize`, whose ``lr`` is the initial states' rate)."""
-    kw: dict[str, Any] = {"optimizer": settings.method, "betas": settings.betas, "eps": settings.eps, "clip": settings.clip}
-    if initial_states:
-        return {**kw, "lr": settings.initial_state_lr}
-    return {**kw, "lr": settings.lr, "lr_u0": settings.lr_u0}
 
 
 def _settings_from_dict(cls: type, d: Mapping[str, Any], what: str) -> dict[str, Any]:

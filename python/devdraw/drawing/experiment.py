@@ -34,7 +34,7 @@ import numpy as np
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing import analysis
 from devdraw.drawing.babbling import Babbling, babble, joint_box
-from devdraw.drawing.config import DrawingConfig, optimizer_keywords
+from devdraw.drawing.config import DrawingConfig
 from devdraw.drawing.imitation import DrawingAgent, RoundResult, incremental_imitation
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.results import AssociationCheck, CsAnalysis, RoundRecord, RunResult
@@ -111,7 +111,7 @@ class DrawingExperiment:
         self.x_, self.mask_ = self.babbling_.dataset(norm)
         net = self.new_network(len(self.x_))
         net.fit(self.x_, mask=self.mask_, closed_loop=c.train_closed_loop, n_updates=int(c.train_updates),
-                progress=progress, **optimizer_keywords(c.optimizer))
+                optimizer=c.optimizer, progress=progress)
         self.train_loss_ = [float(v) for v in net.history_]
         self.agent_ = DrawingAgent(net, norm, self.arm_, motor=self.motor_, tablet=self.tablet_, recognition=c.recognition)
         self._time("train", t0)

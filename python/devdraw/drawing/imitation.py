@@ -48,7 +48,7 @@ import numpy.typing as npt
 
 from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.drawing import metrics
-from devdraw.drawing.config import RecognitionSettings, RetrainSettings, optimizer_keywords
+from devdraw.drawing.config import RecognitionSettings, RetrainSettings
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.selection import select_medial
 from devdraw.drawing.shapes import canonical_name, shape_spec
@@ -237,7 +237,7 @@ class DrawingAgent:
         f0, s0 = self._initial_guess(len(pens))
         rec = self.net.recognize(
             x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations),
-            infer=rs.infer, u0_fast=f0, u0_slow=s0, progress=False, **optimizer_keywords(rs.optimizer, initial_states=True),
+            infer=rs.infer, u0_fast=f0, u0_slow=s0, optimizer=rs.optimizer, progress=False,
         )
         u0f = np.asarray(rec.u0_fast, dtype=np.float64)
         u0s = np.asarray(rec.u0_slow, dtype=np.float64)
@@ -347,7 +347,7 @@ class DrawingAgent:
         before = len(self.net.history_)
         self.net.fit(
             x, mask=mask, closed_loop=settings.closed_loop, n_updates=int(settings.n_updates),
-            progress=False, callback=callback, **optimizer_keywords(settings.optimizer),
+            optimizer=settings.optimizer, progress=False, callback=callback,
         )
         return np.asarray(self.net.history_, dtype=np.float64)[before:]
 
