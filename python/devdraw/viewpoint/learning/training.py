@@ -163,9 +163,7 @@ def train_mtrnn(
         net = new_mtrnn(width, len(sequences), s, seed=seed, n_threads=n_threads)
     todo = int(s.n_updates) - net.n_updates_  # MTRNN.fit takes that many more
     if todo > 0:
-        opt = s.optimizer
-        net.fit(sequences.x, mask=sequences.mask, closed_loop=float(s.closed_loop), n_updates=todo,
-                optimizer=opt.method, lr=opt.lr, lr_u0=opt.lr_u0, betas=opt.betas, eps=opt.eps, clip=opt.clip,
+        net.fit(sequences.x, mask=sequences.mask, closed_loop=float(s.closed_loop), n_updates=todo, optimizer=s.optimizer,
                 progress=progress, checkpoint=checkpoint, checkpoint_every=int(s.checkpoint_every))  # fmt: skip
     elif checkpoint is not None and not Path(checkpoint).exists():
         net.save(checkpoint)
