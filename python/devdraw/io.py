@@ -159,12 +159,18 @@ def load_versioned_npz(source: PathLike | BinaryIO, *, format: str, version: int
     """Reads a file written by :func:`save_versioned_npz` (a path or an open binary file object):
     (arrays without ``meta``, metadata). Anything else — a missing, corrupt, truncated or foreign
     file, another format or version — raises :class:`~devdraw.FormatError`."""
-    name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else getattr(source, "name", "the file")
+    if isinstance(source, (str, os.PathLike)):
+        # Opened here and closed whatever happens: np.load leaks the handle of a path whose zip
+        # directory is damaged (a ResourceWarning, an error under pytest's filterwarnings).
+        try:
+            with open(source, "rb") as opened:
+                return load_versioned_npz(opened, format=format, version=version)
+        except FileNotFoundError as e:
+            raise FormatError(f"{os.fspath(source)} does not exist") from e
+    name = getattr(source, "name", "the file")
     try:
         with np.load(source, allow_pickle=False) as f:
             data = {k: f[k] for k in f.files}
-    except FileNotFoundError as e:
-        raise FormatError(f"{name} does not exist") from e
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError, TypeError) as e:
         raise FormatError(f"{name} is not a readable {format} file: {e}") from e
     try:

@@ -421,15 +421,8 @@ class MTRNN:
         """Reads a network written by :meth:`save` from a path or an open binary file object; the
         round trip is bit-identical. A missing, corrupt, truncated or foreign file, or one whose
         contents do not fit together, raises :class:`devdraw.FormatError`."""
-        if isinstance(source, (str, os.PathLike)):
-            # Opened here: np.load leaks the handle of a path whose zip directory is damaged.
-            try:
-                with open(source, "rb") as f:
-                    return cls.load(f, n_threads=n_threads)
-            except FileNotFoundError as e:
-                raise FormatError(f"{os.fspath(source)} does not exist") from e
         data, meta = load_versioned_npz(source, format=FORMAT, version=FORMAT_VERSION)
-        name = getattr(source, "name", "the MTRNN file")
+        name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else getattr(source, "name", "the MTRNN file")
         try:
             state = {k.removeprefix("param/"): v for k, v in data.items() if k.startswith("param/")}
             net = cls(

@@ -1,0 +1,180 @@
+"""devdraw.io: atomic writes, JSON of numpy values, CSV cells, versioned npz files."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from devdraw.errors import FormatError
+from devdraw.io import (
+    atomic_write,
+    jsonable,
+    load_versioned_npz,
+    read_json,
+    save_npz,
+    save_versioned_npz,
+    write_bytes,
+    write_csv,
+    write_json,
+    write_text,
+)
+
+
+def _leftovers(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))
+
+
+# --- atomic writes --------------------------------------------------------------------------------
+
+
+def test_an_exception_while_writing_keeps_the_old_file_and_leaves_no_temporary(tmp_path: Path) -> None:
+    target = tmp_path / "a.txt"
+    write_text(target, "old")
+
+    def half_then_fail(f: io.TextIOBase) -> None:
+        f.write("new, but only half")
+        raise RuntimeError("disk on fire")
+
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        atomic_write(target, half_then_fail)
+    assert target.read_text() == "old"
+    assert _leftovers(tmp_path) == [] and sorted(os.listdir(tmp_path)) == ["a.txt"]
+
+
+def test_an_interrupt_is_cleaned_up_too_and_a_new_file_is_not_created(tmp_path: Path) -> None:
+    def interrupted(f: io.BufferedIOBase) -> None:
+        f.write(b"x")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write(tmp_path / "b.bin", interrupted, binary=True)
+    assert os.listdir(tmp_path) == []
+
+
+def test_writes_replace_the_content_and_create_parent_folders(tmp_path: Path) -> None:
+    target = tmp_path / "deep" / "er" / "c.bin"
+    assert write_bytes(target, b"\x00\x01") == target
+    write_bytes(target, b"\x02")
+    assert target.read_bytes() == b"\x02" and _leftovers(target.parent) == []
+    write_text(tmp_path / "u.txt", "é\n")
+    assert (tmp_path / "u.txt").read_bytes() == "é\n".encode()
+
+
+# --- JSON -----------------------------------------------------------------------------------------
+
+
+def test_jsonable_turns_numpy_values_into_plain_json() -> None:
+    got = jsonable(
+        {
+            1: np.float32(0.5),
+            "i": np.int64(7),
+            "b": np.bool_(True),
+            "a": np.arange(3, dtype=np.int16),
+            "m": np.array([[1.5, np.nan], [np.inf, -np.inf]]),
+            "t": (np.float64(2.0), math.nan, "s", None),
+        }
+    )
+    assert got == {"1": 0.5, "i": 7, "b": True, "a": [0, 1, 2], "m": [[1.5, None], [None, None]], "t": [2.0, None, "s", None]}
+    assert type(got["i"]) is int and type(got["b"]) is bool and type(got["a"][0]) is int
+    json.dumps(got, allow_nan=False)  # strictly valid JSON
+
+
+def test_json_round_trip_and_bad_json(tmp_path: Path) -> None:
+    obj = {"x": np.array([1.0, 2.5]), "n": np.int32(-3), "bad": np.float64("nan")}
+    write_json(tmp_path / "o.json", obj)
+    assert read_json(tmp_path / "o.json") == {"x": [1.0, 2.5], "n": -3, "bad": None}
+    (tmp_path / "broken.json").write_text('{"x": [1, 2')
+    with pytest.raises(FormatError):
+        read_json(tmp_path / "broken.json")
+    (tmp_path / "latin.json").write_bytes(b'"\xff"')
+    with pytest.raises(FormatError):
+        read_json(tmp_path / "latin.json")
+
+
+def test_csv_cells_have_six_significant_digits_and_empty_non_finite(tmp_path: Path) -> None:
+    write_csv(tmp_path / "r.csv", [{"a": 1.23456789, "b": "x", "c": np.nan}, {"a": np.float32(2.0), "b": 3, "c": math.inf}])
+    assert (tmp_path / "r.csv").read_text().splitlines() == ["a,b,c", "1.23457,x,", "2,3,"]
+    write_csv(tmp_path / "empty.csv", [])
+    assert (tmp_path / "empty.csv").read_text() == ""
+
+
+def test_plain_npz_is_atomic(tmp_path: Path) -> None:
+    save_npz(tmp_path / "p.npz", {"a": np.arange(4.0)}, compressed=True)
+    with np.load(tmp_path / "p.npz") as f:
+        np.testing.assert_array_equal(f["a"], np.arange(4.0))
+    assert _leftovers(tmp_path) == []
+
+
+# --- versioned npz --------------------------------------------------------------------------------
+
+ARRAYS = {"w": np.arange(6.0).reshape(2, 3), "k": np.array([1, 2], dtype=np.int8)}
+
+
+def _check(data: dict[str, np.ndarray], meta: dict) -> None:
+    assert sorted(data) == ["k", "w"]
+    for k, v in ARRAYS.items():
+        assert data[k].dtype == v.dtype
+        np.testing.assert_array_equal(data[k], v)
+    assert meta == {"format": "devdraw.test", "version": 3, "note": "hi", "x": 0.5}
+
+
+def test_versioned_npz_round_trips_through_a_path_and_a_file_object(tmp_path: Path) -> None:
+    meta = {"note": "hi", "x": np.float64(0.5)}
+    save_versioned_npz(tmp_path / "v.npz", ARRAYS, format="devdraw.test", version=3, meta=meta)
+    _check(*load_versioned_npz(tmp_path / "v.npz", format="devdraw.test", version=3))
+    buf = io.BytesIO()
+    save_versioned_npz(buf, ARRAYS, format="devdraw.test", version=3, meta=meta)
+    assert buf.getvalue() == (tmp_path / "v.npz").read_bytes()
+    buf.seek(0)
+    _check(*load_versioned_npz(buf, format="devdraw.test", version=3))
+    with open(tmp_path / "v.npz", "rb") as f:
+        _check(*load_versioned_npz(f, format="devdraw.test", version=3))
+    with pytest.raises(ValueError):
+        save_versioned_npz(buf, {"meta": np.zeros(1)}, format="devdraw.test", version=3)
+
+
+def _bad_files(tmp_path: Path) -> dict[str, Path]:
+    save_versioned_npz(tmp_path / "good.npz", ARRAYS, format="devdraw.test", version=3)
+    good = (tmp_path / "good.npz").read_bytes()
+    corrupt = bytearray(good)
+    corrupt[len(good) // 3 : len(good) // 3 + 40] = b"\xff" * 40
+    files = {
+        "empty": b"",
+        "junk": b"not a zip file at all",
+        "truncated": good[: len(good) // 2],
+        "corrupt": bytes(corrupt),
+    }
+    out = {}
+    for name, content in files.items():
+        out[name] = tmp_path / f"{name}.npz"
+        out[name].write_bytes(content)
+    out["foreign"] = tmp_path / "foreign.npz"
+    np.savez(out["foreign"], w=np.zeros(2))
+    out["pickled"] = tmp_path / "pickled.npy"
+    np.save(out["pickled"], np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    out["no_json"] = tmp_path / "no_json.npz"
+    np.savez(out["no_json"], meta=np.array("{not json"))
+    out["other_format"] = tmp_path / "other_format.npz"
+    save_versioned_npz(out["other_format"], ARRAYS, format="devdraw.other", version=3)
+    out["other_version"] = tmp_path / "other_version.npz"
+    save_versioned_npz(out["other_version"], ARRAYS, format="devdraw.test", version=4)
+    out["missing"] = tmp_path / "missing.npz"
+    return out
+
+
+@pytest.mark.parametrize(
+    "name", ["empty", "junk", "truncated", "corrupt", "foreign", "pickled", "no_json", "other_format", "other_version", "missing"]
+)
+def test_anything_but_a_readable_file_of_this_format_and_version_is_a_format_error(tmp_path: Path, name: str) -> None:
+    path = _bad_files(tmp_path)[name]
+    with pytest.raises(FormatError):
+        load_versioned_npz(path, format="devdraw.test", version=3)
+    if path.exists():
+        with open(path, "rb") as f, pytest.raises(FormatError):
+            load_versioned_npz(f, format="devdraw.test", version=3)
