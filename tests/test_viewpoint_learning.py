@@ -324,9 +324,9 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory):
 
 @pytest.mark.slow
 def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
-    """Continuous measures with wide margins (seeds 3, 4, 11 give the numbers in the comments), never
-    a count of 12 right or wrong decisions: a verdict float noise cannot cross, which a pipeline
-    that does not learn fails."""
+    """Continuous measures with wide margins (the comments give the range over root seeds 3, 4 and
+    11, with the seed streams before and after they were named), never a count of 12 right or wrong
+    decisions: a verdict float noise cannot cross, which a pipeline that does not learn fails."""
     exp, summary = tiny_run
     cae = exp.cae()
     assert cae.n_updates_ == 6 and cae.mse_history_[-2:].mean() < cae.mse_history_[:2].mean()
@@ -337,7 +337,7 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     assert train.errors.mean < 0.75 * train.hold_last_baseline.mean  # 0.46-0.54
     seqs = exp.sequences()["train"]
     untrained = E.prediction_errors(new_mtrnn(20, len(seqs), exp.config.mtrnn, seed=123), seqs, closed_loop=0.5, trained=True)
-    assert train.errors.mean < 0.1 * untrained.mean()  # 0.017-0.031
+    assert train.errors.mean < 0.1 * untrained.mean()  # 0.017-0.037
     # the imitation, generated closed loop after the passing, against the untrained network and the mean frame
     with np.load(exp.out / "states.npz") as f:
         generated, frames = f["generated"].astype(np.float64), f["frames"].astype(np.float64)
@@ -346,7 +346,7 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     err = np.mean((generated[:, imit] - frames[:, imit]) ** 2)
     control = new_mtrnn(20, 1, exp.config.mtrnn, seed=123)
     err0 = np.mean((E.imitate(control, frames, ps, closed_loop=0.5).outputs[:, imit] - frames[:, imit]) ** 2)
-    assert err < 0.25 * err0  # 0.06-0.10
+    assert err < 0.25 * err0  # 0.06-0.14
     assert err < 0.6 * np.mean((frames.mean(axis=(0, 1)) - frames[:, imit]) ** 2)  # 0.15-0.33
     im = ev.imitation
     assert sum(c.n for c in im.conditions.values()) == 12 and set(im.conditions) == {

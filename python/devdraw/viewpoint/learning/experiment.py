@@ -23,6 +23,18 @@ What each stage computes lives elsewhere: the settings in :mod:`~.config`, train
 The imitation test starts each unseen cycle from the mean of the trained initial states, feeds
 every channel for ``observe`` (the demonstration and the hand-over by default) and then lets the
 network generate everything — joints and visual features — closed loop.
+
+Seeds: every random stream of a run comes from its root seed s and a name
+(:func:`devdraw.seeds.derive_seed`), so no stream is another's:
+
+- the recordings at the trained relations from s (each recording keyed by its combination,
+  :func:`devdraw.viewpoint.world.physics.cycle_seed`), those at the held-out relations from
+  ``derive_seed(s, "dataset", "heldout")``;
+- the CAE's initial weights and batches from ``derive_seed(s, "cae")``;
+- each sequence set of :data:`SPLITS` from ``derive_seed(s, "sequences", <split>)``;
+- the MTRNN's initial weights from ``derive_seed(s, "mtrnn")``, the untrained control network's
+  from ``derive_seed(s, "mtrnn", "untrained control")``;
+- the folds of the internal-state probes from ``derive_seed(s, "probes")``.
 """
 
 from __future__ import annotations
@@ -38,6 +50,7 @@ import numpy as np
 from devdraw.errors import ConfigError
 from devdraw.io import PathLike, jsonable, read_json, save_npz, write_csv, write_json, write_text
 from devdraw.mtrnn import MTRNN
+from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
@@ -126,8 +139,8 @@ class ViewpointExperiment:
         main = ViewpointDataset.load(paths[0]) if paths[0].exists() else build_dataset(
             paths[0], seed=c.seed, recordings=c.recordings, positions=c.positions, config=c.cycle,
             workers=c.workers, progress=self.progress)  # fmt: skip
-        held = build_dataset(paths[1], seed=c.seed + 1, recordings=c.heldout_recordings, positions=c.heldout_positions,
-                             config=c.cycle, workers=c.workers, progress=self.progress)  # fmt: skip
+        held = build_dataset(paths[1], seed=derive_seed(c.seed, "dataset", "heldout"), recordings=c.heldout_recordings,
+                             positions=c.heldout_positions, config=c.cycle, workers=c.workers, progress=self.progress)  # fmt: skip
         self._timed("dataset", t0)
         self.log(f"dataset: {len(main)} + {len(held)} cycles of {len(main.phases)} steps")
         return main, held
@@ -143,8 +156,8 @@ class ViewpointExperiment:
         main, _ = self.dataset()
         train, _ = cae_split(main)
         t0 = time.perf_counter()
-        cae = train_cae(main, instances=train, settings=c.cae, seed=c.seed, device=c.device, n_threads=c.n_threads,
-                        checkpoint=ckpt, progress=self.progress)  # fmt: skip
+        cae = train_cae(main, instances=train, settings=c.cae, seed=derive_seed(c.seed, "cae"), device=c.device,
+                        n_threads=c.n_threads, checkpoint=ckpt, progress=self.progress)  # fmt: skip
         self._timed("cae", t0)
         if cae.n_updates_ >= c.cae.n_updates:
             write_json(self.out / "cae.done", {"n_updates": cae.n_updates_, "seconds": cae.seconds_})
@@ -187,15 +200,15 @@ class ViewpointExperiment:
         x_main = sensorimotor_frames(main, f_main)
         x_held = sensorimotor_frames(held, f_held)
 
-        def draw(x: np.ndarray, ds: ViewpointDataset, n: int, split: str, seed: int) -> SequenceSet:
-            return build_sequences(x, ds.labels, n_sequences=n, split=split, seed=seed, tasks_per_sequence=c.tasks_per_sequence,
-                                   hold=c.hold, phases=main.phases)  # fmt: skip
+        def draw(name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str) -> SequenceSet:
+            return build_sequences(x, ds.labels, n_sequences=n, split=split, seed=derive_seed(c.seed, "sequences", name),
+                                   tasks_per_sequence=c.tasks_per_sequence, hold=c.hold, phases=main.phases)  # fmt: skip
 
         sets = {
-            "train": draw(x_main, main, c.n_sequences, "trained", c.seed),
-            "test_trained": draw(x_main, main, c.n_test_sequences, "trained", c.seed + 101),
-            "test_untrained": draw(x_main, main, c.n_test_sequences, "mixed", c.seed + 102),
-            "test_heldout": draw(x_held, held, c.n_test_sequences, "all", c.seed + 103),
+            "train": draw("train", x_main, main, c.n_sequences, "trained"),
+            "test_trained": draw("test_trained", x_main, main, c.n_test_sequences, "trained"),
+            "test_untrained": draw("test_untrained", x_main, main, c.n_test_sequences, "mixed"),
+            "test_heldout": draw("test_heldout", x_held, held, c.n_test_sequences, "all"),
         }
         save_npz(path, {f"{n}/{k}": v for n, s in sets.items() for k, v in s.to_arrays().items()})
         self._timed("sequences", t0)
@@ -210,7 +223,8 @@ class ViewpointExperiment:
         seqs = self.sequences()["train"]
         t0 = time.perf_counter()
         before = MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0
-        net = train_mtrnn(seqs, settings=c.mtrnn, seed=c.seed, n_threads=c.n_threads, checkpoint=ckpt, progress=self.progress)
+        net = train_mtrnn(seqs, settings=c.mtrnn, seed=derive_seed(c.seed, "mtrnn"), n_threads=c.n_threads, checkpoint=ckpt,
+                          progress=self.progress)  # fmt: skip
         seconds = time.perf_counter() - t0
         self._timed("mtrnn", t0)
         info = MTRNNTraining(n_updates=net.n_updates_, seconds_this_session=seconds,
@@ -239,10 +253,12 @@ class ViewpointExperiment:
         rows = E.imitation_rows(generated, cycles, c.cycle)
         imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=c.observe_steps, heldout_positions=c.heldout_positions)
         fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
-        states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=c.seed)
-        control = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=c.seed + 7, n_threads=c.n_threads)
+        probe_seed = derive_seed(c.seed, "probes")
+        states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
+        control = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=derive_seed(c.seed, "mtrnn", "untrained control"),
+                            n_threads=c.n_threads)  # fmt: skip
         out0 = E.imitate(control, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
-        states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=c.seed)
+        states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
         result = Evaluation(prediction, imitation, states, states0, closed_loop=r, fig11_position=fig11_position)
         save_npz(self.out / "states.npz", figure_arrays(net, out, cycles, ps, closed_loop=r, fig11_position=fig11_position,
                                                         fig11_indices=trajectories, per_sequence=per_sequence))  # fmt: skip
