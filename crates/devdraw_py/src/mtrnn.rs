@@ -27,6 +27,7 @@ fn slice<'a, T: numpy::Element>(a: &'a PyReadonlyArray1<'_, T>) -> PyResult<&'a 
         .map_err(|_| raise(Kind::Shape, "arrays passed to the core must be contiguous"))
 }
 
+/// Attribute `name` of a Python object, converted to `V` (a TypeError if it does not convert).
 fn attr<'py, V: for<'a> FromPyObject<'a, 'py>>(o: &Bound<'py, PyAny>, name: &str) -> PyResult<V>
 where
     for<'a> <V as FromPyObject<'a, 'py>>::Error: Into<PyErr>,
