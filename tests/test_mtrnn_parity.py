@@ -332,7 +332,7 @@ def test_masked_frames_are_ignored(preset: str) -> None:
 
 @pytest.mark.parametrize("preset", ref.PRESETS)
 def test_unobserved_sequence_parity(preset: str) -> None:
-    """A sequence whose frames t >= 1 are all unobserved contributes 0 to the loss (DESIGN.md)."""
+    """A sequence whose frames t >= 1 are all unobserved contributes 0 to the loss (docs/mtrnn.md)."""
     params, x, taus, kw = _case(preset, "mask_per_frame_padded", 3)
     mask = kw["mask"].copy()
     mask[-1, 1:] = 0.0

@@ -1,10 +1,10 @@
 """An independent PyTorch autograd reference of devdraw's MTRNN (both presets).
 
-Written from DESIGN.md, section "The MTRNN", alone, as a researcher would write it: a plain Python
+Written from the equations of docs/mtrnn.md alone, as a researcher would write it: a plain Python
 loop over time steps, and autograd for the gradients. It exists to check devdraw's Rust forward
 pass and BPTT (tests/test_mtrnn_parity.py) and to time devdraw against (bench/mtrnn_vs_torch.py).
 
-Indexing (DESIGN.md): a sequence holds frames x_0 ... x_{T-1}. At step t = 1 ... T-1 the network
+Indexing (docs/mtrnn.md): a sequence holds frames x_0 ... x_{T-1}. At step t = 1 ... T-1 the network
 consumes the closed-loop input x~_{t-1} and emits y_t, a prediction of x_t; y_0 is the output of
 the initial state (``drawing``: sigmoid(u_io(0)) = sigmoid(0) = 0.5; ``seq2seq``:
 tanh(W_out_fast c_fast(0) + b_out)). Closed loop with ratio r (scalar or per dimension) and
@@ -20,7 +20,7 @@ u(t) = (1 - 1/tau) u(t-1) + (1/tau) drive(t). The loss is
 
 and a sequence without any observed entry at t >= 1 contributes 0.
 
-Parameters use DESIGN.md's canonical names; matrices are (to, from), biases (n,), initial states
+Parameters use docs/mtrnn.md's canonical names; matrices are (to, from), biases (n,), initial states
 u0_* (S, n) with one row per sequence. Units: everything is dimensionless; time is in steps.
 """
 
@@ -76,7 +76,7 @@ PARAM_NAMES: dict[str, tuple[str, ...]] = {
     ),
 }
 
-#: DESIGN.md's default time constants (in steps) per preset.
+#: docs/mtrnn.md's default time constants (in steps) per preset.
 DEFAULT_TAUS: dict[str, dict[str, float]] = {
     "drawing": {"io": 2.0, "fast": 5.0, "slow": 70.0},
     "seq2seq": {"fast": 2.0, "slow": 64.0},
@@ -230,7 +230,7 @@ def mtrnn_forward(
 def mtrnn_loss(
     y: torch.Tensor, x: torch.Tensor, mask: np.ndarray | torch.Tensor | None = None
 ) -> torch.Tensor:
-    """DESIGN.md's masked loss of outputs y against frames x, both (S, T, n); frame 0 is not scored.
+    """docs/mtrnn.md's masked loss of outputs y against frames x, both (S, T, n); frame 0 is not scored.
 
     Each sequence's squared error is averaged over its observed entries at t >= 1, then the mean is
     taken over sequences; a sequence without observed entries contributes 0.

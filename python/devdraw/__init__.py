@@ -12,6 +12,7 @@ from devdraw.errors import (
     DevdrawError,
     DivergenceError,
     FormatError,
+    MissingExtraError,
     NonFiniteError,
     ShapeError,
     UnreachableError,
@@ -38,4 +39,5 @@ __all__ = [
     "UnreachableError",
     "DivergenceError",
     "FormatError",
+    "MissingExtraError",
 ]

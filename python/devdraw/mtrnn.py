@@ -4,7 +4,7 @@ Shapes: a batch of sequences is ``x`` of shape ``(S, T, n)`` (sequences, steps, 
 ``t = 1 … T−1`` the network consumes ``x̃_{t−1}`` and emits ``y_t``, a prediction of ``x_t``; ``y_0``
 is the output of the initial state. ``closed_loop`` is the ratio r (scalar or one value per dimension;
 1 = teacher forcing, 0 = free generation); ``mask`` (``(n,)`` or ``(S, T, n)``, 0/1) marks observed
-entries: unobserved inputs are replaced by the network's own output and carry no loss. DESIGN.md
+entries: unobserved inputs are replaced by the network's own output and carry no loss. docs/mtrnn.md
 gives the exact equations and the loss.
 """
 
@@ -191,7 +191,7 @@ class MTRNN:
         return self._net.n_updates
 
     def state_dict(self) -> dict[str, np.ndarray]:
-        """Parameters keyed by DESIGN.md's canonical names (this preset's subset): matrices
+        """Parameters keyed by docs/mtrnn.md's canonical names (this preset's subset): matrices
         (to, from), biases (n,), ``u0_fast`` (S, n_fast) and ``u0_slow`` (S, n_slow), row s
         belonging to sequence s. Returns copies."""
         return _unflatten(self._net.state())
@@ -229,7 +229,7 @@ class MTRNN:
     def loss_and_gradients(
         self, x: np.ndarray, *, closed_loop: float | np.ndarray = 1.0, mask: np.ndarray | None = None
     ) -> tuple[float, dict[str, np.ndarray]]:
-        """DESIGN.md's masked loss of ``x`` (S, T, n), S = ``n_sequences``, and its exact gradient
+        """docs/mtrnn.md's masked loss of ``x`` (S, T, n), S = ``n_sequences``, and its exact gradient
         (BPTT through the closed loop) keyed like :meth:`state_dict`."""
         loss, grads = self._net.loss_and_gradients(self._batch(x, mask, closed_loop))
         return loss, _unflatten(grads)

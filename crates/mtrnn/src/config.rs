@@ -1,8 +1,8 @@
-//! Network configurations (the two presets of DESIGN.md) and the memory layout they imply.
+//! Network configurations (the two presets of docs/mtrnn.md) and the memory layout they imply.
 
 use crate::error::{MtrnnError, Result};
 
-/// Which of DESIGN.md's two MTRNN forms a network has.
+/// Which of docs/mtrnn.md's two MTRNN forms a network has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Preset {
     /// Paper 1 (Yamashita–Tani form): io, fast and slow leaky layers, sigmoid everywhere; the io
@@ -56,7 +56,7 @@ pub struct Config {
 }
 
 impl Config {
-    /// Paper 1's form with DESIGN.md's default time constants (io 2, fast 5, slow 70).
+    /// Paper 1's form with docs/mtrnn.md's default time constants (io 2, fast 5, slow 70).
     pub fn drawing(n_io: usize, n_fast: usize, n_slow: usize) -> Self {
         Config {
             preset: Preset::Drawing,
@@ -130,7 +130,7 @@ pub struct Layout {
 /// A rectangular block of a parameter matrix that is a named parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Block {
-    /// Canonical name (DESIGN.md).
+    /// Canonical name (docs/mtrnn.md).
     pub name: &'static str,
     /// Which flat tensor: `W`, `b`, `Wo` or `bo`.
     pub tensor: Tensor,

@@ -1,4 +1,4 @@
-//! Forward pass and exact BPTT over a chunk of sequences (DESIGN.md's equations).
+//! Forward pass and exact BPTT over a chunk of sequences (docs/mtrnn.md's equations).
 //!
 //! Storage per chunk of `s` sequences and `T` steps, all column-major with one column per
 //! sequence:

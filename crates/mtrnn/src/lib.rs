@@ -3,7 +3,7 @@
 //! where the network's own output is fed back), observation masks, SGD and Adam, recognition
 //! of initial states, and generation/association. Runs in f32 or f64.
 //!
-//! The equations are DESIGN.md's; [`config::Layout`] explains how they become one matrix product
+//! The equations are docs/mtrnn.md's; [`config::Layout`] explains how they become one matrix product
 //! per step, and `engine` how BPTT turns weight gradients into two large products.
 #![warn(missing_docs)]
 

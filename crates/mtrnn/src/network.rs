@@ -12,7 +12,7 @@ use crate::real::Real;
 /// Loss and gradients of a batch, laid out like [`Params`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gradients<T> {
-    /// DESIGN.md's masked loss.
+    /// docs/mtrnn.md's masked loss.
     pub loss: f64,
     /// ∂L/∂weights (zero in unconnected blocks).
     pub weights: Vec<T>,

@@ -69,7 +69,7 @@ __all__ = [
     "FORMAT_VERSION",
 ]
 
-FORMAT = "devdraw.viewpoint.learning.cae"
+FORMAT = "devdraw.viewpoint.cae"  # a file-format name, kept when the module moved: older checkpoints load
 FORMAT_VERSION = 1
 
 Pair = tuple[int, int]

@@ -26,6 +26,7 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
+from devdraw import nao
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.scene import (
@@ -79,9 +80,9 @@ HELD_OUT_POSITIONS: tuple[float, ...] = (135.0, 165.0, 195.0, 225.0)
 
 DEMONSTRATOR_HAND_RADIUS = 0.02
 """Half the thickness of the demonstrator's flat hand: its contact circle in a plane, metres."""
-# LOCAL NAO VALUE (not in the arm crate's constants yet): half the thickness of the NAO hand.
-ROBOT_HAND_RADIUS = 0.018
-"""Radius of the NAO hand's contact circle (the grey hand capsule), metres."""
+ROBOT_HAND_RADIUS = nao.HAND_CONTACT_RADIUS
+"""Radius of the NAO hand's contact circle (the grey hand capsule), metres: devdraw's own value,
+defined once with the NAO constants (``devdraw.nao.HAND_CONTACT_RADIUS``)."""
 
 _SIDE_DISTANCE_DEMONSTRATOR = 0.08
 _SIDE_DISTANCE_ROBOT = 0.05
