@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import devdraw
 from devdraw import ConfigError, ShapeError
 from devdraw.analysis import linear_probe_accuracy, silhouette_samples, silhouette_score
 from devdraw.cli import build_parser
@@ -36,7 +37,6 @@ from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.physics import CycleConfig
 
 TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps: the paper's motions, fast
-REPO = Path(__file__).resolve().parents[1]
 
 
 # --- analysis -------------------------------------------------------------------------------------
@@ -296,7 +296,8 @@ def test_the_learning_layer_imports_without_torch():
         "from devdraw.cli import main\n"
         "try:\n    main(['viewpoint', '--help'])\nexcept SystemExit as e:\n    print('HELP', e.code)\n"
     )
-    env = {"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"}
+    # The devdraw under test: the source tree in a checkout, site-packages after `pip install` (CI).
+    env = {"PYTHONPATH": str(Path(devdraw.__file__).resolve().parents[1]), "PATH": "/usr/bin:/bin"}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "MISSING paper 2's CAE needs torch" in r.stdout and "pip install 'devdraw[viewpoint]'" in r.stdout

@@ -11,7 +11,11 @@ from pathlib import Path
 
 import pytest
 
-PYTHON_DIR = Path(__file__).resolve().parents[1] / "python"
+import devdraw
+
+# Where the devdraw under test was imported from: the source tree (with a built extension) in a
+# development checkout, site-packages after `pip install` (as in CI, whose source tree has no extension).
+PYTHON_DIR = Path(devdraw.__file__).resolve().parents[1]
 HINT = "pip install 'devdraw[viewpoint]'"
 
 
