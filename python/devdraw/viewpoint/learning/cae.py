@@ -36,8 +36,11 @@ ReLUs); any :class:`~devdraw.optim.OptimizerSettings` may be given.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
+import queue
+import threading
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -57,7 +60,7 @@ from torch.nn import functional as F
 from devdraw.errors import ConfigError, DivergenceError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, atomic_write
 from devdraw.optim import OptimizerSettings
-from devdraw.viewpoint.learning.settings import CAESettings
+from devdraw.viewpoint.learning.settings import PRECISIONS, CAESettings
 
 __all__ = [
     "CAEConfig",
@@ -65,6 +68,9 @@ __all__ = [
     "CAENetwork",
     "slow_penalty",
     "pick_device",
+    "PRECISIONS",
+    "cpu_has_fast_bf16",
+    "resolve_precision",
     "FORMAT",
     "FORMAT_VERSION",
 ]
@@ -197,28 +203,36 @@ class CAEConfig:
 
 
 class _Conv(nn.Module):
-    """A convolution with explicit (possibly asymmetric) zero padding."""
+    """A convolution with explicit (possibly asymmetric) zero padding: symmetric padding is the
+    convolution's own (no padded copy of the input), asymmetric padding an ``F.pad`` before it."""
 
     def __init__(self, c_in: int, c_out: int, kernel: Pair, stride: Pair, pad: tuple[Pair, Pair]) -> None:
         super().__init__()
         (t, b), (lft, r) = pad
-        self.pad = (lft, r, t, b)  # F.pad order: last dim first
-        self.conv = nn.Conv2d(c_in, c_out, kernel, stride)
+        symmetric = t == b and lft == r
+        self.pad: tuple[int, int, int, int] | None = None if symmetric else (lft, r, t, b)  # F.pad order: last dim first
+        self.conv = nn.Conv2d(c_in, c_out, kernel, stride, padding=(t, lft) if symmetric else 0)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.conv(F.pad(x, self.pad))
+        return self.conv(x if self.pad is None else F.pad(x, self.pad))
 
 
 class _Deconv(nn.Module):
-    """A transposed convolution whose full output is cropped by its mirror convolution's padding."""
+    """A transposed convolution whose full output is cropped by its mirror convolution's padding:
+    a symmetric crop is the transposed convolution's own ``padding`` (no cropped copy, whose
+    backward would zero-fill and copy the whole full-size gradient), an asymmetric one a slice."""
 
     def __init__(self, c_in: int, c_out: int, kernel: Pair, stride: Pair, pad: tuple[Pair, Pair]) -> None:
         super().__init__()
-        self.crop = pad
-        self.deconv = nn.ConvTranspose2d(c_in, c_out, kernel, stride)
+        (t, b), (lft, r) = pad
+        symmetric = t == b and lft == r
+        self.crop: tuple[Pair, Pair] | None = None if symmetric else pad
+        self.deconv = nn.ConvTranspose2d(c_in, c_out, kernel, stride, padding=(t, lft) if symmetric else 0)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         y = self.deconv(x)
+        if self.crop is None:
+            return y
         (t, b), (lft, r) = self.crop
         return y[:, :, t : y.shape[2] - b, lft : y.shape[3] - r]
 
@@ -244,7 +258,24 @@ class CAENetwork(nn.Module):
         self.dec = nn.ModuleList(
             _Deconv(chans[i + 1], chans[i], c.kernels[i], c.strides[i], pads[i]) for i in reversed(range(n))
         )
+        self.conv_dtype: torch.dtype | None = None
+        """The dtype the convolutions run in under autocast (None: float32, no autocast); see
+        :meth:`set_conv_dtype`."""
         self._initialise()
+
+    def set_conv_dtype(self, dtype: torch.dtype | None) -> None:
+        """Run the convolutions (forward and backward) under autocast in ``dtype`` (e.g.
+        ``torch.bfloat16``), or in float32 (None). The weights stay float32 (autocast casts a
+        copy per forward), the linear layers, the features and the reconstruction's tanh run in
+        float32, so a loss computed from the outputs is float32."""
+        self.conv_dtype = dtype
+
+    def _conv_precision(self) -> Any:
+        dtype = self.conv_dtype
+        if dtype is None:
+            return contextlib.nullcontext()
+        weight = next(self.parameters())
+        return torch.autocast(device_type=weight.device.type, dtype=dtype)
 
     def _initialise(self) -> None:
         """He-normal weights before a ReLU, Glorot-normal before a tanh, zero biases. (torch's
@@ -278,19 +309,23 @@ class CAENetwork(nn.Module):
                     module.bias.zero_()
 
     def encode(self, x: torch.Tensor) -> torch.Tensor:
-        for layer in self.enc:
-            x = F.relu(layer(x))
-        x = F.relu(self.fc[0](x.flatten(1)))
+        with self._conv_precision():
+            for layer in self.enc:
+                x = F.relu(layer(x))
+        x = F.relu(self.fc[0](x.float().flatten(1)))
         return torch.tanh(self.fc[1](x))
 
     def decode(self, f: torch.Tensor) -> torch.Tensor:
         c = self.config
         x = F.relu(self.fc[2](f))
         x = F.relu(self.fc[3](x)).reshape(-1, c.conv_channels[-1], *c.conv_shapes[-1])
-        for i, layer in enumerate(self.dec):
-            x = layer(x)
-            x = torch.tanh(x) if i == len(self.dec) - 1 else F.relu(x)
-        return x
+        last = len(self.dec) - 1
+        with self._conv_precision():
+            for i, layer in enumerate(self.dec):
+                x = layer(x)
+                if i != last:
+                    x = F.relu(x)
+        return torch.tanh(x.float())
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         f = self.encode(x)
@@ -348,17 +383,138 @@ def pick_device(device: str) -> torch.device:
     raise ConfigError(f"device must be 'cpu' or 'cuda', got {device!r}")
 
 
+_FAST_BF16_FLAGS = ("amx_bf16", "amx_tile", "avx512_bf16")
+
+
+def _cpuinfo_flags(path: str = "/proc/cpuinfo") -> set[str]:
+    """The CPU flags of the first processor in ``path`` (empty where it cannot be read)."""
+    try:
+        with open(path, encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.partition(":")[2].split())
+    except OSError:
+        pass
+    return set()
+
+
+def cpu_has_fast_bf16() -> bool:
+    """True where the CPU computes in bfloat16 natively: AMX (``amx_bf16``/``amx_tile``) or
+    AVX-512-BF16 (``avx512_bf16``). Asks torch's cpuinfo-based queries
+    (``torch.cpu._is_amx_tile_supported``, ``torch.cpu._is_avx512_bf16_supported``; private, so
+    guarded) and falls back to the flags of ``/proc/cpuinfo``. Not
+    ``torch.ops.mkldnn._is_mkldnn_bf16_supported``: that is true on every AVX-512 CPU (it checks
+    avx512bw/vl/dq only), also on those that emulate bfloat16 — where bf16 autocast halves the
+    CAE's rate instead of doubling it."""
+    try:
+        return bool(torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported())
+    except (AttributeError, RuntimeError):
+        return bool(_cpuinfo_flags() & set(_FAST_BF16_FLAGS))
+
+
+def resolve_precision(precision: str, device: torch.device) -> str:
+    """``"float32"`` or ``"bfloat16"``: what ``precision`` (one of :data:`PRECISIONS`) means on
+    ``device``. ``"auto"``: bfloat16 on a CPU with :func:`cpu_has_fast_bf16` and on a CUDA device
+    that supports it (``torch.cuda.is_bf16_supported``), float32 elsewhere (no float16 autocast:
+    it would need loss scaling). An explicit ``"bfloat16"`` is honoured on any CPU (slow where
+    emulated); on a CUDA device without bfloat16 it raises :class:`~devdraw.ConfigError`."""
+    if precision not in PRECISIONS:
+        raise ConfigError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+    if device.type == "cuda":
+        bf16 = bool(torch.cuda.is_bf16_supported())
+        if precision == "bfloat16" and not bf16:
+            raise ConfigError("precision 'bfloat16' was asked for but this CUDA device does not support it")
+    else:
+        bf16 = cpu_has_fast_bf16()
+    if precision == "auto":
+        return "bfloat16" if bf16 else "float32"
+    return precision
+
+
+_DTYPES = {"float32": None, "bfloat16": torch.bfloat16}
+
+
+class _Prefetcher:
+    """Makes up to ``n`` items with ``make()`` in a background thread, at most ``depth`` ahead of
+    :meth:`get`. An exception in ``make`` is raised by the :meth:`get` that would have returned
+    its item; :meth:`close` stops the thread (within one ``make``) and never blocks for long."""
+
+    def __init__(self, make: Callable[[], Any], n: int, depth: int = 2) -> None:
+        self._q: queue.Queue[tuple[bool, Any]] = queue.Queue(maxsize=max(1, int(depth)))
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, args=(make, int(n)), daemon=True, name="devdraw-cae-batches")
+        self._thread.start()
+
+    def _put(self, item: tuple[bool, Any]) -> bool:
+        while not self._stop.is_set():
+            try:
+                self._q.put(item, timeout=0.05)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def _run(self, make: Callable[[], Any], n: int) -> None:
+        try:
+            for _ in range(n):
+                if self._stop.is_set() or not self._put((True, make())):
+                    return
+        except BaseException as e:  # handed to the consumer, raised there
+            self._put((False, e))
+
+    def get(self) -> Any:
+        while True:
+            try:
+                ok, item = self._q.get(timeout=0.1)
+            except queue.Empty:
+                if not self._thread.is_alive() and self._q.empty():
+                    raise RuntimeError("the CAE's batch worker stopped without a batch") from None
+                continue
+            if not ok:
+                raise item
+            return item
+
+    def close(self) -> None:
+        self._stop.set()
+        while True:  # unblock a worker waiting on a full queue
+            try:
+                self._q.get_nowait()
+            except queue.Empty:
+                break
+        self._thread.join(timeout=10.0)
+
+
+class _Synchronous:
+    """:class:`_Prefetcher`'s interface, each item made when asked for (the reference path)."""
+
+    def __init__(self, make: Callable[[], Any]) -> None:
+        self._make = make
+
+    def get(self) -> Any:
+        return self._make()
+
+    def close(self) -> None:
+        pass
+
+
 class CAE:
     """Paper 2's convolutional autoencoder with numpy in and out.
 
-    ``CAE(config=None, *, seed=0, device="cpu", n_threads=2)``: Table 1 by default; weights drawn
-    from ``seed`` (He- and Glorot-normal, :meth:`CAENetwork._initialise`); ``n_threads`` caps torch's CPU threads.
-    Images are (..., H, W, C), uint8 [0, 255] or float in [−1, 1] (paper 2's scaling).
+    ``CAE(config=None, *, seed=0, device="cpu", n_threads=2, precision="auto")``: Table 1 by
+    default; weights drawn from ``seed`` (He- and Glorot-normal, :meth:`CAENetwork._initialise`);
+    ``n_threads`` caps torch's CPU threads; ``precision`` (:data:`PRECISIONS`) the convolutions'
+    precision in training and inference, resolved by :func:`resolve_precision` into
+    :attr:`precision` (``"float32"`` or ``"bfloat16"``: bf16 autocast of the convolutions; the
+    weights, Adam's state, the linear layers, the features, the loss and the slow penalty stay
+    float32). Images are (..., H, W, C), uint8 [0, 255] or float in [−1, 1] (paper 2's scaling).
     Learned attributes: ``history_`` (loss per update, the MSE and penalty parts in
-    ``mse_history_`` / ``penalty_history_``), ``n_updates_``, ``seconds_`` (training wall time).
+    ``mse_history_`` / ``penalty_history_``), ``n_updates_``, ``seconds_`` (training wall time),
+    ``data_wait_seconds_`` (of it, waiting for batches), ``train_precision_`` (the precisions
+    training ran in, ``"+"``-joined if resumed in another); :attr:`stats` gathers them.
     """
 
-    def __init__(self, config: CAEConfig | None = None, *, seed: int = 0, device: str = "cpu", n_threads: int = 2) -> None:
+    def __init__(self, config: CAEConfig | None = None, *, seed: int = 0, device: str = "cpu", n_threads: int = 2,
+                 precision: str = "auto") -> None:  # fmt: skip
         if config is not None and not isinstance(config, CAEConfig):
             raise ConfigError(f"config must be a CAEConfig, got {type(config).__name__}")
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -368,6 +524,7 @@ class CAE:
         self.config = config or CAEConfig.paper()
         self.seed = int(seed)
         self.device = pick_device(device)
+        self.precision = resolve_precision(precision, self.device)
         self.n_threads = int(n_threads)
         torch.set_num_threads(self.n_threads)
         gen_state = torch.random.get_rng_state()
@@ -376,6 +533,9 @@ class CAE:
             self.network = CAENetwork(self.config).to(self.device).to(memory_format=torch.channels_last)
         finally:
             torch.random.set_rng_state(gen_state)
+        self.network.set_conv_dtype(_DTYPES[self.precision])
+        self.data_wait_seconds_ = 0.0
+        self.train_precision_ = ""
         self.history_ = np.zeros(0)
         self.mse_history_ = np.zeros(0)
         self.penalty_history_ = np.zeros(0)
@@ -396,16 +556,25 @@ class CAE:
             raise ShapeError(f"{name} must be uint8 or float, got {x.dtype}")
         return x
 
-    def _tensor(self, batch: np.ndarray) -> torch.Tensor:
+    @staticmethod
+    def _host_batch(batch: np.ndarray) -> np.ndarray:
+        """Images (B, H, W, C) as a new float32 array in [−1, 1]: uint8 ``v`` becomes
+        ``v · (1 / 127.5) − 1`` in float32 (numpy, single-threaded, GIL released: safe to run in
+        the batch worker beside torch's threads)."""
         if batch.dtype == np.uint8:
-            t = torch.from_numpy(np.array(batch, copy=True)).to(self.device).float().mul_(1.0 / 127.5).sub_(1.0)
-        else:
-            a = np.asarray(batch, dtype=np.float32)
-            if not np.all(np.isfinite(a)):
-                raise NonFiniteError("images hold NaN or infinity")
-            t = torch.from_numpy(np.array(a, copy=True)).to(self.device)
-        # (B, H, W, C) viewed as (B, C, H, W) is already channels-last in memory, the layout in
-        # which oneDNN's convolutions run about twice as fast on a CPU.
+            out = np.multiply(batch, np.float32(1.0 / 127.5), dtype=np.float32)
+            out -= np.float32(1.0)
+            return out
+        a = np.array(batch, dtype=np.float32, copy=True)
+        if not np.all(np.isfinite(a)):
+            raise NonFiniteError("images hold NaN or infinity")
+        return a
+
+    def _tensor(self, host: np.ndarray) -> torch.Tensor:
+        """A :meth:`_host_batch` array as the network's input (B, C, H, W), without a copy on the
+        CPU: (B, H, W, C) viewed as (B, C, H, W) is already channels-last in memory, the layout in
+        which oneDNN's convolutions run about twice as fast on a CPU."""
+        t = torch.from_numpy(host).to(self.device, non_blocking=True)
         return t.permute(0, 3, 1, 2).contiguous(memory_format=torch.channels_last)
 
     # --------------------------------------------------------------------------- training
@@ -424,6 +593,7 @@ class CAE:
         callback: Callable[[int, float], bool | None] | None = None,
         checkpoint: PathLike | None = None,
         checkpoint_every: int = _DEFAULTS.checkpoint_every,
+        prefetch: bool = True,
     ) -> CAE:
         """Takes ``n_updates`` more updates (as :meth:`MTRNN.fit <devdraw.mtrnn.MTRNN.fit>` does) on
         recordings ``images`` (N, T, H, W, C) (uint8 or float; a memory map is read batch by batch),
@@ -437,7 +607,13 @@ class CAE:
         eq. 1–2 + ``eta`` × eq. 3. ``callback(update, loss)`` after each update may return True to
         stop. With ``checkpoint`` the model (optimiser and sampler included) is saved there at
         every multiple of ``checkpoint_every`` updates and at the end. Raises
-        :class:`~devdraw.DivergenceError` on a non-finite loss. Returns self."""
+        :class:`~devdraw.DivergenceError` on a non-finite loss. Returns self.
+
+        With ``prefetch`` (default) a background thread draws the next batches (at most two
+        ahead), reads their frames (uint8 stay uint8 until then) and converts them while the
+        current one trains; the batches, and so the results, are those of ``prefetch=False``,
+        and the sampler state kept (and checkpointed) is the one after the last *trained* batch.
+        The time spent waiting for a batch is added to ``data_wait_seconds_``."""
         x = self._check_images(images)
         window, batch_size = int(window), int(batch_size)
         inst = self._check_fit(x, instances, n_updates, batch_size, window, eta, checkpoint_every)
@@ -452,12 +628,23 @@ class CAE:
         losses: list[float] = []
         mses: list[float] = []
         pens: list[float] = []
+
+        def make() -> tuple[np.ndarray, Mapping[str, Any]]:
+            host = self._host_batch(self._draw_batch(x, inst, rng, batch_size, window))
+            return host, rng.bit_generator.state  # the sampler after this batch
+
+        if int(n_updates) > 0 and self.precision not in self.train_precision_.split("+"):
+            self.train_precision_ = "+".join(p for p in (self.train_precision_, self.precision) if p)
+        batches: _Prefetcher | _Synchronous = _Prefetcher(make, int(n_updates)) if prefetch else _Synchronous(make)
         t_start = time.perf_counter()
         self.network.train()
         try:
             while self.n_updates_ < target:
-                batch = self._draw_batch(x, inst, rng, batch_size, window)
-                value, mse, pen = self._update(opt, batch, window=window, eta=eta, clip=settings.clip)
+                t_wait = time.perf_counter()
+                host, state = batches.get()
+                self.data_wait_seconds_ += time.perf_counter() - t_wait
+                value, mse, pen = self._update(opt, host, window=window, eta=eta, clip=settings.clip)
+                self._rng_state = state
                 losses.append(value)
                 mses.append(mse)
                 pens.append(pen)
@@ -466,16 +653,15 @@ class CAE:
                     if self.n_updates_ % 10 == 0:
                         bar.set_postfix(mse=f"{mse:.4f}")
                 if checkpoint is not None and self.n_updates_ % int(checkpoint_every) == 0:
-                    self._rng_state = rng.bit_generator.state
                     self._append(losses, mses, pens, time.perf_counter() - t_start)
                     losses, mses, pens, t_start = [], [], [], time.perf_counter()
                     self.save(checkpoint)
                 if callback is not None and callback(self.n_updates_, value):
                     break
         finally:
+            batches.close()
             if bar is not None:
                 bar.close()
-            self._rng_state = rng.bit_generator.state
             self._append(losses, mses, pens, time.perf_counter() - t_start)
             self.network.eval()
         if checkpoint is not None:
@@ -530,12 +716,14 @@ class CAE:
         starts = rng.integers(0, x.shape[1] - window + 1, n_windows)
         return np.concatenate([x[i, s : s + window] for i, s in zip(which, starts, strict=True)])
 
-    def _update(self, opt: torch.optim.Optimizer, batch: np.ndarray, *, window: int, eta: float,
+    def _update(self, opt: torch.optim.Optimizer, host: np.ndarray, *, window: int, eta: float,
                 clip: float | None) -> tuple[float, float, float]:  # fmt: skip
-        """One update on ``batch``; returns (loss, its MSE part, its slow-penalty part)."""
-        xb = self._tensor(batch)
+        """One update on ``host`` (a :meth:`_host_batch`); returns (loss, its MSE part, its
+        slow-penalty part). The network's outputs are float32 whatever :attr:`precision`, so
+        the loss is too."""
+        xb = self._tensor(host)
         recon, feats = self.network(xb)
-        mse = (recon - xb).pow(2).mean()
+        mse = F.mse_loss(recon, xb)
         pen = slow_penalty(feats, window=window, eta=eta)
         loss = mse + pen
         value = float(loss.detach())
@@ -566,7 +754,7 @@ class CAE:
         torch.set_num_threads(self.n_threads)
         with torch.no_grad():
             for s in range(0, len(flat), int(batch_size)):
-                outs.append(fn(self._tensor(flat[s : s + int(batch_size)])).cpu().numpy())
+                outs.append(fn(self._tensor(self._host_batch(flat[s : s + int(batch_size)]))).cpu().numpy())
         if not outs:
             raise ShapeError("no images given")
         out = np.concatenate(outs)
@@ -606,6 +794,21 @@ class CAE:
 
         return self._batched(images, per_image, batch_size)
 
+    @property
+    def stats(self) -> dict[str, Any]:
+        """How the CAE trained and runs, JSON-ready: ``precision`` (now, inference included),
+        ``train_precision``, ``train_seconds``, ``data_wait_seconds`` and ``data_wait_fraction``
+        (of the training time spent waiting for batches), over all of its training (resumes
+        included)."""
+        return {
+            "precision": self.precision,
+            "train_precision": self.train_precision_,
+            "n_updates": self.n_updates_,
+            "train_seconds": self.seconds_,
+            "data_wait_seconds": self.data_wait_seconds_,
+            "data_wait_fraction": self.data_wait_seconds_ / self.seconds_ if self.seconds_ > 0 else 0.0,
+        }
+
     # --------------------------------------------------------------------------- persistence
 
     def state_dict(self) -> dict[str, Any]:
@@ -618,6 +821,8 @@ class CAE:
             "seed": self.seed,
             "n_updates": self.n_updates_,
             "seconds": self.seconds_,
+            "data_wait_seconds": self.data_wait_seconds_,
+            "train_precision": self.train_precision_,
             "model": {k: v.detach().cpu().clone() for k, v in self.network.state_dict().items()},
             "optimizer": None if self._opt is None else copy.deepcopy(self._opt.state_dict()),
             "optimizer_settings": None if self._opt_settings is None else self._opt_settings.to_dict(),
@@ -642,6 +847,8 @@ class CAE:
             self.seed = int(state["seed"])
             self.n_updates_ = int(state["n_updates"])
             self.seconds_ = float(state["seconds"])
+            self.data_wait_seconds_ = float(state.get("data_wait_seconds", 0.0))  # absent in older files
+            self.train_precision_ = str(state.get("train_precision", ""))
             self.history_ = state["history"].numpy().copy()
             self.mse_history_ = state["mse_history"].numpy().copy()
             self.penalty_history_ = state["penalty_history"].numpy().copy()
@@ -667,9 +874,11 @@ class CAE:
             torch.save(state, target)
 
     @classmethod
-    def load(cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2) -> CAE:
+    def load(cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2, precision: str = "auto") -> CAE:
         """Reads a file written by :meth:`save` (a path or an open binary file object): weights
-        bit-identical, training resumes. Raises :class:`~devdraw.FormatError` for anything else."""
+        bit-identical, training resumes (in ``precision``, resolved on this machine: the file
+        records the precisions it trained in, not one it must continue in). Raises
+        :class:`~devdraw.FormatError` for anything else."""
         name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else "the CAE file"
         try:
             d = torch.load(source, map_location="cpu", weights_only=True)
@@ -681,7 +890,7 @@ class CAE:
             config = CAEConfig.from_dict(d["config"])
         except (KeyError, TypeError, ValueError) as e:
             raise FormatError(f"{name} holds no valid CAE architecture: {e}") from e
-        cae = cls(config, seed=0, device=device, n_threads=n_threads)
+        cae = cls(config, seed=0, device=device, n_threads=n_threads, precision=precision)
         try:
             cae.load_state_dict(d)
         except FormatError as e:
@@ -691,7 +900,7 @@ class CAE:
     def __repr__(self) -> str:
         c = self.config
         h, w, ch = c.image_shape
-        return f"CAE({h}×{w}×{ch} → {c.n_features} features; {self.n_updates_} updates; {self.device.type})"
+        return f"CAE({h}×{w}×{ch} → {c.n_features} features; {self.n_updates_} updates; {self.device.type}, {self.precision})"
 
 
 def _torch_optimizer(network: nn.Module, settings: OptimizerSettings) -> torch.optim.Optimizer:

@@ -17,14 +17,21 @@ from typing import Any
 from devdraw.errors import ConfigError
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["CAESettings", "MTRNNSettings"]
+__all__ = ["CAESettings", "MTRNNSettings", "PRECISIONS"]
+
+PRECISIONS: tuple[str, ...] = ("auto", "float32", "bfloat16")
+"""The CAE's precision settings: ``"auto"`` picks bfloat16 autocast of the convolutions where the
+hardware runs it natively (a CPU with AMX or AVX-512-BF16, a CUDA device with bf16), else float32."""
 
 
 @dataclass(frozen=True)
 class CAESettings:
     """CAE training (section 3.3.1): ``n_updates`` Adam updates (7,500 in the paper) of
     ``batch_size`` images (200) in windows of ``window`` consecutive frames, rate ``lr``,
-    ``betas``, slow-penalty strength ``eta`` (1e-5); ``checkpoint_every`` updates.
+    ``betas``, slow-penalty strength ``eta`` (1e-5); ``checkpoint_every`` updates;
+    ``precision`` of the convolutions (:data:`PRECISIONS`; resolved at run time by
+    :func:`devdraw.viewpoint.learning.cae.resolve_precision`: the loss, the slow penalty, the
+    weights and Adam's state are float32 in every case).
 
     ``lr`` defaults to 0.001, not the paper's 0.01: with α = 0.01 this network's ReLUs die within
     a few dozen updates and it only ever outputs the mean image (features constant); see the
@@ -38,8 +45,11 @@ class CAESettings:
     betas: tuple[float, float] = (0.9, 0.99)
     eta: float = 1e-5
     checkpoint_every: int = 250
+    precision: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.precision not in PRECISIONS:
+            raise ConfigError(f"the CAE's precision must be one of {', '.join(PRECISIONS)}, got {self.precision!r}")
         if int(self.n_updates) < 0 or int(self.batch_size) < 1 or int(self.window) < 1:
             raise ConfigError(f"bad CAE settings: {self}")
         if int(self.batch_size) % int(self.window):

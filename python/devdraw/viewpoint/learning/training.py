@@ -76,17 +76,21 @@ def train_cae(
     """Trains (or, from ``checkpoint`` if it exists, resumes training) the CAE on the images of
     ``instances`` of ``dataset`` (default :func:`cae_split`'s training part) until it has taken
     ``settings.n_updates`` updates in all. ``cae_config``: a :class:`~devdraw.viewpoint.learning.cae.CAEConfig`
-    (default Table 1). Returns the CAE, saved at ``checkpoint`` when given."""
+    (default Table 1). The convolutions run in ``settings.precision``, resolved on this machine
+    (a resumed run may continue in another precision than it began in; ``CAE.train_precision_``
+    records which ones it used). Returns the CAE, saved at ``checkpoint`` when given; its
+    :attr:`~devdraw.viewpoint.learning.cae.CAE.stats` hold the precision and the fraction of the
+    training time spent waiting for batches."""
     from devdraw.viewpoint.learning.cae import CAE
 
     s = settings or CAESettings()
     inst = cae_split(dataset)[0] if instances is None else list(instances)
     if checkpoint is not None and Path(checkpoint).exists():
-        cae = CAE.load(checkpoint, device=device, n_threads=n_threads)
+        cae = CAE.load(checkpoint, device=device, n_threads=n_threads, precision=s.precision)
         if cae_config is not None and cae.config != cae_config:
             raise FormatError(f"{checkpoint} holds a CAE of another architecture")
     else:
-        cae = CAE(cae_config, seed=seed, device=device, n_threads=n_threads)
+        cae = CAE(cae_config, seed=seed, device=device, n_threads=n_threads, precision=s.precision)
     todo = int(s.n_updates) - cae.n_updates_  # CAE.fit takes that many more
     if todo > 0:
         cae.fit(dataset.images, instances=inst, n_updates=todo, batch_size=int(s.batch_size), window=int(s.window),
