@@ -290,9 +290,11 @@ class ViewpointExperiment:
 
     # --- everything -----------------------------------------------------------------------------
 
-    def run(self, *, redo: Sequence[str] = ()) -> Summary:
+    def run(self, *, redo: Sequence[str] = (), estimate: bool = False) -> Summary:
         """Every stage (skipping finished ones; ``redo`` recomputes the named stages and all after
-        them); writes ``summary.json`` and ``timings.json`` and returns the summary."""
+        them); writes ``summary.json`` and ``timings.json`` and returns the summary. With
+        ``estimate`` it first logs how long the unfinished expensive stages will take on this
+        machine (:func:`~devdraw.viewpoint.learning.estimate.estimate_remaining`, a few seconds)."""
         bad = [s for s in redo if s not in STAGES]
         if bad:
             raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(STAGES)}")
@@ -302,6 +304,10 @@ class ViewpointExperiment:
             first = min(STAGES.index(s) for s in redo)
             for s in STAGES[first:]:
                 self._forget(s)
+        if estimate:
+            from devdraw.viewpoint.learning.estimate import estimate_remaining, format_estimate
+
+            self.log(format_estimate(estimate_remaining(self.config, self.out, {s: self.done(s) for s in STAGES})))
         t_all = time.perf_counter()
         for stage in STAGES:
             skipped = self.done(stage)
