@@ -11,6 +11,17 @@ Measures, in one process, float32, two threads each (torch.set_num_threads(2), d
   joints masked): ``net.recognize(..., infer="both")`` against a torch loop running Adam on
   u0_fast / u0_slow with the weights frozen.
 
+* the headline, paper 2's training size (b): devdraw's seconds per update against (i) its GEMM
+  bound, the time the same update's matrix products take when run alone as plain GEMMs of exactly
+  the engine's shapes (crates/mtrnn/src/engine.rs): per step and per thread's chunk of 50 sequences
+  the forward drive W (200 x 220) . z (220 x 50) and readout W_out (20 x 180) . c_fast (180 x 50),
+  the backward W_outT . d_out and W[:, x~]T (200 x 200) . e (200 x 50), and the two weight-gradient
+  products over all steps, E . ZT (200 x 90,000 x 220) and D_out . C_fastT; timed with faer (the
+  library the engine uses) on the same split of sequences between threads, by the Rust example
+  ``crates/mtrnn/examples/gemm_bound.rs`` (needs cargo), and for comparison as torch GEMMs of the
+  same shapes over the whole batch (100 columns) with the same threads, from Python; and (ii)
+  an eipl-style torch eager ``BasicMTRNN`` (a loop of ``nn.Linear`` cells over time, autograd).
+
 Both sides start from the same parameters (devdraw's initialisation, copied into torch). Each
 figure is the median over several timed samples after a warm-up. Nothing is tuned to reach the
 targets; they are printed beside the measurements.
@@ -234,6 +245,165 @@ def run_memory_probe(impl: str, case: Case) -> dict[str, float]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+GEMM_TARGET = 0.9  # wanted fraction of the GEMM bound at the headline size
+EIPL_TARGET = 6.0  # wanted eipl-style torch / devdraw ratio there
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def eipl_model(case: Case):
+    """An eipl-style ``BasicMTRNN``: an ``MTRNNCell`` of ``nn.Linear`` layers (i2f, f2f, s2f, f2s,
+    s2s) stepped in a Python loop, a ``tanh(h2y(h_fast))`` readout, as in eipl's ``BasicMTRNN``
+    (github.com/ogata-lab/eipl, eipl/model/BasicMTRNN.py), with devdraw's seq2seq time constants."""
+    import torch
+    from torch import nn
+
+    fast_tau, slow_tau = 2.0, 64.0
+
+    class MTRNNCell(nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.i2f = nn.Linear(case.n_io, case.n_fast, bias=False)
+            self.f2f = nn.Linear(case.n_fast, case.n_fast, bias=False)
+            self.f2s = nn.Linear(case.n_fast, case.n_slow, bias=True)
+            self.s2s = nn.Linear(case.n_slow, case.n_slow, bias=False)
+            self.s2f = nn.Linear(case.n_slow, case.n_fast, bias=True)
+
+        def forward(self, x, state):
+            h_f, h_s, u_f, u_s = state
+            u_f = (1.0 - 1.0 / fast_tau) * u_f + 1.0 / fast_tau * (self.i2f(x) + self.f2f(h_f) + self.s2f(h_s))
+            u_s = (1.0 - 1.0 / slow_tau) * u_s + 1.0 / slow_tau * (self.f2s(h_f) + self.s2s(h_s))
+            return torch.tanh(u_f), torch.tanh(u_s), u_f, u_s
+
+    class BasicMTRNN(nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.mtrnn = MTRNNCell()
+            self.h2y = nn.Linear(case.n_fast, case.n_io)
+
+        def forward(self, x, state):
+            state = self.mtrnn(x, state)
+            return torch.tanh(self.h2y(state[0])), state
+
+    torch.manual_seed(0)
+    return BasicMTRNN()
+
+
+def bench_eipl(case: Case, x: np.ndarray, repeats: int) -> float:
+    """Median seconds per Adam update of :func:`eipl_model` on x (S, T, n), teacher forcing, MSE of
+    the predictions of x_1 ... x_{T-1} (eipl's training loop)."""
+    import torch
+
+    model = eipl_model(case)
+    opt = torch.optim.Adam(model.parameters(), lr=LR, betas=BETAS, eps=1e-8)
+    xt = torch.from_numpy(x)
+    s = xt.shape[0]
+
+    def run(k: int) -> None:
+        for _ in range(k):
+            opt.zero_grad()
+            zeros_f, zeros_s = torch.zeros(s, case.n_fast), torch.zeros(s, case.n_slow)
+            state = (zeros_f, zeros_s, zeros_f, zeros_s)
+            ys = []
+            for t in range(xt.shape[1] - 1):
+                y, state = model(xt[:, t], state)
+                ys.append(y)
+            loss = torch.mean((torch.stack(ys, dim=1) - xt[:, 1:]) ** 2)
+            loss.backward()
+            opt.step()
+
+    run(1)
+    return statistics.median(_samples(run, repeats, 1))
+
+
+def faer_gemm_bound(case: Case, repeats: int) -> dict[str, float] | None:
+    """The GEMM bound timed with faer by crates/mtrnn/examples/gemm_bound.rs (None without cargo)."""
+    sizes = [case.n_seq, case.n_steps, case.n_io, case.n_fast, case.n_slow, N_THREADS, repeats]
+    cmd = ["cargo", "run", "-q", "--release", "-p", "mtrnn", "--example", "gemm_bound", "--"]
+    try:
+        done = subprocess.run(cmd + [str(v) for v in sizes], cwd=ROOT, capture_output=True, text=True, check=False)
+    except FileNotFoundError:
+        return None
+    if done.returncode != 0:
+        print(f"  (faer GEMM bound unavailable: {done.stderr.strip().splitlines()[-1:]})")
+        return None
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def torch_gemm_bound(case: Case, repeats: int) -> float:
+    """Median seconds of the same update's products as torch GEMMs over the whole batch (rows =
+    sequences), the per-step ones in a Python loop with ``out=`` (so it includes torch's per-call
+    overhead, a few microseconds a call)."""
+    import torch
+
+    s, t, nx, nf = case.n_seq, case.n_steps, case.n_io, case.n_fast
+    nr = nf + case.n_slow
+    nz = nx + nr
+    g = torch.Generator().manual_seed(0)
+    w, wo = torch.randn(nr, nz, generator=g) * 0.05, torch.randn(nx, nf, generator=g) * 0.05
+    z, e = torch.randn(t, s, nz, generator=g), torch.randn(t, s, nr, generator=g)
+    dout = torch.randn(t, s, nx, generator=g)
+    wt, wot, wx = w.t().contiguous(), wo.t().contiguous(), w[:, nx:].contiguous()
+    drive, y, gz, gzf = torch.empty(s, nr), torch.empty(s, nx), torch.empty(s, nr), torch.empty(s, nf)
+    z_all, e_all, d_all = z.reshape(t * s, nz), e.reshape(t * s, nr), dout.reshape(t * s, nx)
+    gw, gwo = torch.empty(nr, nz), torch.empty(nx, nf)
+
+    def once() -> None:
+        for k in range(t):
+            if k > 0:
+                torch.mm(z[k - 1], wt, out=drive)
+            torch.mm(z[k, :, nx : nx + nf], wot, out=y)
+        for k in range(t - 1, -1, -1):
+            torch.mm(dout[k], wo, out=gzf)
+            if k > 0:
+                torch.mm(e[k - 1], wx, out=gz)
+        torch.mm(e_all[: (t - 1) * s].t(), z_all[: (t - 1) * s], out=gw)
+        torch.mm(d_all.t(), z_all[:, nx : nx + nf], out=gwo)
+
+    once()
+    return statistics.median(_samples(lambda _: once(), repeats, 1))
+
+
+def headline(case: Case, repeats: int) -> None:
+    """Paper 2's training size: devdraw's update against its GEMM bound and eipl-style torch."""
+    print(f"headline: one Adam update at paper 2's training size {_shape(case)}, seq2seq, float32")
+    x = make_data(case).astype(np.float32)
+    net = devdraw_net(case)
+    per_sample = 2
+
+    def devdraw_run(k: int) -> None:
+        net.fit(x, n_updates=k, optimizer="adam", lr=LR, betas=BETAS, progress=False)
+
+    # Interleaved (bound, devdraw) pairs, so that a change of the machine's load between them
+    # moves both; the fraction is the median of the pairs' ratios.
+    devdraw_run(1)
+    pairs: list[tuple[float, float]] = []
+    faer: list[dict[str, float]] = []
+    d: list[float] = []
+    for _ in range(repeats):
+        f = faer_gemm_bound(case, 1)
+        d.append(_samples(devdraw_run, 1, per_sample)[0])
+        if f is not None:
+            faer.append(f)
+            pairs.append((f["products_s"], d[-1]))
+    tg = torch_gemm_bound(case, repeats)
+    eipl = bench_eipl(case, x, max(1, repeats - 1))
+    dd = statistics.median(d)
+    print(f"  devdraw: {dd:.4f} s/update (median of {repeats} x {per_sample} updates, {min(d):.4f}-{max(d):.4f})")
+    if faer:
+        b = statistics.median(f["products_s"] for f in faer)
+        best = sorted(faer, key=lambda f: f["products_s"])[len(faer) // 2]
+        print(
+            f"  GEMM bound, faer (same shapes and thread split, {best['gflop']:.1f} GFLOP): {b:.4f} s "
+            f"(forward {best['forward_s']:.4f}, backward {best['backward_s']:.4f}, weights {best['weights_s']:.4f}; "
+            f"{best['gflop'] / b:.0f} GFLOP/s; median of {len(faer)} runs, each just before a devdraw sample: "
+            f"{', '.join('%.4f' % f['products_s'] for f in faer)})"
+        )
+        frac = statistics.median(bound / dev for bound, dev in pairs)
+        print(f"  fraction of the faer GEMM bound reached: {frac:.1%}  (target >= {GEMM_TARGET:.0%}; median of the pairs' ratios)")
+    print(f"  GEMM bound, torch {N_THREADS} threads, whole batch, Python loop: {tg:.4f} s -> fraction {tg / dd:.1%}")
+    print(f"  eipl-style torch eager BasicMTRNN: {eipl:.4f} s/update -> {eipl / dd:.1f}x devdraw  (target >= {EIPL_TARGET:g}x)")
+
+
 def _shape(case: Case) -> str:
     return f"{case.n_seq}x{case.n_steps}, {case.n_io}/{case.n_fast}/{case.n_slow}"
 
@@ -245,6 +415,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--threads", type=int, default=N_THREADS, help="threads for each side (default 2)")
     parser.add_argument("--no-memory", action="store_true", help="skip the memory subprocesses")
     parser.add_argument("--no-recognition", action="store_true", help="skip the recognition timing")
+    parser.add_argument("--headline-only", action="store_true", help="only the paper-size headline")
     parser.add_argument("--memory-probe", choices=["devdraw", "torch"], help=argparse.SUPPRESS)
     parser.add_argument("--case-json", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -267,6 +438,9 @@ def main(argv: list[str] | None = None) -> None:
             "WARNING: the CPUs are oversubscribed; torch's intra-op thread pool degrades badly when its "
             "threads are descheduled, so ratios measured now overstate devdraw's lead (try --threads 1)"
         )
+    headline(QUICK_B if args.quick else CASES["b"], repeats=2 if args.quick else 5)
+    if args.headline_only:
+        return
     print(f"{'case':<38}{'devdraw s/upd':>15}{'torch s/upd':>15}{'torch/devdraw':>15}{'target':>10}")
     for key, case in zip(("a", "b"), cases):
         repeats, per_sample = plan[key]

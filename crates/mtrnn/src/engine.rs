@@ -17,6 +17,10 @@ use crate::real::{sigmoid_slice, tanh, tanh_slice, Real};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
+/// Steps per readout product when the output is not fed back (teacher forcing): the readout
+/// of a block of steps, forward and backward, is one product instead of one per step.
+pub const READOUT_BLOCK: usize = 32;
+
 /// One step of a run of leaky units: u ← α u + β (drive + b) (when `leak`; at t = 0 u keeps
 /// its initial value), then c = act(u). One monomorphic loop per activation, so it vectorises.
 #[allow(clippy::too_many_arguments)]
@@ -118,6 +122,10 @@ pub(crate) struct Chunk<T> {
     du: Vec<T>,
     gz: Vec<T>,
     gy: Vec<T>,
+    /// W_outᵀ d_out of a block of steps (n_fast × s·READOUT_BLOCK; `seq2seq` only).
+    gf: Vec<T>,
+    /// Bias gradient Σ e accumulated during BPTT (n_rec).
+    gbias: Vec<T>,
     /// Partial weight gradient of this chunk.
     pub grad_w: Vec<T>,
     /// Partial loss of this chunk.
@@ -144,6 +152,15 @@ impl<T: Real> Chunk<T> {
             du: vec![T::zero(); lay.n_rec * s],
             gz: vec![T::zero(); lay.n_z * s],
             gy: vec![T::zero(); lay.n_x * s],
+            gbias: vec![T::zero(); lay.n_rec],
+            gf: vec![
+                T::zero();
+                if lay.has_readout() {
+                    lay.config.n_fast * s * READOUT_BLOCK
+                } else {
+                    0
+                }
+            ],
             grad_w: vec![T::zero(); lay.n_weights()],
             loss: 0.0,
         }
@@ -156,6 +173,47 @@ impl<T: Real> Chunk<T> {
 
     fn slot_len(&self, lay: &Layout) -> (usize, usize, usize) {
         (lay.n_z * self.s, lay.n_x * self.s, lay.n_rec * self.s)
+    }
+
+    /// y_t = tanh(Wo c_fast(t) + bo) for the steps t0..t1 in one product (`seq2seq`).
+    fn readout(&mut self, v: &View<'_, T>, t0: usize, t1: usize) {
+        let Some((wo, bo)) = v.readout else {
+            return;
+        };
+        let (nx, nz, s) = (v.nx, v.nz, self.s);
+        let nf = wo.ncols();
+        let (zl, yl) = (nz * s, nx * s);
+        let cols = s * (t1 - t0);
+        let zb = &self.z[t0 * zl..t1 * zl];
+        let cf = MatRef::from_column_major_slice(zb, nz, cols).subrows(nx, nf);
+        let yb = &mut self.y[t0 * yl..t1 * yl];
+        let ym = MatMut::from_column_major_slice_mut(yb, nx, cols);
+        matmul(ym, Accum::Replace, wo, cf, T::one(), Par::Seq);
+        for col in yb.chunks_exact_mut(nx) {
+            for (v, b) in col.iter_mut().zip(bo) {
+                *v = tanh(*v + *b);
+            }
+        }
+    }
+
+    /// Weighted masked squared error of the outputs y_t (t ≥ 1) of the chunk's sequences.
+    fn frame_loss(&self, batch: &Batch<T>, t: usize) -> f64 {
+        let nx = batch.n_dim();
+        let yt = &self.y[t * nx * self.s..(t + 1) * nx * self.s];
+        let mut loss = 0.0f64;
+        // Branch-free: the select keeps the masked terms out.
+        for j in 0..self.s {
+            let g = self.s0 + j;
+            let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
+            let yc = &yt[j * nx..(j + 1) * nx];
+            let mut seq_loss = T::zero();
+            for i in 0..nx {
+                let d = yc[i] - x[i];
+                seq_loss += if m[i] > T::zero() { d * d } else { T::zero() };
+            }
+            loss += (batch.seq_weight(g) * seq_loss).as_f64();
+        }
+        loss
     }
 
     /// Runs the network over the chunk's sequences; accumulates the chunk's loss.
@@ -177,6 +235,8 @@ impl<T: Real> Chunk<T> {
         let s = self.s;
         let ratio = batch.ratio();
         let mut loss = 0.0f64;
+        // With a separate readout and no output fed back, the readout runs over blocks of steps.
+        let batched = v.readout.is_some() && !batch.output_feeds_input();
 
         // Step 0: u_io(0) = 0, u_ctx(0) = u0.
         for j in 0..s {
@@ -210,47 +270,124 @@ impl<T: Real> Chunk<T> {
                 let z_ctx = &mut zt[j * nz + nx..(j + 1) * nz];
                 leaky_step(preset, leak, u_ctx, d_ctx, a_ctx, b_ctx, bias_ctx, z_ctx);
             }
-            if let Some((wo, bo)) = v.readout {
-                // y_t = tanh(Wo c_fast(t) + bo)
-                let nf = lay.config.n_fast;
-                let zt = &self.z[t * zl..(t + 1) * zl];
-                let cf = MatRef::from_column_major_slice(zt, nz, s).subrows(nx, nf);
-                let yt = &mut self.y[t * yl..(t + 1) * yl];
-                let ym = MatMut::from_column_major_slice_mut(yt, nx, s);
-                matmul(ym, Accum::Replace, wo, cf, T::one(), Par::Seq);
-                for col in yt.chunks_exact_mut(nx) {
-                    for (v, b) in col.iter_mut().zip(bo) {
-                        *v = tanh(*v + *b);
+            if batched {
+                // Teacher forcing: x̃_t = x_t, and the readout waits for a block of steps.
+                for j in 0..s {
+                    let x = &batch.x(t, self.s0 + j)[..nx];
+                    cur[j * nz..j * nz + nx].copy_from_slice(x);
+                }
+                if (t + 1) % READOUT_BLOCK == 0 || t + 1 == self.t {
+                    let t0 = t + 1 - ((t % READOUT_BLOCK) + 1);
+                    self.readout(&v, t0, t + 1);
+                    for k in t0.max(1)..=t {
+                        loss += self.frame_loss(batch, k);
                     }
                 }
+                continue;
+            }
+            if v.readout.is_some() {
+                self.readout(&v, t, t + 1);
             }
             // Loss of y_t and the next input x̃_t.
+            if t > 0 {
+                loss += self.frame_loss(batch, t);
+            }
             let (zt, yt) = (
                 &mut self.z[t * zl..(t + 1) * zl],
                 &self.y[t * yl..(t + 1) * yl],
             );
             for j in 0..s {
                 let g = self.s0 + j;
-                let (x, m) = (batch.x(t, g), batch.mask(t, g));
-                let sw = batch.seq_weight(g);
-                let mut seq_loss = T::zero();
+                let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
+                let (yc, zc) = (&yt[j * nx..(j + 1) * nx], &mut zt[j * nz..j * nz + nx]);
                 for i in 0..nx {
-                    let y = yt[j * nx + i];
-                    if t > 0 && m[i] > T::zero() {
-                        let d = y - x[i];
-                        seq_loss += d * d;
-                    }
                     let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
-                    zt[j * nz + i] = if fed > T::zero() {
+                    let y = yc[i];
+                    zc[i] = if fed > T::zero() {
                         y + fed * (x[i] - y)
                     } else {
                         y
                     };
                 }
-                loss += (sw * seq_loss).as_f64();
             }
         }
         self.loss = loss;
+    }
+
+    /// ∂L/∂y_t into `gy` (its own error plus what flowed back through x̃_t = ... + (1 − m r)
+    /// y_t) and, with a readout, d_out slot t and `gz`'s fast rows += W_outᵀ d_out.
+    fn output_error(
+        &mut self,
+        preset: Preset,
+        batch: &Batch<T>,
+        t: usize,
+        wo: Option<MatRef<'_, T>>,
+    ) {
+        let (s, nx) = (self.s, batch.n_dim());
+        let nz = self.gz.len() / s;
+        let yl = nx * s;
+        let ratio = batch.ratio();
+        let two = T::of(2.0);
+        let yt = &self.y[t * yl..(t + 1) * yl];
+        for j in 0..s {
+            let g = self.s0 + j;
+            let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
+            let tw = two * batch.seq_weight(g);
+            let (yc, gzc) = (&yt[j * nx..(j + 1) * nx], &self.gz[j * nz..j * nz + nx]);
+            let gyc = &mut self.gy[j * nx..(j + 1) * nx];
+            for i in 0..nx {
+                let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
+                let own = if t > 0 && m[i] > T::zero() {
+                    tw * (yc[i] - x[i])
+                } else {
+                    T::zero()
+                };
+                gyc[i] = (T::one() - fed) * gzc[i] + own;
+            }
+        }
+        if let Some(wo) = wo {
+            let dt = &mut self.dout[t * yl..(t + 1) * yl];
+            let gy = &self.gy[..yl];
+            match preset {
+                Preset::Drawing => {
+                    for k in 0..yl {
+                        dt[k] = gy[k] * (yt[k] * (T::one() - yt[k]));
+                    }
+                }
+                Preset::Seq2Seq => {
+                    for k in 0..yl {
+                        dt[k] = gy[k] * (T::one() - yt[k] * yt[k]);
+                    }
+                }
+            }
+            let nf = wo.ncols();
+            let gz = MatMut::from_column_major_slice_mut(&mut self.gz, nz, s).subrows_mut(nx, nf);
+            let dm = MatRef::from_column_major_slice(&*dt, nx, s);
+            matmul(gz, Accum::Add, wo.transpose(), dm, T::one(), Par::Seq);
+        }
+    }
+
+    /// d_out slot t = ∂L/∂y_t ⊙ tanh'(y_t) when y_t is not fed back (its own error only).
+    fn own_dout(&mut self, batch: &Batch<T>, t: usize) {
+        let (s, nx) = (self.s, batch.n_dim());
+        let yl = nx * s;
+        let two = T::of(2.0);
+        let yt = &self.y[t * yl..(t + 1) * yl];
+        let dt = &mut self.dout[t * yl..(t + 1) * yl];
+        for j in 0..s {
+            let g = self.s0 + j;
+            let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
+            let tw = two * batch.seq_weight(g);
+            let (yc, dc) = (&yt[j * nx..(j + 1) * nx], &mut dt[j * nx..(j + 1) * nx]);
+            for i in 0..nx {
+                let own = if t > 0 && m[i] > T::zero() {
+                    tw * (yc[i] - x[i])
+                } else {
+                    T::zero()
+                };
+                dc[i] = own * (T::one() - yc[i] * yc[i]);
+            }
+        }
     }
 
     /// Back-propagates through time after [`Chunk::forward`]; writes ∂L/∂u0 of the chunk's
@@ -273,37 +410,39 @@ impl<T: Real> Chunk<T> {
         let (zl, yl, el) = self.slot_len(lay);
         let (s, tt) = (self.s, self.t);
         let wo = v.readout.map(|(wo, _)| wo);
-        let ratio = batch.ratio();
         let feeds_back = batch.output_feeds_input();
-        let two = T::of(2.0);
         self.du.fill(T::zero());
         self.gz.fill(T::zero());
+        self.gbias.fill(T::zero());
+
+        // With a separate readout and no output fed back (teacher forcing), ∂L/∂y_t is the
+        // output's own error: d_out and W_outᵀ d_out run over blocks of steps (as forward).
+        let batched = wo.is_some() && !feeds_back;
+        let mut block_lo = tt;
 
         for t in (0..tt).rev() {
-            // ∂L/∂y_t: its own error plus what flowed back through x̃_t = ... + (1 − m r) y_t.
-            let yt = &self.y[t * yl..(t + 1) * yl];
-            for j in 0..s {
-                let g = self.s0 + j;
-                let (x, m) = (batch.x(t, g), batch.mask(t, g));
-                let sw = batch.seq_weight(g);
-                for i in 0..nx {
-                    let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
-                    let mut gy = (T::one() - fed) * self.gz[j * nz + i];
-                    if t > 0 && m[i] > T::zero() {
-                        gy += two * sw * (yt[j * nx + i] - x[i]);
+            if let (Some(wo), true) = (wo, batched) {
+                if t < block_lo {
+                    let lo = t / READOUT_BLOCK * READOUT_BLOCK;
+                    for k in lo..=t {
+                        self.own_dout(batch, k);
                     }
-                    self.gy[j * nx + i] = gy;
+                    let cols = s * (t + 1 - lo);
+                    let dm = &self.dout[lo * yl..(t + 1) * yl];
+                    let dm = MatRef::from_column_major_slice(dm, nx, cols);
+                    let gf = &mut self.gf[..nf * cols];
+                    let gf = MatMut::from_column_major_slice_mut(gf, nf, cols);
+                    matmul(gf, Accum::Replace, wo.transpose(), dm, T::one(), Par::Seq);
+                    block_lo = lo;
                 }
-            }
-            if let Some(wo) = wo {
-                let dt = &mut self.dout[t * yl..(t + 1) * yl];
-                for k in 0..yl {
-                    dt[k] = self.gy[k] * act_grad(preset, yt[k]);
+                let gf = &self.gf[(t - block_lo) * nf * s..(t - block_lo + 1) * nf * s];
+                for (gzc, gfc) in self.gz.chunks_exact_mut(nz).zip(gf.chunks_exact(nf)) {
+                    for (a, b) in gzc[nx..nx + nf].iter_mut().zip(gfc) {
+                        *a += *b;
+                    }
                 }
-                let gz =
-                    MatMut::from_column_major_slice_mut(&mut self.gz, nz, s).subrows_mut(nx, nf);
-                let dm = MatRef::from_column_major_slice(&*dt, nx, s);
-                matmul(gz, Accum::Add, wo.transpose(), dm, T::one(), Par::Seq);
+            } else {
+                self.output_error(preset, batch, t, wo);
             }
             let zt = &self.z[t * zl..(t + 1) * zl];
             if t == 0 {
@@ -324,12 +463,21 @@ impl<T: Real> Chunk<T> {
                 let (e_io, e_ctx) = et[j * nr..(j + 1) * nr].split_at_mut(nir);
                 let (a_io, a_ctx) = alpha.split_at(nir);
                 let (b_io, b_ctx) = beta.split_at(nir);
-                let y_io = &yt[j * nx..j * nx + nir];
+                let y_io = &self.y[t * yl + j * nx..t * yl + j * nx + nir];
                 let gy_io = &self.gy[j * nx..j * nx + nir];
                 leaky_grad(preset, y_io, gy_io, a_io, b_io, du_io, e_io);
                 let ctx = j * nz + nx..(j + 1) * nz;
                 let (c_ctx, g_ctx) = (&zt[ctx.clone()], &self.gz[ctx]);
                 leaky_grad(preset, c_ctx, g_ctx, a_ctx, b_ctx, du_ctx, e_ctx);
+            }
+            // The bias gradient Σ_t Σ_j e, summed while e_t is in cache (not in a pass over all
+            // steps at the end).
+            if weights && lay.config.use_bias {
+                for col in et.chunks_exact(nr) {
+                    for (o, v) in self.gbias.iter_mut().zip(col) {
+                        *o += *v;
+                    }
+                }
             }
             // ∂L/∂z_t = Wᵀ e. Under full teacher forcing no gradient reaches x̃ (it is data), so
             // its rows are skipped (they stay 0).
@@ -365,7 +513,7 @@ impl<T: Real> Chunk<T> {
                 Par::Seq,
             );
             if lay.config.use_bias {
-                row_sums(&self.e[..el * steps], nr, gb);
+                gb[..nr].copy_from_slice(&self.gbias);
             }
             for ((r0, nrows), (c0, ncols)) in lay.zero_blocks() {
                 for c in c0..c0 + ncols {

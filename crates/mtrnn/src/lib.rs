@@ -18,6 +18,7 @@ pub mod real;
 
 pub use config::{Config, Layout, Preset};
 pub use data::Batch;
+pub use engine::READOUT_BLOCK;
 pub use error::{MtrnnError, Result};
 pub use network::{Gradients, Network, Outputs, Recognition};
 pub use optim::{

@@ -24,6 +24,10 @@ pub trait Real:
     /// e^x, branch-free (vectorisable), relative error below 1e-15 (f64) or correctly rounded
     /// to f32 in almost all cases; arguments are clamped to [−708, 709] (NaN stays NaN).
     fn exp_vec(self) -> Self;
+    /// tanh, branch-free (vectorisable): f64 through [`exp_vec`](Real::exp_vec) (relative
+    /// error below 1e-14), f32 by a rational minimax approximation (no exponential; absolute
+    /// error below 1e-6, |tanh| ≤ 1). NaN stays NaN.
+    fn tanh_vec(self) -> Self;
 }
 
 impl Real for f32 {
@@ -39,6 +43,10 @@ impl Real for f32 {
     fn exp_vec(self) -> Self {
         exp_f32(self)
     }
+    #[inline(always)]
+    fn tanh_vec(self) -> Self {
+        tanh_f32(self)
+    }
 }
 
 impl Real for f64 {
@@ -53,6 +61,10 @@ impl Real for f64 {
     #[inline(always)]
     fn exp_vec(self) -> Self {
         exp_f64(self)
+    }
+    #[inline(always)]
+    fn tanh_vec(self) -> Self {
+        tanh_exp(self)
     }
 }
 
@@ -131,6 +143,44 @@ fn exp_f32(x: f32) -> f32 {
     p * f32::from_bits(biased << 23)
 }
 
+/// tanh in f32 as p(x)/q(x), odd degree-13 over even degree-6 (the minimax approximation of
+/// Eigen's `ptanh_float`), on x clamped to ±7.9988 (where the quotient reaches 1) and x itself
+/// below |x| = 4e-4. Fused multiply-adds throughout, one division, no exponential.
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // the published coefficients
+fn tanh_f32(u: f32) -> f32 {
+    const CLAMP: f32 = 7.998_811_7;
+    #[allow(clippy::manual_clamp)]
+    let x = if u < -CLAMP {
+        -CLAMP
+    } else if u > CLAMP {
+        CLAMP
+    } else {
+        u
+    };
+    let x2 = x * x;
+    let mut p = x2.mul_add(-2.760_768_5e-16, 2.000_187_9e-13);
+    for c in [
+        -8.604_671_5e-11,
+        5.122_297e-8,
+        1.485_722_4e-5,
+        6.372_619_3e-4,
+        4.893_524_6e-3,
+    ] {
+        p = x2.mul_add(p, c);
+    }
+    let p = x * p;
+    let mut q = x2.mul_add(1.198_258_4e-6, 1.185_347_1e-4);
+    for c in [2.268_434_6e-3, 4.893_525_2e-3] {
+        q = x2.mul_add(q, c);
+    }
+    if u.abs() < 4e-4 {
+        u
+    } else {
+        p / q
+    }
+}
+
 /// c = sigmoid(u) elementwise.
 pub(crate) fn sigmoid_slice<T: Real>(u: &[T], c: &mut [T]) {
     for (c, u) in c.iter_mut().zip(u) {
@@ -142,13 +192,19 @@ pub(crate) fn sigmoid_slice<T: Real>(u: &[T], c: &mut [T]) {
 /// series below |u| = 1/16 where that quotient would lose digits.
 pub(crate) fn tanh_slice<T: Real>(u: &[T], c: &mut [T]) {
     for (c, u) in c.iter_mut().zip(u) {
-        *c = tanh(*u);
+        *c = u.tanh_vec();
     }
 }
 
 /// tanh of one value (see [`tanh_slice`]).
 #[inline(always)]
 pub(crate) fn tanh<T: Real>(u: T) -> T {
+    u.tanh_vec()
+}
+
+/// tanh through the exponential (the f64 one; see [`tanh_slice`]).
+#[inline(always)]
+fn tanh_exp<T: Real>(u: T) -> T {
     let a = u.abs();
     let e = (T::of(-2.0) * a).exp_vec();
     let big = (T::one() - e) / (T::one() + e);
@@ -203,5 +259,25 @@ mod tests {
         assert_eq!(tanh(0.0f64), 0.0);
         assert!((tanh(40.0f32) - 1.0).abs() < 1e-7 && (tanh(-40.0f64) + 1.0).abs() < 1e-15);
         assert!(tanh(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn tanh_f32_is_close_and_bounded() {
+        let mut worst: f64 = 0.0;
+        let mut worst_rel: f64 = 0.0;
+        for k in -200_000..=200_000 {
+            let u = k as f32 * 1e-4 + 1e-6;
+            let (a, b) = (f64::from(tanh(u)), f64::from(u).tanh());
+            worst = worst.max((a - b).abs());
+            worst_rel = worst_rel.max((a - b).abs() / b.abs());
+            assert!(a.abs() <= 1.0, "|tanh({u})| = {a} > 1");
+        }
+        assert!(worst < 1e-6, "f32 worst absolute error {worst}");
+        assert!(worst_rel < 2e-6, "f32 worst relative error {worst_rel}");
+        assert!(tanh(f32::NAN).is_nan());
+        assert_eq!(tanh(0.0f32), 0.0);
+        assert_eq!(tanh(1e30f32), 1.0);
+        assert_eq!(tanh(-1e30f32), -1.0);
+        assert!((tanh(1e-30f32) - 1e-30).abs() < 1e-36);
     }
 }

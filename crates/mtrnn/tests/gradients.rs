@@ -19,13 +19,13 @@ fn random_network(cfg: Config, seed: u64) -> Network<f64> {
     Network::from_params(p, 1).expect("network")
 }
 
-fn data(n: usize, seed: u64, preset: Preset) -> Vec<f64> {
+fn data(n: usize, t: usize, seed: u64, preset: Preset) -> Vec<f64> {
     let mut rng = Pcg64::seed_from_u64(seed);
     let (lo, hi) = match preset {
         Preset::Drawing => (0.1, 0.9),
         Preset::Seq2Seq => (-0.8, 0.8),
     };
-    (0..S * T * n).map(|_| rng.random_range(lo..hi)).collect()
+    (0..S * t * n).map(|_| rng.random_range(lo..hi)).collect()
 }
 
 fn loss(net: &mut Network<f64>, b: &Batch<f64>) -> f64 {
@@ -34,10 +34,15 @@ fn loss(net: &mut Network<f64>, b: &Batch<f64>) -> f64 {
 
 /// Compares every analytic gradient entry to a central difference.
 fn check(cfg: Config, mask: Option<Vec<f64>>, ratio: Vec<f64>, label: &str) {
+    check_steps(cfg, mask, ratio, label, T);
+}
+
+/// [`check`] on sequences of `t` steps.
+fn check_steps(cfg: Config, mask: Option<Vec<f64>>, ratio: Vec<f64>, label: &str, t: usize) {
     let n = cfg.n_io;
     let mut net = random_network(cfg, 7);
-    let x = data(n, 11, cfg.preset);
-    let b = Batch::new(&x, (S, T, n), mask.as_deref(), &ratio).expect("batch");
+    let x = data(n, t, 11, cfg.preset);
+    let b = Batch::new(&x, (S, t, n), mask.as_deref(), &ratio).expect("batch");
     let g = net.loss_and_gradients(&b).expect("grads");
     let h = 1e-6;
     let mut worst: f64 = 0.0;
@@ -99,6 +104,16 @@ fn teacher_forcing() {
     }
 }
 
+/// Under teacher forcing the `seq2seq` readout runs over blocks of `READOUT_BLOCK` steps, forward
+/// and backward: sequences spanning several blocks and a partial last one.
+#[test]
+fn teacher_forcing_over_several_readout_blocks() {
+    let t = 2 * mtrnn::READOUT_BLOCK + 5;
+    let cfg = Config::seq2seq(3, 5, 3);
+    check_steps(cfg, None, vec![1.0], "seq2seq teacher forcing, long", t);
+    check_steps(cfg, None, vec![0.5], "seq2seq r=0.5, long", t);
+}
+
 #[test]
 fn closed_loop_scalar_and_per_dimension() {
     for cfg in configs() {
@@ -145,7 +160,7 @@ fn masks_per_dimension_and_per_frame() {
 fn unconnected_blocks_have_zero_gradient_and_threads_agree() {
     for cfg in configs() {
         let mut net = random_network(cfg, 3);
-        let x = data(3, 5, cfg.preset);
+        let x = data(3, T, 5, cfg.preset);
         let b = Batch::new(&x, (S, T, 3), None, &[0.4]).expect("batch");
         let g1 = net.loss_and_gradients(&b).expect("g");
         let lay = net.layout().clone();
