@@ -40,6 +40,7 @@ import contextlib
 import copy
 import math
 import queue
+import sys
 import threading
 import os
 import time
@@ -71,6 +72,7 @@ __all__ = [
     "PRECISIONS",
     "cpu_has_fast_bf16",
     "resolve_precision",
+    "tune_allocator",
     "FORMAT",
     "FORMAT_VERSION",
 ]
@@ -218,16 +220,18 @@ class _Conv(nn.Module):
 
 
 class _Deconv(nn.Module):
-    """A transposed convolution whose full output is cropped by its mirror convolution's padding:
-    a symmetric crop is the transposed convolution's own ``padding`` (no cropped copy, whose
-    backward would zero-fill and copy the whole full-size gradient), an asymmetric one a slice."""
+    """A transposed convolution whose full output is cropped by its mirror convolution's padding
+    ``(t, b), (l, r)``: the symmetric part of the crop, ``min(t, b)`` and ``min(l, r)``, is the
+    transposed convolution's own ``padding`` (those pixels are never computed, and no cropped copy
+    is made, whose backward would zero-fill and copy the whole full-size gradient); the rest (the
+    odd pixel at the bottom/right) is sliced off."""
 
     def __init__(self, c_in: int, c_out: int, kernel: Pair, stride: Pair, pad: tuple[Pair, Pair]) -> None:
         super().__init__()
         (t, b), (lft, r) = pad
-        symmetric = t == b and lft == r
-        self.crop: tuple[Pair, Pair] | None = None if symmetric else pad
-        self.deconv = nn.ConvTranspose2d(c_in, c_out, kernel, stride, padding=(t, lft) if symmetric else 0)
+        ph, pw = min(t, b), min(lft, r)
+        self.crop: tuple[Pair, Pair] | None = None if (t, lft) == (b, r) else ((t - ph, b - ph), (lft - pw, r - pw))
+        self.deconv = nn.ConvTranspose2d(c_in, c_out, kernel, stride, padding=(ph, pw))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         y = self.deconv(x)
@@ -323,9 +327,8 @@ class CAENetwork(nn.Module):
         with self._conv_precision():
             for i, layer in enumerate(self.dec):
                 x = layer(x)
-                if i != last:
-                    x = F.relu(x)
-        return torch.tanh(x.float())
+                x = torch.tanh(x) if i == last else F.relu(x)
+        return x.float()
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         f = self.encode(x)
@@ -433,6 +436,34 @@ def resolve_precision(precision: str, device: torch.device) -> str:
 
 _DTYPES = {"float32": None, "bfloat16": torch.bfloat16}
 
+_ALLOCATOR_TUNED = False
+
+
+def tune_allocator() -> bool:
+    """Makes glibc's malloc keep freed memory for reuse instead of returning it to the kernel:
+    ``mallopt(M_MMAP_MAX, 0)`` (no block of its own mapping, which glibc uses for every block of
+    32 MiB or more — one CAE batch of 200 float32 images is 46 MB) and ``M_TRIM_THRESHOLD`` 1 GiB.
+    Without it every large tensor of every update is mapped afresh and zero-filled page by page
+    (about 230,000 page faults per 3 updates of 200 images); with it the CAE (and plain torch in
+    the same process) trains 20–25 % faster on a 2-core CPU (bench/cae_vs_torch.py). Process-wide
+    and once; glibc only (elsewhere, or with ``DEVDRAW_MALLOC_TUNING=0`` in the environment, it
+    does nothing). Returns whether the setting is in force."""
+    global _ALLOCATOR_TUNED
+    if _ALLOCATOR_TUNED:
+        return True
+    if os.environ.get("DEVDRAW_MALLOC_TUNING", "1") == "0" or not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        libc.gnu_get_libc_version  # noqa: B018  # glibc, not musl
+        m_trim_threshold, m_mmap_max = -1, -4
+        _ALLOCATOR_TUNED = bool(libc.mallopt(m_trim_threshold, 1 << 30)) and bool(libc.mallopt(m_mmap_max, 0))
+    except (OSError, AttributeError):
+        return False
+    return _ALLOCATOR_TUNED
+
 
 class _Prefetcher:
     """Makes up to ``n`` items with ``make()`` in a background thread, at most ``depth`` ahead of
@@ -455,6 +486,13 @@ class _Prefetcher:
         return False
 
     def _run(self, make: Callable[[], Any], n: int) -> None:
+        if hasattr(os, "setpriority") and sys.platform.startswith("linux"):
+            try:  # Linux: a thread is a task, its nice value its own. Lowest priority: the worker
+                # runs in the gaps the training leaves (its serial Python parts) rather than taking
+                # a core from torch's threads in the middle of a convolution
+                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
+            except OSError:
+                pass
         try:
             for _ in range(n):
                 if self._stop.is_set() or not self._put((True, make())):
@@ -623,6 +661,8 @@ class CAE:
         if self._rng_state is not None:
             rng.bit_generator.state = self._rng_state
         torch.set_num_threads(self.n_threads)
+        if self.device.type == "cpu":
+            tune_allocator()
         target = self.n_updates_ + int(n_updates)
         bar = _progress_bar(int(n_updates), progress)
         losses: list[float] = []
