@@ -315,9 +315,12 @@ def bench_eipl(case: Case, x: np.ndarray, repeats: int) -> float:
     return statistics.median(_samples(run, repeats, 1))
 
 
+READOUT_BLOCK = 32  # crates/mtrnn/src/engine.rs's READOUT_BLOCK; --readout-block 1: one per step
+
+
 def faer_gemm_bound(case: Case, repeats: int) -> dict[str, float] | None:
     """The GEMM bound timed with faer by crates/mtrnn/examples/gemm_bound.rs (None without cargo)."""
-    sizes = [case.n_seq, case.n_steps, case.n_io, case.n_fast, case.n_slow, N_THREADS, repeats]
+    sizes = [case.n_seq, case.n_steps, case.n_io, case.n_fast, case.n_slow, N_THREADS, repeats, READOUT_BLOCK]
     cmd = ["cargo", "run", "-q", "--release", "-p", "mtrnn", "--example", "gemm_bound", "--"]
     try:
         done = subprocess.run(cmd + [str(v) for v in sizes], cwd=ROOT, capture_output=True, text=True, check=False)
@@ -368,7 +371,7 @@ def headline(case: Case, repeats: int) -> None:
     print(f"headline: one Adam update at paper 2's training size {_shape(case)}, seq2seq, float32")
     x = make_data(case).astype(np.float32)
     net = devdraw_net(case)
-    per_sample = 2
+    per_sample = 4
 
     def devdraw_run(k: int) -> None:
         net.fit(x, n_updates=k, optimizer="adam", lr=LR, betas=BETAS, progress=False)
@@ -393,7 +396,8 @@ def headline(case: Case, repeats: int) -> None:
         b = statistics.median(f["products_s"] for f in faer)
         best = sorted(faer, key=lambda f: f["products_s"])[len(faer) // 2]
         print(
-            f"  GEMM bound, faer (same shapes and thread split, {best['gflop']:.1f} GFLOP): {b:.4f} s "
+            f"  GEMM bound, faer (same shapes and thread split, readout block {READOUT_BLOCK}, "
+            f"{best['gflop']:.1f} GFLOP): {b:.4f} s "
             f"(forward {best['forward_s']:.4f}, backward {best['backward_s']:.4f}, weights {best['weights_s']:.4f}; "
             f"{best['gflop'] / b:.0f} GFLOP/s; median of {len(faer)} runs, each just before a devdraw sample: "
             f"{', '.join('%.4f' % f['products_s'] for f in faer)})"
@@ -409,17 +413,24 @@ def _shape(case: Case) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    global N_THREADS
+    global N_THREADS, READOUT_BLOCK
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="smoke run: (b) at 20x200, fewer repeats")
     parser.add_argument("--threads", type=int, default=N_THREADS, help="threads for each side (default 2)")
     parser.add_argument("--no-memory", action="store_true", help="skip the memory subprocesses")
     parser.add_argument("--no-recognition", action="store_true", help="skip the recognition timing")
     parser.add_argument("--headline-only", action="store_true", help="only the paper-size headline")
+    parser.add_argument(
+        "--readout-block",
+        type=int,
+        default=READOUT_BLOCK,
+        help="steps per readout product in the faer GEMM bound (1: per step, the engine before blocking)",
+    )
     parser.add_argument("--memory-probe", choices=["devdraw", "torch"], help=argparse.SUPPRESS)
     parser.add_argument("--case-json", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     N_THREADS = args.threads
+    READOUT_BLOCK = args.readout_block
 
     if args.memory_probe:
         print(json.dumps(memory_probe(args.memory_probe, Case(**json.loads(args.case_json)))))

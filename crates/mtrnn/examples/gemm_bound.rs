@@ -3,8 +3,9 @@
 //! the same split of sequences between threads, with no other work between them. The readout
 //! products run over blocks of `READOUT_BLOCK` steps, as the engine's do under teacher forcing.
 //!
-//! `cargo run --release -p mtrnn --example gemm_bound [S] [T] [n_in] [n_fast] [n_slow] [threads] [repeats]`
-//! (default 100 1800 20 180 20 2 3) prints one JSON line: the median seconds of all products and
+//! `cargo run --release -p mtrnn --example gemm_bound [S] [T] [n_in] [n_fast] [n_slow] [threads] [repeats] [readout_block]`
+//! (default 100 1800 20 180 20 2 3 READOUT_BLOCK; a readout block of 1 times one readout product
+//! per step) prints one JSON line: the median seconds of all products and
 //! of each group, and the floating-point work.
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
@@ -18,6 +19,7 @@ struct Shapes {
     nf: usize,
     nr: usize,
     nz: usize,
+    readout_block: usize,
 }
 
 /// Seconds of each group of products of one chunk of `sh.s` sequences: [forward, backward, weights].
@@ -29,6 +31,7 @@ fn chunk_products(sh: &Shapes) -> [f64; 3] {
         nf,
         nr,
         nz,
+        ..
     } = *sh;
     let fill = |r: usize, c: usize, k: f32| {
         Mat::<f32>::from_fn(r, c, |i, j| ((i * 7 + j * 3) % 11) as f32 * k - 0.2)
@@ -44,7 +47,7 @@ fn chunk_products(sh: &Shapes) -> [f64; 3] {
 
     // Teacher forcing (the benchmark's case): the readout runs over blocks of
     // `READOUT_BLOCK` steps, forward and backward, as in engine.rs.
-    let rb = READOUT_BLOCK;
+    let rb = sh.readout_block;
     let mut gf = Mat::<f32>::zeros(nf, s * rb);
     let mut yb = Mat::<f32>::zeros(nx, s * rb);
     let t0 = Instant::now();
@@ -147,6 +150,8 @@ fn main() {
         get(5, 2).max(1),
         get(6, 3).max(1),
     );
+    // 1: one readout product per step (the engine's shapes when the output is fed back).
+    let readout_block = get(7, READOUT_BLOCK).max(1);
     let nr = nf + ns;
     let nz = nx + nr;
     // The engine's split: at most `threads` chunks of at least two sequences.
@@ -167,6 +172,7 @@ fn main() {
                         nf,
                         nr,
                         nz,
+                        readout_block,
                     };
                     scope.spawn(move || chunk_products(&sh))
                 })
@@ -198,7 +204,7 @@ fn main() {
     let flop_bwd = 2.0 * s * (tt * ff * fx + (tt - 1.0) * (fz - fx) * fr);
     let flop_wgt = 2.0 * s * (tt - 1.0) * fr * fz + 2.0 * s * tt * fx * ff;
     println!(
-        "{{\"library\": \"faer 0.24.4\", \"threads\": {threads}, \"chunks\": {n_chunks}, \"products_s\": {:.6}, \"forward_s\": {:.6}, \"backward_s\": {:.6}, \"weights_s\": {:.6}, \"gflop\": {:.4}, \"gflop_forward\": {:.4}, \"gflop_backward\": {:.4}, \"gflop_weights\": {:.4}}}",
+        "{{\"library\": \"faer 0.24.4\", \"threads\": {threads}, \"readout_block\": {readout_block}, \"chunks\": {n_chunks}, \"products_s\": {:.6}, \"forward_s\": {:.6}, \"backward_s\": {:.6}, \"weights_s\": {:.6}, \"gflop\": {:.4}, \"gflop_forward\": {:.4}, \"gflop_backward\": {:.4}, \"gflop_weights\": {:.4}}}",
         med(3),
         med(0),
         med(1),
