@@ -437,6 +437,7 @@ def resolve_precision(precision: str, device: torch.device) -> str:
 _DTYPES = {"float32": None, "bfloat16": torch.bfloat16}
 
 _ALLOCATOR_TUNED = False
+_PREFETCH_DEPTH = 2  # batches the worker may have ready ahead of the one training
 
 
 def tune_allocator() -> bool:
@@ -486,13 +487,6 @@ class _Prefetcher:
         return False
 
     def _run(self, make: Callable[[], Any], n: int) -> None:
-        if hasattr(os, "setpriority") and sys.platform.startswith("linux"):
-            try:  # Linux: a thread is a task, its nice value its own. Lowest priority: the worker
-                # runs in the gaps the training leaves (its serial Python parts) rather than taking
-                # a core from torch's threads in the middle of a convolution
-                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
-            except OSError:
-                pass
         try:
             for _ in range(n):
                 if self._stop.is_set() or not self._put((True, make())):
@@ -595,12 +589,15 @@ class CAE:
         return x
 
     @staticmethod
-    def _host_batch(batch: np.ndarray) -> np.ndarray:
-        """Images (B, H, W, C) as a new float32 array in [−1, 1]: uint8 ``v`` becomes
-        ``v · (1 / 127.5) − 1`` in float32 (numpy, single-threaded, GIL released: safe to run in
-        the batch worker beside torch's threads)."""
+    def _host_batch(batch: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Images (B, H, W, C) as a float32 array in [−1, 1] (written into ``out`` when it is
+        a float32 array of that shape, else new): uint8 ``v`` becomes ``v · (1 / 127.5) − 1`` in
+        float32 (numpy, single-threaded, GIL released: safe to run in the batch worker beside
+        torch's threads)."""
         if batch.dtype == np.uint8:
-            out = np.multiply(batch, np.float32(1.0 / 127.5), dtype=np.float32)
+            if out is None or out.shape != batch.shape or out.dtype != np.float32:
+                out = np.empty(batch.shape, dtype=np.float32)
+            np.multiply(batch, np.float32(1.0 / 127.5), out=out, dtype=np.float32)
             out -= np.float32(1.0)
             return out
         a = np.array(batch, dtype=np.float32, copy=True)
@@ -651,7 +648,8 @@ class CAE:
         ahead), reads their frames (uint8 stay uint8 until then) and converts them while the
         current one trains; the batches, and so the results, are those of ``prefetch=False``,
         and the sampler state kept (and checkpointed) is the one after the last *trained* batch.
-        The time spent waiting for a batch is added to ``data_wait_seconds_``."""
+        The time spent waiting for a batch is added to ``data_wait_seconds_``. On a CPU the first
+        call applies :func:`tune_allocator` (process-wide, once)."""
         x = self._check_images(images)
         window, batch_size = int(window), int(batch_size)
         inst = self._check_fit(x, instances, n_updates, batch_size, window, eta, checkpoint_every)
@@ -669,13 +667,23 @@ class CAE:
         mses: list[float] = []
         pens: list[float] = []
 
+        # the float32 batches live in a ring of buffers, reused: one being trained, up to two
+        # queued, one being filled (a fresh 46 MB array per batch would be mapped and zero-filled
+        # page by page wherever malloc returns large blocks to the kernel)
+        ring: list[np.ndarray | None] = [None] * (_PREFETCH_DEPTH + 2)
+        made = [0]
+
         def make() -> tuple[np.ndarray, Mapping[str, Any]]:
-            host = self._host_batch(self._draw_batch(x, inst, rng, batch_size, window))
+            slot = made[0] % len(ring)
+            made[0] += 1
+            host = self._host_batch(self._draw_batch(x, inst, rng, batch_size, window), out=ring[slot])
+            ring[slot] = host
             return host, rng.bit_generator.state  # the sampler after this batch
 
         if int(n_updates) > 0 and self.precision not in self.train_precision_.split("+"):
             self.train_precision_ = "+".join(p for p in (self.train_precision_, self.precision) if p)
-        batches: _Prefetcher | _Synchronous = _Prefetcher(make, int(n_updates)) if prefetch else _Synchronous(make)
+        batches: _Prefetcher | _Synchronous = (_Prefetcher(make, int(n_updates), depth=_PREFETCH_DEPTH) if prefetch
+                                               else _Synchronous(make))  # fmt: skip
         t_start = time.perf_counter()
         self.network.train()
         try:
