@@ -18,7 +18,9 @@ import numpy as np
 from devdraw import viz
 from devdraw.cli import fraction, non_negative_int, positive_float, positive_int
 from devdraw.viewpoint.learning import STAGES
-from devdraw.viewpoint.learning.settings import MTRNNSettings
+from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import ACTIONS
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.config import ViewpointConfig
@@ -45,10 +47,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--threads", type=positive_int, default=2, help="CPU threads for torch and the MTRNN (default 2)")
-    p.add_argument("--workers", type=positive_int, default=1, help="processes simulating the datasets (default 1)")
+    p.add_argument("--workers", type=positive_int, default=None,
+                   help="processes simulating the datasets (default: the usable cores; the recordings do not depend on it)")
     p.add_argument("--cae-updates", type=non_negative_int, default=None, help="override the CAE's number of updates")
     p.add_argument("--cae-lr", type=positive_float, default=None,
                    help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)")
+    p.add_argument("--cae-precision", choices=PRECISIONS, default=None,
+                   help="the CAE's convolutions: auto (default: bfloat16 where the CPU has AMX or AVX-512-BF16), float32, bfloat16")
     p.add_argument("--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates")
     p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 0.5; 1 = teacher forcing)")
     p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
@@ -59,6 +64,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--redo", nargs="+", default=[], metavar="STAGE", choices=STAGES,
                    help=f"recompute these stages and those after them ({' '.join(STAGES)})")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument("--estimate", action=argparse.BooleanOptionalAction, default=None,
+                   help="first measure and print how long the remaining stages will take (default: with --full)")
     viz.add_rerun_argument(p)
     p.set_defaults(func=main)
 
@@ -79,7 +86,13 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     from devdraw.viewpoint.learning.config import ViewpointConfig  # the world: the viewpoint extra
 
     cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.full()
-    over: dict[str, Any] = {"seed": args.seed, "device": args.device, "n_threads": args.threads, "workers": args.workers}
+    over: dict[str, Any] = {"seed": args.seed, "device": args.device, "n_threads": args.threads}
+    if args.workers is not None:
+        over["workers"] = args.workers
+    else:
+        from devdraw.viewpoint.world.dataset import default_workers
+
+        over["workers"] = default_workers(len(OBJECTS) * len(ACTIONS) * len(cfg.positions) * cfg.recordings)
     if args.observe is not None:
         over["observe"] = args.observe
     cae = cfg.cae
@@ -87,6 +100,8 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
         cae = replace(cae, n_updates=args.cae_updates)
     if args.cae_lr is not None:
         cae = replace(cae, lr=args.cae_lr)
+    if args.cae_precision is not None:
+        cae = replace(cae, precision=args.cae_precision)
     return replace(cfg, cae=cae, mtrnn=_mtrnn_settings(cfg.mtrnn, args), **over)
 
 
@@ -99,7 +114,7 @@ def main(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / f"viewpoint-{cfg.profile}"
     exp = ViewpointExperiment(cfg, out, progress=not args.no_progress)
     t0 = time.perf_counter()
-    summary = exp.run(redo=list(args.redo))
+    summary = exp.run(redo=list(args.redo), estimate=cfg.profile == "full" if args.estimate is None else args.estimate)
     wall = time.perf_counter() - t0
     print()
     print(format_table(summary))

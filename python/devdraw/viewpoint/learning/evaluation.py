@@ -456,6 +456,7 @@ def cae_metrics(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset, *, 
                  "tests; this run used the lr above") if settings.lr != 0.01 else "paper's alpha",
         final_train_mse=float(cae.mse_history_[-1]) if len(cae.mse_history_) else None,
         frame_stride=st, groups=stats, encode_images_per_s=encode_images_per_s,
+        train_precision=cae.stats["train_precision"], data_wait_fraction=cae.stats["data_wait_fraction"],
     )  # fmt: skip
 
 

@@ -54,7 +54,7 @@ from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
-from devdraw.viewpoint.learning.config import RUNTIME_KEYS, ViewpointConfig
+from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
 from devdraw.viewpoint.learning.report import Summary
 from devdraw.viewpoint.learning.results import Evaluation, ImitationRow, MTRNNTraining
@@ -94,7 +94,8 @@ class ViewpointExperiment:
         path = self.out / "config.json"
         if path.exists():
             mine = jsonable(self.config.runtime_free())
-            theirs = {k: v for k, v in read_json(path).items() if k not in RUNTIME_KEYS}
+            # Read through the config type, so that a setting added since (at its default) matches.
+            theirs = jsonable(ViewpointConfig.from_dict(read_json(path)).runtime_free())
             if mine != theirs:
                 diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
                 raise ConfigError(f"{self.out} holds a run with other settings ({', '.join(diff)}); use another --out")
@@ -152,7 +153,7 @@ class ViewpointExperiment:
         c = self.config
         ckpt = self.out / "cae.pt"
         if self.done("cae"):
-            return CAE.load(ckpt, device=c.device, n_threads=c.n_threads)
+            return CAE.load(ckpt, device=c.device, n_threads=c.n_threads, precision=c.cae.precision)
         main, _ = self.dataset()
         train, _ = cae_split(main)
         t0 = time.perf_counter()

@@ -81,7 +81,10 @@ class CAEMetrics:
     """``cae.json``: the CAE's training (``n_updates``, ``train_seconds``, ``train_images_per_s``,
     ``lr`` and ``lr_note``, ``final_train_mse``), ``frame_stride`` (every how many frames the
     errors were measured), the errors per image group of :data:`CAE_GROUPS` present in ``groups``,
-    and ``encode_images_per_s``."""
+    ``encode_images_per_s``, the precision the convolutions trained in (``train_precision``:
+    ``"float32"``, ``"bfloat16"``, or both joined by ``+`` for a run resumed in another) and the
+    fraction of the training time spent waiting for batches (``data_wait_fraction``); both are
+    ``None`` in files written before they were recorded."""
 
     n_updates: int
     train_seconds: float
@@ -92,12 +95,16 @@ class CAEMetrics:
     frame_stride: int
     groups: dict[str, ReconstructionStats]
     encode_images_per_s: float
+    train_precision: str | None = None
+    data_wait_fraction: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {k: getattr(self, k) for k in ("n_updates", "train_seconds", "train_images_per_s", "lr",
                                                            "lr_note", "final_train_mse", "frame_stride")}  # fmt: skip
         d.update({name: g.to_dict() for name, g in self.groups.items()})
         d["encode_images_per_s"] = self.encode_images_per_s
+        d["train_precision"] = self.train_precision
+        d["data_wait_fraction"] = self.data_wait_fraction
         return d
 
     @classmethod
@@ -108,6 +115,7 @@ class CAEMetrics:
             final_train_mse=d["final_train_mse"], frame_stride=int(d["frame_stride"]),
             groups={g: ReconstructionStats.from_dict(d[g]) for g in CAE_GROUPS if g in d},
             encode_images_per_s=float(d["encode_images_per_s"]),
+            train_precision=d.get("train_precision"), data_wait_fraction=d.get("data_wait_fraction"),
         )  # fmt: skip
 
 
