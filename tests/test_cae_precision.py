@@ -23,14 +23,15 @@ needs_bf16 = pytest.mark.skipif(not cpu_has_fast_bf16(), reason="the CPU has nei
 def test_auto_resolves_by_the_cpu():
     want = "bfloat16" if cpu_has_fast_bf16() else "float32"
     assert resolve_precision("auto", CPU) == want
-    assert CAE(CAEConfig.tiny()).precision == want
+    assert CAE(CAEConfig.tiny(), precision="auto").precision == want
+    assert CAE(CAEConfig.tiny()).precision == "float32"  # the default (bf16 is opt-in, see CAESettings)
     assert resolve_precision("float32", CPU) == "float32"
     assert resolve_precision("bfloat16", CPU) == "bfloat16"  # explicit: honoured (slow where emulated)
     with pytest.raises(ConfigError, match="precision"):
         resolve_precision("float16", CPU)
     with pytest.raises(ConfigError, match="precision"):
         CAESettings(precision="half")
-    assert CAESettings().precision == "auto"
+    assert CAESettings().precision == "float32"
     assert CAESettings.from_dict(CAESettings(precision="float32").to_dict()).precision == "float32"
 
 
@@ -74,7 +75,7 @@ def test_the_precision_used_is_recorded(tmp_path):
     assert b.precision == "bfloat16" and b.train_precision_ == "float32"
     b.fit(x, n_updates=1, **kw)
     assert b.stats["train_precision"] == "float32+bfloat16"
-    assert CAE.load(tmp_path / "a.pt").precision == resolve_precision("auto", CPU)
+    assert CAE.load(tmp_path / "a.pt").precision == "float32"
     # the file of an older devdraw (no precision, no wait time) still loads
     old = a.state_dict()
     del old["train_precision"], old["data_wait_seconds"]

@@ -532,7 +532,7 @@ class _Synchronous:
 class CAE:
     """Paper 2's convolutional autoencoder with numpy in and out.
 
-    ``CAE(config=None, *, seed=0, device="cpu", n_threads=2, precision="auto")``: Table 1 by
+    ``CAE(config=None, *, seed=0, device="cpu", n_threads=2, precision="float32")``: Table 1 by
     default; weights drawn from ``seed`` (He- and Glorot-normal, :meth:`CAENetwork._initialise`);
     ``n_threads`` caps torch's CPU threads; ``precision`` (:data:`PRECISIONS`) the convolutions'
     precision in training and inference, resolved by :func:`resolve_precision` into
@@ -546,7 +546,7 @@ class CAE:
     """
 
     def __init__(self, config: CAEConfig | None = None, *, seed: int = 0, device: str = "cpu", n_threads: int = 2,
-                 precision: str = "auto") -> None:  # fmt: skip
+                 precision: str = "float32") -> None:  # fmt: skip
         if config is not None and not isinstance(config, CAEConfig):
             raise ConfigError(f"config must be a CAEConfig, got {type(config).__name__}")
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -922,7 +922,7 @@ class CAE:
             torch.save(state, target)
 
     @classmethod
-    def load(cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2, precision: str = "auto") -> CAE:
+    def load(cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2, precision: str = "float32") -> CAE:
         """Reads a file written by :meth:`save` (a path or an open binary file object): weights
         bit-identical, training resumes (in ``precision``, resolved on this machine: the file
         records the precisions it trained in, not one it must continue in). Raises

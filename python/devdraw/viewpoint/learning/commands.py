@@ -53,7 +53,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--cae-lr", type=positive_float, default=None,
                    help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)")
     p.add_argument("--cae-precision", choices=PRECISIONS, default=None,
-                   help="the CAE's convolutions: auto (default: bfloat16 where the CPU has AMX or AVX-512-BF16), float32, bfloat16")
+                   help="the CAE's convolutions: float32 (default), auto (bfloat16 where the CPU has AMX or AVX-512-BF16: "
+                        "about 1.5x faster there), bfloat16")
     p.add_argument("--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates")
     p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 0.5; 1 = teacher forcing)")
     p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")

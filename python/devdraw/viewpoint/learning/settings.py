@@ -19,9 +19,13 @@ from devdraw.optim import OptimizerSettings
 
 __all__ = ["CAESettings", "MTRNNSettings", "PRECISIONS"]
 
-PRECISIONS: tuple[str, ...] = ("auto", "float32", "bfloat16")
-"""The CAE's precision settings: ``"auto"`` picks bfloat16 autocast of the convolutions where the
-hardware runs it natively (a CPU with AMX or AVX-512-BF16, a CUDA device with bf16), else float32."""
+PRECISIONS: tuple[str, ...] = ("float32", "auto", "bfloat16")
+"""The CAE's precision settings: ``"float32"`` (the default), ``"auto"`` (bfloat16 autocast of the
+convolutions where the hardware runs it natively — a CPU with AMX or AVX-512-BF16, a CUDA device
+with bf16 — else float32) and ``"bfloat16"``. float32 stays the default until a paper-scale run
+shows that bf16 does not change paper 2's results: on the quick profile (seeds 0 and 1) bf16
+reconstructed as well as float32 but the imitation's action accuracy fell by 0–25 points
+(docs/deviations.md, D2.13)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +49,7 @@ class CAESettings:
     betas: tuple[float, float] = (0.9, 0.99)
     eta: float = 1e-5
     checkpoint_every: int = 250
-    precision: str = "auto"
+    precision: str = "float32"
 
     def __post_init__(self) -> None:
         if self.precision not in PRECISIONS:
