@@ -19,8 +19,6 @@ from devdraw import viz
 from devdraw.cli import fraction, non_negative_int, positive_float, positive_int
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
-from devdraw.viewpoint.world.scene import OBJECTS
-from devdraw.viewpoint.world.tasks import ACTIONS
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.config import ViewpointConfig
@@ -93,7 +91,7 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     else:
         from devdraw.viewpoint.world.dataset import default_workers
 
-        over["workers"] = default_workers(len(OBJECTS) * len(ACTIONS) * len(cfg.positions) * cfg.recordings)
+        over["workers"] = default_workers(cfg.n_cycles[0])
     if args.observe is not None:
         over["observe"] = args.observe
     cae = cfg.cae

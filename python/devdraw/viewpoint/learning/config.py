@@ -15,7 +15,8 @@ from typing import Any
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.physics import CycleConfig
-from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
 __all__ = ["ViewpointConfig", "RUNTIME_KEYS", "OBSERVE"]
 
@@ -104,6 +105,13 @@ class ViewpointConfig:
             feature_stride=2,
         )
         return replace(base, **overrides)
+
+    @property
+    def n_cycles(self) -> tuple[int, int]:
+        """Recordings (cycles) of the two datasets: (at the trained relations, at the held-out ones)."""
+        combinations = len(OBJECTS) * len(ACTIONS)
+        return (combinations * len(self.positions) * int(self.recordings),
+                combinations * len(self.heldout_positions) * int(self.heldout_recordings))  # fmt: skip
 
     @property
     def observe_steps(self) -> int:

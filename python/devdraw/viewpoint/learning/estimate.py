@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from devdraw.viewpoint.learning.config import ViewpointConfig
-from devdraw.viewpoint.learning.training import new_mtrnn
+from devdraw.viewpoint.learning.training import N_JOINTS, new_mtrnn
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS
 
@@ -36,11 +36,6 @@ class StageEstimate:
     stage: str
     seconds: float
     basis: str
-
-
-def _n_cycles(c: ViewpointConfig) -> tuple[int, int]:
-    combos = len(OBJECTS) * len(ACTIONS)
-    return combos * len(c.positions) * c.recordings, combos * len(c.heldout_positions) * c.heldout_recordings
 
 
 def _timed(fn: Callable[[], object], repeats: int) -> float:
@@ -60,7 +55,7 @@ def _dataset(c: ViewpointConfig) -> StageEstimate:
     t0 = time.perf_counter()
     simulate_cycle(OBJECTS[0], ACTIONS[0], c.positions[0], seed=c.seed, config=c.cycle)
     per_cycle = time.perf_counter() - t0
-    n_main, n_held = _n_cycles(c)
+    n_main, n_held = c.n_cycles
     workers = max(1, min(int(c.workers), n_main))
     return StageEstimate("dataset", per_cycle * (n_main + n_held) / workers,
                          f"one cycle {per_cycle:.2f} s × {n_main + n_held} cycles / {workers} worker(s)")  # fmt: skip
@@ -91,7 +86,7 @@ def _cae(c: ViewpointConfig, out: Path, *, train: bool, encode: bool) -> list[St
     if encode:
         batch = images.reshape(-1, h, w, ch)
         per_image = _timed(lambda: cae.encode(batch), repeats=1) / len(batch)
-        n_main, n_held = _n_cycles(c)
+        n_main, n_held = c.n_cycles
         n_frames = (n_main + n_held) * sum(c.cycle.phase_steps)
         # Encoding every frame, then the reconstruction error of every feature_stride-th frame.
         work = n_frames * (1.0 + 2.0 / int(c.feature_stride))
@@ -105,7 +100,9 @@ def _mtrnn(c: ViewpointConfig, out: Path) -> StageEstimate:
     s = c.mtrnn
     cycle = sum(c.cycle.phase_steps)
     n_steps = c.tasks_per_sequence * cycle + (c.tasks_per_sequence - 1) * int(round(np.mean(c.hold)))
-    n_in = 20  # 10 joints + 10 visual features
+    from devdraw.viewpoint.learning.cae import CAEConfig  # torch: the viewpoint extra
+
+    n_in = N_JOINTS + CAEConfig.paper().n_features  # the frames sensorimotor_frames builds
     x = np.random.default_rng(0).uniform(-0.5, 0.5, (c.n_sequences, n_steps, n_in))
     net = new_mtrnn(n_in, c.n_sequences, s, seed=0, n_threads=c.n_threads)
     per_update = _timed(lambda: net.fit(x, n_updates=1, optimizer=s.optimizer, closed_loop=s.closed_loop, progress=False),
