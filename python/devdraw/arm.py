@@ -211,18 +211,18 @@ class PenTablet:
     ) -> tuple[np.ndarray, np.ndarray]:
         """The tablet's readings of pen tips at ``pen`` (..., 2), metres.
 
-        ``height`` (...) is the pen tip's height above the surface in metres (default 0: on the
-        surface). Returns (reading (..., 2) quantised, NaN where there is none; in_proximity
+        ``height`` (...) or one number for all is the pen tip's height above the surface in metres
+        (default 0: on the surface). Returns (reading (..., 2) quantised, NaN where there is none; in_proximity
         (...) bool). Raises ShapeError, NonFiniteError.
         """
         flat, lead = _points(pen, "pen")
         if height is None:
             lift = np.empty(0)
         else:
-            lift = np.ascontiguousarray(np.asarray(height, dtype=np.float64))
-            if lift.shape != lead:
-                raise ShapeError(f"height must have shape {lead}, got {lift.shape}")
-            lift = lift.reshape(-1)
+            h = np.asarray(height, dtype=np.float64)
+            if h.shape not in ((), lead):
+                raise ShapeError(f"height must be a number or have shape {lead}, got {h.shape}")
+            lift = np.ascontiguousarray(np.broadcast_to(h, lead)).reshape(-1)
         reading, near = self._core.read(flat, lift)
         return reading.reshape(lead + (2,)), near.reshape(lead)
 

@@ -20,6 +20,8 @@ import io
 import json
 import math
 import os
+import re
+import shutil
 import tempfile
 import zipfile
 from collections.abc import Callable, Iterable, Mapping
@@ -33,6 +35,9 @@ from devdraw.errors import FormatError
 __all__ = [
     "PathLike",
     "atomic_write",
+    "temporary_dir",
+    "replace_dir",
+    "remove_stale_temporaries",
     "write_text",
     "write_bytes",
     "jsonable",
@@ -54,8 +59,9 @@ def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: 
     ``path`` is left as it was. Creates missing parent folders. Returns ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp's 0600 → the mode open() would give
         f: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
         with f:
             write(f)
@@ -67,6 +73,76 @@ def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: 
             os.unlink(tmp)
         raise
     return path
+
+
+def _read_umask() -> int:
+    """The process's umask (read by setting it and putting it back: POSIX has no getter)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()  # read once, at import, so no thread ever sees the temporary value
+
+# The temporary names of a writer: ``.NAME.PID.RANDOM.tmp`` (atomic_write's files) and
+# ``.NAME.tmp-PID-RANDOM`` (temporary_dir's folders).
+_TEMPORARY = re.compile(r"^\..+\.(?P<pid>\d+)\.[^.]+\.tmp$|^\..+\.(?:tmp|old)-(?P<dpid>\d+)-\w+$")
+
+
+def temporary_dir(target: PathLike) -> Path:
+    """A new, empty folder beside ``target`` to build it in before renaming it into place
+    (named so that :func:`remove_stale_temporaries` knows whose it is)."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-{os.getpid()}-", dir=target.parent))
+    tmp.chmod(0o777 & ~_UMASK)  # mkdtemp's 0700 → the mode mkdir would give
+    return tmp
+
+
+def replace_dir(tmp: PathLike, target: PathLike) -> Path:
+    """Renames the finished folder ``tmp`` to ``target``, replacing an old folder there (moved
+    aside first and removed after, so a crash leaves the old one or the new one in place)."""
+    tmp, target = Path(tmp), Path(target)
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-{os.getpid()}-", dir=target.parent))
+        os.replace(target, old / target.name)
+        os.replace(tmp, target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(tmp, target)
+    return target
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # another user's live process
+    return True
+
+
+def remove_stale_temporaries(folder: PathLike) -> list[Path]:
+    """Removes the temporary files and folders that killed writers left in ``folder`` (those of
+    :func:`atomic_write` and :func:`temporary_dir` whose process is gone; a live writer's are
+    kept). Run at the start of every resumable job. Returns what was removed."""
+    folder = Path(folder)
+    removed: list[Path] = []
+    if not folder.is_dir():
+        return removed
+    for p in folder.iterdir():
+        m = _TEMPORARY.match(p.name)
+        if m is None or _alive(int(m.group("pid") or m.group("dpid"))):
+            continue
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p, ignore_errors=True)
+        else:
+            p.unlink(missing_ok=True)
+        removed.append(p)
+    return removed
 
 
 def write_text(path: PathLike, text: str) -> Path:

@@ -14,15 +14,17 @@ import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from collections.abc import Callable, Mapping
 from typing import Any, BinaryIO
 
 import numpy as np
 
 from devdraw import _core
-from devdraw.errors import ConfigError, FormatError, ShapeError
-from devdraw.io import PathLike, load_versioned_npz, save_versioned_npz
+from devdraw.errors import ConfigError, DevdrawError, FormatError, NonFiniteError, ShapeError
+from devdraw.io import PathLike, load_versioned_npz, remove_stale_temporaries, save_versioned_npz
 from devdraw.optim import OptimizerSettings
+from devdraw.pool import default_workers
 
 __all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "Recognition"]
 
@@ -161,12 +163,16 @@ class MTRNN:
         self.config = config
         self.seed = int(seed)
         self.dtype = np.dtype(_DTYPES[str(dtype)])
-        threads = (os.cpu_count() or 1) if n_threads is None else int(n_threads)
+        threads = default_workers() if n_threads is None else int(n_threads)
         if threads < 1:
             raise ConfigError(f"n_threads must be ≥ 1, got {n_threads}")
+        _check_memory(
+            f"a {config.preset} network of {config.n_io}/{config.n_fast}/{config.n_slow} units and {n_sequences} sequences",
+            # weights and initial states, their gradients and Adam's two moments
+            4 * (_n_weights(config) + config.n_context * int(n_sequences)) * self.dtype.itemsize,
+        )
         cls = _core.NetworkF64 if self.dtype == np.float64 else _core.NetworkF32
         self._net: _core.NetworkF64 | _core.NetworkF32 = cls(config, int(n_sequences), self.seed, threads)
-        self.history_ = np.zeros(0)
 
     # ----------------------------------------------------------------- parameters
 
@@ -190,6 +196,16 @@ class MTRNN:
         """Optimiser updates taken so far (survives save/load, so training can resume)."""
         return self._net.n_updates
 
+    @property
+    def history_(self) -> np.ndarray:
+        """The loss before each update taken so far: one entry per update, even after a
+        divergence or a Ctrl-C (kept with the parameters in the core)."""
+        return self._net.history
+
+    @history_.setter
+    def history_(self, history: np.ndarray) -> None:
+        self._net.history = np.ascontiguousarray(history, dtype=np.float64).reshape(-1)
+
     def state_dict(self) -> dict[str, np.ndarray]:
         """Parameters keyed by docs/mtrnn.md's canonical names (this preset's subset): matrices
         (to, from), biases (n,), ``u0_fast`` (S, n_fast) and ``u0_slow`` (S, n_slow), row s
@@ -207,16 +223,34 @@ class MTRNN:
                 f"state_dict keys do not match the {self.config.preset} preset: "
                 f"missing {sorted(missing)}, unknown {sorted(unknown)}"
             )
-        u0f, u0s = (np.asarray(state[k]) for k in ("u0_fast", "u0_slow"))
-        if u0f.ndim == 2 and u0f.shape[0] != self.n_sequences:
-            self.set_initial_states(u0f, u0s)
+        # Everything is checked before anything changes: a failed load leaves the network as it was.
         current = self.state_dict()
+        u0f = np.asarray(state["u0_fast"])
+        n_seq = u0f.shape[0] if u0f.ndim == 2 and u0f.shape[0] > 0 else self.n_sequences
+        values = {}
         for name in names:
             v = np.asarray(state[name])
-            if v.shape != current[name].shape:
-                raise ShapeError(f"{name} must have shape {current[name].shape}, got {v.shape}")
-            v2 = v.reshape(current[name].shape[0], -1) if v.ndim == 1 else v
-            self._net.set(name, self._flat(v2), (v2.shape[0], v2.shape[1] if v2.ndim == 2 else 1))
+            shape = (n_seq, current[name].shape[1]) if name in ("u0_fast", "u0_slow") else current[name].shape
+            if v.shape != shape:
+                raise ShapeError(f"{name} must have shape {shape}, got {v.shape}")
+            if not (np.issubdtype(v.dtype, np.floating) or np.issubdtype(v.dtype, np.integer)):
+                raise ShapeError(f"{name} must hold real numbers, got dtype {v.dtype}")
+            if not np.all(np.isfinite(v)):
+                raise NonFiniteError(f"{name} holds NaN or infinite values")
+            values[name] = v
+        weights = [n for n in names if n not in ("u0_fast", "u0_slow")]
+        try:
+            for name in weights:
+                self._set(name, values[name])
+        except DevdrawError:
+            for name in weights:
+                self._set(name, current[name])
+            raise
+        if n_seq != self.n_sequences:
+            self.set_initial_states(values["u0_fast"], values["u0_slow"])
+        else:
+            self._set("u0_fast", values["u0_fast"])
+            self._set("u0_slow", values["u0_slow"])
 
     def set_initial_states(self, u0_fast: np.ndarray, u0_slow: np.ndarray) -> None:
         """Replaces the per-sequence initial states with ``u0_fast`` (S, n_fast) and ``u0_slow``
@@ -319,16 +353,16 @@ class MTRNN:
             raise ConfigError(f"checkpoint_every must be ≥ 1, got {checkpoint_every}")
         batch = self._batch(x, mask, closed_loop)
         settings = _optimizer_settings(optimizer, lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip, default_lr=0.01)
-        losses: list[float] = []
+        if checkpoint:
+            remove_stale_temporaries(Path(checkpoint).parent)
         bar = _progress(n_updates, "training", progress)
         chunk, done, since_ckpt = 1, 0, 0
         try:
             while done < n_updates:
                 k = min(chunk, n_updates - done, checkpoint_every - since_ckpt if checkpoint else n_updates)
                 t0 = time.perf_counter()
-                got = self._net.train(batch, k, settings)
+                got = self._net.train(batch, k, settings)  # the history grows in the core
                 elapsed = time.perf_counter() - t0
-                losses.extend(got)
                 done, since_ckpt = done + k, since_ckpt + k
                 # Aim for a progress refresh (and a chance to interrupt) about every 0.2 s.
                 if callback is None:
@@ -337,8 +371,6 @@ class MTRNN:
                     bar.update(k)
                     bar.set_postfix(loss=f"{got[-1]:.3g}")
                 if checkpoint and since_ckpt >= checkpoint_every:
-                    self._append_history(losses)
-                    losses = []
                     self.save(checkpoint)
                     since_ckpt = 0
                 if callback is not None and callback(self.n_updates_, got[-1]):
@@ -346,7 +378,6 @@ class MTRNN:
         finally:
             if bar is not None:
                 bar.close()
-            self._append_history(losses)
         if checkpoint:
             self.save(checkpoint)
         return self
@@ -444,9 +475,9 @@ class MTRNN:
 
     # ----------------------------------------------------------------- helpers
 
-    def _append_history(self, losses: list[float]) -> None:
-        if losses:
-            self.history_ = np.concatenate([self.history_, np.asarray(losses)])
+    def _set(self, name: str, v: np.ndarray) -> None:
+        v2 = v.reshape(-1, 1) if v.ndim == 1 else v
+        self._net.set(name, self._flat(v2), (v2.shape[0], v2.shape[1]))
 
     def _flat(self, a: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(a, dtype=self.dtype).reshape(-1)
@@ -477,6 +508,10 @@ class MTRNN:
         r = np.asarray(closed_loop, dtype=float)
         if r.shape not in ((), (n,)):
             raise ShapeError(f"closed_loop must be a scalar or have shape ({n},), got {r.shape}")
+        c = self.config
+        # the core's buffers for a pass over x: inputs, outputs, errors and states of every step
+        per_step = 2 * (c.n_io + c.n_context) + c.n_io + (c.n_io if c.preset == "drawing" else 0) + c.n_context
+        _check_memory(f"a batch of shape {x.shape}", int(np.prod(x.shape[:2], dtype=object)) * per_step * self.dtype.itemsize)
         cls = _core.BatchF64 if self.dtype == np.float64 else _core.BatchF32
         return cls(self._flat(x), x.shape, flat_mask, self._flat(r))
 
@@ -510,6 +545,30 @@ class MTRNN:
             f"MTRNN({c.preset}: io {c.n_io}, fast {c.n_fast} (τ {c.tau_fast:g}), slow {c.n_slow} "
             f"(τ {c.tau_slow:g}); {self.n_sequences} sequences; {self.dtype.name}; {self.n_updates_} updates)"
         )
+
+
+def _n_weights(c: MTRNNConfig) -> int:
+    """Weights and biases of a network of config ``c`` (docs/mtrnn.md's layout)."""
+    n_ctx = c.n_fast + c.n_slow
+    if c.preset == "drawing":
+        n_rec = c.n_io + n_ctx
+        return n_rec * (n_rec + 1)
+    return n_ctx * (c.n_io + n_ctx + 1) + c.n_io * (c.n_fast + 1)
+
+
+def _memory_bytes() -> int:
+    """This machine's physical memory (0 where the OS does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 0
+
+
+def _check_memory(what: str, n_bytes: int) -> None:
+    """A :class:`ConfigError` when ``what`` needs more bytes than the machine has, before anything is allocated."""
+    total = _memory_bytes()
+    if total and n_bytes > total:
+        raise ConfigError(f"{what} needs about {n_bytes / 2**30:.3g} GiB, more than this machine's {total / 2**30:.3g} GiB of memory")
 
 
 def _unflatten(named: Mapping[str, tuple[np.ndarray, tuple[int, int]]]) -> dict[str, np.ndarray]:

@@ -11,6 +11,8 @@ use mtrnn::{
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::{Mutex, PoisonError};
+use std::time::{Duration, Instant};
 
 fn to_py(e: MtrnnError) -> PyErr {
     let kind = match &e {
@@ -92,10 +94,23 @@ macro_rules! bind {
             }
         }
 
-        /// An MTRNN (see `mtrnn::Network`).
-        #[pyclass(module = "devdraw._core")]
+        /// An MTRNN (see `mtrnn::Network`) and the loss of every update it took. Both sit
+        /// behind one lock, taken only with the GIL released: two threads using one network
+        /// take turns, and the history always has one entry per update.
+        #[pyclass(module = "devdraw._core", frozen)]
         pub struct $net {
-            inner: Network<$t>,
+            state: Mutex<Trained<$t>>,
+        }
+
+        impl $net {
+            /// Runs `f` on the network with the GIL released and the lock held.
+            fn with<R: Send>(
+                &self,
+                py: Python<'_>,
+                f: impl FnOnce(&mut Trained<$t>) -> R + Send,
+            ) -> R {
+                py.detach(|| f(&mut self.state.lock().unwrap_or_else(PoisonError::into_inner)))
+            }
         }
 
         #[pymethods]
@@ -103,91 +118,122 @@ macro_rules! bind {
             /// `config` is a `devdraw.mtrnn.MTRNNConfig`.
             #[new]
             fn new(
+                py: Python<'_>,
                 config: &Bound<'_, PyAny>,
                 n_seq: usize,
                 seed: u64,
                 n_threads: usize,
             ) -> PyResult<Self> {
-                let inner =
-                    Network::new(self::config(config)?, n_seq, seed, n_threads).map_err(to_py)?;
-                Ok(Self { inner })
+                let config = self::config(config)?;
+                let net = py
+                    .detach(|| Network::new(config, n_seq, seed, n_threads))
+                    .map_err(to_py)?;
+                Ok(Self {
+                    state: Mutex::new(Trained {
+                        net,
+                        history: Vec::new(),
+                    }),
+                })
             }
 
             #[getter]
-            fn n_sequences(&self) -> usize {
-                self.inner.n_seq()
+            fn n_sequences(&self, py: Python<'_>) -> usize {
+                self.with(py, |t| t.net.n_seq())
             }
 
             #[getter]
-            fn n_threads(&self) -> usize {
-                self.inner.n_threads()
+            fn n_threads(&self, py: Python<'_>) -> usize {
+                self.with(py, |t| t.net.n_threads())
             }
 
             #[setter]
-            fn set_n_threads(&mut self, n: usize) -> PyResult<()> {
-                self.inner.set_n_threads(n).map_err(to_py)
+            fn set_n_threads(&self, py: Python<'_>, n: usize) -> PyResult<()> {
+                self.with(py, |t| t.net.set_n_threads(n)).map_err(to_py)
             }
 
             /// Optimiser updates taken so far.
             #[getter]
-            fn n_updates(&self) -> u64 {
-                self.inner.n_updates()
+            fn n_updates(&self, py: Python<'_>) -> u64 {
+                self.with(py, |t| t.net.n_updates())
+            }
+
+            /// The loss before each update taken so far (one entry per update).
+            #[getter]
+            fn history<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                PyArray1::from_vec(py, self.with(py, |t| t.history.clone()))
+            }
+
+            /// Replaces the history (when loading a saved network).
+            #[setter]
+            fn set_history(
+                &self,
+                py: Python<'_>,
+                history: PyReadonlyArray1<'_, f64>,
+            ) -> PyResult<()> {
+                let h = slice(&history)?.to_vec();
+                self.with(py, |t| t.history = h);
+                Ok(())
             }
 
             /// Canonical parameter names of this preset.
-            fn names(&self) -> Vec<&'static str> {
-                self.inner.params().names()
+            fn names(&self, py: Python<'_>) -> Vec<&'static str> {
+                self.with(py, |t| t.net.params().names())
             }
 
             /// `{name: (flat row-major values, (nrows, ncols))}` of every parameter.
             fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                let p = self.inner.params();
-                named(py, p.split_named(p.weights(), p.u0()).map_err(to_py)?)
+                let blocks = self.with(py, |t| {
+                    let p = t.net.params();
+                    p.split_named(p.weights(), p.u0())
+                });
+                named(py, blocks.map_err(to_py)?)
             }
 
             /// Overwrites one parameter from flat row-major values of its exact shape.
             fn set(
-                &mut self,
+                &self,
+                py: Python<'_>,
                 name: &str,
                 values: PyReadonlyArray1<'_, $t>,
                 shape: (usize, usize),
             ) -> PyResult<()> {
-                self.inner
-                    .set_param(name, slice(&values)?, shape.0, shape.1)
+                let values = slice(&values)?;
+                self.with(py, |t| t.net.set_param(name, values, shape.0, shape.1))
                     .map_err(to_py)
             }
 
             /// Replaces the initial-state table: `u0` is (S, n_fast + n_slow) flattened.
             fn set_initial_states(
-                &mut self,
+                &self,
+                py: Python<'_>,
                 u0: PyReadonlyArray1<'_, $t>,
                 n_seq: usize,
             ) -> PyResult<()> {
                 let u0 = slice(&u0)?.to_vec();
-                self.inner.set_initial_states(u0, n_seq).map_err(to_py)
+                self.with(py, |t| t.net.set_initial_states(u0, n_seq))
+                    .map_err(to_py)
             }
 
             /// `(loss, {name: (values, shape)})`.
             fn loss_and_gradients<'py>(
-                &mut self,
+                &self,
                 py: Python<'py>,
                 batch: &$batch,
             ) -> PyResult<(f64, Bound<'py, PyDict>)> {
-                let net = &mut self.inner;
-                let g = py
-                    .detach(|| net.loss_and_gradients(&batch.inner))
+                let (loss, blocks) = self
+                    .with(py, |t| {
+                        let g = t.net.loss_and_gradients(&batch.inner)?;
+                        let blocks = t.net.params().split_named(&g.weights, &g.u0)?;
+                        Ok((g.loss, blocks))
+                    })
                     .map_err(to_py)?;
-                let p = self.inner.params();
-                Ok((
-                    g.loss,
-                    named(py, p.split_named(&g.weights, &g.u0).map_err(to_py)?)?,
-                ))
+                Ok((loss, named(py, blocks)?))
             }
 
             /// `(loss, outputs, fast, slow)` flat (S, T, ·); `u0` optional (S, n_ctx) flattened.
             #[pyo3(signature = (batch, u0=None))]
             fn forward<'py>(
-                &mut self,
+                &self,
                 py: Python<'py>,
                 batch: &$batch,
                 u0: Option<PyReadonlyArray1<'_, $t>>,
@@ -201,8 +247,9 @@ macro_rules! bind {
                     Some(u) => Some(slice(u)?.to_vec()),
                     None => None,
                 };
-                let net = &mut self.inner;
-                let out = py.detach(|| net.forward(&batch.inner, u0)).map_err(to_py)?;
+                let out = self
+                    .with(py, |t| t.net.forward(&batch.inner, u0))
+                    .map_err(to_py)?;
                 Ok((
                     out.loss,
                     PyArray1::from_vec(py, out.outputs),
@@ -212,23 +259,38 @@ macro_rules! bind {
             }
 
             /// Takes `n_updates` steps with `optimizer` (a `devdraw.optim.OptimizerSettings`);
-            /// returns the loss before each.
+            /// returns the loss before each. Every update's loss joins the history as it is
+            /// taken, so a divergence or a Ctrl-C (checked between updates: the pending
+            /// `KeyboardInterrupt` is raised here) leaves the history matching the updates.
             fn train(
-                &mut self,
+                &self,
                 py: Python<'_>,
                 batch: &$batch,
                 n_updates: usize,
                 optimizer: &Bound<'_, PyAny>,
             ) -> PyResult<Vec<f64>> {
                 let s = self::optimizer(optimizer)?;
-                let net = &mut self.inner;
-                py.detach(|| net.train(&batch.inner, n_updates, &s, Trainable::ALL))
-                    .map_err(to_py)
+                let mut interrupt = Interrupt::new();
+                let r = self.with(py, |t| {
+                    let start = t.history.len();
+                    let r = t.net.train_with(
+                        &batch.inner,
+                        n_updates,
+                        &s,
+                        Trainable::ALL,
+                        &mut t.history,
+                        || interrupt.pending(),
+                    );
+                    r.map(|_| t.history[start..].to_vec())
+                });
+                interrupt.raise()?;
+                r.map_err(to_py)
             }
 
             /// `(u0 (S·n_ctx), history, loss)` of a recognition from `u0_init` (S, n_ctx)
             /// flattened: `n_iterations` updates by `optimizer` (an `OptimizerSettings`) of the
-            /// initial states named by `infer` (`"both"` or `"slow"`).
+            /// initial states named by `infer` (`"both"` or `"slow"`). Ctrl-C is checked
+            /// between iterations.
             fn recognize<'py>(
                 &self,
                 py: Python<'py>,
@@ -242,11 +304,19 @@ macro_rules! bind {
                 let s =
                     RecognitionSettings::new(self::optimizer(optimizer)?, n_iterations, inferred);
                 let init = slice(&u0_init)?.to_vec();
-                let net = &self.inner;
-                let r = py
-                    .detach(|| net.recognize(&batch.inner, init, &s))
-                    .map_err(to_py)?;
-                Ok((PyArray1::from_vec(py, r.u0), r.history, r.loss))
+                let mut interrupt = Interrupt::new();
+                let r = self.with(py, |t| {
+                    t.net
+                        .recognize_with(&batch.inner, init, &s, || interrupt.pending())
+                });
+                interrupt.raise()?;
+                match r.map_err(to_py)? {
+                    Some(r) => Ok((PyArray1::from_vec(py, r.u0), r.history, r.loss)),
+                    None => Err(raise(
+                        Kind::Config,
+                        "recognition stopped before it finished",
+                    )),
+                }
             }
 
             /// `(step, m_w, v_w, m_u0, v_u0)` of the optimiser (empty moments before any Adam step).
@@ -261,7 +331,7 @@ macro_rules! bind {
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
             ) {
-                let o = self.inner.optimizer();
+                let o = self.with(py, |t| t.net.optimizer().clone());
                 (
                     o.step(),
                     PyArray1::from_slice(py, o.m_w()),
@@ -272,7 +342,8 @@ macro_rules! bind {
             }
 
             fn set_optimizer_state(
-                &mut self,
+                &self,
+                py: Python<'_>,
                 step: u64,
                 m_w: PyReadonlyArray1<'_, $t>,
                 v_w: PyReadonlyArray1<'_, $t>,
@@ -287,10 +358,46 @@ macro_rules! bind {
                     slice(&v_u0)?.to_vec(),
                 )
                 .map_err(to_py)?;
-                self.inner.set_optimizer_state(state).map_err(to_py)
+                self.with(py, |t| t.net.set_optimizer_state(state))
+                    .map_err(to_py)
             }
         }
     };
+}
+
+/// A network with the loss of each update it took.
+pub struct Trained<T> {
+    net: Network<T>,
+    history: Vec<f64>,
+}
+
+/// Ctrl-C seen from a long call running without the GIL: [`Interrupt::pending`] runs Python's
+/// signal handlers (at most every 50 ms, and only on the main thread, where they run at all)
+/// and remembers the exception one of them raised, for [`Interrupt::raise`] after the call.
+struct Interrupt {
+    last: Instant,
+    error: Option<PyErr>,
+}
+
+impl Interrupt {
+    fn new() -> Self {
+        Interrupt {
+            last: Instant::now(),
+            error: None,
+        }
+    }
+
+    fn pending(&mut self) -> bool {
+        if self.error.is_none() && self.last.elapsed() >= Duration::from_millis(50) {
+            self.last = Instant::now();
+            self.error = Python::attach(|py| py.check_signals().err());
+        }
+        self.error.is_some()
+    }
+
+    fn raise(self) -> PyResult<()> {
+        self.error.map_or(Ok(()), Err)
+    }
 }
 
 fn named<'py, T: numpy::Element>(

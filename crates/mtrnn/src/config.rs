@@ -1,6 +1,7 @@
 //! Network configurations (the two presets of docs/mtrnn.md) and the memory layout they imply.
 
 use crate::error::{MtrnnError, Result};
+use crate::size::MAX_UNITS;
 
 /// Which of docs/mtrnn.md's two MTRNN forms a network has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,7 +85,7 @@ impl Config {
         }
     }
 
-    /// Checks sizes (all ≥ 1) and time constants (finite, ≥ 1).
+    /// Checks sizes (all from 1 to [`MAX_UNITS`]) and time constants (finite, ≥ 1).
     pub fn validate(&self) -> Result<()> {
         for (name, n) in [
             ("n_io", self.n_io),
@@ -93,6 +94,11 @@ impl Config {
         ] {
             if n == 0 {
                 return Err(MtrnnError::Config(format!("{name} must be at least 1")));
+            }
+            if n > MAX_UNITS {
+                return Err(MtrnnError::Config(format!(
+                    "{name} = {n} is more than the limit of {MAX_UNITS} units per layer"
+                )));
             }
         }
         let mut taus = vec![("tau_fast", self.tau_fast), ("tau_slow", self.tau_slow)];

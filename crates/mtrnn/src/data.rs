@@ -2,6 +2,7 @@
 
 use crate::error::{MtrnnError, Result};
 use crate::real::Real;
+use crate::size::checked_len;
 
 /// Which entries of a batch are observed.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,23 +49,21 @@ impl<T: Real> Batch<T> {
                 "sequences must be a non-empty (S, T, n) array, got shape ({s}, {t}, {n})"
             )));
         }
-        if x.len() != s * t * n {
+        let len = checked_len("a batch", &[s, t, n])?;
+        if x.len() != len {
             return Err(MtrnnError::Shape(format!(
-                "data holds {} values, not S·T·n = {}",
-                x.len(),
-                s * t * n
+                "data holds {} values, not S·T·n = {len}",
+                x.len()
             )));
         }
         let mask = match mask {
             None => Mask::All,
             Some(m) if m.len() == n => Mask::PerDim(check_binary(m)?.to_vec()),
-            Some(m) if m.len() == s * t * n => {
-                Mask::PerFrame(time_major(check_binary(m)?, s, t, n))
-            }
+            Some(m) if m.len() == len => Mask::PerFrame(time_major(check_binary(m)?, s, t, n)),
             Some(m) => {
                 return Err(MtrnnError::Shape(format!(
                 "mask must have n = {n} values (per dimension) or S·T·n = {} (per frame), got {}",
-                s * t * n,
+                len,
                 m.len()
             )))
             }

@@ -12,8 +12,10 @@
 
 use crate::config::{Layout, Preset};
 use crate::data::Batch;
+use crate::error::Result;
 use crate::params::Params;
 use crate::real::{sigmoid_slice, tanh, tanh_slice, Real};
+use crate::size::{checked_len, zeros};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
@@ -133,37 +135,34 @@ pub(crate) struct Chunk<T> {
 }
 
 impl<T: Real> Chunk<T> {
-    pub fn new(lay: &Layout, s0: usize, s: usize, t: usize) -> Self {
-        let readout = if lay.has_readout() {
-            lay.n_x * s * t
-        } else {
-            0
-        };
-        Chunk {
+    /// Buffers for `s` sequences of `t` steps, or [`MtrnnError::Config`] when they would exceed
+    /// [`MAX_VALUES`](crate::size::MAX_VALUES) or the allocator refuses them.
+    pub fn new(lay: &Layout, s0: usize, s: usize, t: usize) -> Result<Self> {
+        let len =
+            |what: &str, dims: &[usize]| checked_len(what, dims).and_then(|n| zeros::<T>(what, n));
+        let readout = if lay.has_readout() { t } else { 0 };
+        let n_gf = if lay.has_readout() { READOUT_BLOCK } else { 0 };
+        Ok(Chunk {
             s0,
             s,
             t,
-            z: vec![T::zero(); lay.n_z * s * t],
-            y: vec![T::zero(); lay.n_x * s * t],
-            e: vec![T::zero(); lay.n_rec * s * t.saturating_sub(1)],
-            dout: vec![T::zero(); readout],
-            u: vec![T::zero(); lay.n_rec * s],
-            drive: vec![T::zero(); lay.n_rec * s],
-            du: vec![T::zero(); lay.n_rec * s],
-            gz: vec![T::zero(); lay.n_z * s],
-            gy: vec![T::zero(); lay.n_x * s],
-            gbias: vec![T::zero(); lay.n_rec],
-            gf: vec![
-                T::zero();
-                if lay.has_readout() {
-                    lay.config.n_fast * s * READOUT_BLOCK
-                } else {
-                    0
-                }
-            ],
-            grad_w: vec![T::zero(); lay.n_weights()],
+            z: len("the step inputs of a batch", &[lay.n_z, s, t])?,
+            y: len("the outputs of a batch", &[lay.n_x, s, t])?,
+            e: len(
+                "the errors of a batch",
+                &[lay.n_rec, s, t.saturating_sub(1)],
+            )?,
+            dout: len("the readout errors of a batch", &[lay.n_x, s, readout])?,
+            u: len("the internal states", &[lay.n_rec, s])?,
+            drive: len("the drives", &[lay.n_rec, s])?,
+            du: len("the state gradients", &[lay.n_rec, s])?,
+            gz: len("the input gradients", &[lay.n_z, s])?,
+            gy: len("the output gradients", &[lay.n_x, s])?,
+            gbias: len("the bias gradients", &[lay.n_rec])?,
+            gf: len("the readout gradients", &[lay.config.n_fast, s, n_gf])?,
+            grad_w: len("the weight gradients", &[lay.n_weights()])?,
             loss: 0.0,
-        }
+        })
     }
 
     /// True when the buffers fit this chunk shape.

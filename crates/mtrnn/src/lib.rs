@@ -15,6 +15,7 @@ pub mod network;
 pub mod optim;
 pub mod params;
 pub mod real;
+pub mod size;
 
 pub use config::{Config, Layout, Preset};
 pub use data::Batch;
@@ -26,3 +27,4 @@ pub use optim::{
 };
 pub use params::Params;
 pub use real::Real;
+pub use size::{MAX_UNITS, MAX_VALUES};

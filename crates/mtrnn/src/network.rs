@@ -8,6 +8,7 @@ use crate::error::{MtrnnError, Result};
 use crate::optim::{OptimizerSettings, OptimizerState, RecognitionSettings, Trainable};
 use crate::params::Params;
 use crate::real::Real;
+use crate::size::{checked_len, zeros};
 
 /// Loss and gradients of a batch, laid out like [`Params`].
 #[derive(Debug, Clone, PartialEq)]
@@ -53,7 +54,13 @@ struct Workspace<T> {
 impl<T: Real> Workspace<T> {
     /// Splits S sequences into at most `n_threads` chunks of at least two sequences and makes
     /// sure each chunk's buffers fit (reallocating only when the shape changed).
-    fn prepare(&mut self, lay: &Layout, n_seq: usize, n_steps: usize, n_threads: usize) {
+    fn prepare(
+        &mut self,
+        lay: &Layout,
+        n_seq: usize,
+        n_steps: usize,
+        n_threads: usize,
+    ) -> Result<()> {
         let n_chunks = n_threads.clamp(1, (n_seq / 2).max(1));
         let (base, extra) = (n_seq / n_chunks, n_seq % n_chunks);
         let mut shapes = Vec::with_capacity(n_chunks);
@@ -69,15 +76,18 @@ impl<T: Real> Workspace<T> {
                     c.fits(s0, s, n_steps) && c.grad_w.len() == lay.n_weights()
                 });
         if !fits {
+            self.chunks = Vec::new(); // the old buffers go before the new ones are allocated
             self.chunks = shapes
                 .into_iter()
                 .map(|(s0, s)| Chunk::new(lay, s0, s, n_steps))
-                .collect();
+                .collect::<Result<_>>()?;
         }
+        Ok(())
     }
 
     /// Runs forward, and backward when `grad_u0` is given, on every chunk in parallel.
-    /// Returns the loss; per-chunk weight gradients stay in the chunks.
+    /// Returns the loss; per-chunk weight gradients stay in the chunks. Fails only when the
+    /// buffers cannot be allocated.
     fn run(
         &mut self,
         p: &Params<T>,
@@ -85,8 +95,8 @@ impl<T: Real> Workspace<T> {
         n_threads: usize,
         grad_u0: Option<&mut [T]>,
         weights: bool,
-    ) -> f64 {
-        self.prepare(&p.layout, batch.n_seq, batch.n_steps, n_threads);
+    ) -> Result<f64> {
+        self.prepare(&p.layout, batch.n_seq, batch.n_steps, n_threads)?;
         let n_ctx = p.layout.n_ctx;
         let mut parts: Vec<Option<&mut [T]>> = Vec::with_capacity(self.chunks.len());
         match grad_u0 {
@@ -115,7 +125,7 @@ impl<T: Real> Workspace<T> {
                 }
             });
         }
-        self.chunks.iter().map(|c| c.loss).sum()
+        Ok(self.chunks.iter().map(|c| c.loss).sum())
     }
 
     /// Sums the chunks' weight gradients into `out`.
@@ -263,13 +273,13 @@ impl<T: Real> Network<T> {
     /// The loss and its gradient with respect to every parameter (exact BPTT).
     pub fn loss_and_gradients(&mut self, batch: &Batch<T>) -> Result<Gradients<T>> {
         self.check_loss_batch(batch, self.params.n_seq())?;
-        Ok(gradients(
+        gradients(
             &self.params,
             batch,
             &mut self.workspace,
             self.n_threads,
             true,
-        ))
+        )
     }
 
     /// Runs the network over a batch from its own initial states (`u0 = None`) or from
@@ -285,14 +295,16 @@ impl<T: Real> Network<T> {
             None => &self.params,
         };
         self.check_batch(batch, p.n_seq())?;
-        let loss = self.workspace.run(p, batch, self.n_threads, None, false);
+        let loss = self.workspace.run(p, batch, self.n_threads, None, false)?;
         let lay = &p.layout;
         let (s, t) = (batch.n_seq, batch.n_steps);
+        let buffer =
+            |what: &str, n: usize| checked_len(what, &[s, t, n]).and_then(|n| zeros(what, n));
         let mut out = Outputs {
             loss,
-            outputs: vec![T::zero(); s * t * lay.n_x],
-            fast: vec![T::zero(); s * t * lay.config.n_fast],
-            slow: vec![T::zero(); s * t * lay.config.n_slow],
+            outputs: buffer("the outputs", lay.n_x)?,
+            fast: buffer("the fast states", lay.config.n_fast)?,
+            slow: buffer("the slow states", lay.config.n_slow)?,
         };
         for c in &self.workspace.chunks {
             c.write_outputs(lay, &mut out.outputs, &mut out.fast, &mut out.slow);
@@ -310,24 +322,43 @@ impl<T: Real> Network<T> {
         settings: &OptimizerSettings,
         trainable: Trainable,
     ) -> Result<Vec<f64>> {
+        let mut losses = Vec::with_capacity(n_updates.min(1 << 16));
+        self.train_with(batch, n_updates, settings, trainable, &mut losses, || false)?;
+        Ok(losses)
+    }
+
+    /// [`train`](Self::train) that pushes each update's loss onto `losses` as it is taken (so
+    /// after an error or a stop `losses` holds exactly the updates applied) and asks `stop`
+    /// before every update whether to end early. Returns the number of updates taken.
+    pub fn train_with(
+        &mut self,
+        batch: &Batch<T>,
+        n_updates: usize,
+        settings: &OptimizerSettings,
+        trainable: Trainable,
+        losses: &mut Vec<f64>,
+        mut stop: impl FnMut() -> bool,
+    ) -> Result<usize> {
         self.check_loss_batch(batch, self.params.n_seq())?;
-        let mut history = Vec::with_capacity(n_updates);
         for k in 0..n_updates {
+            if stop() {
+                return Ok(k);
+            }
             let mut g = gradients(
                 &self.params,
                 batch,
                 &mut self.workspace,
                 self.n_threads,
                 trainable.weights,
-            );
+            )?;
             check_finite(&g, self.optimizer.step() + 1, k)?;
             mask_groups(self.params.layout(), &mut g, trainable);
             let Params { weights, u0, .. } = &mut self.params;
             self.optimizer
                 .apply(settings, weights, u0, &mut g.weights, &mut g.u0)?;
-            history.push(g.loss);
+            losses.push(g.loss);
         }
-        Ok(history)
+        Ok(n_updates)
     }
 
     /// Recognition (paper 1): with the weights frozen, finds initial states that make the
@@ -341,17 +372,33 @@ impl<T: Real> Network<T> {
         u0_init: Vec<T>,
         settings: &RecognitionSettings,
     ) -> Result<Recognition<T>> {
+        let r = self.recognize_with(batch, u0_init, settings, || false)?;
+        r.ok_or_else(|| MtrnnError::Config("recognition stopped".into()))
+    }
+
+    /// [`recognize`](Self::recognize) that asks `stop` before every iteration whether to end
+    /// early (`Ok(None)`: nothing recognised, the network untouched either way).
+    pub fn recognize_with(
+        &self,
+        batch: &Batch<T>,
+        u0_init: Vec<T>,
+        settings: &RecognitionSettings,
+        mut stop: impl FnMut() -> bool,
+    ) -> Result<Option<Recognition<T>>> {
         let mut params = self.params.with_u0(u0_init, batch.n_seq())?;
         self.check_loss_batch(batch, params.n_seq())?;
         let trainable = settings.inferred().trainable();
         let n_iterations = settings.n_iterations();
         let mut ws = Workspace::default();
         let mut state = OptimizerState::default();
-        let mut history = Vec::with_capacity(n_iterations);
+        let mut history = Vec::with_capacity(n_iterations.min(1 << 16));
         let mut no_weights: Vec<T> = Vec::new();
         let mut no_grad: Vec<T> = Vec::new();
         for k in 0..n_iterations {
-            let mut g = gradients(&params, batch, &mut ws, self.n_threads, false);
+            if stop() {
+                return Ok(None);
+            }
+            let mut g = gradients(&params, batch, &mut ws, self.n_threads, false)?;
             check_finite(&g, k as u64 + 1, k)?;
             mask_groups(params.layout(), &mut g, trainable);
             state.apply(
@@ -363,18 +410,23 @@ impl<T: Real> Network<T> {
             )?;
             history.push(g.loss);
         }
-        let loss = ws.run(&params, batch, self.n_threads, None, false);
-        Ok(Recognition {
+        let loss = ws.run(&params, batch, self.n_threads, None, false)?;
+        Ok(Some(Recognition {
             u0: params.u0,
             history,
             loss,
-        })
+        }))
     }
 }
 
+/// The most threads a batch is split between.
+const MAX_THREADS: usize = 1024;
+
 fn check_threads(n_threads: usize) -> Result<()> {
-    if n_threads == 0 {
-        return Err(MtrnnError::Config("n_threads must be at least 1".into()));
+    if n_threads == 0 || n_threads > MAX_THREADS {
+        return Err(MtrnnError::Config(format!(
+            "n_threads must be from 1 to {MAX_THREADS}, got {n_threads}"
+        )));
     }
     Ok(())
 }
@@ -385,18 +437,18 @@ fn gradients<T: Real>(
     ws: &mut Workspace<T>,
     n_threads: usize,
     weights: bool,
-) -> Gradients<T> {
+) -> Result<Gradients<T>> {
     let mut u0 = vec![T::zero(); p.u0.len()];
-    let loss = ws.run(p, batch, n_threads, Some(&mut u0), weights);
+    let loss = ws.run(p, batch, n_threads, Some(&mut u0), weights)?;
     let mut w = vec![T::zero(); if weights { p.weights.len() } else { 0 }];
     if weights {
         ws.sum_weight_grads(&mut w);
     }
-    Gradients {
+    Ok(Gradients {
         loss,
         weights: w,
         u0,
-    }
+    })
 }
 
 fn check_finite<T: Real>(g: &Gradients<T>, step: u64, k: usize) -> Result<()> {

@@ -3,6 +3,7 @@
 use crate::config::{Layout, Tensor};
 use crate::error::{MtrnnError, Result};
 use crate::real::Real;
+use crate::size::{checked_len, zeros};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -36,8 +37,13 @@ impl<T: Real> Params<T> {
                 "a network needs at least one sequence".into(),
             ));
         }
+        let n_u0 = checked_len("the initial-state table", &[layout.n_ctx, n_seq])?;
+        let mut weights = zeros(
+            "the weights",
+            checked_len("the weights", &[layout.n_weights()])?,
+        )?;
+        let u0 = zeros("the initial-state table", n_u0)?;
         let mut rng = Pcg64::seed_from_u64(seed);
-        let mut weights = vec![T::zero(); layout.n_weights()];
         let blocks = layout.blocks();
         let mut fan_in = vec![0usize; layout.n_rec];
         for b in blocks.iter().filter(|b| b.tensor == Tensor::W) {
@@ -61,7 +67,6 @@ impl<T: Real> Params<T> {
                 }
             }
         }
-        let u0 = vec![T::zero(); layout.n_ctx * n_seq];
         Ok(Params {
             layout,
             weights,
@@ -122,7 +127,7 @@ impl<T: Real> Params<T> {
 
     /// The same weights with other initial states (`u0`: n_ctx × n_seq column-major).
     pub fn with_u0(&self, u0: Vec<T>, n_seq: usize) -> Result<Self> {
-        if n_seq == 0 || u0.len() != self.layout.n_ctx * n_seq {
+        if n_seq == 0 || Some(u0.len()) != self.layout.n_ctx.checked_mul(n_seq) {
             return Err(MtrnnError::Shape(format!(
                 "initial states need {} values per sequence for {n_seq} sequences, got {} values",
                 self.layout.n_ctx,

@@ -19,6 +19,7 @@ from devdraw.drawing.replay import log_run, log_summary
 from devdraw.drawing.report import format_table2, table2
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
+from devdraw.pool import default_workers
 from devdraw.viz import Viewer, add_rerun_argument, viewer_from_arg
 
 __all__ = ["register", "main"]
@@ -41,7 +42,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
     add_rerun_argument(p)
-    p.add_argument("--processes", type=positive_int, default=2, help="runs in parallel (default 2)")
+    p.add_argument("--processes", type=positive_int, default=default_workers(),
+                   help=f"runs in parallel (default: the usable cores, {default_workers()} here)")
     p.add_argument("--ablation", action="store_true",
                    help="also run the embodiment ablations (motor roughness, babbling range and distribution, start point)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")

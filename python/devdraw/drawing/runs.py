@@ -1,20 +1,18 @@
 """Many runs of paper 1: every arm and seed of a configuration (:func:`run_drawing`), run in a
 pool of processes (:func:`run_many`), the trained agents saved and the run folder written.
 
-Workers are started with ``spawn`` (a forked child could inherit locks held by the parent's Rust
-thread pools); each run is independent and deterministic given its configuration, so the pool
+Workers come from :func:`devdraw.pool.process_pool` (spawned, and killed with the parent); each run is independent and deterministic given its configuration, so the pool
 changes how long a run takes, never what it computes.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
+import shutil
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import replace
-from multiprocessing.context import BaseContext
 from pathlib import Path
 from typing import Any
 
@@ -23,11 +21,13 @@ from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type
 
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.report import table2, table2_dict, write_run_folder
+from devdraw.drawing.report import RUN_FORMAT, table2, table2_dict, write_run_folder
 from devdraw.drawing.results import RunResult
 from devdraw.errors import ConfigError
+from devdraw.io import read_json, remove_stale_temporaries, replace_dir, temporary_dir
+from devdraw.pool import can_spawn, process_pool
 
-__all__ = ["run_drawing", "run_many", "agent_file_name"]
+__all__ = ["run_drawing", "run_many", "agent_file_name", "check_run_folder"]
 
 
 def agent_file_name(config: DrawingConfig) -> str:
@@ -42,19 +42,6 @@ def _run_one(config: DrawingConfig, agent_dir: str | None = None) -> RunResult:
     if agent_dir is not None:
         exp.agent_.save(Path(agent_dir) / agent_file_name(config))
     return result
-
-
-def _pool_context() -> BaseContext:
-    # Fork would copy a parent whose Rust thread pools may hold locks; spawn starts clean.
-    return mp.get_context("spawn")
-
-
-def _spawn_can_import_main() -> bool:
-    """Spawned workers re-import ``__main__`` from its file; a script read from stdin has none."""
-    import __main__
-
-    path = getattr(__main__, "__file__", None)
-    return path is None or os.path.exists(path)
 
 
 def run_many(
@@ -82,12 +69,12 @@ def run_many(
         bar.update(1)
 
     try:
-        if processes <= 1 or len(configs) == 1 or not _spawn_can_import_main():
+        if processes <= 1 or len(configs) == 1 or not can_spawn():
             for i, c in enumerate(configs):
                 bar.set_postfix_str(f"{c.arm} arm, seed {c.seed}")
                 finished(i, _run_one(c, adir), f"{c.arm} arm, seed {c.seed} done")
         else:
-            with ProcessPoolExecutor(max_workers=int(processes), mp_context=_pool_context()) as pool:
+            with process_pool(processes) as pool:
                 futures = {pool.submit(_run_one, c, adir): i for i, c in enumerate(configs)}
                 for fut in as_completed(futures):
                     i = futures[fut]
@@ -95,6 +82,22 @@ def run_many(
     finally:
         bar.close()
     return [r for r in results if r is not None]
+
+
+def check_run_folder(out: str | os.PathLike[str]) -> Path:
+    """Where a drawing run may go: a new or empty folder, or an earlier run's (replaced when the
+    new run completes); a :class:`~devdraw.ConfigError` for a file or any other folder."""
+    target = Path(out)
+    if target.exists() and not target.is_dir():
+        raise ConfigError(f"{target} is a file, not a folder for the run")
+    if target.is_dir() and any(target.iterdir()):
+        try:
+            fmt = read_json(target / "results.json").get("format")
+        except (OSError, ValueError, AttributeError):
+            fmt = None
+        if fmt != RUN_FORMAT:
+            raise ConfigError(f"{target} holds something other than a drawing run; choose another --out")
+    return target
 
 
 def run_drawing(
@@ -124,10 +127,23 @@ def run_drawing(
     configs = [replace(base, arm=a, seed=s) for a in arms for s in seed_list]
     for c in configs:
         c.validate()
+    target = None if out is None else check_run_folder(out)
     t0 = time.perf_counter()
-    agent_dir = None if out is None else Path(out) / "agents"
-    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
-    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
-    if out is not None:
-        return results, write_run_folder(results, out, extra=extra, figures=figures)
+    if target is None:
+        results = run_many(configs, processes=processes, progress=progress, on_result=on_result)
+        extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
+    else:
+        # The run folder is built beside the target and renamed into place when complete: an
+        # interrupted run leaves the old folder (or none), never a mixture or one that looks done.
+        remove_stale_temporaries(target.parent)
+        tmp = temporary_dir(target)
+        try:
+            results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=tmp / "agents")
+            extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
+            summary = write_run_folder(results, tmp, extra=extra, figures=figures)
+            replace_dir(tmp, target)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        return results, summary
     return results, {"table2": table2_dict(table2(results)), "table2_round0": table2_dict(table2(results, round_index=0)), **extra}

@@ -46,6 +46,7 @@ import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -59,7 +60,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from devdraw.errors import ConfigError, DivergenceError, FormatError, NonFiniteError, ShapeError
-from devdraw.io import PathLike, atomic_write
+from devdraw.io import PathLike, atomic_write, remove_stale_temporaries
 from devdraw.optim import OptimizerSettings
 from devdraw.viewpoint.learning.settings import PRECISIONS, CAESettings
 
@@ -653,6 +654,8 @@ class CAE:
         x = self._check_images(images)
         window, batch_size = int(window), int(batch_size)
         inst = self._check_fit(x, instances, n_updates, batch_size, window, eta, checkpoint_every)
+        if checkpoint is not None:
+            remove_stale_temporaries(Path(checkpoint).parent)
         settings = _DEFAULTS.optimizer if optimizer is None else optimizer
         opt = self._optimizer(settings)
         rng = np.random.default_rng(self.seed)

@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from devdraw.errors import ConfigError
-from devdraw.io import PathLike, jsonable, read_json, save_npz, write_csv, write_json, write_text
+from devdraw.io import PathLike, jsonable, read_json, remove_stale_temporaries, save_npz, write_csv, write_json, write_text
 from devdraw.mtrnn import MTRNN
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
@@ -300,6 +300,7 @@ class ViewpointExperiment:
         if bad:
             raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(STAGES)}")
         self.out.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(self.out)
         self._check_config()
         if redo:
             first = min(STAGES.index(s) for s in redo)

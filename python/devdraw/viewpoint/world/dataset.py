@@ -24,9 +24,7 @@ import shutil
 import time
 import uuid
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +33,8 @@ from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hint
 
 from devdraw import __version__, nao
 from devdraw.errors import ConfigError, FormatError, ShapeError
-from devdraw.io import read_json, write_json
+from devdraw import pool
+from devdraw.io import read_json, remove_stale_temporaries, replace_dir, temporary_dir, write_json
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -80,9 +79,8 @@ def unscale_images(scaled: np.ndarray) -> np.ndarray:
 
 def default_workers(n_tasks: int) -> int:
     """Processes worth starting for ``n_tasks`` recordings: the cores this process may use
-    (``os.sched_getaffinity``, else ``os.cpu_count``), at most one per recording, at least one."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return max(1, min(cores, int(n_tasks)))
+    (:func:`devdraw.pool.default_workers`), at most one per recording, at least one."""
+    return max(1, min(pool.default_workers(), int(n_tasks)))
 
 
 def _instances(objects: Sequence[str], actions: Sequence[str], positions: Sequence[float], recordings: int) -> list[dict[str, Any]]:
@@ -192,20 +190,9 @@ def _simulate(jobs: list[_Job], workers: int, progress: bool) -> None:
                 _write_instance(job)
                 bar.update(1)
         else:
-            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-                for _ in pool.map(_write_instance, jobs):
+            with pool.process_pool(workers) as workers_pool:
+                for _ in workers_pool.map(_write_instance, jobs):
                     bar.update(1)
-
-
-def _move_into_place(tmp: Path, out: Path) -> None:
-    """Rename the finished folder ``tmp`` to ``out``, replacing an old dataset there."""
-    if out.exists():
-        old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
-        os.replace(out, old)
-        os.replace(tmp, out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(tmp, out)
 
 
 def build_dataset(
@@ -245,9 +232,8 @@ def build_dataset(
 
     labels = _instances(objs, acts, pos, int(recordings))
     shapes = _array_specs(len(labels), cfg.total_steps)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.parent / f".{out.name}.tmp-{uuid.uuid4().hex[:8]}"
-    tmp.mkdir()
+    remove_stale_temporaries(out.parent)
+    tmp = temporary_dir(out)
     try:
         for name, (shape, dtype) in shapes.items():
             arr = np.lib.format.open_memmap(tmp / f"{name}.npy", mode="w+", dtype=dtype, shape=shape)
@@ -270,7 +256,7 @@ def build_dataset(
             "build_seconds": round(time.perf_counter() - started, 3),
         }
         write_json(tmp / _MANIFEST, manifest, indent=1)
-        _move_into_place(tmp, out)
+        replace_dir(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
