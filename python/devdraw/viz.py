@@ -2,7 +2,8 @@
 
 A :class:`Viewer` is built from a mode: ``"off"`` (does nothing, cheaply), ``"save"`` (writes an
 ``.rrd`` recording to a path), ``"spawn"`` (starts a viewer process and streams to it) or
-``"serve"`` (serves the recording over gRPC and a web viewer; prints the address). Its methods
+``"serve"`` (serves the recording over gRPC and a web viewer, on the loopback interface unless
+another ``host`` is asked for; prints the page a browser opens). Its methods
 log domain-free things at entity paths (``"camera/image"``, ``"joints/HeadYaw"``, ...) at the
 current time set with :meth:`Viewer.set_time`. Rotations are (3, 3) matrices (columns = the
 axes of the rotated frame); colours RGB(A) uint8 or floats in [0, 1].
@@ -15,7 +16,14 @@ into a viewer with :func:`viewer_from_arg`. A saved recording reads back with
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.parse
 from collections.abc import Sequence
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -74,7 +82,10 @@ class Viewer:
 
     ``mode``: one of :data:`MODES`; ``path``: the ``.rrd`` file for ``"save"``;
     ``application_id``: rerun's application name; ``recording_id``: fix it for reproducible
-    recordings; ``port``: the gRPC port for ``"serve"`` (None: rerun's default).
+    recordings; ``port``: the gRPC port for ``"serve"`` (None: rerun's default, 9876), and
+    ``web_port`` the web viewer's (None: 9090); ``host``: the address ``"serve"`` listens on
+    (default the loopback, 127.0.0.1: nobody else on the network can read the recording; give
+    ``0.0.0.0`` on purpose to share it). :attr:`web_url` is the page to open in a browser.
     """
 
     def __init__(
@@ -85,6 +96,8 @@ class Viewer:
         application_id: str = "devdraw",
         recording_id: str | None = None,
         port: int | None = None,
+        web_port: int | None = None,
+        host: str = "127.0.0.1",
     ) -> None:
         if mode not in MODES:
             raise ConfigError(f"unknown rerun mode {mode!r}; expected one of {', '.join(MODES)}")
@@ -95,6 +108,8 @@ class Viewer:
         self.mode = mode
         self.path = None if path is None else os.fspath(path)
         self.url: str | None = None
+        self.web_url: str | None = None
+        self._server: subprocess.Popen[bytes] | None = None
         self._rec: rr.RecordingStream | None = None
         if mode == "off":
             return
@@ -109,10 +124,40 @@ class Viewer:
         elif mode == "spawn":
             rec.spawn()
         else:
-            self.url = rec.serve_grpc(grpc_port=port)
-            rr.serve_web_viewer(connect_to=self.url, open_browser=False)
-            print(f"rerun: serving at {self.url}")
+            self._serve(rec, host, 9876 if port is None else int(port), 9090 if web_port is None else int(web_port))
         self._rec = rec
+
+    def _serve(self, rec: rr.RecordingStream, host: str, port: int, web_port: int) -> None:
+        """Starts rerun's own server (gRPC proxy and web viewer) bound to ``host`` and streams
+        ``rec`` to it: the SDK's in-process server has no bind address, it listens everywhere."""
+        cmd = [_rerun_binary(), "--serve-web", "--bind", host, "--port", str(port),
+               "--web-viewer-port", str(web_port), "--hide-welcome-screen"]  # fmt: skip
+        log = tempfile.TemporaryFile()  # a file, not a pipe: a chatty server never blocks on it
+        self._server = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log)
+        reach = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+        started = _wait_for_port(reach, port, self._server, timeout=30.0)
+        log.seek(0)
+        err = log.read()
+        log.close()
+        if not started:
+            self._stop_server()
+            msg = err.decode(errors="replace").strip().splitlines()[-1:] or ["it did not start listening"]
+            raise ConfigError(f"the rerun server on {host}:{port} could not start: {msg[0]}")
+        self.url = f"rerun+http://{reach}:{port}/proxy"
+        rec.connect_grpc(self.url)
+        self.web_url = f"http://{reach}:{web_port}/?url={urllib.parse.quote(self.url, safe=':/')}"
+        print(f"rerun: open {self.web_url} in a browser (gRPC {self.url}, listening on {host} only"
+              f"{'' if host in ('127.0.0.1', 'localhost', '::1') else ': visible to the network'})")  # fmt: skip
+
+    def _stop_server(self) -> None:
+        if self._server is not None:
+            self._server.terminate()
+            try:
+                self._server.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self._server.kill()
+                self._server.wait()
+            self._server = None
 
     @property
     def enabled(self) -> bool:
@@ -285,9 +330,10 @@ class Viewer:
         if self._rec is None:
             return
         self._rec.flush()
-        if self.mode == "save":
+        if self.mode in ("save", "serve"):
             self._rec.disconnect()
         self._rec = None
+        self._stop_server()
 
     def __enter__(self) -> Viewer:
         return self
@@ -306,6 +352,33 @@ def _z_to(v: np.ndarray) -> np.ndarray:
     x = np.cross(helper, z)
     x /= np.linalg.norm(x)
     return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+def _rerun_binary() -> str:
+    """The rerun executable the rerun-sdk wheel bundles (``RERUN_CLI_PATH`` overrides it), run
+    directly: ``python -m rerun`` is a wrapper process that would outlive a terminate."""
+    if "RERUN_CLI_PATH" in os.environ:
+        return os.environ["RERUN_CLI_PATH"]
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is None or spec.origin is None:
+        raise ConfigError("rerun-sdk's rerun_cli package is missing: pip install rerun-sdk")
+    exe = os.path.join(os.path.dirname(spec.origin), "rerun" + (".exe" if sys.platform.startswith("win") else ""))
+    if not os.path.exists(exe):
+        raise ConfigError(f"the rerun executable is missing from the rerun-sdk install ({exe})")
+    return exe
+
+
+def _wait_for_port(host: str, port: int, process: subprocess.Popen[bytes], *, timeout: float) -> bool:
+    """Whether something accepts TCP connections on ``host:port`` before ``timeout`` seconds
+    pass (False as soon as ``process`` has ended)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and process.poll() is None:
+        try:
+            with socket.create_connection((host, port), timeout=0.5):
+                return True
+        except OSError:
+            time.sleep(0.1)
+    return False
 
 
 class _RerunAction(argparse.Action):
@@ -329,16 +402,19 @@ def add_rerun_argument(parser: argparse.ArgumentParser) -> None:
         action=_RerunAction,
         default=("off",),
         metavar="MODE",
-        help="stream to the rerun viewer: off (default), spawn, serve, or save PATH (.rrd)",
+        help="stream to the rerun viewer: off (default), spawn, serve (a web viewer; prints its page), or save PATH (.rrd)",
     )
+    parser.add_argument("--rerun-host", default="127.0.0.1", metavar="HOST",
+                        help="the address --rerun serve listens on (default 127.0.0.1, this machine only; 0.0.0.0 shares it with the network)")
 
 
-def viewer_from_arg(value: Sequence[str], *, application_id: str = "devdraw") -> Viewer:
-    """The :class:`Viewer` for a parsed ``--rerun`` value, e.g. ``("save", "run.rrd")``."""
+def viewer_from_arg(value: Sequence[str], *, application_id: str = "devdraw", host: str = "127.0.0.1") -> Viewer:
+    """The :class:`Viewer` for a parsed ``--rerun`` value, e.g. ``("save", "run.rrd")``, serving
+    on ``host`` (``--rerun-host``) in mode ``serve``."""
     vals = list(value)
     if not vals:
         raise ConfigError("--rerun needs a mode")
-    return Viewer(vals[0], path=vals[1] if len(vals) > 1 else None, application_id=application_id)
+    return Viewer(vals[0], path=vals[1] if len(vals) > 1 else None, application_id=application_id, host=host)
 
 
 def read_recording_entities(path: str | os.PathLike[str]) -> dict[str, int]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -21,7 +22,7 @@ from devdraw.drawing import figures as F
 from devdraw.drawing.config import ARMS
 from devdraw.drawing.results import RunResult, Score
 from devdraw.drawing.shapes import SHAPES
-from devdraw.io import write_csv, write_json, write_text
+from devdraw.io import read_json, write_csv, write_json, write_text
 
 __all__ = [
     "PAPER_TABLE2",
@@ -144,14 +145,48 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
         "runs": [r.summary() for r in results],
         **(extra or {}),
     }
-    write_json(out / "results.json", summary)
+    files = ["table2.json", "table2.csv", "rounds.csv", "summary.md"]
     write_json(out / "table2.json", {"final_round": table2_dict(t2), "round0": table2_dict(t2_first)})
     write_csv(out / "table2.csv", _table2_rows(t2, t2_first), columns=["arm", "direction", "round", "mean", "sd", "n", "paper", "values"])
     write_csv(out / "rounds.csv", _rounds_rows(results), columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "selected"])
     write_text(out / "summary.md", summary_markdown(results, extra=extra))
     if figures:
-        write_figures(results, out)
+        files += [p.name for p in write_figures(results, out)]
+    if (out / "agents").is_dir():
+        files.append("agents")
+    summary["files"] = files
+    write_json(out / "results.json", summary)  # last: a folder with results.json is a finished run
     return summary
+
+
+def clear_run_folder(out: str | os.PathLike[str]) -> None:
+    """Removes an earlier run's outputs from ``out`` (its results.json first, so that an
+    interrupted run never looks finished; then the files it lists, or for a run written before
+    the list existed, devdraw's own names; and its ablation/) and leaves anything else there alone."""
+    out = Path(out)
+    results = out / "results.json"
+    if not results.exists():
+        return
+    try:
+        listed = read_json(results).get("files")
+    except (OSError, ValueError, AttributeError):
+        listed = None
+    results.unlink()
+    names = listed if isinstance(listed, list) else [
+        p.name for p in out.iterdir()
+        if p.name in ("table2.json", "table2.csv", "rounds.csv", "summary.md", "agents") or (p.suffix == ".png" and p.name.startswith(_FIGURE_PREFIXES))
+    ]  # fmt: skip
+    for name in [*names, "ablation"]:
+        p = out / str(name)
+        if p.parent != out:
+            continue  # only names inside the folder
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p, ignore_errors=True)
+        else:
+            p.unlink(missing_ok=True)
+
+
+_FIGURE_PREFIXES = ("fig4_", "fig5_", "fig7_", "fig8_", "errors_over_rounds", "table2_roundness")
 
 
 def _mean_sd(vals: Sequence[float | None], fmt: str = ".3f") -> str:

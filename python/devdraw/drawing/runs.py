@@ -8,7 +8,6 @@ changes how long a run takes, never what it computes.
 from __future__ import annotations
 
 import os
-import shutil
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import as_completed
@@ -21,10 +20,10 @@ from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type
 
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.report import RUN_FORMAT, table2, table2_dict, write_run_folder
+from devdraw.drawing.report import clear_run_folder, table2, table2_dict, write_run_folder
 from devdraw.drawing.results import RunResult
 from devdraw.errors import ConfigError
-from devdraw.io import read_json, remove_stale_temporaries, replace_dir, temporary_dir
+from devdraw.io import remove_stale_temporaries
 from devdraw.pool import can_spawn, process_pool
 
 __all__ = ["run_drawing", "run_many", "agent_file_name", "check_run_folder"]
@@ -85,18 +84,11 @@ def run_many(
 
 
 def check_run_folder(out: str | os.PathLike[str]) -> Path:
-    """Where a drawing run may go: a new or empty folder, or an earlier run's (replaced when the
-    new run completes); a :class:`~devdraw.ConfigError` for a file or any other folder."""
+    """Where a drawing run may go: any folder (or a new one); a :class:`~devdraw.ConfigError`
+    when ``out`` is a file."""
     target = Path(out)
     if target.exists() and not target.is_dir():
         raise ConfigError(f"{target} is a file, not a folder for the run")
-    if target.is_dir() and any(target.iterdir()):
-        try:
-            fmt = read_json(target / "results.json").get("format")
-        except (OSError, ValueError, AttributeError):
-            fmt = None
-        if fmt != RUN_FORMAT:
-            raise ConfigError(f"{target} holds something other than a drawing run; choose another --out")
     return target
 
 
@@ -128,22 +120,17 @@ def run_drawing(
     for c in configs:
         c.validate()
     target = None if out is None else check_run_folder(out)
+    if target is not None:
+        # An earlier run's outputs go first (its results.json before anything else), and this
+        # run's results.json is written last: a folder that has one holds a finished run, and
+        # never a mixture of two. Other files there (a rerun recording, notes) stay.
+        target.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(target)
+        clear_run_folder(target)
     t0 = time.perf_counter()
-    if target is None:
-        results = run_many(configs, processes=processes, progress=progress, on_result=on_result)
-        extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
-    else:
-        # The run folder is built beside the target and renamed into place when complete: an
-        # interrupted run leaves the old folder (or none), never a mixture or one that looks done.
-        remove_stale_temporaries(target.parent)
-        tmp = temporary_dir(target)
-        try:
-            results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=tmp / "agents")
-            extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
-            summary = write_run_folder(results, tmp, extra=extra, figures=figures)
-            replace_dir(tmp, target)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
-        return results, summary
+    agent_dir = None if target is None else target / "agents"
+    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
+    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
+    if target is not None:
+        return results, write_run_folder(results, target, extra=extra, figures=figures)
     return results, {"table2": table2_dict(table2(results)), "table2_round0": table2_dict(table2(results, round_index=0)), **extra}

@@ -1,0 +1,134 @@
+"""Ctrl-C, divergence and threads: a long core call can be interrupted within a second, releases
+the GIL while it runs, and the network's history always has one entry per update taken."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import devdraw
+from devdraw import MTRNN, MTRNNConfig
+
+
+def _slow_net() -> tuple[MTRNN, np.ndarray]:
+    """A network whose fit of 10^6 updates would take minutes (one update: a few ms)."""
+    net = MTRNN(MTRNNConfig.seq2seq(8, 60, 10), 8, seed=1, n_threads=1)
+    x = np.random.default_rng(0).uniform(-0.8, 0.8, (8, 200, 8))
+    return net, x
+
+
+def _interrupt_after(seconds: float) -> threading.Timer:
+    """SIGINT to this process after ``seconds`` (Python runs the handler on the main thread)."""
+    t = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    t.start()
+    return t
+
+
+def test_ctrl_c_stops_fit_within_a_second_and_the_history_matches_the_updates(tmp_path) -> None:
+    net, x = _slow_net()
+    timer = _interrupt_after(0.5)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        net.fit(x, n_updates=10**6, progress=False)
+    stopped = time.perf_counter() - t0
+    timer.join()
+    # the core checks for signals every 50 ms; 10^6 updates would take minutes
+    assert stopped < 0.5 + 1.0, stopped
+    assert 0 < net.n_updates_ < 10**6
+    assert len(net.history_) == net.n_updates_ and np.isfinite(net.history_).all()
+    # the interrupted network saves, loads and resumes like any other
+    net.save(tmp_path / "net.npz")
+    back = MTRNN.load(tmp_path / "net.npz")
+    assert back.n_updates_ == net.n_updates_ and len(back.history_) == back.n_updates_
+    back.fit(x, n_updates=3, progress=False)
+    assert len(back.history_) == back.n_updates_ == net.n_updates_ + 3
+
+
+def test_ctrl_c_stops_a_long_recognition_and_leaves_the_network_as_it_was() -> None:
+    net, x = _slow_net()
+    before = net.state_dict()
+    timer = _interrupt_after(0.5)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        net.recognize(x, n_iterations=10**6)
+    assert time.perf_counter() - t0 < 0.5 + 1.0
+    timer.join()
+    for k, v in net.state_dict().items():
+        np.testing.assert_array_equal(v, before[k])
+    assert net.n_updates_ == 0
+
+
+def test_a_divergence_mid_call_keeps_the_history_of_the_updates_it_took() -> None:
+    # Adam moves every weight by about lr per update: at lr 1e307 the weights pass the largest
+    # float after about 17 updates, inside one call into the core.
+    net = MTRNN(MTRNNConfig.seq2seq(2, 6, 2), 2, seed=0)
+    x = np.random.default_rng(0).uniform(-1, 1, (2, 30, 2))
+    with pytest.raises(devdraw.DivergenceError):
+        net.fit(x, n_updates=50, lr=1e307, progress=False, callback=lambda k, loss: None)
+    assert 0 < net.n_updates_ < 50
+    assert len(net.history_) == net.n_updates_
+
+
+def test_long_core_calls_release_the_gil() -> None:
+    net, x = _slow_net()
+    ticks = 0
+    done = threading.Event()
+
+    def train() -> None:
+        net.fit(x, n_updates=200, progress=False)
+        done.set()
+
+    worker = threading.Thread(target=train)
+    worker.start()
+    while not done.is_set():  # this loop runs only while the training thread has let go of the GIL
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    assert net.n_updates_ == 200 and ticks > 10
+
+
+def test_one_network_used_from_two_threads_takes_turns() -> None:
+    net, x = _slow_net()
+    errors: list[BaseException] = []
+
+    def work(kind: str) -> None:
+        try:
+            for _ in range(5):
+                if kind == "fit":
+                    net.fit(x, n_updates=10, progress=False)
+                else:
+                    net.forward(x)
+                    _ = net.state_dict(), net.n_updates_, net.history_
+        except BaseException as e:  # noqa: BLE001 - the test reports whatever a thread raised
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in ("fit", "fit", "read", "read")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert net.n_updates_ == 100 and len(net.history_) == 100
+
+
+def test_two_networks_trained_in_two_threads_match_training_them_one_after_the_other() -> None:
+    x = np.random.default_rng(0).uniform(-0.8, 0.8, (4, 50, 3))
+
+    def make(seed: int) -> MTRNN:
+        return MTRNN(MTRNNConfig.seq2seq(3, 20, 4), 4, seed=seed, n_threads=1)
+
+    alone = [make(s).fit(x, n_updates=30, progress=False) for s in (0, 1)]
+    together = [make(s) for s in (0, 1)]
+    threads = [threading.Thread(target=n.fit, args=(x,), kwargs=dict(n_updates=30, progress=False)) for n in together]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, b in zip(alone, together):
+        for k, v in a.state_dict().items():
+            np.testing.assert_array_equal(v, b.state_dict()[k])
