@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{raise, Kind};
+use crate::interrupt::Interrupt;
 
 fn to_py(e: ArmError) -> PyErr {
     let kind = match e {
@@ -159,8 +160,16 @@ impl NaoArmCore {
         samples: usize,
     ) -> PyResult<f64> {
         let (arm, tablet) = (self.0, tablet.0);
-        py.detach(|| arm.reach_fraction(&tablet, samples))
-            .map_err(to_py)
+        let mut interrupt = Interrupt::new();
+        let r = py.detach(|| arm.reach_fraction_with(&tablet, samples, || interrupt.pending()));
+        interrupt.raise()?;
+        match r.map_err(to_py)? {
+            Some(f) => Ok(f),
+            None => Err(raise(
+                Kind::Config,
+                "reach_fraction stopped before it finished",
+            )),
+        }
     }
 
     /// Returns (joints, pen, pen_height, reading with NaN where none, in_proximity).

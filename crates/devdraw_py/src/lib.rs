@@ -4,6 +4,7 @@ use pyo3::prelude::*;
 
 mod arm;
 mod errors;
+mod interrupt;
 mod mtrnn;
 mod nao;
 

@@ -4,6 +4,7 @@
 //! attribute by attribute into the core's checked types. One class per dtype (`NetworkF32`,
 //! `NetworkF64`, `BatchF32`, `BatchF64`).
 use crate::errors::{raise, Kind};
+use crate::interrupt::Interrupt;
 use mtrnn::{
     Batch, Config, Inferred, Method, MtrnnError, Network, OptimizerSettings, OptimizerState,
     Preset, RecognitionSettings, Trainable,
@@ -12,7 +13,6 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::{Mutex, PoisonError};
-use std::time::{Duration, Instant};
 
 fn to_py(e: MtrnnError) -> PyErr {
     let kind = match &e {
@@ -369,35 +369,6 @@ macro_rules! bind {
 pub struct Trained<T> {
     net: Network<T>,
     history: Vec<f64>,
-}
-
-/// Ctrl-C seen from a long call running without the GIL: [`Interrupt::pending`] runs Python's
-/// signal handlers (at most every 50 ms, and only on the main thread, where they run at all)
-/// and remembers the exception one of them raised, for [`Interrupt::raise`] after the call.
-struct Interrupt {
-    last: Instant,
-    error: Option<PyErr>,
-}
-
-impl Interrupt {
-    fn new() -> Self {
-        Interrupt {
-            last: Instant::now(),
-            error: None,
-        }
-    }
-
-    fn pending(&mut self) -> bool {
-        if self.error.is_none() && self.last.elapsed() >= Duration::from_millis(50) {
-            self.last = Instant::now();
-            self.error = Python::attach(|py| py.check_signals().err());
-        }
-        self.error.is_some()
-    }
-
-    fn raise(self) -> PyResult<()> {
-        self.error.map_or(Ok(()), Err)
-    }
 }
 
 fn named<'py, T: numpy::Element>(

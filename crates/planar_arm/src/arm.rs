@@ -14,6 +14,9 @@ use crate::tablet::PenTablet;
 /// default tablet that each arm reaches (about 50 %, see the crate docs).
 pub const DEFAULT_TABLET_CENTRE: [f64; 2] = [0.160, 0.0];
 
+/// The most grid samples per side [`NaoArm::reach_fraction`] takes (10^8 points in all).
+pub const MAX_REACH_SAMPLES: usize = 10_000;
+
 /// Shoulder–elbow and forearm–hand lengths as one planar link each.
 const HAND_LENGTH: f64 = nao::LOWER_ARM_LENGTH + nao::HAND_OFFSET_X;
 
@@ -303,13 +306,30 @@ impl NaoArm {
     /// Fraction of the tablet's active area that the pen reaches within joint limits, estimated
     /// on a `samples` × `samples` grid of cell centres. Errors with `Config` if `samples` is 0.
     pub fn reach_fraction(&self, tablet: &PenTablet, samples: usize) -> Result<f64, ArmError> {
-        if samples == 0 {
-            return Err(ArmError::Config("samples must be at least 1".into()));
+        let r = self.reach_fraction_with(tablet, samples, || false)?;
+        r.ok_or_else(|| ArmError::Config("stopped".into()))
+    }
+
+    /// [`reach_fraction`](Self::reach_fraction) that asks `stop` before each row of the grid
+    /// whether to end early (`Ok(None)`). At most [`MAX_REACH_SAMPLES`] samples per side.
+    pub fn reach_fraction_with(
+        &self,
+        tablet: &PenTablet,
+        samples: usize,
+        mut stop: impl FnMut() -> bool,
+    ) -> Result<Option<f64>, ArmError> {
+        if samples == 0 || samples > MAX_REACH_SAMPLES {
+            return Err(ArmError::Config(format!(
+                "samples must be from 1 to {MAX_REACH_SAMPLES} per side, got {samples}"
+            )));
         }
         let (x0, y0) = (tablet.x_range().0, tablet.y_range().0);
         let n = samples as f64;
         let mut hits = 0usize;
         for i in 0..samples {
+            if stop() {
+                return Ok(None);
+            }
             for j in 0..samples {
                 let p = Vector2::new(
                     x0 + (i as f64 + 0.5) / n * tablet.height(),
@@ -318,7 +338,7 @@ impl NaoArm {
                 hits += usize::from(self.reachable(p));
             }
         }
-        Ok(hits as f64 / (n * n))
+        Ok(Some(hits as f64 / (n * n)))
     }
 
     /// [`NaoArm::forward`] of each row of `q`. Errors with `NonFinite` naming the row.
@@ -543,6 +563,23 @@ mod tests {
             NaoArm::with_pen(Side::Right, [-HAND_LENGTH, 0.0], DEFAULT_TABLET_CENTRE),
             Err(ArmError::Config(_))
         ));
+    }
+
+    #[test]
+    fn reach_fraction_refuses_absurd_grids_and_stops_when_asked() {
+        let t = PenTablet::default();
+        let [r, _] = both();
+        for bad in [0, MAX_REACH_SAMPLES + 1, usize::MAX] {
+            assert!(matches!(r.reach_fraction(&t, bad), Err(ArmError::Config(_))));
+        }
+        let mut rows = 0;
+        let stopped = r.reach_fraction_with(&t, 100, || {
+            rows += 1;
+            rows > 3
+        });
+        assert_eq!((stopped, rows), (Ok(None), 4));
+        let whole = r.reach_fraction_with(&t, 50, || false).expect("ok");
+        assert_eq!(whole, Some(r.reach_fraction(&t, 50).expect("ok")));
     }
 
     /// The numbers quoted in the crate docs: per-arm, both-arm and either-arm reach of the

@@ -62,7 +62,7 @@ pub mod motor;
 pub mod nao;
 pub mod tablet;
 
-pub use arm::{NaoArm, Side, DEFAULT_TABLET_CENTRE};
+pub use arm::{NaoArm, Side, DEFAULT_TABLET_CENTRE, MAX_REACH_SAMPLES};
 pub use error::ArmError;
 pub use motor::{Execution, MotorModel};
 pub use tablet::PenTablet;
