@@ -132,3 +132,39 @@ def test_two_networks_trained_in_two_threads_match_training_them_one_after_the_o
     for a, b in zip(alone, together):
         for k, v in a.state_dict().items():
             np.testing.assert_array_equal(v, b.state_dict()[k])
+
+
+def test_ctrl_c_stops_cae_training_between_updates_and_it_resumes_as_if_never_stopped(tmp_path) -> None:
+    pytest.importorskip("torch")
+    from devdraw.optim import OptimizerSettings
+    from devdraw.viewpoint.learning.cae import CAE, CAEConfig
+
+    x = np.random.default_rng(0).integers(0, 256, (3, 20, 24, 32, 3), dtype=np.uint8)
+    kw = dict(batch_size=10, window=5, optimizer=OptimizerSettings(lr=0.003), progress=False)
+    cae = CAE(CAEConfig.tiny(), seed=4, n_threads=1)
+    timers: list[threading.Timer] = []
+
+    def after_three(k: int, loss: float) -> None:  # a Ctrl-C 5 ms later: during the next update
+        if k == 3:
+            timers.append(_interrupt_after(0.005))
+
+    with pytest.raises(KeyboardInterrupt):
+        cae.fit(x, n_updates=10**6, callback=after_three, **kw)
+    timers[0].join()
+    k = cae.n_updates_
+    assert 0 < k < 10**6 and len(cae.history_) == k
+    cae.save(tmp_path / "cae.pt")
+    resumed = CAE.load(tmp_path / "cae.pt").fit(x, n_updates=5, **kw)
+    whole = CAE(CAEConfig.tiny(), seed=4, n_threads=1).fit(x, n_updates=k + 5, **kw)
+    np.testing.assert_array_equal(resumed.history_, whole.history_)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is put back
+
+
+def test_ctrl_c_stops_a_long_reach_fraction() -> None:
+    arm, tablet = devdraw.NaoArm("right"), devdraw.PenTablet.default()
+    timer = _interrupt_after(0.3)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        arm.reach_fraction(tablet, samples=10_000)  # 10^8 grid points: tens of seconds
+    assert time.perf_counter() - t0 < 0.3 + 1.0
+    timer.join()

@@ -370,6 +370,8 @@ def test_tiny_run_writes_its_files_and_report(tiny_run):
     assert jsonable(Evaluation.from_dict(ev).to_dict()) == ev == jsonable(summary.to_dict())["evaluation"]
     text = format_table(summary)
     assert "0.0141" in text and "0.00164" in text and "action" in text
+    md = (out / "summary.md").read_text()
+    assert text in md and "Finished on" in md and " cores, " in md
 
 
 @pytest.mark.slow

@@ -27,8 +27,9 @@ import numpy as np
 import numpy.typing as npt
 
 from devdraw import _core
+from devdraw._checks import check_memory, integer, real_array
 from devdraw._core import MotorModelCore
-from devdraw.errors import ConfigError, ShapeError
+from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
 __all__ = [
     "DEFAULT_TABLET_CENTRE",
@@ -45,19 +46,26 @@ DEFAULT_TABLET_CENTRE: tuple[float, float] = (
 )
 
 _MOTOR_DEFAULTS: dict[str, float] = _core.motor_model_defaults()
+_MAX_SAMPLES = 10_000
+"""The finest grid :meth:`NaoArm.reach_fraction` samples (10⁸ points: about a minute and a half)."""
+_MAX_COUNTS = 2.0**53
+"""The most reading counts across a tablet: whole numbers of counts stay exact in float64."""
+_BYTES_PER_POINT = 64
+"""What the core needs per point of an (N, 2) call: the input copy and its output (at most a 2 × 2 Jacobian)."""
 _TABLET_DEFAULTS: dict[str, float] = _core.pen_tablet_defaults()
 
 
 def _points(x: npt.ArrayLike, name: str) -> tuple[np.ndarray, tuple[int, ...]]:
     """``x`` as a contiguous (N, 2) float64 array, and its leading shape (...)."""
-    a = np.asarray(x, dtype=np.float64)
+    a = real_array(x, name)
     if a.ndim < 1 or a.shape[-1] != 2:
         raise ShapeError(f"{name} must have shape (..., 2), got {a.shape}")
+    check_memory(f"{a.size // 2} points", a.size // 2 * _BYTES_PER_POINT)
     return np.ascontiguousarray(a.reshape(-1, 2)), a.shape[:-1]
 
 
 def _pair(x: Any, name: str) -> tuple[float, float]:
-    a = np.asarray(x, dtype=np.float64)
+    a = real_array(x, name)
     if a.shape != (2,):
         raise ShapeError(f"{name} must be a pair of numbers, got shape {a.shape}")
     return (float(a[0]), float(a[1]))
@@ -68,6 +76,12 @@ def _number(x: Any, name: str) -> float:
         return float(x)
     except (TypeError, ValueError):
         raise ConfigError(f"{name} must be a number, got {x!r}") from None
+
+
+def _check_type(x: Any, cls: type, name: str) -> Any:
+    if not isinstance(x, cls):
+        raise ConfigError(f"{name} must be a {cls.__name__}, got {type(x).__name__}")
+    return x
 
 
 def _settings(cls: type, d: Mapping[str, Any], names: tuple[str, ...]) -> dict[str, Any]:
@@ -174,6 +188,12 @@ class PenTablet:
         self._core = _core.PenTabletCore(
             self.width, self.height, self.resolution, self.proximity_height
         )
+        counts = max(self.width, self.height) / self.resolution
+        if not counts <= _MAX_COUNTS:  # also inf: the readings would be infinite
+            raise ConfigError(
+                f"tablet resolution {self.resolution:g} m gives {counts:.3g} counts across "
+                f"{max(self.width, self.height):g} m; at most 2**53 keep readings exact"
+            )
 
     @classmethod
     def default(cls) -> PenTablet:
@@ -219,9 +239,11 @@ class PenTablet:
         if height is None:
             lift = np.empty(0)
         else:
-            h = np.asarray(height, dtype=np.float64)
+            h = real_array(height, "height")
             if h.shape not in ((), lead):
                 raise ShapeError(f"height must be a number or have shape {lead}, got {h.shape}")
+            if not np.all(np.isfinite(h)):
+                raise NonFiniteError("height holds NaN or infinity")
             lift = np.ascontiguousarray(np.broadcast_to(h, lead)).reshape(-1)
         reading, near = self._core.read(flat, lift)
         return reading.reshape(lead + (2,)), near.reshape(lead)
@@ -368,8 +390,9 @@ class NaoArm:
     def reach_fraction(self, tablet: PenTablet | None = None, *, samples: int = 200) -> float:
         """Fraction of ``tablet``'s active area (default tablet) the pen reaches within limits,
         on a ``samples`` × ``samples`` grid of cell centres."""
-        tablet = PenTablet.default() if tablet is None else tablet
-        return float(self._core.reach_fraction(tablet._core, int(samples)))
+        tablet = PenTablet.default() if tablet is None else _check_type(tablet, PenTablet, "tablet")
+        n = integer(samples, "samples", low=1, high=_MAX_SAMPLES)
+        return float(self._core.reach_fraction(tablet._core, n))
 
     def execute(
         self,
@@ -378,7 +401,7 @@ class NaoArm:
         motor: MotorModel | None = None,
         tablet: PenTablet | None = None,
         seed: int = 0,
-        start: tuple[float, float] | None = None,
+        start: npt.ArrayLike | None = None,
     ) -> Execution:
         """Drives the arm through joint targets and reads the pen on the tablet.
 
@@ -392,13 +415,14 @@ class NaoArm:
 
         Raises ShapeError (not (T, 2) or T = 0), NonFiniteError (NaN or inf).
         """
-        a = np.asarray(targets, dtype=np.float64)
+        a = real_array(targets, "targets")
         if a.ndim != 2 or a.shape[1] != 2 or a.shape[0] == 0:
             raise ShapeError(f"targets must have shape (T, 2) with T >= 1, got {a.shape}")
-        motor = MotorModel() if motor is None else motor
-        tablet = PenTablet.default() if tablet is None else tablet
-        if not 0 <= int(seed) < 2**64:
-            raise ConfigError(f"seed must be in [0, 2**64), got {seed}")
+        # the targets' copy and the five outputs: joints, pen, reading (T, 2), height, proximity (T,)
+        check_memory(f"an execution of {a.shape[0]} frames", a.shape[0] * 8 * 2 * 5)
+        motor = MotorModel() if motor is None else _check_type(motor, MotorModel, "motor")
+        tablet = PenTablet.default() if tablet is None else _check_type(tablet, PenTablet, "tablet")
+        seed = integer(seed, "seed", high=2**64 - 1)
         joints, pen, height, reading, near = self._core.execute(
             np.ascontiguousarray(a),
             motor._core,
@@ -423,7 +447,7 @@ class NaoArm:
         """The arm :meth:`to_dict` described; missing keys take the defaults."""
         s = _settings(cls, d, ("side", "pen_offset", "tablet_centre"))
         side = s.pop("side", "right")
-        return cls(side, **{k: tuple(v) for k, v in s.items()})
+        return cls(side, **s)
 
     def __repr__(self) -> str:
         return (

@@ -2,9 +2,10 @@
 
 Each module in :data:`COMMAND_MODULES` has a ``register(subparsers)`` function that adds its
 subcommands; each subcommand sets ``func`` (called with the parsed namespace, returning an exit
-code). Bad input is caught at parse time where argparse can see it (the argument types below);
-every :class:`~devdraw.DevdrawError` raised later, and every file system error, ends as one line on
-stderr and exit code 2 (``--debug`` shows the traceback instead). Ctrl-C exits with 130.
+code). Bad input is caught at parse time where argparse can see it (the argument types below) and
+reported as one line on stderr (no usage block: ``--help`` shows it), exit code 2; every
+:class:`~devdraw.DevdrawError` raised later, and every file system error, ends the same way
+(``--debug`` shows the traceback instead). Ctrl-C exits with 130.
 """
 
 from __future__ import annotations
@@ -14,10 +15,12 @@ import importlib
 import math
 import sys
 from collections.abc import Callable
+from typing import NoReturn
 
 from devdraw.errors import DevdrawError
 
-__all__ = ["COMMAND_MODULES", "build_parser", "main", "positive_int", "non_negative_int", "positive_float", "fraction"]
+__all__ = ["COMMAND_MODULES", "MAX_WORKERS", "build_parser", "main", "positive_int", "non_negative_int", "positive_float",
+           "fraction", "worker_count", "bounded_int"]  # fmt: skip
 
 COMMAND_MODULES: tuple[str, ...] = (
     "devdraw.drawing.commands",  # drawing
@@ -41,14 +44,33 @@ def _number(kind: Callable[[str], float], test: Callable[[float], bool], what: s
     return parse
 
 
+MAX_WORKERS = 1024
+"""The most processes or threads a command may be asked for (the MTRNN core's thread limit)."""
+
+
+def bounded_int(low: int, high: int) -> Callable[[str], float]:
+    """The argument type of an integer from ``low`` to ``high``."""
+    return _number(int, lambda v: low <= v <= high, f"an integer from {low} to {high}")
+
+
 positive_int = _number(int, lambda v: v >= 1, "an integer ≥ 1")
+worker_count = bounded_int(1, MAX_WORKERS)
 non_negative_int = _number(int, lambda v: v >= 0, "an integer ≥ 0")
 positive_float = _number(float, lambda v: math.isfinite(v) and v > 0, "a number > 0")
 fraction = _number(float, lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr, exit code 2 (subcommands' parsers
+    are of the same class)."""
+
+    def error(self, message: str) -> NoReturn:
+        one_line = " ".join(message.split())
+        self.exit(2, f"{self.prog}: error: {one_line} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="devdraw",
         description="Developmental robot imitation learning with MTRNNs (NAO drawing; viewpoint seq2seq).",
     )

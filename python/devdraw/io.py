@@ -243,6 +243,10 @@ def load_versioned_npz(source: PathLike | BinaryIO, *, format: str, version: int
                 return load_versioned_npz(opened, format=format, version=version)
         except FileNotFoundError as e:
             raise FormatError(f"{os.fspath(source)} does not exist") from e
+        except IsADirectoryError as e:
+            raise FormatError(f"{os.fspath(source)} is a directory, not a readable {format} file") from e
+        except OSError as e:  # no permission, an I/O error
+            raise FormatError(f"{os.fspath(source)} is not a readable {format} file: {e.strerror or e}") from e
     name = getattr(source, "name", "the file")
     try:
         with np.load(source, allow_pickle=False) as f:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 from collections.abc import Callable, Mapping
 from typing import Any, BinaryIO
@@ -21,6 +21,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from devdraw import _core
+from devdraw._checks import check_memory, integer, number, real_array
 from devdraw.errors import ConfigError, DevdrawError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, load_versioned_npz, remove_stale_temporaries, save_versioned_npz
 from devdraw.optim import OptimizerSettings
@@ -32,6 +33,9 @@ FORMAT = "devdraw.mtrnn"
 FORMAT_VERSION = 1
 _DTYPES = {"float64": np.float64, "float32": np.float32}
 _PRESETS = ("drawing", "seq2seq")
+_MAX_THREADS = 1024  # the core's limit (crates/mtrnn, MAX_THREADS)
+_MAX_SEED = 2**64 - 1  # the core's seeds are u64
+_MAX_ITERATIONS = 2**63 - 1
 
 
 @dataclass(frozen=True)
@@ -60,7 +64,7 @@ class MTRNNConfig:
                 raise ConfigError(f"{name} must be a positive integer, got {v!r}")
         taus = ("tau_fast", "tau_slow") + (("tau_io",) if self.preset == "drawing" else ())
         for name in taus:
-            v = float(getattr(self, name))
+            v = number(getattr(self, name), name)
             if not math.isfinite(v) or v < 1.0:
                 raise ConfigError(f"{name} must be a finite number ≥ 1, got {v}")
 
@@ -77,7 +81,8 @@ class MTRNNConfig:
         bias: bool = True,
     ) -> MTRNNConfig:
         """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani)."""
-        return cls("drawing", n_io, n_fast, n_slow, float(tau_io), float(tau_fast), float(tau_slow), bool(bias))
+        taus = number(tau_io, "tau_io"), number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow")
+        return cls("drawing", n_io, n_fast, n_slow, *taus, bool(bias))
 
     @classmethod
     def seq2seq(
@@ -91,7 +96,7 @@ class MTRNNConfig:
         bias: bool = True,
     ) -> MTRNNConfig:
         """Paper 2's form (eq. 4): inputs drive the fast layer, tanh, readout from the fast layer."""
-        return cls("seq2seq", n_in, n_fast, n_slow, 1.0, float(tau_fast), float(tau_slow), bool(bias))
+        return cls("seq2seq", n_in, n_fast, n_slow, 1.0, number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow"), bool(bias))
 
     @property
     def n_in(self) -> int:
@@ -108,6 +113,14 @@ class MTRNNConfig:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> MTRNNConfig:
+        """The config :meth:`to_dict` wrote; missing or unknown keys raise :class:`devdraw.ConfigError`."""
+        if not isinstance(d, Mapping):
+            raise ConfigError(f"an MTRNN config must be a mapping, got {type(d).__name__}")
+        names = {f.name for f in fields(cls)}
+        required = {f.name for f in fields(cls) if f.default is MISSING}
+        unknown, missing = set(d) - names, required - set(d)
+        if unknown or missing:
+            raise ConfigError(f"MTRNN config keys do not match: missing {sorted(missing)}, unknown {sorted(map(str, unknown))}")
         return cls(**d)
 
 
@@ -158,15 +171,11 @@ class MTRNN:
             raise ConfigError(f"dtype must be 'float64' or 'float32', got {dtype!r}")
         if isinstance(n_sequences, bool) or not isinstance(n_sequences, (int, np.integer)) or n_sequences < 1:
             raise ConfigError(f"n_sequences must be a positive integer, got {n_sequences!r}")
-        if not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
         self.config = config
-        self.seed = int(seed)
+        self.seed = integer(seed, "seed", high=_MAX_SEED)
         self.dtype = np.dtype(_DTYPES[str(dtype)])
-        threads = default_workers() if n_threads is None else int(n_threads)
-        if threads < 1:
-            raise ConfigError(f"n_threads must be ≥ 1, got {n_threads}")
-        _check_memory(
+        threads = default_workers() if n_threads is None else _threads(n_threads)
+        check_memory(
             f"a {config.preset} network of {config.n_io}/{config.n_fast}/{config.n_slow} units and {n_sequences} sequences",
             # weights and initial states, their gradients and Adam's two moments
             4 * (_n_weights(config) + config.n_context * int(n_sequences)) * self.dtype.itemsize,
@@ -187,9 +196,7 @@ class MTRNN:
 
     @n_threads.setter
     def n_threads(self, n: int) -> None:
-        if int(n) < 1:
-            raise ConfigError(f"n_threads must be ≥ 1, got {n}")
-        self._net.n_threads = int(n)
+        self._net.n_threads = _threads(n)
 
     @property
     def n_updates_(self) -> int:
@@ -204,7 +211,7 @@ class MTRNN:
 
     @history_.setter
     def history_(self, history: np.ndarray) -> None:
-        self._net.history = np.ascontiguousarray(history, dtype=np.float64).reshape(-1)
+        self._net.history = np.ascontiguousarray(real_array(history, "history")).reshape(-1)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """Parameters keyed by docs/mtrnn.md's canonical names (this preset's subset): matrices
@@ -307,6 +314,7 @@ class MTRNN:
         if x is None:
             if mask is not None:
                 raise ConfigError("a mask needs the observations x it applies to")
+            self._check_batch_memory((s, int(n_steps), self.config.n_io))
             x = np.zeros((s, int(n_steps), self.config.n_io), dtype=self.dtype)
             mask = np.zeros(self.config.n_io)
         elif mask is None:
@@ -349,8 +357,7 @@ class MTRNN:
         with the parameters of the last finite update kept. Returns self."""
         if isinstance(n_updates, bool) or not isinstance(n_updates, (int, np.integer)) or n_updates < 0:
             raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
-        if checkpoint_every < 1:
-            raise ConfigError(f"checkpoint_every must be ≥ 1, got {checkpoint_every}")
+        integer(checkpoint_every, "checkpoint_every", low=1)
         batch = self._batch(x, mask, closed_loop)
         settings = _optimizer_settings(optimizer, lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip, default_lr=0.01)
         if checkpoint:
@@ -408,8 +415,7 @@ class MTRNN:
         ``clip`` as in :meth:`fit`. Recognition is one call into the core with an optimiser state
         of its own (so Adam's moments persist across iterations and the network's are untouched);
         with ``progress`` the bar completes when that call returns."""
-        if isinstance(n_iterations, bool) or not isinstance(n_iterations, (int, np.integer)) or n_iterations < 0:
-            raise ConfigError(f"n_iterations must be a non-negative integer, got {n_iterations!r}")
+        integer(n_iterations, "n_iterations", high=_MAX_ITERATIONS)
         batch = self._batch(x, mask, closed_loop)
         s = batch.shape[0]
         c = self.config
@@ -464,11 +470,20 @@ class MTRNN:
                 n_threads=n_threads or meta.get("n_threads"),
             )
             net.load_state_dict(state)
-            net._net.set_optimizer_state(
-                int(meta["optimizer_step"]), data["opt/m_w"], data["opt/v_w"], data["opt/m_u0"], data["opt/v_u0"]
-            )
+            moments = []
+            for k in ("opt/m_w", "opt/v_w", "opt/m_u0", "opt/v_u0"):
+                m = real_array(data[k], k, dtype=None, allow_bool=False)
+                if m.ndim != 1:
+                    raise ShapeError(f"{k} must be 1-D, got shape {m.shape}")
+                if not np.all(np.isfinite(m)):
+                    raise NonFiniteError(f"{k} holds NaN or infinite values")
+                moments.append(m)
+            step = integer(meta["optimizer_step"], "optimizer_step", high=2**64 - 1)
+            net._net.set_optimizer_state(step, *moments)
+            if np.ndim(data["history"]) != 1:
+                raise ShapeError(f"history must be 1-D, got shape {np.shape(data['history'])}")
             net.history_ = data["history"]
-        except (KeyError, TypeError, IndexError, AttributeError, ValueError) as e:
+        except (KeyError, TypeError, IndexError, AttributeError, OverflowError, ValueError) as e:
             # ValueError covers devdraw's ConfigError and ShapeError: contents that do not fit.
             raise FormatError(f"{name} is not a consistent devdraw MTRNN file: {e}") from e
         return net
@@ -480,18 +495,24 @@ class MTRNN:
         self._net.set(name, self._flat(v2), (v2.shape[0], v2.shape[1]))
 
     def _flat(self, a: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(a, dtype=self.dtype).reshape(-1)
+        src = np.asarray(a)
+        with np.errstate(over="ignore"):  # float64 beyond float32's range: checked below
+            flat = np.ascontiguousarray(src, dtype=self.dtype).reshape(-1)
+        if src.dtype.kind == "f" and src.dtype.itemsize > flat.dtype.itemsize:
+            inf = np.isinf(flat)
+            if inf.any() and np.isfinite(src.reshape(-1)[inf]).any():
+                top = np.finfo(np.float32 if self.dtype == np.float32 else np.float64).max
+                raise NonFiniteError(f"values beyond ±{top:.3g} would be infinite in this {self.dtype} network")
+        return flat
 
     def _sequences(self, x: np.ndarray) -> np.ndarray:
-        x = np.asarray(x)
+        x = real_array(x, "sequences", dtype=None, allow_bool=False)
         if x.ndim != 3:
             raise ShapeError(f"sequences must be an array of shape (S, T, n), got {x.ndim} dimensions {x.shape}")
         if x.shape[2] != self.config.n_io:
             raise ShapeError(f"frames must have {self.config.n_io} dimensions, got shape {x.shape}")
         if 0 in x.shape:
             raise ShapeError(f"sequences must not be empty, got shape {x.shape}")
-        if not np.issubdtype(x.dtype, np.number):
-            raise ShapeError(f"sequences must be numeric, got dtype {x.dtype}")
         return x
 
     def _batch(
@@ -501,23 +522,27 @@ class MTRNN:
         n = x.shape[2]
         flat_mask = None
         if mask is not None:
-            m = np.asarray(mask)
+            m = real_array(mask, "mask", dtype=None)
             if m.shape not in ((n,), x.shape):
                 raise ShapeError(f"mask must have shape ({n},) or {x.shape}, got {m.shape}")
-            flat_mask = self._flat(m.astype(self.dtype) if m.dtype == bool else m)
-        r = np.asarray(closed_loop, dtype=float)
+            flat_mask = self._flat(m)
+        r = real_array(closed_loop, "closed_loop (a number in [0, 1], or one per dimension)", error=ConfigError)
         if r.shape not in ((), (n,)):
             raise ShapeError(f"closed_loop must be a scalar or have shape ({n},), got {r.shape}")
-        c = self.config
-        # the core's buffers for a pass over x: inputs, outputs, errors and states of every step
-        per_step = 2 * (c.n_io + c.n_context) + c.n_io + (c.n_io if c.preset == "drawing" else 0) + c.n_context
-        _check_memory(f"a batch of shape {x.shape}", int(np.prod(x.shape[:2], dtype=object)) * per_step * self.dtype.itemsize)
+        self._check_batch_memory(x.shape)
         cls = _core.BatchF64 if self.dtype == np.float64 else _core.BatchF32
         return cls(self._flat(x), x.shape, flat_mask, self._flat(r))
 
+    def _check_batch_memory(self, shape: tuple[int, ...]) -> None:
+        """A :class:`ConfigError` when the core's buffers for a pass over a batch of ``shape``
+        (inputs, outputs, errors and states of every step) would not fit in memory."""
+        c = self.config
+        per_step = 2 * (c.n_io + c.n_context) + c.n_io + (c.n_io if c.preset == "drawing" else 0) + c.n_context
+        check_memory(f"a batch of shape {shape}", int(np.prod(shape[:2], dtype=object)) * per_step * self.dtype.itemsize)
+
     def _u0(self, u0_fast: np.ndarray, u0_slow: np.ndarray, n: int | None = None) -> np.ndarray:
         c = self.config
-        f, s = np.asarray(u0_fast, dtype=float), np.asarray(u0_slow, dtype=float)
+        f, s = real_array(u0_fast, "u0_fast"), real_array(u0_slow, "u0_slow")
         if f.ndim != 2 or f.shape[1] != c.n_fast:
             raise ShapeError(f"u0_fast must have shape (S, {c.n_fast}), got {f.shape}")
         if s.ndim != 2 or s.shape[1] != c.n_slow:
@@ -526,6 +551,7 @@ class MTRNN:
             raise ShapeError(f"u0_fast and u0_slow need the same, non-zero number of rows: {f.shape}, {s.shape}")
         if n is not None and f.shape[0] != n:
             raise ShapeError(f"initial states have {f.shape[0]} rows for {n} sequences")
+        check_memory(f"{f.shape[0]} initial states", 2 * f.shape[0] * c.n_context * 8)
         return np.concatenate([f, s], axis=1)
 
     def _output(self, batch: _core.BatchF64 | _core.BatchF32, u0: np.ndarray | None) -> MTRNNOutput:
@@ -556,19 +582,9 @@ def _n_weights(c: MTRNNConfig) -> int:
     return n_ctx * (c.n_io + n_ctx + 1) + c.n_io * (c.n_fast + 1)
 
 
-def _memory_bytes() -> int:
-    """This machine's physical memory (0 where the OS does not say)."""
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):
-        return 0
-
-
-def _check_memory(what: str, n_bytes: int) -> None:
-    """A :class:`ConfigError` when ``what`` needs more bytes than the machine has, before anything is allocated."""
-    total = _memory_bytes()
-    if total and n_bytes > total:
-        raise ConfigError(f"{what} needs about {n_bytes / 2**30:.3g} GiB, more than this machine's {total / 2**30:.3g} GiB of memory")
+def _threads(n: Any) -> int:
+    """A thread count checked the way the core will (an integer from 1 to its limit)."""
+    return integer(n, "n_threads", low=1, high=_MAX_THREADS)
 
 
 def _unflatten(named: Mapping[str, tuple[np.ndarray, tuple[int, int]]]) -> dict[str, np.ndarray]:

@@ -11,6 +11,7 @@ import math
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
+from devdraw._checks import number
 from devdraw.errors import ConfigError
 
 __all__ = ["OptimizerSettings", "METHODS"]
@@ -21,7 +22,7 @@ METHODS: tuple[str, ...] = ("adam", "sgd")
 
 
 def _finite_positive(name: str, v: float, *, allow_zero: bool = False) -> float:
-    v = float(v)
+    v = number(v, name)
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         raise ConfigError(f"{name} must be a finite number {'≥' if allow_zero else '>'} 0, got {v}")
     return v

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from devdraw.cli import positive_int
+from devdraw.cli import bounded_int, positive_int, worker_count
 from devdraw.drawing.ablation import ABLATIONS, write_ablation
 from devdraw.drawing.config import DrawingConfig
 from devdraw.drawing.replay import log_run, log_summary
@@ -23,6 +23,9 @@ from devdraw.pool import default_workers
 from devdraw.viz import Viewer, add_rerun_argument, viewer_from_arg
 
 __all__ = ["register", "main"]
+
+MAX_SEEDS = 10_000
+"""The most seeds per arm ``--seeds`` takes (each is a whole run)."""
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -37,12 +40,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     p.add_argument("--arm", choices=["right", "left", "both"], default="both", help="which arm(s) draw (default both)")
-    p.add_argument("--seeds", type=positive_int, default=5, help="seeds per arm (default 5)")
+    p.add_argument("--seeds", type=bounded_int(1, MAX_SEEDS), default=5, help="seeds per arm (default 5)")
     p.add_argument("--rounds", type=positive_int, default=None, help="imitation rounds (default 3; 2 with --quick)")
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
     add_rerun_argument(p)
-    p.add_argument("--processes", type=positive_int, default=default_workers(),
+    p.add_argument("--processes", type=worker_count, default=default_workers(),
                    help=f"runs in parallel (default: the usable cores, {default_workers()} here)")
     p.add_argument("--ablation", action="store_true",
                    help="also run the embodiment ablations (motor roughness, babbling range and distribution, start point)")
@@ -73,7 +76,7 @@ def main(args: argparse.Namespace) -> int:
     arms = ["right", "left"] if args.arm == "both" else [args.arm]
     base = _config(args)
     out: Path = args.out or Path("runs") / time.strftime("drawing-%Y%m%d-%H%M%S")
-    viewer = viewer_from_arg(args.rerun, application_id="devdraw-drawing")
+    viewer = viewer_from_arg(args.rerun, application_id="devdraw-drawing", host=args.rerun_host)
     try:
         t0 = time.perf_counter()
         results, _ = run_drawing(arms=arms, seeds=args.seeds, base=base, out=out, processes=args.processes,

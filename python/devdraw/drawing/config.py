@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from devdraw._checks import integer, number
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.babbling import BabblingConfig
 from devdraw.errors import ConfigError
@@ -58,18 +59,18 @@ class RecognitionSettings:
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
-        if int(self.n_iterations) < 1:
-            raise ConfigError(f"recognition needs n_iterations ≥ 1, got {self.n_iterations}")
+        integer(self.n_iterations, "recognition's n_iterations", low=1)
+        if not isinstance(self.optimizer, OptimizerSettings):
+            raise ConfigError(f"recognition's optimizer must be an OptimizerSettings, got {type(self.optimizer).__name__}")
         if not self.optimizer.initial_state_lr > 0:
             raise ConfigError(f"recognition's rate must be positive, got {self.optimizer.initial_state_lr}")
-        if not 0.0 <= self.closed_loop <= 1.0:
+        if not 0.0 <= number(self.closed_loop, "closed_loop") <= 1.0:
             raise ConfigError(f"closed_loop must lie in [0, 1], got {self.closed_loop}")
         if self.infer not in ("both", "slow"):
             raise ConfigError(f"infer must be 'both' or 'slow', got {self.infer!r}")
         if self.start not in ("demonstration", "rest"):
             raise ConfigError(f"start must be 'demonstration' or 'rest', got {self.start!r}")
-        if int(self.hold_start) < 1:
-            raise ConfigError(f"hold_start must be ≥ 1, got {self.hold_start}")
+        integer(self.hold_start, "hold_start", low=1)
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as plain data (the optimiser as a dict)."""

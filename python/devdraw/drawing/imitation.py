@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from devdraw._checks import check_memory, real_array
 from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.drawing import metrics
 from devdraw.drawing.config import RecognitionSettings, RetrainSettings
@@ -72,6 +73,9 @@ AGENT_FORMAT = "devdraw.drawing.agent"
 """The format name in a saved agent's metadata (see :meth:`DrawingAgent.save`)."""
 AGENT_VERSION = 2
 """The agent file layout this devdraw writes and reads (1: the MTRNN's bytes beside raw JSON)."""
+_BYTES_PER_FRAME = 1024
+"""A generous bound on what drawing needs per frame of a trajectory: network inputs and masks,
+the core's states of a small network, the execution's outputs."""
 
 
 @dataclass
@@ -151,7 +155,7 @@ class Attempt:
 
 def _check_trajectories(trajectories: npt.ArrayLike) -> np.ndarray:
     """Pen trajectories as a (B, T, 2) float64 array, metres; (T, 2) becomes (1, T, 2)."""
-    p = np.asarray(trajectories, dtype=np.float64)
+    p = real_array(trajectories, "a pen trajectory")
     if p.ndim == 2:
         p = p[None]
     if p.ndim != 3 or p.shape[-1] != 2:
@@ -160,9 +164,16 @@ def _check_trajectories(trajectories: npt.ArrayLike) -> np.ndarray:
         raise ShapeError(f"pen trajectory is empty (shape {p.shape})")
     if p.shape[1] < 3:
         raise ShapeError(f"a pen trajectory needs at least 3 frames, got {p.shape[1]}")
+    check_memory(f"drawing {p.shape[0]} × {p.shape[1]} frames", p.shape[0] * p.shape[1] * _BYTES_PER_FRAME)
     if not np.all(np.isfinite(p)):
         raise NonFiniteError("pen trajectory holds NaN or infinity")
     return p
+
+
+def _expect(value: object, cls: type, name: str, *, optional: bool = False) -> None:
+    """A :class:`ConfigError` unless ``value`` is a ``cls`` (or None, when ``optional``)."""
+    if not (isinstance(value, cls) or (optional and value is None)):
+        raise ConfigError(f"{name} must be a {cls.__name__}{' or None' if optional else ''}, got {type(value).__name__}")
 
 
 class DrawingAgent:
@@ -180,6 +191,15 @@ class DrawingAgent:
         tablet: PenTablet | None = None,
         recognition: RecognitionSettings | None = None,
     ) -> None:
+        _expect(net, MTRNN, "net")
+        _expect(normalizer, Normalizer, "normalizer")
+        _expect(arm, NaoArm, "arm")
+        _expect(motor, MotorModel, "motor", optional=True)
+        _expect(tablet, PenTablet, "tablet", optional=True)
+        _expect(recognition, RecognitionSettings, "recognition", optional=True)
+        if net.config.n_io != 4 or normalizer.n_channels != 4:
+            raise ConfigError(f"the agent needs a 4-channel network and normalizer (2 joints, pen x, y), got "
+                              f"{net.config.n_io} io units and {normalizer.n_channels} channels")  # fmt: skip
         self.net = net
         self.normalizer = normalizer
         self.arm = arm
@@ -274,8 +294,7 @@ class DrawingAgent:
     def execute(self, commands: np.ndarray, *, start: np.ndarray | None = None, seed: int = 0) -> Execution:
         """Step 4: run joint commands (T, 2) rad on the arm from the pose ``start`` (2,) rad
         (default the first command), motor noise seeded by ``seed``."""
-        pose = None if start is None else (float(start[0]), float(start[1]))
-        return self.arm.execute(commands, motor=self.motor, tablet=self.tablet, seed=int(seed), start=pose)
+        return self.arm.execute(commands, motor=self.motor, tablet=self.tablet, seed=seed, start=start)
 
     def draw(self, trajectory: npt.ArrayLike, *, seed: int = 0, name: str | None = None) -> Attempt:
         """Steps 2–5 for one pen trajectory (T, 2) metres; ``name`` a shape name (for corner
@@ -295,7 +314,12 @@ class DrawingAgent:
         names: list[str | None]
         if isinstance(trajectories, Mapping):
             names = [canonical_name(n) for n in trajectories]
-            pens = _check_trajectories(np.stack([np.asarray(v, dtype=np.float64) for v in trajectories.values()]))
+            paths = [real_array(v, f"trajectory {n!r}") for n, v in zip(names, trajectories.values(), strict=True)]
+            if not paths:
+                raise ShapeError("no trajectories given: expected at least one (T, 2) pen trajectory")
+            if len({p.shape for p in paths}) > 1:
+                raise ShapeError(f"trajectories drawn together must have the same shape, got {sorted({p.shape for p in paths})}")
+            pens = _check_trajectories(np.stack(paths))
         else:
             pens = _check_trajectories(np.asarray(trajectories, dtype=np.float64))
             names = [None] * len(pens)
@@ -386,7 +410,8 @@ class DrawingAgent:
                 tablet=None if meta["tablet"] is None else PenTablet.from_dict(meta["tablet"]),
                 recognition=RecognitionSettings.from_dict(meta["recognition"]),
             )
-        except (KeyError, TypeError, ConfigError, ShapeError) as e:
+        except (KeyError, TypeError, AttributeError, OverflowError, ValueError) as e:
+            # ValueError covers devdraw's ConfigError, ShapeError and NonFiniteError: settings that do not fit.
             raise FormatError(f"{os.fspath(path)} is not a consistent devdraw drawing agent: {e}") from e
 
 

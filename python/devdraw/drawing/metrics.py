@@ -41,6 +41,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from devdraw._checks import check_memory, integer, number, real_array
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
 __all__ = [
@@ -57,7 +58,7 @@ __all__ = [
 def _path(path: npt.ArrayLike, *, missing: str = "raise", name: str = "path") -> np.ndarray:
     if missing not in ("raise", "drop"):
         raise ConfigError(f"missing must be 'raise' or 'drop', got {missing!r}")
-    p = np.asarray(path, dtype=np.float64)
+    p = real_array(path, name)
     if p.ndim != 2 or p.shape[1] != 2:
         raise ShapeError(f"{name} must have shape (T, 2), got {p.shape}")
     if p.shape[0] == 0:
@@ -110,6 +111,7 @@ def _edge_intersection_heights(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def enclosed_area(path: npt.ArrayLike, *, missing: str = "raise", chunk: int = 2048) -> float:
     """Area (m²) the chord-closed ``path`` (T, 2) winds around at least once (non-zero rule)."""
     p = _path(path, missing=missing)
+    chunk = integer(chunk, "chunk", low=1)
     a = p
     b = np.roll(p, -1, axis=0)
     nonzero = np.any(a != b, axis=1)
@@ -183,8 +185,11 @@ def corner_sharpness(
     p = _path(path, missing=missing)
     if not isinstance(n_corners, (int, np.integer)) or n_corners < 1:
         raise ConfigError(f"n_corners must be a positive integer, got {n_corners!r}")
+    window = number(window, "window")
     if not 0.0 < window < 1.0 / n_corners:
         raise ConfigError(f"window must lie in (0, 1/n_corners), got {window}")
+    n_samples = integer(n_samples, "n_samples", low=1)
+    check_memory(f"resampling at {n_samples} points", n_samples * 8 * 16)
     if closed_length(p) <= 0.0:
         return 0.0
     q = _resample_closed(p, n_samples)
@@ -229,8 +234,8 @@ def mse(drawn: npt.ArrayLike, reference: npt.ArrayLike) -> float:
     Frames where either path is non-finite (a missing reading) are left out; if no frame is left
     the result is NaN.
     """
-    a = np.asarray(drawn, dtype=np.float64)
-    b = np.asarray(reference, dtype=np.float64)
+    a = real_array(drawn, "drawn")
+    b = real_array(reference, "reference")
     if a.ndim != 2 or a.shape[1] != 2 or b.shape != a.shape:
         raise ShapeError(f"drawn {a.shape} and reference {b.shape} must both be (T, 2) with the same T")
     if a.shape[0] == 0:
@@ -241,22 +246,36 @@ def mse(drawn: npt.ArrayLike, reference: npt.ArrayLike) -> float:
     return float(np.mean(np.sum((a[ok] - b[ok]) ** 2, axis=1)))
 
 
-def _point_to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
+def _point_to_polyline(points: np.ndarray, line: np.ndarray, *, block: int = 1 << 18) -> np.ndarray:
+    """The distance from each of ``points`` (N, 2) to the polyline ``line`` (M, 2), computed for
+    blocks of points so that memory stays O(``block``) whatever N · M is."""
     if len(line) == 1:
         return np.linalg.norm(points - line[0], axis=1)
     a, b = line[:-1], line[1:]
     d = b - a
     dd = np.sum(d * d, axis=1)
-    rel = points[:, None, :] - a[None, :, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(dd > 0, np.sum(rel * d[None], axis=2) / dd, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    nearest = a[None] + t[..., None] * d[None]
-    return np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
+    out = np.empty(len(points))
+    step = max(1, block // len(a))
+    for i in range(0, len(points), step):
+        p = points[i : i + step]
+        rel = p[:, None, :] - a[None, :, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(dd > 0, np.sum(rel * d[None], axis=2) / dd, 0.0)
+        t = np.clip(t, 0.0, 1.0)
+        gap = rel - t[..., None] * d[None]  # p − (a + t·d)
+        out[i : i + step] = np.sqrt(np.min(np.sum(gap * gap, axis=2), axis=1))
+    return out
 
 
 def chamfer(drawn: npt.ArrayLike, reference: npt.ArrayLike, *, missing: str = "raise") -> float:
     """Symmetric mean distance (m) between two polylines (lengths may differ); ignores timing."""
     a = _path(drawn, missing=missing, name="drawn")
     b = _path(reference, missing=missing, name="reference")
+    if len(a) * len(b) > _MAX_PAIRS:  # the work is quadratic (the memory is not: see _point_to_polyline)
+        raise ConfigError(f"the chamfer distance of {len(a)} and {len(b)} points needs {len(a) * len(b):.3g} point-segment "
+                          f"distances, more than the limit of {_MAX_PAIRS:.0e}")  # fmt: skip
     return float(0.5 * (_point_to_polyline(a, b).mean() + _point_to_polyline(b, a).mean()))
+
+
+_MAX_PAIRS = 10**9
+"""The most point-segment distances :func:`chamfer` computes (a few minutes of one core)."""

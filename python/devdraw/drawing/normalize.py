@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from devdraw._checks import number, real_array
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 
 __all__ = ["Normalizer"]
@@ -30,16 +31,19 @@ class Normalizer:
     target_high: float = 0.9
 
     def __post_init__(self) -> None:
-        lo = np.asarray(self.low, dtype=np.float64).reshape(-1)
-        hi = np.asarray(self.high, dtype=np.float64).reshape(-1)
+        lo = real_array(self.low, "low").reshape(-1)
+        hi = real_array(self.high, "high").reshape(-1)
         if lo.shape != hi.shape or lo.size == 0:
             raise ShapeError(f"low {lo.shape} and high {hi.shape} must be non-empty and alike")
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise NonFiniteError("normalizer bounds must be finite")
         if np.any(hi <= lo):
             raise ConfigError(f"every high must exceed its low: low={lo}, high={hi}")
-        if not (0.0 < self.target_low < self.target_high < 1.0):
+        t_lo, t_hi = number(self.target_low, "target_low"), number(self.target_high, "target_high")
+        if not (0.0 < t_lo < t_hi < 1.0):
             raise ConfigError("need 0 < target_low < target_high < 1 (the sigmoid's open range)")
+        object.__setattr__(self, "target_low", t_lo)
+        object.__setattr__(self, "target_high", t_hi)
         object.__setattr__(self, "low", lo)
         object.__setattr__(self, "high", hi)
 
@@ -71,7 +75,7 @@ class Normalizer:
         return int(self.low.size)
 
     def _check(self, x: npt.ArrayLike) -> np.ndarray:
-        a = np.asarray(x, dtype=np.float64)
+        a = real_array(x, "values to normalize")
         if a.ndim == 0 or a.shape[-1] != self.n_channels:
             raise ShapeError(f"last axis must have {self.n_channels} channels, got shape {a.shape}")
         return a
@@ -105,12 +109,9 @@ class Normalizer:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Normalizer:
         """The normalizer :meth:`to_dict` wrote; a missing key raises :class:`~devdraw.FormatError`."""
+        if not isinstance(d, Mapping):
+            raise FormatError(f"a normalizer must be described by a mapping, got {type(d).__name__}")
         try:
-            return cls(
-                np.asarray(d["low"], dtype=np.float64),
-                np.asarray(d["high"], dtype=np.float64),
-                float(d["target_low"]),
-                float(d["target_high"]),
-            )
+            return cls(d["low"], d["high"], d["target_low"], d["target_high"])
         except KeyError as e:
             raise FormatError(f"normalizer dict lacks {e}") from None

@@ -17,12 +17,14 @@ Gaussian displacement with that standard deviation in metres.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from devdraw._checks import check_memory, integer, number, real_array
 from devdraw.arm import NaoArm, PenTablet
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 from devdraw.seeds import derive_seed
@@ -154,7 +156,8 @@ def demonstration(
     point nearest the robot; an ablation of the start point).
     """
     spec = shape_spec(name)
-    c = np.asarray(center, dtype=np.float64)
+    c = real_array(center, "center")
+    radius, noise = number(radius, "radius"), number(noise, "noise")
     if c.shape != (2,):
         raise ShapeError(f"center must have shape (2,), got {c.shape}")
     if not (np.all(np.isfinite(c)) and np.isfinite(radius) and np.isfinite(noise)):
@@ -163,6 +166,8 @@ def demonstration(
         raise ConfigError(f"radius must be positive, got {radius}")
     if not isinstance(n_steps, (int, np.integer)) or n_steps < 3:
         raise ConfigError(f"n_steps must be an integer ≥ 3, got {n_steps!r}")
+    check_memory(f"a demonstration of {n_steps} steps", int(n_steps) * 2 * 8 * 8)  # the path and its temporaries
+    integer(seed, "seed")
     if speed not in ("uniform", "human"):
         raise ConfigError(f"speed must be 'uniform' or 'human', got {speed!r}")
     if noise < 0:
@@ -232,6 +237,11 @@ def fit_to_arm(arm: NaoArm, tablet: PenTablet | None = None, *, resolution: floa
     farthest from every unreachable cell. Shapes scaled to a fraction of its radius lie where the
     arm can draw them.
     """
+    resolution = number(resolution, "resolution")
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise ConfigError(f"resolution must be a finite number of metres > 0, got {resolution}")
+    n_joint = integer(n_joint, "n_joint", low=2)
+    check_memory(f"a {n_joint} × {n_joint} grid of joint angles", n_joint * n_joint * 2 * 8 * 4)
     lim = np.asarray(arm.limits, dtype=np.float64)
     g0 = np.linspace(lim[0, 0], lim[0, 1], n_joint)
     g1 = np.linspace(lim[1, 0], lim[1, 1], n_joint)
@@ -243,7 +253,10 @@ def fit_to_arm(arm: NaoArm, tablet: PenTablet | None = None, *, resolution: floa
         raise ConfigError("the arm reaches no point of the tablet")
     lo = pen.min(axis=0) - 2 * resolution
     hi = pen.max(axis=0) + 2 * resolution
-    shape = np.ceil((hi - lo) / resolution).astype(int) + 1
+    cells = np.ceil((hi - lo) / resolution) + 1
+    # the raster and its shifted copies (_neighbours), the cells' centres and distances
+    check_memory(f"a raster of {cells[0]:.3g} × {cells[1]:.3g} cells of {resolution} m", int(np.prod(cells)) * 64)
+    shape = cells.astype(int)
     grid = np.zeros(shape, dtype=bool)
     idx = np.floor((pen - lo) / resolution).astype(int)
     grid[idx[:, 0], idx[:, 1]] = True

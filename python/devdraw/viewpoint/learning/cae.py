@@ -40,6 +40,7 @@ import contextlib
 import copy
 import math
 import queue
+import signal
 import sys
 import threading
 import os
@@ -59,6 +60,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from devdraw._checks import check_memory, integer, number, real_array
 from devdraw.errors import ConfigError, DivergenceError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, atomic_write, remove_stale_temporaries
 from devdraw.optim import OptimizerSettings
@@ -87,11 +89,24 @@ _DEFAULTS = CAESettings()
 """The training defaults of :meth:`CAE.fit` (Adam α = 0.001: the paper's 0.01 collapses)."""
 
 
+_MAX_THREADS = 1024
+
+
 def _pair(v: Sequence[int], name: str) -> Pair:
-    t = tuple(int(x) for x in v)
+    t = _ints(v, name)
     if len(t) != 2 or min(t) < 1:
         raise ConfigError(f"{name} must be two positive integers, got {v!r}")
     return (t[0], t[1])
+
+
+def _ints(v: Any, name: str) -> tuple[int, ...]:
+    """``v`` as a tuple of ints; a :class:`ConfigError` when it is not a sequence of integers."""
+    if isinstance(v, (str, bytes)):
+        raise ConfigError(f"{name} must be a sequence of integers, got {v!r}")
+    try:
+        return tuple(integer(x, name, low=-(2**63)) for x in v)
+    except TypeError:
+        raise ConfigError(f"{name} must be a sequence of integers, got {v!r}") from None
 
 
 @dataclass(frozen=True)
@@ -113,18 +128,20 @@ class CAEConfig:
     n_features: int = 10
 
     def __post_init__(self) -> None:
-        shape = tuple(int(x) for x in self.image_shape)
+        shape = _ints(self.image_shape, "image_shape")
         if len(shape) != 3 or min(shape) < 1:
             raise ConfigError(f"image_shape must be (height, width, channels), got {self.image_shape!r}")
         object.__setattr__(self, "image_shape", shape)
         n = len(self.conv_channels)
         if n < 1 or not (len(self.conv_shapes) == len(self.kernels) == len(self.strides) == n):
             raise ConfigError("conv_channels, conv_shapes, kernels and strides need one entry per convolution")
-        object.__setattr__(self, "conv_channels", tuple(int(c) for c in self.conv_channels))
+        object.__setattr__(self, "conv_channels", _ints(self.conv_channels, "conv_channels"))
         for name in ("conv_shapes", "kernels", "strides"):
             object.__setattr__(self, name, tuple(_pair(v, name) for v in getattr(self, name)))
-        if min(self.conv_channels) < 1 or int(self.hidden) < 1 or int(self.n_features) < 1:
-            raise ConfigError("channels, hidden and n_features must be positive")
+        if min(self.conv_channels) < 1:
+            raise ConfigError(f"conv_channels must be positive, got {self.conv_channels}")
+        integer(self.hidden, "hidden", low=1)
+        integer(self.n_features, "n_features", low=1)
         self.paddings()  # raises if a shape cannot be reached
 
     @classmethod
@@ -145,6 +162,15 @@ class CAEConfig:
             hidden=16,
             n_features=4,
         )
+
+    @property
+    def n_parameters(self) -> int:
+        """Weights and biases of the network (convolutions, the four linear layers, deconvolutions)."""
+        chans = [self.image_shape[2], *self.conv_channels]
+        conv = sum(2 * chans[i] * chans[i + 1] * kh * kw + chans[i] + chans[i + 1]
+                   for i, (kh, kw) in enumerate(self.kernels))  # fmt: skip
+        f, hd, z = self.flat_size, self.hidden, self.n_features
+        return conv + 2 * (f * hd + hd * z) + 2 * hd + z + f
 
     @property
     def flat_size(self) -> int:
@@ -192,17 +218,19 @@ class CAEConfig:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> CAEConfig:
-        """Inverse of :meth:`to_dict`."""
-        h, w, c = (int(x) for x in d["image_shape"])
-        return cls(
-            image_shape=(h, w, c),
-            conv_channels=tuple(int(x) for x in d["conv_channels"]),
-            conv_shapes=tuple(_pair(x, "conv_shapes") for x in d["conv_shapes"]),
-            kernels=tuple(_pair(x, "kernels") for x in d["kernels"]),
-            strides=tuple(_pair(x, "strides") for x in d["strides"]),
-            hidden=int(d["hidden"]),
-            n_features=int(d["n_features"]),
-        )
+        """Inverse of :meth:`to_dict`; a missing or ill-typed entry raises :class:`~devdraw.ConfigError`."""
+        try:
+            return cls(
+                image_shape=d["image_shape"],
+                conv_channels=d["conv_channels"],
+                conv_shapes=tuple(_pair(x, "conv_shapes") for x in d["conv_shapes"]),
+                kernels=tuple(_pair(x, "kernels") for x in d["kernels"]),
+                strides=tuple(_pair(x, "strides") for x in d["strides"]),
+                hidden=d["hidden"],
+                n_features=d["n_features"],
+            )
+        except (KeyError, TypeError) as e:
+            raise ConfigError(f"not a CAE architecture: {type(e).__name__} {e}") from None
 
 
 class _Conv(nn.Module):
@@ -467,6 +495,32 @@ def tune_allocator() -> bool:
     return _ALLOCATOR_TUNED
 
 
+class _DeferredInterrupt:
+    """Ctrl-C while a CAE update runs: the handler only notes it, and :meth:`raise_pending`
+    raises the KeyboardInterrupt between updates, so no update is left half applied and the
+    history, the sampler state and the update count always agree. Only on the main thread
+    (Python runs signal handlers nowhere else); :meth:`restore` puts the old handler back."""
+
+    def __init__(self) -> None:
+        self._pending = False
+        self._previous: Any = None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._note)
+
+    def _note(self, signum: int, frame: Any) -> None:
+        self._pending = True
+
+    def raise_pending(self) -> None:
+        if self._pending:
+            self._pending = False
+            raise KeyboardInterrupt
+
+    def restore(self) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+
+
 class _Prefetcher:
     """Makes up to ``n`` items with ``make()`` in a background thread, at most ``depth`` ahead of
     :meth:`get`. An exception in ``make`` is raised by the :meth:`get` that would have returned
@@ -550,15 +604,12 @@ class CAE:
                  precision: str = "float32") -> None:  # fmt: skip
         if config is not None and not isinstance(config, CAEConfig):
             raise ConfigError(f"config must be a CAEConfig, got {type(config).__name__}")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
-        if int(n_threads) < 1:
-            raise ConfigError(f"n_threads must be >= 1, got {n_threads}")
+        self.seed = integer(seed, "seed", high=2**64 - 1)  # torch's seeds are 64-bit
+        self.n_threads = integer(n_threads, "n_threads", low=1, high=_MAX_THREADS)
         self.config = config or CAEConfig.paper()
-        self.seed = int(seed)
+        _check_network_memory(self.config)
         self.device = pick_device(device)
         self.precision = resolve_precision(precision, self.device)
-        self.n_threads = int(n_threads)
         torch.set_num_threads(self.n_threads)
         gen_state = torch.random.get_rng_state()
         torch.manual_seed(self.seed)
@@ -652,7 +703,8 @@ class CAE:
         The time spent waiting for a batch is added to ``data_wait_seconds_``. On a CPU the first
         call applies :func:`tune_allocator` (process-wide, once)."""
         x = self._check_images(images)
-        window, batch_size = int(window), int(batch_size)
+        window, batch_size = integer(window, "window", low=1), integer(batch_size, "batch_size", low=1)
+        n_updates, eta = integer(n_updates, "n_updates"), number(eta, "eta")
         inst = self._check_fit(x, instances, n_updates, batch_size, window, eta, checkpoint_every)
         if checkpoint is not None:
             remove_stale_temporaries(Path(checkpoint).parent)
@@ -689,8 +741,10 @@ class CAE:
                                                else _Synchronous(make))  # fmt: skip
         t_start = time.perf_counter()
         self.network.train()
+        interrupt = _DeferredInterrupt()
         try:
             while self.n_updates_ < target:
+                interrupt.raise_pending()  # a Ctrl-C during the last update stops here, between updates
                 t_wait = time.perf_counter()
                 host, state = batches.get()
                 self.data_wait_seconds_ += time.perf_counter() - t_wait
@@ -710,6 +764,7 @@ class CAE:
                 if callback is not None and callback(self.n_updates_, value):
                     break
         finally:
+            interrupt.restore()
             batches.close()
             if bar is not None:
                 bar.close()
@@ -724,17 +779,19 @@ class CAE:
         """The training arguments checked; returns the recordings to train on (indices)."""
         if x.ndim != 5:
             raise ShapeError(f"training images must be recordings (N, T, H, W, C), got shape {x.shape}")
-        if isinstance(n_updates, bool) or int(n_updates) < 0:
-            raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
         if window < 1 or batch_size < window or batch_size % window:
             raise ConfigError(f"batch_size ({batch_size}) must be a positive multiple of window ({window})")
         if window > x.shape[1]:
             raise ConfigError(f"window ({window}) is longer than the recordings ({x.shape[1]} frames)")
         if not (eta >= 0 and math.isfinite(eta)):
             raise ConfigError(f"eta must be a finite number >= 0, got {eta}")
-        if int(checkpoint_every) < 1:
-            raise ConfigError(f"checkpoint_every must be >= 1, got {checkpoint_every}")
-        inst = np.arange(x.shape[0]) if instances is None else np.asarray(list(instances), dtype=np.int64)
+        integer(checkpoint_every, "checkpoint_every", low=1)
+        if instances is None:
+            inst = np.arange(x.shape[0])
+        else:
+            inst = real_array(list(instances), "instances", dtype=None, allow_bool=False, error=ConfigError)
+            if inst.size and inst.dtype.kind not in "iu":
+                raise ConfigError(f"instances must be integer indices, got dtype {inst.dtype}")
         if inst.size == 0 or inst.min() < 0 or inst.max() >= x.shape[0]:
             raise ConfigError(f"instances must be non-empty indices into {x.shape[0]} recordings")
         return inst
@@ -798,6 +855,7 @@ class CAE:
 
     def _batched(self, images: np.ndarray, fn: Callable[[torch.Tensor], torch.Tensor], batch_size: int) -> np.ndarray:
         x = self._check_images(images)
+        batch_size = integer(batch_size, "batch_size", low=1)
         lead = x.shape[:-3]
         flat = x.reshape(-1, *self.config.image_shape)
         outs = []
@@ -817,7 +875,8 @@ class CAE:
 
     def decode(self, features: np.ndarray, *, batch_size: int = 500) -> np.ndarray:
         """Images (..., H, W, C) float32 in [−1, 1] from features (..., n_features)."""
-        f = np.asarray(features, dtype=np.float32)
+        f = real_array(features, "features", dtype=np.float32)
+        batch_size = integer(batch_size, "batch_size", low=1)
         n = self.config.n_features
         if f.ndim < 1 or f.shape[-1] != n:
             raise ShapeError(f"features must end in a dimension of {n}, got shape {f.shape}")
@@ -894,6 +953,10 @@ class CAE:
         try:
             if CAEConfig.from_dict(state["config"]) != self.config:
                 raise FormatError("the state is of a CAE of another architecture")
+            if not all(torch.is_tensor(v) and bool(torch.isfinite(v).all()) for v in state["model"].values()):
+                raise NonFiniteError("the weights hold NaN or infinity")
+            if state["sampler"] is not None:
+                np.random.default_rng().bit_generator.state = copy.deepcopy(state["sampler"])  # raises if it is not one
             self.network.load_state_dict(state["model"])
             self.seed = int(state["seed"])
             self.n_updates_ = int(state["n_updates"])
@@ -933,12 +996,14 @@ class CAE:
         name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else "the CAE file"
         try:
             d = torch.load(source, map_location="cpu", weights_only=True)
-        except Exception as e:  # torch raises many kinds for a bad file
-            raise FormatError(f"{name} is not a readable devdraw CAE file: {e}") from e
+        except Exception as e:  # torch raises many kinds for a bad file, some with a page of advice
+            first = next((line for line in str(e).splitlines() if line.strip()), type(e).__name__)
+            raise FormatError(f"{name} is not a readable devdraw CAE file: {first.strip()}") from e
         if not isinstance(d, dict) or d.get("format") != FORMAT or not isinstance(d.get("config"), dict):
             raise FormatError(f"{name} is not a devdraw CAE file")
         try:
             config = CAEConfig.from_dict(d["config"])
+            _check_network_memory(config)
         except (KeyError, TypeError, ValueError) as e:
             raise FormatError(f"{name} holds no valid CAE architecture: {e}") from e
         cae = cls(config, seed=0, device=device, n_threads=n_threads, precision=precision)
@@ -952,6 +1017,12 @@ class CAE:
         c = self.config
         h, w, ch = c.image_shape
         return f"CAE({h}×{w}×{ch} → {c.n_features} features; {self.n_updates_} updates; {self.device.type}, {self.precision})"
+
+
+def _check_network_memory(config: CAEConfig) -> None:
+    """A :class:`ConfigError` when the network of ``config`` would not fit in memory: its weights,
+    their gradients and Adam's two moments, float32."""
+    check_memory(f"a CAE of {config.n_parameters:,} parameters", 4 * 4 * config.n_parameters)
 
 
 def _torch_optimizer(network: nn.Module, settings: OptimizerSettings) -> torch.optim.Optimizer:

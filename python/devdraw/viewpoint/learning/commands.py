@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from devdraw import viz
-from devdraw.cli import fraction, non_negative_int, positive_float, positive_int
+from devdraw.cli import fraction, non_negative_int, positive_float, worker_count
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
 
@@ -44,8 +44,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)")
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
     p.add_argument("--seed", type=non_negative_int, default=0)
-    p.add_argument("--threads", type=positive_int, default=2, help="CPU threads for torch and the MTRNN (default 2)")
-    p.add_argument("--workers", type=positive_int, default=None,
+    p.add_argument("--threads", type=worker_count, default=2, help="CPU threads for torch and the MTRNN (default 2)")
+    p.add_argument("--workers", type=worker_count, default=None,
                    help="processes simulating the datasets (default: the usable cores; the recordings do not depend on it)")
     p.add_argument("--cae-updates", type=non_negative_int, default=None, help="override the CAE's number of updates")
     p.add_argument("--cae-lr", type=positive_float, default=None,
@@ -118,7 +118,7 @@ def main(args: argparse.Namespace) -> int:
     print()
     print(format_table(summary))
     print(f"\nwall time of this invocation {wall:.0f} s; results in {out}/")
-    with viz.viewer_from_arg(args.rerun, application_id="devdraw_viewpoint") as viewer:
+    with viz.viewer_from_arg(args.rerun, application_id="devdraw_viewpoint", host=args.rerun_host) as viewer:
         if viewer.enabled:
             log_imitations(viewer, out)
     return 0

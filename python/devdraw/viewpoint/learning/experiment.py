@@ -15,6 +15,7 @@ resume from their checkpoints), so an interrupted run picks up where it stopped:
       imitation.csv  prediction.csv
       figures/*.png               Figs. 4–11 of the paper, learning curves, imitation
       summary.json  timings.json  the paper's numbers beside devdraw's; wall time per stage
+      summary.md                  the same table as text, with the machine and the stage times
 
 What each stage computes lives elsewhere: the settings in :mod:`~.config`, training in
 :mod:`~.training`, the measures in :mod:`~.evaluation` and :mod:`~.analysis`, the typed results in
@@ -49,6 +50,8 @@ import numpy as np
 
 from devdraw.errors import ConfigError
 from devdraw.io import PathLike, jsonable, read_json, remove_stale_temporaries, save_npz, write_csv, write_json, write_text
+from devdraw._core import __version__
+from devdraw.machine import describe
 from devdraw.mtrnn import MTRNN
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
@@ -56,7 +59,7 @@ from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
-from devdraw.viewpoint.learning.report import Summary
+from devdraw.viewpoint.learning.report import Summary, summary_markdown
 from devdraw.viewpoint.learning.results import Evaluation, ImitationRow, MTRNNTraining
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences
 from devdraw.viewpoint.learning.training import cae_split, extract_features, new_mtrnn, sensorimotor_frames, train_cae, train_mtrnn
@@ -299,8 +302,12 @@ class ViewpointExperiment:
         bad = [s for s in redo if s not in STAGES]
         if bad:
             raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(STAGES)}")
+        if self.out.exists() and not self.out.is_dir():
+            raise ConfigError(f"{self.out} is a file, not a folder for the run")
         self.out.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(self.out)
+        if not (self.out / "config.json").exists() and any(self.out.iterdir()):
+            raise ConfigError(f"{self.out} holds something other than a viewpoint run; choose another --out")
         self._check_config()
         if redo:
             first = min(STAGES.index(s) for s in redo)
@@ -319,6 +326,7 @@ class ViewpointExperiment:
         self._write_timings(time.perf_counter() - t_all)
         summary = self.summary()
         write_json(self.out / "summary.json", summary.to_dict())
+        write_text(self.out / "summary.md", summary_markdown(summary, seed=self.config.seed, machine=describe().one_line(), version=__version__))
         return summary
 
     def _write_timings(self, wall: float) -> None:

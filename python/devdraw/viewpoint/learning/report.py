@@ -156,3 +156,29 @@ def format_table(summary: Summary) -> str:
                  + (f"; MTRNN {summary.mtrnn.seconds_per_update:.3f} s/update" if summary.mtrnn is not None else ""))  # fmt: skip
     lines = head + _cae_lines(summary) + _prediction_lines(summary) + [""] + _imitation_lines(summary) + [""]
     return "\n".join(lines + _state_lines(summary) + ["", time_line])
+
+
+def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str) -> str:
+    """``summary.md``: :func:`format_table` with the run's profile, seed, software and the
+    machine of the invocation that finished it (stage times are summed over invocations: a run
+    resumed on another machine says so in ``timings.json``, not here)."""
+    t = summary.timings
+    stages = ", ".join(f"{k} {_clock(v)}" for k, v in t.items() if k in STAGES)
+    total = sum(v for k, v in t.items() if k in STAGES)
+    return "\n".join([
+        f"# devdraw viewpoint: {summary.profile} profile, seed {seed}",
+        "",
+        f"Finished on {machine}; devdraw {version}.",
+        "",
+        f"Stage times (summed over the invocations that ran them): {stages}; in all {_clock(total)}.",
+        "",
+        "```text",
+        format_table(summary),
+        "```",
+        "",
+    ])  # fmt: skip
+
+
+def _clock(seconds: float) -> str:
+    s = int(round(seconds))
+    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"

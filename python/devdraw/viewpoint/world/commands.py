@@ -12,11 +12,12 @@ from __future__ import annotations
 import argparse
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 from devdraw import nao, viz
-from devdraw.cli import non_negative_int, positive_int
+from devdraw.cli import non_negative_int, positive_int, worker_count
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -26,9 +27,20 @@ from devdraw.viewpoint.world.tasks import ACTIONS, PHASES, TRAINED_POSITIONS, pa
 __all__ = ["register", "log_cycle"]
 
 
+def _check_sheet(sheet: str | None) -> None:
+    """Makes the folder of ``--sheet`` now, before any simulation, so that a path that cannot be
+    written fails first; a :class:`ConfigError` when it names a folder."""
+    if sheet:
+        path = Path(sheet)
+        if path.is_dir():
+            raise ConfigError(f"--sheet {path} is a folder; expected the name of a PNG file")
+        path.parent.mkdir(parents=True, exist_ok=True)
+
+
 def _world(args: argparse.Namespace) -> int:
     from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle  # needs pymunk
 
+    _check_sheet(args.sheet)
     config = CycleConfig.quick(camera=args.camera) if args.quick else CycleConfig(camera=args.camera)
     started = time.perf_counter()
     cycle = simulate_cycle(args.object, args.action, args.position, recording=args.recording, seed=args.seed, config=config)
@@ -42,7 +54,7 @@ def _world(args: argparse.Namespace) -> int:
         off = np.abs(cycle.object_pixels[sel] - [0.5 * nao.CAMERA_RESOLUTION[0], 0.5 * nao.CAMERA_RESOLUTION[1]])
         print(f"  {name:14s} toy moves {travel[0] * 100:5.1f} x {travel[1] * 100:5.1f} x {travel[2] * 100:5.1f} cm; "
               f"centroid off centre by {off.mean():4.1f} px on average")
-    with viz.viewer_from_arg(args.rerun, application_id="devdraw_world") as viewer:
+    with viz.viewer_from_arg(args.rerun, application_id="devdraw_world", host=args.rerun_host) as viewer:
         log_cycle(viewer, cycle)
         if viewer.mode == "serve":
             print("serving the recording; press Ctrl-C to stop")
@@ -63,6 +75,7 @@ def _world(args: argparse.Namespace) -> int:
 def _dataset(args: argparse.Namespace) -> int:
     from devdraw.viewpoint.world.dataset import build_dataset, default_workers  # needs pymunk
 
+    _check_sheet(args.sheet)
     n_tasks = len(args.objects) * len(args.actions) * len(args.positions) * args.recordings
     workers = args.workers if args.workers is not None else default_workers(n_tasks)
     started = time.perf_counter()
@@ -153,7 +166,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="positional relations (default 120,150,180,210,240)")
     d.add_argument("--objects", type=_names(OBJECTS), default=OBJECTS, metavar="NAME,...", help="default: chick,watering-can")
     d.add_argument("--actions", type=_names(ACTIONS), default=ACTIONS, metavar="NAME,...", help="default: move-side,move-up")
-    d.add_argument("--workers", type=positive_int, default=None,
+    d.add_argument("--workers", type=worker_count, default=None,
                    help="processes simulating in parallel (default: the usable cores, at most one per recording)")
     d.add_argument("--quick", action="store_true", help="110-step cycles (for tests)")
     d.add_argument("--overwrite", action="store_true", help="replace an existing dataset at DIR")

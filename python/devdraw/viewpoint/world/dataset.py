@@ -32,6 +32,7 @@ import numpy as np
 from tqdm import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hints
 
 from devdraw import __version__, nao
+from devdraw._checks import integer
 from devdraw.errors import ConfigError, FormatError, ShapeError
 from devdraw import pool
 from devdraw.io import read_json, remove_stale_temporaries, replace_dir, temporary_dir, write_json
@@ -182,6 +183,17 @@ def _array_specs(n: int, t: int) -> dict[str, tuple[tuple[int, ...], str]]:
     }
 
 
+def _check_disk(out: Path, shapes: dict[str, tuple[tuple[int, ...], str]]) -> None:
+    """A :class:`ConfigError` when the arrays of ``shapes`` would not fit on the disk of ``out``."""
+    need = sum(int(np.prod(shape, dtype=object)) * np.dtype(dtype).itemsize for shape, dtype in shapes.values())
+    where = out.absolute()
+    while not where.exists():
+        where = where.parent
+    free = shutil.disk_usage(where).free
+    if need > free:
+        raise ConfigError(f"the dataset needs {need / 1e9:.3g} GB, more than the {free / 1e9:.3g} GB free at {where}")
+
+
 def _simulate(jobs: list[_Job], workers: int, progress: bool) -> None:
     """Run every job, in ``workers`` processes (spawned: no state shared with this one) or here."""
     with tqdm(total=len(jobs), desc="dataset", unit="cycle", disable=not progress) as bar:
@@ -223,15 +235,15 @@ def build_dataset(
     if quick and config is not None:
         raise ConfigError("give either quick=True or a config, not both")
     cfg = CycleConfig.quick() if quick else (config if config is not None else CycleConfig())
-    if int(recordings) < 1:
-        raise ConfigError(f"recordings must be >= 1, got {recordings}")
-    if int(workers) < 1:
-        raise ConfigError(f"workers must be >= 1, got {workers}")
+    recordings = integer(recordings, "recordings", low=1)
+    workers = integer(workers, "workers", low=1)
+    seed = integer(seed, "seed")
     objs, acts, pos = _combinations(objects, actions, positions)
     out = check_out_dir(out_dir, overwrite=overwrite)
+    shapes = _array_specs(len(objs) * len(acts) * len(pos) * recordings, cfg.total_steps)
+    _check_disk(out, shapes)
 
-    labels = _instances(objs, acts, pos, int(recordings))
-    shapes = _array_specs(len(labels), cfg.total_steps)
+    labels = _instances(objs, acts, pos, recordings)
     remove_stale_temporaries(out.parent)
     tmp = temporary_dir(out)
     try:
@@ -323,10 +335,13 @@ def _read_manifest(folder: Path) -> dict[str, Any]:
 
 def _open_array(folder: Path, spec: dict[str, Any]) -> np.ndarray:
     """One array of the folder, memory-mapped read-only, checked against its ``spec`` in the manifest."""
+    name = spec["file"]
+    if not isinstance(name, str) or Path(name).name != name or name in ("", ".", ".."):
+        raise FormatError(f"the manifest names {name!r} as an array file: expected a file name inside the folder")
     try:
-        arr = np.load(folder / spec["file"], mmap_mode="r")
-    except (OSError, ValueError) as exc:
-        raise FormatError(f"cannot open {folder / spec['file']}: {exc}") from exc
+        arr = np.load(folder / name, mmap_mode="r")
+    except (OSError, ValueError, EOFError) as exc:
+        raise FormatError(f"cannot open {folder / name}: {exc}") from exc
     if list(arr.shape) != list(spec["shape"]) or str(arr.dtype) != spec["dtype"]:
         raise FormatError(f"{spec['file']} is {arr.dtype}{list(arr.shape)}, the manifest says {spec['dtype']}{spec['shape']}")
     return arr
@@ -360,7 +375,12 @@ class ViewpointDataset:
             arrays = {name: _open_array(folder, manifest["arrays"][name]) for name in _ARRAYS}
             if len(manifest["instances"]) != arrays["images"].shape[0]:
                 raise FormatError("the manifest's instances do not match the arrays")
+            if sum(manifest["phase_steps"]) != arrays["images"].shape[1]:
+                raise FormatError(f"the manifest's phase_steps {manifest['phase_steps']} do not add up to the arrays' "
+                                  f"{arrays['images'].shape[1]} steps")  # fmt: skip
             return cls(folder, manifest, arrays)
+        except FormatError:
+            raise  # already says what is wrong
         except (KeyError, TypeError, ValueError) as exc:
             raise FormatError(f"{folder / _MANIFEST} is incomplete or malformed ({type(exc).__name__}: {exc})") from exc
 
