@@ -26,10 +26,15 @@ def _start(script: str, *args: str) -> subprocess.Popen[bytes]:
     return subprocess.Popen([sys.executable, "-c", textwrap.dedent(script), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
-def _finish(script: str, *args: str, timeout: float = 600) -> None:
+def _finish(script: str, *args: str, timeout: float = 600) -> float:
+    """Runs ``script`` to its end; returns the seconds from its ``started`` line to its exit."""
     p = _start(script, *args)
+    assert p.stdout is not None
+    p.stdout.readline()
+    t0 = time.monotonic()
     _, err = p.communicate(timeout=timeout)
     assert p.returncode == 0, err.decode()[-2000:]
+    return time.monotonic() - t0
 
 
 def _children(pid: int) -> list[int]:
@@ -62,9 +67,9 @@ def _state(pid: int) -> str:
         return "Z"
 
 
-def _kill_repeatedly(script: str, args: tuple[str, ...], check: Callable[[int], None], *, first: float, spread: float,
-                     seed: int, track_children: bool = False) -> int:
-    """Starts ``script`` KILLS times, SIGKILLs it ``first`` + U(0, spread) seconds after it prints
+def _kill_repeatedly(script: str, args: tuple[str, ...], check: Callable[[int], None], *, spread: float, seed: int,
+                     resumable: bool, track_children: bool = False) -> int:
+    """Starts ``script`` KILLS times, SIGKILLs it U(0, spread) seconds after it prints
     its first line (``started``, once its imports are done: they take long on a loaded machine;
     a run that finished before is not counted) and calls ``check(kill)`` after each. Returns the
     kills."""
@@ -76,11 +81,14 @@ def _kill_repeatedly(script: str, args: tuple[str, ...], check: Callable[[int], 
         p = _start(script, *args)
         assert p.stdout is not None
         p.stdout.readline()  # "started", or b"" when it ended
-        time.sleep(first + spread * rng.random())
+        time.sleep(spread * rng.random())
         kids = _children(p.pid) if track_children else []
         if p.poll() is not None:
-            assert p.returncode == 0, p.stderr.read().decode()[-2000:] if p.stderr else ""
-            return kills  # it finished: nothing left to kill
+            _, err = p.communicate()
+            assert p.returncode == 0, err.decode()[-2000:]
+            if resumable:
+                return kills  # it finished: nothing left to kill
+            continue  # a run that starts over: try again
         p.send_signal(signal.SIGKILL)
         p.wait()
         p.stdout.close()
@@ -112,7 +120,7 @@ def test_mtrnn_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_
     from devdraw import MTRNN
 
     total = "1500"
-    _finish(MTRNN_SCRIPT, str(tmp_path / "whole.npz"), total)
+    seconds = _finish(MTRNN_SCRIPT, str(tmp_path / "whole.npz"), total)
     whole = MTRNN.load(tmp_path / "whole.npz")
     ckpt = tmp_path / "run" / "net.npz"
     ckpt.parent.mkdir()
@@ -125,7 +133,8 @@ def test_mtrnn_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_
             assert len(net.history_) == net.n_updates_
             seen.append(net.n_updates_)
 
-    kills = _kill_repeatedly(MTRNN_SCRIPT, (str(ckpt), total), check, first=0.0, spread=0.5, seed=1)
+    # each life trains U(0, spread) seconds: the KILLS lives take about half of the whole run
+    kills = _kill_repeatedly(MTRNN_SCRIPT, (str(ckpt), total), check, spread=seconds / KILLS, seed=1, resumable=True)
     _finish(MTRNN_SCRIPT, str(ckpt), total)
     assert kills == KILLS and seen == sorted(seen) and len(set(seen)) > 1
     done = MTRNN.load(ckpt)
@@ -162,7 +171,7 @@ def test_cae_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_pa
     from devdraw.viewpoint.learning.cae import CAE
 
     total = "400"
-    _finish(CAE_SCRIPT, str(tmp_path / "whole.pt"), total)
+    seconds = _finish(CAE_SCRIPT, str(tmp_path / "whole.pt"), total)
     whole = CAE.load(tmp_path / "whole.pt")
     ckpt = tmp_path / "run" / "cae.pt"
     ckpt.parent.mkdir()
@@ -173,7 +182,7 @@ def test_cae_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_pa
             assert cae.n_updates_ % 3 == 0 or cae.n_updates_ == int(total)
             assert len(cae.history_) == cae.n_updates_
 
-    kills = _kill_repeatedly(CAE_SCRIPT, (str(ckpt), total), check, first=0.0, spread=1.0, seed=2)
+    kills = _kill_repeatedly(CAE_SCRIPT, (str(ckpt), total), check, spread=seconds / KILLS, seed=2, resumable=True)
     _finish(CAE_SCRIPT, str(ckpt), total)
     assert kills == KILLS
     done = CAE.load(ckpt)
@@ -202,7 +211,7 @@ def test_a_dataset_build_killed_20_times_leaves_no_partial_dataset_and_rebuilds_
     script.write_text(textwrap.dedent(DATASET_SCRIPT))
     runner = f"import runpy, sys; sys.argv = sys.argv[:1] + sys.argv[1:]; runpy.run_path({str(script)!r}, run_name='__main__')"
     whole_dir = tmp_path / "whole"
-    _finish(runner, str(whole_dir))
+    seconds = _finish(runner, str(whole_dir))
     whole = ViewpointDataset.load(whole_dir)
     out = tmp_path / "run" / "data"
 
@@ -213,7 +222,7 @@ def test_a_dataset_build_killed_20_times_leaves_no_partial_dataset_and_rebuilds_
         hidden = [p for p in out.parent.iterdir() if p.name.startswith(".")]
         assert len(hidden) <= 1, hidden  # at most the killed build's own folder, removed by the next
 
-    kills = _kill_repeatedly(runner, (str(out),), check, first=0.0, spread=2.0, seed=3, track_children=True)
+    kills = _kill_repeatedly(runner, (str(out),), check, spread=seconds, seed=3, resumable=False, track_children=True)
     _finish(runner, str(out))
     assert kills == KILLS
     done = ViewpointDataset.load(out)
@@ -235,7 +244,7 @@ DRAWING_SCRIPT = """
 @pytest.mark.slow
 def test_devdraw_drawing_killed_20_times_leaves_its_old_folder_or_a_complete_one_and_no_workers(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    _finish(DRAWING_SCRIPT, str(tmp_path / "whole"))
+    seconds = _finish(DRAWING_SCRIPT, str(tmp_path / "whole"))
     whole = json.loads((tmp_path / "whole" / "results.json").read_text())
 
     def check(_: int) -> None:
@@ -244,7 +253,7 @@ def test_devdraw_drawing_killed_20_times_leaves_its_old_folder_or_a_complete_one
             assert got["table2"] == whole["table2"]
             assert all((out / name).exists() for name in got["files"])
 
-    kills = _kill_repeatedly(DRAWING_SCRIPT, (str(out),), check, first=0.0, spread=4.0, seed=4, track_children=True)
+    kills = _kill_repeatedly(DRAWING_SCRIPT, (str(out),), check, spread=seconds, seed=4, resumable=False, track_children=True)
     _finish(DRAWING_SCRIPT, str(out))
     assert kills == KILLS
     got = json.loads((out / "results.json").read_text())
