@@ -1,0 +1,95 @@
+"""Promises of docs/reliability.md that no other file tests: a failed load changes nothing, files
+get the user's umask, a killed writer's temporaries are removed on the next start (a live one's
+are kept), and one height serves every pen point."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import devdraw
+from devdraw import MTRNN, MTRNNConfig
+from devdraw.io import remove_stale_temporaries, temporary_dir, write_text
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+@pytest.mark.parametrize("preset", ["drawing", "seq2seq"])
+def test_a_failed_load_state_dict_leaves_the_network_as_it_was(preset: str) -> None:
+    make = MTRNNConfig.drawing if preset == "drawing" else MTRNNConfig.seq2seq
+    net = MTRNN(make(3, 8, 2), 4, seed=0)
+    x = np.random.default_rng(0).uniform(0.1, 0.9, (4, 20, 3))
+    net.fit(x, n_updates=5, progress=False)
+    before, updates, history = net.state_dict(), net.n_updates_, net.history_.copy()
+    other = MTRNN(make(3, 8, 2), 6, seed=1).state_dict()  # another table of initial states: 6 rows
+    names = list(other)
+    for broken in (
+        {**other, names[-1]: np.zeros((1, 1))},                       # the last key has a wrong shape
+        {**other, names[0]: np.full_like(other[names[0]], np.nan)},   # the first holds NaN
+        {**other, "u0_slow": other["u0_slow"][:5]},                   # row counts that disagree
+    ):
+        with pytest.raises(devdraw.DevdrawError):
+            net.load_state_dict(broken)
+        for k, v in net.state_dict().items():
+            np.testing.assert_array_equal(v, before[k])
+        assert net.n_updates_ == updates and net.n_sequences == 4
+        np.testing.assert_array_equal(net.history_, history)
+    net.fit(x, n_updates=1, progress=False)  # the optimiser state survived: training goes on
+    assert net.n_updates_ == updates + 1
+
+
+def test_files_and_folders_get_the_users_umask(tmp_path: Path) -> None:
+    script = (
+        "import os, sys; os.umask(0o027); from devdraw.io import write_text, temporary_dir; "
+        "write_text(sys.argv[1] + '/a.txt', 'x'); print(oct(os.stat(temporary_dir(sys.argv[1] + '/d')).st_mode & 0o777))"
+    )
+    out = subprocess.run([sys.executable, "-c", script, str(tmp_path)], capture_output=True, text=True, check=True)
+    assert oct((tmp_path / "a.txt").stat().st_mode & 0o777) == "0o640"
+    assert out.stdout.strip() == "0o750"
+
+
+def test_a_dead_writers_temporaries_go_and_a_live_writers_stay(tmp_path: Path) -> None:
+    dead, live = _dead_pid(), os.getpid()
+    write_text(tmp_path / "kept.json", "{}")
+    stale = [tmp_path / f".net.npz.{dead}.abc123.tmp", tmp_path / f".data.tmp-{dead}-k2j4h5"]
+    mine = [tmp_path / f".net.npz.{live}.xyz789.tmp", temporary_dir(tmp_path / "data")]
+    stale[0].write_bytes(b"half a file")
+    stale[1].mkdir()
+    (stale[1] / "images.npy").write_bytes(b"x" * 100)
+    mine[0].write_bytes(b"being written")
+    removed = remove_stale_temporaries(tmp_path)
+    assert sorted(removed) == sorted(stale)
+    assert all(p.exists() for p in mine) and (tmp_path / "kept.json").exists()
+    assert not any(p.exists() for p in stale)
+
+
+def test_the_next_checkpointed_fit_removes_a_killed_saves_temporary(tmp_path: Path) -> None:
+    ckpt = tmp_path / "net.npz"
+    leftover = tmp_path / f".net.npz.{_dead_pid()}.q1w2e3.tmp"
+    leftover.write_bytes(b"half a checkpoint")
+    net = MTRNN(MTRNNConfig.seq2seq(2, 6, 2), 2, seed=0)
+    net.fit(np.zeros((2, 10, 2)), n_updates=2, checkpoint=ckpt, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["net.npz"]
+
+
+def test_one_height_serves_every_pen_point() -> None:
+    tablet = devdraw.PenTablet.default()
+    pens = np.array([[0.0, 0.0], [0.01, -0.02]])  # metres, in the tablet frame (centred)
+    for height in (0.0, 0.002, np.float32(0.001)):
+        reading, near = tablet.read(pens, height=height)
+        each, near_each = tablet.read(pens, height=np.full(2, float(height)))
+        np.testing.assert_array_equal(reading, each)
+        np.testing.assert_array_equal(near, near_each)
+    reading, near = tablet.read(pens[0], height=0.0)
+    assert reading.shape == (2,) and bool(near)
+    with pytest.raises(devdraw.ShapeError, match="height"):
+        tablet.read(pens, height=np.zeros(3))
