@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import devdraw
-from devdraw import MTRNN, MTRNNConfig
+from devdraw import MTRNN, MTRNNConfig, OptimizerSettings
 
 
 def _slow_net() -> tuple[MTRNN, np.ndarray]:
@@ -33,10 +33,12 @@ def test_ctrl_c_stops_fit_within_a_second_and_the_history_matches_the_updates(tm
     net, x = _slow_net()
     timer = _interrupt_after(0.5)
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        net.fit(x, n_updates=10**6, progress=False)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            net.fit(x, n_updates=10**6, progress=False)
+    finally:
+        timer.cancel()
     stopped = time.perf_counter() - t0
-    timer.join()
     # the core checks for signals every 50 ms; 10^6 updates would take minutes
     assert stopped < 0.5 + 1.0, stopped
     assert 0 < net.n_updates_ < 10**6
@@ -54,10 +56,12 @@ def test_ctrl_c_stops_a_long_recognition_and_leaves_the_network_as_it_was() -> N
     before = net.state_dict()
     timer = _interrupt_after(0.5)
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        net.recognize(x, n_iterations=10**6)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            net.recognize(x, n_iterations=10**6)
+    finally:
+        timer.cancel()
     assert time.perf_counter() - t0 < 0.5 + 1.0
-    timer.join()
     for k, v in net.state_dict().items():
         np.testing.assert_array_equal(v, before[k])
     assert net.n_updates_ == 0
@@ -69,7 +73,7 @@ def test_a_divergence_mid_call_keeps_the_history_of_the_updates_it_took() -> Non
     net = MTRNN(MTRNNConfig.seq2seq(2, 6, 2), 2, seed=0)
     x = np.random.default_rng(0).uniform(-1, 1, (2, 30, 2))
     with pytest.raises(devdraw.DivergenceError):
-        net.fit(x, n_updates=50, lr=1e307, progress=False, callback=lambda k, loss: None)
+        net.fit(x, n_updates=50, lr=1e307, progress=False)  # no callback: the updates go in chunks
     assert 0 < net.n_updates_ < 50
     assert len(net.history_) == net.n_updates_
 
@@ -78,9 +82,10 @@ def test_long_core_calls_release_the_gil() -> None:
     net, x = _slow_net()
     ticks = 0
     done = threading.Event()
+    batch, settings = net._batch(x, None, 1.0), OptimizerSettings()
 
-    def train() -> None:
-        net.fit(x, n_updates=200, progress=False)
+    def train() -> None:  # one call into the core, no Python between its updates
+        net._net.train(batch, 200, settings)
         done.set()
 
     worker = threading.Thread(target=train)
@@ -89,7 +94,7 @@ def test_long_core_calls_release_the_gil() -> None:
         ticks += 1
         time.sleep(0.001)
     worker.join()
-    assert net.n_updates_ == 200 and ticks > 10
+    assert net.n_updates_ == 200 and ticks > 10  # the call takes ≥ 0.2 s: ≥ 100 ticks if the GIL is free
 
 
 def test_one_network_used_from_two_threads_takes_turns() -> None:
@@ -164,7 +169,33 @@ def test_ctrl_c_stops_a_long_reach_fraction() -> None:
     arm, tablet = devdraw.NaoArm("right"), devdraw.PenTablet.default()
     timer = _interrupt_after(0.3)
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        arm.reach_fraction(tablet, samples=10_000)  # 10^8 grid points: tens of seconds
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            arm.reach_fraction(tablet, samples=10_000)  # 10^8 grid points: tens of seconds
+    finally:
+        timer.cancel()
     assert time.perf_counter() - t0 < 0.3 + 1.0
-    timer.join()
+
+
+def test_a_signal_handler_that_uses_the_network_it_interrupted_gets_an_error_not_a_deadlock() -> None:
+    net, x = _slow_net()
+    seen: list[BaseException] = []
+
+    def handler(signum: int, frame: object) -> None:
+        try:
+            _ = net.n_updates_  # the core call holds this network: refused at once
+        except devdraw.ConfigError as e:
+            seen.append(e)
+            raise
+
+    previous = signal.signal(signal.SIGUSR1, handler)
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGUSR1))
+    timer.start()
+    batch, settings = net._batch(x, None, 1.0), OptimizerSettings()
+    try:  # one call into the core of about 10 s: the signal arrives while it holds the network
+        with pytest.raises(devdraw.ConfigError, match="in use by a core call of this same thread"):
+            net._net.train(batch, 2000, settings)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGUSR1, previous)
+    assert len(seen) == 1 and len(net.history_) == net.n_updates_ > 0

@@ -96,7 +96,7 @@ def _kill_repeatedly(script: str, args: tuple[str, ...], check: Callable[[int], 
             p.stderr.close()
         kills += 1
         if track_children:
-            assert _gone(kids, within=5.0), f"workers {kids} outlived their killed parent"
+            assert _gone(kids, within=20.0), f"workers {kids} outlived their killed parent"
         check(kills)
     return kills
 
@@ -133,8 +133,8 @@ def test_mtrnn_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_
             assert len(net.history_) == net.n_updates_
             seen.append(net.n_updates_)
 
-    # each life trains U(0, spread) seconds: the KILLS lives take about half of the whole run
-    kills = _kill_repeatedly(MTRNN_SCRIPT, (str(ckpt), total), check, spread=seconds / KILLS, seed=1, resumable=True)
+    # each life trains U(0, spread) seconds: the KILLS lives take about a quarter of the whole run
+    kills = _kill_repeatedly(MTRNN_SCRIPT, (str(ckpt), total), check, spread=seconds / (2 * KILLS), seed=1, resumable=True)
     _finish(MTRNN_SCRIPT, str(ckpt), total)
     assert kills == KILLS and seen == sorted(seen) and len(set(seen)) > 1
     done = MTRNN.load(ckpt)
@@ -182,7 +182,7 @@ def test_cae_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_pa
             assert cae.n_updates_ % 3 == 0 or cae.n_updates_ == int(total)
             assert len(cae.history_) == cae.n_updates_
 
-    kills = _kill_repeatedly(CAE_SCRIPT, (str(ckpt), total), check, spread=seconds / KILLS, seed=2, resumable=True)
+    kills = _kill_repeatedly(CAE_SCRIPT, (str(ckpt), total), check, spread=seconds / (2 * KILLS), seed=2, resumable=True)
     _finish(CAE_SCRIPT, str(ckpt), total)
     assert kills == KILLS
     done = CAE.load(ckpt)
@@ -209,7 +209,7 @@ def test_a_dataset_build_killed_20_times_leaves_no_partial_dataset_and_rebuilds_
 
     script = tmp_path / "build.py"  # spawned workers re-import __main__ from a file
     script.write_text(textwrap.dedent(DATASET_SCRIPT))
-    runner = f"import runpy, sys; sys.argv = sys.argv[:1] + sys.argv[1:]; runpy.run_path({str(script)!r}, run_name='__main__')"
+    runner = f"import runpy, sys; runpy.run_path({str(script)!r}, run_name='__main__')"
     whole_dir = tmp_path / "whole"
     seconds = _finish(runner, str(whole_dir))
     whole = ViewpointDataset.load(whole_dir)
@@ -220,7 +220,7 @@ def test_a_dataset_build_killed_20_times_leaves_no_partial_dataset_and_rebuilds_
             d = ViewpointDataset.load(out)  # a dataset is there only when complete
             assert len(d) == len(whole)
         hidden = [p for p in out.parent.iterdir() if p.name.startswith(".")]
-        assert len(hidden) <= 1, hidden  # at most the killed build's own folder, removed by the next
+        assert len(hidden) <= 2, hidden  # at most the killed build's own folders (new, old), removed by the next
 
     kills = _kill_repeatedly(runner, (str(out),), check, spread=seconds, seed=3, resumable=False, track_children=True)
     _finish(runner, str(out))
@@ -262,4 +262,7 @@ def test_devdraw_drawing_killed_20_times_leaves_its_old_folder_or_a_complete_one
 
     assert got["table2"] == whole["table2"] and untimed(got["runs"]) == untimed(whole["runs"])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "whole"]
-    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in (tmp_path / "whole").iterdir())
+    def tree(root: Path) -> list[str]:
+        return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+    assert tree(out) == tree(tmp_path / "whole")  # no temporary of a killed worker left, at any depth

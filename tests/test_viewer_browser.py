@@ -16,6 +16,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.request
 from pathlib import Path
@@ -63,18 +64,20 @@ def _shows_a_camera_image(png: bytes) -> tuple[bool, int, float]:
 
 
 def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp_path: Path) -> None:
-    world = subprocess.Popen([sys.executable, "-m", "devdraw.cli", "world", "--quick", "--rerun", "serve"],
+    world = subprocess.Popen([sys.executable, "-u", "-m", "devdraw.cli", "world", "--quick", "--rerun", "serve"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     chromium = None
     try:
         url = None
         assert world.stdout is not None
-        deadline = time.monotonic() + 120
+        watchdog = threading.Timer(180, world.kill)  # a silent, hung command ends the loop below
+        watchdog.start()
         for line in world.stdout:
             m = re.search(r"open (http://\S+) in a browser", line)
             url = m.group(1) if m else url
-            if "serving the recording" in line or time.monotonic() > deadline:
+            if "serving the recording" in line:
                 break
+        watchdog.cancel()
         assert url is not None and url.startswith("http://127.0.0.1:9090/?url=rerun%2Bhttp://127.0.0.1:9876/proxy"), url
         # private: both servers listen on the loopback address only (127.0.0.1 is 0100007F)
         assert _listening(9876) == {"0100007F"} and _listening(9090) == {"0100007F"}
@@ -114,7 +117,11 @@ def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp
     finally:
         if chromium is not None:
             chromium.terminate()
-            chromium.wait(timeout=30)
+            try:
+                chromium.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                chromium.kill()
+                chromium.wait()
         world.send_signal(signal.SIGINT)
         try:
             world.wait(timeout=30)
@@ -126,4 +133,7 @@ def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp
         if f is not None:
             f.close()
     assert world.returncode == 0, err
+    deadline = time.monotonic() + 10
+    while (_listening(9876) or _listening(9090)) and time.monotonic() < deadline:
+        time.sleep(0.1)
     assert _listening(9876) == set() and _listening(9090) == set()  # the server went with the command

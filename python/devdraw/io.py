@@ -15,6 +15,7 @@ behind. On top of it:
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -59,11 +60,12 @@ def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: 
     ``path`` is left as it was. Creates missing parent folders. Returns ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.devdraw-{os.getpid()}-", suffix=".tmp", dir=path.parent)
     try:
-        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp's 0600 → the mode open() would give
         f: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
         with f:
+            with contextlib.suppress(OSError):  # a file system without modes (vfat) keeps its own
+                os.fchmod(f.fileno(), _mode(path))
             write(f)
             f.flush()
             os.fsync(f.fileno())
@@ -75,18 +77,31 @@ def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: 
     return path
 
 
-def _read_umask() -> int:
-    """The process's umask (read by setting it and putting it back: POSIX has no getter)."""
+def _umask() -> int:
+    """The process's umask now: from /proc (Linux), else by setting it and putting it back."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
 
 
-_UMASK = _read_umask()  # read once, at import, so no thread ever sees the temporary value
+def _mode(path: Path, *, folder: bool = False) -> int:
+    """The mode a rewrite of ``path`` keeps (its own, when it exists), else the one the umask gives."""
+    try:
+        return path.stat().st_mode & 0o7777
+    except OSError:
+        return (0o777 if folder else 0o666) & ~_umask()
 
-# The temporary names of a writer: ``.NAME.PID.RANDOM.tmp`` (atomic_write's files) and
-# ``.NAME.tmp-PID-RANDOM`` (temporary_dir's folders).
-_TEMPORARY = re.compile(r"^\..+\.(?P<pid>\d+)\.[^.]+\.tmp$|^\..+\.(?:tmp|old)-(?P<dpid>\d+)-\w+$")
+
+# The temporary names of a writer: ``.NAME.devdraw-PID-RANDOM.tmp`` (atomic_write's files),
+# ``.NAME.devdraw-tmp-PID-RANDOM`` (temporary_dir's folders) and ``.NAME.devdraw-old-PID-RANDOM``
+# (replace_dir's old folder, moved aside).
+_TEMPORARY = re.compile(r"^\.(?P<name>.+)\.devdraw-(?:(?P<kind>tmp|old)-)?(?P<pid>\d{1,10})-\w+?(?P<file>\.tmp)?$")
 
 
 def temporary_dir(target: PathLike) -> Path:
@@ -94,19 +109,25 @@ def temporary_dir(target: PathLike) -> Path:
     (named so that :func:`remove_stale_temporaries` knows whose it is)."""
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-{os.getpid()}-", dir=target.parent))
-    tmp.chmod(0o777 & ~_UMASK)  # mkdtemp's 0700 → the mode mkdir would give
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.devdraw-tmp-{os.getpid()}-", dir=target.parent))
+    tmp.chmod(_mode(target, folder=True))  # mkdtemp's 0700 → the mode mkdir would give
     return tmp
 
 
 def replace_dir(tmp: PathLike, target: PathLike) -> Path:
-    """Renames the finished folder ``tmp`` to ``target``, replacing an old folder there (moved
-    aside first and removed after, so a crash leaves the old one or the new one in place)."""
+    """Renames the finished folder ``tmp`` to ``target``, replacing an old folder there: the old
+    one is moved aside first and removed after. An error between the two renames moves it back;
+    a kill there leaves it aside, and :func:`remove_stale_temporaries` puts it back in place."""
     tmp, target = Path(tmp), Path(target)
     if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-{os.getpid()}-", dir=target.parent))
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.devdraw-old-{os.getpid()}-", dir=target.parent))
         os.replace(target, old / target.name)
-        os.replace(tmp, target)
+        try:
+            os.replace(tmp, target)
+        except BaseException:
+            os.replace(old / target.name, target)
+            old.rmdir()
+            raise
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.replace(tmp, target)
@@ -114,14 +135,16 @@ def replace_dir(tmp: PathLike, target: PathLike) -> Path:
 
 
 def _alive(pid: int) -> bool:
+    """Whether process ``pid`` of this PID namespace lives (a writer in another container would
+    look dead: run one job per folder there)."""
     if pid == os.getpid():
         return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    except PermissionError:
-        return True  # another user's live process
+    except (PermissionError, OverflowError, ValueError):
+        return True  # another user's live process, or not a PID: keep the file
     return True
 
 
@@ -133,10 +156,12 @@ def remove_stale_temporaries(folder: PathLike) -> list[Path]:
     removed: list[Path] = []
     if not folder.is_dir():
         return removed
-    for p in folder.iterdir():
+    for p in sorted(folder.iterdir()):
         m = _TEMPORARY.match(p.name)
-        if m is None or _alive(int(m.group("pid") or m.group("dpid"))):
+        if m is None or (m.group("kind") is None) != (m.group("file") is not None) or _alive(int(m.group("pid"))):
             continue
+        if m.group("kind") == "old" and not (folder / m.group("name")).exists() and (p / m.group("name")).is_dir():
+            os.replace(p / m.group("name"), folder / m.group("name"))  # killed between replace_dir's renames
         if p.is_dir() and not p.is_symlink():
             shutil.rmtree(p, ignore_errors=True)
         else:

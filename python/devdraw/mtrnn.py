@@ -244,20 +244,26 @@ class MTRNN:
                 raise ShapeError(f"{name} must hold real numbers, got dtype {v.dtype}")
             if not np.all(np.isfinite(v)):
                 raise NonFiniteError(f"{name} holds NaN or infinite values")
+            self._flat(v)  # in this network's dtype too (a float64 value beyond float32's range)
             values[name] = v
+        if n_seq != self.n_sequences:
+            self._u0(values["u0_fast"], values["u0_slow"])  # what set_initial_states checks
         weights = [n for n in names if n not in ("u0_fast", "u0_slow")]
         try:
             for name in weights:
                 self._set(name, values[name])
+            if n_seq != self.n_sequences:
+                self.set_initial_states(values["u0_fast"], values["u0_slow"])
+            else:
+                self._set("u0_fast", values["u0_fast"])
+                self._set("u0_slow", values["u0_slow"])
         except DevdrawError:
             for name in weights:
                 self._set(name, current[name])
+            if n_seq == self.n_sequences:
+                self._set("u0_fast", current["u0_fast"])
+                self._set("u0_slow", current["u0_slow"])
             raise
-        if n_seq != self.n_sequences:
-            self.set_initial_states(values["u0_fast"], values["u0_slow"])
-        else:
-            self._set("u0_fast", values["u0_fast"])
-            self._set("u0_slow", values["u0_slow"])
 
     def set_initial_states(self, u0_fast: np.ndarray, u0_slow: np.ndarray) -> None:
         """Replaces the per-sequence initial states with ``u0_fast`` (S, n_fast) and ``u0_slow``

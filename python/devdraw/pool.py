@@ -42,8 +42,9 @@ def _die_with_parent(parent: int) -> None:
 
 
 def process_pool(workers: int) -> ProcessPoolExecutor:
-    """A pool of ``workers`` spawned processes that die with this one. Create it from the main
-    thread (the kernel ties a worker's death signal to the thread that started it)."""
+    """A pool of ``workers`` spawned processes that die with this one. Use it (submit, map) from
+    the main thread: workers start on demand in the submitting thread, and the kernel ties a
+    worker's death signal to the thread that started it."""
     return ProcessPoolExecutor(
         max_workers=int(workers), mp_context=mp.get_context("spawn"), initializer=_die_with_parent, initargs=(os.getpid(),)
     )

@@ -130,24 +130,30 @@ class Viewer:
     def _serve(self, rec: rr.RecordingStream, host: str, port: int, web_port: int) -> None:
         """Starts rerun's own server (gRPC proxy and web viewer) bound to ``host`` and streams
         ``rec`` to it: the SDK's in-process server has no bind address, it listens everywhere."""
+        for p in (port, web_port):
+            _check_free(host, p)  # else the stream would go to whatever server holds the port
         cmd = [_rerun_binary(), "--serve-web", "--bind", host, "--port", str(port),
                "--web-viewer-port", str(web_port), "--hide-welcome-screen"]  # fmt: skip
         log = tempfile.TemporaryFile()  # a file, not a pipe: a chatty server never blocks on it
         self._server = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log)
         reach = "127.0.0.1" if host in ("0.0.0.0", "::") else host
-        started = _wait_for_port(reach, port, self._server, timeout=30.0)
-        log.seek(0)
-        err = log.read()
-        log.close()
-        if not started:
+        try:
+            started = all(_wait_for_port(reach, p, self._server, timeout=30.0) for p in (port, web_port))
+            log.seek(0)
+            err = log.read()
+            if not started:
+                msg = err.decode(errors="replace").strip().splitlines()[-1:] or ["it did not start listening"]
+                raise ConfigError(f"the rerun server on {host}:{port} could not start: {msg[0]}")
+            self.url = f"rerun+http://{reach}:{port}/proxy"
+            rec.connect_grpc(self.url)
+        except BaseException:
             self._stop_server()
-            msg = err.decode(errors="replace").strip().splitlines()[-1:] or ["it did not start listening"]
-            raise ConfigError(f"the rerun server on {host}:{port} could not start: {msg[0]}")
-        self.url = f"rerun+http://{reach}:{port}/proxy"
-        rec.connect_grpc(self.url)
+            raise
+        finally:
+            log.close()
         self.web_url = f"http://{reach}:{web_port}/?url={urllib.parse.quote(self.url, safe=':/')}"
         print(f"rerun: open {self.web_url} in a browser (gRPC {self.url}, listening on {host} only"
-              f"{'' if host in ('127.0.0.1', 'localhost', '::1') else ': visible to the network'})")  # fmt: skip
+              f"{'' if host in ('127.0.0.1', 'localhost', '::1') else ': visible to the network'})", flush=True)  # fmt: skip
 
     def _stop_server(self) -> None:
         if self._server is not None:
@@ -366,6 +372,16 @@ def _rerun_binary() -> str:
     if not os.path.exists(exe):
         raise ConfigError(f"the rerun executable is missing from the rerun-sdk install ({exe})")
     return exe
+
+
+def _check_free(host: str, port: int) -> None:
+    """A :class:`ConfigError` when ``host:port`` is taken (by another rerun server, say)."""
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # a port in TIME_WAIT is free
+        try:
+            s.bind((host, port))
+        except OSError as e:
+            raise ConfigError(f"port {port} on {host} is in use ({e.strerror}); is another rerun server running?") from None
 
 
 def _wait_for_port(host: str, port: int, process: subprocess.Popen[bytes], *, timeout: float) -> bool:

@@ -12,6 +12,7 @@ use mtrnn::{
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 fn to_py(e: MtrnnError) -> PyErr {
@@ -100,16 +101,30 @@ macro_rules! bind {
         #[pyclass(module = "devdraw._core", frozen)]
         pub struct $net {
             state: Mutex<Trained<$t>>,
+            /// The thread holding `state` (0: none), to refuse re-entry from that same thread
+            /// (a signal handler run during a core call) instead of deadlocking on the lock.
+            owner: AtomicU64,
         }
 
         impl $net {
-            /// Runs `f` on the network with the GIL released and the lock held.
+            /// Runs `f` on the network with the GIL released and the lock held; a
+            /// `ConfigError` if this thread already holds it.
             fn with<R: Send>(
                 &self,
                 py: Python<'_>,
                 f: impl FnOnce(&mut Trained<$t>) -> R + Send,
-            ) -> R {
-                py.detach(|| f(&mut self.state.lock().unwrap_or_else(PoisonError::into_inner)))
+            ) -> PyResult<R> {
+                let me = thread_token();
+                if self.owner.load(Ordering::Acquire) == me {
+                    return Err(raise(Kind::Config, BUSY));
+                }
+                Ok(py.detach(|| {
+                    let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+                    self.owner.store(me, Ordering::Release);
+                    let r = f(&mut state);
+                    self.owner.store(0, Ordering::Release);
+                    r
+                }))
             }
         }
 
@@ -133,34 +148,38 @@ macro_rules! bind {
                         net,
                         history: Vec::new(),
                     }),
+                    owner: AtomicU64::new(0),
                 })
             }
 
             #[getter]
-            fn n_sequences(&self, py: Python<'_>) -> usize {
+            fn n_sequences(&self, py: Python<'_>) -> PyResult<usize> {
                 self.with(py, |t| t.net.n_seq())
             }
 
             #[getter]
-            fn n_threads(&self, py: Python<'_>) -> usize {
+            fn n_threads(&self, py: Python<'_>) -> PyResult<usize> {
                 self.with(py, |t| t.net.n_threads())
             }
 
             #[setter]
             fn set_n_threads(&self, py: Python<'_>, n: usize) -> PyResult<()> {
-                self.with(py, |t| t.net.set_n_threads(n)).map_err(to_py)
+                self.with(py, |t| t.net.set_n_threads(n))?.map_err(to_py)
             }
 
             /// Optimiser updates taken so far.
             #[getter]
-            fn n_updates(&self, py: Python<'_>) -> u64 {
+            fn n_updates(&self, py: Python<'_>) -> PyResult<u64> {
                 self.with(py, |t| t.net.n_updates())
             }
 
             /// The loss before each update taken so far (one entry per update).
             #[getter]
-            fn history<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-                PyArray1::from_vec(py, self.with(py, |t| t.history.clone()))
+            fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                Ok(PyArray1::from_vec(
+                    py,
+                    self.with(py, |t| t.history.clone())?,
+                ))
             }
 
             /// Replaces the history (when loading a saved network).
@@ -171,12 +190,11 @@ macro_rules! bind {
                 history: PyReadonlyArray1<'_, f64>,
             ) -> PyResult<()> {
                 let h = slice(&history)?.to_vec();
-                self.with(py, |t| t.history = h);
-                Ok(())
+                self.with(py, |t| t.history = h)
             }
 
             /// Canonical parameter names of this preset.
-            fn names(&self, py: Python<'_>) -> Vec<&'static str> {
+            fn names(&self, py: Python<'_>) -> PyResult<Vec<&'static str>> {
                 self.with(py, |t| t.net.params().names())
             }
 
@@ -185,7 +203,7 @@ macro_rules! bind {
                 let blocks = self.with(py, |t| {
                     let p = t.net.params();
                     p.split_named(p.weights(), p.u0())
-                });
+                })?;
                 named(py, blocks.map_err(to_py)?)
             }
 
@@ -198,7 +216,7 @@ macro_rules! bind {
                 shape: (usize, usize),
             ) -> PyResult<()> {
                 let values = slice(&values)?;
-                self.with(py, |t| t.net.set_param(name, values, shape.0, shape.1))
+                self.with(py, |t| t.net.set_param(name, values, shape.0, shape.1))?
                     .map_err(to_py)
             }
 
@@ -210,7 +228,7 @@ macro_rules! bind {
                 n_seq: usize,
             ) -> PyResult<()> {
                 let u0 = slice(&u0)?.to_vec();
-                self.with(py, |t| t.net.set_initial_states(u0, n_seq))
+                self.with(py, |t| t.net.set_initial_states(u0, n_seq))?
                     .map_err(to_py)
             }
 
@@ -225,7 +243,7 @@ macro_rules! bind {
                         let g = t.net.loss_and_gradients(&batch.inner)?;
                         let blocks = t.net.params().split_named(&g.weights, &g.u0)?;
                         Ok((g.loss, blocks))
-                    })
+                    })?
                     .map_err(to_py)?;
                 Ok((loss, named(py, blocks)?))
             }
@@ -248,7 +266,7 @@ macro_rules! bind {
                     None => None,
                 };
                 let out = self
-                    .with(py, |t| t.net.forward(&batch.inner, u0))
+                    .with(py, |t| t.net.forward(&batch.inner, u0))?
                     .map_err(to_py)?;
                 Ok((
                     out.loss,
@@ -282,7 +300,7 @@ macro_rules! bind {
                         || interrupt.pending(),
                     );
                     r.map(|_| t.history[start..].to_vec())
-                });
+                })?;
                 interrupt.raise()?;
                 r.map_err(to_py)
             }
@@ -308,7 +326,7 @@ macro_rules! bind {
                 let r = self.with(py, |t| {
                     t.net
                         .recognize_with(&batch.inner, init, &s, || interrupt.pending())
-                });
+                })?;
                 interrupt.raise()?;
                 match r.map_err(to_py)? {
                     Some(r) => Ok((PyArray1::from_vec(py, r.u0), r.history, r.loss)),
@@ -324,21 +342,21 @@ macro_rules! bind {
             fn optimizer_state<'py>(
                 &self,
                 py: Python<'py>,
-            ) -> (
+            ) -> PyResult<(
                 u64,
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
-            ) {
-                let o = self.with(py, |t| t.net.optimizer().clone());
-                (
+            )> {
+                let o = self.with(py, |t| t.net.optimizer().clone())?;
+                Ok((
                     o.step(),
                     PyArray1::from_slice(py, o.m_w()),
                     PyArray1::from_slice(py, o.v_w()),
                     PyArray1::from_slice(py, o.m_u0()),
                     PyArray1::from_slice(py, o.v_u0()),
-                )
+                ))
             }
 
             fn set_optimizer_state(
@@ -358,11 +376,22 @@ macro_rules! bind {
                     slice(&v_u0)?.to_vec(),
                 )
                 .map_err(to_py)?;
-                self.with(py, |t| t.net.set_optimizer_state(state))
+                self.with(py, |t| t.net.set_optimizer_state(state))?
                     .map_err(to_py)
             }
         }
     };
+}
+
+const BUSY: &str =
+    "this network is in use by a core call of this same thread (a signal handler cannot use \
+                    the network it interrupted); use it after the call returns";
+
+/// A small number naming the calling thread (never 0).
+fn thread_token() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    thread_local!(static TOKEN: u64 = NEXT.fetch_add(1, Ordering::Relaxed));
+    TOKEN.with(|t| *t)
 }
 
 /// A network with the loss of each update it took.

@@ -21,7 +21,7 @@ fn layers_wider_than_the_limit_are_refused() {
 
 #[test]
 fn parameter_tables_too_large_to_hold_are_refused() {
-    // 10^9 fast units would need 10^18 weights; 2^60 sequences overflow n_ctx × S
+    // 2^20 fast units would need about 2^40 weights, past MAX_VALUES; 2^60 sequences overflow n_ctx × S
     let m = config_error(Network::<f64>::new(
         Config::drawing(4, MAX_UNITS, 3),
         2,

@@ -570,7 +570,10 @@ mod tests {
         let t = PenTablet::default();
         let [r, _] = both();
         for bad in [0, MAX_REACH_SAMPLES + 1, usize::MAX] {
-            assert!(matches!(r.reach_fraction(&t, bad), Err(ArmError::Config(_))));
+            assert!(matches!(
+                r.reach_fraction(&t, bad),
+                Err(ArmError::Config(_))
+            ));
         }
         let mut rows = 0;
         let stopped = r.reach_fraction_with(&t, 100, || {

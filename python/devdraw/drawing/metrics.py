@@ -248,7 +248,7 @@ def mse(drawn: npt.ArrayLike, reference: npt.ArrayLike) -> float:
 
 def _point_to_polyline(points: np.ndarray, line: np.ndarray, *, block: int = 1 << 18) -> np.ndarray:
     """The distance from each of ``points`` (N, 2) to the polyline ``line`` (M, 2), computed for
-    blocks of points so that memory stays O(``block``) whatever N · M is."""
+    blocks of points so that memory stays O(max(``block``, M)) whatever N · M is."""
     if len(line) == 1:
         return np.linalg.norm(points - line[0], axis=1)
     a, b = line[:-1], line[1:]

@@ -177,9 +177,9 @@ def clear_run_folder(out: str | os.PathLike[str]) -> None:
         if p.name in ("table2.json", "table2.csv", "rounds.csv", "summary.md", "agents") or (p.suffix == ".png" and p.name.startswith(_FIGURE_PREFIXES))
     ]  # fmt: skip
     for name in [*names, "ablation"]:
-        p = out / str(name)
-        if p.parent != out:
-            continue  # only names inside the folder
+        if not isinstance(name, str) or Path(name).name != name or name in ("", ".", ".."):
+            continue  # only plain names of entries inside the folder
+        p = out / name
         if p.is_dir() and not p.is_symlink():
             shutil.rmtree(p, ignore_errors=True)
         else:

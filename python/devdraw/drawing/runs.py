@@ -125,7 +125,8 @@ def run_drawing(
         # run's results.json is written last: a folder that has one holds a finished run, and
         # never a mixture of two. Other files there (a rerun recording, notes) stay.
         target.mkdir(parents=True, exist_ok=True)
-        remove_stale_temporaries(target)
+        for folder in (target, target / "agents"):
+            remove_stale_temporaries(folder)
         clear_run_folder(target)
     t0 = time.perf_counter()
     agent_dir = None if target is None else target / "agents"

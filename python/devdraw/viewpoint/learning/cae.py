@@ -498,14 +498,19 @@ def tune_allocator() -> bool:
 class _DeferredInterrupt:
     """Ctrl-C while a CAE update runs: the handler only notes it, and :meth:`raise_pending`
     raises the KeyboardInterrupt between updates, so no update is left half applied and the
-    history, the sampler state and the update count always agree. Only on the main thread
-    (Python runs signal handlers nowhere else); :meth:`restore` puts the old handler back."""
+    history, the sampler state and the update count always agree. Installed only on the main
+    thread (Python runs signal handlers nowhere else) and only over Python's own handlers (not
+    over SIG_IGN, or one set outside Python); :meth:`restore` puts the old handler back."""
+
+    _UNSET = object()
 
     def __init__(self) -> None:
         self._pending = False
-        self._previous: Any = None
+        self._previous: Any = self._UNSET
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._note)
+            current = signal.getsignal(signal.SIGINT)
+            if callable(current) or current is signal.SIG_DFL:
+                self._previous = signal.signal(signal.SIGINT, self._note)
 
     def _note(self, signum: int, frame: Any) -> None:
         self._pending = True
@@ -516,9 +521,9 @@ class _DeferredInterrupt:
             raise KeyboardInterrupt
 
     def restore(self) -> None:
-        if self._previous is not None:
+        if self._previous is not self._UNSET:
             signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
+            self._previous = self._UNSET
 
 
 class _Prefetcher:
@@ -763,6 +768,7 @@ class CAE:
                     self.save(checkpoint)
                 if callback is not None and callback(self.n_updates_, value):
                     break
+            interrupt.raise_pending()  # a Ctrl-C during the last update is not lost
         finally:
             interrupt.restore()
             batches.close()

@@ -57,7 +57,7 @@ def _world(args: argparse.Namespace) -> int:
     with viz.viewer_from_arg(args.rerun, application_id="devdraw_world", host=args.rerun_host) as viewer:
         log_cycle(viewer, cycle)
         if viewer.mode == "serve":
-            print("serving the recording; press Ctrl-C to stop")
+            print("serving the recording; press Ctrl-C to stop", flush=True)
             try:
                 while True:
                     time.sleep(1.0)
