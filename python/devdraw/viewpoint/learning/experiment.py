@@ -105,7 +105,11 @@ class ViewpointExperiment:
         write_json(path, self.config.to_dict())
 
     def _timed(self, name: str, t0: float) -> None:
-        self.timings[name] = self.timings.get(name, 0.0) + time.perf_counter() - t0
+        """Adds stage ``name``'s time since ``t0`` to this invocation's and to ``timings.json`` at
+        once, so that a later kill of the invocation does not lose it."""
+        dt = time.perf_counter() - t0
+        self.timings[name] = self.timings.get(name, 0.0) + dt
+        self._update_timings({name: dt})
 
     def _stage_outputs(self, name: str) -> list[Path]:
         o = self.out
@@ -330,12 +334,16 @@ class ViewpointExperiment:
         return summary
 
     def _write_timings(self, wall: float) -> None:
-        """Adds this invocation's stage times to ``timings.json``."""
+        """Records this invocation's wall time in ``timings.json`` (its stage times are there already)."""
+        self._update_timings({}, wall=wall)
+
+    def _update_timings(self, add: dict[str, float], *, wall: float | None = None) -> None:
         path = self.out / "timings.json"
         timings = read_json(path) if path.exists() else {}
-        for k, v in self.timings.items():
+        for k, v in add.items():
             timings[k] = timings.get(k, 0.0) + v
-        timings["wall_this_invocation_s"] = wall
+        if wall is not None:
+            timings["wall_this_invocation_s"] = wall
         timings["stages_total_s"] = sum(v for k, v in timings.items() if k in STAGES)
         write_json(path, timings)
 
