@@ -112,22 +112,22 @@ def _taus(preset: str, rng: np.random.Generator) -> dict[str, float]:
     return {"fast": float(rng.uniform(1.5, 4.0)), "slow": float(rng.uniform(20, 70))}
 
 
-def _config(preset: str, n: int, nf: int, ns: int, taus: dict[str, float]):
+def _config(preset: str, n: int, nf: int, ns: int, taus: dict[str, float], io_start: str = "zero"):
     from devdraw import MTRNNConfig
 
     if preset == "drawing":
-        return MTRNNConfig.drawing(n, nf, ns, tau_io=taus["io"], tau_fast=taus["fast"], tau_slow=taus["slow"])
+        return MTRNNConfig.drawing(n, nf, ns, tau_io=taus["io"], tau_fast=taus["fast"], tau_slow=taus["slow"], io_start=io_start)
     return MTRNNConfig.seq2seq(n, nf, ns, tau_fast=taus["fast"], tau_slow=taus["slow"])
 
 
-def _devdraw_net(preset: str, params: dict[str, np.ndarray], taus: dict[str, float]):
+def _devdraw_net(preset: str, params: dict[str, np.ndarray], taus: dict[str, float], io_start: str = "zero"):
     """A float64 devdraw MTRNN holding ``params`` (checks its state_dict's names and shapes first)."""
     from devdraw import MTRNN
 
     s = params["u0_fast"].shape[0]
     nf, ns = params["w_fast_fast"].shape[0], params["w_slow_slow"].shape[0]
     n = params["b_io" if preset == "drawing" else "b_out"].shape[0]
-    net = MTRNN(_config(preset, n, nf, ns, taus), s, seed=0, dtype="float64")
+    net = MTRNN(_config(preset, n, nf, ns, taus, io_start), s, seed=0, dtype="float64")
     sd = net.state_dict()
     assert set(sd) == set(ref.PARAM_NAMES[preset])
     for name, shape in ref.param_shapes(preset, n, nf, ns, s).items():
@@ -315,6 +315,27 @@ def test_loss_and_gradient_parity(preset: str, option: str, seed: int) -> None:
     assert abs(loss - want_loss) <= RTOL * abs(want_loss), f"{preset}/{option}: loss {loss!r} vs {want_loss!r}"
     bad = {k: _rel_err(grads[k], want[k]) for k in want if not _rel_err(grads[k], want[k]) <= RTOL}
     assert not bad, f"{preset}/{option}: gradient rel errors {bad}"
+
+
+@pytest.mark.parametrize("option", OPTIONS)
+def test_observed_io_start_parity(option: str) -> None:
+    """``io_start="observed"`` (u_io(0) = logit(x_0) where frame 0 is observed): outputs, loss and
+    every gradient equal the reference's, and y_0 is x_0 where observed (0.5 elsewhere)."""
+    params, x, taus, kw = _case("drawing", option, 5)
+    net = _devdraw_net("drawing", params, taus, io_start="observed")
+    out = net.forward(x, **kw)
+    y, cf, cs = ref.reference_forward("drawing", params, x, taus=taus, io_start="observed", **kw)
+    for name, got, want in (("outputs", out.outputs, y), ("fast", out.fast, cf), ("slow", out.slow, cs)):
+        assert _rel_err(got, want) <= RTOL, f"{option}: {name} rel err {_rel_err(got, want):.3e}"
+    m0 = np.broadcast_to(np.ones(x.shape[-1]) if kw["mask"] is None else kw["mask"], x.shape)[:, 0]
+    np.testing.assert_allclose(out.outputs[:, 0], np.where(m0 > 0, x[:, 0], 0.5), atol=1e-12)
+    loss, grads = net.loss_and_gradients(x, **kw)
+    want_loss, want = ref.reference_loss_and_gradients("drawing", params, x, taus=taus, io_start="observed", **kw)
+    assert abs(loss - want_loss) <= RTOL * abs(want_loss)
+    bad = {k: _rel_err(grads[k], want[k]) for k in want if not _rel_err(grads[k], want[k]) <= RTOL}
+    assert not bad, f"{option}: gradient rel errors {bad}"
+    zero_loss, _ = _devdraw_net("drawing", params, taus).loss_and_gradients(x, **kw)
+    assert zero_loss != loss  # the start matters
 
 
 @pytest.mark.parametrize("preset", ref.PRESETS)

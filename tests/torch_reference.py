@@ -158,6 +158,7 @@ def mtrnn_forward(
     taus: Mapping[str, float] | None = None,
     closed_loop: float | np.ndarray | torch.Tensor = 1.0,
     mask: np.ndarray | torch.Tensor | None = None,
+    io_start: str = "zero",
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Run the MTRNN over whole sequences, differentiably.
 
@@ -168,6 +169,8 @@ def mtrnn_forward(
         taus: time constants in steps (keys ``io``/``fast``/``slow``); missing ones take the defaults.
         closed_loop: ratio r, a scalar or shape (n,); 1 = teacher forcing, 0 = free generation.
         mask: observation mask, None (all observed), shape (n,) or (S, T, n), values 0 or 1.
+        io_start: ``drawing`` only: ``"zero"`` (u_io(0) = 0) or ``"observed"`` (u_io(0) =
+            log(x_0 / (1 - x_0)) where frame 0 is observed, x_0 clipped to [1e-6, 1 - 1e-6]; 0 elsewhere).
 
     Returns:
         outputs y (S, T, n) with y_0 included, fast context activations c_fast (S, T, n_fast) and
@@ -189,6 +192,12 @@ def mtrnn_forward(
     if preset == "drawing":
         keep_io = 1.0 - 1.0 / tau["io"]
         u_io = torch.zeros_like(x[:, 0])
+        if io_start == "observed":
+            m0 = _as_mask(mask, x)[:, 0]
+            x0 = x[:, 0].clamp(1e-6, 1 - 1e-6)
+            u_io = torch.where(m0 > 0, torch.log(x0 / (1 - x0)), u_io)
+        elif io_start != "zero":
+            raise ValueError(f"unknown io_start {io_start!r}")
         y = torch.sigmoid(u_io)
     else:
         y = torch.tanh(F.linear(c_fast, p["w_out_fast"], p["b_out"]))
@@ -273,13 +282,15 @@ def reference_forward(
     closed_loop: float | np.ndarray = 1.0,
     mask: np.ndarray | None = None,
     dtype: torch.dtype = torch.float64,
+    io_start: str = "zero",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Numpy in, numpy out: outputs (S, T, n), fast (S, T, n_fast), slow (S, T, n_slow) activations."""
     _check_params(preset, params, x)
     p = _to_tensors(params, dtype, grad=False)
     with torch.no_grad():
         y, cf, cs = mtrnn_forward(
-            preset, p, torch.tensor(np.asarray(x), dtype=dtype), taus=taus, closed_loop=closed_loop, mask=mask
+            preset, p, torch.tensor(np.asarray(x), dtype=dtype), taus=taus, closed_loop=closed_loop, mask=mask,
+            io_start=io_start,
         )
     return y.numpy(), cf.numpy(), cs.numpy()
 
@@ -293,6 +304,7 @@ def reference_loss_and_gradients(
     closed_loop: float | np.ndarray = 1.0,
     mask: np.ndarray | None = None,
     dtype: torch.dtype = torch.float64,
+    io_start: str = "zero",
 ) -> tuple[float, dict[str, np.ndarray]]:
     """Loss and its gradient with respect to every parameter of the preset (autograd BPTT).
 
@@ -302,7 +314,7 @@ def reference_loss_and_gradients(
     _check_params(preset, params, x)
     p = _to_tensors({k: params[k] for k in PARAM_NAMES[preset]}, dtype, grad=True)
     xt = torch.tensor(np.asarray(x), dtype=dtype)
-    y, _, _ = mtrnn_forward(preset, p, xt, taus=taus, closed_loop=closed_loop, mask=mask)
+    y, _, _ = mtrnn_forward(preset, p, xt, taus=taus, closed_loop=closed_loop, mask=mask, io_start=io_start)
     loss = mtrnn_loss(y, xt, mask)
     # Short sequences leave some parameters unused (e.g. T = 2); their gradient is exactly zero.
     grads = torch.autograd.grad(loss, list(p.values()), allow_unused=True, materialize_grads=True)

@@ -33,6 +33,7 @@ FORMAT = "devdraw.mtrnn"
 FORMAT_VERSION = 1
 _DTYPES = {"float64": np.float64, "float32": np.float32}
 _PRESETS = ("drawing", "seq2seq")
+_IO_STARTS = ("zero", "observed")
 _MAX_THREADS = 1024  # the core's limit (crates/mtrnn, MAX_THREADS)
 _MAX_SEED = 2**64 - 1  # the core's seeds are u64
 _MAX_ITERATIONS = 2**63 - 1
@@ -43,7 +44,11 @@ class MTRNNConfig:
     """Sizes and time constants of an MTRNN. Build it with :meth:`drawing` or :meth:`seq2seq`.
 
     ``n_io`` is the frame width: io units for ``drawing``, inputs (= outputs) for ``seq2seq``.
-    ``tau_io`` is used by ``drawing`` only. ``bias=False`` keeps every bias at 0.
+    ``tau_io`` is used by ``drawing`` only. ``bias=False`` keeps every bias at 0. ``io_start``
+    (``drawing`` only) is where the io layer's internal state starts: ``"zero"`` (paper 1's eq. 1,
+    u_io(0) = 0, so y_0 = 0.5) or ``"observed"`` (u_io(0) = logit(x_0) on the dimensions observed at
+    frame 0, x_0 clamped to [1e-6, 1 − 1e-6]; y_0 = x_0 there and the io layer integrates from the
+    current state).
     """
 
     preset: str
@@ -54,10 +59,15 @@ class MTRNNConfig:
     tau_fast: float
     tau_slow: float
     bias: bool = True
+    io_start: str = "zero"
 
     def __post_init__(self) -> None:
         if self.preset not in _PRESETS:
             raise ConfigError(f"unknown preset {self.preset!r} (expected one of {_PRESETS})")
+        if self.io_start not in _IO_STARTS:
+            raise ConfigError(f"unknown io_start {self.io_start!r} (expected one of {_IO_STARTS})")
+        if self.preset != "drawing" and self.io_start != "zero":
+            raise ConfigError(f"io_start {self.io_start!r} needs the drawing preset (seq2seq has no io layer)")
         for name in ("n_io", "n_fast", "n_slow"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
@@ -79,10 +89,11 @@ class MTRNNConfig:
         tau_slow: float = 70.0,
         *,
         bias: bool = True,
+        io_start: str = "zero",
     ) -> MTRNNConfig:
         """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani)."""
         taus = number(tau_io, "tau_io"), number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow")
-        return cls("drawing", n_io, n_fast, n_slow, *taus, bool(bias))
+        return cls("drawing", n_io, n_fast, n_slow, *taus, bool(bias), io_start)
 
     @classmethod
     def seq2seq(

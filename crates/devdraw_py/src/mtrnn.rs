@@ -6,7 +6,7 @@
 use crate::errors::{raise, Kind};
 use crate::interrupt::Interrupt;
 use mtrnn::{
-    Batch, Config, Inferred, Method, MtrnnError, Network, OptimizerSettings, OptimizerState,
+    Batch, Config, Inferred, IoStart, Method, MtrnnError, Network, OptimizerSettings, OptimizerState,
     Preset, RecognitionSettings, Trainable,
 };
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -50,6 +50,7 @@ fn config(c: &Bound<'_, PyAny>) -> PyResult<Config> {
         tau_fast: attr(c, "tau_fast")?,
         tau_slow: attr(c, "tau_slow")?,
         use_bias: attr(c, "bias")?,
+        io_start: IoStart::from_name(&attr::<String>(c, "io_start")?).map_err(to_py)?,
     })
 }
 

@@ -35,6 +35,38 @@ impl Preset {
     }
 }
 
+/// Where the io layer's internal state starts (`drawing` only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IoStart {
+    /// u_io(0) = 0, so y_0 = sigmoid(0) = 0.5 (paper 1's eq. 1).
+    Zero,
+    /// u_io(0) = logit(x_0) on the dimensions observed at frame 0 (mask > 0; x_0 clamped to
+    /// [1e-6, 1 − 1e-6]) and 0 elsewhere, so y_0 = x_0 there: the io layer starts from the
+    /// observed current state instead of the middle of the sigmoid's range.
+    Observed,
+}
+
+impl IoStart {
+    /// The name used in files and at the Python boundary.
+    pub fn name(self) -> &'static str {
+        match self {
+            IoStart::Zero => "zero",
+            IoStart::Observed => "observed",
+        }
+    }
+
+    /// Parses a name.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "zero" => Ok(IoStart::Zero),
+            "observed" => Ok(IoStart::Observed),
+            other => Err(MtrnnError::Config(format!(
+                "unknown io_start {other:?} (expected \"zero\" or \"observed\")"
+            ))),
+        }
+    }
+}
+
 /// Sizes and time constants of a network. `n_io` is the width of a frame (inputs = outputs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Config {
@@ -54,6 +86,8 @@ pub struct Config {
     pub tau_slow: f64,
     /// Learn biases (on by default); when off they stay 0.
     pub use_bias: bool,
+    /// Where the io layer's internal state starts (`drawing` only; `seq2seq` needs `Zero`).
+    pub io_start: IoStart,
 }
 
 impl Config {
@@ -68,6 +102,7 @@ impl Config {
             tau_fast: 5.0,
             tau_slow: 70.0,
             use_bias: true,
+            io_start: IoStart::Zero,
         }
     }
 
@@ -82,6 +117,7 @@ impl Config {
             tau_fast: 2.0,
             tau_slow: 64.0,
             use_bias: true,
+            io_start: IoStart::Zero,
         }
     }
 
@@ -100,6 +136,11 @@ impl Config {
                     "{name} = {n} is more than the limit of {MAX_UNITS} units per layer"
                 )));
             }
+        }
+        if self.preset == Preset::Seq2Seq && self.io_start != IoStart::Zero {
+            return Err(MtrnnError::Config(
+                "io_start \"observed\" needs the drawing preset (seq2seq has no io layer)".into(),
+            ));
         }
         let mut taus = vec![("tau_fast", self.tau_fast), ("tau_slow", self.tau_slow)];
         if self.preset == Preset::Drawing {

@@ -10,7 +10,7 @@
 //! Weight gradients are then two large products over all steps at once (`E·Zᵀ`, `Dout·C_fastᵀ`),
 //! instead of one small product per step.
 
-use crate::config::{Layout, Preset};
+use crate::config::{IoStart, Layout, Preset};
 use crate::data::Batch;
 use crate::error::Result;
 use crate::params::Params;
@@ -54,6 +54,20 @@ fn leaky_step<T: Real>(
         Preset::Drawing => sigmoid_slice(u, c),
         Preset::Seq2Seq => tanh_slice(u, c),
     }
+}
+
+/// ln(x / (1 − x)) with x clamped to [1e-6, 1 − 1e-6]: the internal state whose sigmoid is x.
+#[inline]
+fn logit<T: Real>(x: T) -> T {
+    let eps = T::of(1e-6);
+    let x = if x < eps {
+        eps
+    } else if x > T::one() - eps {
+        T::one() - eps
+    } else {
+        x
+    };
+    T::of((x.as_f64() / (1.0 - x.as_f64())).ln())
 }
 
 /// Derivative of the activation, written in terms of its output c.
@@ -237,10 +251,20 @@ impl<T: Real> Chunk<T> {
         // With a separate readout and no output fed back, the readout runs over blocks of steps.
         let batched = v.readout.is_some() && !batch.output_feeds_input();
 
-        // Step 0: u_io(0) = 0, u_ctx(0) = u0.
+        // Step 0: u_io(0) = 0 (or logit(x_0) where observed, `IoStart::Observed`), u_ctx(0) = u0.
+        let observed_start = preset == Preset::Drawing && lay.config.io_start == IoStart::Observed;
         for j in 0..s {
             let g = self.s0 + j;
-            self.u[j * nr..j * nr + nir].fill(T::zero());
+            let u_io = &mut self.u[j * nr..j * nr + nir];
+            u_io.fill(T::zero());
+            if observed_start {
+                let (x, m) = (&batch.x(0, g)[..nir], &batch.mask(0, g)[..nir]);
+                for i in 0..nir {
+                    if m[i] > T::zero() {
+                        u_io[i] = logit(x[i]);
+                    }
+                }
+            }
             self.u[j * nr + nir..(j + 1) * nr]
                 .copy_from_slice(&p.u0[g * lay.n_ctx..(g + 1) * lay.n_ctx]);
         }

@@ -17,7 +17,7 @@ pub mod params;
 pub mod real;
 pub mod size;
 
-pub use config::{Config, Layout, Preset};
+pub use config::{Config, IoStart, Layout, Preset};
 pub use data::Batch;
 pub use engine::READOUT_BLOCK;
 pub use error::{MtrnnError, Result};

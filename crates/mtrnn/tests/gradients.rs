@@ -1,6 +1,6 @@
 //! Finite-difference checks (f64) of every gradient, both presets, every input mode.
 
-use mtrnn::{Batch, Config, Network, Params, Preset};
+use mtrnn::{Batch, Config, IoStart, Network, Params, Preset};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -184,4 +184,46 @@ fn unconnected_blocks_have_zero_gradient_and_threads_agree() {
             assert!((a - b).abs() < 1e-13);
         }
     }
+}
+
+/// `IoStart::Observed`: the io layer starts at logit(x_0) where frame 0 is observed, so
+/// y_0 = x_0 there and 0.5 elsewhere; gradients stay exact (u_io(0) is data, not a parameter).
+#[test]
+fn io_layer_started_at_the_observed_frame() {
+    let cfg = Config {
+        io_start: IoStart::Observed,
+        ..Config::drawing(3, 5, 3)
+    };
+    check(cfg, None, vec![1.0], "observed start, teacher forcing");
+    check(cfg, None, vec![0.3], "observed start, r=0.3");
+    let mut m = vec![1.0; S * T * 3];
+    m[0] = 0.0; // sequence 0 hides dim 0 at frame 0
+    for i in 0..3 {
+        m[(2 * T) * 3 + i] = 0.0; // sequence 2 hides all of frame 0
+    }
+    check(cfg, Some(m.clone()), vec![0.5], "observed start, frame mask");
+
+    let mut net = random_network(cfg, 3);
+    let x = data(3, T, 5, Preset::Drawing);
+    let b = Batch::new(&x, (S, T, 3), Some(&m), &[0.5]).expect("batch");
+    let y = net.forward(&b, None).expect("forward").outputs;
+    for s in 0..S {
+        for i in 0..3 {
+            let (k, want) = ((s * T) * 3 + i, if m[(s * T) * 3 + i] > 0.0 { x[(s * T) * 3 + i] } else { 0.5 });
+            assert!((y[k] - want).abs() < 1e-12, "y_0 of sequence {s}, dim {i}: {} vs {want}", y[k]);
+        }
+    }
+    // The zero start leaves y_0 at 0.5 everywhere.
+    let mut zero = random_network(Config::drawing(3, 5, 3), 3);
+    let y = zero.forward(&b, None).expect("forward").outputs;
+    assert!((0..S).all(|s| (0..3).all(|i| y[(s * T) * 3 + i] == 0.5)));
+}
+
+#[test]
+fn observed_io_start_needs_the_drawing_preset() {
+    let cfg = Config {
+        io_start: IoStart::Observed,
+        ..Config::seq2seq(3, 5, 3)
+    };
+    assert!(mtrnn::Layout::new(cfg).is_err());
 }

@@ -27,14 +27,17 @@ __all__ = ["ABLATIONS", "apply_overrides", "outcomes", "write_ablation"]
 
 ABLATIONS: dict[str, dict[str, Any]] = {
     "baseline": {},
-    "first prediction held at the start pose": {"recognition": {"hold_start": 2}},
-    "pen-only recognition, no start pose": {"recognition": {"start": "rest"}},
-    "joints scaled by the babbling box": {"joint_scaling": "babbling"},
+    "first prediction free (hold_start 1)": {"recognition": {"hold_start": 1}},
+    "io layer starts at zero (paper's eq. 1)": {"io_start": "zero"},
+    "teacher-forced training (closed loop 1)": {"train_closed_loop": 1.0, "retrain": {"closed_loop": 1.0}},
+    "pen-only recognition, start from rest": {"recognition": {"start": "rest"}},
+    "shapes start at the bottom": {"demo_start": "bottom"},
+    "left arm's shapes mirrored": {"demo_start": "mirrored"},
     "no outward roughness": {"motor": {"outward_roughness_sd": 0.0, "outward_lift_sd": 0.0}},
     "noiseless motor": {"motor": {"noise_sd": 0.0, "outward_roughness_sd": 0.0, "lift_sd": 0.0, "outward_lift_sd": 0.0}},
+    "joints scaled by the babbling box": {"joint_scaling": "babbling"},
     "babbling over the full joint limits": {"babbling": {"box": "limits"}},
     "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
-    "shapes start at the bottom": {"demo_start": "bottom"},
 }
 """Embodiment ablations: name -> overrides of the default configuration."""
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from devdraw.cli import bounded_int, positive_int, worker_count
 from devdraw.drawing.ablation import ABLATIONS, write_ablation
-from devdraw.drawing.config import DrawingConfig
+from devdraw.drawing.config import OPTIMIZER_METHODS, DrawingConfig
 from devdraw.drawing.replay import log_run, log_summary
 from devdraw.drawing.report import format_table2, table2
 from devdraw.drawing.results import RunResult
@@ -42,6 +42,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--arm", choices=["right", "left", "both"], default="both", help="which arm(s) draw (default both)")
     p.add_argument("--seeds", type=bounded_int(1, MAX_SEEDS), default=5, help="seeds per arm (default 5)")
     p.add_argument("--rounds", type=positive_int, default=None, help="imitation rounds (default 3; 2 with --quick)")
+    p.add_argument("--optimizer", choices=list(OPTIMIZER_METHODS), default="adam",
+                   help="training, recognition and retraining by Adam (default) or by paper 1's plain gradient descent (sgd)")
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
     add_rerun_argument(p)
@@ -56,6 +58,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def _config(args: argparse.Namespace) -> DrawingConfig:
     base = DrawingConfig.quick() if args.quick else DrawingConfig()
+    if args.optimizer != "adam":
+        base = base.with_optimizer(args.optimizer)
     return base if args.rounds is None else replace(base, rounds=args.rounds)
 
 

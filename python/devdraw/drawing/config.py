@@ -20,15 +20,39 @@ import numpy as np
 from devdraw._checks import integer, number
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.babbling import BabblingConfig
+from devdraw.drawing.shapes import DEMO_STARTS
 from devdraw.errors import ConfigError
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["ARMS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
+__all__ = ["ARMS", "ADAM_SETTINGS", "SGD_SETTINGS", "OPTIMIZER_METHODS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
+
+SGD_LR = 10.0
+"""Paper 1's α (weights) for plain gradient descent, chosen here (see :data:`SGD_SETTINGS`)."""
+SGD_LR_U0 = 10.0
+"""Paper 1's β (initial states) for plain gradient descent, chosen here."""
 
 ARMS: tuple[str, ...] = ("right", "left")
 """The arms that draw, in the order reports list them."""
 
-_RECOGNITION_OPTIMIZER = OptimizerSettings(lr=0.05)
+_RECOGNITION_OPTIMIZER = OptimizerSettings(lr=0.1)
+
+OPTIMIZER_METHODS: tuple[str, ...] = ("adam", "sgd")
+"""The optimisers a run can use for all its steps (:meth:`DrawingConfig.with_optimizer`)."""
+
+ADAM_SETTINGS: dict[str, OptimizerSettings] = {
+    "training": OptimizerSettings(),
+    "recognition": _RECOGNITION_OPTIMIZER,
+}
+"""devdraw's default optimisers: Adam at rate 0.01 for training and retraining (weights and
+initial states), Adam at rate 0.1 on the initial states for recognition."""
+
+SGD_SETTINGS: dict[str, OptimizerSettings] = {
+    "training": OptimizerSettings(method="sgd", lr=SGD_LR, lr_u0=SGD_LR_U0),
+    "recognition": OptimizerSettings(method="sgd", lr=SGD_LR_U0),
+}
+"""Paper 1's plain gradient descent (eq. 4–5): rate α for the weights and β for the initial
+states (the paper gives no values; these were chosen on the babbling loss of validation seeds,
+see docs/drawing.md)."""
 
 
 def _settings_from_dict(cls: type, d: Mapping[str, Any], what: str) -> dict[str, Any]:
@@ -44,18 +68,22 @@ def _settings_from_dict(cls: type, d: Mapping[str, Any], what: str) -> dict[str,
 
 @dataclass(frozen=True)
 class RecognitionSettings:
-    """Step 2: ``n_iterations`` steps of ``optimizer`` (default Adam, rate 0.05) on the initial
+    """Step 2: ``n_iterations`` steps of ``optimizer`` (default Adam, rate 0.1) on the initial
     states (``infer`` "both" or "slow"; the rate is the optimiser's initial-state rate);
     ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the network's own
     predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest"; ``hold_start`` the
-    number of frames (from 0) whose joints are observed at the start pose."""
+    number of frames (from 0) whose joints are observed at the start pose; ``initial_guess``
+    where the inferred states start: "mean" (the mean learned initial state) or "nearest" (the
+    learned initial state of the training sequence whose frame 0 lies nearest the network's
+    frame-0 input, all observed channels)."""
 
     n_iterations: int = 500
     optimizer: OptimizerSettings = _RECOGNITION_OPTIMIZER
     closed_loop: float = 0.0
     infer: str = "both"
     start: str = "demonstration"
-    hold_start: int = 1
+    hold_start: int = 2
+    initial_guess: str = "mean"
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
@@ -71,6 +99,8 @@ class RecognitionSettings:
         if self.start not in ("demonstration", "rest"):
             raise ConfigError(f"start must be 'demonstration' or 'rest', got {self.start!r}")
         integer(self.hold_start, "hold_start", low=1)
+        if self.initial_guess not in ("mean", "nearest"):
+            raise ConfigError(f"initial_guess must be 'mean' or 'nearest', got {self.initial_guess!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as plain data (the optimiser as a dict)."""
@@ -118,11 +148,12 @@ class DrawingConfig:
     """Everything one run of paper 1 depends on.
 
     Network: the ``drawing`` preset with 4 io units, ``n_fast`` / ``n_slow`` context units and
-    time constants ``tau_*``, trained on babbling with ``train_updates`` updates of ``optimizer``
+    time constants ``tau_*`` and io start ``io_start`` (see :class:`devdraw.mtrnn.MTRNNConfig`), trained on babbling with ``train_updates`` updates of ``optimizer``
     (default Adam, rate 0.01) and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing).
     Demonstrations: the six shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of
     the largest disc the arm reaches on the tablet, with speed profile ``demo_speed``, noise
-    ``demo_noise`` (m) and start point ``demo_start``. ``joint_scaling`` "limits" maps each joint's
+    ``demo_noise`` (m) and start point ``demo_start`` ("top", "bottom", or "mirrored": the left
+    arm draws the mirror images of the right arm's shapes, which start at the top). ``joint_scaling`` "limits" maps each joint's
     limits to the sigmoid's [0.1, 0.9] (so the network's neutral output 0.5 is the middle of the
     joint range), "babbling" maps the babbling box instead. Body: ``arm`` "right"/"left", ``pen_offset``
     (m), ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings), ``tablet`` (overrides
@@ -137,9 +168,10 @@ class DrawingConfig:
     tau_io: float = 2.0
     tau_fast: float = 5.0
     tau_slow: float = 70.0
+    io_start: str = "observed"
     train_updates: int = 4000
     optimizer: OptimizerSettings = field(default_factory=OptimizerSettings)
-    train_closed_loop: float = 1.0
+    train_closed_loop: float = 0.5
     recognition: RecognitionSettings = field(default_factory=RecognitionSettings)
     retrain: RetrainSettings = field(default_factory=RetrainSettings)
     rounds: int = 3
@@ -153,6 +185,26 @@ class DrawingConfig:
     motor: dict[str, float] = field(default_factory=dict)
     tablet: dict[str, float] = field(default_factory=dict)
     n_threads: int = 1
+
+    def with_optimizer(self, method: str) -> DrawingConfig:
+        """This configuration with every optimiser of the run (training, recognition,
+        retraining) switched to ``method``: "adam" (devdraw's default settings) or "sgd", paper 1's
+        plain gradient descent (eq. 4–5) with the rates of :data:`SGD_SETTINGS` (separate rates
+        for the weights and the initial states). Other settings are kept."""
+        if method not in OPTIMIZER_METHODS:
+            raise ConfigError(f"optimizer must be one of {', '.join(OPTIMIZER_METHODS)}, got {method!r}")
+        chosen = ADAM_SETTINGS if method == "adam" else SGD_SETTINGS
+        return replace(
+            self,
+            optimizer=chosen["training"],
+            recognition=replace(self.recognition, optimizer=chosen["recognition"]),
+            retrain=replace(self.retrain, optimizer=chosen["training"]),
+        )
+
+    @property
+    def optimizer_method(self) -> str:
+        """The training optimiser's method ("adam" or "sgd")."""
+        return self.optimizer.method
 
     @classmethod
     def quick(cls, **overrides: Any) -> DrawingConfig:
@@ -176,6 +228,10 @@ class DrawingConfig:
             raise ConfigError(f"rounds must be ≥ 1, got {self.rounds}")
         if int(self.train_updates) < 0:
             raise ConfigError(f"train_updates must be ≥ 0, got {self.train_updates}")
+        if self.demo_start not in DEMO_STARTS:
+            raise ConfigError(f"demo_start must be one of {', '.join(DEMO_STARTS)}, got {self.demo_start!r}")
+        if self.io_start not in ("zero", "observed"):
+            raise ConfigError(f"io_start must be 'zero' or 'observed', got {self.io_start!r}")
         if self.joint_scaling not in ("limits", "babbling"):
             raise ConfigError(f"joint_scaling must be 'limits' or 'babbling', got {self.joint_scaling!r}")
         if not (math.isfinite(self.shape_scale) and 0.0 < self.shape_scale <= 1.0):

@@ -97,7 +97,8 @@ class DrawingExperiment:
         """An untrained drawing-preset MTRNN with ``n_sequences`` initial states, initialised by
         ``seed`` (default the run's seed)."""
         c = self.config
-        cfg = MTRNNConfig.drawing(n_io=4, n_fast=c.n_fast, n_slow=c.n_slow, tau_io=c.tau_io, tau_fast=c.tau_fast, tau_slow=c.tau_slow)
+        cfg = MTRNNConfig.drawing(n_io=4, n_fast=c.n_fast, n_slow=c.n_slow, tau_io=c.tau_io, tau_fast=c.tau_fast, tau_slow=c.tau_slow,
+                                 io_start=c.io_start)
         return MTRNN(cfg, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads)
 
     def train_self_model(self, *, progress: bool = False) -> DrawingAgent:
@@ -146,8 +147,10 @@ class DrawingExperiment:
         """Step 1: the six shown shapes (name -> (demo_steps, 2) metres)."""
         c = self.config
         reg = self.region()
+        # "mirrored": the left arm draws the mirror images of the right arm's shapes.
+        start = ("mirrored" if c.arm == "left" else "top") if c.demo_start == "mirrored" else c.demo_start
         return demonstrations(SHAPES, center=reg.center, radius=c.shape_scale * reg.radius, n_steps=c.demo_steps,
-                              speed=c.demo_speed, noise=c.demo_noise, seed=c.seed, start=c.demo_start)
+                              speed=c.demo_speed, noise=c.demo_noise, seed=c.seed, start=start)
 
     def imitate(self, *, on_round: Callable[[RoundResult], object] | None = None) -> list[RoundResult]:
         """Phase 2: Steps 1-7 for ``config.rounds`` rounds (sets ``demos_``, ``rounds_``)."""

@@ -90,8 +90,10 @@ class Attempt:
     ``slow`` (T, n_slow) and ``fast`` (T, n_fast) the context activations of the generation.
     Scalars: ``recognition_loss`` (network units²),
     ``error_prediction`` (Step 5, m²: reading vs prediction), ``error_demonstration`` (m²: reading
-    vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness``,
-    ``corner_sharpness`` (NaN unless the shape has corners), ``proximity`` (fraction of frames
+    vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness`` (0 when the
+    tablet read fewer than 2 points), ``completeness`` (the fraction of a turn the drawing sweeps
+    around the shown path's centre, 0 without readings), ``corner_sharpness`` (NaN unless the
+    shape has corners), ``proximity`` (fraction of frames
     with a reading), ``start_jump_deg`` (how far the first command lies from the start pose,
     degrees) and ``start_alignment`` (cosine between the true pen's and the shown path's
     displacement over the first 5 frames: 1 = the drawing sets off the way the shown one does).
@@ -117,6 +119,7 @@ class Attempt:
     error_demonstration: float = float("nan")
     chamfer: float = float("nan")
     roundness: float = float("nan")
+    completeness: float = float("nan")
     corner_sharpness: float = float("nan")
     proximity: float = float("nan")
     start_jump_deg: float = float("nan")
@@ -134,9 +137,11 @@ class Attempt:
         a, b = self.pen[k] - self.pen[0], self.demonstration[k] - self.demonstration[0]
         na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
         self.start_alignment = float(a @ b / (na * nb)) if na > 0 and nb > 0 else float("nan")
+        self.roundness, self.completeness = 0.0, 0.0  # a drawing the tablet did not see scores 0
         if ok.sum() >= 2:
             self.chamfer = metrics.chamfer(drawn, self.demonstration, missing="drop")
             self.roundness = metrics.roundness(drawn, missing="drop")
+            self.completeness = metrics.completeness(drawn, self.demonstration.mean(axis=0), missing="drop")
             k = shape_spec(self.name).n_corners if self.name is not None else 0
             if k > 0:
                 self.corner_sharpness = metrics.corner_sharpness(drawn, k, missing="drop")
@@ -233,12 +238,22 @@ class DrawingAgent:
                 mask[i, :k, :2] = 1.0
         return x, mask
 
-    def _initial_guess(self, b: int) -> tuple[np.ndarray, np.ndarray]:
-        """Recognition's start: the mean learned initial states, (b, n_fast) and (b, n_slow)."""
+    def _initial_guess(self, x: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Recognition's start for inputs x (B, T, 4) with mask, (B, n_fast) and (B, n_slow):
+        the mean learned initial state ("mean"), or for each trajectory the learned initial state
+        whose free run under the same inputs has the lowest recognition loss ("nearest")."""
         sd = self.net.state_dict()
         f = np.asarray(sd["u0_fast"], dtype=np.float64)
         s = np.asarray(sd["u0_slow"], dtype=np.float64)
-        return np.repeat(f.mean(axis=0, keepdims=True), b, 0), np.repeat(s.mean(axis=0, keepdims=True), b, 0)
+        b = len(x)
+        if self.recognition.initial_guess == "mean":
+            return np.repeat(f.mean(axis=0, keepdims=True), b, 0), np.repeat(s.mean(axis=0, keepdims=True), b, 0)
+        n = len(f)
+        xs, ms = np.repeat(x, n, axis=0), np.repeat(mask, n, axis=0)
+        y = np.asarray(self._generate(np.tile(f, (b, 1)), np.tile(s, (b, 1)), xs, ms).outputs, dtype=np.float64)
+        err = (((y[:, 1:] - xs[:, 1:]) ** 2) * ms[:, 1:]).sum(axis=(1, 2)).reshape(b, n)
+        best = np.argmin(err, axis=1)
+        return f[best], s[best]
 
     def recognize(self, trajectories: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Step 2 for pen trajectories (B, T, 2) or (T, 2), metres.
@@ -254,7 +269,7 @@ class DrawingAgent:
         rs = self.recognition
         rs.validate()
         x, mask = self._inputs(pens, starts)
-        f0, s0 = self._initial_guess(len(pens))
+        f0, s0 = self._initial_guess(x, mask)
         rec = self.net.recognize(
             x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations),
             infer=rs.infer, u0_fast=f0, u0_slow=s0, optimizer=rs.optimizer, progress=False,

@@ -28,6 +28,11 @@ fraction c of the path's total absolute turning (at least 2π) that they hold is
 circle) gives 0 and turning concentrated at ``n_corners`` points (a polygon) gives 1:
 sharpness = clip((c − k·w) / (1 − k·w), 0, 1) with k = n_corners, w = window.
 
+**Completeness** pairs with roundness (a half circle closed by its chord has roundness ≈ 0.75):
+the net angle the path sweeps around the shown shape's centre, unwrapped frame to frame, as a
+fraction of a full turn, clipped to [0, 1] (a whole circle 1, a half circle 0.5, a stroke back
+and forth 0; the direction is not judged).
+
 **Errors**: :func:`mse` is the time-aligned mean squared distance (m²) over the frames where both
 paths are finite; :func:`chamfer` the symmetric mean distance (m) from each point of one path to
 the other polyline, which ignores timing.
@@ -51,6 +56,7 @@ __all__ = [
     "corner_sharpness",
     "mse",
     "chamfer",
+    "completeness",
     "path_length",
 ]
 
@@ -279,3 +285,21 @@ def chamfer(drawn: npt.ArrayLike, reference: npt.ArrayLike, *, missing: str = "r
 
 _MAX_PAIRS = 10**9
 """The most point-segment distances :func:`chamfer` computes (a few minutes of one core)."""
+
+
+def completeness(path: npt.ArrayLike, centre: npt.ArrayLike, *, missing: str = "raise") -> float:
+    """The fraction of a full turn (0 … 1) that ``path`` (T, 2) sweeps around ``centre`` (2,):
+    |Σ Δθ| / 2π, clipped to 1, with Δθ each step's change of angle (wrapped to (−π, π]).
+    A path with fewer than 2 points, or one passing through ``centre``'s point itself, sweeps what
+    its other steps sweep."""
+    p = _path(path, missing=missing)
+    c = real_array(centre, "centre").reshape(-1)
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise ShapeError(f"centre must be a finite (2,) point, got {np.asarray(centre).shape}")
+    rel = p - c
+    keep = np.hypot(rel[:, 0], rel[:, 1]) > 0
+    theta = np.arctan2(rel[keep, 1], rel[keep, 0])
+    if theta.size < 2:
+        return 0.0
+    step = np.angle(np.exp(1j * np.diff(theta)))
+    return float(min(1.0, abs(step.sum()) / (2 * np.pi)))

@@ -23,6 +23,7 @@ from devdraw.drawing.config import ARMS
 from devdraw.drawing.results import RunResult, Score
 from devdraw.drawing.shapes import SHAPES
 from devdraw.io import read_json, write_csv, write_json, write_text
+from devdraw.stats import WelchTest, mean_interval, welch_test
 
 __all__ = [
     "PAPER_TABLE2",
@@ -51,27 +52,32 @@ RUN_FORMAT = "devdraw.drawing.run/1"
 """The ``format`` entry of a run folder's results.json."""
 
 ROUND_COLUMNS: tuple[str, ...] = ("recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm",
-                                  "roundness", "corner_sharpness", "proximity", "start_jump_deg", "start_alignment")
+                                  "roundness", "completeness", "corner_sharpness", "proximity", "start_jump_deg", "start_alignment")
 """The measures of :class:`~devdraw.drawing.results.Score` that rounds.csv holds, in its order."""
 
 
 @dataclass(frozen=True)
 class Table2Cell:
-    """One cell of Table II: the ``values`` over runs (one per seed), their ``mean``, ``sd``
-    (ddof = 1 when more than one is finite, else 0) and count ``n``, beside the ``paper``'s value."""
+    """One cell of Table II: the ``values`` over runs (one per seed), the ``mean``, ``sd``
+    (ddof = 1 when more than one is finite, else 0), the Student-t 95 % interval of the mean
+    [``low``, ``high``] (NaN below 2 values) and the count ``n`` of the finite (scored) values,
+    beside the ``paper``'s value."""
 
     mean: float
     sd: float
     n: int
     values: list[float]
     paper: float
+    low: float = float("nan")
+    high: float = float("nan")
 
     @classmethod
     def of(cls, values: Sequence[float], paper: float) -> Table2Cell:
-        """The cell of the per-run ``values`` (NaN: no reading) beside the ``paper``'s value."""
+        """The cell of the per-run ``values`` (NaN: not scored) beside the ``paper``'s value."""
         vals = np.array(values, dtype=np.float64)
-        sd = float(np.nanstd(vals, ddof=1)) if np.sum(np.isfinite(vals)) > 1 else 0.0
-        return cls(mean=float(np.nanmean(vals)), sd=sd, n=int(len(vals)), values=[float(v) for v in vals], paper=paper)
+        m = mean_interval(vals)
+        sd = m.sd if m.n > 1 else 0.0
+        return cls(mean=m.mean, sd=sd, n=m.n, values=[float(v) for v in vals], paper=paper, low=m.low, high=m.high)
 
 
 Table2 = dict[str, dict[str, Table2Cell]]
@@ -95,6 +101,12 @@ def table2(results: Sequence[RunResult], *, round_index: int = -1) -> Table2:
     }
 
 
+def asymmetry_tests(table: Table2) -> dict[str, WelchTest]:
+    """Per arm, Welch's test of clockwise vs anticlockwise roundness (the asymmetry the paper
+    reports for each arm: difference = clockwise − anticlockwise)."""
+    return {arm: welch_test(row["clockwise"].values, row["anticlockwise"].values) for arm, row in table.items()}
+
+
 def table2_dict(table: Table2) -> dict[str, dict[str, dict[str, Any]]]:
     """Table II as plain data (what table2.json and results.json hold)."""
     return {arm: {d: asdict(c) for d, c in row.items()} for arm, row in table.items()}
@@ -102,10 +114,12 @@ def table2_dict(table: Table2) -> dict[str, dict[str, dict[str, Any]]]:
 
 def format_table2(table: Table2, *, title: str = "Table II — roundness of drawn circles") -> str:
     """Table II as text: measured mean ± sd beside the paper's value."""
-    lines = [title, f"{'':10s} {'clockwise':>26s} {'anticlockwise':>26s}"]
+    lines = [title, f"{'':10s} {'clockwise':>30s} {'anticlockwise':>30s}   Welch CW vs CCW"]
+    tests = asymmetry_tests(table)
     for arm, row in table.items():
-        cells = [f"{c.mean:.3f} ± {c.sd:.3f} (paper {c.paper:.3f})" for c in (row["clockwise"], row["anticlockwise"])]
-        lines.append(f"{arm + ' arm':10s} {cells[0]:>26s} {cells[1]:>26s}")
+        cells = [f"{c.mean:.3f} ± {c.sd:.3f} (n {c.n}, paper {c.paper:.3f})" for c in (row["clockwise"], row["anticlockwise"])]
+        w = tests[arm]
+        lines.append(f"{arm + ' arm':10s} {cells[0]:>30s} {cells[1]:>30s}   t {w.t:.2f}, p {w.p:.3g}")
     return "\n".join(lines)
 
 
@@ -126,7 +140,7 @@ def _rounds_rows(results: Sequence[RunResult]) -> list[dict[str, Any]]:
             for name, s in rec.scores.items():
                 measures = asdict(s)
                 rows.append({"arm": r.arm, "seed": r.seed, "round": k, "shape": name, **{c: float(measures[c]) for c in ROUND_COLUMNS},
-                             "selected": int(name in rec.selected)})
+                             "rms_demonstration_mm": s.rms_demonstration_mm, "selected": int(name in rec.selected)})
     return rows
 
 
@@ -142,13 +156,16 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
         "format": RUN_FORMAT,
         "table2": table2_dict(t2),
         "table2_round0": table2_dict(t2_first),
+        "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()},
+        "median_rms_mm": {"round0": median_rms_mm(results, round_index=0), "final": median_rms_mm(results)},
         "runs": [r.summary() for r in results],
         **(extra or {}),
     }
     files = ["table2.json", "table2.csv", "rounds.csv", "summary.md"]
     write_json(out / "table2.json", {"final_round": table2_dict(t2), "round0": table2_dict(t2_first)})
     write_csv(out / "table2.csv", _table2_rows(t2, t2_first), columns=["arm", "direction", "round", "mean", "sd", "n", "paper", "values"])
-    write_csv(out / "rounds.csv", _rounds_rows(results), columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "selected"])
+    write_csv(out / "rounds.csv", _rounds_rows(results),
+              columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "rms_demonstration_mm", "selected"])
     write_text(out / "summary.md", summary_markdown(results, extra=extra))
     if figures:
         files += [p.name for p in write_figures(results, out)]
@@ -198,36 +215,74 @@ def _mean_sd(vals: Sequence[float | None], fmt: str = ".3f") -> str:
     return f"{np.nanmean(a):{fmt}} ± {sd:{fmt}}"
 
 
-def _shape_row(arm: str, shape: str, runs: list[RunResult]) -> str:
-    def col(key: str, k: int) -> str:
-        fmt = ".0f" if key.startswith("error") else ".1f" if key.endswith("deg") else ".2f"
-        return _mean_sd([float(getattr(r.rounds[k].scores[shape], key)) for r in runs], fmt)
+def _mean_ci(vals: Sequence[float], fmt: str = ".2f") -> str:
+    """``mean [low, high]`` (Student-t 95 % interval of the mean) of the finite values, or "–"."""
+    m = mean_interval(vals)
+    if m.n == 0:
+        return "–"
+    if m.n == 1:
+        return f"{m.mean:{fmt}}"
+    return f"{m.mean:{fmt}} [{m.low:{fmt}}, {m.high:{fmt}}]"
 
-    cells = [col("roundness", 0), col("roundness", -1), col("error_demonstration_mm2", 0), col("error_demonstration_mm2", -1),
-             col("corner_sharpness", 0), col("corner_sharpness", -1), col("start_alignment", 0), col("start_jump_deg", 0)]
-    return f"| {arm} | {shape} | " + " | ".join(cells) + " |"
+
+SHAPE_MEASURES: tuple[tuple[str, str, str], ...] = (
+    ("rms_demonstration_mm", "RMS error to shown (mm)", ".1f"),
+    ("chamfer_mm", "chamfer (mm)", ".1f"),
+    ("roundness", "roundness", ".2f"),
+    ("completeness", "completeness", ".2f"),
+    ("corner_sharpness", "corner sharpness", ".2f"),
+    ("start_jump_deg", "start jump (°)", ".1f"),
+)
+"""The per-shape measures summary.md reports at round 0 and the final round: (Score attribute, heading, format)."""
+
+
+def _measure(runs: Sequence[RunResult], shape: str, key: str, k: int) -> list[float]:
+    return [float(getattr(r.rounds[k].scores[shape], key)) for r in runs]
+
+
+def median_rms_mm(results: Sequence[RunResult], *, round_index: int = -1) -> float:
+    """The median over runs and shapes of the time-aligned RMS error to the shown path (mm) at
+    ``round_index`` (the headline number of the drawing quality)."""
+    vals = [r.rounds[round_index].scores[s].rms_demonstration_mm for r in results for s in SHAPES]
+    a = np.array(vals, dtype=np.float64)
+    return float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
 
 
 def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | None = None) -> str:
-    """A short human-readable account of a run folder: Table II, the per-shape outcome from the
-    first to the last round, how each drawing set off, and babbling statistics (measured values
-    only, mean ± sd over seeds)."""
+    """A human-readable account of a run folder: Table II with 95 % intervals and Welch's test of
+    each arm's asymmetry, the per-shape measures at round 0 and the final round, babbling
+    statistics and the stage timings (measured values only)."""
     lines = ["# devdraw drawing — results", ""]
+    c0 = results[0].config
     if extra:
-        lines.append(f"{len(results)} runs, seeds {extra.get('seeds')}, wall time {extra.get('wall_time_s', float('nan')):.1f} s.")
+        lines.append(f"{len(results)} runs (arms {extra.get('arms')}, seeds {extra.get('seeds')}, {c0.rounds} rounds, "
+                     f"optimizer {c0.optimizer.method}), wall time {extra.get('wall_time_s', float('nan')):.1f} s with "
+                     f"{extra.get('processes')} processes on {extra.get('machine', 'this machine')}.")
         lines.append("")
+    t2 = table2(results)
+    tests = asymmetry_tests(t2)
     lines += ["## Table II: roundness of the drawn circles (final round)", "",
-              "| arm | clockwise (devdraw) | paper | anticlockwise (devdraw) | paper |", "|---|---|---|---|---|"]
-    for arm, row in table2(results).items():
+              "mean ± sd, [95 % interval of the mean], n scored drawings; Welch's t-test of clockwise vs anticlockwise per arm.", "",
+              "| arm | clockwise | paper | anticlockwise | paper | CW − CCW | Welch t (df) | p |", "|---|---|---|---|---|---|---|---|"]
+    for arm, row in t2.items():
         cw, acw = row["clockwise"], row["anticlockwise"]
-        lines.append(f"| {arm} | {cw.mean:.3f} ± {cw.sd:.3f} | {cw.paper:.3f} | {acw.mean:.3f} ± {acw.sd:.3f} | {acw.paper:.3f} |")
-    lines += ["", "## Per shape, round 0 → final round", "",
-              "start alignment: cosine between how the drawing and the shown shape set off (first 5 frames); "
-              "start jump: first joint command's distance from the start pose.", "",
-              "| arm | shape | roundness r0 | roundness final | error to shown r0 (mm²) | final | corner sharpness r0 | final | start alignment r0 | start jump r0 (°) |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+        w = tests[arm]
+        lines.append(f"| {arm} | {cw.mean:.3f} ± {cw.sd:.3f} [{cw.low:.3f}, {cw.high:.3f}] (n {cw.n}) | {cw.paper:.3f} | "
+                     f"{acw.mean:.3f} ± {acw.sd:.3f} [{acw.low:.3f}, {acw.high:.3f}] (n {acw.n}) | {acw.paper:.3f} | "
+                     f"{w.difference:+.3f} | {w.t:.2f} ({w.df:.1f}) | {w.p:.3g} |")
+    lines += ["", f"Median RMS error to the shown path over every shape, arm and seed: round 0 {median_rms_mm(results, round_index=0):.2f} mm, "
+              f"final round {median_rms_mm(results):.2f} mm.", "",
+              "## Per shape, round 0 → final round", "",
+              "mean [95 % interval of the mean] over seeds. RMS error: time-aligned distance to the shown path; chamfer: "
+              "shape distance ignoring timing; completeness: fraction of a turn swept around the shown shape's centre; "
+              "start jump: the first joint command's distance from the start pose.", ""]
+    head = " | ".join(f"{h} r0 | final" for _, h, _ in SHAPE_MEASURES)
+    lines += [f"| arm | shape | {head} |", "|---|---|" + "---|---|" * len(SHAPE_MEASURES)]
     for arm, runs in by_arm(results):
-        lines += [_shape_row(arm, shape, runs) for shape in SHAPES]
+        for shape in SHAPES:
+            cells = [f"{_mean_ci(_measure(runs, shape, key, 0), fmt)} | {_mean_ci(_measure(runs, shape, key, -1), fmt)}"
+                     for key, _, fmt in SHAPE_MEASURES]
+            lines.append(f"| {arm} | {shape} | " + " | ".join(cells) + " |")
     lines += ["", "## Babbling and Cs space", "", "| arm | pen on the tablet | anticlockwise share of babbling's turning | "
               "CW/CCW separation of Cs0 | rank of the circle pair's Cs0 distance (1–15) |", "|---|---|---|---|---|"]
     for arm, runs in by_arm(results):
@@ -235,6 +290,11 @@ def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | No
         rank = _mean_sd([None if r.analysis is None else r.analysis.circle_pair_rank for r in runs])
         lines.append(f"| {arm} | {_mean_sd([r.babbling_stats.proximity_fraction for r in runs])} | "
                      f"{_mean_sd([r.babbling_stats.anticlockwise_turning_fraction for r in runs])} | {sep} | {rank} |")
+    stages = sorted({k for r in results for k in r.timings})
+    if stages:
+        lines += ["", "## Stage times per run (s, mean ± sd over runs; runs share the cores)", "",
+                  "| " + " | ".join(stages) + " |", "|" + "---|" * len(stages),
+                  "| " + " | ".join(_mean_sd([r.timings.get(k, float("nan")) for r in results], ".2f") for k in stages) + " |"]
     return "\n".join(lines) + "\n"
 
 

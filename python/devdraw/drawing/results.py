@@ -11,6 +11,7 @@ not apply (a circle's corner sharpness) or could not be taken (no pen reading).
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -39,7 +40,8 @@ __all__ = [
 class Score:
     """One attempt's scalar measures: ``recognition_loss`` (network units²), Step 5's
     ``error_prediction_mm2`` (reading vs the MTRNN's prediction) and ``error_demonstration_mm2``
-    (reading vs the shown path), ``chamfer_mm``, ``roundness`` (4πS/L²), ``corner_sharpness``,
+    (reading vs the shown path), ``chamfer_mm``, ``roundness`` (4πS/L²), ``completeness``
+    (fraction of a turn swept around the shown shape's centre), ``corner_sharpness``,
     ``proximity`` (fraction of frames with a reading), ``start_jump_deg`` and ``start_alignment``
     (see :class:`~devdraw.drawing.imitation.Attempt`)."""
 
@@ -49,6 +51,7 @@ class Score:
     error_demonstration_mm2: float
     chamfer_mm: float
     roundness: float
+    completeness: float
     corner_sharpness: float
     proximity: float
     start_jump_deg: float
@@ -64,11 +67,17 @@ class Score:
             error_demonstration_mm2=1e6 * a.error_demonstration,
             chamfer_mm=1e3 * a.chamfer,
             roundness=a.roundness,
+            completeness=a.completeness,
             corner_sharpness=a.corner_sharpness,
             proximity=a.proximity,
             start_jump_deg=a.start_jump_deg,
             start_alignment=a.start_alignment,
         )
+
+    @property
+    def rms_demonstration_mm(self) -> float:
+        """The time-aligned RMS distance (mm) of the drawing from the shown path."""
+        return math.sqrt(self.error_demonstration_mm2) if self.error_demonstration_mm2 >= 0 else float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data, as results.json holds it."""

@@ -22,6 +22,7 @@ from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
 from devdraw.drawing.report import clear_run_folder, table2, table2_dict, write_run_folder
 from devdraw.drawing.results import RunResult
+from devdraw import machine
 from devdraw.errors import ConfigError
 from devdraw.io import remove_stale_temporaries
 from devdraw.pool import can_spawn, process_pool
@@ -131,7 +132,8 @@ def run_drawing(
     t0 = time.perf_counter()
     agent_dir = None if target is None else target / "agents"
     results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
-    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms)}
+    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms),
+             "machine": machine.one_line()}
     if target is not None:
         return results, write_run_folder(results, target, extra=extra, figures=figures)
     return results, {"table2": table2_dict(table2(results)), "table2_round0": table2_dict(table2(results, round_index=0)), **extra}

@@ -103,6 +103,16 @@ def shape_spec(name: str) -> ShapeSpec:
     return ShapeSpec(name=canon, kind=kind, direction=direction, vertices=vertices)
 
 
+DEMO_STARTS: tuple[str, ...] = ("top", "bottom", "mirrored")
+"""Where the shown shapes start (see :func:`demonstration`)."""
+
+
+def _opposite(name: str) -> str:
+    """The same shape drawn the other way round: ``circle_R`` ↔ ``circle_L``."""
+    base, direction = canonical_name(name).rsplit("_", 1)
+    return f"{base}_{'L' if direction == 'R' else 'R'}"
+
+
 def _min_jerk(u: np.ndarray) -> np.ndarray:
     return 10 * u**3 - 15 * u**4 + 6 * u**5
 
@@ -153,7 +163,10 @@ def demonstration(
     :func:`fit_to_arm` for one sized to the arm's reachable region); ``speed`` is "uniform" or
     "human"; ``noise`` the standard deviation (m) of seeded smooth displacement noise;
     ``start="bottom"`` turns the shape by 180° about its centre (same direction of drawing, start
-    point nearest the robot; an ablation of the start point).
+    point nearest the robot; an ablation of the start point); ``start="mirrored"`` is the mirror
+    image (x → −x about the centre) of the opposite direction's shape from the top, so that the
+    left arm's shapes are exactly the mirror of the right arm's (a square then starts top-right,
+    a circle or triangle where it did).
     """
     spec = shape_spec(name)
     c = real_array(center, "center")
@@ -172,10 +185,13 @@ def demonstration(
         raise ConfigError(f"speed must be 'uniform' or 'human', got {speed!r}")
     if noise < 0:
         raise ConfigError(f"noise must be ≥ 0, got {noise}")
-    if start not in ("top", "bottom"):
-        raise ConfigError(f"start must be 'top' or 'bottom', got {start!r}")
-    unit = _unit_path(spec, int(n_steps), speed)
-    path = c + radius * (unit if start == "top" else -unit)
+    if start not in DEMO_STARTS:
+        raise ConfigError(f"start must be one of {', '.join(DEMO_STARTS)}, got {start!r}")
+    if start == "mirrored":
+        unit = _unit_path(shape_spec(_opposite(spec.name)), int(n_steps), speed) * np.array([-1.0, 1.0])
+    else:
+        unit = _unit_path(spec, int(n_steps), speed)
+    path = c + radius * (-unit if start == "bottom" else unit)
     if noise > 0:
         path = path + _smooth_noise(int(n_steps), noise, seed)
     return path
