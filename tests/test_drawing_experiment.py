@@ -178,10 +178,17 @@ def test_config_round_trips_through_dict():
     cfg = replace(tiny(arm="left", seed=2, motor={"lag": 0.1}, optimizer=OptimizerSettings(method="sgd", lr=0.5, lr_u0=0.1)),
                   retrain=RetrainSettings(optimizer=OptimizerSettings(clip=1.0)))
     assert DrawingConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
-    # The defaults are the original code's: Adam at 0.01 for training and retraining, 0.05 for recognition.
+    # The defaults (docs/deviations.md D1.1): Adam at 0.01 for training and retraining, 0.1 for recognition.
     d = DrawingConfig()
     assert d.optimizer == d.retrain.optimizer == OptimizerSettings(method="adam", lr=0.01)
-    assert d.recognition.optimizer == OptimizerSettings(method="adam", lr=0.05)
+    assert d.recognition.optimizer == OptimizerSettings(method="adam", lr=0.1)
+    assert d.with_optimizer("adam") == d
+    sgd = d.with_optimizer("sgd")
+    assert {sgd.optimizer.method, sgd.retrain.optimizer.method, sgd.recognition.optimizer.method} == {"sgd"}
+    assert sgd.optimizer.lr != sgd.optimizer.initial_state_lr  # separate rates α, β (eq. 4–5)
+    assert replace(sgd, optimizer=d.optimizer, retrain=d.retrain, recognition=d.recognition) == d
+    with pytest.raises(ConfigError):
+        d.with_optimizer("rmsprop")
 
 
 def test_the_untrained_control_is_no_other_runs_self_model():

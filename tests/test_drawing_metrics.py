@@ -157,3 +157,46 @@ def test_medial_selection_handles_nan_ties_and_tiny_sets():
         select_medial(np.zeros((2, 2)))
     with pytest.raises(ConfigError):
         select_medial([0.1, 0.2], low=0.6, high=0.5)
+
+
+def _arc(turns: float, n: int = 400, centre=(0.02, -0.01), r: float = 0.03) -> np.ndarray:
+    t = np.linspace(0.0, 2 * np.pi * turns, n)
+    return np.stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)], axis=1)
+
+
+def test_completeness_is_the_fraction_of_a_turn_swept_around_the_centre():
+    from devdraw.drawing.metrics import completeness, roundness
+
+    c = (0.02, -0.01)
+    assert completeness(_arc(1.0), c) == pytest.approx(1.0)
+    assert completeness(_arc(-1.0), c) == pytest.approx(1.0)  # the direction is not judged
+    half = _arc(0.5)
+    assert completeness(half, c) == pytest.approx(0.5)
+    assert roundness(half) > 0.7  # why completeness is needed beside roundness
+    assert completeness(_arc(1.5), c) == 1.0  # clipped
+    there_and_back = np.concatenate([_arc(0.4), _arc(0.4)[::-1]])
+    assert completeness(there_and_back, c) == pytest.approx(0.0, abs=1e-12)
+    assert completeness(_arc(1.0, centre=(0.2, 0.2)), c) < 0.05  # a circle that is not around the centre
+    assert completeness(np.array([[0.0, 0.0]]), c) == 0.0
+    with_gap = _arc(1.0).copy()
+    with_gap[100:120] = np.nan
+    assert completeness(with_gap, c, missing="drop") == pytest.approx(1.0)
+    with pytest.raises(ShapeError):
+        completeness(_arc(1.0), (0.0, 0.0, 0.0))
+
+
+def test_a_drawing_the_tablet_never_saw_scores_zero_roundness_and_completeness():
+    from devdraw.drawing.imitation import Attempt
+
+    t = 20
+    demo = _arc(1.0, n=t)
+    nan = np.full((t, 2), np.nan)
+    a = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
+                commands=np.zeros((t, 2)), predicted_pen=demo, joints=np.zeros((t, 2)), pen=demo, reading=nan,
+                in_proximity=np.zeros(t, dtype=bool), start_joints=np.zeros(2)).score()
+    assert a.roundness == 0.0 and a.completeness == 0.0 and a.proximity == 0.0
+    assert np.isnan(a.chamfer) and np.isnan(a.error_demonstration)
+    seen = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
+                   commands=np.zeros((t, 2)), predicted_pen=demo, joints=np.zeros((t, 2)), pen=demo, reading=demo,
+                   in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2)).score()
+    assert seen.completeness == pytest.approx(1.0) and seen.roundness > 0.95 and seen.error_demonstration == 0.0

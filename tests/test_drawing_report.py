@@ -32,10 +32,14 @@ def test_table2_cells_are_mean_and_sample_sd():
     c = Table2Cell.of([0.2, 0.4, 0.9], 0.5)
     assert c.mean == pytest.approx(0.5) and c.n == 3
     assert c.sd == pytest.approx(math.sqrt(((0.3**2) + (0.1**2) + (0.4**2)) / 2))
-    # A missing value (no reading) is left out of mean and sd but still counts as a run.
+    # The 95 % interval of the mean: t_{0.975, 2} = 4.302653 times sd / √3.
+    half = 4.302652730 * c.sd / math.sqrt(3)
+    assert (c.low, c.high) == pytest.approx((0.5 - half, 0.5 + half), abs=1e-8)
+    # A value that was not scored (NaN) is left out of mean and sd, and n counts the scored ones.
     c = Table2Cell.of([0.2, float("nan"), 0.4], 0.5)
-    assert c.mean == pytest.approx(0.3) and c.sd == pytest.approx(math.sqrt(0.02)) and c.n == 3
-    assert Table2Cell.of([0.7], 0.5).sd == 0.0
+    assert c.mean == pytest.approx(0.3) and c.sd == pytest.approx(math.sqrt(0.02)) and c.n == 2
+    one = Table2Cell.of([0.7], 0.5)
+    assert one.sd == 0.0 and one.n == 1 and math.isnan(one.low)
 
 
 def test_table2_reads_the_circles_of_the_asked_round(runs):
@@ -74,8 +78,10 @@ def test_run_folder_holds_the_results(runs, tmp_path):
 
 def test_ablation_overrides_merge_into_nested_settings():
     base = DrawingConfig(motor={"lag": 0.1})
-    held = apply_overrides(base, ABLATIONS["first prediction held at the start pose"])
-    assert held.recognition == replace(base.recognition, hold_start=2)
+    free = apply_overrides(base, ABLATIONS["first prediction free (hold_start 1)"])
+    assert free.recognition == replace(base.recognition, hold_start=1)
+    tf = apply_overrides(base, ABLATIONS["teacher-forced training (closed loop 1)"])
+    assert tf.train_closed_loop == 1.0 and tf.retrain == replace(base.retrain, closed_loop=1.0)
     quiet = apply_overrides(base, ABLATIONS["noiseless motor"])
     assert quiet.motor["lag"] == 0.1 and quiet.motor["noise_sd"] == 0.0
     assert apply_overrides(base, {"optimizer": {"lr": 0.02}}).optimizer.lr == 0.02

@@ -88,3 +88,21 @@ def test_names_and_bad_input():
         shapes.demonstration("circle_R", center=(0, 0, 0), radius=1.0)
     with pytest.raises(ValueError):
         shapes.demonstration("circle_R", center=(np.nan, 0), radius=1.0)
+
+
+@pytest.mark.parametrize("name", shapes.SHAPES)
+def test_mirrored_shapes_are_the_mirror_images_of_the_other_direction(name):
+    """start="mirrored": y → −y (lateral) about the centre of the opposite direction's shape, so it turns
+    the named way; circle and triangle start where they did, the square at the other top corner."""
+    c = np.array([0.01, 0.2])
+    m = shapes.demonstration(name, center=c, radius=0.03, start="mirrored")
+    other = name[:-1] + ("L" if name.endswith("R") else "R")
+    o = shapes.demonstration(other, center=c, radius=0.03)
+    np.testing.assert_allclose(m[:, 1] - c[1], -(o[:, 1] - c[1]), atol=1e-15)  # y is lateral
+    np.testing.assert_allclose(m[:, 0], o[:, 0], atol=1e-15)
+    top = shapes.demonstration(name, center=c, radius=0.03)
+    assert np.sign(signed_area(m)) == np.sign(signed_area(top))  # same direction of drawing
+    if name.startswith("square"):
+        assert m[0, 1] - c[1] == pytest.approx(-(top[0, 1] - c[1]))
+    else:
+        np.testing.assert_allclose(m[0], top[0], atol=1e-12)

@@ -15,6 +15,16 @@ import devdraw
 from devdraw import MTRNN, MTRNNConfig, OptimizerSettings
 
 
+@pytest.fixture(autouse=True)
+def _ctrl_c_raises_keyboard_interrupt():
+    """Python's own SIGINT handler for each test, whatever this process inherited: a shell that
+    starts a job in the background without job control starts it with SIGINT ignored, and then
+    a Ctrl-C never reaches Python at all."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 def _slow_net() -> tuple[MTRNN, np.ndarray]:
     """A network whose fit of 10^6 updates would take minutes (one update: a few ms)."""
     net = MTRNN(MTRNNConfig.seq2seq(8, 60, 10), 8, seed=1, n_threads=1)

@@ -64,8 +64,11 @@ def _shows_a_camera_image(png: bytes) -> tuple[bool, int, float]:
 
 
 def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp_path: Path) -> None:
+    # SIGINT at its default in the child (a background job may have inherited it ignored), so
+    # that the Ctrl-C below reaches it.
     world = subprocess.Popen([sys.executable, "-u", "-m", "devdraw.cli", "world", "--quick", "--rerun", "serve"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
     chromium = None
     try:
         url = None

@@ -26,9 +26,9 @@ from devdraw.optim import OptimizerSettings
 
 __all__ = ["ARMS", "ADAM_SETTINGS", "SGD_SETTINGS", "OPTIMIZER_METHODS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
 
-SGD_LR = 10.0
+SGD_LR = 20.0
 """Paper 1's α (weights) for plain gradient descent, chosen here (see :data:`SGD_SETTINGS`)."""
-SGD_LR_U0 = 10.0
+SGD_LR_U0 = 300.0
 """Paper 1's β (initial states) for plain gradient descent, chosen here."""
 
 ARMS: tuple[str, ...] = ("right", "left")
@@ -121,7 +121,7 @@ class RetrainSettings:
 
     n_updates: int = 1000
     optimizer: OptimizerSettings = field(default_factory=OptimizerSettings)
-    closed_loop: float = 1.0
+    closed_loop: float = 0.5
     low: float = 1.0 / 6.0
     high: float = 5.0 / 6.0
     accumulate: bool = True
@@ -157,7 +157,7 @@ class DrawingConfig:
     limits to the sigmoid's [0.1, 0.9] (so the network's neutral output 0.5 is the middle of the
     joint range), "babbling" maps the babbling box instead. Body: ``arm`` "right"/"left", ``pen_offset``
     (m), ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings), ``tablet`` (overrides
-    of :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread count.
+    of :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread count and ``dtype`` its arithmetic ("float64" or "float32").
     """
 
     arm: str = "right"
@@ -185,6 +185,7 @@ class DrawingConfig:
     motor: dict[str, float] = field(default_factory=dict)
     tablet: dict[str, float] = field(default_factory=dict)
     n_threads: int = 1
+    dtype: str = "float32"
 
     def with_optimizer(self, method: str) -> DrawingConfig:
         """This configuration with every optimiser of the run (training, recognition,
@@ -228,6 +229,8 @@ class DrawingConfig:
             raise ConfigError(f"rounds must be ≥ 1, got {self.rounds}")
         if int(self.train_updates) < 0:
             raise ConfigError(f"train_updates must be ≥ 0, got {self.train_updates}")
+        if self.dtype not in ("float64", "float32"):
+            raise ConfigError(f"dtype must be 'float64' or 'float32', got {self.dtype!r}")
         if self.demo_start not in DEMO_STARTS:
             raise ConfigError(f"demo_start must be one of {', '.join(DEMO_STARTS)}, got {self.demo_start!r}")
         if self.io_start not in ("zero", "observed"):

@@ -99,7 +99,7 @@ class DrawingExperiment:
         c = self.config
         cfg = MTRNNConfig.drawing(n_io=4, n_fast=c.n_fast, n_slow=c.n_slow, tau_io=c.tau_io, tau_fast=c.tau_fast, tau_slow=c.tau_slow,
                                  io_start=c.io_start)
-        return MTRNN(cfg, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads)
+        return MTRNN(cfg, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads, dtype=c.dtype)
 
     def train_self_model(self, *, progress: bool = False) -> DrawingAgent:
         """Phase 1 training: the MTRNN learns babbling (sets ``agent_``, ``x_``, ``mask_``,

@@ -164,7 +164,8 @@ def demonstration(
     "human"; ``noise`` the standard deviation (m) of seeded smooth displacement noise;
     ``start="bottom"`` turns the shape by 180° about its centre (same direction of drawing, start
     point nearest the robot; an ablation of the start point); ``start="mirrored"`` is the mirror
-    image (x → −x about the centre) of the opposite direction's shape from the top, so that the
+    image (y → −y about the centre: y is the lateral axis of the tablet, x points away from the
+    robot) of the opposite direction's shape from the top, so that the
     left arm's shapes are exactly the mirror of the right arm's (a square then starts top-right,
     a circle or triangle where it did).
     """
@@ -188,7 +189,7 @@ def demonstration(
     if start not in DEMO_STARTS:
         raise ConfigError(f"start must be one of {', '.join(DEMO_STARTS)}, got {start!r}")
     if start == "mirrored":
-        unit = _unit_path(shape_spec(_opposite(spec.name)), int(n_steps), speed) * np.array([-1.0, 1.0])
+        unit = _unit_path(shape_spec(_opposite(spec.name)), int(n_steps), speed) * np.array([1.0, -1.0])
     else:
         unit = _unit_path(spec, int(n_steps), speed)
     path = c + radius * (-unit if start == "bottom" else unit)
