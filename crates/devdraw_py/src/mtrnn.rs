@@ -6,8 +6,8 @@
 use crate::errors::{raise, Kind};
 use crate::interrupt::Interrupt;
 use mtrnn::{
-    Batch, Config, Inferred, IoStart, Method, MtrnnError, Network, OptimizerSettings, OptimizerState,
-    Preset, RecognitionSettings, Trainable,
+    Batch, Config, Inferred, IoStart, Method, MtrnnError, Network, OptimizerSettings,
+    OptimizerState, Preset, RecognitionSettings, Trainable,
 };
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;

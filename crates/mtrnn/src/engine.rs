@@ -15,6 +15,7 @@ use crate::data::Batch;
 use crate::error::Result;
 use crate::params::Params;
 use crate::real::{sigmoid_slice, tanh, tanh_slice, Real};
+use crate::simd;
 use crate::size::{checked_len, zeros};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
@@ -23,41 +24,18 @@ use faer::{Accum, MatMut, MatRef, Par};
 /// of a block of steps, forward and backward, is one product instead of one per step.
 pub const READOUT_BLOCK: usize = 32;
 
-/// One step of a run of leaky units: u ← α u + β (drive + b) (when `leak`; at t = 0 u keeps
-/// its initial value), then c = act(u). One monomorphic loop per activation, so it vectorises.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn leaky_step<T: Real>(
-    preset: Preset,
-    leak: bool,
-    u: &mut [T],
-    drive: &[T],
-    alpha: &[T],
-    beta: &[T],
-    bias: &[T],
-    c: &mut [T],
-) {
+/// One step of a column of leaky units: u ← α u + β (drive + b).
+#[inline(always)]
+fn leak<T: Real>(u: &mut [T], drive: &[T], alpha: &[T], beta: &[T], bias: &[T]) {
     let n = u.len();
-    let (drive, alpha, beta, bias, c) = (
-        &drive[..n],
-        &alpha[..n],
-        &beta[..n],
-        &bias[..n],
-        &mut c[..n],
-    );
-    if leak {
-        for i in 0..n {
-            u[i] = alpha[i] * u[i] + beta[i] * (drive[i] + bias[i]);
-        }
-    }
-    match preset {
-        Preset::Drawing => sigmoid_slice(u, c),
-        Preset::Seq2Seq => tanh_slice(u, c),
+    let (drive, alpha, beta, bias) = (&drive[..n], &alpha[..n], &beta[..n], &bias[..n]);
+    for i in 0..n {
+        u[i] = alpha[i] * u[i] + beta[i] * (drive[i] + bias[i]);
     }
 }
 
 /// ln(x / (1 − x)) with x clamped to [1e-6, 1 − 1e-6]: the internal state whose sigmoid is x.
-#[inline]
+#[inline(always)]
 fn logit<T: Real>(x: T) -> T {
     let eps = T::of(1e-6);
     let x = if x < eps {
@@ -71,7 +49,7 @@ fn logit<T: Real>(x: T) -> T {
 }
 
 /// Derivative of the activation, written in terms of its output c.
-#[inline]
+#[inline(always)]
 fn act_grad<T: Real>(preset: Preset, c: T) -> T {
     match preset {
         Preset::Drawing => c * (T::one() - c),
@@ -134,6 +112,8 @@ pub(crate) struct Chunk<T> {
     e: Vec<T>,
     dout: Vec<T>,
     u: Vec<T>,
+    /// act(u) of one step, all columns (n_rec × s).
+    act: Vec<T>,
     drive: Vec<T>,
     du: Vec<T>,
     gz: Vec<T>,
@@ -168,6 +148,7 @@ impl<T: Real> Chunk<T> {
             )?,
             dout: len("the readout errors of a batch", &[lay.n_x, s, readout])?,
             u: len("the internal states", &[lay.n_rec, s])?,
+            act: len("the activations", &[lay.n_rec, s])?,
             drive: len("the drives", &[lay.n_rec, s])?,
             du: len("the state gradients", &[lay.n_rec, s])?,
             gz: len("the input gradients", &[lay.n_z, s])?,
@@ -189,6 +170,7 @@ impl<T: Real> Chunk<T> {
     }
 
     /// y_t = tanh(Wo c_fast(t) + bo) for the steps t0..t1 in one product (`seq2seq`).
+    #[inline(always)]
     fn readout(&mut self, v: &View<'_, T>, t0: usize, t1: usize) {
         let Some((wo, bo)) = v.readout else {
             return;
@@ -210,6 +192,7 @@ impl<T: Real> Chunk<T> {
     }
 
     /// Weighted masked squared error of the outputs y_t (t ≥ 1) of the chunk's sequences.
+    #[inline(always)]
     fn frame_loss(&self, batch: &Batch<T>, t: usize) -> f64 {
         let nx = batch.n_dim();
         let yt = &self.y[t * nx * self.s..(t + 1) * nx * self.s];
@@ -229,8 +212,30 @@ impl<T: Real> Chunk<T> {
         loss
     }
 
-    /// Runs the network over the chunk's sequences; accumulates the chunk's loss.
+    /// Runs the network over the chunk's sequences; accumulates the chunk's loss. The
+    /// elementwise loops run with AVX2 where the CPU has it (detected at run time): the same
+    /// operations in the same order, so the same bytes on every CPU.
     pub fn forward(&mut self, p: &Params<T>, batch: &Batch<T>) {
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2() {
+            // SAFETY: forward_avx2 needs AVX2 and FMA, which simd::avx2() found on this CPU.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.forward_avx2(p, batch)
+            };
+            return;
+        }
+        self.forward_impl(p, batch);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn forward_avx2(&mut self, p: &Params<T>, batch: &Batch<T>) {
+        self.forward_impl(p, batch);
+    }
+
+    #[inline(always)]
+    fn forward_impl(&mut self, p: &Params<T>, batch: &Batch<T>) {
         let v = View::new(p);
         let View {
             preset,
@@ -275,23 +280,26 @@ impl<T: Real> Chunk<T> {
                 let drive = MatMut::from_column_major_slice_mut(&mut self.drive, nr, s);
                 matmul(drive, Accum::Replace, w, zin, T::one(), Par::Seq);
             }
-            // u(t) = α u(t−1) + β (drive + b) and c(t) = act(u(t)) in one pass per column:
-            // io rows become y_t, context rows go straight into z slot t.
-            let leak = t > 0;
+            // u(t) = α u(t−1) + β (drive + b) per column (at t = 0 u keeps its initial value),
+            // then c(t) = act(u(t)) in one pass over all columns (long enough to vectorise
+            // fully), then io rows become y_t and context rows go into z slot t.
+            if t > 0 {
+                for j in 0..s {
+                    let u = &mut self.u[j * nr..(j + 1) * nr];
+                    let d = &self.drive[j * nr..(j + 1) * nr];
+                    leak(u, d, alpha, beta, bias);
+                }
+            }
+            match preset {
+                Preset::Drawing => sigmoid_slice(&self.u, &mut self.act),
+                Preset::Seq2Seq => tanh_slice(&self.u, &mut self.act),
+            }
             let zt = &mut cur[..zl];
             let yt = &mut self.y[t * yl..(t + 1) * yl];
             for j in 0..s {
-                let u = &mut self.u[j * nr..(j + 1) * nr];
-                let d = &self.drive[j * nr..(j + 1) * nr];
-                let (u_io, u_ctx) = u.split_at_mut(nir);
-                let (d_io, d_ctx) = d.split_at(nir);
-                let (a_io, a_ctx) = alpha.split_at(nir);
-                let (b_io, b_ctx) = beta.split_at(nir);
-                let (bias_io, bias_ctx) = bias.split_at(nir);
-                let y_io = &mut yt[j * nx..j * nx + nir];
-                leaky_step(preset, leak, u_io, d_io, a_io, b_io, bias_io, y_io);
-                let z_ctx = &mut zt[j * nz + nx..(j + 1) * nz];
-                leaky_step(preset, leak, u_ctx, d_ctx, a_ctx, b_ctx, bias_ctx, z_ctx);
+                let a = &self.act[j * nr..(j + 1) * nr];
+                yt[j * nx..j * nx + nir].copy_from_slice(&a[..nir]);
+                zt[j * nz + nx..(j + 1) * nz].copy_from_slice(&a[nir..]);
             }
             if batched {
                 // Teacher forcing: x̃_t = x_t, and the readout waits for a block of steps.
@@ -339,6 +347,7 @@ impl<T: Real> Chunk<T> {
 
     /// ∂L/∂y_t into `gy` (its own error plus what flowed back through x̃_t = ... + (1 − m r)
     /// y_t) and, with a readout, d_out slot t and `gz`'s fast rows += W_outᵀ d_out.
+    #[inline(always)]
     fn output_error(
         &mut self,
         preset: Preset,
@@ -391,6 +400,7 @@ impl<T: Real> Chunk<T> {
     }
 
     /// d_out slot t = ∂L/∂y_t ⊙ tanh'(y_t) when y_t is not fed back (its own error only).
+    #[inline(always)]
     fn own_dout(&mut self, batch: &Batch<T>, t: usize) {
         let (s, nx) = (self.s, batch.n_dim());
         let yl = nx * s;
@@ -417,6 +427,26 @@ impl<T: Real> Chunk<T> {
     /// sequences into `grad_u0` (n_ctx × s, the chunk's own columns) and, when `weights` is set,
     /// the chunk's weight gradient into `grad_w`.
     pub fn backward(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2() {
+            // SAFETY: backward_avx2 needs AVX2 and FMA, which simd::avx2() found on this CPU.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.backward_avx2(p, batch, grad_u0, weights)
+            };
+            return;
+        }
+        self.backward_impl(p, batch, grad_u0, weights);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn backward_avx2(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
+        self.backward_impl(p, batch, grad_u0, weights);
+    }
+
+    #[inline(always)]
+    fn backward_impl(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
         let v = View::new(p);
         let View {
             preset,
@@ -583,6 +613,7 @@ impl<T: Real> Chunk<T> {
 
 /// One step of the leaky units' error: d = gc ⊙ act'(c) + α ⊙ d_next; stores d (the next
 /// step's carry) in `du` and β ⊙ d in `e`. One monomorphic loop per activation, so it vectorises.
+#[inline(always)]
 fn leaky_grad<T: Real>(
     preset: Preset,
     c: &[T],
@@ -613,6 +644,7 @@ fn leaky_grad<T: Real>(
 }
 
 /// `out[r] = Σ_k m[k·rows + r]` for a column-major matrix with `rows` rows.
+#[inline(always)]
 fn row_sums<T: Real>(m: &[T], rows: usize, out: &mut [T]) {
     out[..rows].fill(T::zero());
     for col in m.chunks_exact(rows) {

@@ -15,6 +15,7 @@ pub mod network;
 pub mod optim;
 pub mod params;
 pub mod real;
+pub mod simd;
 pub mod size;
 
 pub use config::{Config, IoStart, Layout, Preset};

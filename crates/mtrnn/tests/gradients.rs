@@ -201,7 +201,12 @@ fn io_layer_started_at_the_observed_frame() {
     for i in 0..3 {
         m[(2 * T) * 3 + i] = 0.0; // sequence 2 hides all of frame 0
     }
-    check(cfg, Some(m.clone()), vec![0.5], "observed start, frame mask");
+    check(
+        cfg,
+        Some(m.clone()),
+        vec![0.5],
+        "observed start, frame mask",
+    );
 
     let mut net = random_network(cfg, 3);
     let x = data(3, T, 5, Preset::Drawing);
@@ -209,8 +214,19 @@ fn io_layer_started_at_the_observed_frame() {
     let y = net.forward(&b, None).expect("forward").outputs;
     for s in 0..S {
         for i in 0..3 {
-            let (k, want) = ((s * T) * 3 + i, if m[(s * T) * 3 + i] > 0.0 { x[(s * T) * 3 + i] } else { 0.5 });
-            assert!((y[k] - want).abs() < 1e-12, "y_0 of sequence {s}, dim {i}: {} vs {want}", y[k]);
+            let (k, want) = (
+                (s * T) * 3 + i,
+                if m[(s * T) * 3 + i] > 0.0 {
+                    x[(s * T) * 3 + i]
+                } else {
+                    0.5
+                },
+            );
+            assert!(
+                (y[k] - want).abs() < 1e-12,
+                "y_0 of sequence {s}, dim {i}: {} vs {want}",
+                y[k]
+            );
         }
     }
     // The zero start leaves y_0 at 0.5 everywhere.
