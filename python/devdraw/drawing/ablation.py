@@ -18,12 +18,14 @@ from typing import Any
 import numpy as np
 
 from devdraw.drawing.config import ARMS, DrawingConfig
-from devdraw.drawing.report import by_arm, table2, table2_dict
+from devdraw.drawing.report import asymmetry_tests, by_arm, table2, table2_dict
+from devdraw.drawing.shapes import SHAPES
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
-from devdraw.io import write_csv, write_json
+from devdraw.io import write_csv, write_json, write_text
+from devdraw.optim import OptimizerSettings
 
-__all__ = ["ABLATIONS", "apply_overrides", "outcomes", "write_ablation"]
+__all__ = ["ABLATIONS", "apply_overrides", "outcomes", "ablation_markdown", "write_ablation"]
 
 ABLATIONS: dict[str, dict[str, Any]] = {
     "baseline": {},
@@ -38,6 +40,9 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "joints scaled by the babbling box": {"joint_scaling": "babbling"},
     "babbling over the full joint limits": {"babbling": {"box": "limits"}},
     "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
+    "all of the defaults before issue 11": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64",
+                                            "retrain": {"closed_loop": 1.0},
+                                            "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}}},
 }
 """Embodiment ablations: name -> overrides of the default configuration."""
 
@@ -51,7 +56,10 @@ def apply_overrides(base: DrawingConfig, overrides: Mapping[str, Any]) -> Drawin
     for k, v in overrides.items():
         cur = getattr(base, k)
         if k in _NESTED:
-            kw[k] = replace(cur, **v)
+            # an optimiser inside recognition or retrain settings merges key by key too
+            inner = {f: replace(getattr(cur, f), **o) if isinstance(o, Mapping) and isinstance(getattr(cur, f), OptimizerSettings) else o
+                     for f, o in v.items()}
+            kw[k] = replace(cur, **inner)
         elif k in ("motor", "tablet"):
             kw[k] = {**cur, **v}
         else:
@@ -81,6 +89,13 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
         for s in ("triangle_R", "triangle_L", "square_R", "square_L"):
             row[f"{s} sharpness final"] = _mean([sc[s].corner_sharpness for sc in final])
             row[f"{s} error change mm2"] = _mean([b[s].error_demonstration_mm2 - a[s].error_demonstration_mm2 for a, b in zip(first, final)])
+        rms = [sc[s].rms_demonstration_mm for sc in final for s in SHAPES]
+        row["median RMS error final mm"] = float(np.nanmedian(rms)) if np.isfinite(rms).any() else float("nan")
+        circles = [sc[s].rms_demonstration_mm for sc in final for s in ("circle_R", "circle_L")]
+        row["circles median RMS error final mm"] = float(np.nanmedian(circles)) if np.isfinite(circles).any() else float("nan")
+        jumps = [sc[s].start_jump_deg for sc in final for s in SHAPES]
+        row["start jump max deg"] = float(np.nanmax(jumps)) if np.isfinite(jumps).any() else float("nan")
+        row["start jump median deg"] = float(np.nanmedian(jumps)) if np.isfinite(jumps).any() else float("nan")
         row["babbling anticlockwise turning"] = _mean([r.babbling_stats.anticlockwise_turning_fraction for r in runs])
         row["babbling proximity"] = _mean([r.babbling_stats.proximity_fraction for r in runs])
         out[arm] = row
@@ -105,8 +120,11 @@ def write_ablation(
     for name, overrides in variants.items():
         results, _ = run_drawing(arms=arms, seeds=seeds, base=apply_overrides(base, overrides), out=None,
                                  processes=processes, progress=progress, figures=False)
-        table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(table2(results))}
+        t2 = table2(results)
+        table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(t2),
+                       "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()}}
     write_json(out / "ablation.json", table)
+    write_text(out / "ablation.md", ablation_markdown(table))
     rows, lines = [], []
     for name, entry in table.items():
         for arm, row in entry["outcomes"].items():
@@ -115,3 +133,19 @@ def write_ablation(
                          f"  circle L {row['circle_L roundness final']:.3f} (r0 {row['circle_L roundness r0']:.3f})")
     write_csv(out / "ablation.csv", rows)
     return "\n".join(lines)
+
+
+def ablation_markdown(table: Mapping[str, Any]) -> str:
+    """The ablation table (what :func:`write_ablation` measured) as markdown: per variant and
+    arm, Table II's two cells (mean ± sd, n), Welch's p of the arm's asymmetry, the median RMS
+    error to the shown path (all shapes and circles), and the start jump (median, max)."""
+    lines = ["| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | start jump median / max (°) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, entry in table.items():
+        for arm, row in entry["outcomes"].items():
+            cw, acw = entry["table2"][arm]["clockwise"], entry["table2"][arm]["anticlockwise"]
+            p = entry.get("asymmetry_tests", {}).get(arm, {}).get("p", float("nan"))
+            lines.append(f"| {name} | {arm} | {cw['mean']:.3f} ± {cw['sd']:.3f} (n {cw['n']}) | {acw['mean']:.3f} ± {acw['sd']:.3f} (n {acw['n']}) | "
+                         f"{p:.3g} | {row['median RMS error final mm']:.2f} | {row['circles median RMS error final mm']:.2f} | "
+                         f"{row['start jump median deg']:.1f} / {row['start jump max deg']:.1f} |")
+    return "\n".join(lines) + "\n"
