@@ -349,39 +349,3 @@ def test_biases_can_be_switched_off() -> None:
     assert np.any(net.loss_and_gradients(x)[1]["w_fast_io"] != 0.0)
     assert all(np.all(g == 0.0) for k, g in net.loss_and_gradients(x)[1].items() if k.startswith("b_"))
 
-
-_SIMD_SCRIPT = """
-import sys, numpy as np
-from devdraw import MTRNN, MTRNNConfig
-out = {}
-for preset, cfg, x in (
-    ("drawing", MTRNNConfig.drawing(4, 20, 8, io_start="observed"), np.random.default_rng(0).uniform(0.1, 0.9, (9, 40, 4))),
-    ("seq2seq", MTRNNConfig.seq2seq(5, 30, 6), np.random.default_rng(1).uniform(-0.8, 0.8, (7, 50, 5))),
-):
-    for dtype in ("float32", "float64"):
-        net = MTRNN(cfg, len(x), seed=3, dtype=dtype, n_threads=1)
-        net.fit(x, closed_loop=0.5, n_updates=20, progress=False)
-        for k, v in net.state_dict().items():
-            out[f"{preset}-{dtype}-{k}"] = np.asarray(v)
-np.savez(sys.argv[1], **out)
-"""
-
-
-def test_the_simd_and_baseline_engines_give_the_same_bytes(tmp_path):
-    """The engine's AVX2 build (chosen at run time where the CPU has it) and its baseline build
-    run the same operations in the same order: trained networks agree bit for bit."""
-    import os
-    import subprocess
-    import sys
-
-    script = tmp_path / "fit.py"
-    script.write_text(_SIMD_SCRIPT)
-    runs = {}
-    for mode in ("baseline", "auto"):
-        env = {**os.environ, "MTRNN_SIMD": mode}
-        subprocess.run([sys.executable, str(script), str(tmp_path / f"{mode}.npz")], check=True, env=env, timeout=300)
-        with np.load(tmp_path / f"{mode}.npz") as f:
-            runs[mode] = {k: f[k] for k in f.files}
-    assert runs["baseline"].keys() == runs["auto"].keys() and len(runs["auto"]) == 44
-    for k, v in runs["baseline"].items():
-        assert v.tobytes() == runs["auto"][k].tobytes(), k

@@ -15,7 +15,6 @@ use crate::data::Batch;
 use crate::error::Result;
 use crate::params::Params;
 use crate::real::{sigmoid_slice, tanh, tanh_slice, Real};
-use crate::simd;
 use crate::size::{checked_len, zeros};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
@@ -212,30 +211,8 @@ impl<T: Real> Chunk<T> {
         loss
     }
 
-    /// Runs the network over the chunk's sequences; accumulates the chunk's loss. The
-    /// elementwise loops run with AVX2 where the CPU has it (detected at run time): the same
-    /// operations in the same order, so the same bytes on every CPU.
+    /// Runs the network over the chunk's sequences; accumulates the chunk's loss.
     pub fn forward(&mut self, p: &Params<T>, batch: &Batch<T>) {
-        #[cfg(target_arch = "x86_64")]
-        if simd::avx2() {
-            // SAFETY: forward_avx2 needs AVX2 and FMA, which simd::avx2() found on this CPU.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.forward_avx2(p, batch)
-            };
-            return;
-        }
-        self.forward_impl(p, batch);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn forward_avx2(&mut self, p: &Params<T>, batch: &Batch<T>) {
-        self.forward_impl(p, batch);
-    }
-
-    #[inline(always)]
-    fn forward_impl(&mut self, p: &Params<T>, batch: &Batch<T>) {
         let v = View::new(p);
         let View {
             preset,
@@ -427,26 +404,6 @@ impl<T: Real> Chunk<T> {
     /// sequences into `grad_u0` (n_ctx × s, the chunk's own columns) and, when `weights` is set,
     /// the chunk's weight gradient into `grad_w`.
     pub fn backward(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
-        #[cfg(target_arch = "x86_64")]
-        if simd::avx2() {
-            // SAFETY: backward_avx2 needs AVX2 and FMA, which simd::avx2() found on this CPU.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.backward_avx2(p, batch, grad_u0, weights)
-            };
-            return;
-        }
-        self.backward_impl(p, batch, grad_u0, weights);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn backward_avx2(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
-        self.backward_impl(p, batch, grad_u0, weights);
-    }
-
-    #[inline(always)]
-    fn backward_impl(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
         let v = View::new(p);
         let View {
             preset,

@@ -15,7 +15,6 @@ pub mod network;
 pub mod optim;
 pub mod params;
 pub mod real;
-pub mod simd;
 pub mod size;
 
 pub use config::{Config, IoStart, Layout, Preset};
