@@ -408,6 +408,23 @@ def headline(case: Case, repeats: int) -> None:
     print(f"  eipl-style torch eager BasicMTRNN: {eipl:.4f} s/update -> {eipl / dd:.1f}x devdraw  (target >= {EIPL_TARGET:g}x)")
 
 
+DRAWING_EIPL_TARGET = 50.0  # issue 11: wanted eipl-style torch / devdraw ratio at (a)
+
+
+def drawing_case(case: Case) -> None:
+    """Paper 1's training size (a): devdraw's update against TorchMTRNN and an eipl-style
+    ``BasicMTRNN`` eager loop of the same sizes, side by side in this process."""
+    r = bench_updates(case, 7, 20)
+    x = make_data(case).astype(np.float32)
+    eipl = bench_eipl(case, x, 7)
+    dd = r["devdraw_s"]
+    print(f"{case.label} {_shape(case)}, float32, {N_THREADS} thread(s) each")
+    print(f"  devdraw: {dd * 1e3:.3f} ms/update (samples {r['devdraw_range'][0] * 1e3:.3f}-{r['devdraw_range'][1] * 1e3:.3f})")
+    print(f"  TorchMTRNN (tests/torch_reference.py): {r['torch_s'] * 1e3:.3f} ms/update -> {r['torch_s'] / dd:.1f}x devdraw")
+    print(f"  eipl-style torch eager BasicMTRNN: {eipl * 1e3:.3f} ms/update -> {eipl / dd:.1f}x devdraw  "
+          f"(target >= {DRAWING_EIPL_TARGET:g}x)")
+
+
 def _shape(case: Case) -> str:
     return f"{case.n_seq}x{case.n_steps}, {case.n_io}/{case.n_fast}/{case.n_slow}"
 
@@ -420,6 +437,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-memory", action="store_true", help="skip the memory subprocesses")
     parser.add_argument("--no-recognition", action="store_true", help="skip the recognition timing")
     parser.add_argument("--headline-only", action="store_true", help="only the paper-size headline")
+    parser.add_argument("--drawing-only", action="store_true",
+                        help="only paper 1's training size (a), against TorchMTRNN and an eipl-style loop (use --threads 1: one run per core)")
     parser.add_argument(
         "--readout-block",
         type=int,
@@ -449,6 +468,9 @@ def main(argv: list[str] | None = None) -> None:
             "WARNING: the CPUs are oversubscribed; torch's intra-op thread pool degrades badly when its "
             "threads are descheduled, so ratios measured now overstate devdraw's lead (try --threads 1)"
         )
+    if args.drawing_only:
+        drawing_case(CASES["a"])
+        return
     headline(QUICK_B if args.quick else CASES["b"], repeats=2 if args.quick else 5)
     if args.headline_only:
         return

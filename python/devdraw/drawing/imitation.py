@@ -15,16 +15,17 @@ one shown trajectory:
 5. **errors**: squared distance between the drawn pen path and the MTRNN's predicted one (Step 5,
    the quantity the selection uses), and against the shown trajectory.
 
-Frame 0: the MTRNN's output y_0 is the constant output of the initial state (sigmoid(0)), never
-trained; the robot starts from its first prediction y_1 instead. By default (``start =
-"demonstration"``) the experimenter places the pen on the shown start point before the drawing,
-so the start pose is the arm's inverse kinematics of that point and the network is told it: all
-channels are observed at frame 0, as in training (the MTRNN is a predictor whose first input is
-the current state). ``hold_start`` = k > 1 also asks the first k − 1 predictions to stay at the
-start pose. The io units start from u = 0 (sigmoid 0.5, the middle of every joint range) and
-integrate with τ_io = 2, so without that constraint y_1 lies between the start pose and the middle
-of the joint ranges and the arm jerks towards the middle at its first step (for NAO's ShoulderRoll,
-whose range −76°…18° (right) lies mostly away from the body, that is outwards). With
+Frame 0: the MTRNN's first output y_1 depends on the initial states only (the input x_0 reaches
+the io layer a step later, through the fast context), and the robot starts from it. By default
+(``start = "demonstration"``) the experimenter places the pen on the shown start point before the
+drawing, so the start pose is the arm's inverse kinematics of that point and the network is told
+it: all channels are observed at frame 0, as in training (the MTRNN is a predictor whose first
+input is the current state), and with the default ``io_start="observed"`` network the io layer
+starts at that state (y_0 = x_0). ``hold_start`` = k (default 2) also asks the first k − 1
+predictions to stay at the start pose, so that recognition ties y_1's joints to where the arm is.
+With paper 1's eq. 1 (``io_start="zero"``) the io units start from u = 0 (σ = 0.5, the middle of
+every joint range) and integrate with τ_io = 2, so y_1 is pulled towards the middle of the joint
+ranges and, unobserved, the arm jerks there at its first step (docs/deviations.md, D1.5). With
 ``start = "rest"`` (or when the start point is out of reach) the joints are not observed at all
 and the arm starts at y_1.
 
