@@ -33,6 +33,18 @@ fn leak<T: Real>(u: &mut [T], drive: &[T], alpha: &[T], beta: &[T], bias: &[T]) 
     }
 }
 
+/// c = act(u) elementwise: sigmoid (`drawing`) or tanh (`seq2seq`).
+#[inline(always)]
+fn activate<T: Real>(preset: Preset, u: &[T], c: &mut [T]) {
+    match preset {
+        Preset::Drawing => sigmoid_slice(u, c),
+        Preset::Seq2Seq => tanh_slice(u, c),
+    }
+}
+
+/// Columns at least this tall are leaked and activated column by column (see `Chunk::forward`).
+const TALL_COLUMN: usize = 64;
+
 /// ln(x / (1 − x)) with x clamped to [1e-6, 1 − 1e-6]: the internal state whose sigmoid is x.
 #[inline(always)]
 fn logit<T: Real>(x: T) -> T {
@@ -257,26 +269,35 @@ impl<T: Real> Chunk<T> {
                 let drive = MatMut::from_column_major_slice_mut(&mut self.drive, nr, s);
                 matmul(drive, Accum::Replace, w, zin, T::one(), Par::Seq);
             }
-            // u(t) = α u(t−1) + β (drive + b) per column (at t = 0 u keeps its initial value),
-            // then c(t) = act(u(t)) in one pass over all columns (long enough to vectorise
-            // fully), then io rows become y_t and context rows go into z slot t.
-            if t > 0 {
-                for j in 0..s {
-                    let u = &mut self.u[j * nr..(j + 1) * nr];
-                    let d = &self.drive[j * nr..(j + 1) * nr];
-                    leak(u, d, alpha, beta, bias);
-                }
-            }
-            match preset {
-                Preset::Drawing => sigmoid_slice(&self.u, &mut self.act),
-                Preset::Seq2Seq => tanh_slice(&self.u, &mut self.act),
-            }
+            // u(t) = α u(t−1) + β (drive + b) (at t = 0 u keeps its initial value), c(t) =
+            // act(u(t)); io rows become y_t, context rows go into z slot t. Tall columns
+            // (`seq2seq`: context rows only) do both in one pass per column, straight into z;
+            // short ones (`drawing`: 4 io + 28 context rows) would leave the activation
+            // unvectorised, so the activation runs once over all columns of the step and the
+            // rows are copied out. The same operations either way, so the same bytes.
             let zt = &mut cur[..zl];
             let yt = &mut self.y[t * yl..(t + 1) * yl];
-            for j in 0..s {
-                let a = &self.act[j * nr..(j + 1) * nr];
-                yt[j * nx..j * nx + nir].copy_from_slice(&a[..nir]);
-                zt[j * nz + nx..(j + 1) * nz].copy_from_slice(&a[nir..]);
+            if nir == 0 && nr >= TALL_COLUMN {
+                for j in 0..s {
+                    let u = &mut self.u[j * nr..(j + 1) * nr];
+                    if t > 0 {
+                        leak(u, &self.drive[j * nr..(j + 1) * nr], alpha, beta, bias);
+                    }
+                    activate(preset, u, &mut zt[j * nz + nx..(j + 1) * nz]);
+                }
+            } else {
+                if t > 0 {
+                    for j in 0..s {
+                        let u = &mut self.u[j * nr..(j + 1) * nr];
+                        leak(u, &self.drive[j * nr..(j + 1) * nr], alpha, beta, bias);
+                    }
+                }
+                activate(preset, &self.u, &mut self.act);
+                for j in 0..s {
+                    let a = &self.act[j * nr..(j + 1) * nr];
+                    yt[j * nx..j * nx + nir].copy_from_slice(&a[..nir]);
+                    zt[j * nz + nx..(j + 1) * nz].copy_from_slice(&a[nir..]);
+                }
             }
             if batched {
                 // Teacher forcing: x̃_t = x_t, and the readout waits for a block of steps.
