@@ -35,7 +35,8 @@ def test_quick_command_writes_the_run_folder(quick_run):
     run = results["runs"][0]
     assert results["table2"]["right"]["clockwise"]["values"] == [run["rounds"][-1]["shapes"]["circle_R"]["roundness"]]
     cw = results["table2"]["right"]["clockwise"]
-    assert f"{cw['mean']:.3f} ± {cw['sd']:.3f} (paper {cw['paper']:.3f})" in printed
+    assert f"{cw['mean']:.3f} ± {cw['sd']:.3f} (n 1, paper {cw['paper']:.3f})" in printed
+    assert "– (needs 2 seeds)" in printed  # no Welch test of one seed
     with (out / "rounds.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 2 * 6  # two quick rounds × six shapes

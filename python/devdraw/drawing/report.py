@@ -122,7 +122,8 @@ def format_table2(table: Table2, *, title: str = "Table II — roundness of draw
     for arm, row in table.items():
         cells = [f"{c.mean:.3f} ± {c.sd:.3f} (n {c.n}, paper {c.paper:.3f})" for c in (row["clockwise"], row["anticlockwise"])]
         w = tests[arm]
-        lines.append(f"{arm + ' arm':10s} {cells[0]:>30s} {cells[1]:>30s}   t {w.t:.2f}, p {w.p:.3g}")
+        welch = f"t {w.t:.2f}, p {w.p:.3g}" if math.isfinite(w.p) else "– (needs 2 seeds)"
+        lines.append(f"{arm + ' arm':10s} {cells[0]:>30s} {cells[1]:>30s}   {welch}")
     return "\n".join(lines)
 
 
@@ -228,6 +229,12 @@ def _mean_ci(vals: Sequence[float], fmt: str = ".2f") -> str:
     return f"{m.mean:{fmt}} [{m.low:{fmt}}, {m.high:{fmt}}]"
 
 
+def _cell(c: Table2Cell) -> str:
+    """A Table II cell for summary.md: ``mean ± sd [low, high] (n k)``, the interval left out below 2 values."""
+    interval = f" [{c.low:.3f}, {c.high:.3f}]" if math.isfinite(c.low) else ""
+    return f"{c.mean:.3f} ± {c.sd:.3f}{interval} (n {c.n})"
+
+
 SHAPE_MEASURES: tuple[tuple[str, str, str], ...] = (
     ("rms_demonstration_mm", "RMS error to shown (mm)", ".1f"),
     ("chamfer_mm", "chamfer (mm)", ".1f"),
@@ -270,9 +277,8 @@ def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | No
     for arm, row in t2.items():
         cw, acw = row["clockwise"], row["anticlockwise"]
         w = tests[arm]
-        lines.append(f"| {arm} | {cw.mean:.3f} ± {cw.sd:.3f} [{cw.low:.3f}, {cw.high:.3f}] (n {cw.n}) | {cw.paper:.3f} | "
-                     f"{acw.mean:.3f} ± {acw.sd:.3f} [{acw.low:.3f}, {acw.high:.3f}] (n {acw.n}) | {acw.paper:.3f} | "
-                     f"{w.difference:+.3f} | {w.t:.2f} ({w.df:.1f}) | {w.p:.3g} |")
+        lines.append(f"| {arm} | {_cell(cw)} | {cw.paper:.3f} | {_cell(acw)} | {acw.paper:.3f} | "
+                     f"{w.difference:+.3f} | " + (f"{w.t:.2f} ({w.df:.1f}) | {w.p:.3g} |" if math.isfinite(w.p) else "– | – |"))
     lines += ["", f"Median RMS error to the shown path over every shape, arm and seed: round 0 {median_rms_mm(results, round_index=0):.2f} mm, "
               f"final round {median_rms_mm(results):.2f} mm.", "",
               "## Per shape, round 0 → final round", "",
