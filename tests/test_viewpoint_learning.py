@@ -6,6 +6,7 @@ resume)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -369,7 +370,12 @@ def test_tiny_run_writes_its_files_and_report(tiny_run):
     ev = json.loads((out / "evaluation.json").read_text())
     assert jsonable(Evaluation.from_dict(ev).to_dict()) == ev == jsonable(summary.to_dict())["evaluation"]
     text = format_table(summary)
-    assert "0.0141" in text and "0.00164" in text and "action" in text
+    # A tiny run is not the paper's experiment: the paper's numbers are not printed beside it.
+    assert summary.profile != "full" and "not the paper's experiment" in text
+    assert "0.0141" not in text and "0.00164" not in text and "imitated" not in text and "action" in text
+    assert "% [" in text  # accuracies with their Wilson intervals
+    full = format_table(dataclasses.replace(summary, profile="full"))
+    assert "0.0141" in full and "0.00164" in full and "imitated" in full and "not the paper's" not in full
     md = (out / "summary.md").read_text()
     assert text in md and "Finished on" in md and " cores, " in md
 

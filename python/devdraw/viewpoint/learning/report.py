@@ -14,10 +14,11 @@ from pathlib import Path
 from typing import Any
 
 from devdraw.io import PathLike, read_json
+from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning.results import CAEMetrics, Evaluation, MTRNNTraining, ReconstructionStats
 
-__all__ = ["PAPER", "Summary", "format_table"]
+__all__ = ["PAPER", "Summary", "beside_paper", "format_table"]
 
 PAPER: dict[str, float] = {
     "cae_mse_trained": 0.0141,
@@ -79,6 +80,25 @@ def _pct(v: float | None) -> str:
     return "–" if v is None or not math.isfinite(v) else f"{100 * v:.0f}%"
 
 
+def _pct_ci(v: float | None, n: int) -> str:
+    """A proportion of ``n`` trials as ``80% [58–92]``: the percentage and its Wilson 95 % interval."""
+    if v is None or not math.isfinite(v) or n <= 0:
+        return "–"
+    lo, hi = wilson_interval(int(round(v * n)), n)
+    return f"{100 * v:.0f}% [{100 * lo:.0f}–{100 * hi:.0f}]"
+
+
+def beside_paper(summary: Summary) -> bool:
+    """Whether the paper's numbers are printed beside this run's: only for the paper's own
+    profile (``full``); a ``quick`` (smoke test) or ``custom`` run is another experiment."""
+    return summary.profile == "full"
+
+
+def _ref(summary: Summary, value: str) -> str:
+    """The paper column: ``value`` for the full profile, "–" otherwise."""
+    return value if beside_paper(summary) else "–"
+
+
 def _cae_lines(summary: Summary) -> list[str]:
     paper, groups = summary.paper, summary.cae.groups
 
@@ -87,9 +107,9 @@ def _cae_lines(summary: Summary) -> list[str]:
 
     tr, un, ho = (groups.get(k) for k in ("trained", "untrained_recording", "heldout_relation"))
     return [
-        f"{'CAE reconstruction MSE, trained images (worst cycle)':58s} {paper['cae_mse_trained']:>10.4f}  "
+        f"{'CAE reconstruction MSE, trained images (worst cycle)':58s} {_ref(summary, format(paper['cae_mse_trained'], '.4f')):>10s}  "
         f"{stat(tr, 'worst_cycle')} (mean {stat(tr, 'mean')}; mean image {stat(tr, 'mean_image_baseline')})",
-        f"{'CAE reconstruction MSE, untrained recording (worst cycle)':58s} {paper['cae_mse_untrained']:>10.4f}  "
+        f"{'CAE reconstruction MSE, untrained recording (worst cycle)':58s} {_ref(summary, format(paper['cae_mse_untrained'], '.4f')):>10s}  "
         f"{stat(un, 'worst_cycle')} (mean {stat(un, 'mean')}; mean image {stat(un, 'mean_image_baseline')})",
         f"{'CAE reconstruction MSE, held-out relations (worst cycle)':58s} {'–':>10s}  "
         f"{stat(ho, 'worst_cycle')} (mean {stat(ho, 'mean')})",
@@ -100,8 +120,8 @@ def _prediction_lines(summary: Summary) -> list[str]:
     ev, paper = summary.evaluation, summary.paper
     lines = [f"MTRNN prediction MSE (eq. 5-6 per sequence; input r·x + (1-r)·y as in training, r = {ev.closed_loop:g}; "
              "hold-last: x̂_t = x_(t-1))"]  # fmt: skip
-    for key, name, ref in (("train", "trained sequences (worst)", f"{paper['mtrnn_mse_trained']:.5f}"),
-                           ("test_untrained", "with untrained combinations (worst)", f"{paper['mtrnn_mse_untrained']:.5f}"),
+    for key, name, ref in (("train", "trained sequences (worst)", _ref(summary, f"{paper['mtrnn_mse_trained']:.5f}")),
+                           ("test_untrained", "with untrained combinations (worst)", _ref(summary, f"{paper['mtrnn_mse_untrained']:.5f}")),
                            ("test_trained", "new joins of trained combinations (worst)", "–"),
                            ("test_heldout", "held-out relations (worst)", "–")):  # fmt: skip
         q = ev.prediction[key]
@@ -115,15 +135,16 @@ def _prediction_lines(summary: Summary) -> list[str]:
 
 def _imitation_lines(summary: Summary) -> list[str]:
     im = summary.evaluation.imitation
-    lines = [f"Imitation (observed to step {im.observe_steps}, then closed loop; chance: action 50%, object 50%)"]
+    lines = [f"Imitation (observed to step {im.observe_steps}, then closed loop; chance: action 50%, object 50%; "
+             "[Wilson 95 % interval])"]
     for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
                              ("heldout_relation", "all proper")):  # fmt: skip
         r = im.conditions.get(name)
         if r is None:
             continue
-        lines.append(f"  {name.replace('_', ' '):56s} {paper_says:>10s}  action {_pct(r.action_accuracy)}, object "
-                     f"{_pct(r.object_accuracy)}, both {_pct(r.both_accuracy)}; toy moved as shown {_pct(r.world_success)} "
-                     f"(recorded joints: {_pct(r.reference_world_success)}); n={r.n}")
+        lines.append(f"  {name.replace('_', ' '):56s} {_ref(summary, paper_says):>10s}  action {_pct_ci(r.action_accuracy, r.n)}, "
+                     f"object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown "
+                     f"{_pct_ci(r.world_success, r.n)} (recorded joints: {_pct(r.reference_world_success)}); n={r.n}")
     if im.designed_separation:
         lines.append("  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items()))
     return lines
@@ -135,12 +156,12 @@ def _state_lines(summary: Summary) -> list[str]:
              "network fed the same inputs)"]  # fmt: skip
     for key, paper_says in _STATE_CLAIMS:
         s, u = st.separation(key), un.separation(key)
-        lines.append(f"  {key:56s} {paper_says:>10s}  silhouette {_f(s.silhouette, '.2f')}, probe {_pct(s.probe_accuracy)} "
+        lines.append(f"  {key:56s} {_ref(summary, paper_says):>10s}  silhouette {_f(s.silhouette, '.2f')}, probe {_pct(s.probe_accuracy)} "
                      f"(chance {_pct(s.chance)})" + ("" if key.startswith("fig5") else
                      f"; untrained net {_f(u.silhouette, '.2f')}, {_pct(u.probe_accuracy)}"))  # fmt: skip
-    lines.append(f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {'between':>10s}  "
+    lines.append(f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {_ref(summary, 'between'):>10s}  "
                  f"{_pct(st.fig7_heldout_between_neighbours)}; untrained net {_pct(un.fig7_heldout_between_neighbours)}")
-    lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {'same point':>10s}  "
+    lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {_ref(summary, 'same point'):>10s}  "
                  f"{_f(st.fig11_dispersion.end_over_robot_start, '.2f')}"
                  f"; untrained net {_f(un.fig11_dispersion.end_over_robot_start, '.2f')}")
     return lines
@@ -149,7 +170,11 @@ def _state_lines(summary: Summary) -> list[str]:
 def format_table(summary: Summary) -> str:
     """The paper's numbers beside devdraw's, as text: the CAE, the MTRNN's prediction, the
     imitation test, the internal states, and the time the stages took."""
-    head = [f"Paper 2 — {summary.profile} profile", "", f"{'measure':58s} {'paper':>10s}  devdraw", "-" * 100]
+    head = [f"Paper 2 — {summary.profile} profile", ""]
+    if not beside_paper(summary):
+        head += [f"A {'smoke test' if summary.profile == 'quick' else 'run with custom settings'}, not the paper's experiment: "
+                 "the paper's numbers are not shown beside it (run --full for them).", ""]
+    head += [f"{'measure':58s} {'paper':>10s}  devdraw", "-" * 100]
     t = summary.timings
     time_line = ("Time: " + ", ".join(f"{k} {v:.0f} s" for k, v in t.items() if k in STAGES)
                  + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
