@@ -198,3 +198,23 @@ def test_the_untrained_control_is_no_other_runs_self_model():
     for s in range(4):
         other = DrawingExperiment(tiny(seed=s)).new_network(1).state_dict()
         assert not any(np.array_equal(control[k], other[k]) for k in control if k.startswith("w"))
+
+
+def test_the_nearest_initial_guess_picks_the_learned_state_that_generates_the_trajectory():
+    """initial_guess="nearest": for a trajectory that learned state k itself generates (closed
+    loop, as recognition runs), state k has zero error and must be the guess; "mean" gives the mean."""
+    exp = DrawingExperiment(tiny(seed=5))
+    agent = exp.train_self_model()
+    sd = agent.net.state_dict()
+    f, s = np.asarray(sd["u0_fast"], dtype=np.float64), np.asarray(sd["u0_slow"], dtype=np.float64)
+    pens = np.stack([exp.demonstrations()[n] for n in ("circle_R", "square_L")])
+    x, mask = agent._inputs(pens, [agent.start_pose(p[0]) for p in pens])
+    picks = [7, 2]
+    y = np.asarray(agent.net.generate(f[picks], s[picks], x.shape[1], x=x, mask=mask, closed_loop=0.0).outputs)
+    x[:, 1:] = y[:, 1:]  # what states 7 and 2 generate from these starts
+    near = DrawingAgent(agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="nearest"))
+    f0, s0 = near._initial_guess(x, mask)
+    np.testing.assert_array_equal(f0, f[picks])
+    np.testing.assert_array_equal(s0, s[picks])
+    m0, _ = agent._initial_guess(x, mask)
+    np.testing.assert_allclose(m0, np.repeat(f.mean(axis=0, keepdims=True), 2, 0))

@@ -250,6 +250,7 @@ class DrawingAgent:
         if self.recognition.initial_guess == "mean":
             return np.repeat(f.mean(axis=0, keepdims=True), b, 0), np.repeat(s.mean(axis=0, keepdims=True), b, 0)
         n = len(f)
+        check_memory(f"the nearest initial guess of {b} × {n} trajectories", b * n * x.shape[1] * _BYTES_PER_FRAME)
         xs, ms = np.repeat(x, n, axis=0), np.repeat(mask, n, axis=0)
         y = np.asarray(self._generate(np.tile(f, (b, 1)), np.tile(s, (b, 1)), xs, ms).outputs, dtype=np.float64)
         err = (((y[:, 1:] - xs[:, 1:]) ** 2) * ms[:, 1:]).sum(axis=(1, 2)).reshape(b, n)
