@@ -37,10 +37,10 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "left arm's shapes mirrored": {"demo_start": "mirrored"},
     "no outward roughness": {"motor": {"outward_roughness_sd": 0.0, "outward_lift_sd": 0.0}},
     "noiseless motor": {"motor": {"noise_sd": 0.0, "outward_roughness_sd": 0.0, "lift_sd": 0.0, "outward_lift_sd": 0.0}},
-    "joints scaled by the babbling box": {"joint_scaling": "babbling"},
+    "joints scaled by their limits": {"joint_scaling": "limits"},
     "babbling over the full joint limits": {"babbling": {"box": "limits"}},
     "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
-    "all of the defaults before issue 11": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64",
+    "all of the defaults before issue 11": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64", "joint_scaling": "limits",
                                             "retrain": {"closed_loop": 1.0},
                                             "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}}},
 }

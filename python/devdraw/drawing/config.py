@@ -82,7 +82,7 @@ class RecognitionSettings:
     closed_loop: float = 0.0
     infer: str = "both"
     start: str = "demonstration"
-    hold_start: int = 2
+    hold_start: int = 3
     initial_guess: str = "mean"
 
     def validate(self) -> None:
@@ -180,7 +180,7 @@ class DrawingConfig:
     demo_speed: str = "uniform"
     demo_noise: float = 0.0
     demo_start: str = "top"
-    joint_scaling: str = "limits"
+    joint_scaling: str = "babbling"
     pen_offset: tuple[float, float] = (0.0, 0.0)
     motor: dict[str, float] = field(default_factory=dict)
     tablet: dict[str, float] = field(default_factory=dict)
