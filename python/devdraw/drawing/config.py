@@ -153,9 +153,9 @@ class DrawingConfig:
     Demonstrations: the six shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of
     the largest disc the arm reaches on the tablet, with speed profile ``demo_speed``, noise
     ``demo_noise`` (m) and start point ``demo_start`` ("top", "bottom", or "mirrored": the left
-    arm draws the mirror images of the right arm's shapes, which start at the top). ``joint_scaling`` "limits" maps each joint's
-    limits to the sigmoid's [0.1, 0.9] (so the network's neutral output 0.5 is the middle of the
-    joint range), "babbling" maps the babbling box instead. Body: ``arm`` "right"/"left", ``pen_offset``
+    arm draws the mirror images of the right arm's shapes, which start at the top). ``joint_scaling`` "babbling" (the
+    default) maps the babbling box to the sigmoid's [0.1, 0.9], "limits" each joint's limits (so
+    the network's neutral output 0.5 is the middle of the joint range). Body: ``arm`` "right"/"left", ``pen_offset``
     (m), ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings), ``tablet`` (overrides
     of :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread count and ``dtype`` its arithmetic ("float64" or "float32").
     """

@@ -21,7 +21,7 @@ the io layer a step later, through the fast context), and the robot starts from 
 drawing, so the start pose is the arm's inverse kinematics of that point and the network is told
 it: all channels are observed at frame 0, as in training (the MTRNN is a predictor whose first
 input is the current state), and with the default ``io_start="observed"`` network the io layer
-starts at that state (y_0 = x_0). ``hold_start`` = k (default 2) also asks the first k − 1
+starts at that state (y_0 = x_0). ``hold_start`` = k (default 3) also asks the first k − 1
 predictions to stay at the start pose, so that recognition ties y_1's joints to where the arm is.
 With paper 1's eq. 1 (``io_start="zero"``) the io units start from u = 0 (σ = 0.5, the middle of
 every joint range) and integrate with τ_io = 2, so y_1 is pulled towards the middle of the joint
