@@ -12,7 +12,7 @@ torch = pytest.importorskip("torch")  # the viewpoint extra
 from test_cae import _tiny_recordings  # noqa: E402
 
 from devdraw import ConfigError  # noqa: E402
-from devdraw.viewpoint.learning import cae as cae_module  # noqa: E402
+from devdraw.machine import cpu_flags  # noqa: E402
 from devdraw.viewpoint.learning.cae import CAE, CAEConfig, cpu_has_fast_bf16, resolve_precision  # noqa: E402
 from devdraw.viewpoint.learning.settings import CAESettings  # noqa: E402
 
@@ -36,7 +36,7 @@ def test_auto_resolves_by_the_cpu():
 
 
 def test_detection_agrees_with_proc_cpuinfo():
-    flags = cae_module._cpuinfo_flags()
+    flags = cpu_flags()
     if not flags:
         pytest.skip("no /proc/cpuinfo flags here")
     assert cpu_has_fast_bf16() == bool(flags & {"amx_bf16", "amx_tile", "avx512_bf16"})

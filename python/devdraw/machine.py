@@ -9,7 +9,7 @@ import platform
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-__all__ = ["Machine", "describe", "one_line"]
+__all__ = ["Machine", "cpu_flags", "describe", "one_line"]
 
 _UNITS = (("avx2", "AVX2"), ("avx512f", "AVX-512"), ("avx512_bf16", "AVX-512-BF16"), ("amx_tile", "AMX"))
 
@@ -27,6 +27,11 @@ def _cpuinfo() -> tuple[str, set[str]]:
     except OSError:
         pass
     return model, flags
+
+
+def cpu_flags() -> set[str]:
+    """The CPU flags of ``/proc/cpuinfo``'s first processor (empty where it cannot be read)."""
+    return _cpuinfo()[1]
 
 
 @dataclass(frozen=True)

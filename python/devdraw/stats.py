@@ -158,10 +158,9 @@ def welch_test(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray)
     for a p value). Two samples without any spread give p = 1 when their means agree, 0 if not."""
     x, y = _finite(a, "a"), _finite(b, "b")
     nan = float("nan")
+    diff = float(x.mean() - y.mean()) if x.size and y.size else nan
     if x.size < 2 or y.size < 2:
-        diff = float(x.mean() - y.mean()) if x.size and y.size else nan
         return WelchTest(diff, nan, nan, nan, int(x.size), int(y.size))
-    diff = float(x.mean() - y.mean())
     va, vb = float(x.var(ddof=1)) / x.size, float(y.var(ddof=1)) / y.size
     se2 = va + vb
     if se2 == 0.0:

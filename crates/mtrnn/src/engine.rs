@@ -24,7 +24,7 @@ use faer::{Accum, MatMut, MatRef, Par};
 pub const READOUT_BLOCK: usize = 32;
 
 /// One step of a column of leaky units: u ← α u + β (drive + b).
-#[inline(always)]
+#[inline]
 fn leak<T: Real>(u: &mut [T], drive: &[T], alpha: &[T], beta: &[T], bias: &[T]) {
     let n = u.len();
     let (drive, alpha, beta, bias) = (&drive[..n], &alpha[..n], &beta[..n], &bias[..n]);
@@ -34,7 +34,7 @@ fn leak<T: Real>(u: &mut [T], drive: &[T], alpha: &[T], beta: &[T], bias: &[T]) 
 }
 
 /// c = act(u) elementwise: sigmoid (`drawing`) or tanh (`seq2seq`).
-#[inline(always)]
+#[inline]
 fn activate<T: Real>(preset: Preset, u: &[T], c: &mut [T]) {
     match preset {
         Preset::Drawing => sigmoid_slice(u, c),
@@ -46,7 +46,7 @@ fn activate<T: Real>(preset: Preset, u: &[T], c: &mut [T]) {
 const TALL_COLUMN: usize = 64;
 
 /// ln(x / (1 − x)) with x clamped to [1e-6, 1 − 1e-6]: the internal state whose sigmoid is x.
-#[inline(always)]
+#[inline]
 fn logit<T: Real>(x: T) -> T {
     let eps = T::of(1e-6);
     let x = if x < eps {
@@ -60,7 +60,7 @@ fn logit<T: Real>(x: T) -> T {
 }
 
 /// Derivative of the activation, written in terms of its output c.
-#[inline(always)]
+#[inline]
 fn act_grad<T: Real>(preset: Preset, c: T) -> T {
     match preset {
         Preset::Drawing => c * (T::one() - c),
@@ -181,7 +181,6 @@ impl<T: Real> Chunk<T> {
     }
 
     /// y_t = tanh(Wo c_fast(t) + bo) for the steps t0..t1 in one product (`seq2seq`).
-    #[inline(always)]
     fn readout(&mut self, v: &View<'_, T>, t0: usize, t1: usize) {
         let Some((wo, bo)) = v.readout else {
             return;
@@ -203,7 +202,6 @@ impl<T: Real> Chunk<T> {
     }
 
     /// Weighted masked squared error of the outputs y_t (t ≥ 1) of the chunk's sequences.
-    #[inline(always)]
     fn frame_loss(&self, batch: &Batch<T>, t: usize) -> f64 {
         let nx = batch.n_dim();
         let yt = &self.y[t * nx * self.s..(t + 1) * nx * self.s];
@@ -345,7 +343,6 @@ impl<T: Real> Chunk<T> {
 
     /// ∂L/∂y_t into `gy` (its own error plus what flowed back through x̃_t = ... + (1 − m r)
     /// y_t) and, with a readout, d_out slot t and `gz`'s fast rows += W_outᵀ d_out.
-    #[inline(always)]
     fn output_error(
         &mut self,
         preset: Preset,
@@ -398,7 +395,6 @@ impl<T: Real> Chunk<T> {
     }
 
     /// d_out slot t = ∂L/∂y_t ⊙ tanh'(y_t) when y_t is not fed back (its own error only).
-    #[inline(always)]
     fn own_dout(&mut self, batch: &Batch<T>, t: usize) {
         let (s, nx) = (self.s, batch.n_dim());
         let yl = nx * s;
@@ -591,7 +587,6 @@ impl<T: Real> Chunk<T> {
 
 /// One step of the leaky units' error: d = gc ⊙ act'(c) + α ⊙ d_next; stores d (the next
 /// step's carry) in `du` and β ⊙ d in `e`. One monomorphic loop per activation, so it vectorises.
-#[inline(always)]
 fn leaky_grad<T: Real>(
     preset: Preset,
     c: &[T],
@@ -622,7 +617,6 @@ fn leaky_grad<T: Real>(
 }
 
 /// `out[r] = Σ_k m[k·rows + r]` for a column-major matrix with `rows` rows.
-#[inline(always)]
 fn row_sums<T: Real>(m: &[T], rows: usize, out: &mut [T]) {
     out[..rows].fill(T::zero());
     for col in m.chunks_exact(rows) {

@@ -182,7 +182,6 @@ fn tanh_f32(u: f32) -> f32 {
 }
 
 /// c = sigmoid(u) elementwise.
-#[inline(always)]
 pub(crate) fn sigmoid_slice<T: Real>(u: &[T], c: &mut [T]) {
     for (c, u) in c.iter_mut().zip(u) {
         *c = T::one() / (T::one() + (-*u).exp_vec());
@@ -191,7 +190,6 @@ pub(crate) fn sigmoid_slice<T: Real>(u: &[T], c: &mut [T]) {
 
 /// c = tanh(u) elementwise: (1 − e^{−2|u|}) / (1 + e^{−2|u|}) with the sign of u, and a Taylor
 /// series below |u| = 1/16 where that quotient would lose digits.
-#[inline(always)]
 pub(crate) fn tanh_slice<T: Real>(u: &[T], c: &mut [T]) {
     for (c, u) in c.iter_mut().zip(u) {
         *c = u.tanh_vec();

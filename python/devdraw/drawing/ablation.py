@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from devdraw.drawing.config import ARMS, DrawingConfig
-from devdraw.drawing.report import asymmetry_tests, by_arm, table2, table2_dict
+from devdraw.drawing.report import asymmetry_tests, by_arm, median_rms_mm, table2, table2_dict
 from devdraw.drawing.shapes import SHAPES
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
@@ -89,10 +89,8 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
         for s in ("triangle_R", "triangle_L", "square_R", "square_L"):
             row[f"{s} sharpness final"] = _mean([sc[s].corner_sharpness for sc in final])
             row[f"{s} error change mm2"] = _mean([b[s].error_demonstration_mm2 - a[s].error_demonstration_mm2 for a, b in zip(first, final)])
-        rms = [sc[s].rms_demonstration_mm for sc in final for s in SHAPES]
-        row["median RMS error final mm"] = float(np.nanmedian(rms)) if np.isfinite(rms).any() else float("nan")
-        circles = [sc[s].rms_demonstration_mm for sc in final for s in ("circle_R", "circle_L")]
-        row["circles median RMS error final mm"] = float(np.nanmedian(circles)) if np.isfinite(circles).any() else float("nan")
+        row["median RMS error final mm"] = median_rms_mm(runs)
+        row["circles median RMS error final mm"] = median_rms_mm(runs, shapes=("circle_R", "circle_L"))
         jumps = [sc[s].start_jump_deg for sc in final for s in SHAPES]
         row["start jump max deg"] = float(np.nanmax(jumps)) if np.isfinite(jumps).any() else float("nan")
         row["start jump median deg"] = float(np.nanmedian(jumps)) if np.isfinite(jumps).any() else float("nan")

@@ -202,11 +202,6 @@ class DrawingConfig:
             retrain=replace(self.retrain, optimizer=chosen["training"]),
         )
 
-    @property
-    def optimizer_method(self) -> str:
-        """The training optimiser's method ("adam" or "sgd")."""
-        return self.optimizer.method
-
     @classmethod
     def quick(cls, **overrides: Any) -> DrawingConfig:
         """A small, fast configuration for tests and smoke runs (seconds, not minutes)."""

@@ -250,10 +250,10 @@ def _measure(runs: Sequence[RunResult], shape: str, key: str, k: int) -> list[fl
     return [float(getattr(r.rounds[k].scores[shape], key)) for r in runs]
 
 
-def median_rms_mm(results: Sequence[RunResult], *, round_index: int = -1) -> float:
-    """The median over runs and shapes of the time-aligned RMS error to the shown path (mm) at
-    ``round_index`` (the headline number of the drawing quality)."""
-    vals = [r.rounds[round_index].scores[s].rms_demonstration_mm for r in results for s in SHAPES]
+def median_rms_mm(results: Sequence[RunResult], *, round_index: int = -1, shapes: Sequence[str] = SHAPES) -> float:
+    """The median over runs and ``shapes`` of the time-aligned RMS error to the shown path (mm)
+    at ``round_index`` (the headline number of the drawing quality); NaN if none is finite."""
+    vals = [r.rounds[round_index].scores[s].rms_demonstration_mm for r in results for s in shapes]
     a = np.array(vals, dtype=np.float64)
     return float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
 

@@ -61,6 +61,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from devdraw._checks import check_memory, integer, number, real_array
+from devdraw.machine import cpu_flags
 from devdraw.errors import ConfigError, DivergenceError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, atomic_write, remove_stale_temporaries
 from devdraw.optim import OptimizerSettings
@@ -418,18 +419,6 @@ def pick_device(device: str) -> torch.device:
 _FAST_BF16_FLAGS = ("amx_bf16", "amx_tile", "avx512_bf16")
 
 
-def _cpuinfo_flags(path: str = "/proc/cpuinfo") -> set[str]:
-    """The CPU flags of the first processor in ``path`` (empty where it cannot be read)."""
-    try:
-        with open(path, encoding="ascii", errors="replace") as f:
-            for line in f:
-                if line.startswith("flags"):
-                    return set(line.partition(":")[2].split())
-    except OSError:
-        pass
-    return set()
-
-
 def cpu_has_fast_bf16() -> bool:
     """True where the CPU computes in bfloat16 natively: AMX (``amx_bf16``/``amx_tile``) or
     AVX-512-BF16 (``avx512_bf16``). Asks torch's cpuinfo-based queries
@@ -441,7 +430,7 @@ def cpu_has_fast_bf16() -> bool:
     try:
         return bool(torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported())
     except (AttributeError, RuntimeError):
-        return bool(_cpuinfo_flags() & set(_FAST_BF16_FLAGS))
+        return bool(cpu_flags() & set(_FAST_BF16_FLAGS))
 
 
 def resolve_precision(precision: str, device: torch.device) -> str:
