@@ -26,6 +26,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "devdraw.drawing.commands",  # drawing
     "devdraw.viewpoint.world.commands",  # world, dataset
     "devdraw.viewpoint.learning.commands",  # viewpoint
+    "devdraw.sweep.commands",  # sweep
 )
 """Modules that register subcommands, in the order ``devdraw --help`` lists them."""
 

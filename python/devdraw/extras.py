@@ -1,4 +1,5 @@
-"""Optional parts of the install: paper 2's world and CAE need ``pip install 'devdraw[viewpoint]'``.
+"""Optional parts of the install: paper 2's world and CAE need ``pip install 'devdraw[viewpoint]'``,
+sweeps on Ray ``pip install 'devdraw[ray]'``.
 
 Paper 1 (``devdraw drawing``) runs on numpy and the Rust core alone; pymunk (the world's contact
 physics) and torch (the CAE) come with the ``viewpoint`` extra. :func:`require` turns a missing one
@@ -14,7 +15,7 @@ from devdraw.errors import MissingExtraError
 
 __all__ = ["EXTRAS", "require"]
 
-EXTRAS: dict[str, str] = {"torch": "viewpoint", "pymunk": "viewpoint", "rerun": "core"}
+EXTRAS: dict[str, str] = {"torch": "viewpoint", "pymunk": "viewpoint", "rerun": "core", "ray": "ray"}
 """The extra that brings each optional module."""
 
 

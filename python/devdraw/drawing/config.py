@@ -224,6 +224,7 @@ class DrawingConfig:
             raise ConfigError(f"rounds must be ≥ 1, got {self.rounds}")
         if int(self.train_updates) < 0:
             raise ConfigError(f"train_updates must be ≥ 0, got {self.train_updates}")
+        integer(self.demo_steps, "demo_steps", low=3)
         if self.dtype not in ("float64", "float32"):
             raise ConfigError(f"dtype must be 'float64' or 'float32', got {self.dtype!r}")
         if self.demo_start not in DEMO_STARTS:

@@ -1,8 +1,10 @@
 """Many runs of paper 1: every arm and seed of a configuration (:func:`run_drawing`), run in a
 pool of processes (:func:`run_many`), the trained agents saved and the run folder written.
 
-Workers come from :func:`devdraw.pool.process_pool` (spawned, and killed with the parent); each run is independent and deterministic given its configuration, so the pool
-changes how long a run takes, never what it computes.
+The runs go through the local backend of ``devdraw sweep``
+(:class:`devdraw.sweep.backends.LocalBackend`: workers from :func:`devdraw.pool.process_pool`,
+spawned and killed with the parent); each run is independent and deterministic given its
+configuration, so the pool changes how long a run takes, never what it computes.
 """
 
 from __future__ import annotations
@@ -10,7 +12,6 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import as_completed
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,7 @@ from devdraw.drawing.results import RunResult
 from devdraw import machine
 from devdraw.errors import ConfigError
 from devdraw.io import remove_stale_temporaries
-from devdraw.pool import can_spawn, process_pool
+from devdraw.sweep.backends import LocalBackend
 
 __all__ = ["run_drawing", "run_many", "agent_file_name", "check_run_folder"]
 
@@ -69,16 +70,11 @@ def run_many(
         bar.update(1)
 
     try:
-        if processes <= 1 or len(configs) == 1 or not can_spawn():
-            for i, c in enumerate(configs):
-                bar.set_postfix_str(f"{c.arm} arm, seed {c.seed}")
-                finished(i, _run_one(c, adir), f"{c.arm} arm, seed {c.seed} done")
-        else:
-            with process_pool(processes) as pool:
-                futures = {pool.submit(_run_one, c, adir): i for i, c in enumerate(configs)}
-                for fut in as_completed(futures):
-                    i = futures[fut]
-                    finished(i, fut.result(), f"{configs[i].arm} arm, seed {configs[i].seed} done")
+        # The sweep's local backend is the pool (`devdraw sweep --backend local` runs the same way);
+        # unguarded: the first run that raises stops the command with its error.
+        calls = [(c, adir) for c in configs]
+        for i, result in LocalBackend(processes).run(_run_one, calls, guard=False):
+            finished(i, result, f"{configs[i].arm} arm, seed {configs[i].seed} done")
     finally:
         bar.close()
     return [r for r in results if r is not None]

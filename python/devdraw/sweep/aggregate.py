@@ -1,0 +1,275 @@
+"""A sweep's aggregated table: per cell (variant and grid values, less the experiment's split key)
+and split value (drawing: the arm) and metric, the mean over seeds with its sd and Student-t 95 %
+interval (:func:`devdraw.stats.mean_interval`; ``n`` counts the finite values, so an unscored
+drawing is left out, not averaged as 0); for drawing also Welch's test of clockwise against
+anticlockwise roundness per arm, the asymmetry of paper 1's Table II.
+
+:func:`aggregate` computes it from the finished runs' results files; :func:`write_aggregate`
+writes sweep.json, sweep.csv, summary.md and the plots.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from devdraw.errors import ConfigError
+from devdraw.io import write_csv, write_json, write_text
+from devdraw.stats import MeanInterval, WelchTest, mean_interval, welch_test
+from devdraw.sweep.experiments import experiment
+from devdraw.sweep.spec import RunSpec, SweepSpec, cell_key
+
+__all__ = ["CellStats", "Aggregate", "aggregate", "write_aggregate", "summary_markdown", "per_seed"]
+
+
+@dataclass(frozen=True)
+class CellStats:
+    """One row group of the table: the cell's readable ``name``, its ``variant`` and ``grid``
+    values (the split key left out), the ``split`` value (drawing: the arm; None without a
+    split), the ``seeds`` that finished, and per metric its :class:`~devdraw.stats.MeanInterval`
+    and the per-seed ``values`` (NaN where a run has no value)."""
+
+    name: str
+    variant: str
+    grid: dict[str, Any]
+    split: Any
+    seeds: list[int]
+    stats: dict[str, MeanInterval]
+    values: dict[str, list[float]]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "variant": self.variant, "grid": dict(self.grid), "split": self.split, "seeds": list(self.seeds),
+                "metrics": {m: {**s.to_dict(), "values": self.values[m]} for m, s in self.stats.items()}}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Aggregate:
+    """The whole table: the spec's ``name``, ``experiment``, ``profile``, ``split`` key and
+    ``metrics``; the ``cells``; for drawing the Welch ``tests`` (cell name → arm → test); the run
+    counts and the failed runs' errors (key → one line)."""
+
+    name: str
+    experiment: str
+    profile: str
+    split: str | None
+    metrics: list[str]
+    cells: list[CellStats]
+    tests: dict[str, dict[str, WelchTest]] = field(default_factory=dict)
+    n_runs: int = 0
+    n_finished: int = 0
+    failures: dict[str, str] = field(default_factory=dict)
+
+    def cell(self, name: str, split: Any = None) -> CellStats:
+        """The cell called ``name`` (with ``split`` value), or a KeyError."""
+        for c in self.cells:
+            if c.name == name and c.split == split:
+                return c
+        raise KeyError((name, split))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "experiment": self.experiment, "profile": self.profile, "split": self.split,
+                "metrics": list(self.metrics), "n_runs": self.n_runs, "n_finished": self.n_finished,
+                "n_failed": len(self.failures), "failures": dict(self.failures), "cells": [c.to_dict() for c in self.cells],
+                "tests": {n: {a: t.to_dict() for a, t in row.items()} for n, row in self.tests.items()}}  # fmt: skip
+
+
+def _clean(v: float) -> float:
+    return v if math.isfinite(v) else math.nan
+
+
+def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Mapping[str, Any]], *,
+              failures: Mapping[str, str] | None = None) -> Aggregate:  # fmt: skip
+    """The table over the finished runs (``records``: run key → results file) of ``runs``."""
+    exp = experiment(spec.experiment)
+    names = list(spec.metrics or exp.default_metrics)
+    split = exp.split
+    groups: dict[tuple[str, Any], dict[str, Any]] = {}
+    seen: set[str] = set()
+    for r in runs:
+        rec = records.get(r.key)
+        if rec is None:
+            continue
+        available = exp.metrics(rec["result"])
+        seen |= set(available)
+        grid = {k: v for k, v in r.grid if k != split}
+        value = rec["config"].get(split) if split is not None else None
+        name = cell_key(r.cell, without=(split,) if split else ())
+        g = groups.setdefault((name, value), {"variant": r.variant, "grid": grid, "seeds": [], "values": {m: [] for m in names}})
+        g["seeds"].append(r.seed)
+        for m in names:
+            g["values"][m].append(_clean(available.get(m, math.nan)))
+    if records and groups:
+        missing = [m for m in names if m not in seen]
+        if missing:
+            example = ", ".join(sorted(seen)[:12])
+            raise ConfigError(f"metrics {missing} are in no run's result (e.g. {example}, …); the runs are kept: fix the spec's "
+                              "metrics and run the sweep again, nothing is recomputed")  # fmt: skip
+    cells = [
+        CellStats(name, g["variant"], g["grid"], value, g["seeds"], {m: mean_interval(v) for m, v in g["values"].items()}, g["values"])
+        for (name, value), g in groups.items()
+    ]  # fmt: skip
+    tests: dict[str, dict[str, WelchTest]] = {}
+    if spec.experiment == "drawing":
+        for c in cells:
+            cw, acw = c.values.get("clockwise roundness"), c.values.get("anticlockwise roundness")
+            if cw is not None and acw is not None:
+                tests.setdefault(c.name, {})[str(c.split)] = welch_test(cw, acw)
+    return Aggregate(spec.name, spec.experiment, spec.profile, split, names, cells, tests, len(runs), len(records),
+                     dict(failures or {}))  # fmt: skip
+
+
+def _fmt(s: MeanInterval, digits: int = 3) -> str:
+    if s.n == 0:
+        return "–"
+    if s.n == 1:
+        return f"{s.mean:.{digits}g} (n 1)"
+    return f"{s.mean:.{digits}g} ± {s.sd:.2g} [{s.low:.{digits}g}, {s.high:.{digits}g}] (n {s.n})"
+
+
+def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) -> str:
+    """The table as markdown: for drawing Table II first (with the paper's values and Welch's
+    tests), then every metric per cell as mean ± sd [95 % interval] (n), then the failed runs."""
+    extra = dict(extra or {})
+    lines = [f"# Sweep {agg.name}: {agg.experiment}, profile {agg.profile}", ""]
+    if "machine" in extra:
+        lines.append(f"Machine: {extra['machine']}.  ")
+    if "backend" in extra:
+        lines.append(f"Backend: {extra['backend']}.  ")
+    lines.append(f"Runs: {agg.n_finished} of {agg.n_runs} finished, {len(agg.failures)} failed.")
+    if agg.profile == "quick":
+        lines.append("\nA quick profile is a smoke test: its numbers are not paper 1's or paper 2's experiment.")
+    lines.append("")
+    if agg.experiment == "drawing":
+        from devdraw.drawing.report import PAPER_TABLE2
+
+        lines += ["## Table II — roundness of the drawn circles, final round", "",
+                  "mean ± sd [95 % interval] (n scored); Welch's test clockwise vs anticlockwise per arm", "",
+                  "| cell | arm | clockwise | anticlockwise | Welch t, p | paper cw / acw |", "|---|---|---|---|---|---|"]  # fmt: skip
+        for c in agg.cells:
+            if "clockwise roundness" not in c.stats:
+                continue
+            t = agg.tests.get(c.name, {}).get(str(c.split))
+            welch = f"{t.t:.2f}, {t.p:.3g}" if t is not None and math.isfinite(t.p) else "–"
+            paper = PAPER_TABLE2.get(str(c.split), {})
+            lines.append(f"| {c.name} | {c.split} | {_fmt(c.stats['clockwise roundness'])} | {_fmt(c.stats['anticlockwise roundness'])} | "
+                         f"{welch} | {paper.get('clockwise', math.nan):.3f} / {paper.get('anticlockwise', math.nan):.3f} |")  # fmt: skip
+        lines.append("")
+    lines += ["## Every metric", "", "mean ± sd [95 % interval] (n finite values) over seeds", ""]
+    head = "| metric | " + " | ".join(f"{c.name}" + (f" ({c.split})" if c.split is not None else "") for c in agg.cells) + " |"
+    lines += [head, "|---|" + "---|" * len(agg.cells)]
+    for m in agg.metrics:
+        lines.append(f"| {m} | " + " | ".join(_fmt(c.stats[m]) for c in agg.cells) + " |")
+    if agg.failures:
+        lines += ["", "## Failed runs", ""] + [f"- `{k}`: {e}" for k, e in agg.failures.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _csv_rows(agg: Aggregate) -> list[dict[str, Any]]:
+    rows = []
+    for c in agg.cells:
+        for m, s in c.stats.items():
+            rows.append({"cell": c.name, "variant": c.variant, **c.grid, "split": "" if c.split is None else c.split, "metric": m,
+                         "mean": s.mean, "sd": s.sd, "low": s.low, "high": s.high, "n": s.n})  # fmt: skip
+    return rows
+
+
+def _plots(agg: Aggregate, out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from devdraw.io import atomic_write
+
+    written: list[str] = []
+    if not agg.cells:
+        return written
+
+    def save(fig: Any, name: str) -> None:
+        atomic_write(out / name, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
+        plt.close(fig)
+        written.append(name)
+
+    names = list(dict.fromkeys(c.name for c in agg.cells))
+    if agg.experiment == "drawing" and "clockwise roundness" in agg.metrics:
+        from devdraw.drawing.report import PAPER_TABLE2
+
+        bars = [(arm, d) for arm in ("right", "left") for d in ("clockwise", "anticlockwise")]
+        fig, ax = plt.subplots(figsize=(max(5.0, 1.6 * len(names) + 2), 3.6))
+        width = 0.8 / len(bars)
+        for j, (arm, d) in enumerate(bars):
+            xs, ms, lo, hi = [], [], [], []
+            for i, n in enumerate(names):
+                try:
+                    s = agg.cell(n, arm).stats[f"{d} roundness"]
+                except KeyError:
+                    continue
+                xs.append(i + (j - (len(bars) - 1) / 2) * width)
+                ms.append(s.mean)
+                lo.append(s.mean - s.low if math.isfinite(s.low) else 0.0)
+                hi.append(s.high - s.mean if math.isfinite(s.high) else 0.0)
+            if xs:
+                ax.bar(xs, ms, width, yerr=[lo, hi], capsize=2, label=f"{arm} arm, {d}", color=f"C{j}")
+                ax.scatter(xs, [PAPER_TABLE2[arm][d]] * len(xs), marker="_", s=120, color="k", zorder=3)
+        ax.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=8)
+        ax.set_ylabel("roundness 4πS/L² (final round)")
+        ax.set_ylim(0, 1)
+        ax.set_title(f"Table II per cell, mean and 95 % interval over seeds (black: paper) — {agg.name}", fontsize=9)
+        ax.legend(fontsize=7, loc="lower right")
+        fig.tight_layout()
+        save(fig, "table2.png")
+    metrics = agg.metrics[:12]
+    cols = min(3, len(metrics))
+    rows = int(math.ceil(len(metrics) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.8 * rows), squeeze=False)
+    splits = list(dict.fromkeys(c.split for c in agg.cells))
+    for ax, m in zip(axes.ravel(), metrics):
+        for j, sv in enumerate(splits):
+            xs, ms, err = [], [], []
+            for i, n in enumerate(names):
+                try:
+                    s = agg.cell(n, sv).stats[m]
+                except KeyError:
+                    continue
+                if s.n == 0:
+                    continue
+                xs.append(i + 0.15 * (j - (len(splits) - 1) / 2))
+                ms.append(s.mean)
+                err.append(s.high - s.mean if math.isfinite(s.high) else 0.0)
+            if xs:
+                ax.errorbar(xs, ms, yerr=err, fmt="o", capsize=3, ms=4, label=None if sv is None else str(sv))
+        ax.set_title(m, fontsize=8)
+        ax.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=6)
+        ax.tick_params(axis="y", labelsize=7)
+        if splits != [None]:
+            ax.legend(fontsize=6)
+    for ax in axes.ravel()[len(metrics):]:
+        ax.axis("off")
+    fig.suptitle(f"{agg.name}: mean and 95 % interval over seeds", fontsize=9)
+    fig.tight_layout()
+    save(fig, "metrics.png")
+    return written
+
+
+def write_aggregate(agg: Aggregate, out: str | Path, *, extra: Mapping[str, Any] | None = None, figures: bool = True) -> list[str]:
+    """Writes sweep.json, sweep.csv, summary.md and (with ``figures``) table2.png / metrics.png
+    into ``out``; returns the file names."""
+    out = Path(out)
+    write_json(out / "sweep.json", {**agg.to_dict(), **dict(extra or {})})
+    grid_keys = list(dict.fromkeys(k for c in agg.cells for k in c.grid))
+    write_csv(out / "sweep.csv", _csv_rows(agg), columns=["cell", "variant", *grid_keys, "split", "metric", "mean", "sd", "low", "high", "n"])
+    write_text(out / "summary.md", summary_markdown(agg, extra=extra))
+    files = ["sweep.json", "sweep.csv", "summary.md"]
+    if figures:
+        files += _plots(agg, out)
+    return files
+
+
+def per_seed(agg: Aggregate, name: str, metric: str, split: Any = None) -> dict[int, float]:
+    """Seed → value of ``metric`` in cell ``name`` (a convenience for checks against single runs)."""
+    c = agg.cell(name, split)
+    return {s: v for s, v in zip(c.seeds, c.values[metric], strict=True)}
+

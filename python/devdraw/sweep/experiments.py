@@ -1,0 +1,266 @@
+"""What a sweep's run is, per experiment: its configuration (a profile with the run's overrides),
+the run itself (exactly what the single-run command does, into the run's own folder) and the
+scalar metrics read back from its small result.
+
+- ``drawing`` (paper 1): a run is one arm and one seed of ``devdraw drawing`` —
+  :func:`devdraw.drawing.runs.run_drawing` with ``arms=[arm]``, ``seeds=[seed]`` into the run
+  folder (results.json, rounds.csv, the trained agent, figures if the spec asks). Profiles
+  ``default`` (:class:`~devdraw.drawing.config.DrawingConfig`) and ``quick``. Overrides are
+  DrawingConfig's fields (nested settings merge key by key); ``optimizer = "sgd"`` or
+  ``"adam"`` switches every optimiser of the run as ``devdraw drawing --optimizer`` does.
+- ``viewpoint`` (paper 2): a run is ``devdraw viewpoint`` for one seed —
+  :class:`~devdraw.viewpoint.learning.experiment.ViewpointExperiment` into the run folder
+  (resumable stage by stage). Profiles ``quick``, ``medium`` and ``full``. Overrides are
+  ViewpointConfig's fields (``cae``, ``mtrnn`` and ``cycle`` merge key by key);
+  ``mtrnn_paper = true`` is ``--mtrnn-paper`` (applied before the other ``mtrnn`` overrides).
+
+A run's thread count is the spec's ``resources.cpus``; a viewpoint run with ``resources.gpus`` ≥ 1
+trains its CAE on CUDA. Metrics are read from the small result a run returns (for drawing its
+entry of results.json, for viewpoint its summary.json), never from the run folder, so the
+driver of a sweep on a cluster needs no access to the workers' disks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from devdraw.errors import ConfigError
+from devdraw.sweep.spec import RunSpec, SweepSpec
+
+__all__ = ["Experiment", "EXPERIMENT_TYPES", "experiment", "metric_value"]
+
+
+def _merge_dataclass(obj: Any, overrides: Mapping[str, Any], where: str) -> Any:
+    """``obj`` (a frozen dataclass) with ``overrides`` applied; a table over a dataclass field
+    merges into it key by key; an unknown name is a :class:`~devdraw.ConfigError` naming the valid ones."""
+    names = {f.name for f in dataclasses.fields(obj)}
+    kw: dict[str, Any] = {}
+    for k, v in overrides.items():
+        if k not in names:
+            raise ConfigError(f"unknown setting {where}{k!r}; {where or 'the configuration '}has {', '.join(sorted(names))}")
+        cur = getattr(obj, k)
+        if isinstance(v, Mapping) and dataclasses.is_dataclass(cur) and not isinstance(cur, type):
+            kw[k] = _merge_dataclass(cur, v, f"{where}{k}.")
+        elif isinstance(v, Mapping) and isinstance(cur, Mapping):
+            kw[k] = {**cur, **v}
+        elif isinstance(v, list) and isinstance(cur, tuple):
+            kw[k] = tuple(v)
+        else:
+            kw[k] = v
+    try:
+        return replace(obj, **kw)
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"bad override of {where or 'the configuration'}: {e}") from None
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment's sweep interface: ``config(spec, run)`` builds and checks a run's
+    configuration, ``execute(config, folder, figures)`` runs it (in a worker) and returns its
+    small, JSON-ready result, ``metrics(result)`` reads every scalar metric of such a result,
+    ``default_metrics`` the ones a spec that names none collects, ``split`` the grid key whose
+    values a cell's table shows side by side (drawing: the arm; Table II is per arm)."""
+
+    name: str
+    config: Callable[[SweepSpec, RunSpec], Any]
+    execute: Callable[[Any, str, bool], dict[str, Any]]
+    metrics: Callable[[Mapping[str, Any]], dict[str, float]]
+    default_metrics: tuple[str, ...]
+    split: str | None = None
+
+
+# --- paper 1 ----------------------------------------------------------------------------------------
+
+DRAWING_PROFILES: tuple[str, ...] = ("default", "quick")
+
+DRAWING_METRICS: tuple[str, ...] = (
+    "clockwise roundness",
+    "anticlockwise roundness",
+    "clockwise roundness, round 0",
+    "anticlockwise roundness, round 0",
+    "median RMS (mm)",
+    "circles median RMS (mm)",
+    "largest start jump (deg)",
+)
+"""Paper 1's default sweep metrics per run: Table II's two cells (circle_R is drawn clockwise,
+circle_L anticlockwise) in the final round and in round 0, the median over the six shapes of the
+final round's time-aligned RMS error to the shown path, the same over the two circles, and the
+largest start jump of the final round."""
+
+
+def _drawing_config(spec: SweepSpec, run: RunSpec) -> Any:
+    from devdraw.drawing.ablation import apply_overrides
+    from devdraw.drawing.config import DrawingConfig
+
+    if spec.profile not in DRAWING_PROFILES:
+        raise ConfigError(f"drawing profile must be one of {', '.join(DRAWING_PROFILES)}, got {spec.profile!r}")
+    base = DrawingConfig.quick() if spec.profile == "quick" else DrawingConfig()
+    ov = dict(run.overrides)
+    method = ov.pop("optimizer", None)
+    if isinstance(method, str):
+        base = base.with_optimizer(method)
+    elif method is not None:
+        ov["optimizer"] = method
+    fields = {f.name for f in dataclasses.fields(DrawingConfig)}
+    unknown = set(ov) - fields
+    if unknown:
+        raise ConfigError(f"unknown drawing settings {sorted(unknown)}; DrawingConfig has {', '.join(sorted(fields))}")
+    try:
+        cfg = apply_overrides(base, ov)
+        cfg = replace(cfg, seed=run.seed, n_threads=spec.resources.cpus)
+    except (TypeError, ValueError, AttributeError) as e:
+        raise ConfigError(f"bad drawing override in run {run.key}: {e}") from None
+    cfg.validate()
+    return cfg
+
+
+def _drawing_execute(config: Any, folder: str, figures: bool) -> dict[str, Any]:
+    from devdraw.drawing.runs import run_drawing
+
+    t0 = time.perf_counter()
+    _, summary = run_drawing(arms=[config.arm], seeds=[config.seed], base=config, out=folder, processes=1,
+                             progress=False, figures=figures)  # fmt: skip
+    return {"run": summary["runs"][0], "wall_time_s": time.perf_counter() - t0}
+
+
+def _finite(values: Sequence[float]) -> list[float]:
+    return [float(v) for v in values if v is not None and math.isfinite(float(v))]
+
+
+def _drawing_metrics(result: Mapping[str, Any]) -> dict[str, float]:
+    rounds = result["run"]["rounds"]
+    final, first = rounds[-1]["shapes"], rounds[0]["shapes"]
+
+    def rms(scores: Mapping[str, Any], shapes: Sequence[str]) -> float:
+        vals = _finite([math.sqrt(scores[s]["error_demonstration_mm2"]) if scores[s]["error_demonstration_mm2"] >= 0 else math.nan
+                        for s in shapes])  # fmt: skip
+        return float(np.median(vals)) if vals else math.nan
+
+    jumps = _finite([final[s]["start_jump_deg"] for s in final])
+    out = {
+        "clockwise roundness": float(final["circle_R"]["roundness"]),
+        "anticlockwise roundness": float(final["circle_L"]["roundness"]),
+        "clockwise roundness, round 0": float(first["circle_R"]["roundness"]),
+        "anticlockwise roundness, round 0": float(first["circle_L"]["roundness"]),
+        "median RMS (mm)": rms(final, list(final)),
+        "circles median RMS (mm)": rms(final, ["circle_R", "circle_L"]),
+        "largest start jump (deg)": max(jumps) if jumps else math.nan,
+    }
+    for k, rec in (("final", final), ("round 0", first)):
+        for shape, score in rec.items():
+            for m, v in score.items():
+                if isinstance(v, (int, float)) and not isinstance(v, bool):
+                    out[f"{shape}.{m}" if k == "final" else f"round 0 {shape}.{m}"] = float(v)
+    return out
+
+
+# --- paper 2 ----------------------------------------------------------------------------------------
+
+VIEWPOINT_PROFILES: tuple[str, ...] = ("quick", "medium", "full")
+
+VIEWPOINT_METRICS: tuple[str, ...] = (
+    "cae.trained.worst_cycle",
+    "cae.untrained_recording.worst_cycle",
+    "evaluation.prediction.train.worst",
+    "evaluation.prediction.test_untrained.worst",
+    "evaluation.prediction.test_untrained.hold_last_baseline.worst",
+    "evaluation.imitation.trained_combination.action_accuracy",
+    "evaluation.imitation.trained_combination.object_accuracy",
+    "evaluation.imitation.untrained_combination.action_accuracy",
+    "evaluation.imitation.untrained_combination.object_accuracy",
+    "evaluation.imitation.heldout_relation.action_accuracy",
+    "evaluation.imitation.heldout_relation.object_accuracy",
+)
+"""Paper 2's default sweep metrics: dotted paths into a run's summary.json — the CAE's and the
+MTRNN's worst-case errors (trained and untrained, with hold-last beside the latter) and the
+imitation's action and object accuracy per condition."""
+
+
+def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
+    from devdraw.viewpoint.learning.config import ViewpointConfig
+    from devdraw.viewpoint.learning.settings import MTRNNSettings
+
+    make = getattr(ViewpointConfig, spec.profile, None) if spec.profile in VIEWPOINT_PROFILES else None
+    if make is None:
+        known = [p for p in VIEWPOINT_PROFILES if hasattr(ViewpointConfig, p)]
+        raise ConfigError(f"viewpoint profile must be one of {', '.join(known)}, got {spec.profile!r}")
+    cfg = make()
+    ov = dict(run.overrides)
+    paper = ov.pop("mtrnn_paper", False)
+    if not isinstance(paper, bool):
+        raise ConfigError(f"mtrnn_paper must be true or false, got {paper!r}")
+    if paper:
+        cfg = replace(cfg, mtrnn=MTRNNSettings.paper(cfg.mtrnn))
+    for k in ("seed", "n_threads", "device", "workers"):
+        if k in ov:
+            raise ConfigError(f"{k} is set by the sweep (seeds, resources), not by an override")
+    cfg = _merge_dataclass(cfg, ov, "")
+    res = spec.resources
+    over: dict[str, Any] = {"seed": run.seed, "n_threads": res.cpus, "workers": res.cpus, "device": "cuda" if res.gpus >= 1 else "cpu"}
+    try:
+        return replace(cfg, **over)
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"bad viewpoint override in run {run.key}: {e}") from None
+
+
+def _viewpoint_execute(config: Any, folder: str, figures: bool) -> dict[str, Any]:
+    from devdraw.viewpoint.learning.experiment import ViewpointExperiment
+
+    t0 = time.perf_counter()
+    exp = ViewpointExperiment(config, Path(folder), progress=False, log=None)
+    summary = exp.run()
+    return {"summary": summary.to_dict(), "wall_time_s": time.perf_counter() - t0}
+
+
+def metric_value(tree: Any, path: str) -> float:
+    """The number at the dotted ``path`` of a nested mapping; NaN where the path ends at None;
+    a :class:`KeyError` naming the path where it does not exist."""
+    cur = tree
+    for part in path.split("."):
+        if not isinstance(cur, Mapping) or part not in cur:
+            raise KeyError(path)
+        cur = cur[part]
+    if cur is None:
+        return math.nan
+    if isinstance(cur, bool) or not isinstance(cur, (int, float)):
+        raise KeyError(path)
+    return float(cur)
+
+
+def _flatten(tree: Any, prefix: str, out: dict[str, float]) -> None:
+    if isinstance(tree, Mapping):
+        for k, v in tree.items():
+            _flatten(v, f"{prefix}.{k}" if prefix else str(k), out)
+    elif isinstance(tree, (int, float)) and not isinstance(tree, bool):
+        out[prefix] = float(tree)
+
+
+def _viewpoint_metrics(result: Mapping[str, Any]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    summary = dict(result["summary"])
+    summary.pop("paper", None)
+    _flatten(summary, "", out)
+    return out
+
+
+EXPERIMENT_TYPES: dict[str, Experiment] = {
+    "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
+    "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS),
+}
+"""The experiments a sweep can run, by the spec's ``experiment``."""
+
+
+def experiment(name: str) -> Experiment:
+    """The :class:`Experiment` named ``name``."""
+    try:
+        return EXPERIMENT_TYPES[name]
+    except KeyError:
+        raise ConfigError(f"unknown experiment {name!r}; choose from {', '.join(EXPERIMENT_TYPES)}") from None

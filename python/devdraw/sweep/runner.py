@@ -1,0 +1,187 @@
+"""Running a sweep: :func:`run_sweep` expands the spec, skips the runs that have a finished result,
+runs the rest on a backend and aggregates every finished run into one table.
+
+The sweep folder (``--out``)::
+
+    sweep/
+      spec.toml  spec.json     the spec as given, and as parsed
+      results/<run key>.json   one per finished run: the run, its configuration, its small result
+      runs/<run key>/          each run's own folder (or under --storage): what the single-run
+                               command writes (drawing: results.json, rounds.csv, the agent;
+                               viewpoint: the whole staged run folder)
+      status.csv               every run of the spec: finished / failed (with the error) / not run
+      failures.json            the failed runs' errors and tracebacks
+      sweep.json  sweep.csv    per cell (and arm, for drawing) and metric: mean, sd, 95 % interval, n
+      summary.md               the same as tables, Table II with Welch's tests for drawing
+      table2.png  metrics.png  Table II's cells with their intervals (drawing); every metric per cell
+
+A run is finished when its ``results/<key>.json`` exists (written atomically when the run
+returned): a sweep killed at any point and started again runs only the others, and a run that
+failed is run again. A results file made with another configuration than the spec's now is
+refused (one line), so two specs never mix in one folder. Runs are deterministic given their
+configuration, so the backend and the number of processes change when a run finishes, never
+what it computes.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type information
+
+from devdraw import machine
+from devdraw.errors import ConfigError
+from devdraw.io import jsonable, read_json, remove_stale_temporaries, write_csv, write_json, write_text
+from devdraw.sweep.aggregate import Aggregate, aggregate, write_aggregate
+from devdraw.sweep.backends import Failure, LocalBackend, RayBackend
+from devdraw.sweep.experiments import Experiment, experiment
+from devdraw.sweep.spec import RunSpec, SweepSpec
+
+__all__ = ["SweepOutcome", "run_sweep", "execute_run", "config_record", "result_path"]
+
+RESULT_FORMAT = "devdraw-sweep-run"
+"""The ``format`` entry of a run's results file."""
+
+
+def config_record(config: Any) -> dict[str, Any]:
+    """What identifies a run's configuration in its results file: the configuration less the
+    settings that may change between invocations without changing its numbers (threads, device,
+    dataset workers)."""
+    free = getattr(config, "runtime_free", None)
+    d = free() if callable(free) else config.to_dict()
+    d = dict(d)
+    d.pop("n_threads", None)
+    return jsonable(d)
+
+
+def execute_run(experiment_name: str, config: Any, folder: str, figures: bool) -> dict[str, Any]:
+    """One run (in a worker): the experiment's run into ``folder``; returns its small result."""
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    return experiment(experiment_name).execute(config, folder, figures)
+
+
+def result_path(out: Path, run: RunSpec) -> Path:
+    """Where the finished run's results file goes."""
+    return out / "results" / f"{run.key}.json"
+
+
+@dataclass
+class SweepOutcome:
+    """What :func:`run_sweep` did: ``n_runs`` in the spec, ``skipped`` (finished before),
+    ``finished`` now, ``failed`` now (key → error), the ``aggregate`` over every finished run,
+    ``wall_time_s``."""
+
+    n_runs: int
+    skipped: int
+    finished: int
+    failed: dict[str, str] = field(default_factory=dict)
+    aggregate: Aggregate | None = None
+    wall_time_s: float = 0.0
+    backend: str = ""
+
+
+def _check_folder(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out} is a file, not a folder for the sweep")
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out: str | os.PathLike[str],
+    *,
+    backend: LocalBackend | RayBackend | None = None,
+    storage: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+    log: Callable[[str], object] | None = print,
+) -> SweepOutcome:
+    """Runs every run of ``spec`` that has no finished result in ``out`` on ``backend`` (default
+    a :class:`LocalBackend`), run folders under ``storage`` (default ``out/runs``; on a cluster a
+    path every node shares), then aggregates all finished runs (see the module docstring)."""
+    say: Callable[[str], object] = log or (lambda _s: None)
+    exp: Experiment = experiment(spec.experiment)
+    out = Path(out)
+    _check_folder(out)
+    runs = spec.runs()
+    configs = [exp.config(spec, r) for r in runs]  # every configuration is checked before anything runs
+    if spec.metrics and exp.name == "drawing":
+        from devdraw.sweep.experiments import DRAWING_METRICS
+
+        bad = [m for m in spec.metrics if m not in DRAWING_METRICS and "." not in m]
+        if bad:
+            raise ConfigError(f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
+                              "or '<shape>.<measure>' (final round), 'round 0 <shape>.<measure>'")  # fmt: skip
+    storage_dir = Path(storage) if storage is not None else out / "runs"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results").mkdir(exist_ok=True)
+    for folder in [out, *(p for p in (out / "results").rglob("*") if p.is_dir())]:
+        remove_stale_temporaries(folder)  # what a killed sweep left half-written
+    if spec.source:
+        write_text(out / "spec.toml", spec.source)
+    write_json(out / "spec.json", spec.to_dict())
+
+    records: dict[str, dict[str, Any]] = {}
+    todo: list[int] = []
+    for i, (r, c) in enumerate(zip(runs, configs, strict=True)):
+        path = result_path(out, r)
+        if path.exists():
+            try:
+                rec = read_json(path)
+            except (OSError, ValueError):
+                rec = None
+            if isinstance(rec, dict) and rec.get("format") == RESULT_FORMAT:
+                if rec.get("config") != config_record(c):
+                    raise ConfigError(f"{path} holds run {r.key} with other settings than this spec's; use another --out")
+                records[r.key] = rec
+                continue
+        todo.append(i)
+
+    backend = backend or LocalBackend()
+    t0 = time.perf_counter()
+    failed: dict[str, str] = {}
+    failures_path = out / "failures.json"
+    failures: dict[str, Any] = read_json(failures_path) if failures_path.exists() else {}
+    failures = {k: v for k, v in failures.items() if k in {runs[i].key for i in todo}} if isinstance(failures, dict) else {}
+    say(f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); {len(records)} finished before, "
+        f"{len(todo)} to run on {backend.describe()}")  # fmt: skip
+    calls = [(spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures) for i in todo]
+    bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="run", disable=not progress or not todo)
+    try:
+        if todo:
+            for j, value in backend.run(execute_run, calls, cpus=spec.resources.cpus, gpus=spec.resources.gpus,
+                                        retries=spec.resources.retries, names=[runs[i].key for i in todo]):  # fmt: skip
+                r, c = runs[todo[j]], configs[todo[j]]
+                if isinstance(value, Failure):
+                    failed[r.key] = value.error
+                    failures[r.key] = value.to_dict()
+                    write_json(failures_path, failures)
+                    bar.set_postfix_str(f"{r.key} FAILED")
+                else:
+                    rec = {"format": RESULT_FORMAT, "run": r.describe(), "config": config_record(c), "result": jsonable(value),
+                           "folder": str(storage_dir / r.key), "backend": backend.name, "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}  # fmt: skip
+                    write_json(result_path(out, r), rec)
+                    records[r.key] = rec
+                    if failures.pop(r.key, None) is not None:
+                        write_json(failures_path, failures)
+                    bar.set_postfix_str(f"{r.key} done")
+                bar.update(1)
+    finally:
+        bar.close()
+    wall = time.perf_counter() - t0
+    write_json(failures_path, failures)
+    status = []
+    for r in runs:
+        state = "finished" if r.key in records else ("failed" if r.key in failures else "not run")
+        status.append({"key": r.key, "variant": r.variant, **{k: v for k, v in r.grid}, "seed": r.seed, "status": state,
+                       "error": failures.get(r.key, {}).get("error", "")})  # fmt: skip
+    write_csv(out / "status.csv", status)
+    agg = aggregate(spec, runs, records, failures={k: v.get("error", "") for k, v in failures.items()})
+    write_aggregate(agg, out, extra={"backend": backend.describe(), "machine": machine.one_line(), "wall_time_s": wall})
+    for k, e in failed.items():
+        say(f"run {k} failed: {e}")
+    return SweepOutcome(len(runs), len(runs) - len(todo), len(todo) - len(failed), failed, agg, wall, backend.name)
+

@@ -1,0 +1,295 @@
+"""`devdraw sweep`: the spec, its expansion, both backends, failures, resuming and the aggregated
+table checked against single runs of the same configuration."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from devdraw.cli import main as cli_main
+from devdraw.drawing.runs import run_drawing
+from devdraw.errors import ConfigError
+from devdraw.sweep import LocalBackend, load_spec, parse_spec, run_sweep
+from devdraw.sweep.aggregate import per_seed
+from devdraw.sweep.experiments import experiment, metric_value
+from devdraw.sweep.runner import result_path
+from devdraw.sweep.spec import merge
+
+# Paper 1's quick profile cut to a fraction of a second per run: the sweep's machinery, not a result.
+TINY = textwrap.dedent("""
+    name = "tiny"
+    experiment = "drawing"
+    profile = "quick"
+    seeds = 2
+
+    [base]
+    train_updates = 20
+    rounds = 1
+    recognition = { n_iterations = 20 }
+
+    [grid]
+    arm = ["right", "left"]
+
+    [[variants]]
+    name = "baseline"
+
+    [[variants]]
+    name = "first prediction free"
+    overrides = { "recognition.hold_start" = 1 }
+""")
+
+FAILING = TINY + textwrap.dedent("""
+    [[variants]]
+    name = "pen off the tablet"
+    overrides = { pen_offset = [5.0, 5.0] }
+""")
+
+
+def _spec(text: str, tmp_path: Path, name: str = "tiny"):
+    p = tmp_path / f"{name}.toml"
+    p.write_text(text)
+    return load_spec(p)
+
+
+# --- the spec -------------------------------------------------------------------------------------
+
+
+def test_spec_expands_variants_grid_and_seeds_in_order(tmp_path):
+    spec = _spec(TINY, tmp_path)
+    runs = spec.runs()
+    assert len(runs) == 2 * 2 * 2
+    assert [r.key for r in runs[:3]] == ["baseline/arm-right/seed0", "baseline/arm-right/seed1", "baseline/arm-left/seed0"]
+    free = [r for r in runs if r.variant == "first prediction free"]
+    assert all(r.overrides["recognition"] == {"n_iterations": 20, "hold_start": 1} for r in free)
+    assert all(r.overrides["train_updates"] == 20 for r in runs)
+    assert len({r.key for r in runs}) == len(runs)
+
+
+def test_a_drawing_spec_without_arms_runs_both():
+    spec = parse_spec({"experiment": "drawing", "seeds": [3, 5]})
+    assert [(dict(r.grid)["arm"], r.seed) for r in spec.runs()] == [("right", 3), ("right", 5), ("left", 3), ("left", 5)]
+    assert parse_spec({"experiment": "drawing", "base": {"arm": "left"}}).grid == ()
+
+
+def test_merge_is_key_by_key_and_later_wins():
+    assert merge({"a": {"b": 1, "c": 2}, "d": 1}, {"a.c": 3, "d": {"e": 1}}) == {"a": {"b": 1, "c": 3}, "d": {"e": 1}}
+
+
+@pytest.mark.parametrize(("data", "needle"), [
+    ({"experiment": "paper3"}, "experiment must be one of"),
+    ({"experiment": "drawing", "seed": 3}, "unknown spec keys"),
+    ({"experiment": "drawing", "seeds": 0}, "seeds must be a count"),
+    ({"experiment": "drawing", "seeds": [1, 1]}, "seeds repeat"),
+    ({"experiment": "drawing", "seeds": [-1]}, "non-negative"),
+    ({"experiment": "drawing", "grid": {"arm": []}}, "non-empty list"),
+    ({"experiment": "drawing", "grid": {"seed": [1, 2]}}, "not a grid key"),
+    ({"experiment": "drawing", "variants": [{"name": "a"}, {"name": "a"}]}, "variant names repeat"),
+    ({"experiment": "drawing", "variants": [{"overrides": {}}]}, "needs a name"),
+    ({"experiment": "drawing", "variants": [{"name": "a", "override": {}}]}, "unknown keys"),
+    ({"experiment": "drawing", "resources": {"cpus": 0}}, "resources.cpus"),
+    ({"experiment": "drawing", "resources": {"gpu": 1}}, "unknown resources"),
+    ({"experiment": "drawing", "metrics": "roundness"}, "metrics must be a list"),
+    ({"experiment": "drawing", "seeds": 100_000, "grid": {"x": [1, 2]}}, "more than"),
+])  # fmt: skip
+def test_bad_specs_are_one_line_errors(data, needle):
+    with pytest.raises(ConfigError, match=needle):
+        parse_spec(data)
+
+
+def test_bad_files_are_one_line_errors(tmp_path):
+    with pytest.raises(ConfigError, match="no sweep spec"):
+        load_spec(tmp_path / "missing.toml")
+    with pytest.raises(ConfigError, match="is a folder"):
+        load_spec(tmp_path)
+    (tmp_path / "bad.toml").write_text("experiment = \n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_spec(tmp_path / "bad.toml")
+
+
+def test_every_configuration_is_checked_before_anything_runs(tmp_path):
+    bad = _spec(TINY + '\n[[variants]]\nname = "typo"\noverrides = { train_updatez = 3 }\n', tmp_path)
+    with pytest.raises(ConfigError, match="unknown drawing settings"):
+        run_sweep(bad, tmp_path / "out", progress=False, log=None)
+    assert not (tmp_path / "out").exists()
+    bad = _spec(TINY.replace("train_updates = 20", "train_updates = -1"), tmp_path)
+    with pytest.raises(ConfigError, match="train_updates"):
+        run_sweep(bad, tmp_path / "out", progress=False, log=None)
+    with pytest.raises(ConfigError, match="unknown drawing metrics"):
+        run_sweep(parse_spec({"experiment": "drawing", "metrics": ["roundnes"]}), tmp_path / "out", log=None, progress=False)
+
+
+def test_metric_paths_read_numbers_only():
+    tree = {"a": {"b": 0.5, "c": None, "d": "text"}}
+    assert metric_value(tree, "a.b") == 0.5 and math.isnan(metric_value(tree, "a.c"))
+    for bad in ("a.d", "a.x", "a.b.c"):
+        with pytest.raises(KeyError):
+            metric_value(tree, bad)
+
+
+# --- running, aggregating, failing, resuming -------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("sweep")
+    spec = _spec(FAILING, tmp)
+    outcome = run_sweep(spec, tmp / "out", backend=LocalBackend(2), progress=False, log=None)
+    return spec, tmp / "out", outcome
+
+
+def test_the_aggregate_is_the_single_runs_statistics(local_sweep):
+    spec, out, outcome = local_sweep
+    agg = outcome.aggregate
+    exp = experiment("drawing")
+    for variant, overrides in (("baseline", {}), ("first prediction free", {"recognition": {"hold_start": 1}})):
+        for arm in ("right", "left"):
+            run = next(r for r in spec.runs() if r.variant == variant and dict(r.grid)["arm"] == arm)
+            cfg = exp.config(spec, run)
+            singles, _ = run_drawing(arms=[arm], seeds=list(spec.seeds), base=cfg, processes=1, progress=False)
+            expected = {r.seed: r.rounds[-1].scores["circle_R"].roundness for r in singles}
+            got = per_seed(agg, variant, "clockwise roundness", arm)
+            assert got == expected  # the same bytes: a sweep's run is the single-run command
+            s = agg.cell(variant, arm).stats["clockwise roundness"]
+            vals = np.array(list(expected.values()))
+            assert s.mean == pytest.approx(vals.mean(), rel=1e-12) and s.sd == pytest.approx(vals.std(ddof=1), rel=1e-12)
+            assert s.low < s.mean < s.high and s.n == len(vals)
+    rows = (out / "sweep.csv").read_text().splitlines()
+    assert rows[0].startswith("cell,variant,") and len(rows) == 1 + 4 * len(agg.metrics)
+
+
+def test_a_failing_run_is_reported_and_the_sweep_goes_on(local_sweep):
+    spec, out, outcome = local_sweep
+    assert outcome.n_runs == 12 and outcome.finished == 8 and len(outcome.failed) == 4
+    assert all(k.startswith("pen-off-the-tablet/") for k in outcome.failed)
+    assert all("no pose within the joint limits" in e for e in outcome.failed.values())
+    failures = json.loads((out / "failures.json").read_text())
+    assert set(failures) == set(outcome.failed) and "Traceback" in next(iter(failures.values()))["detail"]
+    status = (out / "status.csv").read_text()
+    assert status.count(",finished,") == 8 and status.count(",failed,") == 4
+    summary = (out / "summary.md").read_text()
+    assert "## Failed runs" in summary and "8 of 12 finished, 4 failed" in summary
+    assert {"table2.png", "metrics.png"} <= {p.name for p in out.iterdir()}
+    assert (out / "runs" / "baseline" / "arm-right" / "seed0" / "results.json").exists()  # the run's own folder
+
+
+def test_a_second_start_runs_only_what_has_no_result(local_sweep, tmp_path):
+    spec, out, _ = local_sweep
+    stamps = {r.key: result_path(out, r).stat().st_mtime_ns for r in spec.runs() if result_path(out, r).exists()}
+    again = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None)
+    assert again.skipped == 8 and again.finished == 0 and len(again.failed) == 4  # the failed ones are tried again
+    assert stamps == {k: result_path(out, r).stat().st_mtime_ns for r in spec.runs() if (k := r.key) in stamps}
+
+
+def test_a_results_folder_of_other_settings_is_refused(local_sweep, tmp_path):
+    spec, out, _ = local_sweep
+    other = _spec(FAILING.replace("train_updates = 20", "train_updates = 21"), tmp_path)
+    with pytest.raises(ConfigError, match="other settings"):
+        run_sweep(other, out, progress=False, log=None)
+
+
+def _wait_for(path: Path, pattern: str, timeout: float) -> list[Path]:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        found = list(path.rglob(pattern)) if path.exists() else []
+        if found:
+            return found
+        time.sleep(0.05)
+    raise AssertionError(f"nothing matching {pattern} under {path} after {timeout} s")
+
+
+@pytest.mark.slow
+def test_a_killed_sweep_resumes_and_ends_as_an_uninterrupted_one(tmp_path):
+    text = TINY.replace("seeds = 2", "seeds = 6").replace("train_updates = 20", "train_updates = 300")
+    spec_path = tmp_path / "kill.toml"
+    spec_path.write_text(text)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1] / "python"), os.environ.get("PYTHONPATH", "")])}
+    cmd = [sys.executable, "-m", "devdraw.cli", "sweep", str(spec_path), "--backend", "local", "--processes", "1", "--no-progress"]
+    proc = subprocess.Popen([*cmd, "--out", str(tmp_path / "killed")], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)  # fmt: skip
+    try:
+        _wait_for(tmp_path / "killed" / "results", "*.json", 120)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    n_before = len(list((tmp_path / "killed" / "results").rglob("*.json")))
+    assert 1 <= n_before < 24
+    done = subprocess.run([*cmd, "--out", str(tmp_path / "killed")], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert f"{n_before} before" in done.stdout
+    clean = subprocess.run([*cmd, "--out", str(tmp_path / "clean")], env=env, capture_output=True, text=True, timeout=600)
+    assert clean.returncode == 0, clean.stderr
+    a, b = (json.loads((tmp_path / d / "sweep.json").read_text()) for d in ("killed", "clean"))
+    assert a["cells"] == b["cells"] and a["n_finished"] == b["n_finished"] == 24
+
+
+# --- Ray -------------------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_ray_gives_the_local_backends_numbers_and_reports_the_failure(local_sweep, tmp_path, monkeypatch):
+    monkeypatch.setenv("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # before ray is imported: a loopback-only instance
+    pytest.importorskip("ray")
+    from devdraw.sweep.backends import RayBackend
+
+    spec, local_out, local = local_sweep
+    backend = RayBackend(num_cpus=2)
+    try:
+        assert "local Ray instance" in backend.describe()
+        import ray
+
+        assert ray.get_runtime_context().gcs_address.startswith("127.0.0.1:")
+        outcome = run_sweep(spec, tmp_path / "ray", backend=backend, progress=False, log=None)
+    finally:
+        backend.close()
+    assert outcome.finished == 8 and set(outcome.failed) == set(local.failed)
+    assert outcome.failed == local.failed
+    a = json.loads((local_out / "sweep.json").read_text())["cells"]
+    b = json.loads((tmp_path / "ray" / "sweep.json").read_text())["cells"]
+    assert a == b
+
+
+# --- the command -----------------------------------------------------------------------------------
+
+
+def test_the_command_reports_bad_input_in_one_line(tmp_path, capsys):
+    assert cli_main(["sweep", str(tmp_path / "nope.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "no sweep spec" in err and err.count("\n") == 1
+    spec = tmp_path / "s.toml"
+    spec.write_text(TINY)
+    assert cli_main(["sweep", str(spec), "--backend", "local", "--address", "auto"]) == 2
+    assert "--address is for --backend ray" in capsys.readouterr().err
+    (tmp_path / "file").write_text("")
+    assert cli_main(["sweep", str(spec), "--backend", "local", "--out", str(tmp_path / "file")]) == 2
+    assert "is a file" in capsys.readouterr().err
+
+
+def test_dry_run_lists_the_cells(tmp_path, capsys):
+    spec = tmp_path / "s.toml"
+    spec.write_text(TINY)
+    assert cli_main(["sweep", str(spec), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "8 runs of drawing" in out and "first prediction free [arm=left]" in out
+
+
+def test_examples_parse_and_their_configurations_check():
+    root = Path(__file__).parents[1] / "examples"
+    specs = sorted(root.glob("*.toml"))
+    assert specs
+    for p in specs:
+        spec = load_spec(p)
+        if spec.experiment == "viewpoint":
+            pytest.importorskip("pymunk")
+        exp = experiment(spec.experiment)
+        for r in spec.runs():
+            exp.config(spec, r)
