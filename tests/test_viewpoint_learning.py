@@ -23,6 +23,7 @@ from devdraw.cli import build_parser
 from devdraw.cli import main as cli_main
 from devdraw.io import jsonable
 from devdraw.mtrnn import MTRNNOutput
+from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
@@ -353,6 +354,38 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     im = ev.imitation
     assert sum(c.n for c in im.conditions.values()) == 12 and set(im.conditions) == {
         "trained_combination", "untrained_combination", "heldout_relation"}  # fmt: skip
+    assert im.world_grip == "true_plan"
+
+
+@pytest.mark.slow
+def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
+    """evaluation.json's controls are the imitation test of each control, recomputed here: the
+    trained network fed the cycles with vision or head channels at the *training* mean while
+    observed, and the untrained control network."""
+    exp, summary = tiny_run
+    c = exp.config
+    ev = summary.evaluation
+    assert list(ev.controls) == list(E.CONTROLS)
+    assert all(set(per) == set(ev.imitation.conditions) for per in ev.controls.values())
+    assert sum(s.n for s in ev.controls["vision_removed"].values()) == 12
+    main, held = exp.dataset()
+    cycles = E.EvaluationCycles.of(main, held, *exp.features())
+    untrained = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=derive_seed(c.seed, "mtrnn", "untrained control"),
+                          n_threads=c.n_threads)  # fmt: skip
+    kw = dict(config=c.cycle, observe_steps=c.observe_steps, closed_loop=c.mtrnn.closed_loop)
+    train_mean = E.training_mean(exp.sequences()["train"])
+    rows = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=train_mean, **kw)
+    for name, rs in rows.items():
+        mine = {k: v.to_dict() for k, v in E.condition_summaries(rs, heldout_positions=c.heldout_positions).items()}
+        assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in ev.controls[name].items()}), name
+    # the mean of the test cycles is not what the controls used
+    test_mean = cycles.frames.astype(np.float64).mean(axis=(0, 1))
+    assert not np.allclose(test_mean[10:], train_mean[10:], atol=1e-4)
+    other = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=test_mean, **kw)["vision_removed"]
+    assert [r.imitation_mse for r in other] != [r.imitation_mse for r in rows["vision_removed"]]
+    csv = (exp.out / "imitation_controls.csv").read_text().splitlines()
+    assert len(csv) == 1 + 3 * 12 and csv[0].startswith("control,index,dataset,condition")
+    assert {line.split(",")[0] for line in csv[1:]} == set(E.CONTROLS)
 
 
 @pytest.mark.slow
@@ -374,6 +407,8 @@ def test_tiny_run_writes_its_files_and_report(tiny_run):
     assert summary.profile != "full" and "not the paper's experiment" in text
     assert "0.0141" not in text and "0.00164" not in text and "imitated" not in text and "action" in text
     assert "% [" in text  # accuracies with their Wilson intervals
+    assert "Controls:" in text and "vision removed" in text and "untrained network" in text and "beats all" in text
+    assert set(json.loads((out / "summary.json").read_text())["control_verdicts"]) == set(summary.evaluation.imitation.conditions)
     full = format_table(dataclasses.replace(summary, profile="full"))
     assert "0.0141" in full and "0.00164" in full and "imitated" in full and "not the paper's" not in full
     md = (out / "summary.md").read_text()

@@ -12,9 +12,15 @@
 - :func:`designed_trajectories` / :func:`classify_robot_action`: which (object, action) the
   generated arm joints of the imitation perform, by the nearest pre-designed robot trajectory.
 - :func:`execute_imitation`: the generated arm joints driven in the world (contact physics of the
-  imitation phase, :func:`devdraw.viewpoint.world.physics.simulate_phase`) and how the toy moved.
+  imitation phase, :func:`devdraw.viewpoint.world.physics.simulate_phase`) and how the toy moved;
+  the hands grip on the true plan's schedule (:data:`WORLD_GRIP`), independent of the decision.
 - :func:`imitation_rows`, :func:`evaluate_imitation`: all of that per evaluated cycle
   (:class:`EvaluationCycles`) and per condition (:class:`~.results.Imitation`).
+- :data:`CONTROLS`, :func:`control_imitation_rows`: the same imitation test for the controls —
+  vision removed and head joints removed while observed (:func:`control_frames`: the channels
+  replaced by their mean over the training sequences, :func:`training_mean`), and an untrained
+  network — whose summaries :meth:`~.results.Evaluation.control_verdicts` sets against the real
+  network's.
 
 The internal states (section 4.3) are :mod:`devdraw.viewpoint.learning.analysis`'s. Step indexing:
 ``outputs[:, t]`` predicts frame t, having consumed frames 0 … t − 1.
@@ -23,13 +29,14 @@ The internal states (section 4.3) are :mod:`devdraw.viewpoint.learning.analysis`
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from devdraw.errors import ConfigError, ShapeError
+from devdraw.errors import ConfigError, DivergenceError, ShapeError
 from devdraw.mtrnn import MTRNN, MTRNNOutput
 from devdraw.viewpoint.learning.results import (
     CAE_GROUPS,
@@ -44,7 +51,7 @@ from devdraw.viewpoint.learning.results import (
 )
 from devdraw.viewpoint.learning.sequences import SequenceSet, combination_key, is_trained
 from devdraw.viewpoint.learning.settings import CAESettings
-from devdraw.viewpoint.learning.training import cae_split, sensorimotor_frames
+from devdraw.viewpoint.learning.training import N_JOINTS, cae_split, sensorimotor_frames
 from devdraw.viewpoint.world import robot, tasks
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.physics import CycleConfig, simulate_phase
@@ -57,6 +64,7 @@ if TYPE_CHECKING:
 __all__ = [
     "ARM_COLUMNS",
     "CHANCE",
+    "WORLD_GRIP",
     "phase_bounds",
     "mean_initial_state",
     "prediction_errors",
@@ -73,7 +81,16 @@ __all__ = [
     "motion_of",
     "EvaluationCycles",
     "imitation_rows",
+    "condition_summaries",
     "evaluate_imitation",
+    "HEAD_COLUMNS",
+    "VISION_COLUMNS",
+    "INPUT_CONTROLS",
+    "CONTROLS",
+    "training_mean",
+    "remove_channels",
+    "control_frames",
+    "control_imitation_rows",
     "cae_metrics",
     "reconstruction_examples",
 ]
@@ -85,6 +102,11 @@ LIFT_THRESHOLD = 0.03
 """A toy raised more than this (m) during the imitation was lifted: move-up (designed: 6 cm)."""
 SLIDE_THRESHOLD = 0.025
 """A toy displaced sideways more than this (m) without being lifted was slid: move-side (designed: 5 cm)."""
+
+WORLD_GRIP = "true_plan"
+"""Whose grip schedule the world check executes the generated joints with: the true plan's (the
+demonstrated object and action), recorded in :attr:`~.results.Imitation.world_grip`. Files
+written before this was recorded used the decided trajectory's (``"decided"``)."""
 
 
 def phase_bounds(phase_steps: Sequence[int]) -> tuple[int, int, int, int]:
@@ -250,8 +272,9 @@ def execute_imitation(
     """Drive the robot's arms along ``arm_joints`` ((n_imit + 1, 8) scaled to [−1, 1], at the
     step boundaries of the imitation phase) with the real toy ``object`` in the world, which starts
     at ``start`` (3,) metres (where the passing left it); the hands grip during the steps where
-    ``closed`` (n_imit,) is True (the recorded channels hold no gripper, so the caller gives the
-    grip schedule of the trajectory the robot chose). Joints are clipped to their limits."""
+    ``closed`` (n_imit,) is True (the recorded channels hold no gripper, so the caller gives a
+    grip schedule: :func:`imitation_rows` gives the true plan's, :data:`WORLD_GRIP`). Joints are
+    clipped to their limits."""
     q_s = np.asarray(arm_joints, dtype=np.float64)
     n_imit = int(config.phase_steps[2])
     if q_s.shape != (n_imit + 1, 8):
@@ -277,6 +300,17 @@ def execute_imitation(
     lift = float(path[:, 1].max() - path[0, 1])
     slide = float(path[-1, 0] - path[0, 0])
     return Execution(lift, slide, float(np.mean(res.grasped)), motion_of(lift, slide), path)
+
+
+def _execute_generated(arm_joints: np.ndarray, *, object: str, start: np.ndarray, closed: np.ndarray,
+                       config: CycleConfig) -> Execution:  # fmt: skip
+    """:func:`execute_imitation` of generated joints; a contact simulation that diverges (the toy
+    flung more than a metre, or non-finite) is a failed imitation: motion ``"diverged"``, lift and
+    slide NaN, an empty path. (Recorded joints never diverge, so their execution raises.)"""
+    try:
+        return execute_imitation(arm_joints, object=object, start=start, closed=closed, config=config)
+    except DivergenceError:
+        return Execution(math.nan, math.nan, math.nan, "diverged", np.empty((0, 3)))
 
 
 # --- the whole evaluation ---------------------------------------------------------------------------
@@ -370,20 +404,24 @@ class EvaluationCycles:
 
 def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: CycleConfig) -> list[ImitationRow]:
     """Each cycle's imitation: the decision on the ``generated`` frames (M, T, n) and on the
-    recorded ones, both executed in the world of ``config`` (the recorded joints with the grip of
-    the demonstrated trajectory, the generated ones with that of the chosen one)."""
+    recorded ones, and both executed in the world of ``config``. Both executions grip with the
+    schedule of the *true* plan (:data:`WORLD_GRIP`: the demonstrated object and action's designed
+    trajectory), never that of the decided one, so the world check does not depend on the
+    decision: the toy moves as shown only if the generated arm joints carry it there (a contact
+    simulation of generated joints that diverges counts as a failure, motion ``"diverged"``)."""
     ps = config.phase_steps
     nd, npass, ni, _ = phase_bounds(ps)
     s0 = nd + npass
     frames = cycles.frames
+    if generated.shape != frames.shape:
+        raise ShapeError(f"generated frames {generated.shape} do not match the cycles' {frames.shape}")
     decision = classify_robot_action(generated, ps)
     recorded = classify_robot_action(frames, ps)
     rows = []
     for i, lab in enumerate(cycles.labels):
-        closed = tasks.robot_plan(decision.objects[i], decision.actions[i], phase_bounds(ps)).closed
-        ex = execute_imitation(generated[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
-                               closed=closed, config=config)  # fmt: skip
         closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps)).closed
+        ex = _execute_generated(generated[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
+                                closed=closed_true, config=config)  # fmt: skip
         ref = execute_imitation(frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
                                 closed=closed_true, config=config)  # fmt: skip
         rows.append(ImitationRow(
@@ -401,17 +439,106 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
     return rows
 
 
-def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], observe_steps: int,
-                       heldout_positions: Sequence[float]) -> Imitation:  # fmt: skip
-    """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
-    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation."""
+def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequence[float]) -> dict[str, ConditionSummary]:
+    """A :class:`~.results.ConditionSummary` per condition of :data:`~.results.CONDITIONS` that
+    ``rows`` hold (the held-out one also per relation of ``heldout_positions``)."""
     conditions = {}
     for name in CONDITIONS:
         sel = [r for r in rows if r.condition == name]
         if sel:
             conditions[name] = ConditionSummary.of(sel, relations=heldout_positions if name == "heldout_relation" else None)
+    return conditions
+
+
+def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], observe_steps: int,
+                       heldout_positions: Sequence[float]) -> Imitation:  # fmt: skip
+    """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
+    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation."""
+    conditions = condition_summaries(rows, heldout_positions=heldout_positions)
     return Imitation(keys=list(designed_trajectories(phase_steps)), observe_steps=int(observe_steps), chance=dict(CHANCE),
-                     designed_separation=designed_separation(phase_steps), conditions=conditions)  # fmt: skip
+                     designed_separation=designed_separation(phase_steps), conditions=conditions,
+                     world_grip=WORLD_GRIP)  # fmt: skip
+
+
+# --- controls ---------------------------------------------------------------------------------------
+
+HEAD_COLUMNS = slice(0, 2)
+"""Where the two head joints (HeadYaw, HeadPitch) sit in a frame."""
+VISION_COLUMNS = slice(N_JOINTS, None)
+"""Where the visual features sit in a frame (after the ten joints)."""
+
+INPUT_CONTROLS: dict[str, slice] = {"vision_removed": VISION_COLUMNS, "head_removed": HEAD_COLUMNS}
+"""The controls that remove channels from the observed part of a cycle, and which channels:
+``vision_removed`` the visual features, ``head_removed`` the two head joints (through which the
+neck's tracking of the toy shows the action)."""
+
+CONTROLS: tuple[str, ...] = (*INPUT_CONTROLS, "untrained_network")
+"""The controls the imitation test runs beside the real network, through the same cycles, decision
+and world check: :data:`INPUT_CONTROLS` (the trained network fed cycles with channels replaced by
+their training mean while observed) and ``untrained_network`` (a network of the same sizes that
+never trained, from the same mean-initial-state rule)."""
+
+
+def training_mean(sequences: SequenceSet) -> np.ndarray:
+    """(n,) float64: each channel's mean over the real (mask 1) steps of the training
+    ``sequences`` — the frames the network trained on, holds included, never the test cycles."""
+    x = np.asarray(sequences.x, dtype=np.float64)
+    m = np.asarray(sequences.mask, dtype=np.float64)
+    if x.ndim != 3 or m.shape != x.shape:
+        raise ShapeError(f"sequences must have frames and mask of one shape (S, T, n), got {x.shape} and {m.shape}")
+    weight = m.sum(axis=(0, 1))
+    if np.any(weight <= 0):
+        raise ShapeError("every channel needs at least one real training step for its mean")
+    return (x * m).sum(axis=(0, 1)) / weight
+
+
+def remove_channels(frames: np.ndarray, columns: slice, mean: np.ndarray, *, observe_steps: int) -> np.ndarray:
+    """A copy of ``frames`` (M, T, n) whose ``columns`` hold their training ``mean`` ((n,), from
+    :func:`training_mean`) at every step t < ``observe_steps``; the later steps (never fed to the
+    network by :func:`imitate`) and the other channels are unchanged."""
+    x = np.asarray(frames)
+    mu = np.asarray(mean, dtype=np.float64)
+    if x.ndim != 3:
+        raise ShapeError(f"frames must be (cycles, steps, width), got shape {x.shape}")
+    if mu.shape != (x.shape[2],):
+        raise ShapeError(f"mean must have shape ({x.shape[2]},), one value per channel, got {mu.shape}")
+    if not 1 <= int(observe_steps) <= x.shape[1]:
+        raise ConfigError(f"observe_steps must lie in [1, {x.shape[1]}], got {observe_steps}")
+    cols = np.arange(x.shape[2])[columns]
+    if cols.size == 0:
+        raise ShapeError(f"columns {columns} select no channel of frames {x.shape[2]} wide")
+    out = x.copy()
+    out[:, : int(observe_steps), cols] = mu[cols].astype(x.dtype)
+    return out
+
+
+def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_steps: int) -> np.ndarray:
+    """The cycles ``frames`` as the input control ``name`` of :data:`INPUT_CONTROLS` feeds them:
+    its channels replaced by their training ``mean`` while observed (:func:`remove_channels`)."""
+    if name not in INPUT_CONTROLS:
+        raise ConfigError(f"input control must be one of {', '.join(INPUT_CONTROLS)}, got {name!r}")
+    return remove_channels(frames, INPUT_CONTROLS[name], mean, observe_steps=observe_steps)
+
+
+def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycles, *, train_mean: np.ndarray,
+                           config: CycleConfig, observe_steps: int, closed_loop: float | np.ndarray = 1.0,
+                           untrained_output: MTRNNOutput | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
+    """Each control of :data:`CONTROLS` run through the real network's imitation test: the same
+    ``cycles``, the same :func:`imitate` (``observe_steps``, ``closed_loop``), decision and world
+    check (:func:`imitation_rows`, scored against the unaltered recorded cycles). The input controls
+    feed the trained ``net`` the cycles of :func:`control_frames` (``train_mean`` from
+    :func:`training_mean` of the training sequences); ``untrained_network`` runs ``untrained``
+    (``untrained_output``: its imitation, when already computed). Rows per control name."""
+    rows: dict[str, list[ImitationRow]] = {}
+    for name in CONTROLS:
+        if name == "untrained_network":
+            out = untrained_output if untrained_output is not None else imitate(
+                untrained, cycles.frames, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)  # fmt: skip
+        else:
+            x = control_frames(name, cycles.frames, train_mean, observe_steps=observe_steps)
+            out = imitate(net, x, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
+        rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config)
+    return rows
 
 
 # --- the CAE ----------------------------------------------------------------------------------------

@@ -11,8 +11,8 @@ resume from their checkpoints), so an interrupted run picks up where it stopped:
       features.npz  cae.json      the 10 features of every frame; reconstruction errors
       sequences.npz               training and test sequences (4 cycles joined by holds)
       mtrnn.npz                   the MTRNN (checkpoint → resume)
-      evaluation.json  states.npz prediction errors, imitation, internal states
-      imitation.csv  prediction.csv
+      evaluation.json  states.npz prediction errors, imitation and its controls, internal states
+      imitation.csv  prediction.csv  imitation_controls.csv
       figures/*.png               Figs. 4–11 of the paper, learning curves, imitation
       summary.json  timings.json  the paper's numbers beside devdraw's; wall time per stage
       summary.md                  the same table as text, with the machine and the stage times
@@ -119,7 +119,7 @@ class ViewpointExperiment:
             "features": [o / "features.npz", o / "cae.json"],
             "sequences": [o / "sequences.npz"],
             "mtrnn": [o / "mtrnn.done"],
-            "evaluation": [o / "evaluation.json", o / "states.npz"],
+            "evaluation": [o / "evaluation.json", o / "states.npz", o / "imitation_controls.csv"],
             "figures": [o / "figures" / "done"],
         }[name]
 
@@ -244,7 +244,9 @@ class ViewpointExperiment:
 
     def evaluation(self) -> Evaluation:
         """Prediction errors, imitation (decisions and world execution) and internal states, beside
-        the same internal-state measures of an untrained network fed the same inputs."""
+        the same internal-state measures of an untrained network fed the same inputs, and the
+        imitation test of each control (:data:`~.evaluation.CONTROLS`: vision removed, head joints
+        removed, the untrained network; rows in ``imitation_controls.csv``)."""
         path = self.out / "evaluation.json"
         if self.done("evaluation"):
             return Evaluation.from_dict(read_json(path))
@@ -267,10 +269,16 @@ class ViewpointExperiment:
                             n_threads=c.n_threads)  # fmt: skip
         out0 = E.imitate(control, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
         states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
-        result = Evaluation(prediction, imitation, states, states0, closed_loop=r, fig11_position=fig11_position)
+        control_rows = E.control_imitation_rows(net, control, cycles, train_mean=E.training_mean(seqs["train"]), config=c.cycle,
+                                                observe_steps=c.observe_steps, closed_loop=r, untrained_output=out0)  # fmt: skip
+        controls = {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions) for name, rs in control_rows.items()}
+        result = Evaluation(prediction, imitation, states, states0, closed_loop=r, fig11_position=fig11_position,
+                            controls=controls)  # fmt: skip
         save_npz(self.out / "states.npz", figure_arrays(net, out, cycles, ps, closed_loop=r, fig11_position=fig11_position,
                                                         fig11_indices=trajectories, per_sequence=per_sequence))  # fmt: skip
         self._write_tables(rows, seqs, per_sequence)
+        write_csv(self.out / "imitation_controls.csv",
+                  [{"control": name, **row.csv_row()} for name, rs in control_rows.items() for row in rs])  # fmt: skip
         write_json(path, result.to_dict())
         self._timed("evaluation", t0)
         return result

@@ -66,10 +66,11 @@ class Summary:
                    Evaluation.from_dict(read_json(run / "evaluation.json")), timings, mt)  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
-        """``summary.json``."""
+        """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
+        beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls)."""
         return {"profile": self.profile, "paper": dict(self.paper), "cae": self.cae.to_dict(),
-                "evaluation": self.evaluation.to_dict(), "timings": dict(self.timings),
-                "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict()}  # fmt: skip
+                "evaluation": self.evaluation.to_dict(), "control_verdicts": self.evaluation.control_verdicts(),
+                "timings": dict(self.timings), "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict()}  # fmt: skip
 
 
 def _f(v: float | None, fmt: str = ".4f") -> str:
@@ -86,6 +87,12 @@ def _pct_ci(v: float | None, n: int) -> str:
         return "–"
     lo, hi = wilson_interval(int(round(v * n)), n)
     return f"{100 * v:.0f}% [{100 * lo:.0f}–{100 * hi:.0f}]"
+
+
+_NOT_THE_PAPER: dict[str, str] = {
+    "quick": "smoke test",
+}
+"""What the report calls a run of a profile other than ``full`` (any other: custom settings)."""
 
 
 def beside_paper(summary: Summary) -> bool:
@@ -145,8 +152,42 @@ def _imitation_lines(summary: Summary) -> list[str]:
         lines.append(f"  {name.replace('_', ' '):56s} {_ref(summary, paper_says):>10s}  action {_pct_ci(r.action_accuracy, r.n)}, "
                      f"object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown "
                      f"{_pct_ci(r.world_success, r.n)} (recorded joints: {_pct(r.reference_world_success)}); n={r.n}")
+    grip = ("the true plan's schedule (independent of the decision)" if im.world_grip == "true_plan"
+            else "the decided trajectory's schedule (a run from before the grip followed the true plan)")  # fmt: skip
+    lines.append(f"  toy moved as shown: the generated arm joints executed in the world, gripping on {grip}")
     if im.designed_separation:
         lines.append("  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items()))
+    return lines
+
+
+_CONTROL_MEASURES: tuple[tuple[str, str], ...] = (("action", "action_accuracy"), ("object", "object_accuracy"),
+                                                   ("toy moved", "world_success"))  # fmt: skip
+
+
+def _control_lines(summary: Summary) -> list[str]:
+    """The controls' block: per condition and measure, the network's accuracy with its Wilson
+    interval beside each control's, and whether it beats them all (action and object)."""
+    ev = summary.evaluation
+    if not ev.controls:
+        return []
+    names = list(ev.controls)
+    verdicts = ev.control_verdicts()
+    heads = [n.replace("_", " ") for n in names]
+    lines = [
+        "Controls: the same cycles, decision and world check (vision removed / head removed: those channels replaced",
+        "by their training mean while observed; untrained network). The network beats the controls where its Wilson",
+        "95 % interval lies entirely above every control's accuracy.",
+        f"  {'condition':24s} {'measure':10s} {'network':15s} " + "  ".join(heads) + "  beats all",
+    ]
+    for cond in ev.imitation.conditions:
+        real = ev.imitation.conditions[cond]
+        for i, (label, key) in enumerate(_CONTROL_MEASURES):
+            ctl = [ev.controls[n].get(cond) for n in names]
+            cells = "  ".join(f"{('–' if c is None else _pct(getattr(c, key))):>{len(h)}s}" for c, h in zip(ctl, heads, strict=True))
+            v = verdicts.get(cond, {}).get(label)
+            verdict = "–" if v is None else ("yes" if v else "no")
+            lines.append(f"  {(cond.replace('_', ' ') if i == 0 else ''):24s} {label:10s} {_pct_ci(getattr(real, key), real.n):15s} "
+                         f"{cells}  {verdict:>9s}")
     return lines
 
 
@@ -169,10 +210,11 @@ def _state_lines(summary: Summary) -> list[str]:
 
 def format_table(summary: Summary) -> str:
     """The paper's numbers beside devdraw's, as text: the CAE, the MTRNN's prediction, the
-    imitation test, the internal states, and the time the stages took."""
+    imitation test and its controls (when the run has them), the internal states, and the time
+    the stages took."""
     head = [f"Paper 2 — {summary.profile} profile", ""]
     if not beside_paper(summary):
-        head += [f"A {'smoke test' if summary.profile == 'quick' else 'run with custom settings'}, not the paper's experiment: "
+        head += [f"A {_NOT_THE_PAPER.get(summary.profile, 'run with custom settings')}, not the paper's experiment: "
                  "the paper's numbers are not shown beside it (run --full for them).", ""]
     head += [f"{'measure':58s} {'paper':>10s}  devdraw", "-" * 100]
     t = summary.timings
@@ -180,6 +222,9 @@ def format_table(summary: Summary) -> str:
                  + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
                  + (f"; MTRNN {summary.mtrnn.seconds_per_update:.3f} s/update" if summary.mtrnn is not None else ""))  # fmt: skip
     lines = head + _cae_lines(summary) + _prediction_lines(summary) + [""] + _imitation_lines(summary) + [""]
+    controls = _control_lines(summary)
+    if controls:
+        lines += controls + [""]
     return "\n".join(lines + _state_lines(summary) + ["", time_line])
 
 

@@ -11,7 +11,8 @@ back as NaN.
 - :class:`PredictionStats`, :class:`SplitPrediction`: prediction errors per sequence split.
 - :class:`ImitationRow`, :class:`ConditionSummary`, :class:`Imitation`: the imitation test.
 - :class:`Separation`, :class:`Dispersion`, :class:`StateMeasures`: the internal states.
-- :class:`Evaluation`: all of the evaluation (``evaluation.json``).
+- :func:`beats_controls`: the verdict of the real network against the controls.
+- :class:`Evaluation`: all of the evaluation (``evaluation.json``), the controls' imitation included.
 """
 
 from __future__ import annotations
@@ -23,9 +24,13 @@ from typing import Any
 
 import numpy as np
 
+from devdraw.errors import ConfigError
+from devdraw.stats import wilson_interval
+
 __all__ = [
     "CONDITIONS",
     "CAE_GROUPS",
+    "WORLD_GRIPS",
     "ReconstructionStats",
     "CAEMetrics",
     "MTRNNTraining",
@@ -37,11 +42,17 @@ __all__ = [
     "Separation",
     "Dispersion",
     "StateMeasures",
+    "VERDICT_MEASURES",
+    "beats_controls",
     "Evaluation",
 ]
 
 CONDITIONS: tuple[str, ...] = ("trained_combination", "untrained_combination", "heldout_relation")
 """The imitation test's conditions: Table 2's combinations, the other ten, the held-out relations."""
+
+WORLD_GRIPS: tuple[str, ...] = ("true_plan", "decided")
+"""Whose grip schedule the world check can have executed the generated joints with: the true plan's
+(the demonstrated object and action; today's) or the decided trajectory's (files from before)."""
 
 CAE_GROUPS: tuple[str, ...] = ("trained", "untrained_recording", "heldout_relation")
 """The CAE's image groups: its training images, the recordings it kept back, the held-out relations."""
@@ -287,18 +298,26 @@ class ConditionSummary:
 class Imitation:
     """The imitation test: the designed trajectories' ``keys`` ((object, action), the order of
     :attr:`ImitationRow.distances`), ``observe_steps``, the ``chance`` levels, the
-    ``designed_separation`` (MSE between every two designed trajectories over the imitation) and a
-    :class:`ConditionSummary` per condition of :data:`CONDITIONS` that has cycles."""
+    ``designed_separation`` (MSE between every two designed trajectories over the imitation), a
+    :class:`ConditionSummary` per condition of :data:`CONDITIONS` that has cycles, and
+    ``world_grip``: whose grip schedule the world check executed the generated joints with
+    (:data:`WORLD_GRIPS`; ``"decided"`` in files written before it was recorded, which gripped on
+    the decided trajectory's schedule)."""
 
     keys: list[tuple[str, str]]
     observe_steps: int
     chance: dict[str, float]
     designed_separation: dict[str, float]
     conditions: dict[str, ConditionSummary]
+    world_grip: str
+
+    def __post_init__(self) -> None:
+        if self.world_grip not in WORLD_GRIPS:
+            raise ConfigError(f"world_grip must be one of {', '.join(WORLD_GRIPS)}, got {self.world_grip!r}")
 
     def to_dict(self) -> dict[str, Any]:
         return {"keys": [list(k) for k in self.keys], "observe_steps": self.observe_steps, "chance": dict(self.chance),
-                "designed_separation": dict(self.designed_separation),
+                "designed_separation": dict(self.designed_separation), "world_grip": self.world_grip,
                 **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
 
     @classmethod
@@ -308,6 +327,7 @@ class Imitation:
             chance={k: float(v) for k, v in d["chance"].items()},
             designed_separation={k: _num(v) for k, v in d["designed_separation"].items()},
             conditions={c: ConditionSummary.from_dict(d[c]) for c in CONDITIONS if c in d},
+            world_grip=str(d.get("world_grip", "decided")),
         )  # fmt: skip
 
 
@@ -402,12 +422,38 @@ class StateMeasures:
 # --- all of it ------------------------------------------------------------------------------------
 
 
+VERDICT_MEASURES: tuple[str, ...] = ("action", "object")
+"""The imitation measures the controls' verdict is given for (:func:`beats_controls`)."""
+
+
+def beats_controls(real: ConditionSummary, controls: Mapping[str, ConditionSummary], measure: str) -> bool | None:
+    """Whether the real network beats every control on ``measure`` (``"action"`` or ``"object"``
+    accuracy) in one condition. The rule, fixed in advance: the lower end of the real network's
+    Wilson 95 % interval (round(accuracy · n) right of n) lies strictly above every control's point
+    estimate. None when there is no control to beat. A clear margin, not a significance test: it
+    does not account for the controls' own sampling noise."""
+    if measure not in VERDICT_MEASURES:
+        raise ConfigError(f"measure must be one of {', '.join(VERDICT_MEASURES)}, got {measure!r}")
+    if not controls:
+        return None
+    key = f"{measure}_accuracy"
+    p = float(getattr(real, key))
+    if real.n <= 0 or not math.isfinite(p):
+        return False
+    low, _ = wilson_interval(int(round(p * real.n)), real.n)
+    return all(low > float(getattr(c, key)) for c in controls.values())
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """``evaluation.json``: ``prediction`` per sequence split, the ``imitation`` test, the internal
     ``states`` of the trained network and the same measures of an untrained one fed the same inputs
-    (``states_untrained_network``), the ``closed_loop`` ratio r the network ran with, and the
-    relation whose cycles Fig. 11 follows (``fig11_position``, stored among the states)."""
+    (``states_untrained_network``), the ``closed_loop`` ratio r the network ran with, the
+    relation whose cycles Fig. 11 follows (``fig11_position``, stored among the states), and the
+    imitation test of each control (``controls``: control name → condition →
+    :class:`ConditionSummary`, the names of
+    :data:`~devdraw.viewpoint.learning.evaluation.CONTROLS`; empty in files written before the
+    controls were run, and then not written)."""
 
     prediction: dict[str, SplitPrediction]
     imitation: Imitation
@@ -415,15 +461,31 @@ class Evaluation:
     states_untrained_network: StateMeasures
     closed_loop: float
     fig11_position: float
+    controls: dict[str, dict[str, ConditionSummary]] = field(default_factory=dict)
+
+    def control_verdicts(self) -> dict[str, dict[str, bool]]:
+        """Per condition of the imitation test and per measure of :data:`VERDICT_MEASURES`: does the
+        real network beat every control (:func:`beats_controls`)? Empty without controls."""
+        out: dict[str, dict[str, bool]] = {}
+        for name, real in self.imitation.conditions.items():
+            ctl = {c: per[name] for c, per in self.controls.items() if name in per}
+            verdicts = {m: beats_controls(real, ctl, m) for m in VERDICT_MEASURES}
+            found = {m: v for m, v in verdicts.items() if v is not None}
+            if found:
+                out[name] = found
+        return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        d: dict[str, Any] = {
             "prediction": {k: v.to_dict() for k, v in self.prediction.items()},
             "imitation": self.imitation.to_dict(),
             "states": {**self.states.to_dict(), "fig11_position": self.fig11_position},
             "states_untrained_network": self.states_untrained_network.to_dict(),
             "closed_loop": self.closed_loop,
         }
+        if self.controls:
+            d["controls"] = {name: {c: s.to_dict() for c, s in per.items()} for name, per in self.controls.items()}
+        return d
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Evaluation:
@@ -434,4 +496,6 @@ class Evaluation:
             states_untrained_network=StateMeasures.from_dict(d["states_untrained_network"]),
             closed_loop=float(d["closed_loop"]),
             fig11_position=float(d["states"]["fig11_position"]),
+            controls={name: {c: ConditionSummary.from_dict(per[c]) for c in CONDITIONS if c in per}
+                      for name, per in d.get("controls", {}).items()},  # fmt: skip
         )

@@ -1,0 +1,285 @@
+"""Paper 2's imitation controls and its world check: the control transforms (only the observed
+steps, only the removed channels, the training mean), the controls run through the same imitation
+test, the world check gripping on the true plan's schedule, the verdict against the controls, the
+typed results with and without controls (old files load), and the report's control block."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from devdraw import ConfigError, ShapeError
+from devdraw.errors import DivergenceError
+from devdraw.io import jsonable
+from devdraw.mtrnn import MTRNNOutput
+from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
+from devdraw.viewpoint.learning.results import (
+    CAEMetrics,
+    ConditionSummary,
+    Dispersion,
+    Evaluation,
+    Imitation,
+    PredictionStats,
+    ReconstructionStats,
+    Separation,
+    SplitPrediction,
+    StateMeasures,
+    beats_controls,
+)
+from devdraw.viewpoint.learning.sequences import build_sequences
+from devdraw.viewpoint.learning.settings import MTRNNSettings
+from devdraw.viewpoint.learning.training import new_mtrnn
+from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world.physics import CycleConfig
+
+TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps
+OBSERVE = 12  # the demonstration and the passing
+
+
+# --- the control transforms ---------------------------------------------------------------------
+
+
+def test_removing_channels_changes_only_the_observed_steps_of_those_channels():
+    rng = np.random.default_rng(0)
+    frames = rng.uniform(-1, 1, (3, 24, 14)).astype(np.float32)
+    before = frames.copy()
+    mean = rng.uniform(-1, 1, 14)
+    for name, cols in (("vision_removed", list(range(10, 14))), ("head_removed", [0, 1])):
+        x = E.control_frames(name, frames, mean, observe_steps=OBSERVE)
+        assert x.dtype == frames.dtype and x.shape == frames.shape
+        np.testing.assert_array_equal(frames, before)  # a copy: the cycles are not touched
+        np.testing.assert_allclose(x[:, :OBSERVE, cols], np.broadcast_to(mean[cols], (3, OBSERVE, len(cols))), rtol=1e-6)
+        others = [j for j in range(14) if j not in cols]
+        np.testing.assert_array_equal(x[:, :OBSERVE, others], frames[:, :OBSERVE, others])
+        np.testing.assert_array_equal(x[:, OBSERVE:], frames[:, OBSERVE:])  # generated steps: as recorded
+    assert E.INPUT_CONTROLS["vision_removed"] == slice(10, None) and E.INPUT_CONTROLS["head_removed"] == slice(0, 2)
+    assert E.CONTROLS == ("vision_removed", "head_removed", "untrained_network")
+    with pytest.raises(ConfigError, match="input control"):
+        E.control_frames("untrained_network", frames, mean, observe_steps=OBSERVE)
+    with pytest.raises(ShapeError, match="one value per channel"):
+        E.control_frames("vision_removed", frames, mean[:10], observe_steps=OBSERVE)
+    with pytest.raises(ConfigError, match="observe_steps"):
+        E.control_frames("head_removed", frames, mean, observe_steps=0)
+    with pytest.raises(ShapeError, match="select no channel"):
+        E.remove_channels(frames[..., :10], E.VISION_COLUMNS, mean[:10], observe_steps=OBSERVE)
+    with pytest.raises(ShapeError, match="cycles, steps, width"):
+        E.remove_channels(frames[0], E.HEAD_COLUMNS, mean, observe_steps=OBSERVE)
+
+
+def test_the_training_mean_is_over_the_real_steps_of_the_training_sequences():
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-1, 1, (6, 24, 14)).astype(np.float32)
+    labels = [{"object": o, "action": a, "position": p} for o, a, p in
+              [("chick", "move-side", 120.0), ("watering-can", "move-up", 120.0), ("chick", "move-up", 150.0),
+               ("watering-can", "move-side", 150.0), ("chick", "move-up", 120.0), ("chick", "move-side", 150.0)]]  # fmt: skip
+    seqs = build_sequences(x, labels, n_sequences=4, tasks_per_sequence=2, hold=(1, 9), seed=0)
+    assert len(set(seqs.lengths.tolist())) > 1  # some sequences are padded
+    real = np.concatenate([seqs.x[s, : int(n)] for s, n in enumerate(seqs.lengths)])
+    np.testing.assert_allclose(E.training_mean(seqs), real.astype(np.float64).mean(axis=0), rtol=1e-12)
+    # padding (mask 0) does not count, whatever it holds
+    pad = seqs.mask == 0
+    spoiled = dataclasses.replace(seqs, x=np.where(pad, np.float32(50.0), seqs.x))
+    np.testing.assert_allclose(E.training_mean(spoiled), E.training_mean(seqs), rtol=1e-12)
+    with pytest.raises(ShapeError, match="one shape"):
+        E.training_mean(dataclasses.replace(seqs, mask=seqs.mask[:, :-1]))
+
+
+def _cycles(actions: list[str], arms_of: list[tuple[str, str]]) -> E.EvaluationCycles:
+    """Cycles of TINY_CYCLE labelled chick/``actions[i]`` at 120°, whose arm joints follow the
+    designed trajectory ``arms_of[i]`` (object, action); 14 channels."""
+    ps = TINY_CYCLE.phase_steps
+    plans = E.designed_trajectories(ps)
+    frames = np.zeros((len(actions), sum(ps), 14), dtype=np.float32)
+    for i, key in enumerate(arms_of):
+        frames[i, :, E.ARM_COLUMNS] = plans[key]
+        frames[i, :, 10:] = 0.1 * (i + 1)
+    labels = [{"object": "chick", "action": a, "position": 120.0, "recording": 0, "dataset": "main"} for a in actions]
+    conditions = ["trained_combination" if a == "move-side" else "untrained_combination" for a in actions]
+    return E.EvaluationCycles(frames, labels, conditions, np.zeros((len(actions), 3)))
+
+
+class _FakeWorld:
+    """Stands in for :func:`execute_imitation`: records each call's grip schedule and returns the
+    demonstrated motion; raises :class:`DivergenceError` for joints listed in ``diverge``."""
+
+    def __init__(self, diverge: list[np.ndarray] | None = None) -> None:
+        self.closed: list[np.ndarray] = []
+        self.diverge = diverge or []
+
+    def __call__(self, arm_joints, *, object, start, closed, config):
+        self.closed.append(np.asarray(closed).copy())
+        if any(np.array_equal(arm_joints, d) for d in self.diverge):
+            raise DivergenceError("the contact simulation diverged (the toy left the table)")
+        return E.Execution(0.05, 0.0, 1.0, "move-up", np.zeros((2, 3)))
+
+
+def test_the_world_check_grips_on_the_true_plan_not_the_decided_one(monkeypatch):
+    ps = TINY_CYCLE.phase_steps
+    true_up = tasks.robot_plan("chick", "move-up", ps).closed
+    side = tasks.robot_plan("chick", "move-side", ps).closed
+    assert not np.array_equal(true_up, side)  # else this test could not tell them apart
+    # a move-up demonstration whose generated joints are the move-side trajectory: decided wrong
+    cycles = _cycles(["move-up"], [("chick", "move-side")])
+    world = _FakeWorld()
+    monkeypatch.setattr(E, "execute_imitation", world)
+    (row,) = E.imitation_rows(cycles.frames.astype(np.float64), cycles, TINY_CYCLE)
+    assert row.decided_action == "move-side" and not row.action_correct
+    assert len(world.closed) == 2  # the generated joints, then the recorded ones
+    for closed in world.closed:
+        np.testing.assert_array_equal(closed, true_up)
+    im = E.evaluate_imitation([row], phase_steps=ps, observe_steps=OBSERVE, heldout_positions=[165.0])
+    assert im.world_grip == E.WORLD_GRIP == "true_plan" and im.to_dict()["world_grip"] == "true_plan"
+    with pytest.raises(ShapeError, match="do not match"):
+        E.imitation_rows(cycles.frames[:, :-1], cycles, TINY_CYCLE)
+
+
+def test_a_diverging_execution_of_generated_joints_is_a_failure(monkeypatch):
+    ps = TINY_CYCLE.phase_steps
+    s0, ni = ps[0] + ps[1], ps[2]
+    cycles = _cycles(["move-up"], [("chick", "move-up")])
+    generated = cycles.frames.astype(np.float64).copy()
+    generated[:, s0:, E.ARM_COLUMNS] *= 0.5
+    monkeypatch.setattr(E, "execute_imitation", _FakeWorld(diverge=[generated[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]]))
+    (row,) = E.imitation_rows(generated, cycles, TINY_CYCLE)
+    assert row.world_motion == "diverged" and not row.world_correct and np.isnan(row.world_lift_m)
+    assert row.reference_motion == "move-up" and row.reference_correct  # the recorded joints ran
+    # the recorded joints diverging is not a failure of the imitation but an error
+    monkeypatch.setattr(E, "execute_imitation", _FakeWorld(diverge=[cycles.frames[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]]))
+    with pytest.raises(DivergenceError):
+        E.imitation_rows(generated, cycles, TINY_CYCLE)
+
+
+def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
+    """The input controls feed the trained network the cycles with their channels at the training
+    mean while observed; the untrained network runs on the unaltered cycles; every control's rows
+    are scored against the recorded cycles."""
+    cycles = _cycles(["move-side", "move-up"], [("chick", "move-side"), ("chick", "move-up")])
+    settings = MTRNNSettings(n_fast=8, n_slow=3)
+    net, untrained = new_mtrnn(14, 2, settings, seed=0), new_mtrnn(14, 1, settings, seed=1)
+    mean = np.linspace(-0.5, 0.5, 14)
+    fed: list[tuple[object, np.ndarray]] = []
+    real_imitate = E.imitate
+
+    def spy(n, frames, phase_steps, *, observe_steps=None, closed_loop=1.0):
+        fed.append((n, np.asarray(frames).copy()))
+        return real_imitate(n, frames, phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
+
+    monkeypatch.setattr(E, "imitate", spy)
+    monkeypatch.setattr(E, "execute_imitation", _FakeWorld())
+    rows = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
+                                    closed_loop=0.5)  # fmt: skip
+    assert list(rows) == list(E.CONTROLS) and all(len(r) == 2 for r in rows.values())
+    (n_v, x_v), (n_h, x_h), (n_u, x_u) = fed
+    assert n_v is net and n_h is net and n_u is untrained
+    np.testing.assert_array_equal(x_v, E.control_frames("vision_removed", cycles.frames, mean, observe_steps=OBSERVE))
+    np.testing.assert_array_equal(x_h, E.control_frames("head_removed", cycles.frames, mean, observe_steps=OBSERVE))
+    np.testing.assert_array_equal(x_u, cycles.frames)
+    assert not np.array_equal(x_v, cycles.frames) and not np.array_equal(x_h, cycles.frames)
+    # the decision is on the network's generation, the truth the recorded cycles
+    gen = np.asarray(real_imitate(net, x_v, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs, dtype=np.float64)
+    d = E.classify_robot_action(gen, TINY_CYCLE.phase_steps)
+    assert [r.decided_action for r in rows["vision_removed"]] == d.actions
+    assert [r.action for r in rows["vision_removed"]] == ["move-side", "move-up"]
+    assert all(r.recorded_action_correct for rs in rows.values() for r in rs)
+    # a given imitation of the untrained network is used, not recomputed
+    fed.clear()
+    out0 = real_imitate(untrained, cycles.frames, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5)
+    again = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
+                                     closed_loop=0.5, untrained_output=out0)  # fmt: skip
+    assert len(fed) == 2 and again["untrained_network"] == rows["untrained_network"]
+    assert isinstance(out0, MTRNNOutput)
+
+
+# --- the verdict and the typed results -----------------------------------------------------------
+
+
+def _summary(action: float, object: float, n: int = 20, world: float = 0.5) -> ConditionSummary:
+    return ConditionSummary(n=n, action_accuracy=action, object_accuracy=object, both_accuracy=action * object,
+                            world_success=world, reference_world_success=1.0, recorded_action_accuracy=1.0,
+                            recorded_object_accuracy=1.0, imitation_mse=0.01)  # fmt: skip
+
+
+def test_the_network_beats_the_controls_only_with_its_interval_above_every_control():
+    real = _summary(1.0, 0.7)  # 20/20: Wilson 95 % [0.839, 1]; 14/20: [0.481, 0.855]
+    assert beats_controls(real, {"a": _summary(0.8, 0.45), "b": _summary(0.5, 0.5)}, "action") is True
+    assert beats_controls(real, {"a": _summary(0.8, 0.45), "b": _summary(0.85, 0.5)}, "action") is False
+    assert beats_controls(real, {"a": _summary(0.5, 0.45)}, "object") is True
+    assert beats_controls(real, {"a": _summary(0.5, 0.5)}, "object") is False
+    assert beats_controls(real, {}, "action") is None
+    assert beats_controls(_summary(1.0, 1.0, n=3), {"a": _summary(0.5, 0.5)}, "action") is False  # 3/3: [0.44, 1]
+    with pytest.raises(ConfigError, match="measure"):
+        beats_controls(real, {"a": real}, "both")
+
+
+def _evaluation(controls: dict[str, dict[str, ConditionSummary]]) -> Evaluation:
+    sep = Separation(0.5, 1.0, 0.25, 40.0)
+    states = StateMeasures(sep, 0.5, sep, sep, sep, sep, sep, sep, sep, sep, sep, Dispersion(1.0, 2.0, 3.0, 4.0, 2.0))
+    p = PredictionStats(0.002, 0.003, 0.001, 20)
+    prediction = {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
+    # Wilson 95 %: 20/20 [0.84, 1], 18/20 [0.70, 0.97], 12/20 [0.39, 0.78]
+    conditions = {"trained_combination": _summary(1.0, 0.9), "untrained_combination": _summary(0.9, 0.6)}
+    imitation = Imitation(keys=[("chick", "move-up")], observe_steps=220, chance=dict(E.CHANCE), designed_separation={"x": 0.04},
+                          conditions=conditions, world_grip="true_plan")  # fmt: skip
+    return Evaluation(prediction, imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
+
+
+CONTROLS = {
+    "vision_removed": {"trained_combination": _summary(0.55, 0.5), "untrained_combination": _summary(0.5, 0.45)},
+    "head_removed": {"trained_combination": _summary(0.8, 0.45), "untrained_combination": _summary(0.75, 0.4)},
+    "untrained_network": {"trained_combination": _summary(0.5, 0.5), "untrained_combination": _summary(0.5, 0.5)},
+}
+
+
+def test_evaluations_round_trip_with_and_without_controls():
+    with_controls = _evaluation(CONTROLS)
+    d = json.loads(json.dumps(jsonable(with_controls.to_dict())))
+    assert set(d["controls"]) == set(CONTROLS) and d["imitation"]["world_grip"] == "true_plan"
+    assert Evaluation.from_dict(d) == with_controls
+    without = _evaluation({})
+    d0 = json.loads(json.dumps(jsonable(without.to_dict())))
+    assert "controls" not in d0 and Evaluation.from_dict(d0) == without and without.control_verdicts() == {}
+    # a file written before the controls and the grip record: loads, with the grip it had
+    del d0["imitation"]["world_grip"]
+    old = Evaluation.from_dict(d0)
+    assert old.controls == {} and old.imitation.world_grip == "decided"
+    with pytest.raises(ConfigError, match="world_grip"):
+        dataclasses.replace(without.imitation, world_grip="chosen")
+    # trained: action 0.84 > 0.8 (head removed), object 0.70 > 0.5; untrained: action 0.70 < 0.75
+    # (head removed), object 0.39 < 0.5 (untrained network)
+    assert with_controls.control_verdicts() == {
+        "trained_combination": {"action": True, "object": True},
+        "untrained_combination": {"action": False, "object": False},
+    }  # fmt: skip
+
+
+def _report(evaluation: Evaluation, profile: str = "quick") -> Summary:
+    g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
+    cae = CAEMetrics(n_updates=1500, train_seconds=900.0, train_images_per_s=300.0, lr=0.001, lr_note="x", final_train_mse=0.01,
+                     frame_stride=4, groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
+                     encode_images_per_s=1000.0)  # fmt: skip
+    return Summary(profile, dict(PAPER), cae, evaluation, {}, None)
+
+
+def test_the_report_sets_the_network_beside_each_control():
+    text = format_table(_report(_evaluation(CONTROLS)))
+    block = text[text.index("Controls:") : text.index("Internal states")]
+    assert "vision removed" in block and "head removed" in block and "untrained network" in block and "beats all" in block
+    lines = block.splitlines()
+    trained = next(i for i, line in enumerate(lines) if line.strip().startswith("trained combination"))
+    action, object_, world = lines[trained : trained + 3]
+    assert action.split()[2:] == ["action", "100%", "[84–100]", "55%", "80%", "50%", "yes"]
+    assert object_.split() == ["object", "90%", "[70–97]", "50%", "45%", "50%", "yes"]
+    assert world.split()[:2] == ["toy", "moved"] and world.split()[-1] == "–"
+    untrained = next(line for line in lines if line.strip().startswith("untrained combination"))
+    assert untrained.split()[2:] == ["action", "90%", "[70–97]", "50%", "75%", "50%", "no"]
+    assert lines[lines.index(untrained) + 1].split() == ["object", "60%", "[39–78]", "45%", "40%", "50%", "no"]
+    assert "gripping on the true plan's schedule" in text
+    # a quick run is not the paper's experiment; a run without controls has no block
+    assert "smoke test" in text and "not the paper's experiment" in text and "0.0141" not in text
+    plain = format_table(_report(_evaluation({}), profile="full"))
+    assert "Controls:" not in plain and "0.0141" in plain
+    assert _report(_evaluation(CONTROLS)).to_dict()["control_verdicts"]["trained_combination"] == {"action": True, "object": True}
