@@ -256,7 +256,7 @@ def test_evaluations_round_trip_with_and_without_controls():
     }  # fmt: skip
 
 
-def _report(evaluation: Evaluation, profile: str = "quick") -> Summary:
+def _report(evaluation: Evaluation, profile: str = "medium") -> Summary:
     g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
     cae = CAEMetrics(n_updates=1500, train_seconds=900.0, train_images_per_s=300.0, lr=0.001, lr_note="x", final_train_mse=0.01,
                      frame_stride=4, groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
@@ -278,8 +278,8 @@ def test_the_report_sets_the_network_beside_each_control():
     assert untrained.split()[2:] == ["action", "90%", "[70–97]", "50%", "75%", "50%", "no"]
     assert lines[lines.index(untrained) + 1].split() == ["object", "60%", "[39–78]", "45%", "40%", "50%", "no"]
     assert "gripping on the true plan's schedule" in text
-    # a quick run is not the paper's experiment; a run without controls has no block
-    assert "smoke test" in text and "not the paper's experiment" in text and "0.0141" not in text
+    # a medium run is not the paper's experiment; a run without controls has no block
+    assert "medium run" in text and "not the paper's experiment" in text and "0.0141" not in text
     plain = format_table(_report(_evaluation({}), profile="full"))
     assert "Controls:" not in plain and "0.0141" in plain
     assert _report(_evaluation(CONTROLS)).to_dict()["control_verdicts"]["trained_combination"] == {"action": True, "object": True}

@@ -286,6 +286,28 @@ def test_command_line(capsys, tmp_path):
     assert "other settings" in err and len(err.strip().splitlines()) == 1
 
 
+def test_the_medium_profile_keeps_the_papers_data_with_fewer_updates(capsys):
+    medium, full = ViewpointConfig.medium(), ViewpointConfig.full()
+    assert medium.profile == "medium" and medium.cycle == full.cycle and medium.cycle.phase_steps == (160, 60, 160, 60)
+    same = ("recordings", "heldout_recordings", "positions", "heldout_positions", "n_sequences", "n_test_sequences",
+            "tasks_per_sequence", "hold", "observe", "feature_stride")  # fmt: skip
+    assert all(getattr(medium, k) == getattr(full, k) for k in same) and medium.n_cycles == full.n_cycles
+    assert medium.cae == dataclasses.replace(full.cae, n_updates=1500)
+    assert medium.mtrnn == dataclasses.replace(full.mtrnn, n_updates=2000)
+    assert ViewpointConfig.from_dict(json.loads(json.dumps(medium.to_dict()))) == medium
+    assert ViewpointConfig.medium(seed=5).seed == 5
+    with pytest.raises(ConfigError, match="profile must be one of quick, medium, full, custom"):
+        ViewpointConfig(profile="large")
+    cfg = config_from_args(_parse("--medium", "--seed", "2", "--workers", "1"))
+    assert cfg == ViewpointConfig.medium(seed=2, workers=1)
+    cfg = config_from_args(_parse("--medium", "--mtrnn-paper", "--workers", "1"))
+    assert cfg.mtrnn == MTRNNSettings.paper(medium.mtrnn) and cfg.mtrnn.n_updates == 2000 and cfg.cae == medium.cae
+    for clash in (["--medium", "--quick"], ["--medium", "--full"]):
+        with pytest.raises(SystemExit) as e:
+            _parse(*clash)
+        assert e.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
+
+
 def test_the_learning_layer_imports_without_torch():
     """torch is the viewpoint extra: without it the learning modules import, ``--help`` works, and
     the CAE says in one line which extra to install."""

@@ -40,6 +40,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     prof = p.add_mutually_exclusive_group()
     prof.add_argument("--quick", action="store_true", help="small data and few updates: minutes on two cores")
+    prof.add_argument("--medium", action="store_true",
+                      help="the paper's cycles and data with a fifth of the updates: about half an hour on two cores")
     prof.add_argument("--full", action="store_true", help="the paper's sizes (default); hours on a CPU")
     p.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)")
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
@@ -64,7 +66,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help=f"recompute these stages and those after them ({' '.join(STAGES)})")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--estimate", action=argparse.BooleanOptionalAction, default=None,
-                   help="first measure and print how long the remaining stages will take (default: with --full)")
+                   help="first measure and print how long the remaining stages will take (default: with --medium and --full)")
     viz.add_rerun_argument(p)
     p.set_defaults(func=main)
 
@@ -84,7 +86,7 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     """The :class:`~devdraw.viewpoint.learning.config.ViewpointConfig` the parsed ``args`` describe."""
     from devdraw.viewpoint.learning.config import ViewpointConfig  # the world: the viewpoint extra
 
-    cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.full()
+    cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.medium() if args.medium else ViewpointConfig.full()
     over: dict[str, Any] = {"seed": args.seed, "device": args.device, "n_threads": args.threads}
     if args.workers is not None:
         over["workers"] = args.workers
@@ -113,7 +115,8 @@ def main(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / f"viewpoint-{cfg.profile}"
     exp = ViewpointExperiment(cfg, out, progress=not args.no_progress)
     t0 = time.perf_counter()
-    summary = exp.run(redo=list(args.redo), estimate=cfg.profile == "full" if args.estimate is None else args.estimate)
+    estimate = cfg.profile in ("medium", "full") if args.estimate is None else args.estimate
+    summary = exp.run(redo=list(args.redo), estimate=estimate)
     wall = time.perf_counter() - t0
     print()
     print(format_table(summary))

@@ -1,7 +1,9 @@
-"""What a run of paper 2 depends on: :class:`ViewpointConfig` and its two profiles.
+"""What a run of paper 2 depends on: :class:`ViewpointConfig` and its three profiles.
 
 :meth:`ViewpointConfig.full` is the paper (440-step cycles, 5 recordings, CAE 7,500 updates of
-200 images, MTRNN 100 sequences and 10,000 updates; about 4 h on two idle cores);
+200 images, MTRNN 100 sequences and 10,000 updates; about 2 h on two idle cores);
+:meth:`ViewpointConfig.medium` keeps the paper's cycles, recordings and sequences with a fifth of
+the updates (CAE 1,500, MTRNN 2,000; about half an hour, for several seeds);
 :meth:`ViewpointConfig.quick` is a small version that runs in 3–6 minutes on two cores (110-step
 cycles, 2 recordings, 160 CAE updates of 40 images, 24 sequences, 2,000 MTRNN updates) through the
 same code. A run folder's ``config.json`` is :meth:`ViewpointConfig.to_dict`.
@@ -18,7 +20,10 @@ from devdraw.viewpoint.world.physics import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
-__all__ = ["ViewpointConfig", "RUNTIME_KEYS", "OBSERVE"]
+__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE"]
+
+PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
+"""The profile names a config can carry: the three presets and ``custom`` (anything else)."""
 
 RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
 """Settings that may change between invocations of one run (they do not change its numbers)."""
@@ -63,8 +68,8 @@ class ViewpointConfig:
     workers: int = 1
 
     def __post_init__(self) -> None:
-        if self.profile not in ("quick", "full", "custom"):
-            raise ConfigError(f"profile must be 'quick', 'full' or 'custom', got {self.profile!r}")
+        if self.profile not in PROFILES:
+            raise ConfigError(f"profile must be one of {', '.join(PROFILES)}, got {self.profile!r}")
         if self.observe not in OBSERVE:
             raise ConfigError(f"observe must be 'demonstration' or 'pass_to_robot', got {self.observe!r}")
         if isinstance(self.seed, bool) or int(self.seed) < 0:
@@ -88,6 +93,28 @@ class ViewpointConfig:
     def full(cls, **overrides: Any) -> ViewpointConfig:
         """The paper's sizes (section 3)."""
         return replace(cls(), **overrides)
+
+    @classmethod
+    def medium(cls, **overrides: Any) -> ViewpointConfig:
+        """The paper's cycles, recordings and sequences (the full profile's :class:`CycleConfig`,
+        5 + 2 recordings, 100 training and 20 test sequences, CAE batches of 200) with fewer
+        updates: CAE 1,500 and MTRNN 2,000, a fifth of the paper's. Not the paper's experiment
+        (the networks are trained less), but the same data and structure, for several seeds.
+
+        How the sizes were chosen (an estimate, not a measured medium run): the full profile's
+        seed-0 run on the 2-core AMX machine took dataset 102 s, CAE 4,312 s for 7,500 updates
+        (0.575 s per update at float32), features 49 s, MTRNN 3,287 s for 10,000 updates
+        (0.329 s per update) and evaluation 11 s (``results/viewpoint-full/timings.json``,
+        ``first_invocation.json``). Only the two trainings scale with the updates: 1,500 × 0.575 s
+        ≈ 14 min and 2,000 × 0.329 s ≈ 11 min, plus ≈ 3 min for the dataset, features, evaluation
+        (with its controls, a few times the imitation test) and figures: ≈ 28 min per seed, within
+        20–30 min; more where the machine is shared."""
+        base = cls(
+            profile="medium",
+            cae=replace(CAESettings(), n_updates=1500),
+            mtrnn=replace(MTRNNSettings(), n_updates=2000),
+        )
+        return replace(base, **overrides)
 
     @classmethod
     def quick(cls, **overrides: Any) -> ViewpointConfig:

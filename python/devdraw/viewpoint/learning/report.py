@@ -91,13 +91,15 @@ def _pct_ci(v: float | None, n: int) -> str:
 
 _NOT_THE_PAPER: dict[str, str] = {
     "quick": "smoke test",
+    "medium": "medium run (the paper's cycles and recordings, far fewer CAE and MTRNN updates)",
 }
 """What the report calls a run of a profile other than ``full`` (any other: custom settings)."""
 
 
 def beside_paper(summary: Summary) -> bool:
     """Whether the paper's numbers are printed beside this run's: only for the paper's own
-    profile (``full``); a ``quick`` (smoke test) or ``custom`` run is another experiment."""
+    profile (``full``); a ``quick`` (smoke test), ``medium`` (fewer updates) or ``custom`` run is
+    another experiment."""
     return summary.profile == "full"
 
 
