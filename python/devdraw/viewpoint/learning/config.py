@@ -106,9 +106,10 @@ class ViewpointConfig:
         (0.575 s per update at float32), features 49 s, MTRNN 3,287 s for 10,000 updates
         (0.329 s per update) and evaluation 11 s (``results/viewpoint-full/timings.json``,
         ``first_invocation.json``). Only the two trainings scale with the updates: 1,500 × 0.575 s
-        ≈ 14 min and 2,000 × 0.329 s ≈ 11 min, plus ≈ 3 min for the dataset, features, evaluation
-        (with its controls, a few times the imitation test) and figures: ≈ 28 min per seed, within
-        20–30 min; more where the machine is shared."""
+        ≈ 14 min and 2,000 × 0.329 s ≈ 11 min, plus ≈ 3.5 min for the dataset, features, figures
+        and the evaluation (≈ 1 min with its controls: 132 cycles × 2 world executions × 4
+        imitation tests at 57 ms an execution, measured): ≈ 29 min per seed, within 20–30 min;
+        more where the machine is shared."""
         base = cls(
             profile="medium",
             cae=replace(CAESettings(), n_updates=1500),
