@@ -216,9 +216,10 @@ def _plots(agg: Aggregate, out: Path) -> list[str]:
                 ax.scatter(xs, [PAPER_TABLE2[arm][d]] * len(xs), marker="_", s=120, color="k", zorder=3)
         ax.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=8)
         ax.set_ylabel("roundness 4πS/L² (final round)")
-        ax.set_ylim(0, 1)
+        ax.set_ylim(0, 1.2)
+        ax.set_yticks([0, 0.2, 0.4, 0.6, 0.8, 1.0])
         ax.set_title(f"Table II per cell, mean and 95 % interval over seeds (black: paper) — {agg.name}", fontsize=9)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper center", ncol=4, frameon=False)
         fig.tight_layout()
         save(fig, "table2.png")
     metrics = agg.metrics[:12]
@@ -242,6 +243,7 @@ def _plots(agg: Aggregate, out: Path) -> list[str]:
             if xs:
                 ax.errorbar(xs, ms, yerr=err, fmt="o", capsize=3, ms=4, label=None if sv is None else str(sv))
         ax.set_title(m, fontsize=8)
+        ax.set_xlim(-0.5, len(names) - 0.5)
         ax.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=6)
         ax.tick_params(axis="y", labelsize=7)
         if splits != [None]:

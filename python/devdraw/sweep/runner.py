@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -180,7 +181,10 @@ def run_sweep(
                        "error": failures.get(r.key, {}).get("error", "")})  # fmt: skip
     write_csv(out / "status.csv", status)
     agg = aggregate(spec, runs, records, failures={k: v.get("error", "") for k, v in failures.items()})
-    write_aggregate(agg, out, extra={"backend": backend.describe(), "machine": machine.one_line(), "wall_time_s": wall})
+    by_backend = Counter(str(rec.get("backend", "?")) for rec in records.values())
+    ran = ", ".join(f"{n} on {b}" for b, n in sorted(by_backend.items()))
+    write_aggregate(agg, out, extra={"backend": f"{backend.describe()} (this invocation); runs finished: {ran or 'none'}",
+                                     "machine": machine.one_line(), "wall_time_s": wall})  # fmt: skip
     for k, e in failed.items():
         say(f"run {k} failed: {e}")
     return SweepOutcome(len(runs), len(runs) - len(todo), len(todo) - len(failed), failed, agg, wall, backend.name)
