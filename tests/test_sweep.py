@@ -293,3 +293,62 @@ def test_examples_parse_and_their_configurations_check():
         exp = experiment(spec.experiment)
         for r in spec.runs():
             exp.config(spec, r)
+
+
+# --- paper 2 ---------------------------------------------------------------------------------------
+
+VIEWPOINT_TINY = textwrap.dedent("""
+    name = "vp-tiny"
+    experiment = "viewpoint"
+    profile = "quick"
+    seeds = [3]
+
+    [base]
+    profile = "custom"
+    cycle = { phase_steps = [8, 4, 8, 4] }
+    recordings = 1
+    positions = [120.0, 150.0]
+    heldout_recordings = 1
+    heldout_positions = [165.0]
+    cae = { n_updates = 6, batch_size = 8, window = 4, checkpoint_every = 3 }
+    mtrnn = { n_fast = 30, n_slow = 6, tau_slow = 16.0, n_updates = 100, checkpoint_every = 50 }
+    n_sequences = 8
+    n_test_sequences = 3
+    hold = [2, 6]
+    feature_stride = 3
+""")
+
+
+@pytest.mark.slow
+def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tmp_path):
+    pytest.importorskip("torch")
+    spec = _spec(VIEWPOINT_TINY, tmp_path, "vp")
+    cfg = experiment("viewpoint").config(spec, spec.runs()[0])
+    assert cfg.cycle.phase_steps == (8, 4, 8, 4) and cfg.positions == (120.0, 150.0) and cfg.mtrnn.n_fast == 30
+    assert cfg.mtrnn.tau_fast == type(cfg.mtrnn)().tau_fast  # a table merges key by key
+    out = tmp_path / "out"
+    first = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None)
+    assert first.finished == 1 and not first.failed
+    run_dir = out / "runs" / spec.runs()[0].key
+    rec = json.loads(result_path(out, spec.runs()[0]).read_text())
+    assert rec["result"]["code"]["version"] and "cores" in rec["result"]["machine"]
+    acc = first.aggregate.cell("baseline").stats["evaluation.imitation.trained_combination.action_accuracy"]
+    assert acc.n == 1 and 0.0 <= acc.mean <= 1.0
+    trained = (run_dir / "mtrnn.npz").stat().st_mtime_ns
+    evaluated = (run_dir / "evaluation.json").stat().st_mtime_ns
+    again = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None, redo=("evaluation",))
+    assert again.finished == 1 and again.skipped == 0
+    assert (run_dir / "mtrnn.npz").stat().st_mtime_ns == trained  # the network was kept
+    assert (run_dir / "evaluation.json").stat().st_mtime_ns > evaluated  # and evaluated again
+    same = [json.dumps(o.aggregate.to_dict()["cells"], sort_keys=True) for o in (first, again)]  # NaN-safe comparison
+    assert same[0] == same[1]  # the same code: the same numbers
+    with pytest.raises(ConfigError, match="unknown stage"):
+        run_sweep(spec, out, progress=False, log=None, redo=("evaluate",))
+    with pytest.raises(ConfigError, match="no stages|always run whole"):
+        run_sweep(_spec(TINY, tmp_path), tmp_path / "d", progress=False, log=None, redo=("evaluation",))
+    for text, needle in ((VIEWPOINT_TINY + "n_threads = 4\n", "set by the sweep"),
+                         (VIEWPOINT_TINY.replace("recordings = 1", "recording = 1"), "unknown setting"),
+                         (VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"), "unknown setting mtrnn.'n_fats'")):
+        bad = _spec(text, tmp_path, "bad")
+        with pytest.raises(ConfigError, match=needle):
+            experiment("viewpoint").config(bad, bad.runs()[0])

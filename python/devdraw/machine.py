@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-__all__ = ["Machine", "cpu_flags", "describe", "one_line"]
+__all__ = ["Machine", "cpu_flags", "describe", "one_line", "code_version"]
 
 _UNITS = (("avx2", "AVX2"), ("avx512f", "AVX-512"), ("avx512_bf16", "AVX-512-BF16"), ("amx_tile", "AMX"))
 
@@ -68,3 +69,25 @@ def describe() -> Machine:
 def one_line() -> str:
     """:meth:`Machine.one_line` of this machine."""
     return describe().one_line()
+
+
+def code_version() -> dict[str, object]:
+    """The code a number was computed with: devdraw's ``version`` and, where the package runs from a
+    git checkout (``PYTHONPATH=python``, an editable install), its ``commit`` and whether tracked
+    files differed from it (``dirty``); both None for an installed wheel."""
+    from devdraw._core import __version__
+
+    out: dict[str, object] = {"version": __version__, "commit": None, "dirty": None}
+    root = Path(__file__).resolve().parents[2]
+    if not (root / ".git").exists():
+        return out
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
+        status = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                                text=True, timeout=10)  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return out
+    if head.returncode == 0:
+        out["commit"] = head.stdout.strip()
+        out["dirty"] = bool(status.stdout.strip()) if status.returncode == 0 else None
+    return out

@@ -101,7 +101,7 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
         g["seeds"].append(r.seed)
         for m in names:
             g["values"][m].append(_clean(available.get(m, math.nan)))
-    if records and groups:
+    if records and groups and spec.metrics:  # a default metric that does not apply to these runs is only left empty
         missing = [m for m in names if m not in seen]
         if missing:
             example = ", ".join(sorted(seen)[:12])

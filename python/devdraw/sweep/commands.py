@@ -36,6 +36,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="where the runs' own folders go (default DIR/runs); on a cluster a path every node shares")
     p.add_argument("--processes", type=worker_count, default=None,
                    help="local: runs at once (default: usable cores / resources.cpus); ray: CPUs of the local instance")
+    p.add_argument("--redo", nargs="+", default=[], metavar="STAGE",
+                   help="viewpoint only: every run recomputes these stages and those after them, finished runs included "
+                        "(e.g. --redo evaluation: evaluate again with the current code, keeping the trained networks)")
     p.add_argument("--dry-run", action="store_true", help="list the runs and cells, run nothing")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=main)
@@ -61,7 +64,7 @@ def main(args: argparse.Namespace) -> int:
         return 0
     backend = make_backend(args.backend, address=args.address, processes=args.processes)
     try:
-        outcome = run_sweep(spec, out, backend=backend, storage=args.storage, progress=not args.no_progress)
+        outcome = run_sweep(spec, out, backend=backend, storage=args.storage, progress=not args.no_progress, redo=tuple(args.redo))
     finally:
         backend.close()
     print()

@@ -64,14 +64,14 @@ def _merge_dataclass(obj: Any, overrides: Mapping[str, Any], where: str) -> Any:
 @dataclass(frozen=True)
 class Experiment:
     """One experiment's sweep interface: ``config(spec, run)`` builds and checks a run's
-    configuration, ``execute(config, folder, figures)`` runs it (in a worker) and returns its
-    small, JSON-ready result, ``metrics(result)`` reads every scalar metric of such a result,
+    configuration, ``execute(config, folder, figures, redo)`` runs it (in a worker; ``redo``: the
+    stages to recompute, viewpoint only) and returns its small, JSON-ready result, ``metrics(result)`` reads every scalar metric of such a result,
     ``default_metrics`` the ones a spec that names none collects, ``split`` the grid key whose
     values a cell's table shows side by side (drawing: the arm; Table II is per arm)."""
 
     name: str
     config: Callable[[SweepSpec, RunSpec], Any]
-    execute: Callable[[Any, str, bool], dict[str, Any]]
+    execute: Callable[[Any, str, bool, tuple[str, ...]], dict[str, Any]]
     metrics: Callable[[Mapping[str, Any]], dict[str, float]]
     default_metrics: tuple[str, ...]
     split: str | None = None
@@ -122,9 +122,11 @@ def _drawing_config(spec: SweepSpec, run: RunSpec) -> Any:
     return cfg
 
 
-def _drawing_execute(config: Any, folder: str, figures: bool) -> dict[str, Any]:
+def _drawing_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
     from devdraw.drawing.runs import run_drawing
 
+    if redo:
+        raise ConfigError("a drawing run has no stages to redo; it is always run whole")
     t0 = time.perf_counter()
     _, summary = run_drawing(arms=[config.arm], seeds=[config.seed], base=config, out=folder, processes=1,
                              progress=False, figures=figures)  # fmt: skip
@@ -211,12 +213,12 @@ def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
         raise ConfigError(f"bad viewpoint override in run {run.key}: {e}") from None
 
 
-def _viewpoint_execute(config: Any, folder: str, figures: bool) -> dict[str, Any]:
+def _viewpoint_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
     from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 
     t0 = time.perf_counter()
     exp = ViewpointExperiment(config, Path(folder), progress=False, log=None)
-    summary = exp.run()
+    summary = exp.run(redo=list(redo))
     return {"summary": summary.to_dict(), "wall_time_s": time.perf_counter() - t0}
 
 

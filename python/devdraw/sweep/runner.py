@@ -60,10 +60,12 @@ def config_record(config: Any) -> dict[str, Any]:
     return jsonable(d)
 
 
-def execute_run(experiment_name: str, config: Any, folder: str, figures: bool) -> dict[str, Any]:
-    """One run (in a worker): the experiment's run into ``folder``; returns its small result."""
+def execute_run(experiment_name: str, config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
+    """One run (in a worker): the experiment's run into ``folder`` (``redo``: its stages to
+    recompute); returns its small result, with the code that computed it (:func:`devdraw.machine.code_version`)."""
     Path(folder).mkdir(parents=True, exist_ok=True)
-    return experiment(experiment_name).execute(config, folder, figures)
+    result = experiment(experiment_name).execute(config, folder, figures, tuple(redo))
+    return {**result, "code": machine.code_version(), "machine": machine.one_line()}
 
 
 def result_path(out: Path, run: RunSpec) -> Path:
@@ -99,12 +101,23 @@ def run_sweep(
     storage: str | os.PathLike[str] | None = None,
     progress: bool = True,
     log: Callable[[str], object] | None = print,
+    redo: tuple[str, ...] = (),
 ) -> SweepOutcome:
     """Runs every run of ``spec`` that has no finished result in ``out`` on ``backend`` (default
     a :class:`LocalBackend`), run folders under ``storage`` (default ``out/runs``; on a cluster a
-    path every node shares), then aggregates all finished runs (see the module docstring)."""
+    path every node shares), then aggregates all finished runs (see the module docstring).
+    ``redo`` (viewpoint only): stages every run recomputes from, finished runs included (e.g.
+    ``("evaluation",)`` to evaluate every run again with the current code, keeping its training)."""
     say: Callable[[str], object] = log or (lambda _s: None)
     exp: Experiment = experiment(spec.experiment)
+    if redo and spec.experiment != "viewpoint":
+        raise ConfigError("only viewpoint runs have stages to redo; a drawing run is always run whole")
+    if redo:
+        from devdraw.viewpoint.learning import STAGES
+
+        bad = [s for s in redo if s not in STAGES]
+        if bad:
+            raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(STAGES)}")
     out = Path(out)
     _check_folder(out)
     runs = spec.runs()
@@ -137,8 +150,9 @@ def run_sweep(
             if isinstance(rec, dict) and rec.get("format") == RESULT_FORMAT:
                 if rec.get("config") != config_record(c):
                     raise ConfigError(f"{path} holds run {r.key} with other settings than this spec's; use another --out")
-                records[r.key] = rec
-                continue
+                if not redo:
+                    records[r.key] = rec
+                    continue
         todo.append(i)
 
     backend = backend or LocalBackend()
@@ -149,7 +163,7 @@ def run_sweep(
     failures = {k: v for k, v in failures.items() if k in {runs[i].key for i in todo}} if isinstance(failures, dict) else {}
     say(f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); {len(records)} finished before, "
         f"{len(todo)} to run on {backend.describe()}")  # fmt: skip
-    calls = [(spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures) for i in todo]
+    calls = [(spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures, tuple(redo)) for i in todo]
     bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="run", disable=not progress or not todo)
     try:
         if todo:
