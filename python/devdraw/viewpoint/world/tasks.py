@@ -19,9 +19,11 @@ Action planes: each phase's contacts happen in one vertical plane, with a horizo
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from types import MappingProxyType
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -61,6 +63,9 @@ __all__ = [
     "demonstration_track",
     "pass_track",
     "demonstrator_rest",
+    "Grasp",
+    "GRASPS",
+    "grip_hands",
     "RobotPlan",
     "robot_plan",
 ]
@@ -192,6 +197,30 @@ class Silhouette:
         if not hits:
             raise ConfigError(f"height {v} m is outside the toy's outline")
         return min(hits), max(hits)
+
+    def distance(self, point: npt.ArrayLike) -> float:
+        """How far a point (u, v) outside the outline lies from it, metres (0 inside)."""
+        p = np.asarray(point, dtype=np.float64)
+        a = self.hull
+        ab = np.roll(a, -1, axis=0) - a
+        if np.all(ab[:, 0] * (p[1] - a[:, 1]) - ab[:, 1] * (p[0] - a[:, 0]) >= 0):  # left of every edge
+            return 0.0
+        s = np.clip(np.sum((p - a) * ab, axis=1) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+        return float(np.min(np.linalg.norm(a + s[:, None] * ab - p, axis=1)))
+
+    def beside(self, v: float, distance: float) -> tuple[float, float]:
+        """(u_min, u_max): where points at height ``v`` lie ``distance`` metres from the outline,
+        on either side of it (the centres of circles of that radius touching it from the sides)."""
+        out = []
+        for sign, edge in zip((-1.0, 1.0), self.width_at(v), strict=True):
+            lo, hi = 0.0, float(distance)  # how far out from the outline's edge at v
+            while self.distance((edge + sign * hi, v)) < distance:  # where the outline slants away
+                lo, hi = hi, 2.0 * hi
+            for _ in range(60):  # the distance grows outwards (a convex outline): bisection
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if self.distance((edge + sign * mid, v)) < distance else (lo, mid)
+            out.append(edge + sign * hi)
+        return out[0], out[1]
 
     def _span_v(self, u: float) -> tuple[float, float]:
         h = self.hull
@@ -396,6 +425,64 @@ def robot_plane() -> Plane:
 
 
 @dataclass(frozen=True)
+class Grasp:
+    """How the robot's two hands hold a toy in its imitation plane (:func:`robot_plane`).
+
+    The hands close on either side of the toy's outline in the plane at ``height`` (v, metres
+    above the toy's origin, the centre of its bounding box; negative is below it). ``approach``:
+    ``"side"``, the hands wait at the grip height beside the toy and close in sideways;
+    ``"above"``, they wait ``approach_height`` metres above the grip, come down beside the toy,
+    then close in (and go back up after letting go). ``holds`` says in words what they hold.
+    """
+
+    height: float
+    approach: Literal["side", "above"]
+    approach_height: float
+    holds: str
+
+    def __post_init__(self) -> None:
+        if self.approach not in ("side", "above"):
+            raise ConfigError(f"a grasp approaches from the 'side' or from 'above', got {self.approach!r}")
+        if not all(np.isfinite([self.height, self.approach_height])):
+            raise ConfigError("a grasp's height and approach height must be finite")
+        if self.approach_height < 0 or (self.approach == "side" and self.approach_height != 0):
+            raise ConfigError(
+                f"approach_height must be >= 0 (and 0 for a side approach), got {self.approach_height} for {self.approach!r}"
+            )
+
+
+GRASPS: Mapping[str, Grasp] = MappingProxyType({
+    "chick": Grasp(
+        height=-0.0111, approach="side", approach_height=0.0,
+        holds="its round body 1.1 cm below its centre, where it is widest (6.5 cm across)",
+    ),
+    "watering-can": Grasp(
+        height=0.028, approach="above", approach_height=0.04,
+        holds="its top at the handle's height, 3 mm above the lid: the hands meet its body's top rim under the handle",
+    ),
+})  # fmt: skip
+"""Each toy's grasp, by object name: the chick around its body, low and from the sides; the
+watering can high, at its handle, from above (a handle cannot be hooked in the planar contact
+model, so the hands close at the handle's height on the can's top rim: see ``docs/world.md``)."""
+
+
+def grip_hands(object_name: str, gap: float = _GRIP_GAP, du: float = 0.0, dv: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (3,) of the robot's left and right hands around the toy resting at its spot,
+    by the toy's grasp (:data:`GRASPS`): ``gap`` metres between each hand's contact circle and the
+    toy's outline (1 mm when gripping; the circles' centres at the grasp's height), shifted by
+    ``du`` along the robot's left and ``dv`` up."""
+    name = parse_object(object_name)
+    height = GRASPS[name].height
+    plane = robot_plane()
+    sil = silhouette(object_model(name), OBJECT_YAW_ROBOT, plane.e_u)
+    u_min, u_max = sil.beside(height, ROBOT_HAND_RADIUS + gap)
+    v = -sil.bottom + height
+    left = plane.to_world(np.array([u_max + du, v + dv]))
+    right = plane.to_world(np.array([u_min + du, v + dv]))
+    return left, right
+
+
+@dataclass(frozen=True)
 class RobotPlan:
     """The robot's planned arms for a whole cycle (without noise).
 
@@ -437,30 +524,26 @@ def _ik_path(
 @lru_cache(maxsize=32)
 def robot_plan(object_name: str, action: str, phase_steps: tuple[int, int, int, int] = PHASE_STEPS) -> RobotPlan:
     """The robot's pre-designed arm trajectories for a toy and an action (the same at every
-    positional relation).
+    positional relation), by the toy's grasp (:data:`GRASPS`).
 
-    Rest: hands on the table near its edge. While the toy is passed, the hands come to either
-    side of the robot's spot; in the imitation they close in on the toy, grip it (closed), slide
-    it 5 cm to the robot's right (``move-side``) or lift it 6 cm, hold it and put it down
-    (``move-up``), let go and open out; while it is taken back they return to rest.
+    Rest: hands on the table near its edge. While the toy is passed, the hands come to their
+    ready pose: 3.5 cm out from either side of the toy at the grasp's height (a side approach) or
+    also ``approach_height`` above it (from above). In the imitation they come down (from above)
+    and close in on the toy, grip it (closed), slide it 5 cm to the robot's right (``move-side``)
+    or lift it 6 cm, hold it and put it down (``move-up``), let go and open out (and go back up);
+    while it is taken back they return to rest.
     """
-    model = object_model(parse_object(object_name))
+    name = parse_object(object_name)
     action = parse_action(action)
+    grasp = GRASPS[name]
     n_demo, n_pass, n_imit, n_back = phase_steps
-    plane = robot_plane()
-    sil = silhouette(model, OBJECT_YAW_ROBOT, plane.e_u)
-    v_obj = -sil.bottom
-    grip_v_local = 0.3 * sil.bottom  # below the toy's centre, where it is widest
-    u_min, u_max = sil.width_at(grip_v_local)
-    r = ROBOT_HAND_RADIUS
-    grip_v = v_obj + grip_v_local
+    above = grasp.approach_height
 
     def hands(gap: float, du: float = 0.0, dv: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        left = plane.to_world(np.array([u_max + r + gap + du, grip_v + dv]))
-        right = plane.to_world(np.array([u_min - r - gap + du, grip_v + dv]))
-        return left, right
+        return grip_hands(name, gap, du, dv)
 
-    ready = hands(_READY_GAP)
+    ready = hands(_READY_GAP, 0.0, above)  # where the hands wait: beside the toy, or above that
+    beside = hands(_READY_GAP)  # out from the toy at the grip's height
     grip = hands(_GRIP_GAP)
     rest = _REST_HANDS
     start = {}
@@ -473,16 +556,22 @@ def robot_plan(object_name: str, action: str, phase_steps: tuple[int, int, int, 
 
     keys_pass: HandKeys = [(0.0, rest), (0.35, rest), (0.75, ready), (1.0, ready)]
     q_pass, end = _ik_path(*split(keys_pass), n_pass, start)
+    # the approach: from above the hands first come down beside the toy, then close in
+    approach: HandKeys = [(0.0, ready), (0.08, ready)] + ([(0.16, beside)] if above > 0 else []) + [(0.22, grip), (0.30, grip)]
     if action == "move-side":
         d = -_SIDE_DISTANCE_ROBOT
-        keys_imit: HandKeys = [(0.0, ready), (0.08, ready), (0.22, grip), (0.30, grip), (0.62, hands(_GRIP_GAP, d)),
-                     (0.68, hands(_GRIP_GAP, d)), (0.76, hands(_READY_GAP, d)), (1.0, hands(_READY_GAP, d))]
+        keys_imit: HandKeys = approach + [(0.62, hands(_GRIP_GAP, d)), (0.68, hands(_GRIP_GAP, d)), (0.76, hands(_READY_GAP, d))]
+        if above > 0:
+            keys_imit += [(0.84, hands(_READY_GAP, d, above))]
+        keys_imit += [(1.0, keys_imit[-1][1])]
         close, open_ = 0.24, 0.66
     else:
         up = _LIFT_ROBOT
-        keys_imit = [(0.0, ready), (0.08, ready), (0.22, grip), (0.30, grip), (0.45, hands(_GRIP_GAP, 0.0, up)),
-                     (0.58, hands(_GRIP_GAP, 0.0, up)), (0.72, hands(_GRIP_GAP, 0.0, 0.001)),
-                     (0.76, hands(_GRIP_GAP, 0.0, 0.001)), (0.84, ready), (1.0, ready)]
+        keys_imit = approach + [(0.45, hands(_GRIP_GAP, 0.0, up)), (0.58, hands(_GRIP_GAP, 0.0, up)),
+                                (0.72, hands(_GRIP_GAP, 0.0, 0.001)), (0.76, hands(_GRIP_GAP, 0.0, 0.001))]
+        if above > 0:
+            keys_imit += [(0.80, beside)]
+        keys_imit += [(0.84 if above == 0 else 0.88, ready), (1.0, ready)]
         close, open_ = 0.24, 0.75
     q_imit, end = _ik_path(*split(keys_imit), n_imit, end)
     last = keys_imit[-1][1]
