@@ -34,7 +34,7 @@ from devdraw.viewpoint.learning.report import format_table
 from devdraw.viewpoint.learning.results import Dispersion, Evaluation, Separation, StateMeasures
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
-from devdraw.viewpoint.learning.training import new_mtrnn, sensorimotor_frames, train_mtrnn
+from devdraw.viewpoint.learning.training import cae_split, new_mtrnn, sensorimotor_frames, train_mtrnn
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.physics import CycleConfig
 
@@ -341,7 +341,7 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory):
         heldout_recordings=1, heldout_positions=(165.0,),
         cae=CAESettings(n_updates=6, batch_size=8, window=4, checkpoint_every=3),
         mtrnn=MTRNNSettings(n_fast=30, n_slow=6, tau_slow=16.0, n_updates=400, checkpoint_every=200),
-        n_sequences=8, n_test_sequences=3, hold=(2, 6), feature_stride=3,
+        n_sequences=8, n_test_sequences=3, hold=(2, 6), feature_stride=3, visual_stride=1,
     )  # fmt: skip
     exp = ViewpointExperiment(cfg, tmp_path_factory.mktemp("vp") / "run", progress=False, log=None)
     return exp, exp.run()
@@ -380,6 +380,43 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
 
 
 @pytest.mark.slow
+def test_tiny_run_decides_from_joints_and_from_decoded_vision(tiny_run):
+    """Every condition, the network's and each control's, has the decisions with a margin by
+    joints, by vision and combined; the visual one is recomputed here from the trained CAE and
+    the templates of the CAE's training recordings; the combined one is the common answer."""
+    exp, summary = tiny_run
+    c, im = exp.config, summary.evaluation.imitation
+    for per in [im.conditions, *summary.evaluation.controls.values()]:
+        for s in per.values():
+            assert set(s.decisions) == {"joints", "vision", "combined"}
+            for d in s.decisions.values():
+                assert 0.0 <= d.action_accuracy + d.action_undecided <= 1.0 and 0.0 <= d.object_accuracy + d.object_undecided <= 1.0
+    info = im.decision
+    assert info is not None and info.ratio == E.DECISION_RATIO and info.visual_stride == 1 and info.visual_steps == 8
+    assert info.decoded_images == 4 * 12 * 8 and info.decode_seconds > 0.0  # network + 3 controls, 12 cycles, 8 steps
+    assert sum(info.template_cycles.values()) == 8  # one recording: every cycle at the trained relations
+    main, held = exp.dataset()
+    cycles = E.EvaluationCycles.of(main, held, *exp.features())
+    with np.load(exp.out / "states.npz") as f:
+        generated, visual = f["generated"].astype(np.float64), f["decision_visual_distances"]
+        assert f["decision_joint_distances"].shape == (12, 4) and list(f["decision_keys"]) == [f"{o}/{a}" for o, a in im.keys]
+    templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=1)
+    again = E.VisualDecider(exp.cae(), templates).decide(generated, cycles)
+    np.testing.assert_allclose(again.distances, visual, rtol=1e-4)
+    header, *lines = (exp.out / "imitation.csv").read_text().splitlines()
+    cols = header.split(",")
+    assert {"joint_action", "joint_object", "visual_action", "visual_object", "combined_action", "combined_object"} <= set(cols)
+    for line in lines:
+        row = dict(zip(cols, line.split(","), strict=True))
+        for f in ("action", "object"):
+            j, v = row[f"joint_{f}"], row[f"visual_{f}"]
+            assert row[f"combined_{f}"] == (j if j == v and j != E.UNDECIDED else E.UNDECIDED)
+    assert [row.split(",")[cols.index("visual_action")] for row in lines] == again.actions
+    text = format_table(summary)
+    assert "Decisions with a margin" in text and "combined" in text and "images decoded in" in text
+
+
+@pytest.mark.slow
 def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     """evaluation.json's controls are the imitation test of each control, recomputed here: the
     trained network fed the cycles with vision or head channels at the *training* mean while
@@ -396,6 +433,8 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
                           n_threads=c.n_threads)  # fmt: skip
     kw = dict(config=c.cycle, observe_steps=c.observe_steps, closed_loop=c.mtrnn.closed_loop)
     train_mean = E.training_mean(exp.sequences()["train"])
+    templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=c.visual_stride)
+    kw["vision"] = E.VisualDecider(exp.cae(), templates)
     rows = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=train_mean, **kw)
     for name, rs in rows.items():
         mine = {k: v.to_dict() for k, v in E.condition_summaries(rs, heldout_positions=c.heldout_positions).items()}
@@ -474,3 +513,20 @@ def test_frames_and_features_must_fit(tiny_run):
         sensorimotor_frames(main, f[:-1])
     with pytest.raises(ShapeError, match="24, 32, 3|120, 160, 3"):
         exp.cae().encode(np.zeros((2, 60, 80, 3), dtype=np.uint8))
+
+
+@pytest.mark.slow
+def test_the_evaluation_stage_loads_the_cae_without_training_it(tiny_run):
+    """Redoing the evaluation (last: it rewrites the run's evaluation) loads the trained CAE for
+    the visual decision and recomputes nothing before it; the decisions come out the same."""
+    exp, summary = tiny_run
+    ckpt = exp.out / "cae.pt"
+    stamp = ckpt.stat().st_mtime_ns
+    again = ViewpointExperiment(exp.config, exp.out, progress=False, log=None)
+    s2 = again.run(redo=["evaluation"])
+    assert set(again.timings) == {"evaluation", "figures"} and ckpt.stat().st_mtime_ns == stamp
+    assert again.cae().n_updates_ == exp.config.cae.n_updates
+    before, after = summary.evaluation.imitation, s2.evaluation.imitation
+    assert {k: c.decisions for k, c in after.conditions.items()} == {k: c.decisions for k, c in before.conditions.items()}
+    assert after.decision is not None and before.decision is not None
+    assert after.decision.decoded_images == before.decision.decoded_images

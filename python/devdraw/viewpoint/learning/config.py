@@ -44,6 +44,9 @@ class ViewpointConfig:
     ``observe``: the imitation test observes every channel through the end of this phase
     (``"demonstration"`` or ``"pass_to_robot"``) and generates the rest closed loop;
     ``feature_stride``: every how many frames the CAE's reconstruction error is measured;
+    ``visual_stride``: every how many steps of the robot's imitation the visual decision decodes
+    and compares (4 by default, 40 images of the full profile's 160-step imitation; 1 in the quick
+    profile, whose motions run 4× faster: the same 40 images);
     ``device`` for the CAE (``"cpu"`` | ``"cuda"``); ``n_threads`` for torch and the MTRNN;
     ``workers`` processes building the datasets.
     """
@@ -63,6 +66,7 @@ class ViewpointConfig:
     hold: tuple[int, int] = (5, 30)
     observe: str = "pass_to_robot"
     feature_stride: int = 4
+    visual_stride: int = 4
     device: str = "cpu"
     n_threads: int = 2
     workers: int = 1
@@ -75,7 +79,7 @@ class ViewpointConfig:
         if isinstance(self.seed, bool) or int(self.seed) < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
         for name in ("recordings", "heldout_recordings", "n_sequences", "n_test_sequences", "tasks_per_sequence",
-                     "feature_stride", "n_threads", "workers"):  # fmt: skip
+                     "feature_stride", "visual_stride", "n_threads", "workers"):  # fmt: skip
             if int(getattr(self, name)) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.device not in ("cpu", "cuda"):
@@ -131,6 +135,7 @@ class ViewpointConfig:
             n_sequences=24,
             n_test_sequences=12,
             feature_stride=2,
+            visual_stride=1,
         )
         return replace(base, **overrides)
 

@@ -11,6 +11,13 @@
   every channel, joints and vision, is its own prediction — through the robot's imitation.
 - :func:`designed_trajectories` / :func:`classify_robot_action`: which (object, action) the
   generated arm joints of the imitation perform, by the nearest pre-designed robot trajectory.
+- Decisions with a margin (:func:`decide_with_margin`, :data:`DECISION_RATIO` fixed a priori: a
+  factor is decided only when its nearest candidate is at least twice as near, in MSE, as the
+  nearest with another value of that factor, else :data:`UNDECIDED`): from the generated arm
+  joints (:func:`joint_decision`), from the generated visual features decoded through the CAE and
+  compared with the mean recorded images of each (object, action) over the CAE's training cycles
+  (:class:`VisualTemplates`, :class:`VisualDecider`; a decided cycle is left out of its own
+  template), and both (:func:`combine_decisions`: the common answer, else undecided).
 - :func:`execute_imitation`: the generated arm joints driven in the world (contact physics of the
   imitation phase, :func:`devdraw.viewpoint.world.physics.simulate_phase`) and how the toy moved;
   the hands grip on the true plan's schedule (:data:`WORLD_GRIP`), independent of the decision.
@@ -30,9 +37,10 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -41,8 +49,11 @@ from devdraw.mtrnn import MTRNN, MTRNNOutput
 from devdraw.viewpoint.learning.results import (
     CAE_GROUPS,
     CONDITIONS,
+    MODALITIES,
+    UNDECIDED,
     CAEMetrics,
     ConditionSummary,
+    DecisionInfo,
     Imitation,
     ImitationRow,
     PredictionStats,
@@ -76,6 +87,18 @@ __all__ = [
     "designed_separation",
     "RobotDecision",
     "classify_robot_action",
+    "UNDECIDED",
+    "DECISION_RATIO",
+    "MODALITIES",
+    "MarginDecision",
+    "decide_with_margin",
+    "joint_decision",
+    "combine_decisions",
+    "Decoder",
+    "cycle_id",
+    "visual_steps",
+    "VisualTemplates",
+    "VisualDecider",
     "Execution",
     "execute_imitation",
     "motion_of",
@@ -349,6 +372,223 @@ def designed_separation(phase_steps: Sequence[int]) -> dict[str, float]:
     }  # fmt: skip
 
 
+# --- the decision with a margin: joints, vision, both ---------------------------------------------
+
+DECISION_RATIO = 0.5
+"""The margin, fixed a priori (never chosen on accuracies): a factor (object or action) is decided
+only when the nearest candidate's mean squared distance is below ``DECISION_RATIO`` times that of
+the nearest candidate with another value of that factor — at least twice as near — and is
+:data:`UNDECIDED` otherwise (a tie, equal distances, is undecided)."""
+
+@dataclass(frozen=True)
+class MarginDecision:
+    """Decisions with a margin on distances to candidates ``keys`` ((object, action) pairs):
+    ``objects`` and ``actions`` (M,) a value of a key or :data:`UNDECIDED`, each decided on its
+    own (:func:`decide_with_margin`); ``distances`` (M, K); ``ratio`` (M,) the nearest distance
+    over the second nearest (NaN where a distance is not finite; 1 where both are 0)."""
+
+    objects: list[str]
+    actions: list[str]
+    distances: np.ndarray
+    keys: list[tuple[str, str]]
+    ratio: np.ndarray
+
+
+def decide_with_margin(distances: np.ndarray, keys: Sequence[tuple[str, str]], *,
+                       ratio: float = DECISION_RATIO) -> MarginDecision:  # fmt: skip
+    """Per row of ``distances`` (M, K) to the (object, action) ``keys``: the nearest key, and each
+    factor (object, action) decided as the nearest key's only when its distance is below
+    ``ratio`` × the distance of the nearest key that differs in that factor (:data:`DECISION_RATIO`);
+    :data:`UNDECIDED` otherwise, or where a distance is not finite. Both factors are decided
+    exactly when the nearest key is ``ratio``-times nearer than the second nearest."""
+    d = np.asarray(distances, dtype=np.float64)
+    ks = [(str(k[0]), str(k[1])) for k in keys]
+    if d.ndim != 2 or d.shape[1] != len(ks) or len(ks) < 2:
+        raise ShapeError(f"distances must be (cycles, {len(ks)}) for {len(ks)} >= 2 keys, got {d.shape}")
+    if not 0.0 < float(ratio) < 1.0:
+        raise ConfigError(f"ratio must lie in (0, 1), got {ratio}")
+    objects, actions, ratios = [], [], []
+    for row in d:
+        if not np.all(np.isfinite(row)):
+            objects.append(UNDECIDED)
+            actions.append(UNDECIDED)
+            ratios.append(math.nan)
+            continue
+        best = int(np.argmin(row))
+        second = float(np.sort(row)[1])
+        ratios.append(1.0 if second == 0.0 else float(row[best]) / second)
+        decided = []
+        for f in (0, 1):
+            rival = min(float(row[j]) for j, k in enumerate(ks) if k[f] != ks[best][f])
+            decided.append(ks[best][f] if row[best] < float(ratio) * rival else UNDECIDED)
+        objects.append(decided[0])
+        actions.append(decided[1])
+    return MarginDecision(objects, actions, d, ks, np.array(ratios, dtype=np.float64))
+
+
+def joint_decision(frames: np.ndarray, phase_steps: Sequence[int], *, ratio: float = DECISION_RATIO) -> MarginDecision:
+    """The decision with a margin (:func:`decide_with_margin`) on the distances of the arm joints
+    of ``frames`` (M, T, ≥ 10) to the designed trajectories over the imitation phase
+    (:func:`classify_robot_action`'s)."""
+    d = classify_robot_action(frames, phase_steps)
+    return decide_with_margin(d.distances, d.keys, ratio=ratio)
+
+
+def combine_decisions(a: Sequence[str], b: Sequence[str]) -> list[str]:
+    """Per cycle, the common answer of two decisions of one factor, :data:`UNDECIDED` where they
+    differ or either is undecided."""
+    if len(a) != len(b):
+        raise ShapeError(f"decisions of {len(a)} and {len(b)} cycles cannot be combined")
+    return [x if x == y and x != UNDECIDED else UNDECIDED for x, y in zip(a, b, strict=True)]
+
+
+class Decoder(Protocol):
+    """What the visual decision needs of the CAE: features (..., F) → images (..., H, W, C) in [−1, 1]."""
+
+    def decode(self, features: np.ndarray, *, batch_size: int = ...) -> np.ndarray: ...
+
+
+def cycle_id(label: Mapping[str, Any]) -> tuple[str, str, str, float, int]:
+    """Which recorded cycle a label names: (dataset, object, action, position, recording); a
+    dataset's labels without ``dataset`` are ``"main"``'s."""
+    return (str(label.get("dataset", "main")), str(label["object"]), str(label["action"]), float(label["position"]),
+            int(label["recording"]))  # fmt: skip
+
+
+def visual_steps(phase_steps: Sequence[int], stride: int) -> np.ndarray:
+    """The steps (n',) of a cycle the visual decision compares: the imitation phase, every
+    ``stride``-th step from its first."""
+    if isinstance(stride, bool) or int(stride) < 1:
+        raise ConfigError(f"the visual decision's stride must be >= 1, got {stride!r}")
+    nd, npass, ni, _ = phase_bounds(phase_steps)
+    return np.arange(nd + npass, nd + npass + ni, int(stride))
+
+
+@dataclass(frozen=True, eq=False)
+class VisualTemplates:
+    """The recorded images of each (object, action) over the robot's imitation: ``sums``
+    (K, n', H, W, C) float64 of the images in [−1, 1] at ``steps`` (n', every ``stride``-th step
+    of the imitation) of the ``counts`` (K,)
+    training cycles of ``keys`` (every relation: the robot's own view while it imitates does not
+    depend on where the demonstrator sat); ``members`` maps each summed cycle's :func:`cycle_id`
+    to (its key's index, its index in ``images``), the recordings (N, T, H, W, C) uint8 it came
+    from, so that a cycle being decided is left out of its own template (:meth:`template`)."""
+
+    keys: list[tuple[str, str]]
+    stride: int
+    steps: np.ndarray
+    sums: np.ndarray
+    counts: np.ndarray
+    members: dict[tuple[str, str, str, float, int], tuple[int, int]]
+    images: np.ndarray
+    means: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "means", (self.sums / np.maximum(self.counts, 1).reshape(-1, *[1] * (self.sums.ndim - 1)))
+                           .astype(np.float32))  # fmt: skip
+
+    @classmethod
+    def of(cls, images: np.ndarray, labels: Sequence[Mapping[str, Any]], instances: Sequence[int],
+           phase_steps: Sequence[int], *, stride: int = 1) -> VisualTemplates:  # fmt: skip
+        """The templates of the training cycles ``instances`` of a dataset (its ``images`` (N, T,
+        H, W, C) uint8 and ``labels``): the CAE's training recordings at the trained relations
+        (:func:`~.training.cae_split`), never the recordings kept back or the held-out relations.
+        Each (object, action) needs two cycles, so that one left out leaves a template."""
+        x = np.asarray(images) if not isinstance(images, np.ndarray) else images
+        if x.ndim != 5 or x.dtype != np.uint8:
+            raise ShapeError(f"images must be uint8 (cycles, steps, H, W, C), got {x.dtype} {x.shape}")
+        if len(labels) != len(x):
+            raise ShapeError(f"{len(labels)} labels for {len(x)} recorded cycles")
+        steps = visual_steps(phase_steps, stride)
+        if x.shape[1] != sum(int(p) for p in phase_steps):
+            raise ShapeError(f"cycles of {x.shape[1]} steps do not match phases {tuple(phase_steps)}")
+        keys = [(o, a) for o in OBJECTS for a in ACTIONS]
+        sums = np.zeros((len(keys), len(steps), *x.shape[2:]), dtype=np.float64)
+        counts = np.zeros(len(keys), dtype=np.int64)
+        members: dict[tuple[str, str, str, float, int], tuple[int, int]] = {}
+        for i in instances:
+            lab = labels[int(i)]
+            k = keys.index((tasks.parse_object(lab["object"]), tasks.parse_action(lab["action"])))
+            sums[k] += _unit(x[int(i)][steps])
+            counts[k] += 1
+            members[cycle_id(lab)] = (k, int(i))
+        short = [f"{o}/{a}" for (o, a), n in zip(keys, counts, strict=True) if n < 2]
+        if short:
+            raise ConfigError(f"the visual templates need >= 2 training cycles per (object, action); {', '.join(short)} have fewer")
+        return cls(keys, int(stride), steps, sums, counts, members, x)
+
+    def template(self, k: int, *, leave_out: tuple[str, str, str, float, int] | None = None) -> np.ndarray:
+        """The mean image sequence (n', H, W, C) of key ``k``, without the cycle ``leave_out`` (a
+        :func:`cycle_id`) when it is one of the key's."""
+        member = self.members.get(leave_out) if leave_out is not None else None
+        if member is not None and member[0] == k:
+            own = _unit(self.images[member[1]][self.steps])
+            return ((self.sums[k] - own) / (self.counts[k] - 1)).astype(np.float32)
+        return self.means[k]
+
+    def distances(self, images: np.ndarray, *, leave_out: tuple[str, str, str, float, int] | None = None) -> np.ndarray:
+        """(K,) pixel MSE between ``images`` (n', H, W, C) in [−1, 1] and each key's template
+        (leaving out ``leave_out``'s cycle, see :meth:`template`)."""
+        y = np.asarray(images, dtype=np.float32)
+        if y.shape != self.sums.shape[1:]:
+            raise ShapeError(f"images must have shape {self.sums.shape[1:]} (the templates' steps), got {y.shape}")
+        return np.array([np.mean(np.square(y - self.template(k, leave_out=leave_out)), dtype=np.float64)
+                         for k in range(len(self.keys))])  # fmt: skip
+
+
+class VisualDecider:
+    """The visual decision: the generated visual features of the robot's imitation, at the
+    templates' steps, decoded through ``decoder`` (the CAE) in batches of ``batch_size`` images,
+    compared by pixel MSE with the :class:`VisualTemplates` of each (object, action); a cycle
+    that trained the templates is compared with templates that leave it out. Counts what it
+    decoded: ``decoded_images``, ``decode_seconds`` and ``compare_seconds`` over all its calls."""
+
+    def __init__(self, decoder: Decoder, templates: VisualTemplates, *, batch_size: int = 500) -> None:
+        if isinstance(batch_size, bool) or int(batch_size) < 1:
+            raise ConfigError(f"batch_size must be >= 1, got {batch_size!r}")
+        self.decoder = decoder
+        self.templates = templates
+        self.batch_size = int(batch_size)
+        self.decoded_images = 0
+        self.decode_seconds = 0.0
+        self.compare_seconds = 0.0
+
+    def distances(self, generated: np.ndarray, cycles: EvaluationCycles) -> np.ndarray:
+        """(M, K) pixel MSE of each cycle's decoded generated imitation to each template; NaN for
+        a cycle whose generated features are not finite."""
+        g = np.asarray(generated)
+        if g.ndim != 3 or g.shape[0] != len(cycles) or g.shape[2] <= N_JOINTS:
+            raise ShapeError(f"generated frames must be ({len(cycles)}, steps, > {N_JOINTS}), got {g.shape}")
+        steps = self.templates.steps
+        feats = g[:, steps, VISION_COLUMNS].astype(np.float32)
+        out = np.full((len(g), len(self.templates.keys)), np.nan)
+        ok = [i for i in range(len(g)) if np.all(np.isfinite(feats[i]))]
+        per_batch = max(1, self.batch_size // max(len(steps), 1))
+        for s in range(0, len(ok), per_batch):
+            idx = ok[s : s + per_batch]
+            t0 = time.perf_counter()
+            images = self.decoder.decode(feats[idx], batch_size=self.batch_size)
+            self.decode_seconds += time.perf_counter() - t0
+            self.decoded_images += len(idx) * len(steps)
+            t0 = time.perf_counter()
+            for j, i in enumerate(idx):
+                out[i] = self.templates.distances(images[j], leave_out=cycle_id(cycles.labels[i]))
+            self.compare_seconds += time.perf_counter() - t0
+        return out
+
+    def decide(self, generated: np.ndarray, cycles: EvaluationCycles, *, ratio: float = DECISION_RATIO) -> MarginDecision:
+        """:func:`decide_with_margin` on :meth:`distances`."""
+        return decide_with_margin(self.distances(generated, cycles), self.templates.keys, ratio=ratio)
+
+    def info(self, *, ratio: float = DECISION_RATIO) -> DecisionInfo:
+        """The rule and what this decider decoded so far, for :class:`~.results.Imitation`."""
+        t = self.templates
+        return DecisionInfo(ratio=float(ratio), visual_stride=t.stride, visual_steps=len(t.steps),
+                            template_cycles={f"{o}/{a}": int(n) for (o, a), n in zip(t.keys, t.counts, strict=True)},
+                            decoded_images=self.decoded_images, decode_seconds=self.decode_seconds,
+                            compare_seconds=self.compare_seconds)  # fmt: skip
+
+
 @dataclass(frozen=True)
 class EvaluationCycles:
     """The whole cycles the imitation test runs on: the trained relations' recordings, then the
@@ -402,13 +642,18 @@ class EvaluationCycles:
         return np.array([lab["dataset"] == "main" for lab in self.labels])
 
 
-def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: CycleConfig) -> list[ImitationRow]:
-    """Each cycle's imitation: the decision on the ``generated`` frames (M, T, n) and on the
-    recorded ones, and both executed in the world of ``config``. Both executions grip with the
-    schedule of the *true* plan (:data:`WORLD_GRIP`: the demonstrated object and action's designed
-    trajectory), never that of the decided one, so the world check does not depend on the
-    decision: the toy moves as shown only if the generated arm joints carry it there (a contact
-    simulation of generated joints that diverges counts as a failure, motion ``"diverged"``)."""
+def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: CycleConfig, *,
+                   vision: VisualDecider | None = None) -> list[ImitationRow]:  # fmt: skip
+    """Each cycle's imitation: the decisions on the ``generated`` frames (M, T, n) — the nearest
+    designed trajectory (``decided_*``), and with a margin (:data:`DECISION_RATIO`) from the arm
+    joints (:func:`joint_decision`), from the visual features decoded through the CAE (``vision``,
+    a :class:`VisualDecider`; without one the visual and combined decisions are not made) and
+    both combined (:func:`combine_decisions`) — the decision on the recorded joints, and both
+    joints executed in the world of ``config``. Both executions grip with the schedule of the
+    *true* plan (:data:`WORLD_GRIP`: the demonstrated object and action's designed trajectory),
+    never that of the decided one, so the world check does not depend on the decision: the toy
+    moves as shown only if the generated arm joints carry it there (a contact simulation of
+    generated joints that diverges counts as a failure, motion ``"diverged"``)."""
     ps = config.phase_steps
     nd, npass, ni, _ = phase_bounds(ps)
     s0 = nd + npass
@@ -417,6 +662,10 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
         raise ShapeError(f"generated frames {generated.shape} do not match the cycles' {frames.shape}")
     decision = classify_robot_action(generated, ps)
     recorded = classify_robot_action(frames, ps)
+    joints = decide_with_margin(decision.distances, decision.keys)
+    visual = None if vision is None else vision.decide(generated, cycles)
+    if visual is not None and visual.keys != joints.keys:
+        raise ShapeError(f"the visual templates' keys {visual.keys} are not the designed trajectories' {joints.keys}")
     rows = []
     for i, lab in enumerate(cycles.labels):
         closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps)).closed
@@ -424,6 +673,12 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
                                 closed=closed_true, config=config)  # fmt: skip
         ref = execute_imitation(frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
                                 closed=closed_true, config=config)  # fmt: skip
+        seen: dict[str, Any] = {}
+        if visual is not None:
+            seen = dict(visual_action=visual.actions[i], visual_object=visual.objects[i], visual_ratio=float(visual.ratio[i]),
+                        combined_action=combine_decisions([joints.actions[i]], [visual.actions[i]])[0],
+                        combined_object=combine_decisions([joints.objects[i]], [visual.objects[i]])[0],
+                        visual_distances=visual.distances[i].tolist())  # fmt: skip
         rows.append(ImitationRow(
             index=i, dataset=lab["dataset"], condition=cycles.conditions[i], object=lab["object"], action=lab["action"],
             position=lab["position"], recording=lab["recording"],
@@ -435,6 +690,7 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
             world_motion=ex.motion, world_lift_m=ex.lift, world_slide_m=ex.slide, world_grasped=ex.grasped,
             world_correct=ex.motion == lab["action"], reference_motion=ref.motion, reference_correct=ref.motion == lab["action"],
             distances=decision.distances[i].tolist(),
+            joint_action=joints.actions[i], joint_object=joints.objects[i], joint_ratio=float(joints.ratio[i]), **seen,
         ))  # fmt: skip
     return rows
 
@@ -451,13 +707,14 @@ def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequ
 
 
 def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], observe_steps: int,
-                       heldout_positions: Sequence[float]) -> Imitation:  # fmt: skip
+                       heldout_positions: Sequence[float], decision: DecisionInfo | None = None) -> Imitation:  # fmt: skip
     """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
-    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation."""
+    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation;
+    ``decision``: how the decisions with a margin were made (:meth:`VisualDecider.info`)."""
     conditions = condition_summaries(rows, heldout_positions=heldout_positions)
     return Imitation(keys=list(designed_trajectories(phase_steps)), observe_steps=int(observe_steps), chance=dict(CHANCE),
                      designed_separation=designed_separation(phase_steps), conditions=conditions,
-                     world_grip=WORLD_GRIP)  # fmt: skip
+                     world_grip=WORLD_GRIP, decision=decision)  # fmt: skip
 
 
 # --- controls ---------------------------------------------------------------------------------------
@@ -522,13 +779,15 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
 
 def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycles, *, train_mean: np.ndarray,
                            config: CycleConfig, observe_steps: int, closed_loop: float | np.ndarray = 1.0,
-                           untrained_output: MTRNNOutput | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
+                           untrained_output: MTRNNOutput | None = None,
+                           vision: VisualDecider | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
     """Each control of :data:`CONTROLS` run through the real network's imitation test: the same
     ``cycles``, the same :func:`imitate` (``observe_steps``, ``closed_loop``), decision and world
     check (:func:`imitation_rows`, scored against the unaltered recorded cycles). The input controls
     feed the trained ``net`` the cycles of :func:`control_frames` (``train_mean`` from
     :func:`training_mean` of the training sequences); ``untrained_network`` runs ``untrained``
-    (``untrained_output``: its imitation, when already computed). Rows per control name."""
+    (``untrained_output``: its imitation, when already computed); ``vision``: the visual decision
+    the real network's rows had (:func:`imitation_rows`). Rows per control name."""
     rows: dict[str, list[ImitationRow]] = {}
     for name in CONTROLS:
         if name == "untrained_network":
@@ -537,7 +796,7 @@ def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycle
         else:
             x = control_frames(name, cycles.frames, train_mean, observe_steps=observe_steps)
             out = imitate(net, x, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
-        rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config)
+        rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config, vision=vision)
     return rows
 
 

@@ -246,7 +246,11 @@ class ViewpointExperiment:
         """Prediction errors, imitation (decisions and world execution) and internal states, beside
         the same internal-state measures of an untrained network fed the same inputs, and the
         imitation test of each control (:data:`~.evaluation.CONTROLS`: vision removed, head joints
-        removed, the untrained network; rows in ``imitation_controls.csv``)."""
+        removed, the untrained network; rows in ``imitation_controls.csv``). The decisions with a
+        margin read the joints and the visual features decoded through the trained CAE (loaded,
+        not retrained), against templates of the CAE's training recordings
+        (:class:`~.evaluation.VisualTemplates`); their per-cycle distances go to ``states.npz``
+        (``decision_joint_distances``, ``decision_visual_distances``, ``decision_keys``)."""
         path = self.out / "evaluation.json"
         if self.done("evaluation"):
             return Evaluation.from_dict(read_json(path))
@@ -255,13 +259,15 @@ class ViewpointExperiment:
         cycles = E.EvaluationCycles.of(main, held, *self.features())
         seqs = self.sequences()
         net = self.mtrnn()
+        cae = self.cae()  # trained: loaded from cae.pt (its stage is done before the features)
         t0 = time.perf_counter()
         r, ps = float(c.mtrnn.closed_loop), c.cycle.phase_steps
         prediction, per_sequence = E.evaluate_prediction(net, seqs, closed_loop=r)
+        templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
+        vision = E.VisualDecider(cae, templates)
         out = E.imitate(net, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
         generated = np.asarray(out.outputs, dtype=np.float64)
-        rows = E.imitation_rows(generated, cycles, c.cycle)
-        imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=c.observe_steps, heldout_positions=c.heldout_positions)
+        rows = E.imitation_rows(generated, cycles, c.cycle, vision=vision)
         fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
         probe_seed = derive_seed(c.seed, "probes")
         states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
@@ -270,12 +276,22 @@ class ViewpointExperiment:
         out0 = E.imitate(control, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
         states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
         control_rows = E.control_imitation_rows(net, control, cycles, train_mean=E.training_mean(seqs["train"]), config=c.cycle,
-                                                observe_steps=c.observe_steps, closed_loop=r, untrained_output=out0)  # fmt: skip
+                                                observe_steps=c.observe_steps, closed_loop=r, untrained_output=out0,
+                                                vision=vision)  # fmt: skip
+        info = vision.info()
+        self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
+                 f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
+        imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=c.observe_steps, heldout_positions=c.heldout_positions,
+                                         decision=info)  # fmt: skip
         controls = {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions) for name, rs in control_rows.items()}
         result = Evaluation(prediction, imitation, states, states0, closed_loop=r, fig11_position=fig11_position,
                             controls=controls)  # fmt: skip
-        save_npz(self.out / "states.npz", figure_arrays(net, out, cycles, ps, closed_loop=r, fig11_position=fig11_position,
-                                                        fig11_indices=trajectories, per_sequence=per_sequence))  # fmt: skip
+        arrays = figure_arrays(net, out, cycles, ps, closed_loop=r, fig11_position=fig11_position, fig11_indices=trajectories,
+                               per_sequence=per_sequence)  # fmt: skip
+        arrays.update({"decision_joint_distances": np.array([row.distances for row in rows]),
+                       "decision_visual_distances": np.array([row.visual_distances for row in rows]),
+                       "decision_keys": np.array([f"{o}/{a}" for o, a in imitation.keys])})  # fmt: skip
+        save_npz(self.out / "states.npz", arrays)
         self._write_tables(rows, seqs, per_sequence)
         write_csv(self.out / "imitation_controls.csv",
                   [{"control": name, **row.csv_row()} for name, rs in control_rows.items() for row in rs])  # fmt: skip

@@ -16,7 +16,14 @@ from typing import Any
 from devdraw.io import PathLike, read_json
 from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import STAGES
-from devdraw.viewpoint.learning.results import CAEMetrics, Evaluation, MTRNNTraining, ReconstructionStats
+from devdraw.viewpoint.learning.results import (
+    CAEMetrics,
+    ConditionSummary,
+    Evaluation,
+    MTRNNTraining,
+    ReconstructionStats,
+    verdict_value,
+)
 
 __all__ = ["PAPER", "Summary", "beside_paper", "format_table"]
 
@@ -159,16 +166,48 @@ def _imitation_lines(summary: Summary) -> list[str]:
     lines.append(f"  toy moved as shown: the generated arm joints executed in the world, gripping on {grip}")
     if im.designed_separation:
         lines.append("  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items()))
+    return lines + _decision_lines(summary)
+
+
+def _decision_lines(summary: Summary) -> list[str]:
+    """The decisions with a margin, per condition: action and object accuracy (Wilson 95 %) read
+    from the joints, from the decoded vision and combined, and the fractions undecided. Empty for
+    a run from before them."""
+    im = summary.evaluation.imitation
+    if not any(c.decisions for c in im.conditions.values()):
+        return []
+    d = im.decision
+    rule = ("undecided unless the nearest is at least twice as near (MSE) as the nearest with another answer"
+            if d is None or d.ratio == 0.5 else f"undecided unless the nearest is nearer than {d.ratio:g} × the nearest rival")
+    lines = [f"  Decisions with a margin ({rule}); joints: designed trajectories; vision: generated features decoded by",
+             "  the CAE vs the mean training images of each object/action; combined: the common answer, else undecided"]
+    if d is not None:
+        lines.append(f"  (vision: 1 imitation step in {d.visual_stride}, {d.visual_steps} images a cycle; "
+                     f"{d.decoded_images} images decoded in {d.decode_seconds:.1f} s, network and controls)")
+    lines.append(f"    {'condition':24s} {'reads':9s} {'action':16s} {'object':16s} undecided action / object")
+    for name, c in im.conditions.items():
+        for i, (m, s) in enumerate(c.decisions.items()):
+            lines.append(f"    {(name.replace('_', ' ') if i == 0 else ''):24s} {m:9s} {_pct_ci(s.action_accuracy, c.n):16s} "
+                         f"{_pct_ci(s.object_accuracy, c.n):16s} {_pct(s.action_undecided)} / {_pct(s.object_undecided)}")
     return lines
 
 
-_CONTROL_MEASURES: tuple[tuple[str, str], ...] = (("action", "action_accuracy"), ("object", "object_accuracy"),
-                                                   ("toy moved", "world_success"))  # fmt: skip
+_CONTROL_MEASURES: tuple[tuple[str, str], ...] = (("action", "action"), ("object", "object"), ("toy moved", "world_success"),
+                                                   ("action, combined", "combined_action"),
+                                                   ("object, combined", "combined_object"))  # fmt: skip
+"""The control block's rows: (label, a measure of :data:`~.results.VERDICT_MEASURES` or ``world_success``)."""
+
+
+def _control_value(c: ConditionSummary | None, key: str) -> float | None:
+    if c is None:
+        return None
+    return float(c.world_success) if key == "world_success" else verdict_value(c, key)
 
 
 def _control_lines(summary: Summary) -> list[str]:
     """The controls' block: per condition and measure, the network's accuracy with its Wilson
-    interval beside each control's, and whether it beats them all (action and object)."""
+    interval beside each control's, and whether it beats them all (action and object, by the
+    nearest trajectory and by the combined decision with a margin, where the run has it)."""
     ev = summary.evaluation
     if not ev.controls:
         return []
@@ -176,20 +215,25 @@ def _control_lines(summary: Summary) -> list[str]:
     verdicts = ev.control_verdicts()
     heads = [n.replace("_", " ") for n in names]
     lines = [
-        "Controls: the same cycles, decision and world check (vision removed / head removed: those channels replaced",
+        "Controls: the same cycles, decisions and world check (vision removed / head removed: those channels replaced",
         "by their training mean while observed; untrained network). The network beats the controls where its Wilson",
         "95 % interval lies entirely above every control's accuracy.",
-        f"  {'condition':24s} {'measure':10s} {'network':15s} " + "  ".join(heads) + "  beats all",
+        f"  {'condition':24s} {'measure':16s} {'network':15s} " + "  ".join(heads) + "  beats all",
     ]
     for cond in ev.imitation.conditions:
         real = ev.imitation.conditions[cond]
-        for i, (label, key) in enumerate(_CONTROL_MEASURES):
-            ctl = [ev.controls[n].get(cond) for n in names]
-            cells = "  ".join(f"{('–' if c is None else _pct(getattr(c, key))):>{len(h)}s}" for c, h in zip(ctl, heads, strict=True))
-            v = verdicts.get(cond, {}).get(label)
+        first = True
+        for label, key in _CONTROL_MEASURES:
+            mine = _control_value(real, key)
+            if mine is None:
+                continue
+            ctl = [_control_value(ev.controls[n].get(cond), key) for n in names]
+            cells = "  ".join(f"{_pct(c):>{len(h)}s}" for c, h in zip(ctl, heads, strict=True))
+            v = verdicts.get(cond, {}).get(key)
             verdict = "–" if v is None else ("yes" if v else "no")
-            lines.append(f"  {(cond.replace('_', ' ') if i == 0 else ''):24s} {label:10s} {_pct_ci(getattr(real, key), real.n):15s} "
+            lines.append(f"  {(cond.replace('_', ' ') if first else ''):24s} {label:16s} {_pct_ci(mine, real.n):15s} "
                          f"{cells}  {verdict:>9s}")
+            first = False
     return lines
 
 

@@ -31,18 +31,23 @@ __all__ = [
     "CONDITIONS",
     "CAE_GROUPS",
     "WORLD_GRIPS",
+    "UNDECIDED",
+    "MODALITIES",
     "ReconstructionStats",
     "CAEMetrics",
     "MTRNNTraining",
     "PredictionStats",
     "SplitPrediction",
     "ImitationRow",
+    "DecisionSummary",
     "ConditionSummary",
+    "DecisionInfo",
     "Imitation",
     "Separation",
     "Dispersion",
     "StateMeasures",
     "VERDICT_MEASURES",
+    "verdict_value",
     "beats_controls",
     "Evaluation",
 ]
@@ -53,6 +58,14 @@ CONDITIONS: tuple[str, ...] = ("trained_combination", "untrained_combination", "
 WORLD_GRIPS: tuple[str, ...] = ("true_plan", "decided")
 """Whose grip schedule the world check can have executed the generated joints with: the true plan's
 (the demonstrated object and action; today's) or the decided trajectory's (files from before)."""
+
+UNDECIDED = "undecided"
+"""What a decision with a margin says when its nearest candidate is not clearly the nearest
+(:func:`~devdraw.viewpoint.learning.evaluation.decide_with_margin`)."""
+
+MODALITIES: tuple[str, ...] = ("joints", "vision", "combined")
+"""What the imitation's decisions with a margin read: the generated arm joints, the generated
+visual features decoded through the CAE, and both (their common answer, else undecided)."""
 
 CAE_GROUPS: tuple[str, ...] = ("trained", "untrained_recording", "heldout_relation")
 """The CAE's image groups: its training images, the recordings it kept back, the held-out relations."""
@@ -206,7 +219,15 @@ class ImitationRow:
     ``imitation_mse`` of the generated frames over the imitation phase, what the toy did when the
     generated joints were executed (``world_*``: motion, lift and slide in metres, fraction of steps
     grasped, whether the motion is the demonstrated action) and when the recorded ones were
-    (``reference_*``), and ``distances`` (4,) to the designed trajectories (not in the CSV)."""
+    (``reference_*``), and ``distances`` (4,) to the designed trajectories (not in the CSV).
+
+    The ``decided_*`` / ``*_correct`` fields are the nearest designed trajectory without a margin
+    (as before issue 10's decisions). The decisions with a margin (a value or :data:`UNDECIDED`):
+    ``joint_action`` / ``joint_object`` from the arm joints, with ``joint_ratio`` the nearest
+    distance over the second nearest; ``visual_action`` / ``visual_object`` / ``visual_ratio``
+    from the decoded visual features, with ``visual_distances`` (4,) pixel MSE to each template
+    (not in the CSV); ``combined_*`` their common answer. None (NaN, empty) where not decided
+    (the visual and combined ones without a CAE)."""
 
     index: int
     dataset: str
@@ -230,10 +251,60 @@ class ImitationRow:
     reference_motion: str
     reference_correct: bool
     distances: list[float] = field(default_factory=list)
+    joint_action: str | None = None
+    joint_object: str | None = None
+    joint_ratio: float = math.nan
+    visual_action: str | None = None
+    visual_object: str | None = None
+    visual_ratio: float = math.nan
+    combined_action: str | None = None
+    combined_object: str | None = None
+    visual_distances: list[float] = field(default_factory=list)
 
     def csv_row(self) -> dict[str, Any]:
-        """The row of ``imitation.csv``: every field but ``distances``."""
-        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "distances"}
+        """The row of ``imitation.csv``: every field but ``distances`` and ``visual_distances``."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("distances", "visual_distances")}
+
+    def decision(self, modality: str) -> tuple[str, str] | None:
+        """(action, object) decided with a margin by ``modality`` of :data:`MODALITIES`; None where
+        that decision was not made."""
+        if modality not in MODALITIES:
+            raise ConfigError(f"modality must be one of {', '.join(MODALITIES)}, got {modality!r}")
+        prefix = {"joints": "joint", "vision": "visual", "combined": "combined"}[modality]
+        a, o = getattr(self, f"{prefix}_action"), getattr(self, f"{prefix}_object")
+        return None if a is None or o is None else (a, o)
+
+
+@dataclass(frozen=True)
+class DecisionSummary:
+    """One modality's decisions with a margin over a condition's cycles: the fractions right
+    (``action_accuracy``, ``object_accuracy``; an undecided cycle counts as not right) and
+    undecided (``action_undecided``, ``object_undecided``)."""
+
+    action_accuracy: float
+    object_accuracy: float
+    action_undecided: float
+    object_undecided: float
+
+    @classmethod
+    def of(cls, decided: Sequence[tuple[str, str]], truth: Sequence[tuple[str, str]]) -> DecisionSummary:
+        """The summary of ``decided`` (action, object) pairs against the demonstrated ``truth`` (non-empty)."""
+        if len(decided) != len(truth) or not decided:
+            raise ConfigError(f"{len(decided)} decisions for {len(truth)} cycles (need the same number, > 0)")
+        n = len(decided)
+        return cls(
+            action_accuracy=sum(d[0] == t[0] for d, t in zip(decided, truth, strict=True)) / n,
+            object_accuracy=sum(d[1] == t[1] for d, t in zip(decided, truth, strict=True)) / n,
+            action_undecided=sum(d[0] == UNDECIDED for d in decided) / n,
+            object_undecided=sum(d[1] == UNDECIDED for d in decided) / n,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> DecisionSummary:
+        return cls(**{f.name: _num(d[f.name]) for f in fields(cls)})
 
 
 @dataclass(frozen=True)
@@ -241,7 +312,9 @@ class ConditionSummary:
     """The imitation test over the ``n`` cycles of one condition: fractions right (``action``,
     ``object``, ``both``), the toy moved as demonstrated (``world_success``; with the recorded
     joints ``reference_world_success``), the recorded joints classified right, the mean
-    ``imitation_mse``; for held-out relations the action accuracy per relation (keys like ``"135"``)."""
+    ``imitation_mse``; for held-out relations the action accuracy per relation (keys like ``"135"``);
+    ``decisions``: per modality of :data:`MODALITIES` decided for every row, its
+    :class:`DecisionSummary` (empty in files written before the decisions with a margin)."""
 
     n: int
     action_accuracy: float
@@ -253,6 +326,7 @@ class ConditionSummary:
     recorded_object_accuracy: float
     imitation_mse: float
     per_relation_action_accuracy: dict[str, float] | None = None
+    decisions: dict[str, DecisionSummary] = field(default_factory=dict)
 
     @classmethod
     def of(cls, rows: Sequence[ImitationRow], *, relations: Sequence[float] | None = None) -> ConditionSummary:
@@ -264,6 +338,12 @@ class ConditionSummary:
         per_relation = None
         if relations is not None:
             per_relation = {f"{p:g}": mean([r.action_correct for r in rows if r.position == p]) for p in relations}
+        truth = [(r.action, r.object) for r in rows]
+        decisions = {}
+        for m in MODALITIES:
+            decided = [r.decision(m) for r in rows]
+            if all(d is not None for d in decided):
+                decisions[m] = DecisionSummary.of([d for d in decided if d is not None], truth)
         return cls(
             n=len(rows),
             action_accuracy=mean([r.action_correct for r in rows]),
@@ -275,12 +355,17 @@ class ConditionSummary:
             recorded_object_accuracy=mean([r.recorded_object_correct for r in rows]),
             imitation_mse=mean([r.imitation_mse for r in rows]),
             per_relation_action_accuracy=per_relation,
+            decisions=decisions,
         )
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         if self.per_relation_action_accuracy is None:
             del d["per_relation_action_accuracy"]
+        if self.decisions:
+            d["decisions"] = {m: s.to_dict() for m, s in self.decisions.items()}
+        else:
+            del d["decisions"]
         return d
 
     @classmethod
@@ -291,7 +376,37 @@ class ConditionSummary:
                                                         "reference_world_success", "recorded_action_accuracy",
                                                         "recorded_object_accuracy", "imitation_mse")},
             per_relation_action_accuracy=None if per is None else {k: _num(v) for k, v in per.items()},
+            decisions={m: DecisionSummary.from_dict(v) for m, v in d.get("decisions", {}).items()},
         )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class DecisionInfo:
+    """How the imitation's decisions with a margin were made: ``ratio`` (a factor is decided only
+    when its nearest candidate is nearer than ``ratio`` × the nearest with another value of it),
+    the visual decision's ``visual_stride`` (every how many steps of the imitation phase it
+    compares) and ``visual_steps`` (images per cycle), ``template_cycles`` (the training cycles
+    per ``"object/action"`` template; a cycle decided is left out of its own), and what decoding
+    took over all the imitation tests of the run (the network's and the controls'):
+    ``decoded_images``, ``decode_seconds``, ``compare_seconds`` (the templates' MSE)."""
+
+    ratio: float
+    visual_stride: int
+    visual_steps: int
+    template_cycles: dict[str, int]
+    decoded_images: int
+    decode_seconds: float
+    compare_seconds: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> DecisionInfo:
+        return cls(ratio=float(d["ratio"]), visual_stride=int(d["visual_stride"]), visual_steps=int(d["visual_steps"]),
+                   template_cycles={k: int(v) for k, v in d["template_cycles"].items()},
+                   decoded_images=int(d["decoded_images"]), decode_seconds=float(d["decode_seconds"]),
+                   compare_seconds=float(d["compare_seconds"]))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -302,7 +417,8 @@ class Imitation:
     :class:`ConditionSummary` per condition of :data:`CONDITIONS` that has cycles, and
     ``world_grip``: whose grip schedule the world check executed the generated joints with
     (:data:`WORLD_GRIPS`; ``"decided"`` in files written before it was recorded, which gripped on
-    the decided trajectory's schedule)."""
+    the decided trajectory's schedule); ``decision``: how the decisions with a margin were made
+    (:class:`DecisionInfo`; None without a visual decision and in files from before)."""
 
     keys: list[tuple[str, str]]
     observe_steps: int
@@ -310,15 +426,19 @@ class Imitation:
     designed_separation: dict[str, float]
     conditions: dict[str, ConditionSummary]
     world_grip: str
+    decision: DecisionInfo | None = None
 
     def __post_init__(self) -> None:
         if self.world_grip not in WORLD_GRIPS:
             raise ConfigError(f"world_grip must be one of {', '.join(WORLD_GRIPS)}, got {self.world_grip!r}")
 
     def to_dict(self) -> dict[str, Any]:
-        return {"keys": [list(k) for k in self.keys], "observe_steps": self.observe_steps, "chance": dict(self.chance),
-                "designed_separation": dict(self.designed_separation), "world_grip": self.world_grip,
-                **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
+        d: dict[str, Any] = {"keys": [list(k) for k in self.keys], "observe_steps": self.observe_steps, "chance": dict(self.chance),
+                             "designed_separation": dict(self.designed_separation), "world_grip": self.world_grip,
+                             **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
+        if self.decision is not None:
+            d["decision"] = self.decision.to_dict()
+        return d
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Imitation:
@@ -328,6 +448,7 @@ class Imitation:
             designed_separation={k: _num(v) for k, v in d["designed_separation"].items()},
             conditions={c: ConditionSummary.from_dict(d[c]) for c in CONDITIONS if c in d},
             world_grip=str(d.get("world_grip", "decided")),
+            decision=DecisionInfo.from_dict(d["decision"]) if "decision" in d else None,
         )  # fmt: skip
 
 
@@ -422,26 +543,40 @@ class StateMeasures:
 # --- all of it ------------------------------------------------------------------------------------
 
 
-VERDICT_MEASURES: tuple[str, ...] = ("action", "object")
-"""The imitation measures the controls' verdict is given for (:func:`beats_controls`)."""
+VERDICT_MEASURES: tuple[str, ...] = ("action", "object", "combined_action", "combined_object")
+"""The imitation measures the controls' verdict is given for (:func:`beats_controls`): the action
+and object accuracy of the nearest designed trajectory, and those of the combined decision with a
+margin (joints and vision agreeing; absent in files from before it)."""
+
+
+def verdict_value(summary: ConditionSummary, measure: str) -> float | None:
+    """The accuracy ``measure`` of :data:`VERDICT_MEASURES` in ``summary``; None where it was not
+    measured (a combined decision in a file from before it)."""
+    if measure not in VERDICT_MEASURES:
+        raise ConfigError(f"measure must be one of {', '.join(VERDICT_MEASURES)}, got {measure!r}")
+    if measure in ("action", "object"):
+        return float(getattr(summary, f"{measure}_accuracy"))
+    combined = summary.decisions.get("combined")
+    return None if combined is None else float(getattr(combined, f"{measure.removeprefix('combined_')}_accuracy"))
 
 
 def beats_controls(real: ConditionSummary, controls: Mapping[str, ConditionSummary], measure: str) -> bool | None:
-    """Whether the real network beats every control on ``measure`` (``"action"`` or ``"object"``
-    accuracy) in one condition. The rule, fixed in advance: the lower end of the real network's
-    Wilson 95 % interval (round(accuracy · n) right of n) lies strictly above every control's point
-    estimate. None when there is no control to beat. A clear margin, not a significance test: it
-    does not account for the controls' own sampling noise."""
-    if measure not in VERDICT_MEASURES:
-        raise ConfigError(f"measure must be one of {', '.join(VERDICT_MEASURES)}, got {measure!r}")
-    if not controls:
+    """Whether the real network beats every control on ``measure`` (:data:`VERDICT_MEASURES`:
+    ``"action"``, ``"object"``, ``"combined_action"``, ``"combined_object"`` accuracy) in one
+    condition. The rule, fixed in advance: the lower end of the real network's Wilson 95 %
+    interval (round(accuracy · n) right of n) lies strictly above every control's point estimate.
+    None when there is no control to beat or the measure was not made. A clear margin, not a
+    significance test: it does not account for the controls' own sampling noise."""
+    p = verdict_value(real, measure)
+    if not controls or p is None:
         return None
-    key = f"{measure}_accuracy"
-    p = float(getattr(real, key))
+    theirs = [verdict_value(c, measure) for c in controls.values()]
+    if any(v is None for v in theirs):
+        return None
     if real.n <= 0 or not math.isfinite(p):
         return False
     low, _ = wilson_interval(int(round(p * real.n)), real.n)
-    return all(low > float(getattr(c, key)) for c in controls.values())
+    return all(v is not None and low > v for v in theirs)
 
 
 @dataclass(frozen=True)
