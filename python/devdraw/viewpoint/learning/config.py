@@ -47,6 +47,10 @@ class ViewpointConfig:
     ``visual_stride``: every how many steps of the robot's imitation the visual decision decodes
     and compares (4 by default, 40 images of the full profile's 160-step imitation; 1 in the quick
     profile, whose motions run 4× faster: the same 40 images);
+    ``mtrnn_recordings``: which recordings of the trained combinations the MTRNN trains on
+    (:func:`~devdraw.viewpoint.learning.training.mtrnn_split`): ``"split"`` (default) all but the
+    last two, the second last kept back for validation and the last for the test's new recordings;
+    ``"all"`` every recording (runs from before the split: their config.json has no such key);
     ``device`` for the CAE (``"cpu"`` | ``"cuda"``); ``n_threads`` for torch and the MTRNN;
     ``workers`` processes building the datasets.
     """
@@ -67,6 +71,7 @@ class ViewpointConfig:
     observe: str = "pass_to_robot"
     feature_stride: int = 4
     visual_stride: int = 4
+    mtrnn_recordings: str = "split"
     device: str = "cpu"
     n_threads: int = 2
     workers: int = 1
@@ -82,6 +87,8 @@ class ViewpointConfig:
                      "feature_stride", "visual_stride", "n_threads", "workers"):  # fmt: skip
             if int(getattr(self, name)) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.mtrnn_recordings not in ("split", "all"):
+            raise ConfigError(f"mtrnn_recordings must be 'split' or 'all', got {self.mtrnn_recordings!r}")
         if self.device not in ("cpu", "cuda"):
             raise ConfigError(f"device must be 'cpu' or 'cuda', got {self.device!r}")
         lo, hi = (int(h) for h in self.hold)
@@ -172,6 +179,7 @@ class ViewpointConfig:
         d["hold"] = tuple(d["hold"])
         d["heldout_positions"] = tuple(d["heldout_positions"])
         d["positions"] = tuple(d["positions"])
+        d.setdefault("mtrnn_recordings", "all")  # written before the recording split: every recording trained
         return cls(**d)
 
     def runtime_free(self) -> dict[str, Any]:

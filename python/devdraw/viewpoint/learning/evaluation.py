@@ -102,6 +102,7 @@ __all__ = [
     "Execution",
     "execute_imitation",
     "motion_of",
+    "conditions_of",
     "EvaluationCycles",
     "imitation_rows",
     "condition_summaries",
@@ -589,6 +590,25 @@ class VisualDecider:
                             compare_seconds=self.compare_seconds)  # fmt: skip
 
 
+def conditions_of(labels: Sequence[Mapping[str, Any]], roles: Mapping[str, Sequence[int]] | None = None) -> list[str]:
+    """The imitation condition (:data:`~.results.CONDITIONS`) of each evaluated cycle: ``labels``
+    with ``dataset`` ``"main"`` (first, in the main dataset's order, so that ``roles`` from
+    :func:`~.training.mtrnn_split` index them) or ``"heldout"``. See :meth:`EvaluationCycles.of`."""
+    test = None if roles is None else {int(i) for i in roles["test"]}
+    validation = set() if roles is None else {int(i) for i in roles["validation"]}
+    out = []
+    for i, lab in enumerate(labels):
+        if lab["dataset"] == "heldout":
+            out.append("heldout_relation")
+        elif not is_trained(*combination_key(lab)):
+            out.append("untrained_combination")
+        elif test is None or i in test:
+            out.append("trained_combination")
+        else:
+            out.append("validation" if i in validation else "seen_recording")
+    return out
+
+
 @dataclass(frozen=True)
 class EvaluationCycles:
     """The whole cycles the imitation test runs on: the trained relations' recordings, then the
@@ -604,16 +624,16 @@ class EvaluationCycles:
 
     @classmethod
     def of(cls, main: ViewpointDataset, heldout: ViewpointDataset, features_main: np.ndarray,
-           features_heldout: np.ndarray) -> EvaluationCycles:  # fmt: skip
-        """The cycles of both datasets, with their CAE features (N, T, F) each."""
+           features_heldout: np.ndarray, *, roles: Mapping[str, Sequence[int]] | None = None) -> EvaluationCycles:  # fmt: skip
+        """The cycles of both datasets, with their CAE features (N, T, F) each. ``roles`` (from
+        :func:`~.training.mtrnn_split` of ``main``) names what the MTRNN made of each recording of a
+        trained combination: its ``"test"`` recordings are the condition ``trained_combination``
+        (new recordings), its ``"validation"`` ones ``validation`` and those it only trained on
+        ``seen_recording``; without ``roles`` every such recording is ``trained_combination``
+        (runs from before the split)."""
         frames = np.concatenate([sensorimotor_frames(main, features_main), sensorimotor_frames(heldout, features_heldout)])
         labels = [dict(lab, dataset="main") for lab in main.labels] + [dict(lab, dataset="heldout") for lab in heldout.labels]
-        conditions = []
-        for lab in labels:
-            if lab["dataset"] == "heldout":
-                conditions.append("heldout_relation")
-            else:
-                conditions.append("trained_combination" if is_trained(*combination_key(lab)) else "untrained_combination")
+        conditions = conditions_of(labels, roles)
         nd, npass, _, _ = phase_bounds(main.config.phase_steps)
         starts = np.stack([inst.object_positions[nd + npass] for ds in (main, heldout) for inst in ds])
         return cls(frames, labels, conditions, starts)
@@ -707,14 +727,16 @@ def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequ
 
 
 def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], observe_steps: int,
-                       heldout_positions: Sequence[float], decision: DecisionInfo | None = None) -> Imitation:  # fmt: skip
+                       heldout_positions: Sequence[float], decision: DecisionInfo | None = None,
+                       recordings: str = "all") -> Imitation:  # fmt: skip
     """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
     of ``heldout_positions``), beside the chance levels and the designed trajectories' separation;
-    ``decision``: how the decisions with a margin were made (:meth:`VisualDecider.info`)."""
+    ``decision``: how the decisions with a margin were made (:meth:`VisualDecider.info`);
+    ``recordings``: the MTRNN's recording policy (:class:`~.results.Imitation`)."""
     conditions = condition_summaries(rows, heldout_positions=heldout_positions)
     return Imitation(keys=list(designed_trajectories(phase_steps)), observe_steps=int(observe_steps), chance=dict(CHANCE),
                      designed_separation=designed_separation(phase_steps), conditions=conditions,
-                     world_grip=WORLD_GRIP, decision=decision)  # fmt: skip
+                     world_grip=WORLD_GRIP, decision=decision, recordings=recordings)  # fmt: skip
 
 
 # --- controls ---------------------------------------------------------------------------------------

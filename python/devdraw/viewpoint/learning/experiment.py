@@ -62,7 +62,15 @@ from devdraw.viewpoint.learning.figures import figure_arrays
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
 from devdraw.viewpoint.learning.results import Evaluation, ImitationRow, MTRNNTraining
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences
-from devdraw.viewpoint.learning.training import cae_split, extract_features, new_mtrnn, sensorimotor_frames, train_cae, train_mtrnn
+from devdraw.viewpoint.learning.training import (
+    cae_split,
+    extract_features,
+    mtrnn_split,
+    new_mtrnn,
+    sensorimotor_frames,
+    train_cae,
+    train_mtrnn,
+)
 from devdraw.viewpoint.world.dataset import ViewpointDataset, build_dataset
 
 if TYPE_CHECKING:
@@ -70,9 +78,11 @@ if TYPE_CHECKING:
 
 __all__ = ["STAGES", "SPLITS", "ViewpointConfig", "ViewpointExperiment"]
 
-SPLITS: tuple[str, ...] = ("train", "test_trained", "test_untrained", "test_heldout")
-"""The sequence sets: training (trained combinations); new joins of trained combinations, joins
-with at least one untrained combination, joins of the held-out relations."""
+SPLITS: tuple[str, ...] = ("train", "test_trained", "test_untrained", "test_heldout", "validation")
+"""The sequence sets: training (the trained combinations' training recordings); joins of the
+trained combinations' test recordings, joins with at least one untrained combination (the other
+slots from the test recordings), joins of the held-out relations; joins of the validation
+recordings (only where there are any, see :func:`~.training.mtrnn_split`)."""
 
 
 class ViewpointExperiment:
@@ -200,7 +210,7 @@ class ViewpointExperiment:
         if self.done("sequences"):
             with np.load(path) as f:
                 d = {k: f[k] for k in f.files}
-            return {n: SequenceSet.from_arrays(d, prefix=f"{n}/") for n in SPLITS}
+            return {n: SequenceSet.from_arrays(d, prefix=f"{n}/") for n in SPLITS if f"{n}/x" in d}
         c = self.config
         main, held = self.dataset()
         f_main, f_held = self.features()
@@ -208,16 +218,20 @@ class ViewpointExperiment:
         x_main = sensorimotor_frames(main, f_main)
         x_held = sensorimotor_frames(held, f_held)
 
-        def draw(name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str) -> SequenceSet:
+        def draw(name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str, instances: list[int] | None = None) -> SequenceSet:
             return build_sequences(x, ds.labels, n_sequences=n, split=split, seed=derive_seed(c.seed, "sequences", name),
-                                   tasks_per_sequence=c.tasks_per_sequence, hold=c.hold, phases=main.phases)  # fmt: skip
+                                   tasks_per_sequence=c.tasks_per_sequence, hold=c.hold, phases=main.phases,
+                                   instances=instances)  # fmt: skip
 
+        roles = mtrnn_split(main, policy=c.mtrnn_recordings)
         sets = {
-            "train": draw("train", x_main, main, c.n_sequences, "trained"),
-            "test_trained": draw("test_trained", x_main, main, c.n_test_sequences, "trained"),
-            "test_untrained": draw("test_untrained", x_main, main, c.n_test_sequences, "mixed"),
+            "train": draw("train", x_main, main, c.n_sequences, "trained", roles["train"]),
+            "test_trained": draw("test_trained", x_main, main, c.n_test_sequences, "trained", roles["test"]),
+            "test_untrained": draw("test_untrained", x_main, main, c.n_test_sequences, "mixed", roles["test"] + roles["untrained"]),
             "test_heldout": draw("test_heldout", x_held, held, c.n_test_sequences, "all"),
         }
+        if roles["validation"]:
+            sets["validation"] = draw("validation", x_main, main, c.n_test_sequences, "trained", roles["validation"])
         save_npz(path, {f"{n}/{k}": v for n, s in sets.items() for k, v in s.to_arrays().items()})
         self._timed("sequences", t0)
         return sets
@@ -256,7 +270,7 @@ class ViewpointExperiment:
             return Evaluation.from_dict(read_json(path))
         c = self.config
         main, held = self.dataset()
-        cycles = E.EvaluationCycles.of(main, held, *self.features())
+        cycles = E.EvaluationCycles.of(main, held, *self.features(), roles=mtrnn_split(main, policy=c.mtrnn_recordings))
         seqs = self.sequences()
         net = self.mtrnn()
         cae = self.cae()  # trained: loaded from cae.pt (its stage is done before the features)
@@ -282,7 +296,7 @@ class ViewpointExperiment:
         self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
                  f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
         imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=c.observe_steps, heldout_positions=c.heldout_positions,
-                                         decision=info)  # fmt: skip
+                                         decision=info, recordings=c.mtrnn_recordings)  # fmt: skip
         controls = {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions) for name, rs in control_rows.items()}
         result = Evaluation(prediction, imitation, states, states0, closed_loop=r, fig11_position=fig11_position,
                             controls=controls)  # fmt: skip

@@ -149,16 +149,29 @@ def _prediction_lines(summary: Summary) -> list[str]:
     return lines
 
 
+CONDITION_LABELS: dict[str, str] = {
+    "trained_combination": "trained combination (new recordings)",
+    "untrained_combination": "untrained combination",
+    "heldout_relation": "heldout relation",
+    "validation": "validation recordings (for settings; not a claim)",
+    "seen_recording": "recordings the MTRNN trained on (not a claim)",
+}
+"""How the table names each imitation condition."""
+
+
 def _imitation_lines(summary: Summary) -> list[str]:
     im = summary.evaluation.imitation
     lines = [f"Imitation (observed to step {im.observe_steps}, then closed loop; chance: action 50%, object 50%; "
              "[Wilson 95 % interval])"]
     for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
-                             ("heldout_relation", "all proper")):  # fmt: skip
+                             ("heldout_relation", "all proper"), ("validation", ""), ("seen_recording", "")):  # fmt: skip
         r = im.conditions.get(name)
         if r is None:
             continue
-        lines.append(f"  {name.replace('_', ' '):56s} {_ref(summary, paper_says):>10s}  action {_pct_ci(r.action_accuracy, r.n)}, "
+        label = CONDITION_LABELS.get(name, name.replace("_", " "))
+        if name == "trained_combination" and im.recordings != "split":
+            label = "trained combination (recordings it trained on)"
+        lines.append(f"  {label:56s} {_ref(summary, paper_says) if paper_says else '':>10s}  action {_pct_ci(r.action_accuracy, r.n)}, "
                      f"object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown "
                      f"{_pct_ci(r.world_success, r.n)} (recorded joints: {_pct(r.reference_world_success)}); n={r.n}")
     grip = ("the true plan's schedule (independent of the decision)" if im.world_grip == "true_plan"

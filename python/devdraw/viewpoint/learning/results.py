@@ -52,8 +52,11 @@ __all__ = [
     "Evaluation",
 ]
 
-CONDITIONS: tuple[str, ...] = ("trained_combination", "untrained_combination", "heldout_relation")
-"""The imitation test's conditions: Table 2's combinations, the other ten, the held-out relations."""
+CONDITIONS: tuple[str, ...] = ("trained_combination", "untrained_combination", "heldout_relation", "validation", "seen_recording")
+"""The imitation test's conditions: Table 2's combinations on recordings the MTRNN never trained on,
+the other ten combinations, the held-out relations (the three of paper 2's claims); then the
+validation recordings of Table 2's combinations (kept back for choosing settings, not a claim) and
+the recordings the MTRNN trained on (:func:`~.training.mtrnn_split`)."""
 
 WORLD_GRIPS: tuple[str, ...] = ("true_plan", "decided")
 """Whose grip schedule the world check can have executed the generated joints with: the true plan's
@@ -418,7 +421,10 @@ class Imitation:
     ``world_grip``: whose grip schedule the world check executed the generated joints with
     (:data:`WORLD_GRIPS`; ``"decided"`` in files written before it was recorded, which gripped on
     the decided trajectory's schedule); ``decision``: how the decisions with a margin were made
-    (:class:`DecisionInfo`; None without a visual decision and in files from before)."""
+    (:class:`DecisionInfo`; None without a visual decision and in files from before);
+    ``recordings``: which recordings of the trained combinations the MTRNN trained on
+    (:data:`~.training.MTRNN_RECORDINGS`: ``"split"``, so ``trained_combination`` holds only
+    recordings it never saw; ``"all"`` in files from before the split, where it saw them all)."""
 
     keys: list[tuple[str, str]]
     observe_steps: int
@@ -427,15 +433,18 @@ class Imitation:
     conditions: dict[str, ConditionSummary]
     world_grip: str
     decision: DecisionInfo | None = None
+    recordings: str = "all"
 
     def __post_init__(self) -> None:
         if self.world_grip not in WORLD_GRIPS:
             raise ConfigError(f"world_grip must be one of {', '.join(WORLD_GRIPS)}, got {self.world_grip!r}")
+        if self.recordings not in ("split", "all"):
+            raise ConfigError(f"recordings must be 'split' or 'all', got {self.recordings!r}")
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"keys": [list(k) for k in self.keys], "observe_steps": self.observe_steps, "chance": dict(self.chance),
                              "designed_separation": dict(self.designed_separation), "world_grip": self.world_grip,
-                             **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
+                             "recordings": self.recordings, **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
         if self.decision is not None:
             d["decision"] = self.decision.to_dict()
         return d
@@ -449,6 +458,7 @@ class Imitation:
             conditions={c: ConditionSummary.from_dict(d[c]) for c in CONDITIONS if c in d},
             world_grip=str(d.get("world_grip", "decided")),
             decision=DecisionInfo.from_dict(d["decision"]) if "decision" in d else None,
+            recordings=str(d.get("recordings", "all")),
         )  # fmt: skip
 
 

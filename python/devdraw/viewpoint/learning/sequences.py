@@ -146,6 +146,7 @@ def build_sequences(
     split: str = "trained",
     phases: np.ndarray | None = None,
     seed: int = 0,
+    instances: Sequence[int] | None = None,
 ) -> SequenceSet:
     """Join recorded cycles into sequences (section 3.3.2).
 
@@ -155,7 +156,8 @@ def build_sequences(
     ``tasks_per_sequence`` cycles: first a combination uniformly among those of ``split`` present
     in ``labels`` (:data:`SPLITS`; for ``"mixed"`` one random slot draws an untrained combination,
     the others any), then one of its recordings uniformly; between two cycles a hold of
-    ``hold[0]…hold[1]`` steps repeats the last frame. Same inputs and ``seed``, same sequences.
+    ``hold[0]…hold[1]`` steps repeats the last frame. ``instances`` (default all): the cycles it
+    may draw from (``cycles`` still index ``frames``). Same inputs and ``seed``, same sequences.
     Raises :class:`~devdraw.ConfigError` when the split has nothing to draw from (e.g. trained
     sequences from a dataset of untrained combinations only).
     """
@@ -182,9 +184,12 @@ def build_sequences(
 
     keys = [combination_key(lab) for lab in labels]
     trained_flags = np.array([is_trained(*key) for key in keys])
+    allowed = range(len(keys)) if instances is None else sorted({int(i) for i in instances})
+    if instances is not None and (not allowed or allowed[0] < 0 or allowed[-1] >= len(keys)):
+        raise ConfigError(f"instances must be a non-empty set of cycle indices in [0, {len(keys)}), got {len(allowed)} of them")
     by_combo: dict[tuple[str, str, float], list[int]] = {}
-    for i, key in enumerate(keys):
-        by_combo.setdefault(key, []).append(i)
+    for i in allowed:
+        by_combo.setdefault(keys[i], []).append(i)
     combos = list(by_combo)
     trained_c = [c for c in combos if is_trained(*c)]
     untrained_c = [c for c in combos if not is_trained(*c)]

@@ -23,10 +23,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from devdraw.errors import FormatError, NonFiniteError, ShapeError
+from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike
 from devdraw.mtrnn import MTRNN, MTRNNConfig
-from devdraw.viewpoint.learning.sequences import SequenceSet
+from devdraw.viewpoint.learning.sequences import SequenceSet, combination_key, is_trained
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.robot import JOINT_NAMES
@@ -38,6 +38,8 @@ __all__ = [
     "CAESettings",
     "MTRNNSettings",
     "cae_split",
+    "MTRNN_RECORDINGS",
+    "mtrnn_split",
     "train_cae",
     "extract_features",
     "sensorimotor_frames",
@@ -59,6 +61,46 @@ def cae_split(dataset: ViewpointDataset) -> tuple[list[int], list[int]]:
     train = [i for i, lab in enumerate(dataset.labels) if int(lab["recording"]) < last]
     held = [i for i, lab in enumerate(dataset.labels) if int(lab["recording"]) == last]
     return train, held
+
+
+MTRNN_RECORDINGS: tuple[str, ...] = ("split", "all")
+"""Which recordings of the trained combinations the MTRNN trains on (:func:`mtrnn_split`)."""
+
+
+def mtrnn_split(dataset: ViewpointDataset, *, policy: str = "split") -> dict[str, list[int]]:
+    """The recordings of the trained combinations (at the trained relations) by their role for the
+    MTRNN, as instance indices of ``dataset``: ``"train"`` (its training sequences), ``"validation"``
+    (kept back for choosing settings), ``"test"`` (kept back for the imitation test's "trained
+    combination, new recordings" and the trained test sequences), ``"untrained"`` (the untrained
+    combinations' recordings, never trained on).
+
+    ``policy`` ``"split"``: with R ≥ 3 recordings per combination, recordings 0 … R−3 train, R−2
+    validates and R−1 (the CAE's untrained recording, :func:`cae_split`) tests; with R = 2, 0
+    trains and 1 tests (no validation); with R = 1 the one recording trains *and* tests (nothing
+    can be kept back; the report says so). ``"all"``: every recording trains and tests (runs from
+    before this split)."""
+    if policy not in MTRNN_RECORDINGS:
+        raise ConfigError(f"mtrnn_recordings must be one of {', '.join(MTRNN_RECORDINGS)}, got {policy!r}")
+    last = max(int(lab["recording"]) for lab in dataset.labels)
+    train_r: set[int]
+    val_r: set[int]
+    test_r: set[int]
+    if policy == "all" or last == 0:
+        train_r, val_r, test_r = set(range(last + 1)), set(), set(range(last + 1))
+    elif last == 1:
+        train_r, val_r, test_r = {0}, set(), {1}
+    else:
+        train_r, val_r, test_r = set(range(last - 1)), {last - 1}, {last}
+    out: dict[str, list[int]] = {"train": [], "validation": [], "test": [], "untrained": []}
+    for i, lab in enumerate(dataset.labels):
+        if not is_trained(*combination_key(lab)):
+            out["untrained"].append(i)
+            continue
+        r = int(lab["recording"])
+        for role, recs in (("train", train_r), ("validation", val_r), ("test", test_r)):
+            if r in recs:
+                out[role].append(i)
+    return out
 
 
 def train_cae(
