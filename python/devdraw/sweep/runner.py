@@ -60,6 +60,20 @@ def config_record(config: Any) -> dict[str, Any]:
     return jsonable(d)
 
 
+def _same_config(stored: Any, config: Any) -> bool:
+    """Whether a results file's configuration is ``config``'s: read back through the
+    configuration's own type first, so that a setting added since (at the value its type gives
+    files without it) still matches."""
+    if not isinstance(stored, dict):
+        return False
+    if stored == config_record(config):
+        return True
+    try:
+        return config_record(type(config).from_dict(stored)) == config_record(config)
+    except Exception:  # a record the type cannot read is not this configuration
+        return False
+
+
 def execute_run(experiment_name: str, config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
     """One run (in a worker): the experiment's run into ``folder`` (``redo``: its stages to
     recompute); returns its small result, with the code that computed it (:func:`devdraw.machine.code_version`)."""
@@ -148,7 +162,7 @@ def run_sweep(
             except (OSError, ValueError):
                 rec = None
             if isinstance(rec, dict) and rec.get("format") == RESULT_FORMAT:
-                if rec.get("config") != config_record(c):
+                if not _same_config(rec.get("config"), c):
                     raise ConfigError(f"{path} holds run {r.key} with other settings than this spec's; use another --out")
                 if not redo:
                     records[r.key] = rec
