@@ -129,3 +129,13 @@ def test_a_run_with_three_recordings_keeps_the_validation_and_test_recordings_ou
     table = format_table(summary)
     assert "trained combination (new recordings)" in table and "validation recordings (for settings; not a claim)" in table
     assert "validation" in summary.evaluation.prediction  # the validation sequences' prediction error
+
+
+def test_the_quick_profile_scales_the_slow_time_constant_with_its_cycle():
+    quick, full = ViewpointConfig.quick(), ViewpointConfig.full()
+    ratio = sum(quick.cycle.phase_steps) / sum(full.cycle.phase_steps)
+    assert quick.mtrnn.tau_slow == pytest.approx(full.mtrnn.tau_slow * ratio) == 16.0
+    # the slow context relaxes as far in the quick pass-back as in the paper's
+    back_q, back_f = quick.cycle.phase_steps[3], full.cycle.phase_steps[3]
+    assert 1 - (1 - 1 / quick.mtrnn.tau_slow) ** back_q == pytest.approx(1 - (1 - 1 / full.mtrnn.tau_slow) ** back_f, abs=0.02)
+    assert quick.mtrnn.tau_fast == full.mtrnn.tau_fast

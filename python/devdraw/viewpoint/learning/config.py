@@ -28,6 +28,9 @@ PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
 """Settings that may change between invocations of one run (they do not change its numbers)."""
 
+QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phase_steps)
+"""The quick profile's cycle length over the paper's (:meth:`CycleConfig.quick`: 110 / 440)."""
+
 OBSERVE: tuple[str, ...] = ("demonstration", "pass_to_robot")
 """Through the end of which phase the imitation test observes a cycle."""
 
@@ -130,15 +133,18 @@ class ViewpointConfig:
 
     @classmethod
     def quick(cls, **overrides: Any) -> ViewpointConfig:
-        """Minutes on two cores: 110-step cycles (the same motions 4× faster), 2 recordings, CAE
-        160 updates of 40 images, MTRNN 24 sequences × 2,000 updates; the same code paths."""
+        """Minutes on two cores, a smoke test of the code paths (its numbers are never set beside
+        the paper's): 110-step cycles (the same motions 4× faster), the slow context's time
+        constant scaled with them (τ_slow 64 × 110 / 440 = 16, so that it relaxes as far per phase
+        as in the paper's cycle; τ_fast stays 2, a time constant cannot go below 1), 2 recordings,
+        CAE 160 updates of 40 images, MTRNN 24 sequences × 2,000 updates."""
         base = cls(
             profile="quick",
             cycle=CycleConfig.quick(),
             recordings=2,
             heldout_recordings=1,
             cae=CAESettings(n_updates=160, batch_size=40, window=10, checkpoint_every=40),
-            mtrnn=MTRNNSettings(n_updates=2000, checkpoint_every=250),
+            mtrnn=MTRNNSettings(tau_slow=MTRNNSettings().tau_slow * QUICK_TIME_SCALE, n_updates=2000, checkpoint_every=250),
             n_sequences=24,
             n_test_sequences=12,
             feature_stride=2,
