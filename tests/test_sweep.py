@@ -197,6 +197,27 @@ def test_a_results_folder_of_other_settings_is_refused(local_sweep, tmp_path):
         run_sweep(other, out, progress=False, log=None)
 
 
+def test_a_results_file_from_before_a_new_setting_still_counts(local_sweep):
+    """A setting added to the configuration since a run finished matches at the value its type
+    gives files without it (the run is not redone); another value is refused."""
+    spec, out, _ = local_sweep
+    run = spec.runs()[0]
+    path = result_path(out, run)
+    rec = json.loads(path.read_text())
+    saved = path.read_text()
+    try:
+        del rec["config"]["demo_noise"]  # as if written before DrawingConfig had it (default 0.0)
+        path.write_text(json.dumps(rec))
+        again = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None)
+        assert again.skipped == 8
+        rec["config"]["demo_noise"] = 0.5
+        path.write_text(json.dumps(rec))
+        with pytest.raises(ConfigError, match="other settings"):
+            run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None)
+    finally:
+        path.write_text(saved)
+
+
 def _wait_for(path: Path, pattern: str, timeout: float) -> list[Path]:
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
