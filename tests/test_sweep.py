@@ -218,6 +218,41 @@ def test_a_results_file_from_before_a_new_setting_still_counts(local_sweep):
         path.write_text(saved)
 
 
+def test_choose_picks_the_cell_with_the_best_mean_over_arms(local_sweep, tmp_path):
+    spec, out, _ = local_sweep
+    chooser = _spec(FAILING + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "min"\n', tmp_path)
+    again = run_sweep(chooser, out, backend=LocalBackend(1), progress=False, log=None)
+    assert again.skipped == 8  # choosing runs nothing
+    agg = again.aggregate
+    score = {}
+    for c in agg.cells:
+        s = c.stats["median RMS (mm)"]
+        if s.n:
+            score.setdefault(c.name, []).append(s.mean)
+    want = min(score, key=lambda n: np.mean(score[n]))
+    assert agg.choice["cell"] == want and agg.choice["score"] == pytest.approx(np.mean(score[want]), rel=1e-12)
+    assert "pen off the tablet" not in agg.choice["scores"]  # a cell without a finished run cannot be chosen
+    assert json.loads((out / "choice.json").read_text())["cell"] == want
+    assert f"## Chosen: {want}" in (out / "summary.md").read_text()
+    expected_overrides = {"first prediction free": {"hold_start": 1, "n_iterations": 20}, "baseline": {"n_iterations": 20}}[want]
+    assert agg.choice["overrides"]["recognition"] == expected_overrides
+    maxer = _spec(FAILING + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "max"\n', tmp_path, "max")
+    worst = run_sweep(maxer, out, backend=LocalBackend(1), progress=False, log=None).aggregate.choice
+    assert worst["cell"] == max(score, key=lambda n: np.mean(score[n]))
+
+
+@pytest.mark.parametrize(("data", "needle"), [
+    ({"experiment": "viewpoint", "choose": {"metric": "evaluation.imitation.untrained_combination.action_accuracy"}}, "validation"),
+    ({"experiment": "drawing", "choose": {"metric": "median RMS (mm)", "goal": "lowest"}}, "goal"),
+    ({"experiment": "drawing", "choose": {"metric": "median RMS (mm)", "on": "x"}}, "choose must be a table"),
+])  # fmt: skip
+def test_choose_is_checked(data, needle):
+    with pytest.raises(ConfigError, match=needle):
+        parse_spec(data)
+    ok = parse_spec({"experiment": "viewpoint", "choose": {"metric": "evaluation.prediction.validation.worst"}})
+    assert ok.choose.goal == "min"
+
+
 def _wait_for(path: Path, pattern: str, timeout: float) -> list[Path]:
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:

@@ -16,13 +16,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from devdraw.errors import ConfigError
 from devdraw.io import write_csv, write_json, write_text
 from devdraw.stats import MeanInterval, WelchTest, mean_interval, welch_test
 from devdraw.sweep.experiments import experiment
 from devdraw.sweep.spec import RunSpec, SweepSpec, cell_key
 
-__all__ = ["CellStats", "Aggregate", "aggregate", "write_aggregate", "summary_markdown", "per_seed"]
+__all__ = ["CellStats", "Aggregate", "aggregate", "choose", "write_aggregate", "summary_markdown", "per_seed"]
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,8 @@ class CellStats:
     """One row group of the table: the cell's readable ``name``, its ``variant`` and ``grid``
     values (the split key left out), the ``split`` value (drawing: the arm; None without a
     split), the ``seeds`` that finished, and per metric its :class:`~devdraw.stats.MeanInterval`
-    and the per-seed ``values`` (NaN where a run has no value)."""
+    and the per-seed ``values`` (NaN where a run has no value), and the ``overrides`` its runs
+    share (the split key's left out)."""
 
     name: str
     variant: str
@@ -39,9 +42,11 @@ class CellStats:
     seeds: list[int]
     stats: dict[str, MeanInterval]
     values: dict[str, list[float]]
+    overrides: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return {"name": self.name, "variant": self.variant, "grid": dict(self.grid), "split": self.split, "seeds": list(self.seeds),
+                "overrides": dict(self.overrides),
                 "metrics": {m: {**s.to_dict(), "values": self.values[m]} for m, s in self.stats.items()}}  # fmt: skip
 
 
@@ -49,7 +54,8 @@ class CellStats:
 class Aggregate:
     """The whole table: the spec's ``name``, ``experiment``, ``profile``, ``split`` key and
     ``metrics``; the ``cells``; for drawing the Welch ``tests`` (cell name → arm → test); the run
-    counts and the failed runs' errors (key → one line)."""
+    counts and the failed runs' errors (key → one line); ``choice`` the spec's ``[choose]`` result
+    (:func:`choose`), None without one."""
 
     name: str
     experiment: str
@@ -61,6 +67,7 @@ class Aggregate:
     n_runs: int = 0
     n_finished: int = 0
     failures: dict[str, str] = field(default_factory=dict)
+    choice: dict[str, Any] | None = None
 
     def cell(self, name: str, split: Any = None) -> CellStats:
         """The cell called ``name`` (with ``split`` value), or a KeyError."""
@@ -73,7 +80,8 @@ class Aggregate:
         return {"name": self.name, "experiment": self.experiment, "profile": self.profile, "split": self.split,
                 "metrics": list(self.metrics), "n_runs": self.n_runs, "n_finished": self.n_finished,
                 "n_failed": len(self.failures), "failures": dict(self.failures), "cells": [c.to_dict() for c in self.cells],
-                "tests": {n: {a: t.to_dict() for a, t in row.items()} for n, row in self.tests.items()}}  # fmt: skip
+                "tests": {n: {a: t.to_dict() for a, t in row.items()} for n, row in self.tests.items()},
+                "choice": self.choice}  # fmt: skip
 
 
 def _clean(v: float) -> float:
@@ -85,6 +93,8 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
     """The table over the finished runs (``records``: run key → results file) of ``runs``."""
     exp = experiment(spec.experiment)
     names = list(spec.metrics or exp.default_metrics)
+    if spec.choose is not None and spec.choose.metric not in names:
+        names.append(spec.choose.metric)
     split = exp.split
     groups: dict[tuple[str, Any], dict[str, Any]] = {}
     seen: set[str] = set()
@@ -97,18 +107,22 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
         grid = {k: v for k, v in r.grid if k != split}
         value = rec["config"].get(split) if split is not None else None
         name = cell_key(r.cell, without=(split,) if split else ())
-        g = groups.setdefault((name, value), {"variant": r.variant, "grid": grid, "seeds": [], "values": {m: [] for m in names}})
+        ov = {k: v for k, v in r.overrides.items() if k != split}
+        g = groups.setdefault((name, value), {"variant": r.variant, "grid": grid, "seeds": [], "values": {m: [] for m in names},
+                                              "overrides": ov})  # fmt: skip
         g["seeds"].append(r.seed)
         for m in names:
             g["values"][m].append(_clean(available.get(m, math.nan)))
-    if records and groups and spec.metrics:  # a default metric that does not apply to these runs is only left empty
-        missing = [m for m in names if m not in seen]
+    named = [*spec.metrics, *([spec.choose.metric] if spec.choose is not None else [])]
+    if records and groups and named:  # a default metric that does not apply to these runs is only left empty
+        missing = [m for m in named if m not in seen]
         if missing:
             example = ", ".join(sorted(seen)[:12])
             raise ConfigError(f"metrics {missing} are in no run's result (e.g. {example}, …); the runs are kept: fix the spec's "
                               "metrics and run the sweep again, nothing is recomputed")  # fmt: skip
     cells = [
-        CellStats(name, g["variant"], g["grid"], value, g["seeds"], {m: mean_interval(v) for m, v in g["values"].items()}, g["values"])
+        CellStats(name, g["variant"], g["grid"], value, g["seeds"], {m: mean_interval(v) for m, v in g["values"].items()}, g["values"],
+                  g["overrides"])
         for (name, value), g in groups.items()
     ]  # fmt: skip
     tests: dict[str, dict[str, WelchTest]] = {}
@@ -118,7 +132,32 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
             if cw is not None and acw is not None:
                 tests.setdefault(c.name, {})[str(c.split)] = welch_test(cw, acw)
     return Aggregate(spec.name, spec.experiment, spec.profile, split, names, cells, tests, len(runs), len(records),
-                     dict(failures or {}))  # fmt: skip
+                     dict(failures or {}), choose(spec, cells))  # fmt: skip
+
+
+def choose(spec: SweepSpec, cells: Sequence[CellStats]) -> dict[str, Any] | None:
+    """The spec's ``[choose]``: per cell name, the mean over its split values (arms) of the
+    metric's mean over seeds; the cell with the lowest (``goal`` min) or highest (max) finite
+    score, first in the spec's order on a tie; None without ``[choose]`` or without any finite
+    score. The result names the chosen cell, its variant, grid values and overrides, and every
+    cell's score."""
+    if spec.choose is None:
+        return None
+    m = spec.choose.metric
+    scores: dict[str, list[float]] = {}
+    info: dict[str, CellStats] = {}
+    for c in cells:
+        s = c.stats.get(m)
+        scores.setdefault(c.name, []).append(s.mean if s is not None and s.n else math.nan)
+        info.setdefault(c.name, c)
+    score = {n: (float(np.nanmean(v)) if any(math.isfinite(x) for x in v) else math.nan) for n, v in scores.items()}
+    finite = {n: v for n, v in score.items() if math.isfinite(v)}
+    if not finite:
+        return None
+    pick = (min if spec.choose.goal == "min" else max)(finite, key=lambda n: finite[n])
+    c = info[pick]
+    return {"metric": m, "goal": spec.choose.goal, "cell": pick, "variant": c.variant, "grid": dict(c.grid),
+            "overrides": dict(c.overrides), "score": finite[pick], "scores": score}  # fmt: skip
 
 
 def _fmt(s: MeanInterval, digits: int = 3) -> str:
@@ -162,6 +201,14 @@ def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) 
     lines += [head, "|---|" + "---|" * len(agg.cells)]
     for m in agg.metrics:
         lines.append(f"| {m} | " + " | ".join(_fmt(c.stats[m]) for c in agg.cells) + " |")
+    if agg.choice is not None:
+        ch = agg.choice
+        lines += ["", f"## Chosen: {ch['cell']}", "",
+                  f"The cell with the {'lowest' if ch['goal'] == 'min' else 'highest'} mean `{ch['metric']}`"
+                  f"{' (mean over arms)' if agg.split else ''}: {ch['score']:.4g}. Its overrides: `{ch['overrides']}`. Every cell:", ""]
+        lines += [f"- {n}: {v:.4g}" for n, v in ch["scores"].items()]
+        if agg.experiment == "drawing":
+            lines += ["", "Choose on validation seeds and report other seeds: a choice is not a result."]
     if agg.failures:
         lines += ["", "## Failed runs", ""] + [f"- `{k}`: {e}" for k, e in agg.failures.items()]
     return "\n".join(lines) + "\n"
@@ -265,6 +312,9 @@ def write_aggregate(agg: Aggregate, out: str | Path, *, extra: Mapping[str, Any]
     write_csv(out / "sweep.csv", _csv_rows(agg), columns=["cell", "variant", *grid_keys, "split", "metric", "mean", "sd", "low", "high", "n"])
     write_text(out / "summary.md", summary_markdown(agg, extra=extra))
     files = ["sweep.json", "sweep.csv", "summary.md"]
+    if agg.choice is not None:
+        write_json(out / "choice.json", agg.choice)
+        files.append("choice.json")
     if figures:
         files += _plots(agg, out)
     return files

@@ -136,10 +136,11 @@ def run_sweep(
     _check_folder(out)
     runs = spec.runs()
     configs = [exp.config(spec, r) for r in runs]  # every configuration is checked before anything runs
-    if spec.metrics and exp.name == "drawing":
+    named = [*spec.metrics, *([spec.choose.metric] if spec.choose is not None else [])]
+    if named and exp.name == "drawing":
         from devdraw.sweep.experiments import DRAWING_METRICS
 
-        bad = [m for m in spec.metrics if m not in DRAWING_METRICS and "." not in m]
+        bad = [m for m in named if m not in DRAWING_METRICS and "." not in m]
         if bad:
             raise ConfigError(f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
                               "or '<shape>.<measure>' (final round), 'round 0 <shape>.<measure>'")  # fmt: skip

@@ -24,6 +24,10 @@ needs::
     name = "first prediction free"
     overrides = { recognition = { hold_start = 1 } }
 
+    [choose]                     # optional: the cell with the best mean of a metric
+    metric = "median RMS (mm)"   # (viewpoint: only a validation-split metric)
+    goal = "min"
+
     [resources]                  # what one run asks the scheduler for
     cpus = 1
     gpus = 0
@@ -50,7 +54,7 @@ from typing import Any
 
 from devdraw.errors import ConfigError
 
-__all__ = ["EXPERIMENTS", "Resources", "Variant", "SweepSpec", "RunSpec", "load_spec", "parse_spec", "cell_key", "slug"]
+__all__ = ["EXPERIMENTS", "Resources", "Choice", "Variant", "SweepSpec", "RunSpec", "load_spec", "parse_spec", "cell_key", "slug"]
 
 EXPERIMENTS: tuple[str, ...] = ("drawing", "viewpoint")
 """The experiments a sweep can run."""
@@ -58,7 +62,7 @@ EXPERIMENTS: tuple[str, ...] = ("drawing", "viewpoint")
 MAX_RUNS = 100_000
 """The most runs one sweep may expand to."""
 
-_TOP_KEYS = {"name", "experiment", "profile", "seeds", "metrics", "base", "grid", "variants", "resources", "run_figures"}
+_TOP_KEYS = {"name", "experiment", "profile", "seeds", "metrics", "base", "grid", "variants", "resources", "run_figures", "choose"}
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,24 @@ class Resources:
             raise ConfigError(f"resources.gpus must be a number >= 0, got {self.gpus!r}")
         if isinstance(self.retries, bool) or not isinstance(self.retries, int) or not 0 <= self.retries <= 100:
             raise ConfigError(f"resources.retries must be an integer from 0 to 100, got {self.retries!r}")
+
+
+@dataclass(frozen=True)
+class Choice:
+    """Which cell the sweep chooses: the one whose ``metric`` (mean over seeds, and over arms for
+    drawing) is lowest (``goal`` ``"min"``) or highest (``"max"``). For viewpoint the metric must
+    be measured on the validation split (a path with a ``validation`` part, e.g.
+    ``evaluation.prediction.validation.worst``), so that settings are never chosen on the
+    numbers that are reported."""
+
+    metric: str
+    goal: str = "min"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.metric, str) or not self.metric:
+            raise ConfigError(f"choose.metric must be a metric name, got {self.metric!r}")
+        if self.goal not in ("min", "max"):
+            raise ConfigError(f"choose.goal must be 'min' or 'max', got {self.goal!r}")
 
 
 @dataclass(frozen=True)
@@ -131,6 +153,7 @@ class SweepSpec:
     resources: Resources = field(default_factory=Resources)
     run_figures: bool = False
     source: str = ""
+    choose: Choice | None = None
 
     def runs(self) -> list[RunSpec]:
         """Every run: variants × grid combinations × seeds, in that nesting order."""
@@ -157,6 +180,7 @@ class SweepSpec:
             "base": dict(self.base), "metrics": list(self.metrics),
             "resources": {"cpus": self.resources.cpus, "gpus": self.resources.gpus, "retries": self.resources.retries},
             "run_figures": self.run_figures,
+            "choose": None if self.choose is None else {"metric": self.choose.metric, "goal": self.choose.goal},
         }  # fmt: skip
 
 
@@ -278,11 +302,20 @@ def parse_spec(data: Mapping[str, Any], *, name: str = "sweep", source: str = ""
     figures = data.get("run_figures", False)
     if not isinstance(figures, bool):
         raise ConfigError(f"run_figures must be true or false, got {figures!r}")
+    ch = data.get("choose")
+    choose = None
+    if ch is not None:
+        if not isinstance(ch, Mapping) or set(ch) - {"metric", "goal"}:
+            raise ConfigError(f"choose must be a table with metric and goal, got {ch!r}")
+        choose = Choice(**ch)
+        if experiment == "viewpoint" and "validation" not in choose.metric.split("."):
+            raise ConfigError(f"choose on the validation split, not on reported numbers: {choose.metric!r} is no validation metric "
+                              "(e.g. evaluation.prediction.validation.worst, evaluation.imitation.validation.action_accuracy)")  # fmt: skip
     default_profile = "default" if experiment == "drawing" else "quick"
     spec = SweepSpec(
         name=str(data.get("name", name)), experiment=str(experiment), profile=str(data.get("profile", default_profile)),
         seeds=_seeds(data.get("seeds", 1)), grid=tuple(grid), variants=tuple(variants), base=_table(data, "base"),
-        metrics=tuple(metrics), resources=Resources(**res), run_figures=figures, source=source,
+        metrics=tuple(metrics), resources=Resources(**res), run_figures=figures, source=source, choose=choose,
     )  # fmt: skip
     n = len(spec.seeds) * len(variants) * math.prod(len(v) for _, v in grid)
     if n > MAX_RUNS:
