@@ -21,7 +21,7 @@ from devdraw.drawing.runs import run_drawing
 from devdraw.errors import ConfigError
 from devdraw.sweep import LocalBackend, load_spec, parse_spec, run_sweep
 from devdraw.sweep.aggregate import per_seed
-from devdraw.sweep.experiments import experiment, metric_value
+from devdraw.sweep.experiments import experiment
 from devdraw.sweep.runner import result_path
 from devdraw.sweep.spec import merge
 
@@ -126,14 +126,6 @@ def test_every_configuration_is_checked_before_anything_runs(tmp_path):
         run_sweep(bad, tmp_path / "out", progress=False, log=None)
     with pytest.raises(ConfigError, match="unknown drawing metrics"):
         run_sweep(parse_spec({"experiment": "drawing", "metrics": ["roundnes"]}), tmp_path / "out", log=None, progress=False)
-
-
-def test_metric_paths_read_numbers_only():
-    tree = {"a": {"b": 0.5, "c": None, "d": "text"}}
-    assert metric_value(tree, "a.b") == 0.5 and math.isnan(metric_value(tree, "a.c"))
-    for bad in ("a.d", "a.x", "a.b.c"):
-        with pytest.raises(KeyError):
-            metric_value(tree, bad)
 
 
 # --- running, aggregating, failing, resuming -------------------------------------------------------

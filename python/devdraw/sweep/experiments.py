@@ -35,7 +35,7 @@ import numpy as np
 from devdraw.errors import ConfigError
 from devdraw.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["Experiment", "EXPERIMENT_TYPES", "experiment", "metric_value"]
+__all__ = ["Experiment", "EXPERIMENT_TYPES", "experiment"]
 
 
 def _merge_dataclass(obj: Any, overrides: Mapping[str, Any], where: str) -> Any:
@@ -220,21 +220,6 @@ def _viewpoint_execute(config: Any, folder: str, figures: bool, redo: tuple[str,
     exp = ViewpointExperiment(config, Path(folder), progress=False, log=None)
     summary = exp.run(redo=list(redo))
     return {"summary": summary.to_dict(), "wall_time_s": time.perf_counter() - t0}
-
-
-def metric_value(tree: Any, path: str) -> float:
-    """The number at the dotted ``path`` of a nested mapping; NaN where the path ends at None;
-    a :class:`KeyError` naming the path where it does not exist."""
-    cur = tree
-    for part in path.split("."):
-        if not isinstance(cur, Mapping) or part not in cur:
-            raise KeyError(path)
-        cur = cur[part]
-    if cur is None:
-        return math.nan
-    if isinstance(cur, bool) or not isinstance(cur, (int, float)):
-        raise KeyError(path)
-    return float(cur)
 
 
 def _flatten(tree: Any, prefix: str, out: dict[str, float]) -> None:
