@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import devdraw
 from devdraw.cli import main as cli_main
 from devdraw.drawing.runs import run_drawing
 from devdraw.errors import ConfigError
@@ -245,12 +246,18 @@ def test_choose_is_checked(data, needle):
     assert ok.choose.goal == "min"
 
 
-def _wait_for(path: Path, pattern: str, timeout: float) -> list[Path]:
+def _wait_for(path: Path, pattern: str, timeout: float, *, proc: subprocess.Popen | None = None,
+              stderr: Path | None = None) -> list[Path]:  # fmt: skip
+    """The files matching ``pattern`` under ``path`` as soon as there is one; fails when ``proc``
+    ends first (with the tail of its ``stderr`` file) or after ``timeout`` seconds."""
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         found = list(path.rglob(pattern)) if path.exists() else []
         if found:
             return found
+        if proc is not None and proc.poll() is not None:
+            tail = stderr.read_text()[-2000:] if stderr is not None and stderr.exists() else ""
+            raise AssertionError(f"the sweep ended (exit {proc.returncode}) before writing {pattern} under {path}: {tail}")
         time.sleep(0.05)
     raise AssertionError(f"nothing matching {pattern} under {path} after {timeout} s")
 
@@ -260,15 +267,17 @@ def test_a_killed_sweep_resumes_and_ends_as_an_uninterrupted_one(tmp_path):
     text = TINY.replace("seeds = 2", "seeds = 6").replace("train_updates = 20", "train_updates = 300")
     spec_path = tmp_path / "kill.toml"
     spec_path.write_text(text)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1] / "python"), os.environ.get("PYTHONPATH", "")])}
+    # The devdraw under test: the source tree in a checkout, site-packages after `pip install` (CI).
+    env = {**os.environ, "PYTHONPATH": str(Path(devdraw.__file__).resolve().parents[1])}
     cmd = [sys.executable, "-m", "devdraw.cli", "sweep", str(spec_path), "--backend", "local", "--processes", "1", "--no-progress"]
-    proc = subprocess.Popen([*cmd, "--out", str(tmp_path / "killed")], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)  # fmt: skip
-    try:
-        _wait_for(tmp_path / "killed" / "results", "*.json", 120)
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    with open(tmp_path / "stderr.txt", "w") as err:
+        proc = subprocess.Popen([*cmd, "--out", str(tmp_path / "killed")], env=env, stdout=subprocess.DEVNULL, stderr=err,
+                                start_new_session=True)  # fmt: skip
+        try:
+            _wait_for(tmp_path / "killed" / "results", "*.json", 300, proc=proc, stderr=tmp_path / "stderr.txt")
+        finally:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
     n_before = len(list((tmp_path / "killed" / "results").rglob("*.json")))
     assert 1 <= n_before < 24
     done = subprocess.run([*cmd, "--out", str(tmp_path / "killed")], env=env, capture_output=True, text=True, timeout=600)
