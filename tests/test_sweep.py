@@ -183,6 +183,15 @@ def test_a_second_start_runs_only_what_has_no_result(local_sweep, tmp_path):
     assert stamps == {k: result_path(out, r).stat().st_mtime_ns for r in spec.runs() if (k := r.key) in stamps}
 
 
+def test_report_runs_nothing_and_keeps_the_failures(local_sweep):
+    spec, out, _ = local_sweep
+    failures = (out / "failures.json").read_text()
+    again = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None, report_only=True)
+    assert again.finished == 0 and again.skipped == 8 and not again.failed
+    assert (out / "failures.json").read_text() == failures and again.aggregate.n_finished == 8
+    assert "8 of 12 finished, 4 failed" in (out / "summary.md").read_text()
+
+
 def test_a_results_folder_of_other_settings_is_refused(local_sweep, tmp_path):
     spec, out, _ = local_sweep
     other = _spec(FAILING.replace("train_updates = 20", "train_updates = 21"), tmp_path)

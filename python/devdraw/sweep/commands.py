@@ -39,6 +39,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--redo", nargs="+", default=[], metavar="STAGE",
                    help="viewpoint only: every run recomputes these stages and those after them, finished runs included "
                         "(e.g. --redo evaluation: evaluate again with the current code, keeping the trained networks)")
+    p.add_argument("--report", action="store_true",
+                   help="run nothing: write the table of the runs finished so far (safe beside a running sweep)")
     p.add_argument("--dry-run", action="store_true", help="list the runs and cells, run nothing")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=main)
@@ -62,9 +64,11 @@ def main(args: argparse.Namespace) -> int:
         for c in cells:
             print(f"  {c}")
         return 0
-    backend = make_backend(args.backend, address=args.address, processes=args.processes)
+    backend = make_backend("local" if args.report else args.backend, address=None if args.report else args.address,
+                           processes=args.processes)  # fmt: skip
     try:
-        outcome = run_sweep(spec, out, backend=backend, storage=args.storage, progress=not args.no_progress, redo=tuple(args.redo))
+        outcome = run_sweep(spec, out, backend=backend, storage=args.storage, progress=not args.no_progress, redo=tuple(args.redo),
+                            report_only=args.report)  # fmt: skip
     finally:
         backend.close()
     print()

@@ -116,12 +116,15 @@ def run_sweep(
     progress: bool = True,
     log: Callable[[str], object] | None = print,
     redo: tuple[str, ...] = (),
+    report_only: bool = False,
 ) -> SweepOutcome:
     """Runs every run of ``spec`` that has no finished result in ``out`` on ``backend`` (default
     a :class:`LocalBackend`), run folders under ``storage`` (default ``out/runs``; on a cluster a
     path every node shares), then aggregates all finished runs (see the module docstring).
     ``redo`` (viewpoint only): stages every run recomputes from, finished runs included (e.g.
-    ``("evaluation",)`` to evaluate every run again with the current code, keeping its training)."""
+    ``("evaluation",)`` to evaluate every run again with the current code, keeping its training).
+    ``report_only``: run nothing, only write the table of the runs finished so far (while another
+    invocation runs the rest, or to look at part of a long sweep)."""
     say: Callable[[str], object] = log or (lambda _s: None)
     exp: Experiment = experiment(spec.experiment)
     if redo and spec.experiment != "viewpoint":
@@ -170,12 +173,18 @@ def run_sweep(
                     continue
         todo.append(i)
 
+    finished_before = len(records)
+    if report_only:
+        if redo:
+            raise ConfigError("--report runs nothing, so it cannot --redo")
+        todo = []
     backend = backend or LocalBackend()
     t0 = time.perf_counter()
     failed: dict[str, str] = {}
     failures_path = out / "failures.json"
     failures: dict[str, Any] = read_json(failures_path) if failures_path.exists() else {}
-    failures = {k: v for k, v in failures.items() if k in {runs[i].key for i in todo}} if isinstance(failures, dict) else {}
+    keep = {r.key for r in runs if r.key not in records} if report_only else {runs[i].key for i in todo}
+    failures = {k: v for k, v in failures.items() if k in keep} if isinstance(failures, dict) else {}
     say(f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); {len(records)} finished before, "
         f"{len(todo)} to run on {backend.describe()}")  # fmt: skip
     calls = [(spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures, tuple(redo)) for i in todo]
@@ -202,7 +211,8 @@ def run_sweep(
     finally:
         bar.close()
     wall = time.perf_counter() - t0
-    write_json(failures_path, failures)
+    if not report_only:
+        write_json(failures_path, failures)
     status = []
     for r in runs:
         state = "finished" if r.key in records else ("failed" if r.key in failures else "not run")
@@ -216,5 +226,5 @@ def run_sweep(
                                      "machine": machine.one_line(), "wall_time_s": wall})  # fmt: skip
     for k, e in failed.items():
         say(f"run {k} failed: {e}")
-    return SweepOutcome(len(runs), len(runs) - len(todo), len(todo) - len(failed), failed, agg, wall, backend.name)
+    return SweepOutcome(len(runs), finished_before, len(todo) - len(failed), failed, agg, wall, backend.name)
 
