@@ -21,7 +21,6 @@ from devdraw.cli import main as cli_main
 from devdraw.drawing.runs import run_drawing
 from devdraw.errors import ConfigError
 from devdraw.sweep import LocalBackend, load_spec, parse_spec, run_sweep
-from devdraw.sweep.aggregate import per_seed
 from devdraw.sweep.experiments import experiment
 from devdraw.sweep.runner import result_path
 from devdraw.sweep.spec import merge
@@ -150,7 +149,8 @@ def test_the_aggregate_is_the_single_runs_statistics(local_sweep):
             cfg = exp.config(spec, run)
             singles, _ = run_drawing(arms=[arm], seeds=list(spec.seeds), base=cfg, processes=1, progress=False)
             expected = {r.seed: r.rounds[-1].scores["circle_R"].roundness for r in singles}
-            got = per_seed(agg, variant, "clockwise roundness", arm)
+            c = agg.cell(variant, arm)
+            got = dict(zip(c.seeds, c.values["clockwise roundness"], strict=True))
             assert got == expected  # the same bytes: a sweep's run is the single-run command
             s = agg.cell(variant, arm).stats["clockwise roundness"]
             vals = np.array(list(expected.values()))

@@ -24,7 +24,7 @@ from devdraw.stats import MeanInterval, WelchTest, mean_interval, welch_test
 from devdraw.sweep.experiments import experiment
 from devdraw.sweep.spec import RunSpec, SweepSpec, cell_key
 
-__all__ = ["CellStats", "Aggregate", "aggregate", "choose", "write_aggregate", "summary_markdown", "per_seed"]
+__all__ = ["CellStats", "Aggregate", "aggregate", "choose", "write_aggregate", "summary_markdown"]
 
 
 @dataclass(frozen=True)
@@ -318,10 +318,3 @@ def write_aggregate(agg: Aggregate, out: str | Path, *, extra: Mapping[str, Any]
     if figures:
         files += _plots(agg, out)
     return files
-
-
-def per_seed(agg: Aggregate, name: str, metric: str, split: Any = None) -> dict[int, float]:
-    """Seed → value of ``metric`` in cell ``name`` (a convenience for checks against single runs)."""
-    c = agg.cell(name, split)
-    return {s: v for s, v in zip(c.seeds, c.values[metric], strict=True)}
-

@@ -133,34 +133,33 @@ def _drawing_execute(config: Any, folder: str, figures: bool, redo: tuple[str, .
     return {"run": summary["runs"][0], "wall_time_s": time.perf_counter() - t0}
 
 
-def _finite(values: Sequence[float]) -> list[float]:
-    return [float(v) for v in values if v is not None and math.isfinite(float(v))]
-
-
 def _drawing_metrics(result: Mapping[str, Any]) -> dict[str, float]:
-    rounds = result["run"]["rounds"]
-    final, first = rounds[-1]["shapes"], rounds[0]["shapes"]
+    from devdraw.drawing.report import TABLE2_SHAPES
+    from devdraw.drawing.results import Score
 
-    def rms(scores: Mapping[str, Any], shapes: Sequence[str]) -> float:
-        vals = _finite([math.sqrt(scores[s]["error_demonstration_mm2"]) if scores[s]["error_demonstration_mm2"] >= 0 else math.nan
-                        for s in shapes])  # fmt: skip
+    rounds = result["run"]["rounds"]
+    final = {n: Score(**d) for n, d in rounds[-1]["shapes"].items()}
+    first = {n: Score(**d) for n, d in rounds[0]["shapes"].items()}
+
+    def median_rms(shapes: Sequence[str]) -> float:
+        vals = [v for v in (final[n].rms_demonstration_mm for n in shapes) if math.isfinite(v)]
         return float(np.median(vals)) if vals else math.nan
 
-    jumps = _finite([final[s]["start_jump_deg"] for s in final])
-    out = {
-        "clockwise roundness": float(final["circle_R"]["roundness"]),
-        "anticlockwise roundness": float(final["circle_L"]["roundness"]),
-        "clockwise roundness, round 0": float(first["circle_R"]["roundness"]),
-        "anticlockwise roundness, round 0": float(first["circle_L"]["roundness"]),
-        "median RMS (mm)": rms(final, list(final)),
-        "circles median RMS (mm)": rms(final, ["circle_R", "circle_L"]),
-        "largest start jump (deg)": max(jumps) if jumps else math.nan,
-    }
-    for k, rec in (("final", final), ("round 0", first)):
-        for shape, score in rec.items():
-            for m, v in score.items():
+    jumps = [sc.start_jump_deg for sc in final.values() if math.isfinite(sc.start_jump_deg)]
+    circles = [shape for _, shape in TABLE2_SHAPES]
+    out: dict[str, float] = {}
+    for direction, shape in TABLE2_SHAPES:
+        out[f"{direction} roundness"] = float(final[shape].roundness)
+    for direction, shape in TABLE2_SHAPES:
+        out[f"{direction} roundness, round 0"] = float(first[shape].roundness)
+    out["median RMS (mm)"] = median_rms(list(final))
+    out["circles median RMS (mm)"] = median_rms(circles)
+    out["largest start jump (deg)"] = max(jumps) if jumps else math.nan
+    for prefix, scores in (("", final), ("round 0 ", first)):
+        for shape, sc in scores.items():
+            for m, v in sc.to_dict().items():
                 if isinstance(v, (int, float)) and not isinstance(v, bool):
-                    out[f"{shape}.{m}" if k == "final" else f"round 0 {shape}.{m}"] = float(v)
+                    out[f"{prefix}{shape}.{m}"] = float(v)
     return out
 
 

@@ -40,7 +40,7 @@ from devdraw.errors import ConfigError
 from devdraw.io import jsonable, read_json, remove_stale_temporaries, write_csv, write_json, write_text
 from devdraw.sweep.aggregate import Aggregate, aggregate, write_aggregate
 from devdraw.sweep.backends import Failure, LocalBackend, RayBackend
-from devdraw.sweep.experiments import Experiment, experiment
+from devdraw.sweep.experiments import DRAWING_METRICS, Experiment, experiment
 from devdraw.sweep.spec import RunSpec, SweepSpec
 
 __all__ = ["SweepOutcome", "run_sweep", "execute_run", "config_record", "result_path"]
@@ -141,8 +141,6 @@ def run_sweep(
     configs = [exp.config(spec, r) for r in runs]  # every configuration is checked before anything runs
     named = [*spec.metrics, *([spec.choose.metric] if spec.choose is not None else [])]
     if named and exp.name == "drawing":
-        from devdraw.sweep.experiments import DRAWING_METRICS
-
         bad = [m for m in named if m not in DRAWING_METRICS and "." not in m]
         if bad:
             raise ConfigError(f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
@@ -222,7 +220,8 @@ def run_sweep(
     agg = aggregate(spec, runs, records, failures={k: v.get("error", "") for k, v in failures.items()})
     by_backend = Counter(str(rec.get("backend", "?")) for rec in records.values())
     ran = ", ".join(f"{n} on {b}" for b, n in sorted(by_backend.items()))
-    write_aggregate(agg, out, extra={"backend": f"{backend.describe()} (this invocation); runs finished: {ran or 'none'}",
+    this = "none, a report (--report)" if report_only else backend.describe()
+    write_aggregate(agg, out, extra={"backend": f"{this} (this invocation); runs finished: {ran or 'none'}",
                                      "machine": machine.one_line(), "wall_time_s": wall})  # fmt: skip
     for k, e in failed.items():
         say(f"run {k} failed: {e}")
