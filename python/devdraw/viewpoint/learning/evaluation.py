@@ -104,6 +104,7 @@ __all__ = [
     "motion_of",
     "conditions_of",
     "EvaluationCycles",
+    "reference_executions",
     "imitation_rows",
     "condition_summaries",
     "evaluate_imitation",
@@ -662,8 +663,20 @@ class EvaluationCycles:
         return np.array([lab["dataset"] == "main" for lab in self.labels])
 
 
+def reference_executions(cycles: EvaluationCycles, config: CycleConfig) -> list[Execution]:
+    """The recorded arm joints of every cycle's imitation executed in the world of ``config``
+    with the true plan's grip: what the world check of a perfect imitation gives. It depends on
+    the recordings alone, so one computation serves the network and every control."""
+    nd, npass, ni, _ = phase_bounds(config.phase_steps)
+    s0 = nd + npass
+    return [execute_imitation(cycles.frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
+                              closed=tasks.robot_plan(lab["object"], lab["action"], phase_bounds(config.phase_steps)).closed,
+                              config=config)
+            for i, lab in enumerate(cycles.labels)]  # fmt: skip
+
+
 def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: CycleConfig, *,
-                   vision: VisualDecider | None = None) -> list[ImitationRow]:  # fmt: skip
+                   vision: VisualDecider | None = None, reference: Sequence[Execution] | None = None) -> list[ImitationRow]:  # fmt: skip
     """Each cycle's imitation: the decisions on the ``generated`` frames (M, T, n) — the nearest
     designed trajectory (``decided_*``), and with a margin (:data:`DECISION_RATIO`) from the arm
     joints (:func:`joint_decision`), from the visual features decoded through the CAE (``vision``,
@@ -673,7 +686,8 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
     *true* plan (:data:`WORLD_GRIP`: the demonstrated object and action's designed trajectory),
     never that of the decided one, so the world check does not depend on the decision: the toy
     moves as shown only if the generated arm joints carry it there (a contact simulation of
-    generated joints that diverges counts as a failure, motion ``"diverged"``)."""
+    generated joints that diverges counts as a failure, motion ``"diverged"``). ``reference``: the
+    recorded joints' executions (:func:`reference_executions`), computed here when not given."""
     ps = config.phase_steps
     nd, npass, ni, _ = phase_bounds(ps)
     s0 = nd + npass
@@ -686,13 +700,15 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
     visual = None if vision is None else vision.decide(generated, cycles)
     if visual is not None and visual.keys != joints.keys:
         raise ShapeError(f"the visual templates' keys {visual.keys} are not the designed trajectories' {joints.keys}")
+    refs = reference_executions(cycles, config) if reference is None else list(reference)
+    if len(refs) != len(cycles):
+        raise ShapeError(f"{len(refs)} reference executions for {len(cycles)} cycles")
     rows = []
     for i, lab in enumerate(cycles.labels):
         closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps)).closed
         ex = _execute_generated(generated[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
                                 closed=closed_true, config=config)  # fmt: skip
-        ref = execute_imitation(frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
-                                closed=closed_true, config=config)  # fmt: skip
+        ref = refs[i]
         seen: dict[str, Any] = {}
         if visual is not None:
             seen = dict(visual_action=visual.actions[i], visual_object=visual.objects[i], visual_ratio=float(visual.ratio[i]),
@@ -801,15 +817,17 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
 
 def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycles, *, train_mean: np.ndarray,
                            config: CycleConfig, observe_steps: int, closed_loop: float | np.ndarray = 1.0,
-                           untrained_output: MTRNNOutput | None = None,
-                           vision: VisualDecider | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
+                           untrained_output: MTRNNOutput | None = None, vision: VisualDecider | None = None,
+                           reference: Sequence[Execution] | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
     """Each control of :data:`CONTROLS` run through the real network's imitation test: the same
     ``cycles``, the same :func:`imitate` (``observe_steps``, ``closed_loop``), decision and world
     check (:func:`imitation_rows`, scored against the unaltered recorded cycles). The input controls
     feed the trained ``net`` the cycles of :func:`control_frames` (``train_mean`` from
     :func:`training_mean` of the training sequences); ``untrained_network`` runs ``untrained``
     (``untrained_output``: its imitation, when already computed); ``vision``: the visual decision
-    the real network's rows had (:func:`imitation_rows`). Rows per control name."""
+    the real network's rows had (:func:`imitation_rows`); ``reference``: the recorded joints'
+    executions (:func:`reference_executions`, computed once here when not given). Rows per control name."""
+    refs = reference_executions(cycles, config) if reference is None else list(reference)
     rows: dict[str, list[ImitationRow]] = {}
     for name in CONTROLS:
         if name == "untrained_network":
@@ -818,7 +836,7 @@ def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycle
         else:
             x = control_frames(name, cycles.frames, train_mean, observe_steps=observe_steps)
             out = imitate(net, x, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
-        rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config, vision=vision)
+        rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config, vision=vision, reference=refs)
     return rows
 
 

@@ -281,7 +281,8 @@ class ViewpointExperiment:
         vision = E.VisualDecider(cae, templates)
         out = E.imitate(net, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
         generated = np.asarray(out.outputs, dtype=np.float64)
-        rows = E.imitation_rows(generated, cycles, c.cycle, vision=vision)
+        reference = E.reference_executions(cycles, c.cycle)  # the recorded joints: once for the network and every control
+        rows = E.imitation_rows(generated, cycles, c.cycle, vision=vision, reference=reference)
         fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
         probe_seed = derive_seed(c.seed, "probes")
         states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
@@ -291,7 +292,7 @@ class ViewpointExperiment:
         states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
         control_rows = E.control_imitation_rows(net, control, cycles, train_mean=E.training_mean(seqs["train"]), config=c.cycle,
                                                 observe_steps=c.observe_steps, closed_loop=r, untrained_output=out0,
-                                                vision=vision)  # fmt: skip
+                                                vision=vision, reference=reference)  # fmt: skip
         info = vision.info()
         self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
                  f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
