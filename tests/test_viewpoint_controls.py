@@ -30,7 +30,7 @@ from devdraw.viewpoint.learning.results import (
     StateMeasures,
     beats_controls,
 )
-from devdraw.viewpoint.learning.sequences import build_sequences
+from devdraw.viewpoint.learning.sequences import build_sequences, shuffle_demonstrations
 from devdraw.viewpoint.learning.settings import MTRNNSettings
 from devdraw.viewpoint.learning.training import new_mtrnn
 from devdraw.viewpoint.world import tasks
@@ -57,7 +57,7 @@ def test_removing_channels_changes_only_the_observed_steps_of_those_channels():
         np.testing.assert_array_equal(x[:, :OBSERVE, others], frames[:, :OBSERVE, others])
         np.testing.assert_array_equal(x[:, OBSERVE:], frames[:, OBSERVE:])  # generated steps: as recorded
     assert E.INPUT_CONTROLS["vision_removed"] == slice(10, None) and E.INPUT_CONTROLS["head_removed"] == slice(0, 2)
-    assert E.CONTROLS == ("vision_removed", "head_removed", "untrained_network")
+    assert E.CONTROLS == ("vision_removed", "head_removed", "untrained_network", "demonstration_shuffled")
     with pytest.raises(ConfigError, match="input control"):
         E.control_frames("untrained_network", frames, mean, observe_steps=OBSERVE)
     with pytest.raises(ShapeError, match="one value per channel"):
@@ -86,6 +86,40 @@ def test_the_training_mean_is_over_the_real_steps_of_the_training_sequences():
     np.testing.assert_allclose(E.training_mean(spoiled), E.training_mean(seqs), rtol=1e-12)
     with pytest.raises(ShapeError, match="one shape"):
         E.training_mean(dataclasses.replace(seqs, mask=seqs.mask[:, :-1]))
+
+
+def test_shuffled_demonstrations_permute_only_the_demonstration_phase_of_the_given_cycles():
+    """Each given cycle's first demo_steps steps are some given cycle's demonstration, each used
+    exactly once (a permutation); every later step and every other cycle is untouched; seeded."""
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-1, 1, (9, 24, 14)).astype(np.float32)
+    train = [0, 2, 3, 5, 6, 8]
+    demo = TINY_CYCLE.phase_steps[0]
+    out = shuffle_demonstrations(x, train, demo_steps=demo, seed=7)
+    assert out.dtype == x.dtype and out.shape == x.shape and out is not x
+    np.testing.assert_array_equal(out[:, demo:], x[:, demo:])
+    others = [i for i in range(9) if i not in train]
+    np.testing.assert_array_equal(out[others], x[others])
+    source = [next(j for j in train if np.array_equal(out[i, :demo], x[j, :demo])) for i in train]
+    assert sorted(source) == train  # a permutation of the given cycles' demonstrations
+    assert source != train  # this seed moves some (a permutation of 6 keeps all 6 with probability 1/720)
+    np.testing.assert_array_equal(shuffle_demonstrations(x, train, demo_steps=demo, seed=7), out)
+    assert not np.array_equal(shuffle_demonstrations(x, train, demo_steps=demo, seed=8), out)
+    # over many seeds, a cycle's demonstration is any given cycle's with the same frequency
+    counts = np.zeros((len(train), len(train)))
+    for seed in range(600):
+        o = shuffle_demonstrations(x, train, demo_steps=demo, seed=seed)
+        for a, i in enumerate(train):
+            counts[a, train.index(next(j for j in train if np.array_equal(o[i, :demo], x[j, :demo])))] += 1
+    assert counts.min() > 600 / 6 * 0.5 and counts.max() < 600 / 6 * 1.5  # ~100 each; binomial sd ~9
+    with pytest.raises(ConfigError, match="at least two"):
+        shuffle_demonstrations(x, [3], demo_steps=demo, seed=0)
+    with pytest.raises(ConfigError, match="at least two"):
+        shuffle_demonstrations(x, [3, 9], demo_steps=demo, seed=0)
+    with pytest.raises(ConfigError, match="demo_steps"):
+        shuffle_demonstrations(x, train, demo_steps=24, seed=0)
+    with pytest.raises(ShapeError, match="cycles, steps, width"):
+        shuffle_demonstrations(x[0], train, demo_steps=demo, seed=0)
 
 
 def _cycles(actions: list[str], arms_of: list[tuple[str, str]]) -> E.EvaluationCycles:
@@ -172,7 +206,8 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     monkeypatch.setattr(E, "execute_imitation", _FakeWorld())
     rows = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
                                     closed_loop=0.5)  # fmt: skip
-    assert list(rows) == list(E.CONTROLS) and all(len(r) == 2 for r in rows.values())
+    assert list(rows) == [c for c in E.CONTROLS if c != "demonstration_shuffled"]  # no shuffled network given
+    assert all(len(r) == 2 for r in rows.values())
     (n_v, x_v), (n_h, x_h), (n_u, x_u) = fed
     assert n_v is net and n_h is net and n_u is untrained
     np.testing.assert_array_equal(x_v, E.control_frames("vision_removed", cycles.frames, mean, observe_steps=OBSERVE))
@@ -192,6 +227,18 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
                                      closed_loop=0.5, untrained_output=out0)  # fmt: skip
     assert len(fed) == 2 and again["untrained_network"] == rows["untrained_network"]
     assert isinstance(out0, MTRNNOutput)
+    # the shuffled-demonstration network, where given, runs on the unaltered cycles
+    fed.clear()
+    shuffled = new_mtrnn(14, 2, settings, seed=2)
+    with_shuffled = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
+                                             closed_loop=0.5, shuffled=shuffled)  # fmt: skip
+    assert list(with_shuffled) == list(E.CONTROLS)
+    n_s, x_s = fed[-1]
+    assert n_s is shuffled and len(fed) == 4
+    np.testing.assert_array_equal(x_s, cycles.frames)
+    gen_s = np.asarray(real_imitate(shuffled, cycles.frames, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs)
+    assert [r.decided_action for r in with_shuffled["demonstration_shuffled"]] == E.classify_robot_action(
+        np.asarray(gen_s, dtype=np.float64), TINY_CYCLE.phase_steps).actions  # fmt: skip
 
 
 # --- the verdict and the typed results -----------------------------------------------------------

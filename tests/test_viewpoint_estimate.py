@@ -31,6 +31,10 @@ def test_the_mtrnn_estimate_scales_with_the_updates_left(tmp_path: Path) -> None
     (rest,) = estimate_remaining(c, tmp_path, done)
     # Step times are noisy on a shared machine; the work left is what must be exact.
     assert "× 100 updates" in rest.basis
+    # The shuffled-demonstration control trains as long, from its own checkpoint.
+    real, shuffled = estimate_remaining(c, tmp_path, done | {"mtrnn_shuffled": False})
+    assert (real.stage, shuffled.stage) == ("mtrnn", "mtrnn_shuffled")
+    assert "× 100 updates" in real.basis and "× 400 updates" in shuffled.basis
 
 
 def test_format_adds_up_the_stages() -> None:

@@ -277,6 +277,9 @@ def test_command_line(capsys, tmp_path):
     quick = ViewpointConfig.quick()
     cfg = config_from_args(_parse("--quick", "--mtrnn-paper", "--mtrnn-updates", "9", "--seed", "3"))
     assert cfg.mtrnn == MTRNNSettings.paper(quick.mtrnn, n_updates=9) and cfg.seed == 3 and cfg.cae == quick.cae
+    assert cfg.shuffled_control and not config_from_args(_parse("--quick", "--no-shuffled-control")).shuffled_control
+    with pytest.raises(ConfigError, match="shuffled_control"):
+        ViewpointConfig.quick(shuffled_control="yes")
     # a folder holding another run: one line on stderr, exit code 2 (devdraw.cli reports it)
     other = tmp_path / "other"
     other.mkdir()
@@ -393,7 +396,7 @@ def test_tiny_run_decides_from_joints_and_from_decoded_vision(tiny_run):
                 assert 0.0 <= d.action_accuracy + d.action_undecided <= 1.0 and 0.0 <= d.object_accuracy + d.object_undecided <= 1.0
     info = im.decision
     assert info is not None and info.ratio == E.DECISION_RATIO and info.visual_stride == 1 and info.visual_steps == 8
-    assert info.decoded_images == 4 * 12 * 8 and info.decode_seconds > 0.0  # network + 3 controls, 12 cycles, 8 steps
+    assert info.decoded_images == 5 * 12 * 8 and info.decode_seconds > 0.0  # network + 4 controls, 12 cycles, 8 steps
     assert sum(info.template_cycles.values()) == 8  # one recording: every cycle at the trained relations
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
@@ -420,7 +423,7 @@ def test_tiny_run_decides_from_joints_and_from_decoded_vision(tiny_run):
 def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     """evaluation.json's controls are the imitation test of each control, recomputed here: the
     trained network fed the cycles with vision or head channels at the *training* mean while
-    observed, and the untrained control network."""
+    observed, the untrained control network and the network trained on shuffled demonstrations."""
     exp, summary = tiny_run
     c = exp.config
     ev = summary.evaluation
@@ -435,7 +438,8 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     train_mean = E.training_mean(exp.sequences()["train"])
     templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=c.visual_stride)
     kw["vision"] = E.VisualDecider(exp.cae(), templates)
-    rows = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=train_mean, **kw)
+    rows = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=train_mean, shuffled=exp.mtrnn_shuffled(), **kw)
+    assert list(rows) == list(E.CONTROLS)
     for name, rs in rows.items():
         mine = {k: v.to_dict() for k, v in E.condition_summaries(rs, heldout_positions=c.heldout_positions).items()}
         assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in ev.controls[name].items()}), name
@@ -445,8 +449,43 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     other = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=test_mean, **kw)["vision_removed"]
     assert [r.imitation_mse for r in other] != [r.imitation_mse for r in rows["vision_removed"]]
     csv = (exp.out / "imitation_controls.csv").read_text().splitlines()
-    assert len(csv) == 1 + 3 * 12 and csv[0].startswith("control,index,dataset,condition")
+    assert len(csv) == 1 + 4 * 12 and csv[0].startswith("control,index,dataset,condition")
     assert {line.split(",")[0] for line in csv[1:]} == set(E.CONTROLS)
+
+
+@pytest.mark.slow
+def test_tiny_run_shuffled_control_trains_on_the_same_sequences_but_their_demonstrations(tiny_run):
+    """The control network's training set is the real one's (cycles, holds, masks, every step after
+    each demonstration) with each cycle's demonstration another training cycle's; it trains with
+    the same settings and initial weights, so the two networks differ by the data alone."""
+    exp, _ = tiny_run
+    c = exp.config
+    real, shuffled = exp.sequences()["train"], exp.shuffled_training_sequences()
+    for f in ("cycles", "starts", "holds", "lengths", "mask", "phase", "trained"):
+        np.testing.assert_array_equal(getattr(shuffled, f), getattr(real, f))
+    demo = c.cycle.phase_steps[0]
+    in_demo = np.zeros(real.x.shape[:2], dtype=bool)
+    for s, row in enumerate(real.starts):
+        for a in row:
+            in_demo[s, a : a + demo] = True
+    np.testing.assert_array_equal(shuffled.x[~in_demo], real.x[~in_demo])
+    assert not np.array_equal(shuffled.x[in_demo], real.x[in_demo])
+    main, _ = exp.dataset()
+    train = sorted({int(i) for i in real.cycles.ravel()})
+    demos = {i: real.cycle_frames(*np.argwhere(real.cycles == i)[0])[:demo] for i in train}
+    for s, k in np.ndindex(*real.cycles.shape):  # each demonstration is some training cycle's
+        got = shuffled.cycle_frames(s, k)[:demo]
+        assert any(np.array_equal(got, d) for d in demos.values())
+    net, control = exp.mtrnn(), exp.mtrnn_shuffled()
+    assert control is not None and control.n_updates_ == net.n_updates_ == c.mtrnn.n_updates
+    assert (exp.out / "mtrnn_shuffled.done").exists() and "mtrnn_shuffled" in json.loads((exp.out / "timings.json").read_text())
+    # the control is exactly the real network's training run on the shuffled sequences
+    again = train_mtrnn(shuffled, settings=c.mtrnn, seed=derive_seed(c.seed, "mtrnn"), n_threads=c.n_threads, progress=False)
+    for k, v in again.state_dict().items():
+        np.testing.assert_array_equal(v, control.state_dict()[k], err_msg=k)
+    assert not np.array_equal(control.history_, net.history_)
+    off = ViewpointExperiment(dataclasses.replace(c, shuffled_control=False), exp.out.parent / "off", progress=False, log=None)
+    assert off.done("mtrnn_shuffled") and off.mtrnn_shuffled() is None
 
 
 @pytest.mark.slow
@@ -530,3 +569,29 @@ def test_the_evaluation_stage_loads_the_cae_without_training_it(tiny_run):
     assert {k: c.decisions for k, c in after.conditions.items()} == {k: c.decisions for k, c in before.conditions.items()}
     assert after.decision is not None and before.decision is not None
     assert after.decision.decoded_images == before.decision.decoded_images
+
+
+@pytest.mark.slow
+def test_a_stage_added_since_runs_and_redoes_the_stages_after_it(tiny_run):
+    """A folder from before the shuffled-demonstration control (its config has no such key, its
+    evaluation no such control) resumed with the current code: the control trains, and the
+    evaluation and figures are redone with it; nothing before it is recomputed. (Last but for
+    its neighbour above in spirit: it rewrites the run's evaluation.)"""
+    exp, summary = tiny_run
+    out = exp.out
+    old = {k: v for k, v in json.loads((out / "config.json").read_text()).items() if k != "shuffled_control"}
+    (out / "config.json").write_text(json.dumps(old))
+    assert ViewpointConfig.from_dict(old).shuffled_control  # the setting at its default
+    control = exp.mtrnn_shuffled()
+    for f in ("mtrnn_shuffled.done", "mtrnn_shuffled.npz"):
+        (out / f).unlink()
+    ev = json.loads((out / "evaluation.json").read_text())
+    del ev["controls"]["demonstration_shuffled"]
+    (out / "evaluation.json").write_text(json.dumps(ev))
+    again = ViewpointExperiment(exp.config, out, progress=False, log=None)
+    s2 = again.run()
+    assert set(again.timings) == {"mtrnn_shuffled", "evaluation", "figures"}
+    assert "demonstration_shuffled" in s2.evaluation.controls
+    assert jsonable(s2.evaluation.to_dict()["controls"]) == jsonable(summary.evaluation.to_dict()["controls"])
+    for k, v in again.mtrnn_shuffled().state_dict().items():
+        np.testing.assert_array_equal(v, control.state_dict()[k], err_msg=k)

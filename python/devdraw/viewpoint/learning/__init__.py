@@ -6,5 +6,7 @@ internal-state analyses (analysis), the typed results (results), the report (rep
 
 Only :mod:`~devdraw.viewpoint.learning.cae` imports torch (the ``viewpoint`` extra)."""
 
-STAGES: tuple[str, ...] = ("dataset", "cae", "features", "sequences", "mtrnn", "evaluation", "figures")
-"""The stages of a run, in order; redoing one redoes those after it."""
+STAGES: tuple[str, ...] = ("dataset", "cae", "features", "sequences", "mtrnn", "mtrnn_shuffled", "evaluation", "figures")
+"""The stages of a run, in order; redoing one redoes those after it. ``mtrnn_shuffled`` trains the
+control network on demonstrations shuffled between cycles (nothing to do where the config's
+``shuffled_control`` is off)."""

@@ -60,6 +60,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
     p.add_argument("--mtrnn-paper", action="store_true",
                    help="the paper's MTRNN training exactly: teacher forcing, Adam 0.01, no clipping")
+    p.add_argument("--shuffled-control", action=argparse.BooleanOptionalAction, default=None,
+                   help="also train the control network on demonstrations shuffled between cycles (default: on; "
+                        "a second MTRNN training, as long as the first)")
     p.add_argument("--observe", choices=["demonstration", "pass_to_robot"], default=None,
                    help="imitation test: observe through the end of this phase, then generate (default pass_to_robot)")
     p.add_argument("--redo", nargs="+", default=[], metavar="STAGE", choices=STAGES,
@@ -96,6 +99,8 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
         over["workers"] = default_workers(cfg.n_cycles[0])
     if args.observe is not None:
         over["observe"] = args.observe
+    if args.shuffled_control is not None:
+        over["shuffled_control"] = args.shuffled_control
     cae = cfg.cae
     if args.cae_updates is not None:
         cae = replace(cae, n_updates=args.cae_updates)

@@ -1,9 +1,11 @@
 """What a run of paper 2 depends on: :class:`ViewpointConfig` and its three profiles.
 
 :meth:`ViewpointConfig.full` is the paper (440-step cycles, 5 recordings, CAE 7,500 updates of
-200 images, MTRNN 100 sequences and 10,000 updates; about 2 h on two idle cores);
+200 images, MTRNN 100 sequences and 10,000 updates; about 2 h on two idle cores, and the MTRNN's
+time once more, about 43 min, for the shuffled-demonstration control network);
 :meth:`ViewpointConfig.medium` keeps the paper's cycles, recordings and sequences with a fifth of
-the updates (CAE 1,500, MTRNN 2,000; about half an hour, for several seeds);
+the updates (CAE 1,500, MTRNN 2,000; about half an hour and 9–11 min for the control network, for
+several seeds);
 :meth:`ViewpointConfig.quick` is a small version that runs in 3–6 minutes on two cores (110-step
 cycles, 2 recordings, 160 CAE updates of 40 images, 24 sequences, 2,000 MTRNN updates) through the
 same code. A run folder's ``config.json`` is :meth:`ViewpointConfig.to_dict`.
@@ -54,6 +56,10 @@ class ViewpointConfig:
     (:func:`~devdraw.viewpoint.learning.training.mtrnn_split`): ``"split"`` (default) all but the
     last two, the second last kept back for validation and the last for the test's new recordings;
     ``"all"`` every recording (runs from before the split: their config.json has no such key);
+    ``shuffled_control``: also train the control network of the ``demonstration_shuffled``
+    control, on the same training sequences with their demonstrations shuffled between cycles
+    (:func:`~devdraw.viewpoint.learning.sequences.shuffle_demonstrations`; a second MTRNN training,
+    as long as the first);
     ``device`` for the CAE (``"cpu"`` | ``"cuda"``); ``n_threads`` for torch and the MTRNN;
     ``workers`` processes building the datasets.
     """
@@ -75,6 +81,7 @@ class ViewpointConfig:
     feature_stride: int = 4
     visual_stride: int = 4
     mtrnn_recordings: str = "split"
+    shuffled_control: bool = True
     device: str = "cpu"
     n_threads: int = 2
     workers: int = 1
@@ -92,6 +99,8 @@ class ViewpointConfig:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.mtrnn_recordings not in ("split", "all"):
             raise ConfigError(f"mtrnn_recordings must be 'split' or 'all', got {self.mtrnn_recordings!r}")
+        if not isinstance(self.shuffled_control, bool):
+            raise ConfigError(f"shuffled_control must be true or false, got {self.shuffled_control!r}")
         if self.device not in ("cpu", "cuda"):
             raise ConfigError(f"device must be 'cpu' or 'cuda', got {self.device!r}")
         lo, hi = (int(h) for h in self.hold)

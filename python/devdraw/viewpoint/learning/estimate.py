@@ -2,7 +2,7 @@
 
 :func:`estimate_remaining` times a few steps of each unfinished expensive stage — one simulated
 cycle, two CAE updates and an encoding batch on synthetic images, one MTRNN update at the
-training size — and scales them by the work left (resumed checkpoints count as done). The cheap
+training size (for the real network and, where the run has it, the shuffled-demonstration control) — and scales them by the work left (resumed checkpoints count as done). The cheap
 stages (sequences, evaluation, figures) are not estimated. The figures are estimates: the
 measured step times vary by ±30 % on a shared machine, and the first steps of a stage can be
 slower or faster than its average.
@@ -94,7 +94,9 @@ def _cae(c: ViewpointConfig, out: Path, *, train: bool, encode: bool) -> list[St
     return found
 
 
-def _mtrnn(c: ViewpointConfig, out: Path) -> StageEstimate:
+def _mtrnn(c: ViewpointConfig, out: Path, stages: list[str]) -> list[StageEstimate]:
+    """The MTRNN trainings ``stages`` (``mtrnn``, ``mtrnn_shuffled``: the same sizes and updates,
+    each resuming from its own checkpoint), from one timed update."""
     from devdraw.mtrnn import MTRNN
 
     s = c.mtrnn
@@ -107,10 +109,13 @@ def _mtrnn(c: ViewpointConfig, out: Path) -> StageEstimate:
     net = new_mtrnn(n_in, c.n_sequences, s, seed=0, n_threads=c.n_threads)
     per_update = _timed(lambda: net.fit(x, n_updates=1, optimizer=s.optimizer, closed_loop=s.closed_loop, progress=False),
                         repeats=2)  # fmt: skip
-    ckpt = out / "mtrnn.npz"
-    todo = max(0, int(s.n_updates) - (MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0))
-    return StageEstimate("mtrnn", per_update * todo,
-                         f"{per_update:.3f} s per update of {c.n_sequences} × {n_steps} steps × {todo} updates")  # fmt: skip
+    found = []
+    for stage in stages:
+        ckpt = out / f"{stage}.npz"
+        todo = max(0, int(s.n_updates) - (MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0))
+        found.append(StageEstimate(stage, per_update * todo,
+                                   f"{per_update:.3f} s per update of {c.n_sequences} × {n_steps} steps × {todo} updates"))  # fmt: skip
+    return found
 
 
 def estimate_remaining(config: ViewpointConfig, out: Path, done: dict[str, bool]) -> list[StageEstimate]:
@@ -122,8 +127,9 @@ def estimate_remaining(config: ViewpointConfig, out: Path, done: dict[str, bool]
         found.append(_dataset(config))
     if not (done["cae"] and done["features"]):
         found += _cae(config, out, train=not done["cae"], encode=not done["features"])
-    if not done["mtrnn"]:
-        found.append(_mtrnn(config, out))
+    trainings = [s for s in ("mtrnn", "mtrnn_shuffled") if not done.get(s, True)]
+    if trainings:
+        found += _mtrnn(config, out, trainings)
     return found
 
 

@@ -25,8 +25,8 @@
   (:class:`EvaluationCycles`) and per condition (:class:`~.results.Imitation`).
 - :data:`CONTROLS`, :func:`control_imitation_rows`: the same imitation test for the controls —
   vision removed and head joints removed while observed (:func:`control_frames`: the channels
-  replaced by their mean over the training sequences, :func:`training_mean`), and an untrained
-  network — whose summaries :meth:`~.results.Evaluation.control_verdicts` sets against the real
+  replaced by their mean over the training sequences, :func:`training_mean`), an untrained
+  network and a network trained on demonstrations shuffled between cycles — whose summaries :meth:`~.results.Evaluation.control_verdicts` sets against the real
   network's.
 
 The internal states (section 4.3) are :mod:`devdraw.viewpoint.learning.analysis`'s. Step indexing:
@@ -767,11 +767,14 @@ INPUT_CONTROLS: dict[str, slice] = {"vision_removed": VISION_COLUMNS, "head_remo
 ``vision_removed`` the visual features, ``head_removed`` the two head joints (through which the
 neck's tracking of the toy shows the action)."""
 
-CONTROLS: tuple[str, ...] = (*INPUT_CONTROLS, "untrained_network")
+CONTROLS: tuple[str, ...] = (*INPUT_CONTROLS, "untrained_network", "demonstration_shuffled")
 """The controls the imitation test runs beside the real network, through the same cycles, decision
 and world check: :data:`INPUT_CONTROLS` (the trained network fed cycles with channels replaced by
-their training mean while observed) and ``untrained_network`` (a network of the same sizes that
-never trained, from the same mean-initial-state rule)."""
+their training mean while observed), ``untrained_network`` (a network of the same sizes that
+never trained, from the same mean-initial-state rule) and ``demonstration_shuffled`` (a network
+trained like the real one on the same sequences with their demonstrations shuffled between
+cycles, :func:`~.sequences.shuffle_demonstrations`, fed the unaltered cycles: what the rest of a
+cycle alone teaches)."""
 
 
 def training_mean(sequences: SequenceSet) -> np.ndarray:
@@ -818,19 +821,26 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
 def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycles, *, train_mean: np.ndarray,
                            config: CycleConfig, observe_steps: int, closed_loop: float | np.ndarray = 1.0,
                            untrained_output: MTRNNOutput | None = None, vision: VisualDecider | None = None,
-                           reference: Sequence[Execution] | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
+                           reference: Sequence[Execution] | None = None,
+                           shuffled: MTRNN | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
     """Each control of :data:`CONTROLS` run through the real network's imitation test: the same
     ``cycles``, the same :func:`imitate` (``observe_steps``, ``closed_loop``), decision and world
     check (:func:`imitation_rows`, scored against the unaltered recorded cycles). The input controls
     feed the trained ``net`` the cycles of :func:`control_frames` (``train_mean`` from
     :func:`training_mean` of the training sequences); ``untrained_network`` runs ``untrained``
-    (``untrained_output``: its imitation, when already computed); ``vision``: the visual decision
-    the real network's rows had (:func:`imitation_rows`); ``reference``: the recorded joints'
-    executions (:func:`reference_executions`, computed once here when not given). Rows per control name."""
+    (``untrained_output``: its imitation, when already computed); ``demonstration_shuffled`` runs
+    ``shuffled`` on the unaltered cycles (left out where ``shuffled`` is None); ``vision``: the
+    visual decision the real network's rows had (:func:`imitation_rows`); ``reference``: the
+    recorded joints' executions (:func:`reference_executions`, computed once here when not given).
+    Rows per control name."""
     refs = reference_executions(cycles, config) if reference is None else list(reference)
     rows: dict[str, list[ImitationRow]] = {}
     for name in CONTROLS:
-        if name == "untrained_network":
+        if name == "demonstration_shuffled":
+            if shuffled is None:
+                continue
+            out = imitate(shuffled, cycles.frames, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
+        elif name == "untrained_network":
             out = untrained_output if untrained_output is not None else imitate(
                 untrained, cycles.frames, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)  # fmt: skip
         else:

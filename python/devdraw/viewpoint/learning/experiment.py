@@ -11,6 +11,7 @@ resume from their checkpoints), so an interrupted run picks up where it stopped:
       features.npz  cae.json      the 10 features of every frame; reconstruction errors
       sequences.npz               training and test sequences (4 cycles joined by holds)
       mtrnn.npz                   the MTRNN (checkpoint → resume)
+      mtrnn_shuffled.npz          the control MTRNN trained on shuffled demonstrations (likewise)
       evaluation.json  states.npz prediction errors, imitation and its controls, internal states
       imitation.csv  prediction.csv  imitation_controls.csv
       figures/*.png               Figs. 4–11 of the paper, learning curves, imitation
@@ -34,7 +35,11 @@ Seeds: every random stream of a run comes from its root seed s and a name
 - the CAE's initial weights and batches from ``derive_seed(s, "cae")``;
 - each sequence set of :data:`SPLITS` from ``derive_seed(s, "sequences", <split>)``;
 - the MTRNN's initial weights from ``derive_seed(s, "mtrnn")``, the untrained control network's
-  from ``derive_seed(s, "mtrnn", "untrained control")``;
+  from ``derive_seed(s, "mtrnn", "untrained control")``; the shuffled-demonstration control
+  network starts from the real network's initial weights and trains on the same sequences (drawn
+  from ``derive_seed(s, "sequences", "train")``), whose demonstrations are permuted by
+  ``derive_seed(s, "sequences", "train", "shuffled demonstrations")``: the data is the one
+  difference between the two;
 - the folds of the internal-state probes from ``derive_seed(s, "probes")``.
 """
 
@@ -61,7 +66,7 @@ from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
 from devdraw.viewpoint.learning.results import Evaluation, ImitationRow, MTRNNTraining
-from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences
+from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences, shuffle_demonstrations
 from devdraw.viewpoint.learning.training import (
     cae_split,
     extract_features,
@@ -129,6 +134,7 @@ class ViewpointExperiment:
             "features": [o / "features.npz", o / "cae.json"],
             "sequences": [o / "sequences.npz"],
             "mtrnn": [o / "mtrnn.done"],
+            "mtrnn_shuffled": [o / "mtrnn_shuffled.done"] if self.config.shuffled_control else [],
             "evaluation": [o / "evaluation.json", o / "states.npz", o / "imitation_controls.csv"],
             "figures": [o / "figures" / "done"],
         }[name]
@@ -138,7 +144,8 @@ class ViewpointExperiment:
         return all(p.exists() for p in self._stage_outputs(name))
 
     def _forget(self, name: str) -> None:
-        checkpoints = {"cae": [self.out / "cae.pt"], "mtrnn": [self.out / "mtrnn.npz"]}.get(name, [])
+        checkpoints = {"cae": [self.out / "cae.pt"], "mtrnn": [self.out / "mtrnn.npz"],
+                       "mtrnn_shuffled": [self.out / "mtrnn_shuffled.npz"]}.get(name, [])  # fmt: skip
         for p in self._stage_outputs(name) + checkpoints:
             if p.is_dir():
                 shutil.rmtree(p)
@@ -217,12 +224,7 @@ class ViewpointExperiment:
         t0 = time.perf_counter()
         x_main = sensorimotor_frames(main, f_main)
         x_held = sensorimotor_frames(held, f_held)
-
-        def draw(name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str, instances: list[int] | None = None) -> SequenceSet:
-            return build_sequences(x, ds.labels, n_sequences=n, split=split, seed=derive_seed(c.seed, "sequences", name),
-                                   tasks_per_sequence=c.tasks_per_sequence, hold=c.hold, phases=main.phases,
-                                   instances=instances)  # fmt: skip
-
+        draw = self._draw
         roles = mtrnn_split(main, policy=c.mtrnn_recordings)
         sets = {
             "train": draw("train", x_main, main, c.n_sequences, "trained", roles["train"]),
@@ -236,31 +238,67 @@ class ViewpointExperiment:
         self._timed("sequences", t0)
         return sets
 
+    def _draw(self, name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str,
+              instances: list[int] | None = None) -> SequenceSet:  # fmt: skip
+        """The sequence set ``name`` of ``n`` sequences of ``split`` drawn from the frames ``x`` of ``ds``."""
+        c = self.config
+        return build_sequences(x, ds.labels, n_sequences=n, split=split, seed=derive_seed(c.seed, "sequences", name),
+                               tasks_per_sequence=c.tasks_per_sequence, hold=c.hold, phases=ds.phases,
+                               instances=instances)  # fmt: skip
+
+    def shuffled_training_sequences(self) -> SequenceSet:
+        """The training sequences with the demonstrations shuffled between the training cycles
+        (:func:`~.sequences.shuffle_demonstrations`): the same cycles, holds and order as the
+        ``train`` set of :meth:`sequences`; only each cycle's demonstration phase comes from another."""
+        c = self.config
+        main, _ = self.dataset()
+        f_main, _ = self.features()
+        train = mtrnn_split(main, policy=c.mtrnn_recordings)["train"]
+        x = shuffle_demonstrations(sensorimotor_frames(main, f_main), train, demo_steps=c.cycle.phase_steps[0],
+                                   seed=derive_seed(c.seed, "sequences", "train", "shuffled demonstrations"))  # fmt: skip
+        return self._draw("train", x, main, c.n_sequences, "trained", train)
+
     def mtrnn(self) -> MTRNN:
         """The trained MTRNN (resumes from ``mtrnn.npz``)."""
+        return self._train_mtrnn("mtrnn", lambda: self.sequences()["train"])
+
+    def mtrnn_shuffled(self) -> MTRNN | None:
+        """The shuffled-demonstration control network (resumes from ``mtrnn_shuffled.npz``): the
+        real network's settings and initial weights, trained on
+        :meth:`shuffled_training_sequences`. None where the config's ``shuffled_control`` is off."""
+        if not self.config.shuffled_control:
+            return None
+        return self._train_mtrnn("mtrnn_shuffled", self.shuffled_training_sequences)
+
+    def _train_mtrnn(self, name: str, training_set: Callable[[], SequenceSet]) -> MTRNN:
+        """Stage ``name``: an MTRNN of the config's settings from the initial weights of
+        ``derive_seed(s, "mtrnn")``, trained on ``training_set()``, checkpointed in ``<name>.npz``;
+        ``<name>.done`` holds its :class:`~.results.MTRNNTraining` when it reached its updates."""
         c = self.config
-        ckpt = self.out / "mtrnn.npz"
-        if self.done("mtrnn"):
+        ckpt = self.out / f"{name}.npz"
+        if self.done(name):
             return MTRNN.load(ckpt, n_threads=c.n_threads)
-        seqs = self.sequences()["train"]
+        seqs = training_set()
         t0 = time.perf_counter()
         before = MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0
         net = train_mtrnn(seqs, settings=c.mtrnn, seed=derive_seed(c.seed, "mtrnn"), n_threads=c.n_threads, checkpoint=ckpt,
                           progress=self.progress)  # fmt: skip
         seconds = time.perf_counter() - t0
-        self._timed("mtrnn", t0)
+        self._timed(name, t0)
         info = MTRNNTraining(n_updates=net.n_updates_, seconds_this_session=seconds,
                              seconds_per_update=seconds / max(net.n_updates_ - before, 1), final_loss=float(net.history_[-1]))  # fmt: skip
         if net.n_updates_ >= c.mtrnn.n_updates:
-            write_json(self.out / "mtrnn.done", info.to_dict())
-        self.log(f"MTRNN: {net.n_updates_} updates, final loss {info.final_loss:.5f}, {info.seconds_per_update:.3f} s/update")
+            write_json(self.out / f"{name}.done", info.to_dict())
+        label = "MTRNN" if name == "mtrnn" else "shuffled-demonstration control MTRNN"
+        self.log(f"{label}: {net.n_updates_} updates, final loss {info.final_loss:.5f}, {info.seconds_per_update:.3f} s/update")
         return net
 
     def evaluation(self) -> Evaluation:
         """Prediction errors, imitation (decisions and world execution) and internal states, beside
         the same internal-state measures of an untrained network fed the same inputs, and the
         imitation test of each control (:data:`~.evaluation.CONTROLS`: vision removed, head joints
-        removed, the untrained network; rows in ``imitation_controls.csv``). The decisions with a
+        removed, the untrained network, the network trained on shuffled demonstrations where the
+        config has it; rows in ``imitation_controls.csv``). The decisions with a
         margin read the joints and the visual features decoded through the trained CAE (loaded,
         not retrained), against templates of the CAE's training recordings
         (:class:`~.evaluation.VisualTemplates`); their per-cycle distances go to ``states.npz``
@@ -273,6 +311,7 @@ class ViewpointExperiment:
         cycles = E.EvaluationCycles.of(main, held, *self.features(), roles=mtrnn_split(main, policy=c.mtrnn_recordings))
         seqs = self.sequences()
         net = self.mtrnn()
+        shuffled = self.mtrnn_shuffled()
         cae = self.cae()  # trained: loaded from cae.pt (its stage is done before the features)
         t0 = time.perf_counter()
         r, ps = float(c.mtrnn.closed_loop), c.cycle.phase_steps
@@ -292,7 +331,7 @@ class ViewpointExperiment:
         states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
         control_rows = E.control_imitation_rows(net, control, cycles, train_mean=E.training_mean(seqs["train"]), config=c.cycle,
                                                 observe_steps=c.observe_steps, closed_loop=r, untrained_output=out0,
-                                                vision=vision, reference=reference)  # fmt: skip
+                                                vision=vision, reference=reference, shuffled=shuffled)  # fmt: skip
         info = vision.info()
         self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
                  f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
@@ -339,7 +378,10 @@ class ViewpointExperiment:
 
     def run(self, *, redo: Sequence[str] = (), estimate: bool = False) -> Summary:
         """Every stage (skipping finished ones; ``redo`` recomputes the named stages and all after
-        them); writes ``summary.json`` and ``timings.json`` and returns the summary. With
+        them, and so does a stage that had to run, e.g. a stage added since the folder was made: in
+        a run from before the shuffled-demonstration control, that control's training, then the
+        evaluation and the figures); writes ``summary.json`` and ``timings.json`` and returns the
+        summary. With
         ``estimate`` it first logs how long the unfinished expensive stages will take on this
         machine (:func:`~devdraw.viewpoint.learning.estimate.estimate_remaining`, a few seconds)."""
         bad = [s for s in redo if s not in STAGES]
@@ -361,10 +403,14 @@ class ViewpointExperiment:
 
             self.log(format_estimate(estimate_remaining(self.config, self.out, {s: self.done(s) for s in STAGES})))
         t_all = time.perf_counter()
+        recomputed = False
         for stage in STAGES:
+            if recomputed:  # a stage before it ran: its output may depend on what that one wrote
+                self._forget(stage)
             skipped = self.done(stage)
             t0 = time.perf_counter()
             getattr(self, stage)()
+            recomputed = recomputed or not skipped
             self.log(f"[{stage}] {'skipped (output exists)' if skipped else f'done in {time.perf_counter() - t0:.1f} s'}")
         self._write_timings(time.perf_counter() - t_all)
         summary = self.summary()

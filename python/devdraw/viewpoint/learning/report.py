@@ -229,8 +229,9 @@ def _control_lines(summary: Summary) -> list[str]:
     heads = [n.replace("_", " ") for n in names]
     lines = [
         "Controls: the same cycles, decisions and world check (vision removed / head removed: those channels replaced",
-        "by their training mean while observed; untrained network). The network beats the controls where its Wilson",
-        "95 % interval lies entirely above every control's accuracy.",
+        "by their training mean while observed; untrained network; demonstration shuffled: a network trained on the",
+        "same sequences with their demonstrations shuffled between cycles, where the run has it). The network beats",
+        "the controls where its Wilson 95 % interval lies entirely above every control's accuracy.",
         f"  {'condition':24s} {'measure':16s} {'network':15s} " + "  ".join(heads) + "  beats all",
     ]
     for cond in ev.imitation.conditions:

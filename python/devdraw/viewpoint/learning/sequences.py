@@ -11,6 +11,9 @@ A training sequence (section 3.3.2) joins four imitative interaction cycles draw
 repeats) from the trained combinations, each followed — except the last — by a hold of 5–30 steps
 in which the robot keeps its pose: the last frame of the cycle is repeated. A frame is whatever
 the caller gives per step (the 10 scaled joints and the 10 CAE features for the MTRNN).
+
+:func:`shuffle_demonstrations` breaks the link between a cycle's demonstration and the rest of it,
+for the control network trained on such cycles.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ __all__ = [
     "combination_key",
     "SequenceSet",
     "build_sequences",
+    "shuffle_demonstrations",
 ]
 
 TABLE2: dict[tuple[str, float], str] = {
@@ -237,3 +241,28 @@ def build_sequences(
         x=out, mask=mask, lengths=lengths.astype(np.int64), cycles=cycles, starts=starts,
         holds=holds.astype(np.int64), phase=phase, trained=trained_flags[cycles], cycle_length=t_cycle, split=split,
     )  # fmt: skip
+
+
+def shuffle_demonstrations(frames: np.ndarray, instances: Sequence[int], *, demo_steps: int, seed: int) -> np.ndarray:
+    """A copy of ``frames`` (N, T, n) in which each cycle of ``instances`` has, over its first
+    ``demo_steps`` steps (the demonstration phase), the demonstration of another cycle of
+    ``instances``: a uniformly random permutation of their demonstrations (seeded by ``seed``), so
+    that which demonstration a cycle carries says nothing about its hand-over, imitation and
+    pass-back (a cycle may by chance keep its own, or get one of its own combination, as often as
+    the permutation gives it). Every other step and every cycle outside ``instances`` is unchanged.
+    For the control network that learns the rest of the cycle without the demonstration that
+    caused it: if its imitation is as good as the real network's, the real network does not need
+    to read the demonstration."""
+    x = np.asarray(frames)
+    if x.ndim != 3 or 0 in x.shape:
+        raise ShapeError(f"frames must be (cycles, steps, width) and non-empty, got shape {x.shape}")
+    idx = np.array(sorted({int(i) for i in instances}), dtype=np.int64)
+    if idx.size < 2 or idx[0] < 0 or idx[-1] >= len(x):
+        raise ConfigError(f"instances must be at least two cycle indices in [0, {len(x)}), got {idx.size} of them")
+    n = int(demo_steps)
+    if not 1 <= n < x.shape[1]:
+        raise ConfigError(f"demo_steps must lie in [1, {x.shape[1]}), got {demo_steps}")
+    perm = np.random.default_rng(seed).permutation(idx.size)
+    out = x.copy()
+    out[idx, :n] = x[idx[perm], :n]
+    return out
