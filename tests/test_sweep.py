@@ -400,6 +400,10 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
     assert rec["result"]["code"]["version"] and "cores" in rec["result"]["machine"]
     acc = first.aggregate.cell("baseline").stats["evaluation.imitation.trained_combination.action_accuracy"]
     assert acc.n == 1 and 0.0 <= acc.mean <= 1.0
+    # paper 2's claims per cell: a custom profile's run cannot judge them
+    claims = json.loads((out / "claims.json").read_text())
+    assert list(claims) == ["baseline"] and {v["verdict"] for v in claims["baseline"]} == {"not testable here"}
+    assert "## baseline: Paper 2's claims (1 run(s))" in (out / "claims.md").read_text()
     trained = (run_dir / "mtrnn.npz").stat().st_mtime_ns
     evaluated = (run_dir / "evaluation.json").stat().st_mtime_ns
     again = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None, redo=("evaluation",))

@@ -67,7 +67,9 @@ class Experiment:
     configuration, ``execute(config, folder, figures, redo)`` runs it (in a worker; ``redo``: the
     stages to recompute, viewpoint only) and returns its small, JSON-ready result, ``metrics(result)`` reads every scalar metric of such a result,
     ``default_metrics`` the ones a spec that names none collects, ``split`` the grid key whose
-    values a cell's table shows side by side (drawing: the arm; Table II is per arm)."""
+    values a cell's table shows side by side (drawing: the arm; Table II is per arm);
+    ``claims(results)``, where the experiment has them, judges the paper's claims on the results
+    of one cell's runs and returns the verdicts as (Markdown, JSON-ready list)."""
 
     name: str
     config: Callable[[SweepSpec, RunSpec], Any]
@@ -75,6 +77,7 @@ class Experiment:
     metrics: Callable[[Mapping[str, Any]], dict[str, float]]
     default_metrics: tuple[str, ...]
     split: str | None = None
+    claims: Callable[[Sequence[Mapping[str, Any]]], tuple[str, list[dict[str, Any]]]] | None = None
 
 
 # --- paper 1 ----------------------------------------------------------------------------------------
@@ -237,9 +240,19 @@ def _viewpoint_metrics(result: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def _viewpoint_claims(results: Sequence[Mapping[str, Any]]) -> tuple[str, list[dict[str, Any]]]:
+    """Paper 2's claims (:func:`devdraw.viewpoint.learning.claims.judge`) on one cell's runs."""
+    from devdraw.viewpoint.learning.claims import claims_markdown, judge
+    from devdraw.viewpoint.learning.report import Summary
+
+    verdicts = judge([Summary.from_dict(r["summary"]) for r in results])
+    return claims_markdown(verdicts), [v.to_dict() for v in verdicts]
+
+
 EXPERIMENT_TYPES: dict[str, Experiment] = {
     "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
-    "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS),
+    "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS,
+                            claims=_viewpoint_claims),
 }
 """The experiments a sweep can run, by the spec's ``experiment``."""
 

@@ -13,6 +13,7 @@ The sweep folder (``--out``)::
       failures.json            the failed runs' errors and tracebacks
       sweep.json  sweep.csv    per cell (and arm, for drawing) and metric: mean, sd, 95 % interval, n
       summary.md               the same as tables, Table II with Welch's tests for drawing
+      claims.md  claims.json   viewpoint: paper 2's claims judged per cell on its runs
       table2.png  metrics.png  Table II's cells with their intervals (drawing); every metric per cell
 
 A run is finished when its ``results/<key>.json`` exists (written atomically when the run
@@ -28,7 +29,7 @@ from __future__ import annotations
 import os
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -41,7 +42,7 @@ from devdraw.io import jsonable, read_json, remove_stale_temporaries, write_csv,
 from devdraw.sweep.aggregate import Aggregate, aggregate, write_aggregate
 from devdraw.sweep.backends import Failure, LocalBackend, RayBackend
 from devdraw.sweep.experiments import DRAWING_METRICS, Experiment, experiment
-from devdraw.sweep.spec import RunSpec, SweepSpec
+from devdraw.sweep.spec import RunSpec, SweepSpec, cell_key
 
 __all__ = ["SweepOutcome", "run_sweep", "execute_run", "config_record", "result_path"]
 
@@ -105,6 +106,27 @@ class SweepOutcome:
 def _check_folder(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} is a file, not a folder for the sweep")
+
+
+def _write_claims(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Mapping[str, Any]], out: Path) -> None:
+    """``claims.md`` and ``claims.json``: the paper's claims judged per cell on its finished runs,
+    for experiments that have claims (:attr:`~.experiments.Experiment.claims`)."""
+    judge = experiment(spec.experiment).claims
+    if judge is None:
+        return
+    cells: dict[str, list[Mapping[str, Any]]] = {}
+    for r in runs:
+        if r.key in records:
+            cells.setdefault(cell_key(r.cell), []).append(records[r.key]["result"])
+    text, found = [f"# {spec.name}: the paper's claims per cell", ""], {}
+    for name, results in cells.items():
+        md, verdicts = judge(results)
+        text += [md.replace("### ", f"## {name}: ", 1), ""]
+        found[name] = verdicts
+    if not cells:
+        text.append("No run has finished.")
+    write_text(out / "claims.md", "\n".join(text) + "\n")
+    write_json(out / "claims.json", found)
 
 
 def run_sweep(
@@ -223,6 +245,7 @@ def run_sweep(
     this = "none, a report (--report)" if report_only else backend.describe()
     write_aggregate(agg, out, extra={"backend": f"{this} (this invocation); runs finished: {ran or 'none'}",
                                      "machine": machine.one_line(), "wall_time_s": wall})  # fmt: skip
+    _write_claims(spec, runs, records, out)
     for k, e in failed.items():
         say(f"run {k} failed: {e}")
     return SweepOutcome(len(runs), finished_before, len(todo) - len(failed), failed, agg, wall, backend.name)

@@ -11,11 +11,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any
 
 from devdraw.io import PathLike, read_json
 from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import STAGES
+from devdraw.viewpoint.learning.claims import claims_markdown, judge
 from devdraw.viewpoint.learning.results import (
     CAEMetrics,
     ConditionSummary,
@@ -72,11 +74,22 @@ class Summary:
         return cls(profile, dict(PAPER), CAEMetrics.from_dict(read_json(run / "cae.json")),
                    Evaluation.from_dict(read_json(run / "evaluation.json")), timings, mt)  # fmt: skip
 
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Summary:
+        """Inverse of :meth:`to_dict` (``summary.json``; its ``control_verdicts`` and ``claims`` are
+        recomputed from the evaluation, not read)."""
+        mt = d.get("mtrnn") or None
+        return cls(str(d["profile"]), dict(d.get("paper", PAPER)), CAEMetrics.from_dict(d["cae"]),
+                   Evaluation.from_dict(d["evaluation"]), dict(d.get("timings", {})),
+                   None if mt is None else MTRNNTraining.from_dict(mt))  # fmt: skip
+
     def to_dict(self) -> dict[str, Any]:
         """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
-        beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls)."""
+        beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls),
+        and ``claims``, paper 2's claims judged on this run alone (:func:`~.claims.judge`)."""
         return {"profile": self.profile, "paper": dict(self.paper), "cae": self.cae.to_dict(),
                 "evaluation": self.evaluation.to_dict(), "control_verdicts": self.evaluation.control_verdicts(),
+                "claims": [v.to_dict() for v in judge([self])],
                 "timings": dict(self.timings), "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict()}  # fmt: skip
 
 
@@ -290,7 +303,8 @@ def format_table(summary: Summary) -> str:
 
 def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str) -> str:
     """``summary.md``: :func:`format_table` with the run's profile, seed, software and the
-    machine of the invocation that finished it (stage times are summed over invocations: a run
+    machine of the invocation that finished it, then paper 2's claims judged on this run alone
+    (:func:`~.claims.judge`; one seed: a cell of several seeds is judged by ``devdraw sweep``) (stage times are summed over invocations: a run
     resumed on another machine says so in ``timings.json``, not here)."""
     t = summary.timings
     stages = ", ".join(f"{k} {_clock(v)}" for k, v in t.items() if k in STAGES)
@@ -306,6 +320,7 @@ def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str)
         format_table(summary),
         "```",
         "",
+        claims_markdown(judge([summary]), title="Paper 2's claims on this run alone"),
     ])  # fmt: skip
 
 

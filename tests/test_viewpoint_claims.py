@@ -1,0 +1,199 @@
+"""Paper 2's claims judged by their fixed rules: each rule on hand-made summaries whose verdict is
+known (just above and just below each threshold), the pooling over runs, the controls, the
+profiles that cannot be judged, the table, and the sweep's claims file."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+from devdraw import ConfigError
+from devdraw.io import jsonable
+from devdraw.viewpoint.learning import claims as C
+from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.learning.report import PAPER, Summary
+from devdraw.viewpoint.learning.results import (
+    CAEMetrics,
+    ConditionSummary,
+    Dispersion,
+    Evaluation,
+    Imitation,
+    PredictionStats,
+    ReconstructionStats,
+    Separation,
+    SplitPrediction,
+    StateMeasures,
+)
+
+
+def _cond(action: float, object: float, n: int = 20) -> ConditionSummary:
+    return ConditionSummary(n=n, action_accuracy=action, object_accuracy=object, both_accuracy=action * object, world_success=0.5,
+                            reference_world_success=1.0, recorded_action_accuracy=1.0, recorded_object_accuracy=1.0,
+                            imitation_mse=0.01)  # fmt: skip
+
+
+def _states(silhouette: float, *, neighbours: float = 0.9, end_over_start: float = 0.2, position_at_robot_step: float = 0.0) -> StateMeasures:
+    sep = Separation(silhouette, 1.0, 0.25, 40.0)  # the probe at 100 %: what the rule must not read
+    pos = Separation(position_at_robot_step, 0.9, 0.2, 40.0)
+    return StateMeasures(sep, neighbours, sep, sep, sep, sep, sep, sep, pos, sep, sep,
+                         Dispersion(1.0, 2.0, 3.0, 2.0 * end_over_start, end_over_start))  # fmt: skip
+
+
+def _run(*, conditions: dict[str, ConditionSummary] | None = None, controls: dict[str, dict[str, ConditionSummary]] | None = None,
+         states: StateMeasures | None = None, untrained_states: StateMeasures | None = None, profile: str = "medium",
+         cae: tuple[float, float, float] = (0.012, 0.013, 0.12), prediction: tuple[float, float, float] = (0.0014, 0.0016, 0.002)) -> Summary:  # fmt: skip
+    cond = conditions if conditions is not None else {
+        "trained_combination": _cond(1.0, 1.0), "untrained_combination": _cond(0.9, 0.9), "heldout_relation": _cond(0.5, 0.5)}  # fmt: skip
+    ctl = controls if controls is not None else {name: {k: _cond(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+    trained, untrained, hold = prediction
+
+    def split(worst: float) -> SplitPrediction:
+        return SplitPrediction(PredictionStats(worst / 2, worst, worst / 4, 20), PredictionStats(worst / 3, worst / 2, worst / 5, 20),
+                               PredictionStats(hold / 2, hold, hold / 4, 20))  # fmt: skip
+
+    pred = {"train": split(trained), "test_trained": split(trained), "test_untrained": split(untrained), "test_heldout": split(untrained)}
+    imitation = Imitation(keys=[("chick", "move-up")], observe_steps=220, chance=dict(E.CHANCE), designed_separation={"x": 0.04},
+                          conditions=cond, world_grip="true_plan")  # fmt: skip
+    st = states or _states(0.5)
+    ev = Evaluation(pred, imitation, st, untrained_states or _states(0.1, neighbours=0.4), closed_loop=0.5, fig11_position=120.0,
+                    controls=ctl)  # fmt: skip
+    t, u, b = cae
+    groups = {"trained": ReconstructionStats(t / 2, t * 2, t, 100, b), "untrained_recording": ReconstructionStats(u / 2, u * 2, u, 100, b)}
+    metrics = CAEMetrics(n_updates=1500, train_seconds=900.0, train_images_per_s=300.0, lr=0.001, lr_note="x", final_train_mse=0.01,
+                         frame_stride=4, groups=groups, encode_images_per_s=1000.0)  # fmt: skip
+    return Summary(profile, dict(PAPER), metrics, ev, {}, None)
+
+
+def _verdicts(*runs: Summary) -> dict[str, C.ClaimVerdict]:
+    return {v.claim.key: v for v in C.judge(list(runs))}
+
+
+def test_every_claim_is_judged_and_a_good_run_reproduces_what_it_should():
+    v = _verdicts(_run())
+    assert list(v) == [c.key for c in C.CLAIMS] and all(x.verdict in C.VERDICTS for x in v.values())
+    reproduced = {k for k, x in v.items() if x.verdict == "reproduced"}
+    # everything but the held-out relations (at chance, 50 %)
+    assert reproduced == {c.key for c in C.CLAIMS} - {"imitation_heldout_relations"}
+    assert "not above chance" in v["imitation_heldout_relations"].reason
+    assert "action 100 % [84–100] of 20" in v["imitation_trained_new_recordings"].measured
+
+
+def test_imitation_needs_the_wilson_lower_bound_above_chance_and_every_control():
+    # 16/20: Wilson [0.584, 0.919] above chance; 15/20: [0.531, 0.888]; 14/20: [0.481, 0.855] not
+    def untrained(action: float, object: float, control_action: float = 0.5) -> C.ClaimVerdict:
+        cond = {"trained_combination": _cond(1, 1), "untrained_combination": _cond(action, object)}
+        ctl = {name: {k: _cond(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+        ctl["head_removed"]["untrained_combination"] = _cond(control_action, 0.5)
+        return _verdicts(_run(conditions=cond, controls=ctl))["imitation_untrained_combinations"]
+
+    assert untrained(0.8, 0.8).verdict == "reproduced"
+    assert untrained(0.75, 0.75).verdict == "reproduced"
+    low = untrained(0.7, 0.9)
+    assert low.verdict == "not reproduced" and low.reason == "the action is not above chance"
+    beaten = untrained(0.8, 0.8, control_action=0.6)  # 0.584 is not above the head-removed control's 0.6
+    assert beaten.verdict == "not reproduced" and "the action does not beat head removed" in beaten.reason
+    assert untrained(0.8, 0.8, control_action=0.55).verdict == "reproduced"
+    # without controls nothing rules out the shortcuts
+    no_controls = _verdicts(_run(controls={}))["imitation_untrained_combinations"]
+    assert no_controls.verdict == "not testable here" and "no controls" in no_controls.reason
+    # a condition a run lacks cannot be judged
+    only = _verdicts(_run(conditions={"trained_combination": _cond(1, 1)}))["imitation_heldout_relations"]
+    assert only.verdict == "not testable here"
+
+
+def test_runs_pool_their_cycles_and_their_controls():
+    # 14/20 alone is not above chance ([0.481, 0.855]); 3 runs × 14/20 = 42/60 is ([0.574, 0.801])
+    cond = {"trained_combination": _cond(0.7, 0.7), "untrained_combination": _cond(0.7, 0.7), "heldout_relation": _cond(0.7, 0.7)}
+    one = _run(conditions=cond)
+    assert _verdicts(one)["imitation_trained_new_recordings"].verdict == "not reproduced"
+    pooled = _verdicts(one, one, one)["imitation_trained_new_recordings"]
+    assert pooled.verdict == "reproduced" and pooled.n_runs == 3 and "of 60" in pooled.measured
+    # a control pooled to 0.6 over its runs (0.5, 0.5, 0.8): 0.574 does not beat it
+    ctl_hi = {name: {k: _cond(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+    ctl_hi["vision_removed"]["trained_combination"] = _cond(0.8, 0.5)
+    mixed = _verdicts(one, one, _run(conditions=cond, controls=ctl_hi))["imitation_trained_new_recordings"]
+    assert mixed.verdict == "not reproduced" and "vision removed 60 %" in mixed.measured
+    # only the controls every run has count
+    partial = {name: per for name, per in one.evaluation.controls.items() if name != "demonstration_shuffled"}
+    fewer = _run(conditions=cond, controls=partial)
+    assert "demonstration shuffled" not in _verdicts(one, fewer)["imitation_trained_new_recordings"].measured
+
+
+def test_separation_reads_the_silhouette_against_the_untrained_network_not_the_saturated_probe():
+    def fig9(mine: float, theirs: float) -> C.ClaimVerdict:
+        return _verdicts(_run(states=_states(mine), untrained_states=_states(theirs, neighbours=0.4)))["fig9_slow_combination"]
+
+    assert fig9(0.30, 0.19).verdict == "reproduced"
+    assert fig9(0.24, 0.0).verdict == "not reproduced" and "below 0.25" in fig9(0.24, 0.0).reason
+    assert fig9(0.30, 0.25).verdict == "not reproduced" and "untrained network" in fig9(0.30, 0.25).reason
+    # the visual features have no untrained control: the level alone
+    assert _verdicts(_run(states=_states(0.26), untrained_states=_states(0.9)))["fig5a_features_position"].verdict == "reproduced"
+    # Fig. 10's relation "not shown": the separation rule's failure
+    shown = _verdicts(_run(states=_states(0.5, position_at_robot_step=0.3)))["fig10_fast_no_position"]
+    assert shown.verdict == "not reproduced" and _verdicts(_run())["fig10_fast_no_position"].verdict == "reproduced"
+
+
+def test_the_cae_prediction_neighbour_and_convergence_rules():
+    def claim(key: str, **kw: object) -> str:
+        return _verdicts(_run(**kw))[key].verdict  # type: ignore[arg-type]
+
+    assert claim("cae_untrained_images", cae=(0.012, 0.015, 0.12)) == "reproduced"  # 1.25 ×
+    assert claim("cae_untrained_images", cae=(0.012, 0.0151, 0.12)) == "not reproduced"
+    assert claim("cae_untrained_images", cae=(0.012, 0.012, 0.04)) == "not reproduced"  # not far below the mean image
+    assert claim("prediction_untrained_combinations", prediction=(0.0014, 0.0021, 0.003)) == "reproduced"  # 1.5 ×
+    assert claim("prediction_untrained_combinations", prediction=(0.0014, 0.00211, 0.003)) == "not reproduced"
+    assert claim("prediction_untrained_combinations", prediction=(0.0014, 0.0016, 0.0015)) == "not reproduced"  # above hold-last
+    untrained = _states(0.1, neighbours=0.4)
+    assert claim("fig7_heldout_between", states=_states(0.5, neighbours=0.5), untrained_states=untrained) == "reproduced"
+    assert claim("fig7_heldout_between", states=_states(0.5, neighbours=0.49), untrained_states=_states(0.1, neighbours=0.0)) == "not reproduced"
+    inputs = _verdicts(_run(states=_states(0.5, neighbours=0.9), untrained_states=_states(0.1, neighbours=1.0)))["fig7_heldout_between"]
+    assert inputs.verdict == "not reproduced" and "from the inputs" in inputs.reason
+    assert claim("fig11_same_point", states=_states(0.5, end_over_start=0.5)) == "reproduced"
+    assert claim("fig11_same_point", states=_states(0.5, end_over_start=0.51)) == "not reproduced"
+
+
+def test_smoke_tests_are_not_judged_and_a_cell_shares_its_profile():
+    quick = _verdicts(_run(profile="quick"))
+    assert {v.verdict for v in quick.values()} == {"not testable here"}
+    assert "quick run" in quick["cae_untrained_images"].reason
+    with pytest.raises(ConfigError, match="share a profile"):
+        C.judge([_run(), _run(profile="full")])
+    with pytest.raises(ConfigError, match="at least one run"):
+        C.judge([])
+
+
+def test_the_verdicts_as_a_table_and_as_json():
+    verdicts = C.judge([_run(), _run()])
+    text = C.claims_markdown(verdicts)
+    assert text.startswith("### Paper 2's claims (2 run(s))")
+    rows = [line for line in text.splitlines() if line.startswith("| ") and "---" not in line][1:]
+    assert len(rows) == len(C.CLAIMS) and sum("**reproduced**" in r for r in rows) == len(C.CLAIMS) - 1
+    assert "Rules (fixed in advance" in text and "silhouette ≥ 0.25" in text
+    d = json.loads(json.dumps(jsonable([v.to_dict() for v in verdicts])))
+    assert d[0]["key"] == "cae_untrained_images" and d[0]["n_runs"] == 2 and d[0]["verdict"] == "reproduced"
+
+
+def test_a_summary_round_trips_through_its_json():
+    s = _run()
+    d = json.loads(json.dumps(jsonable(s.to_dict())))
+    back = Summary.from_dict(d)
+    assert jsonable(back.to_dict()) == d and back.profile == "medium"
+    assert dataclasses.replace(back, timings={"cae": 1.0}).timings == {"cae": 1.0}
+
+
+def test_the_committed_medium_runs_load_and_are_judged():
+    """The summaries the medium sweep committed (results/sweeps/paper2-medium) read back through
+    Summary.from_dict unchanged, and every claim gets a verdict on them."""
+    files = sorted((Path(__file__).resolve().parents[1] / "results" / "sweeps" / "paper2-medium").glob("runs/*/*/seed*/summary.json"))
+    if not files:
+        pytest.skip("no committed medium runs in this checkout")
+    for f in files:
+        d = json.loads(f.read_text())
+        s = Summary.from_dict(d)
+        assert jsonable({k: v for k, v in s.to_dict().items() if k != "claims"}) == {k: v for k, v in d.items() if k != "claims"}
+        verdicts = C.judge([s])
+        assert len(verdicts) == len(C.CLAIMS) and all(v.verdict in C.VERDICTS for v in verdicts)
+        assert all(v.measured != "–" for v in verdicts)  # a medium run measures every claim
