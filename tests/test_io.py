@@ -15,6 +15,7 @@ from devdraw.errors import FormatError
 from devdraw.io import (
     atomic_write,
     jsonable,
+    link_or_copy,
     load_versioned_npz,
     read_json,
     save_npz,
@@ -178,3 +179,40 @@ def test_anything_but_a_readable_file_of_this_format_and_version_is_a_format_err
     if path.exists():
         with open(path, "rb") as f, pytest.raises(FormatError):
             load_versioned_npz(f, format="devdraw.test", version=3)
+
+
+# --- sharing outputs ------------------------------------------------------------------------------
+
+
+def test_link_or_copy_shares_files_and_folders_and_replaces_what_is_there(tmp_path: Path) -> None:
+    src = tmp_path / "a"
+    (src / "sub").mkdir(parents=True)
+    write_text(src / "x.txt", "x")
+    write_bytes(src / "sub" / "y.bin", b"\x00\x01")
+    dst = tmp_path / "run" / "a"
+    link_or_copy(src, dst)
+    assert (dst / "x.txt").read_text() == "x" and (dst / "sub" / "y.bin").read_bytes() == b"\x00\x01"
+    assert (dst / "x.txt").stat().st_ino == (src / "x.txt").stat().st_ino  # one file system here: hard links
+    # replacing the source by a rename (how devdraw writes) leaves the shared name as it was
+    write_text(src / "x.txt", "new")
+    assert (dst / "x.txt").read_text() == "x"
+    # a folder or a file already at the target is replaced; nothing temporary is left beside it
+    write_text(tmp_path / "b.txt", "b")
+    link_or_copy(tmp_path / "b.txt", dst / "x.txt")
+    link_or_copy(src / "sub", dst)
+    assert sorted(p.name for p in dst.iterdir()) == ["y.bin"]
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["a"]
+    link_or_copy(tmp_path / "b.txt", tmp_path / "run" / "b.txt")
+    assert (tmp_path / "run" / "b.txt").read_text() == "b" and sorted(p.name for p in (tmp_path / "run").iterdir()) == ["a", "b.txt"]
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        link_or_copy(tmp_path / "missing", tmp_path / "run" / "m")
+
+
+def test_link_or_copy_copies_where_hard_links_fail(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    def refuse(src: object, dst: object) -> None:
+        raise OSError("Invalid cross-device link")
+
+    monkeypatch.setattr(os, "link", refuse)
+    write_text(tmp_path / "f.txt", "f")
+    link_or_copy(tmp_path / "f.txt", tmp_path / "g.txt")
+    assert (tmp_path / "g.txt").read_text() == "f" and (tmp_path / "g.txt").stat().st_ino != (tmp_path / "f.txt").stat().st_ino

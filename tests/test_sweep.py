@@ -3,6 +3,7 @@ table checked against single runs of the same configuration."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -22,7 +23,7 @@ from devdraw.drawing.runs import run_drawing
 from devdraw.errors import ConfigError
 from devdraw.sweep import LocalBackend, load_spec, parse_spec, run_sweep
 from devdraw.sweep.experiments import experiment
-from devdraw.sweep.runner import result_path
+from devdraw.sweep.runner import _waves, result_path
 from devdraw.sweep.spec import merge
 
 # Paper 1's quick profile cut to a fraction of a second per run: the sweep's machinery, not a result.
@@ -422,3 +423,47 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
         bad = _spec(text, tmp_path, "bad")
         with pytest.raises(ConfigError, match=needle):
             experiment("viewpoint").config(bad, bad.runs()[0])
+
+
+def test_runs_that_share_their_first_stages_run_in_two_waves(tmp_path):
+    """Runs whose configurations share an upstream key: the first of each group computes, the
+    others take its folder in the second wave; where one finished before, every pending one of
+    its group takes that one's folder in the first wave; no key, or a --redo: one wave."""
+    from types import SimpleNamespace
+
+    exp = dataclasses.replace(experiment("viewpoint"), upstream_key=lambda c: str(c["seed"]))
+    runs = [SimpleNamespace(key=f"r{i}") for i in range(6)]
+    configs = [{"seed": s} for s in (0, 0, 1, 1, 2, 2)]
+    storage = tmp_path / "runs"
+    done = {"r4": {"folder": "/elsewhere/r4"}}
+    waves, up = _waves(exp, runs, configs, [0, 1, 2, 3, 5], done, storage, shared=True)
+    assert waves == [[0, 2, 5], [1, 3]]
+    assert up == {1: (str(storage / "r0"), 0), 3: (str(storage / "r2"), 2), 5: ("/elsewhere/r4", 4)}
+    assert _waves(exp, runs, configs, [1, 3], {}, storage, shared=True) == ([[1, 3]], {})
+    assert _waves(exp, runs, configs, [0, 1], {}, storage, shared=False) == ([[0, 1]], {})
+    assert _waves(experiment("drawing"), runs, configs, [0, 1], {}, storage, shared=True) == ([[0, 1]], {})
+    assert _waves(exp, runs, configs, [], {}, storage, shared=True) == ([], {})
+
+
+@pytest.mark.slow
+def test_variants_of_one_seed_share_the_dataset_and_the_cae(tmp_path):
+    pytest.importorskip("torch")
+    text = VIEWPOINT_TINY + textwrap.dedent("""
+        [[variants]]
+        name = "baseline"
+
+        [[variants]]
+        name = "teacher forcing"
+        overrides = { mtrnn = { closed_loop = 1.0 } }
+    """)
+    spec = _spec(text, tmp_path, "vp2")
+    out = tmp_path / "out"
+    outcome = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None)
+    assert outcome.finished == 2 and not outcome.failed
+    first, second = (out / "runs" / r.key for r in spec.runs())
+    assert not (first / "reused.json").exists()
+    assert json.loads((second / "reused.json").read_text()) == dict.fromkeys(("dataset", "cae", "features"), str(first.resolve()))
+    assert (second / "features.npz").stat().st_ino == (first / "features.npz").stat().st_ino
+    recs = [json.loads(result_path(out, r).read_text()) for r in spec.runs()]
+    assert recs[0]["result"]["summary"]["cae"] == recs[1]["result"]["summary"]["cae"]  # the same CAE
+    assert recs[1]["result"]["summary"]["reused"]["cae"] == str(first.resolve())

@@ -595,3 +595,33 @@ def test_a_stage_added_since_runs_and_redoes_the_stages_after_it(tiny_run):
     assert jsonable(s2.evaluation.to_dict()["controls"]) == jsonable(summary.evaluation.to_dict()["controls"])
     for k, v in again.mtrnn_shuffled().state_dict().items():
         np.testing.assert_array_equal(v, control.state_dict()[k], err_msg=k)
+
+
+@pytest.mark.slow
+def test_a_run_takes_the_stages_before_the_mtrnn_from_a_run_of_the_same_settings(tiny_run, tmp_path):
+    """Another MTRNN setting on the same seed, world and CAE: the recordings, CAE and features are
+    the tiny run's (shared files, nothing recomputed, recorded in reused.json and summary.md);
+    the MTRNN is its own. A run with other settings before the MTRNN is refused, and a --redo of a
+    shared stage recomputes it."""
+    exp, _ = tiny_run
+    c = dataclasses.replace(exp.config, mtrnn=dataclasses.replace(exp.config.mtrnn, closed_loop=1.0, n_updates=50),
+                            shuffled_control=False)  # fmt: skip
+    other = ViewpointExperiment(c, tmp_path / "other", progress=False, log=None, upstream=exp.out)
+    summary = other.run()
+    assert set(other.timings) == {"sequences", "mtrnn", "evaluation", "figures"}
+    assert json.loads((other.out / "reused.json").read_text()) == dict.fromkeys(("dataset", "cae", "features"), str(exp.out.resolve()))
+    for f in ("features.npz", "cae.pt", "dataset/images.npy"):
+        if (exp.out / f).exists():
+            assert (other.out / f).stat().st_ino == (exp.out / f).stat().st_ino, f
+    np.testing.assert_array_equal(other.features()[0], exp.features()[0])
+    assert summary.reused and "Reused from another run" in (other.out / "summary.md").read_text()
+    assert other.mtrnn().n_updates_ == 50
+    # other settings before the MTRNN: refused, nothing written
+    with pytest.raises(ConfigError, match="other settings before the MTRNN \\(seed\\)"):
+        ViewpointExperiment(dataclasses.replace(c, seed=4), tmp_path / "seed4", progress=False, log=None, upstream=exp.out).run()
+    assert not (tmp_path / "seed4" / "dataset").exists()
+    # --redo cae recomputes the CAE instead of taking it again
+    again = ViewpointExperiment(c, other.out, progress=False, log=None, upstream=exp.out)
+    again.run(redo=["features"])
+    assert "features" in again.timings and "cae" not in again.timings
+    assert (other.out / "features.npz").stat().st_ino != (exp.out / "features.npz").stat().st_ino

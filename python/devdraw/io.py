@@ -39,6 +39,7 @@ __all__ = [
     "temporary_dir",
     "replace_dir",
     "remove_stale_temporaries",
+    "link_or_copy",
     "write_text",
     "write_bytes",
     "jsonable",
@@ -132,6 +133,44 @@ def replace_dir(tmp: PathLike, target: PathLike) -> Path:
     else:
         os.replace(tmp, target)
     return target
+
+
+def _link_or_copy_file(src: str, dst: str) -> None:
+    try:
+        os.link(src, dst)
+    except OSError:  # another file system, or one without hard links
+        shutil.copy2(src, dst)
+
+
+def link_or_copy(src: PathLike, dst: PathLike) -> Path:
+    """Puts the file or folder ``src`` at ``dst`` (replacing what is there) as hard links where the
+    file system allows, copies elsewhere, atomically: built beside ``dst`` under a temporary name
+    (:func:`temporary_dir`, or an :func:`atomic_write` name for a file), then renamed into place.
+    For outputs that are never written in place again (devdraw's are replaced by renames), so the
+    two names can share the data. Returns ``dst``."""
+    src, dst = Path(src), Path(dst)
+    if not src.exists():
+        raise FileNotFoundError(f"{src} does not exist")
+    if src.is_dir():
+        tmp = temporary_dir(dst)
+        try:
+            shutil.copytree(src, tmp / "x", copy_function=_link_or_copy_file)
+            replace_dir(tmp / "x", dst)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        return dst
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{dst.name}.devdraw-{os.getpid()}-", suffix=".tmp", dir=dst.parent)
+    os.close(fd)
+    try:
+        os.unlink(tmp_name)
+        _link_or_copy_file(str(src), tmp_name)
+        os.replace(tmp_name, dst)
+    except BaseException:
+        if os.path.exists(tmp_name):
+            os.unlink(tmp_name)
+        raise
+    return dst
 
 
 def _alive(pid: int) -> bool:

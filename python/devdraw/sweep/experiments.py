@@ -69,15 +69,18 @@ class Experiment:
     ``default_metrics`` the ones a spec that names none collects, ``split`` the grid key whose
     values a cell's table shows side by side (drawing: the arm; Table II is per arm);
     ``claims(results)``, where the experiment has them, judges the paper's claims on the results
-    of one cell's runs and returns the verdicts as (Markdown, JSON-ready list)."""
+    of one cell's runs and returns the verdicts as (Markdown, JSON-ready list);
+    ``upstream_key(config)``, where runs can share their first stages, names what those stages
+    depend on: runs with the same key share them (``execute``'s ``upstream`` folder)."""
 
     name: str
     config: Callable[[SweepSpec, RunSpec], Any]
-    execute: Callable[[Any, str, bool, tuple[str, ...]], dict[str, Any]]
+    execute: Callable[[Any, str, bool, tuple[str, ...], str | None], dict[str, Any]]
     metrics: Callable[[Mapping[str, Any]], dict[str, float]]
     default_metrics: tuple[str, ...]
     split: str | None = None
     claims: Callable[[Sequence[Mapping[str, Any]]], tuple[str, list[dict[str, Any]]]] | None = None
+    upstream_key: Callable[[Any], str] | None = None
 
 
 # --- paper 1 ----------------------------------------------------------------------------------------
@@ -125,7 +128,7 @@ def _drawing_config(spec: SweepSpec, run: RunSpec) -> Any:
     return cfg
 
 
-def _drawing_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
+def _drawing_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (), upstream: str | None = None) -> dict[str, Any]:
     from devdraw.drawing.runs import run_drawing
 
     if redo:
@@ -215,11 +218,11 @@ def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
         raise ConfigError(f"bad viewpoint override in run {run.key}: {e}") from None
 
 
-def _viewpoint_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
+def _viewpoint_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (), upstream: str | None = None) -> dict[str, Any]:
     from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 
     t0 = time.perf_counter()
-    exp = ViewpointExperiment(config, Path(folder), progress=False, log=None)
+    exp = ViewpointExperiment(config, Path(folder), progress=False, log=None, upstream=upstream)
     summary = exp.run(redo=list(redo))
     return {"summary": summary.to_dict(), "wall_time_s": time.perf_counter() - t0}
 
@@ -240,6 +243,15 @@ def _viewpoint_metrics(result: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def _viewpoint_upstream_key(config: Any) -> str:
+    """What a viewpoint run's dataset, CAE and features depend on (:meth:`~devdraw.viewpoint.learning.config.ViewpointConfig.upstream`)."""
+    import json
+
+    from devdraw.io import jsonable
+
+    return json.dumps(jsonable(config.upstream()), sort_keys=True)
+
+
 def _viewpoint_claims(results: Sequence[Mapping[str, Any]]) -> tuple[str, list[dict[str, Any]]]:
     """Paper 2's claims (:func:`devdraw.viewpoint.learning.claims.judge`) on one cell's runs."""
     from devdraw.viewpoint.learning.claims import claims_markdown, judge
@@ -252,7 +264,7 @@ def _viewpoint_claims(results: Sequence[Mapping[str, Any]]) -> tuple[str, list[d
 EXPERIMENT_TYPES: dict[str, Experiment] = {
     "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
     "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS,
-                            claims=_viewpoint_claims),
+                            claims=_viewpoint_claims, upstream_key=_viewpoint_upstream_key),
 }
 """The experiments a sweep can run, by the spec's ``experiment``."""
 

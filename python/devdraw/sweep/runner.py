@@ -75,11 +75,13 @@ def _same_config(stored: Any, config: Any) -> bool:
         return False
 
 
-def execute_run(experiment_name: str, config: Any, folder: str, figures: bool, redo: tuple[str, ...] = ()) -> dict[str, Any]:
+def execute_run(experiment_name: str, config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (),
+                upstream: str | None = None) -> dict[str, Any]:  # fmt: skip
     """One run (in a worker): the experiment's run into ``folder`` (``redo``: its stages to
-    recompute); returns its small result, with the code that computed it (:func:`devdraw.machine.code_version`)."""
+    recompute; ``upstream``: the folder of a run to take the stages before the model from);
+    returns its small result, with the code that computed it (:func:`devdraw.machine.code_version`)."""
     Path(folder).mkdir(parents=True, exist_ok=True)
-    result = experiment(experiment_name).execute(config, folder, figures, tuple(redo))
+    result = experiment(experiment_name).execute(config, folder, figures, tuple(redo), upstream)
     return {**result, "code": machine.code_version(), "machine": machine.one_line()}
 
 
@@ -106,6 +108,42 @@ class SweepOutcome:
 def _check_folder(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} is a file, not a folder for the sweep")
+
+
+def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], todo: Sequence[int],
+           records: Mapping[str, Mapping[str, Any]], storage_dir: Path, *, shared: bool) -> tuple[list[list[int]], dict[int, tuple[str, int]]]:  # fmt: skip
+    """The runs to do (indices ``todo``) in waves, and the run each may take its stages before
+    the model from (index → (that run's folder, its index)). Runs whose configurations share an
+    :attr:`~.experiments.Experiment.upstream_key` (viewpoint: the same seed, world and CAE) share
+    those stages: where one of them finished before, every pending one takes them from it in the
+    first wave; otherwise the first pending one computes them in the first wave and the others
+    take them in the second. Without an upstream key, or not ``shared`` (a --redo), one wave."""
+    if exp.upstream_key is None or not shared or not todo:
+        return ([list(todo)] if todo else []), {}
+    pending = set(todo)
+    groups: dict[str, list[int]] = {}
+    for i, c in enumerate(configs):
+        groups.setdefault(exp.upstream_key(c), []).append(i)
+    first: list[int] = []
+    second: list[int] = []
+    upstream: dict[int, tuple[str, int]] = {}
+    for members in groups.values():
+        waiting = [i for i in members if i in pending]
+        if not waiting:
+            continue
+        finished = [i for i in members if runs[i].key in records]
+        if finished:
+            src = finished[0]
+            for i in waiting:
+                upstream[i] = (str(records[runs[src].key].get("folder", storage_dir / runs[src].key)), src)
+            first += waiting
+        else:
+            first.append(waiting[0])
+            for i in waiting[1:]:
+                upstream[i] = (str(storage_dir / runs[waiting[0]].key), waiting[0])
+            second += waiting[1:]
+    order = {i: k for k, i in enumerate(todo)}
+    return [sorted(w, key=order.__getitem__) for w in (first, second) if w], upstream
 
 
 def _write_claims(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Mapping[str, Any]], out: Path) -> None:
@@ -207,13 +245,18 @@ def run_sweep(
     failures = {k: v for k, v in failures.items() if k in keep} if isinstance(failures, dict) else {}
     say(f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); {len(records)} finished before, "
         f"{len(todo)} to run on {backend.describe()}")  # fmt: skip
-    calls = [(spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures, tuple(redo)) for i in todo]
+    waves, upstream = _waves(exp, runs, configs, todo, records, storage_dir, shared=not redo)
     bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="run", disable=not progress or not todo)
     try:
-        if todo:
+        for wave in waves:
+            calls = []
+            for i in wave:
+                src = upstream.get(i)  # (its folder, its run): a run of the same upstream, unless it failed
+                lend = None if src is None or runs[src[1]].key in failed else src[0]
+                calls.append((spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures, tuple(redo), lend))
             for j, value in backend.run(execute_run, calls, cpus=spec.resources.cpus, gpus=spec.resources.gpus,
-                                        retries=spec.resources.retries, names=[runs[i].key for i in todo]):  # fmt: skip
-                r, c = runs[todo[j]], configs[todo[j]]
+                                        retries=spec.resources.retries, names=[runs[i].key for i in wave]):  # fmt: skip
+                r, c = runs[wave[j]], configs[wave[j]]
                 if isinstance(value, Failure):
                     failed[r.key] = value.error
                     failures[r.key] = value.to_dict()

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from devdraw import viz
+from devdraw.errors import ConfigError
 from devdraw.cli import fraction, non_negative_int, positive_float, worker_count
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
@@ -65,6 +66,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         "a second MTRNN training, as long as the first)")
     p.add_argument("--observe", choices=["demonstration", "pass_to_robot"], default=None,
                    help="imitation test: observe through the end of this phase, then generate (default pass_to_robot)")
+    p.add_argument("--reuse", type=Path, default=None, metavar="RUN",
+                   help="take the dataset, CAE and features from the run folder RUN (its settings before the MTRNN must be "
+                        "these) instead of computing them")
     p.add_argument("--redo", nargs="+", default=[], metavar="STAGE", choices=STAGES,
                    help=f"recompute these stages and those after them ({' '.join(STAGES)})")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -118,7 +122,9 @@ def main(args: argparse.Namespace) -> int:
 
     cfg = config_from_args(args)
     out = args.out or Path("runs") / f"viewpoint-{cfg.profile}"
-    exp = ViewpointExperiment(cfg, out, progress=not args.no_progress)
+    if args.reuse is not None and not (args.reuse / "config.json").exists():
+        raise ConfigError(f"--reuse {args.reuse}: not the folder of a viewpoint run (no config.json)")
+    exp = ViewpointExperiment(cfg, out, progress=not args.no_progress, upstream=args.reuse)
     t0 = time.perf_counter()
     estimate = cfg.profile in ("medium", "full") if args.estimate is None else args.estimate
     summary = exp.run(redo=list(args.redo), estimate=estimate)

@@ -22,7 +22,7 @@ from devdraw.viewpoint.world.physics import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
-__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE"]
+__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE", "UPSTREAM_KEYS", "UPSTREAM_STAGES"]
 
 PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 """The profile names a config can carry: the three presets and ``custom`` (anything else)."""
@@ -32,6 +32,14 @@ RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
 
 QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phase_steps)
 """The quick profile's cycle length over the paper's (:meth:`CycleConfig.quick`: 110 / 440)."""
+
+UPSTREAM_STAGES: tuple[str, ...] = ("dataset", "cae", "features")
+"""The stages before the MTRNN: what they compute depends only on :data:`UPSTREAM_KEYS`, so two
+runs that agree on those can share them (:meth:`ViewpointConfig.upstream`)."""
+
+UPSTREAM_KEYS: tuple[str, ...] = ("seed", "cycle", "recordings", "positions", "heldout_recordings", "heldout_positions", "cae",
+                                  "feature_stride")  # fmt: skip
+"""The settings the recordings, the CAE and the features depend on."""
 
 OBSERVE: tuple[str, ...] = ("demonstration", "pass_to_robot")
 """Through the end of which phase the imitation test observes a cycle."""
@@ -196,6 +204,12 @@ class ViewpointConfig:
         d["positions"] = tuple(d["positions"])
         d.setdefault("mtrnn_recordings", "all")  # written before the recording split: every recording trained
         return cls(**d)
+
+    def upstream(self) -> dict[str, Any]:
+        """The part of :meth:`to_dict` that :data:`UPSTREAM_STAGES` depend on (:data:`UPSTREAM_KEYS`):
+        runs equal here compute the same recordings, CAE and features."""
+        d = self.to_dict()
+        return {k: d[k] for k in UPSTREAM_KEYS}
 
     def runtime_free(self) -> dict[str, Any]:
         """:meth:`to_dict` without :data:`RUNTIME_KEYS`: what two invocations of one run share."""

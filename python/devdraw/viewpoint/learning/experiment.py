@@ -17,6 +17,14 @@ resume from their checkpoints), so an interrupted run picks up where it stopped:
       figures/*.png               Figs. 4–11 of the paper, learning curves, imitation
       summary.json  timings.json  the paper's numbers beside devdraw's; wall time per stage
       summary.md                  the same table as text, with the machine and the stage times
+      reused.json                 the stages taken from another run (``upstream``), and whence
+
+Runs that agree on the settings before the MTRNN (:meth:`~.config.ViewpointConfig.upstream`: the
+seed, the world, the recordings, the CAE) compute the same recordings, CAE and features: given
+``upstream``, the folder of such a run, a run takes those stages' outputs from it (hard links
+where the file system allows, else copies) instead of computing them, and records so in
+``reused.json``. ``devdraw sweep`` does this for the variants of one seed; ``devdraw viewpoint
+--reuse RUN`` on the command line.
 
 What each stage computes lives elsewhere: the settings in :mod:`~.config`, training in
 :mod:`~.training`, the measures in :mod:`~.evaluation` and :mod:`~.analysis`, the typed results in
@@ -54,7 +62,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from devdraw.errors import ConfigError
-from devdraw.io import PathLike, jsonable, read_json, remove_stale_temporaries, save_npz, write_csv, write_json, write_text
+from devdraw.io import PathLike, jsonable, link_or_copy, read_json, remove_stale_temporaries, save_npz, write_csv, write_json, write_text
 from devdraw._core import __version__
 from devdraw.machine import describe
 from devdraw.mtrnn import MTRNN
@@ -62,7 +70,7 @@ from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
-from devdraw.viewpoint.learning.config import ViewpointConfig
+from devdraw.viewpoint.learning.config import UPSTREAM_STAGES, ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
 from devdraw.viewpoint.learning.results import Evaluation, ImitationRow, MTRNNTraining
@@ -99,9 +107,11 @@ class ViewpointExperiment:
     """
 
     def __init__(self, config: ViewpointConfig, out: PathLike, *, progress: bool = True,
-                 log: Callable[[str], object] | None = print) -> None:  # fmt: skip
+                 log: Callable[[str], object] | None = print, upstream: PathLike | None = None) -> None:  # fmt: skip
         self.config = config
         self.out = Path(out)
+        self.upstream = None if upstream is None else Path(upstream)
+        self._no_reuse: set[str] = set()  # stages this invocation was asked to redo
         self.progress = progress
         self.log: Callable[[str], object] = log or (lambda _s: None)
         self.timings: dict[str, float] = {}
@@ -143,6 +153,44 @@ class ViewpointExperiment:
         """Whether stage ``name``'s output exists."""
         return all(p.exists() for p in self._stage_outputs(name))
 
+    _SHARED_FILES: dict[str, tuple[str, ...]] = {
+        "dataset": ("dataset", "dataset_heldout"),
+        "cae": ("cae.pt", "cae.done"),
+        "features": ("cae_examples.npz", "cae.json", "features.npz"),  # features.npz last: it marks the stage done
+    }
+
+    def upstream_reason(self) -> str | None:
+        """Why ``upstream`` cannot lend its stages to this run (None when it can): not a run
+        folder, or a run whose settings before the MTRNN differ (named)."""
+        if self.upstream is None:
+            return "no upstream run given"
+        path = self.upstream / "config.json"
+        if not path.exists():
+            return f"{self.upstream} holds no viewpoint run"
+        mine, theirs = self.config.upstream(), ViewpointConfig.from_dict(read_json(path)).upstream()
+        diff = sorted(k for k in mine if jsonable(mine[k]) != jsonable(theirs[k]))
+        return f"{self.upstream} has other settings before the MTRNN ({', '.join(diff)})" if diff else None
+
+    def _reuse(self, name: str) -> bool:
+        """Takes stage ``name`` (one of :data:`~.config.UPSTREAM_STAGES`) from ``upstream`` when
+        that run can lend it and has finished it; returns whether it did."""
+        if (self.upstream is None or name in self._no_reuse or self.done(name)
+                or self.upstream.resolve() == self.out.resolve()):  # fmt: skip
+            return False
+        if not all((self.upstream / f).exists() for f in self._SHARED_FILES[name]):
+            return False
+        reason = self.upstream_reason()
+        if reason is not None:
+            raise ConfigError(f"cannot reuse stage {name}: {reason}")
+        for f in self._SHARED_FILES[name]:
+            link_or_copy(self.upstream / f, self.out / f)
+        path = self.out / "reused.json"
+        reused = read_json(path) if path.exists() else {}
+        reused[name] = str(self.upstream.resolve())
+        write_json(path, reused)
+        self.log(f"[{name}] reused from {self.upstream}")
+        return True
+
     def _forget(self, name: str) -> None:
         checkpoints = {"cae": [self.out / "cae.pt"], "mtrnn": [self.out / "mtrnn.npz"],
                        "mtrnn_shuffled": [self.out / "mtrnn_shuffled.npz"]}.get(name, [])  # fmt: skip
@@ -158,6 +206,7 @@ class ViewpointExperiment:
         """The recordings at the trained relations and at the held-out ones."""
         c = self.config
         paths = (self.out / "dataset", self.out / "dataset_heldout")
+        self._reuse("dataset")
         if all(p.exists() for p in paths):
             return ViewpointDataset.load(paths[0]), ViewpointDataset.load(paths[1])
         t0 = time.perf_counter()
@@ -176,6 +225,7 @@ class ViewpointExperiment:
 
         c = self.config
         ckpt = self.out / "cae.pt"
+        self._reuse("cae")
         if self.done("cae"):
             return CAE.load(ckpt, device=c.device, n_threads=c.n_threads, precision=c.cae.precision)
         main, _ = self.dataset()
@@ -194,6 +244,7 @@ class ViewpointExperiment:
         """The features (N, T, 10) of both datasets; writes the CAE's reconstruction errors and
         Fig. 4's examples."""
         path = self.out / "features.npz"
+        self._reuse("features")
         if self.done("features"):
             with np.load(path) as f:
                 return f["main"], f["heldout"]
@@ -381,9 +432,10 @@ class ViewpointExperiment:
         them, and so does a stage that had to run, e.g. a stage added since the folder was made: in
         a run from before the shuffled-demonstration control, that control's training, then the
         evaluation and the figures); writes ``summary.json`` and ``timings.json`` and returns the
-        summary. With
-        ``estimate`` it first logs how long the unfinished expensive stages will take on this
-        machine (:func:`~devdraw.viewpoint.learning.estimate.estimate_remaining`, a few seconds)."""
+        summary. With ``upstream``, the missing stages before the MTRNN are first taken from it
+        (never those ``redo`` names). With ``estimate`` it first logs how long the unfinished
+        expensive stages will take on this machine
+        (:func:`~devdraw.viewpoint.learning.estimate.estimate_remaining`, a few seconds)."""
         bad = [s for s in redo if s not in STAGES]
         if bad:
             raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(STAGES)}")
@@ -398,6 +450,16 @@ class ViewpointExperiment:
             first = min(STAGES.index(s) for s in redo)
             for s in STAGES[first:]:
                 self._forget(s)
+            self._no_reuse = set(STAGES[first:])
+        if self.upstream is not None:
+            reason = self.upstream_reason()
+            if reason is None:
+                for s in UPSTREAM_STAGES:
+                    self._reuse(s)
+            elif (self.upstream / "config.json").exists():
+                raise ConfigError(f"cannot reuse stages: {reason}")
+            else:  # nothing there (yet): this run computes them itself
+                self.log(f"not reusing stages: {reason}")
         if estimate:
             from devdraw.viewpoint.learning.estimate import estimate_remaining, format_estimate
 

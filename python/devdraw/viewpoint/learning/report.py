@@ -9,7 +9,7 @@ The summary is read from the run folder's files (``cae.json``, ``evaluation.json
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from collections.abc import Mapping
 from typing import Any
@@ -56,7 +56,8 @@ _STATE_CLAIMS: tuple[tuple[str, str], ...] = (
 class Summary:
     """A run's results beside the paper's: ``profile``, ``paper`` (:data:`PAPER`), the CAE's
     reconstruction (``cae``), the ``evaluation``, the ``timings`` (seconds per stage, summed over
-    invocations) and the MTRNN's training (``mtrnn``; None before it finished)."""
+    invocations) and the MTRNN's training (``mtrnn``; None before it finished); ``reused``: the
+    stages taken from another run, and its folder (``reused.json``; their times are that run's)."""
 
     profile: str
     paper: dict[str, float]
@@ -64,6 +65,7 @@ class Summary:
     evaluation: Evaluation
     timings: dict[str, float]
     mtrnn: MTRNNTraining | None
+    reused: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def read(cls, run: PathLike, *, profile: str) -> Summary:
@@ -71,8 +73,9 @@ class Summary:
         run = Path(run)
         timings = read_json(run / "timings.json") if (run / "timings.json").exists() else {}
         mt = MTRNNTraining.from_dict(read_json(run / "mtrnn.done")) if (run / "mtrnn.done").exists() else None
+        reused = read_json(run / "reused.json") if (run / "reused.json").exists() else {}
         return cls(profile, dict(PAPER), CAEMetrics.from_dict(read_json(run / "cae.json")),
-                   Evaluation.from_dict(read_json(run / "evaluation.json")), timings, mt)  # fmt: skip
+                   Evaluation.from_dict(read_json(run / "evaluation.json")), timings, mt, reused)  # fmt: skip
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Summary:
@@ -81,7 +84,7 @@ class Summary:
         mt = d.get("mtrnn") or None
         return cls(str(d["profile"]), dict(d.get("paper", PAPER)), CAEMetrics.from_dict(d["cae"]),
                    Evaluation.from_dict(d["evaluation"]), dict(d.get("timings", {})),
-                   None if mt is None else MTRNNTraining.from_dict(mt))  # fmt: skip
+                   None if mt is None else MTRNNTraining.from_dict(mt), dict(d.get("reused", {})))  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
@@ -90,7 +93,8 @@ class Summary:
         return {"profile": self.profile, "paper": dict(self.paper), "cae": self.cae.to_dict(),
                 "evaluation": self.evaluation.to_dict(), "control_verdicts": self.evaluation.control_verdicts(),
                 "claims": [v.to_dict() for v in judge([self])],
-                "timings": dict(self.timings), "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict()}  # fmt: skip
+                "timings": dict(self.timings), "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict(),
+                **({"reused": dict(self.reused)} if self.reused else {})}  # fmt: skip
 
 
 def _f(v: float | None, fmt: str = ".4f") -> str:
@@ -316,6 +320,8 @@ def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str)
         "",
         f"Stage times (summed over the invocations that ran them): {stages}; in all {_clock(total)}.",
         "",
+        *([f"Reused from another run with the same settings before the MTRNN (its times, not counted here): "
+           + ", ".join(f"{k} from {v}" for k, v in summary.reused.items()) + ".", ""] if summary.reused else []),
         "```text",
         format_table(summary),
         "```",
