@@ -36,8 +36,8 @@ def _cond(action: float, object: float, n: int = 20) -> ConditionSummary:
 
 
 def _states(silhouette: float, *, neighbours: float = 0.9, end_over_start: float = 0.2, position_at_robot_step: float = 0.0) -> StateMeasures:
-    sep = Separation(silhouette, 1.0, 0.25, 40.0)  # the probe at 100 %: what the rule must not read
-    pos = Separation(position_at_robot_step, 0.9, 0.2, 40.0)
+    sep = Separation(silhouette, 1.0, 0.25, 40.0, silhouette, silhouette)  # the probe at 100 %: what the rule must not read
+    pos = Separation(position_at_robot_step, 0.9, 0.2, 40.0, position_at_robot_step, position_at_robot_step)
     return StateMeasures(sep, neighbours, sep, sep, sep, sep, sep, sep, pos, sep, sep,
                          Dispersion(1.0, 2.0, 3.0, 2.0 * end_over_start, end_over_start))  # fmt: skip
 
@@ -184,6 +184,16 @@ def test_a_summary_round_trips_through_its_json():
     assert dataclasses.replace(back, timings={"cae": 1.0}).timings == {"cae": 1.0}
 
 
+def _contains(big: object, small: object, where: str = "") -> None:
+    if isinstance(small, dict):
+        assert isinstance(big, dict), where
+        for k, v in small.items():
+            assert k in big, f"{where}.{k}"
+            _contains(big[k], v, f"{where}.{k}")
+    else:
+        assert big == small, where
+
+
 def test_the_committed_medium_runs_load_and_are_judged():
     """The summaries the medium sweep committed (results/sweeps/paper2-medium) read back through
     Summary.from_dict unchanged, and every claim gets a verdict on them."""
@@ -193,7 +203,10 @@ def test_the_committed_medium_runs_load_and_are_judged():
     for f in files:
         d = json.loads(f.read_text())
         s = Summary.from_dict(d)
-        assert jsonable({k: v for k, v in s.to_dict().items() if k != "claims"}) == {k: v for k, v in d.items() if k != "claims"}
+        once = jsonable(s.to_dict())
+        assert jsonable(Summary.from_dict(once).to_dict()) == once
+        _contains(once, {k: v for k, v in d.items() if k != "claims"})  # what the file had, unchanged (newer fields added)
         verdicts = C.judge([s])
         assert len(verdicts) == len(C.CLAIMS) and all(v.verdict in C.VERDICTS for v in verdicts)
-        assert all(v.measured != "–" for v in verdicts)  # a medium run measures every claim
+        # a medium run measures every claim; files from before the principal-component planes lack Fig. 8's
+        assert all(v.measured != "–" for v in verdicts if not v.claim.key.startswith("fig8"))

@@ -100,6 +100,29 @@ def test_separation_neighbours_and_dispersion():
     assert A.dispersion(np.zeros((1, 3))) == 0.0
 
 
+def test_principal_component_planes_show_what_the_figures_show():
+    """Labels that differ only along the third direction of variance: clustered in the plane of
+    PCs 3-4, not in that of PCs 1-2; the components are the axes of an axis-aligned cloud."""
+    rng = np.random.default_rng(0)
+    n = 200
+    lab = np.repeat([0, 1], n // 2)
+    x = np.zeros((n, 6))
+    x[:, 0] = rng.normal(0, 10.0, n)  # PC1, PC2: large variance, no label
+    x[:, 1] = rng.normal(0, 8.0, n)
+    x[:, 2] = np.where(lab == 0, -3.0, 3.0) + rng.normal(0, 0.3, n)  # PC3: the label (variance ~9)
+    x[:, 3] = rng.normal(0, 1.0, n)
+    x[:, 4:] = rng.normal(0, 0.1, (n, 2))
+    pcs = A.principal_components(x, 4)
+    assert abs(np.corrcoef(pcs[:, 2], x[:, 2])[0, 1]) > 0.99  # sample covariances mix the axes a little
+    np.testing.assert_allclose(pcs.mean(axis=0), 0.0, atol=1e-9)
+    assert np.all(np.diff(pcs.var(axis=0)) < 0)
+    sep = A.separation(x, list(lab))
+    assert sep.silhouette_pc34 > 0.7 and abs(sep.silhouette_pc12) < 0.1
+    assert A.separation(x[:, :3], list(lab)).silhouette_pc12 != A.separation(x[:, :3], list(lab)).silhouette_pc12  # NaN: 3 dims
+    with pytest.raises(ConfigError, match="principal components"):
+        A.principal_components(x[:3], 4)
+
+
 def test_context_snapshots_index_the_phases():
     ps = (5, 3, 6, 2)
     t = sum(ps)

@@ -2,7 +2,8 @@
 
 - :func:`context_snapshots`: the states the figures show, from a forward pass over whole cycles.
 - :func:`separation`: how well labels separate states — a silhouette score in the full space and
-  a cross-validated linear probe (with its chance level), so a picture never stands alone.
+  in the principal-component planes the paper plots (:func:`principal_components`), and a
+  cross-validated linear probe (with its chance level), so a picture never stands alone.
 - :func:`heldout_neighbours`: do unseen viewpoints fall between the seen ones?
 - :func:`dispersion`, :func:`trajectory_marks`, :func:`fig11_cycles`: Fig. 11's slow-state
   trajectories and how far apart they lie at the marked steps.
@@ -31,6 +32,7 @@ from devdraw.viewpoint.learning.results import Dispersion, Separation, StateMeas
 
 __all__ = [
     "context_snapshots",
+    "principal_components",
     "separation",
     "heldout_neighbours",
     "dispersion",
@@ -58,10 +60,26 @@ def context_snapshots(out: MTRNNOutput, phase_steps: Sequence[int], *, robot_ste
     }
 
 
+def principal_components(x: np.ndarray, k: int) -> np.ndarray:
+    """The coordinates (N, k) of the states ``x`` (N, d) on their first ``k`` principal components
+    (the mean removed; components ordered by variance, each signed so that its largest loading is
+    positive). Raises :class:`~devdraw.ConfigError` where k exceeds min(N, d)."""
+    x = np.asarray(x, dtype=np.float64)
+    if x.ndim != 2 or not 1 <= int(k) <= min(x.shape):
+        raise ConfigError(f"cannot take {k} principal components of states of shape {x.shape}")
+    c = x - x.mean(axis=0)
+    _, _, vt = np.linalg.svd(c, full_matrices=False)
+    v = vt[: int(k)]
+    v *= np.sign(v[np.arange(len(v)), np.abs(v).argmax(axis=1)])[:, None]
+    return c @ v.T
+
+
 def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5) -> Separation:
     """How well ``labels`` (N,) separate the states ``x`` (N, d): the silhouette score in the full
-    space, and the accuracy of a (at most) ``folds``-fold logistic probe with the majority-class
-    chance level. NaN everywhere when there are fewer than two classes or no class has two states."""
+    space and in the planes of principal components 1–2 and 3–4 (where the states have four
+    dimensions of variance), and the accuracy of a (at most) ``folds``-fold logistic probe with the
+    majority-class chance level. NaN everywhere when there are fewer than two classes or no class
+    has two states."""
     x = np.asarray(x, dtype=np.float64)
     lab = list(labels)
     n_classes = len(set(lab))
@@ -70,7 +88,11 @@ def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds:
     counts = np.unique(np.array([repr(v) for v in lab]), return_counts=True)[1]
     k = int(max(2, min(folds, counts.min()))) if counts.min() >= 2 else 2
     probe = linear_probe_accuracy(x, lab, folds=k, seed=seed)
-    return Separation(silhouette_score(x, lab), probe.accuracy, probe.chance, float(len(lab)))
+    pc12 = pc34 = math.nan
+    if min(x.shape) >= 4:
+        pcs = principal_components(x, 4)
+        pc12, pc34 = silhouette_score(pcs[:, :2], lab), silhouette_score(pcs[:, 2:4], lab)
+    return Separation(silhouette_score(x, lab), probe.accuracy, probe.chance, float(len(lab)), pc12, pc34)
 
 
 def heldout_neighbours(trained_x: np.ndarray, trained_pos: Sequence[float], heldout_x: np.ndarray, heldout_pos: Sequence[float]) -> float:

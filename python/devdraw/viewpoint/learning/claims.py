@@ -23,7 +23,10 @@ The rules, written before the runs they were first applied to and never tuned to
   0.25 (the least of Kaufman and Rousseeuw's levels of cluster structure, "weak") and, for the
   network's states, at least 0.10 above the untrained network's fed the same inputs (a random
   network separates what its inputs already separate). "Not shown" (Fig. 10's relation) is the
-  same rule's failure. Not the linear probe: in 180 or 20 dimensions it reaches 95–100 % for the
+  same rule's failure. Fig. 8's two claims are judged in the plane the paper shows them in: the
+  actions in that of principal components 1–2 of the slow states, the objects in that of 3–4
+  (the silhouette there, ``Separation.silhouette_pc12`` / ``silhouette_pc34``); the others in the
+  full space. Not the linear probe: in 180 or 20 dimensions it reaches 95–100 % for the
   trained and the untrained network alike (both medium runs of seed 0, the first this module
   judged), so it cannot tell what training organised; it is reported beside the silhouette.
 - **Reconstruction** (§4.1): in every run the CAE's worst cycle of its untrained recording within
@@ -130,9 +133,10 @@ CLAIMS: tuple[Claim, ...] = (
           _SEPARATION_RULE),
     Claim("fig7_heldout_between", "§5, Fig. 7", "held-out relations fall between the neighbouring trained relations (sometimes not)",
           f"fraction nearest a neighbouring relation ≥ {NEIGHBOURS_LEVEL} and 0.10 above the untrained network's"),
-    Claim("fig8_slow_action", "§4.3, Fig. 8", "the slow context at the demonstration's end clusters the actions", _SEPARATION_RULE),
-    Claim("fig8_slow_object", "§4.3, Fig. 8", "the slow context at the demonstration's end separates the objects (PC3–4; §5 says it does not)",
-          _SEPARATION_RULE),
+    Claim("fig8_slow_action", "§4.3, Fig. 8", "the slow context at the demonstration's end clusters the actions in PC1–2",
+          _SEPARATION_RULE.replace("silhouette", "silhouette in PC1–2", 1)),
+    Claim("fig8_slow_object", "§4.3, Fig. 8", "the slow context at the demonstration's end separates the objects in PC3–4 (§5 says it does not)",
+          _SEPARATION_RULE.replace("silhouette", "silhouette in PC3–4", 1)),
     Claim("fig9_slow_combination", "§4.3, Fig. 9", "the slow context at the robot's start clusters the (action, object) combinations",
           _SEPARATION_RULE),
     Claim("fig10_fast_combination", "§4.3, Fig. 10", "the fast context in the middle of the robot's action distinguishes the combinations",
@@ -196,16 +200,21 @@ def _imitation(runs: Sequence[Summary], condition: str) -> tuple[str, str, str]:
     return "reproduced", measured, "above chance and every control"
 
 
+_PLANE = {"fig8_slow_demo_end_action": "silhouette_pc12", "fig8_slow_demo_end_object": "silhouette_pc34"}
+_PLANE_NAME = {"silhouette": "silhouette", "silhouette_pc12": "silhouette in PC1–2", "silhouette_pc34": "silhouette in PC3–4"}
+
+
 def _separation(runs: Sequence[Summary], name: str, *, against_untrained: bool, absent: bool = False) -> tuple[str, str, str]:
+    field = _PLANE.get(name, "silhouette")
     mine = [s.evaluation.states.separation(name) for s in runs]
     theirs = [s.evaluation.states_untrained_network.separation(name) for s in runs]
-    if not all(_finite(m.silhouette) for m in mine):
-        return "not testable here", "–", "the silhouette was not measured in every run"
-    sil = _mean([m.silhouette for m in mine])
-    u = _mean([t.silhouette for t in theirs]) if all(_finite(t.silhouette) for t in theirs) else math.nan
+    if not all(_finite(getattr(m, field)) for m in mine):
+        return "not testable here", "–", f"the {_PLANE_NAME[field]} was not measured in every run"
+    sil = _mean([getattr(m, field) for m in mine])
+    u = _mean([getattr(t, field) for t in theirs]) if all(_finite(getattr(t, field)) for t in theirs) else math.nan
     probe = _mean([m.probe_accuracy for m in mine])
     chance = _mean([m.chance for m in mine])
-    measured = (f"silhouette {sil:.2f}" + (f" (untrained network {u:.2f})" if against_untrained else "")
+    measured = (f"{_PLANE_NAME[field]} {sil:.2f}" + (f" (untrained network {u:.2f})" if against_untrained else "")
                 + f"; probe {100 * probe:.0f} % (chance {100 * chance:.0f} %)")  # fmt: skip
     separated = sil >= SILHOUETTE_LEVEL
     learned = not against_untrained or (math.isfinite(u) and sil >= u + SEPARATION_MARGIN)

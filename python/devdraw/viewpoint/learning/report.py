@@ -270,13 +270,15 @@ def _control_lines(summary: Summary) -> list[str]:
 
 def _state_lines(summary: Summary) -> list[str]:
     st, un = summary.evaluation.states, summary.evaluation.states_untrained_network
-    lines = ["Internal states (silhouette in the full space; 5-fold logistic probe, chance; the same for an untrained "
-             "network fed the same inputs)"]  # fmt: skip
+    lines = ["Internal states (silhouette in the full space and in the planes of principal components 1-2 and 3-4; "
+             "5-fold logistic probe, chance; the same for an untrained network fed the same inputs)"]  # fmt: skip
     for key, paper_says in _STATE_CLAIMS:
         s, u = st.separation(key), un.separation(key)
-        lines.append(f"  {key:56s} {_ref(summary, paper_says):>10s}  silhouette {_f(s.silhouette, '.2f')}, probe {_pct(s.probe_accuracy)} "
+        lines.append(f"  {key:56s} {_ref(summary, paper_says):>10s}  silhouette {_f(s.silhouette, '.2f')} "
+                     f"(PC1-2 {_f(s.silhouette_pc12, '.2f')}, PC3-4 {_f(s.silhouette_pc34, '.2f')}), probe {_pct(s.probe_accuracy)} "
                      f"(chance {_pct(s.chance)})" + ("" if key.startswith("fig5") else
-                     f"; untrained net {_f(u.silhouette, '.2f')}, {_pct(u.probe_accuracy)}"))  # fmt: skip
+                     f"; untrained net {_f(u.silhouette, '.2f')} ({_f(u.silhouette_pc12, '.2f')}, {_f(u.silhouette_pc34, '.2f')}), "
+                     f"{_pct(u.probe_accuracy)}"))  # fmt: skip
     lines.append(f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {_ref(summary, 'between'):>10s}  "
                  f"{_pct(st.fig7_heldout_between_neighbours)}; untrained net {_pct(un.fig7_heldout_between_neighbours)}")
     lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {_ref(summary, 'same point'):>10s}  "

@@ -469,19 +469,25 @@ class Imitation:
 class Separation:
     """How well labels separate states: the ``silhouette`` score in the full space, the accuracy of
     a cross-validated logistic probe (``probe_accuracy``) beside its majority-class ``chance``,
-    over ``n`` states; NaN where there is nothing to separate."""
+    over ``n`` states; the silhouette in the plane of the states' first two principal components
+    (``silhouette_pc12``) and in that of the third and fourth (``silhouette_pc34``), the planes
+    the paper's figures show; NaN where there is nothing to separate (and in files written before
+    the planes were measured)."""
 
     silhouette: float
     probe_accuracy: float
     chance: float
     n: float
+    silhouette_pc12: float = math.nan
+    silhouette_pc34: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Separation:
-        return cls(_num(d["silhouette"]), _num(d["probe_accuracy"]), _num(d["chance"]), _num(d["n"]))
+        return cls(_num(d["silhouette"]), _num(d["probe_accuracy"]), _num(d["chance"]), _num(d["n"]),
+                   _num(d.get("silhouette_pc12")), _num(d.get("silhouette_pc34")))  # fmt: skip
 
 
 @dataclass(frozen=True)
