@@ -346,7 +346,11 @@ def test_dry_run_lists_the_cells(tmp_path, capsys):
     spec.write_text(TINY)
     assert cli_main(["sweep", str(spec), "--dry-run"]) == 0
     out = capsys.readouterr().out
-    assert "8 runs of drawing" in out and "first prediction free [arm=left]" in out
+    assert "8 runs of drawing" in out and "first prediction free [arm=left]" in out and "shared" not in out
+    pytest.importorskip("pymunk")
+    assert cli_main(["sweep", str(Path(__file__).parents[1] / "examples" / "paper2-settings.toml"), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "8 runs of viewpoint" in out and "computed 1 time(s) and shared" in out  # one seed, one CAE for the 8 cells
 
 
 def test_examples_parse_and_their_configurations_check():

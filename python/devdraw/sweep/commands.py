@@ -56,11 +56,13 @@ def main(args: argparse.Namespace) -> int:
     if args.dry_run:
         runs = spec.runs()
         exp = experiment(spec.experiment)
-        for r in runs:
-            exp.config(spec, r)
+        configs = [exp.config(spec, r) for r in runs]
         cells = list(dict.fromkeys(cell_key(r.cell) for r in runs))
         print(f"{spec.name}: {len(runs)} runs of {spec.experiment} (profile {spec.profile}), {len(cells)} cells x "
               f"{len(spec.seeds)} seeds; each asks for {spec.resources.cpus} CPU(s), {spec.resources.gpus:g} GPU(s)")  # fmt: skip
+        if exp.upstream_key is not None:
+            groups = len({exp.upstream_key(c) for c in configs})
+            print(f"  the first stages (dataset, CAE, features) are computed {groups} time(s) and shared by the runs of each group")
         for c in cells:
             print(f"  {c}")
         return 0
