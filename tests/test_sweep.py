@@ -445,6 +445,7 @@ def test_runs_that_share_their_first_stages_run_in_two_waves(tmp_path):
     assert up == {1: (str(storage / "r0"), 0), 3: (str(storage / "r2"), 2), 5: ("/elsewhere/r4", 4)}
     assert _waves(exp, runs, configs, [1, 3], {}, storage, shared=True) == ([[1, 3]], {})
     assert _waves(exp, runs, configs, [0, 1], {}, storage, shared=False) == ([[0, 1]], {})
+    assert _waves(exp, runs, configs, [4, 5], done, storage, shared=True) == ([[4, 5]], {4: ("/elsewhere/r4", 4), 5: ("/elsewhere/r4", 4)})
     assert _waves(experiment("drawing"), runs, configs, [0, 1], {}, storage, shared=True) == ([[0, 1]], {})
     assert _waves(exp, runs, configs, [], {}, storage, shared=True) == ([], {})
 
@@ -471,3 +472,12 @@ def test_variants_of_one_seed_share_the_dataset_and_the_cae(tmp_path):
     recs = [json.loads(result_path(out, r).read_text()) for r in spec.runs()]
     assert recs[0]["result"]["summary"]["cae"] == recs[1]["result"]["summary"]["cae"]  # the same CAE
     assert recs[1]["result"]["summary"]["reused"]["cae"] == str(first.resolve())
+    from devdraw.viewpoint.learning.config import UPSTREAM_STAGES
+
+    assert experiment("viewpoint").upstream_stages == UPSTREAM_STAGES
+    # a --redo of a later stage keeps the sharing: a new seed's second variant takes the first's stages
+    more = _spec(text.replace("seeds = [3]", "seeds = [3, 4]"), tmp_path, "vp3")
+    again = run_sweep(more, out, backend=LocalBackend(1), progress=False, log=None, redo=("evaluation",))
+    assert again.finished == 4 and not again.failed
+    new_first, new_second = (out / "runs" / r.key for r in more.runs() if r.seed == 4)
+    assert json.loads((new_second / "reused.json").read_text())["cae"] == str(new_first.resolve())

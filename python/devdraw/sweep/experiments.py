@@ -70,8 +70,9 @@ class Experiment:
     values a cell's table shows side by side (drawing: the arm; Table II is per arm);
     ``claims(results)``, where the experiment has them, judges the paper's claims on the results
     of one cell's runs and returns the verdicts as (Markdown, JSON-ready list);
-    ``upstream_key(config)``, where runs can share their first stages, names what those stages
-    depend on: runs with the same key share them (``execute``'s ``upstream`` folder)."""
+    ``upstream_key(config)``, where runs can share their first stages (``upstream_stages``), names
+    what those stages depend on: runs with the same key share them (``execute``'s ``upstream``
+    folder)."""
 
     name: str
     config: Callable[[SweepSpec, RunSpec], Any]
@@ -81,6 +82,7 @@ class Experiment:
     split: str | None = None
     claims: Callable[[Sequence[Mapping[str, Any]]], tuple[str, list[dict[str, Any]]]] | None = None
     upstream_key: Callable[[Any], str] | None = None
+    upstream_stages: tuple[str, ...] = ()
 
 
 # --- paper 1 ----------------------------------------------------------------------------------------
@@ -264,7 +266,8 @@ def _viewpoint_claims(results: Sequence[Mapping[str, Any]]) -> tuple[str, list[d
 EXPERIMENT_TYPES: dict[str, Experiment] = {
     "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
     "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS,
-                            claims=_viewpoint_claims, upstream_key=_viewpoint_upstream_key),
+                            claims=_viewpoint_claims, upstream_key=_viewpoint_upstream_key,
+                            upstream_stages=("dataset", "cae", "features")),  # config.UPSTREAM_STAGES, without importing the world
 }
 """The experiments a sweep can run, by the spec's ``experiment``."""
 

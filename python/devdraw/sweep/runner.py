@@ -117,7 +117,8 @@ def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], tod
     :attr:`~.experiments.Experiment.upstream_key` (viewpoint: the same seed, world and CAE) share
     those stages: where one of them finished before, every pending one takes them from it in the
     first wave; otherwise the first pending one computes them in the first wave and the others
-    take them in the second. Without an upstream key, or not ``shared`` (a --redo), one wave."""
+    take them in the second. Without an upstream key, or not ``shared`` (a --redo of a shared
+    stage), one wave."""
     if exp.upstream_key is None or not shared or not todo:
         return ([list(todo)] if todo else []), {}
     pending = set(todo)
@@ -245,7 +246,8 @@ def run_sweep(
     failures = {k: v for k, v in failures.items() if k in keep} if isinstance(failures, dict) else {}
     say(f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); {len(records)} finished before, "
         f"{len(todo)} to run on {backend.describe()}")  # fmt: skip
-    waves, upstream = _waves(exp, runs, configs, todo, records, storage_dir, shared=not redo)
+    # a --redo of a shared stage recomputes it in every run; a later one keeps them shared
+    waves, upstream = _waves(exp, runs, configs, todo, records, storage_dir, shared=not set(redo) & set(exp.upstream_stages))
     bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="run", disable=not progress or not todo)
     try:
         for wave in waves:
