@@ -417,6 +417,16 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
     assert (run_dir / "evaluation.json").stat().st_mtime_ns > evaluated  # and evaluated again
     same = [json.dumps(o.aggregate.to_dict()["cells"], sort_keys=True) for o in (first, again)]  # NaN-safe comparison
     assert same[0] == same[1]  # the same code: the same numbers
+    # --refresh runs the finished run's pipeline again: nothing is missing, so nothing is recomputed
+    evaluated = (run_dir / "evaluation.json").stat().st_mtime_ns
+    (run_dir / "figures" / "done").unlink()  # a missing stage: only it is computed
+    fresh = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None, refresh=True)
+    assert fresh.finished == 1 and (run_dir / "evaluation.json").stat().st_mtime_ns == evaluated
+    assert (run_dir / "figures" / "done").exists()
+    with pytest.raises(ConfigError, match="neither --redo"):
+        run_sweep(spec, out, progress=False, log=None, refresh=True, redo=("evaluation",))
+    with pytest.raises(ConfigError, match="refresh"):
+        run_sweep(_spec(TINY, tmp_path), tmp_path / "d2", progress=False, log=None, refresh=True)
     with pytest.raises(ConfigError, match="unknown stage"):
         run_sweep(spec, out, progress=False, log=None, redo=("evaluate",))
     with pytest.raises(ConfigError, match="no stages|always run whole"):

@@ -39,6 +39,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--redo", nargs="+", default=[], metavar="STAGE",
                    help="viewpoint only: every run recomputes these stages and those after them, finished runs included "
                         "(e.g. --redo evaluation: evaluate again with the current code, keeping the trained networks)")
+    p.add_argument("--refresh", action="store_true",
+                   help="viewpoint only: run the finished runs too, computing only the stages they lack (one added since, "
+                        "e.g. the shuffled-demonstration control, and those after it); nothing they finished is redone")
     p.add_argument("--report", action="store_true",
                    help="run nothing: write the table of the runs finished so far (safe beside a running sweep)")
     p.add_argument("--dry-run", action="store_true", help="list the runs and cells, run nothing")
@@ -70,6 +73,7 @@ def main(args: argparse.Namespace) -> int:
                            processes=args.processes)  # fmt: skip
     try:
         outcome = run_sweep(spec, out, backend=backend, storage=args.storage, progress=not args.no_progress, redo=tuple(args.redo),
+                            refresh=args.refresh,
                             report_only=args.report)  # fmt: skip
     finally:
         backend.close()

@@ -178,6 +178,7 @@ def run_sweep(
     log: Callable[[str], object] | None = print,
     redo: tuple[str, ...] = (),
     report_only: bool = False,
+    refresh: bool = False,
 ) -> SweepOutcome:
     """Runs every run of ``spec`` that has no finished result in ``out`` on ``backend`` (default
     a :class:`LocalBackend`), run folders under ``storage`` (default ``out/runs``; on a cluster a
@@ -185,11 +186,16 @@ def run_sweep(
     ``redo`` (viewpoint only): stages every run recomputes from, finished runs included (e.g.
     ``("evaluation",)`` to evaluate every run again with the current code, keeping its training).
     ``report_only``: run nothing, only write the table of the runs finished so far (while another
-    invocation runs the rest, or to look at part of a long sweep)."""
+    invocation runs the rest, or to look at part of a long sweep). ``refresh`` (viewpoint only):
+    run the finished runs' staged pipelines again too, which computes only the stages they lack
+    (a stage added since, such as the shuffled-demonstration control, and those after it) and
+    rewrites their results; nothing they finished is redone."""
     say: Callable[[str], object] = log or (lambda _s: None)
     exp: Experiment = experiment(spec.experiment)
-    if redo and spec.experiment != "viewpoint":
-        raise ConfigError("only viewpoint runs have stages to redo; a drawing run is always run whole")
+    if (redo or refresh) and spec.experiment != "viewpoint":
+        raise ConfigError("only viewpoint runs have stages to redo or refresh; a drawing run is always run whole")
+    if refresh and (redo or report_only):
+        raise ConfigError("--refresh computes only the missing stages: it goes with neither --redo nor --report")
     if redo:
         from devdraw.viewpoint.learning import STAGES
 
@@ -227,7 +233,7 @@ def run_sweep(
             if isinstance(rec, dict) and rec.get("format") == RESULT_FORMAT:
                 if not _same_config(rec.get("config"), c):
                     raise ConfigError(f"{path} holds run {r.key} with other settings than this spec's; use another --out")
-                if not redo:
+                if not redo and not refresh:
                     records[r.key] = rec
                     continue
         todo.append(i)
