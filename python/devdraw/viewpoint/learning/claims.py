@@ -179,6 +179,8 @@ def _imitation(runs: Sequence[Summary], condition: str) -> tuple[str, str, str]:
     parts, fails = [], []
     for measure in ("action", "object"):
         k, n = _pooled([(getattr(c, f"{measure}_accuracy"), c.n) for c in per if c is not None])
+        if n == 0:
+            return "not testable here", "–", f"the {measure} was not measured"
         lo, hi = wilson_interval(k, n)
         ctl = {name: _pooled([(getattr(s.evaluation.controls[name][condition], f"{measure}_accuracy"),
                                s.evaluation.controls[name][condition].n) for s in runs]) for name in names}  # fmt: skip
