@@ -93,6 +93,8 @@ def test_imitation_needs_the_wilson_lower_bound_above_chance_and_every_control()
     assert untrained(0.75, 0.75).verdict == "reproduced"
     low = untrained(0.7, 0.9)
     assert low.verdict == "not reproduced" and low.reason == "the action is not above chance"
+    below = untrained(0.2, 0.9)  # 4/20: Wilson [0.08, 0.42], below chance
+    assert below.verdict == "not reproduced" and "pairs with the shown object" in below.reason
     beaten = untrained(0.8, 0.8, control_action=0.6)  # 0.584 is not above the head-removed control's 0.6
     assert beaten.verdict == "not reproduced" and "the action does not beat head removed" in beaten.reason
     assert untrained(0.8, 0.8, control_action=0.55).verdict == "reproduced"

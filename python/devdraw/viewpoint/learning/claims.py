@@ -188,7 +188,11 @@ def _imitation(runs: Sequence[Summary], condition: str) -> tuple[str, str, str]:
         parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] of {n}"
                      + ("" if not rates else " (controls: " + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %"
                                                                          for c, r in rates.items()) + ")"))  # fmt: skip
-        if not lo > CHANCE:
+        if hi < CHANCE and measure == "action" and condition == "untrained_combination":
+            # two actions: at an untrained combination, the other action is the one Table 2 trains with this object here
+            fails.append("the action is below chance: the network performs the action Table 2 pairs with the shown object "
+                         "at that relation")
+        elif not lo > CHANCE:
             fails.append(f"the {measure} is not above chance")
         else:
             beaten = [c.replace("_", " ") for c, r in rates.items() if not lo > r]
