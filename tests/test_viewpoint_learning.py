@@ -310,6 +310,10 @@ def test_command_line(capsys, tmp_path):
     assert cli_main(["viewpoint", "--quick", "--out", str(other), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert "other settings" in err and len(err.strip().splitlines()) == 1
+    # --reuse names a folder that holds no run: one line, nothing written
+    assert cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r2"), "--reuse", str(tmp_path / "nothing"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "--reuse" in err and "no config.json" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "r2").exists()
 
 
 def test_the_medium_profile_keeps_the_papers_data_with_fewer_updates(capsys):
