@@ -135,7 +135,7 @@ class ViewpointConfig:
         How the sizes were chosen (an estimate, not a measured medium run): the full profile's
         seed-0 run on the 2-core AMX machine took dataset 102 s, CAE 4,312 s for 7,500 updates
         (0.575 s per update at float32), features 49 s, MTRNN 3,287 s for 10,000 updates
-        (0.329 s per update) and evaluation 11 s (``results/viewpoint-full/timings.json``,
+        (0.329 s per update) and evaluation 11 s (``results/viewpoint-full/before-issue-10/timings.json``,
         ``first_invocation.json``). Only the two trainings scale with the updates: 1,500 × 0.575 s
         ≈ 14 min and 2,000 × 0.329 s ≈ 11 min, plus ≈ 3.5 min for the dataset, features, figures
         and the evaluation (≈ 1 min with its controls: 132 cycles × 2 world executions × 4
