@@ -18,7 +18,7 @@ import pytest
 
 import devdraw
 from devdraw import ConfigError, ShapeError
-from devdraw.analysis import linear_probe_accuracy, silhouette_samples, silhouette_score
+from devdraw.analysis import PCA, linear_probe_accuracy, silhouette_samples, silhouette_score
 from devdraw.cli import build_parser
 from devdraw.cli import main as cli_main
 from devdraw.io import jsonable
@@ -102,7 +102,7 @@ def test_separation_neighbours_and_dispersion():
 
 def test_principal_component_planes_show_what_the_figures_show():
     """Labels that differ only along the third direction of variance: clustered in the plane of
-    PCs 3-4, not in that of PCs 1-2; the components are the axes of an axis-aligned cloud."""
+    PCs 3-4, not in that of PCs 1-2 (devdraw.analysis.PCA, whose third component is that axis)."""
     rng = np.random.default_rng(0)
     n = 200
     lab = np.repeat([0, 1], n // 2)
@@ -112,15 +112,14 @@ def test_principal_component_planes_show_what_the_figures_show():
     x[:, 2] = np.where(lab == 0, -3.0, 3.0) + rng.normal(0, 0.3, n)  # PC3: the label (variance ~9)
     x[:, 3] = rng.normal(0, 1.0, n)
     x[:, 4:] = rng.normal(0, 0.1, (n, 2))
-    pcs = A.principal_components(x, 4)
+    pcs = PCA(4).fit_transform(x)
     assert abs(np.corrcoef(pcs[:, 2], x[:, 2])[0, 1]) > 0.99  # sample covariances mix the axes a little
-    np.testing.assert_allclose(pcs.mean(axis=0), 0.0, atol=1e-9)
-    assert np.all(np.diff(pcs.var(axis=0)) < 0)
     sep = A.separation(x, list(lab))
     assert sep.silhouette_pc34 > 0.7 and abs(sep.silhouette_pc12) < 0.1
-    assert A.separation(x[:, :3], list(lab)).silhouette_pc12 != A.separation(x[:, :3], list(lab)).silhouette_pc12  # NaN: 3 dims
-    with pytest.raises(ConfigError, match="principal components"):
-        A.principal_components(x[:3], 4)
+    # the same planes by hand
+    assert sep.silhouette_pc34 == silhouette_score(pcs[:, 2:4], list(lab)) and sep.silhouette_pc12 == silhouette_score(pcs[:, :2], list(lab))
+    three = A.separation(x[:, :3], list(lab))  # three dimensions: no plane of PCs 3-4
+    assert math.isnan(three.silhouette_pc12) and math.isnan(three.silhouette_pc34) and math.isfinite(three.silhouette)
 
 
 def test_context_snapshots_index_the_phases():

@@ -2,7 +2,7 @@
 
 - :func:`context_snapshots`: the states the figures show, from a forward pass over whole cycles.
 - :func:`separation`: how well labels separate states — a silhouette score in the full space and
-  in the principal-component planes the paper plots (:func:`principal_components`), and a
+  in the principal-component planes the paper plots (:class:`devdraw.analysis.PCA`), and a
   cross-validated linear probe (with its chance level), so a picture never stands alone.
 - :func:`heldout_neighbours`: do unseen viewpoints fall between the seen ones?
 - :func:`dispersion`, :func:`trajectory_marks`, :func:`fig11_cycles`: Fig. 11's slow-state
@@ -24,7 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from devdraw.analysis import linear_probe_accuracy, silhouette_score
+from devdraw.analysis import PCA, linear_probe_accuracy, silhouette_score
 from devdraw.errors import ConfigError
 from devdraw.mtrnn import MTRNNOutput
 from devdraw.viewpoint.learning.evaluation import EvaluationCycles, phase_bounds
@@ -32,7 +32,6 @@ from devdraw.viewpoint.learning.results import Dispersion, Separation, StateMeas
 
 __all__ = [
     "context_snapshots",
-    "principal_components",
     "separation",
     "heldout_neighbours",
     "dispersion",
@@ -60,20 +59,6 @@ def context_snapshots(out: MTRNNOutput, phase_steps: Sequence[int], *, robot_ste
     }
 
 
-def principal_components(x: np.ndarray, k: int) -> np.ndarray:
-    """The coordinates (N, k) of the states ``x`` (N, d) on their first ``k`` principal components
-    (the mean removed; components ordered by variance, each signed so that its largest loading is
-    positive). Raises :class:`~devdraw.ConfigError` where k exceeds min(N, d)."""
-    x = np.asarray(x, dtype=np.float64)
-    if x.ndim != 2 or not 1 <= int(k) <= min(x.shape):
-        raise ConfigError(f"cannot take {k} principal components of states of shape {x.shape}")
-    c = x - x.mean(axis=0)
-    _, _, vt = np.linalg.svd(c, full_matrices=False)
-    v = vt[: int(k)]
-    v *= np.sign(v[np.arange(len(v)), np.abs(v).argmax(axis=1)])[:, None]
-    return c @ v.T
-
-
 def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5) -> Separation:
     """How well ``labels`` (N,) separate the states ``x`` (N, d): the silhouette score in the full
     space and in the planes of principal components 1–2 and 3–4 (where the states have four
@@ -90,7 +75,7 @@ def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds:
     probe = linear_probe_accuracy(x, lab, folds=k, seed=seed)
     pc12 = pc34 = math.nan
     if min(x.shape) >= 4:
-        pcs = principal_components(x, 4)
+        pcs = PCA(4).fit_transform(x)
         pc12, pc34 = silhouette_score(pcs[:, :2], lab), silhouette_score(pcs[:, 2:4], lab)
     return Separation(silhouette_score(x, lab), probe.accuracy, probe.chance, float(len(lab)), pc12, pc34)
 

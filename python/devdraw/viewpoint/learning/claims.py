@@ -51,7 +51,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from devdraw.errors import ConfigError
@@ -70,8 +71,6 @@ TESTABLE_PROFILES: tuple[str, ...] = ("medium", "full")
 """The profiles whose runs keep the paper's cycles and data, so that a claim can be judged on them
 (the quick profile is a smoke test; a custom run is whatever it is)."""
 
-CHANCE = 0.5
-"""Chance level of an action or an object decision (two of each)."""
 SILHOUETTE_LEVEL = 0.25
 """The least silhouette that counts as cluster structure (Kaufman and Rousseeuw's "weak")."""
 SEPARATION_MARGIN = 0.10
@@ -85,12 +84,14 @@ FIG11_RATIO = 0.5
 @dataclass(frozen=True)
 class Claim:
     """One of paper 2's claims: ``key``, where the paper makes it (``source``), what it says
-    (``paper``) and the ``rule`` that judges it (see the module docstring)."""
+    (``paper``), the ``rule`` that judges it (see the module docstring) and ``test``, the rule
+    applied to one cell's runs: (verdict, measured, reason)."""
 
     key: str
     source: str
     paper: str
     rule: str
+    test: Callable[[Sequence[Summary]], tuple[str, str, str]] = field(compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -113,49 +114,6 @@ _IMITATION_RULE = ("action and object: the Wilson 95 % lower bound, pooled over 
                    "control's pooled accuracy")  # fmt: skip
 _SEPARATION_RULE = f"silhouette ≥ {SILHOUETTE_LEVEL}, and {SEPARATION_MARGIN:.2f} above the untrained network's"
 
-CLAIMS: tuple[Claim, ...] = (
-    Claim("cae_untrained_images", "§4.1", "the CAE reconstructs untrained images about as well as trained ones (0.0141 / 0.0150)",
-          f"untrained worst cycle ≤ {CAE_RATIO} × trained, both ≤ {CAE_BASELINE_FRACTION} × the mean image's error, every run"),
-    Claim("fig5a_features_position", "§4.1, Fig. 5A", "the visual features at the demonstration's start separate the positional relations",
-          f"silhouette ≥ {SILHOUETTE_LEVEL}"),
-    Claim("fig5b_features_object", "§4.1, Fig. 5B", "the visual features at the robot's start separate the objects",
-          f"silhouette ≥ {SILHOUETTE_LEVEL}"),
-    Claim("prediction_untrained_combinations", "§4.2",
-          "the MTRNN predicts sequences with untrained combinations almost as well as trained ones (0.00164 / 0.00140)",
-          f"worst with untrained ≤ {PREDICTION_RATIO} × worst with trained (new recordings both), below hold-last, every run"),
-    Claim("imitation_trained_new_recordings", "§4.2", "the robot imitates the trained combinations (here: recordings it never trained on)",
-          _IMITATION_RULE),
-    Claim("imitation_untrained_combinations", "§4.2, Fig. 6, Fig. 9",
-          "the robot imitates combinations of action and object it never trained on", _IMITATION_RULE),
-    Claim("imitation_heldout_relations", "§5", "demonstrations from untrained relations (135°–225°) become the proper robot actions",
-          _IMITATION_RULE),
-    Claim("fig7_fast_position", "§4.3, Fig. 7", "the fast context at the demonstration's end separates the positional relations",
-          _SEPARATION_RULE),
-    Claim("fig7_heldout_between", "§5, Fig. 7", "held-out relations fall between the neighbouring trained relations (sometimes not)",
-          f"fraction nearest a neighbouring relation ≥ {NEIGHBOURS_LEVEL} and 0.10 above the untrained network's"),
-    Claim("fig8_slow_action", "§4.3, Fig. 8", "the slow context at the demonstration's end clusters the actions in PC1–2",
-          _SEPARATION_RULE.replace("silhouette", "silhouette in PC1–2", 1)),
-    Claim("fig8_slow_object", "§4.3, Fig. 8", "the slow context at the demonstration's end separates the objects in PC3–4 (§5 says it does not)",
-          _SEPARATION_RULE.replace("silhouette", "silhouette in PC3–4", 1)),
-    Claim("fig9_slow_combination", "§4.3, Fig. 9", "the slow context at the robot's start clusters the (action, object) combinations",
-          _SEPARATION_RULE),
-    Claim("fig10_fast_combination", "§4.3, Fig. 10", "the fast context in the middle of the robot's action distinguishes the combinations",
-          _SEPARATION_RULE),
-    Claim("fig10_fast_no_position", "§4.3, Fig. 10", "the fast context in the middle of the robot's action does not show the relation",
-          f"silhouette < {SILHOUETTE_LEVEL} (the separation rule fails)"),
-    Claim("fig11_same_point", "§4.3, Fig. 11", "the slow states of every pattern reach the same point at the cycle's end",
-          f"spread at the end ≤ {FIG11_RATIO} × spread at the robot's start"),
-)
-"""Paper 2's claims that a run measures, in the paper's order."""
-
-_CONDITION = {"imitation_trained_new_recordings": "trained_combination", "imitation_untrained_combinations": "untrained_combination",
-              "imitation_heldout_relations": "heldout_relation"}  # fmt: skip
-_STATE = {"fig7_fast_position": "fig7_fast_demo_end_position", "fig8_slow_action": "fig8_slow_demo_end_action",
-          "fig8_slow_object": "fig8_slow_demo_end_object", "fig9_slow_combination": "fig9_slow_robot_start_combination",
-          "fig10_fast_combination": "fig10_fast_robot_step_combination", "fig10_fast_no_position": "fig10_fast_robot_step_position",
-          "fig5a_features_position": "fig5_features_demo_start_position", "fig5b_features_object": "fig5_features_robot_start_object"}  # fmt: skip
-
-
 def _finite(*vs: float | None) -> bool:
     return all(v is not None and math.isfinite(v) for v in vs)
 
@@ -170,7 +128,7 @@ def _pooled(pairs: Sequence[tuple[float, int]]) -> tuple[int, int]:
     return k, sum(n for a, n in pairs if n > 0 and math.isfinite(a))
 
 
-def _imitation(runs: Sequence[Summary], condition: str) -> tuple[str, str, str]:
+def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, str]:
     per = [s.evaluation.imitation.conditions.get(condition) for s in runs]
     if any(c is None or c.n <= 0 for c in per):
         return "not testable here", "–", f"no {condition.replace('_', ' ')} cycles in every run"
@@ -188,11 +146,12 @@ def _imitation(runs: Sequence[Summary], condition: str) -> tuple[str, str, str]:
         parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] of {n}"
                      + ("" if not rates else " (controls: " + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %"
                                                                          for c, r in rates.items()) + ")"))  # fmt: skip
-        if hi < CHANCE and measure == "action" and condition == "untrained_combination":
+        chance = runs[0].evaluation.imitation.chance[measure]
+        if hi < chance and measure == "action" and condition == "untrained_combination":
             # two actions: at an untrained combination, the other action is the one Table 2 trains with this object here
             fails.append("the action is below chance: the network performs the action Table 2 pairs with the shown object "
                          "at that relation")
-        elif not lo > CHANCE:
+        elif not lo > chance:
             fails.append(f"the {measure} is not above chance")
         else:
             beaten = [c.replace("_", " ") for c, r in rates.items() if not lo > r]
@@ -206,21 +165,22 @@ def _imitation(runs: Sequence[Summary], condition: str) -> tuple[str, str, str]:
     return "reproduced", measured, "above chance and every control"
 
 
-_PLANE = {"fig8_slow_demo_end_action": "silhouette_pc12", "fig8_slow_demo_end_object": "silhouette_pc34"}
 _PLANE_NAME = {"silhouette": "silhouette", "silhouette_pc12": "silhouette in PC1–2", "silhouette_pc34": "silhouette in PC3–4"}
 
 
-def _separation(runs: Sequence[Summary], name: str, *, against_untrained: bool, absent: bool = False) -> tuple[str, str, str]:
-    field = _PLANE.get(name, "silhouette")
+def _separation(runs: Sequence[Summary], *, name: str, plane: str = "silhouette", against_untrained: bool = True,
+                absent: bool = False) -> tuple[str, str, str]:  # fmt: skip
+    """The separation rule on the state measure ``name``, read in ``plane`` (a silhouette field
+    of :class:`~.results.Separation`); ``absent``: the claim is that the label does not separate."""
     mine = [s.evaluation.states.separation(name) for s in runs]
     theirs = [s.evaluation.states_untrained_network.separation(name) for s in runs]
-    if not all(_finite(getattr(m, field)) for m in mine):
-        return "not testable here", "–", f"the {_PLANE_NAME[field]} was not measured in every run"
-    sil = _mean([getattr(m, field) for m in mine])
-    u = _mean([getattr(t, field) for t in theirs]) if all(_finite(getattr(t, field)) for t in theirs) else math.nan
+    if not all(_finite(getattr(m, plane)) for m in mine):
+        return "not testable here", "–", f"the {_PLANE_NAME[plane]} was not measured in every run"
+    sil = _mean([getattr(m, plane) for m in mine])
+    u = _mean([getattr(t, plane) for t in theirs]) if all(_finite(getattr(t, plane)) for t in theirs) else math.nan
     probe = _mean([m.probe_accuracy for m in mine])
     chance = _mean([m.chance for m in mine])
-    measured = (f"{_PLANE_NAME[field]} {sil:.2f}" + (f" (untrained network {u:.2f})" if against_untrained else "")
+    measured = (f"{_PLANE_NAME[plane]} {sil:.2f}" + (f" (untrained network {u:.2f})" if against_untrained else "")
                 + f"; probe {100 * probe:.0f} % (chance {100 * chance:.0f} %)")  # fmt: skip
     separated = sil >= SILHOUETTE_LEVEL
     learned = not against_untrained or (math.isfinite(u) and sil >= u + SEPARATION_MARGIN)
@@ -296,6 +256,57 @@ def _fig11(runs: Sequence[Summary]) -> tuple[str, str, str]:
     return "not reproduced", measured, "the slow states do not converge to one point"
 
 
+CLAIMS: tuple[Claim, ...] = (
+    Claim("cae_untrained_images", "§4.1", "the CAE reconstructs untrained images about as well as trained ones (0.0141 / 0.0150)",
+          f"untrained worst cycle ≤ {CAE_RATIO} × trained, both ≤ {CAE_BASELINE_FRACTION} × the mean image's error, every run",
+          _cae),
+    Claim("fig5a_features_position", "§4.1, Fig. 5A", "the visual features at the demonstration's start separate the positional relations",
+          f"silhouette ≥ {SILHOUETTE_LEVEL}",
+          partial(_separation, name="fig5_features_demo_start_position", against_untrained=False)),
+    Claim("fig5b_features_object", "§4.1, Fig. 5B", "the visual features at the robot's start separate the objects",
+          f"silhouette ≥ {SILHOUETTE_LEVEL}",
+          partial(_separation, name="fig5_features_robot_start_object", against_untrained=False)),
+    Claim("prediction_untrained_combinations", "§4.2",
+          "the MTRNN predicts sequences with untrained combinations almost as well as trained ones (0.00164 / 0.00140)",
+          f"worst with untrained ≤ {PREDICTION_RATIO} × worst with trained (new recordings both), below hold-last, every run",
+          _prediction),
+    Claim("imitation_trained_new_recordings", "§4.2", "the robot imitates the trained combinations (here: recordings it never trained on)",
+          _IMITATION_RULE,
+          partial(_imitation, condition="trained_combination")),
+    Claim("imitation_untrained_combinations", "§4.2, Fig. 6, Fig. 9",
+          "the robot imitates combinations of action and object it never trained on", _IMITATION_RULE,
+          partial(_imitation, condition="untrained_combination")),
+    Claim("imitation_heldout_relations", "§5", "demonstrations from untrained relations (135°–225°) become the proper robot actions",
+          _IMITATION_RULE,
+          partial(_imitation, condition="heldout_relation")),
+    Claim("fig7_fast_position", "§4.3, Fig. 7", "the fast context at the demonstration's end separates the positional relations",
+          _SEPARATION_RULE,
+          partial(_separation, name="fig7_fast_demo_end_position")),
+    Claim("fig7_heldout_between", "§5, Fig. 7", "held-out relations fall between the neighbouring trained relations (sometimes not)",
+          f"fraction nearest a neighbouring relation ≥ {NEIGHBOURS_LEVEL} and 0.10 above the untrained network's",
+          _neighbours),
+    Claim("fig8_slow_action", "§4.3, Fig. 8", "the slow context at the demonstration's end clusters the actions in PC1–2",
+          _SEPARATION_RULE.replace("silhouette", "silhouette in PC1–2", 1),
+          partial(_separation, name="fig8_slow_demo_end_action", plane="silhouette_pc12")),
+    Claim("fig8_slow_object", "§4.3, Fig. 8", "the slow context at the demonstration's end separates the objects in PC3–4 (§5 says it does not)",
+          _SEPARATION_RULE.replace("silhouette", "silhouette in PC3–4", 1),
+          partial(_separation, name="fig8_slow_demo_end_object", plane="silhouette_pc34")),
+    Claim("fig9_slow_combination", "§4.3, Fig. 9", "the slow context at the robot's start clusters the (action, object) combinations",
+          _SEPARATION_RULE,
+          partial(_separation, name="fig9_slow_robot_start_combination")),
+    Claim("fig10_fast_combination", "§4.3, Fig. 10", "the fast context in the middle of the robot's action distinguishes the combinations",
+          _SEPARATION_RULE,
+          partial(_separation, name="fig10_fast_robot_step_combination")),
+    Claim("fig10_fast_no_position", "§4.3, Fig. 10", "the fast context in the middle of the robot's action does not show the relation",
+          f"silhouette < {SILHOUETTE_LEVEL} (the separation rule fails)",
+          partial(_separation, name="fig10_fast_robot_step_position", against_untrained=False, absent=True)),
+    Claim("fig11_same_point", "§4.3, Fig. 11", "the slow states of every pattern reach the same point at the cycle's end",
+          f"spread at the end ≤ {FIG11_RATIO} × spread at the robot's start",
+          _fig11),
+)
+"""Paper 2's claims that a run measures, in the paper's order."""
+
+
 def judge(runs: Sequence[Summary]) -> list[ClaimVerdict]:
     """Every claim of :data:`CLAIMS` judged on ``runs``, the summaries of one cell's runs (its
     seeds: the same profile and settings). A profile outside :data:`TESTABLE_PROFILES` makes
@@ -307,28 +318,10 @@ def judge(runs: Sequence[Summary]) -> list[ClaimVerdict]:
     if len(profiles) > 1:
         raise ConfigError(f"the runs of one cell must share a profile, got {sorted(profiles)}")
     profile = runs[0].profile
-    out = []
-    for c in CLAIMS:
-        if profile not in TESTABLE_PROFILES:
-            v = ("not testable here", "–", f"a {profile} run does not keep the paper's cycles and data")
-        elif c.key in _CONDITION:
-            v = _imitation(runs, _CONDITION[c.key])
-        elif c.key.startswith("fig5"):
-            v = _separation(runs, _STATE[c.key], against_untrained=False)
-        elif c.key == "fig10_fast_no_position":
-            v = _separation(runs, _STATE[c.key], against_untrained=False, absent=True)
-        elif c.key in _STATE:
-            v = _separation(runs, _STATE[c.key], against_untrained=True)
-        elif c.key == "cae_untrained_images":
-            v = _cae(runs)
-        elif c.key == "prediction_untrained_combinations":
-            v = _prediction(runs)
-        elif c.key == "fig7_heldout_between":
-            v = _neighbours(runs)
-        else:
-            v = _fig11(runs)
-        out.append(ClaimVerdict(c, v[0], v[1], v[2], len(runs)))
-    return out
+    if profile not in TESTABLE_PROFILES:
+        return [ClaimVerdict(c, "not testable here", "–", f"a {profile} run does not keep the paper's cycles and data", len(runs))
+                for c in CLAIMS]  # fmt: skip
+    return [ClaimVerdict(c, *c.test(runs), len(runs)) for c in CLAIMS]
 
 
 def claims_markdown(verdicts: Sequence[ClaimVerdict], *, title: str = "Paper 2's claims") -> str:
