@@ -2,8 +2,8 @@
 # Every paper-2 run behind results/viewpoint-full/ and results/sweeps/paper2-*/, in the order they
 # matter, each resumable: kill this script at any point and start it again, and each step goes on
 # from its last checkpoint (a finished step costs seconds). On the 2-core machine of the results
-# (Intel Xeon with AMX) the whole list takes about 9 hours; steps 1 and 4 are the paper's full
-# profile. Run it from a clean clone at a fixed commit (not a working tree being edited):
+# (Intel Xeon with AMX) the whole list should take about 9 hours (an estimate from the stage times
+# measured so far, not a measured whole); steps 1 and 4 are the paper's full profile. Run it from a clean clone at a fixed commit (not a working tree being edited):
 #
 #   git clone <repo> /tmp/p2 && cd /tmp/p2 && pip install '.[viewpoint]' && bash examples/paper2-results.sh /tmp/p2runs
 #

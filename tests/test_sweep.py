@@ -482,9 +482,6 @@ def test_variants_of_one_seed_share_the_dataset_and_the_cae(tmp_path):
     recs = [json.loads(result_path(out, r).read_text()) for r in spec.runs()]
     assert recs[0]["result"]["summary"]["cae"] == recs[1]["result"]["summary"]["cae"]  # the same CAE
     assert recs[1]["result"]["summary"]["reused"]["cae"] == str(first.resolve())
-    from devdraw.viewpoint.learning.config import UPSTREAM_STAGES
-
-    assert experiment("viewpoint").upstream_stages == UPSTREAM_STAGES
     # a --redo of a later stage keeps the sharing: a new seed's second variant takes the first's stages
     more = _spec(text.replace("seeds = [3]", "seeds = [3, 4]"), tmp_path, "vp3")
     again = run_sweep(more, out, backend=LocalBackend(1), progress=False, log=None, redo=("evaluation",))

@@ -27,12 +27,7 @@ from devdraw.viewpoint.learning.results import (
     SplitPrediction,
     StateMeasures,
 )
-
-
-def _cond(action: float, object: float, n: int = 20) -> ConditionSummary:
-    return ConditionSummary(n=n, action_accuracy=action, object_accuracy=object, both_accuracy=action * object, world_success=0.5,
-                            reference_world_success=1.0, recorded_action_accuracy=1.0, recorded_object_accuracy=1.0,
-                            imitation_mse=0.01)  # fmt: skip
+from viewpoint_results import condition_summary
 
 
 def _states(silhouette: float, *, neighbours: float = 0.9, end_over_start: float = 0.2, position_at_robot_step: float = 0.0) -> StateMeasures:
@@ -46,8 +41,8 @@ def _run(*, conditions: dict[str, ConditionSummary] | None = None, controls: dic
          states: StateMeasures | None = None, untrained_states: StateMeasures | None = None, profile: str = "medium",
          cae: tuple[float, float, float] = (0.012, 0.013, 0.12), prediction: tuple[float, float, float] = (0.0014, 0.0016, 0.002)) -> Summary:  # fmt: skip
     cond = conditions if conditions is not None else {
-        "trained_combination": _cond(1.0, 1.0), "untrained_combination": _cond(0.9, 0.9), "heldout_relation": _cond(0.5, 0.5)}  # fmt: skip
-    ctl = controls if controls is not None else {name: {k: _cond(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+        "trained_combination": condition_summary(1.0, 1.0), "untrained_combination": condition_summary(0.9, 0.9), "heldout_relation": condition_summary(0.5, 0.5)}  # fmt: skip
+    ctl = controls if controls is not None else {name: {k: condition_summary(0.5, 0.5) for k in cond} for name in E.CONTROLS}
     trained, untrained, hold = prediction
 
     def split(worst: float) -> SplitPrediction:
@@ -84,9 +79,9 @@ def test_every_claim_is_judged_and_a_good_run_reproduces_what_it_should():
 def test_imitation_needs_the_wilson_lower_bound_above_chance_and_every_control():
     # 16/20: Wilson [0.584, 0.919] above chance; 15/20: [0.531, 0.888]; 14/20: [0.481, 0.855] not
     def untrained(action: float, object: float, control_action: float = 0.5) -> C.ClaimVerdict:
-        cond = {"trained_combination": _cond(1, 1), "untrained_combination": _cond(action, object)}
-        ctl = {name: {k: _cond(0.5, 0.5) for k in cond} for name in E.CONTROLS}
-        ctl["head_removed"]["untrained_combination"] = _cond(control_action, 0.5)
+        cond = {"trained_combination": condition_summary(1, 1), "untrained_combination": condition_summary(action, object)}
+        ctl = {name: {k: condition_summary(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+        ctl["head_removed"]["untrained_combination"] = condition_summary(control_action, 0.5)
         return _verdicts(_run(conditions=cond, controls=ctl))["imitation_untrained_combinations"]
 
     assert untrained(0.8, 0.8).verdict == "reproduced"
@@ -102,20 +97,20 @@ def test_imitation_needs_the_wilson_lower_bound_above_chance_and_every_control()
     no_controls = _verdicts(_run(controls={}))["imitation_untrained_combinations"]
     assert no_controls.verdict == "not testable here" and "no controls" in no_controls.reason
     # a condition a run lacks cannot be judged
-    only = _verdicts(_run(conditions={"trained_combination": _cond(1, 1)}))["imitation_heldout_relations"]
+    only = _verdicts(_run(conditions={"trained_combination": condition_summary(1, 1)}))["imitation_heldout_relations"]
     assert only.verdict == "not testable here"
 
 
 def test_runs_pool_their_cycles_and_their_controls():
     # 14/20 alone is not above chance ([0.481, 0.855]); 3 runs × 14/20 = 42/60 is ([0.574, 0.801])
-    cond = {"trained_combination": _cond(0.7, 0.7), "untrained_combination": _cond(0.7, 0.7), "heldout_relation": _cond(0.7, 0.7)}
+    cond = {"trained_combination": condition_summary(0.7, 0.7), "untrained_combination": condition_summary(0.7, 0.7), "heldout_relation": condition_summary(0.7, 0.7)}
     one = _run(conditions=cond)
     assert _verdicts(one)["imitation_trained_new_recordings"].verdict == "not reproduced"
     pooled = _verdicts(one, one, one)["imitation_trained_new_recordings"]
     assert pooled.verdict == "reproduced" and pooled.n_runs == 3 and "of 60" in pooled.measured
     # a control pooled to 0.6 over its runs (0.5, 0.5, 0.8): 0.574 does not beat it
-    ctl_hi = {name: {k: _cond(0.5, 0.5) for k in cond} for name in E.CONTROLS}
-    ctl_hi["vision_removed"]["trained_combination"] = _cond(0.8, 0.5)
+    ctl_hi = {name: {k: condition_summary(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+    ctl_hi["vision_removed"]["trained_combination"] = condition_summary(0.8, 0.5)
     mixed = _verdicts(one, one, _run(conditions=cond, controls=ctl_hi))["imitation_trained_new_recordings"]
     assert mixed.verdict == "not reproduced" and "vision removed 60 %" in mixed.measured
     # only the controls every run has count

@@ -35,6 +35,7 @@ from devdraw.viewpoint.learning.settings import MTRNNSettings
 from devdraw.viewpoint.learning.training import new_mtrnn
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.physics import CycleConfig
+from viewpoint_results import condition_summary
 
 TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps
 OBSERVE = 12  # the demonstration and the passing
@@ -244,20 +245,14 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
 # --- the verdict and the typed results -----------------------------------------------------------
 
 
-def _summary(action: float, object: float, n: int = 20, world: float = 0.5) -> ConditionSummary:
-    return ConditionSummary(n=n, action_accuracy=action, object_accuracy=object, both_accuracy=action * object,
-                            world_success=world, reference_world_success=1.0, recorded_action_accuracy=1.0,
-                            recorded_object_accuracy=1.0, imitation_mse=0.01)  # fmt: skip
-
-
 def test_the_network_beats_the_controls_only_with_its_interval_above_every_control():
-    real = _summary(1.0, 0.7)  # 20/20: Wilson 95 % [0.839, 1]; 14/20: [0.481, 0.855]
-    assert beats_controls(real, {"a": _summary(0.8, 0.45), "b": _summary(0.5, 0.5)}, "action") is True
-    assert beats_controls(real, {"a": _summary(0.8, 0.45), "b": _summary(0.85, 0.5)}, "action") is False
-    assert beats_controls(real, {"a": _summary(0.5, 0.45)}, "object") is True
-    assert beats_controls(real, {"a": _summary(0.5, 0.5)}, "object") is False
+    real = condition_summary(1.0, 0.7)  # 20/20: Wilson 95 % [0.839, 1]; 14/20: [0.481, 0.855]
+    assert beats_controls(real, {"a": condition_summary(0.8, 0.45), "b": condition_summary(0.5, 0.5)}, "action") is True
+    assert beats_controls(real, {"a": condition_summary(0.8, 0.45), "b": condition_summary(0.85, 0.5)}, "action") is False
+    assert beats_controls(real, {"a": condition_summary(0.5, 0.45)}, "object") is True
+    assert beats_controls(real, {"a": condition_summary(0.5, 0.5)}, "object") is False
     assert beats_controls(real, {}, "action") is None
-    assert beats_controls(_summary(1.0, 1.0, n=3), {"a": _summary(0.5, 0.5)}, "action") is False  # 3/3: [0.44, 1]
+    assert beats_controls(condition_summary(1.0, 1.0, n=3), {"a": condition_summary(0.5, 0.5)}, "action") is False  # 3/3: [0.44, 1]
     with pytest.raises(ConfigError, match="measure"):
         beats_controls(real, {"a": real}, "both")
 
@@ -268,16 +263,16 @@ def _evaluation(controls: dict[str, dict[str, ConditionSummary]]) -> Evaluation:
     p = PredictionStats(0.002, 0.003, 0.001, 20)
     prediction = {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
     # Wilson 95 %: 20/20 [0.84, 1], 18/20 [0.70, 0.97], 12/20 [0.39, 0.78]
-    conditions = {"trained_combination": _summary(1.0, 0.9), "untrained_combination": _summary(0.9, 0.6)}
+    conditions = {"trained_combination": condition_summary(1.0, 0.9), "untrained_combination": condition_summary(0.9, 0.6)}
     imitation = Imitation(keys=[("chick", "move-up")], observe_steps=220, chance=dict(E.CHANCE), designed_separation={"x": 0.04},
                           conditions=conditions, world_grip="true_plan")  # fmt: skip
     return Evaluation(prediction, imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
 
 
 CONTROLS = {
-    "vision_removed": {"trained_combination": _summary(0.55, 0.5), "untrained_combination": _summary(0.5, 0.45)},
-    "head_removed": {"trained_combination": _summary(0.8, 0.45), "untrained_combination": _summary(0.75, 0.4)},
-    "untrained_network": {"trained_combination": _summary(0.5, 0.5), "untrained_combination": _summary(0.5, 0.5)},
+    "vision_removed": {"trained_combination": condition_summary(0.55, 0.5), "untrained_combination": condition_summary(0.5, 0.45)},
+    "head_removed": {"trained_combination": condition_summary(0.8, 0.45), "untrained_combination": condition_summary(0.75, 0.4)},
+    "untrained_network": {"trained_combination": condition_summary(0.5, 0.5), "untrained_combination": condition_summary(0.5, 0.5)},
 }
 
 

@@ -496,7 +496,6 @@ def test_tiny_run_shuffled_control_trains_on_the_same_sequences_but_their_demons
             in_demo[s, a : a + demo] = True
     np.testing.assert_array_equal(shuffled.x[~in_demo], real.x[~in_demo])
     assert not np.array_equal(shuffled.x[in_demo], real.x[in_demo])
-    main, _ = exp.dataset()
     train = sorted({int(i) for i in real.cycles.ravel()})
     demos = {i: real.cycle_frames(*np.argwhere(real.cycles == i)[0])[:demo] for i in train}
     for s, k in np.ndindex(*real.cycles.shape):  # each demonstration is some training cycle's

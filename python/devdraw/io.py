@@ -25,7 +25,7 @@ import re
 import shutil
 import tempfile
 import zipfile
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any, BinaryIO, Union
 
@@ -55,14 +55,27 @@ PathLike = Union[str, "os.PathLike[str]"]
 """A file system path."""
 
 
+@contextlib.contextmanager
+def _temporary_file(path: Path) -> Iterator[tuple[int, str]]:
+    """A new temporary file beside ``path`` (creating missing parent folders), named so that
+    :func:`remove_stale_temporaries` knows whose it is: yields (its open descriptor, its name);
+    removed if the body raises (or is interrupted). The body renames it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.devdraw-{os.getpid()}-", suffix=".tmp", dir=path.parent)
+    try:
+        yield fd, tmp
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
 def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: bool = False) -> Path:
     """Calls ``write(f)`` on a temporary file beside ``path`` (text, UTF-8, or binary), fsyncs it and
     renames it over ``path``; on any error (or interrupt) the temporary file is removed and
     ``path`` is left as it was. Creates missing parent folders. Returns ``path``."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.devdraw-{os.getpid()}-", suffix=".tmp", dir=path.parent)
-    try:
+    with _temporary_file(path) as (fd, tmp):
         f: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
         with f:
             with contextlib.suppress(OSError):  # a file system without modes (vfat) keeps its own
@@ -71,10 +84,6 @@ def atomic_write(path: PathLike, write: Callable[[IO[Any]], object], *, binary: 
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 
@@ -159,17 +168,11 @@ def link_or_copy(src: PathLike, dst: PathLike) -> Path:
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
         return dst
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{dst.name}.devdraw-{os.getpid()}-", suffix=".tmp", dir=dst.parent)
-    os.close(fd)
-    try:
-        os.unlink(tmp_name)
-        _link_or_copy_file(str(src), tmp_name)
-        os.replace(tmp_name, dst)
-    except BaseException:
-        if os.path.exists(tmp_name):
-            os.unlink(tmp_name)
-        raise
+    with _temporary_file(dst) as (fd, name):
+        os.close(fd)
+        os.unlink(name)  # the name only: the link (or copy) takes it
+        _link_or_copy_file(str(src), name)
+        os.replace(name, dst)
     return dst
 
 

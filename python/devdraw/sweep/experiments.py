@@ -34,6 +34,7 @@ import numpy as np
 
 from devdraw.errors import ConfigError
 from devdraw.sweep.spec import RunSpec, SweepSpec
+from devdraw.viewpoint.learning import UPSTREAM_STAGES  # constants only: imports neither the world nor torch
 
 __all__ = ["Experiment", "EXPERIMENT_TYPES", "experiment"]
 
@@ -267,7 +268,7 @@ EXPERIMENT_TYPES: dict[str, Experiment] = {
     "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
     "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS,
                             claims=_viewpoint_claims, upstream_key=_viewpoint_upstream_key,
-                            upstream_stages=("dataset", "cae", "features")),  # config.UPSTREAM_STAGES, without importing the world
+                            upstream_stages=UPSTREAM_STAGES),
 }
 """The experiments a sweep can run, by the spec's ``experiment``."""
 

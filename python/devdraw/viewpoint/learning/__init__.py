@@ -10,3 +10,8 @@ STAGES: tuple[str, ...] = ("dataset", "cae", "features", "sequences", "mtrnn", "
 """The stages of a run, in order; redoing one redoes those after it. ``mtrnn_shuffled`` trains the
 control network on demonstrations shuffled between cycles (nothing to do where the config's
 ``shuffled_control`` is off)."""
+
+UPSTREAM_STAGES: tuple[str, ...] = ("dataset", "cae", "features")
+"""The stages before the MTRNN: what they compute depends only on
+:data:`~.config.UPSTREAM_KEYS`, so two runs that agree on those can share them
+(:meth:`~.config.ViewpointConfig.upstream`)."""

@@ -1,11 +1,12 @@
 """What a run of paper 2 depends on: :class:`ViewpointConfig` and its three profiles.
 
 :meth:`ViewpointConfig.full` is the paper (440-step cycles, 5 recordings, CAE 7,500 updates of
-200 images, MTRNN 100 sequences and 10,000 updates; about 2 h on two idle cores, and the MTRNN's
-time once more, about 43 min, for the shuffled-demonstration control network);
+200 images, MTRNN 100 sequences and 10,000 updates; about 2 h 11 min on two idle cores, measured,
+and the MTRNN's time once more, about 1 h at the 0.34–0.36 s per update measured there, for the
+shuffled-demonstration control network);
 :meth:`ViewpointConfig.medium` keeps the paper's cycles, recordings and sequences with a fifth of
-the updates (CAE 1,500, MTRNN 2,000; about half an hour and 9–11 min for the control network, for
-several seeds);
+the updates (CAE 1,500, MTRNN 2,000; 31 min measured for one seed, and about 12 min more for the
+control network, the real network's measured training time, for several seeds);
 :meth:`ViewpointConfig.quick` is a small version that runs in 3–6 minutes on two cores (110-step
 cycles, 2 recordings, 160 CAE updates of 40 images, 24 sequences, 2,000 MTRNN updates) through the
 same code. A run folder's ``config.json`` is :meth:`ViewpointConfig.to_dict`.
@@ -17,6 +18,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from devdraw.errors import ConfigError
+from devdraw.viewpoint.learning import UPSTREAM_STAGES
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.physics import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -32,10 +34,6 @@ RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
 
 QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phase_steps)
 """The quick profile's cycle length over the paper's (:meth:`CycleConfig.quick`: 110 / 440)."""
-
-UPSTREAM_STAGES: tuple[str, ...] = ("dataset", "cae", "features")
-"""The stages before the MTRNN: what they compute depends only on :data:`UPSTREAM_KEYS`, so two
-runs that agree on those can share them (:meth:`ViewpointConfig.upstream`)."""
 
 UPSTREAM_KEYS: tuple[str, ...] = ("seed", "cycle", "recordings", "positions", "heldout_recordings", "heldout_positions", "cae",
                                   "feature_stride")  # fmt: skip

@@ -127,7 +127,7 @@ def estimate_remaining(config: ViewpointConfig, out: Path, done: dict[str, bool]
         found.append(_dataset(config))
     if not (done["cae"] and done["features"]):
         found += _cae(config, out, train=not done["cae"], encode=not done["features"])
-    trainings = [s for s in ("mtrnn", "mtrnn_shuffled") if not done.get(s, True)]
+    trainings = [s for s in ("mtrnn", "mtrnn_shuffled") if not done[s]]
     if trainings:
         found += _mtrnn(config, out, trainings)
     return found

@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import shutil
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -111,7 +111,6 @@ class ViewpointExperiment:
         self.config = config
         self.out = Path(out)
         self.upstream = None if upstream is None else Path(upstream)
-        self._no_reuse: set[str] = set()  # stages this invocation was asked to redo
         self.progress = progress
         self.log: Callable[[str], object] = log or (lambda _s: None)
         self.timings: dict[str, float] = {}
@@ -159,37 +158,30 @@ class ViewpointExperiment:
         "features": ("cae_examples.npz", "cae.json", "features.npz"),  # features.npz last: it marks the stage done
     }
 
-    def upstream_reason(self) -> str | None:
-        """Why ``upstream`` cannot lend its stages to this run (None when it can): not a run
-        folder, or a run whose settings before the MTRNN differ (named)."""
-        if self.upstream is None:
-            return "no upstream run given"
-        path = self.upstream / "config.json"
+    def _take_upstream(self, upstream: Path, keep_own: Collection[str]) -> None:
+        """Takes every stage of :data:`~.config.UPSTREAM_STAGES` this run lacks and ``upstream``
+        finished (not those in ``keep_own``, which this invocation recomputes) from that run, and
+        records it in ``reused.json``. A run with other settings before the MTRNN is refused; a
+        folder holding no run (yet) lends nothing."""
+        path = upstream / "config.json"
         if not path.exists():
-            return f"{self.upstream} holds no viewpoint run"
+            self.log(f"not reusing stages: {upstream} holds no viewpoint run")
+            return
         mine, theirs = self.config.upstream(), ViewpointConfig.from_dict(read_json(path)).upstream()
         diff = sorted(k for k in mine if jsonable(mine[k]) != jsonable(theirs[k]))
-        return f"{self.upstream} has other settings before the MTRNN ({', '.join(diff)})" if diff else None
-
-    def _reuse(self, name: str) -> bool:
-        """Takes stage ``name`` (one of :data:`~.config.UPSTREAM_STAGES`) from ``upstream`` when
-        that run can lend it and has finished it; returns whether it did."""
-        if (self.upstream is None or name in self._no_reuse or self.done(name)
-                or self.upstream.resolve() == self.out.resolve()):  # fmt: skip
-            return False
-        if not all((self.upstream / f).exists() for f in self._SHARED_FILES[name]):
-            return False
-        reason = self.upstream_reason()
-        if reason is not None:
-            raise ConfigError(f"cannot reuse stage {name}: {reason}")
-        for f in self._SHARED_FILES[name]:
-            link_or_copy(self.upstream / f, self.out / f)
-        path = self.out / "reused.json"
-        reused = read_json(path) if path.exists() else {}
-        reused[name] = str(self.upstream.resolve())
-        write_json(path, reused)
-        self.log(f"[{name}] reused from {self.upstream}")
-        return True
+        if diff:
+            raise ConfigError(f"cannot reuse stages: {upstream} has other settings before the MTRNN ({', '.join(diff)})")
+        if upstream.resolve() == self.out.resolve():
+            return
+        for name in UPSTREAM_STAGES:
+            files = self._SHARED_FILES[name]
+            if name in keep_own or self.done(name) or not all((upstream / f).exists() for f in files):
+                continue
+            for f in files:
+                link_or_copy(upstream / f, self.out / f)
+            record = self.out / "reused.json"
+            write_json(record, {**(read_json(record) if record.exists() else {}), name: str(upstream.resolve())})
+            self.log(f"[{name}] reused from {upstream}")
 
     def _forget(self, name: str) -> None:
         checkpoints = {"cae": [self.out / "cae.pt"], "mtrnn": [self.out / "mtrnn.npz"],
@@ -206,7 +198,6 @@ class ViewpointExperiment:
         """The recordings at the trained relations and at the held-out ones."""
         c = self.config
         paths = (self.out / "dataset", self.out / "dataset_heldout")
-        self._reuse("dataset")
         if all(p.exists() for p in paths):
             return ViewpointDataset.load(paths[0]), ViewpointDataset.load(paths[1])
         t0 = time.perf_counter()
@@ -225,7 +216,6 @@ class ViewpointExperiment:
 
         c = self.config
         ckpt = self.out / "cae.pt"
-        self._reuse("cae")
         if self.done("cae"):
             return CAE.load(ckpt, device=c.device, n_threads=c.n_threads, precision=c.cae.precision)
         main, _ = self.dataset()
@@ -244,7 +234,6 @@ class ViewpointExperiment:
         """The features (N, T, 10) of both datasets; writes the CAE's reconstruction errors and
         Fig. 4's examples."""
         path = self.out / "features.npz"
-        self._reuse("features")
         if self.done("features"):
             with np.load(path) as f:
                 return f["main"], f["heldout"]
@@ -446,20 +435,11 @@ class ViewpointExperiment:
         if not (self.out / "config.json").exists() and any(self.out.iterdir()):
             raise ConfigError(f"{self.out} holds something other than a viewpoint run; choose another --out")
         self._check_config()
-        if redo:
-            first = min(STAGES.index(s) for s in redo)
-            for s in STAGES[first:]:
-                self._forget(s)
-            self._no_reuse = set(STAGES[first:])
+        redone = STAGES[min(STAGES.index(s) for s in redo):] if redo else ()
+        for s in redone:
+            self._forget(s)
         if self.upstream is not None:
-            reason = self.upstream_reason()
-            if reason is None:
-                for s in UPSTREAM_STAGES:
-                    self._reuse(s)
-            elif (self.upstream / "config.json").exists():
-                raise ConfigError(f"cannot reuse stages: {reason}")
-            else:  # nothing there (yet): this run computes them itself
-                self.log(f"not reusing stages: {reason}")
+            self._take_upstream(self.upstream, keep_own=redone)
         if estimate:
             from devdraw.viewpoint.learning.estimate import estimate_remaining, format_estimate
 
