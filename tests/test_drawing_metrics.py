@@ -200,3 +200,28 @@ def test_a_drawing_the_tablet_never_saw_scores_zero_roundness_and_completeness()
                    commands=np.zeros((t, 2)), predicted_pen=demo, joints=np.zeros((t, 2)), pen=demo, reading=demo,
                    in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2)).score()
     assert seen.completeness == pytest.approx(1.0) and seen.roundness > 0.95 and seen.error_demonstration == 0.0
+
+
+def test_the_error_budget_splits_the_drawing_error_into_fit_consistency_and_motor():
+    from devdraw.drawing.imitation import Attempt
+
+    t = 40
+    demo = _arc(1.0, n=t)
+    predicted = demo + np.array([0.001, 0.0])  # recognition's fit: 1 mm off
+    commanded = predicted + np.array([0.0, 0.002])  # the joints put the pen 2 mm from the prediction
+    pen = commanded + np.array([-0.003, 0.0])  # the motor moves it 3 mm further
+    reading = pen.copy()
+    reading[:5] = np.nan  # lifted frames do not enter the budget's motor part, which uses the true pen
+    a = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
+                commands=np.zeros((t, 2)), predicted_pen=predicted, joints=np.zeros((t, 2)), pen=pen, reading=reading,
+                in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2), commanded_pen=commanded).score()
+    assert a.rms_fit == pytest.approx(0.001, rel=1e-9)
+    assert a.rms_consistency == pytest.approx(0.002, rel=1e-9)
+    assert a.rms_motor == pytest.approx(0.003, rel=1e-9)
+    # the drawing's error: the offsets add as vectors, (1 − 3, 2) mm → √8 mm
+    assert np.sqrt(a.error_demonstration) == pytest.approx(np.sqrt(8) * 1e-3, rel=1e-9)
+    # without the commanded pen only the fit is known
+    b = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
+                commands=np.zeros((t, 2)), predicted_pen=predicted, joints=np.zeros((t, 2)), pen=pen, reading=reading,
+                in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2)).score()
+    assert b.rms_fit == pytest.approx(0.001, rel=1e-9) and np.isnan(b.rms_consistency) and np.isnan(b.rms_motor)

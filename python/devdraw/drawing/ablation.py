@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from devdraw.drawing.config import ARMS, DrawingConfig
-from devdraw.drawing.report import asymmetry_tests, by_arm, median_rms_mm, table2, table2_dict
+from devdraw.drawing.report import asymmetry_tests, by_arm, error_budget, median_rms_mm, table2, table2_dict
 from devdraw.drawing.shapes import SHAPES
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
@@ -40,11 +40,17 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "joints scaled by their limits": {"joint_scaling": "limits"},
     "babbling over the full joint limits": {"babbling": {"box": "limits"}},
     "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
+    "twice the fast units (n_fast 40)": {"n_fast": 40},
+    "four times the training (16,000 updates)": {"train_updates": 16000},
+    "twice the babbling (160 sequences)": {"babbling": {"n_sequences": 160}},
+    "twice the recognition (1,000 iterations)": {"recognition": {"n_iterations": 1000}},
+    "twice the retraining (2,000 updates)": {"retrain": {"n_updates": 2000}},
     "all of the defaults before issue 11": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64", "joint_scaling": "limits",
                                             "retrain": {"closed_loop": 1.0},
                                             "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}}},
 }
-"""Embodiment ablations: name -> overrides of the default configuration."""
+"""Embodiment ablations and the self-model's budget (network size, training, babbling,
+recognition, retraining): name -> overrides of the default configuration."""
 
 _NESTED = ("babbling", "recognition", "retrain", "optimizer")
 
@@ -94,6 +100,10 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
         jumps = [sc[s].start_jump_deg for sc in final for s in SHAPES]
         row["start jump max deg"] = float(np.nanmax(jumps)) if np.isfinite(jumps).any() else float("nan")
         row["start jump median deg"] = float(np.nanmedian(jumps)) if np.isfinite(jumps).any() else float("nan")
+        budget = error_budget(runs)
+        row["fit RMS final mm"] = budget["rms_fit_mm"]
+        row["consistency RMS final mm"] = budget["rms_consistency_mm"]
+        row["motor RMS final mm"] = budget["rms_motor_mm"]
         row["babbling anticlockwise turning"] = _mean([r.babbling_stats.anticlockwise_turning_fraction for r in runs])
         row["babbling proximity"] = _mean([r.babbling_stats.proximity_fraction for r in runs])
         out[arm] = row
@@ -134,16 +144,22 @@ def write_ablation(
 
 
 def ablation_markdown(table: Mapping[str, Any]) -> str:
+    nan = float("nan")
     """The ablation table (what :func:`write_ablation` measured) as markdown: per variant and
     arm, Table II's two cells (mean ± sd, n), Welch's p of the arm's asymmetry, the median RMS
-    error to the shown path (all shapes and circles), and the start jump (median, max)."""
-    lines = ["| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | start jump median / max (°) |",
-             "|---|---|---|---|---|---|---|---|"]
+    error to the shown path (all shapes and circles), its budget (recognition's fit, the
+    self-model's consistency, the motor; NaN in tables written before it existed), and the start
+    jump (median, max)."""
+    lines = ["| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | "
+             "fit / consistency / motor (mm) | start jump median / max (°) |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name, entry in table.items():
         for arm, row in entry["outcomes"].items():
             cw, acw = entry["table2"][arm]["clockwise"], entry["table2"][arm]["anticlockwise"]
             p = entry.get("asymmetry_tests", {}).get(arm, {}).get("p", float("nan"))
             lines.append(f"| {name} | {arm} | {cw['mean']:.3f} ± {cw['sd']:.3f} (n {cw['n']}) | {acw['mean']:.3f} ± {acw['sd']:.3f} (n {acw['n']}) | "
                          f"{p:.3g} | {row['median RMS error final mm']:.2f} | {row['circles median RMS error final mm']:.2f} | "
+                         f"{row.get('fit RMS final mm', nan):.2f} / {row.get('consistency RMS final mm', nan):.2f} / "
+                         f"{row.get('motor RMS final mm', nan):.2f} | "
                          f"{row['start jump median deg']:.1f} / {row['start jump max deg']:.1f} |")
     return "\n".join(lines) + "\n"

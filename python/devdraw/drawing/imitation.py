@@ -38,6 +38,7 @@ and draw again.
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -88,7 +89,9 @@ class Attempt:
     ``predicted_pen`` the MTRNN's pen prediction (m); ``joints`` the executed joints (rad);
     ``pen`` the true pen tip (m); ``reading`` the tablet's reading (m, NaN where none);
     ``in_proximity`` (T,) bool; ``start_joints`` (2,) the pose the drawing started from;
-    ``slow`` (T, n_slow) and ``fast`` (T, n_fast) the context activations of the generation.
+    ``slow`` (T, n_slow) and ``fast`` (T, n_fast) the context activations of the generation;
+    ``commanded_pen`` (T, 2) m where the commands put the pen on a perfect motor (the arm's
+    forward kinematics of ``commands``; empty when not computed).
     Scalars: ``recognition_loss`` (network units²),
     ``error_prediction`` (Step 5, m²: reading vs prediction), ``error_demonstration`` (m²: reading
     vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness`` (0 when the
@@ -98,6 +101,11 @@ class Attempt:
     with a reading), ``start_jump_deg`` (how far the first command lies from the start pose,
     degrees) and ``start_alignment`` (cosine between the true pen's and the shown path's
     displacement over the first 5 frames: 1 = the drawing sets off the way the shown one does).
+    The error budget, three RMS distances (m) that split the drawing's error to the shown path:
+    ``rms_fit`` (the MTRNN's predicted pen vs the shown path: how well recognition fits it),
+    ``rms_consistency`` (the commanded pen vs the predicted pen: how far the self-model's joints
+    disagree with its own pen prediction) and ``rms_motor`` (the true pen vs the commanded pen: the
+    motor's lag and noise); the last two are NaN without ``commanded_pen``.
     ``name`` is the shape's name, or None for a user trajectory. :class:`~devdraw.drawing.results.Score`
     holds the scalars in the run folder's units.
     """
@@ -116,6 +124,7 @@ class Attempt:
     start_joints: np.ndarray
     slow: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     fast: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    commanded_pen: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
     error_prediction: float = float("nan")
     error_demonstration: float = float("nan")
     chamfer: float = float("nan")
@@ -125,6 +134,9 @@ class Attempt:
     proximity: float = float("nan")
     start_jump_deg: float = float("nan")
     start_alignment: float = float("nan")
+    rms_fit: float = float("nan")
+    rms_consistency: float = float("nan")
+    rms_motor: float = float("nan")
 
     def score(self) -> Attempt:
         """Fill in the scalar measures from the trajectories; returns self."""
@@ -133,6 +145,10 @@ class Attempt:
         self.proximity = float(ok.mean())
         self.error_prediction = metrics.mse(drawn, self.predicted_pen)
         self.error_demonstration = metrics.mse(drawn, self.demonstration)
+        self.rms_fit = math.sqrt(metrics.mse(self.predicted_pen, self.demonstration))
+        if len(self.commanded_pen) == len(self.pen):
+            self.rms_consistency = math.sqrt(metrics.mse(self.commanded_pen, self.predicted_pen))
+            self.rms_motor = math.sqrt(metrics.mse(self.pen, self.commanded_pen))
         self.start_jump_deg = float(np.rad2deg(np.linalg.norm(self.commands[0] - self.start_joints)))
         k = min(5, len(self.pen) - 1)
         a, b = self.pen[k] - self.pen[0], self.demonstration[k] - self.demonstration[0]
@@ -366,6 +382,7 @@ class DrawingAgent:
                     start_joints=start,
                     slow=slow[i],
                     fast=fast[i],
+                    commanded_pen=self.arm.forward(commands[i]),
                 ).score()
             )
         return attempts

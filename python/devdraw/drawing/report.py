@@ -33,6 +33,8 @@ __all__ = [
     "SHAPE_MEASURES",
     "asymmetry_tests",
     "median_rms_mm",
+    "error_budget",
+    "ERROR_BUDGET",
     "by_arm",
     "table2",
     "table2_dict",
@@ -55,7 +57,8 @@ RUN_FORMAT = "devdraw.drawing.run/1"
 """The ``format`` entry of a run folder's results.json."""
 
 ROUND_COLUMNS: tuple[str, ...] = ("recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm",
-                                  "roundness", "completeness", "corner_sharpness", "proximity", "start_jump_deg", "start_alignment")
+                                  "roundness", "completeness", "corner_sharpness", "proximity", "start_jump_deg", "start_alignment",
+                                  "rms_fit_mm", "rms_consistency_mm", "rms_motor_mm")
 """The measures of :class:`~devdraw.drawing.results.Score` that rounds.csv holds, in its order."""
 
 
@@ -162,6 +165,7 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
         "table2_round0": table2_dict(t2_first),
         "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()},
         "median_rms_mm": {"round0": median_rms_mm(results, round_index=0), "final": median_rms_mm(results)},
+        "error_budget_mm": {arm: error_budget(runs) for arm, runs in by_arm(results)},
         "runs": [r.summary() for r in results],
         **(extra or {}),
     }
@@ -258,6 +262,26 @@ def median_rms_mm(results: Sequence[RunResult], *, round_index: int = -1, shapes
     return float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
 
 
+ERROR_BUDGET: tuple[tuple[str, str], ...] = (
+    ("rms_fit_mm", "recognition's fit (predicted pen vs shown)"),
+    ("rms_consistency_mm", "the self-model's joints vs its own pen prediction"),
+    ("rms_motor_mm", "the motor (true pen vs where the commands put it)"),
+    ("rms_demonstration_mm", "the drawing vs the shown path"),
+)
+"""The error budget's parts (:class:`~devdraw.drawing.results.Score` measures) and what each is."""
+
+
+def error_budget(results: Sequence[RunResult], *, round_index: int = -1) -> dict[str, float]:
+    """The medians over runs and shapes, at ``round_index``, of the error budget's RMS distances
+    (mm; :data:`ERROR_BUDGET`): where the drawing's error to the shown path comes from. NaN for a
+    part no run measured."""
+    out = {}
+    for key, _ in ERROR_BUDGET:
+        a = np.array([getattr(r.rounds[round_index].scores[s], key) for r in results for s in SHAPES], dtype=np.float64)
+        out[key] = float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
+    return out
+
+
 def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | None = None) -> str:
     """A human-readable account of a run folder: Table II with 95 % intervals and Welch's test of
     each arm's asymmetry, the per-shape measures at round 0 and the final round, babbling
@@ -281,6 +305,16 @@ def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | No
                      f"{w.difference:+.3f} | " + (f"{w.t:.2f} ({w.df:.1f}) | {w.p:.3g} |" if math.isfinite(w.p) else "– | – |"))
     lines += ["", f"Median RMS error to the shown path over every shape, arm and seed: round 0 {median_rms_mm(results, round_index=0):.2f} mm, "
               f"final round {median_rms_mm(results):.2f} mm.", "",
+              "## Error budget (final round, median over shapes and seeds, RMS mm)", "",
+              "Where the error to the shown path comes from: recognition finds initial states whose predicted pen "
+              "fits the shown path (fit); the self-model's generated joints put the pen elsewhere than its own "
+              "prediction (consistency: the arm's forward kinematics of the commands); the motor's lag and noise "
+              "move it again (motor). The parts add roughly in quadrature, not in sum.", "",
+              "| arm | " + " | ".join(label for _, label in ERROR_BUDGET) + " |", "|---|" + "---|" * len(ERROR_BUDGET)]
+    for arm, runs in by_arm(results):
+        b = error_budget(runs)
+        lines.append(f"| {arm} | " + " | ".join(f"{b[k]:.2f}" for k, _ in ERROR_BUDGET) + " |")
+    lines += ["",
               "## Per shape, round 0 → final round", "",
               "mean [95 % interval of the mean] over seeds. RMS error: time-aligned distance to the shown path; chamfer: "
               "shape distance ignoring timing; completeness: fraction of a turn swept around the shown shape's centre; "

@@ -42,8 +42,9 @@ class Score:
     ``error_prediction_mm2`` (reading vs the MTRNN's prediction) and ``error_demonstration_mm2``
     (reading vs the shown path), ``chamfer_mm``, ``roundness`` (4πS/L²), ``completeness``
     (fraction of a turn swept around the shown shape's centre), ``corner_sharpness``,
-    ``proximity`` (fraction of frames with a reading), ``start_jump_deg`` and ``start_alignment``
-    (see :class:`~devdraw.drawing.imitation.Attempt`)."""
+    ``proximity`` (fraction of frames with a reading), ``start_jump_deg`` and ``start_alignment``,
+    and the error budget ``rms_fit_mm``, ``rms_consistency_mm``, ``rms_motor_mm`` (see
+    :class:`~devdraw.drawing.imitation.Attempt`; NaN in run folders written before they existed)."""
 
     shape: str | None
     recognition_loss: float
@@ -56,6 +57,9 @@ class Score:
     proximity: float
     start_jump_deg: float
     start_alignment: float
+    rms_fit_mm: float = float("nan")
+    rms_consistency_mm: float = float("nan")
+    rms_motor_mm: float = float("nan")
 
     @classmethod
     def of(cls, a: Attempt) -> Score:
@@ -72,6 +76,9 @@ class Score:
             proximity=a.proximity,
             start_jump_deg=a.start_jump_deg,
             start_alignment=a.start_alignment,
+            rms_fit_mm=1e3 * a.rms_fit,
+            rms_consistency_mm=1e3 * a.rms_consistency,
+            rms_motor_mm=1e3 * a.rms_motor,
         )
 
     @property
