@@ -207,3 +207,46 @@ def test_the_committed_medium_runs_load_and_are_judged():
         assert len(verdicts) == len(C.CLAIMS) and all(v.verdict in C.VERDICTS for v in verdicts)
         # a medium run measures every claim; files from before the principal-component planes lack Fig. 8's
         assert all(v.measured != "–" for v in verdicts if not v.claim.key.startswith("fig8"))
+
+
+def test_the_verdict_matrix_puts_groups_side_by_side():
+    good, weak = C.judge([_run(), _run()]), C.judge([_run(states=_states(0.1))])
+    text = C.verdict_matrix({"good": good, "weak": weak})
+    lines = text.splitlines()
+    assert lines[0] == "| claim | paper | good (2 runs) | weak (1 run) |"
+    rows = {line.split(" | ")[0][2:]: line.split(" | ")[2:] for line in lines[2:]}
+    assert len(rows) == len(C.CLAIMS)
+    fig9 = next(c for c in C.CLAIMS if c.key == "fig9_slow_combination")
+    assert rows[fig9.paper] == ["**reproduced**", "not reproduced |"]
+    with pytest.raises(ConfigError, match="at least one group"):
+        C.verdict_matrix({})
+
+
+def _write_run(folder: Path, summary: Summary) -> Path:
+    folder.mkdir(parents=True)
+    (folder / "summary.json").write_text(json.dumps(jsonable(summary.to_dict())))
+    (folder / "config.json").write_text("{}")
+    return folder
+
+
+def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_path, capsys):
+    from devdraw.cli import main
+
+    for seed in range(2):
+        _write_run(tmp_path / "sweep" / "cell" / f"seed{seed}", _run())
+    single = _write_run(tmp_path / "single", _run(states=_states(0.1)))
+    (tmp_path / "empty").mkdir()
+    out = tmp_path / "claims.md"
+    assert main(["claims", f"cell={tmp_path / 'sweep'}", str(single), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "| claim | paper | cell (2 runs) | single (1 run) |" in printed
+    d = json.loads(out.with_suffix(".json").read_text())
+    assert list(d) == ["cell", "single"] and len(d["cell"]["runs"]) == 2
+    assert all(v["n_runs"] == 2 for v in d["cell"]["verdicts"])
+    assert "### cell (2 run(s))" in out.read_text()
+    for args, message in ((["claims", str(tmp_path / "empty")], "no finished viewpoint run"),
+                          (["claims", str(tmp_path / "nowhere")], "no such folder"),
+                          (["claims", f"a={single}", f"a={single}"], "two groups are labelled 'a'"),
+                          (["claims", f"a={single},{single}"], "named twice")):  # fmt: skip
+        assert main(args) == 2
+        assert message in capsys.readouterr().err

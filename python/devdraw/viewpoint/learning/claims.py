@@ -50,7 +50,7 @@ rule and has to be stated before it is applied.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
 from typing import TYPE_CHECKING, Any
@@ -62,7 +62,7 @@ if TYPE_CHECKING:
     from devdraw.viewpoint.learning.report import Summary
     from devdraw.viewpoint.learning.results import StateMeasures
 
-__all__ = ["VERDICTS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "TESTABLE_PROFILES"]
+__all__ = ["VERDICTS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "verdict_matrix", "TESTABLE_PROFILES"]
 
 VERDICTS: tuple[str, ...] = ("reproduced", "not reproduced", "not testable here")
 """The three verdicts a claim can get."""
@@ -334,4 +334,24 @@ def claims_markdown(verdicts: Sequence[ClaimVerdict], *, title: str = "Paper 2's
         lines.append(f"| {v.claim.paper} | {v.claim.source} | {mark} | {v.measured} | {v.reason} |")
     lines += ["", "Rules (fixed in advance, `devdraw.viewpoint.learning.claims`): "
               + "; ".join(f"*{c.key}*: {c.rule}" for c in dict.fromkeys(v.claim for v in verdicts)) + "."]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def verdict_matrix(columns: Mapping[str, Sequence[ClaimVerdict]]) -> str:
+    """Several groups' verdicts side by side as a Markdown table: a row per claim (in
+    :data:`CLAIMS` order), a column per group (its label and number of runs), each cell the
+    verdict alone (the numbers are in each group's :func:`claims_markdown`)."""
+    if not columns:
+        raise ConfigError("a verdict matrix needs at least one group of runs")
+    by_key = {label: {v.claim.key: v for v in verdicts} for label, verdicts in columns.items()}
+    heads = []
+    for label, verdicts in columns.items():
+        n = sorted({v.n_runs for v in verdicts})
+        heads.append(f"{label} ({'/'.join(map(str, n))} run{'s' if n != [1] else ''})")
+    lines = ["| claim | paper | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
+    mark = {"reproduced": "**reproduced**", "not reproduced": "not reproduced", "not testable here": "not testable"}
+    for c in CLAIMS:
+        cells = [mark.get(by_key[label][c.key].verdict, by_key[label][c.key].verdict) if c.key in by_key[label] else "–"
+                 for label in columns]
+        lines.append(f"| {c.paper} | {c.source} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -1,4 +1,5 @@
-"""``devdraw viewpoint``: paper 2's learning end to end, printing the paper's numbers beside devdraw's.
+"""``devdraw viewpoint``: paper 2's learning end to end, printing the paper's numbers beside devdraw's;
+``devdraw claims``: paper 2's claims judged on finished run folders, groups side by side.
 
 Imports without torch or pymunk (``devdraw --help`` works on a core install); running the command
 needs the ``viewpoint`` extra, and says so in one line when it is missing. Bad arguments are
@@ -24,7 +25,7 @@ from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.config import ViewpointConfig
 
-__all__ = ["register", "main", "log_imitations"]
+__all__ = ["register", "main", "claims_main", "claim_groups", "log_imitations"]
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -76,6 +77,22 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="first measure and print how long the remaining stages will take (default: with --medium and --full)")
     viz.add_rerun_argument(p)
     p.set_defaults(func=main)
+
+    c = subparsers.add_parser(
+        "claims",
+        help="paper 2's claims judged on finished viewpoint runs, one column per group of runs",
+        description=(
+            "Judges paper 2's claims (devdraw.viewpoint.learning.claims, rules fixed in advance) on each GROUP of "
+            "finished viewpoint run folders, the runs of a group pooled (its seeds of the same settings), and prints "
+            "the verdicts side by side. Reads only the runs' summary.json; needs no extra."
+        ),
+    )
+    c.add_argument("groups", nargs="+", metavar="[LABEL=]FOLDER[,FOLDER...]",
+                   help="a group of runs: run folders, or folders whose run folders (every folder below with a "
+                        "summary.json and a config.json) are all taken; LABEL names its column (default: the folder names)")
+    c.add_argument("--out", type=Path, default=None, metavar="FILE.md",
+                   help="also write the table and each group's verdicts with their numbers here, and FILE.json beside it")
+    c.set_defaults(func=claims_main)
 
 
 def _mtrnn_settings(base: MTRNNSettings, args: argparse.Namespace) -> MTRNNSettings:
@@ -135,6 +152,68 @@ def main(args: argparse.Namespace) -> int:
     with viz.viewer_from_arg(args.rerun, application_id="devdraw_viewpoint", host=args.rerun_host) as viewer:
         if viewer.enabled:
             log_imitations(viewer, out)
+    return 0
+
+
+def _run_folders(folder: Path) -> list[Path]:
+    """``folder`` itself if it is a finished viewpoint run (summary.json and config.json), else every
+    such folder below it, sorted; a :class:`~devdraw.ConfigError` when there is none."""
+    if not folder.is_dir():
+        raise ConfigError(f"{folder}: no such folder")
+    if (folder / "summary.json").is_file() and (folder / "config.json").is_file():
+        return [folder]
+    runs = sorted(p.parent for p in folder.rglob("summary.json") if (p.parent / "config.json").is_file())
+    if not runs:
+        raise ConfigError(f"{folder}: no finished viewpoint run in it (a folder with summary.json and config.json)")
+    return runs
+
+
+def claim_groups(specs: list[str]) -> dict[str, list[Path]]:
+    """``[LABEL=]FOLDER[,FOLDER...]`` arguments as {label: run folders}, in the order given; labels
+    must differ."""
+    groups: dict[str, list[Path]] = {}
+    for spec in specs:
+        label, eq, rest = spec.partition("=")
+        if not eq:
+            label, rest = "", spec
+        folders = [Path(f) for f in rest.split(",") if f]
+        if not folders:
+            raise ConfigError(f"{spec!r}: no folder given")
+        label = label.strip() or ", ".join(f.name or str(f) for f in folders)
+        if label in groups:
+            raise ConfigError(f"two groups are labelled {label!r}")
+        runs = [r for f in folders for r in _run_folders(f)]
+        if len(set(runs)) != len(runs):
+            raise ConfigError(f"{label}: a run folder is named twice")
+        groups[label] = runs
+    return groups
+
+
+def claims_main(args: argparse.Namespace) -> int:
+    """Judges the claims on each group of ``args.groups``, prints the verdict matrix (and writes
+    it with every group's numbers to ``args.out``); returns 0."""
+    from devdraw.io import read_json, write_json, write_text
+    from devdraw.viewpoint.learning.claims import claims_markdown, judge, verdict_matrix
+    from devdraw.viewpoint.learning.report import Summary
+
+    groups = claim_groups(list(args.groups))
+    verdicts = {}
+    for label, runs in groups.items():
+        try:
+            verdicts[label] = judge([Summary.from_dict(read_json(r / "summary.json")) for r in runs])
+        except (KeyError, TypeError) as e:
+            raise ConfigError(f"{label}: a summary.json there is not a viewpoint run's ({e})") from None
+    matrix = verdict_matrix(verdicts)
+    print(matrix, end="")
+    if args.out is not None:
+        parts = ["# Paper 2's claims", "", "Judged by `devdraw claims` (`devdraw.viewpoint.learning.claims`) on these runs:", ""]
+        parts += [f"- **{label}**: " + ", ".join(f"`{r}`" for r in runs) for label, runs in groups.items()]
+        parts += ["", matrix] + [claims_markdown(v, title=label) for label, v in verdicts.items()]
+        write_text(args.out, "\n".join(parts))
+        write_json(args.out.with_suffix(".json"),
+                   {label: {"runs": [str(r) for r in groups[label]], "verdicts": [v.to_dict() for v in vs]}
+                    for label, vs in verdicts.items()})  # fmt: skip
+        print(f"\nwritten to {args.out} and {args.out.with_suffix('.json')}")
     return 0
 
 
