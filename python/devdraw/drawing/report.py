@@ -309,7 +309,8 @@ def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | No
               "Where the error to the shown path comes from: recognition finds initial states whose predicted pen "
               "fits the shown path (fit); the self-model's generated joints put the pen elsewhere than its own "
               "prediction (consistency: the arm's forward kinematics of the commands); the motor's lag and noise "
-              "move it again (motor). The parts add roughly in quadrature, not in sum.", "",
+              "move it again (motor). Each is the distance between two successive paths (shown → predicted → commanded → "
+              "drawn), not an independent part: they need not add up to the drawing's error.", "",
               "| arm | " + " | ".join(label for _, label in ERROR_BUDGET) + " |", "|---|" + "---|" * len(ERROR_BUDGET)]
     for arm, runs in by_arm(results):
         b = error_budget(runs)
