@@ -68,9 +68,15 @@ def test_rerun_recording_has_the_expected_entities(quick_run):
 
 def test_bad_command_lines_are_rejected_when_parsed(tmp_path, capsys):
     for bad in (["--seeds", "0"], ["--rounds", "0"], ["--processes", "-1"], ["--seeds", "two"], ["--arm", "middle"],
-                ["--rerun", "save"], ["--rerun", "record"], ["--rerun", "spawn", "x.rrd"]):
+                ["--rerun", "save"], ["--rerun", "record"], ["--rerun", "spawn", "x.rrd"], ["--self-model", "huge"]):
         with pytest.raises(SystemExit) as e:
             main(["drawing", "--quick", "--out", str(tmp_path), *bad])
         assert e.value.code == 2, bad
         assert bad[0] in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []  # nothing ran
+
+
+def test_quick_does_not_combine_with_another_self_model(tmp_path, capsys):
+    assert main(["drawing", "--quick", "--self-model", "large", "--out", str(tmp_path)]) == 2
+    assert "--self-model" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

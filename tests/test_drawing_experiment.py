@@ -197,6 +197,20 @@ def test_config_round_trips_through_dict():
         d.with_optimizer("rmsprop")
 
 
+def test_the_self_models_change_size_training_and_recognition_only():
+    d = DrawingConfig()
+    assert d.with_self_model("paper") == d  # the defaults are paper 1's network (20 fast, 8 slow units)
+    assert (d.n_fast, d.n_slow) == (20, 8)
+    big = d.with_self_model("large")
+    assert (big.n_fast, big.n_slow, big.train_updates, big.recognition.n_iterations) == (40, 8, 16000, 1000)
+    assert replace(big, n_fast=d.n_fast, train_updates=d.train_updates, recognition=d.recognition) == d
+    assert big.with_self_model("paper") == d
+    sgd_big = d.with_optimizer("sgd").with_self_model("large")
+    assert sgd_big.optimizer.method == "sgd" and sgd_big.recognition.optimizer.method == "sgd"
+    with pytest.raises(ConfigError, match="self-model must be one of"):
+        d.with_self_model("huge")
+
+
 def test_the_untrained_control_is_no_other_runs_self_model():
     """The association check's control network once had the seed seed + 1: the next run's self-model."""
     exp = DrawingExperiment(tiny(seed=0))

@@ -14,11 +14,12 @@ from pathlib import Path
 
 from devdraw.cli import bounded_int, positive_int, worker_count
 from devdraw.drawing.ablation import ABLATIONS, write_ablation
-from devdraw.drawing.config import OPTIMIZER_METHODS, DrawingConfig
+from devdraw.drawing.config import OPTIMIZER_METHODS, SELF_MODELS, DrawingConfig
 from devdraw.drawing.replay import log_run, log_summary
 from devdraw.drawing.report import format_table2, table2
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
+from devdraw.errors import ConfigError
 from devdraw.pool import default_workers
 from devdraw.viz import Viewer, add_rerun_argument, viewer_from_arg
 
@@ -44,6 +45,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--rounds", type=positive_int, default=None, help="imitation rounds (default 3; 2 with --quick)")
     p.add_argument("--optimizer", choices=list(OPTIMIZER_METHODS), default="adam",
                    help="training, recognition and retraining by Adam (default) or by paper 1's plain gradient descent (sgd)")
+    p.add_argument("--self-model", choices=list(SELF_MODELS), default="paper",
+                   help="paper: paper 1's 20 fast units, 4,000 training updates, 500 recognition iterations (default); "
+                        "large: 40, 16,000 and 1,000 (drawings closer to the shown shapes, about 5x the time)")
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
     add_rerun_argument(p)
@@ -58,6 +62,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def _config(args: argparse.Namespace) -> DrawingConfig:
     base = DrawingConfig.quick() if args.quick else DrawingConfig()
+    if args.self_model != "paper":
+        if args.quick:
+            raise ConfigError("--quick has its own small self-model; it does not combine with --self-model")
+        base = base.with_self_model(args.self_model)
     if args.optimizer != "adam":
         base = base.with_optimizer(args.optimizer)
     return base if args.rounds is None else replace(base, rounds=args.rounds)

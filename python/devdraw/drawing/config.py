@@ -24,12 +24,19 @@ from devdraw.drawing.shapes import DEMO_STARTS
 from devdraw.errors import ConfigError
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["ARMS", "ADAM_SETTINGS", "SGD_SETTINGS", "OPTIMIZER_METHODS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
+__all__ = ["ARMS", "SELF_MODELS", "ADAM_SETTINGS", "SGD_SETTINGS", "OPTIMIZER_METHODS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
 
 SGD_LR = 20.0
 """Paper 1's α (weights) for plain gradient descent, chosen here (see :data:`SGD_SETTINGS`)."""
 SGD_LR_U0 = 300.0
 """Paper 1's β (initial states) for plain gradient descent, chosen here."""
+
+SELF_MODELS: dict[str, dict[str, int]] = {
+    "paper": {"n_fast": 20, "train_updates": 4000, "n_iterations": 500},
+    "large": {"n_fast": 40, "train_updates": 16000, "n_iterations": 1000},
+}
+"""The self-models a run can use (:meth:`DrawingConfig.with_self_model`): fast units, training
+updates and recognition iterations; "paper" is the default configuration's."""
 
 ARMS: tuple[str, ...] = ("right", "left")
 """The arms that draw, in the order reports list them."""
@@ -213,6 +220,18 @@ class DrawingConfig:
             rounds=2,
         )
         return replace(base, **overrides)
+
+    def with_self_model(self, size: str) -> DrawingConfig:
+        """This configuration with the self-model of ``size`` (:data:`SELF_MODELS`): "paper" (paper
+        1's 20 fast and 8 slow units, 4,000 training updates, 500 recognition iterations: the
+        defaults) or "large" (40 fast units, 16,000 training updates, 1,000 recognition
+        iterations: chosen on validation seeds 100–104, where it lowered the median error to the
+        shown path from 4.46 to 3.54 mm; about 5× the run time; see docs/drawing.md). Other
+        settings are kept."""
+        if size not in SELF_MODELS:
+            raise ConfigError(f"self-model must be one of {', '.join(SELF_MODELS)}, got {size!r}")
+        return replace(self, recognition=replace(self.recognition, n_iterations=SELF_MODELS[size]["n_iterations"]),
+                       **{k: v for k, v in SELF_MODELS[size].items() if k != "n_iterations"})  # fmt: skip
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings no run can use."""
