@@ -71,7 +71,9 @@ class LocalBackend:
         self.processes = processes
 
     def describe(self) -> str:
-        return f"local process pool ({self.processes or default_workers()} processes)"
+        if self.processes is None:
+            return f"local process pool (up to {default_workers()} processes: the usable cores / the CPUs each run asks for)"
+        return f"local process pool ({self.processes} processes)"
 
     def run(self, fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], *, cpus: int = 1, gpus: float = 0.0,
             retries: int = 0, names: Sequence[str] | None = None, guard: bool = True) -> Iterator[tuple[int, Any]]:  # fmt: skip
