@@ -144,12 +144,12 @@ def write_ablation(
 
 
 def ablation_markdown(table: Mapping[str, Any]) -> str:
-    nan = float("nan")
     """The ablation table (what :func:`write_ablation` measured) as markdown: per variant and
     arm, Table II's two cells (mean ± sd, n), Welch's p of the arm's asymmetry, the median RMS
     error to the shown path (all shapes and circles), its budget (recognition's fit, the
     self-model's consistency, the motor; NaN in tables written before it existed), and the start
     jump (median, max)."""
+    nan = float("nan")
     lines = ["| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | "
              "fit / consistency / motor (mm) | start jump median / max (°) |",
              "|---|---|---|---|---|---|---|---|---|"]
