@@ -50,7 +50,9 @@ ABLATIONS: dict[str, dict[str, Any]] = {
                                             "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}}},
 }
 """Embodiment ablations and the self-model's budget (network size, training, babbling,
-recognition, retraining): name -> overrides of the default configuration."""
+recognition, retraining): name -> overrides of the default configuration. The overrides are
+absolute values, so the budget variants' "twice" and "four times" are relative to the default
+configuration (not to ``DrawingConfig.quick()``)."""
 
 _NESTED = ("babbling", "recognition", "retrain", "optimizer")
 

@@ -54,7 +54,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--processes", type=worker_count, default=default_workers(),
                    help=f"runs in parallel (default: the usable cores, {default_workers()} here)")
     p.add_argument("--ablation", action="store_true",
-                   help="also run the embodiment ablations (motor roughness, babbling range and distribution, start point)")
+                   help="also run the ablations: embodiment (motor roughness, babbling range and distribution, start point) and "
+                        "the self-model's budget (fast units, training, babbling, recognition, retraining; these cost up to 3x a run)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=main)
