@@ -222,10 +222,10 @@ def test_the_verdict_matrix_puts_groups_side_by_side():
         C.verdict_matrix({})
 
 
-def _write_run(folder: Path, summary: Summary) -> Path:
+def _write_run(folder: Path, summary: Summary, config: dict | None = None) -> Path:
     folder.mkdir(parents=True)
     (folder / "summary.json").write_text(json.dumps(jsonable(summary.to_dict())))
-    (folder / "config.json").write_text("{}")
+    (folder / "config.json").write_text(json.dumps(config or {"profile": "medium", "seed": 0}))
     return folder
 
 
@@ -233,7 +233,8 @@ def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_pat
     from devdraw.cli import main
 
     for seed in range(2):
-        _write_run(tmp_path / "sweep" / "cell" / f"seed{seed}", _run())
+        _write_run(tmp_path / "sweep" / "cell" / f"seed{seed}", _run(), {"profile": "medium", "seed": seed, "mtrnn": {"lr": 0.002}})
+    other = _write_run(tmp_path / "other", _run(), {"profile": "medium", "seed": 2, "mtrnn": {"lr": 0.01}})
     single = _write_run(tmp_path / "single", _run(states=_states(0.1)))
     (tmp_path / "empty").mkdir()
     out = tmp_path / "claims.md"
@@ -247,6 +248,7 @@ def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_pat
     for args, message in ((["claims", str(tmp_path / "empty")], "no finished viewpoint run"),
                           (["claims", str(tmp_path / "nowhere")], "no such folder"),
                           (["claims", f"a={single}", f"a={single}"], "two groups are labelled 'a'"),
-                          (["claims", f"a={single},{single}"], "named twice")):  # fmt: skip
+                          (["claims", f"a={single},{single}"], "named twice"),
+                          (["claims", f"a={tmp_path / 'sweep'},{other}"], "differs from")):  # fmt: skip
         assert main(args) == 2
         assert message in capsys.readouterr().err

@@ -185,8 +185,28 @@ def claim_groups(specs: list[str]) -> dict[str, list[Path]]:
         runs = [r for f in folders for r in _run_folders(f)]
         if len(set(runs)) != len(runs):
             raise ConfigError(f"{label}: a run folder is named twice")
+        _same_settings(label, runs)
         groups[label] = runs
     return groups
+
+
+_PER_RUN = frozenset({"seed", "n_threads", "workers", "device"})
+"""Settings the runs of one group may differ in (their results do not depend on the others)."""
+
+
+def _same_settings(label: str, runs: list[Path]) -> None:
+    """A :class:`~devdraw.ConfigError` unless every run of a group has the first run's settings,
+    apart from :data:`_PER_RUN` (a setting only some runs' config.json has, one added since, is
+    not compared): a group pools the seeds of one setting, never two settings."""
+    from devdraw.io import read_json
+
+    first = read_json(runs[0] / "config.json")
+    for r in runs[1:]:
+        other = read_json(r / "config.json")
+        differ = sorted(k for k in set(first) & set(other) - _PER_RUN if first[k] != other[k])
+        if differ:
+            raise ConfigError(f"{label}: {r} differs from {runs[0]} in {', '.join(differ)}; "
+                              "give each setting its own group")  # fmt: skip
 
 
 def claims_main(args: argparse.Namespace) -> int:
