@@ -230,8 +230,9 @@ class DrawingConfig:
         settings are kept."""
         if size not in SELF_MODELS:
             raise ConfigError(f"self-model must be one of {', '.join(SELF_MODELS)}, got {size!r}")
-        return replace(self, recognition=replace(self.recognition, n_iterations=SELF_MODELS[size]["n_iterations"]),
-                       **{k: v for k, v in SELF_MODELS[size].items() if k != "n_iterations"})  # fmt: skip
+        m = SELF_MODELS[size]
+        return replace(self, n_fast=m["n_fast"], train_updates=m["train_updates"],
+                       recognition=replace(self.recognition, n_iterations=m["n_iterations"]))  # fmt: skip
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings no run can use."""
