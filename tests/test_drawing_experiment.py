@@ -79,10 +79,12 @@ def test_scores_are_the_attempts_measures_in_the_reported_units(experiment):
         np.testing.assert_array_equal(rec.arrays[a.name].reading, a.reading)
         # The error budget: the commanded pen is the arm's forward kinematics of the commands.
         np.testing.assert_allclose(a.commanded_pen, experiment.agent_.arm.forward(a.commands), rtol=0, atol=1e-15)
-        fit = np.sqrt(np.mean(np.sum((a.predicted_pen - a.demonstration) ** 2, axis=1)))
-        assert s.rms_fit_mm == pytest.approx(1e3 * fit, rel=1e-9)
-        assert s.rms_consistency_mm == pytest.approx(1e3 * a.rms_consistency, rel=1e-15) and s.rms_consistency_mm > 0
-        assert s.rms_motor_mm == pytest.approx(1e3 * a.rms_motor, rel=1e-15) and s.rms_motor_mm > 0
+        def rms(p: np.ndarray, q: np.ndarray) -> float:
+            return float(np.sqrt(np.mean(np.sum((p - q) ** 2, axis=1))))
+
+        assert s.rms_fit_mm == pytest.approx(1e3 * rms(a.predicted_pen, a.demonstration), rel=1e-9)
+        assert s.rms_consistency_mm == pytest.approx(1e3 * rms(a.commanded_pen, a.predicted_pen), rel=1e-9) and s.rms_consistency_mm > 0
+        assert s.rms_motor_mm == pytest.approx(1e3 * rms(a.pen, a.commanded_pen), rel=1e-9) and s.rms_motor_mm > 0
 
 
 def test_recognition_on_babbling_beats_an_untrained_network(experiment):

@@ -214,10 +214,10 @@ def test_the_verdict_matrix_puts_groups_side_by_side():
     text = C.verdict_matrix({"good": good, "weak": weak})
     lines = text.splitlines()
     assert lines[0] == "| claim | paper | good (2 runs) | weak (1 run) |"
-    rows = {line.split(" | ")[0][2:]: line.split(" | ")[2:] for line in lines[2:]}
-    assert len(rows) == len(C.CLAIMS)
-    fig9 = next(c for c in C.CLAIMS if c.key == "fig9_slow_combination")
-    assert rows[fig9.paper] == ["**reproduced**", "not reproduced |"]
+    cells = [line.strip("| ").split(" | ") for line in lines[2:]]
+    assert [c[0] for c in cells] == [c.paper for c in C.CLAIMS]
+    fig9 = next(i for i, c in enumerate(C.CLAIMS) if c.key == "fig9_slow_combination")
+    assert cells[fig9][2:] == ["**reproduced**", "not reproduced"]
     with pytest.raises(ConfigError, match="at least one group"):
         C.verdict_matrix({})
 

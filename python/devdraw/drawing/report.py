@@ -254,12 +254,17 @@ def _measure(runs: Sequence[RunResult], shape: str, key: str, k: int) -> list[fl
     return [float(getattr(r.rounds[k].scores[shape], key)) for r in runs]
 
 
+def _median_score(results: Sequence[RunResult], key: str, *, round_index: int, shapes: Sequence[str]) -> float:
+    """The median over runs and ``shapes`` of the :class:`~devdraw.drawing.results.Score` measure
+    ``key`` at ``round_index``; NaN if none is finite."""
+    a = np.array([getattr(r.rounds[round_index].scores[s], key) for r in results for s in shapes], dtype=np.float64)
+    return float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
+
+
 def median_rms_mm(results: Sequence[RunResult], *, round_index: int = -1, shapes: Sequence[str] = SHAPES) -> float:
     """The median over runs and ``shapes`` of the time-aligned RMS error to the shown path (mm)
     at ``round_index`` (the headline number of the drawing quality); NaN if none is finite."""
-    vals = [r.rounds[round_index].scores[s].rms_demonstration_mm for r in results for s in shapes]
-    a = np.array(vals, dtype=np.float64)
-    return float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
+    return _median_score(results, "rms_demonstration_mm", round_index=round_index, shapes=shapes)
 
 
 ERROR_BUDGET: tuple[tuple[str, str], ...] = (
@@ -275,11 +280,7 @@ def error_budget(results: Sequence[RunResult], *, round_index: int = -1) -> dict
     """The medians over runs and shapes, at ``round_index``, of the error budget's RMS distances
     (mm; :data:`ERROR_BUDGET`): where the drawing's error to the shown path comes from. NaN for a
     part no run measured."""
-    out = {}
-    for key, _ in ERROR_BUDGET:
-        a = np.array([getattr(r.rounds[round_index].scores[s], key) for r in results for s in SHAPES], dtype=np.float64)
-        out[key] = float(np.nanmedian(a)) if np.isfinite(a).any() else float("nan")
-    return out
+    return {key: _median_score(results, key, round_index=round_index, shapes=SHAPES) for key, _ in ERROR_BUDGET}
 
 
 def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | None = None) -> str:

@@ -15,3 +15,6 @@ UPSTREAM_STAGES: tuple[str, ...] = ("dataset", "cae", "features")
 """The stages before the MTRNN: what they compute depends only on
 :data:`~.config.UPSTREAM_KEYS`, so two runs that agree on those can share them
 (:meth:`~.config.ViewpointConfig.upstream`)."""
+
+RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
+"""Settings that may change between invocations of one run (they do not change its numbers)."""

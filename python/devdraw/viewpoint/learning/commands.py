@@ -19,7 +19,7 @@ import numpy as np
 from devdraw import viz
 from devdraw.errors import ConfigError
 from devdraw.cli import fraction, non_negative_int, positive_float, worker_count
-from devdraw.viewpoint.learning import STAGES
+from devdraw.viewpoint.learning import RUNTIME_KEYS, STAGES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
 
 if TYPE_CHECKING:
@@ -190,8 +190,8 @@ def claim_groups(specs: list[str]) -> dict[str, list[Path]]:
     return groups
 
 
-_PER_RUN = frozenset({"seed", "n_threads", "workers", "device"})
-"""Settings the runs of one group may differ in (their results do not depend on the others)."""
+_PER_RUN = frozenset({"seed", *RUNTIME_KEYS})
+"""Settings the runs of one group may differ in: the seed, and what does not change a run's numbers."""
 
 
 def _same_settings(label: str, runs: list[Path]) -> None:

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from devdraw.errors import ConfigError
-from devdraw.viewpoint.learning import UPSTREAM_STAGES
+from devdraw.viewpoint.learning import RUNTIME_KEYS, UPSTREAM_STAGES
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.physics import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -28,9 +28,6 @@ __all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE", "UPSTREAM_K
 
 PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 """The profile names a config can carry: the three presets and ``custom`` (anything else)."""
-
-RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
-"""Settings that may change between invocations of one run (they do not change its numbers)."""
 
 QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phase_steps)
 """The quick profile's cycle length over the paper's (:meth:`CycleConfig.quick`: 110 / 440)."""
