@@ -14,13 +14,14 @@ from devdraw import ConfigError
 from devdraw.io import jsonable
 from devdraw.viewpoint.learning import claims as C
 from devdraw.viewpoint.learning import evaluation as E
-from devdraw.viewpoint.learning.report import PAPER, Summary
+from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
 from devdraw.viewpoint.learning.results import (
     CAEMetrics,
     ConditionSummary,
     Dispersion,
     Evaluation,
     Imitation,
+    ImitationMode,
     PredictionStats,
     ReconstructionStats,
     Separation,
@@ -171,6 +172,59 @@ def test_the_verdicts_as_a_table_and_as_json():
     assert "Rules (fixed in advance" in text and "silhouette ≥ 0.25" in text
     d = json.loads(json.dumps(jsonable([v.to_dict() for v in verdicts])))
     assert d[0]["key"] == "cae_untrained_images" and d[0]["n_runs"] == 2 and d[0]["verdict"] == "reproduced"
+
+
+def _two_modes(run: Summary, *, demonstration: dict[str, ConditionSummary],
+               demonstration_controls: dict[str, dict[str, ConditionSummary]] | None = None) -> Summary:  # fmt: skip
+    """``run`` (its main mode: through the passing) tested again through the demonstration only."""
+    ev = run.evaluation
+    im = dataclasses.replace(ev.imitation, observe_steps=160, conditions=demonstration)
+    ctl = demonstration_controls if demonstration_controls is not None else {
+        name: {k: condition_summary(0.5, 0.5) for k in demonstration} for name in E.CONTROLS}  # fmt: skip
+    other = {"demonstration": ImitationMode("demonstration", im, ctl)}
+    return dataclasses.replace(run, evaluation=dataclasses.replace(ev, observe="pass_to_robot", other_modes=other))
+
+
+def test_the_two_mode_rule_reproduces_an_imitation_claim_only_if_both_modes_do():
+    good = {"trained_combination": condition_summary(1.0, 1.0), "untrained_combination": condition_summary(0.9, 0.9),
+            "heldout_relation": condition_summary(0.5, 0.5)}  # fmt: skip
+    weak = {**good, "trained_combination": condition_summary(0.6, 1.0)}  # 12/20: not above chance
+    both = _verdicts(_two_modes(_run(conditions=good), demonstration=good))
+    v = both["imitation_trained_new_recordings"]
+    assert v.verdict == "reproduced" and v.reason.startswith("in both observation modes")
+    assert "observed through the passing: action 100 %" in v.measured and "observed through the demonstration only: action 100 %" in v.measured
+    # reproduced through the passing, not through the demonstration: not reproduced, and the reason says where
+    one = _verdicts(_two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
+    assert one.verdict == "not reproduced"
+    assert "observed through the demonstration only: not reproduced, the action is not above chance" in one.reason
+    # and the other way round
+    other = _verdicts(_two_modes(_run(conditions=weak), demonstration=good))["imitation_trained_new_recordings"]
+    assert other.verdict == "not reproduced" and "observed through the passing: not reproduced" in other.reason
+    # a control that beats the network in the second mode only
+    ctl = {name: {k: condition_summary(0.5, 0.5) for k in good} for name in E.CONTROLS}
+    ctl["demonstration_shuffled"]["untrained_combination"] = condition_summary(0.9, 0.5)
+    shortcut = _verdicts(_two_modes(_run(conditions=good), demonstration=good, demonstration_controls=ctl))
+    assert shortcut["imitation_untrained_combinations"].verdict == "not reproduced"
+    assert "does not beat demonstration shuffled" in shortcut["imitation_untrained_combinations"].reason
+    assert shortcut["imitation_trained_new_recordings"].verdict == "reproduced"
+    # runs from before the rule have one mode and are judged in it alone, as they were
+    assert _verdicts(_run(conditions=good))["imitation_trained_new_recordings"].reason == "above chance and every control"
+    # a cell mixing them judges the second mode on the runs that have it, and says so
+    mixed = _verdicts(_run(conditions=good), _two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
+    assert mixed.verdict == "not reproduced" and "(1 of 2 runs)" in mixed.measured and "of 40" in mixed.measured
+
+
+def test_a_second_mode_round_trips_and_cannot_repeat_the_main_one():
+    s = _two_modes(_run(), demonstration={"trained_combination": condition_summary(0.7, 0.6)})
+    d = json.loads(json.dumps(jsonable(s.to_dict())))
+    back = Summary.from_dict(d)
+    assert jsonable(back.to_dict()) == d
+    assert list(back.evaluation.modes()) == ["pass_to_robot", "demonstration"]
+    assert back.evaluation.other_modes["demonstration"].imitation.conditions["trained_combination"].action_accuracy == pytest.approx(0.7)
+    assert "observed to step 160, through the demonstration only" in format_table(back)
+    with pytest.raises(ConfigError, match="repeat the main one"):
+        dataclasses.replace(s.evaluation, observe="demonstration")
+    assert list(_run().evaluation.modes()) == ["main"]  # a file from before observe was recorded
 
 
 def test_a_summary_round_trips_through_its_json():

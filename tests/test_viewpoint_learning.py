@@ -422,7 +422,7 @@ def test_tiny_run_decides_from_joints_and_from_decoded_vision(tiny_run):
                 assert 0.0 <= d.action_accuracy + d.action_undecided <= 1.0 and 0.0 <= d.object_accuracy + d.object_undecided <= 1.0
     info = im.decision
     assert info is not None and info.ratio == E.DECISION_RATIO and info.visual_stride == 1 and info.visual_steps == 8
-    assert info.decoded_images == 5 * 12 * 8 and info.decode_seconds > 0.0  # network + 4 controls, 12 cycles, 8 steps
+    assert info.decoded_images == 2 * 5 * 12 * 8 and info.decode_seconds > 0.0  # 2 observation modes x (network + 4 controls), 12 cycles, 8 steps
     assert sum(info.template_cycles.values()) == 8  # one recording: every cycle at the trained relations
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
@@ -477,6 +477,36 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     csv = (exp.out / "imitation_controls.csv").read_text().splitlines()
     assert len(csv) == 1 + 4 * 12 and csv[0].startswith("control,index,dataset,condition")
     assert {line.split(",")[0] for line in csv[1:]} == set(E.CONTROLS)
+
+
+@pytest.mark.slow
+def test_tiny_run_is_tested_in_both_observation_modes(tiny_run):
+    """The imitation test and its controls run again observing the demonstration only: the same
+    decisions and world check on rows recomputed here at the other observation length, with their
+    own CSV files and a block of the report; the internal states stay the main mode's."""
+    exp, summary = tiny_run
+    c, ev = exp.config, summary.evaluation
+    ps = c.cycle.phase_steps
+    assert ev.observe == c.observe == "pass_to_robot" and list(ev.modes()) == ["pass_to_robot", "demonstration"]
+    other = ev.other_modes["demonstration"]
+    assert other.imitation.observe_steps == ps[0] == c.observe_steps_for("demonstration") < ev.imitation.observe_steps
+    assert list(other.controls) == list(E.CONTROLS) and set(other.imitation.conditions) == set(ev.imitation.conditions)
+    main, held = exp.dataset()
+    cycles = E.EvaluationCycles.of(main, held, *exp.features())
+    templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
+    out = E.imitate(exp.mtrnn(), cycles.frames, ps, observe_steps=ps[0], closed_loop=c.mtrnn.closed_loop)
+    rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=E.VisualDecider(exp.cae(), templates),
+                            reference=E.reference_executions(cycles, c.cycle))  # fmt: skip
+    mine = {k: v.to_dict() for k, v in E.condition_summaries(rows, heldout_positions=c.heldout_positions).items()}
+    assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in other.imitation.conditions.items()})
+    main_rows = (exp.out / "imitation.csv").read_text().splitlines()
+    demo_rows = (exp.out / "imitation_demonstration.csv").read_text().splitlines()
+    assert len(demo_rows) == len(main_rows) == 13 and demo_rows[0] == main_rows[0] and demo_rows[1:] != main_rows[1:]
+    assert len((exp.out / "imitation_controls_demonstration.csv").read_text().splitlines()) == 1 + 4 * 12
+    text = format_table(summary)
+    assert f"observed to step {ps[0]}, through the demonstration only" in text
+    assert f"observed to step {ps[0] + ps[1]}, through the demonstration and the passing" in text
+    assert text.count("beats all") == 2
 
 
 @pytest.mark.slow

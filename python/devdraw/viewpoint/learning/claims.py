@@ -17,7 +17,10 @@ The rules, written before the runs they were first applied to and never tuned to
   chance (½) *and* above the pooled point estimate of every control the runs have
   (:data:`~.evaluation.CONTROLS`; only those present in every run). Without controls the
   condition is not testable here: the shortcuts (the head's tracking, the trained pairing) are
-  not ruled out.
+  not ruled out. Written 2026-12-15, after the full run of seed 0 and before any run it judges:
+  where runs were tested in both observation modes (through the passing, and through the
+  demonstration only), the rule is applied in each and the claim is reproduced only if it is
+  reproduced in both (:data:`MODE_LABELS`).
 - **Separation** (a label separates an internal state: "separated", "clustered", "distinct"):
   the silhouette of the states by that label in the full space, averaged over the runs, at least
   0.25 (the least of Kaufman and Rousseeuw's levels of cluster structure, "weak") and, for the
@@ -60,9 +63,9 @@ from devdraw.stats import wilson_interval
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.report import Summary
-    from devdraw.viewpoint.learning.results import StateMeasures
+    from devdraw.viewpoint.learning.results import ConditionSummary, Imitation, StateMeasures
 
-__all__ = ["VERDICTS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "verdict_matrix", "TESTABLE_PROFILES"]
+__all__ = ["VERDICTS", "MODE_LABELS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "verdict_matrix", "TESTABLE_PROFILES"]
 
 VERDICTS: tuple[str, ...] = ("reproduced", "not reproduced", "not testable here")
 """The three verdicts a claim can get."""
@@ -111,7 +114,7 @@ class ClaimVerdict:
 
 
 _IMITATION_RULE = ("action and object: the Wilson 95 % lower bound, pooled over runs, above chance and above every "
-                   "control's pooled accuracy")  # fmt: skip
+                   "control's pooled accuracy; in both observation modes where the runs have both")  # fmt: skip
 _SEPARATION_RULE = f"silhouette ≥ {SILHOUETTE_LEVEL}, and {SEPARATION_MARGIN:.2f} above the untrained network's"
 
 def _finite(*vs: float | None) -> bool:
@@ -128,25 +131,59 @@ def _pooled(pairs: Sequence[tuple[float, int]]) -> tuple[int, int]:
     return k, sum(n for a, n in pairs if n > 0 and math.isfinite(a))
 
 
+MODE_LABELS: dict[str, str] = {"pass_to_robot": "observed through the passing",
+                                "demonstration": "observed through the demonstration only"}  # fmt: skip
+"""How the imitation claims name each observation mode (:data:`~.config.OBSERVE`)."""
+
+
 def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, str]:
-    per = [s.evaluation.imitation.conditions.get(condition) for s in runs]
+    """The imitation rule in every observation mode the runs were tested in, and the two-mode rule
+    over them (``docs/viewpoint.md``, written 2026-12-15): reproduced only if reproduced in each
+    mode. The runs' main mode (``Evaluation.observe``, one per cell: it is a setting) is judged on
+    every run, each other mode on the runs that have it (``Evaluation.other_modes``; runs
+    evaluated before the rule have one mode, and are judged in it alone, as they were)."""
+    main = runs[0].evaluation.observe
+    tests = [(main, [(s.evaluation.imitation, s.evaluation.controls) for s in runs])]
+    for mode in dict.fromkeys(m for s in runs for m in s.evaluation.other_modes):
+        tests.append((mode, [(s.evaluation.other_modes[mode].imitation, s.evaluation.other_modes[mode].controls)
+                             for s in runs if mode in s.evaluation.other_modes]))  # fmt: skip
+    judged = [(mode, len(per), _imitation_in(per, condition=condition)) for mode, per in tests]
+    if len(judged) == 1:
+        return judged[0][2]
+    verdicts = [v for _, _, (v, _, _) in judged]
+    verdict = ("reproduced" if all(v == "reproduced" for v in verdicts) else
+               "not reproduced" if "not reproduced" in verdicts else "not testable here")  # fmt: skip
+
+    def label(mode: str | None, n: int) -> str:
+        name = MODE_LABELS.get(mode or "", "in the runs' mode")
+        return name + ("" if n == len(runs) else f" ({n} of {len(runs)} runs)")
+
+    measured = "; ".join(f"{label(mode, n)}: {m}" for mode, n, (_, m, _) in judged)
+    reason = "; ".join(f"{label(mode, n)}: {v}, {r}" for mode, n, (v, _, r) in judged)
+    return verdict, measured, ("in both observation modes: " if verdict == "reproduced" else "") + reason
+
+
+def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, ConditionSummary]]]], *,
+                  condition: str) -> tuple[str, str, str]:  # fmt: skip
+    """The imitation rule on one observation mode: each run's imitation test and its controls."""
+    per = [im.conditions.get(condition) for im, _ in per_run]
     if any(c is None or c.n <= 0 for c in per):
         return "not testable here", "–", f"no {condition.replace('_', ' ')} cycles in every run"
-    names = [n for n in runs[0].evaluation.controls if all(n in s.evaluation.controls and condition in s.evaluation.controls[n]
-                                                          for s in runs)]  # fmt: skip
+    first = per_run[0][1]
+    names = [n for n in first if all(n in ctl and condition in ctl[n] for _, ctl in per_run)]
     parts, fails = [], []
     for measure in ("action", "object"):
         k, n = _pooled([(getattr(c, f"{measure}_accuracy"), c.n) for c in per if c is not None])
         if n == 0:
             return "not testable here", "–", f"the {measure} was not measured"
         lo, hi = wilson_interval(k, n)
-        ctl = {name: _pooled([(getattr(s.evaluation.controls[name][condition], f"{measure}_accuracy"),
-                               s.evaluation.controls[name][condition].n) for s in runs]) for name in names}  # fmt: skip
+        ctl = {name: _pooled([(getattr(c[name][condition], f"{measure}_accuracy"), c[name][condition].n) for _, c in per_run])
+               for name in names}  # fmt: skip
         rates = {name: (kc / nc if nc else math.nan) for name, (kc, nc) in ctl.items()}
         parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] of {n}"
                      + ("" if not rates else " (controls: " + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %"
                                                                          for c, r in rates.items()) + ")"))  # fmt: skip
-        chance = runs[0].evaluation.imitation.chance[measure]
+        chance = per_run[0][0].chance[measure]
         if hi < chance and measure == "action" and condition == "untrained_combination":
             # two actions: at an untrained combination, the other action is the one Table 2 trains with this object here
             fails.append("the action is below chance: the network performs the action Table 2 pairs with the shown object "

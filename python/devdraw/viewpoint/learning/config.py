@@ -173,9 +173,16 @@ class ViewpointConfig:
 
     @property
     def observe_steps(self) -> int:
-        """Steps of a cycle the imitation test observes."""
+        """Steps of a cycle the imitation test observes (in the run's mode, ``observe``)."""
+        return self.observe_steps_for(self.observe)
+
+    def observe_steps_for(self, observe: str) -> int:
+        """Steps of a cycle the imitation test observes in the mode ``observe`` (:data:`OBSERVE`):
+        the demonstration's, or the demonstration's and the hand-over's."""
+        if observe not in OBSERVE:
+            raise ConfigError(f"observe must be 'demonstration' or 'pass_to_robot', got {observe!r}")
         ps = self.cycle.phase_steps
-        return ps[0] if self.observe == "demonstration" else ps[0] + ps[1]
+        return ps[0] if observe == "demonstration" else ps[0] + ps[1]
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)

@@ -14,6 +14,7 @@ resume from their checkpoints), so an interrupted run picks up where it stopped:
       mtrnn_shuffled.npz          the control MTRNN trained on shuffled demonstrations (likewise)
       evaluation.json  states.npz prediction errors, imitation and its controls, internal states
       imitation.csv  prediction.csv  imitation_controls.csv
+      imitation_<mode>.csv  imitation_controls_<mode>.csv   the same test in the other observation mode
       figures/*.png               Figs. 4–11 of the paper, learning curves, imitation
       summary.json  timings.json  the paper's numbers beside devdraw's; wall time per stage
       summary.md                  the same table as text, with the machine and the stage times
@@ -70,10 +71,10 @@ from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
-from devdraw.viewpoint.learning.config import UPSTREAM_STAGES, ViewpointConfig
+from devdraw.viewpoint.learning.config import OBSERVE, UPSTREAM_STAGES, ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
-from devdraw.viewpoint.learning.results import Evaluation, ImitationRow, MTRNNTraining
+from devdraw.viewpoint.learning.results import Evaluation, ImitationMode, ImitationRow, MTRNNTraining
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences, shuffle_demonstrations
 from devdraw.viewpoint.learning.training import (
     cae_split,
@@ -342,7 +343,13 @@ class ViewpointExperiment:
         margin read the joints and the visual features decoded through the trained CAE (loaded,
         not retrained), against templates of the CAE's training recordings
         (:class:`~.evaluation.VisualTemplates`); their per-cycle distances go to ``states.npz``
-        (``decision_joint_distances``, ``decision_visual_distances``, ``decision_keys``)."""
+        (``decision_joint_distances``, ``decision_visual_distances``, ``decision_keys``).
+
+        The imitation test and its controls run in every observation mode
+        (:data:`~.config.OBSERVE`): the config's ``observe`` is the main one, whose generated
+        states the internal-state measures read; each other mode's test goes to
+        ``Evaluation.other_modes`` and its rows to ``imitation_<mode>.csv`` and
+        ``imitation_controls_<mode>.csv`` (the two-mode rule of ``docs/viewpoint.md``)."""
         path = self.out / "evaluation.json"
         if self.done("evaluation"):
             return Evaluation.from_dict(read_json(path))
@@ -358,37 +365,50 @@ class ViewpointExperiment:
         prediction, per_sequence = E.evaluate_prediction(net, seqs, closed_loop=r)
         templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
         vision = E.VisualDecider(cae, templates)
-        out = E.imitate(net, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
-        generated = np.asarray(out.outputs, dtype=np.float64)
         reference = E.reference_executions(cycles, c.cycle)  # the recorded joints: once for the network and every control
-        rows = E.imitation_rows(generated, cycles, c.cycle, vision=vision, reference=reference)
-        fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
-        probe_seed = derive_seed(c.seed, "probes")
-        states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
         control = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=derive_seed(c.seed, "mtrnn", "untrained control"),
                             n_threads=c.n_threads)  # fmt: skip
-        out0 = E.imitate(control, cycles.frames, ps, observe_steps=c.observe_steps, closed_loop=r)
-        states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
-        control_rows = E.control_imitation_rows(net, control, cycles, train_mean=E.training_mean(seqs["train"]), config=c.cycle,
-                                                observe_steps=c.observe_steps, closed_loop=r, untrained_output=out0,
-                                                vision=vision, reference=reference, shuffled=shuffled)  # fmt: skip
+        train_mean = E.training_mean(seqs["train"])
+        tests = {}
+        for mode in (c.observe, *(m for m in OBSERVE if m != c.observe)):
+            steps = c.observe_steps_for(mode)
+            out = E.imitate(net, cycles.frames, ps, observe_steps=steps, closed_loop=r)
+            rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference)
+            out0 = E.imitate(control, cycles.frames, ps, observe_steps=steps, closed_loop=r)
+            control_rows = E.control_imitation_rows(net, control, cycles, train_mean=train_mean, config=c.cycle,
+                                                    observe_steps=steps, closed_loop=r, untrained_output=out0,
+                                                    vision=vision, reference=reference, shuffled=shuffled)  # fmt: skip
+            tests[mode] = (steps, out, out0, rows, control_rows)
         info = vision.info()
         self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
                  f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
-        imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=c.observe_steps, heldout_positions=c.heldout_positions,
-                                         decision=info, recordings=c.mtrnn_recordings)  # fmt: skip
-        controls = {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions) for name, rs in control_rows.items()}
-        result = Evaluation(prediction, imitation, states, states0, closed_loop=r, fig11_position=fig11_position,
-                            controls=controls)  # fmt: skip
+        modes = {}
+        for mode, (steps, _, _, rows, control_rows) in tests.items():
+            imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=steps, heldout_positions=c.heldout_positions,
+                                             decision=info, recordings=c.mtrnn_recordings)  # fmt: skip
+            controls = {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions) for name, rs in control_rows.items()}
+            modes[mode] = ImitationMode(mode, imitation, controls)
+        _, out, out0, rows, control_rows = tests[c.observe]
+        fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
+        probe_seed = derive_seed(c.seed, "probes")
+        states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
+        states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
+        first = modes.pop(c.observe)
+        result = Evaluation(prediction, first.imitation, states, states0, closed_loop=r, fig11_position=fig11_position,
+                            controls=first.controls, observe=c.observe, other_modes=modes)  # fmt: skip
         arrays = figure_arrays(net, out, cycles, ps, closed_loop=r, fig11_position=fig11_position, fig11_indices=trajectories,
                                per_sequence=per_sequence)  # fmt: skip
         arrays.update({"decision_joint_distances": np.array([row.distances for row in rows]),
                        "decision_visual_distances": np.array([row.visual_distances for row in rows]),
-                       "decision_keys": np.array([f"{o}/{a}" for o, a in imitation.keys])})  # fmt: skip
+                       "decision_keys": np.array([f"{o}/{a}" for o, a in first.imitation.keys])})  # fmt: skip
         save_npz(self.out / "states.npz", arrays)
         self._write_tables(rows, seqs, per_sequence)
-        write_csv(self.out / "imitation_controls.csv",
-                  [{"control": name, **row.csv_row()} for name, rs in control_rows.items() for row in rs])  # fmt: skip
+        for mode, (_, _, _, rows_m, control_rows_m) in tests.items():
+            suffix = "" if mode == c.observe else f"_{mode}"
+            if suffix:
+                write_csv(self.out / f"imitation{suffix}.csv", [row.csv_row() for row in rows_m])
+            write_csv(self.out / f"imitation_controls{suffix}.csv",
+                      [{"control": name, **row.csv_row()} for name, rs in control_rows_m.items() for row in rs])  # fmt: skip
         write_json(path, result.to_dict())
         self._timed("evaluation", t0)
         return result

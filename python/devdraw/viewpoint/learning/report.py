@@ -22,6 +22,7 @@ from devdraw.viewpoint.learning.results import (
     CAEMetrics,
     ConditionSummary,
     Evaluation,
+    ImitationMode,
     MTRNNTraining,
     ReconstructionStats,
     verdict_value,
@@ -176,10 +177,15 @@ CONDITION_LABELS: dict[str, str] = {
 """How the table names each imitation condition."""
 
 
+_MODE_NAMES: dict[str, str] = {"pass_to_robot": "through the demonstration and the passing",
+                               "demonstration": "through the demonstration only"}  # fmt: skip
+
+
 def _imitation_lines(summary: Summary) -> list[str]:
     im = summary.evaluation.imitation
-    lines = [f"Imitation (observed to step {im.observe_steps}, then closed loop; chance: action 50%, object 50%; "
-             "[Wilson 95 % interval])"]
+    mode = _MODE_NAMES.get(summary.evaluation.observe or "", "")
+    lines = [f"Imitation (observed to step {im.observe_steps}{', ' + mode if mode else ''}, then closed loop; "
+             "chance: action 50%, object 50%; [Wilson 95 % interval])"]
     for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
                              ("heldout_relation", "all proper"), ("validation", ""), ("seen_recording", "")):  # fmt: skip
         r = im.conditions.get(name)
@@ -241,24 +247,47 @@ def _control_lines(summary: Summary) -> list[str]:
     ev = summary.evaluation
     if not ev.controls:
         return []
-    names = list(ev.controls)
-    verdicts = ev.control_verdicts()
-    heads = [n.replace("_", " ") for n in names]
-    lines = [
+    return [
         "Controls: the same cycles, decisions and world check (vision removed / head removed: those channels replaced",
         "by their training mean while observed; untrained network; demonstration shuffled: a network trained on the",
         "same sequences with their demonstrations shuffled between cycles, where the run has it). The network beats",
         "the controls where its Wilson 95 % interval lies entirely above every control's accuracy.",
-        f"  {'condition':24s} {'measure':16s} {'network':15s} " + "  ".join(heads) + "  beats all",
-    ]
-    for cond in ev.imitation.conditions:
-        real = ev.imitation.conditions[cond]
+    ] + _control_table(ev.modes()[ev.observe or "main"])
+
+
+def _other_mode_lines(summary: Summary) -> list[str]:
+    """The imitation test in each other observation mode (``Evaluation.other_modes``): the network
+    per condition, then its controls' block, as above. Empty for a run from before them."""
+    lines: list[str] = []
+    for mode in summary.evaluation.other_modes.values():
+        im = mode.imitation
+        lines += [f"The same imitation test observed to step {im.observe_steps}, {_MODE_NAMES.get(mode.observe, mode.observe)} "
+                  "(the two-mode rule: an imitation claim holds only if it holds in both modes)"]  # fmt: skip
+        for name, r in im.conditions.items():
+            lines.append(f"  {CONDITION_LABELS.get(name, name.replace('_', ' ')):56s} action {_pct_ci(r.action_accuracy, r.n)}, "
+                         f"object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown "
+                         f"{_pct_ci(r.world_success, r.n)}; n={r.n}")
+        lines += _control_table(mode) + [""]
+    return lines
+
+
+def _control_table(mode: ImitationMode) -> list[str]:
+    """Per condition and measure of one observation mode: the network's accuracy with its Wilson
+    interval beside each control's, and whether it beats them all."""
+    if not mode.controls:
+        return []
+    names = list(mode.controls)
+    verdicts = mode.control_verdicts()
+    heads = [n.replace("_", " ") for n in names]
+    lines = [f"  {'condition':24s} {'measure':16s} {'network':15s} " + "  ".join(heads) + "  beats all"]
+    for cond in mode.imitation.conditions:
+        real = mode.imitation.conditions[cond]
         first = True
         for label, key in _CONTROL_MEASURES:
             mine = _control_value(real, key)
             if mine is None:
                 continue
-            ctl = [_control_value(ev.controls[n].get(cond), key) for n in names]
+            ctl = [_control_value(mode.controls[n].get(cond), key) for n in names]
             cells = "  ".join(f"{_pct(c):>{len(h)}s}" for c, h in zip(ctl, heads, strict=True))
             v = verdicts.get(cond, {}).get(key)
             verdict = "–" if v is None else ("yes" if v else "no")
@@ -304,6 +333,7 @@ def format_table(summary: Summary) -> str:
     controls = _control_lines(summary)
     if controls:
         lines += controls + [""]
+    lines += _other_mode_lines(summary)
     return "\n".join(lines + _state_lines(summary) + ["", time_line])
 
 

@@ -12,6 +12,7 @@ back as NaN.
 - :class:`ImitationRow`, :class:`ConditionSummary`, :class:`Imitation`: the imitation test.
 - :class:`Separation`, :class:`Dispersion`, :class:`StateMeasures`: the internal states.
 - :func:`beats_controls`: the verdict of the real network against the controls.
+- :class:`ImitationMode`: the imitation test and its controls in one observation mode.
 - :class:`Evaluation`: all of the evaluation (``evaluation.json``), the controls' imitation included.
 """
 
@@ -49,6 +50,7 @@ __all__ = [
     "VERDICT_MEASURES",
     "verdict_value",
     "beats_controls",
+    "ImitationMode",
     "Evaluation",
 ]
 
@@ -595,6 +597,51 @@ def beats_controls(real: ConditionSummary, controls: Mapping[str, ConditionSumma
     return all(v is not None and low > v for v in theirs)
 
 
+def _controls_to_dict(controls: Mapping[str, Mapping[str, ConditionSummary]]) -> dict[str, Any]:
+    return {name: {c: s.to_dict() for c, s in per.items()} for name, per in controls.items()}
+
+
+def _controls_from_dict(d: Mapping[str, Any]) -> dict[str, dict[str, ConditionSummary]]:
+    return {name: {c: ConditionSummary.from_dict(per[c]) for c in CONDITIONS if c in per} for name, per in d.items()}
+
+
+def control_verdicts(imitation: Imitation, controls: Mapping[str, Mapping[str, ConditionSummary]]) -> dict[str, dict[str, bool]]:
+    """Per condition of ``imitation`` and per measure of :data:`VERDICT_MEASURES`: does the real
+    network beat every control of ``controls`` (:func:`beats_controls`)? Empty without controls."""
+    out: dict[str, dict[str, bool]] = {}
+    for name, real in imitation.conditions.items():
+        ctl = {c: per[name] for c, per in controls.items() if name in per}
+        verdicts = {m: beats_controls(real, ctl, m) for m in VERDICT_MEASURES}
+        found = {m: v for m, v in verdicts.items() if v is not None}
+        if found:
+            out[name] = found
+    return out
+
+
+@dataclass(frozen=True)
+class ImitationMode:
+    """The imitation test in one observation mode (``observe``:
+    :data:`~devdraw.viewpoint.learning.config.OBSERVE`, ``"demonstration"`` or
+    ``"pass_to_robot"``): the network's :class:`Imitation` and each control's condition summaries
+    (``controls``, as :attr:`Evaluation.controls`)."""
+
+    observe: str
+    imitation: Imitation
+    controls: dict[str, dict[str, ConditionSummary]] = field(default_factory=dict)
+
+    def control_verdicts(self) -> dict[str, dict[str, bool]]:
+        """:func:`control_verdicts` of this mode."""
+        return control_verdicts(self.imitation, self.controls)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"observe": self.observe, "imitation": self.imitation.to_dict(), "controls": _controls_to_dict(self.controls)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> ImitationMode:
+        return cls(observe=str(d["observe"]), imitation=Imitation.from_dict(d["imitation"]),
+                   controls=_controls_from_dict(d.get("controls", {})))  # fmt: skip
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """``evaluation.json``: ``prediction`` per sequence split, the ``imitation`` test, the internal
@@ -604,7 +651,10 @@ class Evaluation:
     imitation test of each control (``controls``: control name → condition →
     :class:`ConditionSummary`, the names of
     :data:`~devdraw.viewpoint.learning.evaluation.CONTROLS`; empty in files written before the
-    controls were run, and then not written)."""
+    controls were run, and then not written). ``observe`` is the observation mode of
+    ``imitation`` and ``controls`` (the run's ``ViewpointConfig.observe``; None in files from
+    before it was recorded), ``other_modes`` the same test in the other observation modes
+    (:class:`ImitationMode`; empty in files from before the two-mode rule, ``docs/viewpoint.md``)."""
 
     prediction: dict[str, SplitPrediction]
     imitation: Imitation
@@ -613,18 +663,25 @@ class Evaluation:
     closed_loop: float
     fig11_position: float
     controls: dict[str, dict[str, ConditionSummary]] = field(default_factory=dict)
+    observe: str | None = None
+    other_modes: dict[str, ImitationMode] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.observe is not None and self.observe in self.other_modes:
+            raise ConfigError(f"the other observation modes repeat the main one, {self.observe!r}")
+        if any(k != m.observe for k, m in self.other_modes.items()):
+            raise ConfigError("other_modes must be keyed by each mode's observe")
 
     def control_verdicts(self) -> dict[str, dict[str, bool]]:
         """Per condition of the imitation test and per measure of :data:`VERDICT_MEASURES`: does the
         real network beat every control (:func:`beats_controls`)? Empty without controls."""
-        out: dict[str, dict[str, bool]] = {}
-        for name, real in self.imitation.conditions.items():
-            ctl = {c: per[name] for c, per in self.controls.items() if name in per}
-            verdicts = {m: beats_controls(real, ctl, m) for m in VERDICT_MEASURES}
-            found = {m: v for m, v in verdicts.items() if v is not None}
-            if found:
-                out[name] = found
-        return out
+        return control_verdicts(self.imitation, self.controls)
+
+    def modes(self) -> dict[str, ImitationMode]:
+        """Every observation mode this evaluation ran the imitation test in, the main one first;
+        a file from before ``observe`` was recorded names its main mode ``"main"``."""
+        main = ImitationMode(self.observe or "main", self.imitation, self.controls)
+        return {main.observe: main, **self.other_modes}
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {
@@ -635,7 +692,11 @@ class Evaluation:
             "closed_loop": self.closed_loop,
         }
         if self.controls:
-            d["controls"] = {name: {c: s.to_dict() for c, s in per.items()} for name, per in self.controls.items()}
+            d["controls"] = _controls_to_dict(self.controls)
+        if self.observe is not None:
+            d["observe"] = self.observe
+        if self.other_modes:
+            d["other_modes"] = {k: m.to_dict() for k, m in self.other_modes.items()}
         return d
 
     @classmethod
@@ -647,6 +708,7 @@ class Evaluation:
             states_untrained_network=StateMeasures.from_dict(d["states_untrained_network"]),
             closed_loop=float(d["closed_loop"]),
             fig11_position=float(d["states"]["fig11_position"]),
-            controls={name: {c: ConditionSummary.from_dict(per[c]) for c in CONDITIONS if c in per}
-                      for name, per in d.get("controls", {}).items()},  # fmt: skip
+            controls=_controls_from_dict(d.get("controls", {})),
+            observe=str(d["observe"]) if "observe" in d else None,
+            other_modes={k: ImitationMode.from_dict(v) for k, v in d.get("other_modes", {}).items()},
         )
