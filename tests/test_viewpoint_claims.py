@@ -212,6 +212,11 @@ def test_the_two_mode_rule_reproduces_an_imitation_claim_only_if_both_modes_do()
     # a cell mixing them judges the second mode on the runs that have it, and says so
     mixed = _verdicts(_run(conditions=good), _two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
     assert mixed.verdict == "not reproduced" and "(1 of 2 runs)" in mixed.measured and "of 40" in mixed.measured
+    assert mixed.measured.startswith("observed through the passing: ")  # the older run's mode is its cell's
+    demo_main = _run(conditions=good)
+    demo_main = dataclasses.replace(demo_main, evaluation=dataclasses.replace(demo_main.evaluation, observe="demonstration"))
+    with pytest.raises(ConfigError, match="share their observation mode"):
+        C.judge([demo_main, _two_modes(_run(conditions=good), demonstration=good)])
 
 
 def test_a_second_mode_round_trips_and_cannot_repeat_the_main_one():

@@ -142,7 +142,10 @@ def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, st
     mode. The runs' main mode (``Evaluation.observe``, one per cell: it is a setting) is judged on
     every run, each other mode on the runs that have it (``Evaluation.other_modes``; runs
     evaluated before the rule have one mode, and are judged in it alone, as they were)."""
-    main = runs[0].evaluation.observe
+    mains = {s.evaluation.observe for s in runs} - {None}
+    if len(mains) > 1:
+        raise ConfigError(f"the runs of one cell must share their observation mode, got {sorted(mains)}")
+    main = mains.pop() if mains else None
     tests = [(main, [(s.evaluation.imitation, s.evaluation.controls) for s in runs])]
     for mode in dict.fromkeys(m for s in runs for m in s.evaluation.other_modes):
         tests.append((mode, [(s.evaluation.other_modes[mode].imitation, s.evaluation.other_modes[mode].controls)
