@@ -3,7 +3,12 @@
 # matter, each resumable: kill this script at any point and start it again, and each step goes on
 # from its last checkpoint (a finished step costs seconds). On the 2-core machine of the results
 # (Intel Xeon with AMX) the whole list should take about 9 hours (an estimate from the stage times
-# measured so far, not a measured whole); steps 1 and 4 are the paper's full profile. Run it from a clean clone at a fixed commit (not a working tree being edited):
+# measured so far, not a measured whole); steps 1 and 4 are the paper's full profile. On a 2-core
+# AMD EPYC (Zen 3, AVX2) one medium seed with devdraw's settings took about an hour (dataset,
+# CAE 22 min, two MTRNN trainings of about 15 min each, the evaluation in both observation modes),
+# and the paper's settings on the same dataset and CAE about half that. A checkpoint lives only
+# as long as its disk: where the machine is replaced between sessions, each step must finish within
+# one. Run it from a clean clone at a fixed commit (not a working tree being edited):
 #
 #   git clone <repo> /tmp/p2 && cd /tmp/p2 && pip install '.[viewpoint]' && bash examples/paper2-results.sh /tmp/p2runs
 #

@@ -142,7 +142,7 @@ def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, st
     mode. The runs' main mode (``Evaluation.observe``, one per cell: it is a setting) is judged on
     every run, each other mode on the runs that have it (``Evaluation.other_modes``; runs
     evaluated before the rule have one mode, and are judged in it alone, as they were)."""
-    mains = {s.evaluation.observe for s in runs} - {None}
+    mains = {s.evaluation.observe for s in runs if s.evaluation.observe is not None}
     if len(mains) > 1:
         raise ConfigError(f"the runs of one cell must share their observation mode, got {sorted(mains)}")
     main = mains.pop() if mains else None
