@@ -69,6 +69,8 @@ def test_wilson_interval_closed_form() -> None:
     assert (lo, hi) == pytest.approx((centre - half, centre + half), abs=1e-8)
     assert 0.58 < lo < 0.59 and 0.91 < hi < 0.93  # the 58–92 % the paper-2 issue quotes
     assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+    # exactly 0 and 1 at the ends, whatever n (centre - half missed 0 by 7e-18 at 0 of 50)
+    assert all(wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0 for n in range(1, 501))
 
 
 @pytest.mark.parametrize("call", [lambda: t_quantile(1.0, 3), lambda: t_cdf(0.0, 0.0), lambda: wilson_interval(3, 2),

@@ -252,6 +252,8 @@ def test_the_network_beats_the_controls_only_with_its_interval_above_every_contr
     assert beats_controls(real, {"a": condition_summary(0.5, 0.45)}, "object") is True
     assert beats_controls(real, {"a": condition_summary(0.5, 0.5)}, "object") is False
     assert beats_controls(real, {}, "action") is None
+    # none right of 50 beats nothing: a control at 0 % is not beaten by a network at 0 %
+    assert beats_controls(condition_summary(0.0, 0.0, n=50), {"a": condition_summary(0.0, 0.0, n=50)}, "action") is False
     assert beats_controls(condition_summary(1.0, 1.0, n=3), {"a": condition_summary(0.5, 0.5)}, "action") is False  # 3/3: [0.44, 1]
     with pytest.raises(ConfigError, match="measure"):
         beats_controls(real, {"a": real}, "both")
