@@ -192,14 +192,14 @@ def test_the_two_mode_rule_reproduces_an_imitation_claim_only_if_both_modes_do()
     both = _verdicts(_two_modes(_run(conditions=good), demonstration=good))
     v = both["imitation_trained_new_recordings"]
     assert v.verdict == "reproduced" and v.reason.startswith("in both observation modes")
-    assert "observed through the passing: action 100 %" in v.measured and "observed through the demonstration only: action 100 %" in v.measured
+    assert "observed through the demonstration and the passing: action 100 %" in v.measured and "observed through the demonstration only: action 100 %" in v.measured
     # reproduced through the passing, not through the demonstration: not reproduced, and the reason says where
     one = _verdicts(_two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
     assert one.verdict == "not reproduced"
     assert "observed through the demonstration only: not reproduced, the action is not above chance" in one.reason
     # and the other way round
     other = _verdicts(_two_modes(_run(conditions=weak), demonstration=good))["imitation_trained_new_recordings"]
-    assert other.verdict == "not reproduced" and "observed through the passing: not reproduced" in other.reason
+    assert other.verdict == "not reproduced" and "observed through the demonstration and the passing: not reproduced" in other.reason
     # a control that beats the network in the second mode only
     ctl = {name: {k: condition_summary(0.5, 0.5) for k in good} for name in E.CONTROLS}
     ctl["demonstration_shuffled"]["untrained_combination"] = condition_summary(0.9, 0.5)
@@ -212,7 +212,7 @@ def test_the_two_mode_rule_reproduces_an_imitation_claim_only_if_both_modes_do()
     # a cell mixing them judges the second mode on the runs that have it, and says so
     mixed = _verdicts(_run(conditions=good), _two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
     assert mixed.verdict == "not reproduced" and "(1 of 2 runs)" in mixed.measured and "of 40" in mixed.measured
-    assert mixed.measured.startswith("observed through the passing: ")  # the older run's mode is its cell's
+    assert mixed.measured.startswith("observed through the demonstration and the passing: ")  # the older run's mode is its cell's
     demo_main = _run(conditions=good)
     demo_main = dataclasses.replace(demo_main, evaluation=dataclasses.replace(demo_main.evaluation, observe="demonstration"))
     with pytest.raises(ConfigError, match="share their observation mode"):

@@ -18,3 +18,11 @@ UPSTREAM_STAGES: tuple[str, ...] = ("dataset", "cae", "features")
 
 RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
 """Settings that may change between invocations of one run (they do not change its numbers)."""
+
+OBSERVE: tuple[str, ...] = ("demonstration", "pass_to_robot")
+"""Through the end of which phase the imitation test observes a cycle
+(:attr:`~.config.ViewpointConfig.observe`)."""
+
+OBSERVE_LABELS: dict[str, str] = {"demonstration": "through the demonstration only",
+                                  "pass_to_robot": "through the demonstration and the passing"}  # fmt: skip
+"""How the reports and the claims name each mode of :data:`OBSERVE`."""

@@ -20,7 +20,7 @@ The rules, written before the runs they were first applied to and never tuned to
   not ruled out. Written 2026-12-15, after the full run of seed 0 and before any run it judges:
   where runs were tested in both observation modes (through the passing, and through the
   demonstration only), the rule is applied in each and the claim is reproduced only if it is
-  reproduced in both (:data:`MODE_LABELS`).
+  reproduced in both (:data:`~devdraw.viewpoint.learning.OBSERVE_LABELS`).
 - **Separation** (a label separates an internal state: "separated", "clustered", "distinct"):
   the silhouette of the states by that label in the full space, averaged over the runs, at least
   0.25 (the least of Kaufman and Rousseeuw's levels of cluster structure, "weak") and, for the
@@ -60,12 +60,13 @@ from typing import TYPE_CHECKING, Any
 
 from devdraw.errors import ConfigError
 from devdraw.stats import wilson_interval
+from devdraw.viewpoint.learning import OBSERVE_LABELS
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.report import Summary
     from devdraw.viewpoint.learning.results import ConditionSummary, Imitation, StateMeasures
 
-__all__ = ["VERDICTS", "MODE_LABELS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "verdict_matrix", "TESTABLE_PROFILES"]
+__all__ = ["VERDICTS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "verdict_matrix", "TESTABLE_PROFILES"]
 
 VERDICTS: tuple[str, ...] = ("reproduced", "not reproduced", "not testable here")
 """The three verdicts a claim can get."""
@@ -131,11 +132,6 @@ def _pooled(pairs: Sequence[tuple[float, int]]) -> tuple[int, int]:
     return k, sum(n for a, n in pairs if n > 0 and math.isfinite(a))
 
 
-MODE_LABELS: dict[str, str] = {"pass_to_robot": "observed through the passing",
-                                "demonstration": "observed through the demonstration only"}  # fmt: skip
-"""How the imitation claims name each observation mode (:data:`~.config.OBSERVE`)."""
-
-
 def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, str]:
     """The imitation rule in every observation mode the runs were tested in, and the two-mode rule
     over them (``docs/viewpoint.md``, written 2026-12-15): reproduced only if reproduced in each
@@ -158,7 +154,7 @@ def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, st
                "not reproduced" if "not reproduced" in verdicts else "not testable here")  # fmt: skip
 
     def label(mode: str | None, n: int) -> str:
-        name = MODE_LABELS.get(mode or "", "in the runs' mode")
+        name = "observed " + OBSERVE_LABELS[mode] if mode in OBSERVE_LABELS else "in the runs' mode"
         return name + ("" if n == len(runs) else f" ({n} of {len(runs)} runs)")
 
     measured = "; ".join(f"{label(mode, n)}: {m}" for mode, n, (_, m, _) in judged)

@@ -18,13 +18,13 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from devdraw.errors import ConfigError
-from devdraw.viewpoint.learning import RUNTIME_KEYS, UPSTREAM_STAGES
+from devdraw.viewpoint.learning import OBSERVE, OBSERVE_LABELS, RUNTIME_KEYS, UPSTREAM_STAGES
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.physics import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
-__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE", "UPSTREAM_KEYS", "UPSTREAM_STAGES"]
+__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE", "OBSERVE_LABELS", "UPSTREAM_KEYS", "UPSTREAM_STAGES"]
 
 PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 """The profile names a config can carry: the three presets and ``custom`` (anything else)."""
@@ -35,9 +35,6 @@ QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phas
 UPSTREAM_KEYS: tuple[str, ...] = ("seed", "cycle", "recordings", "positions", "heldout_recordings", "heldout_positions", "cae",
                                   "feature_stride")  # fmt: skip
 """The settings the recordings, the CAE and the features depend on."""
-
-OBSERVE: tuple[str, ...] = ("demonstration", "pass_to_robot")
-"""Through the end of which phase the imitation test observes a cycle."""
 
 
 @dataclass(frozen=True)

@@ -58,7 +58,7 @@ import shutil
 import time
 from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -66,7 +66,7 @@ from devdraw.errors import ConfigError
 from devdraw.io import PathLike, jsonable, link_or_copy, read_json, remove_stale_temporaries, save_npz, write_csv, write_json, write_text
 from devdraw._core import __version__
 from devdraw.machine import describe
-from devdraw.mtrnn import MTRNN
+from devdraw.mtrnn import MTRNN, MTRNNOutput
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
@@ -97,6 +97,17 @@ SPLITS: tuple[str, ...] = ("train", "test_trained", "test_untrained", "test_held
 trained combinations' test recordings, joins with at least one untrained combination (the other
 slots from the test recordings), joins of the held-out relations; joins of the validation
 recordings (only where there are any, see :func:`~.training.mtrnn_split`)."""
+
+
+class _ModeTest(NamedTuple):
+    """What the evaluation computed in one observation mode: its observed ``steps``, the
+    network's and the untrained control network's outputs, the network's rows and each control's."""
+
+    steps: int
+    out: MTRNNOutput
+    out0: MTRNNOutput
+    rows: list[ImitationRow]
+    control_rows: dict[str, list[ImitationRow]]
 
 
 class ViewpointExperiment:
@@ -369,8 +380,8 @@ class ViewpointExperiment:
         control = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=derive_seed(c.seed, "mtrnn", "untrained control"),
                             n_threads=c.n_threads)  # fmt: skip
         train_mean = E.training_mean(seqs["train"])
-        tests = {}
-        for mode in (c.observe, *(m for m in OBSERVE if m != c.observe)):
+        tests: dict[str, _ModeTest] = {}
+        for mode in (c.observe, *(m for m in OBSERVE if m != c.observe)):  # the main mode first
             steps = c.observe_steps_for(mode)
             out = E.imitate(net, cycles.frames, ps, observe_steps=steps, closed_loop=r)
             rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference)
@@ -378,17 +389,17 @@ class ViewpointExperiment:
             control_rows = E.control_imitation_rows(net, control, cycles, train_mean=train_mean, config=c.cycle,
                                                     observe_steps=steps, closed_loop=r, untrained_output=out0,
                                                     vision=vision, reference=reference, shuffled=shuffled)  # fmt: skip
-            tests[mode] = (steps, out, out0, rows, control_rows)
-        info = vision.info()
+            tests[mode] = _ModeTest(steps, out, out0, rows, control_rows)
+        info = vision.info()  # every mode's decoding: the decision record each mode's summary carries
         self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
                  f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
-        modes = {}
-        for mode, (steps, _, _, rows, control_rows) in tests.items():
-            imitation = E.evaluate_imitation(rows, phase_steps=ps, observe_steps=steps, heldout_positions=c.heldout_positions,
-                                             decision=info, recordings=c.mtrnn_recordings)  # fmt: skip
-            controls = {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions) for name, rs in control_rows.items()}
-            modes[mode] = ImitationMode(mode, imitation, controls)
-        _, out, out0, rows, control_rows = tests[c.observe]
+        modes = {mode: ImitationMode(mode, E.evaluate_imitation(t.rows, phase_steps=ps, observe_steps=t.steps,
+                                                                heldout_positions=c.heldout_positions, decision=info,
+                                                                recordings=c.mtrnn_recordings),
+                                     {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions)
+                                      for name, rs in t.control_rows.items()})
+                 for mode, t in tests.items()}  # fmt: skip
+        out, out0, rows = tests[c.observe].out, tests[c.observe].out0, tests[c.observe].rows
         fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
         probe_seed = derive_seed(c.seed, "probes")
         states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
@@ -402,20 +413,18 @@ class ViewpointExperiment:
                        "decision_visual_distances": np.array([row.visual_distances for row in rows]),
                        "decision_keys": np.array([f"{o}/{a}" for o, a in first.imitation.keys])})  # fmt: skip
         save_npz(self.out / "states.npz", arrays)
-        self._write_tables(rows, seqs, per_sequence)
-        for mode, (_, _, _, rows_m, control_rows_m) in tests.items():
+        self._write_prediction(seqs, per_sequence)
+        for mode, t in tests.items():  # imitation.csv, imitation_controls.csv; the other mode's with its name
             suffix = "" if mode == c.observe else f"_{mode}"
-            if suffix:
-                write_csv(self.out / f"imitation{suffix}.csv", [row.csv_row() for row in rows_m])
+            write_csv(self.out / f"imitation{suffix}.csv", [row.csv_row() for row in t.rows])
             write_csv(self.out / f"imitation_controls{suffix}.csv",
-                      [{"control": name, **row.csv_row()} for name, rs in control_rows_m.items() for row in rs])  # fmt: skip
+                      [{"control": name, **row.csv_row()} for name, rs in t.control_rows.items() for row in rs])  # fmt: skip
         write_json(path, result.to_dict())
         self._timed("evaluation", t0)
         return result
 
-    def _write_tables(self, rows: Sequence[ImitationRow], seqs: dict[str, SequenceSet], per_sequence: dict[str, np.ndarray]) -> None:
-        """``imitation.csv`` (one row per imitated cycle) and ``prediction.csv`` (one per sequence)."""
-        write_csv(self.out / "imitation.csv", [row.csv_row() for row in rows])
+    def _write_prediction(self, seqs: dict[str, SequenceSet], per_sequence: dict[str, np.ndarray]) -> None:
+        """``prediction.csv``: one row per sequence."""
         write_csv(self.out / "prediction.csv", [
             {"split": n, "sequence": j, "mse": float(v), "hold_last_mse": float(b), "n_untrained_cycles": int((~seqs[n].trained[j]).sum())}
             for n in seqs for j, (v, b) in enumerate(zip(per_sequence[n], E.hold_last_errors(seqs[n]), strict=True))

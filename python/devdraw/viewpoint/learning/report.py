@@ -16,7 +16,7 @@ from typing import Any
 
 from devdraw.io import PathLike, read_json
 from devdraw.stats import wilson_interval
-from devdraw.viewpoint.learning import STAGES
+from devdraw.viewpoint.learning import OBSERVE_LABELS, STAGES
 from devdraw.viewpoint.learning.claims import claims_markdown, judge
 from devdraw.viewpoint.learning.results import (
     CAEMetrics,
@@ -177,13 +177,9 @@ CONDITION_LABELS: dict[str, str] = {
 """How the table names each imitation condition."""
 
 
-_MODE_NAMES: dict[str, str] = {"pass_to_robot": "through the demonstration and the passing",
-                               "demonstration": "through the demonstration only"}  # fmt: skip
-
-
 def _imitation_lines(summary: Summary) -> list[str]:
     im = summary.evaluation.imitation
-    mode = _MODE_NAMES.get(summary.evaluation.observe or "", "")
+    mode = OBSERVE_LABELS.get(summary.evaluation.observe or "", "")
     lines = [f"Imitation (observed to step {im.observe_steps}{', ' + mode if mode else ''}, then closed loop; "
              "chance: action 50%, object 50%; [Wilson 95 % interval])"]
     for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
@@ -194,15 +190,22 @@ def _imitation_lines(summary: Summary) -> list[str]:
         label = CONDITION_LABELS.get(name, name.replace("_", " "))
         if name == "trained_combination" and im.recordings != "split":
             label = "trained combination (recordings it trained on)"
-        lines.append(f"  {label:56s} {_ref(summary, paper_says) if paper_says else '':>10s}  action {_pct_ci(r.action_accuracy, r.n)}, "
-                     f"object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown "
-                     f"{_pct_ci(r.world_success, r.n)} (recorded joints: {_pct(r.reference_world_success)}); n={r.n}")
+        lines.append(f"  {label:56s} {_ref(summary, paper_says) if paper_says else '':>10s}  "
+                     + _condition_text(r, recorded=True))
     grip = ("the true plan's schedule (independent of the decision)" if im.world_grip == "true_plan"
             else "the decided trajectory's schedule (a run from before the grip followed the true plan)")  # fmt: skip
     lines.append(f"  toy moved as shown: the generated arm joints executed in the world, gripping on {grip}")
     if im.designed_separation:
         lines.append("  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items()))
     return lines + _decision_lines(summary)
+
+
+def _condition_text(r: ConditionSummary, *, recorded: bool = False) -> str:
+    """One condition's accuracies with their Wilson intervals, the world check (``recorded``: with
+    the recorded joints' beside it) and n."""
+    ref = f" (recorded joints: {_pct(r.reference_world_success)})" if recorded else ""
+    return (f"action {_pct_ci(r.action_accuracy, r.n)}, object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; "
+            f"toy moved as shown {_pct_ci(r.world_success, r.n)}{ref}; n={r.n}")
 
 
 def _decision_lines(summary: Summary) -> list[str]:
@@ -252,7 +255,7 @@ def _control_lines(summary: Summary) -> list[str]:
         "by their training mean while observed; untrained network; demonstration shuffled: a network trained on the",
         "same sequences with their demonstrations shuffled between cycles, where the run has it). The network beats",
         "the controls where its Wilson 95 % interval lies entirely above every control's accuracy.",
-    ] + _control_table(ev.modes()[ev.observe or "main"])
+    ] + _control_table(ev.main_mode())
 
 
 def _other_mode_lines(summary: Summary) -> list[str]:
@@ -261,12 +264,10 @@ def _other_mode_lines(summary: Summary) -> list[str]:
     lines: list[str] = []
     for mode in summary.evaluation.other_modes.values():
         im = mode.imitation
-        lines += [f"The same imitation test observed to step {im.observe_steps}, {_MODE_NAMES.get(mode.observe, mode.observe)} "
+        lines += [f"The same imitation test observed to step {im.observe_steps}, {OBSERVE_LABELS.get(mode.observe, mode.observe)} "
                   "(the two-mode rule: an imitation claim holds only if it holds in both modes)"]  # fmt: skip
         for name, r in im.conditions.items():
-            lines.append(f"  {CONDITION_LABELS.get(name, name.replace('_', ' ')):56s} action {_pct_ci(r.action_accuracy, r.n)}, "
-                         f"object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown "
-                         f"{_pct_ci(r.world_success, r.n)}; n={r.n}")
+            lines.append(f"  {CONDITION_LABELS.get(name, name.replace('_', ' ')):56s} {_condition_text(r)}")
         lines += _control_table(mode) + [""]
     return lines
 

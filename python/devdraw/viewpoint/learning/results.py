@@ -50,6 +50,7 @@ __all__ = [
     "VERDICT_MEASURES",
     "verdict_value",
     "beats_controls",
+    "control_verdicts",
     "ImitationMode",
     "Evaluation",
 ]
@@ -677,10 +678,14 @@ class Evaluation:
         real network beat every control (:func:`beats_controls`)? Empty without controls."""
         return control_verdicts(self.imitation, self.controls)
 
+    def main_mode(self) -> ImitationMode:
+        """``imitation`` and ``controls`` as one :class:`ImitationMode`; a file from before
+        ``observe`` was recorded names it ``"main"``."""
+        return ImitationMode(self.observe or "main", self.imitation, self.controls)
+
     def modes(self) -> dict[str, ImitationMode]:
-        """Every observation mode this evaluation ran the imitation test in, the main one first;
-        a file from before ``observe`` was recorded names its main mode ``"main"``."""
-        main = ImitationMode(self.observe or "main", self.imitation, self.controls)
+        """Every observation mode this evaluation ran the imitation test in, the main one first."""
+        main = self.main_mode()
         return {main.observe: main, **self.other_modes}
 
     def to_dict(self) -> dict[str, Any]:

@@ -16,6 +16,7 @@ from devdraw.io import read_json, write_json
 from devdraw.sweep.runner import RESULT_FORMAT, config_record, result_path
 from devdraw.sweep.experiments import experiment
 from devdraw.sweep.spec import load_spec
+from devdraw.viewpoint.learning import RUNTIME_KEYS
 
 spec_path, out, committed = Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[3])
 spec = load_spec(spec_path)
@@ -26,7 +27,7 @@ for r in spec.runs():
         if (base / "summary.json").exists() and (base / "config.json").exists():
             cfg = read_json(base / "config.json")
             want = c.to_dict()
-            differ = sorted(k for k in set(cfg) & set(want) - {"n_threads", "workers", "device"} if cfg[k] != want[k])
+            differ = sorted(k for k in set(cfg) & set(want) - set(RUNTIME_KEYS) if cfg[k] != want[k])
             if differ:
                 raise SystemExit(f"{base}: config differs from the spec's in {differ}")
             summary = read_json(base / "summary.json")
