@@ -238,5 +238,6 @@ def test_the_nearest_initial_guess_picks_the_learned_state_that_generates_the_tr
     f0, s0 = near._initial_guess(x, mask)
     np.testing.assert_array_equal(f0, f[picks])
     np.testing.assert_array_equal(s0, s[picks])
-    m0, _ = agent._initial_guess(x, mask)
+    mean = DrawingAgent(agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="mean"))
+    m0, _ = mean._initial_guess(x, mask)
     np.testing.assert_allclose(m0, np.repeat(f.mean(axis=0, keepdims=True), 2, 0))

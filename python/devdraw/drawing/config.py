@@ -80,9 +80,10 @@ class RecognitionSettings:
     ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the network's own
     predictions, 1 = the shown trajectory); ``start`` "demonstration" or "rest"; ``hold_start`` the
     number of frames (from 0) whose joints are observed at the start pose; ``initial_guess``
-    where the inferred states start: "mean" (the mean learned initial state) or "nearest" (the
-    learned initial state of the training sequence whose frame 0 lies nearest the network's
-    frame-0 input, all observed channels)."""
+    where the inferred states start: "nearest" (for each trajectory, the learned initial state
+    whose free run under the same inputs fits the observed channels best; chosen on validation
+    seeds 100–104, docs/deviations.md D1.6) or "mean" (the mean learned initial state, the
+    default before 2026-12-22)."""
 
     n_iterations: int = 500
     optimizer: OptimizerSettings = _RECOGNITION_OPTIMIZER
@@ -90,7 +91,7 @@ class RecognitionSettings:
     infer: str = "both"
     start: str = "demonstration"
     hold_start: int = 3
-    initial_guess: str = "mean"
+    initial_guess: str = "nearest"
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
