@@ -16,10 +16,15 @@ def row(label, path, fmt="{:.0f}", scale=100.0):
     ms = "–" if not fin else (fmt.format(statistics.mean(fin)) + (" ± " + fmt.format(statistics.stdev(fin)) if len(fin) > 1 else "") + f" (n {len(fin)})")
     return f"| {label} | " + " | ".join("–" if not math.isfinite(v) else fmt.format(v) for v in vals) + f" | {ms} |"
 
-print("# Medium profile, devdraw's settings: each seed and mean ± sd over seeds\n")
-print("Made by `python results/sweeps/paper2-medium/tools/seeds_table.py results/sweeps/paper2-medium/runs/devdraw-settings/default/seed*/summary.json`.")
+cells = {p.parent.parent.parent.name for p in map(Path, sys.argv[1:])}  # runs/<cell>/default/seedN/summary.json
+if len(cells) != 1:
+    raise SystemExit(f"the runs must be seeds of one cell, got {sorted(cells)}")
+cell = cells.pop()
+title = {"devdraw-settings": "devdraw's settings", "paper-s-MTRNN-training": "the paper's MTRNN training"}.get(cell, cell)
+print(f"# Medium profile, {title}: each seed and mean ± sd over seeds\n")
+print(f"Made by `python results/sweeps/paper2-medium/tools/seeds_table.py results/sweeps/paper2-medium/runs/{cell}/default/seed*/summary.json`.")
 print("Accuracies are those of the nearest designed trajectory, in %; n counts the seeds that have the measure:")
-print("seed 0 predates the shuffled-demonstration control, the principal-component planes and the second observation mode.\n")
+print("seed 0 predates the second observation mode" + (", the shuffled-demonstration control and the principal-component planes" if cell == "devdraw-settings" else "") + ".\n")
 print("| measure | " + " | ".join(n for n, _ in runs) + " | mean ± sd |")
 print("|---|" + "---|" * (len(runs) + 1))
 E = "evaluation."
