@@ -18,13 +18,13 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from devdraw.errors import ConfigError
-from devdraw.viewpoint.learning import OBSERVE, OBSERVE_LABELS, RUNTIME_KEYS, UPSTREAM_STAGES
+from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, UPSTREAM_STAGES
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.physics import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
-__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE", "OBSERVE_LABELS", "UPSTREAM_KEYS", "UPSTREAM_STAGES"]
+__all__ = ["ViewpointConfig", "PROFILES", "RUNTIME_KEYS", "OBSERVE", "UPSTREAM_KEYS", "UPSTREAM_STAGES"]
 
 PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 """The profile names a config can carry: the three presets and ``custom`` (anything else)."""
