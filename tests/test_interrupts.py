@@ -171,7 +171,11 @@ def test_ctrl_c_stops_cae_training_between_updates_and_it_resumes_as_if_never_st
     cae.save(tmp_path / "cae.pt")
     resumed = CAE.load(tmp_path / "cae.pt").fit(x, n_updates=5, **kw)
     whole = CAE(CAEConfig.tiny(), seed=4, n_threads=1).fit(x, n_updates=k + 5, **kw)
-    np.testing.assert_array_equal(resumed.history_, whole.history_)
+    # the same updates: the losses and the trained encoder agree to float32 rounding (torch's
+    # reductions may differ in the last bit between a fresh and a loaded model)
+    np.testing.assert_allclose(resumed.history_, whole.history_, rtol=1e-6, atol=0)
+    frames = x[:, :2].reshape(-1, *x.shape[2:])
+    np.testing.assert_allclose(resumed.encode(frames), whole.encode(frames), rtol=1e-5, atol=1e-6)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is put back
 
 
