@@ -2,7 +2,8 @@
 """Every variant of devdraw.drawing.ablation.ABLATIONS with today's defaults (recognition from the
 nearest learned state), 10 seeds per arm, both arms: one folder per variant, so a run that is
 stopped keeps the variants it finished and goes on from the next one when started again; then
-ablation.md/.json/.csv over every finished variant, in ABLATIONS' order, into OUT."""
+ablation.md and ablation.json over every finished variant, in ABLATIONS' order, into OUT (each
+variant's folder holds its own ablation.csv)."""
 import sys, time
 from pathlib import Path
 from devdraw.drawing.ablation import ABLATIONS, ablation_markdown, write_ablation

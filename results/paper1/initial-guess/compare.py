@@ -22,6 +22,6 @@ for arm in ("right", "left", "both"):
         a = np.array([float(new[k][m]) for k in keys]); b = np.array([float(old[k][m]) for k in keys])
         d = a - b
         ci = mean_interval(d)
-        t = d.mean() / (d.std(ddof=1) / np.sqrt(len(d)))
-        p = 2 * (1 - t_cdf(abs(t), len(d) - 1))
+        t = ci.mean / (ci.sd / np.sqrt(ci.n))
+        p = 2 * (1 - t_cdf(abs(t), ci.n - 1))
         print(f"| {arm} | {m} | {np.median(a):.2f} | {np.median(b):.2f} | {ci.mean:+.2f} [{ci.low:+.2f}, {ci.high:+.2f}] | {t:.2f} ({len(d) - 1}), p = {p:.2g} | {len(d)} |")
