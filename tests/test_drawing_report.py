@@ -97,3 +97,51 @@ def test_outcomes_average_the_runs_of_each_arm(runs):
     change = [r.rounds[-1].scores["square_L"].error_demonstration_mm2 - r.rounds[0].scores["square_L"].error_demonstration_mm2 for r in right]
     assert out["right"]["square_L error change mm2"] == pytest.approx(np.mean(change))
     assert out["left"]["babbling proximity"] == runs[2].babbling_stats.proximity_fraction
+
+
+def test_a_stopped_ablation_resumes_from_the_variants_it_finished(tmp_path, monkeypatch):
+    import devdraw.drawing.ablation as ablation
+
+    base = DrawingConfig.quick(babbling=BabblingConfig(n_sequences=8, n_steps=60), train_updates=40,
+                               recognition=RecognitionSettings(n_iterations=10), retrain=RetrainSettings(n_updates=5),
+                               demo_steps=40, rounds=1)
+    calls: list[DrawingConfig] = []
+    real = ablation.run_drawing
+
+    def counted(**kw):
+        calls.append(kw["base"])
+        return real(**kw)
+
+    monkeypatch.setattr(ablation, "run_drawing", counted)
+    variants = {"baseline": {}, "noiseless motor": ABLATIONS["noiseless motor"]}
+    kw = dict(arms=("right",), seeds=1, base=base, out=tmp_path, processes=1, progress=False)
+    text = ablation.write_ablation(variants, **kw)
+    assert len(calls) == 2 and len(list((tmp_path / "variants").glob("*.json"))) == 2
+    first = json.loads((tmp_path / "ablation.json").read_text())
+    first_md, first_csv = (tmp_path / "ablation.md").read_text(), (tmp_path / "ablation.csv").read_text()
+    # Started again, it reads both variants instead of running them, and writes the same tables.
+    assert ablation.write_ablation(variants, **kw) == text and len(calls) == 2
+    assert json.loads((tmp_path / "ablation.json").read_text()) == first
+    assert (tmp_path / "ablation.md").read_text() == first_md and (tmp_path / "ablation.csv").read_text() == first_csv
+    # A changed variant, or the same variants on other seeds, are run afresh; the others are kept.
+    changed = {"baseline": {}, "noiseless motor": {"motor": {"noise_sd": 0.0}}}
+    ablation.write_ablation(changed, **kw)
+    assert len(calls) == 3 and calls[-1].motor == {"noise_sd": 0.0}
+    ablation.write_ablation({"baseline": {}}, **{**kw, "seeds": [1]})
+    assert len(calls) == 4 and calls[-1] == base
+    # A renamed variant with the same settings is kept under its new name.
+    renamed = ablation.write_ablation({"the default": {}}, **kw)
+    assert len(calls) == 4 and renamed.startswith("the default")
+
+
+def test_a_new_run_in_the_folder_removes_the_ablations_tables_but_keeps_its_finished_variants(tmp_path):
+    from devdraw.drawing.report import clear_run_folder
+
+    (tmp_path / "ablation" / "variants").mkdir(parents=True)
+    (tmp_path / "results.json").write_text(json.dumps({"files": ["table2.json"]}))
+    for name in ("table2.json", "notes.txt", "ablation/ablation.json", "ablation/ablation.md", "ablation/ablation.csv",
+                 "ablation/variants/0123456789abcdef.json"):
+        (tmp_path / name).write_text("{}")
+    clear_run_folder(tmp_path)
+    left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file())
+    assert left == ["ablation/variants/0123456789abcdef.json", "notes.txt"]

@@ -4,11 +4,15 @@ outcomes Table II and Fig. 5 are about.
 
 :data:`ABLATIONS` names the variants (overrides of a :class:`DrawingConfig`, see
 :func:`apply_overrides`); :func:`outcomes` measures a set of runs; :func:`write_ablation` runs
-every variant and writes ablation.json and ablation.csv.
+every variant and writes ablation.json and ablation.csv. Each finished variant is kept in
+``variants/`` beside them, keyed by everything that decides its runs, so a stopped ablation goes
+on from the variants it had not finished when started again.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -22,10 +26,11 @@ from devdraw.drawing.report import asymmetry_tests, by_arm, error_budget, median
 from devdraw.drawing.shapes import SHAPES
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
-from devdraw.io import write_csv, write_json, write_text
+from devdraw._core import __version__
+from devdraw.io import jsonable, read_json, write_csv, write_json, write_text
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["ABLATIONS", "apply_overrides", "outcomes", "ablation_markdown", "write_ablation"]
+__all__ = ["ABLATIONS", "apply_overrides", "outcomes", "ablation_markdown", "variant_key", "write_ablation"]
 
 ABLATIONS: dict[str, dict[str, Any]] = {
     "baseline": {},
@@ -113,6 +118,27 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
     return out
 
 
+def variant_key(config: DrawingConfig, arms: Sequence[str], seeds: Sequence[int]) -> dict[str, Any]:
+    """What decides a variant's runs: the configuration after its overrides, the arms, the seeds
+    and devdraw's version. :func:`write_ablation` reuses a kept variant only if its key is equal."""
+    return jsonable({"config": config.to_dict(), "arms": list(arms), "seeds": list(seeds), "devdraw": __version__})
+
+
+def _nan_for_none(o: Any) -> Any:
+    """JSON's ``null`` (written for NaN, see :func:`~devdraw.io.jsonable`) back to NaN."""
+    if o is None:
+        return float("nan")
+    if isinstance(o, Mapping):
+        return {k: _nan_for_none(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [_nan_for_none(v) for v in o]
+    return o
+
+
+def _key_file(key: Mapping[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16] + ".json"
+
+
 def write_ablation(
     variants: Mapping[str, Mapping[str, Any]],
     *,
@@ -124,16 +150,33 @@ def write_ablation(
     progress: bool = True,
 ) -> str:
     """Runs every ablation variant (overrides of ``base``) for the arms and seeds, writes
-    ablation.json and ablation.csv into ``out`` and returns the table as text."""
+    ablation.json, ablation.md and ablation.csv into ``out`` and returns the table as text.
+
+    Each finished variant is written at once to ``out/variants/`` under a name derived from
+    :func:`variant_key`; a variant whose key is already there is read instead of run again, so
+    a stopped ablation resumes where it stopped and a changed variant (or base, arms, seeds) is
+    run afresh. After changing devdraw's code without a new version, delete ``variants/``."""
     base = base or DrawingConfig()
+    seed_list = list(range(int(seeds))) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
     out = Path(out)
     table: dict[str, Any] = {}
-    for name, overrides in variants.items():
-        results, _ = run_drawing(arms=arms, seeds=seeds, base=apply_overrides(base, overrides), out=None,
+    for i, (name, overrides) in enumerate(variants.items()):
+        config = apply_overrides(base, overrides)
+        key = variant_key(config, arms, seed_list)
+        kept = out / "variants" / _key_file(key)
+        if kept.exists() and (record := read_json(kept)).get("key") == key:
+            table[name] = {**_nan_for_none(record["entry"]), "overrides": overrides}
+            if progress:
+                print(f"ablation {i + 1}/{len(variants)} {name}: kept from {kept}", flush=True)
+            continue
+        if progress:
+            print(f"ablation {i + 1}/{len(variants)} {name}", flush=True)
+        results, _ = run_drawing(arms=arms, seeds=seed_list, base=config, out=None,
                                  processes=processes, progress=progress, figures=False)
         t2 = table2(results)
         table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(t2),
                        "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()}}
+        write_json(kept, {"name": name, "key": key, "entry": table[name]})
     write_json(out / "ablation.json", table)
     write_text(out / "ablation.md", ablation_markdown(table))
     rows, lines = [], []

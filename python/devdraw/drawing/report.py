@@ -187,7 +187,10 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
 def clear_run_folder(out: str | os.PathLike[str]) -> None:
     """Removes an earlier run's outputs from ``out`` (its results.json first, so that an
     interrupted run never looks finished; then the files it lists, or for a run written before
-    the list existed, devdraw's own names; and its ablation/) and leaves anything else there alone."""
+    the list existed, devdraw's own names; and its ablation's tables) and leaves anything else
+    there alone. The ablation's finished variants (``ablation/variants/``) stay: each is kept
+    under the settings that decided it, so a rerun of the same ablation reads them instead of
+    running them again."""
     out = Path(out)
     results = out / "results.json"
     if not results.exists():
@@ -201,7 +204,9 @@ def clear_run_folder(out: str | os.PathLike[str]) -> None:
         p.name for p in out.iterdir()
         if p.name in ("table2.json", "table2.csv", "rounds.csv", "summary.md", "agents") or (p.suffix == ".png" and p.name.startswith(_FIGURE_PREFIXES))
     ]  # fmt: skip
-    for name in [*names, "ablation"]:
+    for name in ("ablation.json", "ablation.md", "ablation.csv"):
+        (out / "ablation" / name).unlink(missing_ok=True)
+    for name in names:
         if not isinstance(name, str) or Path(name).name != name or name in ("", ".", ".."):
             continue  # only plain names of entries inside the folder
         p = out / name
