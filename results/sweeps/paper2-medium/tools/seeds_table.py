@@ -23,11 +23,26 @@ cell = cells.pop()
 title = {"devdraw-settings": "devdraw's settings", "paper-s-MTRNN-training": "the paper's MTRNN training"}.get(cell, cell)
 print(f"# Medium profile, {title}: each seed and mean ± sd over seeds\n")
 print(f"Made by `python results/sweeps/paper2-medium/tools/seeds_table.py results/sweeps/paper2-medium/runs/{cell}/default/seed*/summary.json`.")
-print("Accuracies are those of the nearest designed trajectory, in %; n counts the seeds that have the measure:")
-print("seed 0 predates the second observation mode" + (", the shuffled-demonstration control and the principal-component planes" if cell == "devdraw-settings" else "") + ".\n")
+E = "evaluation."
+
+def has(d, path):
+    for k in path.split("."):
+        if not isinstance(d, dict) or k not in d:
+            return False
+        d = d[k]
+    return d is not None
+
+lacking = []
+for what, path in (("the second observation mode", E + "other_modes.demonstration.imitation"),
+                   ("the shuffled-demonstration control", E + "controls.demonstration_shuffled"),
+                   ("the principal-component planes", E + "states.fig8_slow_demo_end_object.silhouette_pc34")):
+    without = [n for n, s in runs if not has(s, path)]
+    if without:
+        lacking.append(f"{', '.join(without)} predate{'s' if len(without) == 1 else ''} {what}")
+print("Accuracies are those of the nearest designed trajectory, in %; n counts the seeds that have the measure"
+      + (": " + "; ".join(lacking) if lacking else "") + ".\n")
 print("| measure | " + " | ".join(n for n, _ in runs) + " | mean ± sd |")
 print("|---|" + "---|" * (len(runs) + 1))
-E = "evaluation."
 print(row("CAE MSE worst cycle, trained", "cae.trained.worst_cycle", "{:.4f}", 1))
 print(row("CAE MSE worst cycle, untrained recording", "cae.untrained_recording.worst_cycle", "{:.4f}", 1))
 print(row("CAE mean-image baseline", "cae.trained.mean_image_baseline", "{:.3f}", 1))
