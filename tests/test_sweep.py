@@ -442,20 +442,30 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
 def test_runs_that_share_their_first_stages_run_in_two_waves(tmp_path):
     """Runs whose configurations share an upstream key: the first of each group computes, the
     others take its folder in the second wave; where one finished before, every pending one of
-    its group takes that one's folder in the first wave; no key, or a --redo: one wave."""
+    its group takes that one's folder in the first wave, unless the folder is gone (results
+    carried to another machine): then its group computes once, as if none had finished; no key,
+    or a --redo: one wave."""
     from types import SimpleNamespace
 
     exp = dataclasses.replace(experiment("viewpoint"), upstream_key=lambda c: str(c["seed"]))
     runs = [SimpleNamespace(key=f"r{i}") for i in range(6)]
     configs = [{"seed": s} for s in (0, 0, 1, 1, 2, 2)]
     storage = tmp_path / "runs"
-    done = {"r4": {"folder": "/elsewhere/r4"}}
+    elsewhere = tmp_path / "elsewhere" / "r4"
+    elsewhere.mkdir(parents=True)
+    done = {"r4": {"folder": str(elsewhere)}}
     waves, up = _waves(exp, runs, configs, [0, 1, 2, 3, 5], done, storage, shared=True)
     assert waves == [[0, 2, 5], [1, 3]]
-    assert up == {1: (str(storage / "r0"), 0), 3: (str(storage / "r2"), 2), 5: ("/elsewhere/r4", 4)}
+    assert up == {1: (str(storage / "r0"), 0), 3: (str(storage / "r2"), 2), 5: (str(elsewhere), 4)}
     assert _waves(exp, runs, configs, [1, 3], {}, storage, shared=True) == ([[1, 3]], {})
     assert _waves(exp, runs, configs, [0, 1], {}, storage, shared=False) == ([[0, 1]], {})
-    assert _waves(exp, runs, configs, [4, 5], done, storage, shared=True) == ([[4, 5]], {4: ("/elsewhere/r4", 4), 5: ("/elsewhere/r4", 4)})
+    assert _waves(exp, runs, configs, [4, 5], done, storage, shared=True) == ([[4, 5]], {4: (str(elsewhere), 4), 5: (str(elsewhere), 4)})
+    # seed 0's run r0 finished on a machine whose folders are gone: r1 computes, nothing lends
+    gone = {"r0": {"folder": str(tmp_path / "gone" / "r0")}}
+    assert _waves(exp, runs, configs, [1], gone, storage, shared=True) == ([[1]], {})
+    # seed 2's r4 gone, r5 and a third pending run of seed 2 would share: the first computes once
+    assert _waves(exp, [*runs, SimpleNamespace(key="r6")], [*configs, {"seed": 2}], [5, 6],
+                  {"r4": {"folder": str(tmp_path / "gone" / "r4")}}, storage, shared=True) == ([[5], [6]], {6: (str(storage / "r5"), 5)})
     assert _waves(experiment("drawing"), runs, configs, [0, 1], {}, storage, shared=True) == ([[0, 1]], {})
     assert _waves(exp, runs, configs, [], {}, storage, shared=True) == ([], {})
 

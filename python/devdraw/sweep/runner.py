@@ -117,8 +117,10 @@ def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], tod
     :attr:`~.experiments.Experiment.upstream_key` (viewpoint: the same seed, world and CAE) share
     those stages: where one of them finished before, every pending one takes them from it in the
     first wave; otherwise the first pending one computes them in the first wave and the others
-    take them in the second. Without an upstream key, or not ``shared`` (a --redo of a shared
-    stage), one wave."""
+    take them in the second. A finished run whose folder is gone (a sweep continued from its
+    committed results on another machine) lends nothing, so its group computes those stages
+    once again, not once per run. Without an upstream key, or not ``shared`` (a --redo of a
+    shared stage), one wave."""
     if exp.upstream_key is None or not shared or not todo:
         return ([list(todo)] if todo else []), {}
     pending = set(todo)
@@ -132,11 +134,12 @@ def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], tod
         waiting = [i for i in members if i in pending]
         if not waiting:
             continue
-        finished = [i for i in members if runs[i].key in records]
+        folders = {i: Path(records[runs[i].key].get("folder", storage_dir / runs[i].key)) for i in members if runs[i].key in records}
+        finished = [i for i, folder in folders.items() if folder.is_dir()]
         if finished:
             src = finished[0]
             for i in waiting:
-                upstream[i] = (str(records[runs[src].key].get("folder", storage_dir / runs[src].key)), src)
+                upstream[i] = (str(folders[src]), src)
             first += waiting
         else:
             first.append(waiting[0])
