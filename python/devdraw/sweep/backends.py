@@ -72,7 +72,7 @@ class LocalBackend:
 
     def describe(self) -> str:
         if self.processes is None:
-            return f"local process pool (up to {default_workers()} processes: the usable cores / the CPUs each run asks for)"
+            return f"local process pool (as many processes as the usable cores, {default_workers()}, divided by the CPUs each run asks for)"
         return f"local process pool ({self.processes} processes)"
 
     def run(self, fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], *, cpus: int = 1, gpus: float = 0.0,
