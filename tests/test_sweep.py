@@ -7,6 +7,7 @@ import dataclasses
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -242,6 +243,14 @@ def test_choose_picks_the_cell_with_the_best_mean_over_arms(local_sweep, tmp_pat
     maxer = _spec(FAILING + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "max"\n', tmp_path, "max")
     worst = run_sweep(maxer, out, backend=LocalBackend(1), progress=False, log=None).aggregate.choice
     assert worst["cell"] == max(score, key=lambda n: np.mean(score[n]))
+    # a third seed not run yet: no choice among part of the runs, and the earlier choice.json goes
+    grown = _spec(FAILING.replace("seeds = 2", "seeds = 3") + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "min"\n', tmp_path, "grown")
+    copy = tmp_path / "grown-out"
+    shutil.copytree(out, copy)
+    partial = run_sweep(grown, copy, backend=LocalBackend(1), progress=False, log=None, report_only=True).aggregate
+    assert partial.choice is None and partial.choice_pending == 6  # 3 variants x 2 arms of seed 2
+    assert not (copy / "choice.json").exists()
+    assert "## Not chosen yet" in (copy / "summary.md").read_text() and "## Chosen" not in (copy / "summary.md").read_text()
 
 
 @pytest.mark.parametrize(("data", "needle"), [

@@ -55,7 +55,8 @@ class Aggregate:
     """The whole table: the spec's ``name``, ``experiment``, ``profile``, ``split`` key and
     ``metrics``; the ``cells``; for drawing the Welch ``tests`` (cell name → arm → test); the run
     counts and the failed runs' errors (key → one line); ``choice`` the spec's ``[choose]`` result
-    (:func:`choose`), None without one."""
+    (:func:`choose`), None without one or while ``choice_pending`` (> 0) of its runs have neither
+    finished nor failed: a choice among part of the cells is not the spec's choice."""
 
     name: str
     experiment: str
@@ -68,6 +69,7 @@ class Aggregate:
     n_finished: int = 0
     failures: dict[str, str] = field(default_factory=dict)
     choice: dict[str, Any] | None = None
+    choice_pending: int = 0
 
     def cell(self, name: str, split: Any = None) -> CellStats:
         """The cell called ``name`` (with ``split`` value), or a KeyError."""
@@ -81,7 +83,7 @@ class Aggregate:
                 "metrics": list(self.metrics), "n_runs": self.n_runs, "n_finished": self.n_finished,
                 "n_failed": len(self.failures), "failures": dict(self.failures), "cells": [c.to_dict() for c in self.cells],
                 "tests": {n: {a: t.to_dict() for a, t in row.items()} for n, row in self.tests.items()},
-                "choice": self.choice}  # fmt: skip
+                "choice": self.choice, "choice_pending": self.choice_pending}  # fmt: skip
 
 
 def _clean(v: float) -> float:
@@ -131,8 +133,9 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
             cw, acw = c.values.get("clockwise roundness"), c.values.get("anticlockwise roundness")
             if cw is not None and acw is not None:
                 tests.setdefault(c.name, {})[str(c.split)] = welch_test(cw, acw)
+    pending = sum(1 for r in runs if r.key not in records and r.key not in (failures or {})) if spec.choose is not None else 0
     return Aggregate(spec.name, spec.experiment, spec.profile, split, names, cells, tests, len(runs), len(records),
-                     dict(failures or {}), choose(spec, cells))  # fmt: skip
+                     dict(failures or {}), None if pending else choose(spec, cells), pending)  # fmt: skip
 
 
 def choose(spec: SweepSpec, cells: Sequence[CellStats]) -> dict[str, Any] | None:
@@ -209,6 +212,10 @@ def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) 
         lines += [f"- {n}: {v:.4g}" for n, v in ch["scores"].items()]
         if agg.experiment == "drawing":
             lines += ["", "Choose on validation seeds and report other seeds: a choice is not a result."]
+    elif agg.choice_pending:
+        lines += ["", "## Not chosen yet", "",
+                  f"{agg.choice_pending} of the {agg.n_runs} runs have not run: the spec's choice is made once every run has "
+                  "finished or failed, never among part of its cells."]
     if agg.failures:
         lines += ["", "## Failed runs", ""] + [f"- `{k}`: {e}" for k, e in agg.failures.items()]
     return "\n".join(lines) + "\n"
@@ -315,6 +322,8 @@ def write_aggregate(agg: Aggregate, out: str | Path, *, extra: Mapping[str, Any]
     if agg.choice is not None:
         write_json(out / "choice.json", agg.choice)
         files.append("choice.json")
+    else:
+        (out / "choice.json").unlink(missing_ok=True)  # an earlier choice is not this table's
     if figures:
         files += _plots(agg, out)
     return files
