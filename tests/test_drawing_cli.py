@@ -32,6 +32,7 @@ def test_quick_command_writes_the_run_folder(quick_run):
         assert (out / name).stat().st_size > 0, name
     results = json.loads((out / "results.json").read_text())
     assert set(results["table2"]) == {"right"}
+    assert results["seeds"] == [0] and results["arms"] == ["right"]  # the settings it ran, as run_drawing records them
     run = results["runs"][0]
     assert results["table2"]["right"]["clockwise"]["values"] == [run["rounds"][-1]["shapes"]["circle_R"]["roundness"]]
     cw = results["table2"]["right"]["clockwise"]

@@ -25,7 +25,7 @@ from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.report import asymmetry_tests, by_arm, error_budget, median_rms_mm, table2, table2_dict
 from devdraw.drawing.shapes import SHAPES
 from devdraw.drawing.results import RunResult
-from devdraw.drawing.runs import run_drawing
+from devdraw.drawing.runs import run_drawing, seed_list
 from devdraw._core import __version__
 from devdraw.io import jsonable, read_json, write_csv, write_json, write_text
 from devdraw.optim import OptimizerSettings
@@ -157,12 +157,12 @@ def write_ablation(
     a stopped ablation resumes where it stopped and a changed variant (or base, arms, seeds) is
     run afresh. After changing devdraw's code without a new version, delete ``variants/``."""
     base = base or DrawingConfig()
-    seed_list = list(range(int(seeds))) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
+    seeds_ = seed_list(seeds)
     out = Path(out)
     table: dict[str, Any] = {}
     for i, (name, overrides) in enumerate(variants.items()):
         config = apply_overrides(base, overrides)
-        key = variant_key(config, arms, seed_list)
+        key = variant_key(config, arms, seeds_)
         kept = out / "variants" / _key_file(key)
         if kept.exists() and (record := read_json(kept)).get("key") == key:
             table[name] = {**_nan_for_none(record["entry"]), "overrides": overrides}
@@ -171,7 +171,7 @@ def write_ablation(
             continue
         if progress:
             print(f"ablation {i + 1}/{len(variants)} {name}", flush=True)
-        results, _ = run_drawing(arms=arms, seeds=seed_list, base=config, out=None,
+        results, _ = run_drawing(arms=arms, seeds=seeds_, base=config, out=None,
                                  processes=processes, progress=progress, figures=False)
         t2 = table2(results)
         table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(t2),

@@ -28,7 +28,7 @@ from devdraw.errors import ConfigError
 from devdraw.io import remove_stale_temporaries
 from devdraw.sweep.backends import LocalBackend
 
-__all__ = ["run_drawing", "run_many", "agent_file_name", "check_run_folder"]
+__all__ = ["run_drawing", "run_many", "agent_file_name", "check_run_folder", "seed_list"]
 
 
 def agent_file_name(config: DrawingConfig) -> str:
@@ -89,6 +89,11 @@ def check_run_folder(out: str | os.PathLike[str]) -> Path:
     return target
 
 
+def seed_list(seeds: int | Sequence[int]) -> list[int]:
+    """``seeds`` as :func:`run_drawing` takes it (a count N: seeds 0 … N−1, or the seeds) as a list."""
+    return list(range(int(seeds))) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
+
+
 def run_drawing(
     *,
     arms: Sequence[str] = ARMS,
@@ -110,10 +115,10 @@ def run_drawing(
     for a in arms:
         if a not in ARMS:
             raise ConfigError(f"unknown arm {a!r}; choose from {ARMS} or 'both'")
-    seed_list = list(range(int(seeds))) if isinstance(seeds, (int, np.integer)) else [int(s) for s in seeds]
-    if not seed_list:
+    seeds_ = seed_list(seeds)
+    if not seeds_:
         raise ConfigError("need at least one seed")
-    configs = [replace(base, arm=a, seed=s) for a in arms for s in seed_list]
+    configs = [replace(base, arm=a, seed=s) for a in arms for s in seeds_]
     for c in configs:
         c.validate()
     target = None if out is None else check_run_folder(out)
@@ -128,7 +133,7 @@ def run_drawing(
     t0 = time.perf_counter()
     agent_dir = None if target is None else target / "agents"
     results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
-    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seed_list, "arms": list(arms),
+    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seeds_, "arms": list(arms),
              "machine": machine.one_line()}
     if target is not None:
         return results, write_run_folder(results, target, extra=extra, figures=figures)
