@@ -3,7 +3,9 @@
 nearest learned state), 10 seeds per arm, both arms: one folder per variant, so a run that is
 stopped keeps the variants it finished and goes on from the next one when started again; then
 ablation.md and ablation.json over every finished variant, in ABLATIONS' order, into OUT (each
-variant's folder holds its own ablation.csv)."""
+variant's folder holds its own ablation.csv). It predates write_ablation's own resume (since 1b8591a
+`devdraw drawing --seeds 10 --ablation` resumes too) and stays as the script that made these
+results, the per-variant times in times.json included."""
 import sys, time
 from pathlib import Path
 from devdraw.drawing.ablation import ABLATIONS, ablation_markdown, write_ablation
