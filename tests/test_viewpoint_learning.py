@@ -290,7 +290,8 @@ def test_command_line(capsys, tmp_path):
     with pytest.raises(SystemExit):
         cli_main(["viewpoint", "--help"])
     assert "--quick" in capsys.readouterr().out
-    for bad in (["--redo", "bogus"], ["--threads", "0"], ["--closed-loop", "1.5"], ["--mtrnn-lr", "-1"], ["--seed", "-2"]):
+    for bad in (["--redo", "bogus"], ["--threads", "0"], ["--closed-loop", "1.5"], ["--mtrnn-lr", "-1"], ["--mtrnn-clip", "0"],
+                ["--mtrnn-clip", "off"], ["--seed", "-2"]):
         with pytest.raises(SystemExit) as e:
             cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r"), *bad])
         assert e.value.code == 2
@@ -300,6 +301,9 @@ def test_command_line(capsys, tmp_path):
     cfg = config_from_args(_parse("--quick", "--mtrnn-paper", "--mtrnn-updates", "9", "--seed", "3"))
     assert cfg.mtrnn == MTRNNSettings.paper(quick.mtrnn, n_updates=9) and cfg.seed == 3 and cfg.cae == quick.cae
     assert cfg.shuffled_control and not config_from_args(_parse("--quick", "--no-shuffled-control")).shuffled_control
+    assert config_from_args(_parse("--quick", "--mtrnn-clip", "none")).mtrnn.clip is None
+    cfg = config_from_args(_parse("--quick", "--closed-loop", "1", "--mtrnn-lr", "0.002", "--mtrnn-clip", "0.5"))
+    assert cfg.mtrnn == dataclasses.replace(quick.mtrnn, closed_loop=1.0, lr=0.002, clip=0.5)
     with pytest.raises(ConfigError, match="shuffled_control"):
         ViewpointConfig.quick(shuffled_control="yes")
     # a folder holding another run: one line on stderr, exit code 2 (devdraw.cli reports it)

@@ -60,6 +60,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates")
     p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 0.5; 1 = teacher forcing)")
     p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
+    p.add_argument("--mtrnn-clip", type=_clip, default=None, metavar="NORM|none",
+                   help="MTRNN gradient-norm clipping (default 0.02; none: no clipping, as the paper)")
     p.add_argument("--mtrnn-paper", action="store_true",
                    help="the paper's MTRNN training exactly: teacher forcing, Adam 0.01, no clipping")
     p.add_argument("--shuffled-control", action=argparse.BooleanOptionalAction, default=None,
@@ -103,7 +105,19 @@ def _mtrnn_settings(base: MTRNNSettings, args: argparse.Namespace) -> MTRNNSetti
         mt = replace(mt, n_updates=args.mtrnn_updates)
     if args.closed_loop is not None:
         mt = replace(mt, closed_loop=args.closed_loop)
+    if args.mtrnn_clip is not None:
+        mt = replace(mt, clip=None if args.mtrnn_clip == "none" else args.mtrnn_clip)
     return mt
+
+
+def _clip(text: str) -> float | str:
+    """``--mtrnn-clip``: a number > 0, or "none" (no clipping)."""
+    if text.strip().lower() == "none":
+        return "none"
+    try:
+        return positive_float(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0 or none, got {text!r}") from None
 
 
 def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
