@@ -20,7 +20,8 @@ cells = {p.parent.parent.parent.name for p in map(Path, sys.argv[1:])}  # runs/<
 if len(cells) != 1:
     raise SystemExit(f"the runs must be seeds of one cell, got {sorted(cells)}")
 cell = cells.pop()
-title = {"devdraw-settings": "devdraw's settings", "paper-s-MTRNN-training": "the paper's MTRNN training"}.get(cell, cell)
+title = {"devdraw-settings": "devdraw's settings", "paper-s-MTRNN-training": "the paper's MTRNN training",
+         "settings-chosen-on-validation": "the settings chosen on validation"}.get(cell, cell)
 print(f"# Medium profile, {title}: each seed and mean ± sd over seeds\n")
 print(f"Made by `python results/sweeps/paper2-medium/tools/seeds_table.py results/sweeps/paper2-medium/runs/{cell}/default/seed*/summary.json`.")
 E = "evaluation."
