@@ -118,6 +118,7 @@ def test_a_stopped_ablation_resumes_from_the_variants_it_finished(tmp_path, monk
     text = ablation.write_ablation(variants, **kw)
     assert len(calls) == 2 and len(list((tmp_path / "variants").glob("*.json"))) == 2
     first = json.loads((tmp_path / "ablation.json").read_text())
+    assert all(first[n]["wall_time_s"] > 0 for n in variants)  # measured when the variant ran
     first_md, first_csv = (tmp_path / "ablation.md").read_text(), (tmp_path / "ablation.csv").read_text()
     # Started again, it reads both variants instead of running them, and writes the same tables.
     assert ablation.write_ablation(variants, **kw) == text and len(calls) == 2

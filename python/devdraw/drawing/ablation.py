@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -155,7 +156,9 @@ def write_ablation(
     Each finished variant is written at once to ``out/variants/`` under a name derived from
     :func:`variant_key`; a variant whose key is already there is read instead of run again, so
     a stopped ablation resumes where it stopped and a changed variant (or base, arms, seeds) is
-    run afresh. After changing devdraw's code without a new version, delete ``variants/``."""
+    run afresh. After changing devdraw's code without a new version, delete ``variants/``. Each
+    entry records ``wall_time_s``, the seconds its runs took when they ran (a kept variant keeps
+    the time it was measured in)."""
     base = base or DrawingConfig()
     seeds_ = seed_list(seeds)
     out = Path(out)
@@ -171,11 +174,14 @@ def write_ablation(
             continue
         if progress:
             print(f"ablation {i + 1}/{len(variants)} {name}", flush=True)
+        t0 = time.perf_counter()
         results, _ = run_drawing(arms=arms, seeds=seeds_, base=config, out=None,
                                  processes=processes, progress=progress, figures=False)
+        wall = time.perf_counter() - t0
         t2 = table2(results)
         table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(t2),
-                       "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()}}
+                       "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()},
+                       "wall_time_s": wall}
         write_json(kept, {"name": name, "key": key, "entry": table[name]})
     write_json(out / "ablation.json", table)
     write_text(out / "ablation.md", ablation_markdown(table))

@@ -40,7 +40,7 @@ def measure(seed: int, arm: str, n_fast: int) -> dict:
     x, m = exp.x_, exp.mask_
     joints, reading, _ = exp.babbling_.sequences()
     seen = m[..., 2] > 0
-    seen[:, :2] = False  # y_0 is never trained; frame 1 is the first prediction
+    seen[:, :2] = False  # from frame 2: y_0 is never trained, and hold-last two frames back needs frame t - 2
     data_pen = np.stack([fk(q) for q in joints])  # = the reading where read (to 0.004 mm)
     out = {}
     for mode in ("free", "teacher"):
