@@ -225,7 +225,8 @@ def test_mtrnn_training_is_deterministic_and_resumes(tmp_path):
 
 
 def test_settings_and_their_optimizers():
-    assert MTRNNSettings().optimizer.lr == 0.002 and MTRNNSettings().optimizer.clip == 0.02
+    d = MTRNNSettings()
+    assert (d.closed_loop, d.optimizer.lr, d.optimizer.clip) == (1.0, 0.002, 0.02)  # chosen on validation (D2.9)
     paper = MTRNNSettings.paper(MTRNNSettings(n_updates=7, n_fast=9))
     assert (paper.lr, paper.clip, paper.closed_loop, paper.n_updates, paper.n_fast) == (0.01, None, 1.0, 7, 9)
     assert MTRNNSettings.paper().optimizer.clip is None

@@ -58,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="the CAE's convolutions: float32 (default), auto (bfloat16 where the CPU has AMX or AVX-512-BF16: "
                         "about 1.5x faster there), bfloat16")
     p.add_argument("--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates")
-    p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 0.5; 1 = teacher forcing)")
+    p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 1 = teacher forcing, chosen on validation data)")
     p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
     p.add_argument("--mtrnn-clip", type=_clip, default=None, metavar="NORM|none",
                    help="MTRNN gradient-norm clipping (default 0.02; none: no clipping, as the paper)")

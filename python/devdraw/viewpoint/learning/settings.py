@@ -86,12 +86,14 @@ class MTRNNSettings:
     ``closed_loop`` the training ratio r (the input is r·x + (1 − r)·y; 1 = teacher forcing);
     ``dtype`` of the Rust core; ``checkpoint_every`` updates.
 
-    Defaults that differ from the paper, and why (measured on the quick profile, see the run
-    report): with teacher forcing (r = 1) and the paper's α = 0.01 the loss falls, but the
-    network cannot run on its own predictions — generated imitations are at chance. Training
-    with r = 0.5 teaches it to; with α = 0.01 that training blew up (loss 0.0015 → 0.3 after
-    1,000–2,000 updates, with or without clipping), with α = 0.002 and norm clipping at 0.02 it
-    is stable. :meth:`paper` gives the paper's r = 1, α = 0.01, no clipping.
+    Defaults that differ from the paper, and why: the rate ``lr`` 0.002 and the gradient-norm
+    clip 0.02 (the paper: α = 0.01, no clipping). They were chosen, with teacher forcing (r = 1,
+    the paper's), on validation data: the closed-loop imitation of validation recordings the
+    MTRNN did not train on, over r ∈ {1, 0.5} × α ∈ {0.01, 0.002} × clip ∈ {0.02, none}, medium
+    profile, seed 100, never reported (``examples/paper2-settings.toml``, docs/deviations.md D2.9).
+    Until 2026-12-23 the default was r = 0.5, chosen in an earlier session on the reported
+    accuracy; it ranked sixth of the eight cells. :meth:`paper` gives the paper's r = 1,
+    α = 0.01, no clipping.
     """
 
     n_fast: int = 180
@@ -102,7 +104,7 @@ class MTRNNSettings:
     lr: float = 0.002
     betas: tuple[float, float] = (0.9, 0.99)
     clip: float | None = 0.02
-    closed_loop: float = 0.5
+    closed_loop: float = 1.0
     dtype: str = "float32"
     checkpoint_every: int = 500
 
