@@ -241,3 +241,48 @@ def test_the_nearest_initial_guess_picks_the_learned_state_that_generates_the_tr
     mean = DrawingAgent(agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="mean"))
     m0, _ = mean._initial_guess(x, mask)
     np.testing.assert_allclose(m0, np.repeat(f.mean(axis=0, keepdims=True), 2, 0))
+
+
+def test_a_one_frame_lead_cancels_the_motors_lag_on_a_ramp():
+    """The motor's first-order lag (per frame q += a·(target − q), a = 1 − e^(−dt/lag)) trails
+    a ramp of v per frame by v·(1 − a)/a once settled, about one frame at the default lag; led by
+    one frame, the trail is v·(1 − a)/a − v."""
+    from devdraw.arm import MotorModel, NaoArm
+    from devdraw.drawing.imitation import lead_commands
+
+    arm, motor = NaoArm("right"), MotorModel().noiseless()
+    a = 1.0 - math.exp(-1.0 / (motor.fps * motor.lag))
+    v = np.deg2rad(0.3)  # rad per frame, inside the speed limit
+    plan = np.deg2rad([-10.0, 40.0]) + v * np.arange(80)[:, None] * np.array([1.0, 1.0])
+    for lead, trail in ((0, v * (1 - a) / a), (1, v * (1 - a) / a - v)):
+        q = np.asarray(arm.execute(lead_commands(plan, lead), motor=motor, start=plan[0]).joints)
+        np.testing.assert_allclose(plan[60:70] - q[60:70], trail, rtol=1e-6)
+    np.testing.assert_array_equal(lead_commands(plan, 2)[-3:], plan[[-1, -1, -1]])
+    with pytest.raises(ConfigError, match="command_lead"):
+        lead_commands(plan, -1)
+
+
+def test_the_agent_sends_the_plan_led_by_command_lead(experiment):
+    """With ``command_lead`` = 1 the same plan is generated as with 0 and the motor gets it one
+    frame early; the plan, and so the start jump and the commanded pen, do not change."""
+    agent = experiment.agent_
+    reg = experiment.region()
+    t = np.linspace(0, 1, 60)
+    line = reg.center + 0.5 * reg.radius * np.column_stack([t - 0.5, 0.3 * (t - 0.5)])
+    def with_lead(k: int) -> DrawingAgent:
+        return DrawingAgent(agent.net, agent.normalizer, agent.arm, motor=agent.motor, recognition=replace(agent.recognition, command_lead=k))
+
+    assert agent.recognition.command_lead == 1  # the default, chosen on validation seeds (D1.9)
+    now, led = with_lead(0).draw(line, seed=2), with_lead(1).draw(line, seed=2)
+    np.testing.assert_array_equal(now.targets, now.commands)
+    np.testing.assert_array_equal(led.commands, now.commands)
+    np.testing.assert_array_equal(led.targets[:-1], now.commands[1:])
+    again = agent.execute(led.targets, start=led.start_joints, seed=derive_seed(2, "execution", 0))
+    np.testing.assert_array_equal(led.joints, again.joints)
+    assert led.start_jump_deg == now.start_jump_deg
+    with pytest.raises(ConfigError, match="command_lead"):
+        RecognitionSettings(command_lead=-1).validate()
+    # settings written before the key existed ran without a lead, and read back so
+    old = {k: v for k, v in agent.recognition.to_dict().items() if k != "command_lead"}
+    assert RecognitionSettings.from_dict(old).command_lead == 0
+    assert RecognitionSettings.from_dict(agent.recognition.to_dict()) == agent.recognition

@@ -83,7 +83,11 @@ class RecognitionSettings:
     where the inferred states start: "nearest" (for each trajectory, the learned initial state
     whose free run under the same inputs fits the observed channels best; chosen on validation
     seeds 100–104, docs/deviations.md D1.6) or "mean" (the mean learned initial state, the
-    default before 2026-12-22)."""
+    default before 2026-12-22). ``command_lead`` (Step 4) the frames by which the joint target
+    sent to the motor leads the plan: at frame t the motor gets the generated joints of frame
+    t + ``command_lead`` (the last held), so that the motor's lag (about one frame) is spent
+    before the plan's time (default 1, chosen on validation seeds 100–104, docs/deviations.md
+    D1.9; 0, each frame's joints sent at that frame, was the default before 2026-12-23)."""
 
     n_iterations: int = 500
     optimizer: OptimizerSettings = _RECOGNITION_OPTIMIZER
@@ -92,6 +96,7 @@ class RecognitionSettings:
     start: str = "demonstration"
     hold_start: int = 3
     initial_guess: str = "nearest"
+    command_lead: int = 1
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
@@ -109,6 +114,7 @@ class RecognitionSettings:
         integer(self.hold_start, "hold_start", low=1)
         if self.initial_guess not in ("mean", "nearest"):
             raise ConfigError(f"initial_guess must be 'mean' or 'nearest', got {self.initial_guess!r}")
+        integer(self.command_lead, "command_lead", low=0)
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as plain data (the optimiser as a dict)."""
@@ -116,8 +122,12 @@ class RecognitionSettings:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> RecognitionSettings:
-        """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`."""
-        return cls(**_settings_from_dict(cls, d, "recognition"))
+        """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`.
+        Settings written before ``command_lead`` existed (2026-12-23) ran without a lead, so a
+        missing ``command_lead`` reads as 0 (a saved agent or run folder keeps drawing as it did)."""
+        kw = _settings_from_dict(cls, d, "recognition")
+        kw.setdefault("command_lead", 0)
+        return cls(**kw)
 
 
 @dataclass(frozen=True)

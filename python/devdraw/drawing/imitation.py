@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from devdraw._checks import check_memory, real_array
+from devdraw._checks import check_memory, integer, real_array
 from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.drawing import metrics
 from devdraw.drawing.config import RecognitionSettings, RetrainSettings
@@ -64,6 +64,7 @@ __all__ = [
     "RecognitionSettings",
     "RetrainSettings",
     "Attempt",
+    "lead_commands",
     "DrawingAgent",
     "RoundResult",
     "incremental_imitation",
@@ -85,13 +86,15 @@ class Attempt:
     """One drawing (Steps 2–5) of a shown pen trajectory. Arrays are (T, 2) unless noted.
 
     ``demonstration`` the shown path (m); ``u0_fast`` (n_fast,) and ``u0_slow`` (n_slow,) the
-    recognized initial states; ``commands`` the generated joint targets (rad);
+    recognized initial states; ``commands`` the generated joints, the plan (rad, one per frame);
+    ``targets`` the joint targets the motor got (rad: ``commands`` led by the recognition
+    settings' ``command_lead`` frames; equal to ``commands`` without a lead, and when empty);
     ``predicted_pen`` the MTRNN's pen prediction (m); ``joints`` the executed joints (rad);
     ``pen`` the true pen tip (m); ``reading`` the tablet's reading (m, NaN where none);
     ``in_proximity`` (T,) bool; ``start_joints`` (2,) the pose the drawing started from;
     ``slow`` (T, n_slow) and ``fast`` (T, n_fast) the context activations of the generation;
     ``commanded_pen`` (T, 2) m where the commands put the pen on a perfect motor (the arm's
-    forward kinematics of ``commands``; empty when not computed).
+    forward kinematics of ``commands``, the plan; empty when not computed).
     Scalars: ``recognition_loss`` (network units²),
     ``error_prediction`` (Step 5, m²: reading vs prediction), ``error_demonstration`` (m²: reading
     vs shown), ``chamfer`` (m, shape distance to the shown path), ``roundness`` (0 when the
@@ -125,6 +128,7 @@ class Attempt:
     slow: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     fast: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     commanded_pen: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+    targets: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
     error_prediction: float = float("nan")
     error_demonstration: float = float("nan")
     chamfer: float = float("nan")
@@ -173,6 +177,17 @@ class Attempt:
         mask[missing, 2:] = 0.0
         x[mask == 0] = 0.5
         return x, mask
+
+
+def lead_commands(commands: npt.ArrayLike, lead: int) -> np.ndarray:
+    """The motor's targets for a plan ``commands`` (..., T, n): frame t gets the plan's frame
+    t + ``lead``, the last frames the plan's last (``lead`` = 0 returns a copy)."""
+    c = np.array(commands, dtype=np.float64)
+    lead = integer(lead, "command_lead", low=0)
+    if lead == 0 or c.shape[-2] == 0:
+        return c
+    idx = np.minimum(np.arange(c.shape[-2]) + lead, c.shape[-2] - 1)
+    return c[..., idx, :]
 
 
 def _check_trajectories(trajectories: npt.ArrayLike) -> np.ndarray:
@@ -362,10 +377,11 @@ class DrawingAgent:
         slow = np.asarray(out.slow, dtype=np.float64)
         fast = np.asarray(out.fast, dtype=np.float64)
         attempts = []
+        targets = lead_commands(commands, self.recognition.command_lead)
         for i, name in enumerate(names):
             q0 = starts[i]
             start = commands[i, 0] if q0 is None else q0
-            ex = self.execute(commands[i], start=start, seed=derive_seed(seed, "execution", i))
+            ex = self.execute(targets[i], start=start, seed=derive_seed(seed, "execution", i))
             attempts.append(
                 Attempt(
                     name=name,
@@ -374,6 +390,7 @@ class DrawingAgent:
                     u0_slow=u0s[i],
                     recognition_loss=float(loss[i]),
                     commands=commands[i],
+                    targets=targets[i],
                     predicted_pen=predicted[i],
                     joints=np.asarray(ex.joints, dtype=np.float64),
                     pen=np.asarray(ex.pen, dtype=np.float64),
