@@ -30,6 +30,26 @@ def test_commands_move_at_constant_speed_between_random_targets(arm):
     assert np.allclose(commands[0], targets[0])
 
 
+def test_a_pause_holds_each_reached_target_and_changes_nothing_else(arm):
+    """With pause k the command stays k + 1 frames on every target it reaches (k more than the
+    frame it arrives), and moves at full speed, without turning, between them; the targets are
+    the same random draws, visited in the same order."""
+    cfg = BabblingConfig(n_sequences=10, n_steps=50, speed=0.6)
+    free, t_free = command_chain(arm, cfg, fps=30.0, seed=3)
+    held, t_held = command_chain(arm, BabblingConfig(n_sequences=10, n_steps=50, speed=0.6, pause=4), fps=30.0, seed=3)
+    assert held.shape == free.shape and len(t_held) < len(t_free)
+    np.testing.assert_array_equal(t_held, t_free[: len(t_held)])
+    still = np.r_[0, (np.linalg.norm(np.diff(held, axis=0), axis=1) == 0).astype(int), 0]
+    starts, ends = np.flatnonzero(np.diff(still) == 1), np.flatnonzero(np.diff(still) == -1)
+    lengths = ends - starts  # runs of zero steps
+    assert len(lengths) >= 3 and np.all(lengths[:-1] == 4)  # 4 zero steps: 5 frames on the target
+    step = np.linalg.norm(np.diff(held, axis=0), axis=1)
+    assert np.all(step <= 0.6 / 30 + 1e-12) and np.median(step[step > 0]) == pytest.approx(0.6 / 30, rel=1e-9)
+    for target in t_held[1:-1]:
+        at = np.flatnonzero(np.all(held == target, axis=1))
+        assert len(at) == 5 and np.all(np.diff(at) == 1)
+
+
 def test_joint_box_covers_the_tablet_part_of_the_limits(arm):
     tablet = PenTablet.default()
     box = joint_box(arm, BabblingConfig(box="tablet"), tablet)
@@ -80,7 +100,7 @@ def test_pen_uniform_babbling_stays_on_the_tablet(arm):
 
 def test_bad_babbling_settings(arm):
     for bad in (BabblingConfig(speed=0.0), BabblingConfig(distribution="gauss"), BabblingConfig(box="room"),
-                BabblingConfig(n_sequences=0), BabblingConfig(margin=0.6)):
+                BabblingConfig(n_sequences=0), BabblingConfig(margin=0.6), BabblingConfig(pause=-1)):
         with pytest.raises(ConfigError):
             babble(arm, bad)
 

@@ -109,6 +109,8 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
         jumps = [sc[s].start_jump_deg for sc in final for s in SHAPES]
         row["start jump max deg"] = float(np.nanmax(jumps)) if np.isfinite(jumps).any() else float("nan")
         row["start jump median deg"] = float(np.nanmedian(jumps)) if np.isfinite(jumps).any() else float("nan")
+        jumps0 = [sc[s].start_jump_deg for sc in first for s in SHAPES]
+        row["start jump max deg r0"] = float(np.nanmax(jumps0)) if np.isfinite(jumps0).any() else float("nan")
         budget = error_budget(runs)
         row["fit RMS final mm"] = budget["rms_fit_mm"]
         row["consistency RMS final mm"] = budget["rms_consistency_mm"]
@@ -191,7 +193,8 @@ def write_ablation(
             rows.append({"variant": name, "arm": arm, **{c: f"{v:.4f}" for c, v in row.items()}})
             lines.append(f"{name:34s} {arm:5s} circle R {row['circle_R roundness final']:.3f} (r0 {row['circle_R roundness r0']:.3f})"
                          f"  circle L {row['circle_L roundness final']:.3f} (r0 {row['circle_L roundness r0']:.3f})")
-    write_csv(out / "ablation.csv", rows)
+    # a variant kept from before a measure existed lacks its column: the header is every row's keys
+    write_csv(out / "ablation.csv", rows, columns=list(dict.fromkeys(c for r in rows for c in r)))
     return "\n".join(lines)
 
 
@@ -200,11 +203,11 @@ def ablation_markdown(table: Mapping[str, Any]) -> str:
     arm, Table II's two cells (mean ± sd, n), Welch's p of the arm's asymmetry, the median RMS
     error to the shown path (all shapes and circles), its budget (recognition's fit, the
     self-model's consistency, the motor; NaN in tables written before it existed), and the start
-    jump (median, max)."""
+    jump (median and max in the final round, max in round 0; NaN where a table predates it)."""
     nan = float("nan")
     lines = ["| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | "
-             "fit / consistency / motor (mm) | start jump median / max (°) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "fit / consistency / motor (mm) | start jump median / max (°) | start jump max, round 0 (°) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, entry in table.items():
         for arm, row in entry["outcomes"].items():
             cw, acw = entry["table2"][arm]["clockwise"], entry["table2"][arm]["anticlockwise"]
@@ -213,5 +216,6 @@ def ablation_markdown(table: Mapping[str, Any]) -> str:
                          f"{p:.3g} | {row['median RMS error final mm']:.2f} | {row['circles median RMS error final mm']:.2f} | "
                          f"{row.get('fit RMS final mm', nan):.2f} / {row.get('consistency RMS final mm', nan):.2f} / "
                          f"{row.get('motor RMS final mm', nan):.2f} | "
-                         f"{row['start jump median deg']:.1f} / {row['start jump max deg']:.1f} |")
+                         f"{row['start jump median deg']:.1f} / {row['start jump max deg']:.1f} | "
+                         f"{row.get('start jump max deg r0', nan):.1f} |")
     return "\n".join(lines) + "\n"

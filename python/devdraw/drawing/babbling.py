@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from devdraw._checks import integer
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.normalize import Normalizer
 from devdraw.errors import ConfigError
@@ -46,6 +47,7 @@ class BabblingConfig:
     distribution: str = "joint"
     box: str = "tablet"
     margin: float = 0.0
+    pause: int = 0
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings babbling cannot use."""
@@ -59,6 +61,7 @@ class BabblingConfig:
             raise ConfigError(f"babbling box must be 'tablet' or 'limits', got {self.box!r}")
         if not 0.0 <= self.margin < 0.5:
             raise ConfigError(f"babbling margin must lie in [0, 0.5), got {self.margin}")
+        integer(self.pause, "babbling pause", low=0)
 
     def to_dict(self) -> dict[str, object]:
         """The settings as a plain dict."""
@@ -159,7 +162,9 @@ def command_chain(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The babbling command stream: (commands (N, 2) one joint target per frame, targets (K, 2)).
 
-    Starts at the first random target and moves at ``config.speed`` rad/s towards each next one.
+    Starts at the first random target and moves at ``config.speed`` rad/s towards each next one;
+    with ``config.pause`` = k > 0 the command stops at each target it reaches and stays there k
+    more frames before it sets off for the next (0, the paper's way: it goes on at once).
     """
     config.validate()
     rng = np.random.default_rng(seed)
@@ -172,10 +177,15 @@ def command_chain(
     q = pool[0].copy()
     used = [pool[0]]
     k = 1
+    hold = 0
     for t in range(n):
         commands[t] = q
+        if hold > 0:
+            hold -= 1
+            continue
         remaining = step
-        # Constant speed: a frame that reaches a target continues towards the next one.
+        # Constant speed: a frame that reaches a target continues towards the next one (or,
+        # with a pause, stops there).
         while remaining > 0:
             if k >= len(pool):
                 pool = np.vstack([pool, _random_targets(arm, config, rng, len(pool), box, tablet)])
@@ -186,6 +196,9 @@ def command_chain(
                 used.append(pool[k])
                 remaining -= dist
                 k += 1
+                if config.pause > 0:
+                    hold = int(config.pause)
+                    break
             else:
                 q = q + d * (remaining / dist)
                 remaining = 0.0
