@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError
+from devdraw.arm import MotorModel, NaoArm
 from devdraw.drawing.babbling import BabblingConfig
 from devdraw.drawing.config import DrawingConfig, RecognitionSettings, RetrainSettings
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.imitation import DrawingAgent
+from devdraw.drawing.imitation import DrawingAgent, lead_commands
 from devdraw.drawing.results import RunResult, Score
 from devdraw.drawing.runs import run_drawing
 from devdraw.drawing.shapes import SHAPES
@@ -247,9 +248,6 @@ def test_a_one_frame_lead_cancels_the_motors_lag_on_a_ramp():
     """The motor's first-order lag (per frame q += a·(target − q), a = 1 − e^(−dt/lag)) trails
     a ramp of v per frame by v·(1 − a)/a once settled, about one frame at the default lag; led by
     one frame, the trail is v·(1 − a)/a − v."""
-    from devdraw.arm import MotorModel, NaoArm
-    from devdraw.drawing.imitation import lead_commands
-
     arm, motor = NaoArm("right"), MotorModel().noiseless()
     a = 1.0 - math.exp(-1.0 / (motor.fps * motor.lag))
     v = np.deg2rad(0.3)  # rad per frame, inside the speed limit
@@ -269,16 +267,19 @@ def test_the_agent_sends_the_plan_led_by_command_lead(experiment):
     reg = experiment.region()
     t = np.linspace(0, 1, 60)
     line = reg.center + 0.5 * reg.radius * np.column_stack([t - 0.5, 0.3 * (t - 0.5)])
+
     def with_lead(k: int) -> DrawingAgent:
         return DrawingAgent(agent.net, agent.normalizer, agent.arm, motor=agent.motor, recognition=replace(agent.recognition, command_lead=k))
 
     assert agent.recognition.command_lead == 1  # the default, chosen on validation seeds (D1.9)
     now, led = with_lead(0).draw(line, seed=2), with_lead(1).draw(line, seed=2)
-    np.testing.assert_array_equal(now.targets, now.commands)
     np.testing.assert_array_equal(led.commands, now.commands)
-    np.testing.assert_array_equal(led.targets[:-1], now.commands[1:])
-    again = agent.execute(led.targets, start=led.start_joints, seed=derive_seed(2, "execution", 0))
-    np.testing.assert_array_equal(led.joints, again.joints)
+    seed = derive_seed(2, "execution", 0)
+    np.testing.assert_array_equal(now.joints, agent.execute(now.commands, start=now.start_joints, seed=seed).joints)
+    sent = lead_commands(led.commands, 1)
+    np.testing.assert_array_equal(sent[:-1], now.commands[1:])
+    np.testing.assert_array_equal(led.joints, agent.execute(sent, start=led.start_joints, seed=seed).joints)
+    assert not np.array_equal(led.joints, now.joints)
     assert led.start_jump_deg == now.start_jump_deg
     with pytest.raises(ConfigError, match="command_lead"):
         RecognitionSettings(command_lead=-1).validate()

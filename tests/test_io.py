@@ -103,6 +103,9 @@ def test_csv_cells_have_six_significant_digits_and_empty_non_finite(tmp_path: Pa
     assert (tmp_path / "r.csv").read_text().splitlines() == ["a,b,c", "1.23457,x,", "2,3,"]
     write_csv(tmp_path / "empty.csv", [])
     assert (tmp_path / "empty.csv").read_text() == ""
+    # rows written before a column existed: the header holds every row's keys, missing cells empty
+    write_csv(tmp_path / "mixed.csv", [{"a": 1, "b": 2}, {"a": 3, "c": 4}])
+    assert (tmp_path / "mixed.csv").read_text().splitlines() == ["a,b,c", "1,2,", "3,,4"]
 
 
 def test_plain_npz_is_atomic(tmp_path: Path) -> None:

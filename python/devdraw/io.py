@@ -262,11 +262,12 @@ def _csv_cell(v: Any) -> Any:
 
 
 def write_csv(path: PathLike, rows: Iterable[Mapping[str, Any]], *, columns: list[str] | None = None) -> Path:
-    """Writes rows (dicts) as CSV with a header (``columns``, default the first row's keys); floats
-    are written with 6 significant digits and non-finite ones as empty cells. No rows and no
-    ``columns`` give an empty file."""
+    """Writes rows (dicts) as CSV with a header (``columns``, default every row's keys in the order
+    they first appear; a row without a column leaves its cell empty); floats are written with 6
+    significant digits and non-finite ones as empty cells. No rows and no ``columns`` give an
+    empty file."""
     rows = list(rows)
-    cols = columns if columns is not None else (list(rows[0]) if rows else [])
+    cols = columns if columns is not None else list(dict.fromkeys(k for row in rows for k in row))
     buf = io.StringIO()
     if cols:
         w = csv.DictWriter(buf, fieldnames=cols)

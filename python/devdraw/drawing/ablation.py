@@ -15,7 +15,7 @@ import hashlib
 import json
 import os
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -82,10 +82,15 @@ def apply_overrides(base: DrawingConfig, overrides: Mapping[str, Any]) -> Drawin
     return replace(base, **kw)
 
 
+def _finite(reduce: Callable[[np.ndarray], Any], vals: Sequence[float]) -> float:
+    """``reduce`` (a NaN-ignoring numpy reduction) of the finite values; NaN if there is none."""
+    a = np.asarray(vals, dtype=np.float64)
+    return float(reduce(a)) if np.isfinite(a).any() else float("nan")
+
+
 def _mean(vals: Sequence[float]) -> float:
     """Mean of the finite values; NaN if there is none."""
-    a = np.asarray(vals, dtype=np.float64)
-    return float(np.nanmean(a)) if np.isfinite(a).any() else float("nan")
+    return _finite(np.nanmean, vals)
 
 
 def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
@@ -107,10 +112,9 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
         row["median RMS error final mm"] = median_rms_mm(runs)
         row["circles median RMS error final mm"] = median_rms_mm(runs, shapes=("circle_R", "circle_L"))
         jumps = [sc[s].start_jump_deg for sc in final for s in SHAPES]
-        row["start jump max deg"] = float(np.nanmax(jumps)) if np.isfinite(jumps).any() else float("nan")
-        row["start jump median deg"] = float(np.nanmedian(jumps)) if np.isfinite(jumps).any() else float("nan")
-        jumps0 = [sc[s].start_jump_deg for sc in first for s in SHAPES]
-        row["start jump max deg r0"] = float(np.nanmax(jumps0)) if np.isfinite(jumps0).any() else float("nan")
+        row["start jump max deg"] = _finite(np.nanmax, jumps)
+        row["start jump median deg"] = _finite(np.nanmedian, jumps)
+        row["start jump max deg r0"] = _finite(np.nanmax, [sc[s].start_jump_deg for sc in first for s in SHAPES])
         budget = error_budget(runs)
         row["fit RMS final mm"] = budget["rms_fit_mm"]
         row["consistency RMS final mm"] = budget["rms_consistency_mm"]
@@ -193,8 +197,7 @@ def write_ablation(
             rows.append({"variant": name, "arm": arm, **{c: f"{v:.4f}" for c, v in row.items()}})
             lines.append(f"{name:34s} {arm:5s} circle R {row['circle_R roundness final']:.3f} (r0 {row['circle_R roundness r0']:.3f})"
                          f"  circle L {row['circle_L roundness final']:.3f} (r0 {row['circle_L roundness r0']:.3f})")
-    # a variant kept from before a measure existed lacks its column: the header is every row's keys
-    write_csv(out / "ablation.csv", rows, columns=list(dict.fromkeys(c for r in rows for c in r)))
+    write_csv(out / "ablation.csv", rows)  # a variant kept from before a measure existed leaves its cell empty
     return "\n".join(lines)
 
 

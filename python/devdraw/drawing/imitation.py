@@ -11,7 +11,8 @@ one shown trajectory:
    own outputs back (``closed_loop`` = 0 by default), so recognition optimizes exactly the
    trajectory that generation will produce;
 3. **generate** the joint trajectory from those states (the same computation, association);
-4. **execute** it on the arm through the motor model and read the pen on the tablet;
+4. **execute** it on the arm through the motor model, led by ``command_lead`` frames (the motor's
+   lag, see :func:`lead_commands`), and read the pen on the tablet;
 5. **errors**: squared distance between the drawn pen path and the MTRNN's predicted one (Step 5,
    the quantity the selection uses), and against the shown trajectory.
 
@@ -86,9 +87,8 @@ class Attempt:
     """One drawing (Steps 2–5) of a shown pen trajectory. Arrays are (T, 2) unless noted.
 
     ``demonstration`` the shown path (m); ``u0_fast`` (n_fast,) and ``u0_slow`` (n_slow,) the
-    recognized initial states; ``commands`` the generated joints, the plan (rad, one per frame);
-    ``targets`` the joint targets the motor got (rad: ``commands`` led by the recognition
-    settings' ``command_lead`` frames; equal to ``commands`` without a lead, and when empty);
+    recognized initial states; ``commands`` the generated joints, the plan (rad, one per frame;
+    the motor got ``lead_commands(commands, command_lead)`` of the recognition settings);
     ``predicted_pen`` the MTRNN's pen prediction (m); ``joints`` the executed joints (rad);
     ``pen`` the true pen tip (m); ``reading`` the tablet's reading (m, NaN where none);
     ``in_proximity`` (T,) bool; ``start_joints`` (2,) the pose the drawing started from;
@@ -128,7 +128,6 @@ class Attempt:
     slow: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     fast: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     commanded_pen: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
-    targets: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
     error_prediction: float = float("nan")
     error_demonstration: float = float("nan")
     chamfer: float = float("nan")
@@ -390,7 +389,6 @@ class DrawingAgent:
                     u0_slow=u0s[i],
                     recognition_loss=float(loss[i]),
                     commands=commands[i],
-                    targets=targets[i],
                     predicted_pen=predicted[i],
                     joints=np.asarray(ex.joints, dtype=np.float64),
                     pen=np.asarray(ex.pen, dtype=np.float64),
