@@ -287,3 +287,19 @@ def test_the_agent_sends_the_plan_led_by_command_lead(experiment):
     old = {k: v for k, v in agent.recognition.to_dict().items() if k != "command_lead"}
     assert RecognitionSettings.from_dict(old).command_lead == 0
     assert RecognitionSettings.from_dict(agent.recognition.to_dict()) == agent.recognition
+
+
+@pytest.mark.slow
+def test_the_workers_draw_each_arms_figures_as_the_main_process_would(tmp_path):
+    """run_drawing has the first run of each arm draw that arm's figures in its worker: the run
+    folder then has every figure, listed once, byte for byte what write_figures draws from the
+    returned results."""
+    from devdraw.drawing.report import write_figures
+
+    results, summary = run_drawing(seeds=2, base=tiny(), out=tmp_path / "run", processes=2, progress=False)
+    (tmp_path / "again").mkdir()
+    again = write_figures(results, tmp_path / "again")
+    pngs = [f for f in summary["files"] if f.endswith(".png")]
+    assert sorted(pngs) == sorted(p.name for p in again) and len(set(pngs)) == len(pngs) == 10
+    for p in again:
+        assert (tmp_path / "run" / p.name).read_bytes() == p.read_bytes(), p.name

@@ -42,6 +42,9 @@ __all__ = [
     "summary_markdown",
     "write_run_folder",
     "write_figures",
+    "write_arm_figures",
+    "write_summary_figures",
+    "arm_figure_names",
 ]
 
 PAPER_TABLE2: dict[str, dict[str, float]] = {
@@ -152,10 +155,13 @@ def _rounds_rows(results: Sequence[RunResult]) -> list[dict[str, Any]]:
 
 
 def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], *, extra: dict[str, Any] | None = None,
-                     figures: bool = True) -> dict[str, Any]:
+                     figures: bool = True, arm_figures_written: bool = False) -> dict[str, Any]:
     """Writes results.json, table2.json, table2.csv, rounds.csv, summary.md and (with
     ``figures``) the PNG figures into ``out``; returns results.json's content. ``extra`` (wall
-    time, seeds, …) is added to results.json and named in summary.md."""
+    time, seeds, …) is added to results.json and named in summary.md. ``arm_figures_written``:
+    each arm's figures are already in ``out`` (:func:`write_arm_figures` of its first run, which
+    :func:`~devdraw.drawing.runs.run_drawing` has its workers draw), so only the summary figures
+    are drawn here."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t2, t2_first = table2(results), table2(results, round_index=0)
@@ -175,7 +181,10 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
     write_csv(out / "rounds.csv", _rounds_rows(results),
               columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "rms_demonstration_mm", "selected"])
     write_text(out / "summary.md", summary_markdown(results, extra=extra))
-    if figures:
+    if figures and arm_figures_written:
+        files += [n for _, runs in by_arm(results) for n in arm_figure_names(runs[0])]
+        files += [p.name for p in write_summary_figures(results, out)]
+    elif figures:
         files += [p.name for p in write_figures(results, out)]
     if (out / "agents").is_dir():
         files.append("agents")
@@ -358,32 +367,55 @@ def _score_text(s: Score) -> str:
     return " ".join(parts)
 
 
-def write_figures(results: Sequence[RunResult], out: Path) -> list[Path]:
-    """Figs. 4, 5, 7, 8 (first seed of each arm), errors over rounds, and Table II as bars."""
-    paths = []
-    tablet = results[0].config.pen_tablet()
+def arm_figure_names(run: RunResult) -> list[str]:
+    """The files :func:`write_arm_figures` writes for ``run``: Figs. 4 and 5, and Figs. 7 and 8
+    when the run has its Cs analysis."""
+    arm = run.arm
+    names = [f"fig4_babbling_{arm}.png", f"fig5_imitation_{arm}.png"]
+    if run.analysis is not None:
+        names += [f"fig7_cs0_pca_{arm}.png", f"fig8_cs_grid_{arm}.png"]
+    return names
+
+
+def write_arm_figures(run: RunResult, out: str | os.PathLike[str]) -> list[Path]:
+    """Figs. 4, 5, 7 and 8 of one run (the run folder shows its arm's first seed) into ``out``,
+    named by :func:`arm_figure_names`; returns the paths."""
+    out = Path(out)
+    names = iter(arm_figure_names(run))
+    arm = run.arm
+    tablet = run.config.pen_tablet()
     box = (*tablet.x_range, *tablet.y_range)
-    for arm, runs in by_arm(results):
-        r0 = runs[0]
-        reg = (np.asarray(r0.region.center), float(r0.region.radius))
-        paths.append(F.save(F.babbling_figure(r0.babbling_reading, tablet_box=box, region=reg,
-                                              title=f"Body babbling, {arm} arm, seed {r0.seed} (Fig. 4)"), out / f"fig4_babbling_{arm}.png"))
-        demos = {n: v.demonstration for n, v in r0.rounds[0].arrays.items()}
-        drawn = [{n: v.reading for n, v in rd.arrays.items()} for rd in r0.rounds]
-        pred = [{n: v.predicted_pen for n, v in rd.arrays.items()} for rd in r0.rounds]
-        scores = [{n: _score_text(s) for n, s in rd.scores.items()} for rd in r0.rounds]
-        paths.append(F.save(F.imitation_figure(demos, drawn, predicted=pred, scores=scores,
-                                               title=f"Incremental imitation, {arm} arm, seed {r0.seed} (Fig. 5)"), out / f"fig5_imitation_{arm}.png"))
-        a = r0.analysis
-        if a is not None:
-            paths.append(F.save(F.cs0_pca_figure(a.shape_scores, a.names, explained=a.explained,
-                                                 title=f"Cs0 of the shapes, PCA, {arm} arm (Fig. 7)"), out / f"fig7_cs0_pca_{arm}.png"))
-            paths.append(F.save(F.cs_grid_figure(a.shape_scores, a.names, a.grid, babbling_cs0=a.babble_cs0,
-                                                 title=f"Cs space used during babbling, {arm} arm (Fig. 8)"), out / f"fig8_cs_grid_{arm}.png"))
+    reg = (np.asarray(run.region.center), float(run.region.radius))
+    paths = [F.save(F.babbling_figure(run.babbling_reading, tablet_box=box, region=reg,
+                                      title=f"Body babbling, {arm} arm, seed {run.seed} (Fig. 4)"), out / next(names))]
+    demos = {n: v.demonstration for n, v in run.rounds[0].arrays.items()}
+    drawn = [{n: v.reading for n, v in rd.arrays.items()} for rd in run.rounds]
+    pred = [{n: v.predicted_pen for n, v in rd.arrays.items()} for rd in run.rounds]
+    scores = [{n: _score_text(s) for n, s in rd.scores.items()} for rd in run.rounds]
+    paths.append(F.save(F.imitation_figure(demos, drawn, predicted=pred, scores=scores,
+                                           title=f"Incremental imitation, {arm} arm, seed {run.seed} (Fig. 5)"), out / next(names)))
+    a = run.analysis
+    if a is not None:
+        paths.append(F.save(F.cs0_pca_figure(a.shape_scores, a.names, explained=a.explained,
+                                             title=f"Cs0 of the shapes, PCA, {arm} arm (Fig. 7)"), out / next(names)))
+        paths.append(F.save(F.cs_grid_figure(a.shape_scores, a.names, a.grid, babbling_cs0=a.babble_cs0,
+                                             title=f"Cs space used during babbling, {arm} arm (Fig. 8)"), out / next(names)))
+    return paths
+
+
+def write_summary_figures(results: Sequence[RunResult], out: str | os.PathLike[str]) -> list[Path]:
+    """The figures over every run: the error to the shown shape over rounds, and Table II as bars."""
+    out = Path(out)
     errors = {arm: {n: np.array([[rd.scores[n].error_demonstration_mm2 for rd in r.rounds] for r in runs]) for n in SHAPES}
               for arm, runs in by_arm(results)}
     measured = {arm: {d: np.array([r.rounds[-1].scores[s].roundness for r in runs]) for d, s in TABLE2_SHAPES}
                 for arm, runs in by_arm(results)}
-    paths.append(F.save(F.errors_figure(errors, title="Error to the shown shape over rounds (mean ± sd over seeds)"), out / "errors_over_rounds.png"))
-    paths.append(F.save(F.roundness_figure(measured, PAPER_TABLE2), out / "table2_roundness.png"))
-    return paths
+    return [F.save(F.errors_figure(errors, title="Error to the shown shape over rounds (mean ± sd over seeds)"), out / "errors_over_rounds.png"),
+            F.save(F.roundness_figure(measured, PAPER_TABLE2), out / "table2_roundness.png")]
+
+
+def write_figures(results: Sequence[RunResult], out: Path) -> list[Path]:
+    """Figs. 4, 5, 7, 8 (first seed of each arm, :func:`write_arm_figures`), errors over rounds,
+    and Table II as bars (:func:`write_summary_figures`)."""
+    paths = [p for _, runs in by_arm(results) for p in write_arm_figures(runs[0], out)]
+    return paths + write_summary_figures(results, out)

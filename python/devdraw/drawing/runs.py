@@ -21,7 +21,7 @@ from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type
 
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.report import clear_run_folder, table2, table2_dict, write_run_folder
+from devdraw.drawing.report import clear_run_folder, table2, table2_dict, write_arm_figures, write_run_folder
 from devdraw.drawing.results import RunResult
 from devdraw import machine
 from devdraw.errors import ConfigError
@@ -36,12 +36,15 @@ def agent_file_name(config: DrawingConfig) -> str:
     return f"agent_{config.arm}_seed{config.seed}.npz"
 
 
-def _run_one(config: DrawingConfig, agent_dir: str | None = None) -> RunResult:
-    """One run (in a worker); with ``agent_dir`` its final agent is saved there."""
+def _run_one(config: DrawingConfig, agent_dir: str | None = None, figure_dir: str | None = None) -> RunResult:
+    """One run (in a worker); with ``agent_dir`` its final agent is saved there, with
+    ``figure_dir`` its figures (:func:`~devdraw.drawing.report.write_arm_figures`) drawn there."""
     exp = DrawingExperiment(config)
     result = exp.run()
     if agent_dir is not None:
         exp.agent_.save(Path(agent_dir) / agent_file_name(config))
+    if figure_dir is not None:
+        write_arm_figures(result, figure_dir)
     return result
 
 
@@ -52,11 +55,16 @@ def run_many(
     progress: bool = True,
     on_result: Callable[[RunResult], object] | None = None,
     agent_dir: str | os.PathLike[str] | None = None,
+    figure_dir: str | os.PathLike[str] | None = None,
 ) -> list[RunResult]:
     """Runs every config (in a pool of ``processes``; 1 = in this process) and returns the results
     in the order of ``configs``. ``on_result`` is called as each run finishes; with ``agent_dir``
-    each run's trained agent is saved there as :func:`agent_file_name` (final model)."""
+    each run's trained agent is saved there as :func:`agent_file_name` (final model); with
+    ``figure_dir`` the first config of each arm also draws that arm's figures there
+    (:func:`~devdraw.drawing.report.write_arm_figures`), in its worker while the other runs go on."""
     adir = None if agent_dir is None else os.fspath(agent_dir)
+    fdir = None if figure_dir is None else os.fspath(figure_dir)
+    first_of_arm = {c.arm: i for i, c in reversed(list(enumerate(configs)))}
     if adir is not None:
         Path(adir).mkdir(parents=True, exist_ok=True)
     results: list[RunResult | None] = [None] * len(configs)
@@ -72,8 +80,13 @@ def run_many(
     try:
         # The sweep's local backend is the pool (`devdraw sweep --backend local` runs the same way);
         # unguarded: the first run that raises stops the command with its error.
-        calls = [(c, adir) for c in configs]
-        for i, result in LocalBackend(processes).run(_run_one, calls, guard=False):
+        # The runs that also draw figures start first, one per worker, so that the extra work
+        # does not leave one worker finishing alone at the end.
+        drawing = set(first_of_arm.values()) if fdir is not None else set()
+        order = sorted(range(len(configs)), key=lambda i: i not in drawing)
+        calls = [(configs[i], adir, fdir if i in drawing else None) for i in order]
+        for j, result in LocalBackend(processes).run(_run_one, calls, guard=False):
+            i = order[j]
             finished(i, result, f"{configs[i].arm} arm, seed {configs[i].seed} done")
     finally:
         bar.close()
@@ -132,9 +145,11 @@ def run_drawing(
         clear_run_folder(target)
     t0 = time.perf_counter()
     agent_dir = None if target is None else target / "agents"
-    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir)
+    figure_dir = target if figures else None
+    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir,
+                       figure_dir=figure_dir)
     extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seeds_, "arms": list(arms),
              "machine": machine.one_line()}
     if target is not None:
-        return results, write_run_folder(results, target, extra=extra, figures=figures)
+        return results, write_run_folder(results, target, extra=extra, figures=figures, arm_figures_written=figures)
     return results, {"table2": table2_dict(table2(results)), "table2_round0": table2_dict(table2(results, round_index=0)), **extra}
