@@ -1,0 +1,23 @@
+#!/bin/bash
+# refresh.sh: after a run was collected into runs/ (tools/collect.sh), write the sweep-level files,
+# chosen-settings-seeds.md and results/paper2-claims.{md,json} again. Run from the repository root
+# with devdraw installed (.venv).
+set -euo pipefail
+M=results/sweeps/paper2-medium
+P=$M/runs/paper-s-MTRNN-training/default; D=$M/runs/devdraw-settings/default
+C=$M/runs/settings-chosen-on-validation/default
+TMP=$(mktemp -d)
+.venv/bin/python $M/tools/records.py examples/paper2-medium.toml "$TMP/sweep" $M
+.venv/bin/devdraw sweep examples/paper2-medium.toml --out "$TMP/sweep" --report > "$TMP/report.txt"
+for f in claims.json claims.md metrics.png status.csv summary.md sweep.csv sweep.json; do cp "$TMP/sweep/$f" $M/; done
+.venv/bin/python $M/tools/seeds_table.py $C/seed*/summary.json > $M/chosen-settings-seeds.md
+join() { ls -d "$@" | tr '\n' ',' | sed 's/,$//'; }
+.venv/bin/devdraw claims "full, seed 0=results/viewpoint-full" \
+  "medium, paper's MTRNN training=$(join $P/seed*)" \
+  "medium, paper's MTRNN training, the seeds with both modes=$P/seed1,$P/seed2" \
+  "medium, devdraw settings=$(join $D/seed*)" \
+  "medium, devdraw settings, the seeds with all four controls and both modes=$D/seed1,$D/seed2" \
+  "medium, settings chosen on validation=$(join $C/seed*)" --out "$TMP/claims.md" > /dev/null
+cp "$TMP/claims.md" results/paper2-claims.md; cp "$TMP/claims.json" results/paper2-claims.json
+rm -rf "$TMP"
+git status --short
