@@ -14,7 +14,7 @@ from devdraw.drawing.ablation import ABLATIONS, apply_overrides, outcomes
 from devdraw.drawing.babbling import BabblingConfig
 from devdraw.drawing.config import DrawingConfig, RecognitionSettings, RetrainSettings
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.report import Table2Cell, format_table2, table2, write_run_folder
+from devdraw.drawing.report import Table2Cell, figure_runs, format_table2, table2, write_run_folder
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.shapes import SHAPES
 from devdraw.io import jsonable
@@ -146,3 +146,9 @@ def test_a_new_run_in_the_folder_removes_the_ablations_tables_but_keeps_its_fini
     clear_run_folder(tmp_path)
     left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file())
     assert left == ["ablation/variants/0123456789abcdef.json", "notes.txt"]
+
+
+def test_the_figures_show_the_first_run_of_each_arm_in_arm_order():
+    assert figure_runs(["left", "right", "right", "left"]) == [1, 0]  # right before left, whatever the run order
+    assert figure_runs(["left", "left"]) == [0]
+    assert figure_runs([]) == []

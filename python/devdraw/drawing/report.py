@@ -45,6 +45,7 @@ __all__ = [
     "write_arm_figures",
     "write_summary_figures",
     "arm_figure_names",
+    "figure_runs",
 ]
 
 PAPER_TABLE2: dict[str, dict[str, float]] = {
@@ -159,9 +160,9 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
     """Writes results.json, table2.json, table2.csv, rounds.csv, summary.md and (with
     ``figures``) the PNG figures into ``out``; returns results.json's content. ``extra`` (wall
     time, seeds, …) is added to results.json and named in summary.md. ``arm_figures_written``:
-    each arm's figures are already in ``out`` (:func:`write_arm_figures` of its first run, which
-    :func:`~devdraw.drawing.runs.run_drawing` has its workers draw), so only the summary figures
-    are drawn here."""
+    each arm's figures are already in ``out`` (:func:`write_arm_figures` of the runs
+    :func:`figure_runs` picks, which :func:`~devdraw.drawing.runs.run_drawing` has its workers
+    draw), so only the summary figures are drawn here."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t2, t2_first = table2(results), table2(results, round_index=0)
@@ -181,11 +182,13 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
     write_csv(out / "rounds.csv", _rounds_rows(results),
               columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "rms_demonstration_mm", "selected"])
     write_text(out / "summary.md", summary_markdown(results, extra=extra))
-    if figures and arm_figures_written:
-        files += [n for _, runs in by_arm(results) for n in arm_figure_names(runs[0])]
+    if figures:
+        shown = [results[i] for i in figure_runs([r.arm for r in results])]
+        if not arm_figures_written:
+            for run in shown:
+                write_arm_figures(run, out)
+        files += [n for run in shown for n in arm_figure_names(run)]
         files += [p.name for p in write_summary_figures(results, out)]
-    elif figures:
-        files += [p.name for p in write_figures(results, out)]
     if (out / "agents").is_dir():
         files.append("agents")
     summary["files"] = files
@@ -367,6 +370,12 @@ def _score_text(s: Score) -> str:
     return " ".join(parts)
 
 
+def figure_runs(arms: Sequence[str]) -> list[int]:
+    """The runs whose figures a run folder shows, given each run's arm: the first run of each arm,
+    in :data:`ARMS` order, as indices into ``arms``."""
+    return [list(arms).index(a) for a in ARMS if a in arms]
+
+
 def arm_figure_names(run: RunResult) -> list[str]:
     """The files :func:`write_arm_figures` writes for ``run``: Figs. 4 and 5, and Figs. 7 and 8
     when the run has its Cs analysis."""
@@ -415,7 +424,7 @@ def write_summary_figures(results: Sequence[RunResult], out: str | os.PathLike[s
 
 
 def write_figures(results: Sequence[RunResult], out: Path) -> list[Path]:
-    """Figs. 4, 5, 7, 8 (first seed of each arm, :func:`write_arm_figures`), errors over rounds,
-    and Table II as bars (:func:`write_summary_figures`)."""
-    paths = [p for _, runs in by_arm(results) for p in write_arm_figures(runs[0], out)]
+    """Figs. 4, 5, 7, 8 (:func:`write_arm_figures` of each run :func:`figure_runs` picks), errors
+    over rounds, and Table II as bars (:func:`write_summary_figures`)."""
+    paths = [p for i in figure_runs([r.arm for r in results]) for p in write_arm_figures(results[i], out)]
     return paths + write_summary_figures(results, out)

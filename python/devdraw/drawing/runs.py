@@ -21,7 +21,7 @@ from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type
 
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.report import clear_run_folder, table2, table2_dict, write_arm_figures, write_run_folder
+from devdraw.drawing.report import clear_run_folder, figure_runs, table2, table2_dict, write_arm_figures, write_run_folder
 from devdraw.drawing.results import RunResult
 from devdraw import machine
 from devdraw.errors import ConfigError
@@ -60,11 +60,11 @@ def run_many(
     """Runs every config (in a pool of ``processes``; 1 = in this process) and returns the results
     in the order of ``configs``. ``on_result`` is called as each run finishes; with ``agent_dir``
     each run's trained agent is saved there as :func:`agent_file_name` (final model); with
-    ``figure_dir`` the first config of each arm also draws that arm's figures there
-    (:func:`~devdraw.drawing.report.write_arm_figures`), in its worker while the other runs go on."""
+    ``figure_dir`` the runs the run folder's figures show (:func:`~devdraw.drawing.report.figure_runs`)
+    also draw their arm's figures there (:func:`~devdraw.drawing.report.write_arm_figures`), each in
+    its worker while the other runs go on."""
     adir = None if agent_dir is None else os.fspath(agent_dir)
     fdir = None if figure_dir is None else os.fspath(figure_dir)
-    first_of_arm = {c.arm: i for i, c in reversed(list(enumerate(configs)))}
     if adir is not None:
         Path(adir).mkdir(parents=True, exist_ok=True)
     results: list[RunResult | None] = [None] * len(configs)
@@ -82,7 +82,7 @@ def run_many(
         # unguarded: the first run that raises stops the command with its error.
         # The runs that also draw figures start first, one per worker, so that the extra work
         # does not leave one worker finishing alone at the end.
-        drawing = set(first_of_arm.values()) if fdir is not None else set()
+        drawing = set(figure_runs([c.arm for c in configs])) if fdir is not None else set()
         order = sorted(range(len(configs)), key=lambda i: i not in drawing)
         calls = [(configs[i], adir, fdir if i in drawing else None) for i in order]
         for j, result in LocalBackend(processes).run(_run_one, calls, guard=False):

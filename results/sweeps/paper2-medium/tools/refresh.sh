@@ -11,13 +11,13 @@ TMP=$(mktemp -d)
 .venv/bin/devdraw sweep examples/paper2-medium.toml --out "$TMP/sweep" --report > "$TMP/report.txt"
 for f in claims.json claims.md metrics.png status.csv summary.md sweep.csv sweep.json; do cp "$TMP/sweep/$f" $M/; done
 .venv/bin/python $M/tools/seeds_table.py $C/seed*/summary.json > $M/chosen-settings-seeds.md
-join() { ls -d "$@" | tr '\n' ',' | sed 's/,$//'; }
+seed_list() { ls -d "$@" | tr '\n' ',' | sed 's/,$//'; }
 .venv/bin/devdraw claims "full, seed 0=results/viewpoint-full" \
-  "medium, paper's MTRNN training=$(join $P/seed*)" \
+  "medium, paper's MTRNN training=$(seed_list $P/seed*)" \
   "medium, paper's MTRNN training, the seeds with both modes=$P/seed1,$P/seed2" \
-  "medium, devdraw settings=$(join $D/seed*)" \
+  "medium, devdraw settings=$(seed_list $D/seed*)" \
   "medium, devdraw settings, the seeds with all four controls and both modes=$D/seed1,$D/seed2" \
-  "medium, settings chosen on validation=$(join $C/seed*)" --out "$TMP/claims.md" > /dev/null
+  "medium, settings chosen on validation=$(seed_list $C/seed*)" --out "$TMP/claims.md" > /dev/null
 cp "$TMP/claims.md" results/paper2-claims.md; cp "$TMP/claims.json" results/paper2-claims.json
 rm -rf "$TMP"
 git status --short
