@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every paper-2 run behind results/viewpoint-full/ and results/sweeps/paper2-*/, in the order they
+# Every paper-2 run behind results/viewpoint-full-chosen/ and results/sweeps/paper2-*/, in the order they
 # matter, each resumable: kill this script at any point and start it again, and each step goes on
 # from its last checkpoint (a finished step costs seconds). On the 2-core machine of the results
 # (Intel Xeon with AMX) the whole list should take about 9 hours (an estimate from the stage times
@@ -13,7 +13,9 @@
 #   git clone <repo> /tmp/p2 && cd /tmp/p2 && pip install '.[viewpoint]' && bash examples/paper2-results.sh /tmp/p2runs
 #
 # Step by step (the folders under $BASE):
-#   1. full/run            the full profile with devdraw's MTRNN settings, all controls (about 3 h)
+#   1. full/run            the full profile with devdraw's MTRNN settings (chosen on validation data),
+#                            all controls (1 h 56 min on a 2-core AMD EPYC Zen 5; about 3 h 10 min
+#                            on the AMX Xeon; results/viewpoint-full/ is the same with --closed-loop 0.5)
 #   2. sweeps/paper2-medium  the medium profile, 3 seeds x {the paper's MTRNN training, devdraw's}
 #                            (about 3 h; --refresh adds the controls runs made before them lack)
 #   3. sweeps/paper2-settings  the MTRNN settings chosen on the validation recordings of seed 100

@@ -12,7 +12,8 @@ TMP=$(mktemp -d)
 for f in claims.json claims.md metrics.png status.csv summary.md sweep.csv sweep.json; do cp "$TMP/sweep/$f" $M/; done
 .venv/bin/python $M/tools/seeds_table.py $C/seed*/summary.json > $M/chosen-settings-seeds.md
 seed_list() { ls -d "$@" | tr '\n' ',' | sed 's/,$//'; }
-.venv/bin/devdraw claims "full, seed 0=results/viewpoint-full" \
+.venv/bin/devdraw claims "full, devdraw settings, seed 0=results/viewpoint-full" \
+  "full, settings chosen on validation, seed 0=results/viewpoint-full-chosen" \
   "medium, paper's MTRNN training=$(seed_list $P/seed*)" \
   "medium, paper's MTRNN training, the seeds with both modes=$P/seed1,$P/seed2" \
   "medium, devdraw settings=$(seed_list $D/seed*)" \
