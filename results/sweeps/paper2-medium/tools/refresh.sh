@@ -14,6 +14,7 @@ for f in claims.json claims.md metrics.png status.csv summary.md sweep.csv sweep
 seed_list() { ls -d "$@" | tr '\n' ',' | sed 's/,$//'; }
 .venv/bin/devdraw claims "full, devdraw settings, seed 0=results/viewpoint-full" \
   "full, settings chosen on validation, seed 0=results/viewpoint-full-chosen" \
+  "full, paper's MTRNN training, seed 0, three controls=results/viewpoint-full-paper" \
   "medium, paper's MTRNN training=$(seed_list $P/seed*)" \
   "medium, paper's MTRNN training, the seeds with both modes=$P/seed1,$P/seed2" \
   "medium, devdraw settings=$(seed_list $D/seed*)" \
