@@ -183,12 +183,7 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
               columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "rms_demonstration_mm", "selected"])
     write_text(out / "summary.md", summary_markdown(results, extra=extra))
     if figures:
-        shown = [results[i] for i in figure_runs([r.arm for r in results])]
-        if not arm_figures_written:
-            for run in shown:
-                write_arm_figures(run, out)
-        files += [n for run in shown for n in arm_figure_names(run)]
-        files += [p.name for p in write_summary_figures(results, out)]
+        files += [p.name for p in write_figures(results, out, arm_figures_written=arm_figures_written)]
     if (out / "agents").is_dir():
         files.append("agents")
     summary["files"] = files
@@ -423,8 +418,15 @@ def write_summary_figures(results: Sequence[RunResult], out: str | os.PathLike[s
             F.save(F.roundness_figure(measured, PAPER_TABLE2), out / "table2_roundness.png")]
 
 
-def write_figures(results: Sequence[RunResult], out: Path) -> list[Path]:
+def write_figures(results: Sequence[RunResult], out: Path, *, arm_figures_written: bool = False) -> list[Path]:
     """Figs. 4, 5, 7, 8 (:func:`write_arm_figures` of each run :func:`figure_runs` picks), errors
-    over rounds, and Table II as bars (:func:`write_summary_figures`)."""
-    paths = [p for i in figure_runs([r.arm for r in results]) for p in write_arm_figures(results[i], out)]
+    over rounds, and Table II as bars (:func:`write_summary_figures`); returns their paths.
+    ``arm_figures_written``: the arms' figures are already in ``out`` (drawn by the workers), so
+    only their paths are listed and the summary figures drawn."""
+    out = Path(out)
+    shown = [results[i] for i in figure_runs([r.arm for r in results])]
+    if arm_figures_written:
+        paths = [out / n for run in shown for n in arm_figure_names(run)]
+    else:
+        paths = [p for run in shown for p in write_arm_figures(run, out)]
     return paths + write_summary_figures(results, out)

@@ -9,7 +9,14 @@ C=$M/runs/settings-chosen-on-validation/default
 TMP=$(mktemp -d)
 .venv/bin/python $M/tools/records.py examples/paper2-medium.toml "$TMP/sweep" $M
 .venv/bin/devdraw sweep examples/paper2-medium.toml --out "$TMP/sweep" --report > "$TMP/report.txt"
-for f in claims.json claims.md metrics.png status.csv summary.md sweep.csv sweep.json; do cp "$TMP/sweep/$f" $M/; done
+# The report names its own invocation's machine and wall time: where nothing else changed, the
+# committed summary.md and sweep.json stay as they are.
+same_but_invocation() { cmp -s <(grep -v -e '^Machine:' -e '"machine":' -e '"wall_time_s":' "$1") \
+                               <(grep -v -e '^Machine:' -e '"machine":' -e '"wall_time_s":' "$2"); }
+for f in claims.json claims.md metrics.png status.csv summary.md sweep.csv sweep.json; do
+  if [ -f "$M/$f" ] && [[ $f == summary.md || $f == sweep.json ]] && same_but_invocation "$TMP/sweep/$f" "$M/$f"; then continue; fi
+  cp "$TMP/sweep/$f" $M/
+done
 .venv/bin/python $M/tools/seeds_table.py $C/seed*/summary.json > $M/chosen-settings-seeds.md
 seed_list() { ls -d "$@" | tr '\n' ',' | sed 's/,$//'; }
 .venv/bin/devdraw claims "full, devdraw settings, seed 0=results/viewpoint-full" \
