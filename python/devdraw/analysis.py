@@ -234,6 +234,22 @@ def _stratified_folds(codes: np.ndarray, folds: int, rng: np.random.Generator) -
     return fold
 
 
+def _grouped_folds(codes: np.ndarray, group: np.ndarray, folds: int, rng: np.random.Generator) -> np.ndarray:
+    """Folds (N,) that keep every group whole: the groups, stratified by their first row's label,
+    dealt round-robin into ``folds`` folds."""
+    first = {int(gr): int(codes[np.flatnonzero(group == gr)[0]]) for gr in np.unique(group)}
+    if len(first) < folds:
+        raise ConfigError(f"grouped folds need at least {folds} groups, got {len(first)}")
+    assign: dict[int, int] = {}
+    offset = 0
+    for c in sorted(set(first.values())):
+        members = rng.permutation([gr for gr, lab in first.items() if lab == c])
+        for i, gr in enumerate(members):
+            assign[int(gr)] = (i + offset) % folds
+        offset += len(members)
+    return np.array([assign[int(gr)] for gr in group], dtype=np.int64)
+
+
 def _fit_logistic(x: np.ndarray, y: np.ndarray, k: int, l2: float, iterations: int) -> tuple[np.ndarray, np.ndarray]:
     """Multinomial logistic regression by gradient descent on standardized x: (W (d, K), b (K,))."""
     n, d = x.shape
@@ -264,12 +280,15 @@ def linear_probe_accuracy(
     classifier: str = "logistic",
     l2: float = 1e-2,
     iterations: int = 500,
+    groups: Iterable[Hashable] | None = None,
 ) -> ProbeResult:
     """How well a linear read-out recovers ``labels`` (N,) from ``x`` (N, d), cross-validated.
 
-    Stratified ``folds``-fold split drawn with ``seed``; features standardized on each training
-    fold. ``classifier``: ``"logistic"`` (multinomial, L2 penalty ``l2`` on the weights,
-    ``iterations`` of gradient descent from zero) or ``"centroid"`` (nearest class mean).
+    Stratified ``folds``-fold split drawn with ``seed``; with ``groups`` (N,) every group lies in
+    one fold (stratified by each group's first label), so near-duplicates of one group (the
+    recordings of one combination) never sit on both sides of a split. Features standardized on
+    each training fold. ``classifier``: ``"logistic"`` (multinomial, L2 penalty ``l2`` on the
+    weights, ``iterations`` of gradient descent from zero) or ``"centroid"`` (nearest class mean).
     """
     a = _as_matrix(x, "x")
     codes, keys = _labels_for(a, labels)
@@ -281,7 +300,13 @@ def linear_probe_accuracy(
     folds = int(folds)
     if not 2 <= folds <= len(a):
         raise ConfigError(f"folds must lie in [2, N = {len(a)}], got {folds}")
-    fold = _stratified_folds(codes, folds, np.random.default_rng(seed))
+    if groups is None:
+        fold = _stratified_folds(codes, folds, np.random.default_rng(seed))
+    else:
+        g = [repr(v) for v in groups]
+        if len(g) != len(a):
+            raise ShapeError(f"groups must be one per row of x ({len(a)}), got {len(g)}")
+        fold = _grouped_folds(codes, np.unique(np.array(g), return_inverse=True)[1], folds, np.random.default_rng(seed))
     correct = np.zeros(len(a), dtype=bool)
     per_fold = np.zeros(folds)
     for f in range(folds):

@@ -1,6 +1,7 @@
 """Small statistics both papers report: the mean with its Student-t 95 % interval
-(:func:`mean_interval`), Welch's unequal-variance t-test (:func:`welch_test`) and Wilson's interval
-of a proportion (:func:`wilson_interval`).
+(:func:`mean_interval`), Welch's unequal-variance t-test (:func:`welch_test`), Wilson's interval
+of a proportion (:func:`wilson_interval`), and the cluster bootstrap interval of a proportion
+whose trials come in correlated clusters (:func:`cluster_bootstrap_interval`).
 
 Written on numpy alone (no scipy): the Student t distribution's CDF through the regularized
 incomplete beta function (continued fraction, Lentz's method), and its quantiles by bisection of
@@ -19,7 +20,11 @@ import numpy as np
 from devdraw._checks import integer, number
 from devdraw.errors import ConfigError
 
-__all__ = ["MeanInterval", "WelchTest", "mean_interval", "welch_test", "wilson_interval", "t_cdf", "t_quantile"]
+__all__ = ["MeanInterval", "WelchTest", "mean_interval", "welch_test", "wilson_interval", "cluster_bootstrap_interval",
+           "BOOTSTRAP_RESAMPLES", "t_cdf", "t_quantile"]  # fmt: skip
+
+BOOTSTRAP_RESAMPLES = 10_000
+"""Resamples of :func:`cluster_bootstrap_interval` (fixed before any run it judges)."""
 
 
 def _betacf(a: float, b: float, x: float) -> float:
@@ -189,3 +194,30 @@ def wilson_interval(successes: int, n: int, *, level: float = 0.95) -> tuple[flo
     low = 0.0 if k == 0 else max(0.0, centre - half)
     high = 1.0 if k == n else min(1.0, centre + half)
     return low, high
+
+
+def cluster_bootstrap_interval(successes: Sequence[int], sizes: Sequence[int], *, level: float = 0.95,
+                               n_resamples: int = BOOTSTRAP_RESAMPLES, seed: int = 0) -> tuple[float, float]:  # fmt: skip
+    """The percentile bootstrap interval (low, high) at ``level`` of a pooled proportion
+    sum(successes) / sum(sizes) whose trials come in clusters (cluster i: ``successes[i]`` of
+    ``sizes[i]`` trials), resampling whole clusters with replacement ``n_resamples`` times (seeded
+    with ``seed``). Trials within a cluster may be correlated (recordings that replay one
+    demonstration); the clusters must be independent, and their count is the effective n. With one
+    trial per cluster it is the ordinary bootstrap of a proportion. (NaN, NaN) without trials; a
+    single cluster gives its proportion at both ends (no spread can be estimated from one)."""
+    k = np.asarray([integer(v, "successes", low=0) for v in successes], dtype=np.int64)
+    n = np.asarray([integer(v, "sizes", low=1) for v in sizes], dtype=np.int64)
+    if k.shape != n.shape:
+        raise ConfigError(f"successes and sizes must be one per cluster, got {k.size} and {n.size}")
+    if np.any(k > n):
+        raise ConfigError("a cluster's successes cannot exceed its size")
+    lv = number(level, "level")
+    if not 0.0 < lv < 1.0:
+        raise ConfigError(f"level must lie in (0, 1), got {level}")
+    if n.size == 0:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    pick = rng.integers(0, n.size, size=(integer(n_resamples, "n_resamples", low=1), n.size))
+    p = k[pick].sum(axis=1) / n[pick].sum(axis=1)
+    lo, hi = np.quantile(p, [(1.0 - lv) / 2.0, (1.0 + lv) / 2.0])
+    return float(lo), float(hi)

@@ -19,10 +19,14 @@ UPSTREAM_STAGES: tuple[str, ...] = ("dataset", "cae", "features")
 RUNTIME_KEYS: tuple[str, ...] = ("device", "n_threads", "workers")
 """Settings that may change between invocations of one run (they do not change its numbers)."""
 
-OBSERVE: tuple[str, ...] = ("demonstration", "pass_to_robot")
-"""Through the end of which phase the imitation test observes a cycle
-(:attr:`~.config.ViewpointConfig.observe`)."""
+OBSERVE: tuple[str, ...] = ("fair", "demonstration", "pass_to_robot")
+"""How the imitation test observes a cycle (:attr:`~.config.ViewpointConfig.observe`): ``fair``,
+the head joints and vision through the passing and the robot's arm joints through the
+demonstration (the robot sees the whole hand-over but never its own arms after the demonstration);
+``demonstration``, every channel through the demonstration; ``pass_to_robot``, every channel
+through the passing."""
 
-OBSERVE_LABELS: dict[str, str] = {"demonstration": "through the demonstration only",
+OBSERVE_LABELS: dict[str, str] = {"fair": "head and vision through the passing, arms through the demonstration",
+                                  "demonstration": "through the demonstration only",
                                   "pass_to_robot": "through the demonstration and the passing"}  # fmt: skip
 """How the reports and the claims name each mode of :data:`OBSERVE`."""

@@ -19,6 +19,7 @@ n_pass; "robot step k" t = n_demo + n_pass + k.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -59,25 +60,37 @@ def context_snapshots(out: MTRNNOutput, phase_steps: Sequence[int], *, robot_ste
     }
 
 
-def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5) -> Separation:
+def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5,
+               groups: Sequence[object] | None = None) -> Separation:  # fmt: skip
     """How well ``labels`` (N,) separate the states ``x`` (N, d): the silhouette score in the full
     space and in the planes of principal components 1–2 and 3–4 (where the states have four
     dimensions of variance), and the accuracy of a (at most) ``folds``-fold logistic probe with the
-    majority-class chance level. NaN everywhere when there are fewer than two classes or no class
-    has two states."""
+    majority-class chance level, its folds keeping each of ``groups`` (N,) whole where given (the
+    combinations: no recording of a combination is tested against another recording of it). NaN
+    everywhere when there are fewer than two classes or no class has two states; the probe NaN when
+    a class has fewer than two groups."""
     x = np.asarray(x, dtype=np.float64)
     lab = list(labels)
     n_classes = len(set(lab))
     if n_classes < 2 or n_classes >= len(lab):
         return Separation(math.nan, math.nan, math.nan, float(len(lab)))
-    counts = np.unique(np.array([repr(v) for v in lab]), return_counts=True)[1]
+    keys = np.array([repr(v) for v in lab])
+    if groups is None:
+        counts = np.unique(keys, return_counts=True)[1]
+    else:
+        g = np.array([repr(v) for v in groups])
+        counts = np.array([len(set(g[keys == c])) for c in np.unique(keys)])
     k = int(max(2, min(folds, counts.min()))) if counts.min() >= 2 else 2
-    probe = linear_probe_accuracy(x, lab, folds=k, seed=seed)
+    if groups is not None and counts.min() < 2:
+        probe_acc, probe_chance = math.nan, math.nan
+    else:
+        probe = linear_probe_accuracy(x, lab, folds=k, seed=seed, groups=groups)
+        probe_acc, probe_chance = probe.accuracy, probe.chance
     pc12 = pc34 = math.nan
     if min(x.shape) >= 4:
         pcs = PCA(4).fit_transform(x)
         pc12, pc34 = silhouette_score(pcs[:, :2], lab), silhouette_score(pcs[:, 2:4], lab)
-    return Separation(silhouette_score(x, lab), probe.accuracy, probe.chance, float(len(lab)), pc12, pc34)
+    return Separation(silhouette_score(x, lab), probe_acc, probe_chance, float(len(lab)), pc12, pc34)
 
 
 def heldout_neighbours(trained_x: np.ndarray, trained_pos: Sequence[float], heldout_x: np.ndarray, heldout_pos: Sequence[float]) -> float:
@@ -131,11 +144,20 @@ def state_measures(out: MTRNNOutput, cycles: EvaluationCycles, phase_steps: Sequ
                    seed: int) -> StateMeasures:  # fmt: skip
     """The numbers beside Figs. 5 and 7–11 for the forward pass ``out`` over ``cycles``:
     separations of the context snapshots (:func:`context_snapshots`) and of the visual features by
-    relation, action, object and their combination (probes seeded with ``seed``), the held-out
-    relations' neighbours, and the spread of the slow states of the cycles ``trajectories``."""
+    relation, action, object and their combination (probes seeded with ``seed``, their folds
+    grouped by combination and relation: :func:`separation`), the held-out relations'
+    neighbours, and the spread of the slow states of the cycles ``trajectories``."""
     snaps = context_snapshots(out, phase_steps)
     pos, act, obj, on = cycles.position, cycles.action, cycles.object, cycles.on_trained
     combo = np.array([f"{a}/{o}" for a, o in zip(act, obj, strict=True)], dtype=object)
+    group = np.array([f"{a}/{o}/{p:g}" for a, o, p in zip(act, obj, pos, strict=True)], dtype=object)
+    sep = functools.partial(separation, seed=seed)
+
+    def grouped(x: np.ndarray, labels: Sequence[object], where: np.ndarray | None = None) -> Separation:
+        if where is None:
+            return sep(x, labels, groups=list(group))
+        return sep(x[where], labels, groups=list(group[where]))
+
     fd, sd, sr, fr = snaps["fast_demo_end"], snaps["slow_demo_end"], snaps["slow_robot_start"], snaps["fast_robot_step"]
     robot_start = trajectory_marks(phase_steps)["robot_start"]
     frames = cycles.frames
@@ -143,16 +165,16 @@ def state_measures(out: MTRNNOutput, cycles: EvaluationCycles, phase_steps: Sequ
     disp = {k: dispersion(slow[trajectories, t]) for k, t in trajectory_marks(phase_steps).items()}
     d0 = disp["robot_start"]
     return StateMeasures(
-        fig7_fast_demo_end_position=separation(fd[on], list(pos[on]), seed=seed),
+        fig7_fast_demo_end_position=grouped(fd, list(pos[on]), on),
         fig7_heldout_between_neighbours=heldout_neighbours(fd[on], pos[on], fd[~on], pos[~on]),
-        fig8_slow_demo_end_action=separation(sd, list(act), seed=seed),
-        fig8_slow_demo_end_object=separation(sd, list(obj), seed=seed),
-        fig9_slow_robot_start_combination=separation(sr, list(combo), seed=seed),
-        fig9_slow_robot_start_action=separation(sr, list(act), seed=seed),
-        fig9_slow_robot_start_object=separation(sr, list(obj), seed=seed),
-        fig10_fast_robot_step_combination=separation(fr, list(combo), seed=seed),
-        fig10_fast_robot_step_position=separation(fr[on], list(pos[on]), seed=seed),
-        fig5_features_demo_start_position=separation(frames[on, 0, 10:], list(pos[on]), seed=seed),
-        fig5_features_robot_start_object=separation(frames[:, robot_start, 10:], list(obj), seed=seed),
+        fig8_slow_demo_end_action=grouped(sd, list(act)),
+        fig8_slow_demo_end_object=grouped(sd, list(obj)),
+        fig9_slow_robot_start_combination=grouped(sr, list(combo)),
+        fig9_slow_robot_start_action=grouped(sr, list(act)),
+        fig9_slow_robot_start_object=grouped(sr, list(obj)),
+        fig10_fast_robot_step_combination=grouped(fr, list(combo)),
+        fig10_fast_robot_step_position=grouped(fr, list(pos[on]), on),
+        fig5_features_demo_start_position=grouped(frames[:, 0, 10:], list(pos[on]), on),
+        fig5_features_robot_start_object=grouped(frames[:, robot_start, 10:], list(obj)),
         fig11_dispersion=Dispersion(**disp, end_over_robot_start=disp["cycle_end"] / d0 if d0 > 0 else math.nan),
     )

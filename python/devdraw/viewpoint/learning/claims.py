@@ -59,7 +59,7 @@ from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from devdraw.errors import ConfigError
-from devdraw.stats import wilson_interval
+from devdraw.stats import cluster_bootstrap_interval, wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS
 
 if TYPE_CHECKING:
@@ -149,17 +149,36 @@ def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, st
     judged = [(mode, len(per), _imitation_in(per, condition=condition)) for mode, per in tests]
     if len(judged) == 1:
         return judged[0][2]
+    if main == "fair":  # the fair mode decides; the other modes are sensitivity analyses, reported beside it
+        verdict, measured, reason = judged[0][2]
+        others = "; ".join(f"{_mode_label(mode, n, len(runs))}: {v}, {m}" for mode, n, (v, m, _) in judged[1:])
+        return verdict, f"{_mode_label(main, len(runs), len(runs))}: {measured}", f"{reason} (sensitivity, not judged: {others})"
     verdicts = [v for _, _, (v, _, _) in judged]
     verdict = ("reproduced" if all(v == "reproduced" for v in verdicts) else
                "not reproduced" if "not reproduced" in verdicts else "not testable here")  # fmt: skip
 
-    def label(mode: str | None, n: int) -> str:
-        name = "observed " + OBSERVE_LABELS[mode] if mode in OBSERVE_LABELS else "in the runs' mode"
-        return name + ("" if n == len(runs) else f" ({n} of {len(runs)} runs)")
-
-    measured = "; ".join(f"{label(mode, n)}: {m}" for mode, n, (_, m, _) in judged)
-    reason = "; ".join(f"{label(mode, n)}: {v}, {r}" for mode, n, (v, _, r) in judged)
+    measured = "; ".join(f"{_mode_label(mode, n, len(runs))}: {m}" for mode, n, (_, m, _) in judged)
+    reason = "; ".join(f"{_mode_label(mode, n, len(runs))}: {v}, {r}" for mode, n, (v, _, r) in judged)
     return verdict, measured, ("in both observation modes: " if verdict == "reproduced" else "") + reason
+
+
+def _mode_label(mode: str | None, n: int, of: int) -> str:
+    name = "observed " + OBSERVE_LABELS[mode] if mode in OBSERVE_LABELS else "in the runs' mode"
+    return name + ("" if n == of else f" ({n} of {of} runs)")
+
+
+def _interval(per: Sequence[ConditionSummary], measure: str, k: int, n: int) -> tuple[float, float, str]:
+    """The 95 % interval of a pooled accuracy and how it counts: the cluster bootstrap over the
+    distinct demonstrations of every run (:func:`~devdraw.stats.cluster_bootstrap_interval`,
+    the effective n their count) where every run's summary lists them, else Wilson's on the
+    recordings, which counts replicas as independent."""
+    if all(c.demonstrations is not None for c in per):
+        clusters = [d for c in per for d in (c.demonstrations or [])]
+        col = 1 if measure == "action" else 2
+        lo, hi = cluster_bootstrap_interval([d[col] for d in clusters], [d[0] for d in clusters])
+        return lo, hi, f"{n} recordings of {len(clusters)} demonstrations, cluster bootstrap"
+    lo, hi = wilson_interval(k, n)
+    return lo, hi, f"{n} recordings (Wilson; replicas counted as independent)"
 
 
 def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, ConditionSummary]]]], *,
@@ -175,11 +194,11 @@ def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, C
         k, n = _pooled([(getattr(c, f"{measure}_accuracy"), c.n) for c in per if c is not None])
         if n == 0:
             return "not testable here", "–", f"the {measure} was not measured"
-        lo, hi = wilson_interval(k, n)
+        lo, hi, counted = _interval([c for c in per if c is not None], measure, k, n)
         ctl = {name: _pooled([(getattr(c[name][condition], f"{measure}_accuracy"), c[name][condition].n) for _, c in per_run])
                for name in names}  # fmt: skip
         rates = {name: (kc / nc if nc else math.nan) for name, (kc, nc) in ctl.items()}
-        parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] of {n}"
+        parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}], {counted}"
                      + ("" if not rates else " (controls: " + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %"
                                                                          for c, r in rates.items()) + ")"))  # fmt: skip
         chance = per_run[0][0].chance[measure]

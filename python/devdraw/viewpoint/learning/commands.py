@@ -19,7 +19,8 @@ import numpy as np
 from devdraw import viz
 from devdraw.errors import ConfigError
 from devdraw.cli import fraction, non_negative_int, positive_float, worker_count
-from devdraw.viewpoint.learning import RUNTIME_KEYS, STAGES
+from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, STAGES
+from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
 
 if TYPE_CHECKING:
@@ -67,8 +68,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--shuffled-control", action=argparse.BooleanOptionalAction, default=None,
                    help="also train the control network on demonstrations shuffled between cycles (default: on; "
                         "a second MTRNN training, as long as the first)")
-    p.add_argument("--observe", choices=["demonstration", "pass_to_robot"], default=None,
-                   help="imitation test: observe through the end of this phase, then generate (default pass_to_robot)")
+    p.add_argument("--observe", choices=list(OBSERVE), default=None,
+                   help="the imitation test's main mode: fair (default: head and vision through the passing, the arms "
+                        "through the demonstration), or every channel through the demonstration or the passing; "
+                        "every mode is also evaluated")
+    p.add_argument("--world", choices=list(WORLD_NAMES), default=None,
+                   help="varied (default: a demonstrator who varies between recordings, the canonical hand-over) or "
+                        "fixed (one demonstration replayed by every recording: the world of the earlier runs)")
     p.add_argument("--reuse", type=Path, default=None, metavar="RUN",
                    help="take the dataset, CAE and features from the run folder RUN (its settings before the MTRNN must be "
                         "these) instead of computing them")
@@ -134,6 +140,10 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
         over["workers"] = default_workers(cfg.n_cycles[0])
     if args.observe is not None:
         over["observe"] = args.observe
+    if args.world is not None:
+        from devdraw.viewpoint.world.physics import CycleConfig
+
+        over["cycle"] = CycleConfig.of_world(args.world, phase_steps=cfg.cycle.phase_steps)
     if args.shuffled_control is not None:
         over["shuffled_control"] = args.shuffled_control
     cae = cfg.cae

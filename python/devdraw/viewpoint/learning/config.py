@@ -46,8 +46,11 @@ class ViewpointConfig:
     the ``heldout_positions`` (default 135°, 165°, 195°, 225°); ``cae``,
     ``mtrnn``: training settings; ``n_sequences`` training sequences of ``tasks_per_sequence``
     cycles joined by holds of ``hold`` steps, and ``n_test_sequences`` per test split;
-    ``observe``: the imitation test observes every channel through the end of this phase
-    (``"demonstration"`` or ``"pass_to_robot"``) and generates the rest closed loop;
+    ``observe``: the imitation test's main observation mode (:data:`~devdraw.viewpoint.learning.OBSERVE`):
+    ``"fair"`` (the default) observes the head joints and vision through the passing and the
+    robot's arm joints through the demonstration, and generates the arms from there;
+    ``"demonstration"`` and ``"pass_to_robot"`` observe every channel through the end of that phase;
+    the rest is generated closed loop;
     ``feature_stride``: every how many frames the CAE's reconstruction error is measured;
     ``visual_stride``: every how many steps of the robot's imitation the visual decision decodes
     and compares (4 by default, 40 images of the full profile's 160-step imitation; 1 in the quick
@@ -77,7 +80,7 @@ class ViewpointConfig:
     n_test_sequences: int = 20
     tasks_per_sequence: int = 4
     hold: tuple[int, int] = (5, 30)
-    observe: str = "pass_to_robot"
+    observe: str = "fair"
     feature_stride: int = 4
     visual_stride: int = 4
     mtrnn_recordings: str = "split"
@@ -90,7 +93,7 @@ class ViewpointConfig:
         if self.profile not in PROFILES:
             raise ConfigError(f"profile must be one of {', '.join(PROFILES)}, got {self.profile!r}")
         if self.observe not in OBSERVE:
-            raise ConfigError(f"observe must be 'demonstration' or 'pass_to_robot', got {self.observe!r}")
+            raise ConfigError(f"observe must be one of {', '.join(OBSERVE)}, got {self.observe!r}")
         if isinstance(self.seed, bool) or int(self.seed) < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
         for name in ("recordings", "heldout_recordings", "n_sequences", "n_test_sequences", "tasks_per_sequence",
@@ -170,16 +173,25 @@ class ViewpointConfig:
 
     @property
     def observe_steps(self) -> int:
-        """Steps of a cycle the imitation test observes (in the run's mode, ``observe``)."""
+        """Steps of a cycle whose arm joints the imitation test observes (in the run's mode, ``observe``)."""
         return self.observe_steps_for(self.observe)
 
     def observe_steps_for(self, observe: str) -> int:
-        """Steps of a cycle the imitation test observes in the mode ``observe`` (:data:`OBSERVE`):
-        the demonstration's, or the demonstration's and the hand-over's."""
+        """Steps of a cycle whose arm joints the imitation test observes in the mode ``observe``
+        (:data:`OBSERVE`): the demonstration's (``"demonstration"``, ``"fair"``), or the
+        demonstration's and the hand-over's (``"pass_to_robot"``)."""
+        return self.observation_for(observe)[0]
+
+    def observation_for(self, observe: str) -> tuple[int, int | None]:
+        """(arm steps, sensor steps) of the mode ``observe``: how many steps of a cycle the arm
+        joints are observed, and the head joints and vision where that differs (None: as long as
+        the arms)."""
         if observe not in OBSERVE:
-            raise ConfigError(f"observe must be 'demonstration' or 'pass_to_robot', got {observe!r}")
+            raise ConfigError(f"observe must be one of {', '.join(OBSERVE)}, got {observe!r}")
         ps = self.cycle.phase_steps
-        return ps[0] if observe == "demonstration" else ps[0] + ps[1]
+        if observe == "fair":
+            return ps[0], ps[0] + ps[1]
+        return (ps[0] if observe == "demonstration" else ps[0] + ps[1]), None
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)

@@ -182,13 +182,22 @@ def hold_last_errors(sequences: SequenceSet) -> np.ndarray:
     return _per_sequence_mse(y, sequences.x.astype(np.float64), sequences.mask)
 
 
-def observation_mask(n_cycles: int, phase_steps: Sequence[int], width: int, *, observe_steps: int) -> np.ndarray:
-    """(n_cycles, T, width) float32: 1 for the first ``observe_steps`` steps of a cycle, 0 after."""
+def observation_mask(n_cycles: int, phase_steps: Sequence[int], width: int, *, observe_steps: int,
+                     sensor_steps: int | None = None) -> np.ndarray:  # fmt: skip
+    """(n_cycles, T, width) float32: 1 for the first ``observe_steps`` steps of a cycle, 0 after;
+    with ``sensor_steps`` the head joints and the visual features (every channel but the arm
+    joints, :data:`ARM_COLUMNS`) are observed for their first ``sensor_steps`` steps instead."""
     t = sum(int(p) for p in phase_steps)
-    if not 1 <= int(observe_steps) <= t:
-        raise ConfigError(f"observe_steps must lie in [1, {t}], got {observe_steps}")
+    for name, v in (("observe_steps", observe_steps), ("sensor_steps", sensor_steps)):
+        if v is not None and not 1 <= int(v) <= t:
+            raise ConfigError(f"{name} must lie in [1, {t}], got {v}")
     m = np.zeros((int(n_cycles), t, int(width)), dtype=np.float32)
     m[:, : int(observe_steps)] = 1.0
+    if sensor_steps is not None:
+        arms = np.zeros(int(width), dtype=bool)
+        arms[ARM_COLUMNS] = True
+        m[:, :, ~arms] = 0.0
+        m[:, : int(sensor_steps), ~arms] = 1.0
     return m
 
 
@@ -198,12 +207,16 @@ def imitate(
     phase_steps: Sequence[int],
     *,
     observe_steps: int | None = None,
+    sensor_steps: int | None = None,
     closed_loop: float | np.ndarray = 1.0,
 ) -> MTRNNOutput:
     """Imitation of cycles ``frames`` (M, T, n): from the mean initial state, every channel is
     observed (ratio ``closed_loop``) for the first ``observe_steps`` steps (default: the
-    demonstration and the passing), and generated closed loop after that. Returns the forward
-    pass: ``outputs`` (M, T, n) the generated frames, ``fast`` / ``slow`` the contexts."""
+    demonstration and the passing), and generated closed loop after that; with ``sensor_steps``
+    the head joints and vision are observed for that many steps instead (the fair mode: the arms
+    through the demonstration, the head and vision through the passing; :func:`observation_mask`).
+    Returns the forward pass: ``outputs`` (M, T, n) the generated frames, ``fast`` / ``slow`` the
+    contexts."""
     x = np.asarray(frames)
     if x.ndim != 3:
         raise ShapeError(f"frames must be (cycles, steps, width), got shape {x.shape}")
@@ -211,19 +224,20 @@ def imitate(
     if x.shape[1] != nd + npass + ni + nb:
         raise ShapeError(f"cycles of {x.shape[1]} steps do not match phases {tuple(phase_steps)}")
     obs = nd + npass if observe_steps is None else int(observe_steps)
-    mask = observation_mask(len(x), phase_steps, x.shape[2], observe_steps=obs)
+    mask = observation_mask(len(x), phase_steps, x.shape[2], observe_steps=obs, sensor_steps=sensor_steps)
     f0, s0 = mean_initial_state(net, len(x))
     return net.forward(x, mask=mask, closed_loop=closed_loop, u0_fast=f0, u0_slow=s0)
 
 
-def designed_trajectories(phase_steps: Sequence[int]) -> dict[tuple[str, str], np.ndarray]:
-    """The robot's pre-designed arm joints for each (object, action), scaled to [−1, 1] like the
-    dataset: (T, 8) per key, in :data:`~devdraw.viewpoint.world.robot.JOINT_NAMES` [2:] order."""
+def designed_trajectories(phase_steps: Sequence[int], handover: str) -> dict[tuple[str, str], np.ndarray]:
+    """The robot's pre-designed arm joints for each (object, action) with the world's ``handover``
+    (:data:`~devdraw.viewpoint.world.tasks.HANDOVERS`), scaled to [−1, 1] like the dataset:
+    (T, 8) per key, in :data:`~devdraw.viewpoint.world.robot.JOINT_NAMES` [2:] order."""
     out = {}
     steps = phase_bounds(phase_steps)
     for o in OBJECTS:
         for a in ACTIONS:
-            arms = tasks.robot_plan(o, a, steps).arms[:-1]
+            arms = tasks.robot_plan(o, a, steps, handover).arms[:-1]
             q = np.zeros((len(arms), len(robot.JOINT_NAMES)))
             q[:, ARM_COLUMNS] = arms
             out[(o, a)] = robot.scale_joints(q, dtype=np.float64)[:, ARM_COLUMNS]
@@ -242,9 +256,11 @@ class RobotDecision:
     keys: list[tuple[str, str]]
 
 
-def classify_robot_action(frames: np.ndarray, phase_steps: Sequence[int], *, window: str = "imitation") -> RobotDecision:
-    """Nearest pre-designed trajectory to the arm joints of ``frames`` (M, T, ≥ 10) over the
-    imitation phase (``window="imitation"``) or the passing and the imitation (``"robot"``)."""
+def classify_robot_action(frames: np.ndarray, phase_steps: Sequence[int], *, handover: str,
+                          window: str = "imitation") -> RobotDecision:  # fmt: skip
+    """Nearest pre-designed trajectory (with the world's ``handover``) to the arm joints of
+    ``frames`` (M, T, ≥ 10) over the imitation phase (``window="imitation"``) or the passing and
+    the imitation (``"robot"``)."""
     x = np.asarray(frames, dtype=np.float64)
     nd, npass, ni, _ = phase_bounds(phase_steps)
     if x.ndim != 3 or x.shape[2] < 10:
@@ -253,7 +269,7 @@ def classify_robot_action(frames: np.ndarray, phase_steps: Sequence[int], *, win
         raise ConfigError(f"window must be 'imitation' or 'robot', got {window!r}")
     a = nd + npass if window == "imitation" else nd
     b = nd + npass + ni
-    plans = designed_trajectories(phase_steps)
+    plans = designed_trajectories(phase_steps, handover)
     keys = list(plans)
     arms = x[:, a:b, ARM_COLUMNS]
     dist = np.stack([np.mean((arms - plans[k][a:b][None]) ** 2, axis=(1, 2)) for k in keys], axis=1)
@@ -361,12 +377,13 @@ def evaluate_prediction(
     return summaries, per_sequence
 
 
-def designed_separation(phase_steps: Sequence[int]) -> dict[str, float]:
-    """The MSE (scaled joints) over the imitation phase between every two designed trajectories,
-    keyed ``"object/action vs object/action"``: how different the choices of the decision are."""
+def designed_separation(phase_steps: Sequence[int], handover: str) -> dict[str, float]:
+    """The MSE (scaled joints) over the imitation phase between every two designed trajectories
+    (with the world's ``handover``), keyed ``"object/action vs object/action"``: how different
+    the choices of the decision are."""
     nd, npass, ni, _ = phase_bounds(phase_steps)
     s0 = nd + npass
-    plans = designed_trajectories(phase_steps)
+    plans = designed_trajectories(phase_steps, handover)
     keys = list(plans)
     return {
         f"{a[0]}/{a[1]} vs {b[0]}/{b[1]}": float(np.mean((plans[a][s0 : s0 + ni] - plans[b][s0 : s0 + ni]) ** 2))
@@ -428,11 +445,12 @@ def decide_with_margin(distances: np.ndarray, keys: Sequence[tuple[str, str]], *
     return MarginDecision(objects, actions, d, ks, np.array(ratios, dtype=np.float64))
 
 
-def joint_decision(frames: np.ndarray, phase_steps: Sequence[int], *, ratio: float = DECISION_RATIO) -> MarginDecision:
+def joint_decision(frames: np.ndarray, phase_steps: Sequence[int], *, handover: str,
+                   ratio: float = DECISION_RATIO) -> MarginDecision:  # fmt: skip
     """The decision with a margin (:func:`decide_with_margin`) on the distances of the arm joints
     of ``frames`` (M, T, ≥ 10) to the designed trajectories over the imitation phase
     (:func:`classify_robot_action`'s)."""
-    d = classify_robot_action(frames, phase_steps)
+    d = classify_robot_action(frames, phase_steps, handover=handover)
     return decide_with_margin(d.distances, d.keys, ratio=ratio)
 
 
@@ -670,7 +688,8 @@ def reference_executions(cycles: EvaluationCycles, config: CycleConfig) -> list[
     nd, npass, ni, _ = phase_bounds(config.phase_steps)
     s0 = nd + npass
     return [execute_imitation(cycles.frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
-                              closed=tasks.robot_plan(lab["object"], lab["action"], phase_bounds(config.phase_steps)).closed,
+                              closed=tasks.robot_plan(lab["object"], lab["action"], phase_bounds(config.phase_steps),
+                                                      config.handover).closed,
                               config=config)
             for i, lab in enumerate(cycles.labels)]  # fmt: skip
 
@@ -694,8 +713,8 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
     frames = cycles.frames
     if generated.shape != frames.shape:
         raise ShapeError(f"generated frames {generated.shape} do not match the cycles' {frames.shape}")
-    decision = classify_robot_action(generated, ps)
-    recorded = classify_robot_action(frames, ps)
+    decision = classify_robot_action(generated, ps, handover=config.handover)
+    recorded = classify_robot_action(frames, ps, handover=config.handover)
     joints = decide_with_margin(decision.distances, decision.keys)
     visual = None if vision is None else vision.decide(generated, cycles)
     if visual is not None and visual.keys != joints.keys:
@@ -705,7 +724,7 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
         raise ShapeError(f"{len(refs)} reference executions for {len(cycles)} cycles")
     rows = []
     for i, lab in enumerate(cycles.labels):
-        closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps)).closed
+        closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps), config.handover).closed
         ex = _execute_generated(generated[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
                                 closed=closed_true, config=config)  # fmt: skip
         ref = refs[i]
@@ -731,28 +750,34 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
     return rows
 
 
-def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequence[float]) -> dict[str, ConditionSummary]:
+def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequence[float],
+                        replicas: bool) -> dict[str, ConditionSummary]:  # fmt: skip
     """A :class:`~.results.ConditionSummary` per condition of :data:`~.results.CONDITIONS` that
-    ``rows`` hold (the held-out one also per relation of ``heldout_positions``)."""
+    ``rows`` hold (the held-out one also per relation of ``heldout_positions``); ``replicas``:
+    the recordings of a combination replay one demonstration (the fixed world: its
+    ``CycleConfig.demonstrator`` is None)."""
     conditions = {}
     for name in CONDITIONS:
         sel = [r for r in rows if r.condition == name]
         if sel:
-            conditions[name] = ConditionSummary.of(sel, relations=heldout_positions if name == "heldout_relation" else None)
+            conditions[name] = ConditionSummary.of(sel, relations=heldout_positions if name == "heldout_relation" else None,
+                                                   replicas=replicas)  # fmt: skip
     return conditions
 
 
-def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], observe_steps: int,
+def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], handover: str, observe_steps: int,
                        heldout_positions: Sequence[float], decision: DecisionInfo | None = None,
-                       recordings: str = "all") -> Imitation:  # fmt: skip
+                       recordings: str = "all", sensor_steps: int | None = None, replicas: bool) -> Imitation:  # fmt: skip
     """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
-    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation;
-    ``decision``: how the decisions with a margin were made (:meth:`VisualDecider.info`);
-    ``recordings``: the MTRNN's recording policy (:class:`~.results.Imitation`)."""
-    conditions = condition_summaries(rows, heldout_positions=heldout_positions)
-    return Imitation(keys=list(designed_trajectories(phase_steps)), observe_steps=int(observe_steps), chance=dict(CHANCE),
-                     designed_separation=designed_separation(phase_steps), conditions=conditions,
-                     world_grip=WORLD_GRIP, decision=decision, recordings=recordings)  # fmt: skip
+    of ``heldout_positions``), beside the chance levels and the designed trajectories' separation
+    (with the world's ``handover``); ``decision``: how the decisions with a margin were made
+    (:meth:`VisualDecider.info`); ``recordings``: the MTRNN's recording policy; ``observe_steps``
+    and ``sensor_steps`` how the cycles were observed (:class:`~.results.Imitation`)."""
+    conditions = condition_summaries(rows, heldout_positions=heldout_positions, replicas=replicas)
+    return Imitation(keys=list(designed_trajectories(phase_steps, handover)), observe_steps=int(observe_steps),
+                     chance=dict(CHANCE), designed_separation=designed_separation(phase_steps, handover),
+                     conditions=conditions, world_grip=WORLD_GRIP, decision=decision, recordings=recordings,
+                     sensor_steps=sensor_steps)  # fmt: skip
 
 
 # --- controls ---------------------------------------------------------------------------------------
@@ -821,10 +846,11 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
 def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycles, *, train_mean: np.ndarray,
                            config: CycleConfig, observe_steps: int, closed_loop: float | np.ndarray = 1.0,
                            untrained_output: MTRNNOutput | None = None, vision: VisualDecider | None = None,
-                           reference: Sequence[Execution] | None = None,
-                           shuffled: MTRNN | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
+                           reference: Sequence[Execution] | None = None, shuffled: MTRNN | None = None,
+                           sensor_steps: int | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
     """Each control of :data:`CONTROLS` run through the real network's imitation test: the same
-    ``cycles``, the same :func:`imitate` (``observe_steps``, ``closed_loop``), decision and world
+    ``cycles``, the same :func:`imitate` (``observe_steps``, ``sensor_steps``, ``closed_loop``;
+    an input control replaces its channels while they are observed), decision and world
     check (:func:`imitation_rows`, scored against the unaltered recorded cycles). The input controls
     feed the trained ``net`` the cycles of :func:`control_frames` (``train_mean`` from
     :func:`training_mean` of the training sequences); ``untrained_network`` runs ``untrained``
@@ -839,13 +865,17 @@ def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycle
         if name == "demonstration_shuffled":
             if shuffled is None:
                 continue
-            out = imitate(shuffled, cycles.frames, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
+            out = imitate(shuffled, cycles.frames, config.phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
+                          closed_loop=closed_loop)  # fmt: skip
         elif name == "untrained_network":
             out = untrained_output if untrained_output is not None else imitate(
-                untrained, cycles.frames, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)  # fmt: skip
+                untrained, cycles.frames, config.phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
+                closed_loop=closed_loop)  # fmt: skip
         else:
-            x = control_frames(name, cycles.frames, train_mean, observe_steps=observe_steps)
-            out = imitate(net, x, config.phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
+            removed = observe_steps if sensor_steps is None else sensor_steps  # head and vision: observed so long
+            x = control_frames(name, cycles.frames, train_mean, observe_steps=removed)
+            out = imitate(net, x, config.phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
+                          closed_loop=closed_loop)  # fmt: skip
         rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config, vision=vision, reference=refs)
     return rows
 

@@ -104,6 +104,7 @@ class _ModeTest(NamedTuple):
     network's and the untrained control network's outputs, the network's rows and each control's."""
 
     steps: int
+    sensors: int | None
     out: MTRNNOutput
     out0: MTRNNOutput
     rows: list[ImitationRow]
@@ -382,21 +383,24 @@ class ViewpointExperiment:
         train_mean = E.training_mean(seqs["train"])
         tests: dict[str, _ModeTest] = {}
         for mode in (c.observe, *(m for m in OBSERVE if m != c.observe)):  # the main mode first
-            steps = c.observe_steps_for(mode)
-            out = E.imitate(net, cycles.frames, ps, observe_steps=steps, closed_loop=r)
+            steps, sensors = c.observation_for(mode)
+            out = E.imitate(net, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
             rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference)
-            out0 = E.imitate(control, cycles.frames, ps, observe_steps=steps, closed_loop=r)
+            out0 = E.imitate(control, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
             control_rows = E.control_imitation_rows(net, control, cycles, train_mean=train_mean, config=c.cycle,
-                                                    observe_steps=steps, closed_loop=r, untrained_output=out0,
-                                                    vision=vision, reference=reference, shuffled=shuffled)  # fmt: skip
-            tests[mode] = _ModeTest(steps, out, out0, rows, control_rows)
+                                                    observe_steps=steps, sensor_steps=sensors, closed_loop=r,
+                                                    untrained_output=out0, vision=vision, reference=reference,
+                                                    shuffled=shuffled)  # fmt: skip
+            tests[mode] = _ModeTest(steps, sensors, out, out0, rows, control_rows)
+        replicas = c.cycle.demonstrator is None  # the fixed world: a combination's recordings replay one demonstration
         info = vision.info()  # every mode's decoding: the decision record each mode's summary carries
         self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
                  f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
-        modes = {mode: ImitationMode(mode, E.evaluate_imitation(t.rows, phase_steps=ps, observe_steps=t.steps,
+        modes = {mode: ImitationMode(mode, E.evaluate_imitation(t.rows, phase_steps=ps, handover=c.cycle.handover,
+                                                                observe_steps=t.steps, sensor_steps=t.sensors,
                                                                 heldout_positions=c.heldout_positions, decision=info,
-                                                                recordings=c.mtrnn_recordings),
-                                     {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions)
+                                                                recordings=c.mtrnn_recordings, replicas=replicas),
+                                     {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions, replicas=replicas)
                                       for name, rs in t.control_rows.items()})
                  for mode, t in tests.items()}  # fmt: skip
         out, out0, rows = tests[c.observe].out, tests[c.observe].out0, tests[c.observe].rows

@@ -320,7 +320,10 @@ class ConditionSummary:
     joints ``reference_world_success``), the recorded joints classified right, the mean
     ``imitation_mse``; for held-out relations the action accuracy per relation (keys like ``"135"``);
     ``decisions``: per modality of :data:`MODALITIES` decided for every row, its
-    :class:`DecisionSummary` (empty in files written before the decisions with a margin)."""
+    :class:`DecisionSummary` (empty in files written before the decisions with a margin);
+    ``demonstrations``: per distinct demonstration (:func:`demonstration_key`), [recordings,
+    actions right, objects right], the clusters that the cluster bootstrap resamples (None in
+    files written before it)."""
 
     n: int
     action_accuracy: float
@@ -333,10 +336,19 @@ class ConditionSummary:
     imitation_mse: float
     per_relation_action_accuracy: dict[str, float] | None = None
     decisions: dict[str, DecisionSummary] = field(default_factory=dict)
+    demonstrations: list[list[int]] | None = None
+
+    @property
+    def n_demonstrations(self) -> int | None:
+        """The effective n: how many distinct demonstrations the ``n`` recordings show."""
+        return None if self.demonstrations is None else len(self.demonstrations)
 
     @classmethod
-    def of(cls, rows: Sequence[ImitationRow], *, relations: Sequence[float] | None = None) -> ConditionSummary:
-        """The summary of ``rows`` (non-empty); ``relations``: also the action accuracy per relation."""
+    def of(cls, rows: Sequence[ImitationRow], *, relations: Sequence[float] | None = None,
+           replicas: bool = False) -> ConditionSummary:  # fmt: skip
+        """The summary of ``rows`` (non-empty); ``relations``: also the action accuracy per relation;
+        ``replicas``: the recordings of a combination replay one demonstration (the fixed world),
+        so they count as one demonstration (:func:`demonstration_key`)."""
 
         def mean(v: Sequence[bool] | Sequence[float]) -> float:
             return float(np.mean(v))
@@ -362,6 +374,7 @@ class ConditionSummary:
             imitation_mse=mean([r.imitation_mse for r in rows]),
             per_relation_action_accuracy=per_relation,
             decisions=decisions,
+            demonstrations=_demonstrations(rows, replicas=replicas),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -372,6 +385,8 @@ class ConditionSummary:
             d["decisions"] = {m: s.to_dict() for m, s in self.decisions.items()}
         else:
             del d["decisions"]
+        if self.demonstrations is None:
+            del d["demonstrations"]
         return d
 
     @classmethod
@@ -383,7 +398,26 @@ class ConditionSummary:
                                                         "recorded_object_accuracy", "imitation_mse")},
             per_relation_action_accuracy=None if per is None else {k: _num(v) for k, v in per.items()},
             decisions={m: DecisionSummary.from_dict(v) for m, v in d.get("decisions", {}).items()},
+            demonstrations=None if d.get("demonstrations") is None else [[int(x) for x in c] for c in d["demonstrations"]],
         )  # fmt: skip
+
+
+def demonstration_key(row: ImitationRow, *, replicas: bool) -> tuple[str, str, str, float, int]:
+    """Which demonstration a row's recording shows: its dataset, object, action and relation, and
+    its recording where each recording is a demonstration of its own (the varied world), or 0
+    where the recordings of a combination replay one demonstration (``replicas``, the fixed world)."""
+    return (row.dataset, row.object, row.action, float(row.position), 0 if replicas else int(row.recording))
+
+
+def _demonstrations(rows: Sequence[ImitationRow], *, replicas: bool) -> list[list[int]]:
+    """[recordings, actions right, objects right] per distinct demonstration of ``rows``, in key order."""
+    out: dict[tuple[str, str, str, float, int], list[int]] = {}
+    for r in rows:
+        c = out.setdefault(demonstration_key(r, replicas=replicas), [0, 0, 0])
+        c[0] += 1
+        c[1] += int(bool(r.action_correct))
+        c[2] += int(bool(r.object_correct))
+    return [out[k] for k in sorted(out)]
 
 
 @dataclass(frozen=True)
@@ -427,7 +461,10 @@ class Imitation:
     (:class:`DecisionInfo`; None without a visual decision and in files from before);
     ``recordings``: which recordings of the trained combinations the MTRNN trained on
     (:data:`~.training.MTRNN_RECORDINGS`: ``"split"``, so ``trained_combination`` holds only
-    recordings it never saw; ``"all"`` in files from before the split, where it saw them all)."""
+    recordings it never saw; ``"all"`` in files from before the split, where it saw them all);
+    ``observe_steps``: how many steps of each cycle the arm joints were observed, and
+    ``sensor_steps`` the head joints and vision where that differs (the fair mode; None: as long
+    as the arms)."""
 
     keys: list[tuple[str, str]]
     observe_steps: int
@@ -437,6 +474,7 @@ class Imitation:
     world_grip: str
     decision: DecisionInfo | None = None
     recordings: str = "all"
+    sensor_steps: int | None = None
 
     def __post_init__(self) -> None:
         if self.world_grip not in WORLD_GRIPS:
@@ -450,6 +488,8 @@ class Imitation:
                              "recordings": self.recordings, **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
         if self.decision is not None:
             d["decision"] = self.decision.to_dict()
+        if self.sensor_steps is not None:
+            d["sensor_steps"] = self.sensor_steps
         return d
 
     @classmethod
@@ -462,6 +502,7 @@ class Imitation:
             world_grip=str(d.get("world_grip", "decided")),
             decision=DecisionInfo.from_dict(d["decision"]) if "decision" in d else None,
             recordings=str(d.get("recordings", "all")),
+            sensor_steps=None if d.get("sensor_steps") is None else int(d["sensor_steps"]),
         )  # fmt: skip
 
 

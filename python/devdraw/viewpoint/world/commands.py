@@ -19,6 +19,7 @@ import numpy as np
 from devdraw import nao, viz
 from devdraw.cli import non_negative_int, positive_int, worker_count
 from devdraw.errors import ConfigError
+from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.stream import log_cycle
@@ -41,7 +42,8 @@ def _world(args: argparse.Namespace) -> int:
     from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle  # needs pymunk
 
     _check_sheet(args.sheet)
-    config = CycleConfig.quick(camera=args.camera) if args.quick else CycleConfig(camera=args.camera)
+    config = CycleConfig.of_world(args.world, camera=args.camera)
+    config = config.quick_of() if args.quick else config
     started = time.perf_counter()
     cycle = simulate_cycle(args.object, args.action, args.position, recording=args.recording, seed=args.seed, config=config)
     elapsed = time.perf_counter() - started
@@ -74,13 +76,15 @@ def _world(args: argparse.Namespace) -> int:
 
 def _dataset(args: argparse.Namespace) -> int:
     from devdraw.viewpoint.world.dataset import build_dataset, default_workers  # needs pymunk
+    from devdraw.viewpoint.world.physics import CycleConfig
 
     _check_sheet(args.sheet)
     n_tasks = len(args.objects) * len(args.actions) * len(args.positions) * args.recordings
     workers = args.workers if args.workers is not None else default_workers(n_tasks)
     started = time.perf_counter()
     ds = build_dataset(args.out, seed=args.seed, recordings=args.recordings, positions=args.positions,
-                       objects=args.objects, actions=args.actions, quick=args.quick, workers=workers,
+                       objects=args.objects, actions=args.actions, workers=workers,
+                       config=CycleConfig.of_world(args.world).quick_of() if args.quick else CycleConfig.of_world(args.world),
                        overwrite=args.overwrite, progress=not args.no_progress)
     elapsed = time.perf_counter() - started
     frames = len(ds) * len(ds.phases)
@@ -151,6 +155,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--recording", type=non_negative_int, default=0, help="which recording (each draws its own arm noise)")
     p.add_argument("--camera", choices=robot.CAMERAS, default="bottom", help="head camera (the paper used the mouth one)")
     p.add_argument("--quick", action="store_true", help="a 110-step cycle instead of 440")
+    p.add_argument("--world", choices=list(WORLD_NAMES), default="varied",
+                   help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)")
     p.add_argument("--sheet", metavar="PNG", help="also write a contact sheet")
     viz.add_rerun_argument(p)
     p.set_defaults(func=_world)
@@ -169,6 +175,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     d.add_argument("--workers", type=worker_count, default=None,
                    help="processes simulating in parallel (default: the usable cores, at most one per recording)")
     d.add_argument("--quick", action="store_true", help="110-step cycles (for tests)")
+    d.add_argument("--world", choices=list(WORLD_NAMES), default="varied",
+                   help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)")
     d.add_argument("--overwrite", action="store_true", help="replace an existing dataset at DIR")
     d.add_argument("--no-progress", action="store_true", help="no progress bar")
     d.add_argument("--sheet", metavar="PNG", help="also write a contact sheet")

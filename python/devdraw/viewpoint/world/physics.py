@@ -32,6 +32,7 @@ from devdraw.errors import ConfigError, DivergenceError
 from devdraw.extras import require
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world.demonstrator import FIXED_DEMONSTRATOR, WORLD_NAMES, Demonstrator, DemonstratorVariation
 from devdraw.viewpoint.world.render import BlobShadow, Camera, Primitive, Scene, render
 from devdraw.viewpoint.world.scene import (
     OBJECTS,
@@ -60,6 +61,7 @@ except ModuleNotFoundError:
 
 __all__ = [
     "PIDGains",
+    "WORLDS",
     "CycleConfig",
     "PhaseResult",
     "simulate_phase",
@@ -109,7 +111,13 @@ class CycleConfig:
     ``step_seconds``: the recording period; ``substeps``: physics steps per recorded step;
     ``noise_variance``: variance (rad^2) of the Gaussian noise added to every planned arm joint
     at every step (the paper's augmentation, 1e-4); ``camera``: ``"bottom"`` (the mouth camera,
-    as in the paper) or ``"top"``; ``pid``: the neck's gains.
+    as in the paper) or ``"top"``; ``pid``: the neck's gains; ``demonstrator``: how each
+    recording's demonstrator varies (:class:`~devdraw.viewpoint.world.demonstrator.DemonstratorVariation`),
+    or None for a demonstrator who performs every recording as designed; ``handover``: how the
+    demonstration joins the passing (:data:`~devdraw.viewpoint.world.tasks.HANDOVERS`);
+    ``pixel_noise``: the standard deviation of the camera's Gaussian pixel noise, grey levels of
+    255. The defaults are the varied world; :data:`WORLDS` names it and the fixed world of the
+    earlier runs (which a config file without these keys describes).
     """
 
     phase_steps: tuple[int, int, int, int] = PHASE_STEPS
@@ -118,6 +126,9 @@ class CycleConfig:
     noise_variance: float = 1e-4
     camera: str = "bottom"
     pid: PIDGains = field(default_factory=PIDGains)
+    demonstrator: DemonstratorVariation | None = field(default_factory=DemonstratorVariation)
+    handover: str = "canonical"
+    pixel_noise: float = 2.0
 
     def __post_init__(self) -> None:
         steps = tuple(int(s) for s in self.phase_steps)
@@ -132,12 +143,35 @@ class CycleConfig:
             raise ConfigError(f"noise_variance must be >= 0, got {self.noise_variance}")
         if self.camera not in robot.CAMERAS:
             raise ConfigError(f"unknown camera {self.camera!r}; expected one of {robot.CAMERAS}")
+        if self.handover not in tasks.HANDOVERS:
+            raise ConfigError(f"handover must be one of {', '.join(tasks.HANDOVERS)}, got {self.handover!r}")
+        if not (np.isfinite(self.pixel_noise) and 0.0 <= self.pixel_noise <= 64.0):
+            raise ConfigError(f"pixel_noise must lie in [0, 64] grey levels, got {self.pixel_noise}")
+
+    @classmethod
+    def of_world(cls, world: str, **overrides: Any) -> CycleConfig:
+        """The cycle of a named world (:data:`WORLDS`), with ``overrides``."""
+        if world not in WORLDS:
+            raise ConfigError(f"unknown world {world!r}; expected one of {', '.join(WORLDS)}")
+        return dataclasses.replace(cls(**WORLDS[world]), **overrides)
+
+    @property
+    def world(self) -> str:
+        """The name of this cycle's world (:data:`WORLDS`), or ``"custom"``."""
+        for name, fields in WORLDS.items():
+            if all(getattr(self, k) == getattr(CycleConfig(**fields), k) for k in ("demonstrator", "handover", "pixel_noise")):
+                return name
+        return "custom"
 
     @classmethod
     def quick(cls, **overrides: Any) -> CycleConfig:
         """A short cycle (40 + 15 + 40 + 15 steps, the same motions four times faster) for tests;
         ``overrides`` set other fields (e.g. ``camera="top"``)."""
         return dataclasses.replace(cls(phase_steps=(40, 15, 40, 15)), **overrides)
+
+    def quick_of(self) -> CycleConfig:
+        """This cycle's world with the quick phases (:meth:`quick`)."""
+        return dataclasses.replace(self, phase_steps=CycleConfig.quick().phase_steps)
 
     @property
     def total_steps(self) -> int:
@@ -153,12 +187,20 @@ class CycleConfig:
             "noise_variance": self.noise_variance,
             "camera": self.camera,
             "pid": {"kp": self.pid.kp, "ki": self.pid.ki, "kd": self.pid.kd, "max_speed": self.pid.max_speed},
+            "demonstrator": None if self.demonstrator is None else self.demonstrator.to_dict(),
+            "handover": self.handover,
+            "pixel_noise": self.pixel_noise,
         }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> CycleConfig:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`; a description without the world's keys (written before the
+        demonstrator varied) is the fixed world."""
+        demo = d.get("demonstrator")
         return cls(
+            demonstrator=None if demo is None else DemonstratorVariation.from_dict(demo),
+            handover=str(d.get("handover", "continuous")),
+            pixel_noise=float(d.get("pixel_noise", 0.0)),
             phase_steps=tuple(d["phase_steps"]),  # checked and made ints by __post_init__
             step_seconds=float(d["step_seconds"]),
             substeps=int(d["substeps"]),
@@ -166,6 +208,18 @@ class CycleConfig:
             camera=str(d["camera"]),
             pid=PIDGains(**d["pid"]),
         )
+
+
+WORLDS: Mapping[str, Mapping[str, Any]] = {
+    "varied": {},
+    "fixed": {"demonstrator": None, "handover": "continuous", "pixel_noise": 0.0},
+}
+assert tuple(WORLDS) == WORLD_NAMES
+"""The named worlds, as the :class:`CycleConfig` fields that differ from its defaults: ``varied``
+(the default: a demonstrator who varies from recording to recording, the canonical hand-over,
+pixel noise) and ``fixed`` (one designed demonstration replayed by every recording, the passing
+continuing from where the demonstration left the toy, no pixel noise: the world of the runs
+committed before the demonstrator varied)."""
 
 
 # --- contact physics in one plane -----------------------------------------------------------------
@@ -460,7 +514,8 @@ class Cycle:
     and ``object_rotations`` (T, 3, 3): the toy's origin (metres) and orientation;
     ``object_pixels`` (T, 2): where its centroid appears in the image (u right, v down, pixels);
     ``demonstrator_hands`` (T, 2, 3): the demonstrator's right and left hands (metres);
-    ``grasped`` (T,) int8: GRASP_NONE, GRASP_DEMONSTRATOR or GRASP_ROBOT.
+    ``grasped`` (T,) int8: GRASP_NONE, GRASP_DEMONSTRATOR or GRASP_ROBOT; ``demonstrator``: how
+    this recording's demonstrator performed (its stance is where the body is drawn).
     """
 
     object: str
@@ -477,6 +532,7 @@ class Cycle:
     demonstrator_hands: np.ndarray
     grasped: np.ndarray
     images: np.ndarray | None
+    demonstrator: Demonstrator = FIXED_DEMONSTRATOR
 
     def __len__(self) -> int:
         return len(self.joints)
@@ -492,7 +548,8 @@ class Cycle:
         model = object_model(self.object)
         prims: list[Primitive] = [table_primitive()]
         prims += object_primitives(model, self.object_positions[k], self.object_rotations[k])
-        pose = demonstrator_pose(self.position, self.demonstrator_hands[k, 0], self.demonstrator_hands[k, 1])
+        stance = self.position + self.demonstrator.stance
+        pose = demonstrator_pose(stance, self.demonstrator_hands[k, 0], self.demonstrator_hands[k, 1])
         prims += demonstrator_primitives(pose)
         prims += robot_arm_primitives(self.robot_arm_points[k])
         height = max(float(self.object_positions[k, 2]) - model.half_height - TABLE_HEIGHT, 0.0)
@@ -577,28 +634,41 @@ class _ToyPath:
 
 
 def _play_phases(
-    path: _ToyPath, object_name: str, action: str, theta: float, plan: tasks.RobotPlan, hands_robot: np.ndarray
+    path: _ToyPath, object_name: str, action: str, theta: float, plan: tasks.RobotPlan, hands_robot: np.ndarray,
+    who: Demonstrator,
 ) -> np.ndarray:
-    """Run the four phases of a cycle into ``path``; returns the demonstrator's right hand at
-    every step (T, 3) metres."""
+    """Run the four phases of a cycle into ``path``, the demonstrator performing as ``who``
+    (standing at ``theta`` + its stance); returns the demonstrator's right hand at every step
+    (T, 3) metres."""
     model, cfg, k = path.model, path.cfg, _SAMPLES_PER_STEP
     n_demo, n_pass, n_imit, n_back = cfg.phase_steps
-    rest_right, _ = tasks.demonstrator_rest(theta)
-    yaw_demo = tasks.object_yaw_demonstration(theta)
+    stance = theta + who.stance
+    rest_right, _ = tasks.demonstrator_rest(stance)
+    yaw_designed = tasks.object_yaw_demonstration(stance)
+    yaw_demo = yaw_designed + who.toy_turn
     yaw_robot = tasks.OBJECT_YAW_ROBOT
     right_hand = []
 
     # (i) demonstration
-    plane, track = tasks.demonstration_track(model, action, theta, n_demo)
+    plane, track = tasks.demonstration_track(model, action, stance, n_demo, performance=who.demonstration,
+                                             toy_shift=who.toy_shift, toy_turn=who.toy_turn)  # fmt: skip
     sil = tasks.silhouette(model, yaw_demo, plane.e_u)
     start = plane.to_world(np.array([0.0, -sil.bottom]))
     end = path.phase(plane, sil, start, [track], np.full(n_demo * k + 1, yaw_demo), GRASP_DEMONSTRATOR)
     right_hand.append(track.positions[:-1])
 
-    # (ii) the demonstrator passes the toy to the robot's spot
-    plane, track, carry = tasks.pass_track(model, end, ROBOT_WORKSPOT, yaw_demo, rest_right, n_pass)
-    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
-    yaw = _blend_yaw(yaw_demo, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
+    # (ii) the demonstrator passes the toy to the robot's spot: from where the demonstration left
+    # it, or (the canonical hand-over) from the toy's designed start, whatever the demonstration did
+    if cfg.handover == "canonical":
+        designed = tasks.demonstration_plane(stance)
+        sil0 = tasks.silhouette(model, yaw_designed, designed.e_u)
+        end, yaw_start = designed.to_world(np.array([0.0, -sil0.bottom])), yaw_designed
+    else:
+        yaw_start = yaw_demo
+    plane, track, carry = tasks.pass_track(model, end, ROBOT_WORKSPOT, yaw_start, rest_right, n_pass,
+                                           performance=who.pass_to_robot)  # fmt: skip
+    sil = tasks.silhouette(model, yaw_start, plane.e_u)
+    yaw = _blend_yaw(yaw_start, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
     end = path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
     right_hand.append(track.positions[:-1])
 
@@ -613,24 +683,28 @@ def _play_phases(
     right_hand.append(np.repeat(rest_right[None], n_imit, axis=0))
 
     # (iv) the demonstrator takes it back to their spot
-    spot = demonstrator_workspot(theta)
-    plane, track, carry = tasks.pass_track(model, end, spot, yaw_robot, rest_right, n_back)
+    spot = demonstrator_workspot(stance)
+    plane, track, carry = tasks.pass_track(model, end, spot, yaw_robot, rest_right, n_back, performance=who.pass_back)
     sil = tasks.silhouette(model, yaw_robot, plane.e_u)
-    yaw = _blend_yaw(yaw_robot, yaw_demo, np.interp(np.arange(n_back * k + 1) / k, np.arange(n_back + 1), carry))
+    yaw = _blend_yaw(yaw_robot, yaw_designed, np.interp(np.arange(n_back * k + 1) / k, np.arange(n_back + 1), carry))
     path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
     right_hand.append(track.positions[:-1])
     return np.concatenate(right_hand)
 
 
-def _follow(cfg: CycleConfig, centroid: np.ndarray) -> tuple[np.ndarray, _Neck]:
-    """The neck following the toy's centroid (T * k, 3), k PID samples a step, settled on its
-    first position beforehand: head joints (T, 2) radians at the start of every step, and the neck."""
+def _follow(cfg: CycleConfig, centroid: np.ndarray, *, settle_at: tuple[int, ...] = (0,)) -> tuple[np.ndarray, _Neck]:
+    """The neck following the toy's centroid (T * k, 3), k PID samples a step, settled on the
+    toy's position beforehand at each step of ``settle_at`` (the starts of separately recorded
+    segments; the first is step 0): head joints (T, 2) radians at the start of every step, and
+    the neck."""
     k = _SAMPLES_PER_STEP
     total = len(centroid) // k
     neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
-    neck.settle(centroid[0])
     head = np.empty((total, 2))
     for i in range(total * k):
+        if i % k == 0 and i // k in settle_at:  # a new segment: a neck that remembers nothing before it
+            neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
+            neck.settle(centroid[i])
         if i % k == 0:
             head[i // k] = (neck.yaw, neck.pitch)
         neck.update(centroid[i])
@@ -665,9 +739,15 @@ def simulate_cycle(
 
     ``object`` ("chick" | "watering-can"), ``action`` ("move-side" | "move-up"), ``position``:
     the positional relation in degrees, [0, 360); ``recording``: which of the repeated recordings
-    (each draws its own arm noise); ``seed``: the base seed (with the combination and the
-    recording it keys the cycle's random stream, :func:`cycle_seed`). Same arguments, same
-    cycle, bit for bit. ``render_images=False`` skips the camera images (``images`` is None).
+    (each draws its own arm noise, and in the varied world its own demonstrator and pixel
+    noise); ``seed``: the base seed (with the combination and the recording it keys the cycle's
+    random streams, :func:`cycle_seed`: the arm noise from the stream itself, the demonstrator
+    and the pixel noise from two streams spawned from it). Same arguments, same cycle, bit for
+    bit. ``render_images=False`` skips the camera images (``images`` is None).
+
+    With the canonical hand-over the demonstration and the rest of the cycle are recorded as two
+    segments, as the paper recorded its phases: the passing starts from the toy's designed start,
+    and the neck settles on the toy at the start of each segment.
     """
     object_name = tasks.parse_object(object)
     action = tasks.parse_action(action)
@@ -675,18 +755,22 @@ def simulate_cycle(
     cfg = config if config is not None else CycleConfig()
     if int(recording) < 0:
         raise ConfigError(f"recording must be >= 0, got {recording}")
-    rng = np.random.default_rng(cycle_seed(seed, object_name, action, theta, int(recording)))
+    seq = cycle_seed(seed, object_name, action, theta, int(recording))
+    rng = np.random.default_rng(seq)
+    demo_seq, pixel_seq = (np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, i)) for i in (1, 2))
+    who = FIXED_DEMONSTRATOR if cfg.demonstrator is None else cfg.demonstrator.draw(np.random.default_rng(demo_seq))
     total, k = cfg.total_steps, _SAMPLES_PER_STEP
 
-    plan = tasks.robot_plan(object_name, action, cfg.phase_steps)
+    plan = tasks.robot_plan(object_name, action, cfg.phase_steps, cfg.handover)
     arms = _noisy_arms(plan, cfg.noise_variance, rng)
     path = _ToyPath(object_model(object_name), cfg)
-    right_hand = _play_phases(path, object_name, action, theta, plan, _robot_hands(arms))
+    right_hand = _play_phases(path, object_name, action, theta, plan, _robot_hands(arms), who)
     pos_samples = np.concatenate(path.positions)  # (T * k, 3)
     rot_samples = np.concatenate(path.rotations)
-    head, neck = _follow(cfg, pos_samples)  # the toy's origin is the centre of its bounding box
+    segments = (0, cfg.phase_steps[0]) if cfg.handover == "canonical" else (0,)
+    head, neck = _follow(cfg, pos_samples, settle_at=segments)  # the toy's origin is the centre of its bounding box
     obj_pos = pos_samples[::k]
-    left = np.repeat(tasks.demonstrator_rest(theta)[1][None], total, axis=0)
+    left = np.repeat(tasks.demonstrator_rest(theta + who.stance)[1][None], total, axis=0)
     cycle = Cycle(
         object=object_name,
         action=action,
@@ -702,11 +786,16 @@ def simulate_cycle(
         demonstrator_hands=np.stack([right_hand, left], axis=1),
         grasped=np.concatenate(path.grasped),
         images=None,
+        demonstrator=who,
     )
     if render_images:
         w, h = nao.CAMERA_RESOLUTION
         images = np.empty((total, int(h), int(w), 3), dtype=np.uint8)
+        noise = np.random.default_rng(pixel_seq)
         for i in range(total):
             images[i] = cycle.render(i)
+            if cfg.pixel_noise > 0:
+                noisy = images[i] + noise.normal(0.0, cfg.pixel_noise, size=images[i].shape)
+                images[i] = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
         cycle = dataclasses.replace(cycle, images=images)
     return cycle

@@ -31,6 +31,7 @@ import numpy.typing as npt
 from devdraw import nao
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world.demonstrator import NOMINAL, Performance
 from devdraw.viewpoint.world.scene import (
     OBJECTS,
     ROBOT_WORKSPOT,
@@ -67,6 +68,7 @@ __all__ = [
     "GRASPS",
     "grip_hands",
     "RobotPlan",
+    "HANDOVERS",
     "robot_plan",
 ]
 
@@ -332,15 +334,45 @@ def demonstrator_rest(theta_deg: float) -> tuple[np.ndarray, np.ndarray]:
     return right_hand, left_hand
 
 
-def demonstration_track(model: ObjectModel, action: str, theta_deg: float, n_steps: int) -> tuple[Plane, HandTrack]:
+def _performed(keys: Keyframes, free: Sequence[int], performance: Performance, floor: Sequence[float]) -> Keyframes:
+    """``keys`` as ``performance`` performs them: every fraction warped (:meth:`Performance.warp`),
+    and the free via-points (indices ``free`` into ``keys``) moved by the performance's offsets in
+    (u, v), each kept at least at its ``floor`` height (v)."""
+    out: list[tuple[float, npt.ArrayLike]] = []
+    for i, (f, p) in enumerate(keys):
+        q = np.array(p, dtype=np.float64)
+        if i in free:
+            j = list(free).index(i)
+            q[:2] += performance.offset(j)
+            q[1] = max(q[1], floor[j])
+        out.append((performance.warp(f), q))
+    return out
+
+
+def demonstration_track(
+    model: ObjectModel,
+    action: str,
+    theta_deg: float,
+    n_steps: int,
+    *,
+    performance: Performance = NOMINAL,
+    toy_shift: tuple[float, float] = (0.0, 0.0),
+    toy_turn: float = 0.0,
+) -> tuple[Plane, HandTrack]:
     """The demonstrator's right hand during the demonstration, in its plane.
 
     The hand rests on the table to the right of the toy, rises, comes down on the toy's top,
     closes, then slides it 8 cm to the demonstrator's left (``move-side``) or lifts it 7 cm, holds
-    it and puts it down (``move-up``), opens, and goes back to rest.
+    it and puts it down (``move-up``), opens, and goes back to rest: as designed, or as a
+    :class:`~devdraw.viewpoint.world.demonstrator.Performance` performs it (its timing, the
+    distance slid or lifted times its amplitude, its free via-points moved). The toy starts
+    ``toy_shift`` metres along the demonstrator's right and towards the table centre from its
+    spot, turned by ``toy_turn`` radians (the plane goes through it, so the hand follows it).
     """
-    plane = demonstration_plane(theta_deg)
-    sil = silhouette(model, object_yaw_demonstration(theta_deg), plane.e_u)
+    base = demonstration_plane(theta_deg)
+    _, facing, right = demonstrator_frame(theta_deg)
+    plane = Plane(origin=base.origin + toy_shift[0] * right + toy_shift[1] * facing, e_u=base.e_u)
+    sil = silhouette(model, object_yaw_demonstration(theta_deg) + toy_turn, plane.e_u)
     r = DEMONSTRATOR_HAND_RADIUS
     v_obj = -sil.bottom  # the toy's origin above the table while it rests
     touch = v_obj + sil.top_at(0.0) + r + 0.0005
@@ -350,19 +382,24 @@ def demonstration_track(model: ObjectModel, action: str, theta_deg: float, n_ste
     keys: list[tuple[float, npt.ArrayLike]] = [
         (0.0, rest), (0.10, rest), (0.17, raised), (0.27, [0.0, hover]), (0.35, [0.0, touch])
     ]
+    amp = performance.amplitude
     if action == "move-side":
-        d = -_SIDE_DISTANCE_DEMONSTRATOR
+        d = -_SIDE_DISTANCE_DEMONSTRATOR * amp
         keys += [(0.45, [0.0, touch]), (0.70, [d, touch]), (0.76, [d, touch]), (0.82, [d, hover]),
                  (0.90, raised), (0.97, rest)]
         close, open_ = 0.37, 0.74
+        free = (2, 3, 8, 9)
     else:
-        lift = touch + _LIFT_DEMONSTRATOR
+        lift = touch + _LIFT_DEMONSTRATOR * amp
         keys += [(0.42, [0.0, touch]), (0.55, [0.0, lift]), (0.65, [0.0, lift]), (0.78, [0.0, touch + 0.001]),
                  (0.82, [0.0, touch + 0.001]), (0.86, [0.0, hover]), (0.92, raised), (0.98, rest)]
         close, open_ = 0.37, 0.80
-    uv = keyframe_path(n_steps, keys)
+        free = (2, 3, 10, 11)
+    floor = [touch + 0.6 * _HOVER] * len(free)  # a moved via-point stays well above the toy
+    uv = keyframe_path(n_steps, _performed(keys, free, performance, floor))
     pos = plane.to_world(uv)
-    return plane, HandTrack(pos, closed_flags(n_steps, close, open_), r)
+    flags = closed_flags(n_steps, performance.warp(close), performance.warp(open_))
+    return plane, HandTrack(pos, flags, r)
 
 
 def pass_track(
@@ -372,9 +409,13 @@ def pass_track(
     start_yaw: float,
     rest: np.ndarray,
     n_steps: int,
+    *,
+    performance: Performance = NOMINAL,
 ) -> tuple[Plane, HandTrack, np.ndarray]:
     """The demonstrator's right hand carrying the toy from ``start`` to ``goal`` ((2,) or (3,) on
-    the table, metres), from and back to the resting position ``rest`` (3,).
+    the table, metres), from and back to the resting position ``rest`` (3,), as designed or as
+    ``performance`` performs it (its timing and its free via-points; the toy is set down at
+    ``goal`` whatever the performance).
 
     Returns (plane, track, carry): ``carry`` (n + 1,) in [0, 1] is how far the toy's turn from its
     start yaw to its goal yaw has gone at each step boundary (the hand turns it while carrying).
@@ -407,10 +448,12 @@ def pass_track(
         (0.87, raised),
         (0.94, rest_uvw),
     ]
-    uvw = keyframe_path(n_steps, keys)
+    floor = [touch + 0.6 * _HOVER] * 4  # a moved via-point stays well above the toy
+    uvw = keyframe_path(n_steps, _performed(keys, (2, 3, 10, 11), performance, floor))
     t = np.arange(n_steps + 1) / n_steps
-    carry = _smooth((t - 0.35) / (0.62 - 0.35))
-    return plane, HandTrack(plane.to_world(uvw), closed_flags(n_steps, 0.27, 0.71), r), carry
+    w = performance.warp
+    carry = _smooth((t - w(0.35)) / (w(0.62) - w(0.35)))
+    return plane, HandTrack(plane.to_world(uvw), closed_flags(n_steps, w(0.27), w(0.71)), r), carry
 
 
 # --- the robot's pre-designed arm trajectories --------------------------------------------------
@@ -521,20 +564,46 @@ def _ik_path(
     return np.concatenate(cols, axis=1), end
 
 
-@lru_cache(maxsize=32)
-def robot_plan(object_name: str, action: str, phase_steps: tuple[int, int, int, int] = PHASE_STEPS) -> RobotPlan:
+HANDOVERS: tuple[str, ...] = ("canonical", "continuous")
+"""How the demonstration joins the passing (:attr:`~devdraw.viewpoint.world.physics.CycleConfig.handover`):
+``"canonical"``, the passing starts from the toy's designed start whatever the demonstration did,
+and the robot waits for the toy in one receiving pose for both toys (the paper recorded the phases
+separately); ``"continuous"``, the passing starts where the demonstration left the toy and the
+robot's hands wait in each toy's own ready pose (the fixed world of the runs before)."""
+
+
+def _receiving_pose(ready: dict[str, tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """One pose of both hands that waits for every toy: each hand as far out as the farthest of
+    the toys' ready poses (along the robot's left for the left hand, right for the right) and as
+    high as the highest, so it can come down and in to any toy's ready pose."""
+    lefts = np.array([p[0] for p in ready.values()])
+    rights = np.array([p[1] for p in ready.values()])
+    left = np.array([lefts[:, 0].mean(), lefts[:, 1].max(), lefts[:, 2].max()])
+    right = np.array([rights[:, 0].mean(), rights[:, 1].min(), rights[:, 2].max()])
+    return left, right
+
+
+@lru_cache(maxsize=64)
+def robot_plan(
+    object_name: str, action: str, phase_steps: tuple[int, int, int, int] = PHASE_STEPS, handover: str = "canonical"
+) -> RobotPlan:
     """The robot's pre-designed arm trajectories for a toy and an action (the same at every
     positional relation), by the toy's grasp (:data:`GRASPS`).
 
-    Rest: hands on the table near its edge. While the toy is passed, the hands come to their
-    ready pose: 3.5 cm out from either side of the toy at the grasp's height (a side approach) or
-    also ``approach_height`` above it (from above). In the imitation they come down (from above)
-    and close in on the toy, grip it (closed), slide it 5 cm to the robot's right (``move-side``)
-    or lift it 6 cm, hold it and put it down (``move-up``), let go and open out (and go back up);
-    while it is taken back they return to rest.
+    Rest: hands on the table near its edge. While the toy is passed, the hands come to the pose
+    they wait in: with the ``"canonical"`` handover (:data:`HANDOVERS`) one receiving pose for
+    every toy (:func:`_receiving_pose`), from which the imitation first brings them to this toy's
+    ready pose; with ``"continuous"`` this toy's ready pose itself: 3.5 cm out from either side of
+    the toy at the grasp's height (a side approach) or also ``approach_height`` above it (from
+    above). In the imitation they come down (from above) and close in on the toy, grip it
+    (closed), slide it 5 cm to the robot's right (``move-side``) or lift it 6 cm, hold it and put
+    it down (``move-up``), let go and open out (and go back up); while it is taken back they
+    return to rest.
     """
     name = parse_object(object_name)
     action = parse_action(action)
+    if handover not in HANDOVERS:
+        raise ConfigError(f"handover must be one of {', '.join(HANDOVERS)}, got {handover!r}")
     grasp = GRASPS[name]
     n_demo, n_pass, n_imit, n_back = phase_steps
     above = grasp.approach_height
@@ -554,10 +623,14 @@ def robot_plan(object_name: str, action: str, phase_steps: tuple[int, int, int, 
     def split(keys: HandKeys) -> tuple[Keyframes, Keyframes]:
         return [(f, p[0]) for f, p in keys], [(f, p[1]) for f, p in keys]
 
-    keys_pass: HandKeys = [(0.0, rest), (0.35, rest), (0.75, ready), (1.0, ready)]
+    if handover == "canonical":
+        wait = _receiving_pose({o: grip_hands(o, _READY_GAP, 0.0, GRASPS[o].approach_height) for o in OBJECTS})
+    else:
+        wait = ready
+    keys_pass: HandKeys = [(0.0, rest), (0.35, rest), (0.75, wait), (1.0, wait)]
     q_pass, end = _ik_path(*split(keys_pass), n_pass, start)
     # the approach: from above the hands first come down beside the toy, then close in
-    approach: HandKeys = [(0.0, ready), (0.08, ready)] + ([(0.16, beside)] if above > 0 else []) + [(0.22, grip), (0.30, grip)]
+    approach: HandKeys = [(0.0, wait), (0.08, ready)] + ([(0.16, beside)] if above > 0 else []) + [(0.22, grip), (0.30, grip)]
     if action == "move-side":
         d = -_SIDE_DISTANCE_ROBOT
         keys_imit: HandKeys = approach + [(0.62, hands(_GRIP_GAP, d)), (0.68, hands(_GRIP_GAP, d)), (0.76, hands(_READY_GAP, d))]
