@@ -72,3 +72,37 @@ def test_occupancy_grid_counts_and_lookup():
         occupancy_grid(pts, extent=(1.0, 0.0, 0.0, 1.0))
     with pytest.raises(ShapeError):
         occupancy_grid(np.zeros((3, 3)))
+
+
+def test_grouped_folds_keep_near_duplicates_out_of_their_own_test() -> None:
+    """Forty groups of five near-copies with a random label per group, in more dimensions than
+    groups: a probe with folds by row finds each test row's copies in its training fold and fits
+    them; with folds by group it falls to chance, the answer a probe that cannot generalise should
+    give."""
+    from devdraw.analysis import linear_probe_accuracy
+
+    rng = np.random.default_rng(3)
+    centres = rng.normal(size=(40, 60))
+    labels_g = np.array([0, 1] * 20)
+    rng.shuffle(labels_g)
+    x = np.repeat(centres, 5, axis=0) + 0.01 * rng.normal(size=(200, 60))
+    labels = np.repeat(labels_g, 5)
+    groups = np.repeat(np.arange(40), 5)
+    by_row = linear_probe_accuracy(x, labels, folds=5, seed=0)
+    by_group = linear_probe_accuracy(x, labels, folds=5, seed=0, groups=groups)
+    assert by_row.accuracy > 0.95
+    assert abs(by_group.accuracy - 0.5) < 0.2
+
+
+def test_grouped_folds_still_find_a_label_that_generalises() -> None:
+    from devdraw.analysis import linear_probe_accuracy
+
+    rng = np.random.default_rng(4)
+    labels = np.repeat(np.array([0, 1] * 10), 5)
+    x = rng.normal(size=(100, 6)) + 2.0 * labels[:, None]
+    groups = np.repeat(np.arange(20), 5)
+    assert linear_probe_accuracy(x, labels, folds=5, groups=groups).accuracy > 0.9
+    with pytest.raises(ShapeError, match="groups"):
+        linear_probe_accuracy(x, labels, groups=groups[:-1])
+    with pytest.raises(ConfigError, match="at least 5 groups"):
+        linear_probe_accuracy(x, labels, folds=5, groups=np.repeat(np.arange(4), 25))

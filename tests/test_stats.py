@@ -78,3 +78,60 @@ def test_wilson_interval_closed_form() -> None:
 def test_bad_inputs_are_config_errors(call) -> None:
     with pytest.raises(ConfigError):
         call()
+
+
+# --- the cluster bootstrap ----------------------------------------------------------------------
+
+
+def test_cluster_bootstrap_of_singletons_is_the_ordinary_bootstrap_near_wilson() -> None:
+    from devdraw.stats import cluster_bootstrap_interval, wilson_interval
+
+    rng = np.random.default_rng(0)
+    trials = (rng.random(400) < 0.7).astype(int)
+    lo, hi = cluster_bootstrap_interval(trials, np.ones_like(trials))
+    wlo, whi = wilson_interval(int(trials.sum()), trials.size)
+    assert lo < trials.mean() < hi
+    assert lo == pytest.approx(wlo, abs=0.015) and hi == pytest.approx(whi, abs=0.015)
+
+
+def test_replicated_clusters_count_once() -> None:
+    """Ten demonstrations, each recorded five times with one outcome: the interval is that of ten
+    trials, not of fifty (the effective n is the number of clusters)."""
+    from devdraw.stats import cluster_bootstrap_interval
+
+    outcome = np.array([1, 1, 1, 1, 1, 1, 0, 0, 0, 1])
+    lo5, hi5 = cluster_bootstrap_interval(5 * outcome, np.full(10, 5))
+    lo1, hi1 = cluster_bootstrap_interval(outcome, np.ones(10, dtype=int))
+    assert (lo5, hi5) == pytest.approx((lo1, hi1), abs=1e-12)  # the same resampled proportions
+    naive = cluster_bootstrap_interval(np.repeat(outcome, 5), np.ones(50, dtype=int))
+    assert hi5 - lo5 > 1.8 * (naive[1] - naive[0])  # replicas counted as trials: an interval too narrow
+
+
+def test_cluster_bootstrap_covers_the_truth_at_its_level() -> None:
+    """Correlated clusters (a cluster-level success probability drawn per cluster): the 95 %
+    interval covers the population proportion in about 95 % of simulated studies."""
+    from devdraw.stats import cluster_bootstrap_interval
+
+    rng = np.random.default_rng(1)
+    hits = 0
+    studies = 200
+    for s in range(studies):
+        p = rng.beta(2.0, 1.0, size=30)  # population mean 2/3
+        n = np.full(30, 4)
+        k = rng.binomial(n, p)
+        lo, hi = cluster_bootstrap_interval(k, n, n_resamples=2000, seed=s)
+        hits += lo <= 2 / 3 <= hi
+    assert 0.88 <= hits / studies <= 0.99
+
+
+def test_cluster_bootstrap_checks_its_input() -> None:
+    from devdraw.stats import cluster_bootstrap_interval
+
+    assert all(np.isnan(cluster_bootstrap_interval([], [])))
+    assert cluster_bootstrap_interval([3], [4]) == (0.75, 0.75)
+    with pytest.raises(ConfigError, match="exceed"):
+        cluster_bootstrap_interval([5], [4])
+    with pytest.raises(ConfigError, match="one per cluster"):
+        cluster_bootstrap_interval([1, 2], [4])
+    with pytest.raises(ConfigError, match="level"):
+        cluster_bootstrap_interval([1], [4], level=1.5)

@@ -127,7 +127,7 @@ def _cycles(actions: list[str], arms_of: list[tuple[str, str]]) -> E.EvaluationC
     """Cycles of TINY_CYCLE labelled chick/``actions[i]`` at 120°, whose arm joints follow the
     designed trajectory ``arms_of[i]`` (object, action); 14 channels."""
     ps = TINY_CYCLE.phase_steps
-    plans = E.designed_trajectories(ps)
+    plans = E.designed_trajectories(ps, "canonical")
     frames = np.zeros((len(actions), sum(ps), 14), dtype=np.float32)
     for i, key in enumerate(arms_of):
         frames[i, :, E.ARM_COLUMNS] = plans[key]
@@ -166,7 +166,7 @@ def test_the_world_check_grips_on_the_true_plan_not_the_decided_one(monkeypatch)
     assert len(world.closed) == 2  # the generated joints, then the recorded ones
     for closed in world.closed:
         np.testing.assert_array_equal(closed, true_up)
-    im = E.evaluate_imitation([row], phase_steps=ps, observe_steps=OBSERVE, heldout_positions=[165.0])
+    im = E.evaluate_imitation([row], phase_steps=ps, handover="canonical", observe_steps=OBSERVE, heldout_positions=[165.0], replicas=False)
     assert im.world_grip == E.WORLD_GRIP == "true_plan" and im.to_dict()["world_grip"] == "true_plan"
     with pytest.raises(ShapeError, match="do not match"):
         E.imitation_rows(cycles.frames[:, :-1], cycles, TINY_CYCLE)
@@ -199,9 +199,10 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     fed: list[tuple[object, np.ndarray]] = []
     real_imitate = E.imitate
 
-    def spy(n, frames, phase_steps, *, observe_steps=None, closed_loop=1.0):
+    def spy(n, frames, phase_steps, *, observe_steps=None, sensor_steps=None, closed_loop=1.0):
         fed.append((n, np.asarray(frames).copy()))
-        return real_imitate(n, frames, phase_steps, observe_steps=observe_steps, closed_loop=closed_loop)
+        return real_imitate(n, frames, phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
+                            closed_loop=closed_loop)
 
     monkeypatch.setattr(E, "imitate", spy)
     monkeypatch.setattr(E, "execute_imitation", _FakeWorld())
@@ -217,7 +218,7 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     assert not np.array_equal(x_v, cycles.frames) and not np.array_equal(x_h, cycles.frames)
     # the decision is on the network's generation, the truth the recorded cycles
     gen = np.asarray(real_imitate(net, x_v, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs, dtype=np.float64)
-    d = E.classify_robot_action(gen, TINY_CYCLE.phase_steps)
+    d = E.classify_robot_action(gen, TINY_CYCLE.phase_steps, handover="canonical")
     assert [r.decided_action for r in rows["vision_removed"]] == d.actions
     assert [r.action for r in rows["vision_removed"]] == ["move-side", "move-up"]
     assert all(r.recorded_action_correct for rs in rows.values() for r in rs)
@@ -239,7 +240,7 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     np.testing.assert_array_equal(x_s, cycles.frames)
     gen_s = np.asarray(real_imitate(shuffled, cycles.frames, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs)
     assert [r.decided_action for r in with_shuffled["demonstration_shuffled"]] == E.classify_robot_action(
-        np.asarray(gen_s, dtype=np.float64), TINY_CYCLE.phase_steps).actions  # fmt: skip
+        np.asarray(gen_s, dtype=np.float64), TINY_CYCLE.phase_steps, handover="canonical").actions  # fmt: skip
 
 
 # --- the verdict and the typed results -----------------------------------------------------------

@@ -43,7 +43,7 @@ KEYS = [("chick", "move-side"), ("chick", "move-up"), ("watering-can", "move-sid
 
 
 def test_keys_are_the_designed_trajectories_order():
-    assert list(E.designed_trajectories(TINY_CYCLE.phase_steps)) == KEYS
+    assert list(E.designed_trajectories(TINY_CYCLE.phase_steps, "canonical")) == KEYS
     assert E.DECISION_RATIO == 0.5
 
 
@@ -80,21 +80,21 @@ def _frames_with_arms(arms: list[np.ndarray], width: int = 11) -> np.ndarray:
 
 def test_a_design_is_decided_as_itself_and_the_midpoint_of_two_is_undecided():
     ps = TINY_CYCLE.phase_steps
-    plans = E.designed_trajectories(ps)
-    on = E.joint_decision(_frames_with_arms(list(plans.values())), ps)
+    plans = E.designed_trajectories(ps, "canonical")
+    on = E.joint_decision(_frames_with_arms(list(plans.values())), ps, handover="canonical")
     assert list(zip(on.objects, on.actions, strict=True)) == KEYS
     np.testing.assert_array_equal(on.ratio, 0.0)
     # exactly midway between two designs that differ in object and action: equal distances to both
     a, b = plans[("chick", "move-up")], plans[("watering-can", "move-side")]
-    mid = E.joint_decision(_frames_with_arms([(a + b) / 2]), ps)
+    mid = E.joint_decision(_frames_with_arms([(a + b) / 2]), ps, handover="canonical")
     assert mid.objects == [UNDECIDED] and mid.actions == [UNDECIDED] and mid.ratio[0] == pytest.approx(1.0)
     # midway between the two actions of one toy: the action is undecided, whatever the object does
     c = plans[("chick", "move-side")]
-    half = E.joint_decision(_frames_with_arms([(a + c) / 2]), ps)
+    half = E.joint_decision(_frames_with_arms([(a + c) / 2]), ps, handover="canonical")
     assert half.actions == [UNDECIDED]
     # the margin's nearest key is the old decision's
-    old = E.classify_robot_action(_frames_with_arms([0.7 * a + 0.3 * c]), ps)
-    new = E.joint_decision(_frames_with_arms([0.7 * a + 0.3 * c]), ps)
+    old = E.classify_robot_action(_frames_with_arms([0.7 * a + 0.3 * c]), ps, handover="canonical")
+    new = E.joint_decision(_frames_with_arms([0.7 * a + 0.3 * c]), ps, handover="canonical")
     np.testing.assert_array_equal(old.distances, new.distances)
     assert new.actions[0] in (old.actions[0], UNDECIDED)
 
@@ -189,7 +189,7 @@ def _eval_cycles(images: np.ndarray, labels: list[dict], grey: list[float], arms
     """Evaluation cycles of the recordings ``labels``: arm joints on the designed trajectory
     ``arms[i]``, one visual feature, ``grey[i]`` (a uint8 level) during the whole cycle."""
     ps = TINY_CYCLE.phase_steps
-    plans = E.designed_trajectories(ps)
+    plans = E.designed_trajectories(ps, "canonical")
     frames = np.zeros((len(labels), sum(ps), 11), dtype=np.float32)
     for i, key in enumerate(arms):
         frames[i, :, E.ARM_COLUMNS] = plans[key]
@@ -247,7 +247,7 @@ def test_rows_and_summaries_carry_each_decision(monkeypatch):
     # four chick/move-side cycles kept back: joints and vision both right; joints right, vision the
     # other action; joints midway (undecided), vision right; both wrong the same way
     pick = [held[0]] * 4
-    plans = E.designed_trajectories(TINY_CYCLE.phase_steps)
+    plans = E.designed_trajectories(TINY_CYCLE.phase_steps, "canonical")
     grey = [SHADE[KEYS[0]], SHADE[KEYS[1]], SHADE[KEYS[0]], SHADE[KEYS[3]]]
     cycles = _eval_cycles(images[pick], [labels[i] for i in pick], grey, [KEYS[0], KEYS[0], KEYS[0], KEYS[3]])
     gen = cycles.frames.astype(np.float64)

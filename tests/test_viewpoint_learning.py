@@ -269,14 +269,14 @@ def test_execution_in_the_world_reproduces_the_recording():
 
 def test_designed_trajectories_are_classified_as_themselves():
     ps = TINY_CYCLE.phase_steps
-    plans = E.designed_trajectories(ps)
+    plans = E.designed_trajectories(ps, "canonical")
     frames = np.zeros((4, sum(ps), 20))
     for i, arms in enumerate(plans.values()):
         frames[i, :, E.ARM_COLUMNS] = arms
-    d = E.classify_robot_action(frames, ps)
+    d = E.classify_robot_action(frames, ps, handover="canonical")
     assert list(zip(d.objects, d.actions, strict=True)) == list(plans)
     np.testing.assert_allclose(np.diag(d.distances), 0.0, atol=1e-15)
-    sep = E.designed_separation(ps)
+    sep = E.designed_separation(ps, "canonical")
     assert len(sep) == 6 and min(sep.values()) > 0.0
 
 
@@ -472,7 +472,7 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     rows = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=train_mean, shuffled=exp.mtrnn_shuffled(), **kw)
     assert list(rows) == list(E.CONTROLS)
     for name, rs in rows.items():
-        mine = {k: v.to_dict() for k, v in E.condition_summaries(rs, heldout_positions=c.heldout_positions).items()}
+        mine = {k: v.to_dict() for k, v in E.condition_summaries(rs, heldout_positions=c.heldout_positions, replicas=c.cycle.demonstrator is None).items()}
         assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in ev.controls[name].items()}), name
     # the mean of the test cycles is not what the controls used
     test_mean = cycles.frames.astype(np.float64).mean(axis=(0, 1))
@@ -502,7 +502,7 @@ def test_tiny_run_is_tested_in_both_observation_modes(tiny_run):
     out = E.imitate(exp.mtrnn(), cycles.frames, ps, observe_steps=ps[0], closed_loop=c.mtrnn.closed_loop)
     rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=E.VisualDecider(exp.cae(), templates),
                             reference=E.reference_executions(cycles, c.cycle))  # fmt: skip
-    mine = {k: v.to_dict() for k, v in E.condition_summaries(rows, heldout_positions=c.heldout_positions).items()}
+    mine = {k: v.to_dict() for k, v in E.condition_summaries(rows, heldout_positions=c.heldout_positions, replicas=c.cycle.demonstrator is None).items()}
     assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in other.imitation.conditions.items()})
     main_rows = (exp.out / "imitation.csv").read_text().splitlines()
     demo_rows = (exp.out / "imitation_demonstration.csv").read_text().splitlines()
@@ -579,7 +579,7 @@ def test_tiny_run_writes_its_files_and_report(tiny_run):
 def test_recorded_joints_are_classified_as_demonstrated(tiny_run):
     exp, _ = tiny_run
     main, _ = exp.dataset()
-    d = E.classify_robot_action(main.joints(scaled=True), main.config.phase_steps)
+    d = E.classify_robot_action(main.joints(scaled=True), main.config.phase_steps, handover=main.config.handover)
     assert d.actions == [lab["action"] for lab in main.labels]
     assert d.objects == [lab["object"] for lab in main.labels]
     assert d.distances.shape == (len(main), 4)

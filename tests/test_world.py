@@ -269,7 +269,10 @@ def test_cycle_shapes_ranges_and_dtypes() -> None:
     q = world.simulate_cycle("chick", "move-side", 165.0, config=QUICK)
     _check_cycle(q, QUICK.phase_steps)
     assert q.images is not None and q.images.shape == (110, H, W, 3) and q.images.dtype == np.uint8
-    np.testing.assert_array_equal(q.images[7], q.render(7))  # the recorded image is the rendered step
+    noise = q.images[7].astype(np.float64) - q.render(7)  # the recorded image is the rendered step, with pixel noise
+    assert np.abs(noise).max() <= 8 * QUICK.pixel_noise and 0.5 * QUICK.pixel_noise < noise.std() < 1.5 * QUICK.pixel_noise
+    f = world.simulate_cycle("chick", "move-side", 165.0, config=world.CycleConfig.of_world("fixed").quick_of())
+    np.testing.assert_array_equal(f.images[7], f.render(7))  # the fixed world's images are noise-free
     assert (q.object, q.action, q.position) == ("chick", "move-side", 165.0)
 
 

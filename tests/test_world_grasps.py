@@ -53,16 +53,19 @@ def test_hands_touch_the_outline_even_where_it_slants() -> None:
 def test_the_can_is_approached_from_above_and_the_chick_from_the_sides() -> None:
     steps = QUICK.phase_steps
     n = steps[2]
-    for name in scene.OBJECTS:
-        plan = tasks.robot_plan(name, "move-side", steps)
-        z = _hand_heights(plan, steps)
-        grip = tasks.grip_hands(name)[0][2]
-        first_closed = int(np.argmax(plan.closed))
-        np.testing.assert_allclose(z[first_closed], grip, atol=1e-3)
-        if tasks.GRASPS[name].approach == "above":
-            assert np.all(z[: int(0.08 * n)] > grip + 0.035)  # waiting above
-        else:
-            np.testing.assert_allclose(z[: first_closed + 1], grip, atol=1e-3)  # level all the way in
+    ready = int(np.ceil(0.08 * n))  # with the canonical hand-over the hands reach the toy's ready pose by then
+    for handover in tasks.HANDOVERS:
+        for name in scene.OBJECTS:
+            plan = tasks.robot_plan(name, "move-side", steps, handover)
+            z = _hand_heights(plan, steps)
+            grip = tasks.grip_hands(name)[0][2]
+            first_closed = int(np.argmax(plan.closed))
+            np.testing.assert_allclose(z[first_closed], grip, atol=1e-3)
+            start = ready if handover == "canonical" else 0
+            if tasks.GRASPS[name].approach == "above":
+                assert np.all(z[: int(0.08 * n)] > grip + 0.035)  # waiting above
+            else:
+                np.testing.assert_allclose(z[start : first_closed + 1], grip, atol=1e-3)  # level all the way in
 
 
 def test_grasps_check_their_fields() -> None:
@@ -81,7 +84,7 @@ def test_the_object_shows_in_the_designed_joints() -> None:
     """Between the objects for one action the designed imitation joints differ by at least 0.005
     (scaled joints, MSE; 0.0001 when both toys were gripped alike), a good fraction of the
     difference between the actions."""
-    sep = E.designed_separation(tasks.PHASE_STEPS)
+    sep = E.designed_separation(tasks.PHASE_STEPS, "canonical")
     for action in tasks.ACTIONS:
         assert sep[f"chick/{action} vs watering-can/{action}"] > 0.005
     between_actions = min(sep[f"{o}/move-side vs {o}/move-up"] for o in scene.OBJECTS)

@@ -176,9 +176,9 @@ def _interval(per: Sequence[ConditionSummary], measure: str, k: int, n: int) -> 
         clusters = [d for c in per for d in (c.demonstrations or [])]
         col = 1 if measure == "action" else 2
         lo, hi = cluster_bootstrap_interval([d[col] for d in clusters], [d[0] for d in clusters])
-        return lo, hi, f"{n} recordings of {len(clusters)} demonstrations, cluster bootstrap"
+        return lo, hi, f"of {n} recordings, {len(clusters)} demonstrations (cluster bootstrap)"
     lo, hi = wilson_interval(k, n)
-    return lo, hi, f"{n} recordings (Wilson; replicas counted as independent)"
+    return lo, hi, f"of {n}"
 
 
 def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, ConditionSummary]]]], *,
@@ -198,7 +198,7 @@ def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, C
         ctl = {name: _pooled([(getattr(c[name][condition], f"{measure}_accuracy"), c[name][condition].n) for _, c in per_run])
                for name in names}  # fmt: skip
         rates = {name: (kc / nc if nc else math.nan) for name, (kc, nc) in ctl.items()}
-        parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}], {counted}"
+        parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] {counted}"
                      + ("" if not rates else " (controls: " + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %"
                                                                          for c, r in rates.items()) + ")"))  # fmt: skip
         chance = per_run[0][0].chance[measure]

@@ -15,13 +15,14 @@ from collections.abc import Mapping
 from typing import Any
 
 from devdraw.io import PathLike, read_json
-from devdraw.stats import wilson_interval
+from devdraw.stats import cluster_bootstrap_interval, wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS, STAGES
 from devdraw.viewpoint.learning.claims import claims_markdown, judge
 from devdraw.viewpoint.learning.results import (
     CAEMetrics,
     ConditionSummary,
     Evaluation,
+    Imitation,
     ImitationMode,
     MTRNNTraining,
     ReconstructionStats,
@@ -180,8 +181,9 @@ CONDITION_LABELS: dict[str, str] = {
 def _imitation_lines(summary: Summary) -> list[str]:
     im = summary.evaluation.imitation
     mode = OBSERVE_LABELS.get(summary.evaluation.observe or "", "")
-    lines = [f"Imitation (observed to step {im.observe_steps}{', ' + mode if mode else ''}, then closed loop; "
-             "chance: action 50%, object 50%; [Wilson 95 % interval])"]
+    lines = [f"Imitation ({_observed(im)}{', ' + mode if mode else ''}, then closed loop; chance: action 50%, object 50%; "
+             "[95 % interval: action and object by the cluster bootstrap over demonstrations where the run lists them, "
+             "else and otherwise Wilson's])"]
     for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
                              ("heldout_relation", "all proper"), ("validation", ""), ("seen_recording", "")):  # fmt: skip
         r = im.conditions.get(name)
@@ -200,12 +202,29 @@ def _imitation_lines(summary: Summary) -> list[str]:
     return lines + _decision_lines(summary)
 
 
+def _observed(im: Imitation) -> str:
+    if im.sensor_steps is None:
+        return f"observed to step {im.observe_steps}"
+    return f"arms observed to step {im.observe_steps}, head and vision to step {im.sensor_steps}"
+
+
+def _cluster_ci(r: ConditionSummary, accuracy: float, column: int) -> str:
+    """An accuracy with the cluster bootstrap interval over the condition's demonstrations
+    (Wilson's on its recordings where the summary does not list them)."""
+    if r.demonstrations is None:
+        return _pct_ci(accuracy, r.n)
+    lo, hi = cluster_bootstrap_interval([d[column] for d in r.demonstrations], [d[0] for d in r.demonstrations])
+    return f"{_pct(accuracy)} [{100 * lo:.0f}–{100 * hi:.0f}]"
+
+
 def _condition_text(r: ConditionSummary, *, recorded: bool = False) -> str:
-    """One condition's accuracies with their Wilson intervals, the world check (``recorded``: with
-    the recorded joints' beside it) and n."""
+    """One condition's accuracies with their intervals (:func:`_cluster_ci` for the action and
+    the object, Wilson's for the rest), the world check (``recorded``: with the recorded joints'
+    beside it), n and the effective n (the demonstrations)."""
     ref = f" (recorded joints: {_pct(r.reference_world_success)})" if recorded else ""
-    return (f"action {_pct_ci(r.action_accuracy, r.n)}, object {_pct_ci(r.object_accuracy, r.n)}, both {_pct_ci(r.both_accuracy, r.n)}; "
-            f"toy moved as shown {_pct_ci(r.world_success, r.n)}{ref}; n={r.n}")
+    n_eff = "" if r.n_demonstrations is None else f" recordings of {r.n_demonstrations} demonstrations"
+    return (f"action {_cluster_ci(r, r.action_accuracy, 1)}, object {_cluster_ci(r, r.object_accuracy, 2)}, "
+            f"both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown {_pct_ci(r.world_success, r.n)}{ref}; n={r.n}{n_eff}")
 
 
 def _decision_lines(summary: Summary) -> list[str]:
@@ -264,8 +283,9 @@ def _other_mode_lines(summary: Summary) -> list[str]:
     lines: list[str] = []
     for mode in summary.evaluation.other_modes.values():
         im = mode.imitation
-        lines += [f"The same imitation test observed to step {im.observe_steps}, {OBSERVE_LABELS.get(mode.observe, mode.observe)} "
-                  "(the two-mode rule: an imitation claim holds only if it holds in both modes)"]  # fmt: skip
+        rule = ("a sensitivity analysis: the fair mode alone decides the claims" if summary.evaluation.observe == "fair"
+                else "the two-mode rule: an imitation claim holds only if it holds in both modes")  # fmt: skip
+        lines += [f"The same imitation test {_observed(im)}, {OBSERVE_LABELS.get(mode.observe, mode.observe)} ({rule})"]
         for name, r in im.conditions.items():
             lines.append(f"  {CONDITION_LABELS.get(name, name.replace('_', ' ')):56s} {_condition_text(r)}")
         lines += _control_table(mode) + [""]
