@@ -311,3 +311,51 @@ def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_pat
                           (["claims", f"a={tmp_path / 'sweep'},{other}"], "differs from")):  # fmt: skip
         assert main(args) == 2
         assert message in capsys.readouterr().err
+
+
+def _clustered(action: float, object: float, *, demonstrations: int, per: int) -> ConditionSummary:
+    """A condition of ``demonstrations`` demonstrations of ``per`` recordings each, every
+    recording of a demonstration with the same outcome (the first ones right)."""
+    right_a, right_o = round(action * demonstrations), round(object * demonstrations)
+    clusters = [[per, per * (i < right_a), per * (i < right_o)] for i in range(demonstrations)]
+    return dataclasses.replace(condition_summary(right_a / demonstrations, right_o / demonstrations, n=demonstrations * per),
+                               demonstrations=clusters)  # fmt: skip
+
+
+def _fair(run: Summary, *, sensitivity: dict[str, ConditionSummary]) -> Summary:
+    """``run`` with the fair mode as its main mode and a pass_to_robot test as sensitivity analysis."""
+    ev = run.evaluation
+    im = dataclasses.replace(ev.imitation, observe_steps=220, conditions=sensitivity)
+    ctl = {name: {k: condition_summary(0.5, 0.5) for k in sensitivity} for name in E.CONTROLS}
+    main = dataclasses.replace(ev.imitation, observe_steps=160, sensor_steps=220)
+    return dataclasses.replace(run, evaluation=dataclasses.replace(
+        ev, imitation=main, observe="fair", other_modes={"pass_to_robot": ImitationMode("pass_to_robot", im, ctl)}))  # fmt: skip
+
+
+def test_replicas_do_not_make_an_imitation_claim():
+    """Eight of ten demonstrations right, each recorded five times: Wilson on 50 recordings would
+    put the lower bound above chance; the cluster bootstrap over the ten demonstrations does not,
+    and the measured text gives the effective n."""
+    replicated = {"trained_combination": _clustered(0.8, 0.8, demonstrations=10, per=5),
+                  "untrained_combination": _clustered(0.8, 0.8, demonstrations=10, per=5),
+                  "heldout_relation": _clustered(0.8, 0.8, demonstrations=10, per=5)}  # fmt: skip
+    from devdraw.stats import wilson_interval
+
+    assert wilson_interval(40, 50)[0] > 0.6  # counted as 50 trials: clearly above chance and the controls
+    v = _verdicts(_run(conditions=replicated))["imitation_trained_new_recordings"]
+    assert v.verdict == "not reproduced" and "of 50 recordings, 10 demonstrations (cluster bootstrap)" in v.measured
+    independent = {k: _clustered(0.8, 0.8, demonstrations=50, per=1) for k in replicated}
+    assert _verdicts(_run(conditions=independent))["imitation_trained_new_recordings"].verdict == "reproduced"
+
+
+def test_the_fair_mode_alone_decides_and_the_other_modes_are_reported_beside_it():
+    good = {k: _clustered(1.0, 1.0, demonstrations=30, per=1) for k in ("trained_combination", "untrained_combination", "heldout_relation")}
+    weak = {k: condition_summary(0.5, 0.5) for k in good}
+    v = _verdicts(_fair(_run(conditions=good), sensitivity=weak))["imitation_trained_new_recordings"]
+    assert v.verdict == "reproduced" and "sensitivity, not judged" in v.reason
+    assert v.measured.startswith("observed head and vision through the passing, arms through the demonstration: action 100 %")
+    bad = _verdicts(_fair(_run(conditions=weak), sensitivity=good))["imitation_trained_new_recordings"]
+    assert bad.verdict == "not reproduced"
+    table = format_table(_fair(_run(conditions=good), sensitivity=weak))
+    assert "arms observed to step 160, head and vision to step 220" in table and "30 recordings of 30 demonstrations" in table
+    assert "a sensitivity analysis: the fair mode alone decides the claims" in table

@@ -328,3 +328,32 @@ def test_the_report_sets_the_network_beside_each_control():
     plain = format_table(_report(_evaluation({}), profile="full"))
     assert "Controls:" not in plain and "0.0141" in plain
     assert _report(_evaluation(CONTROLS)).to_dict()["control_verdicts"]["trained_combination"] == {"action": True, "object": True}
+
+
+def test_the_fair_mode_observes_the_arms_through_the_demonstration_and_the_rest_through_the_passing():
+    m = E.observation_mask(2, TINY_CYCLE.phase_steps, 14, observe_steps=8, sensor_steps=12)
+    arms = np.zeros(14, dtype=bool)
+    arms[E.ARM_COLUMNS] = True
+    assert np.all(m[:, :8]) and not np.any(m[:, 12:])
+    assert np.all(m[:, 8:12][:, :, ~arms]) and not np.any(m[:, 8:12][:, :, arms])
+    np.testing.assert_array_equal(E.observation_mask(2, TINY_CYCLE.phase_steps, 14, observe_steps=8)[:, 8:], 0.0)
+    with pytest.raises(ConfigError, match="sensor_steps must lie"):
+        E.observation_mask(2, TINY_CYCLE.phase_steps, 14, observe_steps=8, sensor_steps=99)
+
+
+def test_a_warm_up_is_the_forward_pass_over_it_and_the_cycle_joined():
+    from devdraw import MTRNN, MTRNNConfig
+
+    rng = np.random.default_rng(5)
+    net = MTRNN(MTRNNConfig.seq2seq(14, 12, 4), n_sequences=3, seed=2, dtype="float64")
+    frames = rng.uniform(-0.5, 0.5, (2, 24, 14))
+    warm = rng.uniform(-0.5, 0.5, (7, 14))
+    out = E.imitate(net, frames, TINY_CYCLE.phase_steps, observe_steps=8, sensor_steps=12, warmup=warm)
+    joined = np.concatenate([np.broadcast_to(warm, (2, 7, 14)), frames], axis=1)
+    mask = np.concatenate([np.ones((2, 7, 14)), E.observation_mask(2, TINY_CYCLE.phase_steps, 14, observe_steps=8, sensor_steps=12)], axis=1)
+    f0, s0 = E.mean_initial_state(net, 2)
+    ref = net.forward(joined, mask=mask, u0_fast=f0, u0_slow=s0)
+    np.testing.assert_array_equal(out.outputs, ref.outputs[:, 7:])
+    np.testing.assert_array_equal(out.slow, ref.slow[:, 7:])
+    with pytest.raises(ShapeError, match="warmup"):
+        E.imitate(net, frames, TINY_CYCLE.phase_steps, warmup=warm[:, :3])

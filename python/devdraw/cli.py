@@ -17,6 +17,7 @@ import sys
 from collections.abc import Callable
 from typing import NoReturn
 
+from devdraw import __version__
 from devdraw.errors import DevdrawError
 
 __all__ = ["COMMAND_MODULES", "MAX_WORKERS", "build_parser", "main", "positive_int", "non_negative_int", "positive_float",
@@ -76,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Developmental robot imitation learning with MTRNNs (NAO drawing; viewpoint seq2seq).",
     )
     parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
+    parser.add_argument("--version", action="version", version=f"devdraw {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)

@@ -45,7 +45,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     prof.add_argument("--quick", action="store_true", help="small data and few updates: minutes on two cores")
     prof.add_argument("--medium", action="store_true",
                       help="the paper's cycles and data with a fifth of the updates: about half an hour on two cores")
-    prof.add_argument("--full", action="store_true", help="the paper's sizes (default); hours on a CPU")
+    prof.add_argument("--full", action="store_true", help="the paper's sizes: about 2 h on two cores, more on a laptop")
     p.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)")
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
     p.add_argument("--seed", type=non_negative_int, default=0)
@@ -130,6 +130,9 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     """The :class:`~devdraw.viewpoint.learning.config.ViewpointConfig` the parsed ``args`` describe."""
     from devdraw.viewpoint.learning.config import ViewpointConfig  # the world: the viewpoint extra
 
+    if not (args.quick or args.medium or args.full):
+        raise ConfigError("choose a profile: --quick (a smoke test, a few minutes), --medium (the paper's data with a fifth "
+                          "of the updates, about an hour) or --full (the paper's, about 2 h on two cores)")
     cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.medium() if args.medium else ViewpointConfig.full()
     over: dict[str, Any] = {"seed": args.seed, "device": args.device, "n_threads": args.threads}
     if args.workers is not None:

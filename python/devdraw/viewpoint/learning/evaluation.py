@@ -209,14 +209,18 @@ def imitate(
     observe_steps: int | None = None,
     sensor_steps: int | None = None,
     closed_loop: float | np.ndarray = 1.0,
+    warmup: np.ndarray | None = None,
 ) -> MTRNNOutput:
     """Imitation of cycles ``frames`` (M, T, n): from the mean initial state, every channel is
     observed (ratio ``closed_loop``) for the first ``observe_steps`` steps (default: the
     demonstration and the passing), and generated closed loop after that; with ``sensor_steps``
     the head joints and vision are observed for that many steps instead (the fair mode: the arms
     through the demonstration, the head and vision through the passing; :func:`observation_mask`).
-    Returns the forward pass: ``outputs`` (M, T, n) the generated frames, ``fast`` / ``slow`` the
-    contexts."""
+    ``warmup`` (W, n): frames observed in full before every cycle (a trained cycle and a hold, as
+    in three of a training sequence's four slots), so the test cycle starts from wherever they
+    leave the network instead of the mean initial state. Returns the forward pass over the cycles
+    (the warm-up's steps cut off): ``outputs`` (M, T, n) the generated frames, ``fast`` / ``slow``
+    the contexts."""
     x = np.asarray(frames)
     if x.ndim != 3:
         raise ShapeError(f"frames must be (cycles, steps, width), got shape {x.shape}")
@@ -226,7 +230,16 @@ def imitate(
     obs = nd + npass if observe_steps is None else int(observe_steps)
     mask = observation_mask(len(x), phase_steps, x.shape[2], observe_steps=obs, sensor_steps=sensor_steps)
     f0, s0 = mean_initial_state(net, len(x))
-    return net.forward(x, mask=mask, closed_loop=closed_loop, u0_fast=f0, u0_slow=s0)
+    if warmup is None:
+        return net.forward(x, mask=mask, closed_loop=closed_loop, u0_fast=f0, u0_slow=s0)
+    w = np.asarray(warmup, dtype=x.dtype)
+    if w.ndim != 2 or w.shape[1] != x.shape[2] or len(w) < 1:
+        raise ShapeError(f"warmup must be (steps, {x.shape[2]}), got shape {w.shape}")
+    xw = np.concatenate([np.broadcast_to(w, (len(x), *w.shape)), x], axis=1)
+    mw = np.concatenate([np.ones((len(x), len(w), x.shape[2]), dtype=mask.dtype), mask], axis=1)
+    out = net.forward(xw, mask=mw, closed_loop=closed_loop, u0_fast=f0, u0_slow=s0)
+    k = len(w)
+    return MTRNNOutput(outputs=out.outputs[:, k:], fast=out.fast[:, k:], slow=out.slow[:, k:], loss=out.loss)
 
 
 def designed_trajectories(phase_steps: Sequence[int], handover: str) -> dict[tuple[str, str], np.ndarray]:

@@ -174,5 +174,6 @@ class DemonstratorVariation:
         extra = set(d) - known
         if extra:
             raise ConfigError(f"unknown demonstrator-variation keys: {', '.join(sorted(extra))}")
-        return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()})
+        values: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
+        return cls(**values)
 
