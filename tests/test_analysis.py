@@ -106,3 +106,19 @@ def test_grouped_folds_still_find_a_label_that_generalises() -> None:
         linear_probe_accuracy(x, labels, groups=groups[:-1])
     with pytest.raises(ConfigError, match="at least 5 groups"):
         linear_probe_accuracy(x, labels, folds=5, groups=np.repeat(np.arange(4), 25))
+
+
+def test_transfer_probe_carries_a_linear_rule_to_new_samples() -> None:
+    from devdraw.analysis import transfer_probe
+
+    rng = np.random.default_rng(6)
+    x = rng.normal(size=(200, 5))
+    y = np.where(x[:, 0] + 0.5 * x[:, 1] > 0, "up", "side")
+    pred = transfer_probe(x[:150], y[:150], x[150:])
+    assert np.mean(pred == y[150:]) > 0.9 and set(pred) <= {"up", "side"}
+    noise = transfer_probe(rng.normal(size=(150, 5)), y[:150], x[150:])
+    assert abs(np.mean(noise == y[150:]) - 0.5) < 0.25
+    with pytest.raises(ShapeError, match="features like x_train"):
+        transfer_probe(x[:150], y[:150], x[150:, :3])
+    with pytest.raises(ConfigError, match="two different labels"):
+        transfer_probe(x[:10], ["a"] * 10, x[10:20])

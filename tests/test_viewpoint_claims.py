@@ -359,3 +359,15 @@ def test_the_fair_mode_alone_decides_and_the_other_modes_are_reported_beside_it(
     table = format_table(_fair(_run(conditions=good), sensitivity=weak))
     assert "arms observed to step 160, head and vision to step 220" in table and "30 recordings of 30 demonstrations" in table
     assert "a sensitivity analysis: the fair mode alone decides the claims" in table
+
+
+def test_the_committed_verdicts_are_what_the_code_judges_on_the_committed_runs():
+    """results/paper2-claims.json records each group's runs and verdicts: judged again from those
+    runs' committed summary.json by today's rules, every verdict, number and reason is the same."""
+    root = Path(__file__).resolve().parents[1]
+    committed = json.loads((root / "results" / "paper2-claims.json").read_text())
+    assert committed, "no committed verdicts"
+    for label, group in committed.items():
+        runs = [Summary.from_dict(json.loads((root / r / "summary.json").read_text())) for r in group["runs"]]
+        again = [jsonable(v.to_dict()) for v in C.judge(runs)]
+        assert again == group["verdicts"], label

@@ -328,3 +328,32 @@ def linear_probe_accuracy(
         per_fold[f] = float(np.mean(correct[test])) if test.any() else float("nan")
     chance = float(np.bincount(codes).max() / len(codes))
     return ProbeResult(float(correct.mean()), per_fold, chance, classifier)
+
+
+__all__ += ["transfer_probe"]
+
+
+def transfer_probe(
+    x_train: npt.ArrayLike,
+    labels_train: Iterable[Hashable],
+    x_test: npt.ArrayLike,
+    *,
+    l2: float = 1e-2,
+    iterations: int = 500,
+) -> np.ndarray:
+    """A linear read-out fitted on one set and applied to another: the labels (M,) a multinomial
+    logistic probe (L2 penalty ``l2``, ``iterations`` of gradient descent from zero, features
+    standardized on ``x_train``) fitted on ``x_train`` (N, d) and ``labels_train`` (N,) predicts
+    for ``x_test`` (M, d). For questions a cross-validated probe cannot ask: does what separates
+    the trained combinations carry over to untrained ones?"""
+    a = _as_matrix(x_train, "x_train")
+    b = _as_matrix(x_test, "x_test")
+    if b.shape[1] != a.shape[1]:
+        raise ShapeError(f"x_test must have {a.shape[1]} features like x_train, got {b.shape[1]}")
+    codes, keys = _labels_for(a, labels_train)
+    if len(keys) < 2:
+        raise ConfigError("a probe needs at least two different labels")
+    mu, sd = a.mean(axis=0), a.std(axis=0)
+    sd[sd < 1e-12] = 1.0
+    w, bias = _fit_logistic((a - mu) / sd, codes, len(keys), float(l2), int(iterations))
+    return keys[np.argmax(((b - mu) / sd) @ w + bias, axis=1)]

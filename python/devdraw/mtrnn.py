@@ -640,7 +640,7 @@ def _progress(total: int, desc: str, enabled: bool) -> Any:
     """A tqdm bar over ``total`` updates, or None when disabled or empty (tqdm is imported lazily: it is slow to import)."""
     if not enabled or total <= 0:
         return None
-    from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type information
+    from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, unit="upd", leave=False)
 

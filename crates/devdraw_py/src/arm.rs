@@ -173,7 +173,7 @@ impl NaoArmCore {
     }
 
     /// Returns (joints, pen, pen_height, reading with NaN where none, in_proximity).
-    #[allow(clippy::type_complexity)]
+    #[allow(clippy::type_complexity)] // the tuple is the Python return value, spelled out
     #[pyo3(signature = (targets, motor, tablet, seed, start=None))]
     fn execute<'py>(
         &self,
@@ -271,7 +271,7 @@ struct MotorModelCore(MotorModel);
 #[pymethods]
 impl MotorModelCore {
     #[new]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)] // the Python constructor's keyword arguments
     fn new(
         fps: f64,
         max_speed: f64,

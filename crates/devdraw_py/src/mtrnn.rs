@@ -339,7 +339,7 @@ macro_rules! bind {
             }
 
             /// `(step, m_w, v_w, m_u0, v_u0)` of the optimiser (empty moments before any Adam step).
-            #[allow(clippy::type_complexity)]
+            #[allow(clippy::type_complexity)] // the tuple is the Python return value, spelled out
             fn optimizer_state<'py>(
                 &self,
                 py: Python<'py>,

@@ -76,15 +76,7 @@ fn exp_f64(x: f64) -> f64 {
     const LN2_HI: f64 = 6.931_471_803_691_238e-1;
     const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: adding it rounds to an integer
-                                                // Not `clamp`: these comparisons keep NaN as NaN, so divergence is never hidden.
-    #[allow(clippy::manual_clamp)]
-    let x = if x < -708.0 {
-        -708.0
-    } else if x > 709.0 {
-        709.0
-    } else {
-        x
-    };
+    let x = x.clamp(-708.0, 709.0); // NaN stays NaN, so divergence is never hidden
     let k = (x * LOG2E + ROUND) - ROUND;
     let r = (x - k * LN2_HI) - k * LN2_LO;
     let mut p = 1.0 / 479_001_600.0;
@@ -117,14 +109,7 @@ fn exp_f32(x: f32) -> f32 {
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
     const ROUND: f32 = 12_582_912.0; // 1.5 · 2^23
-    #[allow(clippy::manual_clamp)]
-    let x = if x < -87.0 {
-        -87.0
-    } else if x > 88.0 {
-        88.0
-    } else {
-        x
-    };
+    let x = x.clamp(-87.0, 88.0); // NaN stays NaN
     let k = (x * LOG2E + ROUND) - ROUND;
     let r = (x - k * LN2_HI) - k * LN2_LO;
     let mut p = 1.0 / 5_040.0;
@@ -150,14 +135,7 @@ fn exp_f32(x: f32) -> f32 {
 #[allow(clippy::excessive_precision)] // the published coefficients
 fn tanh_f32(u: f32) -> f32 {
     const CLAMP: f32 = 7.998_811_7;
-    #[allow(clippy::manual_clamp)]
-    let x = if u < -CLAMP {
-        -CLAMP
-    } else if u > CLAMP {
-        CLAMP
-    } else {
-        u
-    };
+    let x = u.clamp(-CLAMP, CLAMP); // NaN stays NaN
     let x2 = x * x;
     let mut p = x2.mul_add(-2.760_768_5e-16, 2.000_187_9e-13);
     for c in [

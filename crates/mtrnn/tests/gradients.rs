@@ -55,7 +55,7 @@ fn check_steps(cfg: Config, mask: Option<Vec<f64>>, ratio: Vec<f64>, label: &str
             structural[c * n_rec + r0..c * n_rec + r0 + nr].fill(true);
         }
     }
-    #[allow(clippy::needless_range_loop)]
+    #[allow(clippy::needless_range_loop)] // i runs past `structural` into u0's indices
     for i in 0..n_w + net.params().u0().len() {
         if i < n_w && structural[i] {
             continue; // never trained; checked to stay zero below

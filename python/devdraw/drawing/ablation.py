@@ -52,9 +52,9 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "twice the recognition (1,000 iterations)": {"recognition": {"n_iterations": 1000}},
     "twice the retraining (2,000 updates)": {"retrain": {"n_updates": 2000}},
     "recognition starts from the mean learned state": {"recognition": {"initial_guess": "mean"}},
-    "all of the defaults before issue 11": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64", "joint_scaling": "limits",
-                                            "retrain": {"closed_loop": 1.0},
-                                            "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}, "initial_guess": "mean"}},
+    "the first defaults, all together": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64", "joint_scaling": "limits",
+                                         "retrain": {"closed_loop": 1.0},
+                                         "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}, "initial_guess": "mean"}},
 }
 """Embodiment ablations and the self-model's budget (network size, training, babbling,
 recognition, retraining): name -> overrides of the default configuration. The overrides are

@@ -82,12 +82,11 @@ class RecognitionSettings:
     number of frames (from 0) whose joints are observed at the start pose; ``initial_guess``
     where the inferred states start: "nearest" (for each trajectory, the learned initial state
     whose free run under the same inputs fits the observed channels best; chosen on validation
-    seeds 100–104, docs/deviations.md D1.6) or "mean" (the mean learned initial state, the
-    default before 2026-12-22). ``command_lead`` (Step 4) the frames by which the joint target
+    seeds 100–104, docs/deviations.md D1.6) or "mean" (the mean learned initial state). ``command_lead`` (Step 4) the frames by which the joint target
     sent to the motor leads the plan: at frame t the motor gets the generated joints of frame
     t + ``command_lead`` (the last held), so that the motor's lag (about one frame) is spent
     before the plan's time (default 1, chosen on validation seeds 100–104, docs/deviations.md
-    D1.9; 0, each frame's joints sent at that frame, was the default before 2026-12-23)."""
+    D1.9; 0 sends each frame's joints at that frame)."""
 
     n_iterations: int = 500
     optimizer: OptimizerSettings = _RECOGNITION_OPTIMIZER
@@ -123,8 +122,8 @@ class RecognitionSettings:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> RecognitionSettings:
         """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`.
-        Settings written before ``command_lead`` existed (2026-12-23) ran without a lead, so a
-        missing ``command_lead`` reads as 0 (a saved agent or run folder keeps drawing as it did)."""
+        Settings written before ``command_lead`` existed ran without a lead, so a missing
+        ``command_lead`` reads as 0 (a saved agent or run folder keeps drawing as it did)."""
         kw = _settings_from_dict(cls, d, "recognition")
         kw.setdefault("command_lead", 0)
         return cls(**kw)

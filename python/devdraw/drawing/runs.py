@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type information
+from tqdm.auto import tqdm
 
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type information
+from tqdm.auto import tqdm
 
 from devdraw import machine
 from devdraw.errors import ConfigError

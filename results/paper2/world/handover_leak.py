@@ -10,9 +10,12 @@ What is probed (every 5th step of the window, flattened):
   design (the paper's robot sees the toy it is handed): its probe is the classifier's check that it
   can find what is there.
 
-The probe: devdraw.analysis.linear_probe_accuracy, logistic, 5 folds grouped by combination
-(object, action, relation), so a combination's recordings are never tested against each other:
-a label is decodable only if it generalises to combinations the probe did not see. Chance is 50 %.
+The probe: devdraw.analysis.linear_probe_accuracy, logistic, 5 folds grouped by relation (leave
+one relation out): every test fold holds all four (object, action) pairs of one relation, trained
+on the other four relations, so a label counts as decodable only if it generalises to a relation
+the probe did not see, and both labels are balanced in every fold. (Folds grouped by combination
+would push an undecodable action below chance: the held-out combination's nearest training
+recordings are the other action's at the same object and relation.) Chance is 50 %.
 
     python results/paper2/world/handover_leak.py VARIED_DATASET [FIXED_DATASET]
 
@@ -54,7 +57,7 @@ def windows(ds: ViewpointDataset) -> dict[str, np.ndarray]:
 
 def probes(ds: ViewpointDataset) -> dict[str, dict[str, float]]:
     labels = ds.labels
-    groups = [(lab["object"], lab["action"], lab["position"]) for lab in labels]
+    groups = [lab["position"] for lab in labels]
     out: dict[str, dict[str, float]] = {}
     for name, x in windows(ds).items():
         out[name] = {}

@@ -1031,6 +1031,6 @@ def _progress_bar(total: int, enabled: bool) -> Any:
     """A tqdm bar over ``total`` updates, or None."""
     if not enabled or total <= 0:
         return None
-    from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hints (no types-tqdm here)
+    from tqdm.auto import tqdm
 
     return tqdm(total=total, desc="CAE", unit="upd", leave=False)

@@ -17,10 +17,14 @@ The rules, written before the runs they were first applied to and never tuned to
   chance (½) *and* above the pooled point estimate of every control the runs have
   (:data:`~.evaluation.CONTROLS`; only those present in every run). Without controls the
   condition is not testable here: the shortcuts (the head's tracking, the trained pairing) are
-  not ruled out. Written 2026-12-15, after the full run of seed 0 and before any run it judges:
-  where runs were tested in both observation modes (through the passing, and through the
-  demonstration only), the rule is applied in each and the claim is reproduced only if it is
-  reproduced in both (:data:`~devdraw.viewpoint.learning.OBSERVE_LABELS`).
+  not ruled out. The interval is the cluster bootstrap over the runs' distinct demonstrations
+  (:func:`~devdraw.stats.cluster_bootstrap_interval`, their count the effective n) where every
+  run's summary lists them, else Wilson's on the recordings. Runs whose main mode is ``fair``
+  are judged in it alone, the other modes reported beside it as sensitivity analyses; runs
+  tested in the two earlier modes (through the passing, and through the demonstration only)
+  and not in the fair one are judged in each, and the claim is reproduced only if it is
+  reproduced in both (:data:`~devdraw.viewpoint.learning.OBSERVE_LABELS`; the rules' order
+  and reasons: ``docs/viewpoint.md``).
 - **Separation** (a label separates an internal state: "separated", "clustered", "distinct"):
   the silhouette of the states by that label in the full space, averaged over the runs, at least
   0.25 (the least of Kaufman and Rousseeuw's levels of cluster structure, "weak") and, for the
@@ -133,9 +137,9 @@ def _pooled(pairs: Sequence[tuple[float, int]]) -> tuple[int, int]:
 
 
 def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, str]:
-    """The imitation rule in every observation mode the runs were tested in, and the two-mode rule
-    over them (``docs/viewpoint.md``, written 2026-12-15): reproduced only if reproduced in each
-    mode. The runs' main mode (``Evaluation.observe``, one per cell: it is a setting) is judged on
+    """The imitation rule in every observation mode the runs were tested in: in the fair mode
+    alone where it is the runs' main mode, else the two-mode rule over them (``docs/viewpoint.md``):
+    reproduced only if reproduced in each mode. The runs' main mode (``Evaluation.observe``, one per cell: it is a setting) is judged on
     every run, each other mode on the runs that have it (``Evaluation.other_modes``; runs
     evaluated before the rule have one mode, and are judged in it alone, as they were)."""
     mains = {s.evaluation.observe for s in runs if s.evaluation.observe is not None}

@@ -228,7 +228,7 @@ class ImitationRow:
     (``reference_*``), and ``distances`` (4,) to the designed trajectories (not in the CSV).
 
     The ``decided_*`` / ``*_correct`` fields are the nearest designed trajectory without a margin
-    (as before issue 10's decisions). The decisions with a margin (a value or :data:`UNDECIDED`):
+    (the decision of runs evaluated before the margins existed). The decisions with a margin (a value or :data:`UNDECIDED`):
     ``joint_action`` / ``joint_object`` from the arm joints, with ``joint_ratio`` the nearest
     distance over the second nearest; ``visual_action`` / ``visual_object`` / ``visual_ratio``
     from the decoded visual features, with ``visual_distances`` (4,) pixel MSE to each template

@@ -91,8 +91,8 @@ class MTRNNSettings:
     the paper's), on validation data: the closed-loop imitation of validation recordings the
     MTRNN did not train on, over r ∈ {1, 0.5} × α ∈ {0.01, 0.002} × clip ∈ {0.02, none}, medium
     profile, seed 100, never reported (``examples/paper2-settings.toml``, docs/deviations.md D2.9).
-    Until 2026-12-23 the default was r = 0.5, chosen in an earlier session on the reported
-    accuracy; it ranked sixth of the eight cells. :meth:`paper` gives the paper's r = 1,
+    The earlier default r = 0.5 was chosen on the reported accuracy (D2.9 gives its history); it
+    ranked sixth of the eight cells. :meth:`paper` gives the paper's r = 1,
     α = 0.01, no clipping.
     """
 

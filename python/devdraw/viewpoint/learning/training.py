@@ -150,7 +150,7 @@ def extract_features(cae: CAE, dataset: ViewpointDataset, *, batch_size: int = 4
     out = np.empty((n, t, cae.config.n_features), dtype=np.float32)
     it: Iterable[int] = range(n)
     if progress:
-        from tqdm.auto import tqdm  # type: ignore[import-untyped]  # tqdm ships no type hints (no types-tqdm here)
+        from tqdm.auto import tqdm
 
         it = tqdm(it, desc="features", unit="cycle", leave=False)
     for i in it:

@@ -569,7 +569,7 @@ HANDOVERS: tuple[str, ...] = ("canonical", "continuous")
 ``"canonical"``, the passing starts from the toy's designed start whatever the demonstration did,
 and the robot waits for the toy in one receiving pose for both toys (the paper recorded the phases
 separately); ``"continuous"``, the passing starts where the demonstration left the toy and the
-robot's hands wait in each toy's own ready pose (the fixed world of the runs before)."""
+robot's hands wait in each toy's own ready pose (the fixed world)."""
 
 
 def _receiving_pose(ready: dict[str, tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
