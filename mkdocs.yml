@@ -43,8 +43,10 @@ nav:
 
 # Every check MkDocs has is a warning (and so, with strict, an error), except one kind of link:
 # the pages link to files of the repository outside docs/ (../results/…, ../examples/…), which
-# the site does not contain. docs_hooks/links.py lowers exactly those "not found" messages to
-# INFO; a broken link to a page or anchor inside docs/ stays a warning.
+# the site does not contain. MkDocs has no setting for those apart from a broken link inside
+# docs/ (both are links.not_found), so docs_hooks/links.py lowers to INFO exactly the messages
+# about a link that leads out of docs/ to a file or folder that exists in the repository. A
+# missing page, anchor or image inside docs/, or a link out of docs/ to nothing, stays a warning.
 validation:
   nav:
     omitted_files: warn
@@ -90,7 +92,7 @@ plugins:
             filters: ["!^_"]
             show_signature_annotations: true
             separate_signature: true
-            signature_crossrefs: false
+            signature_crossrefs: true
             merge_init_into_class: true
             heading_level: 2
             show_if_no_docstring: true

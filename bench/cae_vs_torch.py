@@ -43,10 +43,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
 
 import torch  # noqa: E402
+from devdraw.viewpoint.learning.cae import CAE, CAEConfig, cpu_has_fast_bf16, resolve_precision, tune_allocator  # noqa: E402
 from torch import nn  # noqa: E402
 from torch.nn import functional as F  # noqa: E402
-
-from devdraw.viewpoint.learning.cae import CAE, CAEConfig, cpu_has_fast_bf16, resolve_precision, tune_allocator  # noqa: E402
 
 
 def cpu_model() -> str:
@@ -97,19 +96,35 @@ class PlainCAE(nn.Module):
     def __init__(self) -> None:
         super().__init__()
         self.enc = nn.Sequential(
-            nn.Conv2d(3, 16, 4, 2, padding=1), nn.ReLU(),
-            nn.Conv2d(16, 32, 4, 2, padding=1), nn.ReLU(),
-            nn.Conv2d(32, 64, (6, 8), (3, 4), padding=(2, 2)), nn.ReLU(),
-            nn.Conv2d(64, 128, 10, 5, padding=3), nn.ReLU(),
-            nn.Flatten(), nn.Linear(512, 250), nn.ReLU(), nn.Linear(250, 10), nn.Tanh(),
-        )  # fmt: skip
+            nn.Conv2d(3, 16, 4, 2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(16, 32, 4, 2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(32, 64, (6, 8), (3, 4), padding=(2, 2)),
+            nn.ReLU(),
+            nn.Conv2d(64, 128, 10, 5, padding=3),
+            nn.ReLU(),
+            nn.Flatten(),
+            nn.Linear(512, 250),
+            nn.ReLU(),
+            nn.Linear(250, 10),
+            nn.Tanh(),
+        )
         self.dec = nn.Sequential(
-            nn.Linear(10, 250), nn.ReLU(), nn.Linear(250, 512), nn.ReLU(), nn.Unflatten(1, (128, 2, 2)),
-            nn.ConvTranspose2d(128, 64, 10, 5, padding=3, output_padding=1), nn.ReLU(),
-            nn.ConvTranspose2d(64, 32, (6, 8), (3, 4), padding=(2, 2), output_padding=(1, 0)), nn.ReLU(),
-            nn.ConvTranspose2d(32, 16, 4, 2, padding=1), nn.ReLU(),
-            nn.ConvTranspose2d(16, 3, 4, 2, padding=1), nn.Tanh(),
-        )  # fmt: skip
+            nn.Linear(10, 250),
+            nn.ReLU(),
+            nn.Linear(250, 512),
+            nn.ReLU(),
+            nn.Unflatten(1, (128, 2, 2)),
+            nn.ConvTranspose2d(128, 64, 10, 5, padding=3, output_padding=1),
+            nn.ReLU(),
+            nn.ConvTranspose2d(64, 32, (6, 8), (3, 4), padding=(2, 2), output_padding=(1, 0)),
+            nn.ReLU(),
+            nn.ConvTranspose2d(32, 16, 4, 2, padding=1),
+            nn.ReLU(),
+            nn.ConvTranspose2d(16, 3, 4, 2, padding=1),
+            nn.Tanh(),
+        )
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.dec(self.enc(x))
@@ -165,9 +180,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=None, help="timed samples per configuration (default 5)")
     ap.add_argument("--all", action="store_true", help="bf16 rows even where the CPU has no native bf16")
     ap.add_argument("--json", type=Path, default=None, help="also write the figures here")
-    ap.add_argument("--default-malloc", action="store_true",
-                    help="leave glibc's malloc as it is (DEVDRAW_MALLOC_TUNING=0) instead of devdraw's tune_allocator "
-                         "for the whole process, both sides")
+    ap.add_argument(
+        "--default-malloc",
+        action="store_true",
+        help="leave glibc's malloc as it is (DEVDRAW_MALLOC_TUNING=0) instead of devdraw's tune_allocator "
+        "for the whole process, both sides",
+    )
     args = ap.parse_args()
     if args.default_malloc:
         os.environ["DEVDRAW_MALLOC_TUNING"] = "0"
@@ -178,9 +196,11 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     fast_bf16 = cpu_has_fast_bf16()
     bf16_rows = fast_bf16 or args.all
-    print(f"CPU: {cpu_model()}; {os.cpu_count()} CPUs; flags {' '.join(cpu_flags()) or '-'}; "
-          f"native bf16: {fast_bf16}; torch {torch.__version__}; {args.threads} threads; "
-          f"load average {os.getloadavg()[0]:.2f}; malloc tuned (both sides): {tuned}")  # fmt: skip
+    print(
+        f"CPU: {cpu_model()}; {os.cpu_count()} CPUs; flags {' '.join(cpu_flags()) or '-'}; "
+        f"native bf16: {fast_bf16}; torch {torch.__version__}; {args.threads} threads; "
+        f"load average {os.getloadavg()[0]:.2f}; malloc tuned (both sides): {tuned}"
+    )
     print(f"devdraw precision='auto' resolves to {resolve_precision('auto', torch.device('cpu'))}")
 
     cfg = CAEConfig.paper()
@@ -208,7 +228,9 @@ def main() -> None:
     base = rng.integers(0, 256, (n_rec, 1, 120, 160, 3)).astype(np.float32)
     drift = rng.normal(0, 3, (n_rec, n_t, 1, 1, 3)).cumsum(axis=1)
     frames = np.clip(base + drift, 0, 255).astype(np.uint8)
-    flat = torch.from_numpy(frames.reshape(-1, 120, 160, 3)).permute(0, 3, 1, 2).float().div(127.5).sub(1.0).contiguous()
+    flat = (
+        torch.from_numpy(frames.reshape(-1, 120, 160, 3)).permute(0, 3, 1, 2).float().div(127.5).sub(1.0).contiguous()
+    )
 
     steps: dict[str, Callable[[], None]] = {
         "torch fp32 NCHW": plain_step(flat, batch, channels_last=False, bf16=False),
@@ -233,8 +255,14 @@ def main() -> None:
         of its first update to the end of its last (so its start, the first batch before the
         pipeline runs ahead, is not counted; every later wait for data is)."""
         stamps: list[float] = []
-        cae.fit(frames, n_updates=n + 1, batch_size=batch, window=10, progress=False,
-                callback=lambda _k, _l: stamps.append(time.perf_counter()) and None)  # fmt: skip
+        cae.fit(
+            frames,
+            n_updates=n + 1,
+            batch_size=batch,
+            window=10,
+            progress=False,
+            callback=lambda _k, _l: stamps.append(time.perf_counter()) and None,
+        )
         return stamps[-1] - stamps[0]
 
     for name, cae in caes.items():
@@ -254,12 +282,21 @@ def main() -> None:
                 dt = time.perf_counter() - t0
             samples[name].append(batch * n_upd / dt)
     best_plain = max(statistics.median(v) for k, v in samples.items() if k.startswith("torch"))
-    print(f"\nimages/s, median [best] of {repeats} x {n_upd} updates of {batch} images "
-          f"(FLOP rate and fraction of fp32 2048^3 GEMM at the median)")  # fmt: skip
-    out: dict[str, object] = {"cpu": cpu_model(), "flags": cpu_flags(), "threads": args.threads, "batch": batch,
-                              "malloc_tuned": tuned,
-                              "update_gflop": upd / 1e9, "gemm_gflops": {k: v / 1e9 for k, v in rates.items()},
-                              "bf16_gemm_gflops": bf16_gemm / 1e9, "rows": {}}  # fmt: skip
+    print(
+        f"\nimages/s, median [best] of {repeats} x {n_upd} updates of {batch} images "
+        f"(FLOP rate and fraction of fp32 2048^3 GEMM at the median)"
+    )
+    out: dict[str, object] = {
+        "cpu": cpu_model(),
+        "flags": cpu_flags(),
+        "threads": args.threads,
+        "batch": batch,
+        "malloc_tuned": tuned,
+        "update_gflop": upd / 1e9,
+        "gemm_gflops": {k: v / 1e9 for k, v in rates.items()},
+        "bf16_gemm_gflops": bf16_gemm / 1e9,
+        "rows": {},
+    }
     rows: dict[str, object] = {}
     for name, v in samples.items():
         rate = statistics.median(v)
@@ -272,8 +309,10 @@ def main() -> None:
             rows[name] = {"images_per_s": rate, "best_images_per_s": max(v), "data_wait_fraction": w / s}
         else:
             rows[name] = {"images_per_s": rate, "best_images_per_s": max(v)}
-        print(f"  {name:38s} {rate:6.1f} [{max(v):6.1f}] img/s  {flops / 1e9:6.1f} GFLOP/s  {flops / peak:5.2f} of GEMM"
-              f"  {rate / best_plain:4.2f}x best torch{extra}")  # fmt: skip
+        print(
+            f"  {name:38s} {rate:6.1f} [{max(v):6.1f}] img/s  {flops / 1e9:6.1f} GFLOP/s  {flops / peak:5.2f} of GEMM"
+            f"  {rate / best_plain:4.2f}x best torch{extra}"
+        )
     auto = next(k for k in caes if k.startswith("devdraw auto"))
     print(f"\ndevdraw auto / best plain torch: {statistics.median(samples[auto]) / best_plain:.2f}x")
     out["rows"] = rows

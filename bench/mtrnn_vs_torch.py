@@ -395,17 +395,24 @@ def headline(case: Case, repeats: int) -> None:
     if faer:
         b = statistics.median(f["products_s"] for f in faer)
         best = sorted(faer, key=lambda f: f["products_s"])[len(faer) // 2]
+        faer_samples = ", ".join(f"{f['products_s']:.4f}" for f in faer)
         print(
             f"  GEMM bound, faer (same shapes and thread split, readout block {READOUT_BLOCK}, "
             f"{best['gflop']:.1f} GFLOP): {b:.4f} s "
             f"(forward {best['forward_s']:.4f}, backward {best['backward_s']:.4f}, weights {best['weights_s']:.4f}; "
             f"{best['gflop'] / b:.0f} GFLOP/s; median of {len(faer)} runs, each just before a devdraw sample: "
-            f"{', '.join('%.4f' % f['products_s'] for f in faer)})"
+            f"{faer_samples})"
         )
         frac = statistics.median(bound / dev for bound, dev in pairs)
-        print(f"  fraction of the faer GEMM bound reached: {frac:.1%}  (target >= {GEMM_TARGET:.0%}; median of the pairs' ratios)")
+        print(
+            f"  fraction of the faer GEMM bound reached: {frac:.1%}  "
+            f"(target >= {GEMM_TARGET:.0%}; median of the pairs' ratios)"
+        )
     print(f"  GEMM bound, torch {N_THREADS} threads, whole batch, Python loop: {tg:.4f} s -> fraction {tg / dd:.1%}")
-    print(f"  eipl-style torch eager BasicMTRNN: {eipl:.4f} s/update -> {eipl / dd:.1f}x devdraw  (target >= {EIPL_TARGET:g}x)")
+    print(
+        f"  eipl-style torch eager BasicMTRNN: {eipl:.4f} s/update -> {eipl / dd:.1f}x devdraw  "
+        f"(target >= {EIPL_TARGET:g}x)"
+    )
 
 
 DRAWING_EIPL_TARGET = 50.0  # issue 11: wanted eipl-style torch / devdraw ratio at (a)
@@ -419,10 +426,18 @@ def drawing_case(case: Case) -> None:
     eipl = bench_eipl(case, x, 7)
     dd = r["devdraw_s"]
     print(f"{case.label} {_shape(case)}, float32, {N_THREADS} thread(s) each")
-    print(f"  devdraw: {dd * 1e3:.3f} ms/update (samples {r['devdraw_range'][0] * 1e3:.3f}-{r['devdraw_range'][1] * 1e3:.3f})")
-    print(f"  TorchMTRNN (tests/torch_reference.py): {r['torch_s'] * 1e3:.3f} ms/update -> {r['torch_s'] / dd:.1f}x devdraw")
-    print(f"  eipl-style torch eager BasicMTRNN: {eipl * 1e3:.3f} ms/update -> {eipl / dd:.1f}x devdraw  "
-          f"(target >= {DRAWING_EIPL_TARGET:g}x)")
+    print(
+        f"  devdraw: {dd * 1e3:.3f} ms/update "
+        f"(samples {r['devdraw_range'][0] * 1e3:.3f}-{r['devdraw_range'][1] * 1e3:.3f})"
+    )
+    print(
+        f"  TorchMTRNN (tests/torch_reference.py): {r['torch_s'] * 1e3:.3f} ms/update "
+        f"-> {r['torch_s'] / dd:.1f}x devdraw"
+    )
+    print(
+        f"  eipl-style torch eager BasicMTRNN: {eipl * 1e3:.3f} ms/update -> {eipl / dd:.1f}x devdraw  "
+        f"(target >= {DRAWING_EIPL_TARGET:g}x)"
+    )
 
 
 def _shape(case: Case) -> str:
@@ -437,8 +452,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-memory", action="store_true", help="skip the memory subprocesses")
     parser.add_argument("--no-recognition", action="store_true", help="skip the recognition timing")
     parser.add_argument("--headline-only", action="store_true", help="only the paper-size headline")
-    parser.add_argument("--drawing-only", action="store_true",
-                        help="only paper 1's training size (a), against TorchMTRNN and an eipl-style loop (use --threads 1: one run per core)")
+    parser.add_argument(
+        "--drawing-only",
+        action="store_true",
+        help=(
+            "only paper 1's training size (a), against TorchMTRNN and an eipl-style loop "
+            "(use --threads 1: one run per core)"
+        ),
+    )
     parser.add_argument(
         "--readout-block",
         type=int,
@@ -475,12 +496,13 @@ def main(argv: list[str] | None = None) -> None:
     if args.headline_only:
         return
     print(f"{'case':<38}{'devdraw s/upd':>15}{'torch s/upd':>15}{'torch/devdraw':>15}{'target':>10}")
-    for key, case in zip(("a", "b"), cases):
+    for key, case in zip(("a", "b"), cases, strict=True):
         repeats, per_sample = plan[key]
         r = bench_updates(case, repeats, per_sample)
         ratio = r["torch_s"] / r["devdraw_s"]
         name = f"{case.label} {_shape(case)}"
-        print(f"{name:<38}{r['devdraw_s']:>15.5f}{r['torch_s']:>15.5f}{ratio:>14.1f}x{'>= %gx' % case.target:>10}")
+        target = f">= {case.target:g}x"
+        print(f"{name:<38}{r['devdraw_s']:>15.5f}{r['torch_s']:>15.5f}{ratio:>14.1f}x{target:>10}")
         rel = abs(r["first_loss_devdraw"] - r["first_loss_torch"]) / abs(r["first_loss_torch"])
         print(
             f"{'':<4}samples devdraw {r['devdraw_range'][0]:.5f}-{r['devdraw_range'][1]:.5f} s, torch "

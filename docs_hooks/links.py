@@ -15,14 +15,17 @@ import logging
 import os
 import re
 from typing import Any
+from urllib.parse import unquote, urlsplit
 
-# mkdocs/structure/pages.py, _RelativePathTreeprocessor.path_to_url (MkDocs 1.6):
+# mkdocs/structure/pages.py, _RelativePathTreeprocessor.path_to_url (MkDocs 1.6) logs these two for a relative link
+# whose target is not a documentation file (validation.links.not_found and .unrecognized_links respectively):
 #   "Doc file '{src}' contains a link '{url}', but the target '{target}' is not found among documentation files."
-# (" '{target}'" is left out when it equals the link.) Should the text ever change, nothing matches and the
-# message stays a warning: the build fails rather than hiding a broken link.
-_NOT_FOUND = re.compile(
-    r"^Doc file '(?P<src>[^']+)' contains a link '(?P<url>[^']+)', but the target(?: '(?P<target>[^']+)')? "
-    r"is not found among documentation files\."
+#   "Doc file '{src}' contains an unrecognized relative link '{url}', it was left as is."  (a link ending in "/")
+# Should the text ever change, nothing matches and the message stays a warning: the build fails rather than
+# hiding a broken link.
+_MESSAGES = re.compile(
+    r"^Doc file '(?P<src>[^']+)' contains (?:a link '(?P<url>[^']+)', but the target (?:'[^']+' )?is not found "
+    r"among documentation files\.|an unrecognized relative link '(?P<dir>[^']+)', it was left as is\.)"
 )
 
 
@@ -31,10 +34,12 @@ class _OutsideDocsFilter(logging.Filter):
 
     def filter(self, record: logging.LogRecord) -> bool:
         if record.levelno == logging.WARNING:
-            m = _NOT_FOUND.match(record.getMessage())
+            m = _MESSAGES.match(record.getMessage())
             if m is not None:
-                target = (m.group("target") or m.group("url")).split("#", 1)[0]
-                if target.startswith("../") and os.path.exists(os.path.join(self.docs_dir, target)):
+                path = urlsplit(m.group("url") or m.group("dir")).path
+                docs = os.path.abspath(self.docs_dir)
+                target = os.path.normpath(os.path.join(docs, os.path.dirname(m.group("src")), unquote(path)))
+                if not target.startswith(docs + os.sep) and os.path.exists(target):
                     record.levelno, record.levelname = logging.INFO, "INFO"
         return True
 

@@ -2,7 +2,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, NonFiniteError, ShapeError
 from devdraw.analysis import PCA, occupancy_grid
 

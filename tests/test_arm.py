@@ -6,7 +6,6 @@ import json
 
 import numpy as np
 import pytest
-
 from devdraw import nao
 from devdraw.arm import DEFAULT_TABLET_CENTRE, Execution, MotorModel, NaoArm, PenTablet
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError, UnreachableError
@@ -44,9 +43,7 @@ def test_forward_analytic_poses() -> None:
     # point straight ahead.
     np.testing.assert_allclose(right.forward([0.0, 0.0]), [0.105 + 0.1137, -0.098 - 0.015])
     # ElbowRoll +90°: the forearm turns towards the midline (+y for the right arm).
-    np.testing.assert_allclose(
-        right.forward([0.0, np.pi / 2]), [0.105, -0.113 + 0.1137], atol=1e-15
-    )
+    np.testing.assert_allclose(right.forward([0.0, np.pi / 2]), [0.105, -0.113 + 0.1137], atol=1e-15)
     # A pen 20 mm along the forearm and 10 mm towards the midline.
     pen = NaoArm("right", pen_offset=(0.02, 0.01), tablet_centre=(0.0, 0.0))
     np.testing.assert_allclose(pen.forward([0.0, 0.0]), [0.105 + 0.1337, -0.113 + 0.01])

@@ -26,10 +26,9 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import (
     MTRNN,
     ConfigError,
@@ -103,8 +102,15 @@ class Given:
         from devdraw.viewpoint import CycleConfig, build_dataset
 
         path = self.root / "dataset"
-        build_dataset(path, config=CycleConfig(phase_steps=(4, 4, 4, 4)), recordings=1, positions=(180.0,),
-                      objects=("chick",), actions=("move-up",), progress=False)  # fmt: skip
+        build_dataset(
+            path,
+            config=CycleConfig(phase_steps=(4, 4, 4, 4)),
+            recordings=1,
+            positions=(180.0,),
+            objects=("chick",),
+            actions=("move-up",),
+            progress=False,
+        )
         return path
 
 
@@ -128,8 +134,15 @@ class Case:
 CASES: list[Any] = []
 
 
-def case(id: str, call: Callable[[Given, Any], object], error: type[BaseException], match: str, *,
-         setup: Callable[[Given, Path], Any] | None = None, viewpoint: bool = False) -> None:  # fmt: skip
+def case(
+    id: str,
+    call: Callable[[Given, Any], object],
+    error: type[BaseException],
+    match: str,
+    *,
+    setup: Callable[[Given, Path], Any] | None = None,
+    viewpoint: bool = False,
+) -> None:
     CASES.append(pytest.param(Case(call, error, match, setup, viewpoint), id=id))
 
 
@@ -172,7 +185,9 @@ case("mtrnn/ratio-above-1", lambda g, _: g.net.forward(X, closed_loop=1.5), Conf
 case("mtrnn/ratio-negative", lambda g, _: g.net.forward(X, closed_loop=-0.1), ConfigError, r"\[0, 1\]")
 case("mtrnn/ratio-nan", lambda g, _: g.net.forward(X, closed_loop=np.nan), ConfigError, r"\[0, 1\]")
 case("mtrnn/ratio-one-bad-dim", lambda g, _: g.net.forward(X, closed_loop=[0, 0.5, 2, 1]), ConfigError, r"\[0, 1\]")
-case("mtrnn/ratio-wrong-shape", lambda g, _: g.net.forward(X, closed_loop=np.ones(3)), ShapeError, "scalar or have shape")
+case(
+    "mtrnn/ratio-wrong-shape", lambda g, _: g.net.forward(X, closed_loop=np.ones(3)), ShapeError, "scalar or have shape"
+)
 case("mtrnn/ratio-text", lambda g, _: g.net.forward(X, closed_loop="half"), ConfigError, r"closed_loop .*\[0, 1\]")
 case("mtrnn/ratio-complex", lambda g, _: g.net.forward(X, closed_loop=0.5j), ConfigError, "real numbers")
 
@@ -184,21 +199,56 @@ case("mtrnn/fast-2**61", lambda g, _: MTRNN(MTRNNConfig.drawing(4, 2**61, 3), 1)
 case("mtrnn/io-2**64", lambda g, _: MTRNN(MTRNNConfig.seq2seq(2**64, 2, 3), 1), ConfigError, "GiB")
 case("mtrnn/zero-io", lambda g, _: MTRNNConfig.drawing(0, 6, 3), ConfigError, "n_io must be a positive integer")
 case("mtrnn/float-size", lambda g, _: MTRNNConfig.drawing(4, 6.0, 3), ConfigError, "n_fast must be a positive integer")
-case("mtrnn/tau-text", lambda g, _: MTRNNConfig.drawing(4, 6, 3, tau_fast="fast"), ConfigError, "tau_fast must be a number")
-case("mtrnn/tau-nan", lambda g, _: MTRNNConfig.seq2seq(4, 6, 3, tau_slow=float("nan")), ConfigError, "finite number ≥ 1")
+case(
+    "mtrnn/tau-text",
+    lambda g, _: MTRNNConfig.drawing(4, 6, 3, tau_fast="fast"),
+    ConfigError,
+    "tau_fast must be a number",
+)
+case(
+    "mtrnn/tau-nan", lambda g, _: MTRNNConfig.seq2seq(4, 6, 3, tau_slow=float("nan")), ConfigError, "finite number ≥ 1"
+)
 case("mtrnn/tau-below-1", lambda g, _: MTRNNConfig.drawing(4, 6, 3, tau_slow=0.5), ConfigError, "finite number ≥ 1")
 case("mtrnn/unknown-preset", lambda g, _: MTRNNConfig("lstm", 4, 6, 3, 2.0, 5.0, 70.0), ConfigError, "unknown preset")
-case("mtrnn/config-unknown-key",
-     lambda g, _: MTRNNConfig.from_dict({**MTRNNConfig.drawing(4, 6, 3).to_dict(), "colour": "red"}), ConfigError, "unknown.*colour")
+case(
+    "mtrnn/config-unknown-key",
+    lambda g, _: MTRNNConfig.from_dict({**MTRNNConfig.drawing(4, 6, 3).to_dict(), "colour": "red"}),
+    ConfigError,
+    "unknown.*colour",
+)
 case("mtrnn/config-not-a-config", lambda g, _: MTRNN({"preset": "drawing"}, 1), ConfigError, "must be an MTRNNConfig")
-case("mtrnn/dtype-float16", lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, dtype="float16"), ConfigError, "float64' or 'float32")
+case(
+    "mtrnn/dtype-float16",
+    lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, dtype="float16"),
+    ConfigError,
+    "float64' or 'float32",
+)
 case("mtrnn/zero-sequences", lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 0), ConfigError, "positive integer")
-case("mtrnn/seed-negative", lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, seed=-1), ConfigError, "seed must be an integer")
-case("mtrnn/seed-2**64", lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, seed=2**64), ConfigError, "seed must be an integer")
-case("mtrnn/seed-float", lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, seed=1.5), ConfigError, "seed must be an integer")
+case(
+    "mtrnn/seed-negative",
+    lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, seed=-1),
+    ConfigError,
+    "seed must be an integer",
+)
+case(
+    "mtrnn/seed-2**64",
+    lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, seed=2**64),
+    ConfigError,
+    "seed must be an integer",
+)
+case(
+    "mtrnn/seed-float",
+    lambda g, _: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, seed=1.5),
+    ConfigError,
+    "seed must be an integer",
+)
 for bad in (0, -1, 1.5, "two", 10**6, 2**64):
-    case(f"mtrnn/threads-{bad}", lambda g, _, bad=bad: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, n_threads=bad),
-         ConfigError, "n_threads must be an integer from 1 to 1024")  # fmt: skip
+    case(
+        f"mtrnn/threads-{bad}",
+        lambda g, _, bad=bad: MTRNN(MTRNNConfig.drawing(4, 6, 3), 1, n_threads=bad),
+        ConfigError,
+        "n_threads must be an integer from 1 to 1024",
+    )
 case("mtrnn/threads-setter-0", lambda g, _: setattr(g.net, "n_threads", 0), ConfigError, "n_threads must be an integer")
 
 # --- MTRNN: training, recognition, generation, initial states ---------------------------------------
@@ -206,44 +256,184 @@ case("mtrnn/threads-setter-0", lambda g, _: setattr(g.net, "n_threads", 0), Conf
 case("mtrnn/updates-negative", lambda g, _: g.net.fit(X, n_updates=-1, progress=False), ConfigError, "n_updates")
 case("mtrnn/updates-float", lambda g, _: g.net.fit(X, n_updates=1.5, progress=False), ConfigError, "n_updates")
 case("mtrnn/updates-text", lambda g, _: g.net.fit(X, n_updates="10", progress=False), ConfigError, "n_updates")
-case("mtrnn/unknown-optimizer", lambda g, _: g.net.fit(X, n_updates=1, optimizer="lbfgs", progress=False), ConfigError, "adam, sgd")
-case("mtrnn/optimizer-number", lambda g, _: g.net.fit(X, n_updates=1, optimizer=3, progress=False), ConfigError, "method name")
-case("mtrnn/lr-text", lambda g, _: g.net.fit(X, n_updates=1, lr="fast", progress=False), ConfigError, "lr must be a number")
-case("mtrnn/lr-nan", lambda g, _: g.net.fit(X, n_updates=1, lr=float("nan"), progress=False), ConfigError, "lr must be a finite")
-case("mtrnn/betas-1", lambda g, _: g.net.fit(X, n_updates=1, betas=(1.0, 0.9), progress=False), ConfigError, r"betas must lie in \[0, 1\)")
-case("mtrnn/checkpoint-every-0", lambda g, _: g.net.fit(X, n_updates=1, checkpoint_every=0, progress=False), ConfigError, "checkpoint_every")
-case("mtrnn/checkpoint-every-text",
-     lambda g, _: g.net.fit(X, n_updates=1, checkpoint_every="x", progress=False), ConfigError, "checkpoint_every")
-case("mtrnn/fit-wrong-sequences", lambda g, _: g.net.fit(np.full((3, 5, 4), 0.5), n_updates=1, progress=False), ShapeError, "3 sequences")
+case(
+    "mtrnn/unknown-optimizer",
+    lambda g, _: g.net.fit(X, n_updates=1, optimizer="lbfgs", progress=False),
+    ConfigError,
+    "adam, sgd",
+)
+case(
+    "mtrnn/optimizer-number",
+    lambda g, _: g.net.fit(X, n_updates=1, optimizer=3, progress=False),
+    ConfigError,
+    "method name",
+)
+case(
+    "mtrnn/lr-text",
+    lambda g, _: g.net.fit(X, n_updates=1, lr="fast", progress=False),
+    ConfigError,
+    "lr must be a number",
+)
+case(
+    "mtrnn/lr-nan",
+    lambda g, _: g.net.fit(X, n_updates=1, lr=float("nan"), progress=False),
+    ConfigError,
+    "lr must be a finite",
+)
+case(
+    "mtrnn/betas-1",
+    lambda g, _: g.net.fit(X, n_updates=1, betas=(1.0, 0.9), progress=False),
+    ConfigError,
+    r"betas must lie in \[0, 1\)",
+)
+case(
+    "mtrnn/checkpoint-every-0",
+    lambda g, _: g.net.fit(X, n_updates=1, checkpoint_every=0, progress=False),
+    ConfigError,
+    "checkpoint_every",
+)
+case(
+    "mtrnn/checkpoint-every-text",
+    lambda g, _: g.net.fit(X, n_updates=1, checkpoint_every="x", progress=False),
+    ConfigError,
+    "checkpoint_every",
+)
+case(
+    "mtrnn/fit-wrong-sequences",
+    lambda g, _: g.net.fit(np.full((3, 5, 4), 0.5), n_updates=1, progress=False),
+    ShapeError,
+    "3 sequences",
+)
 case("mtrnn/iterations-negative", lambda g, _: g.net.recognize(X, n_iterations=-1), ConfigError, "n_iterations")
 case("mtrnn/iterations-float", lambda g, _: g.net.recognize(X, n_iterations=1.5), ConfigError, "n_iterations")
 case("mtrnn/iterations-2**64", lambda g, _: g.net.recognize(X, n_iterations=2**64), ConfigError, "n_iterations")
-case("mtrnn/unknown-infer", lambda g, _: g.net.recognize(X, n_iterations=1, infer="fast"), ConfigError, 'infer must be "both" or "slow"')
-case("mtrnn/recognize-optimizer", lambda g, _: g.net.recognize(X, n_iterations=1, optimizer="newton"), ConfigError, "adam, sgd")
-case("mtrnn/recognize-u0-nan",
-     lambda g, _: g.net.recognize(X, n_iterations=1, u0_fast=np.full((2, 6), np.nan)), NonFiniteError, "initial state holds NaN")
-case("mtrnn/set-u0-nan", lambda g, _: g.net.set_initial_states(np.full((2, 6), np.nan), np.zeros((2, 3))), NonFiniteError, "NaN")
-case("mtrnn/set-u0-inf", lambda g, _: g.net.set_initial_states(np.zeros((2, 6)), np.full((2, 3), np.inf)), NonFiniteError, "inf")
-case("mtrnn/set-u0-width", lambda g, _: g.net.set_initial_states(np.zeros((2, 5)), np.zeros((2, 3))), ShapeError, r"\(S, 6\)")
-case("mtrnn/set-u0-rows", lambda g, _: g.net.set_initial_states(np.zeros((2, 6)), np.zeros((3, 3))), ShapeError, "same, non-zero number of rows")
-case("mtrnn/set-u0-no-rows", lambda g, _: g.net.set_initial_states(np.zeros((0, 6)), np.zeros((0, 3))), ShapeError, "non-zero number of rows")
-case("mtrnn/set-u0-strings", lambda g, _: g.net.set_initial_states(np.full((2, 6), "a"), np.zeros((2, 3))), ShapeError, "real numbers")
-case("mtrnn/set-u0-complex", lambda g, _: g.net.set_initial_states(np.zeros((2, 6)) + 1j, np.zeros((2, 3))), ShapeError, "real numbers")
-case("mtrnn/set-u0-huge", lambda g, _: g.net.set_initial_states(np.broadcast_to(0.0, (HUGE, 6)), np.broadcast_to(0.0, (HUGE, 3))),
-     ConfigError, "GiB")  # fmt: skip
-case("mtrnn/forward-u0-nan",
-     lambda g, _: g.net.forward(X, u0_fast=np.full((2, 6), np.nan), u0_slow=np.zeros((2, 3))), NonFiniteError, "NaN")
+case(
+    "mtrnn/unknown-infer",
+    lambda g, _: g.net.recognize(X, n_iterations=1, infer="fast"),
+    ConfigError,
+    'infer must be "both" or "slow"',
+)
+case(
+    "mtrnn/recognize-optimizer",
+    lambda g, _: g.net.recognize(X, n_iterations=1, optimizer="newton"),
+    ConfigError,
+    "adam, sgd",
+)
+case(
+    "mtrnn/recognize-u0-nan",
+    lambda g, _: g.net.recognize(X, n_iterations=1, u0_fast=np.full((2, 6), np.nan)),
+    NonFiniteError,
+    "initial state holds NaN",
+)
+case(
+    "mtrnn/set-u0-nan",
+    lambda g, _: g.net.set_initial_states(np.full((2, 6), np.nan), np.zeros((2, 3))),
+    NonFiniteError,
+    "NaN",
+)
+case(
+    "mtrnn/set-u0-inf",
+    lambda g, _: g.net.set_initial_states(np.zeros((2, 6)), np.full((2, 3), np.inf)),
+    NonFiniteError,
+    "inf",
+)
+case(
+    "mtrnn/set-u0-width",
+    lambda g, _: g.net.set_initial_states(np.zeros((2, 5)), np.zeros((2, 3))),
+    ShapeError,
+    r"\(S, 6\)",
+)
+case(
+    "mtrnn/set-u0-rows",
+    lambda g, _: g.net.set_initial_states(np.zeros((2, 6)), np.zeros((3, 3))),
+    ShapeError,
+    "same, non-zero number of rows",
+)
+case(
+    "mtrnn/set-u0-no-rows",
+    lambda g, _: g.net.set_initial_states(np.zeros((0, 6)), np.zeros((0, 3))),
+    ShapeError,
+    "non-zero number of rows",
+)
+case(
+    "mtrnn/set-u0-strings",
+    lambda g, _: g.net.set_initial_states(np.full((2, 6), "a"), np.zeros((2, 3))),
+    ShapeError,
+    "real numbers",
+)
+case(
+    "mtrnn/set-u0-complex",
+    lambda g, _: g.net.set_initial_states(np.zeros((2, 6)) + 1j, np.zeros((2, 3))),
+    ShapeError,
+    "real numbers",
+)
+case(
+    "mtrnn/set-u0-huge",
+    lambda g, _: g.net.set_initial_states(np.broadcast_to(0.0, (HUGE, 6)), np.broadcast_to(0.0, (HUGE, 3))),
+    ConfigError,
+    "GiB",
+)
+case(
+    "mtrnn/forward-u0-nan",
+    lambda g, _: g.net.forward(X, u0_fast=np.full((2, 6), np.nan), u0_slow=np.zeros((2, 3))),
+    NonFiniteError,
+    "NaN",
+)
 case("mtrnn/forward-one-u0", lambda g, _: g.net.forward(X, u0_fast=np.zeros((2, 6))), ConfigError, "give both")
-case("mtrnn/generate-u0-nan", lambda g, _: g.net.generate(np.full((2, 6), np.nan), np.zeros((2, 3)), 5), NonFiniteError, "NaN")
-case("mtrnn/generate-u0-inf", lambda g, _: g.net.generate(np.zeros((2, 6)), np.full((2, 3), -np.inf), 5), NonFiniteError, "inf")
-case("mtrnn/generate-0-steps", lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 0), ConfigError, "n_steps")
-case("mtrnn/generate-huge-steps", lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), HUGE), ConfigError, "GiB")
-case("mtrnn/generate-2**64-steps", lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 2**64), ConfigError, "GiB")
-case("mtrnn/generate-mask-no-x", lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 5, mask=np.ones(4)), ConfigError, "needs the observations")
-case("mtrnn/generate-x-no-mask", lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 5, x=X), ConfigError, "needs a mask")
-case("mtrnn/state-nan", lambda g, _: g.net.load_state_dict({**g.net.state_dict(), "u0_slow": np.full((2, 3), np.nan)}), NonFiniteError, "u0_slow")
-case("mtrnn/state-missing-key", lambda g, _: g.net.load_state_dict({"u0_fast": np.zeros((2, 6))}), ConfigError, "missing")
-case("mtrnn/history-strings", lambda g, _: setattr(g.net, "history_", np.array(["a"])), ShapeError, "history must hold real numbers")
+case(
+    "mtrnn/generate-u0-nan",
+    lambda g, _: g.net.generate(np.full((2, 6), np.nan), np.zeros((2, 3)), 5),
+    NonFiniteError,
+    "NaN",
+)
+case(
+    "mtrnn/generate-u0-inf",
+    lambda g, _: g.net.generate(np.zeros((2, 6)), np.full((2, 3), -np.inf), 5),
+    NonFiniteError,
+    "inf",
+)
+case(
+    "mtrnn/generate-0-steps", lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 0), ConfigError, "n_steps"
+)
+case(
+    "mtrnn/generate-huge-steps",
+    lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), HUGE),
+    ConfigError,
+    "GiB",
+)
+case(
+    "mtrnn/generate-2**64-steps",
+    lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 2**64),
+    ConfigError,
+    "GiB",
+)
+case(
+    "mtrnn/generate-mask-no-x",
+    lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 5, mask=np.ones(4)),
+    ConfigError,
+    "needs the observations",
+)
+case(
+    "mtrnn/generate-x-no-mask",
+    lambda g, _: g.net.generate(np.zeros((2, 6)), np.zeros((2, 3)), 5, x=X),
+    ConfigError,
+    "needs a mask",
+)
+case(
+    "mtrnn/state-nan",
+    lambda g, _: g.net.load_state_dict({**g.net.state_dict(), "u0_slow": np.full((2, 3), np.nan)}),
+    NonFiniteError,
+    "u0_slow",
+)
+case(
+    "mtrnn/state-missing-key", lambda g, _: g.net.load_state_dict({"u0_fast": np.zeros((2, 6))}), ConfigError, "missing"
+)
+case(
+    "mtrnn/history-strings",
+    lambda g, _: setattr(g.net, "history_", np.array(["a"])),
+    ShapeError,
+    "history must hold real numbers",
+)
 
 # --- the arm, the tablet, the motor model -----------------------------------------------------------
 
@@ -253,13 +443,20 @@ case("arm/side-none", lambda g, _: NaoArm(None), ConfigError, '"right" or "left"
 case("arm/pen-offset-3", lambda g, _: NaoArm(pen_offset=(0.0, 0.0, 0.0)), ShapeError, "pair of numbers")
 case("arm/pen-offset-nan", lambda g, _: NaoArm(pen_offset=(np.nan, 0.0)), NonFiniteError, "pen_offset must be finite")
 case("arm/pen-offset-text", lambda g, _: NaoArm(pen_offset=("a", "b")), ShapeError, "real numbers")
-case("arm/tablet-centre-inf", lambda g, _: NaoArm(tablet_centre=(np.inf, 0.0)), NonFiniteError, "tablet_centre must be finite")
+case(
+    "arm/tablet-centre-inf",
+    lambda g, _: NaoArm(tablet_centre=(np.inf, 0.0)),
+    NonFiniteError,
+    "tablet_centre must be finite",
+)
 case("arm/from-dict-unknown", lambda g, _: NaoArm.from_dict({"hand": "left"}), ConfigError, "unknown NaoArm settings")
 case("arm/from-dict-offset-number", lambda g, _: NaoArm.from_dict({"pen_offset": 3}), ShapeError, "pair of numbers")
 case("arm/forward-3", lambda g, _: g.arm.forward(np.zeros(3)), ShapeError, r"\(\.\.\., 2\)")
 case("arm/forward-scalar", lambda g, _: g.arm.forward(1.0), ShapeError, r"\(\.\.\., 2\)")
 case("arm/forward-nan", lambda g, _: g.arm.forward([np.nan, 0.0]), NonFiniteError, "finite")
-case("arm/forward-inf", lambda g, _: g.arm.forward([[0.0, 0.0], [0.0, np.inf]]), NonFiniteError, r"q\[1\] must be finite")
+case(
+    "arm/forward-inf", lambda g, _: g.arm.forward([[0.0, 0.0], [0.0, np.inf]]), NonFiniteError, r"q\[1\] must be finite"
+)
 case("arm/forward-strings", lambda g, _: g.arm.forward(["0.1", "0.2"]), ShapeError, "real numbers")
 case("arm/forward-complex", lambda g, _: g.arm.forward(np.array([1j, 0.0])), ShapeError, "real numbers")
 case("arm/forward-huge", lambda g, _: g.arm.forward(np.broadcast_to(0.0, (HUGE, 2))), ConfigError, "GiB")
@@ -268,34 +465,109 @@ case("arm/inverse-nan", lambda g, _: g.arm.inverse([np.nan, 0.0]), NonFiniteErro
 case("arm/jacobian-nan", lambda g, _: g.arm.jacobian([0.0, np.nan]), NonFiniteError, "finite")
 case("arm/reachable-shape", lambda g, _: g.arm.reachable(np.zeros((3, 3))), ShapeError, r"\(\.\.\., 2\)")
 for bad in (0, -1, 1.5, "x", 10**6):
-    case(f"arm/reach-samples-{bad}", lambda g, _, bad=bad: g.arm.reach_fraction(samples=bad), ConfigError, "samples must be an integer")
-case("arm/reach-tablet-dict", lambda g, _: g.arm.reach_fraction({"width": 1.0}), ConfigError, "tablet must be a PenTablet")
+    case(
+        f"arm/reach-samples-{bad}",
+        lambda g, _, bad=bad: g.arm.reach_fraction(samples=bad),
+        ConfigError,
+        "samples must be an integer",
+    )
+case(
+    "arm/reach-tablet-dict",
+    lambda g, _: g.arm.reach_fraction({"width": 1.0}),
+    ConfigError,
+    "tablet must be a PenTablet",
+)
 case("arm/execute-empty", lambda g, _: g.arm.execute(np.zeros((0, 2))), ShapeError, "T >= 1")
 case("arm/execute-1-dim", lambda g, _: g.arm.execute(np.zeros(2)), ShapeError, r"\(T, 2\)")
 case("arm/execute-nan", lambda g, _: g.arm.execute([[0.0, 0.0], [np.nan, 0.0]]), NonFiniteError, r"targets\[1\]")
 case("arm/execute-inf", lambda g, _: g.arm.execute([[0.0, 0.0], [np.inf, 0.0]]), NonFiniteError, r"targets\[1\]")
 case("arm/execute-complex", lambda g, _: g.arm.execute(np.zeros((3, 2)) + 1j), ShapeError, "real numbers")
 case("arm/execute-huge", lambda g, _: g.arm.execute(np.broadcast_to(0.0, (HUGE, 2))), ConfigError, "GiB")
-case("arm/execute-seed-negative", lambda g, _: g.arm.execute(np.zeros((3, 2)), seed=-1), ConfigError, "seed must be an integer")
-case("arm/execute-seed-2**64", lambda g, _: g.arm.execute(np.zeros((3, 2)), seed=2**64), ConfigError, "seed must be an integer")
-case("arm/execute-seed-float", lambda g, _: g.arm.execute(np.zeros((3, 2)), seed=1.5), ConfigError, "seed must be an integer")
-case("arm/execute-start-nan", lambda g, _: g.arm.execute(np.zeros((3, 2)), start=(np.nan, 0.0)), NonFiniteError, "start must be finite")
-case("arm/execute-start-3", lambda g, _: g.arm.execute(np.zeros((3, 2)), start=(0.0, 0.0, 0.0)), ShapeError, "start must be a pair")
-case("arm/execute-motor-text", lambda g, _: g.arm.execute(np.zeros((3, 2)), motor="fast"), ConfigError, "motor must be a MotorModel")
-case("arm/execute-tablet-text", lambda g, _: g.arm.execute(np.zeros((3, 2)), tablet="big"), ConfigError, "tablet must be a PenTablet")
+case(
+    "arm/execute-seed-negative",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), seed=-1),
+    ConfigError,
+    "seed must be an integer",
+)
+case(
+    "arm/execute-seed-2**64",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), seed=2**64),
+    ConfigError,
+    "seed must be an integer",
+)
+case(
+    "arm/execute-seed-float",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), seed=1.5),
+    ConfigError,
+    "seed must be an integer",
+)
+case(
+    "arm/execute-start-nan",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), start=(np.nan, 0.0)),
+    NonFiniteError,
+    "start must be finite",
+)
+case(
+    "arm/execute-start-3",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), start=(0.0, 0.0, 0.0)),
+    ShapeError,
+    "start must be a pair",
+)
+case(
+    "arm/execute-motor-text",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), motor="fast"),
+    ConfigError,
+    "motor must be a MotorModel",
+)
+case(
+    "arm/execute-tablet-text",
+    lambda g, _: g.arm.execute(np.zeros((3, 2)), tablet="big"),
+    ConfigError,
+    "tablet must be a PenTablet",
+)
 case("tablet/width-0", lambda g, _: PenTablet(width=0), ConfigError, "width must be finite and > 0")
 case("tablet/width-nan", lambda g, _: PenTablet(width=float("nan")), ConfigError, "width must be finite")
 case("tablet/height-inf", lambda g, _: PenTablet(height=float("inf")), ConfigError, "height must be finite")
 case("tablet/width-text", lambda g, _: PenTablet(width="wide"), ConfigError, "width must be a number")
 case("tablet/resolution-huge", lambda g, _: PenTablet(resolution=1e10), ConfigError, "larger than its active area")
-case("tablet/proximity-negative", lambda g, _: PenTablet(proximity_height=-1.0), ConfigError, "proximity_height must be finite and >= 0")
-case("tablet/from-dict-unknown", lambda g, _: PenTablet.from_dict({"colour": 1}), ConfigError, "unknown PenTablet settings")
+case(
+    "tablet/proximity-negative",
+    lambda g, _: PenTablet(proximity_height=-1.0),
+    ConfigError,
+    "proximity_height must be finite and >= 0",
+)
+case(
+    "tablet/from-dict-unknown",
+    lambda g, _: PenTablet.from_dict({"colour": 1}),
+    ConfigError,
+    "unknown PenTablet settings",
+)
 case("tablet/contains-3", lambda g, _: PenTablet().contains(np.zeros(3)), ShapeError, r"\(\.\.\., 2\)")
 case("tablet/contains-nan", lambda g, _: PenTablet().contains([np.nan, 0.0]), NonFiniteError, "finite")
-case("tablet/read-nan", lambda g, _: PenTablet().read([[0.0, 0.0], [np.nan, 0.0]]), NonFiniteError, r"pen\[1\] must be finite")
-case("tablet/read-height-nan", lambda g, _: PenTablet().read([0.0, 0.0], height=np.nan), NonFiniteError, "height holds NaN")
-case("tablet/read-height-shape", lambda g, _: PenTablet().read(np.zeros((3, 2)), height=np.zeros(2)), ShapeError, "height must be a number or have shape")
-case("tablet/read-height-text", lambda g, _: PenTablet().read(np.zeros((3, 2)), height="a"), ShapeError, "height must hold real numbers")
+case(
+    "tablet/read-nan",
+    lambda g, _: PenTablet().read([[0.0, 0.0], [np.nan, 0.0]]),
+    NonFiniteError,
+    r"pen\[1\] must be finite",
+)
+case(
+    "tablet/read-height-nan",
+    lambda g, _: PenTablet().read([0.0, 0.0], height=np.nan),
+    NonFiniteError,
+    "height holds NaN",
+)
+case(
+    "tablet/read-height-shape",
+    lambda g, _: PenTablet().read(np.zeros((3, 2)), height=np.zeros(2)),
+    ShapeError,
+    "height must be a number or have shape",
+)
+case(
+    "tablet/read-height-text",
+    lambda g, _: PenTablet().read(np.zeros((3, 2)), height="a"),
+    ShapeError,
+    "height must hold real numbers",
+)
 case("motor/fps-0", lambda g, _: MotorModel(fps=0), ConfigError, "fps must be finite and > 0")
 case("motor/fps-nan", lambda g, _: MotorModel(fps=float("nan")), ConfigError, "fps must be finite")
 case("motor/fps-text", lambda g, _: MotorModel(fps="x"), ConfigError, "fps must be a number")
@@ -303,7 +575,12 @@ case("motor/fps-none", lambda g, _: MotorModel(fps=None), ConfigError, "fps must
 case("motor/lag-negative", lambda g, _: MotorModel(lag=-1), ConfigError, "lag must be finite and >= 0")
 case("motor/noise-inf", lambda g, _: MotorModel(noise_sd=float("inf")), ConfigError, "noise_sd must be finite")
 case("motor/max-speed-0", lambda g, _: MotorModel(max_speed=0), ConfigError, "max_speed must be finite and > 0")
-case("motor/from-dict-unknown", lambda g, _: MotorModel.from_dict({"speed": 1}), ConfigError, "unknown MotorModel settings")
+case(
+    "motor/from-dict-unknown",
+    lambda g, _: MotorModel.from_dict({"speed": 1}),
+    ConfigError,
+    "unknown MotorModel settings",
+)
 
 # --- the drawing agent, its shapes and measures -------------------------------------------------------
 
@@ -313,58 +590,184 @@ case("agent/two-frames", lambda g, _: g.agent.draw(LINE[:2]), ShapeError, "at le
 case("agent/batch-to-draw", lambda g, _: g.agent.draw(np.stack([LINE, LINE])), ShapeError, "use draw_all")
 case("agent/empty", lambda g, _: g.agent.draw(np.zeros((0, 2))), ShapeError, "empty")
 case("agent/three-columns", lambda g, _: g.agent.draw(np.zeros((10, 3))), ShapeError, r"\(T, 2\)")
-case("agent/nan", lambda g, _: g.agent.draw(np.where(np.arange(20).reshape(10, 2) == 7, np.nan, LINE)), NonFiniteError, "NaN")
+case(
+    "agent/nan",
+    lambda g, _: g.agent.draw(np.where(np.arange(20).reshape(10, 2) == 7, np.nan, LINE)),
+    NonFiniteError,
+    "NaN",
+)
 case("agent/strings", lambda g, _: g.agent.draw(LINE.astype(str)), ShapeError, "real numbers")
 case("agent/complex", lambda g, _: g.agent.draw(LINE + 0j), ShapeError, "real numbers")
 case("agent/ragged", lambda g, _: g.agent.draw([[0.0, 0.0], [0.01]]), ShapeError, "rectangular")
 case("agent/huge", lambda g, _: g.agent.draw(np.broadcast_to(np.zeros(2), (HUGE, 2))), ConfigError, "GiB")
-case("agent/seed-negative", lambda g, _: g.agent.draw(LINE, seed=-1), ConfigError, "seed must be a non-negative integer")
+case(
+    "agent/seed-negative", lambda g, _: g.agent.draw(LINE, seed=-1), ConfigError, "seed must be a non-negative integer"
+)
 case("agent/unknown-shape", lambda g, _: g.agent.draw(LINE, name="hexagon"), ConfigError, "known shapes")
 case("agent/draw-all-nothing", lambda g, _: g.agent.draw_all({}), ShapeError, "no trajectories")
-case("agent/draw-all-ragged", lambda g, _: g.agent.draw_all({"circle_R": LINE, "square_R": LINE[:5]}), ShapeError, "same shape")
-case("agent/generate-u0-width", lambda g, _: g.agent.generate(np.zeros((1, 5)), np.zeros((1, 3)), LINE), ShapeError, r"\(S, 6\)")
-case("agent/generate-u0-nan", lambda g, _: g.agent.generate(np.full((1, 6), np.nan), np.zeros((1, 3)), LINE), NonFiniteError, "NaN")
-case("agent/execute-start-1", lambda g, _: g.agent.execute(np.zeros((3, 2)), start=np.zeros(1)), ShapeError, "start must be a pair")
-case("agent/net-not-mtrnn", lambda g, _: DrawingAgent("net", g.agent.normalizer, g.arm), ConfigError, "net must be a MTRNN")
-case("agent/arm-text", lambda g, _: DrawingAgent(g.agent.net, g.agent.normalizer, "right"), ConfigError, "arm must be a NaoArm")
-case("agent/three-io-net", lambda g, _: DrawingAgent(MTRNN(MTRNNConfig.drawing(3, 6, 3), 2), g.agent.normalizer, g.arm),
-     ConfigError, "4-channel")  # fmt: skip
-case("agent/recognition-text", lambda g, _: RecognitionSettings(n_iterations="x").validate(), ConfigError, "n_iterations")
+case(
+    "agent/draw-all-ragged",
+    lambda g, _: g.agent.draw_all({"circle_R": LINE, "square_R": LINE[:5]}),
+    ShapeError,
+    "same shape",
+)
+case(
+    "agent/generate-u0-width",
+    lambda g, _: g.agent.generate(np.zeros((1, 5)), np.zeros((1, 3)), LINE),
+    ShapeError,
+    r"\(S, 6\)",
+)
+case(
+    "agent/generate-u0-nan",
+    lambda g, _: g.agent.generate(np.full((1, 6), np.nan), np.zeros((1, 3)), LINE),
+    NonFiniteError,
+    "NaN",
+)
+case(
+    "agent/execute-start-1",
+    lambda g, _: g.agent.execute(np.zeros((3, 2)), start=np.zeros(1)),
+    ShapeError,
+    "start must be a pair",
+)
+case(
+    "agent/net-not-mtrnn",
+    lambda g, _: DrawingAgent("net", g.agent.normalizer, g.arm),
+    ConfigError,
+    "net must be a MTRNN",
+)
+case(
+    "agent/arm-text",
+    lambda g, _: DrawingAgent(g.agent.net, g.agent.normalizer, "right"),
+    ConfigError,
+    "arm must be a NaoArm",
+)
+case(
+    "agent/three-io-net",
+    lambda g, _: DrawingAgent(MTRNN(MTRNNConfig.drawing(3, 6, 3), 2), g.agent.normalizer, g.arm),
+    ConfigError,
+    "4-channel",
+)
+case(
+    "agent/recognition-text", lambda g, _: RecognitionSettings(n_iterations="x").validate(), ConfigError, "n_iterations"
+)
 case("agent/recognition-ratio", lambda g, _: RecognitionSettings(closed_loop=2.0).validate(), ConfigError, r"\[0, 1\]")
 case("normalizer/nan", lambda g, _: Normalizer(np.array([np.nan]), np.array([1.0])), NonFiniteError, "finite")
 case("normalizer/strings", lambda g, _: Normalizer(np.array(["a"]), np.array([1.0])), ShapeError, "real numbers")
-case("normalizer/target-text", lambda g, _: Normalizer(np.zeros(1), np.ones(1), "low"), ConfigError, "target_low must be a number")
+case(
+    "normalizer/target-text",
+    lambda g, _: Normalizer(np.zeros(1), np.ones(1), "low"),
+    ConfigError,
+    "target_low must be a number",
+)
 case("normalizer/channels", lambda g, _: g.agent.normalizer.transform(np.zeros(3)), ShapeError, "4 channels")
 case("normalizer/complex", lambda g, _: g.agent.normalizer.transform(np.zeros(4) + 1j), ShapeError, "real numbers")
 case("normalizer/from-dict-missing", lambda g, _: Normalizer.from_dict({}), FormatError, "lacks 'low'")
 case("normalizer/from-dict-list", lambda g, _: Normalizer.from_dict([1]), FormatError, "mapping")
-case("shapes/unknown", lambda g, _: shapes.demonstration("hexagon_R", center=(0, 0), radius=0.01), ConfigError, "known shapes")
-case("shapes/radius-0", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0), ConfigError, "radius must be positive")
-case("shapes/radius-nan", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=float("nan")), NonFiniteError, "finite")
-case("shapes/radius-text", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius="x"), ConfigError, "radius must be a number")
-case("shapes/center-3", lambda g, _: shapes.demonstration("circle_R", center=(0, 0, 0), radius=0.01), ShapeError, r"\(2,\)")
-case("shapes/center-text", lambda g, _: shapes.demonstration("circle_R", center=("a", "b"), radius=0.01), ShapeError, "real numbers")
-case("shapes/steps-2", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, n_steps=2), ConfigError, "n_steps")
-case("shapes/steps-huge", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, n_steps=HUGE), ConfigError, "GiB")
-case("shapes/speed", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, speed="fast"), ConfigError, "uniform' or 'human")
-case("shapes/noise-negative", lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, noise=-1), ConfigError, "noise must be ≥ 0")
-case("shapes/seed-negative",
-     lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, noise=0.001, seed=-1), ConfigError, "seed must be an integer")
-case("shapes/fit-resolution-0", lambda g, _: shapes.fit_to_arm(g.arm, resolution=0), ConfigError, "resolution must be a finite")
-case("shapes/fit-resolution-tiny", lambda g, _: shapes.fit_to_arm(g.arm, resolution=1e-12, n_joint=20), ConfigError, "GiB")
+case(
+    "shapes/unknown",
+    lambda g, _: shapes.demonstration("hexagon_R", center=(0, 0), radius=0.01),
+    ConfigError,
+    "known shapes",
+)
+case(
+    "shapes/radius-0",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0),
+    ConfigError,
+    "radius must be positive",
+)
+case(
+    "shapes/radius-nan",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=float("nan")),
+    NonFiniteError,
+    "finite",
+)
+case(
+    "shapes/radius-text",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius="x"),
+    ConfigError,
+    "radius must be a number",
+)
+case(
+    "shapes/center-3",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0, 0), radius=0.01),
+    ShapeError,
+    r"\(2,\)",
+)
+case(
+    "shapes/center-text",
+    lambda g, _: shapes.demonstration("circle_R", center=("a", "b"), radius=0.01),
+    ShapeError,
+    "real numbers",
+)
+case(
+    "shapes/steps-2",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, n_steps=2),
+    ConfigError,
+    "n_steps",
+)
+case(
+    "shapes/steps-huge",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, n_steps=HUGE),
+    ConfigError,
+    "GiB",
+)
+case(
+    "shapes/speed",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, speed="fast"),
+    ConfigError,
+    "uniform' or 'human",
+)
+case(
+    "shapes/noise-negative",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, noise=-1),
+    ConfigError,
+    "noise must be ≥ 0",
+)
+case(
+    "shapes/seed-negative",
+    lambda g, _: shapes.demonstration("circle_R", center=(0, 0), radius=0.01, noise=0.001, seed=-1),
+    ConfigError,
+    "seed must be an integer",
+)
+case(
+    "shapes/fit-resolution-0",
+    lambda g, _: shapes.fit_to_arm(g.arm, resolution=0),
+    ConfigError,
+    "resolution must be a finite",
+)
+case(
+    "shapes/fit-resolution-tiny",
+    lambda g, _: shapes.fit_to_arm(g.arm, resolution=1e-12, n_joint=20),
+    ConfigError,
+    "GiB",
+)
 case("shapes/fit-joints-huge", lambda g, _: shapes.fit_to_arm(g.arm, n_joint=10**7), ConfigError, "GiB")
 case("metrics/one-dim", lambda g, _: metrics.roundness(np.zeros(4)), ShapeError, r"\(T, 2\)")
 case("metrics/empty", lambda g, _: metrics.roundness(np.zeros((0, 2))), ShapeError, "empty")
 case("metrics/nan", lambda g, _: metrics.roundness(np.full((4, 2), np.nan)), NonFiniteError, "missing='drop'")
-case("metrics/all-nan-dropped", lambda g, _: metrics.roundness(np.full((4, 2), np.nan), missing="drop"), NonFiniteError, "no finite rows")
-case("metrics/missing-mode", lambda g, _: metrics.roundness(np.zeros((4, 2)), missing="skip"), ConfigError, "'raise' or 'drop'")
+case(
+    "metrics/all-nan-dropped",
+    lambda g, _: metrics.roundness(np.full((4, 2), np.nan), missing="drop"),
+    NonFiniteError,
+    "no finite rows",
+)
+case(
+    "metrics/missing-mode",
+    lambda g, _: metrics.roundness(np.zeros((4, 2)), missing="skip"),
+    ConfigError,
+    "'raise' or 'drop'",
+)
 case("metrics/strings", lambda g, _: metrics.path_length(np.full((4, 2), "a")), ShapeError, "real numbers")
 case("metrics/complex", lambda g, _: metrics.mse(np.zeros((3, 2)) + 1j, np.zeros((3, 2))), ShapeError, "real numbers")
 case("metrics/mse-lengths", lambda g, _: metrics.mse(np.zeros((3, 2)), np.zeros((4, 2))), ShapeError, "same T")
 case("metrics/corners-0", lambda g, _: metrics.corner_sharpness(LINE, 0), ConfigError, "n_corners")
 case("metrics/corner-samples-0", lambda g, _: metrics.corner_sharpness(LINE, 3, n_samples=0), ConfigError, "n_samples")
-case("metrics/chamfer-huge",
-     lambda g, _: metrics.chamfer(np.broadcast_to(0.0, (10**7, 2)), np.broadcast_to(0.0, (10**7, 2))), ConfigError, "limit")
+case(
+    "metrics/chamfer-huge",
+    lambda g, _: metrics.chamfer(np.broadcast_to(0.0, (10**7, 2)), np.broadcast_to(0.0, (10**7, 2))),
+    ConfigError,
+    "limit",
+)
 
 # --- paper 2's world and dataset ---------------------------------------------------------------------
 
@@ -378,8 +781,14 @@ def _tasks() -> Any:
 def _build(out: Any, **kw: Any) -> Any:
     from devdraw.viewpoint import CycleConfig, build_dataset
 
-    args: dict[str, Any] = dict(config=CycleConfig(phase_steps=(4, 4, 4, 4)), recordings=1, positions=(180.0,),
-                                objects=("chick",), actions=("move-up",), progress=False)  # fmt: skip
+    args: dict[str, Any] = dict(
+        config=CycleConfig(phase_steps=(4, 4, 4, 4)),
+        recordings=1,
+        positions=(180.0,),
+        objects=("chick",),
+        actions=("move-up",),
+        progress=False,
+    )
     args.update(kw)
     return build_dataset(out, **args)
 
@@ -401,7 +810,12 @@ WORLD: list[tuple[str, Callable[[Given, Any], object], type[BaseException], str]
     ("world/position-text", lambda g, _: _tasks().parse_position("north"), ConfigError, "number of degrees"),
     ("world/position-none", lambda g, _: _tasks().parse_position(None), ConfigError, "number of degrees"),
     ("dataset/recordings-0", lambda g, t: _build(t / "ds", recordings=0), ConfigError, "recordings must be an integer"),
-    ("dataset/recordings-text", lambda g, t: _build(t / "ds", recordings="5"), ConfigError, "recordings must be an integer"),
+    (
+        "dataset/recordings-text",
+        lambda g, t: _build(t / "ds", recordings="5"),
+        ConfigError,
+        "recordings must be an integer",
+    ),
     ("dataset/recordings-huge", lambda g, t: _build(t / "ds", recordings=HUGE), ConfigError, "GB free"),
     ("dataset/workers-0", lambda g, t: _build(t / "ds", workers=0), ConfigError, "workers must be an integer"),
     ("dataset/seed-negative", lambda g, t: _build(t / "ds", seed=-1), ConfigError, "seed must be an integer"),
@@ -410,15 +824,39 @@ WORLD: list[tuple[str, Callable[[Given, Any], object], type[BaseException], str]
     ("dataset/position-twice", lambda g, t: _build(t / "ds", positions=(150.0, 150.0)), ConfigError, "without repeats"),
     ("dataset/unknown-object", lambda g, t: _build(t / "ds", objects=("duck",)), ConfigError, "unknown object"),
     ("dataset/unknown-action", lambda g, t: _build(t / "ds", actions=("jump",)), ConfigError, "unknown action"),
-    ("dataset/quick-and-config", lambda g, t: _build(t / "ds", quick=True), ConfigError, "either quick=True or a config"),
+    (
+        "dataset/quick-and-config",
+        lambda g, t: _build(t / "ds", quick=True),
+        ConfigError,
+        "either quick=True or a config",
+    ),
 ]
 for _id, _call, _error, _match in WORLD:
     case(_id, _call, _error, _match, viewpoint=True)
-case("dataset/out-holds-files", lambda g, out: _build(out), ConfigError, "exists", setup=_folder_with_a_file, viewpoint=True)
-case("dataset/overwrite-foreign", lambda g, out: _build(out, overwrite=True), ConfigError, "not a devdraw dataset",
-     setup=_folder_with_a_file, viewpoint=True)  # fmt: skip
-case("dataset/out-is-a-file", lambda g, out: _build(out), ConfigError, "exists",
-     setup=lambda g, t: (t / "file").write_text("x") and t / "file", viewpoint=True)  # fmt: skip
+case(
+    "dataset/out-holds-files",
+    lambda g, out: _build(out),
+    ConfigError,
+    "exists",
+    setup=_folder_with_a_file,
+    viewpoint=True,
+)
+case(
+    "dataset/overwrite-foreign",
+    lambda g, out: _build(out, overwrite=True),
+    ConfigError,
+    "not a devdraw dataset",
+    setup=_folder_with_a_file,
+    viewpoint=True,
+)
+case(
+    "dataset/out-is-a-file",
+    lambda g, out: _build(out),
+    ConfigError,
+    "exists",
+    setup=lambda g, t: (t / "file").write_text("x") and t / "file",
+    viewpoint=True,
+)
 
 # --- the CAE -----------------------------------------------------------------------------------------
 
@@ -432,41 +870,116 @@ def _cae_module() -> Any:
 CAE_CASES: list[tuple[str, Callable[[Given, Any], object], type[BaseException], str]] = [
     ("cae/image-size", lambda g, _: g.cae.encode(np.zeros((2, 120, 160, 3), np.uint8)), ShapeError, r"\(24, 32, 3\)"),
     ("cae/image-2-dims", lambda g, _: g.cae.encode(np.zeros((24, 32), np.uint8)), ShapeError, r"\(24, 32, 3\)"),
-    ("cae/image-4-channels", lambda g, _: g.cae.encode(np.zeros((1, 24, 32, 4), np.uint8)), ShapeError, r"\(24, 32, 3\)"),
+    (
+        "cae/image-4-channels",
+        lambda g, _: g.cae.encode(np.zeros((1, 24, 32, 4), np.uint8)),
+        ShapeError,
+        r"\(24, 32, 3\)",
+    ),
     ("cae/no-images", lambda g, _: g.cae.encode(np.zeros((0, 24, 32, 3), np.uint8)), ShapeError, "no images"),
     ("cae/image-nan", lambda g, _: g.cae.encode(np.full((1, 24, 32, 3), np.nan, np.float32)), NonFiniteError, "NaN"),
-    ("cae/image-inf-reconstruct", lambda g, _: g.cae.reconstruct(np.full((1, 24, 32, 3), np.inf)), NonFiniteError, "infinity"),
+    (
+        "cae/image-inf-reconstruct",
+        lambda g, _: g.cae.reconstruct(np.full((1, 24, 32, 3), np.inf)),
+        NonFiniteError,
+        "infinity",
+    ),
     ("cae/image-int64", lambda g, _: g.cae.encode(np.zeros((1, 24, 32, 3), np.int64)), ShapeError, "uint8 or float"),
     ("cae/image-strings", lambda g, _: g.cae.encode(np.zeros((1, 24, 32, 3), "U1")), ShapeError, "uint8 or float"),
     ("cae/image-complex", lambda g, _: g.cae.encode(np.zeros((1, 24, 32, 3), complex)), ShapeError, "uint8 or float"),
     ("cae/image-objects", lambda g, _: g.cae.encode(np.zeros((1, 24, 32, 3), object)), ShapeError, "uint8 or float"),
-    ("cae/batch-size-0", lambda g, _: g.cae.encode(np.zeros((2, 24, 32, 3), np.uint8), batch_size=0), ConfigError, "batch_size"),
-    ("cae/batch-size-negative", lambda g, _: g.cae.reconstruction_mse(np.zeros((2, 24, 32, 3), np.uint8), batch_size=-1),
-     ConfigError, "batch_size"),  # fmt: skip
+    (
+        "cae/batch-size-0",
+        lambda g, _: g.cae.encode(np.zeros((2, 24, 32, 3), np.uint8), batch_size=0),
+        ConfigError,
+        "batch_size",
+    ),
+    (
+        "cae/batch-size-negative",
+        lambda g, _: g.cae.reconstruction_mse(np.zeros((2, 24, 32, 3), np.uint8), batch_size=-1),
+        ConfigError,
+        "batch_size",
+    ),
     ("cae/features-width", lambda g, _: g.cae.decode(np.zeros((2, 5))), ShapeError, "dimension of 4"),
     ("cae/features-nan", lambda g, _: g.cae.decode(np.full((2, 4), np.nan)), NonFiniteError, "NaN"),
     ("cae/features-strings", lambda g, _: g.cae.decode(np.array(["a"] * 4)), ShapeError, "real numbers"),
     ("cae/features-complex", lambda g, _: g.cae.decode(np.zeros(4, complex)), ShapeError, "real numbers"),
     ("cae/decode-batch-0", lambda g, _: g.cae.decode(np.zeros((2, 4)), batch_size=0), ConfigError, "batch_size"),
-    ("cae/fit-frames", lambda g, _: g.cae.fit(np.zeros((8, 24, 32, 3), np.uint8), n_updates=1, progress=False), ShapeError, r"\(N, T, H, W, C\)"),
-    ("cae/fit-window", lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, batch_size=16, window=16, progress=False),
-     ConfigError, "longer than the recordings"),  # fmt: skip
-    ("cae/fit-updates-float", lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1.5, progress=False),
-     ConfigError, "n_updates"),  # fmt: skip
-    ("cae/fit-eta-text", lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, eta="x", progress=False),
-     ConfigError, "eta must be a number"),  # fmt: skip
-    ("cae/fit-instances-text", lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, batch_size=4, window=4,
-                                                    instances=["a"], progress=False), ConfigError, "instances"),  # fmt: skip
-    ("cae/fit-instance-out-of-range", lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, batch_size=4,
-                                                           window=4, instances=[5], progress=False), ConfigError, "indices into 1"),  # fmt: skip
-    ("cae/seed-2**64", lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), seed=2**64), ConfigError, "seed must be an integer"),
-    ("cae/threads-text", lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), n_threads="two"), ConfigError, "n_threads"),
-    ("cae/unknown-device", lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), device="tpu"), ConfigError, "'cpu' or 'cuda'"),
-    ("cae/unknown-precision", lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), precision="float8"), ConfigError, "precision"),
+    (
+        "cae/fit-frames",
+        lambda g, _: g.cae.fit(np.zeros((8, 24, 32, 3), np.uint8), n_updates=1, progress=False),
+        ShapeError,
+        r"\(N, T, H, W, C\)",
+    ),
+    (
+        "cae/fit-window",
+        lambda g, _: g.cae.fit(
+            np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, batch_size=16, window=16, progress=False
+        ),
+        ConfigError,
+        "longer than the recordings",
+    ),
+    (
+        "cae/fit-updates-float",
+        lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1.5, progress=False),
+        ConfigError,
+        "n_updates",
+    ),
+    (
+        "cae/fit-eta-text",
+        lambda g, _: g.cae.fit(np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, eta="x", progress=False),
+        ConfigError,
+        "eta must be a number",
+    ),
+    (
+        "cae/fit-instances-text",
+        lambda g, _: g.cae.fit(
+            np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, batch_size=4, window=4, instances=["a"], progress=False
+        ),
+        ConfigError,
+        "instances",
+    ),
+    (
+        "cae/fit-instance-out-of-range",
+        lambda g, _: g.cae.fit(
+            np.zeros((1, 8, 24, 32, 3), np.uint8), n_updates=1, batch_size=4, window=4, instances=[5], progress=False
+        ),
+        ConfigError,
+        "indices into 1",
+    ),
+    (
+        "cae/seed-2**64",
+        lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), seed=2**64),
+        ConfigError,
+        "seed must be an integer",
+    ),
+    (
+        "cae/threads-text",
+        lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), n_threads="two"),
+        ConfigError,
+        "n_threads",
+    ),
+    (
+        "cae/unknown-device",
+        lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), device="tpu"),
+        ConfigError,
+        "'cpu' or 'cuda'",
+    ),
+    (
+        "cae/unknown-precision",
+        lambda g, _: _cae_module().CAE(_cae_module().CAEConfig.tiny(), precision="float8"),
+        ConfigError,
+        "precision",
+    ),
     ("cae/huge-hidden-layer", lambda g, _: _cae_module().CAE(_cae_module().CAEConfig(hidden=HUGE)), ConfigError, "GiB"),
     ("cae/image-shape-text", lambda g, _: _cae_module().CAEConfig(image_shape="abc"), ConfigError, "image_shape"),
     ("cae/hidden-text", lambda g, _: _cae_module().CAEConfig(hidden="x"), ConfigError, "hidden must be an integer"),
-    ("cae/config-missing-keys", lambda g, _: _cae_module().CAEConfig.from_dict({}), ConfigError, "not a CAE architecture"),
+    (
+        "cae/config-missing-keys",
+        lambda g, _: _cae_module().CAEConfig.from_dict({}),
+        ConfigError,
+        "not a CAE architecture",
+    ),
 ]
 for _id, _call, _error, _match in CAE_CASES:
     case(_id, _call, _error, _match, viewpoint=True)
@@ -506,8 +1019,11 @@ def _npz_bytes(**arrays: Any) -> bytes:
     return buf.getvalue()
 
 
-def _variant(source: Callable[[Given], Path], meta: Callable[[dict[str, Any]], object] | None = None,
-             arrays: Callable[[dict[str, np.ndarray]], object] | None = None) -> Callable[[Given], bytes]:  # fmt: skip
+def _variant(
+    source: Callable[[Given], Path],
+    meta: Callable[[dict[str, Any]], object] | None = None,
+    arrays: Callable[[dict[str, np.ndarray]], object] | None = None,
+) -> Callable[[Given], bytes]:
     """A devdraw ``.npz`` file with its metadata or arrays changed."""
 
     def data(g: Given) -> bytes:
@@ -573,8 +1089,13 @@ for _id, _meta, _arrays in [
     ("history-strings", None, lambda a: a.__setitem__("history", np.array(["a"]))),
     ("history-2-dims", None, lambda a: a.__setitem__("history", np.zeros((1, 1)))),
 ]:
-    case(f"load-mtrnn/{_id}", _mtrnn_load, FormatError, "not a consistent devdraw MTRNN file",
-         setup=_write("net.npz", _variant(MTRNN_FILE, _meta, _arrays)))  # fmt: skip
+    case(
+        f"load-mtrnn/{_id}",
+        _mtrnn_load,
+        FormatError,
+        "not a consistent devdraw MTRNN file",
+        setup=_write("net.npz", _variant(MTRNN_FILE, _meta, _arrays)),
+    )
 AGENT_FILE = lambda g: g.agent_file  # noqa: E731
 for _id, _meta, _arrays in [
     ("normalizer-null", _set("normalizer/low", [None, 0.0, 0.0, 0.0]), None),
@@ -587,8 +1108,13 @@ for _id, _meta, _arrays in [
     ("recognition-unknown-key", _set("recognition/speed", 1), None),
     ("model-garbage", None, lambda a: a.__setitem__("model", np.frombuffer(GARBAGE, np.uint8))),
 ]:
-    case(f"load-agent/{_id}", _agent_load, FormatError, "not a consistent devdraw drawing agent",
-         setup=_write("agent.npz", _variant(AGENT_FILE, _meta, _arrays)))  # fmt: skip
+    case(
+        f"load-agent/{_id}",
+        _agent_load,
+        FormatError,
+        "not a consistent devdraw drawing agent",
+        setup=_write("agent.npz", _variant(AGENT_FILE, _meta, _arrays)),
+    )
 
 
 def _cae_state(change: Callable[[dict[str, Any]], object]) -> Callable[[Given], bytes]:
@@ -653,7 +1179,10 @@ for _id, _setup in [
     ("no-arrays", _dataset_copy(_manifest(lambda m: m.pop("arrays")))),
     ("array-outside", _dataset_copy(_manifest(_set("arrays/joints/file", "/etc/passwd")))),
     ("array-missing", _dataset_copy(lambda p: (p / "joints.npy").unlink())),
-    ("array-truncated", _dataset_copy(lambda p: (p / "images.npy").write_bytes((p / "images.npy").read_bytes()[:1000]))),
+    (
+        "array-truncated",
+        _dataset_copy(lambda p: (p / "images.npy").write_bytes((p / "images.npy").read_bytes()[:1000])),
+    ),
     ("array-empty", _dataset_copy(lambda p: (p / "joints.npy").write_bytes(b""))),
     ("array-garbage", _dataset_copy(lambda p: (p / "joints.npy").write_bytes(GARBAGE))),
     ("array-shape", _dataset_copy(lambda p: np.save(p / "joints.npy", np.zeros((1, 3, 10), np.float32)))),
@@ -661,7 +1190,14 @@ for _id, _setup in [
     ("phase-steps-mismatch", _dataset_copy(_manifest(_set("phase_steps", [4, 4, 4, 5])))),
     ("seed-text", _dataset_copy(_manifest(_set("seed", "x")))),
 ]:
-    case(f"load-dataset/{_id}", _dataset_load, FormatError, "manifest|not a|cannot|format version|does not|steps", setup=_setup, viewpoint=True)
+    case(
+        f"load-dataset/{_id}",
+        _dataset_load,
+        FormatError,
+        "manifest|not a|cannot|format version|does not|steps",
+        setup=_setup,
+        viewpoint=True,
+    )
 
 
 # --- the test of the table ---------------------------------------------------------------------------
@@ -680,7 +1216,9 @@ def test_bad_input_gives_a_clear_devdraw_error(bad: Case, given: Given, tmp_path
         bad.call(given, arg)
     elapsed = time.perf_counter() - t0
     err = caught.value
-    assert type(err) is bad.error, f"expected {bad.error.__name__}, got {type(err).__module__}.{type(err).__name__}: {err}"
+    assert type(err) is bad.error, (
+        f"expected {bad.error.__name__}, got {type(err).__module__}.{type(err).__name__}: {err}"
+    )
     message = str(err)
     assert re.search(bad.match, message, re.IGNORECASE), message
     assert "\n" not in message, f"the message is not one line: {message!r}"
@@ -744,9 +1282,21 @@ CLI: list[Any] = [
     ("seeds-nan", ["drawing", "--seeds", "nan"], "--seeds: expected an integer", None, False),
     ("seeds-text", ["drawing", "--seeds", "five"], "--seeds: expected an integer", None, False),
     ("seeds-huge", ["drawing", "--seeds", "100000000000000"], "--seeds: expected an integer from 1 to", None, False),
-    ("processes-huge", ["drawing", "--processes", "100000000000"], "--processes: expected an integer from 1 to 1024", None, False),
+    (
+        "processes-huge",
+        ["drawing", "--processes", "100000000000"],
+        "--processes: expected an integer from 1 to 1024",
+        None,
+        False,
+    ),
     ("unknown-arm", ["drawing", "--arm", "middle"], "--arm: invalid choice", None, False),
-    ("drawing-out-a-file", ["drawing", "--quick", "--no-progress", "--out", "taken"], "is a file", _file("taken"), False),
+    (
+        "drawing-out-a-file",
+        ["drawing", "--quick", "--no-progress", "--out", "taken"],
+        "is a file",
+        _file("taken"),
+        False,
+    ),
     ("drawing-out-unwritable", ["drawing", "--quick", "--no-progress", "--out", "/proc/x/run"], "/proc/x", None, False),
     ("position-nan", ["world", "--position", "nan"], r"--position: .*\[0, 360\)", None, False),
     ("position-text", ["world", "--position", "north"], "--position: .*number of degrees", None, False),
@@ -766,27 +1316,47 @@ CLI: list[Any] = [
     ("unknown-action", [*DS, "new", "--actions", "throw"], "--actions: invalid choice 'throw'", None, False),
     ("cae-lr-nan", [*VP, "--cae-lr", "nan"], "--cae-lr: expected a number > 0", None, False),
     ("closed-loop-1.5", [*VP, "--closed-loop", "1.5"], r"--closed-loop: expected a number in \[0, 1\]", None, False),
-    ("threads-huge", [*VP, "--threads", "100000000000000"], "--threads: expected an integer from 1 to 1024", None, False),
+    (
+        "threads-huge",
+        [*VP, "--threads", "100000000000000"],
+        "--threads: expected an integer from 1 to 1024",
+        None,
+        False,
+    ),
     ("mtrnn-updates-negative", [*VP, "--mtrnn-updates", "-5"], "--mtrnn-updates: expected an integer ≥ 0", None, False),
     ("quick-and-full", ["viewpoint", "--quick", "--full"], "not allowed with", None, False),
     ("unknown-stage", [*VP, "--redo", "everything"], "--redo: invalid choice", None, False),
     ("viewpoint-out-a-file", [*VP, "--out", "taken"], "is a file", _file("taken"), True),
-    ("viewpoint-out-foreign", [*VP, "--out", "mine"], "something other than a viewpoint run", _foreign_folder("mine"), True),
+    (
+        "viewpoint-out-foreign",
+        [*VP, "--out", "mine"],
+        "something other than a viewpoint run",
+        _foreign_folder("mine"),
+        True,
+    ),
     ("viewpoint-out-unwritable", [*VP, "--out", "/proc/x"], "/proc/x", None, True),
 ]
 
 
 @pytest.mark.parametrize(("args", "match", "prepare", "viewpoint"), [pytest.param(*c[1:], id=c[0]) for c in CLI])
-def test_bad_command_line_is_one_line_and_exit_2(args: list[str], match: str, prepare: Callable[[Path], None] | None,
-                                                 viewpoint: bool, tmp_path: Path) -> None:  # fmt: skip
+def test_bad_command_line_is_one_line_and_exit_2(
+    args: list[str], match: str, prepare: Callable[[Path], None] | None, viewpoint: bool, tmp_path: Path
+) -> None:
     if viewpoint and not HAS_VIEWPOINT:
         pytest.skip("needs the viewpoint extra (torch, pymunk)")
     if prepare is not None:
         prepare(tmp_path)
     before = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("*")}
     # In tmp_path: a default output folder (runs/...) could never land in the repository.
-    r = subprocess.run([sys.executable, "-m", "devdraw.cli", *args], cwd=tmp_path, env=_cli_env(), stdin=subprocess.DEVNULL,
-                       capture_output=True, text=True, timeout=60)  # fmt: skip
+    r = subprocess.run(
+        [sys.executable, "-m", "devdraw.cli", *args],
+        cwd=tmp_path,
+        env=_cli_env(),
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     lines = r.stderr.splitlines()
     assert r.returncode == 2, (r.returncode, r.stderr[-2000:])
     assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr[-2000:]

@@ -182,8 +182,14 @@ def test_optimizer_settings():
     def step_norm(clip: float | None) -> float:
         cae = CAE(CAEConfig.tiny(), seed=4)
         before = torch.cat([p.detach().flatten().clone() for p in cae.network.parameters()])
-        cae.fit(x, n_updates=1, batch_size=10, window=5, optimizer=OptimizerSettings(method="sgd", lr=1.0, clip=clip),
-                progress=False)
+        cae.fit(
+            x,
+            n_updates=1,
+            batch_size=10,
+            window=5,
+            optimizer=OptimizerSettings(method="sgd", lr=1.0, clip=clip),
+            progress=False,
+        )
         after = torch.cat([p.detach().flatten() for p in cae.network.parameters()])
         return float((after - before).norm())
 

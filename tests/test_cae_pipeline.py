@@ -12,10 +12,9 @@ import pytest
 
 torch = pytest.importorskip("torch")  # the viewpoint extra
 
-from test_cae import _tiny_recordings  # noqa: E402
-
 from devdraw import NonFiniteError  # noqa: E402
 from devdraw.viewpoint.learning.cae import CAE, CAEConfig  # noqa: E402
+from test_cae import _tiny_recordings  # noqa: E402
 
 KW = dict(batch_size=10, window=5, progress=False)
 

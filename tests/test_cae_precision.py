@@ -9,12 +9,11 @@ import pytest
 
 torch = pytest.importorskip("torch")  # the viewpoint extra
 
-from test_cae import _tiny_recordings  # noqa: E402
-
 from devdraw import ConfigError  # noqa: E402
 from devdraw.machine import cpu_flags  # noqa: E402
 from devdraw.viewpoint.learning.cae import CAE, CAEConfig, cpu_has_fast_bf16, resolve_precision  # noqa: E402
 from devdraw.viewpoint.learning.settings import CAESettings  # noqa: E402
+from test_cae import _tiny_recordings  # noqa: E402
 
 CPU = torch.device("cpu")
 needs_bf16 = pytest.mark.skipif(not cpu_has_fast_bf16(), reason="the CPU has neither AMX nor AVX-512-BF16")

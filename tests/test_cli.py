@@ -7,9 +7,7 @@ import sys
 import types
 
 import pytest
-
-from devdraw import ConfigError, ShapeError
-from devdraw import cli
+from devdraw import ConfigError, ShapeError, cli
 
 
 def _fake_commands(monkeypatch: pytest.MonkeyPatch, error: BaseException | None) -> None:
@@ -31,10 +29,13 @@ def _fake_commands(monkeypatch: pytest.MonkeyPatch, error: BaseException | None)
     monkeypatch.setattr(cli, "COMMAND_MODULES", (*cli.COMMAND_MODULES, mod.__name__))
 
 
-@pytest.mark.parametrize("error", [ConfigError("seeds must be ≥ 1"), ShapeError("x must be (S, T, n)"),
-                                   FileExistsError(17, "File exists", "runs/x")])
-def test_a_devdraw_or_file_error_is_one_line_and_exit_2(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
-                                                         error: BaseException) -> None:
+@pytest.mark.parametrize(
+    "error",
+    [ConfigError("seeds must be ≥ 1"), ShapeError("x must be (S, T, n)"), FileExistsError(17, "File exists", "runs/x")],
+)
+def test_a_devdraw_or_file_error_is_one_line_and_exit_2(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], error: BaseException
+) -> None:
     _fake_commands(monkeypatch, error)
     assert cli.main(["boom"]) == 2
     err = capsys.readouterr().err
@@ -67,7 +68,9 @@ def test_success_returns_0(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.mark.parametrize("value", ["0", "-2", "1.5", "x"])
-def test_bad_numbers_are_refused_at_parse_time(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], value: str) -> None:
+def test_bad_numbers_are_refused_at_parse_time(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], value: str
+) -> None:
     _fake_commands(monkeypatch, None)
     with pytest.raises(SystemExit) as e:
         cli.main(["boom", "--n", value])
@@ -75,11 +78,14 @@ def test_bad_numbers_are_refused_at_parse_time(monkeypatch: pytest.MonkeyPatch, 
     assert "expected an integer ≥ 1" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize(("parse", "good", "bad"), [
-    (cli.non_negative_int, ["0", "7"], ["-1", "2.0"]),
-    (cli.positive_float, ["0.5", "3"], ["0", "-1", "nan", "inf"]),
-    (cli.fraction, ["0", "0.5", "1"], ["-0.1", "1.01", "nan"]),
-])
+@pytest.mark.parametrize(
+    ("parse", "good", "bad"),
+    [
+        (cli.non_negative_int, ["0", "7"], ["-1", "2.0"]),
+        (cli.positive_float, ["0.5", "3"], ["0", "-1", "nan", "inf"]),
+        (cli.fraction, ["0", "0.5", "1"], ["-0.1", "1.01", "nan"]),
+    ],
+)
 def test_argument_types(parse, good: list[str], bad: list[str]) -> None:
     for g in good:
         parse(g)

@@ -5,18 +5,18 @@ from __future__ import annotations
 import json
 import os
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw.cli import main
-from devdraw.viewpoint import JOINT_NAMES, ViewpointDataset, build_dataset, scale_images, unscale_images
-from devdraw.viewpoint import CycleConfig
+from devdraw.viewpoint import JOINT_NAMES, CycleConfig, ViewpointDataset, build_dataset, scale_images, unscale_images
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.dataset import FORMAT_NAME, default_workers
 
 TINY = CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
-SMALL = dict(config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False)
+SMALL = dict(
+    config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False
+)
 
 
 @pytest.fixture(scope="module")
@@ -124,12 +124,28 @@ def test_format_checks_and_overwriting(small: ViewpointDataset, tmp_path) -> Non
 
 def test_dataset_command(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "cli"
-    args = ["dataset", "--out", str(out), "--quick", "--recordings", "1", "--positions", "165,195",
-            "--objects", "Watering_Can", "--actions", "move-side", "--no-progress", "--workers", "1"]
+    args = [
+        "dataset",
+        "--out",
+        str(out),
+        "--quick",
+        "--recordings",
+        "1",
+        "--positions",
+        "165,195",
+        "--objects",
+        "Watering_Can",
+        "--actions",
+        "move-side",
+        "--no-progress",
+        "--workers",
+        "1",
+    ]
     assert main(args) == 0
     ds = ViewpointDataset.load(out)
     assert [(lab["object"], lab["action"], lab["position"]) for lab in ds.labels] == [
-        ("watering-can", "move-side", 165.0), ("watering-can", "move-side", 195.0)
+        ("watering-can", "move-side", 165.0),
+        ("watering-can", "move-side", 195.0),
     ]
     assert ds.images.shape[1] == 110 and "2 instances" in capsys.readouterr().out
     # an existing folder: one line on stderr, exit code 2, nothing touched
@@ -141,10 +157,22 @@ def test_dataset_command(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
 
 
-@pytest.mark.parametrize("bad", [["--positions", "400"], ["--positions", "150,150"], ["--positions", ","],
-                                 ["--objects", "duck"], ["--actions", "move-up,throw"], ["--workers", "0"],
-                                 ["--recordings", "0"], ["--seed", "-1"]])
-def test_dataset_arguments_are_checked_as_they_are_parsed(tmp_path, bad: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    "bad",
+    [
+        ["--positions", "400"],
+        ["--positions", "150,150"],
+        ["--positions", ","],
+        ["--objects", "duck"],
+        ["--actions", "move-up,throw"],
+        ["--workers", "0"],
+        ["--recordings", "0"],
+        ["--seed", "-1"],
+    ],
+)
+def test_dataset_arguments_are_checked_as_they_are_parsed(
+    tmp_path, bad: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
     with pytest.raises(SystemExit) as exc:
         main(["dataset", "--out", str(tmp_path / "never"), "--quick", *bad])
     assert exc.value.code == 2 and bad[0] in capsys.readouterr().err

@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-
 from devdraw.arm import NaoArm, PenTablet
 from devdraw.drawing.analysis import association_data, babbling_stats, turning
 from devdraw.drawing.babbling import Babbling, BabblingConfig, babble
@@ -50,7 +49,9 @@ def fresh() -> tuple[NaoArm, PenTablet, Babbling]:
 
 def test_association_data_observes_the_pen_and_only_the_start_pose(fresh):
     arm, tablet, b = fresh
-    norm = Normalizer.for_arm(arm.limits, (tablet.x_range[0], tablet.y_range[0]), (tablet.x_range[1], tablet.y_range[1]))
+    norm = Normalizer.for_arm(
+        arm.limits, (tablet.x_range[0], tablet.y_range[0]), (tablet.x_range[1], tablet.y_range[1])
+    )
     x, mask, joints = association_data(b, norm)
     _, reading, prox = b.sequences()
     keep = prox.mean(axis=1) >= 0.5

@@ -2,7 +2,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.babbling import BabblingConfig, babble, command_chain, joint_box
@@ -59,7 +58,9 @@ def test_joint_box_covers_the_tablet_part_of_the_limits(arm):
     assert box[0, 1] - box[0, 0] < full[0, 1] - full[0, 0]
     # Poses in the box put the pen on the tablet far more often than poses in the full range.
     rng = np.random.default_rng(0)
-    frac = [tablet.contains(arm.forward(b[:, 0] + rng.random((4000, 2)) * (b[:, 1] - b[:, 0]))).mean() for b in (box, full)]
+    frac = [
+        tablet.contains(arm.forward(b[:, 0] + rng.random((4000, 2)) * (b[:, 1] - b[:, 0]))).mean() for b in (box, full)
+    ]
     assert frac[0] > 1.5 * frac[1]
 
 
@@ -94,13 +95,21 @@ def test_babbling_is_seeded(arm):
 
 def test_pen_uniform_babbling_stays_on_the_tablet(arm):
     tablet = PenTablet.default()
-    commands, targets = command_chain(arm, BabblingConfig(n_sequences=4, n_steps=100, distribution="pen"), tablet=tablet, seed=0)
+    commands, targets = command_chain(
+        arm, BabblingConfig(n_sequences=4, n_steps=100, distribution="pen"), tablet=tablet, seed=0
+    )
     assert tablet.contains(arm.forward(targets)).all()
 
 
 def test_bad_babbling_settings(arm):
-    for bad in (BabblingConfig(speed=0.0), BabblingConfig(distribution="gauss"), BabblingConfig(box="room"),
-                BabblingConfig(n_sequences=0), BabblingConfig(margin=0.6), BabblingConfig(pause=-1)):
+    for bad in (
+        BabblingConfig(speed=0.0),
+        BabblingConfig(distribution="gauss"),
+        BabblingConfig(box="room"),
+        BabblingConfig(n_sequences=0),
+        BabblingConfig(margin=0.6),
+        BabblingConfig(pause=-1),
+    ):
         with pytest.raises(ConfigError):
             babble(arm, bad)
 

@@ -6,7 +6,6 @@ import io
 import json
 
 import pytest
-
 from devdraw.cli import main
 from devdraw.drawing import DrawingAgent
 
@@ -17,8 +16,24 @@ def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("drawing")
     rrd = out / "run.rrd"
     with contextlib.redirect_stdout(io.StringIO()) as printed:
-        code = main(["drawing", "--quick", "--arm", "right", "--seeds", "1", "--out", str(out),
-                     "--rerun", "save", str(rrd), "--no-progress", "--processes", "1"])
+        code = main(
+            [
+                "drawing",
+                "--quick",
+                "--arm",
+                "right",
+                "--seeds",
+                "1",
+                "--out",
+                str(out),
+                "--rerun",
+                "save",
+                str(rrd),
+                "--no-progress",
+                "--processes",
+                "1",
+            ]
+        )
     return code, out, rrd, printed.getvalue()
 
 
@@ -26,9 +41,18 @@ def quick_run(tmp_path_factory):
 def test_quick_command_writes_the_run_folder(quick_run):
     code, out, _, printed = quick_run
     assert code == 0
-    for name in ("results.json", "table2.json", "table2.csv", "rounds.csv", "fig4_babbling_right.png",
-                 "fig5_imitation_right.png", "fig7_cs0_pca_right.png", "fig8_cs_grid_right.png",
-                 "errors_over_rounds.png", "table2_roundness.png"):
+    for name in (
+        "results.json",
+        "table2.json",
+        "table2.csv",
+        "rounds.csv",
+        "fig4_babbling_right.png",
+        "fig5_imitation_right.png",
+        "fig7_cs0_pca_right.png",
+        "fig8_cs_grid_right.png",
+        "errors_over_rounds.png",
+        "table2_roundness.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     results = json.loads((out / "results.json").read_text())
     assert set(results["table2"]) == {"right"}
@@ -68,8 +92,17 @@ def test_rerun_recording_has_the_expected_entities(quick_run):
 
 
 def test_bad_command_lines_are_rejected_when_parsed(tmp_path, capsys):
-    for bad in (["--seeds", "0"], ["--rounds", "0"], ["--processes", "-1"], ["--seeds", "two"], ["--arm", "middle"],
-                ["--rerun", "save"], ["--rerun", "record"], ["--rerun", "spawn", "x.rrd"], ["--self-model", "huge"]):
+    for bad in (
+        ["--seeds", "0"],
+        ["--rounds", "0"],
+        ["--processes", "-1"],
+        ["--seeds", "two"],
+        ["--arm", "middle"],
+        ["--rerun", "save"],
+        ["--rerun", "record"],
+        ["--rerun", "spawn", "x.rrd"],
+        ["--self-model", "huge"],
+    ):
         with pytest.raises(SystemExit) as e:
             main(["drawing", "--quick", "--out", str(tmp_path), *bad])
         assert e.value.code == 2, bad

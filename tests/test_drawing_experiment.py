@@ -9,7 +9,6 @@ from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.arm import MotorModel, NaoArm
 from devdraw.drawing.babbling import BabblingConfig
@@ -37,7 +36,10 @@ def tiny(**kw) -> DrawingConfig:
 
 def same_scores(a: Score, b: Score) -> bool:
     """Equal measure by measure, NaN equal to NaN."""
-    return all(x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)) for x, y in zip(asdict(a).values(), asdict(b).values()))
+    return all(
+        x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+        for x, y in zip(asdict(a).values(), asdict(b).values(), strict=True)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +56,13 @@ def test_quick_run_gives_finite_errors_for_every_shape_and_round(experiment):
         assert rec.round == r and list(rec.scores) == list(SHAPES) == list(rec.arrays)
         for name, s in rec.scores.items():
             assert s.shape == name
-            for key in ("recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm", "roundness"):
+            for key in (
+                "recognition_loss",
+                "error_prediction_mm2",
+                "error_demonstration_mm2",
+                "chamfer_mm",
+                "roundness",
+            ):
                 assert math.isfinite(getattr(s, key)), (r, name, key)
             assert 0.0 <= s.roundness <= 1.0
             if name.startswith("circle"):
@@ -80,11 +88,15 @@ def test_scores_are_the_attempts_measures_in_the_reported_units(experiment):
         np.testing.assert_array_equal(rec.arrays[a.name].reading, a.reading)
         # The error budget: the commanded pen is the arm's forward kinematics of the commands.
         np.testing.assert_allclose(a.commanded_pen, experiment.agent_.arm.forward(a.commands), rtol=0, atol=1e-15)
+
         def rms(p: np.ndarray, q: np.ndarray) -> float:
             return float(np.sqrt(np.mean(np.sum((p - q) ** 2, axis=1))))
 
         assert s.rms_fit_mm == pytest.approx(1e3 * rms(a.predicted_pen, a.demonstration), rel=1e-9)
-        assert s.rms_consistency_mm == pytest.approx(1e3 * rms(a.commanded_pen, a.predicted_pen), rel=1e-9) and s.rms_consistency_mm > 0
+        assert (
+            s.rms_consistency_mm == pytest.approx(1e3 * rms(a.commanded_pen, a.predicted_pen), rel=1e-9)
+            and s.rms_consistency_mm > 0
+        )
         assert s.rms_motor_mm == pytest.approx(1e3 * rms(a.pen, a.commanded_pen), rel=1e-9) and s.rms_motor_mm > 0
 
 
@@ -184,8 +196,10 @@ def test_bad_input_gives_clear_errors(experiment):
 
 
 def test_config_round_trips_through_dict():
-    cfg = replace(tiny(arm="left", seed=2, motor={"lag": 0.1}, optimizer=OptimizerSettings(method="sgd", lr=0.5, lr_u0=0.1)),
-                  retrain=RetrainSettings(optimizer=OptimizerSettings(clip=1.0)))
+    cfg = replace(
+        tiny(arm="left", seed=2, motor={"lag": 0.1}, optimizer=OptimizerSettings(method="sgd", lr=0.5, lr_u0=0.1)),
+        retrain=RetrainSettings(optimizer=OptimizerSettings(clip=1.0)),
+    )
     assert DrawingConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
     # The defaults (docs/deviations.md D1.1): Adam at 0.01 for training and retraining, 0.1 for recognition.
     d = DrawingConfig()
@@ -235,11 +249,15 @@ def test_the_nearest_initial_guess_picks_the_learned_state_that_generates_the_tr
     picks = [7, 2]
     y = np.asarray(agent.net.generate(f[picks], s[picks], x.shape[1], x=x, mask=mask, closed_loop=0.0).outputs)
     x[:, 1:] = y[:, 1:]  # what states 7 and 2 generate from these starts
-    near = DrawingAgent(agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="nearest"))
+    near = DrawingAgent(
+        agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="nearest")
+    )
     f0, s0 = near._initial_guess(x, mask)
     np.testing.assert_array_equal(f0, f[picks])
     np.testing.assert_array_equal(s0, s[picks])
-    mean = DrawingAgent(agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="mean"))
+    mean = DrawingAgent(
+        agent.net, agent.normalizer, agent.arm, recognition=replace(agent.recognition, initial_guess="mean")
+    )
     m0, _ = mean._initial_guess(x, mask)
     np.testing.assert_allclose(m0, np.repeat(f.mean(axis=0, keepdims=True), 2, 0))
 
@@ -269,7 +287,13 @@ def test_the_agent_sends_the_plan_led_by_command_lead(experiment):
     line = reg.center + 0.5 * reg.radius * np.column_stack([t - 0.5, 0.3 * (t - 0.5)])
 
     def with_lead(k: int) -> DrawingAgent:
-        return DrawingAgent(agent.net, agent.normalizer, agent.arm, motor=agent.motor, recognition=replace(agent.recognition, command_lead=k))
+        return DrawingAgent(
+            agent.net,
+            agent.normalizer,
+            agent.arm,
+            motor=agent.motor,
+            recognition=replace(agent.recognition, command_lead=k),
+        )
 
     assert agent.recognition.command_lead == 1  # the default, chosen on validation seeds (D1.9)
     now, led = with_lead(0).draw(line, seed=2), with_lead(1).draw(line, seed=2)

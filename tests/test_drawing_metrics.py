@@ -2,7 +2,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, NonFiniteError, ShapeError
 from devdraw.drawing import metrics
 from devdraw.drawing.selection import select_medial
@@ -15,9 +14,7 @@ def polygon(n: int, radius: float = 1.0, phase: float = 0.0) -> np.ndarray:
 
 def densify(vertices: np.ndarray, per_edge: int = 25) -> np.ndarray:
     k = len(vertices)
-    return np.vstack(
-        [np.linspace(vertices[i], vertices[(i + 1) % k], per_edge, endpoint=False) for i in range(k)]
-    )
+    return np.vstack([np.linspace(vertices[i], vertices[(i + 1) % k], per_edge, endpoint=False) for i in range(k)])
 
 
 def rounded_square(r: float, side: float = 1.0) -> np.ndarray:
@@ -91,7 +88,7 @@ def test_corner_sharpness_separates_polygons_from_circles():
     assert metrics.corner_sharpness(polygon(400), 4) == pytest.approx(0.0, abs=1e-6)
     # Rounder corners are less sharp, monotonically.
     values = [metrics.corner_sharpness(rounded_square(r), 4) for r in (0.02, 0.1, 0.2, 0.3, 0.5)]
-    assert all(a > b for a, b in zip(values, values[1:]))
+    assert all(a > b for a, b in zip(values, values[1:], strict=False))
     assert values[-1] == pytest.approx(0.0, abs=1e-3)
 
 
@@ -191,14 +188,36 @@ def test_a_drawing_the_tablet_never_saw_scores_zero_roundness_and_completeness()
     t = 20
     demo = _arc(1.0, n=t)
     nan = np.full((t, 2), np.nan)
-    a = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
-                commands=np.zeros((t, 2)), predicted_pen=demo, joints=np.zeros((t, 2)), pen=demo, reading=nan,
-                in_proximity=np.zeros(t, dtype=bool), start_joints=np.zeros(2)).score()
+    a = Attempt(
+        name="circle_R",
+        demonstration=demo,
+        u0_fast=np.zeros(3),
+        u0_slow=np.zeros(2),
+        recognition_loss=0.0,
+        commands=np.zeros((t, 2)),
+        predicted_pen=demo,
+        joints=np.zeros((t, 2)),
+        pen=demo,
+        reading=nan,
+        in_proximity=np.zeros(t, dtype=bool),
+        start_joints=np.zeros(2),
+    ).score()
     assert a.roundness == 0.0 and a.completeness == 0.0 and a.proximity == 0.0
     assert np.isnan(a.chamfer) and np.isnan(a.error_demonstration)
-    seen = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
-                   commands=np.zeros((t, 2)), predicted_pen=demo, joints=np.zeros((t, 2)), pen=demo, reading=demo,
-                   in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2)).score()
+    seen = Attempt(
+        name="circle_R",
+        demonstration=demo,
+        u0_fast=np.zeros(3),
+        u0_slow=np.zeros(2),
+        recognition_loss=0.0,
+        commands=np.zeros((t, 2)),
+        predicted_pen=demo,
+        joints=np.zeros((t, 2)),
+        pen=demo,
+        reading=demo,
+        in_proximity=np.ones(t, dtype=bool),
+        start_joints=np.zeros(2),
+    ).score()
     assert seen.completeness == pytest.approx(1.0) and seen.roundness > 0.95 and seen.error_demonstration == 0.0
 
 
@@ -212,16 +231,39 @@ def test_the_error_budget_splits_the_drawing_error_into_fit_consistency_and_moto
     pen = commanded + np.array([-0.003, 0.0])  # the motor moves it 3 mm further
     reading = pen.copy()
     reading[:5] = np.nan  # lifted frames do not enter the budget's motor part, which uses the true pen
-    a = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
-                commands=np.zeros((t, 2)), predicted_pen=predicted, joints=np.zeros((t, 2)), pen=pen, reading=reading,
-                in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2), commanded_pen=commanded).score()
+    a = Attempt(
+        name="circle_R",
+        demonstration=demo,
+        u0_fast=np.zeros(3),
+        u0_slow=np.zeros(2),
+        recognition_loss=0.0,
+        commands=np.zeros((t, 2)),
+        predicted_pen=predicted,
+        joints=np.zeros((t, 2)),
+        pen=pen,
+        reading=reading,
+        in_proximity=np.ones(t, dtype=bool),
+        start_joints=np.zeros(2),
+        commanded_pen=commanded,
+    ).score()
     assert a.rms_fit == pytest.approx(0.001, rel=1e-9)
     assert a.rms_consistency == pytest.approx(0.002, rel=1e-9)
     assert a.rms_motor == pytest.approx(0.003, rel=1e-9)
     # the drawing's error: the offsets add as vectors, (1 − 3, 2) mm → √8 mm
     assert np.sqrt(a.error_demonstration) == pytest.approx(np.sqrt(8) * 1e-3, rel=1e-9)
     # without the commanded pen only the fit is known
-    b = Attempt(name="circle_R", demonstration=demo, u0_fast=np.zeros(3), u0_slow=np.zeros(2), recognition_loss=0.0,
-                commands=np.zeros((t, 2)), predicted_pen=predicted, joints=np.zeros((t, 2)), pen=pen, reading=reading,
-                in_proximity=np.ones(t, dtype=bool), start_joints=np.zeros(2)).score()
+    b = Attempt(
+        name="circle_R",
+        demonstration=demo,
+        u0_fast=np.zeros(3),
+        u0_slow=np.zeros(2),
+        recognition_loss=0.0,
+        commands=np.zeros((t, 2)),
+        predicted_pen=predicted,
+        joints=np.zeros((t, 2)),
+        pen=pen,
+        reading=reading,
+        in_proximity=np.ones(t, dtype=bool),
+        start_joints=np.zeros(2),
+    ).score()
     assert b.rms_fit == pytest.approx(0.001, rel=1e-9) and np.isnan(b.rms_consistency) and np.isnan(b.rms_motor)

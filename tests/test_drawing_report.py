@@ -9,7 +9,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
 from devdraw.drawing.ablation import ABLATIONS, apply_overrides, outcomes
 from devdraw.drawing.babbling import BabblingConfig
 from devdraw.drawing.config import DrawingConfig, RecognitionSettings, RetrainSettings
@@ -23,8 +22,13 @@ from devdraw.io import jsonable
 @pytest.fixture(scope="module")
 def runs() -> list[RunResult]:
     """Two tiny runs of the right arm (seeds 0 and 1) and one of the left."""
-    base = DrawingConfig.quick(babbling=BabblingConfig(n_sequences=8, n_steps=60), train_updates=60,
-                               recognition=RecognitionSettings(n_iterations=20), retrain=RetrainSettings(n_updates=10), demo_steps=60)
+    base = DrawingConfig.quick(
+        babbling=BabblingConfig(n_sequences=8, n_steps=60),
+        train_updates=60,
+        recognition=RecognitionSettings(n_iterations=20),
+        retrain=RetrainSettings(n_updates=10),
+        demo_steps=60,
+    )
     return [DrawingExperiment(replace(base, arm=a, seed=s)).run() for a, s in (("right", 0), ("right", 1), ("left", 0))]
 
 
@@ -93,8 +97,13 @@ def test_ablation_overrides_merge_into_nested_settings():
 def test_outcomes_average_the_runs_of_each_arm(runs):
     out = outcomes(runs)
     right = [r for r in runs if r.arm == "right"]
-    assert out["right"]["circle_R roundness final"] == pytest.approx(np.mean([r.rounds[-1].scores["circle_R"].roundness for r in right]))
-    change = [r.rounds[-1].scores["square_L"].error_demonstration_mm2 - r.rounds[0].scores["square_L"].error_demonstration_mm2 for r in right]
+    assert out["right"]["circle_R roundness final"] == pytest.approx(
+        np.mean([r.rounds[-1].scores["circle_R"].roundness for r in right])
+    )
+    change = [
+        r.rounds[-1].scores["square_L"].error_demonstration_mm2 - r.rounds[0].scores["square_L"].error_demonstration_mm2
+        for r in right
+    ]
     assert out["right"]["square_L error change mm2"] == pytest.approx(np.mean(change))
     assert out["left"]["babbling proximity"] == runs[2].babbling_stats.proximity_fraction
 
@@ -102,9 +111,14 @@ def test_outcomes_average_the_runs_of_each_arm(runs):
 def test_a_stopped_ablation_resumes_from_the_variants_it_finished(tmp_path, monkeypatch):
     import devdraw.drawing.ablation as ablation
 
-    base = DrawingConfig.quick(babbling=BabblingConfig(n_sequences=8, n_steps=60), train_updates=40,
-                               recognition=RecognitionSettings(n_iterations=10), retrain=RetrainSettings(n_updates=5),
-                               demo_steps=40, rounds=1)
+    base = DrawingConfig.quick(
+        babbling=BabblingConfig(n_sequences=8, n_steps=60),
+        train_updates=40,
+        recognition=RecognitionSettings(n_iterations=10),
+        retrain=RetrainSettings(n_updates=5),
+        demo_steps=40,
+        rounds=1,
+    )
     calls: list[DrawingConfig] = []
     real = ablation.run_drawing
 
@@ -140,8 +154,14 @@ def test_a_new_run_in_the_folder_removes_the_ablations_tables_but_keeps_its_fini
 
     (tmp_path / "ablation" / "variants").mkdir(parents=True)
     (tmp_path / "results.json").write_text(json.dumps({"files": ["table2.json"]}))
-    for name in ("table2.json", "notes.txt", "ablation/ablation.json", "ablation/ablation.md", "ablation/ablation.csv",
-                 "ablation/variants/0123456789abcdef.json"):
+    for name in (
+        "table2.json",
+        "notes.txt",
+        "ablation/ablation.json",
+        "ablation/ablation.md",
+        "ablation/ablation.csv",
+        "ablation/variants/0123456789abcdef.json",
+    ):
         (tmp_path / name).write_text("{}")
     clear_run_folder(tmp_path)
     left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file())

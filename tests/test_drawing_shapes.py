@@ -2,7 +2,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, ShapeError
 from devdraw.drawing import metrics, shapes
 from devdraw.seeds import derive_seed
@@ -64,12 +63,18 @@ def test_noise_is_seeded_smooth_and_of_the_asked_size():
     all6 = shapes.demonstrations(center=(0, 0), radius=0.03, noise=0.001, seed=4)
     assert list(all6) == list(shapes.SHAPES)
     # Each shape's noise is its own named stream of the seed: the same whatever the other shapes.
-    np.testing.assert_array_equal(all6["circle_R"], shapes.demonstration("circle_R", center=(0, 0), radius=0.03, noise=0.001,
-                                                                          seed=derive_seed(4, "demonstration", "circle_R")))
+    np.testing.assert_array_equal(
+        all6["circle_R"],
+        shapes.demonstration(
+            "circle_R", center=(0, 0), radius=0.03, noise=0.001, seed=derive_seed(4, "demonstration", "circle_R")
+        ),
+    )
     two = shapes.demonstrations(["square_L", "Circle(R)"], center=(0, 0), radius=0.03, noise=0.001, seed=4)
     assert list(two) == ["square_L", "circle_R"]
     np.testing.assert_array_equal(two["circle_R"], all6["circle_R"])
-    assert not np.allclose(all6["circle_R"] - clean, all6["circle_L"] - shapes.demonstration("circle_L", center=(0, 0), radius=0.03))
+    assert not np.allclose(
+        all6["circle_R"] - clean, all6["circle_L"] - shapes.demonstration("circle_L", center=(0, 0), radius=0.03)
+    )
 
 
 def test_names_and_bad_input():

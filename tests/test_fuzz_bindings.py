@@ -21,15 +21,20 @@ import pytest
 
 hypothesis = pytest.importorskip("hypothesis")  # the test extra
 
+import devdraw  # noqa: E402
+from devdraw import MTRNN, MotorModel, MTRNNConfig, NaoArm, PenTablet  # noqa: E402
 from hypothesis import HealthCheck, event, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.extra import numpy as hnp  # noqa: E402
 
-import devdraw  # noqa: E402
-from devdraw import MTRNN, MotorModel, MTRNNConfig, NaoArm, PenTablet  # noqa: E402
-
-FUZZ = settings(max_examples=500, derandomize=True, deadline=None, database=None, print_blob=False,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much])  # fmt: skip
+FUZZ = settings(
+    max_examples=500,
+    derandomize=True,
+    deadline=None,
+    database=None,
+    print_blob=False,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much],
+)
 
 HUGE_SIZES = [2**40, 2**61, 2**63, 2**64, 10**15]
 """Sizes refused on any machine (a few TiB at the least, whatever else is small)."""
@@ -82,13 +87,29 @@ def _outcome(call: Callable[[], Any]) -> tuple[str, Any]:
 # --- arrays of every kind ---------------------------------------------------------------------------
 
 FLOATS = st.one_of(st.floats(-2.0, 2.0, width=32), st.sampled_from(SPECIAL))
-KINDS = ["float64", "float64", "float32", "float16", "longdouble", "int64", "int8", "uint8", "bool", "complex",
-         "str", "object", "object-none", "timedelta"]  # fmt: skip
+KINDS = [
+    "float64",
+    "float64",
+    "float32",
+    "float16",
+    "longdouble",
+    "int64",
+    "int8",
+    "uint8",
+    "bool",
+    "complex",
+    "str",
+    "object",
+    "object-none",
+    "timedelta",
+]
 LAYOUTS = ["c", "c", "fortran", "strided", "reversed", "broadcast"]
 
 
 @st.composite
-def arrays(draw: st.DrawFn, shape: tuple[int, ...], *, kinds: list[str] = KINDS, elements: st.SearchStrategy[float] = FLOATS) -> np.ndarray:
+def arrays(
+    draw: st.DrawFn, shape: tuple[int, ...], *, kinds: list[str] = KINDS, elements: st.SearchStrategy[float] = FLOATS
+) -> np.ndarray:
     """An array of ``shape``: any dtype of ``kinds``, any memory layout, values from ``elements``."""
     kind = draw(st.sampled_from(kinds))
     base = draw(hnp.arrays(np.float64, shape, elements=elements))
@@ -97,7 +118,11 @@ def arrays(draw: st.DrawFn, shape: tuple[int, ...], *, kinds: list[str] = KINDS,
             a = base.astype(kind)
         elif kind in ("int64", "int8", "uint8"):
             info = np.iinfo(kind)
-            a = np.nan_to_num(np.round(base), nan=0.0, posinf=info.max, neginf=info.min).clip(info.min, info.max).astype(kind)
+            a = (
+                np.nan_to_num(np.round(base), nan=0.0, posinf=info.max, neginf=info.min)
+                .clip(info.min, info.max)
+                .astype(kind)
+            )
         elif kind == "bool":
             a = base > 0
         elif kind == "complex":
@@ -159,16 +184,27 @@ SIZES = sometimes(st.integers(1, 6), st.one_of(st.integers(-2, 0), st.sampled_fr
 
 
 @FUZZ
-@given(preset=st.sampled_from(["drawing", "seq2seq"]), n_io=SIZES, n_fast=SIZES, n_slow=SIZES,
-       tau=sometimes(st.floats(1.0, 100.0), st.sampled_from([0.5, np.nan, np.inf, -1.0])),
-       n_sequences=SIZES, dtype=sometimes(st.sampled_from(["float64", "float32"]), st.sampled_from(["float16", "int"])),
-       n_threads=sometimes(st.sampled_from([None, 1, 2, 1024]), st.sampled_from([0, -1, 1025, 2**64, 1.5, "2"])))  # fmt: skip
-def test_mtrnn_construction(preset: str, n_io: int, n_fast: int, n_slow: int, tau: float, n_sequences: int, dtype: str,
-                            n_threads: Any) -> None:  # fmt: skip
+@given(
+    preset=st.sampled_from(["drawing", "seq2seq"]),
+    n_io=SIZES,
+    n_fast=SIZES,
+    n_slow=SIZES,
+    tau=sometimes(st.floats(1.0, 100.0), st.sampled_from([0.5, np.nan, np.inf, -1.0])),
+    n_sequences=SIZES,
+    dtype=sometimes(st.sampled_from(["float64", "float32"]), st.sampled_from(["float16", "int"])),
+    n_threads=sometimes(st.sampled_from([None, 1, 2, 1024]), st.sampled_from([0, -1, 1025, 2**64, 1.5, "2"])),
+)
+def test_mtrnn_construction(
+    preset: str, n_io: int, n_fast: int, n_slow: int, tau: float, n_sequences: int, dtype: str, n_threads: Any
+) -> None:
     def build() -> MTRNN:
         make = MTRNNConfig.drawing if preset == "drawing" else MTRNNConfig.seq2seq
-        return MTRNN(make(n_io, n_fast, n_slow, tau_fast=max(tau, 1.0) if tau == tau else tau, tau_slow=tau), n_sequences,
-                     dtype=dtype, n_threads=n_threads)  # fmt: skip
+        return MTRNN(
+            make(n_io, n_fast, n_slow, tau_fast=max(tau, 1.0) if tau == tau else tau, tau_slow=tau),
+            n_sequences,
+            dtype=dtype,
+            n_threads=n_threads,
+        )
 
     kind, net = _outcome(build)
     if kind == "ok":
@@ -195,17 +231,33 @@ def batches(draw: st.DrawFn) -> dict[str, Any]:
         mshape = {"channels": (n_io,), "full": tuple(np.shape(x)), "other": draw(shapes(max_side=4))}[mask_shape]
         bits = sometimes(st.sampled_from([0.0, 1.0]), st.sampled_from([0.5, 2.0, np.nan]), weight=30)
         mask = draw(arrays(mshape, kinds=[*NUMERIC, "bool", "str", "complex"], elements=bits))
-    ratio = draw(sometimes(st.floats(0.0, 1.0), st.one_of(st.sampled_from([1.5, -0.1, np.nan, "half"]),
-                                                            arrays((n_io,), elements=st.one_of(st.floats(0.0, 1.0), st.just(2.0))),
-                                                            arrays((3,)))))  # fmt: skip
+    ratio = draw(
+        sometimes(
+            st.floats(0.0, 1.0),
+            st.one_of(
+                st.sampled_from([1.5, -0.1, np.nan, "half"]),
+                arrays((n_io,), elements=st.one_of(st.floats(0.0, 1.0), st.just(2.0))),
+                arrays((3,)),
+            ),
+        )
+    )
     method = draw(st.sampled_from(["forward", "loss_and_gradients", "fit", "recognize"]))
     extra: dict[str, Any] = {}
     if method == "fit":
-        extra = {"n_updates": draw(st.sampled_from([0, 1, 2, -1, 1.5])), "progress": False,
-                 "optimizer": draw(st.sampled_from(["adam", "sgd", "lbfgs"])), "clip": draw(st.sampled_from([None, 1.0, 0.0]))}  # fmt: skip
+        extra = {
+            "n_updates": draw(st.sampled_from([0, 1, 2, -1, 1.5])),
+            "progress": False,
+            "optimizer": draw(st.sampled_from(["adam", "sgd", "lbfgs"])),
+            "clip": draw(st.sampled_from([None, 1.0, 0.0])),
+        }
     elif method == "recognize":
-        extra = {"n_iterations": draw(st.sampled_from([0, 1, 2, -1, 2**64])), "infer": draw(st.sampled_from(["both", "slow", "all"]))}
-    return dict(preset=preset, dtype=dtype, n_io=n_io, n_seq=n_seq, x=x, mask=mask, ratio=ratio, method=method, extra=extra)
+        extra = {
+            "n_iterations": draw(st.sampled_from([0, 1, 2, -1, 2**64])),
+            "infer": draw(st.sampled_from(["both", "slow", "all"])),
+        }
+    return dict(
+        preset=preset, dtype=dtype, n_io=n_io, n_seq=n_seq, x=x, mask=mask, ratio=ratio, method=method, extra=extra
+    )
 
 
 @FUZZ
@@ -239,14 +291,24 @@ def test_mtrnn_passes(b: dict[str, Any]) -> None:
 
 
 @FUZZ
-@given(rows=sometimes(st.integers(1, 3), st.sampled_from([0, *HUGE_ROWS])), width_fast=sometimes(st.just(3), st.sampled_from([2, 4])),
-       width_slow=sometimes(st.just(2), st.sampled_from([1, 3])),
-       values=sometimes(st.just("normal"), st.sampled_from(["nan", "inf", "huge", "strings", "complex", "objects"]), weight=6),
-       n_steps=sometimes(st.integers(1, 6), st.sampled_from([0, -1, 1.5, 2**40, 2**64])), what=st.sampled_from(["set", "generate", "forward"]),
-       dtype=st.sampled_from(["float64", "float32"]))  # fmt: skip
-def test_mtrnn_initial_states(rows: int, width_fast: int, width_slow: int, values: str, n_steps: Any, what: str, dtype: str) -> None:
+@given(
+    rows=sometimes(st.integers(1, 3), st.sampled_from([0, *HUGE_ROWS])),
+    width_fast=sometimes(st.just(3), st.sampled_from([2, 4])),
+    width_slow=sometimes(st.just(2), st.sampled_from([1, 3])),
+    values=sometimes(
+        st.just("normal"), st.sampled_from(["nan", "inf", "huge", "strings", "complex", "objects"]), weight=6
+    ),
+    n_steps=sometimes(st.integers(1, 6), st.sampled_from([0, -1, 1.5, 2**40, 2**64])),
+    what=st.sampled_from(["set", "generate", "forward"]),
+    dtype=st.sampled_from(["float64", "float32"]),
+)
+def test_mtrnn_initial_states(
+    rows: int, width_fast: int, width_slow: int, values: str, n_steps: Any, what: str, dtype: str
+) -> None:
     net = MTRNN(MTRNNConfig.drawing(2, 3, 2), 2, dtype=dtype, n_threads=1)
-    fill = {"normal": 0.5, "nan": np.nan, "inf": np.inf, "huge": 1e300, "strings": "a", "complex": 1j, "objects": None}[values]
+    fill = {"normal": 0.5, "nan": np.nan, "inf": np.inf, "huge": 1e300, "strings": "a", "complex": 1j, "objects": None}[
+        values
+    ]
     dt = {"strings": "U1", "complex": complex, "objects": object}.get(values, np.float64)
     u0f = np.broadcast_to(np.array(fill, dtype=dt), (rows, width_fast))
     u0s = np.broadcast_to(np.array(0.0), (rows, width_slow))
@@ -261,7 +323,9 @@ def test_mtrnn_initial_states(rows: int, width_fast: int, width_slow: int, value
             if values == "normal":
                 assert np.all(np.isfinite(out.outputs))
     else:
-        kind, out = _outcome(lambda: net.forward(np.full((rows if rows <= 3 else 2, 3, 2), 0.5), u0_fast=u0f, u0_slow=u0s))
+        kind, out = _outcome(
+            lambda: net.forward(np.full((rows if rows <= 3 else 2, 3, 2), 0.5), u0_fast=u0f, u0_slow=u0s)
+        )
         if kind == "ok":
             assert out.outputs.shape == (rows, 3, 2)
     if kind == "ok":
@@ -275,7 +339,9 @@ POSITIONS = st.one_of(st.floats(-0.3, 0.3), st.floats(-3.0, 3.0), st.sampled_fro
 
 
 @FUZZ
-@given(side=st.sampled_from(["right", "left", "right", "up", None, 3]), method=st.sampled_from(ARM_METHODS), data=st.data())
+@given(
+    side=st.sampled_from(["right", "left", "right", "up", None, 3]), method=st.sampled_from(ARM_METHODS), data=st.data()
+)
 def test_arm_kinematics(side: Any, method: str, data: st.DataObject) -> None:
     kind, arm = _outcome(lambda: NaoArm(side))
     if kind == "error":
@@ -309,8 +375,13 @@ def tablets(draw: st.DrawFn) -> dict[str, Any]:
 
 
 @FUZZ
-@given(motor=motors(), tablet=tablets(), seed=st.sampled_from([0, 7, -1, 2**63, 2**64 - 1, 2**64, 1.5]),
-       start=st.sampled_from([None, (0.0, 0.5), (np.nan, 0.0), (0.0, 0.0, 0.0), (10.0, -10.0)]), data=st.data())  # fmt: skip
+@given(
+    motor=motors(),
+    tablet=tablets(),
+    seed=st.sampled_from([0, 7, -1, 2**63, 2**64 - 1, 2**64, 1.5]),
+    start=st.sampled_from([None, (0.0, 0.5), (np.nan, 0.0), (0.0, 0.0, 0.0), (10.0, -10.0)]),
+    data=st.data(),
+)
 def test_arm_execute(motor: dict[str, Any], tablet: dict[str, Any], seed: Any, start: Any, data: st.DataObject) -> None:
     arm = NaoArm(data.draw(st.sampled_from(["right", "left"])))
     shape = data.draw(st.one_of(st.integers(0, 12).map(lambda t: (t, 2)), shapes(0, 3, max_side=4)))
@@ -332,8 +403,11 @@ def test_arm_execute(motor: dict[str, Any], tablet: dict[str, Any], seed: Any, s
 
 
 @FUZZ
-@given(tablet=tablets(), samples=st.one_of(st.integers(-2, 40), st.sampled_from([10**6, 2**64, 1.5, "x", None])),
-       side=st.sampled_from(["right", "left"]))  # fmt: skip
+@given(
+    tablet=tablets(),
+    samples=st.one_of(st.integers(-2, 40), st.sampled_from([10**6, 2**64, 1.5, "x", None])),
+    side=st.sampled_from(["right", "left"]),
+)
 def test_reach_fraction(tablet: dict[str, Any], samples: Any, side: str) -> None:
     kind, tab = _outcome(lambda: PenTablet(**tablet))
     if kind == "error":
@@ -344,8 +418,12 @@ def test_reach_fraction(tablet: dict[str, Any], samples: Any, side: str) -> None
 
 
 @FUZZ
-@given(tablet=tablets(), what=st.sampled_from(["read", "contains"]), height=st.sampled_from(["none", "scalar", "array", "wrong"]),
-       data=st.data())  # fmt: skip
+@given(
+    tablet=tablets(),
+    what=st.sampled_from(["read", "contains"]),
+    height=st.sampled_from(["none", "scalar", "array", "wrong"]),
+    data=st.data(),
+)
 def test_tablet_read_and_contains(tablet: dict[str, Any], what: str, height: str, data: st.DataObject) -> None:
     kind, tab = _outcome(lambda: PenTablet(**tablet))
     if kind == "error":
@@ -358,9 +436,12 @@ def test_tablet_read_and_contains(tablet: dict[str, Any], what: str, height: str
             assert inside.shape == np.shape(pen)[:-1] and inside.dtype == np.bool_
         return
     lead = np.shape(pen)[:-1]
-    h: Any = {"none": None, "scalar": data.draw(st.sampled_from([0.0, 0.001, 0.01, -0.001, np.nan, np.inf, "a"])),
-              "array": data.draw(arrays(lead, elements=st.one_of(st.floats(0.0, 0.01), st.sampled_from(SPECIAL)))),
-              "wrong": np.zeros((7,))}[height]  # fmt: skip
+    h: Any = {
+        "none": None,
+        "scalar": data.draw(st.sampled_from([0.0, 0.001, 0.01, -0.001, np.nan, np.inf, "a"])),
+        "array": data.draw(arrays(lead, elements=st.one_of(st.floats(0.0, 0.01), st.sampled_from(SPECIAL)))),
+        "wrong": np.zeros((7,)),
+    }[height]
     kind, out = _outcome(lambda: tab.read(pen, height=h))
     if kind == "error":
         return

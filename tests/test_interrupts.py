@@ -8,10 +8,9 @@ import signal
 import threading
 import time
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import MTRNN, MTRNNConfig, OptimizerSettings
 
 
@@ -144,7 +143,7 @@ def test_two_networks_trained_in_two_threads_match_training_them_one_after_the_o
         t.start()
     for t in threads:
         t.join()
-    for a, b in zip(alone, together):
+    for a, b in zip(alone, together, strict=True):
         for k, v in a.state_dict().items():
             np.testing.assert_array_equal(v, b.state_dict()[k])
 

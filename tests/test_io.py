@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from devdraw.errors import FormatError
 from devdraw.io import (
     atomic_write,
@@ -81,7 +80,14 @@ def test_jsonable_turns_numpy_values_into_plain_json() -> None:
             "t": (np.float64(2.0), math.nan, "s", None),
         }
     )
-    assert got == {"1": 0.5, "i": 7, "b": True, "a": [0, 1, 2], "m": [[1.5, None], [None, None]], "t": [2.0, None, "s", None]}
+    assert got == {
+        "1": 0.5,
+        "i": 7,
+        "b": True,
+        "a": [0, 1, 2],
+        "m": [[1.5, None], [None, None]],
+        "t": [2.0, None, "s", None],
+    }
     assert type(got["i"]) is int and type(got["b"]) is bool and type(got["a"][0]) is int
     json.dumps(got, allow_nan=False)  # strictly valid JSON
 
@@ -99,7 +105,9 @@ def test_json_round_trip_and_bad_json(tmp_path: Path) -> None:
 
 
 def test_csv_cells_have_six_significant_digits_and_empty_non_finite(tmp_path: Path) -> None:
-    write_csv(tmp_path / "r.csv", [{"a": 1.23456789, "b": "x", "c": np.nan}, {"a": np.float32(2.0), "b": 3, "c": math.inf}])
+    write_csv(
+        tmp_path / "r.csv", [{"a": 1.23456789, "b": "x", "c": np.nan}, {"a": np.float32(2.0), "b": 3, "c": math.inf}]
+    )
     assert (tmp_path / "r.csv").read_text().splitlines() == ["a,b,c", "1.23457,x,", "2,3,"]
     write_csv(tmp_path / "empty.csv", [])
     assert (tmp_path / "empty.csv").read_text() == ""
@@ -173,7 +181,19 @@ def _bad_files(tmp_path: Path) -> dict[str, Path]:
 
 
 @pytest.mark.parametrize(
-    "name", ["empty", "junk", "truncated", "corrupt", "foreign", "pickled", "no_json", "other_format", "other_version", "missing"]
+    "name",
+    [
+        "empty",
+        "junk",
+        "truncated",
+        "corrupt",
+        "foreign",
+        "pickled",
+        "no_json",
+        "other_format",
+        "other_version",
+        "missing",
+    ],
 )
 def test_anything_but_a_readable_file_of_this_format_and_version_is_a_format_error(tmp_path: Path, name: str) -> None:
     path = _bad_files(tmp_path)[name]
@@ -206,7 +226,10 @@ def test_link_or_copy_shares_files_and_folders_and_replaces_what_is_there(tmp_pa
     assert sorted(p.name for p in dst.iterdir()) == ["y.bin"]
     assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["a"]
     link_or_copy(tmp_path / "b.txt", tmp_path / "run" / "b.txt")
-    assert (tmp_path / "run" / "b.txt").read_text() == "b" and sorted(p.name for p in (tmp_path / "run").iterdir()) == ["a", "b.txt"]
+    assert (tmp_path / "run" / "b.txt").read_text() == "b" and sorted(p.name for p in (tmp_path / "run").iterdir()) == [
+        "a",
+        "b.txt",
+    ]
     with pytest.raises(FileNotFoundError, match="does not exist"):
         link_or_copy(tmp_path / "missing", tmp_path / "run" / "m")
 
@@ -218,4 +241,6 @@ def test_link_or_copy_copies_where_hard_links_fail(tmp_path: Path, monkeypatch: 
     monkeypatch.setattr(os, "link", refuse)
     write_text(tmp_path / "f.txt", "f")
     link_or_copy(tmp_path / "f.txt", tmp_path / "g.txt")
-    assert (tmp_path / "g.txt").read_text() == "f" and (tmp_path / "g.txt").stat().st_ino != (tmp_path / "f.txt").stat().st_ino
+    assert (tmp_path / "g.txt").read_text() == "f" and (tmp_path / "g.txt").stat().st_ino != (
+        tmp_path / "f.txt"
+    ).stat().st_ino

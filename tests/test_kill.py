@@ -23,7 +23,9 @@ KILLS = int(os.environ.get("DEVDRAW_KILLS", "20"))
 
 
 def _start(script: str, *args: str) -> subprocess.Popen[bytes]:
-    return subprocess.Popen([sys.executable, "-c", textwrap.dedent(script), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    return subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(script), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
 
 
 def _finish(script: str, *args: str, timeout: float = 600) -> float:
@@ -67,8 +69,16 @@ def _state(pid: int) -> str:
         return "Z"
 
 
-def _kill_repeatedly(script: str, args: tuple[str, ...], check: Callable[[int], None], *, spread: float, seed: int,
-                     resumable: bool, track_children: bool = False) -> int:
+def _kill_repeatedly(
+    script: str,
+    args: tuple[str, ...],
+    check: Callable[[int], None],
+    *,
+    spread: float,
+    seed: int,
+    resumable: bool,
+    track_children: bool = False,
+) -> int:
     """Starts ``script`` KILLS times, SIGKILLs it U(0, spread) seconds after it prints
     its first line (``started``, once its imports are done: they take long on a loaded machine;
     a run that finished before is not counted) and calls ``check(kill)`` after each. Returns the
@@ -134,7 +144,9 @@ def test_mtrnn_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_
             seen.append(net.n_updates_)
 
     # each life trains U(0, spread) seconds: the KILLS lives take about a quarter of the whole run
-    kills = _kill_repeatedly(MTRNN_SCRIPT, (str(ckpt), total), check, spread=seconds / (2 * KILLS), seed=1, resumable=True)
+    kills = _kill_repeatedly(
+        MTRNN_SCRIPT, (str(ckpt), total), check, spread=seconds / (2 * KILLS), seed=1, resumable=True
+    )
     _finish(MTRNN_SCRIPT, str(ckpt), total)
     assert kills == KILLS and seen == sorted(seen) and len(set(seen)) > 1
     done = MTRNN.load(ckpt)
@@ -167,7 +179,6 @@ CAE_SCRIPT = """
 def test_cae_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
     pytest.importorskip("torch")
     import torch
-
     from devdraw.viewpoint.learning.cae import CAE
 
     total = "400"
@@ -182,7 +193,9 @@ def test_cae_training_killed_20_times_resumes_to_the_uninterrupted_result(tmp_pa
             assert cae.n_updates_ % 3 == 0 or cae.n_updates_ == int(total)
             assert len(cae.history_) == cae.n_updates_
 
-    kills = _kill_repeatedly(CAE_SCRIPT, (str(ckpt), total), check, spread=seconds / (2 * KILLS), seed=2, resumable=True)
+    kills = _kill_repeatedly(
+        CAE_SCRIPT, (str(ckpt), total), check, spread=seconds / (2 * KILLS), seed=2, resumable=True
+    )
     _finish(CAE_SCRIPT, str(ckpt), total)
     assert kills == KILLS
     done = CAE.load(ckpt)
@@ -198,7 +211,9 @@ DATASET_SCRIPT = """
     from devdraw.viewpoint.world.dataset import build_dataset
     if __name__ == "__main__":
         print("started", flush=True)
-        build_dataset(sys.argv[1], quick=True, recordings=1, positions=[120, 240], workers=2, overwrite=True, progress=False)
+        build_dataset(
+            sys.argv[1], quick=True, recordings=1, positions=[120, 240], workers=2, overwrite=True, progress=False
+        )
 """
 
 
@@ -237,7 +252,10 @@ DRAWING_SCRIPT = """
     import sys
     from devdraw.cli import main
     print("started", flush=True)
-    sys.exit(main(["drawing", "--quick", "--seeds", "1", "--processes", "2", "--no-progress", "--no-figures", "--out", sys.argv[1]]))
+    sys.exit(main([
+        "drawing", "--quick", "--seeds", "1", "--processes", "2", "--no-progress", "--no-figures",
+        "--out", sys.argv[1],
+    ]))
 """
 
 
@@ -253,15 +271,19 @@ def test_devdraw_drawing_killed_20_times_leaves_its_old_folder_or_a_complete_one
             assert got["table2"] == whole["table2"]
             assert all((out / name).exists() for name in got["files"])
 
-    kills = _kill_repeatedly(DRAWING_SCRIPT, (str(out),), check, spread=seconds, seed=4, resumable=False, track_children=True)
+    kills = _kill_repeatedly(
+        DRAWING_SCRIPT, (str(out),), check, spread=seconds, seed=4, resumable=False, track_children=True
+    )
     _finish(DRAWING_SCRIPT, str(out))
     assert kills == KILLS
     got = json.loads((out / "results.json").read_text())
+
     def untimed(runs: list[dict]) -> list[dict]:
         return [{k: v for k, v in r.items() if k != "timings_s"} for r in runs]
 
     assert got["table2"] == whole["table2"] and untimed(got["runs"]) == untimed(whole["runs"])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "whole"]
+
     def tree(root: Path) -> list[str]:
         return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 

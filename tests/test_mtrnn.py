@@ -9,10 +9,9 @@ from __future__ import annotations
 import io
 import json
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import MTRNN, MTRNNConfig
 from devdraw.optim import OptimizerSettings
 
@@ -112,7 +111,9 @@ def test_seeds_and_threads_are_deterministic() -> None:
     assert not np.array_equal(other.state_dict()["w_fast_in"], MTRNN(cfg, 6, seed=5).state_dict()["w_fast_in"])
     one = MTRNN(cfg, 6, seed=5, n_threads=1).fit(x, n_updates=20, progress=False)
     assert one.n_threads == 1 and runs[0].n_threads == 2
-    np.testing.assert_allclose(one.state_dict()["w_fast_fast"], runs[0].state_dict()["w_fast_fast"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        one.state_dict()["w_fast_fast"], runs[0].state_dict()["w_fast_fast"], rtol=1e-9, atol=1e-12
+    )
 
 
 def test_float32_runs_and_tracks_float64() -> None:
@@ -132,7 +133,9 @@ def test_save_load_is_bit_identical_and_resumes(tmp_path) -> None:
     cfg = MTRNNConfig.drawing(3, 6, 2)
     x = np.random.default_rng(0).uniform(0.1, 0.9, (3, 12, 3))
     straight = MTRNN(cfg, 3, seed=2, n_threads=1).fit(x, n_updates=40, progress=False)
-    first = MTRNN(cfg, 3, seed=2, n_threads=1).fit(x, n_updates=25, progress=False, checkpoint=tmp_path / "ck.npz", checkpoint_every=10)
+    first = MTRNN(cfg, 3, seed=2, n_threads=1).fit(
+        x, n_updates=25, progress=False, checkpoint=tmp_path / "ck.npz", checkpoint_every=10
+    )
     resumed = MTRNN.load(tmp_path / "ck.npz")
     for k, v in first.state_dict().items():
         np.testing.assert_array_equal(v, resumed.state_dict()[k])
@@ -153,7 +156,7 @@ def _assert_same_network(a: MTRNN, b: MTRNN) -> None:
     assert a.config == b.config and a.seed == b.seed and a.dtype == b.dtype and a.n_updates_ == b.n_updates_
     for k, v in a.state_dict().items():
         np.testing.assert_array_equal(v, b.state_dict()[k], err_msg=k)
-    for u, v in zip(a._net.optimizer_state(), b._net.optimizer_state()):
+    for u, v in zip(a._net.optimizer_state(), b._net.optimizer_state(), strict=True):
         np.testing.assert_array_equal(u, v)
     np.testing.assert_array_equal(a.history_, b.history_)
 
@@ -175,11 +178,23 @@ def test_version_1_files_written_by_hand_still_load(tmp_path) -> None:
     optimizer_step), ``param/<name>``, ``opt/{m_w,v_w,m_u0,v_u0}`` and ``history``."""
     net = _trained()
     step, m_w, v_w, m_u0, v_u0 = net._net.optimizer_state()
-    meta = {"format": "devdraw.mtrnn", "version": 1, "config": net.config.to_dict(), "dtype": "float64",
-            "seed": 4, "n_threads": 1, "optimizer_step": int(step)}
+    meta = {
+        "format": "devdraw.mtrnn",
+        "version": 1,
+        "config": net.config.to_dict(),
+        "dtype": "float64",
+        "seed": 4,
+        "n_threads": 1,
+        "optimizer_step": int(step),
+    }
     arrays = {f"param/{k}": v for k, v in net.state_dict().items()}
-    np.savez(tmp_path / "v1.npz", **arrays, **{"opt/m_w": m_w, "opt/v_w": v_w, "opt/m_u0": m_u0, "opt/v_u0": v_u0},
-             history=net.history_, meta=np.array(json.dumps(meta)))
+    np.savez(
+        tmp_path / "v1.npz",
+        **arrays,
+        **{"opt/m_w": m_w, "opt/v_w": v_w, "opt/m_u0": m_u0, "opt/v_u0": v_u0},
+        history=net.history_,
+        meta=np.array(json.dumps(meta)),
+    )
     _assert_same_network(net, MTRNN.load(tmp_path / "v1.npz"))
 
 
@@ -253,7 +268,10 @@ def small() -> MTRNN:
         (lambda n: n.recognize(np.zeros((1, 5, 2)), infer="fast"), devdraw.ConfigError),
         (lambda n: n.generate(np.zeros((1, 3)), np.zeros((1, 3)), 5), devdraw.ShapeError),
         (lambda n: n.load_state_dict({"w_io_fast": np.zeros((2, 3))}), devdraw.ConfigError),
-        (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=OptimizerSettings(), lr=0.1, progress=False), devdraw.ConfigError),
+        (
+            lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=OptimizerSettings(), lr=0.1, progress=False),
+            devdraw.ConfigError,
+        ),
         (lambda n: n.recognize(np.zeros((1, 5, 2)), optimizer=OptimizerSettings(), clip=1.0), devdraw.ConfigError),
         (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=0.01, progress=False), devdraw.ConfigError),
         (lambda n: n.fit(np.zeros((2, 5, 2)), betas=(0.9, 1.0), progress=False), devdraw.ConfigError),
@@ -294,8 +312,10 @@ def test_divergence_stops_with_an_error_and_keeps_the_last_finite_parameters() -
     "keywords, settings",
     [
         (dict(optimizer="adam", lr=0.02), OptimizerSettings("adam", lr=0.02)),
-        (dict(optimizer="adam", lr=0.01, betas=(0.8, 0.95), eps=1e-6, clip=0.5),
-         OptimizerSettings("adam", lr=0.01, betas=(0.8, 0.95), eps=1e-6, clip=0.5)),
+        (
+            dict(optimizer="adam", lr=0.01, betas=(0.8, 0.95), eps=1e-6, clip=0.5),
+            OptimizerSettings("adam", lr=0.01, betas=(0.8, 0.95), eps=1e-6, clip=0.5),
+        ),
         (dict(optimizer="sgd", lr=0.05, lr_u0=0.2), OptimizerSettings("sgd", lr=0.05, lr_u0=0.2)),
         (dict(), OptimizerSettings()),
     ],
@@ -303,7 +323,9 @@ def test_divergence_stops_with_an_error_and_keeps_the_last_finite_parameters() -
 def test_fit_takes_settings_or_keywords_with_the_same_result(keywords: dict, settings: OptimizerSettings) -> None:
     x = np.random.default_rng(2).uniform(0.1, 0.9, (3, 10, 2))
     a = MTRNN(MTRNNConfig.drawing(2, 5, 2), 3, seed=1, n_threads=1).fit(x, n_updates=12, progress=False, **keywords)
-    b = MTRNN(MTRNNConfig.drawing(2, 5, 2), 3, seed=1, n_threads=1).fit(x, n_updates=12, progress=False, optimizer=settings)
+    b = MTRNN(MTRNNConfig.drawing(2, 5, 2), 3, seed=1, n_threads=1).fit(
+        x, n_updates=12, progress=False, optimizer=settings
+    )
     _assert_same_network(a, b)
     assert a.n_updates_ == 12
 
@@ -348,4 +370,3 @@ def test_biases_can_be_switched_off() -> None:
     assert all(np.all(sd[k] == 0.0) for k in ("b_io", "b_fast", "b_slow"))
     assert np.any(net.loss_and_gradients(x)[1]["w_fast_io"] != 0.0)
     assert all(np.all(g == 0.0) for k, g in net.loss_and_gradients(x)[1].items() if k.startswith("b_"))
-

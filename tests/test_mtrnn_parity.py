@@ -49,9 +49,7 @@ def _sizes(rng: np.random.Generator) -> tuple[int, int, int, int, int]:
     )
 
 
-def _random_params(
-    preset: str, n: int, nf: int, ns: int, s: int, rng: np.random.Generator
-) -> dict[str, np.ndarray]:
+def _random_params(preset: str, n: int, nf: int, ns: int, s: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
     """Random parameters, biases and initial states non-zero, weights of moderate gain."""
     params = {}
     for name, shape in ref.param_shapes(preset, n, nf, ns, s).items():
@@ -108,7 +106,11 @@ def _rel_err(got: np.ndarray, want: np.ndarray) -> float:
 def _taus(preset: str, rng: np.random.Generator) -> dict[str, float]:
     """Non-default time constants, so that a default silently used in place of ours shows."""
     if preset == "drawing":
-        return {"io": float(rng.uniform(1.5, 3.0)), "fast": float(rng.uniform(3, 8)), "slow": float(rng.uniform(20, 80))}
+        return {
+            "io": float(rng.uniform(1.5, 3.0)),
+            "fast": float(rng.uniform(3, 8)),
+            "slow": float(rng.uniform(20, 80)),
+        }
     return {"fast": float(rng.uniform(1.5, 4.0)), "slow": float(rng.uniform(20, 70))}
 
 
@@ -116,7 +118,9 @@ def _config(preset: str, n: int, nf: int, ns: int, taus: dict[str, float], io_st
     from devdraw import MTRNNConfig
 
     if preset == "drawing":
-        return MTRNNConfig.drawing(n, nf, ns, tau_io=taus["io"], tau_fast=taus["fast"], tau_slow=taus["slow"], io_start=io_start)
+        return MTRNNConfig.drawing(
+            n, nf, ns, tau_io=taus["io"], tau_fast=taus["fast"], tau_slow=taus["slow"], io_start=io_start
+        )
     return MTRNNConfig.seq2seq(n, nf, ns, tau_fast=taus["fast"], tau_slow=taus["slow"])
 
 
@@ -165,7 +169,7 @@ def test_reference_gradcheck(preset: str, option: str) -> None:
     names = list(ref.PARAM_NAMES[preset])
 
     def loss(*tensors: torch.Tensor) -> torch.Tensor:
-        y, _, _ = ref.mtrnn_forward(preset, dict(zip(names, tensors)), x, taus=taus, **kw)
+        y, _, _ = ref.mtrnn_forward(preset, dict(zip(names, tensors, strict=True)), x, taus=taus, **kw)
         return ref.mtrnn_loss(y, x, kw["mask"])
 
     inputs = tuple(torch.tensor(params[k], requires_grad=True) for k in names)
@@ -188,12 +192,16 @@ def test_reference_drawing_by_hand() -> None:
     cf0, cs0 = _sig(v["u0_fast"]), _sig(v["u0_slow"])
     xt0 = x0  # x~_0 = m_0 x_0 + (1 - m_0) y_0 with m = 1; r does not enter at t = 1
     uio1 = (v["w_io_fast"] * cf0 + v["b_io"]) / tio  # u_io(0) = 0
-    uf1 = (1 - 1 / tf) * v["u0_fast"] + (v["w_fast_io"] * xt0 + v["w_fast_fast"] * cf0 + v["w_fast_slow"] * cs0 + v["b_fast"]) / tf
+    uf1 = (1 - 1 / tf) * v["u0_fast"] + (
+        v["w_fast_io"] * xt0 + v["w_fast_fast"] * cf0 + v["w_fast_slow"] * cs0 + v["b_fast"]
+    ) / tf
     us1 = (1 - 1 / ts) * v["u0_slow"] + (v["w_slow_fast"] * cf0 + v["w_slow_slow"] * cs0 + v["b_slow"]) / ts
     y1, cf1, cs1 = _sig(uio1), _sig(uf1), _sig(us1)
     xt1 = 0.3 * x1 + 0.7 * y1
     uio2 = (1 - 1 / tio) * uio1 + (v["w_io_fast"] * cf1 + v["b_io"]) / tio  # io reads c_fast(t-1)
-    uf2 = (1 - 1 / tf) * uf1 + (v["w_fast_io"] * xt1 + v["w_fast_fast"] * cf1 + v["w_fast_slow"] * cs1 + v["b_fast"]) / tf
+    uf2 = (1 - 1 / tf) * uf1 + (
+        v["w_fast_io"] * xt1 + v["w_fast_fast"] * cf1 + v["w_fast_slow"] * cs1 + v["b_fast"]
+    ) / tf
     us2 = (1 - 1 / ts) * us1 + (v["w_slow_fast"] * cf1 + v["w_slow_slow"] * cs1 + v["b_slow"]) / ts
     y2, cf2, cs2 = _sig(uio2), _sig(uf2), _sig(us2)
     loss = ((y1 - x1) ** 2 + (y2 - x2) ** 2) / 2
@@ -224,7 +232,16 @@ def test_reference_drawing_two_frames_gradient_by_hand() -> None:
     np.testing.assert_allclose(g["b_io"], delta.sum(0), rtol=1e-12)
     np.testing.assert_allclose(g["w_io_fast"], delta.T @ cf0, rtol=1e-12)
     np.testing.assert_allclose(g["u0_fast"], (delta @ p["w_io_fast"]) * cf0 * (1 - cf0), rtol=1e-12)
-    for name in ("w_fast_io", "w_fast_fast", "w_fast_slow", "w_slow_fast", "w_slow_slow", "b_fast", "b_slow", "u0_slow"):
+    for name in (
+        "w_fast_io",
+        "w_fast_fast",
+        "w_fast_slow",
+        "w_slow_fast",
+        "w_slow_slow",
+        "b_fast",
+        "b_slow",
+        "u0_slow",
+    ):
         assert not np.any(g[name]), name
 
 
@@ -263,7 +280,9 @@ def test_reference_shortcuts_match_general_rule(preset: str) -> None:
     params, x, taus, _ = _case(preset, "teacher", 0)
     n = x.shape[2]
     l1, g1 = ref.reference_loss_and_gradients(preset, params, x, taus=taus)
-    l2, g2 = ref.reference_loss_and_gradients(preset, params, x, taus=taus, closed_loop=np.ones(n), mask=np.ones(x.shape))
+    l2, g2 = ref.reference_loss_and_gradients(
+        preset, params, x, taus=taus, closed_loop=np.ones(n), mask=np.ones(x.shape)
+    )
     assert l1 == pytest.approx(l2, rel=1e-14)
     for k in g1:
         assert _rel_err(g1[k], g2[k]) < 1e-13, k
@@ -359,7 +378,9 @@ def test_unobserved_sequence_parity(preset: str) -> None:
     mask[-1, 1:] = 0.0
     net = _devdraw_net(preset, params, taus)
     loss, grads = net.loss_and_gradients(x, closed_loop=kw["closed_loop"], mask=mask)
-    want_loss, want = ref.reference_loss_and_gradients(preset, params, x, taus=taus, closed_loop=kw["closed_loop"], mask=mask)
+    want_loss, want = ref.reference_loss_and_gradients(
+        preset, params, x, taus=taus, closed_loop=kw["closed_loop"], mask=mask
+    )
     assert abs(loss - want_loss) <= RTOL * abs(want_loss)
     bad = {k: _rel_err(grads[k], want[k]) for k in want if not _rel_err(grads[k], want[k]) <= RTOL}
     assert not bad, f"{preset}: gradient rel errors {bad}"
@@ -423,7 +444,12 @@ def test_adam_updates_match_torch_adam(preset: str, option: str, lr_u0: float | 
     got = net.fit(x, n_updates=n_updates, optimizer="adam", lr=lr, lr_u0=lr_u0, betas=(0.9, 0.99), progress=False, **kw)
     assert got is net
     want, losses = _torch_updates(
-        preset, params, x, taus, kw, n_updates,
+        preset,
+        params,
+        x,
+        taus,
+        kw,
+        n_updates,
         lambda p: torch.optim.Adam(_groups(p, lr, lr_u0), betas=(0.9, 0.99), eps=1e-8),
     )
     sd = net.state_dict()
@@ -438,9 +464,7 @@ def test_sgd_updates_match_plain_gradient_descent(preset: str) -> None:
     params, x, taus, kw = _case(preset, "closed_scalar", 5)
     net = _devdraw_net(preset, params, taus)
     net.fit(x, n_updates=4, optimizer="sgd", lr=0.1, lr_u0=0.3, progress=False, **kw)
-    want, losses = _torch_updates(
-        preset, params, x, taus, kw, 4, lambda p: torch.optim.SGD(_groups(p, 0.1, 0.3))
-    )
+    want, losses = _torch_updates(preset, params, x, taus, kw, 4, lambda p: torch.optim.SGD(_groups(p, 0.1, 0.3)))
     sd = net.state_dict()
     bad = {k: _rel_err(sd[k], want[k]) for k in want if not _rel_err(sd[k], want[k]) <= RTOL}
     assert not bad, f"{preset}: parameter rel errors after SGD {bad}"

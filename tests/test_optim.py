@@ -6,7 +6,6 @@ import json
 import math
 
 import pytest
-
 from devdraw.errors import ConfigError
 from devdraw.optim import METHODS, OptimizerSettings
 

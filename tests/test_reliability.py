@@ -9,10 +9,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import MTRNN, MTRNNConfig
 from devdraw.io import remove_stale_temporaries, temporary_dir, write_text
 
@@ -33,9 +32,9 @@ def test_a_failed_load_state_dict_leaves_the_network_as_it_was(preset: str) -> N
     other = MTRNN(make(3, 8, 2), 6, seed=1).state_dict()  # another table of initial states: 6 rows
     names = list(other)
     for broken in (
-        {**other, names[-1]: np.zeros((1, 1))},                       # the last key has a wrong shape
-        {**other, names[0]: np.full_like(other[names[0]], np.nan)},   # the first holds NaN
-        {**other, "u0_slow": other["u0_slow"][:5]},                   # row counts that disagree
+        {**other, names[-1]: np.zeros((1, 1))},  # the last key has a wrong shape
+        {**other, names[0]: np.full_like(other[names[0]], np.nan)},  # the first holds NaN
+        {**other, "u0_slow": other["u0_slow"][:5]},  # row counts that disagree
     ):
         with pytest.raises(devdraw.DevdrawError):
             net.load_state_dict(broken)
@@ -82,7 +81,8 @@ def test_a_float64_value_beyond_float32s_range_is_refused_before_anything_change
 def test_files_and_folders_get_the_users_umask(tmp_path: Path) -> None:
     script = (  # the umask is set after the import: it is read at each write
         "import os, sys; from devdraw.io import write_text, temporary_dir; os.umask(0o027); "
-        "write_text(sys.argv[1] + '/a.txt', 'x'); print(oct(os.stat(temporary_dir(sys.argv[1] + '/d')).st_mode & 0o777))"
+        "write_text(sys.argv[1] + '/a.txt', 'x'); "
+        "print(oct(os.stat(temporary_dir(sys.argv[1] + '/d')).st_mode & 0o777))"
     )
     out = subprocess.run([sys.executable, "-c", script, str(tmp_path)], capture_output=True, text=True, check=True)
     assert oct((tmp_path / "a.txt").stat().st_mode & 0o777) == "0o640"
@@ -121,7 +121,7 @@ def test_a_folder_moved_aside_by_a_killed_replace_is_put_back(tmp_path: Path) ->
 def test_a_rewrite_keeps_the_files_own_mode(tmp_path: Path) -> None:
     write_text(tmp_path / "secret.json", "{}")
     (tmp_path / "secret.json").chmod(0o600)
-    write_text(tmp_path / "secret.json", "{\"a\": 1}")
+    write_text(tmp_path / "secret.json", '{"a": 1}')
     assert (tmp_path / "secret.json").stat().st_mode & 0o777 == 0o600
 
 

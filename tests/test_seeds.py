@@ -7,7 +7,6 @@ import itertools
 
 import numpy as np
 import pytest
-
 from devdraw.errors import ConfigError
 from devdraw.seeds import derive_rng, derive_seed, seed_sequence
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, NonFiniteError, ShapeError
 from devdraw.viewpoint.learning.sequences import (
     HOLD_PHASE,
@@ -24,8 +23,11 @@ def _cycles(recordings: int = 2, positions=TRAINED_POSITIONS) -> tuple[np.ndarra
     """One cycle per (object, action, position, recording); frame t of cycle i is (i, t, i + t/100)."""
     labels = [
         {"object": o, "action": a, "position": float(p), "recording": r}
-        for o in OBJECTS for a in ACTIONS for p in positions for r in range(recordings)
-    ]  # fmt: skip
+        for o in OBJECTS
+        for a in ACTIONS
+        for p in positions
+        for r in range(recordings)
+    ]
     x = np.zeros((len(labels), T, 3), dtype=np.float32)
     for i in range(len(labels)):
         x[i, :, 0] = i
@@ -105,7 +107,9 @@ def test_determinism_and_round_trip():
 
 def test_clear_errors():
     x, labels = _cycles()
-    untrained_only = [i for i, lab in enumerate(labels) if not is_trained(lab["object"], lab["action"], lab["position"])]
+    untrained_only = [
+        i for i, lab in enumerate(labels) if not is_trained(lab["object"], lab["action"], lab["position"])
+    ]
     with pytest.raises(ConfigError, match="untrained"):
         build_sequences(x[untrained_only], [labels[i] for i in untrained_only], split="trained")
     trained_only = [i for i in range(len(labels)) if i not in untrained_only]

@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError
 from devdraw.stats import mean_interval, t_cdf, t_quantile, welch_test, wilson_interval
 
@@ -28,7 +27,9 @@ def test_t_cdf_matches_the_integrated_density(t: float, df: float) -> None:
     assert t_cdf(t, df) == pytest.approx(_t_cdf_by_integration(t, df), abs=1e-9)
 
 
-@pytest.mark.parametrize(("df", "want"), [(1, 12.706204736), (5, 2.570581836), (10, 2.228138852), (math.inf, 1.959963985)])
+@pytest.mark.parametrize(
+    ("df", "want"), [(1, 12.706204736), (5, 2.570581836), (10, 2.228138852), (math.inf, 1.959963985)]
+)
 def test_t_quantiles_are_the_textbook_values(df: float, want: float) -> None:
     assert t_quantile(0.975, df) == pytest.approx(want, abs=1e-8)
     assert t_quantile(0.025, df) == pytest.approx(-want, abs=1e-8)
@@ -73,8 +74,16 @@ def test_wilson_interval_closed_form() -> None:
     assert all(wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0 for n in range(1, 501))
 
 
-@pytest.mark.parametrize("call", [lambda: t_quantile(1.0, 3), lambda: t_cdf(0.0, 0.0), lambda: wilson_interval(3, 2),
-                                  lambda: mean_interval([1.0, float("inf")]), lambda: mean_interval([1.0], level=1.5)])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: t_quantile(1.0, 3),
+        lambda: t_cdf(0.0, 0.0),
+        lambda: wilson_interval(3, 2),
+        lambda: mean_interval([1.0, float("inf")]),
+        lambda: mean_interval([1.0], level=1.5),
+    ],
+)
 def test_bad_inputs_are_config_errors(call) -> None:
     with pytest.raises(ConfigError):
         call()

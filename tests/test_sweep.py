@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import shutil
 import signal
@@ -15,10 +14,9 @@ import textwrap
 import time
 from pathlib import Path
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw.cli import main as cli_main
 from devdraw.drawing.runs import run_drawing
 from devdraw.errors import ConfigError
@@ -70,7 +68,11 @@ def test_spec_expands_variants_grid_and_seeds_in_order(tmp_path):
     spec = _spec(TINY, tmp_path)
     runs = spec.runs()
     assert len(runs) == 2 * 2 * 2
-    assert [r.key for r in runs[:3]] == ["baseline/arm-right/seed0", "baseline/arm-right/seed1", "baseline/arm-left/seed0"]
+    assert [r.key for r in runs[:3]] == [
+        "baseline/arm-right/seed0",
+        "baseline/arm-right/seed1",
+        "baseline/arm-left/seed0",
+    ]
     free = [r for r in runs if r.variant == "first prediction free"]
     assert all(r.overrides["recognition"] == {"n_iterations": 20, "hold_start": 1} for r in free)
     assert all(r.overrides["train_updates"] == 20 for r in runs)
@@ -79,7 +81,12 @@ def test_spec_expands_variants_grid_and_seeds_in_order(tmp_path):
 
 def test_a_drawing_spec_without_arms_runs_both():
     spec = parse_spec({"experiment": "drawing", "seeds": [3, 5]})
-    assert [(dict(r.grid)["arm"], r.seed) for r in spec.runs()] == [("right", 3), ("right", 5), ("left", 3), ("left", 5)]
+    assert [(dict(r.grid)["arm"], r.seed) for r in spec.runs()] == [
+        ("right", 3),
+        ("right", 5),
+        ("left", 3),
+        ("left", 5),
+    ]
     assert parse_spec({"experiment": "drawing", "base": {"arm": "left"}}).grid == ()
 
 
@@ -87,22 +94,25 @@ def test_merge_is_key_by_key_and_later_wins():
     assert merge({"a": {"b": 1, "c": 2}, "d": 1}, {"a.c": 3, "d": {"e": 1}}) == {"a": {"b": 1, "c": 3}, "d": {"e": 1}}
 
 
-@pytest.mark.parametrize(("data", "needle"), [
-    ({"experiment": "paper3"}, "experiment must be one of"),
-    ({"experiment": "drawing", "seed": 3}, "unknown spec keys"),
-    ({"experiment": "drawing", "seeds": 0}, "seeds must be a count"),
-    ({"experiment": "drawing", "seeds": [1, 1]}, "seeds repeat"),
-    ({"experiment": "drawing", "seeds": [-1]}, "non-negative"),
-    ({"experiment": "drawing", "grid": {"arm": []}}, "non-empty list"),
-    ({"experiment": "drawing", "grid": {"seed": [1, 2]}}, "not a grid key"),
-    ({"experiment": "drawing", "variants": [{"name": "a"}, {"name": "a"}]}, "variant names repeat"),
-    ({"experiment": "drawing", "variants": [{"overrides": {}}]}, "needs a name"),
-    ({"experiment": "drawing", "variants": [{"name": "a", "override": {}}]}, "unknown keys"),
-    ({"experiment": "drawing", "resources": {"cpus": 0}}, "resources.cpus"),
-    ({"experiment": "drawing", "resources": {"gpu": 1}}, "unknown resources"),
-    ({"experiment": "drawing", "metrics": "roundness"}, "metrics must be a list"),
-    ({"experiment": "drawing", "seeds": 100_000, "grid": {"x": [1, 2]}}, "more than"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("data", "needle"),
+    [
+        ({"experiment": "paper3"}, "experiment must be one of"),
+        ({"experiment": "drawing", "seed": 3}, "unknown spec keys"),
+        ({"experiment": "drawing", "seeds": 0}, "seeds must be a count"),
+        ({"experiment": "drawing", "seeds": [1, 1]}, "seeds repeat"),
+        ({"experiment": "drawing", "seeds": [-1]}, "non-negative"),
+        ({"experiment": "drawing", "grid": {"arm": []}}, "non-empty list"),
+        ({"experiment": "drawing", "grid": {"seed": [1, 2]}}, "not a grid key"),
+        ({"experiment": "drawing", "variants": [{"name": "a"}, {"name": "a"}]}, "variant names repeat"),
+        ({"experiment": "drawing", "variants": [{"overrides": {}}]}, "needs a name"),
+        ({"experiment": "drawing", "variants": [{"name": "a", "override": {}}]}, "unknown keys"),
+        ({"experiment": "drawing", "resources": {"cpus": 0}}, "resources.cpus"),
+        ({"experiment": "drawing", "resources": {"gpu": 1}}, "unknown resources"),
+        ({"experiment": "drawing", "metrics": "roundness"}, "metrics must be a list"),
+        ({"experiment": "drawing", "seeds": 100_000, "grid": {"x": [1, 2]}}, "more than"),
+    ],
+)
 def test_bad_specs_are_one_line_errors(data, needle):
     with pytest.raises(ConfigError, match=needle):
         parse_spec(data)
@@ -127,7 +137,9 @@ def test_every_configuration_is_checked_before_anything_runs(tmp_path):
     with pytest.raises(ConfigError, match="train_updates"):
         run_sweep(bad, tmp_path / "out", progress=False, log=None)
     with pytest.raises(ConfigError, match="unknown drawing metrics"):
-        run_sweep(parse_spec({"experiment": "drawing", "metrics": ["roundnes"]}), tmp_path / "out", log=None, progress=False)
+        run_sweep(
+            parse_spec({"experiment": "drawing", "metrics": ["roundnes"]}), tmp_path / "out", log=None, progress=False
+        )
 
 
 # --- running, aggregating, failing, resuming -------------------------------------------------------
@@ -145,7 +157,7 @@ def test_the_aggregate_is_the_single_runs_statistics(local_sweep):
     spec, out, outcome = local_sweep
     agg = outcome.aggregate
     exp = experiment("drawing")
-    for variant, overrides in (("baseline", {}), ("first prediction free", {"recognition": {"hold_start": 1}})):
+    for variant, _overrides in (("baseline", {}), ("first prediction free", {"recognition": {"hold_start": 1}})):
         for arm in ("right", "left"):
             run = next(r for r in spec.runs() if r.variant == variant and dict(r.grid)["arm"] == arm)
             cfg = exp.config(spec, run)
@@ -156,7 +168,9 @@ def test_the_aggregate_is_the_single_runs_statistics(local_sweep):
             assert got == expected  # the same bytes: a sweep's run is the single-run command
             s = agg.cell(variant, arm).stats["clockwise roundness"]
             vals = np.array(list(expected.values()))
-            assert s.mean == pytest.approx(vals.mean(), rel=1e-12) and s.sd == pytest.approx(vals.std(ddof=1), rel=1e-12)
+            assert s.mean == pytest.approx(vals.mean(), rel=1e-12) and s.sd == pytest.approx(
+                vals.std(ddof=1), rel=1e-12
+            )
             assert s.low < s.mean < s.high and s.n == len(vals)
     rows = (out / "sweep.csv").read_text().splitlines()
     assert rows[0].startswith("cell,variant,") and len(rows) == 1 + 4 * len(agg.metrics)
@@ -238,26 +252,45 @@ def test_choose_picks_the_cell_with_the_best_mean_over_arms(local_sweep, tmp_pat
     assert "pen off the tablet" not in agg.choice["scores"]  # a cell without a finished run cannot be chosen
     assert json.loads((out / "choice.json").read_text())["cell"] == want
     assert f"## Chosen: {want}" in (out / "summary.md").read_text()
-    expected_overrides = {"first prediction free": {"hold_start": 1, "n_iterations": 20}, "baseline": {"n_iterations": 20}}[want]
+    expected_overrides = {
+        "first prediction free": {"hold_start": 1, "n_iterations": 20},
+        "baseline": {"n_iterations": 20},
+    }[want]
     assert agg.choice["overrides"]["recognition"] == expected_overrides
     maxer = _spec(FAILING + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "max"\n', tmp_path, "max")
     worst = run_sweep(maxer, out, backend=LocalBackend(1), progress=False, log=None).aggregate.choice
     assert worst["cell"] == max(score, key=lambda n: np.mean(score[n]))
     # a third seed not run yet: no choice among part of the runs, and the earlier choice.json goes
-    grown = _spec(FAILING.replace("seeds = 2", "seeds = 3") + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "min"\n', tmp_path, "grown")
+    grown = _spec(
+        FAILING.replace("seeds = 2", "seeds = 3") + '\n[choose]\nmetric = "median RMS (mm)"\ngoal = "min"\n',
+        tmp_path,
+        "grown",
+    )
     copy = tmp_path / "grown-out"
     shutil.copytree(out, copy)
     partial = run_sweep(grown, copy, backend=LocalBackend(1), progress=False, log=None, report_only=True).aggregate
     assert partial.choice is None and partial.choice_pending == 6  # 3 variants x 2 arms of seed 2
     assert not (copy / "choice.json").exists()
-    assert "## Not chosen yet" in (copy / "summary.md").read_text() and "## Chosen" not in (copy / "summary.md").read_text()
+    assert (
+        "## Not chosen yet" in (copy / "summary.md").read_text()
+        and "## Chosen" not in (copy / "summary.md").read_text()
+    )
 
 
-@pytest.mark.parametrize(("data", "needle"), [
-    ({"experiment": "viewpoint", "choose": {"metric": "evaluation.imitation.untrained_combination.action_accuracy"}}, "validation"),
-    ({"experiment": "drawing", "choose": {"metric": "median RMS (mm)", "goal": "lowest"}}, "goal"),
-    ({"experiment": "drawing", "choose": {"metric": "median RMS (mm)", "on": "x"}}, "choose must be a table"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("data", "needle"),
+    [
+        (
+            {
+                "experiment": "viewpoint",
+                "choose": {"metric": "evaluation.imitation.untrained_combination.action_accuracy"},
+            },
+            "validation",
+        ),
+        ({"experiment": "drawing", "choose": {"metric": "median RMS (mm)", "goal": "lowest"}}, "goal"),
+        ({"experiment": "drawing", "choose": {"metric": "median RMS (mm)", "on": "x"}}, "choose must be a table"),
+    ],
+)
 def test_choose_is_checked(data, needle):
     with pytest.raises(ConfigError, match=needle):
         parse_spec(data)
@@ -265,8 +298,9 @@ def test_choose_is_checked(data, needle):
     assert ok.choose.goal == "min"
 
 
-def _wait_for(path: Path, pattern: str, timeout: float, *, proc: subprocess.Popen | None = None,
-              stderr: Path | None = None) -> list[Path]:  # fmt: skip
+def _wait_for(
+    path: Path, pattern: str, timeout: float, *, proc: subprocess.Popen | None = None, stderr: Path | None = None
+) -> list[Path]:
     """The files matching ``pattern`` under ``path`` as soon as there is one; fails when ``proc``
     ends first (with the tail of its ``stderr`` file) or after ``timeout`` seconds."""
     t0 = time.monotonic()
@@ -276,7 +310,9 @@ def _wait_for(path: Path, pattern: str, timeout: float, *, proc: subprocess.Pope
             return found
         if proc is not None and proc.poll() is not None:
             tail = stderr.read_text()[-2000:] if stderr is not None and stderr.exists() else ""
-            raise AssertionError(f"the sweep ended (exit {proc.returncode}) before writing {pattern} under {path}: {tail}")
+            raise AssertionError(
+                f"the sweep ended (exit {proc.returncode}) before writing {pattern} under {path}: {tail}"
+            )
         time.sleep(0.05)
     raise AssertionError(f"nothing matching {pattern} under {path} after {timeout} s")
 
@@ -288,10 +324,26 @@ def test_a_killed_sweep_resumes_and_ends_as_an_uninterrupted_one(tmp_path):
     spec_path.write_text(text)
     # The devdraw under test: the source tree in a checkout, site-packages after `pip install` (CI).
     env = {**os.environ, "PYTHONPATH": str(Path(devdraw.__file__).resolve().parents[1])}
-    cmd = [sys.executable, "-m", "devdraw.cli", "sweep", str(spec_path), "--backend", "local", "--processes", "1", "--no-progress"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "devdraw.cli",
+        "sweep",
+        str(spec_path),
+        "--backend",
+        "local",
+        "--processes",
+        "1",
+        "--no-progress",
+    ]
     with open(tmp_path / "stderr.txt", "w") as err:
-        proc = subprocess.Popen([*cmd, "--out", str(tmp_path / "killed")], env=env, stdout=subprocess.DEVNULL, stderr=err,
-                                start_new_session=True)  # fmt: skip
+        proc = subprocess.Popen(
+            [*cmd, "--out", str(tmp_path / "killed")],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            start_new_session=True,
+        )
         try:
             _wait_for(tmp_path / "killed" / "results", "*.json", 300, proc=proc, stderr=tmp_path / "stderr.txt")
         finally:
@@ -299,10 +351,14 @@ def test_a_killed_sweep_resumes_and_ends_as_an_uninterrupted_one(tmp_path):
             proc.wait()
     n_before = len(list((tmp_path / "killed" / "results").rglob("*.json")))
     assert 1 <= n_before < 24
-    done = subprocess.run([*cmd, "--out", str(tmp_path / "killed")], env=env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [*cmd, "--out", str(tmp_path / "killed")], env=env, capture_output=True, text=True, timeout=600
+    )
     assert done.returncode == 0, done.stderr
     assert f"{n_before} before" in done.stdout
-    clean = subprocess.run([*cmd, "--out", str(tmp_path / "clean")], env=env, capture_output=True, text=True, timeout=600)
+    clean = subprocess.run(
+        [*cmd, "--out", str(tmp_path / "clean")], env=env, capture_output=True, text=True, timeout=600
+    )
     assert clean.returncode == 0, clean.stderr
     a, b = (json.loads((tmp_path / d / "sweep.json").read_text()) for d in ("killed", "clean"))
     assert a["cells"] == b["cells"] and a["n_finished"] == b["n_finished"] == 24
@@ -440,9 +496,11 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
         run_sweep(spec, out, progress=False, log=None, redo=("evaluate",))
     with pytest.raises(ConfigError, match="no stages|always run whole"):
         run_sweep(_spec(TINY, tmp_path), tmp_path / "d", progress=False, log=None, redo=("evaluation",))
-    for text, needle in ((VIEWPOINT_TINY + "n_threads = 4\n", "set by the sweep"),
-                         (VIEWPOINT_TINY.replace("recordings = 1", "recording = 1"), "unknown setting"),
-                         (VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"), "unknown setting mtrnn.'n_fats'")):
+    for text, needle in (
+        (VIEWPOINT_TINY + "n_threads = 4\n", "set by the sweep"),
+        (VIEWPOINT_TINY.replace("recordings = 1", "recording = 1"), "unknown setting"),
+        (VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"), "unknown setting mtrnn.'n_fats'"),
+    ):
         bad = _spec(text, tmp_path, "bad")
         with pytest.raises(ConfigError, match=needle):
             experiment("viewpoint").config(bad, bad.runs()[0])
@@ -468,13 +526,23 @@ def test_runs_that_share_their_first_stages_run_in_two_waves(tmp_path):
     assert up == {1: (str(storage / "r0"), 0), 3: (str(storage / "r2"), 2), 5: (str(elsewhere), 4)}
     assert _waves(exp, runs, configs, [1, 3], {}, storage, shared=True) == ([[1, 3]], {})
     assert _waves(exp, runs, configs, [0, 1], {}, storage, shared=False) == ([[0, 1]], {})
-    assert _waves(exp, runs, configs, [4, 5], done, storage, shared=True) == ([[4, 5]], {4: (str(elsewhere), 4), 5: (str(elsewhere), 4)})
+    assert _waves(exp, runs, configs, [4, 5], done, storage, shared=True) == (
+        [[4, 5]],
+        {4: (str(elsewhere), 4), 5: (str(elsewhere), 4)},
+    )
     # seed 0's run r0 finished on a machine whose folders are gone: r1 computes, nothing lends
     gone = {"r0": {"folder": str(tmp_path / "gone" / "r0")}}
     assert _waves(exp, runs, configs, [1], gone, storage, shared=True) == ([[1]], {})
     # seed 2's r4 gone, r5 and a third pending run of seed 2 would share: the first computes once
-    assert _waves(exp, [*runs, SimpleNamespace(key="r6")], [*configs, {"seed": 2}], [5, 6],
-                  {"r4": {"folder": str(tmp_path / "gone" / "r4")}}, storage, shared=True) == ([[5], [6]], {6: (str(storage / "r5"), 5)})
+    assert _waves(
+        exp,
+        [*runs, SimpleNamespace(key="r6")],
+        [*configs, {"seed": 2}],
+        [5, 6],
+        {"r4": {"folder": str(tmp_path / "gone" / "r4")}},
+        storage,
+        shared=True,
+    ) == ([[5], [6]], {6: (str(storage / "r5"), 5)})
     assert _waves(experiment("drawing"), runs, configs, [0, 1], {}, storage, shared=True) == ([[0, 1]], {})
     assert _waves(exp, runs, configs, [], {}, storage, shared=True) == ([], {})
 
@@ -496,7 +564,9 @@ def test_variants_of_one_seed_share_the_dataset_and_the_cae(tmp_path):
     assert outcome.finished == 2 and not outcome.failed
     first, second = (out / "runs" / r.key for r in spec.runs())
     assert not (first / "reused.json").exists()
-    assert json.loads((second / "reused.json").read_text()) == dict.fromkeys(("dataset", "cae", "features"), str(first.resolve()))
+    assert json.loads((second / "reused.json").read_text()) == dict.fromkeys(
+        ("dataset", "cae", "features"), str(first.resolve())
+    )
     assert (second / "features.npz").stat().st_ino == (first / "features.npz").stat().st_ino
     recs = [json.loads(result_path(out, r).read_text()) for r in spec.runs()]
     assert recs[0]["result"]["summary"]["cae"] == recs[1]["result"]["summary"]["cae"]  # the same CAE

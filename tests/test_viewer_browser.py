@@ -26,7 +26,10 @@ import pytest
 
 pytest.importorskip("pymunk")
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-pytestmark = [pytest.mark.slow, pytest.mark.skipif(CHROMIUM is None, reason="needs headless Chromium (apt install chromium)")]
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(CHROMIUM is None, reason="needs headless Chromium (apt install chromium)"),
+]
 
 
 def _free_port() -> int:
@@ -66,9 +69,13 @@ def _shows_a_camera_image(png: bytes) -> tuple[bool, int, float]:
 def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp_path: Path) -> None:
     # SIGINT at its default in the child (a background job may have inherited it ignored), so
     # that the Ctrl-C below reaches it.
-    world = subprocess.Popen([sys.executable, "-u", "-m", "devdraw.cli", "world", "--quick", "--rerun", "serve"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
+    world = subprocess.Popen(
+        [sys.executable, "-u", "-m", "devdraw.cli", "world", "--quick", "--rerun", "serve"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     chromium = None
     try:
         url = None
@@ -86,9 +93,21 @@ def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp
         assert _listening(9876) == {"0100007F"} and _listening(9090) == {"0100007F"}
 
         port = _free_port()
-        chromium = subprocess.Popen([CHROMIUM, "--headless=new", "--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-                                     f"--remote-debugging-port={port}", f"--user-data-dir={tmp_path / 'profile'}",
-                                     "--window-size=1280,800", "about:blank"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+        chromium = subprocess.Popen(
+            [
+                CHROMIUM,
+                "--headless=new",
+                "--no-sandbox",
+                "--enable-unsafe-swiftshader",
+                "--use-angle=swiftshader",
+                f"--remote-debugging-port={port}",
+                f"--user-data-dir={tmp_path / 'profile'}",
+                "--window-size=1280,800",
+                "about:blank",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         pages = None
         for _ in range(150):
             try:
@@ -116,7 +135,10 @@ def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp
         if artifacts:
             Path(artifacts).mkdir(parents=True, exist_ok=True)
             shutil.copy(tmp_path / "viewer.png", Path(artifacts) / "rerun_web_viewer.png")
-        assert shown, f"the page never showed the camera image ({measure[0]} colours, {measure[1]:.1%} saturated); see {tmp_path / 'viewer.png'}"
+        assert shown, (
+            f"the page never showed the camera image ({measure[0]} colours, {measure[1]:.1%} saturated); "
+            f"see {tmp_path / 'viewer.png'}"
+        )
     finally:
         if chromium is not None:
             chromium.terminate()

@@ -9,7 +9,6 @@ import json
 from pathlib import Path
 
 import pytest
-
 from devdraw import ConfigError
 from devdraw.io import jsonable
 from devdraw.viewpoint.learning import claims as C
@@ -31,35 +30,102 @@ from devdraw.viewpoint.learning.results import (
 from viewpoint_results import condition_summary
 
 
-def _states(silhouette: float, *, neighbours: float = 0.9, end_over_start: float = 0.2, position_at_robot_step: float = 0.0) -> StateMeasures:
-    sep = Separation(silhouette, 1.0, 0.25, 40.0, silhouette, silhouette)  # the probe at 100 %: what the rule must not read
+def _states(
+    silhouette: float, *, neighbours: float = 0.9, end_over_start: float = 0.2, position_at_robot_step: float = 0.0
+) -> StateMeasures:
+    sep = Separation(
+        silhouette, 1.0, 0.25, 40.0, silhouette, silhouette
+    )  # the probe at 100 %: what the rule must not read
     pos = Separation(position_at_robot_step, 0.9, 0.2, 40.0, position_at_robot_step, position_at_robot_step)
-    return StateMeasures(sep, neighbours, sep, sep, sep, sep, sep, sep, pos, sep, sep,
-                         Dispersion(1.0, 2.0, 3.0, 2.0 * end_over_start, end_over_start))  # fmt: skip
+    return StateMeasures(
+        sep,
+        neighbours,
+        sep,
+        sep,
+        sep,
+        sep,
+        sep,
+        sep,
+        pos,
+        sep,
+        sep,
+        Dispersion(1.0, 2.0, 3.0, 2.0 * end_over_start, end_over_start),
+    )
 
 
-def _run(*, conditions: dict[str, ConditionSummary] | None = None, controls: dict[str, dict[str, ConditionSummary]] | None = None,
-         states: StateMeasures | None = None, untrained_states: StateMeasures | None = None, profile: str = "medium",
-         cae: tuple[float, float, float] = (0.012, 0.013, 0.12), prediction: tuple[float, float, float] = (0.0014, 0.0016, 0.002)) -> Summary:  # fmt: skip
-    cond = conditions if conditions is not None else {
-        "trained_combination": condition_summary(1.0, 1.0), "untrained_combination": condition_summary(0.9, 0.9), "heldout_relation": condition_summary(0.5, 0.5)}  # fmt: skip
-    ctl = controls if controls is not None else {name: {k: condition_summary(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+def _run(
+    *,
+    conditions: dict[str, ConditionSummary] | None = None,
+    controls: dict[str, dict[str, ConditionSummary]] | None = None,
+    states: StateMeasures | None = None,
+    untrained_states: StateMeasures | None = None,
+    profile: str = "medium",
+    cae: tuple[float, float, float] = (0.012, 0.013, 0.12),
+    prediction: tuple[float, float, float] = (0.0014, 0.0016, 0.002),
+) -> Summary:
+    cond = (
+        conditions
+        if conditions is not None
+        else {
+            "trained_combination": condition_summary(1.0, 1.0),
+            "untrained_combination": condition_summary(0.9, 0.9),
+            "heldout_relation": condition_summary(0.5, 0.5),
+        }
+    )
+    ctl = (
+        controls
+        if controls is not None
+        else {name: {k: condition_summary(0.5, 0.5) for k in cond} for name in E.CONTROLS}
+    )
     trained, untrained, hold = prediction
 
     def split(worst: float) -> SplitPrediction:
-        return SplitPrediction(PredictionStats(worst / 2, worst, worst / 4, 20), PredictionStats(worst / 3, worst / 2, worst / 5, 20),
-                               PredictionStats(hold / 2, hold, hold / 4, 20))  # fmt: skip
+        return SplitPrediction(
+            PredictionStats(worst / 2, worst, worst / 4, 20),
+            PredictionStats(worst / 3, worst / 2, worst / 5, 20),
+            PredictionStats(hold / 2, hold, hold / 4, 20),
+        )
 
-    pred = {"train": split(trained), "test_trained": split(trained), "test_untrained": split(untrained), "test_heldout": split(untrained)}
-    imitation = Imitation(keys=[("chick", "move-up")], observe_steps=220, chance=dict(E.CHANCE), designed_separation={"x": 0.04},
-                          conditions=cond, world_grip="true_plan")  # fmt: skip
+    pred = {
+        "train": split(trained),
+        "test_trained": split(trained),
+        "test_untrained": split(untrained),
+        "test_heldout": split(untrained),
+    }
+    imitation = Imitation(
+        keys=[("chick", "move-up")],
+        observe_steps=220,
+        chance=dict(E.CHANCE),
+        designed_separation={"x": 0.04},
+        conditions=cond,
+        world_grip="true_plan",
+    )
     st = states or _states(0.5)
-    ev = Evaluation(pred, imitation, st, untrained_states or _states(0.1, neighbours=0.4), closed_loop=0.5, fig11_position=120.0,
-                    controls=ctl)  # fmt: skip
+    ev = Evaluation(
+        pred,
+        imitation,
+        st,
+        untrained_states or _states(0.1, neighbours=0.4),
+        closed_loop=0.5,
+        fig11_position=120.0,
+        controls=ctl,
+    )
     t, u, b = cae
-    groups = {"trained": ReconstructionStats(t / 2, t * 2, t, 100, b), "untrained_recording": ReconstructionStats(u / 2, u * 2, u, 100, b)}
-    metrics = CAEMetrics(n_updates=1500, train_seconds=900.0, train_images_per_s=300.0, lr=0.001, lr_note="x", final_train_mse=0.01,
-                         frame_stride=4, groups=groups, encode_images_per_s=1000.0)  # fmt: skip
+    groups = {
+        "trained": ReconstructionStats(t / 2, t * 2, t, 100, b),
+        "untrained_recording": ReconstructionStats(u / 2, u * 2, u, 100, b),
+    }
+    metrics = CAEMetrics(
+        n_updates=1500,
+        train_seconds=900.0,
+        train_images_per_s=300.0,
+        lr=0.001,
+        lr_note="x",
+        final_train_mse=0.01,
+        frame_stride=4,
+        groups=groups,
+        encode_images_per_s=1000.0,
+    )
     return Summary(profile, dict(PAPER), metrics, ev, {}, None)
 
 
@@ -80,7 +146,10 @@ def test_every_claim_is_judged_and_a_good_run_reproduces_what_it_should():
 def test_imitation_needs_the_wilson_lower_bound_above_chance_and_every_control():
     # 16/20: Wilson [0.584, 0.919] above chance; 15/20: [0.531, 0.888]; 14/20: [0.481, 0.855] not
     def untrained(action: float, object: float, control_action: float = 0.5) -> C.ClaimVerdict:
-        cond = {"trained_combination": condition_summary(1, 1), "untrained_combination": condition_summary(action, object)}
+        cond = {
+            "trained_combination": condition_summary(1, 1),
+            "untrained_combination": condition_summary(action, object),
+        }
         ctl = {name: {k: condition_summary(0.5, 0.5) for k in cond} for name in E.CONTROLS}
         ctl["head_removed"]["untrained_combination"] = condition_summary(control_action, 0.5)
         return _verdicts(_run(conditions=cond, controls=ctl))["imitation_untrained_combinations"]
@@ -104,7 +173,11 @@ def test_imitation_needs_the_wilson_lower_bound_above_chance_and_every_control()
 
 def test_runs_pool_their_cycles_and_their_controls():
     # 14/20 alone is not above chance ([0.481, 0.855]); 3 runs × 14/20 = 42/60 is ([0.574, 0.801])
-    cond = {"trained_combination": condition_summary(0.7, 0.7), "untrained_combination": condition_summary(0.7, 0.7), "heldout_relation": condition_summary(0.7, 0.7)}
+    cond = {
+        "trained_combination": condition_summary(0.7, 0.7),
+        "untrained_combination": condition_summary(0.7, 0.7),
+        "heldout_relation": condition_summary(0.7, 0.7),
+    }
     one = _run(conditions=cond)
     assert _verdicts(one)["imitation_trained_new_recordings"].verdict == "not reproduced"
     pooled = _verdicts(one, one, one)["imitation_trained_new_recordings"]
@@ -122,13 +195,18 @@ def test_runs_pool_their_cycles_and_their_controls():
 
 def test_separation_reads_the_silhouette_against_the_untrained_network_not_the_saturated_probe():
     def fig9(mine: float, theirs: float) -> C.ClaimVerdict:
-        return _verdicts(_run(states=_states(mine), untrained_states=_states(theirs, neighbours=0.4)))["fig9_slow_combination"]
+        return _verdicts(_run(states=_states(mine), untrained_states=_states(theirs, neighbours=0.4)))[
+            "fig9_slow_combination"
+        ]
 
     assert fig9(0.30, 0.19).verdict == "reproduced"
     assert fig9(0.24, 0.0).verdict == "not reproduced" and "below 0.25" in fig9(0.24, 0.0).reason
     assert fig9(0.30, 0.25).verdict == "not reproduced" and "untrained network" in fig9(0.30, 0.25).reason
     # the visual features have no untrained control: the level alone
-    assert _verdicts(_run(states=_states(0.26), untrained_states=_states(0.9)))["fig5a_features_position"].verdict == "reproduced"
+    assert (
+        _verdicts(_run(states=_states(0.26), untrained_states=_states(0.9)))["fig5a_features_position"].verdict
+        == "reproduced"
+    )
     # Fig. 10's relation "not shown": the separation rule's failure
     shown = _verdicts(_run(states=_states(0.5, position_at_robot_step=0.3)))["fig10_fast_no_position"]
     assert shown.verdict == "not reproduced" and _verdicts(_run())["fig10_fast_no_position"].verdict == "reproduced"
@@ -143,11 +221,22 @@ def test_the_cae_prediction_neighbour_and_convergence_rules():
     assert claim("cae_untrained_images", cae=(0.012, 0.012, 0.04)) == "not reproduced"  # not far below the mean image
     assert claim("prediction_untrained_combinations", prediction=(0.0014, 0.0021, 0.003)) == "reproduced"  # 1.5 ×
     assert claim("prediction_untrained_combinations", prediction=(0.0014, 0.00211, 0.003)) == "not reproduced"
-    assert claim("prediction_untrained_combinations", prediction=(0.0014, 0.0016, 0.0015)) == "not reproduced"  # above hold-last
+    assert (
+        claim("prediction_untrained_combinations", prediction=(0.0014, 0.0016, 0.0015)) == "not reproduced"
+    )  # above hold-last
     untrained = _states(0.1, neighbours=0.4)
-    assert claim("fig7_heldout_between", states=_states(0.5, neighbours=0.5), untrained_states=untrained) == "reproduced"
-    assert claim("fig7_heldout_between", states=_states(0.5, neighbours=0.49), untrained_states=_states(0.1, neighbours=0.0)) == "not reproduced"
-    inputs = _verdicts(_run(states=_states(0.5, neighbours=0.9), untrained_states=_states(0.1, neighbours=1.0)))["fig7_heldout_between"]
+    assert (
+        claim("fig7_heldout_between", states=_states(0.5, neighbours=0.5), untrained_states=untrained) == "reproduced"
+    )
+    assert (
+        claim(
+            "fig7_heldout_between", states=_states(0.5, neighbours=0.49), untrained_states=_states(0.1, neighbours=0.0)
+        )
+        == "not reproduced"
+    )
+    inputs = _verdicts(_run(states=_states(0.5, neighbours=0.9), untrained_states=_states(0.1, neighbours=1.0)))[
+        "fig7_heldout_between"
+    ]
     assert inputs.verdict == "not reproduced" and "from the inputs" in inputs.reason
     assert claim("fig11_same_point", states=_states(0.5, end_over_start=0.5)) == "reproduced"
     assert claim("fig11_same_point", states=_states(0.5, end_over_start=0.51)) == "not reproduced"
@@ -174,32 +263,48 @@ def test_the_verdicts_as_a_table_and_as_json():
     assert d[0]["key"] == "cae_untrained_images" and d[0]["n_runs"] == 2 and d[0]["verdict"] == "reproduced"
 
 
-def _two_modes(run: Summary, *, demonstration: dict[str, ConditionSummary],
-               demonstration_controls: dict[str, dict[str, ConditionSummary]] | None = None) -> Summary:  # fmt: skip
+def _two_modes(
+    run: Summary,
+    *,
+    demonstration: dict[str, ConditionSummary],
+    demonstration_controls: dict[str, dict[str, ConditionSummary]] | None = None,
+) -> Summary:
     """``run`` (its main mode: through the passing) tested again through the demonstration only."""
     ev = run.evaluation
     im = dataclasses.replace(ev.imitation, observe_steps=160, conditions=demonstration)
-    ctl = demonstration_controls if demonstration_controls is not None else {
-        name: {k: condition_summary(0.5, 0.5) for k in demonstration} for name in E.CONTROLS}  # fmt: skip
+    ctl = (
+        demonstration_controls
+        if demonstration_controls is not None
+        else {name: {k: condition_summary(0.5, 0.5) for k in demonstration} for name in E.CONTROLS}
+    )
     other = {"demonstration": ImitationMode("demonstration", im, ctl)}
     return dataclasses.replace(run, evaluation=dataclasses.replace(ev, observe="pass_to_robot", other_modes=other))
 
 
 def test_the_two_mode_rule_reproduces_an_imitation_claim_only_if_both_modes_do():
-    good = {"trained_combination": condition_summary(1.0, 1.0), "untrained_combination": condition_summary(0.9, 0.9),
-            "heldout_relation": condition_summary(0.5, 0.5)}  # fmt: skip
+    good = {
+        "trained_combination": condition_summary(1.0, 1.0),
+        "untrained_combination": condition_summary(0.9, 0.9),
+        "heldout_relation": condition_summary(0.5, 0.5),
+    }
     weak = {**good, "trained_combination": condition_summary(0.6, 1.0)}  # 12/20: not above chance
     both = _verdicts(_two_modes(_run(conditions=good), demonstration=good))
     v = both["imitation_trained_new_recordings"]
     assert v.verdict == "reproduced" and v.reason.startswith("in both observation modes")
-    assert "observed through the demonstration and the passing: action 100 %" in v.measured and "observed through the demonstration only: action 100 %" in v.measured
+    assert (
+        "observed through the demonstration and the passing: action 100 %" in v.measured
+        and "observed through the demonstration only: action 100 %" in v.measured
+    )
     # reproduced through the passing, not through the demonstration: not reproduced, and the reason says where
     one = _verdicts(_two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
     assert one.verdict == "not reproduced"
     assert "observed through the demonstration only: not reproduced, the action is not above chance" in one.reason
     # and the other way round
     other = _verdicts(_two_modes(_run(conditions=weak), demonstration=good))["imitation_trained_new_recordings"]
-    assert other.verdict == "not reproduced" and "observed through the demonstration and the passing: not reproduced" in other.reason
+    assert (
+        other.verdict == "not reproduced"
+        and "observed through the demonstration and the passing: not reproduced" in other.reason
+    )
     # a control that beats the network in the second mode only
     ctl = {name: {k: condition_summary(0.5, 0.5) for k in good} for name in E.CONTROLS}
     ctl["demonstration_shuffled"]["untrained_combination"] = condition_summary(0.9, 0.5)
@@ -208,13 +313,21 @@ def test_the_two_mode_rule_reproduces_an_imitation_claim_only_if_both_modes_do()
     assert "does not beat demonstration shuffled" in shortcut["imitation_untrained_combinations"].reason
     assert shortcut["imitation_trained_new_recordings"].verdict == "reproduced"
     # runs from before the rule have one mode and are judged in it alone, as they were
-    assert _verdicts(_run(conditions=good))["imitation_trained_new_recordings"].reason == "above chance and every control"
+    assert (
+        _verdicts(_run(conditions=good))["imitation_trained_new_recordings"].reason == "above chance and every control"
+    )
     # a cell mixing them judges the second mode on the runs that have it, and says so
-    mixed = _verdicts(_run(conditions=good), _two_modes(_run(conditions=good), demonstration=weak))["imitation_trained_new_recordings"]
+    mixed = _verdicts(_run(conditions=good), _two_modes(_run(conditions=good), demonstration=weak))[
+        "imitation_trained_new_recordings"
+    ]
     assert mixed.verdict == "not reproduced" and "(1 of 2 runs)" in mixed.measured and "of 40" in mixed.measured
-    assert mixed.measured.startswith("observed through the demonstration and the passing: ")  # the older run's mode is its cell's
+    assert mixed.measured.startswith(
+        "observed through the demonstration and the passing: "
+    )  # the older run's mode is its cell's
     demo_main = _run(conditions=good)
-    demo_main = dataclasses.replace(demo_main, evaluation=dataclasses.replace(demo_main.evaluation, observe="demonstration"))
+    demo_main = dataclasses.replace(
+        demo_main, evaluation=dataclasses.replace(demo_main.evaluation, observe="demonstration")
+    )
     with pytest.raises(ConfigError, match="share their observation mode"):
         C.judge([demo_main, _two_modes(_run(conditions=good), demonstration=good)])
 
@@ -225,7 +338,9 @@ def test_a_second_mode_round_trips_and_cannot_repeat_the_main_one():
     back = Summary.from_dict(d)
     assert jsonable(back.to_dict()) == d
     assert list(back.evaluation.modes()) == ["pass_to_robot", "demonstration"]
-    assert back.evaluation.other_modes["demonstration"].imitation.conditions["trained_combination"].action_accuracy == pytest.approx(0.7)
+    assert back.evaluation.other_modes["demonstration"].imitation.conditions[
+        "trained_combination"
+    ].action_accuracy == pytest.approx(0.7)
     assert "observed to step 160, through the demonstration only" in format_table(back)
     with pytest.raises(ConfigError, match="repeat the main one"):
         dataclasses.replace(s.evaluation, observe="demonstration")
@@ -253,7 +368,11 @@ def _contains(big: object, small: object, where: str = "") -> None:
 def test_the_committed_medium_runs_load_and_are_judged():
     """The summaries the medium sweep committed (results/sweeps/paper2-medium) read back through
     Summary.from_dict unchanged, and every claim gets a verdict on them."""
-    files = sorted((Path(__file__).resolve().parents[1] / "results" / "sweeps" / "paper2-medium").glob("runs/*/*/seed*/summary.json"))
+    files = sorted(
+        (Path(__file__).resolve().parents[1] / "results" / "sweeps" / "paper2-medium").glob(
+            "runs/*/*/seed*/summary.json"
+        )
+    )
     if not files:
         pytest.skip("no committed medium runs in this checkout")
     for f in files:
@@ -261,7 +380,9 @@ def test_the_committed_medium_runs_load_and_are_judged():
         s = Summary.from_dict(d)
         once = jsonable(s.to_dict())
         assert jsonable(Summary.from_dict(once).to_dict()) == once
-        _contains(once, {k: v for k, v in d.items() if k != "claims"})  # what the file had, unchanged (newer fields added)
+        _contains(
+            once, {k: v for k, v in d.items() if k != "claims"}
+        )  # what the file had, unchanged (newer fields added)
         verdicts = C.judge([s])
         assert len(verdicts) == len(C.CLAIMS) and all(v.verdict in C.VERDICTS for v in verdicts)
         # a medium run measures every claim; files from before the principal-component planes lack Fig. 8's
@@ -292,7 +413,11 @@ def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_pat
     from devdraw.cli import main
 
     for seed in range(2):
-        _write_run(tmp_path / "sweep" / "cell" / f"seed{seed}", _run(), {"profile": "medium", "seed": seed, "mtrnn": {"lr": 0.002}})
+        _write_run(
+            tmp_path / "sweep" / "cell" / f"seed{seed}",
+            _run(),
+            {"profile": "medium", "seed": seed, "mtrnn": {"lr": 0.002}},
+        )
     other = _write_run(tmp_path / "other", _run(), {"profile": "medium", "seed": 2, "mtrnn": {"lr": 0.01}})
     single = _write_run(tmp_path / "single", _run(states=_states(0.1)))
     (tmp_path / "empty").mkdir()
@@ -304,11 +429,13 @@ def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_pat
     assert list(d) == ["cell", "single"] and len(d["cell"]["runs"]) == 2
     assert all(v["n_runs"] == 2 for v in d["cell"]["verdicts"])
     assert "### cell (2 run(s))" in out.read_text()
-    for args, message in ((["claims", str(tmp_path / "empty")], "no finished viewpoint run"),
-                          (["claims", str(tmp_path / "nowhere")], "no such folder"),
-                          (["claims", f"a={single}", f"a={single}"], "two groups are labelled 'a'"),
-                          (["claims", f"a={single},{single}"], "named twice"),
-                          (["claims", f"a={tmp_path / 'sweep'},{other}"], "differs from")):  # fmt: skip
+    for args, message in (
+        (["claims", str(tmp_path / "empty")], "no finished viewpoint run"),
+        (["claims", str(tmp_path / "nowhere")], "no such folder"),
+        (["claims", f"a={single}", f"a={single}"], "two groups are labelled 'a'"),
+        (["claims", f"a={single},{single}"], "named twice"),
+        (["claims", f"a={tmp_path / 'sweep'},{other}"], "differs from"),
+    ):
         assert main(args) == 2
         assert message in capsys.readouterr().err
 
@@ -318,8 +445,10 @@ def _clustered(action: float, object: float, *, demonstrations: int, per: int) -
     recording of a demonstration with the same outcome (the first ones right)."""
     right_a, right_o = round(action * demonstrations), round(object * demonstrations)
     clusters = [[per, per * (i < right_a), per * (i < right_o)] for i in range(demonstrations)]
-    return dataclasses.replace(condition_summary(right_a / demonstrations, right_o / demonstrations, n=demonstrations * per),
-                               demonstrations=clusters)  # fmt: skip
+    return dataclasses.replace(
+        condition_summary(right_a / demonstrations, right_o / demonstrations, n=demonstrations * per),
+        demonstrations=clusters,
+    )
 
 
 def _fair(run: Summary, *, sensitivity: dict[str, ConditionSummary]) -> Summary:
@@ -328,17 +457,23 @@ def _fair(run: Summary, *, sensitivity: dict[str, ConditionSummary]) -> Summary:
     im = dataclasses.replace(ev.imitation, observe_steps=220, conditions=sensitivity)
     ctl = {name: {k: condition_summary(0.5, 0.5) for k in sensitivity} for name in E.CONTROLS}
     main = dataclasses.replace(ev.imitation, observe_steps=160, sensor_steps=220)
-    return dataclasses.replace(run, evaluation=dataclasses.replace(
-        ev, imitation=main, observe="fair", other_modes={"pass_to_robot": ImitationMode("pass_to_robot", im, ctl)}))  # fmt: skip
+    return dataclasses.replace(
+        run,
+        evaluation=dataclasses.replace(
+            ev, imitation=main, observe="fair", other_modes={"pass_to_robot": ImitationMode("pass_to_robot", im, ctl)}
+        ),
+    )
 
 
 def test_replicas_do_not_make_an_imitation_claim():
     """Eight of ten demonstrations right, each recorded five times: Wilson on 50 recordings would
     put the lower bound above chance; the cluster bootstrap over the ten demonstrations does not,
     and the measured text gives the effective n."""
-    replicated = {"trained_combination": _clustered(0.8, 0.8, demonstrations=10, per=5),
-                  "untrained_combination": _clustered(0.8, 0.8, demonstrations=10, per=5),
-                  "heldout_relation": _clustered(0.8, 0.8, demonstrations=10, per=5)}  # fmt: skip
+    replicated = {
+        "trained_combination": _clustered(0.8, 0.8, demonstrations=10, per=5),
+        "untrained_combination": _clustered(0.8, 0.8, demonstrations=10, per=5),
+        "heldout_relation": _clustered(0.8, 0.8, demonstrations=10, per=5),
+    }
     from devdraw.stats import wilson_interval
 
     assert wilson_interval(40, 50)[0] > 0.6  # counted as 50 trials: clearly above chance and the controls
@@ -349,15 +484,23 @@ def test_replicas_do_not_make_an_imitation_claim():
 
 
 def test_the_fair_mode_alone_decides_and_the_other_modes_are_reported_beside_it():
-    good = {k: _clustered(1.0, 1.0, demonstrations=30, per=1) for k in ("trained_combination", "untrained_combination", "heldout_relation")}
+    good = {
+        k: _clustered(1.0, 1.0, demonstrations=30, per=1)
+        for k in ("trained_combination", "untrained_combination", "heldout_relation")
+    }
     weak = {k: condition_summary(0.5, 0.5) for k in good}
     v = _verdicts(_fair(_run(conditions=good), sensitivity=weak))["imitation_trained_new_recordings"]
     assert v.verdict == "reproduced" and "sensitivity, not judged" in v.reason
-    assert v.measured.startswith("observed head and vision through the passing, arms through the demonstration: action 100 %")
+    assert v.measured.startswith(
+        "observed head and vision through the passing, arms through the demonstration: action 100 %"
+    )
     bad = _verdicts(_fair(_run(conditions=weak), sensitivity=good))["imitation_trained_new_recordings"]
     assert bad.verdict == "not reproduced"
     table = format_table(_fair(_run(conditions=good), sensitivity=weak))
-    assert "arms observed to step 160, head and vision to step 220" in table and "30 recordings of 30 demonstrations" in table
+    assert (
+        "arms observed to step 160, head and vision to step 220" in table
+        and "30 recordings of 30 demonstrations" in table
+    )
     assert "a sensitivity analysis: the fair mode alone decides the claims" in table
 
 

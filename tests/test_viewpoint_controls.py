@@ -10,7 +10,6 @@ import json
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, ShapeError
 from devdraw.errors import DivergenceError
 from devdraw.io import jsonable
@@ -53,7 +52,9 @@ def test_removing_channels_changes_only_the_observed_steps_of_those_channels():
         x = E.control_frames(name, frames, mean, observe_steps=OBSERVE)
         assert x.dtype == frames.dtype and x.shape == frames.shape
         np.testing.assert_array_equal(frames, before)  # a copy: the cycles are not touched
-        np.testing.assert_allclose(x[:, :OBSERVE, cols], np.broadcast_to(mean[cols], (3, OBSERVE, len(cols))), rtol=1e-6)
+        np.testing.assert_allclose(
+            x[:, :OBSERVE, cols], np.broadcast_to(mean[cols], (3, OBSERVE, len(cols))), rtol=1e-6
+        )
         others = [j for j in range(14) if j not in cols]
         np.testing.assert_array_equal(x[:, :OBSERVE, others], frames[:, :OBSERVE, others])
         np.testing.assert_array_equal(x[:, OBSERVE:], frames[:, OBSERVE:])  # generated steps: as recorded
@@ -74,9 +75,17 @@ def test_removing_channels_changes_only_the_observed_steps_of_those_channels():
 def test_the_training_mean_is_over_the_real_steps_of_the_training_sequences():
     rng = np.random.default_rng(1)
     x = rng.uniform(-1, 1, (6, 24, 14)).astype(np.float32)
-    labels = [{"object": o, "action": a, "position": p} for o, a, p in
-              [("chick", "move-side", 120.0), ("watering-can", "move-up", 120.0), ("chick", "move-up", 150.0),
-               ("watering-can", "move-side", 150.0), ("chick", "move-up", 120.0), ("chick", "move-side", 150.0)]]  # fmt: skip
+    labels = [
+        {"object": o, "action": a, "position": p}
+        for o, a, p in [
+            ("chick", "move-side", 120.0),
+            ("watering-can", "move-up", 120.0),
+            ("chick", "move-up", 150.0),
+            ("watering-can", "move-side", 150.0),
+            ("chick", "move-up", 120.0),
+            ("chick", "move-side", 150.0),
+        ]
+    ]
     seqs = build_sequences(x, labels, n_sequences=4, tasks_per_sequence=2, hold=(1, 9), seed=0)
     assert len(set(seqs.lengths.tolist())) > 1  # some sequences are padded
     real = np.concatenate([seqs.x[s, : int(n)] for s, n in enumerate(seqs.lengths)])
@@ -166,7 +175,9 @@ def test_the_world_check_grips_on_the_true_plan_not_the_decided_one(monkeypatch)
     assert len(world.closed) == 2  # the generated joints, then the recorded ones
     for closed in world.closed:
         np.testing.assert_array_equal(closed, true_up)
-    im = E.evaluate_imitation([row], phase_steps=ps, handover="canonical", observe_steps=OBSERVE, heldout_positions=[165.0], replicas=False)
+    im = E.evaluate_imitation(
+        [row], phase_steps=ps, handover="canonical", observe_steps=OBSERVE, heldout_positions=[165.0], replicas=False
+    )
     assert im.world_grip == E.WORLD_GRIP == "true_plan" and im.to_dict()["world_grip"] == "true_plan"
     with pytest.raises(ShapeError, match="do not match"):
         E.imitation_rows(cycles.frames[:, :-1], cycles, TINY_CYCLE)
@@ -201,13 +212,15 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
 
     def spy(n, frames, phase_steps, *, observe_steps=None, sensor_steps=None, closed_loop=1.0):
         fed.append((n, np.asarray(frames).copy()))
-        return real_imitate(n, frames, phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
-                            closed_loop=closed_loop)
+        return real_imitate(
+            n, frames, phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps, closed_loop=closed_loop
+        )
 
     monkeypatch.setattr(E, "imitate", spy)
     monkeypatch.setattr(E, "execute_imitation", _FakeWorld())
-    rows = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
-                                    closed_loop=0.5)  # fmt: skip
+    rows = E.control_imitation_rows(
+        net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE, closed_loop=0.5
+    )
     assert list(rows) == [c for c in E.CONTROLS if c != "demonstration_shuffled"]  # no shuffled network given
     assert all(len(r) == 2 for r in rows.values())
     (n_v, x_v), (n_h, x_h), (n_u, x_u) = fed
@@ -217,7 +230,9 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     np.testing.assert_array_equal(x_u, cycles.frames)
     assert not np.array_equal(x_v, cycles.frames) and not np.array_equal(x_h, cycles.frames)
     # the decision is on the network's generation, the truth the recorded cycles
-    gen = np.asarray(real_imitate(net, x_v, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs, dtype=np.float64)
+    gen = np.asarray(
+        real_imitate(net, x_v, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs, dtype=np.float64
+    )
     d = E.classify_robot_action(gen, TINY_CYCLE.phase_steps, handover="canonical")
     assert [r.decided_action for r in rows["vision_removed"]] == d.actions
     assert [r.action for r in rows["vision_removed"]] == ["move-side", "move-up"]
@@ -225,22 +240,41 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     # a given imitation of the untrained network is used, not recomputed
     fed.clear()
     out0 = real_imitate(untrained, cycles.frames, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5)
-    again = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
-                                     closed_loop=0.5, untrained_output=out0)  # fmt: skip
+    again = E.control_imitation_rows(
+        net,
+        untrained,
+        cycles,
+        train_mean=mean,
+        config=TINY_CYCLE,
+        observe_steps=OBSERVE,
+        closed_loop=0.5,
+        untrained_output=out0,
+    )
     assert len(fed) == 2 and again["untrained_network"] == rows["untrained_network"]
     assert isinstance(out0, MTRNNOutput)
     # the shuffled-demonstration network, where given, runs on the unaltered cycles
     fed.clear()
     shuffled = new_mtrnn(14, 2, settings, seed=2)
-    with_shuffled = E.control_imitation_rows(net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE,
-                                             closed_loop=0.5, shuffled=shuffled)  # fmt: skip
+    with_shuffled = E.control_imitation_rows(
+        net,
+        untrained,
+        cycles,
+        train_mean=mean,
+        config=TINY_CYCLE,
+        observe_steps=OBSERVE,
+        closed_loop=0.5,
+        shuffled=shuffled,
+    )
     assert list(with_shuffled) == list(E.CONTROLS)
     n_s, x_s = fed[-1]
     assert n_s is shuffled and len(fed) == 4
     np.testing.assert_array_equal(x_s, cycles.frames)
-    gen_s = np.asarray(real_imitate(shuffled, cycles.frames, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs)
+    gen_s = np.asarray(
+        real_imitate(shuffled, cycles.frames, TINY_CYCLE.phase_steps, observe_steps=OBSERVE, closed_loop=0.5).outputs
+    )
     assert [r.decided_action for r in with_shuffled["demonstration_shuffled"]] == E.classify_robot_action(
-        np.asarray(gen_s, dtype=np.float64), TINY_CYCLE.phase_steps, handover="canonical").actions  # fmt: skip
+        np.asarray(gen_s, dtype=np.float64), TINY_CYCLE.phase_steps, handover="canonical"
+    ).actions
 
 
 # --- the verdict and the typed results -----------------------------------------------------------
@@ -249,13 +283,19 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
 def test_the_network_beats_the_controls_only_with_its_interval_above_every_control():
     real = condition_summary(1.0, 0.7)  # 20/20: Wilson 95 % [0.839, 1]; 14/20: [0.481, 0.855]
     assert beats_controls(real, {"a": condition_summary(0.8, 0.45), "b": condition_summary(0.5, 0.5)}, "action") is True
-    assert beats_controls(real, {"a": condition_summary(0.8, 0.45), "b": condition_summary(0.85, 0.5)}, "action") is False
+    assert (
+        beats_controls(real, {"a": condition_summary(0.8, 0.45), "b": condition_summary(0.85, 0.5)}, "action") is False
+    )
     assert beats_controls(real, {"a": condition_summary(0.5, 0.45)}, "object") is True
     assert beats_controls(real, {"a": condition_summary(0.5, 0.5)}, "object") is False
     assert beats_controls(real, {}, "action") is None
     # none right of 50 beats nothing: a control at 0 % is not beaten by a network at 0 %
-    assert beats_controls(condition_summary(0.0, 0.0, n=50), {"a": condition_summary(0.0, 0.0, n=50)}, "action") is False
-    assert beats_controls(condition_summary(1.0, 1.0, n=3), {"a": condition_summary(0.5, 0.5)}, "action") is False  # 3/3: [0.44, 1]
+    assert (
+        beats_controls(condition_summary(0.0, 0.0, n=50), {"a": condition_summary(0.0, 0.0, n=50)}, "action") is False
+    )
+    assert (
+        beats_controls(condition_summary(1.0, 1.0, n=3), {"a": condition_summary(0.5, 0.5)}, "action") is False
+    )  # 3/3: [0.44, 1]
     with pytest.raises(ConfigError, match="measure"):
         beats_controls(real, {"a": real}, "both")
 
@@ -266,16 +306,34 @@ def _evaluation(controls: dict[str, dict[str, ConditionSummary]]) -> Evaluation:
     p = PredictionStats(0.002, 0.003, 0.001, 20)
     prediction = {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
     # Wilson 95 %: 20/20 [0.84, 1], 18/20 [0.70, 0.97], 12/20 [0.39, 0.78]
-    conditions = {"trained_combination": condition_summary(1.0, 0.9), "untrained_combination": condition_summary(0.9, 0.6)}
-    imitation = Imitation(keys=[("chick", "move-up")], observe_steps=220, chance=dict(E.CHANCE), designed_separation={"x": 0.04},
-                          conditions=conditions, world_grip="true_plan")  # fmt: skip
+    conditions = {
+        "trained_combination": condition_summary(1.0, 0.9),
+        "untrained_combination": condition_summary(0.9, 0.6),
+    }
+    imitation = Imitation(
+        keys=[("chick", "move-up")],
+        observe_steps=220,
+        chance=dict(E.CHANCE),
+        designed_separation={"x": 0.04},
+        conditions=conditions,
+        world_grip="true_plan",
+    )
     return Evaluation(prediction, imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
 
 
 CONTROLS = {
-    "vision_removed": {"trained_combination": condition_summary(0.55, 0.5), "untrained_combination": condition_summary(0.5, 0.45)},
-    "head_removed": {"trained_combination": condition_summary(0.8, 0.45), "untrained_combination": condition_summary(0.75, 0.4)},
-    "untrained_network": {"trained_combination": condition_summary(0.5, 0.5), "untrained_combination": condition_summary(0.5, 0.5)},
+    "vision_removed": {
+        "trained_combination": condition_summary(0.55, 0.5),
+        "untrained_combination": condition_summary(0.5, 0.45),
+    },
+    "head_removed": {
+        "trained_combination": condition_summary(0.8, 0.45),
+        "untrained_combination": condition_summary(0.75, 0.4),
+    },
+    "untrained_network": {
+        "trained_combination": condition_summary(0.5, 0.5),
+        "untrained_combination": condition_summary(0.5, 0.5),
+    },
 }
 
 
@@ -298,21 +356,31 @@ def test_evaluations_round_trip_with_and_without_controls():
     assert with_controls.control_verdicts() == {
         "trained_combination": {"action": True, "object": True},
         "untrained_combination": {"action": False, "object": False},
-    }  # fmt: skip
+    }
 
 
 def _report(evaluation: Evaluation, profile: str = "medium") -> Summary:
     g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
-    cae = CAEMetrics(n_updates=1500, train_seconds=900.0, train_images_per_s=300.0, lr=0.001, lr_note="x", final_train_mse=0.01,
-                     frame_stride=4, groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
-                     encode_images_per_s=1000.0)  # fmt: skip
+    cae = CAEMetrics(
+        n_updates=1500,
+        train_seconds=900.0,
+        train_images_per_s=300.0,
+        lr=0.001,
+        lr_note="x",
+        final_train_mse=0.01,
+        frame_stride=4,
+        groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
+        encode_images_per_s=1000.0,
+    )
     return Summary(profile, dict(PAPER), cae, evaluation, {}, None)
 
 
 def test_the_report_sets_the_network_beside_each_control():
     text = format_table(_report(_evaluation(CONTROLS)))
     block = text[text.index("Controls:") : text.index("Internal states")]
-    assert "vision removed" in block and "head removed" in block and "untrained network" in block and "beats all" in block
+    assert (
+        "vision removed" in block and "head removed" in block and "untrained network" in block and "beats all" in block
+    )
     lines = block.splitlines()
     trained = next(i for i, line in enumerate(lines) if line.strip().startswith("trained combination"))
     action, object_, world = lines[trained : trained + 3]
@@ -327,7 +395,10 @@ def test_the_report_sets_the_network_beside_each_control():
     assert "medium run" in text and "not the paper's experiment" in text and "0.0141" not in text
     plain = format_table(_report(_evaluation({}), profile="full"))
     assert "Controls:" not in plain and "0.0141" in plain
-    assert _report(_evaluation(CONTROLS)).to_dict()["control_verdicts"]["trained_combination"] == {"action": True, "object": True}
+    assert _report(_evaluation(CONTROLS)).to_dict()["control_verdicts"]["trained_combination"] == {
+        "action": True,
+        "object": True,
+    }
 
 
 def test_the_fair_mode_observes_the_arms_through_the_demonstration_and_the_rest_through_the_passing():
@@ -350,7 +421,10 @@ def test_a_warm_up_is_the_forward_pass_over_it_and_the_cycle_joined():
     warm = rng.uniform(-0.5, 0.5, (7, 14))
     out = E.imitate(net, frames, TINY_CYCLE.phase_steps, observe_steps=8, sensor_steps=12, warmup=warm)
     joined = np.concatenate([np.broadcast_to(warm, (2, 7, 14)), frames], axis=1)
-    mask = np.concatenate([np.ones((2, 7, 14)), E.observation_mask(2, TINY_CYCLE.phase_steps, 14, observe_steps=8, sensor_steps=12)], axis=1)
+    mask = np.concatenate(
+        [np.ones((2, 7, 14)), E.observation_mask(2, TINY_CYCLE.phase_steps, 14, observe_steps=8, sensor_steps=12)],
+        axis=1,
+    )
     f0, s0 = E.mean_initial_state(net, 2)
     ref = net.forward(joined, mask=mask, u0_fast=f0, u0_slow=s0)
     np.testing.assert_array_equal(out.outputs, ref.outputs[:, 7:])

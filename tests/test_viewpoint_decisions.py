@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 import pytest
-
 from devdraw import ConfigError, ShapeError
 from devdraw.io import jsonable
 from devdraw.viewpoint.learning import evaluation as E
@@ -48,16 +47,18 @@ def test_keys_are_the_designed_trajectories_order():
 
 
 def test_the_margin_decides_each_factor_only_when_twice_as_near():
-    d = np.array([
-        [0.0, 1.0, 1.0, 1.0],    # on a design: decided
-        [1.0, 1.5, 4.0, 4.0],    # chick clearly (1 < 0.5 * 4); the action not (1 >= 0.5 * 1.5)
-        [1.0, 2.0, 5.0, 5.0],    # exactly twice as near is not enough (strict)
-        [0.99, 2.0, 5.0, 5.0],   # just more than twice: decided
-        [3.0, 0.5, 4.0, 0.6],    # nearest chick/move-up; object rival watering-can/move-up 0.6, action rival 3.0
-        [2.0, 2.0, 2.0, 2.0],    # all equal: nothing decided
-        [0.0, 0.0, 1.0, 1.0],    # two designs coincide: the action cannot be told
-        [np.nan, 1.0, 1.0, 1.0],  # a distance not finite: undecided
-    ])  # fmt: skip
+    d = np.array(
+        [
+            [0.0, 1.0, 1.0, 1.0],  # on a design: decided
+            [1.0, 1.5, 4.0, 4.0],  # chick clearly (1 < 0.5 * 4); the action not (1 >= 0.5 * 1.5)
+            [1.0, 2.0, 5.0, 5.0],  # exactly twice as near is not enough (strict)
+            [0.99, 2.0, 5.0, 5.0],  # just more than twice: decided
+            [3.0, 0.5, 4.0, 0.6],  # nearest chick/move-up; object rival watering-can/move-up 0.6, action rival 3.0
+            [2.0, 2.0, 2.0, 2.0],  # all equal: nothing decided
+            [0.0, 0.0, 1.0, 1.0],  # two designs coincide: the action cannot be told
+            [np.nan, 1.0, 1.0, 1.0],  # a distance not finite: undecided
+        ]
+    )
     m = E.decide_with_margin(d, KEYS)
     assert m.objects == ["chick", "chick", "chick", "chick", UNDECIDED, UNDECIDED, "chick", UNDECIDED]
     assert m.actions == ["move-side", UNDECIDED, UNDECIDED, "move-side", "move-up", UNDECIDED, UNDECIDED, UNDECIDED]
@@ -145,7 +146,9 @@ def test_visual_templates_are_the_mean_of_the_training_cycles_only():
     again = E.VisualTemplates.of(spoiled, labels, train, TINY_CYCLE.phase_steps, stride=3)
     np.testing.assert_array_equal(again.sums, t.sums)
     spoiled[train[0]] = 255
-    assert not np.array_equal(E.VisualTemplates.of(spoiled, labels, train, TINY_CYCLE.phase_steps, stride=3).sums, t.sums)
+    assert not np.array_equal(
+        E.VisualTemplates.of(spoiled, labels, train, TINY_CYCLE.phase_steps, stride=3).sums, t.sums
+    )
     assert set(t.members) == {E.cycle_id(labels[i]) for i in train}
     # a training cycle left out of its own template; the others and a test cycle change nothing
     own = E.cycle_id(labels[train[0]])  # chick/move-side at 120°, recording 0: grey 40
@@ -185,7 +188,9 @@ class _GreyDecoder:
         return np.broadcast_to(f[..., :1, None, None], (*f.shape[:-1], 2, 3, 1)).copy()
 
 
-def _eval_cycles(images: np.ndarray, labels: list[dict], grey: list[float], arms: list[tuple[str, str]]) -> E.EvaluationCycles:
+def _eval_cycles(
+    images: np.ndarray, labels: list[dict], grey: list[float], arms: list[tuple[str, str]]
+) -> E.EvaluationCycles:
     """Evaluation cycles of the recordings ``labels``: arm joints on the designed trajectory
     ``arms[i]``, one visual feature, ``grey[i]`` (a uint8 level) during the whole cycle."""
     ps = TINY_CYCLE.phase_steps
@@ -212,7 +217,11 @@ def test_the_visual_decision_decodes_the_generated_features_and_leaves_the_cycle
     gen = cycles.frames.astype(np.float64)
     gen[3, 14, 10] = np.nan
     m = vision.decide(gen, cycles)
-    assert m.objects[:3] == ["chick", "watering-can", UNDECIDED] and m.actions[:3] == ["move-side", "move-side", UNDECIDED]
+    assert m.objects[:3] == ["chick", "watering-can", UNDECIDED] and m.actions[:3] == [
+        "move-side",
+        "move-side",
+        UNDECIDED,
+    ]
     assert m.objects[3] == UNDECIDED and np.all(np.isnan(m.distances[3]))
     # decoded: 4 steps a cycle (12, 14, 16, 18), batches of 8 images = 2 cycles; the NaN cycle not at all
     assert [c[0] for c in dec.calls] == [(2, 4, 1), (1, 4, 1)] and vision.decoded_images == 12
@@ -224,8 +233,12 @@ def test_the_visual_decision_decodes_the_generated_features_and_leaves_the_cycle
     assert m.distances[2, 0] != pytest.approx((y - _unit(SHADE[KEYS[0]] + 1)) ** 2, rel=1e-5)
     info = vision.info()
     assert info.visual_stride == 2 and info.visual_steps == 4 and info.decoded_images == 12 and info.ratio == 0.5
-    assert info.template_cycles == {"chick/move-side": 2, "chick/move-up": 2, "watering-can/move-side": 2,
-                                    "watering-can/move-up": 2}  # fmt: skip
+    assert info.template_cycles == {
+        "chick/move-side": 2,
+        "chick/move-up": 2,
+        "watering-can/move-side": 2,
+        "watering-can/move-up": 2,
+    }
     with pytest.raises(ShapeError, match="generated frames"):
         vision.distances(gen[:, :, :10], cycles)
     with pytest.raises(ConfigError, match="batch_size"):
@@ -278,19 +291,40 @@ def test_rows_and_summaries_carry_each_decision(monkeypatch):
 # --- the typed results and the report -------------------------------------------------------------
 
 
-def _summary(action: float, object: float, decisions: dict[str, DecisionSummary] | None = None, n: int = 20) -> ConditionSummary:
-    return ConditionSummary(n=n, action_accuracy=action, object_accuracy=object, both_accuracy=action * object,
-                            world_success=0.5, reference_world_success=1.0, recorded_action_accuracy=1.0,
-                            recorded_object_accuracy=1.0, imitation_mse=0.01, decisions=decisions or {})  # fmt: skip
+def _summary(
+    action: float, object: float, decisions: dict[str, DecisionSummary] | None = None, n: int = 20
+) -> ConditionSummary:
+    return ConditionSummary(
+        n=n,
+        action_accuracy=action,
+        object_accuracy=object,
+        both_accuracy=action * object,
+        world_success=0.5,
+        reference_world_success=1.0,
+        recorded_action_accuracy=1.0,
+        recorded_object_accuracy=1.0,
+        imitation_mse=0.01,
+        decisions=decisions or {},
+    )
 
 
 def _decisions(joint: float, vision: float, combined: float) -> dict[str, DecisionSummary]:
-    return {"joints": DecisionSummary(joint, 0.5, 0.1, 0.4), "vision": DecisionSummary(vision, 0.6, 0.0, 0.2),
-            "combined": DecisionSummary(combined, 0.35, 0.25, 0.6)}  # fmt: skip
+    return {
+        "joints": DecisionSummary(joint, 0.5, 0.1, 0.4),
+        "vision": DecisionSummary(vision, 0.6, 0.0, 0.2),
+        "combined": DecisionSummary(combined, 0.35, 0.25, 0.6),
+    }
 
 
-INFO = DecisionInfo(ratio=0.5, visual_stride=4, visual_steps=40, template_cycles={"chick/move-up": 20}, decoded_images=21120,
-                    decode_seconds=98.5, compare_seconds=12.0)  # fmt: skip
+INFO = DecisionInfo(
+    ratio=0.5,
+    visual_stride=4,
+    visual_steps=40,
+    template_cycles={"chick/move-up": 20},
+    decoded_images=21120,
+    decode_seconds=98.5,
+    compare_seconds=12.0,
+)
 
 
 def _evaluation(decisions: bool) -> Evaluation:
@@ -300,11 +334,20 @@ def _evaluation(decisions: bool) -> Evaluation:
     prediction = {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
     d = _decisions(0.9, 0.8, 0.75) if decisions else None
     conditions = {"trained_combination": _summary(1.0, 0.9, d), "heldout_relation": _summary(0.7, 0.5, d)}
-    imitation = Imitation(keys=KEYS, observe_steps=220, chance=dict(E.CHANCE), designed_separation={"x": 0.04},
-                          conditions=conditions, world_grip="true_plan", decision=INFO if decisions else None)  # fmt: skip
+    imitation = Imitation(
+        keys=KEYS,
+        observe_steps=220,
+        chance=dict(E.CHANCE),
+        designed_separation={"x": 0.04},
+        conditions=conditions,
+        world_grip="true_plan",
+        decision=INFO if decisions else None,
+    )
     c = _decisions(0.5, 0.5, 0.3) if decisions else None
-    controls = {"vision_removed": {"trained_combination": _summary(0.6, 0.5, c)},
-                "untrained_network": {"trained_combination": _summary(0.5, 0.5, c)}}  # fmt: skip
+    controls = {
+        "vision_removed": {"trained_combination": _summary(0.6, 0.5, c)},
+        "untrained_network": {"trained_combination": _summary(0.5, 0.5, c)},
+    }
     return Evaluation(prediction, imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
 
 
@@ -319,11 +362,36 @@ def test_evaluations_round_trip_with_and_without_the_decisions():
     d0 = json.loads(json.dumps(jsonable(old.to_dict())))
     assert "decision" not in d0["imitation"] and "decisions" not in d0["imitation"]["trained_combination"]
     back = Evaluation.from_dict(d0)
-    assert back == old and back.imitation.decision is None and back.imitation.conditions["trained_combination"].decisions == {}
+    assert (
+        back == old
+        and back.imitation.decision is None
+        and back.imitation.conditions["trained_combination"].decisions == {}
+    )
     assert json.loads(json.dumps(jsonable(back.to_dict()))) == d0
     # old rows construct without the new fields
-    row = ImitationRow(0, "main", "trained_combination", "chick", "move-up", 120.0, 0, "chick", "move-up", True, True, True,
-                       True, 0.01, "move-up", 0.05, 0.0, 1.0, True, "move-up", True)  # fmt: skip
+    row = ImitationRow(
+        0,
+        "main",
+        "trained_combination",
+        "chick",
+        "move-up",
+        120.0,
+        0,
+        "chick",
+        "move-up",
+        True,
+        True,
+        True,
+        True,
+        0.01,
+        "move-up",
+        0.05,
+        0.0,
+        1.0,
+        True,
+        "move-up",
+        True,
+    )
     assert row.decision("joints") is None and math.isnan(row.visual_ratio)
 
 
@@ -334,22 +402,38 @@ def test_the_verdict_reads_the_combined_decision_where_there_is_one():
     assert beats_controls(real, {"a": ctl}, "combined_object") is False
     assert beats_controls(_summary(1.0, 0.9), {"a": ctl}, "combined_action") is None  # not measured
     assert _evaluation(True).control_verdicts()["trained_combination"] == {
-        "action": True, "object": True, "combined_action": True, "combined_object": False}  # fmt: skip
+        "action": True,
+        "object": True,
+        "combined_action": True,
+        "combined_object": False,
+    }
     assert set(_evaluation(False).control_verdicts()["trained_combination"]) == {"action", "object"}
 
 
 def _report(evaluation: Evaluation) -> str:
     g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
-    cae = CAEMetrics(n_updates=1500, train_seconds=900.0, train_images_per_s=300.0, lr=0.001, lr_note="x", final_train_mse=0.01,
-                     frame_stride=4, groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
-                     encode_images_per_s=1000.0)  # fmt: skip
+    cae = CAEMetrics(
+        n_updates=1500,
+        train_seconds=900.0,
+        train_images_per_s=300.0,
+        lr=0.001,
+        lr_note="x",
+        final_train_mse=0.01,
+        frame_stride=4,
+        groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
+        encode_images_per_s=1000.0,
+    )
     return format_table(Summary("medium", dict(PAPER), cae, evaluation, {}, None))
 
 
 def test_the_report_shows_each_decision_per_condition():
     text = _report(_evaluation(True))
     block = text[text.index("Decisions with a margin") : text.index("Controls:")]
-    assert "at least twice as near" in block and "21120 images decoded in 98.5 s" in block and "1 imitation step in 4" in block
+    assert (
+        "at least twice as near" in block
+        and "21120 images decoded in 98.5 s" in block
+        and "1 imitation step in 4" in block
+    )
     lines = block.splitlines()
     i = next(j for j, line in enumerate(lines) if line.strip().startswith("trained combination"))
     # 18/20 [70-97], 10/20 [30-70]; 16/20 [58-92], 12/20 [39-78]; 15/20 [53-89], 7/20 [18-57]

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.estimate import StageEstimate, estimate_remaining, format_estimate

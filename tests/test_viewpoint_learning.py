@@ -13,10 +13,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import ConfigError, ShapeError
 from devdraw.analysis import PCA, linear_probe_accuracy, silhouette_samples, silhouette_score
 from devdraw.cli import build_parser
@@ -117,7 +116,9 @@ def test_principal_component_planes_show_what_the_figures_show():
     sep = A.separation(x, list(lab))
     assert sep.silhouette_pc34 > 0.7 and abs(sep.silhouette_pc12) < 0.1
     # the same planes by hand
-    assert sep.silhouette_pc34 == silhouette_score(pcs[:, 2:4], list(lab)) and sep.silhouette_pc12 == silhouette_score(pcs[:, :2], list(lab))
+    assert sep.silhouette_pc34 == silhouette_score(pcs[:, 2:4], list(lab)) and sep.silhouette_pc12 == silhouette_score(
+        pcs[:, :2], list(lab)
+    )
     three = A.separation(x[:, :3], list(lab))  # three dimensions: no plane of PCs 3-4
     assert math.isnan(three.silhouette_pc12) and math.isnan(three.silhouette_pc34) and math.isfinite(three.silhouette)
 
@@ -132,7 +133,12 @@ def test_context_snapshots_index_the_phases():
     np.testing.assert_array_equal(snaps["fast_demo_end"], fast[:, 5])  # all 5 demonstration frames consumed
     np.testing.assert_array_equal(snaps["slow_robot_start"], slow[:, 8])
     np.testing.assert_array_equal(snaps["fast_robot_step"], fast[:, 8 + 3])  # the middle of the 6-step imitation
-    assert A.trajectory_marks(ps) == {"demonstration_start": 0, "robot_start": 8, "pass_back_start": 14, "cycle_end": 15}
+    assert A.trajectory_marks(ps) == {
+        "demonstration_start": 0,
+        "robot_start": 8,
+        "pass_back_start": 14,
+        "cycle_end": 15,
+    }
     with pytest.raises(ConfigError):
         A.context_snapshots(out, ps, robot_step=6)
 
@@ -140,8 +146,9 @@ def test_context_snapshots_index_the_phases():
 def test_results_round_trip_through_json_with_nan_as_null():
     sep = Separation(0.5, 1.0, 0.25, 40.0)
     nan_sep = Separation(math.nan, math.nan, math.nan, 3.0)
-    st = StateMeasures(sep, math.nan, sep, nan_sep, sep, sep, sep, sep, sep, sep, sep,
-                       Dispersion(1.0, 2.0, 3.0, 4.0, 2.0))  # fmt: skip
+    st = StateMeasures(
+        sep, math.nan, sep, nan_sep, sep, sep, sep, sep, sep, sep, sep, Dispersion(1.0, 2.0, 3.0, 4.0, 2.0)
+    )
     text = json.dumps(jsonable(st.to_dict()))
     assert '"silhouette": null' in text and '"fig7_heldout_between_neighbours": null' in text
     back = StateMeasures.from_dict(json.loads(text))
@@ -156,8 +163,12 @@ def test_results_round_trip_through_json_with_nan_as_null():
 def _synthetic_cycles(t: int = 24) -> tuple[np.ndarray, list[dict]]:
     """Eight 'cycles' (one per object × action × relation 120°/150°) of 12 smooth channels whose
     frequency depends on the action and object and whose phase on the relation."""
-    labels = [{"object": o, "action": a, "position": p}
-              for o in ("chick", "watering-can") for a in ("move-side", "move-up") for p in (120.0, 150.0)]  # fmt: skip
+    labels = [
+        {"object": o, "action": a, "position": p}
+        for o in ("chick", "watering-can")
+        for a in ("move-side", "move-up")
+        for p in (120.0, 150.0)
+    ]
     s = np.arange(t) / t
     x = np.zeros((len(labels), t, 12), np.float32)
     for i, lab in enumerate(labels):
@@ -174,16 +185,27 @@ def _synthetic_sequences(seed: int = 0) -> SequenceSet:
 def test_prediction_errors_are_eq_5_6_per_sequence():
     rng = np.random.default_rng(0)
     x = np.tanh(rng.normal(size=(6, 20, 12))).astype(np.float32)
-    labels = [{"object": o, "action": a, "position": p} for o, a, p in
-              [("chick", "move-side", 120.0), ("watering-can", "move-up", 120.0), ("chick", "move-up", 150.0),
-               ("watering-can", "move-side", 150.0), ("chick", "move-up", 120.0), ("chick", "move-side", 150.0)]]  # fmt: skip
+    labels = [
+        {"object": o, "action": a, "position": p}
+        for o, a, p in [
+            ("chick", "move-side", 120.0),
+            ("watering-can", "move-up", 120.0),
+            ("chick", "move-up", 150.0),
+            ("watering-can", "move-side", 150.0),
+            ("chick", "move-up", 120.0),
+            ("chick", "move-side", 150.0),
+        ]
+    ]
     seqs = build_sequences(x, labels, n_sequences=3, tasks_per_sequence=2, hold=(1, 4), seed=0)
     net = new_mtrnn(12, 3, MTRNNSettings(n_fast=8, n_slow=3), seed=0)
     errs = E.prediction_errors(net, seqs, trained=True)
     for s in range(3):
         n = int(seqs.lengths[s])
-        y = net.forward(seqs.x[s : s + 1, :n], u0_fast=net.state_dict()["u0_fast"][s : s + 1],
-                        u0_slow=net.state_dict()["u0_slow"][s : s + 1]).outputs[0]  # fmt: skip
+        y = net.forward(
+            seqs.x[s : s + 1, :n],
+            u0_fast=net.state_dict()["u0_fast"][s : s + 1],
+            u0_slow=net.state_dict()["u0_slow"][s : s + 1],
+        ).outputs[0]
         assert errs[s] == pytest.approx(np.mean((y[1:] - seqs.x[s, 1:n]) ** 2), rel=1e-5)
     hold = E.hold_last_errors(seqs)
     n = int(seqs.lengths[0])
@@ -218,7 +240,9 @@ def test_mtrnn_training_is_deterministic_and_resumes(tmp_path):
     b = train_mtrnn(seqs, settings=s, seed=5, progress=False)
     np.testing.assert_array_equal(a.history_, b.history_)
     ckpt = tmp_path / "m.npz"
-    train_mtrnn(seqs, settings=MTRNNSettings(n_fast=12, n_slow=4, n_updates=10), seed=5, checkpoint=ckpt, progress=False)
+    train_mtrnn(
+        seqs, settings=MTRNNSettings(n_fast=12, n_slow=4, n_updates=10), seed=5, checkpoint=ckpt, progress=False
+    )
     c = train_mtrnn(seqs, settings=s, seed=5, checkpoint=ckpt, progress=False)
     assert c.n_updates_ == 30
     np.testing.assert_allclose(c.history_, a.history_, rtol=1e-6)
@@ -259,12 +283,17 @@ def test_execution_in_the_world_reproduces_the_recording():
         rec = cyc.object_positions[s0 : s0 + 40]
         assert ex.lift == pytest.approx(rec[:, 2].max() - rec[0, 2], abs=0.005)
         # arms frozen at their start: the toy stays where it is
-        still = E.execute_imitation(np.repeat(arms[:1], 41, axis=0), object="chick", start=cyc.object_positions[s0],
-                                    closed=closed, config=cfg)  # fmt: skip
+        still = E.execute_imitation(
+            np.repeat(arms[:1], 41, axis=0), object="chick", start=cyc.object_positions[s0], closed=closed, config=cfg
+        )
         assert still.motion == "none"
     with pytest.raises(ShapeError):
         E.execute_imitation(arms[:-1], object="chick", start=cyc.object_positions[s0], closed=closed, config=cfg)
-    assert E.motion_of(0.05, 0.0) == "move-up" and E.motion_of(0.0, -0.05) == "move-side" and E.motion_of(0.0, 0.0) == "none"
+    assert (
+        E.motion_of(0.05, 0.0) == "move-up"
+        and E.motion_of(0.0, -0.05) == "move-side"
+        and E.motion_of(0.0, 0.0) == "none"
+    )
 
 
 def test_designed_trajectories_are_classified_as_themselves():
@@ -291,8 +320,15 @@ def test_command_line(capsys, tmp_path):
     with pytest.raises(SystemExit):
         cli_main(["viewpoint", "--help"])
     assert "--quick" in capsys.readouterr().out
-    for bad in (["--redo", "bogus"], ["--threads", "0"], ["--closed-loop", "1.5"], ["--mtrnn-lr", "-1"], ["--mtrnn-clip", "0"],
-                ["--mtrnn-clip", "off"], ["--seed", "-2"]):
+    for bad in (
+        ["--redo", "bogus"],
+        ["--threads", "0"],
+        ["--closed-loop", "1.5"],
+        ["--mtrnn-lr", "-1"],
+        ["--mtrnn-clip", "0"],
+        ["--mtrnn-clip", "off"],
+        ["--seed", "-2"],
+    ):
         with pytest.raises(SystemExit) as e:
             cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r"), *bad])
         assert e.value.code == 2
@@ -315,16 +351,44 @@ def test_command_line(capsys, tmp_path):
     err = capsys.readouterr().err
     assert "other settings" in err and len(err.strip().splitlines()) == 1
     # --reuse names a folder that holds no run: one line, nothing written
-    assert cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r2"), "--reuse", str(tmp_path / "nothing"), "--no-progress"]) == 2
+    assert (
+        cli_main(
+            [
+                "viewpoint",
+                "--quick",
+                "--out",
+                str(tmp_path / "r2"),
+                "--reuse",
+                str(tmp_path / "nothing"),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
-    assert "--reuse" in err and "no config.json" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "r2").exists()
+    assert (
+        "--reuse" in err
+        and "no config.json" in err
+        and len(err.strip().splitlines()) == 1
+        and not (tmp_path / "r2").exists()
+    )
 
 
 def test_the_medium_profile_keeps_the_papers_data_with_fewer_updates(capsys):
     medium, full = ViewpointConfig.medium(), ViewpointConfig.full()
     assert medium.profile == "medium" and medium.cycle == full.cycle and medium.cycle.phase_steps == (160, 60, 160, 60)
-    same = ("recordings", "heldout_recordings", "positions", "heldout_positions", "n_sequences", "n_test_sequences",
-            "tasks_per_sequence", "hold", "observe", "feature_stride")  # fmt: skip
+    same = (
+        "recordings",
+        "heldout_recordings",
+        "positions",
+        "heldout_positions",
+        "n_sequences",
+        "n_test_sequences",
+        "tasks_per_sequence",
+        "hold",
+        "observe",
+        "feature_stride",
+    )
     assert all(getattr(medium, k) == getattr(full, k) for k in same) and medium.n_cycles == full.n_cycles
     assert medium.cae == dataclasses.replace(full.cae, n_updates=1500)
     assert medium.mtrnn == dataclasses.replace(full.mtrnn, n_updates=2000)
@@ -371,12 +435,21 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory):
     trained at one of them and untrained at the other) + 165° held out; the Table-1 CAE for a few
     updates; a small MTRNN."""
     cfg = ViewpointConfig(
-        profile="custom", seed=3, cycle=TINY_CYCLE, recordings=1, positions=(120.0, 150.0),
-        heldout_recordings=1, heldout_positions=(165.0,),
+        profile="custom",
+        seed=3,
+        cycle=TINY_CYCLE,
+        recordings=1,
+        positions=(120.0, 150.0),
+        heldout_recordings=1,
+        heldout_positions=(165.0,),
         cae=CAESettings(n_updates=6, batch_size=8, window=4, checkpoint_every=3),
         mtrnn=MTRNNSettings(n_fast=30, n_slow=6, tau_slow=16.0, n_updates=400, checkpoint_every=200),
-        n_sequences=8, n_test_sequences=3, hold=(2, 6), feature_stride=3, visual_stride=1,
-    )  # fmt: skip
+        n_sequences=8,
+        n_test_sequences=3,
+        hold=(2, 6),
+        feature_stride=3,
+        visual_stride=1,
+    )
     exp = ViewpointExperiment(cfg, tmp_path_factory.mktemp("vp") / "run", progress=False, log=None)
     return exp, exp.run()
 
@@ -395,7 +468,9 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     train = ev.prediction["train"]
     assert train.errors.mean < 0.75 * train.hold_last_baseline.mean  # 0.46-0.54
     seqs = exp.sequences()["train"]
-    untrained = E.prediction_errors(new_mtrnn(20, len(seqs), exp.config.mtrnn, seed=123), seqs, closed_loop=0.5, trained=True)
+    untrained = E.prediction_errors(
+        new_mtrnn(20, len(seqs), exp.config.mtrnn, seed=123), seqs, closed_loop=0.5, trained=True
+    )
     assert train.errors.mean < 0.1 * untrained.mean()  # 0.017-0.037
     # the imitation, generated closed loop after the passing, against the untrained network and the mean frame
     with np.load(exp.out / "states.npz") as f:
@@ -409,7 +484,10 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     assert err < 0.6 * np.mean((frames.mean(axis=(0, 1)) - frames[:, imit]) ** 2)  # 0.15-0.33
     im = ev.imitation
     assert sum(c.n for c in im.conditions.values()) == 12 and set(im.conditions) == {
-        "trained_combination", "untrained_combination", "heldout_relation"}  # fmt: skip
+        "trained_combination",
+        "untrained_combination",
+        "heldout_relation",
+    }
     assert im.world_grip == "true_plan"
 
 
@@ -424,22 +502,36 @@ def test_tiny_run_decides_from_joints_and_from_decoded_vision(tiny_run):
         for s in per.values():
             assert set(s.decisions) == {"joints", "vision", "combined"}
             for d in s.decisions.values():
-                assert 0.0 <= d.action_accuracy + d.action_undecided <= 1.0 and 0.0 <= d.object_accuracy + d.object_undecided <= 1.0
+                assert (
+                    0.0 <= d.action_accuracy + d.action_undecided <= 1.0
+                    and 0.0 <= d.object_accuracy + d.object_undecided <= 1.0
+                )
     info = im.decision
     assert info is not None and info.ratio == E.DECISION_RATIO and info.visual_stride == 1 and info.visual_steps == 8
-    assert info.decoded_images == 2 * 5 * 12 * 8 and info.decode_seconds > 0.0  # 2 observation modes x (network + 4 controls), 12 cycles, 8 steps
+    assert (
+        info.decoded_images == 2 * 5 * 12 * 8 and info.decode_seconds > 0.0
+    )  # 2 observation modes x (network + 4 controls), 12 cycles, 8 steps
     assert sum(info.template_cycles.values()) == 8  # one recording: every cycle at the trained relations
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
     with np.load(exp.out / "states.npz") as f:
         generated, visual = f["generated"].astype(np.float64), f["decision_visual_distances"]
-        assert f["decision_joint_distances"].shape == (12, 4) and list(f["decision_keys"]) == [f"{o}/{a}" for o, a in im.keys]
+        assert f["decision_joint_distances"].shape == (12, 4) and list(f["decision_keys"]) == [
+            f"{o}/{a}" for o, a in im.keys
+        ]
     templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=1)
     again = E.VisualDecider(exp.cae(), templates).decide(generated, cycles)
     np.testing.assert_allclose(again.distances, visual, rtol=1e-4)
     header, *lines = (exp.out / "imitation.csv").read_text().splitlines()
     cols = header.split(",")
-    assert {"joint_action", "joint_object", "visual_action", "visual_object", "combined_action", "combined_object"} <= set(cols)
+    assert {
+        "joint_action",
+        "joint_object",
+        "visual_action",
+        "visual_object",
+        "combined_action",
+        "combined_object",
+    } <= set(cols)
     for line in lines:
         row = dict(zip(cols, line.split(","), strict=True))
         for f in ("action", "object"):
@@ -463,16 +555,30 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     assert sum(s.n for s in ev.controls["vision_removed"].values()) == 12
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
-    untrained = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=derive_seed(c.seed, "mtrnn", "untrained control"),
-                          n_threads=c.n_threads)  # fmt: skip
+    untrained = new_mtrnn(
+        cycles.frames.shape[2],
+        1,
+        c.mtrnn,
+        seed=derive_seed(c.seed, "mtrnn", "untrained control"),
+        n_threads=c.n_threads,
+    )
     kw = dict(config=c.cycle, observe_steps=c.observe_steps, closed_loop=c.mtrnn.closed_loop)
     train_mean = E.training_mean(exp.sequences()["train"])
-    templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=c.visual_stride)
+    templates = E.VisualTemplates.of(
+        main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=c.visual_stride
+    )
     kw["vision"] = E.VisualDecider(exp.cae(), templates)
-    rows = E.control_imitation_rows(exp.mtrnn(), untrained, cycles, train_mean=train_mean, shuffled=exp.mtrnn_shuffled(), **kw)
+    rows = E.control_imitation_rows(
+        exp.mtrnn(), untrained, cycles, train_mean=train_mean, shuffled=exp.mtrnn_shuffled(), **kw
+    )
     assert list(rows) == list(E.CONTROLS)
     for name, rs in rows.items():
-        mine = {k: v.to_dict() for k, v in E.condition_summaries(rs, heldout_positions=c.heldout_positions, replicas=c.cycle.demonstrator is None).items()}
+        mine = {
+            k: v.to_dict()
+            for k, v in E.condition_summaries(
+                rs, heldout_positions=c.heldout_positions, replicas=c.cycle.demonstrator is None
+            ).items()
+        }
         assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in ev.controls[name].items()}), name
     # the mean of the test cycles is not what the controls used
     test_mean = cycles.frames.astype(np.float64).mean(axis=(0, 1))
@@ -500,9 +606,19 @@ def test_tiny_run_is_tested_in_both_observation_modes(tiny_run):
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
     templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
     out = E.imitate(exp.mtrnn(), cycles.frames, ps, observe_steps=ps[0], closed_loop=c.mtrnn.closed_loop)
-    rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=E.VisualDecider(exp.cae(), templates),
-                            reference=E.reference_executions(cycles, c.cycle))  # fmt: skip
-    mine = {k: v.to_dict() for k, v in E.condition_summaries(rows, heldout_positions=c.heldout_positions, replicas=c.cycle.demonstrator is None).items()}
+    rows = E.imitation_rows(
+        np.asarray(out.outputs, dtype=np.float64),
+        cycles,
+        c.cycle,
+        vision=E.VisualDecider(exp.cae(), templates),
+        reference=E.reference_executions(cycles, c.cycle),
+    )
+    mine = {
+        k: v.to_dict()
+        for k, v in E.condition_summaries(
+            rows, heldout_positions=c.heldout_positions, replicas=c.cycle.demonstrator is None
+        ).items()
+    }
     assert jsonable(mine) == jsonable({k: v.to_dict() for k, v in other.imitation.conditions.items()})
     main_rows = (exp.out / "imitation.csv").read_text().splitlines()
     demo_rows = (exp.out / "imitation_demonstration.csv").read_text().splitlines()
@@ -538,13 +654,19 @@ def test_tiny_run_shuffled_control_trains_on_the_same_sequences_but_their_demons
         assert any(np.array_equal(got, d) for d in demos.values())
     net, control = exp.mtrnn(), exp.mtrnn_shuffled()
     assert control is not None and control.n_updates_ == net.n_updates_ == c.mtrnn.n_updates
-    assert (exp.out / "mtrnn_shuffled.done").exists() and "mtrnn_shuffled" in json.loads((exp.out / "timings.json").read_text())
+    assert (exp.out / "mtrnn_shuffled.done").exists() and "mtrnn_shuffled" in json.loads(
+        (exp.out / "timings.json").read_text()
+    )
     # the control is exactly the real network's training run on the shuffled sequences
-    again = train_mtrnn(shuffled, settings=c.mtrnn, seed=derive_seed(c.seed, "mtrnn"), n_threads=c.n_threads, progress=False)
+    again = train_mtrnn(
+        shuffled, settings=c.mtrnn, seed=derive_seed(c.seed, "mtrnn"), n_threads=c.n_threads, progress=False
+    )
     for k, v in again.state_dict().items():
         np.testing.assert_array_equal(v, control.state_dict()[k], err_msg=k)
     assert not np.array_equal(control.history_, net.history_)
-    off = ViewpointExperiment(dataclasses.replace(c, shuffled_control=False), exp.out.parent / "off", progress=False, log=None)
+    off = ViewpointExperiment(
+        dataclasses.replace(c, shuffled_control=False), exp.out.parent / "off", progress=False, log=None
+    )
     assert off.done("mtrnn_shuffled") and off.mtrnn_shuffled() is None
 
 
@@ -568,7 +690,9 @@ def test_tiny_run_writes_its_files_and_report(tiny_run):
     assert "0.0141" not in text and "0.00164" not in text and "imitated" not in text and "action" in text
     assert "% [" in text  # accuracies with their Wilson intervals
     assert "Controls:" in text and "vision removed" in text and "untrained network" in text and "beats all" in text
-    assert set(json.loads((out / "summary.json").read_text())["control_verdicts"]) == set(summary.evaluation.imitation.conditions)
+    assert set(json.loads((out / "summary.json").read_text())["control_verdicts"]) == set(
+        summary.evaluation.imitation.conditions
+    )
     full = format_table(dataclasses.replace(summary, profile="full"))
     assert "0.0141" in full and "0.00164" in full and "imitated" in full and "not the paper's" not in full
     md = (out / "summary.md").read_text()
@@ -626,7 +750,9 @@ def test_the_evaluation_stage_loads_the_cae_without_training_it(tiny_run):
     assert set(again.timings) == {"evaluation", "figures"} and ckpt.stat().st_mtime_ns == stamp
     assert again.cae().n_updates_ == exp.config.cae.n_updates
     before, after = summary.evaluation.imitation, s2.evaluation.imitation
-    assert {k: c.decisions for k, c in after.conditions.items()} == {k: c.decisions for k, c in before.conditions.items()}
+    assert {k: c.decisions for k, c in after.conditions.items()} == {
+        k: c.decisions for k, c in before.conditions.items()
+    }
     assert after.decision is not None and before.decision is not None
     assert after.decision.decoded_images == before.decision.decoded_images
 
@@ -664,12 +790,15 @@ def test_a_run_takes_the_stages_before_the_mtrnn_from_a_run_of_the_same_settings
     the MTRNN is its own. A run with other settings before the MTRNN is refused, and a --redo of a
     shared stage recomputes it."""
     exp, _ = tiny_run
-    c = dataclasses.replace(exp.config, mtrnn=dataclasses.replace(exp.config.mtrnn, closed_loop=1.0, n_updates=50),
-                            shuffled_control=False)  # fmt: skip
+    c = dataclasses.replace(
+        exp.config, mtrnn=dataclasses.replace(exp.config.mtrnn, closed_loop=1.0, n_updates=50), shuffled_control=False
+    )
     other = ViewpointExperiment(c, tmp_path / "other", progress=False, log=None, upstream=exp.out)
     summary = other.run()
     assert set(other.timings) == {"sequences", "mtrnn", "evaluation", "figures"}
-    assert json.loads((other.out / "reused.json").read_text()) == dict.fromkeys(("dataset", "cae", "features"), str(exp.out.resolve()))
+    assert json.loads((other.out / "reused.json").read_text()) == dict.fromkeys(
+        ("dataset", "cae", "features"), str(exp.out.resolve())
+    )
     for f in ("features.npz", "cae.pt", "dataset/images.npy"):
         if (exp.out / f).exists():
             assert (other.out / f).stat().st_ino == (exp.out / f).stat().st_ino, f
@@ -678,7 +807,9 @@ def test_a_run_takes_the_stages_before_the_mtrnn_from_a_run_of_the_same_settings
     assert other.mtrnn().n_updates_ == 50
     # other settings before the MTRNN: refused, nothing written
     with pytest.raises(ConfigError, match="other settings before the MTRNN \\(seed\\)"):
-        ViewpointExperiment(dataclasses.replace(c, seed=4), tmp_path / "seed4", progress=False, log=None, upstream=exp.out).run()
+        ViewpointExperiment(
+            dataclasses.replace(c, seed=4), tmp_path / "seed4", progress=False, log=None, upstream=exp.out
+        ).run()
     assert not (tmp_path / "seed4" / "dataset").exists()
     # --redo cae recomputes the CAE instead of taking it again
     again = ViewpointExperiment(c, other.out, progress=False, log=None, upstream=exp.out)

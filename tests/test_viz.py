@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import math
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import viz
 from devdraw.cli import main
 
@@ -119,11 +118,14 @@ def test_quaternions_of_rotations() -> None:
     q = rng.normal(size=(50, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     x, y, z, w = q.T
-    mats = np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], 1)
+    mats = np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        1,
+    )
     back = viz.matrix_to_quaternion(mats)
     np.testing.assert_allclose(np.abs(np.sum(back * q, axis=1)), 1.0, atol=1e-9)  # same rotation, up to sign
 
@@ -132,11 +134,27 @@ def test_quaternions_of_rotations() -> None:
 def test_world_command_streams_a_cycle(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     pytest.importorskip("pymunk")
     path = tmp_path / "world.rrd"
-    args = ["world", "--object", "chick", "--action", "move-up", "--position", "150", "--quick", "--rerun", "save", str(path)]
+    args = [
+        "world",
+        "--object",
+        "chick",
+        "--action",
+        "move-up",
+        "--position",
+        "150",
+        "--quick",
+        "--rerun",
+        "save",
+        str(path),
+    ]
     assert main(args) == 0
     assert "chick move-up at 150 degrees: 110 steps" in capsys.readouterr().out
     entities = viz.read_recording_entities(path)
-    assert entities["/camera"] == 110 and entities["/joints/RElbowRoll"] == 110 and entities["/world/room/ellipsoids"] == 110
+    assert (
+        entities["/camera"] == 110
+        and entities["/joints/RElbowRoll"] == 110
+        and entities["/world/room/ellipsoids"] == 110
+    )
     with pytest.raises(SystemExit):
         main(["world", "--object", "duck"])
     with pytest.raises(SystemExit):

@@ -9,17 +9,14 @@ import dataclasses
 import json
 import math
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw import nao, viz
-from devdraw.viewpoint.world import robot
-from devdraw.viewpoint.world import scene
-from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world import physics as world
-from devdraw.viewpoint.world.stream import log_primitives
+from devdraw.viewpoint.world import robot, scene, tasks
 from devdraw.viewpoint.world.render import Box, Camera, Capsule, Cylinder, Disk, Ellipsoid, Scene, render
+from devdraw.viewpoint.world.stream import log_primitives
 
 QUICK = world.CycleConfig.quick()
 TINY = world.CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
@@ -33,7 +30,9 @@ def cycles() -> dict:
     for obj in scene.OBJECTS:
         for act in tasks.ACTIONS:
             out[(obj, act, 180.0)] = world.simulate_cycle(obj, act, 180.0, config=QUICK, render_images=False)
-    out[("chick", "move-side", 120.0)] = world.simulate_cycle("chick", "move-side", 120.0, config=QUICK, render_images=False)
+    out[("chick", "move-side", 120.0)] = world.simulate_cycle(
+        "chick", "move-side", 120.0, config=QUICK, render_images=False
+    )
     return out
 
 
@@ -141,14 +140,17 @@ def test_every_kind_of_primitive_streams_to_rerun(tmp_path) -> None:
 # --- contact physics ---------------------------------------------------------------------------
 
 
-def _phase(hand_path: np.ndarray, closed: np.ndarray, start_v: float | None = None) -> tuple[world.PhaseResult, tasks.Silhouette]:
+def _phase(
+    hand_path: np.ndarray, closed: np.ndarray, start_v: float | None = None
+) -> tuple[world.PhaseResult, tasks.Silhouette]:
     model = scene.object_model("watering-can")
     plane = tasks.Plane(origin=np.array([0.36, 0.0, 0.0]), e_u=np.array([0.0, 1.0, 0.0]))
     sil = tasks.silhouette(model, 0.0, plane.e_u)
     v0 = -sil.bottom if start_v is None else start_v
     track = tasks.HandTrack(plane.to_world(hand_path), closed, tasks.DEMONSTRATOR_HAND_RADIUS)
-    res = world.simulate_phase(silhouette=sil, mass=model.mass, plane=plane, start=(0.0, v0, 0.0),
-                               hands=[track], step_seconds=0.4, substeps=20)
+    res = world.simulate_phase(
+        silhouette=sil, mass=model.mass, plane=plane, start=(0.0, v0, 0.0), hands=[track], step_seconds=0.4, substeps=20
+    )
     return res, sil
 
 
@@ -168,7 +170,9 @@ def test_closed_hand_lifts_and_releases_the_toy() -> None:
     model = scene.object_model("watering-can")
     sil = tasks.silhouette(model, 0.0, np.array([0.0, 1.0, 0.0]))
     touch = -sil.bottom + sil.top_at(0.0) + tasks.DEMONSTRATOR_HAND_RADIUS + 0.0005
-    path = tasks.keyframe_path(n, [(0.0, [0.0, touch]), (0.2, [0.0, touch]), (0.5, [0.0, touch + 0.06]), (1.0, [0.0, touch + 0.06])])
+    path = tasks.keyframe_path(
+        n, [(0.0, [0.0, touch]), (0.2, [0.0, touch]), (0.5, [0.0, touch + 0.06]), (1.0, [0.0, touch + 0.06])]
+    )
     closed = tasks.closed_flags(n, 0.1, 0.75)
     res, _ = _phase(path, closed)
     k = 4  # samples per step
@@ -204,7 +208,12 @@ def test_move_side_is_horizontal_and_move_up_vertical(cycles: dict, obj: str) ->
 
 def test_who_holds_the_toy_and_where_it_goes(cycles: dict) -> None:
     c = cycles[("chick", "move-up", 180.0)]
-    for phase, who in ((0, world.GRASP_DEMONSTRATOR), (1, world.GRASP_DEMONSTRATOR), (2, world.GRASP_ROBOT), (3, world.GRASP_DEMONSTRATOR)):
+    for phase, who in (
+        (0, world.GRASP_DEMONSTRATOR),
+        (1, world.GRASP_DEMONSTRATOR),
+        (2, world.GRASP_ROBOT),
+        (3, world.GRASP_DEMONSTRATOR),
+    ):
         held = c.grasped[c.phases == phase]
         assert (held == who).sum() > 0.2 * len(held) and set(np.unique(held)) <= {0, who}
     imit = c.object_positions[c.phases == 2]
@@ -262,7 +271,9 @@ def _check_cycle(c: world.Cycle, steps: tuple[int, int, int, int]) -> None:
     assert np.all(c.joints >= lim[:, 0]) and np.all(c.joints <= lim[:, 1])
     assert c.object_positions.shape == (t, 3) and c.object_pixels.shape == (t, 2) and c.grasped.dtype == np.int8
     assert c.object_rotations.shape == (t, 3, 3) and c.demonstrator_hands.shape == (t, 2, 3)
-    np.testing.assert_allclose(c.object_rotations @ np.swapaxes(c.object_rotations, 1, 2), np.broadcast_to(np.eye(3), (t, 3, 3)), atol=1e-9)
+    np.testing.assert_allclose(
+        c.object_rotations @ np.swapaxes(c.object_rotations, 1, 2), np.broadcast_to(np.eye(3), (t, 3, 3)), atol=1e-9
+    )
 
 
 def test_cycle_shapes_ranges_and_dtypes() -> None:
@@ -270,7 +281,9 @@ def test_cycle_shapes_ranges_and_dtypes() -> None:
     _check_cycle(q, QUICK.phase_steps)
     assert q.images is not None and q.images.shape == (110, H, W, 3) and q.images.dtype == np.uint8
     noise = q.images[7].astype(np.float64) - q.render(7)  # the recorded image is the rendered step, with pixel noise
-    assert np.abs(noise).max() <= 8 * QUICK.pixel_noise and 0.5 * QUICK.pixel_noise < noise.std() < 1.5 * QUICK.pixel_noise
+    assert (
+        np.abs(noise).max() <= 8 * QUICK.pixel_noise and 0.5 * QUICK.pixel_noise < noise.std() < 1.5 * QUICK.pixel_noise
+    )
     f = world.simulate_cycle("chick", "move-side", 165.0, config=world.CycleConfig.of_world("fixed").quick_of())
     np.testing.assert_array_equal(f.images[7], f.render(7))  # the fixed world's images are noise-free
     assert (q.object, q.action, q.position) == ("chick", "move-side", 165.0)

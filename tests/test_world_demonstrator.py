@@ -7,7 +7,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world import tasks
@@ -57,7 +56,11 @@ def test_the_worlds_are_named_and_old_configs_read_as_the_fixed_world() -> None:
 def test_performance_warp_is_monotone_and_the_nominal_one_is_the_identity() -> None:
     f = np.linspace(0.0, 1.0, 101)
     assert [NOMINAL.warp(x) for x in f] == list(f)  # bit for bit: the fixed world stays as it was
-    for p in (Performance(onset=0.04, speed=0.85), Performance(onset=-0.04, speed=1.15), Performance(onset=0.04, speed=1.15)):
+    for p in (
+        Performance(onset=0.04, speed=0.85),
+        Performance(onset=-0.04, speed=1.15),
+        Performance(onset=0.04, speed=1.15),
+    ):
         w = np.array([p.warp(x) for x in f])
         assert np.all(np.diff(w) > 0) and p.warp(0.98) <= 0.995 + 1e-12 and w[0] == 0.0
     with pytest.raises(ConfigError, match="speed"):
@@ -81,8 +84,11 @@ def test_variation_round_trips_and_draws_the_same_way_for_every_label() -> None:
 def test_recordings_of_one_combination_differ_and_the_actions_stay_apart() -> None:
     """Issue: two recordings of a combination differ on the demonstrator's hand path by at least
     a tenth of what separates the two actions there, and the actions stay apart."""
-    rec = {(a, r): world.simulate_cycle("chick", a, 150.0, recording=r, config=QUICK, render_images=False)
-           for a in tasks.ACTIONS for r in range(3)}  # fmt: skip
+    rec = {
+        (a, r): world.simulate_cycle("chick", a, 150.0, recording=r, config=QUICK, render_images=False)
+        for a in tasks.ACTIONS
+        for r in range(3)
+    }
     within = [_hand_rms(rec[(a, 0)], rec[(a, r)]) for a in tasks.ACTIONS for r in (1, 2)]
     between = [_hand_rms(rec[("move-side", r)], rec[("move-up", s)]) for r in range(3) for s in range(3)]
     assert min(within) >= 0.1 * np.mean(between)
@@ -112,7 +118,9 @@ def test_the_canonical_hand_over_carries_neither_action_nor_object() -> None:
     passing (toy, head) is the same whatever action was shown."""
     steps = QUICK.phase_steps
     before = steps[0] + steps[1]
-    plans = {(o, a): tasks.robot_plan(o, a, steps, "canonical").arms[: before + 1] for o in OBJECTS for a in tasks.ACTIONS}
+    plans = {
+        (o, a): tasks.robot_plan(o, a, steps, "canonical").arms[: before + 1] for o in OBJECTS for a in tasks.ACTIONS
+    }
     first = next(iter(plans.values()))
     for arms in plans.values():
         np.testing.assert_array_equal(arms, first)

@@ -9,9 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 import devdraw
+import pytest
 
 # Where the devdraw under test was imported from: the source tree (with a built extension) in a
 # development checkout, site-packages after `pip install` (as in CI, whose source tree has no extension).
@@ -23,7 +22,9 @@ def _run(code: str, *, block_pymunk: bool = True) -> subprocess.CompletedProcess
     """Run ``code`` in a new interpreter; with ``block_pymunk``, as if pymunk were not installed."""
     prelude = "sys.modules['pymunk'] = None  # import pymunk now raises ModuleNotFoundError\n" if block_pymunk else ""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(PYTHON_DIR), os.environ.get("PYTHONPATH", "")])}
-    return subprocess.run([sys.executable, "-c", "import sys\n" + prelude + code], capture_output=True, text=True, env=env, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-c", "import sys\n" + prelude + code], capture_output=True, text=True, env=env, timeout=120
+    )
 
 
 def test_missing_pymunk_is_one_line_naming_the_extra() -> None:

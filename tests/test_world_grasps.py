@@ -6,10 +6,9 @@ from __future__ import annotations
 
 import dataclasses
 
+import devdraw
 import numpy as np
 import pytest
-
-import devdraw
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world import robot, scene, tasks
@@ -21,7 +20,9 @@ def _hand_heights(plan: tasks.RobotPlan, steps: tuple[int, int, int, int]) -> np
     """Heights (n_imit + 1, 2) of the left and right hands over the imitation phase, metres."""
     s0 = steps[0] + steps[1]
     arms = plan.arms[s0 : s0 + steps[2] + 1]
-    return np.stack([robot.arm_points(arms[:, 0:4], "left")[:, 3, 2], robot.arm_points(arms[:, 4:8], "right")[:, 3, 2]], axis=1)
+    return np.stack(
+        [robot.arm_points(arms[:, 0:4], "left")[:, 3, 2], robot.arm_points(arms[:, 4:8], "right")[:, 3, 2]], axis=1
+    )
 
 
 def test_each_toy_has_its_grasp_and_their_hands_are_centimetres_apart() -> None:
@@ -104,7 +105,9 @@ def test_designed_plans_move_the_toys_in_the_world(position: float) -> None:
             q[:, 2:] = plan.arms
             arms = robot.scale_joints(q, dtype=np.float64)[s0 : s0 + n + 1, 2:]
             cycle = world.simulate_cycle(name, action, position, config=QUICK, render_images=False)
-            ex = E.execute_imitation(arms, object=name, start=cycle.object_positions[s0], closed=plan.closed, config=QUICK)
+            ex = E.execute_imitation(
+                arms, object=name, start=cycle.object_positions[s0], closed=plan.closed, config=QUICK
+            )
             assert ex.motion == action, (name, action, ex.lift, ex.slide)
             if action == "move-up":
                 assert ex.lift == pytest.approx(0.06, abs=0.003) and abs(ex.slide) < 0.005

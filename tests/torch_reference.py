@@ -83,9 +83,7 @@ DEFAULT_TAUS: dict[str, dict[str, float]] = {
 }
 
 
-def param_shapes(
-    preset: str, n_io: int, n_fast: int, n_slow: int, n_sequences: int
-) -> dict[str, tuple[int, ...]]:
+def param_shapes(preset: str, n_io: int, n_fast: int, n_slow: int, n_sequences: int) -> dict[str, tuple[int, ...]]:
     """Shapes of a preset's parameters: matrices (to, from), biases (n,), u0_* (n_sequences, n).
 
     ``n_io`` is the io layer size (``drawing``) or the input/output size (``seq2seq``).
@@ -218,9 +216,7 @@ def mtrnn_forward(
             drive_io = F.linear(c_fast, p["w_io_fast"], p["b_io"])
             u_io = keep_io * u_io + drive_io / tau["io"]
         drive_fast = (
-            F.linear(x_in, w_in, p["b_fast"])
-            + F.linear(c_fast, p["w_fast_fast"])
-            + F.linear(c_slow, p["w_fast_slow"])
+            F.linear(x_in, w_in, p["b_fast"]) + F.linear(c_fast, p["w_fast_fast"]) + F.linear(c_slow, p["w_fast_slow"])
         )
         drive_slow = F.linear(c_fast, p["w_slow_fast"], p["b_slow"]) + F.linear(c_slow, p["w_slow_slow"])
         u_fast = keep_f * u_fast + drive_fast / tau["fast"]
@@ -236,9 +232,7 @@ def mtrnn_forward(
     return torch.stack(ys, 1), torch.stack(fasts, 1), torch.stack(slows, 1)
 
 
-def mtrnn_loss(
-    y: torch.Tensor, x: torch.Tensor, mask: np.ndarray | torch.Tensor | None = None
-) -> torch.Tensor:
+def mtrnn_loss(y: torch.Tensor, x: torch.Tensor, mask: np.ndarray | torch.Tensor | None = None) -> torch.Tensor:
     """docs/mtrnn.md's masked loss of outputs y against frames x, both (S, T, n); frame 0 is not scored.
 
     Each sequence's squared error is averaged over its observed entries at t >= 1, then the mean is
@@ -289,7 +283,12 @@ def reference_forward(
     p = _to_tensors(params, dtype, grad=False)
     with torch.no_grad():
         y, cf, cs = mtrnn_forward(
-            preset, p, torch.tensor(np.asarray(x), dtype=dtype), taus=taus, closed_loop=closed_loop, mask=mask,
+            preset,
+            p,
+            torch.tensor(np.asarray(x), dtype=dtype),
+            taus=taus,
+            closed_loop=closed_loop,
+            mask=mask,
             io_start=io_start,
         )
     return y.numpy(), cf.numpy(), cs.numpy()
@@ -318,7 +317,7 @@ def reference_loss_and_gradients(
     loss = mtrnn_loss(y, xt, mask)
     # Short sequences leave some parameters unused (e.g. T = 2); their gradient is exactly zero.
     grads = torch.autograd.grad(loss, list(p.values()), allow_unused=True, materialize_grads=True)
-    return float(loss.detach()), {k: g.numpy() for k, g in zip(p, grads)}
+    return float(loss.detach()), {k: g.numpy() for k, g in zip(p, grads, strict=True)}
 
 
 class TorchMTRNN(torch.nn.Module):

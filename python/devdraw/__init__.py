@@ -7,6 +7,7 @@ turns a demonstrator's actions seen from any viewpoint into its own (paper 2).
 from __future__ import annotations
 
 from devdraw._core import __version__
+from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.errors import (
     ConfigError,
     DevdrawError,
@@ -17,7 +18,6 @@ from devdraw.errors import (
     ShapeError,
     UnreachableError,
 )
-from devdraw.arm import Execution, MotorModel, NaoArm, PenTablet
 from devdraw.mtrnn import MTRNN, MTRNNConfig, MTRNNOutput, Recognition
 from devdraw.optim import OptimizerSettings
 

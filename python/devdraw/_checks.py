@@ -84,4 +84,6 @@ def check_memory(what: str, n_bytes: int) -> None:
     """A :class:`ConfigError` when ``what`` needs more bytes than the machine has, before anything is allocated."""
     total = memory_bytes()
     if total and n_bytes > total:
-        raise ConfigError(f"{what} needs about {n_bytes / 2**30:.3g} GiB, more than this machine's {total / 2**30:.3g} GiB of memory")
+        raise ConfigError(
+            f"{what} needs about {n_bytes / 2**30:.3g} GiB, more than this machine's {total / 2**30:.3g} GiB of memory"
+        )

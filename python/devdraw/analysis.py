@@ -49,9 +49,7 @@ class PCA:
         if not isinstance(k, (int, np.integer)) or k < 1:
             raise ConfigError(f"n_components must be a positive integer, got {k!r}")
         if k > min(a.shape):
-            raise ConfigError(
-                f"n_components={k} exceeds min(samples, features) = {min(a.shape)} of x {a.shape}"
-            )
+            raise ConfigError(f"n_components={k} exceeds min(samples, features) = {min(a.shape)} of x {a.shape}")
         self.mean_ = a.mean(axis=0)
         centred = a - self.mean_
         _, s, vt = np.linalg.svd(centred, full_matrices=False)

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -87,9 +88,7 @@ def _check_type(x: Any, cls: type, name: str) -> Any:
 def _settings(cls: type, d: Mapping[str, Any], names: tuple[str, ...]) -> dict[str, Any]:
     unknown = set(d) - set(names)
     if unknown:
-        raise ConfigError(
-            f"unknown {cls.__name__} settings {sorted(unknown)}; known: {list(names)}"
-        )
+        raise ConfigError(f"unknown {cls.__name__} settings {sorted(unknown)}; known: {list(names)}")
     return dict(d)
 
 
@@ -144,13 +143,11 @@ class MotorModel:
 
     def noiseless(self) -> MotorModel:
         """This model without noise, roughness or pen bounce (its deterministic part)."""
-        return dataclasses.replace(
-            self, noise_sd=0.0, outward_roughness_sd=0.0, lift_sd=0.0, outward_lift_sd=0.0
-        )
+        return dataclasses.replace(self, noise_sd=0.0, outward_roughness_sd=0.0, lift_sd=0.0, outward_lift_sd=0.0)
 
     def to_dict(self) -> dict[str, float]:
         """The settings as a plain JSON-able dict."""
-        return dict(zip(self._names(), self._values()))
+        return dict(zip(self._names(), self._values(), strict=True))
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> MotorModel:
@@ -185,9 +182,7 @@ class PenTablet:
         self.height = _number(height, "height")
         self.resolution = _number(resolution, "resolution")
         self.proximity_height = _number(proximity_height, "proximity_height")
-        self._core = _core.PenTabletCore(
-            self.width, self.height, self.resolution, self.proximity_height
-        )
+        self._core = _core.PenTabletCore(self.width, self.height, self.resolution, self.proximity_height)
         counts = max(self.width, self.height) / self.resolution
         if not counts <= _MAX_COUNTS:  # also inf: the readings would be infinite
             raise ConfigError(
@@ -226,9 +221,7 @@ class PenTablet:
         flat, lead = _points(p, "p")
         return self._core.contains(flat).reshape(lead)
 
-    def read(
-        self, pen: npt.ArrayLike, *, height: npt.ArrayLike | None = None
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def read(self, pen: npt.ArrayLike, *, height: npt.ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The tablet's readings of pen tips at ``pen`` (..., 2), metres.
 
         ``height`` (...) or one number for all is the pen tip's height above the surface in metres
@@ -305,13 +298,11 @@ class NaoArm:
     ) -> None:
         if not isinstance(side, str):
             raise ConfigError(f'side must be "right" or "left", got {side!r}')
-        self._core = _core.NaoArmCore(
-            side, _pair(pen_offset, "pen_offset"), _pair(tablet_centre, "tablet_centre")
-        )
+        self._core = _core.NaoArmCore(side, _pair(pen_offset, "pen_offset"), _pair(tablet_centre, "tablet_centre"))
 
     @property
     def side(self) -> str:
-        """"right" or "left"."""
+        """ "right" or "left"."""
         return self._core.side
 
     @property
@@ -430,9 +421,7 @@ class NaoArm:
             int(seed),
             None if start is None else _pair(start, "start"),
         )
-        return Execution(
-            joints=joints, pen=pen, reading=reading, in_proximity=near, pen_height=height
-        )
+        return Execution(joints=joints, pen=pen, reading=reading, in_proximity=near, pen_height=height)
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as a plain JSON-able dict."""
@@ -450,7 +439,4 @@ class NaoArm:
         return cls(side, **s)
 
     def __repr__(self) -> str:
-        return (
-            f"NaoArm({self.side!r}, pen_offset={self.pen_offset!r}, "
-            f"tablet_centre={self.tablet_centre!r})"
-        )
+        return f"NaoArm({self.side!r}, pen_offset={self.pen_offset!r}, tablet_centre={self.tablet_centre!r})"

@@ -20,8 +20,18 @@ from typing import NoReturn
 from devdraw import __version__
 from devdraw.errors import DevdrawError
 
-__all__ = ["COMMAND_MODULES", "MAX_WORKERS", "build_parser", "main", "positive_int", "non_negative_int", "positive_float",
-           "fraction", "worker_count", "bounded_int"]  # fmt: skip
+__all__ = [
+    "COMMAND_MODULES",
+    "MAX_WORKERS",
+    "build_parser",
+    "main",
+    "positive_int",
+    "non_negative_int",
+    "positive_float",
+    "fraction",
+    "worker_count",
+    "bounded_int",
+]
 
 COMMAND_MODULES: tuple[str, ...] = (
     "devdraw.drawing.commands",  # drawing

@@ -285,7 +285,12 @@ def save_npz(path: PathLike, arrays: Mapping[str, np.ndarray], *, compressed: bo
 
 
 def save_versioned_npz(
-    target: PathLike | BinaryIO, arrays: Mapping[str, np.ndarray], *, format: str, version: int, meta: Mapping[str, Any] | None = None
+    target: PathLike | BinaryIO,
+    arrays: Mapping[str, np.ndarray],
+    *,
+    format: str,
+    version: int,
+    meta: Mapping[str, Any] | None = None,
 ) -> None:
     """Writes ``arrays`` and a ``meta`` entry (JSON: ``format``, ``version`` and ``meta``'s items) as
     an ``.npz``: atomically to a path, or into an open binary file object."""
@@ -299,7 +304,9 @@ def save_versioned_npz(
         np.savez(target, **payload)
 
 
-def load_versioned_npz(source: PathLike | BinaryIO, *, format: str, version: int) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+def load_versioned_npz(
+    source: PathLike | BinaryIO, *, format: str, version: int
+) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Reads a file written by :func:`save_versioned_npz` (a path or an open binary file object):
     (arrays without ``meta``, metadata). Anything else — a missing, corrupt, truncated or foreign
     file, another format or version — raises :class:`~devdraw.FormatError`."""
@@ -329,5 +336,7 @@ def load_versioned_npz(source: PathLike | BinaryIO, *, format: str, version: int
         got = meta.get("format") if isinstance(meta, dict) else None
         raise FormatError(f"{name} is not a {format} file (format {got!r})")
     if meta.get("version") != version:
-        raise FormatError(f"{name} has {format} format version {meta.get('version')}; this devdraw reads version {version}")
+        raise FormatError(
+            f"{name} has {format} format version {meta.get('version')}; this devdraw reads version {version}"
+        )
     return data, meta

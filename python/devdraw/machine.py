@@ -62,8 +62,13 @@ def describe() -> Machine:
         memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
     except (ValueError, OSError, AttributeError):
         memory = float("nan")
-    return Machine(model, default_workers(), tuple(name for flag, name in _UNITS if flag in flags), round(memory, 1),
-                   f"{platform.system()} {platform.release()}")  # fmt: skip
+    return Machine(
+        model,
+        default_workers(),
+        tuple(name for flag, name in _UNITS if flag in flags),
+        round(memory, 1),
+        f"{platform.system()} {platform.release()}",
+    )
 
 
 def one_line() -> str:
@@ -83,8 +88,12 @@ def code_version() -> dict[str, object]:
         return out
     try:
         head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
-        status = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                                text=True, timeout=10)  # fmt: skip
+        status = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
     except (OSError, subprocess.SubprocessError):
         return out
     if head.returncode == 0:

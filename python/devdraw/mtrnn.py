@@ -13,9 +13,9 @@ from __future__ import annotations
 import math
 import os
 import time
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
-from collections.abc import Callable, Mapping
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -107,7 +107,9 @@ class MTRNNConfig:
         bias: bool = True,
     ) -> MTRNNConfig:
         """Paper 2's form (eq. 4): inputs drive the fast layer, tanh, readout from the fast layer."""
-        return cls("seq2seq", n_in, n_fast, n_slow, 1.0, number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow"), bool(bias))
+        return cls(
+            "seq2seq", n_in, n_fast, n_slow, 1.0, number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow"), bool(bias)
+        )
 
     @property
     def n_in(self) -> int:
@@ -131,7 +133,9 @@ class MTRNNConfig:
         required = {f.name for f in fields(cls) if f.default is MISSING}
         unknown, missing = set(d) - names, required - set(d)
         if unknown or missing:
-            raise ConfigError(f"MTRNN config keys do not match: missing {sorted(missing)}, unknown {sorted(map(str, unknown))}")
+            raise ConfigError(
+                f"MTRNN config keys do not match: missing {sorted(missing)}, unknown {sorted(map(str, unknown))}"
+            )
         return cls(**d)
 
 
@@ -187,7 +191,8 @@ class MTRNN:
         self.dtype = np.dtype(_DTYPES[str(dtype)])
         threads = default_workers() if n_threads is None else _threads(n_threads)
         check_memory(
-            f"a {config.preset} network of {config.n_io}/{config.n_fast}/{config.n_slow} units and {n_sequences} sequences",
+            f"a {config.preset} network of {config.n_io}/{config.n_fast}/{config.n_slow} units "
+            f"and {n_sequences} sequences",
             # weights and initial states, their gradients and Adam's two moments
             4 * (_n_weights(config) + config.n_context * int(n_sequences)) * self.dtype.itemsize,
         )
@@ -476,7 +481,9 @@ class MTRNN:
         round trip is bit-identical. A missing, corrupt, truncated or foreign file, or one whose
         contents do not fit together, raises :class:`devdraw.FormatError`."""
         data, meta = load_versioned_npz(source, format=FORMAT, version=FORMAT_VERSION)
-        name = os.fspath(source) if isinstance(source, (str, os.PathLike)) else getattr(source, "name", "the MTRNN file")
+        name = (
+            os.fspath(source) if isinstance(source, (str, os.PathLike)) else getattr(source, "name", "the MTRNN file")
+        )
         try:
             state = {k.removeprefix("param/"): v for k, v in data.items() if k.startswith("param/")}
             net = cls(
@@ -555,7 +562,9 @@ class MTRNN:
         (inputs, outputs, errors and states of every step) would not fit in memory."""
         c = self.config
         per_step = 2 * (c.n_io + c.n_context) + c.n_io + (c.n_io if c.preset == "drawing" else 0) + c.n_context
-        check_memory(f"a batch of shape {shape}", int(np.prod(shape[:2], dtype=object)) * per_step * self.dtype.itemsize)
+        check_memory(
+            f"a batch of shape {shape}", int(np.prod(shape[:2], dtype=object)) * per_step * self.dtype.itemsize
+        )
 
     def _u0(self, u0_fast: np.ndarray, u0_slow: np.ndarray, n: int | None = None) -> np.ndarray:
         c = self.config
@@ -637,10 +646,10 @@ def _optimizer_settings(
 
 
 def _progress(total: int, desc: str, enabled: bool) -> Any:
-    """A tqdm bar over ``total`` updates, or None when disabled or empty (tqdm is imported lazily: it is slow to import)."""
+    """A tqdm bar over ``total`` updates, or None when disabled or empty (tqdm is imported lazily:
+    it is slow to import)."""
     if not enabled or total <= 0:
         return None
     from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, unit="upd", leave=False)
-

@@ -46,7 +46,10 @@ def process_pool(workers: int) -> ProcessPoolExecutor:
     the main thread: workers start on demand in the submitting thread, and the kernel ties a
     worker's death signal to the thread that started it."""
     return ProcessPoolExecutor(
-        max_workers=int(workers), mp_context=mp.get_context("spawn"), initializer=_die_with_parent, initargs=(os.getpid(),)
+        max_workers=int(workers),
+        mp_context=mp.get_context("spawn"),
+        initializer=_die_with_parent,
+        initargs=(os.getpid(),),
     )
 
 

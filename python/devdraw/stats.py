@@ -20,8 +20,17 @@ import numpy as np
 from devdraw._checks import integer, number
 from devdraw.errors import ConfigError
 
-__all__ = ["MeanInterval", "WelchTest", "mean_interval", "welch_test", "wilson_interval", "cluster_bootstrap_interval",
-           "BOOTSTRAP_RESAMPLES", "t_cdf", "t_quantile"]  # fmt: skip
+__all__ = [
+    "MeanInterval",
+    "WelchTest",
+    "mean_interval",
+    "welch_test",
+    "wilson_interval",
+    "cluster_bootstrap_interval",
+    "BOOTSTRAP_RESAMPLES",
+    "t_cdf",
+    "t_quantile",
+]
 
 BOOTSTRAP_RESAMPLES = 10_000
 """Resamples of :func:`cluster_bootstrap_interval` (fixed before any run it judges)."""
@@ -196,8 +205,14 @@ def wilson_interval(successes: int, n: int, *, level: float = 0.95) -> tuple[flo
     return low, high
 
 
-def cluster_bootstrap_interval(successes: Sequence[int], sizes: Sequence[int], *, level: float = 0.95,
-                               n_resamples: int = BOOTSTRAP_RESAMPLES, seed: int = 0) -> tuple[float, float]:  # fmt: skip
+def cluster_bootstrap_interval(
+    successes: Sequence[int],
+    sizes: Sequence[int],
+    *,
+    level: float = 0.95,
+    n_resamples: int = BOOTSTRAP_RESAMPLES,
+    seed: int = 0,
+) -> tuple[float, float]:
     """The percentile bootstrap interval (low, high) at ``level`` of a pooled proportion
     sum(successes) / sum(sizes) whose trials come in clusters (cluster i: ``successes[i]`` of
     ``sizes[i]`` trials), resampling whole clusters with replacement ``n_resamples`` times (seeded

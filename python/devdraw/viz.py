@@ -36,7 +36,14 @@ from devdraw.errors import ConfigError, ShapeError
 if TYPE_CHECKING:  # rerun is imported only when a viewer is on (start-up time)
     import rerun as rr
 
-__all__ = ["MODES", "Viewer", "add_rerun_argument", "viewer_from_arg", "read_recording_entities", "matrix_to_quaternion"]
+__all__ = [
+    "MODES",
+    "Viewer",
+    "add_rerun_argument",
+    "viewer_from_arg",
+    "read_recording_entities",
+    "matrix_to_quaternion",
+]
 
 MODES: tuple[str, ...] = ("off", "save", "spawn", "serve")
 """How a :class:`Viewer` streams."""
@@ -132,8 +139,17 @@ class Viewer:
         ``rec`` to it: the SDK's in-process server has no bind address, it listens everywhere."""
         for p in (port, web_port):
             _check_free(host, p)  # else the stream would go to whatever server holds the port
-        cmd = [_rerun_binary(), "--serve-web", "--bind", host, "--port", str(port),
-               "--web-viewer-port", str(web_port), "--hide-welcome-screen"]  # fmt: skip
+        cmd = [
+            _rerun_binary(),
+            "--serve-web",
+            "--bind",
+            host,
+            "--port",
+            str(port),
+            "--web-viewer-port",
+            str(web_port),
+            "--hide-welcome-screen",
+        ]
         log = tempfile.TemporaryFile()  # a file, not a pipe: a chatty server never blocks on it
         self._server = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log)
         reach = "127.0.0.1" if host in ("0.0.0.0", "::") else host
@@ -152,8 +168,11 @@ class Viewer:
         finally:
             log.close()
         self.web_url = f"http://{reach}:{web_port}/?url={urllib.parse.quote(self.url, safe=':/')}"
-        print(f"rerun: open {self.web_url} in a browser (gRPC {self.url}, listening on {host} only"
-              f"{'' if host in ('127.0.0.1', 'localhost', '::1') else ': visible to the network'})", flush=True)  # fmt: skip
+        print(
+            f"rerun: open {self.web_url} in a browser (gRPC {self.url}, listening on {host} only"
+            f"{'' if host in ('127.0.0.1', 'localhost', '::1') else ': visible to the network'})",
+            flush=True,
+        )
 
     def _stop_server(self) -> None:
         if self._server is not None:
@@ -209,32 +228,64 @@ class Viewer:
             return
         self._log(path, self._rr.Scalars(np.asarray(values, dtype=np.float64).reshape(-1)))
 
-    def points2d(self, path: str, xy: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None) -> None:
+    def points2d(
+        self, path: str, xy: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None
+    ) -> None:
         """Points (N, 2) in image or plot coordinates."""
         if not self.enabled:
             return
-        self._log(path, self._rr.Points2D(np.asarray(xy, dtype=np.float64).reshape(-1, 2), colors=_colors(colors), radii=radii))
+        self._log(
+            path,
+            self._rr.Points2D(np.asarray(xy, dtype=np.float64).reshape(-1, 2), colors=_colors(colors), radii=radii),
+        )
 
-    def points3d(self, path: str, xyz: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None) -> None:
+    def points3d(
+        self, path: str, xyz: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None
+    ) -> None:
         """Points (N, 3)."""
         if not self.enabled:
             return
-        self._log(path, self._rr.Points3D(np.asarray(xyz, dtype=np.float64).reshape(-1, 3), colors=_colors(colors), radii=radii))
+        self._log(
+            path,
+            self._rr.Points3D(np.asarray(xyz, dtype=np.float64).reshape(-1, 3), colors=_colors(colors), radii=radii),
+        )
 
-    def line_strip2d(self, path: str, xy: np.ndarray, *, color: npt.ArrayLike | None = None, radius: float | None = None) -> None:
+    def line_strip2d(
+        self, path: str, xy: np.ndarray, *, color: npt.ArrayLike | None = None, radius: float | None = None
+    ) -> None:
         """One polyline (N, 2)."""
         if not self.enabled:
             return
-        self._log(path, self._rr.LineStrips2D([np.asarray(xy, dtype=np.float64).reshape(-1, 2)], colors=_colors(color), radii=radius))
+        self._log(
+            path,
+            self._rr.LineStrips2D(
+                [np.asarray(xy, dtype=np.float64).reshape(-1, 2)], colors=_colors(color), radii=radius
+            ),
+        )
 
-    def line_strips3d(self, path: str, strips: Sequence[np.ndarray], *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None) -> None:
+    def line_strips3d(
+        self,
+        path: str,
+        strips: Sequence[np.ndarray],
+        *,
+        colors: npt.ArrayLike | None = None,
+        radii: npt.ArrayLike | None = None,
+    ) -> None:
         """Polylines, each (N_i, 3)."""
         if not self.enabled:
             return
         pts = [np.asarray(s, dtype=np.float64).reshape(-1, 3) for s in strips]
         self._log(path, self._rr.LineStrips3D(pts, colors=_colors(colors), radii=radii))
 
-    def boxes3d(self, path: str, *, centers: np.ndarray, half_sizes: np.ndarray, rotations: np.ndarray | None = None, colors: npt.ArrayLike | None = None) -> None:
+    def boxes3d(
+        self,
+        path: str,
+        *,
+        centers: np.ndarray,
+        half_sizes: np.ndarray,
+        rotations: np.ndarray | None = None,
+        colors: npt.ArrayLike | None = None,
+    ) -> None:
         """Solid boxes: centres (N, 3), half sizes (N, 3), rotations (N, 3, 3)."""
         if not self.enabled:
             return
@@ -250,7 +301,15 @@ class Viewer:
             ),
         )
 
-    def ellipsoids3d(self, path: str, *, centers: np.ndarray, half_sizes: np.ndarray, rotations: np.ndarray | None = None, colors: npt.ArrayLike | None = None) -> None:
+    def ellipsoids3d(
+        self,
+        path: str,
+        *,
+        centers: np.ndarray,
+        half_sizes: np.ndarray,
+        rotations: np.ndarray | None = None,
+        colors: npt.ArrayLike | None = None,
+    ) -> None:
         """Solid ellipsoids: centres (N, 3), half sizes (N, 3), rotations (N, 3, 3)."""
         if not self.enabled:
             return
@@ -266,7 +325,9 @@ class Viewer:
             ),
         )
 
-    def capsules3d(self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: npt.ArrayLike | None = None) -> None:
+    def capsules3d(
+        self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: npt.ArrayLike | None = None
+    ) -> None:
         """Capsules from ``starts`` (N, 3) to ``ends`` (N, 3) with ``radii`` (N,)."""
         if not self.enabled:
             return
@@ -287,7 +348,9 @@ class Viewer:
             ),
         )
 
-    def cylinders3d(self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: npt.ArrayLike | None = None) -> None:
+    def cylinders3d(
+        self, path: str, *, starts: np.ndarray, ends: np.ndarray, radii: np.ndarray, colors: npt.ArrayLike | None = None
+    ) -> None:
         """Flat-capped cylinders from ``starts`` (N, 3) to ``ends`` (N, 3) with ``radii`` (N,)."""
         if not self.enabled:
             return
@@ -322,8 +385,18 @@ class Viewer:
         if not self.enabled:
             return
         rr = self._rr
-        self._log(path, rr.Transform3D(translation=np.asarray(position, dtype=np.float64), mat3x3=np.asarray(rotation, dtype=np.float64)))
-        self._log(path, rr.Pinhole(width=int(width), height=int(height), focal_length=focal_length, camera_xyz=rr.ViewCoordinates.RDF))
+        self._log(
+            path,
+            rr.Transform3D(
+                translation=np.asarray(position, dtype=np.float64), mat3x3=np.asarray(rotation, dtype=np.float64)
+            ),
+        )
+        self._log(
+            path,
+            rr.Pinhole(
+                width=int(width), height=int(height), focal_length=focal_length, camera_xyz=rr.ViewCoordinates.RDF
+            ),
+        )
 
     def text(self, path: str, message: str, *, level: str = "INFO") -> None:
         """A line of text in a log view."""
@@ -344,7 +417,9 @@ class Viewer:
     def __enter__(self) -> Viewer:
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
         self.close()
 
 
@@ -381,7 +456,9 @@ def _check_free(host: str, port: int) -> None:
         try:
             s.bind((host, port))
         except OSError as e:
-            raise ConfigError(f"port {port} on {host} is in use ({e.strerror}); is another rerun server running?") from None
+            raise ConfigError(
+                f"port {port} on {host} is in use ({e.strerror}); is another rerun server running?"
+            ) from None
 
 
 def _wait_for_port(host: str, port: int, process: subprocess.Popen[bytes], *, timeout: float) -> bool:
@@ -398,7 +475,13 @@ def _wait_for_port(host: str, port: int, process: subprocess.Popen[bytes], *, ti
 
 
 class _RerunAction(argparse.Action):
-    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: str | Sequence[Any] | None, option_string: str | None = None) -> None:
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: str | Sequence[Any] | None,
+        option_string: str | None = None,
+    ) -> None:
         vals = list(values) if isinstance(values, list) else [values]
         mode = vals[0]
         if mode not in MODES:
@@ -418,10 +501,20 @@ def add_rerun_argument(parser: argparse.ArgumentParser) -> None:
         action=_RerunAction,
         default=("off",),
         metavar="MODE",
-        help="stream to the rerun viewer: off (default), spawn, serve (a web viewer; prints its page), or save PATH (.rrd)",
+        help=(
+            "stream to the rerun viewer: off (default), spawn, serve (a web viewer; prints its page), "
+            "or save PATH (.rrd)"
+        ),
     )
-    parser.add_argument("--rerun-host", default="127.0.0.1", metavar="HOST",
-                        help="the address --rerun serve listens on (default 127.0.0.1, this machine only; 0.0.0.0 shares it with the network)")
+    parser.add_argument(
+        "--rerun-host",
+        default="127.0.0.1",
+        metavar="HOST",
+        help=(
+            "the address --rerun serve listens on "
+            "(default 127.0.0.1, this machine only; 0.0.0.0 shares it with the network)"
+        ),
+    )
 
 
 def viewer_from_arg(value: Sequence[str], *, application_id: str = "devdraw", host: str = "127.0.0.1") -> Viewer:

@@ -22,12 +22,12 @@ from typing import Any
 
 import numpy as np
 
+from devdraw._core import __version__
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.report import asymmetry_tests, by_arm, error_budget, median_rms_mm, table2, table2_dict
-from devdraw.drawing.shapes import SHAPES
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing, seed_list
-from devdraw._core import __version__
+from devdraw.drawing.shapes import SHAPES
 from devdraw.io import jsonable, read_json, write_csv, write_json, write_text
 from devdraw.optim import OptimizerSettings
 
@@ -42,7 +42,9 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "shapes start at the bottom": {"demo_start": "bottom"},
     "left arm's shapes mirrored": {"demo_start": "mirrored"},
     "no outward roughness": {"motor": {"outward_roughness_sd": 0.0, "outward_lift_sd": 0.0}},
-    "noiseless motor": {"motor": {"noise_sd": 0.0, "outward_roughness_sd": 0.0, "lift_sd": 0.0, "outward_lift_sd": 0.0}},
+    "noiseless motor": {
+        "motor": {"noise_sd": 0.0, "outward_roughness_sd": 0.0, "lift_sd": 0.0, "outward_lift_sd": 0.0}
+    },
     "joints scaled by their limits": {"joint_scaling": "limits"},
     "babbling over the full joint limits": {"babbling": {"box": "limits"}},
     "pen-uniform babbling": {"babbling": {"distribution": "pen"}},
@@ -52,9 +54,14 @@ ABLATIONS: dict[str, dict[str, Any]] = {
     "twice the recognition (1,000 iterations)": {"recognition": {"n_iterations": 1000}},
     "twice the retraining (2,000 updates)": {"retrain": {"n_updates": 2000}},
     "recognition starts from the mean learned state": {"recognition": {"initial_guess": "mean"}},
-    "the first defaults, all together": {"io_start": "zero", "train_closed_loop": 1.0, "dtype": "float64", "joint_scaling": "limits",
-                                         "retrain": {"closed_loop": 1.0},
-                                         "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}, "initial_guess": "mean"}},
+    "the first defaults, all together": {
+        "io_start": "zero",
+        "train_closed_loop": 1.0,
+        "dtype": "float64",
+        "joint_scaling": "limits",
+        "retrain": {"closed_loop": 1.0},
+        "recognition": {"hold_start": 1, "optimizer": {"lr": 0.05}, "initial_guess": "mean"},
+    },
 }
 """Embodiment ablations and the self-model's budget (network size, training, babbling,
 recognition, retraining): name -> overrides of the default configuration. The overrides are
@@ -72,8 +79,12 @@ def apply_overrides(base: DrawingConfig, overrides: Mapping[str, Any]) -> Drawin
         cur = getattr(base, k)
         if k in _NESTED:
             # an optimiser inside recognition or retrain settings merges key by key too
-            inner = {f: replace(getattr(cur, f), **o) if isinstance(o, Mapping) and isinstance(getattr(cur, f), OptimizerSettings) else o
-                     for f, o in v.items()}
+            inner = {
+                f: replace(getattr(cur, f), **o)
+                if isinstance(o, Mapping) and isinstance(getattr(cur, f), OptimizerSettings)
+                else o
+                for f, o in v.items()
+            }
             kw[k] = replace(cur, **inner)
         elif k in ("motor", "tablet"):
             kw[k] = {**cur, **v}
@@ -108,7 +119,9 @@ def outcomes(results: Sequence[RunResult]) -> dict[str, dict[str, float]]:
             row[f"{s} start alignment r0"] = _mean([sc[s].start_alignment for sc in first])
         for s in ("triangle_R", "triangle_L", "square_R", "square_L"):
             row[f"{s} sharpness final"] = _mean([sc[s].corner_sharpness for sc in final])
-            row[f"{s} error change mm2"] = _mean([b[s].error_demonstration_mm2 - a[s].error_demonstration_mm2 for a, b in zip(first, final)])
+            row[f"{s} error change mm2"] = _mean(
+                [b[s].error_demonstration_mm2 - a[s].error_demonstration_mm2 for a, b in zip(first, final, strict=True)]
+            )
         row["median RMS error final mm"] = median_rms_mm(runs)
         row["circles median RMS error final mm"] = median_rms_mm(runs, shapes=("circle_R", "circle_L"))
         jumps = [sc[s].start_jump_deg for sc in final for s in SHAPES]
@@ -181,13 +194,18 @@ def write_ablation(
         if progress:
             print(f"ablation {i + 1}/{len(variants)} {name}", flush=True)
         t0 = time.perf_counter()
-        results, _ = run_drawing(arms=arms, seeds=seeds_, base=config, out=None,
-                                 processes=processes, progress=progress, figures=False)
+        results, _ = run_drawing(
+            arms=arms, seeds=seeds_, base=config, out=None, processes=processes, progress=progress, figures=False
+        )
         wall = time.perf_counter() - t0
         t2 = table2(results)
-        table[name] = {"overrides": overrides, "outcomes": outcomes(results), "table2": table2_dict(t2),
-                       "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()},
-                       "wall_time_s": wall}
+        table[name] = {
+            "overrides": overrides,
+            "outcomes": outcomes(results),
+            "table2": table2_dict(t2),
+            "asymmetry_tests": {arm: w.to_dict() for arm, w in asymmetry_tests(t2).items()},
+            "wall_time_s": wall,
+        }
         write_json(kept, {"name": name, "key": key, "entry": table[name]})
     write_json(out / "ablation.json", table)
     write_text(out / "ablation.md", ablation_markdown(table))
@@ -195,8 +213,11 @@ def write_ablation(
     for name, entry in table.items():
         for arm, row in entry["outcomes"].items():
             rows.append({"variant": name, "arm": arm, **{c: f"{v:.4f}" for c, v in row.items()}})
-            lines.append(f"{name:34s} {arm:5s} circle R {row['circle_R roundness final']:.3f} (r0 {row['circle_R roundness r0']:.3f})"
-                         f"  circle L {row['circle_L roundness final']:.3f} (r0 {row['circle_L roundness r0']:.3f})")
+            lines.append(
+                f"{name:34s} {arm:5s} circle R {row['circle_R roundness final']:.3f} "
+                f"(r0 {row['circle_R roundness r0']:.3f})"
+                f"  circle L {row['circle_L roundness final']:.3f} (r0 {row['circle_L roundness r0']:.3f})"
+            )
     write_csv(out / "ablation.csv", rows)  # a variant kept from before a measure existed leaves its cell empty
     return "\n".join(lines)
 
@@ -208,17 +229,22 @@ def ablation_markdown(table: Mapping[str, Any]) -> str:
     self-model's consistency, the motor; NaN in tables written before it existed), and the start
     jump (median and max in the final round, max in round 0; NaN where a table predates it)."""
     nan = float("nan")
-    lines = ["| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | "
-             "fit / consistency / motor (mm) | start jump median / max (°) | start jump max, round 0 (°) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| variant | arm | clockwise | anticlockwise | Welch p (CW vs CCW) | median RMS (mm) | circles (mm) | "
+        "fit / consistency / motor (mm) | start jump median / max (°) | start jump max, round 0 (°) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, entry in table.items():
         for arm, row in entry["outcomes"].items():
             cw, acw = entry["table2"][arm]["clockwise"], entry["table2"][arm]["anticlockwise"]
             p = entry.get("asymmetry_tests", {}).get(arm, {}).get("p", float("nan"))
-            lines.append(f"| {name} | {arm} | {cw['mean']:.3f} ± {cw['sd']:.3f} (n {cw['n']}) | {acw['mean']:.3f} ± {acw['sd']:.3f} (n {acw['n']}) | "
-                         f"{p:.3g} | {row['median RMS error final mm']:.2f} | {row['circles median RMS error final mm']:.2f} | "
-                         f"{row.get('fit RMS final mm', nan):.2f} / {row.get('consistency RMS final mm', nan):.2f} / "
-                         f"{row.get('motor RMS final mm', nan):.2f} | "
-                         f"{row['start jump median deg']:.1f} / {row['start jump max deg']:.1f} | "
-                         f"{row.get('start jump max deg r0', nan):.1f} |")
+            lines.append(
+                f"| {name} | {arm} | {cw['mean']:.3f} ± {cw['sd']:.3f} (n {cw['n']}) | "
+                f"{acw['mean']:.3f} ± {acw['sd']:.3f} (n {acw['n']}) | "
+                f"{p:.3g} | {row['median RMS error final mm']:.2f} | {row['circles median RMS error final mm']:.2f} | "
+                f"{row.get('fit RMS final mm', nan):.2f} / {row.get('consistency RMS final mm', nan):.2f} / "
+                f"{row.get('motor RMS final mm', nan):.2f} | "
+                f"{row['start jump median deg']:.1f} / {row['start jump max deg']:.1f} | "
+                f"{row.get('start jump max deg r0', nan):.1f} |"
+            )
     return "\n".join(lines) + "\n"

@@ -85,7 +85,12 @@ def association_data(fresh: Babbling, normalizer: Normalizer) -> tuple[np.ndarra
 
 
 def association_errors(
-    net: MTRNN, x: np.ndarray, mask: np.ndarray, joints: np.ndarray, normalizer: Normalizer, recognition: RecognitionSettings
+    net: MTRNN,
+    x: np.ndarray,
+    mask: np.ndarray,
+    joints: np.ndarray,
+    normalizer: Normalizer,
+    recognition: RecognitionSettings,
 ) -> AssociationErrors:
     """Recognize ``x`` / ``mask`` (from :func:`association_data`) through ``net``, starting at its
     mean learned initial states, then generate: the joints' error against ``joints`` (S, T, 2)
@@ -94,9 +99,19 @@ def association_errors(
     sd = net.state_dict()
     f0 = np.repeat(np.asarray(sd["u0_fast"]).mean(0, keepdims=True), len(x), 0)
     s0 = np.repeat(np.asarray(sd["u0_slow"]).mean(0, keepdims=True), len(x), 0)
-    rec = net.recognize(x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations), infer=rs.infer,
-                        u0_fast=f0, u0_slow=s0, optimizer=rs.optimizer)
-    y = np.asarray(net.generate(rec.u0_fast, rec.u0_slow, x.shape[1], x=x, mask=mask, closed_loop=rs.closed_loop).outputs)
+    rec = net.recognize(
+        x,
+        mask=mask,
+        closed_loop=rs.closed_loop,
+        n_iterations=int(rs.n_iterations),
+        infer=rs.infer,
+        u0_fast=f0,
+        u0_slow=s0,
+        optimizer=rs.optimizer,
+    )
+    y = np.asarray(
+        net.generate(rec.u0_fast, rec.u0_slow, x.shape[1], x=x, mask=mask, closed_loop=rs.closed_loop).outputs
+    )
     q = normalizer.channels(slice(0, 2)).inverse(y[..., :2])
     pen_err = np.nanmean(np.where(mask[:, 1:, 2:] > 0, (y[:, 1:, 2:] - x[:, 1:, 2:]) ** 2, np.nan))
     return AssociationErrors(joint_mse_rad2=float(np.mean((q[:, 1:] - joints[:, 1:]) ** 2)), pen_loss=float(pen_err))
@@ -130,7 +145,13 @@ def cs_analysis(
     cs0 = _sigmoid(np.stack([a.u0_slow for a in last.attempts]))
     sd = net.state_dict()
     n = len(x)
-    out = net.forward(x, mask=mask, closed_loop=closed_loop, u0_fast=np.asarray(sd["u0_fast"])[:n], u0_slow=np.asarray(sd["u0_slow"])[:n])
+    out = net.forward(
+        x,
+        mask=mask,
+        closed_loop=closed_loop,
+        u0_fast=np.asarray(sd["u0_fast"])[:n],
+        u0_slow=np.asarray(sd["u0_slow"])[:n],
+    )
     slow = np.asarray(out.slow).reshape(-1, cs0.shape[1])
     pca = PCA(2).fit(cs0)
     shape_scores = pca.transform(cs0)
@@ -139,11 +160,15 @@ def cs_analysis(
     allpts = np.vstack([shape_scores, babble_scores])
     lo, hi = allpts.min(axis=0), allpts.max(axis=0)
     pad = 0.08 * (hi - lo + 1e-9)
-    grid = occupancy_grid(babble_scores, bins=bins, extent=(lo[0] - pad[0], hi[0] + pad[0], lo[1] - pad[1], hi[1] + pad[1]))
+    grid = occupancy_grid(
+        babble_scores, bins=bins, extent=(lo[0] - pad[0], hi[0] + pad[0], lo[1] - pad[1], hi[1] + pad[1])
+    )
     spread = _rms_spread(slow)
     d_babble = np.sort(np.linalg.norm(slow[None] - cs0[:, None], axis=-1), axis=1)[:, :20]
     freq = grid.frequency_at(shape_scores)
-    familiarity = {nm: Familiarity(float(freq[i]), float(d_babble[i].mean() / max(spread, 1e-12))) for i, nm in enumerate(names)}
+    familiarity = {
+        nm: Familiarity(float(freq[i]), float(d_babble[i].mean() / max(spread, 1e-12))) for i, nm in enumerate(names)
+    }
     # Paper's Fig. 7 claims: clockwise and anticlockwise separate; the two circles lie close.
     is_r = np.array([nm.endswith("_R") for nm in names])
     within = float(np.mean([_rms_spread(cs0[g]) for g in (is_r, ~is_r)]))
@@ -162,4 +187,3 @@ def cs_analysis(
         familiarity=familiarity,
         cs0_by_round=[np.stack([a.u0_slow for a in r.attempts]) for r in rounds],
     )
-

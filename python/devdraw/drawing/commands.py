@@ -43,19 +43,34 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--arm", choices=["right", "left", "both"], default="both", help="which arm(s) draw (default both)")
     p.add_argument("--seeds", type=bounded_int(1, MAX_SEEDS), default=5, help="seeds per arm (default 5)")
     p.add_argument("--rounds", type=positive_int, default=None, help="imitation rounds (default 3; 2 with --quick)")
-    p.add_argument("--optimizer", choices=list(OPTIMIZER_METHODS), default="adam",
-                   help="training, recognition and retraining by Adam (default) or by paper 1's plain gradient descent (sgd)")
-    p.add_argument("--self-model", choices=list(SELF_MODELS), default="paper",
-                   help="paper: paper 1's 20 fast units, 4,000 training updates, 500 recognition iterations (default); "
-                        "large: 40, 16,000 and 1,000 (drawings closer to the shown shapes, about 5x the time)")
+    p.add_argument(
+        "--optimizer",
+        choices=list(OPTIMIZER_METHODS),
+        default="adam",
+        help="training, recognition and retraining by Adam (default) or by paper 1's plain gradient descent (sgd)",
+    )
+    p.add_argument(
+        "--self-model",
+        choices=list(SELF_MODELS),
+        default="paper",
+        help="paper: paper 1's 20 fast units, 4,000 training updates, 500 recognition iterations (default); "
+        "large: 40, 16,000 and 1,000 (drawings closer to the shown shapes, about 5x the time)",
+    )
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
     add_rerun_argument(p)
-    p.add_argument("--processes", type=worker_count, default=default_workers(),
-                   help=f"runs in parallel (default: the usable cores, {default_workers()} here)")
-    p.add_argument("--ablation", action="store_true",
-                   help="also run the ablations: embodiment (motor roughness, babbling range and distribution, start point) and "
-                        "the self-model's budget (fast units, training, babbling, recognition, retraining; these cost up to 3x a run)")
+    p.add_argument(
+        "--processes",
+        type=worker_count,
+        default=default_workers(),
+        help=f"runs in parallel (default: the usable cores, {default_workers()} here)",
+    )
+    p.add_argument(
+        "--ablation",
+        action="store_true",
+        help="also run the ablations: embodiment (motor roughness, babbling range and distribution, start point) and "
+        "the self-model's budget (fast units, training, babbling, recognition, retraining; these cost up to 3x a run)",
+    )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=main)
@@ -92,19 +107,39 @@ def main(args: argparse.Namespace) -> int:
     viewer = viewer_from_arg(args.rerun, application_id="devdraw-drawing", host=args.rerun_host)
     try:
         t0 = time.perf_counter()
-        results, _ = run_drawing(arms=arms, seeds=args.seeds, base=base, out=out, processes=args.processes,
-                                 progress=not args.no_progress, on_result=_replayer(viewer) if viewer.enabled else None,
-                                 figures=not args.no_figures)
+        results, _ = run_drawing(
+            arms=arms,
+            seeds=args.seeds,
+            base=base,
+            out=out,
+            processes=args.processes,
+            progress=not args.no_progress,
+            on_result=_replayer(viewer) if viewer.enabled else None,
+            figures=not args.no_figures,
+        )
         wall = time.perf_counter() - t0
         log_summary(viewer, results)
         print()
-        print(format_table2(table2(results), title="Table II — roundness of drawn circles, final round (mean ± sd over seeds)"))
+        print(
+            format_table2(
+                table2(results), title="Table II — roundness of drawn circles, final round (mean ± sd over seeds)"
+            )
+        )
         print(format_table2(table2(results, round_index=0), title="… and in round 0, before any retraining"))
-        print(f"\n{len(results)} runs ({', '.join(arms)} arm × {args.seeds} seeds, {base.rounds} rounds) in {wall:.1f} s; "
-              f"results in {out}/")
+        print(
+            f"\n{len(results)} runs ({', '.join(arms)} arm × {args.seeds} seeds, {base.rounds} rounds) "
+            f"in {wall:.1f} s; results in {out}/"
+        )
         if args.ablation:
-            text = write_ablation(ABLATIONS, arms=arms, seeds=args.seeds, base=base, out=out / "ablation",
-                                  processes=args.processes, progress=not args.no_progress)
+            text = write_ablation(
+                ABLATIONS,
+                arms=arms,
+                seeds=args.seeds,
+                base=base,
+                out=out / "ablation",
+                processes=args.processes,
+                progress=not args.no_progress,
+            )
             print("\nAblations (final round):")
             print(text)
     finally:

@@ -24,7 +24,16 @@ from devdraw.drawing.shapes import DEMO_STARTS
 from devdraw.errors import ConfigError
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["ARMS", "SELF_MODELS", "ADAM_SETTINGS", "SGD_SETTINGS", "OPTIMIZER_METHODS", "DrawingConfig", "RecognitionSettings", "RetrainSettings"]
+__all__ = [
+    "ARMS",
+    "SELF_MODELS",
+    "ADAM_SETTINGS",
+    "SGD_SETTINGS",
+    "OPTIMIZER_METHODS",
+    "DrawingConfig",
+    "RecognitionSettings",
+    "RetrainSettings",
+]
 
 SGD_LR = 20.0
 """Paper 1's α (weights) for plain gradient descent, chosen here (see :data:`SGD_SETTINGS`)."""
@@ -82,11 +91,12 @@ class RecognitionSettings:
     number of frames (from 0) whose joints are observed at the start pose; ``initial_guess``
     where the inferred states start: "nearest" (for each trajectory, the learned initial state
     whose free run under the same inputs fits the observed channels best; chosen on validation
-    seeds 100–104, docs/deviations.md D1.6) or "mean" (the mean learned initial state). ``command_lead`` (Step 4) the frames by which the joint target
-    sent to the motor leads the plan: at frame t the motor gets the generated joints of frame
-    t + ``command_lead`` (the last held), so that the motor's lag (about one frame) is spent
-    before the plan's time (default 1, chosen on validation seeds 100–104, docs/deviations.md
-    D1.9; 0 sends each frame's joints at that frame)."""
+    seeds 100–104, docs/deviations.md D1.6) or "mean" (the mean learned initial state).
+    ``command_lead`` (Step 4) the frames by which the joint target sent to the motor leads the plan:
+    at frame t the motor gets the generated joints of frame t + ``command_lead`` (the last held), so
+    that the motor's lag (about one frame) is spent before the plan's time (default 1, chosen on
+    validation seeds 100–104, docs/deviations.md D1.9; 0 sends each frame's joints at that
+    frame)."""
 
     n_iterations: int = 500
     optimizer: OptimizerSettings = _RECOGNITION_OPTIMIZER
@@ -101,7 +111,9 @@ class RecognitionSettings:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
         integer(self.n_iterations, "recognition's n_iterations", low=1)
         if not isinstance(self.optimizer, OptimizerSettings):
-            raise ConfigError(f"recognition's optimizer must be an OptimizerSettings, got {type(self.optimizer).__name__}")
+            raise ConfigError(
+                f"recognition's optimizer must be an OptimizerSettings, got {type(self.optimizer).__name__}"
+            )
         if not self.optimizer.initial_state_lr > 0:
             raise ConfigError(f"recognition's rate must be positive, got {self.optimizer.initial_state_lr}")
         if not 0.0 <= number(self.closed_loop, "closed_loop") <= 1.0:
@@ -165,16 +177,18 @@ class DrawingConfig:
     """Everything one run of paper 1 depends on.
 
     Network: the ``drawing`` preset with 4 io units, ``n_fast`` / ``n_slow`` context units and
-    time constants ``tau_*`` and io start ``io_start`` (see :class:`devdraw.mtrnn.MTRNNConfig`), trained on babbling with ``train_updates`` updates of ``optimizer``
-    (default Adam, rate 0.01) and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing).
-    Demonstrations: the six shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of
-    the largest disc the arm reaches on the tablet, with speed profile ``demo_speed``, noise
-    ``demo_noise`` (m) and start point ``demo_start`` ("top", "bottom", or "mirrored": the left
-    arm draws the mirror images of the right arm's shapes, which start at the top). ``joint_scaling`` "babbling" (the
-    default) maps the babbling box to the sigmoid's [0.1, 0.9], "limits" each joint's limits (so
-    the network's neutral output 0.5 is the middle of the joint range). Body: ``arm`` "right"/"left", ``pen_offset``
-    (m), ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings), ``tablet`` (overrides
-    of :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread count and ``dtype`` its arithmetic ("float64" or "float32").
+    time constants ``tau_*`` and io start ``io_start`` (see :class:`devdraw.mtrnn.MTRNNConfig`),
+    trained on babbling with ``train_updates`` updates of ``optimizer`` (default Adam, rate 0.01)
+    and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing). Demonstrations: the six
+    shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of the largest disc the arm
+    reaches on the tablet, with speed profile ``demo_speed``, noise ``demo_noise`` (m) and start
+    point ``demo_start`` ("top", "bottom", or "mirrored": the left arm draws the mirror images of
+    the right arm's shapes, which start at the top). ``joint_scaling`` "babbling" (the default) maps
+    the babbling box to the sigmoid's [0.1, 0.9], "limits" each joint's limits (so the network's
+    neutral output 0.5 is the middle of the joint range). Body: ``arm`` "right"/"left",
+    ``pen_offset`` (m), ``motor`` (overrides of :class:`devdraw.arm.MotorModel`'s settings),
+    ``tablet`` (overrides of :class:`devdraw.arm.PenTablet`'s). ``n_threads`` is the MTRNN's thread
+    count and ``dtype`` its arithmetic ("float64" or "float32").
     """
 
     arm: str = "right"
@@ -241,8 +255,12 @@ class DrawingConfig:
         if size not in SELF_MODELS:
             raise ConfigError(f"self-model must be one of {', '.join(SELF_MODELS)}, got {size!r}")
         m = SELF_MODELS[size]
-        return replace(self, n_fast=m["n_fast"], train_updates=m["train_updates"],
-                       recognition=replace(self.recognition, n_iterations=m["n_iterations"]))  # fmt: skip
+        return replace(
+            self,
+            n_fast=m["n_fast"],
+            train_updates=m["train_updates"],
+            recognition=replace(self.recognition, n_iterations=m["n_iterations"]),
+        )
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings no run can use."""

@@ -83,22 +83,33 @@ class DrawingExperiment:
         if not hasattr(self, "arm_"):
             self.build_body()
         t0 = time.perf_counter()
-        self.babbling_ = babble(self.arm_, self.config.babbling, motor=self.motor_, tablet=self.tablet_, seed=self.config.seed)
+        self.babbling_ = babble(
+            self.arm_, self.config.babbling, motor=self.motor_, tablet=self.tablet_, seed=self.config.seed
+        )
         self._time("babble", t0)
         return self.babbling_
 
     def normalizer(self) -> Normalizer:
         """Joints scaled by their limits (or the babbling box), the pen by the tablet's active area."""
         t = self.tablet_
-        joints = self.arm_.limits if self.config.joint_scaling == "limits" else joint_box(self.arm_, self.config.babbling, t)
+        joints = (
+            self.arm_.limits if self.config.joint_scaling == "limits" else joint_box(self.arm_, self.config.babbling, t)
+        )
         return Normalizer.for_arm(joints, (t.x_range[0], t.y_range[0]), (t.x_range[1], t.y_range[1]))
 
     def new_network(self, n_sequences: int, *, seed: int | None = None) -> MTRNN:
         """An untrained drawing-preset MTRNN with ``n_sequences`` initial states, initialised by
         ``seed`` (default the run's seed)."""
         c = self.config
-        cfg = MTRNNConfig.drawing(n_io=4, n_fast=c.n_fast, n_slow=c.n_slow, tau_io=c.tau_io, tau_fast=c.tau_fast, tau_slow=c.tau_slow,
-                                 io_start=c.io_start)
+        cfg = MTRNNConfig.drawing(
+            n_io=4,
+            n_fast=c.n_fast,
+            n_slow=c.n_slow,
+            tau_io=c.tau_io,
+            tau_fast=c.tau_fast,
+            tau_slow=c.tau_slow,
+            io_start=c.io_start,
+        )
         return MTRNN(cfg, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads, dtype=c.dtype)
 
     def train_self_model(self, *, progress: bool = False) -> DrawingAgent:
@@ -111,10 +122,18 @@ class DrawingExperiment:
         norm = self.normalizer()
         self.x_, self.mask_ = self.babbling_.dataset(norm)
         net = self.new_network(len(self.x_))
-        net.fit(self.x_, mask=self.mask_, closed_loop=c.train_closed_loop, n_updates=int(c.train_updates),
-                optimizer=c.optimizer, progress=progress)
+        net.fit(
+            self.x_,
+            mask=self.mask_,
+            closed_loop=c.train_closed_loop,
+            n_updates=int(c.train_updates),
+            optimizer=c.optimizer,
+            progress=progress,
+        )
         self.train_loss_ = [float(v) for v in net.history_]
-        self.agent_ = DrawingAgent(net, norm, self.arm_, motor=self.motor_, tablet=self.tablet_, recognition=c.recognition)
+        self.agent_ = DrawingAgent(
+            net, norm, self.arm_, motor=self.motor_, tablet=self.tablet_, recognition=c.recognition
+        )
         self._time("train", t0)
         return self.agent_
 
@@ -124,7 +143,13 @@ class DrawingExperiment:
         Compared with the same recognition through an untrained network (sets ``association_``)."""
         c = self.config
         fresh_cfg = replace(c.babbling, n_sequences=max(1, int(n_sequences)))
-        fresh = babble(self.arm_, fresh_cfg, motor=self.motor_, tablet=self.tablet_, seed=derive_seed(c.seed, "association", "babbling"))
+        fresh = babble(
+            self.arm_,
+            fresh_cfg,
+            motor=self.motor_,
+            tablet=self.tablet_,
+            seed=derive_seed(c.seed, "association", "babbling"),
+        )
         norm = self.agent_.normalizer
         x, mask, joints = analysis.association_data(fresh, norm)
         untrained = self.new_network(1, seed=derive_seed(c.seed, "association", "untrained network"))
@@ -149,8 +174,16 @@ class DrawingExperiment:
         reg = self.region()
         # "mirrored": the left arm draws the mirror images of the right arm's shapes.
         start = ("mirrored" if c.arm == "left" else "top") if c.demo_start == "mirrored" else c.demo_start
-        return demonstrations(SHAPES, center=reg.center, radius=c.shape_scale * reg.radius, n_steps=c.demo_steps,
-                              speed=c.demo_speed, noise=c.demo_noise, seed=c.seed, start=start)
+        return demonstrations(
+            SHAPES,
+            center=reg.center,
+            radius=c.shape_scale * reg.radius,
+            n_steps=c.demo_steps,
+            speed=c.demo_speed,
+            noise=c.demo_noise,
+            seed=c.seed,
+            start=start,
+        )
 
     def imitate(self, *, on_round: Callable[[RoundResult], object] | None = None) -> list[RoundResult]:
         """Phase 2: Steps 1-7 for ``config.rounds`` rounds (sets ``demos_``, ``rounds_``)."""
@@ -158,8 +191,16 @@ class DrawingExperiment:
             self.train_self_model()
         t0 = time.perf_counter()
         self.demos_ = self.demonstrations()
-        self.rounds_ = incremental_imitation(self.agent_, self.demos_, self.x_, self.mask_, rounds=int(self.config.rounds),
-                                             retrain=self.config.retrain, seed=derive_seed(self.config.seed, "imitation"), on_round=on_round)
+        self.rounds_ = incremental_imitation(
+            self.agent_,
+            self.demos_,
+            self.x_,
+            self.mask_,
+            rounds=int(self.config.rounds),
+            retrain=self.config.retrain,
+            seed=derive_seed(self.config.seed, "imitation"),
+            on_round=on_round,
+        )
         self._time("imitate", t0)
         return self.rounds_
 
@@ -168,8 +209,9 @@ class DrawingExperiment:
     def analyze(self, *, bins: int = 24) -> CsAnalysis:
         """Cs space (Figs. 7 and 8) with the final model (sets ``analysis_``); see
         :func:`devdraw.drawing.analysis.cs_analysis`."""
-        self.analysis_ = analysis.cs_analysis(self.rounds_, self.agent_.net, self.x_, self.mask_,
-                                              closed_loop=self.config.train_closed_loop, bins=bins)
+        self.analysis_ = analysis.cs_analysis(
+            self.rounds_, self.agent_.net, self.x_, self.mask_, closed_loop=self.config.train_closed_loop, bins=bins
+        )
         return self.analysis_
 
     # --- everything ----------------------------------------------------------------------------

@@ -60,7 +60,9 @@ def _tablet_patch(ax: Axes, tablet_box: Sequence[float] | None) -> None:
     )
 
 
-def _style(ax: Axes, title: str | None = None, *, labels: bool = True, adjustable: Literal["box", "datalim"] = "datalim") -> None:
+def _style(
+    ax: Axes, title: str | None = None, *, labels: bool = True, adjustable: Literal["box", "datalim"] = "datalim"
+) -> None:
     ax.set_aspect("equal", adjustable=adjustable)
     if title:
         ax.set_title(title, fontsize=9)
@@ -169,11 +171,18 @@ def imitation_figure(
 
 
 def _shape_scatter(ax: Axes, points: np.ndarray, names: Sequence[str], *, size: float = 60) -> None:
-    for p, name in zip(points, names):
+    for p, name in zip(points, names, strict=True):
         spec = shape_spec(name)
         ax.scatter(
-            [p[0]], [p[1]], marker=MARKERS[spec.kind], s=size, color=COLORS[spec.direction],
-            edgecolors="k", linewidths=0.6, label=label(name), zorder=3,
+            [p[0]],
+            [p[1]],
+            marker=MARKERS[spec.kind],
+            s=size,
+            color=COLORS[spec.direction],
+            edgecolors="k",
+            linewidths=0.6,
+            label=label(name),
+            zorder=3,
         )
 
 
@@ -246,7 +255,7 @@ def errors_figure(
     arms = list(errors)
     fig = Figure(figsize=(4.5 * len(arms), 3.6), layout="constrained")
     axes = fig.subplots(1, len(arms), squeeze=False)[0]
-    for ax, arm in zip(axes, arms):
+    for ax, arm in zip(axes, arms, strict=True):
         for name, e in errors[arm].items():
             e = np.asarray(e, dtype=np.float64)
             spec = shape_spec(name)
@@ -254,8 +263,17 @@ def errors_figure(
             sd = np.nanstd(e, axis=0)
             r = np.arange(e.shape[1])
             ls = {"circle": "-", "triangle": "--", "square": ":"}[spec.kind]
-            ax.errorbar(r, mean, yerr=sd, color=COLORS[spec.direction], ls=ls, marker=MARKERS[spec.kind],
-                        ms=4, capsize=2, label=label(name))
+            ax.errorbar(
+                r,
+                mean,
+                yerr=sd,
+                color=COLORS[spec.direction],
+                ls=ls,
+                marker=MARKERS[spec.kind],
+                ms=4,
+                capsize=2,
+                label=label(name),
+            )
         ax.set_xlabel("round")
         ax.set_xticks(np.arange(max(np.asarray(v).shape[1] for v in errors[arm].values())))
         ax.set_ylabel(ylabel, fontsize=8)
@@ -286,12 +304,26 @@ def roundness_figure(
             x = i + (j - 0.5) * 2 * width
             vals = np.asarray(measured[arm][d], dtype=np.float64)
             color = COLORS["R" if d == "clockwise" else "L"]
-            ax.bar(x - width / 2, np.nanmean(vals), width, yerr=np.nanstd(vals), color=color, capsize=3,
-                   label=f"devdraw, {d}" if i == 0 else None)
+            ax.bar(
+                x - width / 2,
+                np.nanmean(vals),
+                width,
+                yerr=np.nanstd(vals),
+                color=color,
+                capsize=3,
+                label=f"devdraw, {d}" if i == 0 else None,
+            )
             ax.scatter(np.full(len(vals), x - width / 2), vals, s=8, color="k", zorder=3)
             if arm in paper:
-                ax.bar(x + width / 2, paper[arm][d], width, color=color, alpha=0.35, hatch="//",
-                       label=f"paper, {d}" if i == 0 else None)
+                ax.bar(
+                    x + width / 2,
+                    paper[arm][d],
+                    width,
+                    color=color,
+                    alpha=0.35,
+                    hatch="//",
+                    label=f"paper, {d}" if i == 0 else None,
+                )
     ax.set_xticks(np.arange(len(arms)))
     ax.set_xticklabels([f"{a} arm" for a in arms])
     ax.set_ylim(0, 1)

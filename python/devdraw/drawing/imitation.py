@@ -209,7 +209,9 @@ def _check_trajectories(trajectories: npt.ArrayLike) -> np.ndarray:
 def _expect(value: object, cls: type, name: str, *, optional: bool = False) -> None:
     """A :class:`ConfigError` unless ``value`` is a ``cls`` (or None, when ``optional``)."""
     if not (isinstance(value, cls) or (optional and value is None)):
-        raise ConfigError(f"{name} must be a {cls.__name__}{' or None' if optional else ''}, got {type(value).__name__}")
+        raise ConfigError(
+            f"{name} must be a {cls.__name__}{' or None' if optional else ''}, got {type(value).__name__}"
+        )
 
 
 class DrawingAgent:
@@ -234,8 +236,10 @@ class DrawingAgent:
         _expect(tablet, PenTablet, "tablet", optional=True)
         _expect(recognition, RecognitionSettings, "recognition", optional=True)
         if net.config.n_io != 4 or normalizer.n_channels != 4:
-            raise ConfigError(f"the agent needs a 4-channel network and normalizer (2 joints, pen x, y), got "
-                              f"{net.config.n_io} io units and {normalizer.n_channels} channels")  # fmt: skip
+            raise ConfigError(
+                f"the agent needs a 4-channel network and normalizer (2 joints, pen x, y), got "
+                f"{net.config.n_io} io units and {normalizer.n_channels} channels"
+            )
         self.net = net
         self.normalizer = normalizer
         self.arm = arm
@@ -297,14 +301,23 @@ class DrawingAgent:
         starts = [self.start_pose(p[0]) for p in pens]
         return self._recognize(pens, starts)
 
-    def _recognize(self, pens: np.ndarray, starts: Sequence[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _recognize(
+        self, pens: np.ndarray, starts: Sequence[np.ndarray | None]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         rs = self.recognition
         rs.validate()
         x, mask = self._inputs(pens, starts)
         f0, s0 = self._initial_guess(x, mask)
         rec = self.net.recognize(
-            x, mask=mask, closed_loop=rs.closed_loop, n_iterations=int(rs.n_iterations),
-            infer=rs.infer, u0_fast=f0, u0_slow=s0, optimizer=rs.optimizer, progress=False,
+            x,
+            mask=mask,
+            closed_loop=rs.closed_loop,
+            n_iterations=int(rs.n_iterations),
+            infer=rs.infer,
+            u0_fast=f0,
+            u0_slow=s0,
+            optimizer=rs.optimizer,
+            progress=False,
         )
         u0f = np.asarray(rec.u0_fast, dtype=np.float64)
         u0s = np.asarray(rec.u0_slow, dtype=np.float64)
@@ -315,7 +328,9 @@ class DrawingAgent:
     def _generate(self, u0f: np.ndarray, u0s: np.ndarray, x: np.ndarray, mask: np.ndarray) -> MTRNNOutput:
         return self.net.generate(u0f, u0s, x.shape[1], x=x, mask=mask, closed_loop=self.recognition.closed_loop)
 
-    def generate(self, u0_fast: np.ndarray, u0_slow: np.ndarray, trajectories: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    def generate(
+        self, u0_fast: np.ndarray, u0_slow: np.ndarray, trajectories: npt.ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Step 3: (joint commands (B, T, 2) rad, predicted pen (B, T, 2) m) from initial states
         (B, n_fast) and (B, n_slow) for the shown ``trajectories`` (B, T, 2) m.
 
@@ -351,7 +366,9 @@ class DrawingAgent:
             raise ShapeError(f"draw takes one trajectory (T, 2); use draw_all for a batch of {pen.shape[0]}")
         return self.draw_all({name: pen[0]} if name is not None else [pen[0]], seed=seed)[0]
 
-    def draw_all(self, trajectories: Mapping[str, np.ndarray] | Sequence[np.ndarray] | np.ndarray, *, seed: int = 0) -> list[Attempt]:
+    def draw_all(
+        self, trajectories: Mapping[str, np.ndarray] | Sequence[np.ndarray] | np.ndarray, *, seed: int = 0
+    ) -> list[Attempt]:
         """Steps 2–5 for several trajectories of the same length at once (recognition batched).
 
         ``trajectories`` maps shape names to (T, 2) paths, or is a sequence / (B, T, 2) array of
@@ -365,7 +382,9 @@ class DrawingAgent:
             if not paths:
                 raise ShapeError("no trajectories given: expected at least one (T, 2) pen trajectory")
             if len({p.shape for p in paths}) > 1:
-                raise ShapeError(f"trajectories drawn together must have the same shape, got {sorted({p.shape for p in paths})}")
+                raise ShapeError(
+                    f"trajectories drawn together must have the same shape, got {sorted({p.shape for p in paths})}"
+                )
             pens = _check_trajectories(np.stack(paths))
         else:
             pens = _check_trajectories(np.asarray(trajectories, dtype=np.float64))
@@ -419,8 +438,13 @@ class DrawingAgent:
         self.net.set_initial_states(u0_fast, u0_slow)
         before = len(self.net.history_)
         self.net.fit(
-            x, mask=mask, closed_loop=settings.closed_loop, n_updates=int(settings.n_updates),
-            optimizer=settings.optimizer, progress=False, callback=callback,
+            x,
+            mask=mask,
+            closed_loop=settings.closed_loop,
+            n_updates=int(settings.n_updates),
+            optimizer=settings.optimizer,
+            progress=False,
+            callback=callback,
         )
         return np.asarray(self.net.history_, dtype=np.float64)[before:]
 
@@ -534,7 +558,9 @@ def incremental_imitation(
         selected = select_medial([a.error_prediction for a in attempts], low=retrain.low, high=retrain.high)
         result = RoundResult(round=r, attempts=attempts, selected=selected)
         if r < int(rounds) - 1:
-            result.retrain_history = _retrain(agent, [attempts[i] for i in selected], kept, babbling_x, babbling_mask, retrain)
+            result.retrain_history = _retrain(
+                agent, [attempts[i] for i in selected], kept, babbling_x, babbling_mask, retrain
+            )
         results.append(result)
         if on_round is not None:
             on_round(result)

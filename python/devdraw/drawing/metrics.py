@@ -22,10 +22,12 @@ A path of zero length has roundness 0.
 
 **Corner sharpness** (devdraw's measure for triangles and squares, where the paper only says
 "the corners are sharply drawn" or "round"): the closed path is resampled at equal arc length,
-smoothed lightly (Gaussian, σ = window / 4 of the perimeter, so that tremor is not turning), its signed turning angle per sample is summed over windows of ``window`` × perimeter, the
+smoothed lightly (Gaussian, σ = window / 4 of the perimeter, so that tremor is not turning), its
+signed turning angle per sample is summed over windows of ``window`` × perimeter, the
 ``n_corners`` non-overlapping windows with the largest absolute turning are picked, and the
-fraction c of the path's total absolute turning (at least 2π) that they hold is rescaled so that uniform turning (a
-circle) gives 0 and turning concentrated at ``n_corners`` points (a polygon) gives 1:
+fraction c of the path's total absolute turning (at least 2π) that they hold is rescaled so that
+uniform turning (a circle) gives 0 and turning concentrated at ``n_corners`` points (a polygon)
+gives 1:
 sharpness = clip((c − k·w) / (1 − k·w), 0, 1) with k = n_corners, w = window.
 
 **Completeness** pairs with roundness (a half circle closed by its chord has roundness ≈ 0.75):
@@ -278,8 +280,10 @@ def chamfer(drawn: npt.ArrayLike, reference: npt.ArrayLike, *, missing: str = "r
     a = _path(drawn, missing=missing, name="drawn")
     b = _path(reference, missing=missing, name="reference")
     if len(a) * len(b) > _MAX_PAIRS:  # the work is quadratic (the memory is not: see _point_to_polyline)
-        raise ConfigError(f"the chamfer distance of {len(a)} and {len(b)} points needs {len(a) * len(b):.3g} point-segment "
-                          f"distances, more than the limit of {_MAX_PAIRS:.0e}")  # fmt: skip
+        raise ConfigError(
+            f"the chamfer distance of {len(a)} and {len(b)} points needs {len(a) * len(b):.3g} point-segment "
+            f"distances, more than the limit of {_MAX_PAIRS:.0e}"
+        )
     return float(0.5 * (_point_to_polyline(a, b).mean() + _point_to_polyline(b, a).mean()))
 
 

@@ -60,7 +60,9 @@ class Normalizer:
     __hash__ = None  # type: ignore[assignment]  # equality compares arrays: unhashable, like ndarray
 
     @classmethod
-    def for_arm(cls, joint_limits: npt.ArrayLike, pen_low: npt.ArrayLike, pen_high: npt.ArrayLike, **kw: float) -> Normalizer:
+    def for_arm(
+        cls, joint_limits: npt.ArrayLike, pen_low: npt.ArrayLike, pen_high: npt.ArrayLike, **kw: float
+    ) -> Normalizer:
         """Joints scaled by their limits (2, 2) and the pen by the box [pen_low, pen_high] (2,) m."""
         lim = np.asarray(joint_limits, dtype=np.float64)
         if lim.shape != (2, 2):

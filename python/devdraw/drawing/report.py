@@ -60,9 +60,21 @@ TABLE2_SHAPES: tuple[tuple[str, str], ...] = (("clockwise", "circle_R"), ("antic
 RUN_FORMAT = "devdraw.drawing.run/1"
 """The ``format`` entry of a run folder's results.json."""
 
-ROUND_COLUMNS: tuple[str, ...] = ("recognition_loss", "error_prediction_mm2", "error_demonstration_mm2", "chamfer_mm",
-                                  "roundness", "completeness", "corner_sharpness", "proximity", "start_jump_deg", "start_alignment",
-                                  "rms_fit_mm", "rms_consistency_mm", "rms_motor_mm")
+ROUND_COLUMNS: tuple[str, ...] = (
+    "recognition_loss",
+    "error_prediction_mm2",
+    "error_demonstration_mm2",
+    "chamfer_mm",
+    "roundness",
+    "completeness",
+    "corner_sharpness",
+    "proximity",
+    "start_jump_deg",
+    "start_alignment",
+    "rms_fit_mm",
+    "rms_consistency_mm",
+    "rms_motor_mm",
+)
 """The measures of :class:`~devdraw.drawing.results.Score` that rounds.csv holds, in its order."""
 
 
@@ -106,7 +118,10 @@ def table2(results: Sequence[RunResult], *, round_index: int = -1) -> Table2:
     """Table II: roundness of the clockwise (circle_R) and anticlockwise (circle_L) circles per
     arm over the runs, at round ``round_index``."""
     return {
-        arm: {d: Table2Cell.of([r.rounds[round_index].scores[s].roundness for r in runs], PAPER_TABLE2[arm][d]) for d, s in TABLE2_SHAPES}
+        arm: {
+            d: Table2Cell.of([r.rounds[round_index].scores[s].roundness for r in runs], PAPER_TABLE2[arm][d])
+            for d, s in TABLE2_SHAPES
+        }
         for arm, runs in by_arm(results)
     }
 
@@ -127,7 +142,10 @@ def format_table2(table: Table2, *, title: str = "Table II — roundness of draw
     lines = [title, f"{'':10s} {'clockwise':>30s} {'anticlockwise':>30s}   Welch CW vs CCW"]
     tests = asymmetry_tests(table)
     for arm, row in table.items():
-        cells = [f"{c.mean:.3f} ± {c.sd:.3f} (n {c.n}, paper {c.paper:.3f})" for c in (row["clockwise"], row["anticlockwise"])]
+        cells = [
+            f"{c.mean:.3f} ± {c.sd:.3f} (n {c.n}, paper {c.paper:.3f})"
+            for c in (row["clockwise"], row["anticlockwise"])
+        ]
         w = tests[arm]
         welch = f"t {w.t:.2f}, p {w.p:.3g}" if math.isfinite(w.p) else "– (needs 2 seeds)"
         lines.append(f"{arm + ' arm':10s} {cells[0]:>30s} {cells[1]:>30s}   {welch}")
@@ -139,8 +157,18 @@ def _table2_rows(t2: Table2, t2_first: Table2) -> list[dict[str, Any]]:
     for label, tab in (("final", t2), ("0", t2_first)):
         for arm, row in tab.items():
             for d, c in row.items():
-                rows.append({"arm": arm, "direction": d, "round": label, "mean": f"{c.mean:.4f}", "sd": f"{c.sd:.4f}", "n": c.n,
-                             "paper": str(c.paper), "values": " ".join(f"{v:.4f}" for v in c.values)})
+                rows.append(
+                    {
+                        "arm": arm,
+                        "direction": d,
+                        "round": label,
+                        "mean": f"{c.mean:.4f}",
+                        "sd": f"{c.sd:.4f}",
+                        "n": c.n,
+                        "paper": str(c.paper),
+                        "values": " ".join(f"{v:.4f}" for v in c.values),
+                    }
+                )
     return rows
 
 
@@ -150,13 +178,28 @@ def _rounds_rows(results: Sequence[RunResult]) -> list[dict[str, Any]]:
         for k, rec in enumerate(r.rounds):
             for name, s in rec.scores.items():
                 measures = asdict(s)
-                rows.append({"arm": r.arm, "seed": r.seed, "round": k, "shape": name, **{c: float(measures[c]) for c in ROUND_COLUMNS},
-                             "rms_demonstration_mm": s.rms_demonstration_mm, "selected": int(name in rec.selected)})
+                rows.append(
+                    {
+                        "arm": r.arm,
+                        "seed": r.seed,
+                        "round": k,
+                        "shape": name,
+                        **{c: float(measures[c]) for c in ROUND_COLUMNS},
+                        "rms_demonstration_mm": s.rms_demonstration_mm,
+                        "selected": int(name in rec.selected),
+                    }
+                )
     return rows
 
 
-def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], *, extra: dict[str, Any] | None = None,
-                     figures: bool = True, arm_figures_written: bool = False) -> dict[str, Any]:
+def write_run_folder(
+    results: Sequence[RunResult],
+    out: str | os.PathLike[str],
+    *,
+    extra: dict[str, Any] | None = None,
+    figures: bool = True,
+    arm_figures_written: bool = False,
+) -> dict[str, Any]:
     """Writes results.json, table2.json, table2.csv, rounds.csv, summary.md and (with
     ``figures``) the PNG figures into ``out``; returns results.json's content. ``extra`` (wall
     time, seeds, …) is added to results.json and named in summary.md. ``arm_figures_written``:
@@ -178,9 +221,16 @@ def write_run_folder(results: Sequence[RunResult], out: str | os.PathLike[str], 
     }
     files = ["table2.json", "table2.csv", "rounds.csv", "summary.md"]
     write_json(out / "table2.json", {"final_round": table2_dict(t2), "round0": table2_dict(t2_first)})
-    write_csv(out / "table2.csv", _table2_rows(t2, t2_first), columns=["arm", "direction", "round", "mean", "sd", "n", "paper", "values"])
-    write_csv(out / "rounds.csv", _rounds_rows(results),
-              columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "rms_demonstration_mm", "selected"])
+    write_csv(
+        out / "table2.csv",
+        _table2_rows(t2, t2_first),
+        columns=["arm", "direction", "round", "mean", "sd", "n", "paper", "values"],
+    )
+    write_csv(
+        out / "rounds.csv",
+        _rounds_rows(results),
+        columns=["arm", "seed", "round", "shape", *ROUND_COLUMNS, "rms_demonstration_mm", "selected"],
+    )
     write_text(out / "summary.md", summary_markdown(results, extra=extra))
     if figures:
         files += [p.name for p in write_figures(results, out, arm_figures_written=arm_figures_written)]
@@ -207,10 +257,16 @@ def clear_run_folder(out: str | os.PathLike[str]) -> None:
     except (OSError, ValueError, AttributeError):
         listed = None
     results.unlink()
-    names = listed if isinstance(listed, list) else [
-        p.name for p in out.iterdir()
-        if p.name in ("table2.json", "table2.csv", "rounds.csv", "summary.md", "agents") or (p.suffix == ".png" and p.name.startswith(_FIGURE_PREFIXES))
-    ]  # fmt: skip
+    names = (
+        listed
+        if isinstance(listed, list)
+        else [
+            p.name
+            for p in out.iterdir()
+            if p.name in ("table2.json", "table2.csv", "rounds.csv", "summary.md", "agents")
+            or (p.suffix == ".png" and p.name.startswith(_FIGURE_PREFIXES))
+        ]
+    )
     for name in ("ablation.json", "ablation.md", "ablation.csv"):
         (out / "ablation" / name).unlink(missing_ok=True)
     for name in names:
@@ -302,56 +358,95 @@ def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | No
     lines = ["# devdraw drawing — results", ""]
     c0 = results[0].config
     if extra:
-        lines.append(f"{len(results)} runs (arms {extra.get('arms')}, seeds {extra.get('seeds')}, {c0.rounds} rounds, "
-                     f"optimizer {c0.optimizer.method}), wall time {extra.get('wall_time_s', float('nan')):.1f} s with "
-                     f"{extra.get('processes')} processes on {extra.get('machine', 'this machine')}.")
+        lines.append(
+            f"{len(results)} runs (arms {extra.get('arms')}, seeds {extra.get('seeds')}, {c0.rounds} rounds, "
+            f"optimizer {c0.optimizer.method}), wall time {extra.get('wall_time_s', float('nan')):.1f} s with "
+            f"{extra.get('processes')} processes on {extra.get('machine', 'this machine')}."
+        )
         lines.append("")
     t2 = table2(results)
     tests = asymmetry_tests(t2)
-    lines += ["## Table II: roundness of the drawn circles (final round)", "",
-              "mean ± sd, [95 % interval of the mean], n scored drawings; Welch's t-test of clockwise vs anticlockwise per arm.", "",
-              "| arm | clockwise | paper | anticlockwise | paper | CW − CCW | Welch t (df) | p |", "|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "## Table II: roundness of the drawn circles (final round)",
+        "",
+        "mean ± sd, [95 % interval of the mean], n scored drawings; "
+        "Welch's t-test of clockwise vs anticlockwise per arm.",
+        "",
+        "| arm | clockwise | paper | anticlockwise | paper | CW − CCW | Welch t (df) | p |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for arm, row in t2.items():
         cw, acw = row["clockwise"], row["anticlockwise"]
         w = tests[arm]
-        lines.append(f"| {arm} | {_cell(cw)} | {cw.paper:.3f} | {_cell(acw)} | {acw.paper:.3f} | "
-                     f"{w.difference:+.3f} | " + (f"{w.t:.2f} ({w.df:.1f}) | {w.p:.3g} |" if math.isfinite(w.p) else "– | – |"))
-    lines += ["", f"Median RMS error to the shown path over every shape, arm and seed: round 0 {median_rms_mm(results, round_index=0):.2f} mm, "
-              f"final round {median_rms_mm(results):.2f} mm.", "",
-              "## Error budget (final round, median over shapes and seeds, RMS mm)", "",
-              "Where the error to the shown path comes from: recognition finds initial states whose predicted pen "
-              "fits the shown path (fit); the self-model's generated joints put the pen elsewhere than its own "
-              "prediction (consistency: the arm's forward kinematics of the commands); the motor's lag and noise "
-              "move it again (motor). Each is the distance between two successive paths (shown → predicted → commanded → "
-              "drawn), not an independent part: they need not add up to the drawing's error.", "",
-              "| arm | " + " | ".join(label for _, label in ERROR_BUDGET) + " |", "|---|" + "---|" * len(ERROR_BUDGET)]
+        lines.append(
+            f"| {arm} | {_cell(cw)} | {cw.paper:.3f} | {_cell(acw)} | {acw.paper:.3f} | "
+            f"{w.difference:+.3f} | " + (f"{w.t:.2f} ({w.df:.1f}) | {w.p:.3g} |" if math.isfinite(w.p) else "– | – |")
+        )
+    lines += [
+        "",
+        "Median RMS error to the shown path over every shape, arm and seed: "
+        f"round 0 {median_rms_mm(results, round_index=0):.2f} mm, "
+        f"final round {median_rms_mm(results):.2f} mm.",
+        "",
+        "## Error budget (final round, median over shapes and seeds, RMS mm)",
+        "",
+        "Where the error to the shown path comes from: recognition finds initial states whose predicted pen "
+        "fits the shown path (fit); the self-model's generated joints put the pen elsewhere than its own "
+        "prediction (consistency: the arm's forward kinematics of the commands); the motor's lag and noise "
+        "move it again (motor). Each is the distance between two successive paths (shown → predicted → commanded → "
+        "drawn), not an independent part: they need not add up to the drawing's error.",
+        "",
+        "| arm | " + " | ".join(label for _, label in ERROR_BUDGET) + " |",
+        "|---|" + "---|" * len(ERROR_BUDGET),
+    ]
     for arm, runs in by_arm(results):
         b = error_budget(runs)
         lines.append(f"| {arm} | " + " | ".join(f"{b[k]:.2f}" for k, _ in ERROR_BUDGET) + " |")
-    lines += ["",
-              "## Per shape, round 0 → final round", "",
-              "mean [95 % interval of the mean] over seeds. RMS error: time-aligned distance to the shown path; chamfer: "
-              "shape distance ignoring timing; completeness: fraction of a turn swept around the shown shape's centre; "
-              "start jump: the first joint command's distance from the start pose.", ""]
+    lines += [
+        "",
+        "## Per shape, round 0 → final round",
+        "",
+        "mean [95 % interval of the mean] over seeds. RMS error: time-aligned distance to the shown path; chamfer: "
+        "shape distance ignoring timing; completeness: fraction of a turn swept around the shown shape's centre; "
+        "start jump: the first joint command's distance from the start pose.",
+        "",
+    ]
     head = " | ".join(f"{h} r0 | final" for _, h, _ in SHAPE_MEASURES)
     lines += [f"| arm | shape | {head} |", "|---|---|" + "---|---|" * len(SHAPE_MEASURES)]
     for arm, runs in by_arm(results):
         for shape in SHAPES:
-            cells = [f"{_mean_ci(_measure(runs, shape, key, 0), fmt)} | {_mean_ci(_measure(runs, shape, key, -1), fmt)}"
-                     for key, _, fmt in SHAPE_MEASURES]
+            cells = [
+                f"{_mean_ci(_measure(runs, shape, key, 0), fmt)} | {_mean_ci(_measure(runs, shape, key, -1), fmt)}"
+                for key, _, fmt in SHAPE_MEASURES
+            ]
             lines.append(f"| {arm} | {shape} | " + " | ".join(cells) + " |")
-    lines += ["", "## Babbling and Cs space", "", "| arm | pen on the tablet | anticlockwise share of babbling's turning | "
-              "CW/CCW separation of Cs0 | rank of the circle pair's Cs0 distance (1–15) |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Babbling and Cs space",
+        "",
+        "| arm | pen on the tablet | anticlockwise share of babbling's turning | "
+        "CW/CCW separation of Cs0 | rank of the circle pair's Cs0 distance (1–15) |",
+        "|---|---|---|---|---|",
+    ]
     for arm, runs in by_arm(results):
         sep = _mean_sd([None if r.analysis is None else r.analysis.direction_separation for r in runs])
         rank = _mean_sd([None if r.analysis is None else r.analysis.circle_pair_rank for r in runs])
-        lines.append(f"| {arm} | {_mean_sd([r.babbling_stats.proximity_fraction for r in runs])} | "
-                     f"{_mean_sd([r.babbling_stats.anticlockwise_turning_fraction for r in runs])} | {sep} | {rank} |")
+        lines.append(
+            f"| {arm} | {_mean_sd([r.babbling_stats.proximity_fraction for r in runs])} | "
+            f"{_mean_sd([r.babbling_stats.anticlockwise_turning_fraction for r in runs])} | {sep} | {rank} |"
+        )
     stages = sorted({k for r in results for k in r.timings})
     if stages:
-        lines += ["", "## Stage times per run (s, mean ± sd over runs; runs share the cores)", "",
-                  "| " + " | ".join(stages) + " |", "|" + "---|" * len(stages),
-                  "| " + " | ".join(_mean_sd([r.timings.get(k, float("nan")) for r in results], ".2f") for k in stages) + " |"]
+        lines += [
+            "",
+            "## Stage times per run (s, mean ± sd over runs; runs share the cores)",
+            "",
+            "| " + " | ".join(stages) + " |",
+            "|" + "---|" * len(stages),
+            "| "
+            + " | ".join(_mean_sd([r.timings.get(k, float("nan")) for r in results], ".2f") for k in stages)
+            + " |",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -390,32 +485,76 @@ def write_arm_figures(run: RunResult, out: str | os.PathLike[str]) -> list[Path]
     tablet = run.config.pen_tablet()
     box = (*tablet.x_range, *tablet.y_range)
     reg = (np.asarray(run.region.center), float(run.region.radius))
-    paths = [F.save(F.babbling_figure(run.babbling_reading, tablet_box=box, region=reg,
-                                      title=f"Body babbling, {arm} arm, seed {run.seed} (Fig. 4)"), out / next(names))]
+    paths = [
+        F.save(
+            F.babbling_figure(
+                run.babbling_reading,
+                tablet_box=box,
+                region=reg,
+                title=f"Body babbling, {arm} arm, seed {run.seed} (Fig. 4)",
+            ),
+            out / next(names),
+        )
+    ]
     demos = {n: v.demonstration for n, v in run.rounds[0].arrays.items()}
     drawn = [{n: v.reading for n, v in rd.arrays.items()} for rd in run.rounds]
     pred = [{n: v.predicted_pen for n, v in rd.arrays.items()} for rd in run.rounds]
     scores = [{n: _score_text(s) for n, s in rd.scores.items()} for rd in run.rounds]
-    paths.append(F.save(F.imitation_figure(demos, drawn, predicted=pred, scores=scores,
-                                           title=f"Incremental imitation, {arm} arm, seed {run.seed} (Fig. 5)"), out / next(names)))
+    paths.append(
+        F.save(
+            F.imitation_figure(
+                demos,
+                drawn,
+                predicted=pred,
+                scores=scores,
+                title=f"Incremental imitation, {arm} arm, seed {run.seed} (Fig. 5)",
+            ),
+            out / next(names),
+        )
+    )
     a = run.analysis
     if a is not None:
-        paths.append(F.save(F.cs0_pca_figure(a.shape_scores, a.names, explained=a.explained,
-                                             title=f"Cs0 of the shapes, PCA, {arm} arm (Fig. 7)"), out / next(names)))
-        paths.append(F.save(F.cs_grid_figure(a.shape_scores, a.names, a.grid, babbling_cs0=a.babble_cs0,
-                                             title=f"Cs space used during babbling, {arm} arm (Fig. 8)"), out / next(names)))
+        paths.append(
+            F.save(
+                F.cs0_pca_figure(
+                    a.shape_scores, a.names, explained=a.explained, title=f"Cs0 of the shapes, PCA, {arm} arm (Fig. 7)"
+                ),
+                out / next(names),
+            )
+        )
+        paths.append(
+            F.save(
+                F.cs_grid_figure(
+                    a.shape_scores,
+                    a.names,
+                    a.grid,
+                    babbling_cs0=a.babble_cs0,
+                    title=f"Cs space used during babbling, {arm} arm (Fig. 8)",
+                ),
+                out / next(names),
+            )
+        )
     return paths
 
 
 def write_summary_figures(results: Sequence[RunResult], out: str | os.PathLike[str]) -> list[Path]:
     """The figures over every run: the error to the shown shape over rounds, and Table II as bars."""
     out = Path(out)
-    errors = {arm: {n: np.array([[rd.scores[n].error_demonstration_mm2 for rd in r.rounds] for r in runs]) for n in SHAPES}
-              for arm, runs in by_arm(results)}
-    measured = {arm: {d: np.array([r.rounds[-1].scores[s].roundness for r in runs]) for d, s in TABLE2_SHAPES}
-                for arm, runs in by_arm(results)}
-    return [F.save(F.errors_figure(errors, title="Error to the shown shape over rounds (mean ± sd over seeds)"), out / "errors_over_rounds.png"),
-            F.save(F.roundness_figure(measured, PAPER_TABLE2), out / "table2_roundness.png")]
+    errors = {
+        arm: {n: np.array([[rd.scores[n].error_demonstration_mm2 for rd in r.rounds] for r in runs]) for n in SHAPES}
+        for arm, runs in by_arm(results)
+    }
+    measured = {
+        arm: {d: np.array([r.rounds[-1].scores[s].roundness for r in runs]) for d, s in TABLE2_SHAPES}
+        for arm, runs in by_arm(results)
+    }
+    return [
+        F.save(
+            F.errors_figure(errors, title="Error to the shown shape over rounds (mean ± sd over seeds)"),
+            out / "errors_over_rounds.png",
+        ),
+        F.save(F.roundness_figure(measured, PAPER_TABLE2), out / "table2_roundness.png"),
+    ]
 
 
 def write_figures(results: Sequence[RunResult], out: Path, *, arm_figures_written: bool = False) -> list[Path]:

@@ -149,7 +149,11 @@ class RoundRecord:
 
     def to_dict(self) -> dict[str, Any]:
         """The round's scalars, as results.json holds them."""
-        return {"round": self.round, "shapes": {n: s.to_dict() for n, s in self.scores.items()}, "selected": self.selected}
+        return {
+            "round": self.round,
+            "shapes": {n: s.to_dict() for n, s in self.scores.items()},
+            "selected": self.selected,
+        }
 
 
 @dataclass(frozen=True)
@@ -249,7 +253,7 @@ class RunResult:
 
     @property
     def arm(self) -> str:
-        """"right" or "left"."""
+        """ "right" or "left"."""
         return self.config.arm
 
     @property
@@ -262,7 +266,9 @@ class RunResult:
         a = self.analysis
         cs: dict[str, Any] = {
             "explained_variance_ratio": None if a is None else a.explained,
-            "shape_scores": {} if a is None else {n: list(map(float, v)) for n, v in zip(a.names, a.shape_scores)},
+            "shape_scores": {}
+            if a is None
+            else {n: list(map(float, v)) for n, v in zip(a.names, a.shape_scores, strict=True)},
             "babbling_familiarity": None if a is None else {n: asdict(f) for n, f in a.familiarity.items()},
             "direction_separation": None if a is None else a.direction_separation,
             "circle_pair_rank": None if a is None else a.circle_pair_rank,

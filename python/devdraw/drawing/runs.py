@@ -19,11 +19,18 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from devdraw import machine
 from devdraw.drawing.config import ARMS, DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
-from devdraw.drawing.report import clear_run_folder, figure_runs, table2, table2_dict, write_arm_figures, write_run_folder
+from devdraw.drawing.report import (
+    clear_run_folder,
+    figure_runs,
+    table2,
+    table2_dict,
+    write_arm_figures,
+    write_run_folder,
+)
 from devdraw.drawing.results import RunResult
-from devdraw import machine
 from devdraw.errors import ConfigError
 from devdraw.io import remove_stale_temporaries
 from devdraw.sweep.backends import LocalBackend
@@ -146,10 +153,20 @@ def run_drawing(
     t0 = time.perf_counter()
     agent_dir = None if target is None else target / "agents"
     figure_dir = target if figures else None
-    results = run_many(configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir,
-                       figure_dir=figure_dir)
-    extra = {"wall_time_s": time.perf_counter() - t0, "processes": processes, "seeds": seeds_, "arms": list(arms),
-             "machine": machine.one_line()}
+    results = run_many(
+        configs, processes=processes, progress=progress, on_result=on_result, agent_dir=agent_dir, figure_dir=figure_dir
+    )
+    extra = {
+        "wall_time_s": time.perf_counter() - t0,
+        "processes": processes,
+        "seeds": seeds_,
+        "arms": list(arms),
+        "machine": machine.one_line(),
+    }
     if target is not None:
         return results, write_run_folder(results, target, extra=extra, figures=figures, arm_figures_written=figures)
-    return results, {"table2": table2_dict(table2(results)), "table2_round0": table2_dict(table2(results, round_index=0)), **extra}
+    return results, {
+        "table2": table2_dict(table2(results)),
+        "table2_round0": table2_dict(table2(results, round_index=0)),
+        **extra,
+    }

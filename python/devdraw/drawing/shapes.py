@@ -214,8 +214,14 @@ def demonstrations(
     the other shapes."""
     return {
         name: demonstration(
-            name, center=center, radius=radius, n_steps=n_steps, speed=speed, noise=noise,
-            seed=derive_seed(seed, "demonstration", name), start=start,
+            name,
+            center=center,
+            radius=radius,
+            n_steps=n_steps,
+            speed=speed,
+            noise=noise,
+            seed=derive_seed(seed, "demonstration", name),
+            start=start,
         )
         for name in map(canonical_name, names)
     }
@@ -246,7 +252,9 @@ def _neighbours(grid: np.ndarray, *, centre: bool) -> np.ndarray:
     return np.sum([np.roll(np.roll(padded, dx, 0), dy, 1) for dx, dy in shifts], axis=0)[1:-1, 1:-1]
 
 
-def fit_to_arm(arm: NaoArm, tablet: PenTablet | None = None, *, resolution: float = 0.001, n_joint: int = 400) -> Region:
+def fit_to_arm(
+    arm: NaoArm, tablet: PenTablet | None = None, *, resolution: float = 0.001, n_joint: int = 400
+) -> Region:
     """The largest disc of pen positions the arm reaches within its joint limits (and on ``tablet``).
 
     The reachable set is rasterized with cells of ``resolution`` metres from an ``n_joint`` ×

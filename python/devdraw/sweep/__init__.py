@@ -14,5 +14,19 @@ from devdraw.sweep.backends import BACKENDS, Failure, LocalBackend, RayBackend, 
 from devdraw.sweep.runner import SweepOutcome, run_sweep
 from devdraw.sweep.spec import RunSpec, SweepSpec, load_spec, parse_spec
 
-__all__ = ["Aggregate", "CellStats", "aggregate", "BACKENDS", "Failure", "LocalBackend", "RayBackend", "make_backend",
-           "SweepOutcome", "run_sweep", "RunSpec", "SweepSpec", "load_spec", "parse_spec"]  # fmt: skip
+__all__ = [
+    "Aggregate",
+    "CellStats",
+    "aggregate",
+    "BACKENDS",
+    "Failure",
+    "LocalBackend",
+    "RayBackend",
+    "make_backend",
+    "SweepOutcome",
+    "run_sweep",
+    "RunSpec",
+    "SweepSpec",
+    "load_spec",
+    "parse_spec",
+]

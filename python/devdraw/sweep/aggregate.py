@@ -45,9 +45,15 @@ class CellStats:
     overrides: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "variant": self.variant, "grid": dict(self.grid), "split": self.split, "seeds": list(self.seeds),
-                "overrides": dict(self.overrides),
-                "metrics": {m: {**s.to_dict(), "values": self.values[m]} for m, s in self.stats.items()}}  # fmt: skip
+        return {
+            "name": self.name,
+            "variant": self.variant,
+            "grid": dict(self.grid),
+            "split": self.split,
+            "seeds": list(self.seeds),
+            "overrides": dict(self.overrides),
+            "metrics": {m: {**s.to_dict(), "values": self.values[m]} for m, s in self.stats.items()},
+        }
 
 
 @dataclass(frozen=True)
@@ -79,19 +85,34 @@ class Aggregate:
         raise KeyError((name, split))
 
     def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "experiment": self.experiment, "profile": self.profile, "split": self.split,
-                "metrics": list(self.metrics), "n_runs": self.n_runs, "n_finished": self.n_finished,
-                "n_failed": len(self.failures), "failures": dict(self.failures), "cells": [c.to_dict() for c in self.cells],
-                "tests": {n: {a: t.to_dict() for a, t in row.items()} for n, row in self.tests.items()},
-                "choice": self.choice, "choice_pending": self.choice_pending}  # fmt: skip
+        return {
+            "name": self.name,
+            "experiment": self.experiment,
+            "profile": self.profile,
+            "split": self.split,
+            "metrics": list(self.metrics),
+            "n_runs": self.n_runs,
+            "n_finished": self.n_finished,
+            "n_failed": len(self.failures),
+            "failures": dict(self.failures),
+            "cells": [c.to_dict() for c in self.cells],
+            "tests": {n: {a: t.to_dict() for a, t in row.items()} for n, row in self.tests.items()},
+            "choice": self.choice,
+            "choice_pending": self.choice_pending,
+        }
 
 
 def _clean(v: float) -> float:
     return v if math.isfinite(v) else math.nan
 
 
-def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Mapping[str, Any]], *,
-              failures: Mapping[str, str] | None = None) -> Aggregate:  # fmt: skip
+def aggregate(
+    spec: SweepSpec,
+    runs: Sequence[RunSpec],
+    records: Mapping[str, Mapping[str, Any]],
+    *,
+    failures: Mapping[str, str] | None = None,
+) -> Aggregate:
     """The table over the finished runs (``records``: run key → results file) of ``runs``."""
     exp = experiment(spec.experiment)
     names = list(spec.metrics or exp.default_metrics)
@@ -110,8 +131,10 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
         value = rec["config"].get(split) if split is not None else None
         name = cell_key(r.cell, without=(split,) if split else ())
         ov = {k: v for k, v in r.overrides.items() if k != split}
-        g = groups.setdefault((name, value), {"variant": r.variant, "grid": grid, "seeds": [], "values": {m: [] for m in names},
-                                              "overrides": ov})  # fmt: skip
+        g = groups.setdefault(
+            (name, value),
+            {"variant": r.variant, "grid": grid, "seeds": [], "values": {m: [] for m in names}, "overrides": ov},
+        )
         g["seeds"].append(r.seed)
         for m in names:
             g["values"][m].append(_clean(available.get(m, math.nan)))
@@ -120,22 +143,46 @@ def aggregate(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Ma
         missing = [m for m in named if m not in seen]
         if missing:
             example = ", ".join(sorted(seen)[:12])
-            raise ConfigError(f"metrics {missing} are in no run's result (e.g. {example}, …); the runs are kept: fix the spec's "
-                              "metrics and run the sweep again, nothing is recomputed")  # fmt: skip
+            raise ConfigError(
+                f"metrics {missing} are in no run's result (e.g. {example}, …); the runs are kept: fix the spec's "
+                "metrics and run the sweep again, nothing is recomputed"
+            )
     cells = [
-        CellStats(name, g["variant"], g["grid"], value, g["seeds"], {m: mean_interval(v) for m, v in g["values"].items()}, g["values"],
-                  g["overrides"])
+        CellStats(
+            name,
+            g["variant"],
+            g["grid"],
+            value,
+            g["seeds"],
+            {m: mean_interval(v) for m, v in g["values"].items()},
+            g["values"],
+            g["overrides"],
+        )
         for (name, value), g in groups.items()
-    ]  # fmt: skip
+    ]
     tests: dict[str, dict[str, WelchTest]] = {}
     if spec.experiment == "drawing":
         for c in cells:
             cw, acw = c.values.get("clockwise roundness"), c.values.get("anticlockwise roundness")
             if cw is not None and acw is not None:
                 tests.setdefault(c.name, {})[str(c.split)] = welch_test(cw, acw)
-    pending = sum(1 for r in runs if r.key not in records and r.key not in (failures or {})) if spec.choose is not None else 0
-    return Aggregate(spec.name, spec.experiment, spec.profile, split, names, cells, tests, len(runs), len(records),
-                     dict(failures or {}), None if pending else choose(spec, cells), pending)  # fmt: skip
+    pending = (
+        sum(1 for r in runs if r.key not in records and r.key not in (failures or {})) if spec.choose is not None else 0
+    )
+    return Aggregate(
+        spec.name,
+        spec.experiment,
+        spec.profile,
+        split,
+        names,
+        cells,
+        tests,
+        len(runs),
+        len(records),
+        dict(failures or {}),
+        None if pending else choose(spec, cells),
+        pending,
+    )
 
 
 def choose(spec: SweepSpec, cells: Sequence[CellStats]) -> dict[str, Any] | None:
@@ -159,8 +206,16 @@ def choose(spec: SweepSpec, cells: Sequence[CellStats]) -> dict[str, Any] | None
         return None
     pick = (min if spec.choose.goal == "min" else max)(finite, key=lambda n: finite[n])
     c = info[pick]
-    return {"metric": m, "goal": spec.choose.goal, "cell": pick, "variant": c.variant, "grid": dict(c.grid),
-            "overrides": dict(c.overrides), "score": finite[pick], "scores": score}  # fmt: skip
+    return {
+        "metric": m,
+        "goal": spec.choose.goal,
+        "cell": pick,
+        "variant": c.variant,
+        "grid": dict(c.grid),
+        "overrides": dict(c.overrides),
+        "score": finite[pick],
+        "scores": score,
+    }
 
 
 def _fmt(s: MeanInterval, digits: int = 3) -> str:
@@ -187,35 +242,57 @@ def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) 
     if agg.experiment == "drawing":
         from devdraw.drawing.report import PAPER_TABLE2
 
-        lines += ["## Table II — roundness of the drawn circles, final round", "",
-                  "mean ± sd [95 % interval] (n scored); Welch's test clockwise vs anticlockwise per arm", "",
-                  "| cell | arm | clockwise | anticlockwise | Welch t, p | paper cw / acw |", "|---|---|---|---|---|---|"]  # fmt: skip
+        lines += [
+            "## Table II — roundness of the drawn circles, final round",
+            "",
+            "mean ± sd [95 % interval] (n scored); Welch's test clockwise vs anticlockwise per arm",
+            "",
+            "| cell | arm | clockwise | anticlockwise | Welch t, p | paper cw / acw |",
+            "|---|---|---|---|---|---|",
+        ]
         for c in agg.cells:
             if "clockwise roundness" not in c.stats:
                 continue
             t = agg.tests.get(c.name, {}).get(str(c.split))
             welch = f"{t.t:.2f}, {t.p:.3g}" if t is not None and math.isfinite(t.p) else "–"
             paper = PAPER_TABLE2.get(str(c.split), {})
-            lines.append(f"| {c.name} | {c.split} | {_fmt(c.stats['clockwise roundness'])} | {_fmt(c.stats['anticlockwise roundness'])} | "
-                         f"{welch} | {paper.get('clockwise', math.nan):.3f} / {paper.get('anticlockwise', math.nan):.3f} |")  # fmt: skip
+            lines.append(
+                f"| {c.name} | {c.split} | {_fmt(c.stats['clockwise roundness'])} | "
+                f"{_fmt(c.stats['anticlockwise roundness'])} | "
+                f"{welch} | {paper.get('clockwise', math.nan):.3f} / {paper.get('anticlockwise', math.nan):.3f} |"
+            )
         lines.append("")
     lines += ["## Every metric", "", "mean ± sd [95 % interval] (n finite values) over seeds", ""]
-    head = "| metric | " + " | ".join(f"{c.name}" + (f" ({c.split})" if c.split is not None else "") for c in agg.cells) + " |"
+    head = (
+        "| metric | "
+        + " | ".join(f"{c.name}" + (f" ({c.split})" if c.split is not None else "") for c in agg.cells)
+        + " |"
+    )
     lines += [head, "|---|" + "---|" * len(agg.cells)]
     for m in agg.metrics:
         lines.append(f"| {m} | " + " | ".join(_fmt(c.stats[m]) for c in agg.cells) + " |")
     if agg.choice is not None:
         ch = agg.choice
-        lines += ["", f"## Chosen: {ch['cell']}", "",
-                  f"The cell with the {'lowest' if ch['goal'] == 'min' else 'highest'} mean `{ch['metric']}`"
-                  f"{' (mean over arms)' if agg.split else ''}: {ch['score']:.4g}. Its overrides: `{ch['overrides']}`. Every cell:", ""]
+        lines += [
+            "",
+            f"## Chosen: {ch['cell']}",
+            "",
+            f"The cell with the {'lowest' if ch['goal'] == 'min' else 'highest'} mean `{ch['metric']}`"
+            f"{' (mean over arms)' if agg.split else ''}: {ch['score']:.4g}. "
+            f"Its overrides: `{ch['overrides']}`. Every cell:",
+            "",
+        ]
         lines += [f"- {n}: {v:.4g}" for n, v in ch["scores"].items()]
         if agg.experiment == "drawing":
             lines += ["", "Choose on validation seeds and report other seeds: a choice is not a result."]
     elif agg.choice_pending:
-        lines += ["", "## Not chosen yet", "",
-                  f"{agg.choice_pending} of the {agg.n_runs} runs have not run: the spec's choice is made once every run has "
-                  "finished or failed, never among part of its cells."]
+        lines += [
+            "",
+            "## Not chosen yet",
+            "",
+            f"{agg.choice_pending} of the {agg.n_runs} runs have not run: the spec's choice is made once every run has "
+            "finished or failed, never among part of its cells.",
+        ]
     if agg.failures:
         lines += ["", "## Failed runs", ""] + [f"- `{k}`: {e}" for k, e in agg.failures.items()]
     return "\n".join(lines) + "\n"
@@ -225,8 +302,20 @@ def _csv_rows(agg: Aggregate) -> list[dict[str, Any]]:
     rows = []
     for c in agg.cells:
         for m, s in c.stats.items():
-            rows.append({"cell": c.name, "variant": c.variant, **c.grid, "split": "" if c.split is None else c.split, "metric": m,
-                         "mean": s.mean, "sd": s.sd, "low": s.low, "high": s.high, "n": s.n})  # fmt: skip
+            rows.append(
+                {
+                    "cell": c.name,
+                    "variant": c.variant,
+                    **c.grid,
+                    "split": "" if c.split is None else c.split,
+                    "metric": m,
+                    "mean": s.mean,
+                    "sd": s.sd,
+                    "low": s.low,
+                    "high": s.high,
+                    "n": s.n,
+                }
+            )
     return rows
 
 
@@ -281,7 +370,7 @@ def _plots(agg: Aggregate, out: Path) -> list[str]:
     rows = int(math.ceil(len(metrics) / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.8 * rows), squeeze=False)
     splits = list(dict.fromkeys(c.split for c in agg.cells))
-    for ax, m in zip(axes.ravel(), metrics):
+    for ax, m in zip(axes.ravel(), metrics, strict=False):
         for j, sv in enumerate(splits):
             xs, ms, err = [], [], []
             for i, n in enumerate(names):
@@ -302,7 +391,7 @@ def _plots(agg: Aggregate, out: Path) -> list[str]:
         ax.tick_params(axis="y", labelsize=7)
         if splits != [None]:
             ax.legend(fontsize=6)
-    for ax in axes.ravel()[len(metrics):]:
+    for ax in axes.ravel()[len(metrics) :]:
         ax.axis("off")
     fig.suptitle(f"{agg.name}: mean and 95 % interval over seeds", fontsize=9)
     fig.tight_layout()
@@ -310,13 +399,19 @@ def _plots(agg: Aggregate, out: Path) -> list[str]:
     return written
 
 
-def write_aggregate(agg: Aggregate, out: str | Path, *, extra: Mapping[str, Any] | None = None, figures: bool = True) -> list[str]:
+def write_aggregate(
+    agg: Aggregate, out: str | Path, *, extra: Mapping[str, Any] | None = None, figures: bool = True
+) -> list[str]:
     """Writes sweep.json, sweep.csv, summary.md and (with ``figures``) table2.png / metrics.png
     into ``out``; returns the file names."""
     out = Path(out)
     write_json(out / "sweep.json", {**agg.to_dict(), **dict(extra or {})})
     grid_keys = list(dict.fromkeys(k for c in agg.cells for k in c.grid))
-    write_csv(out / "sweep.csv", _csv_rows(agg), columns=["cell", "variant", *grid_keys, "split", "metric", "mean", "sd", "low", "high", "n"])
+    write_csv(
+        out / "sweep.csv",
+        _csv_rows(agg),
+        columns=["cell", "variant", *grid_keys, "split", "metric", "mean", "sd", "low", "high", "n"],
+    )
     write_text(out / "summary.md", summary_markdown(agg, extra=extra))
     files = ["sweep.json", "sweep.csv", "summary.md"]
     if agg.choice is not None:

@@ -72,11 +72,23 @@ class LocalBackend:
 
     def describe(self) -> str:
         if self.processes is None:
-            return f"local process pool (as many processes as the usable cores, {default_workers()}, divided by the CPUs each run asks for)"
+            return (
+                f"local process pool (as many processes as the usable cores, {default_workers()}, "
+                "divided by the CPUs each run asks for)"
+            )
         return f"local process pool ({self.processes} processes)"
 
-    def run(self, fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], *, cpus: int = 1, gpus: float = 0.0,
-            retries: int = 0, names: Sequence[str] | None = None, guard: bool = True) -> Iterator[tuple[int, Any]]:  # fmt: skip
+    def run(
+        self,
+        fn: Callable[..., Any],
+        calls: Sequence[tuple[Any, ...]],
+        *,
+        cpus: int = 1,
+        gpus: float = 0.0,
+        retries: int = 0,
+        names: Sequence[str] | None = None,
+        guard: bool = True,
+    ) -> Iterator[tuple[int, Any]]:
         """Runs ``fn(*call)`` for every call; yields (index, value) as they finish. ``cpus`` per
         call sets the default pool size; ``gpus``, ``retries`` and ``names`` are Ray's and are
         ignored here (a call whose worker died fails the sweep's pool: run it again)."""
@@ -132,7 +144,9 @@ class RayBackend:
             try:
                 self._context = ray.init(**kw)
             except (ConnectionError, ValueError, RuntimeError) as e:
-                raise ConfigError(f"cannot start or reach Ray{'' if address is None else f' at {address}'}: {_one_line(e)}") from None
+                raise ConfigError(
+                    f"cannot start or reach Ray{'' if address is None else f' at {address}'}: {_one_line(e)}"
+                ) from None
             self._owned = True
         else:
             self._context = None
@@ -151,8 +165,17 @@ class RayBackend:
         url = getattr(self._context, "dashboard_url", None) if self._context is not None else None
         return where + (f"; dashboard http://{url}" if url else "")
 
-    def run(self, fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], *, cpus: int = 1, gpus: float = 0.0,
-            retries: int = 2, names: Sequence[str] | None = None, guard: bool = True) -> Iterator[tuple[int, Any]]:  # fmt: skip
+    def run(
+        self,
+        fn: Callable[..., Any],
+        calls: Sequence[tuple[Any, ...]],
+        *,
+        cpus: int = 1,
+        gpus: float = 0.0,
+        retries: int = 2,
+        names: Sequence[str] | None = None,
+        guard: bool = True,
+    ) -> Iterator[tuple[int, Any]]:
         """Submits one task per call (``cpus``/``gpus`` each, ``retries`` re-runs on a worker's or
         node's death, named ``names[i]`` in Ray's dashboard) and yields (index, value) as tasks
         finish. A task Ray gave up on comes back as a :class:`Failure` (``guard``) or raises."""
@@ -160,7 +183,12 @@ class RayBackend:
         task = ray.remote(guarded)
         refs: dict[Any, int] = {}
         for i, args in enumerate(calls):
-            opts: dict[str, Any] = {"num_cpus": int(cpus), "num_gpus": float(gpus), "max_retries": int(retries), "retry_exceptions": False}
+            opts: dict[str, Any] = {
+                "num_cpus": int(cpus),
+                "num_gpus": float(gpus),
+                "max_retries": int(retries),
+                "retry_exceptions": False,
+            }
             if names is not None:
                 opts["name"] = str(names[i])
             refs[task.options(**opts).remote(fn, args)] = i

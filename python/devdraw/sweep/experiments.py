@@ -46,7 +46,9 @@ def _merge_dataclass(obj: Any, overrides: Mapping[str, Any], where: str) -> Any:
     kw: dict[str, Any] = {}
     for k, v in overrides.items():
         if k not in names:
-            raise ConfigError(f"unknown setting {where}{k!r}; {where or 'the configuration '}has {', '.join(sorted(names))}")
+            raise ConfigError(
+                f"unknown setting {where}{k!r}; {where or 'the configuration '}has {', '.join(sorted(names))}"
+            )
         cur = getattr(obj, k)
         if isinstance(v, Mapping) and dataclasses.is_dataclass(cur) and not isinstance(cur, type):
             kw[k] = _merge_dataclass(cur, v, f"{where}{k}.")
@@ -66,14 +68,14 @@ def _merge_dataclass(obj: Any, overrides: Mapping[str, Any], where: str) -> Any:
 class Experiment:
     """One experiment's sweep interface: ``config(spec, run)`` builds and checks a run's
     configuration, ``execute(config, folder, figures, redo)`` runs it (in a worker; ``redo``: the
-    stages to recompute, viewpoint only) and returns its small, JSON-ready result, ``metrics(result)`` reads every scalar metric of such a result,
-    ``default_metrics`` the ones a spec that names none collects, ``split`` the grid key whose
-    values a cell's table shows side by side (drawing: the arm; Table II is per arm);
-    ``claims(results)``, where the experiment has them, judges the paper's claims on the results
-    of one cell's runs and returns the verdicts as (Markdown, JSON-ready list);
-    ``upstream_key(config)``, where runs can share their first stages (``upstream_stages``), names
-    what those stages depend on: runs with the same key share them (``execute``'s ``upstream``
-    folder)."""
+    stages to recompute, viewpoint only) and returns its small, JSON-ready result,
+    ``metrics(result)`` reads every scalar metric of such a result, ``default_metrics`` the ones a
+    spec that names none collects, ``split`` the grid key whose values a cell's table shows side by
+    side (drawing: the arm; Table II is per arm); ``claims(results)``, where the experiment has
+    them, judges the paper's claims on the results of one cell's runs and returns the verdicts as
+    (Markdown, JSON-ready list); ``upstream_key(config)``, where runs can share their first stages
+    (``upstream_stages``), names what those stages depend on: runs with the same key share them
+    (``execute``'s ``upstream`` folder)."""
 
     name: str
     config: Callable[[SweepSpec, RunSpec], Any]
@@ -131,14 +133,17 @@ def _drawing_config(spec: SweepSpec, run: RunSpec) -> Any:
     return cfg
 
 
-def _drawing_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (), upstream: str | None = None) -> dict[str, Any]:
+def _drawing_execute(
+    config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (), upstream: str | None = None
+) -> dict[str, Any]:
     from devdraw.drawing.runs import run_drawing
 
     if redo:
         raise ConfigError("a drawing run has no stages to redo; it is always run whole")
     t0 = time.perf_counter()
-    _, summary = run_drawing(arms=[config.arm], seeds=[config.seed], base=config, out=folder, processes=1,
-                             progress=False, figures=figures)  # fmt: skip
+    _, summary = run_drawing(
+        arms=[config.arm], seeds=[config.seed], base=config, out=folder, processes=1, progress=False, figures=figures
+    )
     return {"run": summary["runs"][0], "wall_time_s": time.perf_counter() - t0}
 
 
@@ -214,14 +219,21 @@ def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
             raise ConfigError(f"{k} is set by the sweep (seeds, resources), not by an override")
     cfg = _merge_dataclass(cfg, ov, "")
     res = spec.resources
-    over: dict[str, Any] = {"seed": run.seed, "n_threads": res.cpus, "workers": res.cpus, "device": "cuda" if res.gpus >= 1 else "cpu"}
+    over: dict[str, Any] = {
+        "seed": run.seed,
+        "n_threads": res.cpus,
+        "workers": res.cpus,
+        "device": "cuda" if res.gpus >= 1 else "cpu",
+    }
     try:
         return replace(cfg, **over)
     except (TypeError, ValueError) as e:
         raise ConfigError(f"bad viewpoint override in run {run.key}: {e}") from None
 
 
-def _viewpoint_execute(config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (), upstream: str | None = None) -> dict[str, Any]:
+def _viewpoint_execute(
+    config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (), upstream: str | None = None
+) -> dict[str, Any]:
     from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 
     t0 = time.perf_counter()
@@ -247,7 +259,8 @@ def _viewpoint_metrics(result: Mapping[str, Any]) -> dict[str, float]:
 
 
 def _viewpoint_upstream_key(config: Any) -> str:
-    """What a viewpoint run's dataset, CAE and features depend on (:meth:`~devdraw.viewpoint.learning.config.ViewpointConfig.upstream`)."""
+    """What a viewpoint run's dataset, CAE and features depend on
+    (:meth:`~devdraw.viewpoint.learning.config.ViewpointConfig.upstream`)."""
     import json
 
     from devdraw.io import jsonable
@@ -266,9 +279,16 @@ def _viewpoint_claims(results: Sequence[Mapping[str, Any]]) -> tuple[str, list[d
 
 EXPERIMENT_TYPES: dict[str, Experiment] = {
     "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
-    "viewpoint": Experiment("viewpoint", _viewpoint_config, _viewpoint_execute, _viewpoint_metrics, VIEWPOINT_METRICS,
-                            claims=_viewpoint_claims, upstream_key=_viewpoint_upstream_key,
-                            upstream_stages=UPSTREAM_STAGES),
+    "viewpoint": Experiment(
+        "viewpoint",
+        _viewpoint_config,
+        _viewpoint_execute,
+        _viewpoint_metrics,
+        VIEWPOINT_METRICS,
+        claims=_viewpoint_claims,
+        upstream_key=_viewpoint_upstream_key,
+        upstream_stages=UPSTREAM_STAGES,
+    ),
 }
 """The experiments a sweep can run, by the spec's ``experiment``."""
 

@@ -75,8 +75,14 @@ def _same_config(stored: Any, config: Any) -> bool:
         return False
 
 
-def execute_run(experiment_name: str, config: Any, folder: str, figures: bool, redo: tuple[str, ...] = (),
-                upstream: str | None = None) -> dict[str, Any]:  # fmt: skip
+def execute_run(
+    experiment_name: str,
+    config: Any,
+    folder: str,
+    figures: bool,
+    redo: tuple[str, ...] = (),
+    upstream: str | None = None,
+) -> dict[str, Any]:
     """One run (in a worker): the experiment's run into ``folder`` (``redo``: its stages to
     recompute; ``upstream``: the folder of a run to take the stages before the model from);
     returns its small result, with the code that computed it (:func:`devdraw.machine.code_version`)."""
@@ -110,8 +116,16 @@ def _check_folder(out: Path) -> None:
         raise ConfigError(f"{out} is a file, not a folder for the sweep")
 
 
-def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], todo: Sequence[int],
-           records: Mapping[str, Mapping[str, Any]], storage_dir: Path, *, shared: bool) -> tuple[list[list[int]], dict[int, tuple[str, int]]]:  # fmt: skip
+def _waves(
+    exp: Experiment,
+    runs: Sequence[RunSpec],
+    configs: Sequence[Any],
+    todo: Sequence[int],
+    records: Mapping[str, Mapping[str, Any]],
+    storage_dir: Path,
+    *,
+    shared: bool,
+) -> tuple[list[list[int]], dict[int, tuple[str, int]]]:
     """The runs to do (indices ``todo``) in waves, and the run each may take its stages before
     the model from (index → (that run's folder, its index)). Runs whose configurations share an
     :attr:`~.experiments.Experiment.upstream_key` (viewpoint: the same seed, world and CAE) share
@@ -134,7 +148,11 @@ def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], tod
         waiting = [i for i in members if i in pending]
         if not waiting:
             continue
-        folders = {i: Path(records[runs[i].key].get("folder", storage_dir / runs[i].key)) for i in members if runs[i].key in records}
+        folders = {
+            i: Path(records[runs[i].key].get("folder", storage_dir / runs[i].key))
+            for i in members
+            if runs[i].key in records
+        }
         finished = [i for i, folder in folders.items() if folder.is_dir()]
         if finished:
             src = finished[0]
@@ -150,7 +168,9 @@ def _waves(exp: Experiment, runs: Sequence[RunSpec], configs: Sequence[Any], tod
     return [sorted(w, key=order.__getitem__) for w in (first, second) if w], upstream
 
 
-def _write_claims(spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Mapping[str, Any]], out: Path) -> None:
+def _write_claims(
+    spec: SweepSpec, runs: Sequence[RunSpec], records: Mapping[str, Mapping[str, Any]], out: Path
+) -> None:
     """``claims.md`` and ``claims.json``: the paper's claims judged per cell on its finished runs,
     for experiments that have claims (:attr:`~.experiments.Experiment.claims`)."""
     judge = experiment(spec.experiment).claims
@@ -213,8 +233,10 @@ def run_sweep(
     if named and exp.name == "drawing":
         bad = [m for m in named if m not in DRAWING_METRICS and "." not in m]
         if bad:
-            raise ConfigError(f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
-                              "or '<shape>.<measure>' (final round), 'round 0 <shape>.<measure>'")  # fmt: skip
+            raise ConfigError(
+                f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
+                "or '<shape>.<measure>' (final round), 'round 0 <shape>.<measure>'"
+            )
     storage_dir = Path(storage) if storage is not None else out / "runs"
     out.mkdir(parents=True, exist_ok=True)
     (out / "results").mkdir(exist_ok=True)
@@ -235,7 +257,9 @@ def run_sweep(
                 rec = None
             if isinstance(rec, dict) and rec.get("format") == RESULT_FORMAT:
                 if not _same_config(rec.get("config"), c):
-                    raise ConfigError(f"{path} holds run {r.key} with other settings than this spec's; use another --out")
+                    raise ConfigError(
+                        f"{path} holds run {r.key} with other settings than this spec's; use another --out"
+                    )
                 if not redo and not refresh:
                     records[r.key] = rec
                     continue
@@ -253,10 +277,14 @@ def run_sweep(
     failures: dict[str, Any] = read_json(failures_path) if failures_path.exists() else {}
     keep = {r.key for r in runs if r.key not in records} if report_only else {runs[i].key for i in todo}
     failures = {k: v for k, v in failures.items() if k in keep} if isinstance(failures, dict) else {}
-    say(f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); {len(records)} finished before, "
-        f"{len(todo)} to run on {backend.describe()}")  # fmt: skip
+    say(
+        f"sweep {spec.name}: {len(runs)} runs ({spec.experiment}, profile {spec.profile}); "
+        f"{len(records)} finished before, {len(todo)} to run on {backend.describe()}"
+    )
     # a --redo of a shared stage recomputes it in every run; a later one keeps them shared
-    waves, upstream = _waves(exp, runs, configs, todo, records, storage_dir, shared=not set(redo) & set(exp.upstream_stages))
+    waves, upstream = _waves(
+        exp, runs, configs, todo, records, storage_dir, shared=not set(redo) & set(exp.upstream_stages)
+    )
     bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="run", disable=not progress or not todo)
     try:
         for wave in waves:
@@ -264,9 +292,17 @@ def run_sweep(
             for i in wave:
                 src = upstream.get(i)  # (its folder, its run): a run of the same upstream, unless it failed
                 lend = None if src is None or runs[src[1]].key in failed else src[0]
-                calls.append((spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures, tuple(redo), lend))
-            for j, value in backend.run(execute_run, calls, cpus=spec.resources.cpus, gpus=spec.resources.gpus,
-                                        retries=spec.resources.retries, names=[runs[i].key for i in wave]):  # fmt: skip
+                calls.append(
+                    (spec.experiment, configs[i], str(storage_dir / runs[i].key), spec.run_figures, tuple(redo), lend)
+                )
+            for j, value in backend.run(
+                execute_run,
+                calls,
+                cpus=spec.resources.cpus,
+                gpus=spec.resources.gpus,
+                retries=spec.resources.retries,
+                names=[runs[i].key for i in wave],
+            ):
                 r, c = runs[wave[j]], configs[wave[j]]
                 if isinstance(value, Failure):
                     failed[r.key] = value.error
@@ -274,8 +310,15 @@ def run_sweep(
                     write_json(failures_path, failures)
                     bar.set_postfix_str(f"{r.key} FAILED")
                 else:
-                    rec = {"format": RESULT_FORMAT, "run": r.describe(), "config": config_record(c), "result": jsonable(value),
-                           "folder": str(storage_dir / r.key), "backend": backend.name, "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}  # fmt: skip
+                    rec = {
+                        "format": RESULT_FORMAT,
+                        "run": r.describe(),
+                        "config": config_record(c),
+                        "result": jsonable(value),
+                        "folder": str(storage_dir / r.key),
+                        "backend": backend.name,
+                        "finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                    }
                     write_json(result_path(out, r), rec)
                     records[r.key] = rec
                     if failures.pop(r.key, None) is not None:
@@ -290,17 +333,31 @@ def run_sweep(
     status = []
     for r in runs:
         state = "finished" if r.key in records else ("failed" if r.key in failures else "not run")
-        status.append({"key": r.key, "variant": r.variant, **{k: v for k, v in r.grid}, "seed": r.seed, "status": state,
-                       "error": failures.get(r.key, {}).get("error", "")})  # fmt: skip
+        status.append(
+            {
+                "key": r.key,
+                "variant": r.variant,
+                **{k: v for k, v in r.grid},
+                "seed": r.seed,
+                "status": state,
+                "error": failures.get(r.key, {}).get("error", ""),
+            }
+        )
     write_csv(out / "status.csv", status)
     agg = aggregate(spec, runs, records, failures={k: v.get("error", "") for k, v in failures.items()})
     by_backend = Counter(str(rec.get("backend", "?")) for rec in records.values())
     ran = ", ".join(f"{n} on {b}" for b, n in sorted(by_backend.items()))
     this = "none, a report (--report)" if report_only else backend.describe()
-    write_aggregate(agg, out, extra={"backend": f"{this} (this invocation); runs finished: {ran or 'none'}",
-                                     "machine": machine.one_line(), "wall_time_s": wall})  # fmt: skip
+    write_aggregate(
+        agg,
+        out,
+        extra={
+            "backend": f"{this} (this invocation); runs finished: {ran or 'none'}",
+            "machine": machine.one_line(),
+            "wall_time_s": wall,
+        },
+    )
     _write_claims(spec, runs, records, out)
     for k, e in failed.items():
         say(f"run {k} failed: {e}")
     return SweepOutcome(len(runs), finished_before, len(todo) - len(failed), failed, agg, wall, backend.name)
-

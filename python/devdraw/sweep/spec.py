@@ -34,11 +34,12 @@ needs::
     retries = 2                  # re-runs of a run whose worker or node died (not of errors)
 
 A drawing spec that sets no ``arm`` (in ``grid`` or ``base``) runs both arms, as
-``devdraw drawing`` does. Overrides use the names of the experiment's configuration (:class:`~devdraw.drawing.config.DrawingConfig`,
-:class:`~devdraw.viewpoint.learning.config.ViewpointConfig`); nested tables merge key by key. A
-run is (variant, one value per grid key, seed); its *cell* is the same without the seed. The
-overrides apply in the order base → grid → variant, so a variant can change what the base set.
-:func:`expand` builds every run's configuration before anything runs, so a bad key fails at once.
+``devdraw drawing`` does. Overrides use the names of the experiment's configuration
+(:class:`~devdraw.drawing.config.DrawingConfig`,
+:class:`~devdraw.viewpoint.learning.config.ViewpointConfig`); nested tables merge key by key. A run
+is (variant, one value per grid key, seed); its *cell* is the same without the seed. The overrides
+apply in the order base → grid → variant, so a variant can change what the base set. :func:`expand`
+builds every run's configuration before anything runs, so a bad key fails at once.
 """
 
 from __future__ import annotations
@@ -46,15 +47,27 @@ from __future__ import annotations
 import itertools
 import math
 import re
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import tomllib
+
 from devdraw.errors import ConfigError
 
-__all__ = ["EXPERIMENTS", "Resources", "Choice", "Variant", "SweepSpec", "RunSpec", "load_spec", "parse_spec", "cell_key", "slug"]
+__all__ = [
+    "EXPERIMENTS",
+    "Resources",
+    "Choice",
+    "Variant",
+    "SweepSpec",
+    "RunSpec",
+    "load_spec",
+    "parse_spec",
+    "cell_key",
+    "slug",
+]
 
 EXPERIMENTS: tuple[str, ...] = ("drawing", "viewpoint")
 """The experiments a sweep can run."""
@@ -62,7 +75,19 @@ EXPERIMENTS: tuple[str, ...] = ("drawing", "viewpoint")
 MAX_RUNS = 100_000
 """The most runs one sweep may expand to."""
 
-_TOP_KEYS = {"name", "experiment", "profile", "seeds", "metrics", "base", "grid", "variants", "resources", "run_figures", "choose"}
+_TOP_KEYS = {
+    "name",
+    "experiment",
+    "profile",
+    "seeds",
+    "metrics",
+    "base",
+    "grid",
+    "variants",
+    "resources",
+    "run_figures",
+    "choose",
+}
 
 
 @dataclass(frozen=True)
@@ -79,7 +104,11 @@ class Resources:
     def __post_init__(self) -> None:
         if isinstance(self.cpus, bool) or not isinstance(self.cpus, int) or not 1 <= self.cpus <= 1024:
             raise ConfigError(f"resources.cpus must be an integer from 1 to 1024, got {self.cpus!r}")
-        if isinstance(self.gpus, bool) or not isinstance(self.gpus, (int, float)) or not (math.isfinite(self.gpus) and self.gpus >= 0):
+        if (
+            isinstance(self.gpus, bool)
+            or not isinstance(self.gpus, (int, float))
+            or not (math.isfinite(self.gpus) and self.gpus >= 0)
+        ):
             raise ConfigError(f"resources.gpus must be a number >= 0, got {self.gpus!r}")
         if isinstance(self.retries, bool) or not isinstance(self.retries, int) or not 0 <= self.retries <= 100:
             raise ConfigError(f"resources.retries must be an integer from 0 to 100, got {self.retries!r}")
@@ -134,8 +163,13 @@ class RunSpec:
 
     def describe(self) -> dict[str, Any]:
         """Plain data: what the run's result files record about it."""
-        return {"key": self.key, "variant": self.variant, "grid": {k: v for k, v in self.grid}, "seed": self.seed,
-                "overrides": dict(self.overrides)}  # fmt: skip
+        return {
+            "key": self.key,
+            "variant": self.variant,
+            "grid": {k: v for k, v in self.grid},
+            "seed": self.seed,
+            "overrides": dict(self.overrides),
+        }
 
 
 @dataclass(frozen=True)
@@ -169,19 +203,27 @@ class SweepSpec:
         seen: dict[str, RunSpec] = {}
         for r in out:
             if r.key in seen:
-                raise ConfigError(f"two runs of the sweep would share the folder {r.key!r}: give their variants or values distinct names")
+                raise ConfigError(
+                    f"two runs of the sweep would share the folder {r.key!r}: "
+                    "give their variants or values distinct names"
+                )
             seen[r.key] = r
         return out
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "name": self.name, "experiment": self.experiment, "profile": self.profile, "seeds": list(self.seeds),
-            "grid": {k: list(v) for k, v in self.grid}, "variants": [{"name": v.name, "overrides": dict(v.overrides)} for v in self.variants],
-            "base": dict(self.base), "metrics": list(self.metrics),
+            "name": self.name,
+            "experiment": self.experiment,
+            "profile": self.profile,
+            "seeds": list(self.seeds),
+            "grid": {k: list(v) for k, v in self.grid},
+            "variants": [{"name": v.name, "overrides": dict(v.overrides)} for v in self.variants],
+            "base": dict(self.base),
+            "metrics": list(self.metrics),
             "resources": {"cpus": self.resources.cpus, "gpus": self.resources.gpus, "retries": self.resources.retries},
             "run_figures": self.run_figures,
             "choose": None if self.choose is None else {"metric": self.choose.metric, "goal": self.choose.goal},
-        }  # fmt: skip
+        }
 
 
 def cell_key(cell: tuple[str, tuple[tuple[str, Any], ...]], *, without: Sequence[str] = ()) -> str:
@@ -287,7 +329,9 @@ def parse_spec(data: Mapping[str, Any], *, name: str = "sweep", source: str = ""
             raise ConfigError(f"every variant needs a name: got {v!r}")
         extra = set(v) - {"name", "overrides"}
         if extra:
-            raise ConfigError(f"variant {v['name']!r} has unknown keys {sorted(extra)} (a variant has name and overrides)")
+            raise ConfigError(
+                f"variant {v['name']!r} has unknown keys {sorted(extra)} (a variant has name and overrides)"
+            )
         variants.append(Variant(v["name"], _table(v, "overrides")))
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
@@ -309,14 +353,25 @@ def parse_spec(data: Mapping[str, Any], *, name: str = "sweep", source: str = ""
             raise ConfigError(f"choose must be a table with metric and goal, got {ch!r}")
         choose = Choice(**ch)
         if experiment == "viewpoint" and "validation" not in choose.metric.split("."):
-            raise ConfigError(f"choose on the validation split, not on reported numbers: {choose.metric!r} is no validation metric "
-                              "(e.g. evaluation.prediction.validation.worst, evaluation.imitation.validation.action_accuracy)")  # fmt: skip
+            raise ConfigError(
+                f"choose on the validation split, not on reported numbers: {choose.metric!r} is no validation metric "
+                "(e.g. evaluation.prediction.validation.worst, evaluation.imitation.validation.action_accuracy)"
+            )
     default_profile = "default" if experiment == "drawing" else "quick"
     spec = SweepSpec(
-        name=str(data.get("name", name)), experiment=str(experiment), profile=str(data.get("profile", default_profile)),
-        seeds=_seeds(data.get("seeds", 1)), grid=tuple(grid), variants=tuple(variants), base=_table(data, "base"),
-        metrics=tuple(metrics), resources=Resources(**res), run_figures=figures, source=source, choose=choose,
-    )  # fmt: skip
+        name=str(data.get("name", name)),
+        experiment=str(experiment),
+        profile=str(data.get("profile", default_profile)),
+        seeds=_seeds(data.get("seeds", 1)),
+        grid=tuple(grid),
+        variants=tuple(variants),
+        base=_table(data, "base"),
+        metrics=tuple(metrics),
+        resources=Resources(**res),
+        run_figures=figures,
+        source=source,
+        choose=choose,
+    )
     n = len(spec.seeds) * len(variants) * math.prod(len(v) for _, v in grid)
     if n > MAX_RUNS:
         raise ConfigError(f"the sweep expands to {n} runs, more than {MAX_RUNS}")

@@ -47,8 +47,15 @@ _NAMES: dict[str, tuple[str, ...]] = {
     "tasks": ("ACTIONS", "PHASES", "PHASE_STEPS", "STEP_SECONDS", "TRAINED_POSITIONS", "HELD_OUT_POSITIONS"),
     "robot": ("JOINT_NAMES", "scale_joints", "unscale_joints"),
     "physics": ("CycleConfig", "PIDGains", "Cycle", "simulate_cycle"),
-    "dataset": ("scale_images", "unscale_images", "build_dataset", "ViewpointDataset", "ViewpointInstance",
-                "FORMAT_NAME", "FORMAT_VERSION"),
+    "dataset": (
+        "scale_images",
+        "unscale_images",
+        "build_dataset",
+        "ViewpointDataset",
+        "ViewpointInstance",
+        "FORMAT_NAME",
+        "FORMAT_VERSION",
+    ),
     "figures": ("contact_sheet",),
 }
 _HOMES = {name: f"devdraw.viewpoint.world.{module}" for module, names in _NAMES.items() for name in names}

@@ -6,8 +6,11 @@ ablation.md and ablation.json over every finished variant, in ABLATIONS' order, 
 variant's folder holds its own ablation.csv). It predates write_ablation's own resume (since 1b8591a
 `devdraw drawing --seeds 10 --ablation` resumes too) and stays as the script that made these
 results, the per-variant times in times.json included."""
-import sys, time
+
+import sys
+import time
 from pathlib import Path
+
 from devdraw.drawing.ablation import ABLATIONS, ablation_markdown, write_ablation
 from devdraw.io import read_json, write_json, write_text
 

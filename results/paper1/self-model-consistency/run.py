@@ -15,12 +15,12 @@ babbling (paper 1's phase 1), then measured three ways, all in mm of pen:
 
 If the consistency on ``learned`` matches that on the shapes, the error is the trained self-model's
 own, not recognition's finding states away from the learned ones."""
+
 import json
 import sys
 from dataclasses import replace
 
 import numpy as np
-
 from devdraw.drawing.babbling import babble
 from devdraw.drawing.config import DrawingConfig
 from devdraw.drawing.experiment import DrawingExperiment
@@ -50,24 +50,39 @@ def measure(seed: int, arm: str, n_fast: int) -> dict:
             ratio = 0.0
         else:
             xi, mi, ratio = x, m, 1.0
-        y = norm.inverse(np.array(net.generate(f, s, x.shape[1], x=xi, mask=mi, closed_loop=ratio).outputs, dtype=np.float64))
+        y = norm.inverse(
+            np.array(net.generate(f, s, x.shape[1], x=xi, mask=mi, closed_loop=ratio).outputs, dtype=np.float64)
+        )
         q, p = y[..., :2], y[..., 2:]
         qfk = np.stack([fk(a) for a in q])
-        out[mode] = {"consistency": rms_mm(qfk, p, seen), "pen_error": rms_mm(p, data_pen, seen),
-                     "joint_error_deg": float(np.degrees(np.sqrt(((q[:, 2:] - joints[:, 2:]) ** 2).mean())))}
+        out[mode] = {
+            "consistency": rms_mm(qfk, p, seen),
+            "pen_error": rms_mm(p, data_pen, seen),
+            "joint_error_deg": float(np.degrees(np.sqrt(((q[:, 2:] - joints[:, 2:]) ** 2).mean()))),
+        }
     w1, w2 = seen[:, 2:] & seen[:, 1:-1], seen[:, 2:] & seen[:, :-2]
     out["teacher"]["hold_last_1"] = rms_mm(data_pen[:, 1:-1], data_pen[:, 2:], w1)
     out["teacher"]["hold_last_2"] = rms_mm(data_pen[:, :-2], data_pen[:, 2:], w2)
-    fresh = babble(exp.arm_, replace(exp.config.babbling, n_sequences=24), motor=exp.motor_, tablet=exp.tablet_,
-                   seed=derive_seed(seed, "consistency", "fresh"))
+    fresh = babble(
+        exp.arm_,
+        replace(exp.config.babbling, n_sequences=24),
+        motor=exp.motor_,
+        tablet=exp.tablet_,
+        seed=derive_seed(seed, "consistency", "fresh"),
+    )
     fj, _, fp = fresh.sequences()
     keep = fp.mean(axis=1) >= 0.9
     att = agent.draw_all(fresh.pen.reshape(fj.shape)[keep])
-    out["fresh"] = {"n": int(keep.sum()), "consistency": float(np.median([1e3 * a.rms_consistency for a in att])),
-                    "fit": float(np.median([1e3 * a.rms_fit for a in att]))}
+    out["fresh"] = {
+        "n": int(keep.sum()),
+        "consistency": float(np.median([1e3 * a.rms_consistency for a in att])),
+        "fit": float(np.median([1e3 * a.rms_fit for a in att])),
+    }
     att = agent.draw_all(exp.demonstrations())
-    out["shapes"] = {"consistency": float(np.median([1e3 * a.rms_consistency for a in att])),
-                     "fit": float(np.median([1e3 * a.rms_fit for a in att]))}
+    out["shapes"] = {
+        "consistency": float(np.median([1e3 * a.rms_consistency for a in att])),
+        "fit": float(np.median([1e3 * a.rms_fit for a in att])),
+    }
     return out
 
 

@@ -35,7 +35,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from devdraw.analysis import transfer_probe
 from devdraw.io import read_json
 from devdraw.machine import one_line
@@ -52,24 +51,33 @@ def e0(frames: np.ndarray, labels: list[dict]) -> dict[str, float]:
     for i, lab in enumerate(labels):
         by[(lab["object"], lab["action"], lab["position"])].append(i)
     head, feat = frames[:, :220, 0:2], frames[:, :160, 10:]
-    within_h = [float(np.abs(head[a] - head[b]).max()) for idx in by.values() for a, b in itertools.combinations(idx, 2)]
-    within_f = [float(np.abs(feat[a] - feat[b]).max()) for idx in by.values() for a, b in itertools.combinations(idx, 2)]
+    within_h = [
+        float(np.abs(head[a] - head[b]).max()) for idx in by.values() for a, b in itertools.combinations(idx, 2)
+    ]
+    within_f = [
+        float(np.abs(feat[a] - feat[b]).max()) for idx in by.values() for a, b in itertools.combinations(idx, 2)
+    ]
     firsts = [idx[0] for idx in by.values()]
     between_h = [float(np.abs(head[a] - head[b]).max()) for a, b in itertools.combinations(firsts, 2)]
     between_f = [float(np.abs(feat[a] - feat[b]).max()) for a, b in itertools.combinations(firsts, 2)]
     return {
         "combinations": len(by),
-        "head_within_max_rad": max(within_h), "head_within_median_rad": float(np.median(within_h)),
+        "head_within_max_rad": max(within_h),
+        "head_within_median_rad": float(np.median(within_h)),
         "head_between_median_rad": float(np.median(between_h)),
-        "features_within_max": max(within_f), "features_within_median": float(np.median(within_f)),
+        "features_within_max": max(within_f),
+        "features_within_median": float(np.median(within_f)),
         "features_between_median": float(np.median(between_f)),
-    }  # fmt: skip
+    }
 
 
 def inputs(frames: np.ndarray) -> dict[str, np.ndarray]:
     d = frames[:, list(TIMES)] - frames[:, :1]
-    return {"head": d[:, :, 0:2].reshape(len(d), -1), "vision": d[:, :, 10:].reshape(len(d), -1),
-            "both": np.concatenate([d[:, :, 0:2], d[:, :, 10:]], axis=2).reshape(len(d), -1)}  # fmt: skip
+    return {
+        "head": d[:, :, 0:2].reshape(len(d), -1),
+        "vision": d[:, :, 10:].reshape(len(d), -1),
+        "both": np.concatenate([d[:, :, 0:2], d[:, :, 10:]], axis=2).reshape(len(d), -1),
+    }
 
 
 def votes(pred: np.ndarray, labels: list[dict], truth: str, *, replicas: bool) -> dict[str, float]:
@@ -84,7 +92,9 @@ def votes(pred: np.ndarray, labels: list[dict], truth: str, *, replicas: bool) -
     return {"accuracy": float(np.mean(right)), "n_demonstrations": len(right)}
 
 
-def e1(main: ViewpointDataset, held: ViewpointDataset, f_main: np.ndarray, f_held: np.ndarray, *, replicas: bool) -> dict:
+def e1(
+    main: ViewpointDataset, held: ViewpointDataset, f_main: np.ndarray, f_held: np.ndarray, *, replicas: bool
+) -> dict:
     roles = mtrnn_split(main, policy="split")
     xm, xh = sensorimotor_frames(main, f_main), sensorimotor_frames(held, f_held)
     tr, un = roles["train"], roles["untrained"]
@@ -102,10 +112,11 @@ def e1(main: ViewpointDataset, held: ViewpointDataset, f_main: np.ndarray, f_hel
     first = lambda x: x[:, :20, 10:].reshape(len(x), -1)  # noqa: E731
     y = [lab_m[i]["object"] for i in tr]
     out["object from vision, first 20 frames"] = {
-        "untrained_combination": votes(transfer_probe(first(xm)[tr], y, first(xm)[un]), [lab_m[i] for i in un], "object",
-                                       replicas=replicas),
+        "untrained_combination": votes(
+            transfer_probe(first(xm)[tr], y, first(xm)[un]), [lab_m[i] for i in un], "object", replicas=replicas
+        ),
         "heldout_relation": votes(transfer_probe(first(xm)[tr], y, first(xh)), lab_h, "object", replicas=replicas),
-    }  # fmt: skip
+    }
     return out
 
 
@@ -119,9 +130,16 @@ def main() -> None:
     fixed = ViewpointDataset.load(fixed_path)
     cae = exp.cae()
     f_fixed = extract_features(cae, fixed)
-    result: dict[str, object] = {"machine": one_line(), "run": str(run), "fixed_dataset": str(fixed_path), "times": list(TIMES)}
-    result["E0"] = {"varied": e0(sensorimotor_frames(main_ds, f_main), main_ds.labels),
-                    "fixed": e0(sensorimotor_frames(fixed, f_fixed), fixed.labels)}  # fmt: skip
+    result: dict[str, object] = {
+        "machine": one_line(),
+        "run": str(run),
+        "fixed_dataset": str(fixed_path),
+        "times": list(TIMES),
+    }
+    result["E0"] = {
+        "varied": e0(sensorimotor_frames(main_ds, f_main), main_ds.labels),
+        "fixed": e0(sensorimotor_frames(fixed, f_fixed), fixed.labels),
+    }
     result["E1 varied"] = e1(main_ds, held, f_main, f_held, replicas=False)
     result["seconds"] = round(time.perf_counter() - t0, 1)
     text = json.dumps(result, indent=2) + "\n"

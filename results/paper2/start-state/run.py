@@ -26,7 +26,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from devdraw.io import read_json
 from devdraw.machine import one_line
 from devdraw.viewpoint.learning import evaluation as E
@@ -49,33 +48,52 @@ def main() -> None:
     ps, r = cfg.cycle.phase_steps, float(cfg.mtrnn.closed_loop)
     steps, sensors = cfg.observation_for("fair")
     train = set(roles["train"])
-    first = next(i for i, lab in enumerate(main_ds.labels)
-                 if i in train and (lab["object"], lab["action"], lab["position"]) == ("chick", "move-side", 120.0))  # fmt: skip
+    first = next(
+        i
+        for i, lab in enumerate(main_ds.labels)
+        if i in train and (lab["object"], lab["action"], lab["position"]) == ("chick", "move-side", 120.0)
+    )
     hold = (cfg.hold[0] + cfg.hold[1]) // 2
     cyc = cycles.frames[first]
     warmup = np.concatenate([cyc, np.repeat(cyc[-1:], hold, axis=0)])
-    vision = E.VisualDecider(exp.cae(), E.VisualTemplates.of(main_ds.images, main_ds.labels, cae_split(main_ds)[0], ps,
-                                                             stride=cfg.visual_stride))  # fmt: skip
+    vision = E.VisualDecider(
+        exp.cae(),
+        E.VisualTemplates.of(main_ds.images, main_ds.labels, cae_split(main_ds)[0], ps, stride=cfg.visual_stride),
+    )
     reference = E.reference_executions(cycles, cfg.cycle)
-    result: dict[str, object] = {"machine": one_line(), "run": str(run), "warmup_cycle": main_ds.labels[first],
-                                 "warmup_hold_steps": hold, "mode": "fair"}  # fmt: skip
+    result: dict[str, object] = {
+        "machine": one_line(),
+        "run": str(run),
+        "warmup_cycle": main_ds.labels[first],
+        "warmup_hold_steps": hold,
+        "mode": "fair",
+    }
     for name, w in (("mean initial state", None), ("warm-up", warmup)):
         out = E.imitate(net, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r, warmup=w)
-        rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, cfg.cycle, vision=vision, reference=reference)
+        rows = E.imitation_rows(
+            np.asarray(out.outputs, dtype=np.float64), cycles, cfg.cycle, vision=vision, reference=reference
+        )
         per: dict[str, dict[str, float]] = {}
         for cond in sorted({row.condition for row in rows}):
             sel = [row for row in rows if row.condition == cond]
-            per[cond] = {"n": len(sel), "action": float(np.mean([x.action_correct for x in sel])),
-                         "object": float(np.mean([x.object_correct for x in sel])),
-                         "world": float(np.mean([x.world_correct for x in sel]))}  # fmt: skip
-        test = [row for row in rows if row.condition in ("trained_combination", "untrained_combination", "heldout_relation")]
+            per[cond] = {
+                "n": len(sel),
+                "action": float(np.mean([x.action_correct for x in sel])),
+                "object": float(np.mean([x.object_correct for x in sel])),
+                "world": float(np.mean([x.world_correct for x in sel])),
+            }
+        test = [
+            row for row in rows if row.condition in ("trained_combination", "untrained_combination", "heldout_relation")
+        ]
         motions = collections.Counter(f"{row.decided_object}/{row.decided_action}" for row in test)
         result[name] = {"conditions": per, "decided_trajectories_in_test_cycles": dict(motions)}
     val = [result[k]["conditions"].get("validation") for k in ("mean initial state", "warm-up")]  # type: ignore[index]
     if val[0] is None:
         result["chosen_on_validation"] = "none: the run has no validation recordings"
     else:
-        result["chosen_on_validation"] = "warm-up" if val[1]["action"] >= val[0]["action"] + MARGIN else "mean initial state"
+        result["chosen_on_validation"] = (
+            "warm-up" if val[1]["action"] >= val[0]["action"] + MARGIN else "mean initial state"
+        )
     result["seconds"] = round(time.perf_counter() - t0, 1)
     text = json.dumps(result, indent=2, default=str) + "\n"
     (run / "start_state.json").write_text(text)

@@ -32,7 +32,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from devdraw.analysis import linear_probe_accuracy
 from devdraw.machine import one_line
 from devdraw.viewpoint.world.dataset import ViewpointDataset, build_dataset, default_workers
@@ -73,8 +72,13 @@ def main() -> None:
     fixed_path = Path(sys.argv[2]) if len(sys.argv) > 2 else Path("runs/fixed-world-dataset")
     t0 = time.perf_counter()
     if not (fixed_path / "manifest.json").exists():
-        fixed = build_dataset(fixed_path, seed=int(varied.manifest["seed"]), recordings=5,
-                              config=CycleConfig.of_world("fixed"), workers=default_workers(100))  # fmt: skip
+        fixed = build_dataset(
+            fixed_path,
+            seed=int(varied.manifest["seed"]),
+            recordings=5,
+            config=CycleConfig.of_world("fixed"),
+            workers=default_workers(100),
+        )
     else:
         fixed = ViewpointDataset.load(fixed_path)
     result = {

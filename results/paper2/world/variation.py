@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from devdraw.machine import one_line
 from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -45,7 +44,12 @@ def path_distance(a: world.Cycle, b: world.Cycle) -> float:
 
 def summary(v: list[float]) -> dict[str, float]:
     a = np.asarray(v) * 100.0
-    return {"min_cm": float(a.min()), "median_cm": float(np.median(a)), "max_cm": float(a.max()), "n_pairs": int(a.size)}
+    return {
+        "min_cm": float(a.min()),
+        "median_cm": float(np.median(a)),
+        "max_cm": float(a.max()),
+        "n_pairs": int(a.size),
+    }
 
 
 def main() -> None:
@@ -57,8 +61,11 @@ def main() -> None:
         between: dict[str, list[float]] = {"step": [], "path": []}
         for o in OBJECTS:
             for p in TRAINED_POSITIONS:
-                rec = {(a, r): world.simulate_cycle(o, a, p, recording=r, config=cfg, render_images=False)
-                       for a in ACTIONS for r in range(RECORDINGS)}  # fmt: skip
+                rec = {
+                    (a, r): world.simulate_cycle(o, a, p, recording=r, config=cfg, render_images=False)
+                    for a in ACTIONS
+                    for r in range(RECORDINGS)
+                }
                 for a in ACTIONS:
                     for r, s in itertools.combinations(range(RECORDINGS), 2):
                         within["step"].append(step_rms(rec[(a, r)], rec[(a, s)]))
@@ -68,11 +75,15 @@ def main() -> None:
                         between["step"].append(step_rms(rec[(ACTIONS[0], r)], rec[(ACTIONS[1], s)]))
                         between["path"].append(path_distance(rec[(ACTIONS[0], r)], rec[(ACTIONS[1], s)]))
         out[name] = {
-            "within_step": summary(within["step"]), "between_step": summary(between["step"]),
-            "within_path": summary(within["path"]), "between_path": summary(between["path"]),
+            "within_step": summary(within["step"]),
+            "between_step": summary(between["step"]),
+            "within_path": summary(within["path"]),
+            "between_path": summary(between["path"]),
             "min_within_step_over_mean_between_step": float(np.min(within["step"]) / np.mean(between["step"])),
-            "median_within_path_over_median_between_path": float(np.median(within["path"]) / np.median(between["path"])),
-        }  # fmt: skip
+            "median_within_path_over_median_between_path": float(
+                np.median(within["path"]) / np.median(between["path"])
+            ),
+        }
     out["seconds"] = time.perf_counter() - t0
     path = Path(__file__).with_name("variation.json")
     path.write_text(json.dumps(out, indent=2) + "\n")

@@ -6,7 +6,16 @@ internal-state analyses (analysis), the typed results (results), the report (rep
 
 Only :mod:`~devdraw.viewpoint.learning.cae` imports torch (the ``viewpoint`` extra)."""
 
-STAGES: tuple[str, ...] = ("dataset", "cae", "features", "sequences", "mtrnn", "mtrnn_shuffled", "evaluation", "figures")
+STAGES: tuple[str, ...] = (
+    "dataset",
+    "cae",
+    "features",
+    "sequences",
+    "mtrnn",
+    "mtrnn_shuffled",
+    "evaluation",
+    "figures",
+)
 """The stages of a run, in order; redoing one redoes those after it. ``mtrnn_shuffled`` trains the
 control network on demonstrations shuffled between cycles (nothing to do where the config's
 ``shuffled_control`` is off)."""
@@ -26,7 +35,9 @@ demonstration (the robot sees the whole hand-over but never its own arms after t
 ``demonstration``, every channel through the demonstration; ``pass_to_robot``, every channel
 through the passing."""
 
-OBSERVE_LABELS: dict[str, str] = {"fair": "head and vision through the passing, arms through the demonstration",
-                                  "demonstration": "through the demonstration only",
-                                  "pass_to_robot": "through the demonstration and the passing"}  # fmt: skip
+OBSERVE_LABELS: dict[str, str] = {
+    "fair": "head and vision through the passing, arms through the demonstration",
+    "demonstration": "through the demonstration only",
+    "pass_to_robot": "through the demonstration and the passing",
+}
 """How the reports and the claims name each mode of :data:`OBSERVE`."""

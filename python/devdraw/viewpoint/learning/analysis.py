@@ -42,7 +42,9 @@ __all__ = [
 ]
 
 
-def context_snapshots(out: MTRNNOutput, phase_steps: Sequence[int], *, robot_step: int | None = None) -> dict[str, np.ndarray]:
+def context_snapshots(
+    out: MTRNNOutput, phase_steps: Sequence[int], *, robot_step: int | None = None
+) -> dict[str, np.ndarray]:
     """The states of Figs. 7–10 from a forward pass over whole cycles: ``fast_demo_end`` and
     ``slow_demo_end`` (t = n_demo), ``slow_robot_start`` (t = n_demo + n_pass), ``fast_robot_step``
     (t = n_demo + n_pass + ``robot_step``; default the middle of the imitation, step 80 of the
@@ -60,8 +62,9 @@ def context_snapshots(out: MTRNNOutput, phase_steps: Sequence[int], *, robot_ste
     }
 
 
-def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5,
-               groups: Sequence[object] | None = None) -> Separation:  # fmt: skip
+def separation(
+    x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds: int = 5, groups: Sequence[object] | None = None
+) -> Separation:
     """How well ``labels`` (N,) separate the states ``x`` (N, d): the silhouette score in the full
     space and in the planes of principal components 1–2 and 3–4 (where the states have four
     dimensions of variance), and the accuracy of a (at most) ``folds``-fold logistic probe with the
@@ -93,7 +96,9 @@ def separation(x: np.ndarray, labels: Sequence[object], *, seed: int = 0, folds:
     return Separation(silhouette_score(x, lab), probe_acc, probe_chance, float(len(lab)), pc12, pc34)
 
 
-def heldout_neighbours(trained_x: np.ndarray, trained_pos: Sequence[float], heldout_x: np.ndarray, heldout_pos: Sequence[float]) -> float:
+def heldout_neighbours(
+    trained_x: np.ndarray, trained_pos: Sequence[float], heldout_x: np.ndarray, heldout_pos: Sequence[float]
+) -> float:
     """The fraction of held-out-relation states (e.g. 135°) whose nearest trained-relation centroid
     is one of its two neighbours (120° or 150°): do unseen viewpoints fall between the seen ones?"""
     tx, hx = np.asarray(trained_x, dtype=np.float64), np.asarray(heldout_x, dtype=np.float64)
@@ -123,7 +128,12 @@ def trajectory_marks(phase_steps: Sequence[int]) -> dict[str, int]:
     of the passing back, and the cycle's last step."""
     nd, npass, ni, nb = phase_bounds(phase_steps)
     s0 = nd + npass
-    return {"demonstration_start": 0, "robot_start": s0, "pass_back_start": s0 + ni, "cycle_end": nd + npass + ni + nb - 1}
+    return {
+        "demonstration_start": 0,
+        "robot_start": s0,
+        "pass_back_start": s0 + ni,
+        "cycle_end": nd + npass + ni + nb - 1,
+    }
 
 
 def fig11_cycles(cycles: EvaluationCycles, positions: Sequence[float]) -> tuple[float, list[int]]:
@@ -133,15 +143,19 @@ def fig11_cycles(cycles: EvaluationCycles, positions: Sequence[float]) -> tuple[
     idx = []
     for a in sorted(set(cycles.action)):
         for o in sorted(set(cycles.object)):
-            hit = [i for i, lab in enumerate(cycles.labels) if lab["dataset"] == "main" and lab["position"] == rel
-                   and lab["action"] == a and lab["object"] == o]  # fmt: skip
+            hit = [
+                i
+                for i, lab in enumerate(cycles.labels)
+                if lab["dataset"] == "main" and lab["position"] == rel and lab["action"] == a and lab["object"] == o
+            ]
             if hit:
                 idx.append(hit[0])
     return rel, idx
 
 
-def state_measures(out: MTRNNOutput, cycles: EvaluationCycles, phase_steps: Sequence[int], *, trajectories: list[int],
-                   seed: int) -> StateMeasures:  # fmt: skip
+def state_measures(
+    out: MTRNNOutput, cycles: EvaluationCycles, phase_steps: Sequence[int], *, trajectories: list[int], seed: int
+) -> StateMeasures:
     """The numbers beside Figs. 5 and 7–11 for the forward pass ``out`` over ``cycles``:
     separations of the context snapshots (:func:`context_snapshots`) and of the visual features by
     relation, action, object and their combination (probes seeded with ``seed``, their folds

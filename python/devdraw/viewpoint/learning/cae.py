@@ -39,11 +39,11 @@ from __future__ import annotations
 import contextlib
 import copy
 import math
+import os
 import queue
 import signal
 import sys
 import threading
-import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
@@ -52,20 +52,20 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from devdraw.extras import require
-
-require("torch", purpose="paper 2's CAE")  # a one-line MissingExtraError naming the extra, before the imports below fail
-
-import torch
-from torch import nn
-from torch.nn import functional as F
-
 from devdraw._checks import check_memory, integer, number, real_array
-from devdraw.machine import cpu_flags
 from devdraw.errors import ConfigError, DivergenceError, FormatError, NonFiniteError, ShapeError
+from devdraw.extras import require
 from devdraw.io import PathLike, atomic_write, remove_stale_temporaries
+from devdraw.machine import cpu_flags
 from devdraw.optim import OptimizerSettings
 from devdraw.viewpoint.learning.settings import PRECISIONS, CAESettings
+
+# A one-line MissingExtraError naming the extra, before the imports below fail.
+require("torch", purpose="paper 2's CAE")
+
+import torch  # noqa: E402
+from torch import nn  # noqa: E402
+from torch.nn import functional as F  # noqa: E402
 
 __all__ = [
     "CAEConfig",
@@ -168,8 +168,9 @@ class CAEConfig:
     def n_parameters(self) -> int:
         """Weights and biases of the network (convolutions, the four linear layers, deconvolutions)."""
         chans = [self.image_shape[2], *self.conv_channels]
-        conv = sum(2 * chans[i] * chans[i + 1] * kh * kw + chans[i] + chans[i + 1]
-                   for i, (kh, kw) in enumerate(self.kernels))  # fmt: skip
+        conv = sum(
+            2 * chans[i] * chans[i + 1] * kh * kw + chans[i] + chans[i + 1] for i, (kh, kw) in enumerate(self.kernels)
+        )
         f, hd, z = self.flat_size, self.hidden, self.n_features
         return conv + 2 * (f * hd + hd * z) + 2 * hd + z + f
 
@@ -193,7 +194,9 @@ class CAEConfig:
                         f"(even unpadded it gives {(n_in - k) // s + 1})"
                     )
                 if p >= k:
-                    raise ConfigError(f"reaching {n_out} from {n_in} with kernel {k}, stride {s} needs padding {p} ≥ the kernel")
+                    raise ConfigError(
+                        f"reaching {n_out} from {n_in} with kernel {k}, stride {s} needs padding {p} ≥ the kernel"
+                    )
                 pads.append((p // 2, p - p // 2))
             out.append((pads[0], pads[1]))
             h, w = oh, ow
@@ -214,8 +217,16 @@ class CAEConfig:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready (lists for tuples)."""
         d = asdict(self)
-        return {k: (list(map(list, v)) if isinstance(v, tuple) and v and isinstance(v[0], tuple) else list(v) if isinstance(v, tuple) else v)
-                for k, v in d.items()}
+        return {
+            k: (
+                list(map(list, v))
+                if isinstance(v, tuple) and v and isinstance(v[0], tuple)
+                else list(v)
+                if isinstance(v, tuple)
+                else v
+            )
+            for k, v in d.items()
+        }
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> CAEConfig:
@@ -242,7 +253,9 @@ class _Conv(nn.Module):
         super().__init__()
         (t, b), (lft, r) = pad
         symmetric = t == b and lft == r
-        self.pad: tuple[int, int, int, int] | None = None if symmetric else (lft, r, t, b)  # F.pad order: last dim first
+        self.pad: tuple[int, int, int, int] | None = (
+            None if symmetric else (lft, r, t, b)
+        )  # F.pad order: last dim first
         self.conv = nn.Conv2d(c_in, c_out, kernel, stride, padding=(t, lft) if symmetric else 0)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -285,9 +298,13 @@ class CAENetwork(nn.Module):
             _Conv(chans[i], chans[i + 1], c.kernels[i], c.strides[i], pads[i]) for i in range(len(c.conv_channels))
         )
         self.fc = nn.ModuleList(
-            [nn.Linear(c.flat_size, c.hidden), nn.Linear(c.hidden, c.n_features),
-             nn.Linear(c.n_features, c.hidden), nn.Linear(c.hidden, c.flat_size)]
-        )  # fmt: skip
+            [
+                nn.Linear(c.flat_size, c.hidden),
+                nn.Linear(c.hidden, c.n_features),
+                nn.Linear(c.n_features, c.hidden),
+                nn.Linear(c.hidden, c.flat_size),
+            ]
+        )
         n = len(c.conv_channels)
         self.dec = nn.ModuleList(
             _Deconv(chans[i + 1], chans[i], c.kernels[i], c.strides[i], pads[i]) for i in reversed(range(n))
@@ -594,8 +611,15 @@ class CAE:
     training ran in, ``"+"``-joined if resumed in another); :attr:`stats` gathers them.
     """
 
-    def __init__(self, config: CAEConfig | None = None, *, seed: int = 0, device: str = "cpu", n_threads: int = 2,
-                 precision: str = "float32") -> None:  # fmt: skip
+    def __init__(
+        self,
+        config: CAEConfig | None = None,
+        *,
+        seed: int = 0,
+        device: str = "cpu",
+        n_threads: int = 2,
+        precision: str = "float32",
+    ) -> None:
         if config is not None and not isinstance(config, CAEConfig):
             raise ConfigError(f"config must be a CAEConfig, got {type(config).__name__}")
         self.seed = integer(seed, "seed", high=2**64 - 1)  # torch's seeds are 64-bit
@@ -731,8 +755,9 @@ class CAE:
 
         if int(n_updates) > 0 and self.precision not in self.train_precision_.split("+"):
             self.train_precision_ = "+".join(p for p in (self.train_precision_, self.precision) if p)
-        batches: _Prefetcher | _Synchronous = (_Prefetcher(make, int(n_updates), depth=_PREFETCH_DEPTH) if prefetch
-                                               else _Synchronous(make))  # fmt: skip
+        batches: _Prefetcher | _Synchronous = (
+            _Prefetcher(make, int(n_updates), depth=_PREFETCH_DEPTH) if prefetch else _Synchronous(make)
+        )
         t_start = time.perf_counter()
         self.network.train()
         interrupt = _DeferredInterrupt()
@@ -769,8 +794,16 @@ class CAE:
             self.save(checkpoint)
         return self
 
-    def _check_fit(self, x: np.ndarray, instances: Sequence[int] | None, n_updates: int, batch_size: int, window: int,
-                   eta: float, checkpoint_every: int) -> np.ndarray:  # fmt: skip
+    def _check_fit(
+        self,
+        x: np.ndarray,
+        instances: Sequence[int] | None,
+        n_updates: int,
+        batch_size: int,
+        window: int,
+        eta: float,
+        checkpoint_every: int,
+    ) -> np.ndarray:
         """The training arguments checked; returns the recordings to train on (indices)."""
         if x.ndim != 5:
             raise ShapeError(f"training images must be recordings (N, T, H, W, C), got shape {x.shape}")
@@ -811,7 +844,9 @@ class CAE:
         return self._opt
 
     @staticmethod
-    def _draw_batch(x: np.ndarray, inst: np.ndarray, rng: np.random.Generator, batch_size: int, window: int) -> np.ndarray:
+    def _draw_batch(
+        x: np.ndarray, inst: np.ndarray, rng: np.random.Generator, batch_size: int, window: int
+    ) -> np.ndarray:
         """``batch_size / window`` windows of ``window`` consecutive frames (B, H, W, C), each from a
         random recording of ``inst`` at a random start."""
         n_windows = batch_size // window
@@ -819,8 +854,9 @@ class CAE:
         starts = rng.integers(0, x.shape[1] - window + 1, n_windows)
         return np.concatenate([x[i, s : s + window] for i, s in zip(which, starts, strict=True)])
 
-    def _update(self, opt: torch.optim.Optimizer, host: np.ndarray, *, window: int, eta: float,
-                clip: float | None) -> tuple[float, float, float]:  # fmt: skip
+    def _update(
+        self, opt: torch.optim.Optimizer, host: np.ndarray, *, window: int, eta: float, clip: float | None
+    ) -> tuple[float, float, float]:
         """One update on ``host`` (a :meth:`_host_batch`); returns (loss, its MSE part, its
         slow-penalty part). The network's outputs are float32 whatever :attr:`precision`, so
         the loss is too."""
@@ -944,7 +980,9 @@ class CAE:
         if not isinstance(state, dict) or state.get("format") != FORMAT:
             raise FormatError("not a devdraw CAE state")
         if state.get("version") != FORMAT_VERSION:
-            raise FormatError(f"CAE state of format version {state.get('version')}; this devdraw reads {FORMAT_VERSION}")
+            raise FormatError(
+                f"CAE state of format version {state.get('version')}; this devdraw reads {FORMAT_VERSION}"
+            )
         try:
             if CAEConfig.from_dict(state["config"]) != self.config:
                 raise FormatError("the state is of a CAE of another architecture")
@@ -983,7 +1021,9 @@ class CAE:
             torch.save(state, target)
 
     @classmethod
-    def load(cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2, precision: str = "float32") -> CAE:
+    def load(
+        cls, source: PathLike | BinaryIO, *, device: str = "cpu", n_threads: int = 2, precision: str = "float32"
+    ) -> CAE:
         """Reads a file written by :meth:`save` (a path or an open binary file object): weights
         bit-identical, training resumes (in ``precision``, resolved on this machine: the file
         records the precisions it trained in, not one it must continue in). Raises
@@ -1011,7 +1051,10 @@ class CAE:
     def __repr__(self) -> str:
         c = self.config
         h, w, ch = c.image_shape
-        return f"CAE({h}×{w}×{ch} → {c.n_features} features; {self.n_updates_} updates; {self.device.type}, {self.precision})"
+        return (
+            f"CAE({h}×{w}×{ch} → {c.n_features} features; {self.n_updates_} updates; "
+            f"{self.device.type}, {self.precision})"
+        )
 
 
 def _check_network_memory(config: CAEConfig) -> None:

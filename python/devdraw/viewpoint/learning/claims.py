@@ -70,7 +70,16 @@ if TYPE_CHECKING:
     from devdraw.viewpoint.learning.report import Summary
     from devdraw.viewpoint.learning.results import ConditionSummary, Imitation, StateMeasures
 
-__all__ = ["VERDICTS", "Claim", "ClaimVerdict", "CLAIMS", "judge", "claims_markdown", "verdict_matrix", "TESTABLE_PROFILES"]
+__all__ = [
+    "VERDICTS",
+    "Claim",
+    "ClaimVerdict",
+    "CLAIMS",
+    "judge",
+    "claims_markdown",
+    "verdict_matrix",
+    "TESTABLE_PROFILES",
+]
 
 VERDICTS: tuple[str, ...] = ("reproduced", "not reproduced", "not testable here")
 """The three verdicts a claim can get."""
@@ -114,13 +123,24 @@ class ClaimVerdict:
     n_runs: int
 
     def to_dict(self) -> dict[str, Any]:
-        return {"key": self.claim.key, "source": self.claim.source, "paper": self.claim.paper, "rule": self.claim.rule,
-                "verdict": self.verdict, "measured": self.measured, "reason": self.reason, "n_runs": self.n_runs}  # fmt: skip
+        return {
+            "key": self.claim.key,
+            "source": self.claim.source,
+            "paper": self.claim.paper,
+            "rule": self.claim.rule,
+            "verdict": self.verdict,
+            "measured": self.measured,
+            "reason": self.reason,
+            "n_runs": self.n_runs,
+        }
 
 
-_IMITATION_RULE = ("action and object: the Wilson 95 % lower bound, pooled over runs, above chance and above every "
-                   "control's pooled accuracy; in both observation modes where the runs have both")  # fmt: skip
+_IMITATION_RULE = (
+    "action and object: the Wilson 95 % lower bound, pooled over runs, above chance and above every "
+    "control's pooled accuracy; in both observation modes where the runs have both"
+)
 _SEPARATION_RULE = f"silhouette ≥ {SILHOUETTE_LEVEL}, and {SEPARATION_MARGIN:.2f} above the untrained network's"
+
 
 def _finite(*vs: float | None) -> bool:
     return all(v is not None and math.isfinite(v) for v in vs)
@@ -139,27 +159,45 @@ def _pooled(pairs: Sequence[tuple[float, int]]) -> tuple[int, int]:
 def _imitation(runs: Sequence[Summary], *, condition: str) -> tuple[str, str, str]:
     """The imitation rule in every observation mode the runs were tested in: in the fair mode
     alone where it is the runs' main mode, else the two-mode rule over them (``docs/viewpoint.md``):
-    reproduced only if reproduced in each mode. The runs' main mode (``Evaluation.observe``, one per cell: it is a setting) is judged on
-    every run, each other mode on the runs that have it (``Evaluation.other_modes``; runs
-    evaluated before the rule have one mode, and are judged in it alone, as they were)."""
+    reproduced only if reproduced in each mode. The runs' main mode (``Evaluation.observe``, one per
+    cell: it is a setting) is judged on every run, each other mode on the runs that have it
+    (``Evaluation.other_modes``; runs evaluated before the rule have one mode, and are judged in it
+    alone, as they were)."""
     mains = {s.evaluation.observe for s in runs if s.evaluation.observe is not None}
     if len(mains) > 1:
         raise ConfigError(f"the runs of one cell must share their observation mode, got {sorted(mains)}")
     main = mains.pop() if mains else None
     tests = [(main, [(s.evaluation.imitation, s.evaluation.controls) for s in runs])]
     for mode in dict.fromkeys(m for s in runs for m in s.evaluation.other_modes):
-        tests.append((mode, [(s.evaluation.other_modes[mode].imitation, s.evaluation.other_modes[mode].controls)
-                             for s in runs if mode in s.evaluation.other_modes]))  # fmt: skip
+        tests.append(
+            (
+                mode,
+                [
+                    (s.evaluation.other_modes[mode].imitation, s.evaluation.other_modes[mode].controls)
+                    for s in runs
+                    if mode in s.evaluation.other_modes
+                ],
+            )
+        )
     judged = [(mode, len(per), _imitation_in(per, condition=condition)) for mode, per in tests]
     if len(judged) == 1:
         return judged[0][2]
     if main == "fair":  # the fair mode decides; the other modes are sensitivity analyses, reported beside it
         verdict, measured, reason = judged[0][2]
         others = "; ".join(f"{_mode_label(mode, n, len(runs))}: {v}, {m}" for mode, n, (v, m, _) in judged[1:])
-        return verdict, f"{_mode_label(main, len(runs), len(runs))}: {measured}", f"{reason} (sensitivity, not judged: {others})"
+        return (
+            verdict,
+            f"{_mode_label(main, len(runs), len(runs))}: {measured}",
+            f"{reason} (sensitivity, not judged: {others})",
+        )
     verdicts = [v for _, _, (v, _, _) in judged]
-    verdict = ("reproduced" if all(v == "reproduced" for v in verdicts) else
-               "not reproduced" if "not reproduced" in verdicts else "not testable here")  # fmt: skip
+    verdict = (
+        "reproduced"
+        if all(v == "reproduced" for v in verdicts)
+        else "not reproduced"
+        if "not reproduced" in verdicts
+        else "not testable here"
+    )
 
     measured = "; ".join(f"{_mode_label(mode, n, len(runs))}: {m}" for mode, n, (_, m, _) in judged)
     reason = "; ".join(f"{_mode_label(mode, n, len(runs))}: {v}, {r}" for mode, n, (v, _, r) in judged)
@@ -185,8 +223,9 @@ def _interval(per: Sequence[ConditionSummary], measure: str, k: int, n: int) -> 
     return lo, hi, f"of {n}"
 
 
-def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, ConditionSummary]]]], *,
-                  condition: str) -> tuple[str, str, str]:  # fmt: skip
+def _imitation_in(
+    per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, ConditionSummary]]]], *, condition: str
+) -> tuple[str, str, str]:
     """The imitation rule on one observation mode: each run's imitation test and its controls."""
     per = [im.conditions.get(condition) for im, _ in per_run]
     if any(c is None or c.n <= 0 for c in per):
@@ -199,17 +238,30 @@ def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, C
         if n == 0:
             return "not testable here", "–", f"the {measure} was not measured"
         lo, hi, counted = _interval([c for c in per if c is not None], measure, k, n)
-        ctl = {name: _pooled([(getattr(c[name][condition], f"{measure}_accuracy"), c[name][condition].n) for _, c in per_run])
-               for name in names}  # fmt: skip
+        ctl = {
+            name: _pooled(
+                [(getattr(c[name][condition], f"{measure}_accuracy"), c[name][condition].n) for _, c in per_run]
+            )
+            for name in names
+        }
         rates = {name: (kc / nc if nc else math.nan) for name, (kc, nc) in ctl.items()}
-        parts.append(f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] {counted}"
-                     + ("" if not rates else " (controls: " + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %"
-                                                                         for c, r in rates.items()) + ")"))  # fmt: skip
+        parts.append(
+            f"{measure} {100 * k / n:.0f} % [{100 * lo:.0f}–{100 * hi:.0f}] {counted}"
+            + (
+                ""
+                if not rates
+                else " (controls: "
+                + ", ".join(f"{c.replace('_', ' ')} {100 * r:.0f} %" for c, r in rates.items())
+                + ")"
+            )
+        )
         chance = per_run[0][0].chance[measure]
         if hi < chance and measure == "action" and condition == "untrained_combination":
             # two actions: at an untrained combination, the other action is the one Table 2 trains with this object here
-            fails.append("the action is below chance: the network performs the action Table 2 pairs with the shown object "
-                         "at that relation")
+            fails.append(
+                "the action is below chance: the network performs the action Table 2 pairs with the shown object "
+                "at that relation"
+            )
         elif not lo > chance:
             fails.append(f"the {measure} is not above chance")
         else:
@@ -224,11 +276,21 @@ def _imitation_in(per_run: Sequence[tuple[Imitation, Mapping[str, Mapping[str, C
     return "reproduced", measured, "above chance and every control"
 
 
-_PLANE_NAME = {"silhouette": "silhouette", "silhouette_pc12": "silhouette in PC1–2", "silhouette_pc34": "silhouette in PC3–4"}
+_PLANE_NAME = {
+    "silhouette": "silhouette",
+    "silhouette_pc12": "silhouette in PC1–2",
+    "silhouette_pc34": "silhouette in PC3–4",
+}
 
 
-def _separation(runs: Sequence[Summary], *, name: str, plane: str = "silhouette", against_untrained: bool = True,
-                absent: bool = False) -> tuple[str, str, str]:  # fmt: skip
+def _separation(
+    runs: Sequence[Summary],
+    *,
+    name: str,
+    plane: str = "silhouette",
+    against_untrained: bool = True,
+    absent: bool = False,
+) -> tuple[str, str, str]:
     """The separation rule on the state measure ``name``, read in ``plane`` (a silhouette field
     of :class:`~.results.Separation`); ``absent``: the claim is that the label does not separate."""
     mine = [s.evaluation.states.separation(name) for s in runs]
@@ -239,13 +301,19 @@ def _separation(runs: Sequence[Summary], *, name: str, plane: str = "silhouette"
     u = _mean([getattr(t, plane) for t in theirs]) if all(_finite(getattr(t, plane)) for t in theirs) else math.nan
     probe = _mean([m.probe_accuracy for m in mine])
     chance = _mean([m.chance for m in mine])
-    measured = (f"{_PLANE_NAME[plane]} {sil:.2f}" + (f" (untrained network {u:.2f})" if against_untrained else "")
-                + f"; probe {100 * probe:.0f} % (chance {100 * chance:.0f} %)")  # fmt: skip
+    measured = (
+        f"{_PLANE_NAME[plane]} {sil:.2f}"
+        + (f" (untrained network {u:.2f})" if against_untrained else "")
+        + f"; probe {100 * probe:.0f} % (chance {100 * chance:.0f} %)"
+    )
     separated = sil >= SILHOUETTE_LEVEL
     learned = not against_untrained or (math.isfinite(u) and sil >= u + SEPARATION_MARGIN)
     if absent:
-        return (("reproduced", measured, "no cluster structure by relation") if not separated
-                else ("not reproduced", measured, "the states cluster by relation"))  # fmt: skip
+        return (
+            ("reproduced", measured, "no cluster structure by relation")
+            if not separated
+            else ("not reproduced", measured, "the states cluster by relation")
+        )
     if separated and learned:
         return "reproduced", measured, "clustered, beyond the untrained network" if against_untrained else "clustered"
     if not separated:
@@ -263,8 +331,11 @@ def _cae(runs: Sequence[Summary]) -> tuple[str, str, str]:
     t, u, b = (_mean([v[i] for v in vals]) for i in range(3))
     measured = f"worst cycle trained {t:.4f} / untrained {u:.4f}, mean image {b:.3f} (mean of {len(runs)} run(s))"
     ok = all(uu <= CAE_RATIO * tt and max(tt, uu) <= CAE_BASELINE_FRACTION * bb for tt, uu, bb in vals)
-    return ("reproduced", measured, "alike, and far below the mean image") if ok else (
-        "not reproduced", measured, "untrained much worse than trained, or not far below the mean image")
+    return (
+        ("reproduced", measured, "alike, and far below the mean image")
+        if ok
+        else ("not reproduced", measured, "untrained much worse than trained, or not far below the mean image")
+    )
 
 
 def _prediction(runs: Sequence[Summary]) -> tuple[str, str, str]:
@@ -283,8 +354,15 @@ def _prediction(runs: Sequence[Summary]) -> tuple[str, str, str]:
     below = all(v[0] < v[2] and v[1] < v[3] for v in vals)
     if close and below:
         return "reproduced", measured, "close, and below hold-last"
-    return "not reproduced", measured, "; ".join(r for r, bad in (("untrained much worse than trained", not close),
-                                                                    ("not below hold-last", not below)) if bad)  # fmt: skip
+    return (
+        "not reproduced",
+        measured,
+        "; ".join(
+            r
+            for r, bad in (("untrained much worse than trained", not close), ("not below hold-last", not below))
+            if bad
+        ),
+    )
 
 
 def _neighbours(runs: Sequence[Summary]) -> tuple[str, str, str]:
@@ -300,7 +378,11 @@ def _neighbours(runs: Sequence[Summary]) -> tuple[str, str, str]:
         return "not reproduced", measured, "the held-out relations do not fall mostly between their neighbours"
     if math.isfinite(u) and a >= u + SEPARATION_MARGIN:
         return "reproduced", measured, "mostly between the neighbours, beyond the untrained network"
-    return "not reproduced", measured, "mostly between the neighbours, but so in an untrained network: it comes from the inputs"
+    return (
+        "not reproduced",
+        measured,
+        "mostly between the neighbours, but so in an untrained network: it comes from the inputs",
+    )
 
 
 def _fig11(runs: Sequence[Summary]) -> tuple[str, str, str]:
@@ -316,52 +398,117 @@ def _fig11(runs: Sequence[Summary]) -> tuple[str, str, str]:
 
 
 CLAIMS: tuple[Claim, ...] = (
-    Claim("cae_untrained_images", "§4.1", "the CAE reconstructs untrained images about as well as trained ones (0.0141 / 0.0150)",
-          f"untrained worst cycle ≤ {CAE_RATIO} × trained, both ≤ {CAE_BASELINE_FRACTION} × the mean image's error, every run",
-          _cae),
-    Claim("fig5a_features_position", "§4.1, Fig. 5A", "the visual features at the demonstration's start separate the positional relations",
-          f"silhouette ≥ {SILHOUETTE_LEVEL}",
-          partial(_separation, name="fig5_features_demo_start_position", against_untrained=False)),
-    Claim("fig5b_features_object", "§4.1, Fig. 5B", "the visual features at the robot's start separate the objects",
-          f"silhouette ≥ {SILHOUETTE_LEVEL}",
-          partial(_separation, name="fig5_features_robot_start_object", against_untrained=False)),
-    Claim("prediction_untrained_combinations", "§4.2",
-          "the MTRNN predicts sequences with untrained combinations almost as well as trained ones (0.00164 / 0.00140)",
-          f"worst with untrained ≤ {PREDICTION_RATIO} × worst with trained (new recordings both), below hold-last, every run",
-          _prediction),
-    Claim("imitation_trained_new_recordings", "§4.2", "the robot imitates the trained combinations (here: recordings it never trained on)",
-          _IMITATION_RULE,
-          partial(_imitation, condition="trained_combination")),
-    Claim("imitation_untrained_combinations", "§4.2, Fig. 6, Fig. 9",
-          "the robot imitates combinations of action and object it never trained on", _IMITATION_RULE,
-          partial(_imitation, condition="untrained_combination")),
-    Claim("imitation_heldout_relations", "§5", "demonstrations from untrained relations (135°–225°) become the proper robot actions",
-          _IMITATION_RULE,
-          partial(_imitation, condition="heldout_relation")),
-    Claim("fig7_fast_position", "§4.3, Fig. 7", "the fast context at the demonstration's end separates the positional relations",
-          _SEPARATION_RULE,
-          partial(_separation, name="fig7_fast_demo_end_position")),
-    Claim("fig7_heldout_between", "§5, Fig. 7", "held-out relations fall between the neighbouring trained relations (sometimes not)",
-          f"fraction nearest a neighbouring relation ≥ {NEIGHBOURS_LEVEL} and 0.10 above the untrained network's",
-          _neighbours),
-    Claim("fig8_slow_action", "§4.3, Fig. 8", "the slow context at the demonstration's end clusters the actions in PC1–2",
-          _SEPARATION_RULE.replace("silhouette", "silhouette in PC1–2", 1),
-          partial(_separation, name="fig8_slow_demo_end_action", plane="silhouette_pc12")),
-    Claim("fig8_slow_object", "§4.3, Fig. 8", "the slow context at the demonstration's end separates the objects in PC3–4 (§5 says it does not)",
-          _SEPARATION_RULE.replace("silhouette", "silhouette in PC3–4", 1),
-          partial(_separation, name="fig8_slow_demo_end_object", plane="silhouette_pc34")),
-    Claim("fig9_slow_combination", "§4.3, Fig. 9", "the slow context at the robot's start clusters the (action, object) combinations",
-          _SEPARATION_RULE,
-          partial(_separation, name="fig9_slow_robot_start_combination")),
-    Claim("fig10_fast_combination", "§4.3, Fig. 10", "the fast context in the middle of the robot's action distinguishes the combinations",
-          _SEPARATION_RULE,
-          partial(_separation, name="fig10_fast_robot_step_combination")),
-    Claim("fig10_fast_no_position", "§4.3, Fig. 10", "the fast context in the middle of the robot's action does not show the relation",
-          f"silhouette < {SILHOUETTE_LEVEL} (the separation rule fails)",
-          partial(_separation, name="fig10_fast_robot_step_position", against_untrained=False, absent=True)),
-    Claim("fig11_same_point", "§4.3, Fig. 11", "the slow states of every pattern reach the same point at the cycle's end",
-          f"spread at the end ≤ {FIG11_RATIO} × spread at the robot's start",
-          _fig11),
+    Claim(
+        "cae_untrained_images",
+        "§4.1",
+        "the CAE reconstructs untrained images about as well as trained ones (0.0141 / 0.0150)",
+        (
+            f"untrained worst cycle ≤ {CAE_RATIO} × trained, "
+            f"both ≤ {CAE_BASELINE_FRACTION} × the mean image's error, every run"
+        ),
+        _cae,
+    ),
+    Claim(
+        "fig5a_features_position",
+        "§4.1, Fig. 5A",
+        "the visual features at the demonstration's start separate the positional relations",
+        f"silhouette ≥ {SILHOUETTE_LEVEL}",
+        partial(_separation, name="fig5_features_demo_start_position", against_untrained=False),
+    ),
+    Claim(
+        "fig5b_features_object",
+        "§4.1, Fig. 5B",
+        "the visual features at the robot's start separate the objects",
+        f"silhouette ≥ {SILHOUETTE_LEVEL}",
+        partial(_separation, name="fig5_features_robot_start_object", against_untrained=False),
+    ),
+    Claim(
+        "prediction_untrained_combinations",
+        "§4.2",
+        "the MTRNN predicts sequences with untrained combinations almost as well as trained ones (0.00164 / 0.00140)",
+        (
+            f"worst with untrained ≤ {PREDICTION_RATIO} × worst with trained (new recordings both), "
+            "below hold-last, every run"
+        ),
+        _prediction,
+    ),
+    Claim(
+        "imitation_trained_new_recordings",
+        "§4.2",
+        "the robot imitates the trained combinations (here: recordings it never trained on)",
+        _IMITATION_RULE,
+        partial(_imitation, condition="trained_combination"),
+    ),
+    Claim(
+        "imitation_untrained_combinations",
+        "§4.2, Fig. 6, Fig. 9",
+        "the robot imitates combinations of action and object it never trained on",
+        _IMITATION_RULE,
+        partial(_imitation, condition="untrained_combination"),
+    ),
+    Claim(
+        "imitation_heldout_relations",
+        "§5",
+        "demonstrations from untrained relations (135°–225°) become the proper robot actions",
+        _IMITATION_RULE,
+        partial(_imitation, condition="heldout_relation"),
+    ),
+    Claim(
+        "fig7_fast_position",
+        "§4.3, Fig. 7",
+        "the fast context at the demonstration's end separates the positional relations",
+        _SEPARATION_RULE,
+        partial(_separation, name="fig7_fast_demo_end_position"),
+    ),
+    Claim(
+        "fig7_heldout_between",
+        "§5, Fig. 7",
+        "held-out relations fall between the neighbouring trained relations (sometimes not)",
+        f"fraction nearest a neighbouring relation ≥ {NEIGHBOURS_LEVEL} and 0.10 above the untrained network's",
+        _neighbours,
+    ),
+    Claim(
+        "fig8_slow_action",
+        "§4.3, Fig. 8",
+        "the slow context at the demonstration's end clusters the actions in PC1–2",
+        _SEPARATION_RULE.replace("silhouette", "silhouette in PC1–2", 1),
+        partial(_separation, name="fig8_slow_demo_end_action", plane="silhouette_pc12"),
+    ),
+    Claim(
+        "fig8_slow_object",
+        "§4.3, Fig. 8",
+        "the slow context at the demonstration's end separates the objects in PC3–4 (§5 says it does not)",
+        _SEPARATION_RULE.replace("silhouette", "silhouette in PC3–4", 1),
+        partial(_separation, name="fig8_slow_demo_end_object", plane="silhouette_pc34"),
+    ),
+    Claim(
+        "fig9_slow_combination",
+        "§4.3, Fig. 9",
+        "the slow context at the robot's start clusters the (action, object) combinations",
+        _SEPARATION_RULE,
+        partial(_separation, name="fig9_slow_robot_start_combination"),
+    ),
+    Claim(
+        "fig10_fast_combination",
+        "§4.3, Fig. 10",
+        "the fast context in the middle of the robot's action distinguishes the combinations",
+        _SEPARATION_RULE,
+        partial(_separation, name="fig10_fast_robot_step_combination"),
+    ),
+    Claim(
+        "fig10_fast_no_position",
+        "§4.3, Fig. 10",
+        "the fast context in the middle of the robot's action does not show the relation",
+        f"silhouette < {SILHOUETTE_LEVEL} (the separation rule fails)",
+        partial(_separation, name="fig10_fast_robot_step_position", against_untrained=False, absent=True),
+    ),
+    Claim(
+        "fig11_same_point",
+        "§4.3, Fig. 11",
+        "the slow states of every pattern reach the same point at the cycle's end",
+        f"spread at the end ≤ {FIG11_RATIO} × spread at the robot's start",
+        _fig11,
+    ),
 )
 """Paper 2's claims that a run measures, in the paper's order."""
 
@@ -378,21 +525,33 @@ def judge(runs: Sequence[Summary]) -> list[ClaimVerdict]:
         raise ConfigError(f"the runs of one cell must share a profile, got {sorted(profiles)}")
     profile = runs[0].profile
     if profile not in TESTABLE_PROFILES:
-        return [ClaimVerdict(c, "not testable here", "–", f"a {profile} run does not keep the paper's cycles and data", len(runs))
-                for c in CLAIMS]  # fmt: skip
+        return [
+            ClaimVerdict(
+                c, "not testable here", "–", f"a {profile} run does not keep the paper's cycles and data", len(runs)
+            )
+            for c in CLAIMS
+        ]
     return [ClaimVerdict(c, *c.test(runs), len(runs)) for c in CLAIMS]
 
 
 def claims_markdown(verdicts: Sequence[ClaimVerdict], *, title: str = "Paper 2's claims") -> str:
     """The verdicts as a Markdown table (claim, where, verdict, measured, why)."""
     n = {v.n_runs for v in verdicts}
-    lines = [f"### {title}" + (f" ({n.pop()} run(s))" if len(n) == 1 else ""), "",
-             "| claim | paper | verdict | measured | why |", "|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        f"### {title}" + (f" ({n.pop()} run(s))" if len(n) == 1 else ""),
+        "",
+        "| claim | paper | verdict | measured | why |",
+        "|---|---|---|---|---|",
+    ]
     for v in verdicts:
         mark = {"reproduced": "**reproduced**", "not reproduced": "**not reproduced**"}.get(v.verdict, v.verdict)
         lines.append(f"| {v.claim.paper} | {v.claim.source} | {mark} | {v.measured} | {v.reason} |")
-    lines += ["", "Rules (fixed in advance, `devdraw.viewpoint.learning.claims`): "
-              + "; ".join(f"*{c.key}*: {c.rule}" for c in dict.fromkeys(v.claim for v in verdicts)) + "."]  # fmt: skip
+    lines += [
+        "",
+        "Rules (fixed in advance, `devdraw.viewpoint.learning.claims`): "
+        + "; ".join(f"*{c.key}*: {c.rule}" for c in dict.fromkeys(v.claim for v in verdicts))
+        + ".",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -410,7 +569,9 @@ def verdict_matrix(columns: Mapping[str, Sequence[ClaimVerdict]]) -> str:
     lines = ["| claim | paper | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
     mark = {"reproduced": "**reproduced**", "not reproduced": "not reproduced", "not testable here": "not testable"}
     for c in CLAIMS:
-        cells = [mark.get(by_key[label][c.key].verdict, by_key[label][c.key].verdict) if c.key in by_key[label] else "–"
-                 for label in columns]
+        cells = [
+            mark.get(by_key[label][c.key].verdict, by_key[label][c.key].verdict) if c.key in by_key[label] else "–"
+            for label in columns
+        ]
         lines.append(f"| {c.paper} | {c.source} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

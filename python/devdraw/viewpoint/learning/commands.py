@@ -17,11 +17,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from devdraw import viz
-from devdraw.errors import ConfigError
 from devdraw.cli import fraction, non_negative_int, positive_float, worker_count
+from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, STAGES
-from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
+from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.config import ViewpointConfig
@@ -43,46 +43,105 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     prof = p.add_mutually_exclusive_group()
     prof.add_argument("--quick", action="store_true", help="small data and few updates: minutes on two cores")
-    prof.add_argument("--medium", action="store_true",
-                      help="the paper's cycles and data with a fifth of the updates: about half an hour on two cores")
+    prof.add_argument(
+        "--medium",
+        action="store_true",
+        help="the paper's cycles and data with a fifth of the updates: about half an hour on two cores",
+    )
     prof.add_argument("--full", action="store_true", help="the paper's sizes: about 2 h on two cores, more on a laptop")
-    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)")
+    p.add_argument(
+        "--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)"
+    )
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--threads", type=worker_count, default=2, help="CPU threads for torch and the MTRNN (default 2)")
-    p.add_argument("--workers", type=worker_count, default=None,
-                   help="processes simulating the datasets (default: the usable cores; the recordings do not depend on it)")
+    p.add_argument(
+        "--workers",
+        type=worker_count,
+        default=None,
+        help="processes simulating the datasets (default: the usable cores; the recordings do not depend on it)",
+    )
     p.add_argument("--cae-updates", type=non_negative_int, default=None, help="override the CAE's number of updates")
-    p.add_argument("--cae-lr", type=positive_float, default=None,
-                   help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)")
-    p.add_argument("--cae-precision", choices=PRECISIONS, default=None,
-                   help="the CAE's convolutions: float32 (default), auto (bfloat16 where the CPU has AMX or AVX-512-BF16: "
-                        "about 1.5x faster there), bfloat16")
-    p.add_argument("--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates")
-    p.add_argument("--closed-loop", type=fraction, default=None, help="MTRNN training ratio r (default 1 = teacher forcing, chosen on validation data)")
+    p.add_argument(
+        "--cae-lr",
+        type=positive_float,
+        default=None,
+        help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)",
+    )
+    p.add_argument(
+        "--cae-precision",
+        choices=PRECISIONS,
+        default=None,
+        help="the CAE's convolutions: float32 (default), auto (bfloat16 where the CPU has AMX or AVX-512-BF16: "
+        "about 1.5x faster there), bfloat16",
+    )
+    p.add_argument(
+        "--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates"
+    )
+    p.add_argument(
+        "--closed-loop",
+        type=fraction,
+        default=None,
+        help="MTRNN training ratio r (default 1 = teacher forcing, chosen on validation data)",
+    )
     p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
-    p.add_argument("--mtrnn-clip", type=_clip, default=None, metavar="NORM|none",
-                   help="MTRNN gradient-norm clipping (default 0.02; none: no clipping, as the paper)")
-    p.add_argument("--mtrnn-paper", action="store_true",
-                   help="the paper's MTRNN training exactly: teacher forcing, Adam 0.01, no clipping")
-    p.add_argument("--shuffled-control", action=argparse.BooleanOptionalAction, default=None,
-                   help="also train the control network on demonstrations shuffled between cycles (default: on; "
-                        "a second MTRNN training, as long as the first)")
-    p.add_argument("--observe", choices=list(OBSERVE), default=None,
-                   help="the imitation test's main mode: fair (default: head and vision through the passing, the arms "
-                        "through the demonstration), or every channel through the demonstration or the passing; "
-                        "every mode is also evaluated")
-    p.add_argument("--world", choices=list(WORLD_NAMES), default=None,
-                   help="varied (default: a demonstrator who varies between recordings, the canonical hand-over) or "
-                        "fixed (one demonstration replayed by every recording: the world of the earlier runs)")
-    p.add_argument("--reuse", type=Path, default=None, metavar="RUN",
-                   help="take the dataset, CAE and features from the run folder RUN (its settings before the MTRNN must be "
-                        "these) instead of computing them")
-    p.add_argument("--redo", nargs="+", default=[], metavar="STAGE", choices=STAGES,
-                   help=f"recompute these stages and those after them ({' '.join(STAGES)})")
+    p.add_argument(
+        "--mtrnn-clip",
+        type=_clip,
+        default=None,
+        metavar="NORM|none",
+        help="MTRNN gradient-norm clipping (default 0.02; none: no clipping, as the paper)",
+    )
+    p.add_argument(
+        "--mtrnn-paper",
+        action="store_true",
+        help="the paper's MTRNN training exactly: teacher forcing, Adam 0.01, no clipping",
+    )
+    p.add_argument(
+        "--shuffled-control",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="also train the control network on demonstrations shuffled between cycles (default: on; "
+        "a second MTRNN training, as long as the first)",
+    )
+    p.add_argument(
+        "--observe",
+        choices=list(OBSERVE),
+        default=None,
+        help="the imitation test's main mode: fair (default: head and vision through the passing, the arms "
+        "through the demonstration), or every channel through the demonstration or the passing; "
+        "every mode is also evaluated",
+    )
+    p.add_argument(
+        "--world",
+        choices=list(WORLD_NAMES),
+        default=None,
+        help="varied (default: a demonstrator who varies between recordings, the canonical hand-over) or "
+        "fixed (one demonstration replayed by every recording: the world of the earlier runs)",
+    )
+    p.add_argument(
+        "--reuse",
+        type=Path,
+        default=None,
+        metavar="RUN",
+        help="take the dataset, CAE and features from the run folder RUN (its settings before the MTRNN must be "
+        "these) instead of computing them",
+    )
+    p.add_argument(
+        "--redo",
+        nargs="+",
+        default=[],
+        metavar="STAGE",
+        choices=STAGES,
+        help=f"recompute these stages and those after them ({' '.join(STAGES)})",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.add_argument("--estimate", action=argparse.BooleanOptionalAction, default=None,
-                   help="first measure and print how long the remaining stages will take (default: with --medium and --full)")
+    p.add_argument(
+        "--estimate",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="first measure and print how long the remaining stages will take (default: with --medium and --full)",
+    )
     viz.add_rerun_argument(p)
     p.set_defaults(func=main)
 
@@ -95,11 +154,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "the verdicts side by side. Reads only the runs' summary.json; needs no extra."
         ),
     )
-    c.add_argument("groups", nargs="+", metavar="[LABEL=]FOLDER[,FOLDER...]",
-                   help="a group of runs: run folders, or folders whose run folders (every folder below with a "
-                        "summary.json and a config.json) are all taken; LABEL names its column (default: the folder names)")
-    c.add_argument("--out", type=Path, default=None, metavar="FILE.md",
-                   help="also write the table and each group's verdicts with their numbers here, and FILE.json beside it")
+    c.add_argument(
+        "groups",
+        nargs="+",
+        metavar="[LABEL=]FOLDER[,FOLDER...]",
+        help="a group of runs: run folders, or folders whose run folders (every folder below with a "
+        "summary.json and a config.json) are all taken; LABEL names its column (default: the folder names)",
+    )
+    c.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="FILE.md",
+        help="also write the table and each group's verdicts with their numbers here, and FILE.json beside it",
+    )
     c.set_defaults(func=claims_main)
 
 
@@ -131,8 +199,10 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     from devdraw.viewpoint.learning.config import ViewpointConfig  # the world: the viewpoint extra
 
     if not (args.quick or args.medium or args.full):
-        raise ConfigError("choose a profile: --quick (a smoke test, a few minutes), --medium (the paper's data with a fifth "
-                          "of the updates, about an hour) or --full (the paper's, about 2 h on two cores)")
+        raise ConfigError(
+            "choose a profile: --quick (a smoke test, a few minutes), --medium (the paper's data with a fifth "
+            "of the updates, about an hour) or --full (the paper's, about 2 h on two cores)"
+        )
     cfg = ViewpointConfig.quick() if args.quick else ViewpointConfig.medium() if args.medium else ViewpointConfig.full()
     over: dict[str, Any] = {"seed": args.seed, "device": args.device, "n_threads": args.threads}
     if args.workers is not None:
@@ -232,8 +302,9 @@ def _same_settings(label: str, runs: list[Path]) -> None:
         other = read_json(r / "config.json")
         differ = sorted(k for k in set(first) & set(other) - _PER_RUN if first[k] != other[k])
         if differ:
-            raise ConfigError(f"{label}: {r} differs from {runs[0]} in {', '.join(differ)}; "
-                              "give each setting its own group")  # fmt: skip
+            raise ConfigError(
+                f"{label}: {r} differs from {runs[0]} in {', '.join(differ)}; give each setting its own group"
+            )
 
 
 def claims_main(args: argparse.Namespace) -> int:
@@ -253,13 +324,22 @@ def claims_main(args: argparse.Namespace) -> int:
     matrix = verdict_matrix(verdicts)
     print(matrix, end="")
     if args.out is not None:
-        parts = ["# Paper 2's claims", "", "Judged by `devdraw claims` (`devdraw.viewpoint.learning.claims`) on these runs:", ""]
+        parts = [
+            "# Paper 2's claims",
+            "",
+            "Judged by `devdraw claims` (`devdraw.viewpoint.learning.claims`) on these runs:",
+            "",
+        ]
         parts += [f"- **{label}**: " + ", ".join(f"`{r}`" for r in runs) for label, runs in groups.items()]
         parts += ["", matrix] + [claims_markdown(v, title=label) for label, v in verdicts.items()]
         write_text(args.out, "\n".join(parts))
-        write_json(args.out.with_suffix(".json"),
-                   {label: {"runs": [str(r) for r in groups[label]], "verdicts": [v.to_dict() for v in vs]}
-                    for label, vs in verdicts.items()})  # fmt: skip
+        write_json(
+            args.out.with_suffix(".json"),
+            {
+                label: {"runs": [str(r) for r in groups[label]], "verdicts": [v.to_dict() for v in vs]}
+                for label, vs in verdicts.items()
+            },
+        )
         print(f"\nwritten to {args.out} and {args.out.with_suffix('.json')}")
     return 0
 
@@ -287,7 +367,9 @@ def log_imitations(viewer: viz.Viewer, run: str | Path, *, n_cycles: int = 4) ->
         inst = main_ds[int(i)] if i < len(main_ds) else held_ds[int(i) - len(main_ds)]
         tag = f"cycle{i:03d}_{inst.object}_{inst.action}_{inst.position:g}"
         imagined = cae.decode(gen[i, :, len(JOINT_NAMES) :])
-        viewer.text(f"{tag}/label", f"{inst.object} {inst.action} at {inst.position:g} deg; generated from step {observe}")
+        viewer.text(
+            f"{tag}/label", f"{inst.object} {inst.action} at {inst.position:g} deg; generated from step {observe}"
+        )
         for t in range(len(frames[i])):
             viewer.set_time("step", t)
             viewer.image(f"{tag}/camera", inst.images[t])

@@ -32,8 +32,16 @@ PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phase_steps)
 """The quick profile's cycle length over the paper's (:meth:`CycleConfig.quick`: 110 / 440)."""
 
-UPSTREAM_KEYS: tuple[str, ...] = ("seed", "cycle", "recordings", "positions", "heldout_recordings", "heldout_positions", "cae",
-                                  "feature_stride")  # fmt: skip
+UPSTREAM_KEYS: tuple[str, ...] = (
+    "seed",
+    "cycle",
+    "recordings",
+    "positions",
+    "heldout_recordings",
+    "heldout_positions",
+    "cae",
+    "feature_stride",
+)
 """The settings the recordings, the CAE and the features depend on."""
 
 
@@ -96,8 +104,17 @@ class ViewpointConfig:
             raise ConfigError(f"observe must be one of {', '.join(OBSERVE)}, got {self.observe!r}")
         if isinstance(self.seed, bool) or int(self.seed) < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
-        for name in ("recordings", "heldout_recordings", "n_sequences", "n_test_sequences", "tasks_per_sequence",
-                     "feature_stride", "visual_stride", "n_threads", "workers"):  # fmt: skip
+        for name in (
+            "recordings",
+            "heldout_recordings",
+            "n_sequences",
+            "n_test_sequences",
+            "tasks_per_sequence",
+            "feature_stride",
+            "visual_stride",
+            "n_threads",
+            "workers",
+        ):
             if int(getattr(self, name)) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.mtrnn_recordings not in ("split", "all"):
@@ -111,9 +128,13 @@ class ViewpointConfig:
         object.__setattr__(self, "heldout_positions", tuple(float(p) for p in self.heldout_positions))
         object.__setattr__(self, "positions", tuple(float(p) for p in self.positions))
         if not self.positions or not set(self.positions) <= set(TRAINED_POSITIONS):
-            raise ConfigError(f"positions must be some of the trained relations {TRAINED_POSITIONS}, got {self.positions}")
+            raise ConfigError(
+                f"positions must be some of the trained relations {TRAINED_POSITIONS}, got {self.positions}"
+            )
         if not self.heldout_positions or set(self.heldout_positions) & set(TRAINED_POSITIONS):
-            raise ConfigError(f"heldout_positions must be a non-empty set of untrained relations, got {self.heldout_positions}")
+            raise ConfigError(
+                f"heldout_positions must be a non-empty set of untrained relations, got {self.heldout_positions}"
+            )
 
     @classmethod
     def full(cls, **overrides: Any) -> ViewpointConfig:
@@ -156,7 +177,9 @@ class ViewpointConfig:
             recordings=2,
             heldout_recordings=1,
             cae=CAESettings(n_updates=160, batch_size=40, window=10, checkpoint_every=40),
-            mtrnn=MTRNNSettings(tau_slow=MTRNNSettings().tau_slow * QUICK_TIME_SCALE, n_updates=2000, checkpoint_every=250),
+            mtrnn=MTRNNSettings(
+                tau_slow=MTRNNSettings().tau_slow * QUICK_TIME_SCALE, n_updates=2000, checkpoint_every=250
+            ),
             n_sequences=24,
             n_test_sequences=12,
             feature_stride=2,
@@ -168,8 +191,10 @@ class ViewpointConfig:
     def n_cycles(self) -> tuple[int, int]:
         """Recordings (cycles) of the two datasets: (at the trained relations, at the held-out ones)."""
         combinations = len(OBJECTS) * len(ACTIONS)
-        return (combinations * len(self.positions) * int(self.recordings),
-                combinations * len(self.heldout_positions) * int(self.heldout_recordings))  # fmt: skip
+        return (
+            combinations * len(self.positions) * int(self.recordings),
+            combinations * len(self.heldout_positions) * int(self.heldout_recordings),
+        )
 
     @property
     def observe_steps(self) -> int:

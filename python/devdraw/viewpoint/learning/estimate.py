@@ -2,10 +2,10 @@
 
 :func:`estimate_remaining` times a few steps of each unfinished expensive stage — one simulated
 cycle, two CAE updates and an encoding batch on synthetic images, one MTRNN update at the
-training size (for the real network and, where the run has it, the shuffled-demonstration control) — and scales them by the work left (resumed checkpoints count as done). The cheap
-stages (sequences, evaluation, figures) are not estimated. The figures are estimates: the
-measured step times vary by ±30 % on a shared machine, and the first steps of a stage can be
-slower or faster than its average.
+training size (for the real network and, where the run has it, the shuffled-demonstration control) —
+and scales them by the work left (resumed checkpoints count as done). The cheap stages (sequences,
+evaluation, figures) are not estimated. The figures are estimates: the measured step times vary by
+±30 % on a shared machine, and the first steps of a stage can be slower or faster than its average.
 """
 
 from __future__ import annotations
@@ -57,8 +57,11 @@ def _dataset(c: ViewpointConfig) -> StageEstimate:
     per_cycle = time.perf_counter() - t0
     n_main, n_held = c.n_cycles
     workers = max(1, min(int(c.workers), n_main))
-    return StageEstimate("dataset", per_cycle * (n_main + n_held) / workers,
-                         f"one cycle {per_cycle:.2f} s × {n_main + n_held} cycles / {workers} worker(s)")  # fmt: skip
+    return StageEstimate(
+        "dataset",
+        per_cycle * (n_main + n_held) / workers,
+        f"one cycle {per_cycle:.2f} s × {n_main + n_held} cycles / {workers} worker(s)",
+    )
 
 
 def _cae_done(out: Path) -> int:
@@ -79,10 +82,24 @@ def _cae(c: ViewpointConfig, out: Path, *, train: bool, encode: bool) -> list[St
     images = rng.integers(0, 256, (2, frames, h, w, ch), dtype=np.uint8)
     found: list[StageEstimate] = []
     if train:
-        per_update = _timed(lambda: cae.fit(images, n_updates=1, batch_size=s.batch_size, window=s.window,
-                                            optimizer=s.optimizer, eta=s.eta, progress=False), repeats=2)  # fmt: skip
+        per_update = _timed(
+            lambda: cae.fit(
+                images,
+                n_updates=1,
+                batch_size=s.batch_size,
+                window=s.window,
+                optimizer=s.optimizer,
+                eta=s.eta,
+                progress=False,
+            ),
+            repeats=2,
+        )
         todo = max(0, int(s.n_updates) - _cae_done(out))
-        found.append(StageEstimate("cae", per_update * todo, f"{per_update:.3f} s per update of {s.batch_size} images × {todo} updates"))
+        found.append(
+            StageEstimate(
+                "cae", per_update * todo, f"{per_update:.3f} s per update of {s.batch_size} images × {todo} updates"
+            )
+        )
     if encode:
         batch = images.reshape(-1, h, w, ch)
         per_image = _timed(lambda: cae.encode(batch), repeats=1) / len(batch)
@@ -90,7 +107,11 @@ def _cae(c: ViewpointConfig, out: Path, *, train: bool, encode: bool) -> list[St
         n_frames = (n_main + n_held) * sum(c.cycle.phase_steps)
         # Encoding every frame, then the reconstruction error of every feature_stride-th frame.
         work = n_frames * (1.0 + 2.0 / int(c.feature_stride))
-        found.append(StageEstimate("features", per_image * work, f"{per_image * 1e3:.2f} ms per image encoded, {n_frames} frames"))
+        found.append(
+            StageEstimate(
+                "features", per_image * work, f"{per_image * 1e3:.2f} ms per image encoded, {n_frames} frames"
+            )
+        )
     return found
 
 
@@ -107,14 +128,20 @@ def _mtrnn(c: ViewpointConfig, out: Path, stages: list[str]) -> list[StageEstima
     n_in = N_JOINTS + CAEConfig.paper().n_features  # the frames sensorimotor_frames builds
     x = np.random.default_rng(0).uniform(-0.5, 0.5, (c.n_sequences, n_steps, n_in))
     net = new_mtrnn(n_in, c.n_sequences, s, seed=0, n_threads=c.n_threads)
-    per_update = _timed(lambda: net.fit(x, n_updates=1, optimizer=s.optimizer, closed_loop=s.closed_loop, progress=False),
-                        repeats=2)  # fmt: skip
+    per_update = _timed(
+        lambda: net.fit(x, n_updates=1, optimizer=s.optimizer, closed_loop=s.closed_loop, progress=False), repeats=2
+    )
     found = []
     for stage in stages:
         ckpt = out / f"{stage}.npz"
         todo = max(0, int(s.n_updates) - (MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0))
-        found.append(StageEstimate(stage, per_update * todo,
-                                   f"{per_update:.3f} s per update of {c.n_sequences} × {n_steps} steps × {todo} updates"))  # fmt: skip
+        found.append(
+            StageEstimate(
+                stage,
+                per_update * todo,
+                f"{per_update:.3f} s per update of {c.n_sequences} × {n_steps} steps × {todo} updates",
+            )
+        )
     return found
 
 
@@ -138,8 +165,10 @@ def format_estimate(estimates: list[StageEstimate]) -> str:
     if not estimates:
         return "estimate: the expensive stages are done"
     total = sum(e.seconds for e in estimates)
-    lines = [f"estimated time of the remaining stages on this machine: {_hms(total)} "
-             "(sequences, evaluation and figures not included)"]  # fmt: skip
+    lines = [
+        f"estimated time of the remaining stages on this machine: {_hms(total)} "
+        "(sequences, evaluation and figures not included)"
+    ]
     lines += [f"  {e.stage:9s} {_hms(e.seconds):>9s}  ({e.basis})" for e in estimates]
     return "\n".join(lines)
 

@@ -26,8 +26,8 @@
 - :data:`CONTROLS`, :func:`control_imitation_rows`: the same imitation test for the controls —
   vision removed and head joints removed while observed (:func:`control_frames`: the channels
   replaced by their mean over the training sequences, :func:`training_mean`), an untrained
-  network and a network trained on demonstrations shuffled between cycles — whose summaries :meth:`~.results.Evaluation.control_verdicts` sets against the real
-  network's.
+  network and a network trained on demonstrations shuffled between cycles — whose summaries
+  :meth:`~.results.Evaluation.control_verdicts` sets against the real network's.
 
 The internal states (section 4.3) are :mod:`devdraw.viewpoint.learning.analysis`'s. Step indexing:
 ``outputs[:, t]`` predicts frame t, having consumed frames 0 … t − 1.
@@ -182,8 +182,9 @@ def hold_last_errors(sequences: SequenceSet) -> np.ndarray:
     return _per_sequence_mse(y, sequences.x.astype(np.float64), sequences.mask)
 
 
-def observation_mask(n_cycles: int, phase_steps: Sequence[int], width: int, *, observe_steps: int,
-                     sensor_steps: int | None = None) -> np.ndarray:  # fmt: skip
+def observation_mask(
+    n_cycles: int, phase_steps: Sequence[int], width: int, *, observe_steps: int, sensor_steps: int | None = None
+) -> np.ndarray:
     """(n_cycles, T, width) float32: 1 for the first ``observe_steps`` steps of a cycle, 0 after;
     with ``sensor_steps`` the head joints and the visual features (every channel but the arm
     joints, :data:`ARM_COLUMNS`) are observed for their first ``sensor_steps`` steps instead."""
@@ -269,8 +270,9 @@ class RobotDecision:
     keys: list[tuple[str, str]]
 
 
-def classify_robot_action(frames: np.ndarray, phase_steps: Sequence[int], *, handover: str,
-                          window: str = "imitation") -> RobotDecision:  # fmt: skip
+def classify_robot_action(
+    frames: np.ndarray, phase_steps: Sequence[int], *, handover: str, window: str = "imitation"
+) -> RobotDecision:
     """Nearest pre-designed trajectory (with the world's ``handover``) to the arm joints of
     ``frames`` (M, T, ≥ 10) over the imitation phase (``window="imitation"``) or the passing and
     the imitation (``"robot"``)."""
@@ -339,7 +341,10 @@ def execute_imitation(
     full = np.zeros((len(q_s), len(robot.JOINT_NAMES)))
     full[:, ARM_COLUMNS] = np.clip(q_s, -1.0, 1.0)
     q = robot.unscale_joints(full)[:, ARM_COLUMNS]
-    hands = [robot.arm_points(q[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3] for s in ("left", "right")]
+    hands = [
+        robot.arm_points(q[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3]
+        for s in ("left", "right")
+    ]
     model = object_model(tasks.parse_object(object))
     p0 = np.asarray(start, dtype=np.float64)
     plane = Plane(origin=np.array([p0[0], p0[1], TABLE_HEIGHT]), e_u=np.array([0.0, 1.0, 0.0]))
@@ -347,17 +352,23 @@ def execute_imitation(
     uvw = plane.to_plane(p0)
     tracks = [HandTrack(h, cl, tasks.ROBOT_HAND_RADIUS) for h in hands]
     res = simulate_phase(
-        silhouette=sil, mass=model.mass, plane=plane, start=(float(uvw[0]), max(float(uvw[1]), -sil.bottom), 0.0),
-        hands=tracks, step_seconds=config.step_seconds, substeps=config.substeps,
-    )  # fmt: skip
+        silhouette=sil,
+        mass=model.mass,
+        plane=plane,
+        start=(float(uvw[0]), max(float(uvw[1]), -sil.bottom), 0.0),
+        hands=tracks,
+        step_seconds=config.step_seconds,
+        substeps=config.substeps,
+    )
     path = res.poses
     lift = float(path[:, 1].max() - path[0, 1])
     slide = float(path[-1, 0] - path[0, 0])
     return Execution(lift, slide, float(np.mean(res.grasped)), motion_of(lift, slide), path)
 
 
-def _execute_generated(arm_joints: np.ndarray, *, object: str, start: np.ndarray, closed: np.ndarray,
-                       config: CycleConfig) -> Execution:  # fmt: skip
+def _execute_generated(
+    arm_joints: np.ndarray, *, object: str, start: np.ndarray, closed: np.ndarray, config: CycleConfig
+) -> Execution:
     """:func:`execute_imitation` of generated joints; a contact simulation that diverges (the toy
     flung more than a metre, or non-finite) is a failed imitation: motion ``"diverged"``, lift and
     slide NaN, an empty path. (Recorded joints never diverge, so their execution raises.)"""
@@ -386,7 +397,9 @@ def evaluate_prediction(
         e = prediction_errors(net, s, closed_loop=closed_loop, trained=trained)
         e1 = e if closed_loop == 1.0 else prediction_errors(net, s, closed_loop=1.0, trained=trained)
         per_sequence[name] = e
-        summaries[name] = SplitPrediction(PredictionStats.of(e), PredictionStats.of(e1), PredictionStats.of(hold_last_errors(s)))
+        summaries[name] = SplitPrediction(
+            PredictionStats.of(e), PredictionStats.of(e1), PredictionStats.of(hold_last_errors(s))
+        )
     return summaries, per_sequence
 
 
@@ -400,8 +413,9 @@ def designed_separation(phase_steps: Sequence[int], handover: str) -> dict[str, 
     keys = list(plans)
     return {
         f"{a[0]}/{a[1]} vs {b[0]}/{b[1]}": float(np.mean((plans[a][s0 : s0 + ni] - plans[b][s0 : s0 + ni]) ** 2))
-        for i, a in enumerate(keys) for b in keys[i + 1 :]
-    }  # fmt: skip
+        for i, a in enumerate(keys)
+        for b in keys[i + 1 :]
+    }
 
 
 # --- the decision with a margin: joints, vision, both ---------------------------------------------
@@ -411,6 +425,7 @@ DECISION_RATIO = 0.5
 only when the nearest candidate's mean squared distance is below ``DECISION_RATIO`` times that of
 the nearest candidate with another value of that factor — at least twice as near — and is
 :data:`UNDECIDED` otherwise (a tie, equal distances, is undecided)."""
+
 
 @dataclass(frozen=True)
 class MarginDecision:
@@ -426,8 +441,9 @@ class MarginDecision:
     ratio: np.ndarray
 
 
-def decide_with_margin(distances: np.ndarray, keys: Sequence[tuple[str, str]], *,
-                       ratio: float = DECISION_RATIO) -> MarginDecision:  # fmt: skip
+def decide_with_margin(
+    distances: np.ndarray, keys: Sequence[tuple[str, str]], *, ratio: float = DECISION_RATIO
+) -> MarginDecision:
     """Per row of ``distances`` (M, K) to the (object, action) ``keys``: the nearest key, and each
     factor (object, action) decided as the nearest key's only when its distance is below
     ``ratio`` × the distance of the nearest key that differs in that factor (:data:`DECISION_RATIO`);
@@ -458,8 +474,9 @@ def decide_with_margin(distances: np.ndarray, keys: Sequence[tuple[str, str]], *
     return MarginDecision(objects, actions, d, ks, np.array(ratios, dtype=np.float64))
 
 
-def joint_decision(frames: np.ndarray, phase_steps: Sequence[int], *, handover: str,
-                   ratio: float = DECISION_RATIO) -> MarginDecision:  # fmt: skip
+def joint_decision(
+    frames: np.ndarray, phase_steps: Sequence[int], *, handover: str, ratio: float = DECISION_RATIO
+) -> MarginDecision:
     """The decision with a margin (:func:`decide_with_margin`) on the distances of the arm joints
     of ``frames`` (M, T, ≥ 10) to the designed trajectories over the imitation phase
     (:func:`classify_robot_action`'s)."""
@@ -484,8 +501,13 @@ class Decoder(Protocol):
 def cycle_id(label: Mapping[str, Any]) -> tuple[str, str, str, float, int]:
     """Which recorded cycle a label names: (dataset, object, action, position, recording); a
     dataset's labels without ``dataset`` are ``"main"``'s."""
-    return (str(label.get("dataset", "main")), str(label["object"]), str(label["action"]), float(label["position"]),
-            int(label["recording"]))  # fmt: skip
+    return (
+        str(label.get("dataset", "main")),
+        str(label["object"]),
+        str(label["action"]),
+        float(label["position"]),
+        int(label["recording"]),
+    )
 
 
 def visual_steps(phase_steps: Sequence[int], stride: int) -> np.ndarray:
@@ -517,12 +539,22 @@ class VisualTemplates:
     means: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "means", (self.sums / np.maximum(self.counts, 1).reshape(-1, *[1] * (self.sums.ndim - 1)))
-                           .astype(np.float32))  # fmt: skip
+        object.__setattr__(
+            self,
+            "means",
+            (self.sums / np.maximum(self.counts, 1).reshape(-1, *[1] * (self.sums.ndim - 1))).astype(np.float32),
+        )
 
     @classmethod
-    def of(cls, images: np.ndarray, labels: Sequence[Mapping[str, Any]], instances: Sequence[int],
-           phase_steps: Sequence[int], *, stride: int = 1) -> VisualTemplates:  # fmt: skip
+    def of(
+        cls,
+        images: np.ndarray,
+        labels: Sequence[Mapping[str, Any]],
+        instances: Sequence[int],
+        phase_steps: Sequence[int],
+        *,
+        stride: int = 1,
+    ) -> VisualTemplates:
         """The templates of the training cycles ``instances`` of a dataset (its ``images`` (N, T,
         H, W, C) uint8 and ``labels``): the CAE's training recordings at the trained relations
         (:func:`~.training.cae_split`), never the recordings kept back or the held-out relations.
@@ -547,7 +579,9 @@ class VisualTemplates:
             members[cycle_id(lab)] = (k, int(i))
         short = [f"{o}/{a}" for (o, a), n in zip(keys, counts, strict=True) if n < 2]
         if short:
-            raise ConfigError(f"the visual templates need >= 2 training cycles per (object, action); {', '.join(short)} have fewer")
+            raise ConfigError(
+                f"the visual templates need >= 2 training cycles per (object, action); {', '.join(short)} have fewer"
+            )
         return cls(keys, int(stride), steps, sums, counts, members, x)
 
     def template(self, k: int, *, leave_out: tuple[str, str, str, float, int] | None = None) -> np.ndarray:
@@ -565,8 +599,12 @@ class VisualTemplates:
         y = np.asarray(images, dtype=np.float32)
         if y.shape != self.sums.shape[1:]:
             raise ShapeError(f"images must have shape {self.sums.shape[1:]} (the templates' steps), got {y.shape}")
-        return np.array([np.mean(np.square(y - self.template(k, leave_out=leave_out)), dtype=np.float64)
-                         for k in range(len(self.keys))])  # fmt: skip
+        return np.array(
+            [
+                np.mean(np.square(y - self.template(k, leave_out=leave_out)), dtype=np.float64)
+                for k in range(len(self.keys))
+            ]
+        )
 
 
 class VisualDecider:
@@ -609,17 +647,24 @@ class VisualDecider:
             self.compare_seconds += time.perf_counter() - t0
         return out
 
-    def decide(self, generated: np.ndarray, cycles: EvaluationCycles, *, ratio: float = DECISION_RATIO) -> MarginDecision:
+    def decide(
+        self, generated: np.ndarray, cycles: EvaluationCycles, *, ratio: float = DECISION_RATIO
+    ) -> MarginDecision:
         """:func:`decide_with_margin` on :meth:`distances`."""
         return decide_with_margin(self.distances(generated, cycles), self.templates.keys, ratio=ratio)
 
     def info(self, *, ratio: float = DECISION_RATIO) -> DecisionInfo:
         """The rule and what this decider decoded so far, for :class:`~.results.Imitation`."""
         t = self.templates
-        return DecisionInfo(ratio=float(ratio), visual_stride=t.stride, visual_steps=len(t.steps),
-                            template_cycles={f"{o}/{a}": int(n) for (o, a), n in zip(t.keys, t.counts, strict=True)},
-                            decoded_images=self.decoded_images, decode_seconds=self.decode_seconds,
-                            compare_seconds=self.compare_seconds)  # fmt: skip
+        return DecisionInfo(
+            ratio=float(ratio),
+            visual_stride=t.stride,
+            visual_steps=len(t.steps),
+            template_cycles={f"{o}/{a}": int(n) for (o, a), n in zip(t.keys, t.counts, strict=True)},
+            decoded_images=self.decoded_images,
+            decode_seconds=self.decode_seconds,
+            compare_seconds=self.compare_seconds,
+        )
 
 
 def conditions_of(labels: Sequence[Mapping[str, Any]], roles: Mapping[str, Sequence[int]] | None = None) -> list[str]:
@@ -655,16 +700,27 @@ class EvaluationCycles:
     object_starts: np.ndarray
 
     @classmethod
-    def of(cls, main: ViewpointDataset, heldout: ViewpointDataset, features_main: np.ndarray,
-           features_heldout: np.ndarray, *, roles: Mapping[str, Sequence[int]] | None = None) -> EvaluationCycles:  # fmt: skip
+    def of(
+        cls,
+        main: ViewpointDataset,
+        heldout: ViewpointDataset,
+        features_main: np.ndarray,
+        features_heldout: np.ndarray,
+        *,
+        roles: Mapping[str, Sequence[int]] | None = None,
+    ) -> EvaluationCycles:
         """The cycles of both datasets, with their CAE features (N, T, F) each. ``roles`` (from
         :func:`~.training.mtrnn_split` of ``main``) names what the MTRNN made of each recording of a
         trained combination: its ``"test"`` recordings are the condition ``trained_combination``
         (new recordings), its ``"validation"`` ones ``validation`` and those it only trained on
         ``seen_recording``; without ``roles`` every such recording is ``trained_combination``
         (runs from before the split)."""
-        frames = np.concatenate([sensorimotor_frames(main, features_main), sensorimotor_frames(heldout, features_heldout)])
-        labels = [dict(lab, dataset="main") for lab in main.labels] + [dict(lab, dataset="heldout") for lab in heldout.labels]
+        frames = np.concatenate(
+            [sensorimotor_frames(main, features_main), sensorimotor_frames(heldout, features_heldout)]
+        )
+        labels = [dict(lab, dataset="main") for lab in main.labels] + [
+            dict(lab, dataset="heldout") for lab in heldout.labels
+        ]
         conditions = conditions_of(labels, roles)
         nd, npass, _, _ = phase_bounds(main.config.phase_steps)
         starts = np.stack([inst.object_positions[nd + npass] for ds in (main, heldout) for inst in ds])
@@ -700,15 +756,28 @@ def reference_executions(cycles: EvaluationCycles, config: CycleConfig) -> list[
     the recordings alone, so one computation serves the network and every control."""
     nd, npass, ni, _ = phase_bounds(config.phase_steps)
     s0 = nd + npass
-    return [execute_imitation(cycles.frames[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
-                              closed=tasks.robot_plan(lab["object"], lab["action"], phase_bounds(config.phase_steps),
-                                                      config.handover).closed,
-                              config=config)
-            for i, lab in enumerate(cycles.labels)]  # fmt: skip
+    return [
+        execute_imitation(
+            cycles.frames[i, s0 : s0 + ni + 1, ARM_COLUMNS],
+            object=lab["object"],
+            start=cycles.object_starts[i],
+            closed=tasks.robot_plan(
+                lab["object"], lab["action"], phase_bounds(config.phase_steps), config.handover
+            ).closed,
+            config=config,
+        )
+        for i, lab in enumerate(cycles.labels)
+    ]
 
 
-def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: CycleConfig, *,
-                   vision: VisualDecider | None = None, reference: Sequence[Execution] | None = None) -> list[ImitationRow]:  # fmt: skip
+def imitation_rows(
+    generated: np.ndarray,
+    cycles: EvaluationCycles,
+    config: CycleConfig,
+    *,
+    vision: VisualDecider | None = None,
+    reference: Sequence[Execution] | None = None,
+) -> list[ImitationRow]:
     """Each cycle's imitation: the decisions on the ``generated`` frames (M, T, n) — the nearest
     designed trajectory (``decided_*``), and with a margin (:data:`DECISION_RATIO`) from the arm
     joints (:func:`joint_decision`), from the visual features decoded through the CAE (``vision``,
@@ -738,33 +807,60 @@ def imitation_rows(generated: np.ndarray, cycles: EvaluationCycles, config: Cycl
     rows = []
     for i, lab in enumerate(cycles.labels):
         closed_true = tasks.robot_plan(lab["object"], lab["action"], phase_bounds(ps), config.handover).closed
-        ex = _execute_generated(generated[i, s0 : s0 + ni + 1, ARM_COLUMNS], object=lab["object"], start=cycles.object_starts[i],
-                                closed=closed_true, config=config)  # fmt: skip
+        ex = _execute_generated(
+            generated[i, s0 : s0 + ni + 1, ARM_COLUMNS],
+            object=lab["object"],
+            start=cycles.object_starts[i],
+            closed=closed_true,
+            config=config,
+        )
         ref = refs[i]
         seen: dict[str, Any] = {}
         if visual is not None:
-            seen = dict(visual_action=visual.actions[i], visual_object=visual.objects[i], visual_ratio=float(visual.ratio[i]),
-                        combined_action=combine_decisions([joints.actions[i]], [visual.actions[i]])[0],
-                        combined_object=combine_decisions([joints.objects[i]], [visual.objects[i]])[0],
-                        visual_distances=visual.distances[i].tolist())  # fmt: skip
-        rows.append(ImitationRow(
-            index=i, dataset=lab["dataset"], condition=cycles.conditions[i], object=lab["object"], action=lab["action"],
-            position=lab["position"], recording=lab["recording"],
-            decided_object=decision.objects[i], decided_action=decision.actions[i],
-            action_correct=decision.actions[i] == lab["action"], object_correct=decision.objects[i] == lab["object"],
-            recorded_action_correct=recorded.actions[i] == lab["action"],
-            recorded_object_correct=recorded.objects[i] == lab["object"],
-            imitation_mse=float(np.mean((generated[i, s0 : s0 + ni] - frames[i, s0 : s0 + ni]) ** 2)),
-            world_motion=ex.motion, world_lift_m=ex.lift, world_slide_m=ex.slide, world_grasped=ex.grasped,
-            world_correct=ex.motion == lab["action"], reference_motion=ref.motion, reference_correct=ref.motion == lab["action"],
-            distances=decision.distances[i].tolist(),
-            joint_action=joints.actions[i], joint_object=joints.objects[i], joint_ratio=float(joints.ratio[i]), **seen,
-        ))  # fmt: skip
+            seen = dict(
+                visual_action=visual.actions[i],
+                visual_object=visual.objects[i],
+                visual_ratio=float(visual.ratio[i]),
+                combined_action=combine_decisions([joints.actions[i]], [visual.actions[i]])[0],
+                combined_object=combine_decisions([joints.objects[i]], [visual.objects[i]])[0],
+                visual_distances=visual.distances[i].tolist(),
+            )
+        rows.append(
+            ImitationRow(
+                index=i,
+                dataset=lab["dataset"],
+                condition=cycles.conditions[i],
+                object=lab["object"],
+                action=lab["action"],
+                position=lab["position"],
+                recording=lab["recording"],
+                decided_object=decision.objects[i],
+                decided_action=decision.actions[i],
+                action_correct=decision.actions[i] == lab["action"],
+                object_correct=decision.objects[i] == lab["object"],
+                recorded_action_correct=recorded.actions[i] == lab["action"],
+                recorded_object_correct=recorded.objects[i] == lab["object"],
+                imitation_mse=float(np.mean((generated[i, s0 : s0 + ni] - frames[i, s0 : s0 + ni]) ** 2)),
+                world_motion=ex.motion,
+                world_lift_m=ex.lift,
+                world_slide_m=ex.slide,
+                world_grasped=ex.grasped,
+                world_correct=ex.motion == lab["action"],
+                reference_motion=ref.motion,
+                reference_correct=ref.motion == lab["action"],
+                distances=decision.distances[i].tolist(),
+                joint_action=joints.actions[i],
+                joint_object=joints.objects[i],
+                joint_ratio=float(joints.ratio[i]),
+                **seen,
+            )
+        )
     return rows
 
 
-def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequence[float],
-                        replicas: bool) -> dict[str, ConditionSummary]:  # fmt: skip
+def condition_summaries(
+    rows: Sequence[ImitationRow], *, heldout_positions: Sequence[float], replicas: bool
+) -> dict[str, ConditionSummary]:
     """A :class:`~.results.ConditionSummary` per condition of :data:`~.results.CONDITIONS` that
     ``rows`` hold (the held-out one also per relation of ``heldout_positions``); ``replicas``:
     the recordings of a combination replay one demonstration (the fixed world: its
@@ -773,24 +869,41 @@ def condition_summaries(rows: Sequence[ImitationRow], *, heldout_positions: Sequ
     for name in CONDITIONS:
         sel = [r for r in rows if r.condition == name]
         if sel:
-            conditions[name] = ConditionSummary.of(sel, relations=heldout_positions if name == "heldout_relation" else None,
-                                                   replicas=replicas)  # fmt: skip
+            conditions[name] = ConditionSummary.of(
+                sel, relations=heldout_positions if name == "heldout_relation" else None, replicas=replicas
+            )
     return conditions
 
 
-def evaluate_imitation(rows: Sequence[ImitationRow], *, phase_steps: Sequence[int], handover: str, observe_steps: int,
-                       heldout_positions: Sequence[float], decision: DecisionInfo | None = None,
-                       recordings: str = "all", sensor_steps: int | None = None, replicas: bool) -> Imitation:  # fmt: skip
+def evaluate_imitation(
+    rows: Sequence[ImitationRow],
+    *,
+    phase_steps: Sequence[int],
+    handover: str,
+    observe_steps: int,
+    heldout_positions: Sequence[float],
+    decision: DecisionInfo | None = None,
+    recordings: str = "all",
+    sensor_steps: int | None = None,
+    replicas: bool,
+) -> Imitation:
     """The imitation test's summary: per condition of ``rows`` (the held-out one also per relation
     of ``heldout_positions``), beside the chance levels and the designed trajectories' separation
     (with the world's ``handover``); ``decision``: how the decisions with a margin were made
     (:meth:`VisualDecider.info`); ``recordings``: the MTRNN's recording policy; ``observe_steps``
     and ``sensor_steps`` how the cycles were observed (:class:`~.results.Imitation`)."""
     conditions = condition_summaries(rows, heldout_positions=heldout_positions, replicas=replicas)
-    return Imitation(keys=list(designed_trajectories(phase_steps, handover)), observe_steps=int(observe_steps),
-                     chance=dict(CHANCE), designed_separation=designed_separation(phase_steps, handover),
-                     conditions=conditions, world_grip=WORLD_GRIP, decision=decision, recordings=recordings,
-                     sensor_steps=sensor_steps)  # fmt: skip
+    return Imitation(
+        keys=list(designed_trajectories(phase_steps, handover)),
+        observe_steps=int(observe_steps),
+        chance=dict(CHANCE),
+        designed_separation=designed_separation(phase_steps, handover),
+        conditions=conditions,
+        world_grip=WORLD_GRIP,
+        decision=decision,
+        recordings=recordings,
+        sensor_steps=sensor_steps,
+    )
 
 
 # --- controls ---------------------------------------------------------------------------------------
@@ -856,11 +969,21 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
     return remove_channels(frames, INPUT_CONTROLS[name], mean, observe_steps=observe_steps)
 
 
-def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycles, *, train_mean: np.ndarray,
-                           config: CycleConfig, observe_steps: int, closed_loop: float | np.ndarray = 1.0,
-                           untrained_output: MTRNNOutput | None = None, vision: VisualDecider | None = None,
-                           reference: Sequence[Execution] | None = None, shuffled: MTRNN | None = None,
-                           sensor_steps: int | None = None) -> dict[str, list[ImitationRow]]:  # fmt: skip
+def control_imitation_rows(
+    net: MTRNN,
+    untrained: MTRNN,
+    cycles: EvaluationCycles,
+    *,
+    train_mean: np.ndarray,
+    config: CycleConfig,
+    observe_steps: int,
+    closed_loop: float | np.ndarray = 1.0,
+    untrained_output: MTRNNOutput | None = None,
+    vision: VisualDecider | None = None,
+    reference: Sequence[Execution] | None = None,
+    shuffled: MTRNN | None = None,
+    sensor_steps: int | None = None,
+) -> dict[str, list[ImitationRow]]:
     """Each control of :data:`CONTROLS` run through the real network's imitation test: the same
     ``cycles``, the same :func:`imitate` (``observe_steps``, ``sensor_steps``, ``closed_loop``;
     an input control replaces its channels while they are observed), decision and world
@@ -878,18 +1001,41 @@ def control_imitation_rows(net: MTRNN, untrained: MTRNN, cycles: EvaluationCycle
         if name == "demonstration_shuffled":
             if shuffled is None:
                 continue
-            out = imitate(shuffled, cycles.frames, config.phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
-                          closed_loop=closed_loop)  # fmt: skip
+            out = imitate(
+                shuffled,
+                cycles.frames,
+                config.phase_steps,
+                observe_steps=observe_steps,
+                sensor_steps=sensor_steps,
+                closed_loop=closed_loop,
+            )
         elif name == "untrained_network":
-            out = untrained_output if untrained_output is not None else imitate(
-                untrained, cycles.frames, config.phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
-                closed_loop=closed_loop)  # fmt: skip
+            out = (
+                untrained_output
+                if untrained_output is not None
+                else imitate(
+                    untrained,
+                    cycles.frames,
+                    config.phase_steps,
+                    observe_steps=observe_steps,
+                    sensor_steps=sensor_steps,
+                    closed_loop=closed_loop,
+                )
+            )
         else:
             removed = observe_steps if sensor_steps is None else sensor_steps  # head and vision: observed so long
             x = control_frames(name, cycles.frames, train_mean, observe_steps=removed)
-            out = imitate(net, x, config.phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps,
-                          closed_loop=closed_loop)  # fmt: skip
-        rows[name] = imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, config, vision=vision, reference=refs)
+            out = imitate(
+                net,
+                x,
+                config.phase_steps,
+                observe_steps=observe_steps,
+                sensor_steps=sensor_steps,
+                closed_loop=closed_loop,
+            )
+        rows[name] = imitation_rows(
+            np.asarray(out.outputs, dtype=np.float64), cycles, config, vision=vision, reference=refs
+        )
     return rows
 
 
@@ -901,8 +1047,15 @@ def _unit(images: np.ndarray) -> np.ndarray:
     return np.asarray(images, dtype=np.float64) / 127.5 - 1.0
 
 
-def cae_metrics(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset, *, settings: CAESettings, frame_stride: int,
-                encode_images_per_s: float) -> CAEMetrics:  # fmt: skip
+def cae_metrics(
+    cae: CAE,
+    main: ViewpointDataset,
+    heldout: ViewpointDataset,
+    *,
+    settings: CAESettings,
+    frame_stride: int,
+    encode_images_per_s: float,
+) -> CAEMetrics:
     """Reconstruction MSE (eq. 2, pixels in [−1, 1]) of every ``frame_stride``-th frame of the
     trained images, the untrained recording and the held-out relations, per image and per cycle,
     beside the mean training image as a predictor. ``settings``: what the CAE trained with;
@@ -916,7 +1069,9 @@ def cae_metrics(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset, *, 
         mean_img += frames.sum(axis=0)
         count += len(frames)
     mean_img /= max(count, 1)
-    groups = dict(zip(CAE_GROUPS, ((main, train), (main, untrained), (heldout, list(range(len(heldout))))), strict=True))
+    groups = dict(
+        zip(CAE_GROUPS, ((main, train), (main, untrained), (heldout, list(range(len(heldout))))), strict=True)
+    )
     stats = {}
     for name, (ds, idx) in groups.items():
         errs = [cae.reconstruction_mse(ds.images[i, ::st]) for i in idx]
@@ -925,18 +1080,30 @@ def cae_metrics(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset, *, 
         base = [np.mean((_unit(ds.images[i, ::st]) - mean_img) ** 2, axis=(1, 2, 3)) for i in idx]
         allv = np.concatenate(errs)
         stats[name] = ReconstructionStats(
-            mean=float(allv.mean()), worst_image=float(allv.max()), worst_cycle=float(max(float(e.mean()) for e in errs)),
-            n_images=int(allv.size), mean_image_baseline=float(np.concatenate(base).mean()),
-        )  # fmt: skip
+            mean=float(allv.mean()),
+            worst_image=float(allv.max()),
+            worst_cycle=float(max(float(e.mean()) for e in errs)),
+            n_images=int(allv.size),
+            mean_image_baseline=float(np.concatenate(base).mean()),
+        )
     return CAEMetrics(
-        n_updates=cae.n_updates_, train_seconds=cae.seconds_,
-        train_images_per_s=settings.batch_size * len(cae.history_) / max(cae.seconds_, 1e-9), lr=settings.lr,
-        lr_note=("the paper's alpha = 0.01 collapsed to the mean image (constant features) in our "
-                 "tests; this run used the lr above") if settings.lr != 0.01 else "paper's alpha",
+        n_updates=cae.n_updates_,
+        train_seconds=cae.seconds_,
+        train_images_per_s=settings.batch_size * len(cae.history_) / max(cae.seconds_, 1e-9),
+        lr=settings.lr,
+        lr_note=(
+            "the paper's alpha = 0.01 collapsed to the mean image (constant features) in our "
+            "tests; this run used the lr above"
+        )
+        if settings.lr != 0.01
+        else "paper's alpha",
         final_train_mse=float(cae.mse_history_[-1]) if len(cae.mse_history_) else None,
-        frame_stride=st, groups=stats, encode_images_per_s=encode_images_per_s,
-        train_precision=cae.stats["train_precision"], data_wait_fraction=cae.stats["data_wait_fraction"],
-    )  # fmt: skip
+        frame_stride=st,
+        groups=stats,
+        encode_images_per_s=encode_images_per_s,
+        train_precision=cae.stats["train_precision"],
+        data_wait_fraction=cae.stats["data_wait_fraction"],
+    )
 
 
 def reconstruction_examples(cae: CAE, main: ViewpointDataset, heldout: ViewpointDataset) -> dict[str, np.ndarray]:

@@ -62,9 +62,19 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from devdraw.errors import ConfigError
-from devdraw.io import PathLike, jsonable, link_or_copy, read_json, remove_stale_temporaries, save_npz, write_csv, write_json, write_text
 from devdraw._core import __version__
+from devdraw.errors import ConfigError
+from devdraw.io import (
+    PathLike,
+    jsonable,
+    link_or_copy,
+    read_json,
+    remove_stale_temporaries,
+    save_npz,
+    write_csv,
+    write_json,
+    write_text,
+)
 from devdraw.machine import describe
 from devdraw.mtrnn import MTRNN, MTRNNOutput
 from devdraw.seeds import derive_seed
@@ -119,8 +129,15 @@ class ViewpointExperiment:
     stage is also a method (``dataset()``, ``cae()``, …) returning its result.
     """
 
-    def __init__(self, config: ViewpointConfig, out: PathLike, *, progress: bool = True,
-                 log: Callable[[str], object] | None = print, upstream: PathLike | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        config: ViewpointConfig,
+        out: PathLike,
+        *,
+        progress: bool = True,
+        log: Callable[[str], object] | None = print,
+        upstream: PathLike | None = None,
+    ) -> None:
         self.config = config
         self.out = Path(out)
         self.upstream = None if upstream is None else Path(upstream)
@@ -183,7 +200,9 @@ class ViewpointExperiment:
         mine, theirs = self.config.upstream(), ViewpointConfig.from_dict(read_json(path)).upstream()
         diff = sorted(k for k in mine if jsonable(mine[k]) != jsonable(theirs[k]))
         if diff:
-            raise ConfigError(f"cannot reuse stages: {upstream} has other settings before the MTRNN ({', '.join(diff)})")
+            raise ConfigError(
+                f"cannot reuse stages: {upstream} has other settings before the MTRNN ({', '.join(diff)})"
+            )
         if upstream.resolve() == self.out.resolve():
             return
         for name in UPSTREAM_STAGES:
@@ -197,8 +216,11 @@ class ViewpointExperiment:
             self.log(f"[{name}] reused from {upstream}")
 
     def _forget(self, name: str) -> None:
-        checkpoints = {"cae": [self.out / "cae.pt"], "mtrnn": [self.out / "mtrnn.npz"],
-                       "mtrnn_shuffled": [self.out / "mtrnn_shuffled.npz"]}.get(name, [])  # fmt: skip
+        checkpoints = {
+            "cae": [self.out / "cae.pt"],
+            "mtrnn": [self.out / "mtrnn.npz"],
+            "mtrnn_shuffled": [self.out / "mtrnn_shuffled.npz"],
+        }.get(name, [])
         for p in self._stage_outputs(name) + checkpoints:
             if p.is_dir():
                 shutil.rmtree(p)
@@ -214,11 +236,28 @@ class ViewpointExperiment:
         if all(p.exists() for p in paths):
             return ViewpointDataset.load(paths[0]), ViewpointDataset.load(paths[1])
         t0 = time.perf_counter()
-        main = ViewpointDataset.load(paths[0]) if paths[0].exists() else build_dataset(
-            paths[0], seed=c.seed, recordings=c.recordings, positions=c.positions, config=c.cycle,
-            workers=c.workers, progress=self.progress)  # fmt: skip
-        held = build_dataset(paths[1], seed=derive_seed(c.seed, "dataset", "heldout"), recordings=c.heldout_recordings,
-                             positions=c.heldout_positions, config=c.cycle, workers=c.workers, progress=self.progress)  # fmt: skip
+        main = (
+            ViewpointDataset.load(paths[0])
+            if paths[0].exists()
+            else build_dataset(
+                paths[0],
+                seed=c.seed,
+                recordings=c.recordings,
+                positions=c.positions,
+                config=c.cycle,
+                workers=c.workers,
+                progress=self.progress,
+            )
+        )
+        held = build_dataset(
+            paths[1],
+            seed=derive_seed(c.seed, "dataset", "heldout"),
+            recordings=c.heldout_recordings,
+            positions=c.heldout_positions,
+            config=c.cycle,
+            workers=c.workers,
+            progress=self.progress,
+        )
         self._timed("dataset", t0)
         self.log(f"dataset: {len(main)} + {len(held)} cycles of {len(main.phases)} steps")
         return main, held
@@ -234,8 +273,16 @@ class ViewpointExperiment:
         main, _ = self.dataset()
         train, _ = cae_split(main)
         t0 = time.perf_counter()
-        cae = train_cae(main, instances=train, settings=c.cae, seed=derive_seed(c.seed, "cae"), device=c.device,
-                        n_threads=c.n_threads, checkpoint=ckpt, progress=self.progress)  # fmt: skip
+        cae = train_cae(
+            main,
+            instances=train,
+            settings=c.cae,
+            seed=derive_seed(c.seed, "cae"),
+            device=c.device,
+            n_threads=c.n_threads,
+            checkpoint=ckpt,
+            progress=self.progress,
+        )
         self._timed("cae", t0)
         if cae.n_updates_ >= c.cae.n_updates:
             write_json(self.out / "cae.done", {"n_updates": cae.n_updates_, "seconds": cae.seconds_})
@@ -257,7 +304,9 @@ class ViewpointExperiment:
         f_held = extract_features(cae, held, progress=self.progress)
         rate = (len(main) + len(held)) * len(main.phases) / max(time.perf_counter() - t0, 1e-9)
         c = self.config
-        metrics = E.cae_metrics(cae, main, held, settings=c.cae, frame_stride=c.feature_stride, encode_images_per_s=rate)
+        metrics = E.cae_metrics(
+            cae, main, held, settings=c.cae, frame_stride=c.feature_stride, encode_images_per_s=rate
+        )
         save_npz(self.out / "cae_examples.npz", E.reconstruction_examples(cae, main, held))
         write_json(self.out / "cae.json", metrics.to_dict())
         save_npz(path, {"main": f_main, "heldout": f_held})
@@ -282,7 +331,9 @@ class ViewpointExperiment:
         sets = {
             "train": draw("train", x_main, main, c.n_sequences, "trained", roles["train"]),
             "test_trained": draw("test_trained", x_main, main, c.n_test_sequences, "trained", roles["test"]),
-            "test_untrained": draw("test_untrained", x_main, main, c.n_test_sequences, "mixed", roles["test"] + roles["untrained"]),
+            "test_untrained": draw(
+                "test_untrained", x_main, main, c.n_test_sequences, "mixed", roles["test"] + roles["untrained"]
+            ),
             "test_heldout": draw("test_heldout", x_held, held, c.n_test_sequences, "all"),
         }
         if roles["validation"]:
@@ -291,13 +342,22 @@ class ViewpointExperiment:
         self._timed("sequences", t0)
         return sets
 
-    def _draw(self, name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str,
-              instances: list[int] | None = None) -> SequenceSet:  # fmt: skip
+    def _draw(
+        self, name: str, x: np.ndarray, ds: ViewpointDataset, n: int, split: str, instances: list[int] | None = None
+    ) -> SequenceSet:
         """The sequence set ``name`` of ``n`` sequences of ``split`` drawn from the frames ``x`` of ``ds``."""
         c = self.config
-        return build_sequences(x, ds.labels, n_sequences=n, split=split, seed=derive_seed(c.seed, "sequences", name),
-                               tasks_per_sequence=c.tasks_per_sequence, hold=c.hold, phases=ds.phases,
-                               instances=instances)  # fmt: skip
+        return build_sequences(
+            x,
+            ds.labels,
+            n_sequences=n,
+            split=split,
+            seed=derive_seed(c.seed, "sequences", name),
+            tasks_per_sequence=c.tasks_per_sequence,
+            hold=c.hold,
+            phases=ds.phases,
+            instances=instances,
+        )
 
     def shuffled_training_sequences(self) -> SequenceSet:
         """The training sequences with the demonstrations shuffled between the training cycles
@@ -307,8 +367,12 @@ class ViewpointExperiment:
         main, _ = self.dataset()
         f_main, _ = self.features()
         train = mtrnn_split(main, policy=c.mtrnn_recordings)["train"]
-        x = shuffle_demonstrations(sensorimotor_frames(main, f_main), train, demo_steps=c.cycle.phase_steps[0],
-                                   seed=derive_seed(c.seed, "sequences", "train", "shuffled demonstrations"))  # fmt: skip
+        x = shuffle_demonstrations(
+            sensorimotor_frames(main, f_main),
+            train,
+            demo_steps=c.cycle.phase_steps[0],
+            seed=derive_seed(c.seed, "sequences", "train", "shuffled demonstrations"),
+        )
         return self._draw("train", x, main, c.n_sequences, "trained", train)
 
     def mtrnn(self) -> MTRNN:
@@ -334,16 +398,29 @@ class ViewpointExperiment:
         seqs = training_set()
         t0 = time.perf_counter()
         before = MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0
-        net = train_mtrnn(seqs, settings=c.mtrnn, seed=derive_seed(c.seed, "mtrnn"), n_threads=c.n_threads, checkpoint=ckpt,
-                          progress=self.progress)  # fmt: skip
+        net = train_mtrnn(
+            seqs,
+            settings=c.mtrnn,
+            seed=derive_seed(c.seed, "mtrnn"),
+            n_threads=c.n_threads,
+            checkpoint=ckpt,
+            progress=self.progress,
+        )
         seconds = time.perf_counter() - t0
         self._timed(name, t0)
-        info = MTRNNTraining(n_updates=net.n_updates_, seconds_this_session=seconds,
-                             seconds_per_update=seconds / max(net.n_updates_ - before, 1), final_loss=float(net.history_[-1]))  # fmt: skip
+        info = MTRNNTraining(
+            n_updates=net.n_updates_,
+            seconds_this_session=seconds,
+            seconds_per_update=seconds / max(net.n_updates_ - before, 1),
+            final_loss=float(net.history_[-1]),
+        )
         if net.n_updates_ >= c.mtrnn.n_updates:
             write_json(self.out / f"{name}.done", info.to_dict())
         label = "MTRNN" if name == "mtrnn" else "shuffled-demonstration control MTRNN"
-        self.log(f"{label}: {net.n_updates_} updates, final loss {info.final_loss:.5f}, {info.seconds_per_update:.3f} s/update")
+        self.log(
+            f"{label}: {net.n_updates_} updates, final loss {info.final_loss:.5f}, "
+            f"{info.seconds_per_update:.3f} s/update"
+        )
         return net
 
     def evaluation(self) -> Evaluation:
@@ -377,62 +454,131 @@ class ViewpointExperiment:
         prediction, per_sequence = E.evaluate_prediction(net, seqs, closed_loop=r)
         templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
         vision = E.VisualDecider(cae, templates)
-        reference = E.reference_executions(cycles, c.cycle)  # the recorded joints: once for the network and every control
-        control = new_mtrnn(cycles.frames.shape[2], 1, c.mtrnn, seed=derive_seed(c.seed, "mtrnn", "untrained control"),
-                            n_threads=c.n_threads)  # fmt: skip
+        reference = E.reference_executions(
+            cycles, c.cycle
+        )  # the recorded joints: once for the network and every control
+        control = new_mtrnn(
+            cycles.frames.shape[2],
+            1,
+            c.mtrnn,
+            seed=derive_seed(c.seed, "mtrnn", "untrained control"),
+            n_threads=c.n_threads,
+        )
         train_mean = E.training_mean(seqs["train"])
         tests: dict[str, _ModeTest] = {}
         for mode in (c.observe, *(m for m in OBSERVE if m != c.observe)):  # the main mode first
             steps, sensors = c.observation_for(mode)
             out = E.imitate(net, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
-            rows = E.imitation_rows(np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference)
+            rows = E.imitation_rows(
+                np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference
+            )
             out0 = E.imitate(control, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
-            control_rows = E.control_imitation_rows(net, control, cycles, train_mean=train_mean, config=c.cycle,
-                                                    observe_steps=steps, sensor_steps=sensors, closed_loop=r,
-                                                    untrained_output=out0, vision=vision, reference=reference,
-                                                    shuffled=shuffled)  # fmt: skip
+            control_rows = E.control_imitation_rows(
+                net,
+                control,
+                cycles,
+                train_mean=train_mean,
+                config=c.cycle,
+                observe_steps=steps,
+                sensor_steps=sensors,
+                closed_loop=r,
+                untrained_output=out0,
+                vision=vision,
+                reference=reference,
+                shuffled=shuffled,
+            )
             tests[mode] = _ModeTest(steps, sensors, out, out0, rows, control_rows)
         replicas = c.cycle.demonstrator is None  # the fixed world: a combination's recordings replay one demonstration
         info = vision.info()  # every mode's decoding: the decision record each mode's summary carries
-        self.log(f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
-                 f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), compared in {info.compare_seconds:.1f} s")
-        modes = {mode: ImitationMode(mode, E.evaluate_imitation(t.rows, phase_steps=ps, handover=c.cycle.handover,
-                                                                observe_steps=t.steps, sensor_steps=t.sensors,
-                                                                heldout_positions=c.heldout_positions, decision=info,
-                                                                recordings=c.mtrnn_recordings, replicas=replicas),
-                                     {name: E.condition_summaries(rs, heldout_positions=c.heldout_positions, replicas=replicas)
-                                      for name, rs in t.control_rows.items()})
-                 for mode, t in tests.items()}  # fmt: skip
+        self.log(
+            f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
+            f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), "
+            f"compared in {info.compare_seconds:.1f} s"
+        )
+        modes = {
+            mode: ImitationMode(
+                mode,
+                E.evaluate_imitation(
+                    t.rows,
+                    phase_steps=ps,
+                    handover=c.cycle.handover,
+                    observe_steps=t.steps,
+                    sensor_steps=t.sensors,
+                    heldout_positions=c.heldout_positions,
+                    decision=info,
+                    recordings=c.mtrnn_recordings,
+                    replicas=replicas,
+                ),
+                {
+                    name: E.condition_summaries(rs, heldout_positions=c.heldout_positions, replicas=replicas)
+                    for name, rs in t.control_rows.items()
+                },
+            )
+            for mode, t in tests.items()
+        }
         out, out0, rows = tests[c.observe].out, tests[c.observe].out0, tests[c.observe].rows
         fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
         probe_seed = derive_seed(c.seed, "probes")
         states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
         states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
         first = modes.pop(c.observe)
-        result = Evaluation(prediction, first.imitation, states, states0, closed_loop=r, fig11_position=fig11_position,
-                            controls=first.controls, observe=c.observe, other_modes=modes)  # fmt: skip
-        arrays = figure_arrays(net, out, cycles, ps, closed_loop=r, fig11_position=fig11_position, fig11_indices=trajectories,
-                               per_sequence=per_sequence)  # fmt: skip
-        arrays.update({"decision_joint_distances": np.array([row.distances for row in rows]),
-                       "decision_visual_distances": np.array([row.visual_distances for row in rows]),
-                       "decision_keys": np.array([f"{o}/{a}" for o, a in first.imitation.keys])})  # fmt: skip
+        result = Evaluation(
+            prediction,
+            first.imitation,
+            states,
+            states0,
+            closed_loop=r,
+            fig11_position=fig11_position,
+            controls=first.controls,
+            observe=c.observe,
+            other_modes=modes,
+        )
+        arrays = figure_arrays(
+            net,
+            out,
+            cycles,
+            ps,
+            closed_loop=r,
+            fig11_position=fig11_position,
+            fig11_indices=trajectories,
+            per_sequence=per_sequence,
+        )
+        arrays.update(
+            {
+                "decision_joint_distances": np.array([row.distances for row in rows]),
+                "decision_visual_distances": np.array([row.visual_distances for row in rows]),
+                "decision_keys": np.array([f"{o}/{a}" for o, a in first.imitation.keys]),
+            }
+        )
         save_npz(self.out / "states.npz", arrays)
         self._write_prediction(seqs, per_sequence)
         for mode, t in tests.items():  # imitation.csv, imitation_controls.csv; the other mode's with its name
             suffix = "" if mode == c.observe else f"_{mode}"
             write_csv(self.out / f"imitation{suffix}.csv", [row.csv_row() for row in t.rows])
-            write_csv(self.out / f"imitation_controls{suffix}.csv",
-                      [{"control": name, **row.csv_row()} for name, rs in t.control_rows.items() for row in rs])  # fmt: skip
+            write_csv(
+                self.out / f"imitation_controls{suffix}.csv",
+                [{"control": name, **row.csv_row()} for name, rs in t.control_rows.items() for row in rs],
+            )
         write_json(path, result.to_dict())
         self._timed("evaluation", t0)
         return result
 
     def _write_prediction(self, seqs: dict[str, SequenceSet], per_sequence: dict[str, np.ndarray]) -> None:
         """``prediction.csv``: one row per sequence."""
-        write_csv(self.out / "prediction.csv", [
-            {"split": n, "sequence": j, "mse": float(v), "hold_last_mse": float(b), "n_untrained_cycles": int((~seqs[n].trained[j]).sum())}
-            for n in seqs for j, (v, b) in enumerate(zip(per_sequence[n], E.hold_last_errors(seqs[n]), strict=True))
-        ])  # fmt: skip
+        write_csv(
+            self.out / "prediction.csv",
+            [
+                {
+                    "split": n,
+                    "sequence": j,
+                    "mse": float(v),
+                    "hold_last_mse": float(b),
+                    "n_untrained_cycles": int((~seqs[n].trained[j]).sum()),
+                }
+                for n in seqs
+                for j, (v, b) in enumerate(zip(per_sequence[n], E.hold_last_errors(seqs[n]), strict=True))
+            ],
+        )
 
     def figures(self) -> list[Path]:
         """Writes the PNG figures into ``figures/``."""
@@ -468,7 +614,7 @@ class ViewpointExperiment:
         if not (self.out / "config.json").exists() and any(self.out.iterdir()):
             raise ConfigError(f"{self.out} holds something other than a viewpoint run; choose another --out")
         self._check_config()
-        redone = STAGES[min(STAGES.index(s) for s in redo):] if redo else ()
+        redone = STAGES[min(STAGES.index(s) for s in redo) :] if redo else ()
         for s in redone:
             self._forget(s)
         if self.upstream is not None:
@@ -486,11 +632,16 @@ class ViewpointExperiment:
             t0 = time.perf_counter()
             getattr(self, stage)()
             recomputed = recomputed or not skipped
-            self.log(f"[{stage}] {'skipped (output exists)' if skipped else f'done in {time.perf_counter() - t0:.1f} s'}")
+            self.log(
+                f"[{stage}] {'skipped (output exists)' if skipped else f'done in {time.perf_counter() - t0:.1f} s'}"
+            )
         self._write_timings(time.perf_counter() - t_all)
         summary = self.summary()
         write_json(self.out / "summary.json", summary.to_dict())
-        write_text(self.out / "summary.md", summary_markdown(summary, seed=self.config.seed, machine=describe().one_line(), version=__version__))
+        write_text(
+            self.out / "summary.md",
+            summary_markdown(summary, seed=self.config.seed, machine=describe().one_line(), version=__version__),
+        )
         return summary
 
     def _write_timings(self, wall: float) -> None:

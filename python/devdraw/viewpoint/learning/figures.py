@@ -21,7 +21,15 @@ from devdraw.io import PathLike, atomic_write, read_json
 from devdraw.mtrnn import MTRNN, MTRNNOutput
 from devdraw.viewpoint.learning.analysis import context_snapshots, trajectory_marks
 from devdraw.viewpoint.learning.evaluation import EvaluationCycles, mean_initial_state
-from devdraw.viewpoint.learning.results import CONDITIONS, CAEMetrics, Dispersion, Evaluation, Imitation, Separation, StateMeasures
+from devdraw.viewpoint.learning.results import (
+    CONDITIONS,
+    CAEMetrics,
+    Dispersion,
+    Evaluation,
+    Imitation,
+    Separation,
+    StateMeasures,
+)
 from devdraw.viewpoint.world.robot import JOINT_NAMES
 from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, TRAINED_POSITIONS
 
@@ -44,14 +52,36 @@ __all__ = [
     "write_all",
 ]
 
-_POSITION_COLOURS = {120.0: "#d62728", 150.0: "#ff7f0e", 180.0: "#2ca02c", 210.0: "#1f77b4", 240.0: "#9467bd",
-                     135.0: "#e377c2", 165.0: "#bcbd22", 195.0: "#17becf", 225.0: "#8c564b"}  # fmt: skip
-_COMBO_COLOURS = {"move-side/chick": "#d62728", "move-side/watering-can": "#ff7f0e",
-                  "move-up/chick": "#1f77b4", "move-up/watering-can": "#2ca02c"}  # fmt: skip
+_POSITION_COLOURS = {
+    120.0: "#d62728",
+    150.0: "#ff7f0e",
+    180.0: "#2ca02c",
+    210.0: "#1f77b4",
+    240.0: "#9467bd",
+    135.0: "#e377c2",
+    165.0: "#bcbd22",
+    195.0: "#17becf",
+    225.0: "#8c564b",
+}
+_COMBO_COLOURS = {
+    "move-side/chick": "#d62728",
+    "move-side/watering-can": "#ff7f0e",
+    "move-up/chick": "#1f77b4",
+    "move-up/watering-can": "#2ca02c",
+}
 
 
-def figure_arrays(net: MTRNN, out: MTRNNOutput, cycles: EvaluationCycles, phase_steps: Sequence[int], *, closed_loop: float,
-                  fig11_position: float, fig11_indices: list[int], per_sequence: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:  # fmt: skip
+def figure_arrays(
+    net: MTRNN,
+    out: MTRNNOutput,
+    cycles: EvaluationCycles,
+    phase_steps: Sequence[int],
+    *,
+    closed_loop: float,
+    fig11_position: float,
+    fig11_indices: list[int],
+    per_sequence: Mapping[str, np.ndarray],
+) -> dict[str, np.ndarray]:
     """What the figures draw (``states.npz``), from the imitation forward pass ``out`` of ``net``
     over ``cycles``: the context snapshots, the cycles' labels, Fig. 6's cycle (the untrained
     [move-side, chick] at 150°, first recording: recorded, generated, and predicted one step at a
@@ -59,26 +89,42 @@ def figure_arrays(net: MTRNN, out: MTRNNOutput, cycles: EvaluationCycles, phase_
     frame, and the per-sequence prediction errors of each split (``pred_<split>``)."""
     frames, labels = cycles.frames, cycles.labels
     generated = np.asarray(out.outputs, dtype=np.float64)
-    fig6 = [i for i, lab in enumerate(labels) if lab["dataset"] == "main" and lab["object"] == "chick"
-            and lab["action"] == "move-side" and lab["position"] == 150.0]  # fmt: skip
+    fig6 = [
+        i
+        for i, lab in enumerate(labels)
+        if lab["dataset"] == "main"
+        and lab["object"] == "chick"
+        and lab["action"] == "move-side"
+        and lab["position"] == 150.0
+    ]
     i6 = fig6[0] if fig6 else 0
-    one_step = net.forward(frames[i6 : i6 + 1], closed_loop=closed_loop, u0_fast=mean_initial_state(net, 1)[0],
-                           u0_slow=mean_initial_state(net, 1)[1])  # fmt: skip
+    one_step = net.forward(
+        frames[i6 : i6 + 1],
+        closed_loop=closed_loop,
+        u0_fast=mean_initial_state(net, 1)[0],
+        u0_slow=mean_initial_state(net, 1)[1],
+    )
     marks = trajectory_marks(phase_steps)
     slow = np.asarray(out.slow, dtype=np.float64)
     return {
         **context_snapshots(out, phase_steps),
-        "position": cycles.position, "action": cycles.action.astype(str), "object": cycles.object.astype(str),
+        "position": cycles.position,
+        "action": cycles.action.astype(str),
+        "object": cycles.object.astype(str),
         "on_trained_relations": cycles.on_trained,
         "trained_combination": np.array([c == "trained_combination" for c in cycles.conditions]),
-        "fig11_indices": np.array(fig11_indices, dtype=np.int64), "fig11_position": np.array(fig11_position),
+        "fig11_indices": np.array(fig11_indices, dtype=np.int64),
+        "fig11_position": np.array(fig11_position),
         "fig11_slow": slow[fig11_indices],
         "fig11_marks": np.array([marks[k] for k in ("demonstration_start", "robot_start", "pass_back_start")]),
-        "fig6_index": np.array(i6), "fig6_truth": frames[i6], "fig6_generated": generated[i6],
+        "fig6_index": np.array(i6),
+        "fig6_truth": frames[i6],
+        "fig6_generated": generated[i6],
         "fig6_one_step": np.asarray(one_step.outputs[0], dtype=np.float64),
-        "generated": generated.astype(np.float32), "frames": frames.astype(np.float32),
+        "generated": generated.astype(np.float32),
+        "frames": frames.astype(np.float32),
         **{f"pred_{name}": e for name, e in per_sequence.items()},
-    }  # fmt: skip
+    }
 
 
 def _figure(w: float, h: float) -> Figure:
@@ -139,8 +185,15 @@ def reconstruction_figure(examples: Mapping[str, np.ndarray], metrics: CAEMetric
     return fig
 
 
-def feature_figure(frames: np.ndarray, position: np.ndarray, objects: Sequence[str], on_trained: np.ndarray,
-                   robot_start: int, phase_steps: Sequence[int], states: StateMeasures) -> Figure:  # fmt: skip
+def feature_figure(
+    frames: np.ndarray,
+    position: np.ndarray,
+    objects: Sequence[str],
+    on_trained: np.ndarray,
+    robot_start: int,
+    phase_steps: Sequence[int],
+    states: StateMeasures,
+) -> Figure:
     """Fig. 5: PCA of the visual features (A) at the start of the demonstrations, coloured by
     relation, (B) at the start of the robot's actions, coloured by object; (C) one cycle's features."""
     fig = _figure(12, 3.6)
@@ -185,13 +238,23 @@ def _phase_lines(ax: Axes, phase_steps: Sequence[int]) -> None:
         ax.axvline(t, color="k", lw=0.5, ls=":")
 
 
-def prediction_figure(truth: np.ndarray, generated: np.ndarray, one_step: np.ndarray, phase_steps: Sequence[int],
-                      observe_steps: int, title: str) -> Figure:  # fmt: skip
+def prediction_figure(
+    truth: np.ndarray,
+    generated: np.ndarray,
+    one_step: np.ndarray,
+    phase_steps: Sequence[int],
+    observe_steps: int,
+    title: str,
+) -> Figure:
     """Fig. 6: the recorded frames of one cycle against the network's closed-loop generation (after
     ``observe_steps``) and its one-step predictions: arm joints and visual features."""
     fig = _figure(12, 6.5)
-    panels = [(range(0, 2), "head joints"), (range(2, 6), "left arm joints"), (range(6, 10), "right arm joints"),
-              (range(10, truth.shape[1]), "visual features")]  # fmt: skip
+    panels = [
+        (range(0, 2), "head joints"),
+        (range(2, 6), "left arm joints"),
+        (range(6, 10), "right arm joints"),
+        (range(10, truth.shape[1]), "visual features"),
+    ]
     for k, (cols, name) in enumerate(panels):
         ax = fig.add_subplot(2, 2, k + 1)
         for j, c in enumerate(cols):
@@ -204,7 +267,14 @@ def prediction_figure(truth: np.ndarray, generated: np.ndarray, one_step: np.nda
         ax.set_title(name + (f" ({', '.join(JOINT_NAMES[c] for c in cols)})" if c < 10 else ""), fontsize=6)
         ax.set_ylim(-1.05, 1.05)
         ax.set_xlabel("step")
-    fig.suptitle(title + "\nthick pale: recorded; thin: generated closed loop (shaded); dashed: predicted from the recorded inputs (mixed as in training)", fontsize=8)
+    fig.suptitle(
+        title
+        + (
+            "\nthick pale: recorded; thin: generated closed loop (shaded); "
+            "dashed: predicted from the recorded inputs (mixed as in training)"
+        ),
+        fontsize=8,
+    )
     fig.tight_layout()
     return fig
 
@@ -232,13 +302,18 @@ def fast_positions_figure(fast: np.ndarray, position: np.ndarray, trained: np.nd
     ax.legend(fontsize=5, loc="upper left")
     hn = states.fig7_heldout_between_neighbours
     extra = f"; held-out nearest a neighbouring relation {100 * hn:.0f}%" if _finite(hn) else ""
-    ax.set_title("Fig. 7 — fast context at the end of the demonstration\n"
-                 + _sep_text(states.fig7_fast_demo_end_position, "relation") + extra, fontsize=7)  # fmt: skip
+    ax.set_title(
+        "Fig. 7 — fast context at the end of the demonstration\n"
+        + _sep_text(states.fig7_fast_demo_end_position, "relation")
+        + extra,
+        fontsize=7,
+    )
     return fig
 
 
-def slow_demo_end_figure(slow: np.ndarray, actions: Sequence[str], objects: Sequence[str], trained: np.ndarray,
-                         states: StateMeasures) -> Figure:  # fmt: skip
+def slow_demo_end_figure(
+    slow: np.ndarray, actions: Sequence[str], objects: Sequence[str], trained: np.ndarray, states: StateMeasures
+) -> Figure:
     """Fig. 8: slow context when the demonstrations end — PC1/PC2 by action, PC3/PC4 by object."""
     fig = _figure(6, 8)
     k = min(4, slow.shape[1], slow.shape[0])
@@ -246,8 +321,12 @@ def slow_demo_end_figure(slow: np.ndarray, actions: Sequence[str], objects: Sequ
     z = pca.transform(slow)
     r = pca.explained_variance_ratio_
     act, obj = np.asarray(actions), np.asarray(objects)
-    for row, (labels, names, a, b, key) in enumerate(((act, ("move-side", "move-up"), 0, 1, "fig8_slow_demo_end_action"),
-                                                      (obj, ("chick", "watering-can"), min(2, k - 1), min(3, k - 1), "fig8_slow_demo_end_object"))):  # fmt: skip
+    for row, (labels, names, a, b, key) in enumerate(
+        (
+            (act, ("move-side", "move-up"), 0, 1, "fig8_slow_demo_end_action"),
+            (obj, ("chick", "watering-can"), min(2, k - 1), min(3, k - 1), "fig8_slow_demo_end_object"),
+        )
+    ):
         ax = fig.add_subplot(2, 1, row + 1)
         for n, col in zip(names, ("#d62728", "#1f77b4"), strict=True):
             sel = labels == n
@@ -262,8 +341,16 @@ def slow_demo_end_figure(slow: np.ndarray, actions: Sequence[str], objects: Sequ
     return fig
 
 
-def combination_figure(states_x: np.ndarray, actions: Sequence[str], objects: Sequence[str], trained: np.ndarray,
-                       title: str, note: str, position: np.ndarray | None = None, note_position: str = "") -> Figure:  # fmt: skip
+def combination_figure(
+    states_x: np.ndarray,
+    actions: Sequence[str],
+    objects: Sequence[str],
+    trained: np.ndarray,
+    title: str,
+    note: str,
+    position: np.ndarray | None = None,
+    note_position: str = "",
+) -> Figure:
     """Figs. 9 and 10: PCA of context states coloured by (action, object); with ``position`` a
     second panel colours the same points by relation."""
     panels = 2 if position is not None else 1
@@ -285,7 +372,14 @@ def combination_figure(states_x: np.ndarray, actions: Sequence[str], objects: Se
         ax = fig.add_subplot(1, panels, 2)
         for p in sorted(set(position.tolist())):
             sel = position == p
-            ax.scatter(z[sel, 0], z[sel, 1], c=_POSITION_COLOURS.get(p, "k"), s=12, marker="x" if p in HELD_OUT_POSITIONS else "o", label=f"{p:g}°")
+            ax.scatter(
+                z[sel, 0],
+                z[sel, 1],
+                c=_POSITION_COLOURS.get(p, "k"),
+                s=12,
+                marker="x" if p in HELD_OUT_POSITIONS else "o",
+                label=f"{p:g}°",
+            )
         ax.set_xlabel(f"PC1 ({100 * r[0]:.0f}%)")
         ax.set_ylabel(f"PC2 ({100 * r[1]:.0f}%)")
         ax.legend(fontsize=5)
@@ -295,8 +389,9 @@ def combination_figure(states_x: np.ndarray, actions: Sequence[str], objects: Se
     return fig
 
 
-def trajectory_figure(slow: np.ndarray, names: Sequence[str], marks: Sequence[int], dispersion: Dispersion,
-                      position: float = 120.0) -> Figure:  # fmt: skip
+def trajectory_figure(
+    slow: np.ndarray, names: Sequence[str], marks: Sequence[int], dispersion: Dispersion, position: float = 120.0
+) -> Figure:
     """Fig. 11: slow-context trajectories through one cycle (PCA fitted on them), ○ start of the
     demonstration, △ start of the robot's action, □ start of the passing back."""
     fig = _figure(6.5, 5.5)
@@ -314,10 +409,13 @@ def trajectory_figure(slow: np.ndarray, names: Sequence[str], marks: Sequence[in
     ax.set_ylabel(f"PC2 ({100 * r[1]:.0f}%)")
     ax.legend(fontsize=6)
     rat = dispersion.end_over_robot_start
-    ax.set_title(f"Fig. 11 — slow context through a cycle at {position:g}° (○ demo start, △ robot start, □ pass back)\n"
-                 f"spread across combinations: robot start {dispersion.robot_start:.3f}, "
-                 f"pass back {dispersion.pass_back_start:.3f}, end {dispersion.cycle_end:.3f}"
-                 + (f" (end / robot start {rat:.2f})" if _finite(rat) else ""), fontsize=7)  # fmt: skip
+    ax.set_title(
+        f"Fig. 11 — slow context through a cycle at {position:g}° (○ demo start, △ robot start, □ pass back)\n"
+        f"spread across combinations: robot start {dispersion.robot_start:.3f}, "
+        f"pass back {dispersion.pass_back_start:.3f}, end {dispersion.cycle_end:.3f}"
+        + (f" (end / robot start {rat:.2f})" if _finite(rat) else ""),
+        fontsize=7,
+    )
     return fig
 
 
@@ -346,7 +444,12 @@ def imitation_figure(imitation: Imitation) -> Figure:
     fig = _figure(8, 4)
     ax = fig.add_subplot(1, 1, 1)
     conds = [c for c in CONDITIONS if c in imitation.conditions]
-    kinds = [("action_accuracy", "action"), ("object_accuracy", "object"), ("both_accuracy", "both"), ("world_success", "toy moved as shown")]
+    kinds = [
+        ("action_accuracy", "action"),
+        ("object_accuracy", "object"),
+        ("both_accuracy", "both"),
+        ("world_success", "toy moved as shown"),
+    ]
     w = 0.8 / len(kinds)
     for j, (key, name) in enumerate(kinds):
         vals = [getattr(imitation.conditions[c], key) for c in conds]
@@ -384,24 +487,63 @@ def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int]) ->
     fig11_names = [f"{s['action'][i]}/{s['object'][i]}" for i in s["fig11_indices"]]
     paths = [
         save(reconstruction_figure(examples, cae_metrics), folder / "fig4_cae_reconstructions.png"),
-        save(feature_figure(s["frames"], s["position"], s["object"], on, robot_start, ps, st), folder / "fig5_visual_features.png"),
-        save(prediction_figure(s["fig6_truth"], s["fig6_generated"], s["fig6_one_step"], ps, ev.imitation.observe_steps,
-                               "Fig. 6 — untrained [move-side, chick] observed from 150°"), folder / "fig6_prediction.png"),  # fmt: skip
+        save(
+            feature_figure(s["frames"], s["position"], s["object"], on, robot_start, ps, st),
+            folder / "fig5_visual_features.png",
+        ),
+        save(
+            prediction_figure(
+                s["fig6_truth"],
+                s["fig6_generated"],
+                s["fig6_one_step"],
+                ps,
+                ev.imitation.observe_steps,
+                "Fig. 6 — untrained [move-side, chick] observed from 150°",
+            ),
+            folder / "fig6_prediction.png",
+        ),
         save(fast_positions_figure(s["fast_demo_end"], s["position"], trained, st), folder / "fig7_fast_demo_end.png"),
-        save(slow_demo_end_figure(s["slow_demo_end"], s["action"], s["object"], trained, st), folder / "fig8_slow_demo_end.png"),
-        save(combination_figure(s["slow_robot_start"], s["action"], s["object"], trained,
-                                "Fig. 9 — slow context when the robot starts its action",
-                                _sep_text(st.fig9_slow_robot_start_combination, "action × object")),
-             folder / "fig9_slow_robot_start.png"),  # fmt: skip
-        save(combination_figure(s["fast_robot_step"], s["action"], s["object"], trained,
-                                f"Fig. 10 — fast context at robot step {ps[2] // 2} of {ps[2]}",
-                                _sep_text(st.fig10_fast_robot_step_combination, "action × object"),
-                                position=s["position"],
-                                note_position=_sep_text(st.fig10_fast_robot_step_position, "relation (trained ones)")),
-             folder / "fig10_fast_robot_step.png"),  # fmt: skip
-        save(trajectory_figure(s["fig11_slow"], fig11_names, [int(m) for m in s["fig11_marks"]], st.fig11_dispersion,
-                               float(s["fig11_position"])), folder / "fig11_slow_trajectories.png"),  # fmt: skip
-        save(learning_curves_figure(cae.mse_history_, cae.penalty_history_, net.history_), folder / "learning_curves.png"),
+        save(
+            slow_demo_end_figure(s["slow_demo_end"], s["action"], s["object"], trained, st),
+            folder / "fig8_slow_demo_end.png",
+        ),
+        save(
+            combination_figure(
+                s["slow_robot_start"],
+                s["action"],
+                s["object"],
+                trained,
+                "Fig. 9 — slow context when the robot starts its action",
+                _sep_text(st.fig9_slow_robot_start_combination, "action × object"),
+            ),
+            folder / "fig9_slow_robot_start.png",
+        ),
+        save(
+            combination_figure(
+                s["fast_robot_step"],
+                s["action"],
+                s["object"],
+                trained,
+                f"Fig. 10 — fast context at robot step {ps[2] // 2} of {ps[2]}",
+                _sep_text(st.fig10_fast_robot_step_combination, "action × object"),
+                position=s["position"],
+                note_position=_sep_text(st.fig10_fast_robot_step_position, "relation (trained ones)"),
+            ),
+            folder / "fig10_fast_robot_step.png",
+        ),
+        save(
+            trajectory_figure(
+                s["fig11_slow"],
+                fig11_names,
+                [int(m) for m in s["fig11_marks"]],
+                st.fig11_dispersion,
+                float(s["fig11_position"]),
+            ),
+            folder / "fig11_slow_trajectories.png",
+        ),
+        save(
+            learning_curves_figure(cae.mse_history_, cae.penalty_history_, net.history_), folder / "learning_curves.png"
+        ),
         save(imitation_figure(ev.imitation), folder / "imitation_accuracy.png"),
     ]
     return paths

@@ -9,9 +9,9 @@ The summary is read from the run folder's files (``cae.json``, ``evaluation.json
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Mapping
 from typing import Any
 
 from devdraw.io import PathLike, read_json
@@ -76,27 +76,46 @@ class Summary:
         timings = read_json(run / "timings.json") if (run / "timings.json").exists() else {}
         mt = MTRNNTraining.from_dict(read_json(run / "mtrnn.done")) if (run / "mtrnn.done").exists() else None
         reused = read_json(run / "reused.json") if (run / "reused.json").exists() else {}
-        return cls(profile, dict(PAPER), CAEMetrics.from_dict(read_json(run / "cae.json")),
-                   Evaluation.from_dict(read_json(run / "evaluation.json")), timings, mt, reused)  # fmt: skip
+        return cls(
+            profile,
+            dict(PAPER),
+            CAEMetrics.from_dict(read_json(run / "cae.json")),
+            Evaluation.from_dict(read_json(run / "evaluation.json")),
+            timings,
+            mt,
+            reused,
+        )
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Summary:
         """Inverse of :meth:`to_dict` (``summary.json``; its ``control_verdicts`` and ``claims`` are
         recomputed from the evaluation, not read)."""
         mt = d.get("mtrnn") or None
-        return cls(str(d["profile"]), dict(d.get("paper", PAPER)), CAEMetrics.from_dict(d["cae"]),
-                   Evaluation.from_dict(d["evaluation"]), dict(d.get("timings", {})),
-                   None if mt is None else MTRNNTraining.from_dict(mt), dict(d.get("reused", {})))  # fmt: skip
+        return cls(
+            str(d["profile"]),
+            dict(d.get("paper", PAPER)),
+            CAEMetrics.from_dict(d["cae"]),
+            Evaluation.from_dict(d["evaluation"]),
+            dict(d.get("timings", {})),
+            None if mt is None else MTRNNTraining.from_dict(mt),
+            dict(d.get("reused", {})),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
         beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls),
         and ``claims``, paper 2's claims judged on this run alone (:func:`~.claims.judge`)."""
-        return {"profile": self.profile, "paper": dict(self.paper), "cae": self.cae.to_dict(),
-                "evaluation": self.evaluation.to_dict(), "control_verdicts": self.evaluation.control_verdicts(),
-                "claims": [v.to_dict() for v in judge([self])],
-                "timings": dict(self.timings), "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict(),
-                **({"reused": dict(self.reused)} if self.reused else {})}  # fmt: skip
+        return {
+            "profile": self.profile,
+            "paper": dict(self.paper),
+            "cae": self.cae.to_dict(),
+            "evaluation": self.evaluation.to_dict(),
+            "control_verdicts": self.evaluation.control_verdicts(),
+            "claims": [v.to_dict() for v in judge([self])],
+            "timings": dict(self.timings),
+            "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict(),
+            **({"reused": dict(self.reused)} if self.reused else {}),
+        }
 
 
 def _f(v: float | None, fmt: str = ".4f") -> str:
@@ -142,9 +161,11 @@ def _cae_lines(summary: Summary) -> list[str]:
 
     tr, un, ho = (groups.get(k) for k in ("trained", "untrained_recording", "heldout_relation"))
     return [
-        f"{'CAE reconstruction MSE, trained images (worst cycle)':58s} {_ref(summary, format(paper['cae_mse_trained'], '.4f')):>10s}  "
+        f"{'CAE reconstruction MSE, trained images (worst cycle)':58s} "
+        f"{_ref(summary, format(paper['cae_mse_trained'], '.4f')):>10s}  "
         f"{stat(tr, 'worst_cycle')} (mean {stat(tr, 'mean')}; mean image {stat(tr, 'mean_image_baseline')})",
-        f"{'CAE reconstruction MSE, untrained recording (worst cycle)':58s} {_ref(summary, format(paper['cae_mse_untrained'], '.4f')):>10s}  "
+        f"{'CAE reconstruction MSE, untrained recording (worst cycle)':58s} "
+        f"{_ref(summary, format(paper['cae_mse_untrained'], '.4f')):>10s}  "
         f"{stat(un, 'worst_cycle')} (mean {stat(un, 'mean')}; mean image {stat(un, 'mean_image_baseline')})",
         f"{'CAE reconstruction MSE, held-out relations (worst cycle)':58s} {'–':>10s}  "
         f"{stat(ho, 'worst_cycle')} (mean {stat(ho, 'mean')})",
@@ -153,18 +174,27 @@ def _cae_lines(summary: Summary) -> list[str]:
 
 def _prediction_lines(summary: Summary) -> list[str]:
     ev, paper = summary.evaluation, summary.paper
-    lines = [f"MTRNN prediction MSE (eq. 5-6 per sequence; input r·x + (1-r)·y as in training, r = {ev.closed_loop:g}; "
-             "hold-last: x̂_t = x_(t-1))"]  # fmt: skip
-    for key, name, ref in (("train", "trained sequences (worst)", _ref(summary, f"{paper['mtrnn_mse_trained']:.5f}")),
-                           ("test_untrained", "with untrained combinations (worst)", _ref(summary, f"{paper['mtrnn_mse_untrained']:.5f}")),
-                           ("test_trained", "new joins of trained combinations (worst)", "–"),
-                           ("test_heldout", "held-out relations (worst)", "–")):  # fmt: skip
+    lines = [
+        f"MTRNN prediction MSE (eq. 5-6 per sequence; input r·x + (1-r)·y as in training, r = {ev.closed_loop:g}; "
+        "hold-last: x̂_t = x_(t-1))"
+    ]
+    for key, name, ref in (
+        ("train", "trained sequences (worst)", _ref(summary, f"{paper['mtrnn_mse_trained']:.5f}")),
+        ("test_untrained", "with untrained combinations (worst)", _ref(summary, f"{paper['mtrnn_mse_untrained']:.5f}")),
+        ("test_trained", "new joins of trained combinations (worst)", "–"),
+        ("test_heldout", "held-out relations (worst)", "–"),
+    ):
         q = ev.prediction[key]
-        lines.append(f"  {name:56s} {ref:>10s}  {_f(q.errors.worst, '.5f')} (mean {_f(q.errors.mean, '.5f')}; "
-                     f"hold-last worst {_f(q.hold_last_baseline.worst, '.5f')}, mean {_f(q.hold_last_baseline.mean, '.5f')})")
+        lines.append(
+            f"  {name:56s} {ref:>10s}  {_f(q.errors.worst, '.5f')} (mean {_f(q.errors.mean, '.5f')}; "
+            f"hold-last worst {_f(q.hold_last_baseline.worst, '.5f')}, mean {_f(q.hold_last_baseline.mean, '.5f')})"
+        )
     if ev.closed_loop != 1.0:
-        lines.append(f"  (fed the recorded frames unmixed, r = 1, this network's worst error is {_f(ev.prediction['train'].one_step.worst, '.5f')}: "
-                     "it learned to run on half its own predictions)")
+        lines.append(
+            "  (fed the recorded frames unmixed, r = 1, this network's worst error is "
+            f"{_f(ev.prediction['train'].one_step.worst, '.5f')}: "
+            "it learned to run on half its own predictions)"
+        )
     return lines
 
 
@@ -181,24 +211,39 @@ CONDITION_LABELS: dict[str, str] = {
 def _imitation_lines(summary: Summary) -> list[str]:
     im = summary.evaluation.imitation
     mode = OBSERVE_LABELS.get(summary.evaluation.observe or "", "")
-    lines = [f"Imitation ({_observed(im)}{', ' + mode if mode else ''}, then closed loop; chance: action 50%, object 50%; "
-             "[95 % interval: action and object by the cluster bootstrap over demonstrations where the run lists them, "
-             "else and otherwise Wilson's])"]
-    for name, paper_says in (("trained_combination", "imitated"), ("untrained_combination", "imitated"),
-                             ("heldout_relation", "all proper"), ("validation", ""), ("seen_recording", "")):  # fmt: skip
+    lines = [
+        f"Imitation ({_observed(im)}{', ' + mode if mode else ''}, then closed loop; chance: action 50%, object 50%; "
+        "[95 % interval: action and object by the cluster bootstrap over demonstrations where the run lists them, "
+        "else and otherwise Wilson's])"
+    ]
+    for name, paper_says in (
+        ("trained_combination", "imitated"),
+        ("untrained_combination", "imitated"),
+        ("heldout_relation", "all proper"),
+        ("validation", ""),
+        ("seen_recording", ""),
+    ):
         r = im.conditions.get(name)
         if r is None:
             continue
         label = CONDITION_LABELS.get(name, name.replace("_", " "))
         if name == "trained_combination" and im.recordings != "split":
             label = "trained combination (recordings it trained on)"
-        lines.append(f"  {label:56s} {_ref(summary, paper_says) if paper_says else '':>10s}  "
-                     + _condition_text(r, recorded=True))
-    grip = ("the true plan's schedule (independent of the decision)" if im.world_grip == "true_plan"
-            else "the decided trajectory's schedule (a run from before the grip followed the true plan)")  # fmt: skip
+        lines.append(
+            f"  {label:56s} {_ref(summary, paper_says) if paper_says else '':>10s}  "
+            + _condition_text(r, recorded=True)
+        )
+    grip = (
+        "the true plan's schedule (independent of the decision)"
+        if im.world_grip == "true_plan"
+        else "the decided trajectory's schedule (a run from before the grip followed the true plan)"
+    )
     lines.append(f"  toy moved as shown: the generated arm joints executed in the world, gripping on {grip}")
     if im.designed_separation:
-        lines.append("  designed trajectories differ by (MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items()))
+        lines.append(
+            "  designed trajectories differ by (MSE): "
+            + ", ".join(f"{k} {v:.4f}" for k, v in im.designed_separation.items())
+        )
     return lines + _decision_lines(summary)
 
 
@@ -223,8 +268,10 @@ def _condition_text(r: ConditionSummary, *, recorded: bool = False) -> str:
     beside it), n and the effective n (the demonstrations)."""
     ref = f" (recorded joints: {_pct(r.reference_world_success)})" if recorded else ""
     n_eff = "" if r.n_demonstrations is None else f" recordings of {r.n_demonstrations} demonstrations"
-    return (f"action {_cluster_ci(r, r.action_accuracy, 1)}, object {_cluster_ci(r, r.object_accuracy, 2)}, "
-            f"both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown {_pct_ci(r.world_success, r.n)}{ref}; n={r.n}{n_eff}")
+    return (
+        f"action {_cluster_ci(r, r.action_accuracy, 1)}, object {_cluster_ci(r, r.object_accuracy, 2)}, "
+        f"both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown {_pct_ci(r.world_success, r.n)}{ref}; n={r.n}{n_eff}"
+    )
 
 
 def _decision_lines(summary: Summary) -> list[str]:
@@ -235,24 +282,37 @@ def _decision_lines(summary: Summary) -> list[str]:
     if not any(c.decisions for c in im.conditions.values()):
         return []
     d = im.decision
-    rule = ("undecided unless the nearest is at least twice as near (MSE) as the nearest with another answer"
-            if d is None or d.ratio == 0.5 else f"undecided unless the nearest is nearer than {d.ratio:g} × the nearest rival")
-    lines = [f"  Decisions with a margin ({rule}); joints: designed trajectories; vision: generated features decoded by",
-             "  the CAE vs the mean training images of each object/action; combined: the common answer, else undecided"]
+    rule = (
+        "undecided unless the nearest is at least twice as near (MSE) as the nearest with another answer"
+        if d is None or d.ratio == 0.5
+        else f"undecided unless the nearest is nearer than {d.ratio:g} × the nearest rival"
+    )
+    lines = [
+        f"  Decisions with a margin ({rule}); joints: designed trajectories; vision: generated features decoded by",
+        "  the CAE vs the mean training images of each object/action; combined: the common answer, else undecided",
+    ]
     if d is not None:
-        lines.append(f"  (vision: 1 imitation step in {d.visual_stride}, {d.visual_steps} images a cycle; "
-                     f"{d.decoded_images} images decoded in {d.decode_seconds:.1f} s, network and controls)")
+        lines.append(
+            f"  (vision: 1 imitation step in {d.visual_stride}, {d.visual_steps} images a cycle; "
+            f"{d.decoded_images} images decoded in {d.decode_seconds:.1f} s, network and controls)"
+        )
     lines.append(f"    {'condition':24s} {'reads':9s} {'action':16s} {'object':16s} undecided action / object")
     for name, c in im.conditions.items():
         for i, (m, s) in enumerate(c.decisions.items()):
-            lines.append(f"    {(name.replace('_', ' ') if i == 0 else ''):24s} {m:9s} {_pct_ci(s.action_accuracy, c.n):16s} "
-                         f"{_pct_ci(s.object_accuracy, c.n):16s} {_pct(s.action_undecided)} / {_pct(s.object_undecided)}")
+            lines.append(
+                f"    {(name.replace('_', ' ') if i == 0 else ''):24s} {m:9s} {_pct_ci(s.action_accuracy, c.n):16s} "
+                f"{_pct_ci(s.object_accuracy, c.n):16s} {_pct(s.action_undecided)} / {_pct(s.object_undecided)}"
+            )
     return lines
 
 
-_CONTROL_MEASURES: tuple[tuple[str, str], ...] = (("action", "action"), ("object", "object"), ("toy moved", "world_success"),
-                                                   ("action, combined", "combined_action"),
-                                                   ("object, combined", "combined_object"))  # fmt: skip
+_CONTROL_MEASURES: tuple[tuple[str, str], ...] = (
+    ("action", "action"),
+    ("object", "object"),
+    ("toy moved", "world_success"),
+    ("action, combined", "combined_action"),
+    ("object, combined", "combined_object"),
+)
 """The control block's rows: (label, a measure of :data:`~.results.VERDICT_MEASURES` or ``world_success``)."""
 
 
@@ -283,8 +343,11 @@ def _other_mode_lines(summary: Summary) -> list[str]:
     lines: list[str] = []
     for mode in summary.evaluation.other_modes.values():
         im = mode.imitation
-        rule = ("a sensitivity analysis: the fair mode alone decides the claims" if summary.evaluation.observe == "fair"
-                else "the two-mode rule: an imitation claim holds only if it holds in both modes")  # fmt: skip
+        rule = (
+            "a sensitivity analysis: the fair mode alone decides the claims"
+            if summary.evaluation.observe == "fair"
+            else "the two-mode rule: an imitation claim holds only if it holds in both modes"
+        )
         lines += [f"The same imitation test {_observed(im)}, {OBSERVE_LABELS.get(mode.observe, mode.observe)} ({rule})"]
         for name, r in im.conditions.items():
             lines.append(f"  {CONDITION_LABELS.get(name, name.replace('_', ' ')):56s} {_condition_text(r)}")
@@ -312,28 +375,44 @@ def _control_table(mode: ImitationMode) -> list[str]:
             cells = "  ".join(f"{_pct(c):>{len(h)}s}" for c, h in zip(ctl, heads, strict=True))
             v = verdicts.get(cond, {}).get(key)
             verdict = "–" if v is None else ("yes" if v else "no")
-            lines.append(f"  {(cond.replace('_', ' ') if first else ''):24s} {label:16s} {_pct_ci(mine, real.n):15s} "
-                         f"{cells}  {verdict:>9s}")
+            lines.append(
+                f"  {(cond.replace('_', ' ') if first else ''):24s} {label:16s} {_pct_ci(mine, real.n):15s} "
+                f"{cells}  {verdict:>9s}"
+            )
             first = False
     return lines
 
 
 def _state_lines(summary: Summary) -> list[str]:
     st, un = summary.evaluation.states, summary.evaluation.states_untrained_network
-    lines = ["Internal states (silhouette in the full space and in the planes of principal components 1-2 and 3-4; "
-             "5-fold logistic probe, chance; the same for an untrained network fed the same inputs)"]  # fmt: skip
+    lines = [
+        "Internal states (silhouette in the full space and in the planes of principal components 1-2 and 3-4; "
+        "5-fold logistic probe, chance; the same for an untrained network fed the same inputs)"
+    ]
     for key, paper_says in _STATE_CLAIMS:
         s, u = st.separation(key), un.separation(key)
-        lines.append(f"  {key:56s} {_ref(summary, paper_says):>10s}  silhouette {_f(s.silhouette, '.2f')} "
-                     f"(PC1-2 {_f(s.silhouette_pc12, '.2f')}, PC3-4 {_f(s.silhouette_pc34, '.2f')}), probe {_pct(s.probe_accuracy)} "
-                     f"(chance {_pct(s.chance)})" + ("" if key.startswith("fig5") else
-                     f"; untrained net {_f(u.silhouette, '.2f')} ({_f(u.silhouette_pc12, '.2f')}, {_f(u.silhouette_pc34, '.2f')}), "
-                     f"{_pct(u.probe_accuracy)}"))  # fmt: skip
-    lines.append(f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {_ref(summary, 'between'):>10s}  "
-                 f"{_pct(st.fig7_heldout_between_neighbours)}; untrained net {_pct(un.fig7_heldout_between_neighbours)}")
-    lines.append(f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {_ref(summary, 'same point'):>10s}  "
-                 f"{_f(st.fig11_dispersion.end_over_robot_start, '.2f')}"
-                 f"; untrained net {_f(un.fig11_dispersion.end_over_robot_start, '.2f')}")
+        lines.append(
+            f"  {key:56s} {_ref(summary, paper_says):>10s}  silhouette {_f(s.silhouette, '.2f')} "
+            f"(PC1-2 {_f(s.silhouette_pc12, '.2f')}, PC3-4 {_f(s.silhouette_pc34, '.2f')}), "
+            f"probe {_pct(s.probe_accuracy)} "
+            f"(chance {_pct(s.chance)})"
+            + (
+                ""
+                if key.startswith("fig5")
+                else f"; untrained net {_f(u.silhouette, '.2f')} "
+                f"({_f(u.silhouette_pc12, '.2f')}, {_f(u.silhouette_pc34, '.2f')}), "
+                f"{_pct(u.probe_accuracy)}"
+            )
+        )
+    lines.append(
+        f"  {'fig7 held-out relations nearest a neighbouring relation':56s} {_ref(summary, 'between'):>10s}  "
+        f"{_pct(st.fig7_heldout_between_neighbours)}; untrained net {_pct(un.fig7_heldout_between_neighbours)}"
+    )
+    lines.append(
+        f"  {'fig11 slow-state spread, end of cycle / robot start':56s} {_ref(summary, 'same point'):>10s}  "
+        f"{_f(st.fig11_dispersion.end_over_robot_start, '.2f')}"
+        f"; untrained net {_f(un.fig11_dispersion.end_over_robot_start, '.2f')}"
+    )
     return lines
 
 
@@ -343,13 +422,19 @@ def format_table(summary: Summary) -> str:
     the stages took."""
     head = [f"Paper 2 — {summary.profile} profile", ""]
     if not beside_paper(summary):
-        head += [f"A {_NOT_THE_PAPER.get(summary.profile, 'run with custom settings')}, not the paper's experiment: "
-                 "the paper's numbers are not shown beside it (run --full for them).", ""]
+        head += [
+            f"A {_NOT_THE_PAPER.get(summary.profile, 'run with custom settings')}, not the paper's experiment: "
+            "the paper's numbers are not shown beside it (run --full for them).",
+            "",
+        ]
     head += [f"{'measure':58s} {'paper':>10s}  devdraw", "-" * 100]
     t = summary.timings
-    time_line = ("Time: " + ", ".join(f"{k} {v:.0f} s" for k, v in t.items() if k in STAGES)
-                 + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
-                 + (f"; MTRNN {summary.mtrnn.seconds_per_update:.3f} s/update" if summary.mtrnn is not None else ""))  # fmt: skip
+    time_line = (
+        "Time: "
+        + ", ".join(f"{k} {v:.0f} s" for k, v in t.items() if k in STAGES)
+        + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
+        + (f"; MTRNN {summary.mtrnn.seconds_per_update:.3f} s/update" if summary.mtrnn is not None else "")
+    )
     lines = head + _cae_lines(summary) + _prediction_lines(summary) + [""] + _imitation_lines(summary) + [""]
     controls = _control_lines(summary)
     if controls:
@@ -361,26 +446,37 @@ def format_table(summary: Summary) -> str:
 def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str) -> str:
     """``summary.md``: :func:`format_table` with the run's profile, seed, software and the
     machine of the invocation that finished it, then paper 2's claims judged on this run alone
-    (:func:`~.claims.judge`; one seed: a cell of several seeds is judged by ``devdraw sweep``) (stage times are summed over invocations: a run
-    resumed on another machine says so in ``timings.json``, not here)."""
+    (:func:`~.claims.judge`; one seed: a cell of several seeds is judged by ``devdraw sweep``)
+    (stage times are summed over invocations: a run resumed on another machine says so in
+    ``timings.json``, not here)."""
     t = summary.timings
     stages = ", ".join(f"{k} {_clock(v)}" for k, v in t.items() if k in STAGES)
     total = sum(v for k, v in t.items() if k in STAGES)
-    return "\n".join([
-        f"# devdraw viewpoint: {summary.profile} profile, seed {seed}",
-        "",
-        f"Finished on {machine}; devdraw {version}.",
-        "",
-        f"Stage times (summed over the invocations that ran them): {stages}; in all {_clock(total)}.",
-        "",
-        *([f"Reused from another run with the same settings before the MTRNN (its times, not counted here): "
-           + ", ".join(f"{k} from {v}" for k, v in summary.reused.items()) + ".", ""] if summary.reused else []),
-        "```text",
-        format_table(summary),
-        "```",
-        "",
-        claims_markdown(judge([summary]), title="Paper 2's claims on this run alone"),
-    ])  # fmt: skip
+    return "\n".join(
+        [
+            f"# devdraw viewpoint: {summary.profile} profile, seed {seed}",
+            "",
+            f"Finished on {machine}; devdraw {version}.",
+            "",
+            f"Stage times (summed over the invocations that ran them): {stages}; in all {_clock(total)}.",
+            "",
+            *(
+                [
+                    "Reused from another run with the same settings before the MTRNN (its times, not counted here): "
+                    + ", ".join(f"{k} from {v}" for k, v in summary.reused.items())
+                    + ".",
+                    "",
+                ]
+                if summary.reused
+                else []
+            ),
+            "```text",
+            format_table(summary),
+            "```",
+            "",
+            claims_markdown(judge([summary]), title="Paper 2's claims on this run alone"),
+        ]
+    )
 
 
 def _clock(seconds: float) -> str:

@@ -55,7 +55,13 @@ __all__ = [
     "Evaluation",
 ]
 
-CONDITIONS: tuple[str, ...] = ("trained_combination", "untrained_combination", "heldout_relation", "validation", "seen_recording")
+CONDITIONS: tuple[str, ...] = (
+    "trained_combination",
+    "untrained_combination",
+    "heldout_relation",
+    "validation",
+    "seen_recording",
+)
 """The imitation test's conditions: Table 2's combinations on recordings the MTRNN never trained on,
 the other ten combinations, the held-out relations (the three of paper 2's claims); then the
 validation recordings of Table 2's combinations (kept back for choosing settings, not a claim) and
@@ -102,8 +108,13 @@ class ReconstructionStats:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> ReconstructionStats:
-        return cls(_num(d["mean"]), _num(d["worst_image"]), _num(d["worst_cycle"]), int(d["n_images"]),
-                   _num(d["mean_image_baseline"]))  # fmt: skip
+        return cls(
+            _num(d["mean"]),
+            _num(d["worst_image"]),
+            _num(d["worst_cycle"]),
+            int(d["n_images"]),
+            _num(d["mean_image_baseline"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -129,8 +140,18 @@ class CAEMetrics:
     data_wait_fraction: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        d: dict[str, Any] = {k: getattr(self, k) for k in ("n_updates", "train_seconds", "train_images_per_s", "lr",
-                                                           "lr_note", "final_train_mse", "frame_stride")}  # fmt: skip
+        d: dict[str, Any] = {
+            k: getattr(self, k)
+            for k in (
+                "n_updates",
+                "train_seconds",
+                "train_images_per_s",
+                "lr",
+                "lr_note",
+                "final_train_mse",
+                "frame_stride",
+            )
+        }
         d.update({name: g.to_dict() for name, g in self.groups.items()})
         d["encode_images_per_s"] = self.encode_images_per_s
         d["train_precision"] = self.train_precision
@@ -140,13 +161,18 @@ class CAEMetrics:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> CAEMetrics:
         return cls(
-            n_updates=int(d["n_updates"]), train_seconds=float(d["train_seconds"]),
-            train_images_per_s=float(d["train_images_per_s"]), lr=d["lr"], lr_note=str(d["lr_note"]),
-            final_train_mse=d["final_train_mse"], frame_stride=int(d["frame_stride"]),
+            n_updates=int(d["n_updates"]),
+            train_seconds=float(d["train_seconds"]),
+            train_images_per_s=float(d["train_images_per_s"]),
+            lr=d["lr"],
+            lr_note=str(d["lr_note"]),
+            final_train_mse=d["final_train_mse"],
+            frame_stride=int(d["frame_stride"]),
             groups={g: ReconstructionStats.from_dict(d[g]) for g in CAE_GROUPS if g in d},
             encode_images_per_s=float(d["encode_images_per_s"]),
-            train_precision=d.get("train_precision"), data_wait_fraction=d.get("data_wait_fraction"),
-        )  # fmt: skip
+            train_precision=d.get("train_precision"),
+            data_wait_fraction=d.get("data_wait_fraction"),
+        )
 
 
 @dataclass(frozen=True)
@@ -164,8 +190,9 @@ class MTRNNTraining:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> MTRNNTraining:
-        return cls(int(d["n_updates"]), float(d["seconds_this_session"]), float(d["seconds_per_update"]),
-                   _num(d["final_loss"]))  # fmt: skip
+        return cls(
+            int(d["n_updates"]), float(d["seconds_this_session"]), float(d["seconds_per_update"]), _num(d["final_loss"])
+        )
 
 
 # --- prediction -----------------------------------------------------------------------------------
@@ -204,13 +231,19 @@ class SplitPrediction:
     hold_last_baseline: PredictionStats
 
     def to_dict(self) -> dict[str, Any]:
-        return {**self.errors.to_dict(), "one_step": self.one_step.to_dict(),
-                "hold_last_baseline": self.hold_last_baseline.to_dict()}  # fmt: skip
+        return {
+            **self.errors.to_dict(),
+            "one_step": self.one_step.to_dict(),
+            "hold_last_baseline": self.hold_last_baseline.to_dict(),
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> SplitPrediction:
-        return cls(PredictionStats.from_dict(d), PredictionStats.from_dict(d["one_step"]),
-                   PredictionStats.from_dict(d["hold_last_baseline"]))  # fmt: skip
+        return cls(
+            PredictionStats.from_dict(d),
+            PredictionStats.from_dict(d["one_step"]),
+            PredictionStats.from_dict(d["hold_last_baseline"]),
+        )
 
 
 # --- imitation ------------------------------------------------------------------------------------
@@ -228,12 +261,12 @@ class ImitationRow:
     (``reference_*``), and ``distances`` (4,) to the designed trajectories (not in the CSV).
 
     The ``decided_*`` / ``*_correct`` fields are the nearest designed trajectory without a margin
-    (the decision of runs evaluated before the margins existed). The decisions with a margin (a value or :data:`UNDECIDED`):
-    ``joint_action`` / ``joint_object`` from the arm joints, with ``joint_ratio`` the nearest
-    distance over the second nearest; ``visual_action`` / ``visual_object`` / ``visual_ratio``
-    from the decoded visual features, with ``visual_distances`` (4,) pixel MSE to each template
-    (not in the CSV); ``combined_*`` their common answer. None (NaN, empty) where not decided
-    (the visual and combined ones without a CAE)."""
+    (the decision of runs evaluated before the margins existed). The decisions with a margin
+    (a value or :data:`UNDECIDED`): ``joint_action`` / ``joint_object`` from the arm joints, with
+    ``joint_ratio`` the nearest distance over the second nearest; ``visual_action`` /
+    ``visual_object`` / ``visual_ratio`` from the decoded visual features, with ``visual_distances``
+    (4,) pixel MSE to each template (not in the CSV); ``combined_*`` their common answer. None (NaN,
+    empty) where not decided (the visual and combined ones without a CAE)."""
 
     index: int
     dataset: str
@@ -344,8 +377,9 @@ class ConditionSummary:
         return None if self.demonstrations is None else len(self.demonstrations)
 
     @classmethod
-    def of(cls, rows: Sequence[ImitationRow], *, relations: Sequence[float] | None = None,
-           replicas: bool = False) -> ConditionSummary:  # fmt: skip
+    def of(
+        cls, rows: Sequence[ImitationRow], *, relations: Sequence[float] | None = None, replicas: bool = False
+    ) -> ConditionSummary:
         """The summary of ``rows`` (non-empty); ``relations``: also the action accuracy per relation;
         ``replicas``: the recordings of a combination replay one demonstration (the fixed world),
         so they count as one demonstration (:func:`demonstration_key`)."""
@@ -393,13 +427,26 @@ class ConditionSummary:
     def from_dict(cls, d: Mapping[str, Any]) -> ConditionSummary:
         per = d.get("per_relation_action_accuracy")
         return cls(
-            n=int(d["n"]), **{k: _num(d[k]) for k in ("action_accuracy", "object_accuracy", "both_accuracy", "world_success",
-                                                        "reference_world_success", "recorded_action_accuracy",
-                                                        "recorded_object_accuracy", "imitation_mse")},
+            n=int(d["n"]),
+            **{
+                k: _num(d[k])
+                for k in (
+                    "action_accuracy",
+                    "object_accuracy",
+                    "both_accuracy",
+                    "world_success",
+                    "reference_world_success",
+                    "recorded_action_accuracy",
+                    "recorded_object_accuracy",
+                    "imitation_mse",
+                )
+            },
             per_relation_action_accuracy=None if per is None else {k: _num(v) for k, v in per.items()},
             decisions={m: DecisionSummary.from_dict(v) for m, v in d.get("decisions", {}).items()},
-            demonstrations=None if d.get("demonstrations") is None else [[int(x) for x in c] for c in d["demonstrations"]],
-        )  # fmt: skip
+            demonstrations=None
+            if d.get("demonstrations") is None
+            else [[int(x) for x in c] for c in d["demonstrations"]],
+        )
 
 
 def demonstration_key(row: ImitationRow, *, replicas: bool) -> tuple[str, str, str, float, int]:
@@ -443,10 +490,15 @@ class DecisionInfo:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> DecisionInfo:
-        return cls(ratio=float(d["ratio"]), visual_stride=int(d["visual_stride"]), visual_steps=int(d["visual_steps"]),
-                   template_cycles={k: int(v) for k, v in d["template_cycles"].items()},
-                   decoded_images=int(d["decoded_images"]), decode_seconds=float(d["decode_seconds"]),
-                   compare_seconds=float(d["compare_seconds"]))  # fmt: skip
+        return cls(
+            ratio=float(d["ratio"]),
+            visual_stride=int(d["visual_stride"]),
+            visual_steps=int(d["visual_steps"]),
+            template_cycles={k: int(v) for k, v in d["template_cycles"].items()},
+            decoded_images=int(d["decoded_images"]),
+            decode_seconds=float(d["decode_seconds"]),
+            compare_seconds=float(d["compare_seconds"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -483,9 +535,15 @@ class Imitation:
             raise ConfigError(f"recordings must be 'split' or 'all', got {self.recordings!r}")
 
     def to_dict(self) -> dict[str, Any]:
-        d: dict[str, Any] = {"keys": [list(k) for k in self.keys], "observe_steps": self.observe_steps, "chance": dict(self.chance),
-                             "designed_separation": dict(self.designed_separation), "world_grip": self.world_grip,
-                             "recordings": self.recordings, **{name: c.to_dict() for name, c in self.conditions.items()}}  # fmt: skip
+        d: dict[str, Any] = {
+            "keys": [list(k) for k in self.keys],
+            "observe_steps": self.observe_steps,
+            "chance": dict(self.chance),
+            "designed_separation": dict(self.designed_separation),
+            "world_grip": self.world_grip,
+            "recordings": self.recordings,
+            **{name: c.to_dict() for name, c in self.conditions.items()},
+        }
         if self.decision is not None:
             d["decision"] = self.decision.to_dict()
         if self.sensor_steps is not None:
@@ -495,7 +553,8 @@ class Imitation:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Imitation:
         return cls(
-            keys=[(str(k[0]), str(k[1])) for k in d["keys"]], observe_steps=int(d["observe_steps"]),
+            keys=[(str(k[0]), str(k[1])) for k in d["keys"]],
+            observe_steps=int(d["observe_steps"]),
             chance={k: float(v) for k, v in d["chance"].items()},
             designed_separation={k: _num(v) for k, v in d["designed_separation"].items()},
             conditions={c: ConditionSummary.from_dict(d[c]) for c in CONDITIONS if c in d},
@@ -503,7 +562,7 @@ class Imitation:
             decision=DecisionInfo.from_dict(d["decision"]) if "decision" in d else None,
             recordings=str(d.get("recordings", "all")),
             sensor_steps=None if d.get("sensor_steps") is None else int(d["sensor_steps"]),
-        )  # fmt: skip
+        )
 
 
 # --- internal states ------------------------------------------------------------------------------
@@ -530,8 +589,14 @@ class Separation:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Separation:
-        return cls(_num(d["silhouette"]), _num(d["probe_accuracy"]), _num(d["chance"]), _num(d["n"]),
-                   _num(d.get("silhouette_pc12")), _num(d.get("silhouette_pc34")))  # fmt: skip
+        return cls(
+            _num(d["silhouette"]),
+            _num(d["probe_accuracy"]),
+            _num(d["chance"]),
+            _num(d["n"]),
+            _num(d.get("silhouette_pc12")),
+            _num(d.get("silhouette_pc34")),
+        )
 
 
 @dataclass(frozen=True)
@@ -647,7 +712,9 @@ def _controls_from_dict(d: Mapping[str, Any]) -> dict[str, dict[str, ConditionSu
     return {name: {c: ConditionSummary.from_dict(per[c]) for c in CONDITIONS if c in per} for name, per in d.items()}
 
 
-def control_verdicts(imitation: Imitation, controls: Mapping[str, Mapping[str, ConditionSummary]]) -> dict[str, dict[str, bool]]:
+def control_verdicts(
+    imitation: Imitation, controls: Mapping[str, Mapping[str, ConditionSummary]]
+) -> dict[str, dict[str, bool]]:
     """Per condition of ``imitation`` and per measure of :data:`VERDICT_MEASURES`: does the real
     network beat every control of ``controls`` (:func:`beats_controls`)? Empty without controls."""
     out: dict[str, dict[str, bool]] = {}
@@ -676,12 +743,19 @@ class ImitationMode:
         return control_verdicts(self.imitation, self.controls)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"observe": self.observe, "imitation": self.imitation.to_dict(), "controls": _controls_to_dict(self.controls)}
+        return {
+            "observe": self.observe,
+            "imitation": self.imitation.to_dict(),
+            "controls": _controls_to_dict(self.controls),
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> ImitationMode:
-        return cls(observe=str(d["observe"]), imitation=Imitation.from_dict(d["imitation"]),
-                   controls=_controls_from_dict(d.get("controls", {})))  # fmt: skip
+        return cls(
+            observe=str(d["observe"]),
+            imitation=Imitation.from_dict(d["imitation"]),
+            controls=_controls_from_dict(d.get("controls", {})),
+        )
 
 
 @dataclass(frozen=True)

@@ -79,13 +79,7 @@ def trained_combinations() -> list[tuple[str, str, float]]:
 
 def untrained_combinations(positions: Sequence[float] = TRAINED_POSITIONS) -> list[tuple[str, str, float]]:
     """The (object, action, position) combinations at ``positions`` that Table 2 does not train."""
-    return [
-        (o, a, float(p))
-        for a in ACTIONS
-        for p in positions
-        for o in OBJECTS
-        if not is_trained(o, a, p)
-    ]
+    return [(o, a, float(p)) for a in ACTIONS for p in positions for o in OBJECTS if not is_trained(o, a, p)]
 
 
 def combination_key(label: Mapping[str, Any]) -> tuple[str, str, float]:
@@ -128,10 +122,17 @@ class SequenceSet:
     def to_arrays(self) -> dict[str, np.ndarray]:
         """Everything as arrays (for ``np.savez``); :meth:`from_arrays` inverts it."""
         return {
-            "x": self.x, "mask": self.mask, "lengths": self.lengths, "cycles": self.cycles,
-            "starts": self.starts, "holds": self.holds, "phase": self.phase, "trained": self.trained,
-            "cycle_length": np.array(self.cycle_length), "split": np.array(self.split),
-        }  # fmt: skip
+            "x": self.x,
+            "mask": self.mask,
+            "lengths": self.lengths,
+            "cycles": self.cycles,
+            "starts": self.starts,
+            "holds": self.holds,
+            "phase": self.phase,
+            "trained": self.trained,
+            "cycle_length": np.array(self.cycle_length),
+            "split": np.array(self.split),
+        }
 
     @classmethod
     def from_arrays(cls, d: Mapping[str, np.ndarray], *, prefix: str = "") -> SequenceSet:
@@ -190,7 +191,9 @@ def build_sequences(
     trained_flags = np.array([is_trained(*key) for key in keys])
     allowed = range(len(keys)) if instances is None else sorted({int(i) for i in instances})
     if instances is not None and (not allowed or allowed[0] < 0 or allowed[-1] >= len(keys)):
-        raise ConfigError(f"instances must be a non-empty set of cycle indices in [0, {len(keys)}), got {len(allowed)} of them")
+        raise ConfigError(
+            f"instances must be a non-empty set of cycle indices in [0, {len(keys)}), got {len(allowed)} of them"
+        )
     by_combo: dict[tuple[str, str, float], list[int]] = {}
     for i in allowed:
         by_combo.setdefault(keys[i], []).append(i)
@@ -238,9 +241,17 @@ def build_sequences(
         mask[s, :t] = 1.0
         out[s, t:] = out[s, t - 1]
     return SequenceSet(
-        x=out, mask=mask, lengths=lengths.astype(np.int64), cycles=cycles, starts=starts,
-        holds=holds.astype(np.int64), phase=phase, trained=trained_flags[cycles], cycle_length=t_cycle, split=split,
-    )  # fmt: skip
+        x=out,
+        mask=mask,
+        lengths=lengths.astype(np.int64),
+        cycles=cycles,
+        starts=starts,
+        holds=holds.astype(np.int64),
+        phase=phase,
+        trained=trained_flags[cycles],
+        cycle_length=t_cycle,
+        split=split,
+    )
 
 
 def shuffle_demonstrations(frames: np.ndarray, instances: Sequence[int], *, demo_steps: int, seed: int) -> np.ndarray:

@@ -135,15 +135,26 @@ def train_cae(
         cae = CAE(cae_config, seed=seed, device=device, n_threads=n_threads, precision=s.precision)
     todo = int(s.n_updates) - cae.n_updates_  # CAE.fit takes that many more
     if todo > 0:
-        cae.fit(dataset.images, instances=inst, n_updates=todo, batch_size=int(s.batch_size), window=int(s.window),
-                optimizer=s.optimizer, eta=float(s.eta), progress=progress, checkpoint=checkpoint,
-                checkpoint_every=int(s.checkpoint_every))  # fmt: skip
+        cae.fit(
+            dataset.images,
+            instances=inst,
+            n_updates=todo,
+            batch_size=int(s.batch_size),
+            window=int(s.window),
+            optimizer=s.optimizer,
+            eta=float(s.eta),
+            progress=progress,
+            checkpoint=checkpoint,
+            checkpoint_every=int(s.checkpoint_every),
+        )
     elif checkpoint is not None and not Path(checkpoint).exists():
         cae.save(checkpoint)
     return cae
 
 
-def extract_features(cae: CAE, dataset: ViewpointDataset, *, batch_size: int = 440, progress: bool = False) -> np.ndarray:
+def extract_features(
+    cae: CAE, dataset: ViewpointDataset, *, batch_size: int = 440, progress: bool = False
+) -> np.ndarray:
     """The CAE's features of every frame, (N, T, n_features) float32 in (−1, 1), read one
     recording at a time."""
     n, t = len(dataset), len(dataset.phases)
@@ -158,7 +169,9 @@ def extract_features(cae: CAE, dataset: ViewpointDataset, *, batch_size: int = 4
     return out
 
 
-def sensorimotor_frames(dataset: ViewpointDataset, features: np.ndarray, *, n_features: int | None = None) -> np.ndarray:
+def sensorimotor_frames(
+    dataset: ViewpointDataset, features: np.ndarray, *, n_features: int | None = None
+) -> np.ndarray:
     """The MTRNN's frames (N, T, 10 + F) float32: the ten joints scaled to [−1, 1] by their limits,
     then the visual ``features`` (N, T, F). ``n_features`` (if given) is the width the MTRNN
     expects; a different width raises :class:`~devdraw.ShapeError`."""
@@ -174,10 +187,14 @@ def sensorimotor_frames(dataset: ViewpointDataset, features: np.ndarray, *, n_fe
     return np.concatenate([joints, f.astype(np.float32)], axis=2)
 
 
-def new_mtrnn(n_in: int, n_sequences: int, settings: MTRNNSettings | None = None, *, seed: int = 0, n_threads: int = 2) -> MTRNN:
+def new_mtrnn(
+    n_in: int, n_sequences: int, settings: MTRNNSettings | None = None, *, seed: int = 0, n_threads: int = 2
+) -> MTRNN:
     """An untrained ``seq2seq`` MTRNN of ``settings``' sizes for frames of width ``n_in``."""
     s = settings or MTRNNSettings()
-    cfg = MTRNNConfig.seq2seq(int(n_in), int(s.n_fast), int(s.n_slow), tau_fast=float(s.tau_fast), tau_slow=float(s.tau_slow))
+    cfg = MTRNNConfig.seq2seq(
+        int(n_in), int(s.n_fast), int(s.n_slow), tau_fast=float(s.tau_fast), tau_slow=float(s.tau_slow)
+    )
     return MTRNN(cfg, int(n_sequences), seed=seed, dtype=s.dtype, n_threads=n_threads)
 
 
@@ -204,13 +221,23 @@ def train_mtrnn(
     if checkpoint is not None and Path(checkpoint).exists():
         net = MTRNN.load(checkpoint, n_threads=n_threads)
         if net.config.n_in != width or net.n_sequences != len(sequences):
-            raise FormatError(f"{checkpoint} holds an MTRNN for other sequences ({net.config.n_in} wide, {net.n_sequences} sequences)")
+            raise FormatError(
+                f"{checkpoint} holds an MTRNN for other sequences ({net.config.n_in} wide, {net.n_sequences} sequences)"
+            )
     else:
         net = new_mtrnn(width, len(sequences), s, seed=seed, n_threads=n_threads)
     todo = int(s.n_updates) - net.n_updates_  # MTRNN.fit takes that many more
     if todo > 0:
-        net.fit(sequences.x, mask=sequences.mask, closed_loop=float(s.closed_loop), n_updates=todo, optimizer=s.optimizer,
-                progress=progress, checkpoint=checkpoint, checkpoint_every=int(s.checkpoint_every))  # fmt: skip
+        net.fit(
+            sequences.x,
+            mask=sequences.mask,
+            closed_loop=float(s.closed_loop),
+            n_updates=todo,
+            optimizer=s.optimizer,
+            progress=progress,
+            checkpoint=checkpoint,
+            checkpoint_every=int(s.checkpoint_every),
+        )
     elif checkpoint is not None and not Path(checkpoint).exists():
         net.save(checkpoint)
     return net

@@ -19,8 +19,8 @@ import numpy as np
 from devdraw import nao, viz
 from devdraw.cli import non_negative_int, positive_int, worker_count
 from devdraw.errors import ConfigError
-from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 from devdraw.viewpoint.world import robot
+from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.stream import log_cycle
 from devdraw.viewpoint.world.tasks import ACTIONS, PHASES, TRAINED_POSITIONS, parse_position
@@ -45,17 +45,23 @@ def _world(args: argparse.Namespace) -> int:
     config = CycleConfig.of_world(args.world, camera=args.camera)
     config = config.quick_of() if args.quick else config
     started = time.perf_counter()
-    cycle = simulate_cycle(args.object, args.action, args.position, recording=args.recording, seed=args.seed, config=config)
+    cycle = simulate_cycle(
+        args.object, args.action, args.position, recording=args.recording, seed=args.seed, config=config
+    )
     elapsed = time.perf_counter() - started
-    print(f"{cycle.object} {cycle.action} at {cycle.position:g} degrees: {len(cycle)} steps in {elapsed:.2f} s "
-          f"({1000 * elapsed / len(cycle):.1f} ms a step with its image)")
+    print(
+        f"{cycle.object} {cycle.action} at {cycle.position:g} degrees: {len(cycle)} steps in {elapsed:.2f} s "
+        f"({1000 * elapsed / len(cycle):.1f} ms a step with its image)"
+    )
     for i, name in enumerate(PHASES):
         sel = cycle.phases == i
         p = cycle.object_positions[sel]
         travel = p.max(axis=0) - p.min(axis=0)
         off = np.abs(cycle.object_pixels[sel] - [0.5 * nao.CAMERA_RESOLUTION[0], 0.5 * nao.CAMERA_RESOLUTION[1]])
-        print(f"  {name:14s} toy moves {travel[0] * 100:5.1f} x {travel[1] * 100:5.1f} x {travel[2] * 100:5.1f} cm; "
-              f"centroid off centre by {off.mean():4.1f} px on average")
+        print(
+            f"  {name:14s} toy moves {travel[0] * 100:5.1f} x {travel[1] * 100:5.1f} x {travel[2] * 100:5.1f} cm; "
+            f"centroid off centre by {off.mean():4.1f} px on average"
+        )
     with viz.viewer_from_arg(args.rerun, application_id="devdraw_world", host=args.rerun_host) as viewer:
         log_cycle(viewer, cycle)
         if viewer.mode == "serve":
@@ -68,8 +74,9 @@ def _world(args: argparse.Namespace) -> int:
     if args.sheet:
         from devdraw.viewpoint.world.figures import contact_sheet
 
-        out = contact_sheet(args.sheet, object=cycle.object, action=cycle.action, position=cycle.position,
-                            seed=args.seed, config=config)
+        out = contact_sheet(
+            args.sheet, object=cycle.object, action=cycle.action, position=cycle.position, seed=args.seed, config=config
+        )
         print(f"contact sheet: {out}")
     return 0
 
@@ -82,15 +89,25 @@ def _dataset(args: argparse.Namespace) -> int:
     n_tasks = len(args.objects) * len(args.actions) * len(args.positions) * args.recordings
     workers = args.workers if args.workers is not None else default_workers(n_tasks)
     started = time.perf_counter()
-    ds = build_dataset(args.out, seed=args.seed, recordings=args.recordings, positions=args.positions,
-                       objects=args.objects, actions=args.actions, workers=workers,
-                       config=CycleConfig.of_world(args.world).quick_of() if args.quick else CycleConfig.of_world(args.world),
-                       overwrite=args.overwrite, progress=not args.no_progress)
+    ds = build_dataset(
+        args.out,
+        seed=args.seed,
+        recordings=args.recordings,
+        positions=args.positions,
+        objects=args.objects,
+        actions=args.actions,
+        workers=workers,
+        config=CycleConfig.of_world(args.world).quick_of() if args.quick else CycleConfig.of_world(args.world),
+        overwrite=args.overwrite,
+        progress=not args.no_progress,
+    )
     elapsed = time.perf_counter() - started
     frames = len(ds) * len(ds.phases)
     size = ds.nbytes_on_disk()
-    print(f"{len(ds)} instances x {len(ds.phases)} steps = {frames} frames in {elapsed:.1f} s "
-          f"({1000 * elapsed / frames:.2f} ms a frame, {workers} worker(s)); {size / 1e9:.2f} GB at {ds.path}")
+    print(
+        f"{len(ds)} instances x {len(ds.phases)} steps = {frames} frames in {elapsed:.1f} s "
+        f"({1000 * elapsed / frames:.2f} ms a frame, {workers} worker(s)); {size / 1e9:.2f} GB at {ds.path}"
+    )
     if args.sheet:
         from devdraw.viewpoint.world.figures import contact_sheet
 
@@ -144,39 +161,75 @@ def _names(options: tuple[str, ...]) -> Callable[[str], tuple[str, ...]]:
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``world`` and ``dataset`` subcommands."""
-    p = subparsers.add_parser("world", help="play one imitative interaction cycle of paper 2's world",
-                              description="Simulate one cycle (demonstration, passing, imitation, passing back) "
-                                          "and stream the camera image, joints and a 3-D view to rerun.")
+    p = subparsers.add_parser(
+        "world",
+        help="play one imitative interaction cycle of paper 2's world",
+        description="Simulate one cycle (demonstration, passing, imitation, passing back) "
+        "and stream the camera image, joints and a 3-D view to rerun.",
+    )
     p.add_argument("--object", type=_key, choices=OBJECTS, default="chick", help="the toy (default chick)")
     p.add_argument("--action", type=_key, choices=ACTIONS, default="move-up", help="the action (default move-up)")
-    p.add_argument("--position", type=_position, default=180.0, metavar="DEG",
-                   help="positional relation in degrees, [0, 360) (180 = face to face)")
+    p.add_argument(
+        "--position",
+        type=_position,
+        default=180.0,
+        metavar="DEG",
+        help="positional relation in degrees, [0, 360) (180 = face to face)",
+    )
     p.add_argument("--seed", type=non_negative_int, default=0)
-    p.add_argument("--recording", type=non_negative_int, default=0, help="which recording (each draws its own arm noise)")
-    p.add_argument("--camera", choices=robot.CAMERAS, default="bottom", help="head camera (the paper used the mouth one)")
+    p.add_argument(
+        "--recording", type=non_negative_int, default=0, help="which recording (each draws its own arm noise)"
+    )
+    p.add_argument(
+        "--camera", choices=robot.CAMERAS, default="bottom", help="head camera (the paper used the mouth one)"
+    )
     p.add_argument("--quick", action="store_true", help="a 110-step cycle instead of 440")
-    p.add_argument("--world", choices=list(WORLD_NAMES), default="varied",
-                   help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)")
+    p.add_argument(
+        "--world",
+        choices=list(WORLD_NAMES),
+        default="varied",
+        help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)",
+    )
     p.add_argument("--sheet", metavar="PNG", help="also write a contact sheet")
     viz.add_rerun_argument(p)
     p.set_defaults(func=_world)
 
-    d = subparsers.add_parser("dataset", help="build paper 2's dataset (20 combinations x 5 recordings)",
-                              description="Simulate every object x action x positional relation, several recordings "
-                                          "each, and save them (images, joints, labels) in a folder. The content "
-                                          "depends on the seed, not on the number of workers.")
+    d = subparsers.add_parser(
+        "dataset",
+        help="build paper 2's dataset (20 combinations x 5 recordings)",
+        description="Simulate every object x action x positional relation, several recordings "
+        "each, and save them (images, joints, labels) in a folder. The content "
+        "depends on the seed, not on the number of workers.",
+    )
     d.add_argument("--out", required=True, metavar="DIR", help="dataset folder to create")
     d.add_argument("--seed", type=non_negative_int, default=0)
     d.add_argument("--recordings", type=positive_int, default=5, help="recordings of each combination (default 5)")
-    d.add_argument("--positions", type=_positions, default=TRAINED_POSITIONS, metavar="DEG,DEG,...",
-                   help="positional relations (default 120,150,180,210,240)")
-    d.add_argument("--objects", type=_names(OBJECTS), default=OBJECTS, metavar="NAME,...", help="default: chick,watering-can")
-    d.add_argument("--actions", type=_names(ACTIONS), default=ACTIONS, metavar="NAME,...", help="default: move-side,move-up")
-    d.add_argument("--workers", type=worker_count, default=None,
-                   help="processes simulating in parallel (default: the usable cores, at most one per recording)")
+    d.add_argument(
+        "--positions",
+        type=_positions,
+        default=TRAINED_POSITIONS,
+        metavar="DEG,DEG,...",
+        help="positional relations (default 120,150,180,210,240)",
+    )
+    d.add_argument(
+        "--objects", type=_names(OBJECTS), default=OBJECTS, metavar="NAME,...", help="default: chick,watering-can"
+    )
+    d.add_argument(
+        "--actions", type=_names(ACTIONS), default=ACTIONS, metavar="NAME,...", help="default: move-side,move-up"
+    )
+    d.add_argument(
+        "--workers",
+        type=worker_count,
+        default=None,
+        help="processes simulating in parallel (default: the usable cores, at most one per recording)",
+    )
     d.add_argument("--quick", action="store_true", help="110-step cycles (for tests)")
-    d.add_argument("--world", choices=list(WORLD_NAMES), default="varied",
-                   help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)")
+    d.add_argument(
+        "--world",
+        choices=list(WORLD_NAMES),
+        default="varied",
+        help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)",
+    )
     d.add_argument("--overwrite", action="store_true", help="replace an existing dataset at DIR")
     d.add_argument("--no-progress", action="store_true", help="no progress bar")
     d.add_argument("--sheet", metavar="PNG", help="also write a contact sheet")

@@ -30,16 +30,14 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from devdraw import __version__, nao
+from devdraw import __version__, nao, pool
 from devdraw._checks import integer
 from devdraw.errors import ConfigError, FormatError, ShapeError
-from devdraw import pool
 from devdraw.io import read_json, remove_stale_temporaries, replace_dir, temporary_dir, write_json
-from devdraw.viewpoint.world import robot
-from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world import robot, tasks
+from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS, PHASES, TRAINED_POSITIONS
-from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle
 
 __all__ = [
     "FORMAT_NAME",
@@ -83,7 +81,9 @@ def default_workers(n_tasks: int) -> int:
     return max(1, min(pool.default_workers(), int(n_tasks)))
 
 
-def _instances(objects: Sequence[str], actions: Sequence[str], positions: Sequence[float], recordings: int) -> list[dict[str, Any]]:
+def _instances(
+    objects: Sequence[str], actions: Sequence[str], positions: Sequence[float], recordings: int
+) -> list[dict[str, Any]]:
     return [
         {"object": o, "action": a, "position": float(p), "recording": r}
         for o in objects
@@ -108,8 +108,12 @@ def _write_instance(job: _Job) -> int:
     """Simulate one recording and write it into its slot of the arrays (runs in workers too)."""
     label = job.label
     cycle = simulate_cycle(
-        label["object"], label["action"], label["position"],
-        recording=label["recording"], seed=job.seed, config=CycleConfig.from_dict(job.config),
+        label["object"],
+        label["action"],
+        label["position"],
+        recording=label["recording"],
+        seed=job.seed,
+        config=CycleConfig.from_dict(job.config),
     )
     values = {
         "images": cycle.images,
@@ -328,7 +332,9 @@ def _read_manifest(folder: Path) -> dict[str, Any]:
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT_NAME:
         raise FormatError(f"{folder} is not a {FORMAT_NAME} folder")
     if manifest.get("version") != FORMAT_VERSION:
-        raise FormatError(f"{folder} has format version {manifest.get('version')}; this devdraw reads version {FORMAT_VERSION}")
+        raise FormatError(
+            f"{folder} has format version {manifest.get('version')}; this devdraw reads version {FORMAT_VERSION}"
+        )
     return manifest
 
 
@@ -342,7 +348,9 @@ def _open_array(folder: Path, spec: dict[str, Any]) -> np.ndarray:
     except (OSError, ValueError, EOFError) as exc:
         raise FormatError(f"cannot open {folder / name}: {exc}") from exc
     if list(arr.shape) != list(spec["shape"]) or str(arr.dtype) != spec["dtype"]:
-        raise FormatError(f"{spec['file']} is {arr.dtype}{list(arr.shape)}, the manifest says {spec['dtype']}{spec['shape']}")
+        raise FormatError(
+            f"{spec['file']} is {arr.dtype}{list(arr.shape)}, the manifest says {spec['dtype']}{spec['shape']}"
+        )
     return arr
 
 
@@ -375,8 +383,10 @@ class ViewpointDataset:
             if len(manifest["instances"]) != arrays["images"].shape[0]:
                 raise FormatError("the manifest's instances do not match the arrays")
             if sum(manifest["phase_steps"]) != arrays["images"].shape[1]:
-                raise FormatError(f"the manifest's phase_steps {manifest['phase_steps']} do not add up to the arrays' "
-                                  f"{arrays['images'].shape[1]} steps")  # fmt: skip
+                raise FormatError(
+                    f"the manifest's phase_steps {manifest['phase_steps']} do not add up to the arrays' "
+                    f"{arrays['images'].shape[1]} steps"
+                )
             return cls(folder, manifest, arrays)
         except FormatError:
             raise  # already says what is wrong

@@ -23,7 +23,15 @@ import numpy as np
 
 from devdraw.errors import ConfigError
 
-__all__ = ["WORLD_NAMES", "Performance", "NOMINAL", "Demonstrator", "DemonstratorVariation", "FIXED_DEMONSTRATOR", "MAX_VIA_POINTS"]
+__all__ = [
+    "WORLD_NAMES",
+    "Performance",
+    "NOMINAL",
+    "Demonstrator",
+    "DemonstratorVariation",
+    "FIXED_DEMONSTRATOR",
+    "MAX_VIA_POINTS",
+]
 
 WORLD_NAMES: tuple[str, ...] = ("varied", "fixed")
 """The named worlds (:data:`devdraw.viewpoint.world.physics.WORLDS` holds what each sets)."""
@@ -42,9 +50,10 @@ class Performance:
 
     ``onset``: the motion starts this fraction of the phase later (negative: earlier);
     ``speed``: the motion's duration is divided by it (clipped so that the last designed
-    keyframe, at 98 % of the phase, falls by 99.5 %); ``amplitude``: the factor on how far the toy is slid or lifted; ``offsets``
-    (:data:`MAX_VIA_POINTS`, 2) metres: (u, v) added to the free via-points of the hand's path in
-    its plane (the points where the hand is neither resting nor touching the toy), in order.
+    keyframe, at 98 % of the phase, falls by 99.5 %); ``amplitude``: the factor on how far the toy
+    is slid or lifted; ``offsets`` (:data:`MAX_VIA_POINTS`, 2) metres: (u, v) added to the free
+    via-points of the hand's path in its plane (the points where the hand is neither resting nor
+    touching the toy), in order.
     """
 
     onset: float = 0.0
@@ -176,4 +185,3 @@ class DemonstratorVariation:
             raise ConfigError(f"unknown demonstrator-variation keys: {', '.join(sorted(extra))}")
         values: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
         return cls(**values)
-

@@ -14,9 +14,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from devdraw.io import PathLike, atomic_write
-from devdraw.viewpoint.world.scene import OBJECTS
-from devdraw.viewpoint.world.tasks import HELD_OUT_POSITIONS, PHASES, TRAINED_POSITIONS, parse_action, parse_object, parse_position
 from devdraw.viewpoint.world.physics import CycleConfig, simulate_cycle
+from devdraw.viewpoint.world.scene import OBJECTS
+from devdraw.viewpoint.world.tasks import (
+    HELD_OUT_POSITIONS,
+    PHASES,
+    TRAINED_POSITIONS,
+    parse_action,
+    parse_object,
+    parse_position,
+)
 
 __all__ = ["first_frames", "contact_sheet"]
 
@@ -57,7 +64,9 @@ def contact_sheet(
     object = parse_object(object)
     action = parse_action(action)
     position = parse_position(position)
-    rels = sorted(TRAINED_POSITIONS + HELD_OUT_POSITIONS) if positions is None else [parse_position(p) for p in positions]
+    rels = (
+        sorted(TRAINED_POSITIONS + HELD_OUT_POSITIONS) if positions is None else [parse_position(p) for p in positions]
+    )
     cols = max(len(rels), 1)
     cycle = simulate_cycle(object, action, position, seed=seed, config=config, render_images=False)
     steps = np.linspace(0, len(cycle) - 1, int(frames)).round().astype(int)

@@ -3,12 +3,12 @@ imitative interaction cycle with the robot's camera images.
 
 This is the only module of devdraw that imports pymunk (the ``viewpoint`` extra: without it,
 importing this module raises a one-line :class:`~devdraw.MissingExtraError`). Each phase's
-contacts run in a vertical plane (see :mod:`devdraw.viewpoint.world.tasks`): the table top is a static segment, the toy a dynamic
-convex polygon (its silhouette in the plane) under gravity with friction, and each hand a
-kinematic circle that follows its designed path. While a hand is closed and touches the toy, a
-grasp holds it: a pivot joint and a gear joint (a weld, with a finite force so the table still
-wins) between the toy and a kinematic grip that follows the hands. A hand off the plane (passing
-around, |w| > 1.5 cm) does not collide.
+contacts run in a vertical plane (see :mod:`devdraw.viewpoint.world.tasks`): the table top is a
+static segment, the toy a dynamic convex polygon (its silhouette in the plane) under gravity with
+friction, and each hand a kinematic circle that follows its designed path. While a hand is closed
+and touches the toy, a grasp holds it: a pivot joint and a gear joint (a weld, with a finite force
+so the table still wins) between the toy and a kinematic grip that follows the hands. A hand off the
+plane (passing around, |w| > 1.5 cm) does not collide.
 
 The neck PID turns the head so the toy's centroid (the centre of its bounding box) stays at the
 image centre: on the centroid's image offset, as horizontal and vertical angles, at 10 Hz,
@@ -30,17 +30,16 @@ import numpy as np
 from devdraw import nao
 from devdraw.errors import ConfigError, DivergenceError
 from devdraw.extras import require
-from devdraw.viewpoint.world import robot
-from devdraw.viewpoint.world import tasks
+from devdraw.viewpoint.world import robot, tasks
 from devdraw.viewpoint.world.demonstrator import FIXED_DEMONSTRATOR, WORLD_NAMES, Demonstrator, DemonstratorVariation
 from devdraw.viewpoint.world.render import BlobShadow, Camera, Primitive, Scene, render
 from devdraw.viewpoint.world.scene import (
     OBJECTS,
     ROBOT_WORKSPOT,
-    ObjectModel,
     TABLE_CENTER,
     TABLE_HEIGHT,
     TABLE_RADIUS,
+    ObjectModel,
     demonstrator_pose,
     demonstrator_primitives,
     demonstrator_workspot,
@@ -159,7 +158,10 @@ class CycleConfig:
     def world(self) -> str:
         """The name of this cycle's world (:data:`WORLDS`), or ``"custom"``."""
         for name, fields in WORLDS.items():
-            if all(getattr(self, k) == getattr(CycleConfig(**fields), k) for k in ("demonstrator", "handover", "pixel_noise")):
+            if all(
+                getattr(self, k) == getattr(CycleConfig(**fields), k)
+                for k in ("demonstrator", "handover", "pixel_noise")
+            ):
                 return name
         return "custom"
 
@@ -267,7 +269,9 @@ def _space(plane: Plane) -> pymunk.Space:
     return space
 
 
-def _add_toy(space: pymunk.Space, silhouette: Silhouette, mass: float, start: tuple[float, float, float]) -> tuple[pymunk.Body, pymunk.Poly]:
+def _add_toy(
+    space: pymunk.Space, silhouette: Silhouette, mass: float, start: tuple[float, float, float]
+) -> tuple[pymunk.Body, pymunk.Poly]:
     """The toy, a convex polygon of ``mass`` kg, at ``start`` (u, v, tilt); one starting on the
     table starts at its resting depth, not above it."""
     body = pymunk.Body()
@@ -334,7 +338,13 @@ class _Contacts:
     holds the toy while the hands grip it."""
 
     def __init__(
-        self, plane: Plane, silhouette: Silhouette, mass: float, start: tuple[float, float, float], hands: list[HandTrack], substeps: int
+        self,
+        plane: Plane,
+        silhouette: Silhouette,
+        mass: float,
+        start: tuple[float, float, float],
+        hands: list[HandTrack],
+        substeps: int,
     ) -> None:
         self.space = _space(plane)
         self.body, self.toy = _add_toy(self.space, silhouette, mass, start)
@@ -500,7 +510,13 @@ class _Neck:
 def cycle_seed(seed: int, object_name: str, action: str, position: float, recording: int) -> np.random.SeedSequence:
     """The seed sequence of one recording: it depends on the combination, not on what else is built."""
     return np.random.SeedSequence(
-        [int(seed), OBJECTS.index(object_name), tasks.ACTIONS.index(action), int(round(position * 1000)), int(recording)]
+        [
+            int(seed),
+            OBJECTS.index(object_name),
+            tasks.ACTIONS.index(action),
+            int(round(position * 1000)),
+            int(recording),
+        ]
     )
 
 
@@ -553,7 +569,9 @@ class Cycle:
         prims += demonstrator_primitives(pose)
         prims += robot_arm_primitives(self.robot_arm_points[k])
         height = max(float(self.object_positions[k, 2]) - model.half_height - TABLE_HEIGHT, 0.0)
-        shadow = BlobShadow(tuple(self.object_positions[k, :2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height))
+        shadow = BlobShadow(
+            tuple(self.object_positions[k, :2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height)
+        )
         return Scene(primitives=prims, shadows=[shadow])
 
     @functools.cached_property
@@ -598,7 +616,10 @@ def _noisy_arms(plan: tasks.RobotPlan, noise_variance: float, rng: np.random.Gen
 def _robot_hands(arms: np.ndarray) -> np.ndarray:
     """The robot's hand positions (T + 1, 2, 3) metres (left first) for arm joints (T + 1, 8)."""
     return np.stack(
-        [robot.arm_points(arms[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3] for s in ("left", "right")],
+        [
+            robot.arm_points(arms[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3]
+            for s in ("left", "right")
+        ],
         axis=1,
     )
 
@@ -614,7 +635,9 @@ class _ToyPath:
         self.rotations: list[np.ndarray] = []
         self.grasped: list[np.ndarray] = []
 
-    def phase(self, plane: Plane, sil: Silhouette, start_xyz: np.ndarray, tracks: list[HandTrack], yaw: np.ndarray, who: int) -> np.ndarray:
+    def phase(
+        self, plane: Plane, sil: Silhouette, start_xyz: np.ndarray, tracks: list[HandTrack], yaw: np.ndarray, who: int
+    ) -> np.ndarray:
         """Simulate a phase from the toy at ``start_xyz`` (3,) with the hands ``tracks`` of
         ``who``, the toy turned by ``yaw`` (one per sample and the end); returns where it ends (3,)."""
         start = plane.to_plane(start_xyz)
@@ -634,7 +657,12 @@ class _ToyPath:
 
 
 def _play_phases(
-    path: _ToyPath, object_name: str, action: str, theta: float, plan: tasks.RobotPlan, hands_robot: np.ndarray,
+    path: _ToyPath,
+    object_name: str,
+    action: str,
+    theta: float,
+    plan: tasks.RobotPlan,
+    hands_robot: np.ndarray,
     who: Demonstrator,
 ) -> np.ndarray:
     """Run the four phases of a cycle into ``path``, the demonstrator performing as ``who``
@@ -650,8 +678,9 @@ def _play_phases(
     right_hand = []
 
     # (i) demonstration
-    plane, track = tasks.demonstration_track(model, action, stance, n_demo, performance=who.demonstration,
-                                             toy_shift=who.toy_shift, toy_turn=who.toy_turn)  # fmt: skip
+    plane, track = tasks.demonstration_track(
+        model, action, stance, n_demo, performance=who.demonstration, toy_shift=who.toy_shift, toy_turn=who.toy_turn
+    )
     sil = tasks.silhouette(model, yaw_demo, plane.e_u)
     start = plane.to_world(np.array([0.0, -sil.bottom]))
     end = path.phase(plane, sil, start, [track], np.full(n_demo * k + 1, yaw_demo), GRASP_DEMONSTRATOR)
@@ -665,8 +694,9 @@ def _play_phases(
         end, yaw_start = designed.to_world(np.array([0.0, -sil0.bottom])), yaw_designed
     else:
         yaw_start = yaw_demo
-    plane, track, carry = tasks.pass_track(model, end, ROBOT_WORKSPOT, yaw_start, rest_right, n_pass,
-                                           performance=who.pass_to_robot)  # fmt: skip
+    plane, track, carry = tasks.pass_track(
+        model, end, ROBOT_WORKSPOT, yaw_start, rest_right, n_pass, performance=who.pass_to_robot
+    )
     sil = tasks.silhouette(model, yaw_start, plane.e_u)
     yaw = _blend_yaw(yaw_start, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
     end = path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)

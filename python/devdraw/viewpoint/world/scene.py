@@ -14,7 +14,7 @@ z up, origin at the centre of their bounding box); :func:`object_primitives` pla
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from typing import Literal
 
 import numpy as np
@@ -155,7 +155,10 @@ def _sample_surface(parts: tuple[ToyPart, ...]) -> np.ndarray:
     phi = np.arccos(1.0 - 2.0 * i / n)
     th = np.pi * (1.0 + 5**0.5) * i
     sphere = np.stack([np.cos(th) * np.sin(phi), np.sin(th) * np.sin(phi), np.cos(phi)], axis=1)
-    ring = np.stack([np.cos(np.linspace(0, 2 * np.pi, 24, endpoint=False)), np.sin(np.linspace(0, 2 * np.pi, 24, endpoint=False))], 1)
+    ring = np.stack(
+        [np.cos(np.linspace(0, 2 * np.pi, 24, endpoint=False)), np.sin(np.linspace(0, 2 * np.pi, 24, endpoint=False))],
+        1,
+    )
     pts = []
     for part in parts:
         if isinstance(part, EllipsoidPart):
@@ -176,7 +179,7 @@ def _sample_surface(parts: tuple[ToyPart, ...]) -> np.ndarray:
     return np.concatenate(pts, axis=0)
 
 
-@lru_cache(maxsize=None)
+@cache
 def object_model(name: str) -> ObjectModel:
     """The model of a toy: ``"chick"`` (yellow, round, with a beak) or ``"watering-can"`` (blue,
     a cylinder with a spout and a handle over the top). Both are about 6 cm wide and 8 cm tall."""
@@ -208,7 +211,9 @@ def object_model(name: str) -> ObjectModel:
         mass, half_height, color = 0.08, 0.040, blue
     else:
         raise ConfigError(f"unknown object {name!r}; expected one of {OBJECTS}")
-    return ObjectModel(name=name, parts=parts, mass=mass, surface=_sample_surface(parts), half_height=half_height, color=color)
+    return ObjectModel(
+        name=name, parts=parts, mass=mass, surface=_sample_surface(parts), half_height=half_height, color=color
+    )
 
 
 def object_primitives(model: ObjectModel, position: np.ndarray, rotation: np.ndarray) -> list[Primitive]:
@@ -218,17 +223,25 @@ def object_primitives(model: ObjectModel, position: np.ndarray, rotation: np.nda
     out: list[Primitive] = []
     for part in model.parts:
         if isinstance(part, EllipsoidPart):
-            out.append(Ellipsoid(p + r @ np.asarray(part.center), np.asarray(part.half_sizes), r, part.color, LABEL_OBJECT))
+            out.append(
+                Ellipsoid(p + r @ np.asarray(part.center), np.asarray(part.half_sizes), r, part.color, LABEL_OBJECT)
+            )
         elif part.kind == "capsule":
-            out.append(Capsule(p + r @ np.asarray(part.a), p + r @ np.asarray(part.b), part.radius, part.color, LABEL_OBJECT))
+            out.append(
+                Capsule(p + r @ np.asarray(part.a), p + r @ np.asarray(part.b), part.radius, part.color, LABEL_OBJECT)
+            )
         else:
-            out.append(Cylinder(p + r @ np.asarray(part.a), p + r @ np.asarray(part.b), part.radius, part.color, LABEL_OBJECT))
+            out.append(
+                Cylinder(p + r @ np.asarray(part.a), p + r @ np.asarray(part.b), part.radius, part.color, LABEL_OBJECT)
+            )
     return out
 
 
 def table_primitive() -> Disk:
     """The table top."""
-    return Disk(np.array([TABLE_CENTER[0], TABLE_CENTER[1], TABLE_HEIGHT]), TABLE_RADIUS, _TABLE_COLOR, LABEL_TABLE, True)
+    return Disk(
+        np.array([TABLE_CENTER[0], TABLE_CENTER[1], TABLE_HEIGHT]), TABLE_RADIUS, _TABLE_COLOR, LABEL_TABLE, True
+    )
 
 
 # --- the demonstrator ----------------------------------------------------------------------------
@@ -319,7 +332,21 @@ def demonstrator_pose(theta_deg: float, right_hand: np.ndarray, left_hand: np.nd
     rw, lw = _wrist(right_hand.copy(), rs), _wrist(left_hand.copy(), ls)
     re = _elbow(rs, rw, -up + 0.6 * right)
     le = _elbow(ls, lw, -up - 0.6 * right)
-    return DemonstratorPose(hip, neck, rs, re, rw, np.asarray(right_hand, float), ls, le, lw, np.asarray(left_hand, float), facing, right, float(lean))
+    return DemonstratorPose(
+        hip,
+        neck,
+        rs,
+        re,
+        rw,
+        np.asarray(right_hand, float),
+        ls,
+        le,
+        lw,
+        np.asarray(left_hand, float),
+        facing,
+        right,
+        float(lean),
+    )
 
 
 def demonstrator_primitives(pose: DemonstratorPose) -> list[Primitive]:

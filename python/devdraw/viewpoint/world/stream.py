@@ -42,19 +42,38 @@ def log_primitives(viewer: viz.Viewer, path: str, prims: Sequence[Primitive]) ->
         if not solids:
             continue
         log = viewer.ellipsoids3d if name == "ellipsoids" else viewer.boxes3d
-        log(f"{path}/{name}", centers=np.array([p.center for p in solids]), half_sizes=np.array([p.half_sizes for p in solids]),
-            rotations=np.array([p.rotation for p in solids]), colors=_colors(solids))
+        log(
+            f"{path}/{name}",
+            centers=np.array([p.center for p in solids]),
+            half_sizes=np.array([p.half_sizes for p in solids]),
+            rotations=np.array([p.rotation for p in solids]),
+            colors=_colors(solids),
+        )
     if capsules:
-        viewer.capsules3d(f"{path}/capsules", starts=np.array([p.a for p in capsules]), ends=np.array([p.b for p in capsules]),
-                          radii=np.array([p.radius for p in capsules]), colors=_colors(capsules))
+        viewer.capsules3d(
+            f"{path}/capsules",
+            starts=np.array([p.a for p in capsules]),
+            ends=np.array([p.b for p in capsules]),
+            radii=np.array([p.radius for p in capsules]),
+            colors=_colors(capsules),
+        )
     if cylinders:
-        viewer.cylinders3d(f"{path}/cylinders", starts=np.array([p.a for p in cylinders]),
-                           ends=np.array([p.b for p in cylinders]), radii=np.array([p.radius for p in cylinders]),
-                           colors=_colors(cylinders))
+        viewer.cylinders3d(
+            f"{path}/cylinders",
+            starts=np.array([p.a for p in cylinders]),
+            ends=np.array([p.b for p in cylinders]),
+            radii=np.array([p.radius for p in cylinders]),
+            colors=_colors(cylinders),
+        )
     if discs:
         c = np.array([p.center for p in discs])
-        viewer.cylinders3d(f"{path}/discs", starts=c - [0.0, 0.0, 0.02], ends=c, radii=np.array([p.radius for p in discs]),
-                           colors=_colors(discs))
+        viewer.cylinders3d(
+            f"{path}/discs",
+            starts=c - [0.0, 0.0, 0.02],
+            ends=c,
+            radii=np.array([p.radius for p in discs]),
+            colors=_colors(discs),
+        )
 
 
 def log_cycle(viewer: viz.Viewer, cycle: Cycle) -> None:
@@ -78,8 +97,14 @@ def log_cycle(viewer: viz.Viewer, cycle: Cycle) -> None:
             viewer.scalar(f"joints/{name}", float(value))
         log_primitives(viewer, "world/room", cycle.scene(k).primitives)
         cam = cycle.camera(k)
-        viewer.pinhole("world/camera", position=cam.position, rotation=cam.rotation @ _FLU_TO_RDF.T,
-                       width=int(w), height=int(h), focal_length=(float(fx), float(fy)))
+        viewer.pinhole(
+            "world/camera",
+            position=cam.position,
+            rotation=cam.rotation @ _FLU_TO_RDF.T,
+            width=int(w),
+            height=int(h),
+            focal_length=(float(fx), float(fy)),
+        )
         img = images[k] if images is not None else cycle.render(k)
         viewer.image("world/camera/image", img)
         viewer.image("camera", img)

@@ -380,19 +380,37 @@ def demonstration_track(
     rest = plane.to_plane(demonstrator_rest(theta_deg)[0])[:2]
     raised = [rest[0], hover]  # hands go up before they go over, and come down where they land
     keys: list[tuple[float, npt.ArrayLike]] = [
-        (0.0, rest), (0.10, rest), (0.17, raised), (0.27, [0.0, hover]), (0.35, [0.0, touch])
+        (0.0, rest),
+        (0.10, rest),
+        (0.17, raised),
+        (0.27, [0.0, hover]),
+        (0.35, [0.0, touch]),
     ]
     amp = performance.amplitude
     if action == "move-side":
         d = -_SIDE_DISTANCE_DEMONSTRATOR * amp
-        keys += [(0.45, [0.0, touch]), (0.70, [d, touch]), (0.76, [d, touch]), (0.82, [d, hover]),
-                 (0.90, raised), (0.97, rest)]
+        keys += [
+            (0.45, [0.0, touch]),
+            (0.70, [d, touch]),
+            (0.76, [d, touch]),
+            (0.82, [d, hover]),
+            (0.90, raised),
+            (0.97, rest),
+        ]
         close, open_ = 0.37, 0.74
         free = (2, 3, 8, 9)
     else:
         lift = touch + _LIFT_DEMONSTRATOR * amp
-        keys += [(0.42, [0.0, touch]), (0.55, [0.0, lift]), (0.65, [0.0, lift]), (0.78, [0.0, touch + 0.001]),
-                 (0.82, [0.0, touch + 0.001]), (0.86, [0.0, hover]), (0.92, raised), (0.98, rest)]
+        keys += [
+            (0.42, [0.0, touch]),
+            (0.55, [0.0, lift]),
+            (0.65, [0.0, lift]),
+            (0.78, [0.0, touch + 0.001]),
+            (0.82, [0.0, touch + 0.001]),
+            (0.86, [0.0, hover]),
+            (0.92, raised),
+            (0.98, rest),
+        ]
         close, open_ = 0.37, 0.80
         free = (2, 3, 10, 11)
     floor = [touch + 0.6 * _HOVER] * len(free)  # a moved via-point stays well above the toy
@@ -490,26 +508,37 @@ class Grasp:
             raise ConfigError("a grasp's height and approach height must be finite")
         if self.approach_height < 0 or (self.approach == "side" and self.approach_height != 0):
             raise ConfigError(
-                f"approach_height must be >= 0 (and 0 for a side approach), got {self.approach_height} for {self.approach!r}"
+                f"approach_height must be >= 0 (and 0 for a side approach), "
+                f"got {self.approach_height} for {self.approach!r}"
             )
 
 
-GRASPS: Mapping[str, Grasp] = MappingProxyType({
-    "chick": Grasp(
-        height=-0.0111, approach="side", approach_height=0.0,
-        holds="its round body 1.1 cm below its centre, where it is widest (6.5 cm across)",
-    ),
-    "watering-can": Grasp(
-        height=0.028, approach="above", approach_height=0.04,
-        holds="its top at the handle's height, 3 mm above the lid: the hands meet its body's top rim under the handle",
-    ),
-})  # fmt: skip
+GRASPS: Mapping[str, Grasp] = MappingProxyType(
+    {
+        "chick": Grasp(
+            height=-0.0111,
+            approach="side",
+            approach_height=0.0,
+            holds="its round body 1.1 cm below its centre, where it is widest (6.5 cm across)",
+        ),
+        "watering-can": Grasp(
+            height=0.028,
+            approach="above",
+            approach_height=0.04,
+            holds=(
+                "its top at the handle's height, 3 mm above the lid: the hands meet its body's top rim under the handle"
+            ),
+        ),
+    }
+)
 """Each toy's grasp, by object name: the chick around its body, low and from the sides; the
 watering can high, at its handle, from above (a handle cannot be hooked in the planar contact
 model, so the hands close at the handle's height on the can's top rim: see ``docs/world.md``)."""
 
 
-def grip_hands(object_name: str, gap: float = _GRIP_GAP, du: float = 0.0, dv: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def grip_hands(
+    object_name: str, gap: float = _GRIP_GAP, du: float = 0.0, dv: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """World positions (3,) of the robot's left and right hands around the toy resting at its spot,
     by the toy's grasp (:data:`GRASPS`): ``gap`` metres between each hand's contact circle and the
     toy's outline (1 mm when gripping; the circles' centres at the grasp's height), shifted by
@@ -630,18 +659,28 @@ def robot_plan(
     keys_pass: HandKeys = [(0.0, rest), (0.35, rest), (0.75, wait), (1.0, wait)]
     q_pass, end = _ik_path(*split(keys_pass), n_pass, start)
     # the approach: from above the hands first come down beside the toy, then close in
-    approach: HandKeys = [(0.0, wait), (0.08, ready)] + ([(0.16, beside)] if above > 0 else []) + [(0.22, grip), (0.30, grip)]
+    approach: HandKeys = (
+        [(0.0, wait), (0.08, ready)] + ([(0.16, beside)] if above > 0 else []) + [(0.22, grip), (0.30, grip)]
+    )
     if action == "move-side":
         d = -_SIDE_DISTANCE_ROBOT
-        keys_imit: HandKeys = approach + [(0.62, hands(_GRIP_GAP, d)), (0.68, hands(_GRIP_GAP, d)), (0.76, hands(_READY_GAP, d))]
+        keys_imit: HandKeys = approach + [
+            (0.62, hands(_GRIP_GAP, d)),
+            (0.68, hands(_GRIP_GAP, d)),
+            (0.76, hands(_READY_GAP, d)),
+        ]
         if above > 0:
             keys_imit += [(0.84, hands(_READY_GAP, d, above))]
         keys_imit += [(1.0, keys_imit[-1][1])]
         close, open_ = 0.24, 0.66
     else:
         up = _LIFT_ROBOT
-        keys_imit = approach + [(0.45, hands(_GRIP_GAP, 0.0, up)), (0.58, hands(_GRIP_GAP, 0.0, up)),
-                                (0.72, hands(_GRIP_GAP, 0.0, 0.001)), (0.76, hands(_GRIP_GAP, 0.0, 0.001))]
+        keys_imit = approach + [
+            (0.45, hands(_GRIP_GAP, 0.0, up)),
+            (0.58, hands(_GRIP_GAP, 0.0, up)),
+            (0.72, hands(_GRIP_GAP, 0.0, 0.001)),
+            (0.76, hands(_GRIP_GAP, 0.0, 0.001)),
+        ]
         if above > 0:
             keys_imit += [(0.80, beside)]
         keys_imit += [(0.84 if above == 0 else 0.88, ready), (1.0, ready)]
