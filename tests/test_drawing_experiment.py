@@ -327,3 +327,21 @@ def test_the_workers_draw_each_arms_figures_as_the_main_process_would(tmp_path):
     assert sorted(pngs) == sorted(p.name for p in again) and len(set(pngs)) == len(pngs) == 10
     for p in again:
         assert (tmp_path / "run" / p.name).read_bytes() == p.read_bytes(), p.name
+
+
+def test_a_stage_called_before_the_one_it_needs_names_the_call_to_make_first():
+    from devdraw import StageError
+    from devdraw.drawing.config import DrawingConfig
+    from devdraw.drawing.experiment import DrawingExperiment
+
+    exp = DrawingExperiment(DrawingConfig.quick())
+    with pytest.raises(StageError, match=r"call build_body\(\) first"):
+        exp.region()
+    with pytest.raises(StageError, match=r"call imitate\(\) first"):
+        exp.analyze()
+    with pytest.raises(StageError, match=r"call imitate\(\) first"):
+        exp.result()
+    with pytest.raises(StageError, match=r"call train_self_model\(\) first"):
+        exp.association_check()
+    exp.build_body()
+    assert exp.region().radius > 0

@@ -16,6 +16,7 @@ from devdraw.errors import (
     MissingExtraError,
     NonFiniteError,
     ShapeError,
+    StageError,
     UnreachableError,
 )
 from devdraw.mtrnn import MTRNN, MTRNNConfig, MTRNNOutput, Recognition
@@ -40,4 +41,5 @@ __all__ = [
     "DivergenceError",
     "FormatError",
     "MissingExtraError",
+    "StageError",
 ]

@@ -16,6 +16,7 @@ __all__ = [
     "DivergenceError",
     "FormatError",
     "MissingExtraError",
+    "StageError",
 ]
 
 
@@ -45,6 +46,11 @@ class DivergenceError(DevdrawError, FloatingPointError):
 
 class FormatError(DevdrawError, ValueError):
     """A saved file is not a devdraw file, or has a format version this devdraw cannot read."""
+
+
+class StageError(DevdrawError, RuntimeError):
+    """A staged object's step was called before the step it needs (the message names the call to
+    make first)."""
 
 
 class MissingExtraError(DevdrawError, ImportError):

@@ -39,6 +39,7 @@ from devdraw.drawing.imitation import DrawingAgent, RoundResult, incremental_imi
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.results import AssociationCheck, CsAnalysis, RoundRecord, RunResult
 from devdraw.drawing.shapes import SHAPES, Region, demonstrations, fit_to_arm
+from devdraw.errors import StageError
 from devdraw.mtrnn import MTRNN, MTRNNConfig
 from devdraw.seeds import derive_seed
 
@@ -91,6 +92,7 @@ class DrawingExperiment:
 
     def normalizer(self) -> Normalizer:
         """Joints scaled by their limits (or the babbling box), the pen by the tablet's active area."""
+        self._need("tablet_", "build_body()")
         t = self.tablet_
         joints = (
             self.arm_.limits if self.config.joint_scaling == "limits" else joint_box(self.arm_, self.config.babbling, t)
@@ -141,6 +143,7 @@ class DrawingExperiment:
         """Recognition on ``n_sequences`` of fresh babbling (not trained on): from the pen
         channels only, how well do the recognized states generate the joints that drew them?
         Compared with the same recognition through an untrained network (sets ``association_``)."""
+        self._need("agent_", "train_self_model()")
         c = self.config
         fresh_cfg = replace(c.babbling, n_sequences=max(1, int(n_sequences)))
         fresh = babble(
@@ -165,6 +168,7 @@ class DrawingExperiment:
     def region(self) -> Region:
         """The largest disc the arm reaches on the tablet (shapes are sized to it)."""
         if not hasattr(self, "region_"):
+            self._need("arm_", "build_body()")
             self.region_ = fit_to_arm(self.arm_, self.tablet_)
         return self.region_
 
@@ -209,6 +213,7 @@ class DrawingExperiment:
     def analyze(self, *, bins: int = 24) -> CsAnalysis:
         """Cs space (Figs. 7 and 8) with the final model (sets ``analysis_``); see
         :func:`devdraw.drawing.analysis.cs_analysis`."""
+        self._need("rounds_", "imitate()")
         self.analysis_ = analysis.cs_analysis(
             self.rounds_, self.agent_.net, self.x_, self.mask_, closed_loop=self.config.train_closed_loop, bins=bins
         )
@@ -232,6 +237,7 @@ class DrawingExperiment:
 
     def result(self) -> RunResult:
         """The run as a :class:`~devdraw.drawing.results.RunResult` (after :meth:`imitate`)."""
+        self._need("rounds_", "imitate()")
         return RunResult(
             config=self.config,
             region=self.region(),
@@ -243,6 +249,12 @@ class DrawingExperiment:
             analysis=getattr(self, "analysis_", None),
             timings=dict(self.timings_),
         )
+
+    def _need(self, attribute: str, call: str) -> None:
+        """Raise :class:`~devdraw.StageError` naming ``call`` if the stage that sets ``attribute``
+        has not run."""
+        if not hasattr(self, attribute):
+            raise StageError(f"DrawingExperiment: call {call} first (or run())")
 
     def _time(self, name: str, t0: float) -> None:
         self.timings_[name] = self.timings_.get(name, 0.0) + time.perf_counter() - t0
