@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every paper-2 run behind results/viewpoint-full-chosen/ and results/sweeps/paper2-*/, in the order they
+# Every paper-2 run of the fixed world behind results/viewpoint-full-chosen/ and results/sweeps/paper2-*/
+# (the varied world's runs: examples/paper2-varied.sh), in the order they
 # matter, each resumable: kill this script at any point and start it again, and each step goes on
 # from its last checkpoint (a finished step costs seconds). On the 2-core machine of the results
 # (Intel Xeon with AMX) the whole list should take about 9 hours (an estimate from the stage times
@@ -28,11 +29,11 @@ mkdir -p "$BASE/full" "$BASE/sweeps"
 step() { echo "== $(date -u +%FT%TZ) $*"; }
 
 step 1 full profile
-devdraw viewpoint --full --out "$BASE/full/run" --no-progress
+devdraw viewpoint --full --world fixed --observe pass_to_robot --out "$BASE/full/run" --no-progress
 step 2 medium sweep
 devdraw sweep examples/paper2-medium.toml --backend local --out "$BASE/sweeps/paper2-medium" --refresh --no-progress
 step 3 settings chosen on validation data
 devdraw sweep examples/paper2-settings.toml --backend local --out "$BASE/sweeps/paper2-settings" --no-progress
 step 4 full profile, the paper\'s MTRNN training
-devdraw viewpoint --full --mtrnn-paper --reuse "$BASE/full/run" --out "$BASE/full/run-paper" --no-progress
+devdraw viewpoint --full --world fixed --observe pass_to_robot --mtrnn-paper --reuse "$BASE/full/run" --out "$BASE/full/run-paper" --no-progress
 step done

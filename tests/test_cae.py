@@ -9,6 +9,9 @@ import io
 import numpy as np
 import pytest
 
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
+pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
+
 torch = pytest.importorskip("torch")  # the viewpoint extra
 
 from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError  # noqa: E402

@@ -10,6 +10,9 @@ import threading
 import numpy as np
 import pytest
 
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
+pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
+
 torch = pytest.importorskip("torch")  # the viewpoint extra
 
 from devdraw import NonFiniteError  # noqa: E402

@@ -7,6 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
+pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
+
 torch = pytest.importorskip("torch")  # the viewpoint extra
 
 from devdraw import ConfigError  # noqa: E402

@@ -8,6 +8,8 @@ import os
 import devdraw
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.cli import main
 from devdraw.viewpoint import JOINT_NAMES, CycleConfig, ViewpointDataset, build_dataset, scale_images, unscale_images
 from devdraw.viewpoint.world import robot

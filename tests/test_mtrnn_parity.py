@@ -14,6 +14,8 @@ import zlib
 
 import numpy as np
 import pytest
+
+pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 import torch
 import torch_reference as ref
 

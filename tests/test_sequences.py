@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw import ConfigError, NonFiniteError, ShapeError
 from devdraw.viewpoint.learning.sequences import (
     HOLD_PHASE,

@@ -9,6 +9,8 @@ import json
 from pathlib import Path
 
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw import ConfigError
 from devdraw.io import jsonable
 from devdraw.viewpoint.learning import claims as C

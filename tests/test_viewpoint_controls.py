@@ -10,6 +10,8 @@ import json
 
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw import ConfigError, ShapeError
 from devdraw.errors import DivergenceError
 from devdraw.io import jsonable

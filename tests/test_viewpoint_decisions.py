@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw import ConfigError, ShapeError
 from devdraw.io import jsonable
 from devdraw.viewpoint.learning import evaluation as E

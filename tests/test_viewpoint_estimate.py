@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.estimate import StageEstimate, estimate_remaining, format_estimate

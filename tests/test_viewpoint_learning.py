@@ -16,6 +16,8 @@ from pathlib import Path
 import devdraw
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw import ConfigError, ShapeError
 from devdraw.analysis import PCA, linear_probe_accuracy, silhouette_samples, silhouette_score
 from devdraw.cli import build_parser

@@ -8,6 +8,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import ViewpointConfig

@@ -12,6 +12,8 @@ import math
 import devdraw
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw import nao, viz
 from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world import robot, scene, tasks

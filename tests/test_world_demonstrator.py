@@ -7,6 +7,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world import tasks

@@ -9,6 +9,8 @@ import dataclasses
 import devdraw
 import numpy as np
 import pytest
+
+pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world import robot, scene, tasks

@@ -12,7 +12,8 @@ scalar metrics read back from its small result.
   :class:`~devdraw.viewpoint.learning.experiment.ViewpointExperiment` into the run folder
   (resumable stage by stage). Profiles ``quick``, ``medium`` and ``full``. Overrides are
   ViewpointConfig's fields (``cae``, ``mtrnn`` and ``cycle`` merge key by key);
-  ``mtrnn_paper = true`` is ``--mtrnn-paper`` (applied before the other ``mtrnn`` overrides).
+  ``mtrnn_paper = true`` is ``--mtrnn-paper`` (applied before the other ``mtrnn`` overrides);
+  ``world = "fixed"`` or ``"varied"`` is ``--world`` (applied before the ``cycle`` overrides).
 
 A run's thread count is the spec's ``resources.cpus``; a viewpoint run with ``resources.gpus`` ≥ 1
 trains its CAE on CUDA. Metrics are read from the small result a run returns (for drawing its
@@ -214,6 +215,15 @@ def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
         raise ConfigError(f"mtrnn_paper must be true or false, got {paper!r}")
     if paper:
         cfg = replace(cfg, mtrnn=MTRNNSettings.paper(cfg.mtrnn))
+    world = ov.pop("world", None)
+    if world is not None:
+        from devdraw.viewpoint.world.demonstrator import WORLD_NAMES  # constants only: no pymunk
+
+        if world not in WORLD_NAMES:
+            raise ConfigError(f"world must be one of {', '.join(WORLD_NAMES)}, got {world!r}")
+        from devdraw.viewpoint.world.physics import CycleConfig
+
+        cfg = replace(cfg, cycle=CycleConfig.of_world(world, phase_steps=cfg.cycle.phase_steps))
     for k in ("seed", "n_threads", "device", "workers"):
         if k in ov:
             raise ConfigError(f"{k} is set by the sweep (seeds, resources), not by an override")

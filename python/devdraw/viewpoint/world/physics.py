@@ -216,12 +216,12 @@ WORLDS: Mapping[str, Mapping[str, Any]] = {
     "varied": {},
     "fixed": {"demonstrator": None, "handover": "continuous", "pixel_noise": 0.0},
 }
-assert tuple(WORLDS) == WORLD_NAMES
 """The named worlds, as the :class:`CycleConfig` fields that differ from its defaults: ``varied``
 (the default: a demonstrator who varies from recording to recording, the canonical hand-over,
 pixel noise) and ``fixed`` (one designed demonstration replayed by every recording, the passing
 continuing from where the demonstration left the toy, no pixel noise: the world of the committed
 runs that predate the varied world)."""
+assert tuple(WORLDS) == WORLD_NAMES, "demonstrator.WORLD_NAMES names the worlds defined here"
 
 
 # --- contact physics in one plane -----------------------------------------------------------------
