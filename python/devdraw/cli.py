@@ -2,7 +2,8 @@
 
 Each module in :data:`COMMAND_MODULES` has a ``register(subparsers)`` function that adds its
 subcommands; each subcommand sets ``func`` (called with the parsed namespace, returning an exit
-code). Bad input is caught at parse time where argparse can see it (the argument types below) and
+code). Bad input is caught at parse time where argparse can see it (the argument types of
+:mod:`devdraw.arguments`, re-exported here) and
 reported as one line on stderr (no usage block: ``--help`` shows it), exit code 2; every
 :class:`~devdraw.DevdrawError` raised later, and every file system error, ends the same way
 (``--debug`` shows the traceback instead). Ctrl-C exits with 130.
@@ -12,12 +13,19 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import math
 import sys
-from collections.abc import Callable
 from typing import NoReturn
 
 from devdraw import __version__
+from devdraw.arguments import (
+    MAX_WORKERS,
+    bounded_int,
+    fraction,
+    non_negative_int,
+    positive_float,
+    positive_int,
+    worker_count,
+)
 from devdraw.errors import DevdrawError
 
 __all__ = [
@@ -40,36 +48,6 @@ COMMAND_MODULES: tuple[str, ...] = (
     "devdraw.sweep.commands",  # sweep
 )
 """Modules that register subcommands, in the order ``devdraw --help`` lists them."""
-
-
-def _number(kind: Callable[[str], float], test: Callable[[float], bool], what: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            v = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-        if not test(v):
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
-        return v
-
-    parse.__name__ = what  # argparse names the type in its messages
-    return parse
-
-
-MAX_WORKERS = 1024
-"""The most processes or threads a command may be asked for (the MTRNN core's thread limit)."""
-
-
-def bounded_int(low: int, high: int) -> Callable[[str], float]:
-    """The argument type of an integer from ``low`` to ``high``."""
-    return _number(int, lambda v: low <= v <= high, f"an integer from {low} to {high}")
-
-
-positive_int = _number(int, lambda v: v >= 1, "an integer ≥ 1")
-worker_count = bounded_int(1, MAX_WORKERS)
-non_negative_int = _number(int, lambda v: v >= 0, "an integer ≥ 0")
-positive_float = _number(float, lambda v: math.isfinite(v) and v > 0, "a number > 0")
-fraction = _number(float, lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]")
 
 
 class _Parser(argparse.ArgumentParser):

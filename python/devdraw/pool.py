@@ -13,9 +13,11 @@ import multiprocessing as mp
 import os
 import signal
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any
 
-__all__ = ["process_pool", "default_workers", "can_spawn"]
+__all__ = ["process_pool", "default_workers", "can_spawn", "run_calls"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -60,3 +62,27 @@ def can_spawn() -> bool:
 
     path = getattr(__main__, "__file__", None)
     return path is None or os.path.exists(path)
+
+
+def run_calls(fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], processes: int) -> Iterator[tuple[int, Any]]:
+    """``fn(*call)`` for every call, in at most ``processes`` spawned workers (:func:`process_pool`;
+    in this process when that is 1, when there is one call, or when workers cannot spawn,
+    :func:`can_spawn`); yields (index, value) as each call finishes, in the order they finish. The
+    first exception propagates and the calls not yet started are cancelled. ``fn`` and the
+    calls' arguments must be picklable (``fn`` a module-level function)."""
+    n = min(int(processes), len(calls))
+    if n <= 1 or not can_spawn():
+        for i, args in enumerate(calls):
+            yield i, fn(*args)
+        return
+    with process_pool(n) as pool:
+        futures: dict[Future[Any], int] = {pool.submit(fn, *args): i for i, args in enumerate(calls)}
+        try:
+            pending = set(futures)
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in sorted(done, key=lambda f: futures[f]):
+                    yield futures[fut], fut.result()
+        finally:
+            for fut in futures:
+                fut.cancel()

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from devdraw.cli import bounded_int, positive_int, worker_count
+from devdraw.arguments import bounded_int, positive_int, worker_count
 from devdraw.drawing.ablation import ABLATIONS, write_ablation
 from devdraw.drawing.config import OPTIMIZER_METHODS, SELF_MODELS, DrawingConfig
 from devdraw.drawing.replay import log_run, log_summary

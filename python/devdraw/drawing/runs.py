@@ -1,9 +1,9 @@
 """Many runs of paper 1: every arm and seed of a configuration (:func:`run_drawing`), run in a
 pool of processes (:func:`run_many`), the trained agents saved and the run folder written.
 
-The runs go through the local backend of ``devdraw sweep``
-(:class:`devdraw.sweep.backends.LocalBackend`: workers from :func:`devdraw.pool.process_pool`,
-spawned and killed with the parent); each run is independent and deterministic given its
+The runs go through :func:`devdraw.pool.run_calls` (workers from
+:func:`devdraw.pool.process_pool`, spawned and killed with the parent; the pool ``devdraw sweep``'s
+local backend uses too); each run is independent and deterministic given its
 configuration, so the pool changes how long a run takes, never what it computes.
 """
 
@@ -33,7 +33,7 @@ from devdraw.drawing.report import (
 from devdraw.drawing.results import RunResult
 from devdraw.errors import ConfigError
 from devdraw.io import remove_stale_temporaries
-from devdraw.sweep.backends import LocalBackend
+from devdraw.pool import default_workers, run_calls
 
 __all__ = ["run_drawing", "run_many", "agent_file_name", "check_run_folder", "seed_list"]
 
@@ -92,7 +92,7 @@ def run_many(
         drawing = set(figure_runs([c.arm for c in configs])) if fdir is not None else set()
         order = sorted(range(len(configs)), key=lambda i: i not in drawing)
         calls = [(configs[i], adir, fdir if i in drawing else None) for i in order]
-        for j, result in LocalBackend(processes).run(_run_one, calls, guard=False):
+        for j, result in run_calls(_run_one, calls, processes or default_workers()):
             i = order[j]
             finished(i, result, f"{configs[i].arm} arm, seed {configs[i].seed} done")
     finally:

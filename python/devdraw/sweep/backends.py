@@ -21,12 +21,11 @@ from __future__ import annotations
 import os
 import traceback
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
 from typing import Any
 
 from devdraw.errors import ConfigError
-from devdraw.pool import can_spawn, default_workers, process_pool
+from devdraw.pool import default_workers, run_calls
 
 __all__ = ["Failure", "guarded", "LocalBackend", "RayBackend", "BACKENDS", "make_backend"]
 
@@ -94,24 +93,10 @@ class LocalBackend:
         ignored here (a call whose worker died fails the sweep's pool: run it again)."""
         del gpus, retries, names
         n = self.processes or max(1, default_workers() // max(1, int(cpus)))
-        n = min(n, len(calls))
-        if n <= 1 or not can_spawn():
-            for i, args in enumerate(calls):
-                yield i, guarded(fn, args) if guard else fn(*args)
-            return
-        with process_pool(n) as pool:
-            futures: dict[Future[Any], int] = {
-                (pool.submit(guarded, fn, args) if guard else pool.submit(fn, *args)): i for i, args in enumerate(calls)
-            }
-            try:
-                pending = set(futures)
-                while pending:
-                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in sorted(done, key=lambda f: futures[f]):
-                        yield futures[fut], fut.result()
-            finally:
-                for fut in futures:
-                    fut.cancel()
+        if guard:
+            yield from run_calls(guarded, [(fn, args) for args in calls], n)
+        else:
+            yield from run_calls(fn, calls, n)
 
     def close(self) -> None:
         pass

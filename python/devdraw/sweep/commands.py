@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from devdraw.cli import worker_count
+from devdraw.arguments import worker_count
 from devdraw.sweep.backends import BACKENDS, make_backend
 from devdraw.sweep.spec import cell_key, load_spec
 

@@ -60,15 +60,28 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from devdraw.errors import ConfigError
 from devdraw.stats import cluster_bootstrap_interval, wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS
 
 if TYPE_CHECKING:
-    from devdraw.viewpoint.learning.report import Summary
-    from devdraw.viewpoint.learning.results import ConditionSummary, Imitation, StateMeasures
+    from devdraw.viewpoint.learning.results import CAEMetrics, ConditionSummary, Evaluation, Imitation, StateMeasures
+
+
+class Summary(Protocol):
+    """What the rules read of a run (:class:`~devdraw.viewpoint.learning.report.Summary` has it):
+    its profile, its CAE's reconstruction and its evaluation. A protocol, so the rules need
+    nothing from the report that prints them."""
+
+    @property
+    def profile(self) -> str: ...
+    @property
+    def cae(self) -> CAEMetrics: ...
+    @property
+    def evaluation(self) -> Evaluation: ...
+
 
 __all__ = [
     "VERDICTS",

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from devdraw import viz
-from devdraw.cli import fraction, non_negative_int, positive_float, worker_count
+from devdraw.arguments import fraction, non_negative_int, positive_float, worker_count
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, STAGES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from devdraw import nao, viz
-from devdraw.cli import non_negative_int, positive_int, worker_count
+from devdraw.arguments import non_negative_int, positive_int, worker_count
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
