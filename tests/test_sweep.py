@@ -499,7 +499,7 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
     for text, needle in (
         (VIEWPOINT_TINY + "n_threads = 4\n", "set by the sweep"),
         (VIEWPOINT_TINY.replace("recordings = 1", "recording = 1"), "unknown setting"),
-        (VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"), "unknown setting mtrnn.'n_fats'"),
+        (VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"), "unknown setting mtrnn.n_fats; mtrnn has"),
     ):
         bad = _spec(text, tmp_path, "bad")
         with pytest.raises(ConfigError, match=needle):

@@ -16,7 +16,6 @@ import json
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +28,7 @@ from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing, seed_list
 from devdraw.drawing.shapes import SHAPES
 from devdraw.io import jsonable, read_json, write_csv, write_json, write_text
-from devdraw.optim import OptimizerSettings
+from devdraw.overrides import merge
 
 __all__ = ["ABLATIONS", "apply_overrides", "outcomes", "ablation_markdown", "variant_key", "write_ablation"]
 
@@ -68,29 +67,11 @@ recognition, retraining): name -> overrides of the default configuration. The ov
 absolute values, so the budget variants' "twice" and "four times" are relative to the default
 configuration (not to ``DrawingConfig.quick()``)."""
 
-_NESTED = ("babbling", "recognition", "retrain", "optimizer")
-
 
 def apply_overrides(base: DrawingConfig, overrides: Mapping[str, Any]) -> DrawingConfig:
-    """``base`` with ``overrides`` applied; nested settings (babbling, recognition, retrain,
-    optimizer) and the motor/tablet dicts are merged key by key."""
-    kw: dict[str, Any] = {}
-    for k, v in overrides.items():
-        cur = getattr(base, k)
-        if k in _NESTED:
-            # an optimiser inside recognition or retrain settings merges key by key too
-            inner = {
-                f: replace(getattr(cur, f), **o)
-                if isinstance(o, Mapping) and isinstance(getattr(cur, f), OptimizerSettings)
-                else o
-                for f, o in v.items()
-            }
-            kw[k] = replace(cur, **inner)
-        elif k in ("motor", "tablet"):
-            kw[k] = {**cur, **v}
-        else:
-            kw[k] = v
-    return replace(base, **kw)
+    """``base`` with ``overrides`` applied by the one override path (:func:`devdraw.overrides.merge`:
+    nested settings, the optimisers inside them, and the motor/tablet dicts merge key by key)."""
+    return merge(base, overrides)
 
 
 def _finite(reduce: Callable[[np.ndarray], Any], vals: Sequence[float]) -> float:

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from devdraw.arguments import bounded_int, positive_int, worker_count
+from devdraw.arguments import add_override_arguments, apply_override_arguments, bounded_int, positive_int, worker_count
 from devdraw.drawing.ablation import ABLATIONS, write_ablation
 from devdraw.drawing.config import OPTIMIZER_METHODS, SELF_MODELS, DrawingConfig
 from devdraw.drawing.replay import log_run, log_summary
@@ -73,6 +73,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_override_arguments(p)
     p.set_defaults(func=main)
 
 
@@ -84,7 +85,10 @@ def _config(args: argparse.Namespace) -> DrawingConfig:
         base = base.with_self_model(args.self_model)
     if args.optimizer != "adam":
         base = base.with_optimizer(args.optimizer)
-    return base if args.rounds is None else replace(base, rounds=args.rounds)
+    base = base if args.rounds is None else replace(base, rounds=args.rounds)
+    cfg = apply_override_arguments(base, args)
+    cfg.validate()
+    return cfg
 
 
 def _replayer(viewer: Viewer) -> Callable[[RunResult], None]:

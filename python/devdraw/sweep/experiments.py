@@ -34,35 +34,11 @@ from typing import Any
 import numpy as np
 
 from devdraw.errors import ConfigError
+from devdraw.overrides import merge
 from devdraw.sweep.spec import RunSpec, SweepSpec
 from devdraw.viewpoint.learning import UPSTREAM_STAGES  # constants only: imports neither the world nor torch
 
 __all__ = ["Experiment", "EXPERIMENT_TYPES", "experiment"]
-
-
-def _merge_dataclass(obj: Any, overrides: Mapping[str, Any], where: str) -> Any:
-    """``obj`` (a frozen dataclass) with ``overrides`` applied; a table over a dataclass field
-    merges into it key by key; an unknown name is a :class:`~devdraw.ConfigError` naming the valid ones."""
-    names = {f.name for f in dataclasses.fields(obj)}
-    kw: dict[str, Any] = {}
-    for k, v in overrides.items():
-        if k not in names:
-            raise ConfigError(
-                f"unknown setting {where}{k!r}; {where or 'the configuration '}has {', '.join(sorted(names))}"
-            )
-        cur = getattr(obj, k)
-        if isinstance(v, Mapping) and dataclasses.is_dataclass(cur) and not isinstance(cur, type):
-            kw[k] = _merge_dataclass(cur, v, f"{where}{k}.")
-        elif isinstance(v, Mapping) and isinstance(cur, Mapping):
-            kw[k] = {**cur, **v}
-        elif isinstance(v, list) and isinstance(cur, tuple):
-            kw[k] = tuple(v)
-        else:
-            kw[k] = v
-    try:
-        return replace(obj, **kw)
-    except (TypeError, ValueError) as e:
-        raise ConfigError(f"bad override of {where or 'the configuration'}: {e}") from None
 
 
 @dataclass(frozen=True)
@@ -227,7 +203,7 @@ def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
     for k in ("seed", "n_threads", "device", "workers"):
         if k in ov:
             raise ConfigError(f"{k} is set by the sweep (seeds, resources), not by an override")
-    cfg = _merge_dataclass(cfg, ov, "")
+    cfg = merge(cfg, ov, "")
     res = spec.resources
     over: dict[str, Any] = {
         "seed": run.seed,

@@ -17,7 +17,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from devdraw import viz
-from devdraw.arguments import fraction, non_negative_int, positive_float, worker_count
+from devdraw.arguments import (
+    add_override_arguments,
+    apply_override_arguments,
+    fraction,
+    non_negative_int,
+    positive_float,
+    worker_count,
+)
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, STAGES
 from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
@@ -136,6 +143,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help=f"recompute these stages and those after them ({' '.join(STAGES)})",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_override_arguments(p)
     p.add_argument(
         "--estimate",
         action=argparse.BooleanOptionalAction,
@@ -226,7 +234,7 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
         cae = replace(cae, lr=args.cae_lr)
     if args.cae_precision is not None:
         cae = replace(cae, precision=args.cae_precision)
-    return replace(cfg, cae=cae, mtrnn=_mtrnn_settings(cfg.mtrnn, args), **over)
+    return apply_override_arguments(replace(cfg, cae=cae, mtrnn=_mtrnn_settings(cfg.mtrnn, args), **over), args)
 
 
 def main(args: argparse.Namespace) -> int:
