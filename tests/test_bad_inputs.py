@@ -104,7 +104,7 @@ class Given:
         path = self.root / "dataset"
         build_dataset(
             path,
-            config=CycleConfig(phase_steps=(4, 4, 4, 4)),
+            config=CycleConfig(phase_steps=(4, 4, 4, 4), demonstrator=None),
             recordings=1,
             positions=(180.0,),
             objects=("chick",),
@@ -782,7 +782,7 @@ def _build(out: Any, **kw: Any) -> Any:
     from devdraw.viewpoint import CycleConfig, build_dataset
 
     args: dict[str, Any] = dict(
-        config=CycleConfig(phase_steps=(4, 4, 4, 4)),
+        config=CycleConfig(phase_steps=(4, 4, 4, 4), demonstrator=None),
         recordings=1,
         positions=(180.0,),
         objects=("chick",),

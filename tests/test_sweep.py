@@ -441,7 +441,7 @@ VIEWPOINT_TINY = textwrap.dedent("""
 
     [base]
     profile = "custom"
-    cycle = { phase_steps = [8, 4, 8, 4] }
+    cycle = { phase_steps = [8, 4, 8, 4], demonstrator = "none" }
     recordings = 1
     positions = [120.0, 150.0]
     heldout_recordings = 1

@@ -38,7 +38,9 @@ from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.physics import CycleConfig
 from viewpoint_results import condition_summary
 
-TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps
+TINY_CYCLE = CycleConfig(
+    phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0
+)  # 24 steps, too short for a varied demonstrator
 OBSERVE = 12  # the demonstration and the passing
 
 

@@ -36,7 +36,9 @@ from devdraw.viewpoint.learning.results import (
 from devdraw.viewpoint.learning.training import cae_split
 from devdraw.viewpoint.world.physics import CycleConfig
 
-TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps; the imitation is steps 12-19
+TINY_CYCLE = CycleConfig(
+    phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0
+)  # 24 steps, too short for a varied demonstrator; the imitation is steps 12-19
 KEYS = [("chick", "move-side"), ("chick", "move-up"), ("watering-can", "move-side"), ("watering-can", "move-up")]
 
 

@@ -39,7 +39,9 @@ from devdraw.viewpoint.learning.training import cae_split, new_mtrnn, sensorimot
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.physics import CycleConfig
 
-TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4))  # 24 steps: the paper's motions, fast
+TINY_CYCLE = CycleConfig(
+    phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0
+)  # 24 steps, too short for a varied demonstrator: the paper's motions, fast
 
 
 # --- analysis -------------------------------------------------------------------------------------
@@ -511,8 +513,8 @@ def test_tiny_run_decides_from_joints_and_from_decoded_vision(tiny_run):
     info = im.decision
     assert info is not None and info.ratio == E.DECISION_RATIO and info.visual_stride == 1 and info.visual_steps == 8
     assert (
-        info.decoded_images == 2 * 5 * 12 * 8 and info.decode_seconds > 0.0
-    )  # 2 observation modes x (network + 4 controls), 12 cycles, 8 steps
+        info.decoded_images == 3 * 5 * 12 * 8 and info.decode_seconds > 0.0
+    )  # 3 observation modes x (network + 4 controls), 12 cycles, 8 steps
     assert sum(info.template_cycles.values()) == 8  # one recording: every cycle at the trained relations
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
@@ -564,7 +566,8 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
         seed=derive_seed(c.seed, "mtrnn", "untrained control"),
         n_threads=c.n_threads,
     )
-    kw = dict(config=c.cycle, observe_steps=c.observe_steps, closed_loop=c.mtrnn.closed_loop)
+    steps, sensors = c.observation_for(c.observe)
+    kw = dict(config=c.cycle, observe_steps=steps, sensor_steps=sensors, closed_loop=c.mtrnn.closed_loop)
     train_mean = E.training_mean(exp.sequences()["train"])
     templates = E.VisualTemplates.of(
         main.images, main.labels, cae_split(main)[0], c.cycle.phase_steps, stride=c.visual_stride
@@ -600,9 +603,13 @@ def test_tiny_run_is_tested_in_both_observation_modes(tiny_run):
     exp, summary = tiny_run
     c, ev = exp.config, summary.evaluation
     ps = c.cycle.phase_steps
-    assert ev.observe == c.observe == "pass_to_robot" and list(ev.modes()) == ["pass_to_robot", "demonstration"]
+    assert ev.observe == c.observe == "fair" and list(ev.modes()) == ["fair", "demonstration", "pass_to_robot"]
+    assert ev.imitation.observe_steps == ps[0] and ev.imitation.sensor_steps == ps[0] + ps[1]  # the fair mode
     other = ev.other_modes["demonstration"]
-    assert other.imitation.observe_steps == ps[0] == c.observe_steps_for("demonstration") < ev.imitation.observe_steps
+    assert (
+        other.imitation.observe_steps == ps[0] == c.observe_steps_for("demonstration")
+        and other.imitation.sensor_steps is None
+    )
     assert list(other.controls) == list(E.CONTROLS) and set(other.imitation.conditions) == set(ev.imitation.conditions)
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
@@ -629,7 +636,7 @@ def test_tiny_run_is_tested_in_both_observation_modes(tiny_run):
     text = format_table(summary)
     assert f"observed to step {ps[0]}, through the demonstration only" in text
     assert f"observed to step {ps[0] + ps[1]}, through the demonstration and the passing" in text
-    assert text.count("beats all") == 2
+    assert text.count("beats all") == 3
 
 
 @pytest.mark.slow

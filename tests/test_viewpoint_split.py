@@ -143,7 +143,7 @@ def test_a_run_with_three_recordings_keeps_the_validation_and_test_recordings_ou
     cfg = ViewpointConfig(
         profile="custom",
         seed=5,
-        cycle=CycleConfig(phase_steps=(8, 4, 8, 4)),
+        cycle=CycleConfig(phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0),
         recordings=3,
         positions=(120.0, 150.0),
         heldout_recordings=1,

@@ -53,6 +53,9 @@ def test_the_worlds_are_named_and_old_configs_read_as_the_fixed_world() -> None:
         world.CycleConfig(handover="thrown")
     with pytest.raises(ConfigError, match="pixel_noise"):
         world.CycleConfig(pixel_noise=-1.0)
+    with pytest.raises(ConfigError, match="at least 8 steps"):
+        world.CycleConfig(phase_steps=(8, 4, 8, 4))
+    assert world.CycleConfig(phase_steps=(8, 4, 8, 4), demonstrator=None).world == "custom"
 
 
 def test_performance_warp_is_monotone_and_the_nominal_one_is_the_identity() -> None:
@@ -153,7 +156,7 @@ def test_the_robot_still_performs_each_action_after_the_common_receiving_pose() 
 
 
 def test_pixel_noise_is_seeded_and_has_its_spread() -> None:
-    tiny = dataclasses.replace(QUICK, phase_steps=(8, 4, 8, 4))
+    tiny = dataclasses.replace(QUICK, phase_steps=(8, 8, 8, 8))
     a = world.simulate_cycle("chick", "move-up", 180.0, config=tiny)
     b = world.simulate_cycle("chick", "move-up", 180.0, config=tiny)
     np.testing.assert_array_equal(a.images, b.images)

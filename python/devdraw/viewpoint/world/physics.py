@@ -84,6 +84,9 @@ _SAMPLES_PER_STEP = 4  # PID updates per recorded step (10 Hz at 400 ms)
 _REST_DEPTH = 1e-4  # m: how far a toy resting on the table sinks into it (half the collision slop)
 _HAND_MASS = 1.0  # kg: a hand is much heavier than a toy
 _HAND_FORCE = 40.0  # N: how hard a hand can be pulled along its path
+MIN_VARIED_PHASE_STEPS = 8
+"""The shortest phase a varied demonstrator performs: a shifted, sped-up 4-step passing can leave
+the hand no step to hold the toy (a dataset of such cycles diverged)."""
 
 
 def _without_gravity(body: pymunk.Body, gravity: pymunk.Vec2d, damping: float, dt: float) -> None:
@@ -142,6 +145,11 @@ class CycleConfig:
             raise ConfigError(f"noise_variance must be >= 0, got {self.noise_variance}")
         if self.camera not in robot.CAMERAS:
             raise ConfigError(f"unknown camera {self.camera!r}; expected one of {robot.CAMERAS}")
+        if self.demonstrator is not None and min(steps) < MIN_VARIED_PHASE_STEPS:
+            raise ConfigError(
+                f"a varied demonstrator needs phases of at least {MIN_VARIED_PHASE_STEPS} steps (its timing varies by "
+                f"fractions of a phase), got {steps}; use demonstrator=None for shorter cycles"
+            )
         if self.handover not in tasks.HANDOVERS:
             raise ConfigError(f"handover must be one of {', '.join(tasks.HANDOVERS)}, got {self.handover!r}")
         if not (np.isfinite(self.pixel_noise) and 0.0 <= self.pixel_noise <= 64.0):
