@@ -69,7 +69,7 @@ def nested(flat: Mapping[str, Any]) -> dict[str, Any]:
     """``{"a.b": 1, "a.c": 2, "d": 3}`` as ``{"a": {"b": 1, "c": 2}, "d": 3}``."""
     out: dict[str, Any] = {}
     for key, value in flat.items():
-        parts = [p for p in str(key).split(".")]
+        parts = str(key).split(".")
         if not all(parts):
             raise ConfigError(f"bad setting name {key!r}")
         node = out

@@ -63,8 +63,9 @@ from functools import partial
 from typing import TYPE_CHECKING, Any, Protocol
 
 from devdraw.errors import ConfigError
-from devdraw.stats import cluster_bootstrap_interval, wilson_interval
+from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS
+from devdraw.viewpoint.learning.results import demonstration_interval
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.results import CAEMetrics, ConditionSummary, Evaluation, Imitation, StateMeasures
@@ -227,11 +228,10 @@ def _interval(per: Sequence[ConditionSummary], measure: str, k: int, n: int) -> 
     distinct demonstrations of every run (:func:`~devdraw.stats.cluster_bootstrap_interval`,
     the effective n their count) where every run's summary lists them, else Wilson's on the
     recordings, which counts replicas as independent."""
-    if all(c.demonstrations is not None for c in per):
-        clusters = [d for c in per for d in (c.demonstrations or [])]
-        col = 1 if measure == "action" else 2
-        lo, hi = cluster_bootstrap_interval([d[col] for d in clusters], [d[0] for d in clusters])
-        return lo, hi, f"of {n} recordings, {len(clusters)} demonstrations (cluster bootstrap)"
+    clustered = demonstration_interval(per, measure)
+    if clustered is not None:
+        lo, hi, n_demonstrations = clustered
+        return lo, hi, f"of {n} recordings, {n_demonstrations} demonstrations (cluster bootstrap)"
     lo, hi = wilson_interval(k, n)
     return lo, hi, f"of {n}"
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from devdraw.io import PathLike, read_json
-from devdraw.stats import cluster_bootstrap_interval, wilson_interval
+from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS, STAGES
 from devdraw.viewpoint.learning.claims import claims_markdown, judge
 from devdraw.viewpoint.learning.results import (
@@ -26,6 +26,7 @@ from devdraw.viewpoint.learning.results import (
     ImitationMode,
     MTRNNTraining,
     ReconstructionStats,
+    demonstration_interval,
     verdict_value,
 )
 
@@ -253,12 +254,15 @@ def _observed(im: Imitation) -> str:
     return f"arms observed to step {im.observe_steps}, head and vision to step {im.sensor_steps}"
 
 
-def _cluster_ci(r: ConditionSummary, accuracy: float, column: int) -> str:
-    """An accuracy with the cluster bootstrap interval over the condition's demonstrations
-    (Wilson's on its recordings where the summary does not list them)."""
-    if r.demonstrations is None:
+def _cluster_ci(r: ConditionSummary, measure: str) -> str:
+    """The ``measure`` accuracy with the cluster bootstrap interval over the condition's
+    demonstrations (:func:`~.results.demonstration_interval`; Wilson's on its recordings where the
+    summary does not list them)."""
+    accuracy = getattr(r, f"{measure}_accuracy")
+    clustered = demonstration_interval([r], measure)
+    if clustered is None:
         return _pct_ci(accuracy, r.n)
-    lo, hi = cluster_bootstrap_interval([d[column] for d in r.demonstrations], [d[0] for d in r.demonstrations])
+    lo, hi, _ = clustered
     return f"{_pct(accuracy)} [{100 * lo:.0f}–{100 * hi:.0f}]"
 
 
@@ -269,7 +273,7 @@ def _condition_text(r: ConditionSummary, *, recorded: bool = False) -> str:
     ref = f" (recorded joints: {_pct(r.reference_world_success)})" if recorded else ""
     n_eff = "" if r.n_demonstrations is None else f" recordings of {r.n_demonstrations} demonstrations"
     return (
-        f"action {_cluster_ci(r, r.action_accuracy, 1)}, object {_cluster_ci(r, r.object_accuracy, 2)}, "
+        f"action {_cluster_ci(r, 'action')}, object {_cluster_ci(r, 'object')}, "
         f"both {_pct_ci(r.both_accuracy, r.n)}; toy moved as shown {_pct_ci(r.world_success, r.n)}{ref}; n={r.n}{n_eff}"
     )
 

@@ -26,9 +26,10 @@ from typing import Any
 import numpy as np
 
 from devdraw.errors import ConfigError
-from devdraw.stats import wilson_interval
+from devdraw.stats import cluster_bootstrap_interval, wilson_interval
 
 __all__ = [
+    "demonstration_interval",
     "CONDITIONS",
     "CAE_GROUPS",
     "WORLD_GRIPS",
@@ -447,6 +448,19 @@ class ConditionSummary:
             if d.get("demonstrations") is None
             else [[int(x) for x in c] for c in d["demonstrations"]],
         )
+
+
+def demonstration_interval(summaries: Sequence[ConditionSummary], measure: str) -> tuple[float, float, int] | None:
+    """The cluster bootstrap 95 % interval (:func:`~devdraw.stats.cluster_bootstrap_interval`) of
+    the ``measure`` (``"action"`` or ``"object"``) accuracy pooled over ``summaries``, resampling
+    their distinct demonstrations, and how many there are (the effective n); None where a summary
+    does not list its demonstrations (files written before them)."""
+    if any(c.demonstrations is None for c in summaries):
+        return None
+    column = {"action": 1, "object": 2}[measure]
+    clusters = [d for c in summaries for d in (c.demonstrations or [])]
+    lo, hi = cluster_bootstrap_interval([d[column] for d in clusters], [d[0] for d in clusters])
+    return lo, hi, len(clusters)
 
 
 def demonstration_key(row: ImitationRow, *, replicas: bool) -> tuple[str, str, str, float, int]:
