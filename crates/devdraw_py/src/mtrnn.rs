@@ -7,7 +7,7 @@ use crate::errors::{raise, Kind};
 use crate::interrupt::Interrupt;
 use mtrnn::{
     Batch, Config, Inferred, IoStart, Method, MtrnnError, Network, OptimizerSettings,
-    OptimizerState, Preset, RecognitionSettings, Trainable,
+    OptimizerState, Preset, RecognitionSettings, StepState, Trainable,
 };
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -261,6 +261,7 @@ macro_rules! bind {
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
                 Bound<'py, PyArray1<$t>>,
+                Bound<'py, PyArray1<$t>>,
             )> {
                 let u0 = match &u0 {
                     Some(u) => Some(slice(u)?.to_vec()),
@@ -274,7 +275,76 @@ macro_rules! bind {
                     PyArray1::from_vec(py, out.outputs),
                     PyArray1::from_vec(py, out.fast),
                     PyArray1::from_vec(py, out.slow),
+                    PyArray1::from_vec(py, out.state),
                 ))
+            }
+
+            /// `(loss, {name: (values, shape)}, grad_x)`: the gradients of `own` × the loss +
+            /// Σ `upstream` ⊙ y (`upstream` flat (S, T, n) or None), `grad_x` flat (S, T, n).
+            #[pyo3(signature = (batch, u0, own, upstream))]
+            fn vjp<'py>(
+                &self,
+                py: Python<'py>,
+                batch: &$batch,
+                u0: Option<PyReadonlyArray1<'_, $t>>,
+                own: $t,
+                upstream: Option<PyReadonlyArray1<'_, $t>>,
+            ) -> PyResult<(f64, Bound<'py, PyDict>, Bound<'py, PyArray1<$t>>)> {
+                let u0 = match &u0 {
+                    Some(u) => Some(slice(u)?.to_vec()),
+                    None => None,
+                };
+                let up = match &upstream {
+                    Some(g) => Some(slice(g)?),
+                    None => None,
+                };
+                let (loss, blocks, gx) = self
+                    .with(py, |t| {
+                        let v = t.net.vjp(&batch.inner, u0, own, up)?;
+                        let blocks = t.net.params().split_named(&v.weights, &v.u0)?;
+                        Ok((v.loss, blocks, v.x))
+                    })?
+                    .map_err(to_py)?;
+                Ok((loss, named(py, blocks)?, PyArray1::from_vec(py, gx)))
+            }
+
+            /// `(u, y)` flat, (S, n_rec) and (S, n): the state at t = 0 of a step-by-step run
+            /// (`frame` one frame per sequence, read by the observed io start only).
+            #[pyo3(signature = (frame, u0=None))]
+            fn start<'py>(
+                &self,
+                py: Python<'py>,
+                frame: &$batch,
+                u0: Option<PyReadonlyArray1<'_, $t>>,
+            ) -> PyResult<(Bound<'py, PyArray1<$t>>, Bound<'py, PyArray1<$t>>)> {
+                let u0 = match &u0 {
+                    Some(u) => Some(slice(u)?.to_vec()),
+                    None => None,
+                };
+                let st = self
+                    .with(py, |t| t.net.start(&frame.inner, u0))?
+                    .map_err(to_py)?;
+                Ok((PyArray1::from_vec(py, st.u), PyArray1::from_vec(py, st.y)))
+            }
+
+            /// `(u, y)` after one step from the state `(u, y)` at `t`, fed `frame`.
+            fn step<'py>(
+                &self,
+                py: Python<'py>,
+                u: PyReadonlyArray1<'_, $t>,
+                y: PyReadonlyArray1<'_, $t>,
+                t: u64,
+                frame: &$batch,
+            ) -> PyResult<(Bound<'py, PyArray1<$t>>, Bound<'py, PyArray1<$t>>)> {
+                let mut st = StepState {
+                    u: slice(&u)?.to_vec(),
+                    y: slice(&y)?.to_vec(),
+                    t,
+                };
+                let st = self
+                    .with(py, |n| n.net.step(&mut st, &frame.inner).map(|_| st))?
+                    .map_err(to_py)?;
+                Ok((PyArray1::from_vec(py, st.u), PyArray1::from_vec(py, st.y)))
             }
 
             /// Takes `n_updates` steps with `optimizer` (a `devdraw.optim.OptimizerSettings`);

@@ -23,6 +23,25 @@ use faer::{Accum, MatMut, MatRef, Par};
 /// of a block of steps, forward and backward, is one product instead of one per step.
 pub const READOUT_BLOCK: usize = 32;
 
+/// What the backward pass differentiates: `own` × the masked loss plus Σ `ext` ⊙ y, with `ext`
+/// (when given) an upstream gradient of the outputs, sequence-major (S, T, n_io) over the whole
+/// batch. `Upstream::LOSS` is the loss alone.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Upstream<'a, T> {
+    pub own: T,
+    pub ext: Option<&'a [T]>,
+}
+
+impl<T: Real> Upstream<'_, T> {
+    /// The masked loss alone.
+    pub fn loss() -> Self {
+        Upstream {
+            own: T::one(),
+            ext: None,
+        }
+    }
+}
+
 /// One step of a column of leaky units: u ← α u + β (drive + b).
 #[inline]
 fn leak<T: Real>(u: &mut [T], drive: &[T], alpha: &[T], beta: &[T], bias: &[T]) {
@@ -221,8 +240,12 @@ impl<T: Real> Chunk<T> {
         loss
     }
 
-    /// Runs the network over the chunk's sequences; accumulates the chunk's loss.
-    pub fn forward(&mut self, p: &Params<T>, batch: &Batch<T>) {
+    /// Runs the network over the chunk's sequences; accumulates the chunk's loss. `blocked`
+    /// lets a teacher-forced readout run over blocks of steps (training: one product per block);
+    /// without it every step's readout is its own product, as in a step-by-step run, so the
+    /// outputs are those of [`step_chunk`] to the last bit (a block's product may round
+    /// differently).
+    pub fn forward(&mut self, p: &Params<T>, batch: &Batch<T>, blocked: bool) {
         let v = View::new(p);
         let View {
             preset,
@@ -241,7 +264,7 @@ impl<T: Real> Chunk<T> {
         let ratio = batch.ratio();
         let mut loss = 0.0f64;
         // With a separate readout and no output fed back, the readout runs over blocks of steps.
-        let batched = v.readout.is_some() && !batch.output_feeds_input();
+        let batched = blocked && v.readout.is_some() && !batch.output_feeds_input();
 
         // Step 0: u_io(0) = 0 (or logit(x_0) where observed, `IoStart::Observed`), u_ctx(0) = u0.
         let observed_start = preset == Preset::Drawing && lay.config.io_start == IoStart::Observed;
@@ -349,6 +372,7 @@ impl<T: Real> Chunk<T> {
         batch: &Batch<T>,
         t: usize,
         wo: Option<MatRef<'_, T>>,
+        up: &Upstream<'_, T>,
     ) {
         let (s, nx) = (self.s, batch.n_dim());
         let nz = self.gz.len() / s;
@@ -359,7 +383,7 @@ impl<T: Real> Chunk<T> {
         for j in 0..s {
             let g = self.s0 + j;
             let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
-            let tw = two * batch.seq_weight(g);
+            let tw = two * batch.seq_weight(g) * up.own;
             let (yc, gzc) = (&yt[j * nx..(j + 1) * nx], &self.gz[j * nz..j * nz + nx]);
             let gyc = &mut self.gy[j * nx..(j + 1) * nx];
             for i in 0..nx {
@@ -370,6 +394,12 @@ impl<T: Real> Chunk<T> {
                     T::zero()
                 };
                 gyc[i] = (T::one() - fed) * gzc[i] + own;
+            }
+            if let Some(ext) = up.ext {
+                let e = &ext[(g * self.t + t) * nx..(g * self.t + t + 1) * nx];
+                for (a, b) in gyc.iter_mut().zip(e) {
+                    *a += *b;
+                }
             }
         }
         if let Some(wo) = wo {
@@ -395,7 +425,7 @@ impl<T: Real> Chunk<T> {
     }
 
     /// d_out slot t = ∂L/∂y_t ⊙ tanh'(y_t) when y_t is not fed back (its own error only).
-    fn own_dout(&mut self, batch: &Batch<T>, t: usize) {
+    fn own_dout(&mut self, batch: &Batch<T>, t: usize, up: &Upstream<'_, T>) {
         let (s, nx) = (self.s, batch.n_dim());
         let yl = nx * s;
         let two = T::of(2.0);
@@ -404,23 +434,67 @@ impl<T: Real> Chunk<T> {
         for j in 0..s {
             let g = self.s0 + j;
             let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
-            let tw = two * batch.seq_weight(g);
+            let tw = two * batch.seq_weight(g) * up.own;
             let (yc, dc) = (&yt[j * nx..(j + 1) * nx], &mut dt[j * nx..(j + 1) * nx]);
+            let ext = up
+                .ext
+                .map(|e| &e[(g * self.t + t) * nx..(g * self.t + t + 1) * nx]);
             for i in 0..nx {
-                let own = if t > 0 && m[i] > T::zero() {
+                let mut own = if t > 0 && m[i] > T::zero() {
                     tw * (yc[i] - x[i])
                 } else {
                     T::zero()
                 };
+                if let Some(e) = ext {
+                    own += e[i];
+                }
                 dc[i] = own * (T::one() - yc[i] * yc[i]);
             }
         }
     }
 
-    /// Back-propagates through time after [`Chunk::forward`]; writes ∂L/∂u0 of the chunk's
-    /// sequences into `grad_u0` (n_ctx × s, the chunk's own columns) and, when `weights` is set,
-    /// the chunk's weight gradient into `grad_w`.
-    pub fn backward(&mut self, p: &Params<T>, batch: &Batch<T>, grad_u0: &mut [T], weights: bool) {
+    /// ∂/∂x_t of what `up` differentiates, into `gx` (the chunk's sequences, (s, T, n_io)):
+    /// x_t enters as a target (−own · 2w(y_t − x_t) where observed, t ≥ 1) and through the next
+    /// input x̃_t = y_t + f_t (x_t − y_t) (f_t ⊙ ∂L/∂x̃_t, which `gz`'s x rows hold at step t).
+    fn input_grad(&self, batch: &Batch<T>, t: usize, up: &Upstream<'_, T>, gx: &mut [T]) {
+        let (s, nx) = (self.s, batch.n_dim());
+        let nz = self.gz.len() / s;
+        let yl = nx * s;
+        let ratio = batch.ratio();
+        let two = T::of(2.0);
+        let yt = &self.y[t * yl..(t + 1) * yl];
+        for j in 0..s {
+            let g = self.s0 + j;
+            let (x, m) = (&batch.x(t, g)[..nx], &batch.mask(t, g)[..nx]);
+            let tw = two * batch.seq_weight(g) * up.own;
+            let (yc, gzc) = (&yt[j * nx..(j + 1) * nx], &self.gz[j * nz..j * nz + nx]);
+            let out = &mut gx[(j * self.t + t) * nx..(j * self.t + t + 1) * nx];
+            for i in 0..nx {
+                let fed = if t == 0 { m[i] } else { m[i] * ratio[i] };
+                let target = if t > 0 && m[i] > T::zero() {
+                    tw * (yc[i] - x[i])
+                } else {
+                    T::zero()
+                };
+                out[i] = fed * gzc[i] - target;
+            }
+        }
+    }
+
+    /// Back-propagates through time after [`Chunk::forward`] what `up` differentiates; writes
+    /// its gradient with respect to u0 of the chunk's sequences into `grad_u0` (n_ctx × s, the
+    /// chunk's own columns), with respect to the inputs into `grad_x` when given ((s, T, n_io),
+    /// the chunk's sequences) and, when `weights` is set, the chunk's weight gradient into
+    /// `grad_w`.
+    pub fn backward(
+        &mut self,
+        p: &Params<T>,
+        batch: &Batch<T>,
+        grad_u0: &mut [T],
+        weights: bool,
+        up: &Upstream<'_, T>,
+        mut grad_x: Option<&mut [T]>,
+    ) {
         let v = View::new(p);
         let View {
             preset,
@@ -438,6 +512,7 @@ impl<T: Real> Chunk<T> {
         let (s, tt) = (self.s, self.t);
         let wo = v.readout.map(|(wo, _)| wo);
         let feeds_back = batch.output_feeds_input();
+        let observed_start = preset == Preset::Drawing && lay.config.io_start == IoStart::Observed;
         self.du.fill(T::zero());
         self.gz.fill(T::zero());
         self.gbias.fill(T::zero());
@@ -448,11 +523,14 @@ impl<T: Real> Chunk<T> {
         let mut block_lo = tt;
 
         for t in (0..tt).rev() {
+            if let Some(gx) = grad_x.as_deref_mut() {
+                self.input_grad(batch, t, up, gx);
+            }
             if let (Some(wo), true) = (wo, batched) {
                 if t < block_lo {
                     let lo = t / READOUT_BLOCK * READOUT_BLOCK;
                     for k in lo..=t {
-                        self.own_dout(batch, k);
+                        self.own_dout(batch, k, up);
                     }
                     let cols = s * (t + 1 - lo);
                     let dm = &self.dout[lo * yl..(t + 1) * yl];
@@ -469,7 +547,7 @@ impl<T: Real> Chunk<T> {
                     }
                 }
             } else {
-                self.output_error(preset, batch, t, wo);
+                self.output_error(preset, batch, t, wo, up);
             }
             let zt = &self.z[t * zl..(t + 1) * zl];
             if t == 0 {
@@ -480,6 +558,24 @@ impl<T: Real> Chunk<T> {
                         let d = self.gz[j * nz + nx + r - nir] * act_grad(preset, c)
                             + alpha[r] * self.du[k];
                         grad_u0[j * lay.n_ctx + r - nir] = d;
+                    }
+                }
+                if let (Some(gx), true) = (grad_x.as_deref_mut(), observed_start) {
+                    // u_io(0) = logit(x_0) where observed: x_0 also reaches the io layer.
+                    let (eps, one) = (T::of(1e-6), T::one());
+                    for j in 0..s {
+                        let (x, m) = (
+                            &batch.x(0, self.s0 + j)[..nir],
+                            &batch.mask(0, self.s0 + j)[..nir],
+                        );
+                        for i in 0..nir {
+                            if m[i] > T::zero() && x[i] > eps && x[i] < one - eps {
+                                let y0 = self.y[j * nx + i];
+                                let d = self.gy[j * nx + i] * act_grad(preset, y0)
+                                    + alpha[i] * self.du[j * nr + i];
+                                gx[j * tt * nx + i] += d / (x[i] * (one - x[i]));
+                            }
+                        }
                     }
                 }
                 break;
@@ -510,7 +606,11 @@ impl<T: Real> Chunk<T> {
             // its rows are skipped (they stay 0).
             let em = MatRef::from_column_major_slice(&*et, nr, s);
             let gz = MatMut::from_column_major_slice_mut(&mut self.gz, nz, s);
-            let skip = if feeds_back { 0 } else { nx };
+            let skip = if feeds_back || grad_x.is_some() {
+                0
+            } else {
+                nx
+            };
             let (gz, wt) = (
                 gz.subrows_mut(skip, nz - skip),
                 w.transpose().subrows(skip, nz - skip),
@@ -566,6 +666,12 @@ impl<T: Real> Chunk<T> {
         }
     }
 
+    /// Copies the chunk's internal states u(T−1) into their columns of `u` (n_rec × S).
+    pub fn write_state(&self, lay: &Layout, u: &mut [T]) {
+        let nr = lay.n_rec;
+        u[self.s0 * nr..(self.s0 + self.s) * nr].copy_from_slice(&self.u[..self.s * nr]);
+    }
+
     /// Copies the chunk's outputs and context activations into sequence-major (S, T, ·) arrays.
     pub fn write_outputs(&self, lay: &Layout, y: &mut [T], fast: &mut [T], slow: &mut [T]) {
         let (nx, nz, nf, ns) = (lay.n_x, lay.n_z, lay.config.n_fast, lay.config.n_slow);
@@ -583,6 +689,112 @@ impl<T: Real> Chunk<T> {
             }
         }
     }
+}
+
+/// The state of a step-by-step run of a chunk of `s` sequences: `u` (n_rec × s) the internal
+/// states u(t) of every leaky row, `y` (n_io × s) the output y_t.
+pub(crate) struct StepCols<'a, T> {
+    pub u: &'a mut [T],
+    pub y: &'a mut [T],
+}
+
+/// y and the context activations of the states `u` (n_rec × s), as [`Chunk::forward`] computes
+/// them at one step: `act` ← act(u), the context rows into `z` (n_z × s), the io rows (`drawing`)
+/// or the readout of the fast rows (`seq2seq`, one product over the s columns) into `y`.
+fn emit<T: Real>(v: &View<'_, T>, u: &[T], act: &mut [T], z: &mut [T], y: &mut [T]) {
+    let (nx, nz, nr, nir) = (v.nx, v.nz, v.nr, v.nir);
+    let s = u.len() / nr;
+    activate(v.preset, u, act);
+    for j in 0..s {
+        let a = &act[j * nr..(j + 1) * nr];
+        y[j * nx..j * nx + nir].copy_from_slice(&a[..nir]);
+        z[j * nz + nx..(j + 1) * nz].copy_from_slice(&a[nir..]);
+    }
+    if let Some((wo, bo)) = v.readout {
+        let nf = wo.ncols();
+        let cf = MatRef::from_column_major_slice(&*z, nz, s).subrows(nx, nf);
+        let ym = MatMut::from_column_major_slice_mut(&mut y[..nx * s], nx, s);
+        matmul(ym, Accum::Replace, wo, cf, T::one(), Par::Seq);
+        for col in y[..nx * s].chunks_exact_mut(nx) {
+            for (v, b) in col.iter_mut().zip(bo) {
+                *v = tanh(*v + *b);
+            }
+        }
+    }
+}
+
+/// The state at t = 0 of the batch's sequences `s0..s0 + s`: u_io(0) = 0 (or logit(x_0) where
+/// frame 0 of `batch` is observed, `IoStart::Observed`), u_ctx(0) = u0, and y_0.
+pub(crate) fn start_chunk<T: Real>(
+    p: &Params<T>,
+    batch: &Batch<T>,
+    s0: usize,
+    st: StepCols<'_, T>,
+) {
+    let v = View::new(p);
+    let (nz, nr, nir) = (v.nz, v.nr, v.nir);
+    let lay = &p.layout;
+    let s = st.u.len() / nr;
+    let observed = v.preset == Preset::Drawing && lay.config.io_start == IoStart::Observed;
+    for j in 0..s {
+        let g = s0 + j;
+        let u_io = &mut st.u[j * nr..j * nr + nir];
+        u_io.fill(T::zero());
+        if observed {
+            let (x, m) = (&batch.x(0, g)[..nir], &batch.mask(0, g)[..nir]);
+            for i in 0..nir {
+                if m[i] > T::zero() {
+                    u_io[i] = logit(x[i]);
+                }
+            }
+        }
+        st.u[j * nr + nir..(j + 1) * nr].copy_from_slice(&p.u0[g * lay.n_ctx..(g + 1) * lay.n_ctx]);
+    }
+    let (mut act, mut z) = (vec![T::zero(); nr * s], vec![T::zero(); nz * s]);
+    emit(&v, st.u, &mut act, &mut z, st.y);
+}
+
+/// One step of the batch's sequences `s0..s0 + s` from their state at t: the input x̃_t mixed
+/// from frame 0 of `batch` and y_t (the fraction m, or m·r when not `first`), then u(t + 1) and
+/// y_{t+1}. The operations and product shapes of [`Chunk::forward`] on a chunk of the same
+/// sequences, so the same bytes.
+pub(crate) fn step_chunk<T: Real>(
+    p: &Params<T>,
+    batch: &Batch<T>,
+    s0: usize,
+    first: bool,
+    st: StepCols<'_, T>,
+) {
+    let v = View::new(p);
+    let (nx, nz, nr) = (v.nx, v.nz, v.nr);
+    let s = st.u.len() / nr;
+    let (mut act, mut z) = (vec![T::zero(); nr * s], vec![T::zero(); nz * s]);
+    activate(v.preset, st.u, &mut act);
+    let ratio = batch.ratio();
+    for j in 0..s {
+        let a = &act[j * nr..(j + 1) * nr];
+        z[j * nz + nx..(j + 1) * nz].copy_from_slice(&a[v.nir..]);
+        let (x, m) = (&batch.x(0, s0 + j)[..nx], &batch.mask(0, s0 + j)[..nx]);
+        let (yc, zc) = (&st.y[j * nx..(j + 1) * nx], &mut z[j * nz..j * nz + nx]);
+        for i in 0..nx {
+            let fed = if first { m[i] } else { m[i] * ratio[i] };
+            let y = yc[i];
+            zc[i] = if fed > T::zero() {
+                y + fed * (x[i] - y)
+            } else {
+                y
+            };
+        }
+    }
+    let mut drive = vec![T::zero(); nr * s];
+    let zin = MatRef::from_column_major_slice(&z, nz, s);
+    let dm = MatMut::from_column_major_slice_mut(&mut drive, nr, s);
+    matmul(dm, Accum::Replace, v.w, zin, T::one(), Par::Seq);
+    for j in 0..s {
+        let u = &mut st.u[j * nr..(j + 1) * nr];
+        leak(u, &drive[j * nr..(j + 1) * nr], &v.alpha, &v.beta, v.bias);
+    }
+    emit(&v, st.u, &mut act, &mut z, st.y);
 }
 
 /// One step of the leaky units' error: d = gc ⊙ act'(c) + α ⊙ d_next; stores d (the next

@@ -21,7 +21,7 @@ pub use config::{Config, IoStart, Layout, Preset};
 pub use data::Batch;
 pub use engine::READOUT_BLOCK;
 pub use error::{MtrnnError, Result};
-pub use network::{Gradients, Network, Outputs, Recognition};
+pub use network::{Gradients, Network, Outputs, Recognition, StepState, Vjp};
 pub use optim::{
     Inferred, Method, OptimizerSettings, OptimizerState, RecognitionSettings, Trainable,
 };

@@ -3,7 +3,7 @@
 
 use crate::config::{Config, Layout};
 use crate::data::Batch;
-use crate::engine::Chunk;
+use crate::engine::{start_chunk, step_chunk, Chunk, StepCols, Upstream};
 use crate::error::{MtrnnError, Result};
 use crate::optim::{OptimizerSettings, OptimizerState, RecognitionSettings, Trainable};
 use crate::params::Params;
@@ -32,6 +32,33 @@ pub struct Outputs<T> {
     pub fast: Vec<T>,
     /// c_slow(t), shape (S, T, n_slow).
     pub slow: Vec<T>,
+    /// The internal states u(T−1) of every leaky row (io rows first in `drawing`), n_rec × S
+    /// column-major: with the last output, the [`StepState`] to go on from.
+    pub state: Vec<T>,
+}
+
+/// A step-by-step run of S sequences ([`Network::start`], [`Network::step`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepState<T> {
+    /// u(t) of every leaky row (io rows first in `drawing`), n_rec × S column-major.
+    pub u: Vec<T>,
+    /// The output y_t, n_io × S column-major.
+    pub y: Vec<T>,
+    /// t: the index of the last output (0 after [`Network::start`]).
+    pub t: u64,
+}
+
+/// The gradients of `own` × the masked loss + Σ upstream ⊙ y ([`Network::vjp`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vjp<T> {
+    /// The masked loss of the outputs (0 when nothing is observed).
+    pub loss: f64,
+    /// With respect to the weights (zero in unconnected blocks), laid out like [`Params`].
+    pub weights: Vec<T>,
+    /// With respect to the initial states, n_ctx × S column-major.
+    pub u0: Vec<T>,
+    /// With respect to the frames x, sequence-major (S, T, n_io).
+    pub x: Vec<T>,
 }
 
 /// Result of a recognition.
@@ -43,6 +70,30 @@ pub struct Recognition<T> {
     pub history: Vec<f64>,
     /// Loss at the recognised states.
     pub loss: f64,
+}
+
+/// What a backward pass writes besides the chunks' weight gradients (when `weights`): ∂/∂u0
+/// (n_ctx × S) and, when given, ∂/∂x (S, T, n_io), of what `up` differentiates.
+struct Back<'a, T> {
+    u0: &'a mut [T],
+    x: Option<&'a mut [T]>,
+    weights: bool,
+    up: Upstream<'a, T>,
+}
+
+/// The sequences `(s0, s)` of each chunk when S sequences are split between `n_threads`: at
+/// most `n_threads` chunks of at least two sequences.
+fn chunk_shapes(n_seq: usize, n_threads: usize) -> Vec<(usize, usize)> {
+    let n_chunks = n_threads.clamp(1, (n_seq / 2).max(1));
+    let (base, extra) = (n_seq / n_chunks, n_seq % n_chunks);
+    let mut shapes = Vec::with_capacity(n_chunks);
+    let mut s0 = 0;
+    for k in 0..n_chunks {
+        let s = base + usize::from(k < extra);
+        shapes.push((s0, s));
+        s0 += s;
+    }
+    shapes
 }
 
 /// Reusable per-thread buffers: one chunk of sequences per thread.
@@ -61,17 +112,9 @@ impl<T: Real> Workspace<T> {
         n_steps: usize,
         n_threads: usize,
     ) -> Result<()> {
-        let n_chunks = n_threads.clamp(1, (n_seq / 2).max(1));
-        let (base, extra) = (n_seq / n_chunks, n_seq % n_chunks);
-        let mut shapes = Vec::with_capacity(n_chunks);
-        let mut s0 = 0;
-        for k in 0..n_chunks {
-            let s = base + usize::from(k < extra);
-            shapes.push((s0, s));
-            s0 += s;
-        }
+        let shapes = chunk_shapes(n_seq, n_threads);
         let fits =
-            self.chunks.len() == n_chunks
+            self.chunks.len() == shapes.len()
                 && self.chunks.iter().zip(&shapes).all(|(c, &(s0, s))| {
                     c.fits(s0, s, n_steps) && c.grad_w.len() == lay.n_weights()
                 });
@@ -85,7 +128,7 @@ impl<T: Real> Workspace<T> {
         Ok(())
     }
 
-    /// Runs forward, and backward when `grad_u0` is given, on every chunk in parallel.
+    /// Runs forward, and backward when `back` is given, on every chunk in parallel.
     /// Returns the loss; per-chunk weight gradients stay in the chunks. Fails only when the
     /// buffers cannot be allocated.
     fn run(
@@ -93,26 +136,40 @@ impl<T: Real> Workspace<T> {
         p: &Params<T>,
         batch: &Batch<T>,
         n_threads: usize,
-        grad_u0: Option<&mut [T]>,
-        weights: bool,
+        back: Option<Back<'_, T>>,
     ) -> Result<f64> {
         self.prepare(&p.layout, batch.n_seq, batch.n_steps, n_threads)?;
         let n_ctx = p.layout.n_ctx;
-        let mut parts: Vec<Option<&mut [T]>> = Vec::with_capacity(self.chunks.len());
-        match grad_u0 {
-            Some(mut rest) => {
+        let per_x = batch.n_steps * batch.n_dim;
+        type Part<'b, T> = Option<(&'b mut [T], Option<&'b mut [T]>)>;
+        let mut parts: Vec<Part<'_, T>> = Vec::with_capacity(self.chunks.len());
+        let (weights, up) = match &back {
+            Some(b) => (b.weights, b.up),
+            None => (false, Upstream::loss()),
+        };
+        match back {
+            Some(Back { u0, x, .. }) => {
+                let (mut rest, mut rest_x) = (u0, x);
                 for c in &self.chunks {
                     let (head, tail) = rest.split_at_mut(c.s * n_ctx);
-                    parts.push(Some(head));
                     rest = tail;
+                    let head_x = match rest_x.take() {
+                        Some(rx) => {
+                            let (h, t) = rx.split_at_mut(c.s * per_x);
+                            rest_x = Some(t);
+                            Some(h)
+                        }
+                        None => None,
+                    };
+                    parts.push(Some((head, head_x)));
                 }
             }
             None => parts.resize_with(self.chunks.len(), || None),
         }
-        let work = |chunk: &mut Chunk<T>, part: Option<&mut [T]>| {
-            chunk.forward(p, batch);
-            if let Some(part) = part {
-                chunk.backward(p, batch, part, weights);
+        let work = |chunk: &mut Chunk<T>, part: Part<'_, T>| {
+            chunk.forward(p, batch, part.is_some());
+            if let Some((gu0, gx)) = part {
+                chunk.backward(p, batch, gu0, weights, &up, gx);
             }
         };
         if self.chunks.len() == 1 {
@@ -295,7 +352,7 @@ impl<T: Real> Network<T> {
             None => &self.params,
         };
         self.check_batch(batch, p.n_seq())?;
-        let loss = self.workspace.run(p, batch, self.n_threads, None, false)?;
+        let loss = self.workspace.run(p, batch, self.n_threads, None)?;
         let lay = &p.layout;
         let (s, t) = (batch.n_seq, batch.n_steps);
         let buffer =
@@ -305,11 +362,155 @@ impl<T: Real> Network<T> {
             outputs: buffer("the outputs", lay.n_x)?,
             fast: buffer("the fast states", lay.config.n_fast)?,
             slow: buffer("the slow states", lay.config.n_slow)?,
+            state: checked_len("the final states", &[s, lay.n_rec])
+                .and_then(|n| zeros("the final states", n))?,
         };
         for c in &self.workspace.chunks {
             c.write_outputs(lay, &mut out.outputs, &mut out.fast, &mut out.slow);
+            c.write_state(lay, &mut out.state);
         }
         Ok(out)
+    }
+
+    /// The gradients of `own` × the masked loss + Σ `upstream` ⊙ y (a vector-Jacobian product:
+    /// `upstream` the gradient of some outer objective with respect to the outputs, sequence-major
+    /// (S, T, n_io), or `None` for 0), from the network's own initial states or given ones
+    /// (n_ctx × S), with respect to the weights, the initial states and the frames x. The
+    /// frames enter twice, as targets and through the inputs x̃ (and, `IoStart::Observed`,
+    /// through u_io(0)); every path is differentiated exactly.
+    pub fn vjp(
+        &mut self,
+        batch: &Batch<T>,
+        u0: Option<Vec<T>>,
+        own: T,
+        upstream: Option<&[T]>,
+    ) -> Result<Vjp<T>> {
+        let owned;
+        let p = match u0 {
+            Some(u0) => {
+                owned = self.params.with_u0(u0, batch.n_seq)?;
+                &owned
+            }
+            None => &self.params,
+        };
+        self.check_batch(batch, p.n_seq())?;
+        if !own.is_finite() {
+            return Err(MtrnnError::NonFinite(
+                "the loss's weight is not finite".into(),
+            ));
+        }
+        let n = checked_len(
+            "the frames' gradient",
+            &[batch.n_seq, batch.n_steps, batch.n_dim],
+        )?;
+        if let Some(g) = upstream {
+            if g.len() != n {
+                return Err(MtrnnError::Shape(format!(
+                    "the upstream gradient has {} values for outputs of {n}",
+                    g.len()
+                )));
+            }
+            if g.iter().any(|v| !v.is_finite()) {
+                return Err(MtrnnError::NonFinite(
+                    "the upstream gradient holds NaN or infinite values".into(),
+                ));
+            }
+        }
+        let mut grad_u0 = zeros("the initial states' gradient", p.u0.len())?;
+        let mut grad_x = zeros("the frames' gradient", n)?;
+        let back = Back {
+            u0: &mut grad_u0,
+            x: Some(&mut grad_x),
+            weights: true,
+            up: Upstream { own, ext: upstream },
+        };
+        let loss = self.workspace.run(p, batch, self.n_threads, Some(back))?;
+        let mut weights = zeros("the weights' gradient", p.weights.len())?;
+        self.workspace.sum_weight_grads(&mut weights);
+        Ok(Vjp {
+            loss,
+            weights,
+            u0: grad_u0,
+            x: grad_x,
+        })
+    }
+
+    /// The state at t = 0 of a step-by-step run from the network's own initial states or
+    /// given ones (n_ctx × S), with y_0. `frame0` (a batch of one frame) is read only by
+    /// `IoStart::Observed` (u_io(0) = logit(x_0) where observed); the number of sequences is
+    /// the batch's.
+    pub fn start(&self, frame0: &Batch<T>, u0: Option<Vec<T>>) -> Result<StepState<T>> {
+        let owned;
+        let p = match u0 {
+            Some(u0) => {
+                owned = self.params.with_u0(u0, frame0.n_seq)?;
+                &owned
+            }
+            None => &self.params,
+        };
+        self.check_batch(frame0, p.n_seq())?;
+        let lay = &p.layout;
+        let s = frame0.n_seq;
+        let mut st = StepState {
+            u: zeros(
+                "the internal states",
+                checked_len("the internal states", &[s, lay.n_rec])?,
+            )?,
+            y: zeros("the outputs", checked_len("the outputs", &[s, lay.n_x])?)?,
+            t: 0,
+        };
+        self.each_chunk(&mut st, |s0, cols| start_chunk(p, frame0, s0, cols));
+        Ok(st)
+    }
+
+    /// One step of a step-by-step run: the input x̃_t is mixed from `frame` (a batch of one
+    /// frame, its mask and closed-loop ratio; at t = 0 the fraction is the mask alone, as in
+    /// [`Network::forward`]) and y_t; the state moves to t + 1 with y_{t+1}. A whole-sequence
+    /// [`Network::forward`] over the same frames, with the same thread count, gives the same
+    /// bytes.
+    pub fn step(&self, state: &mut StepState<T>, frame: &Batch<T>) -> Result<()> {
+        let lay = self.layout();
+        self.check_batch(frame, frame.n_seq)?;
+        if frame.n_steps != 1 {
+            return Err(MtrnnError::Shape(format!(
+                "a step takes one frame per sequence, got {}",
+                frame.n_steps
+            )));
+        }
+        let s = frame.n_seq;
+        if state.u.len() != s * lay.n_rec || state.y.len() != s * lay.n_x {
+            return Err(MtrnnError::Shape(format!(
+                "the state holds {} internal values and {} outputs; {s} sequences need {} and {}",
+                state.u.len(),
+                state.y.len(),
+                s * lay.n_rec,
+                s * lay.n_x
+            )));
+        }
+        if state.u.iter().chain(&state.y).any(|v| !v.is_finite()) {
+            return Err(MtrnnError::NonFinite(
+                "the state holds NaN or infinite values".into(),
+            ));
+        }
+        let first = state.t == 0;
+        let p = &self.params;
+        self.each_chunk(state, |s0, cols| step_chunk(p, frame, s0, first, cols));
+        state.t += 1;
+        Ok(())
+    }
+
+    /// Runs `f` on the columns of each chunk of sequences, split as a batch of the state's size
+    /// is split between this network's threads (so a step has a whole-sequence pass's shapes).
+    fn each_chunk(&self, st: &mut StepState<T>, mut f: impl FnMut(usize, StepCols<'_, T>)) {
+        let lay = self.layout();
+        let s = st.y.len() / lay.n_x.max(1);
+        let (mut u, mut y) = (&mut st.u[..], &mut st.y[..]);
+        for (s0, n) in chunk_shapes(s, self.n_threads) {
+            let (hu, tu) = std::mem::take(&mut u).split_at_mut(n * lay.n_rec);
+            let (hy, ty) = std::mem::take(&mut y).split_at_mut(n * lay.n_x);
+            f(s0, StepCols { u: hu, y: hy });
+            (u, y) = (tu, ty);
+        }
     }
 
     /// Takes `n_updates` optimisation steps on `batch` (one per full pass over all sequences),
@@ -410,7 +611,7 @@ impl<T: Real> Network<T> {
             )?;
             history.push(g.loss);
         }
-        let loss = ws.run(&params, batch, self.n_threads, None, false)?;
+        let loss = ws.run(&params, batch, self.n_threads, None)?;
         Ok(Some(Recognition {
             u0: params.u0,
             history,
@@ -439,7 +640,13 @@ fn gradients<T: Real>(
     weights: bool,
 ) -> Result<Gradients<T>> {
     let mut u0 = vec![T::zero(); p.u0.len()];
-    let loss = ws.run(p, batch, n_threads, Some(&mut u0), weights)?;
+    let back = Back {
+        u0: &mut u0,
+        x: None,
+        weights,
+        up: Upstream::loss(),
+    };
+    let loss = ws.run(p, batch, n_threads, Some(back))?;
     let mut w = vec![T::zero(); if weights { p.weights.len() } else { 0 }];
     if weights {
         ws.sum_weight_grads(&mut w);
