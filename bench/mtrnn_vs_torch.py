@@ -1,4 +1,4 @@
-"""Time devdraw's MTRNN against a plain PyTorch autograd MTRNN (tests/torch_reference.py).
+"""Time devdraw's MTRNN against a plain PyTorch autograd MTRNN (devdraw.torch.MTRNNModule).
 
 Measures, in one process, float32, two threads each (torch.set_num_threads(2), devdraw n_threads=2):
 
@@ -42,10 +42,12 @@ import sys
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+if TYPE_CHECKING:
+    from devdraw import MTRNN
 
 N_THREADS = 2  # the setting the targets refer to; --threads changes it (the same on both sides)
 LR = 0.01
@@ -98,12 +100,12 @@ def devdraw_net(case: Case, n_sequences: int | None = None, seed: int = 0):
     return MTRNN(cfg, n_sequences or case.n_seq, seed=seed, dtype="float32", n_threads=N_THREADS)
 
 
-def torch_model(case: Case, state: dict[str, np.ndarray]):
-    """TorchMTRNN in float32 holding a copy of devdraw's parameters."""
+def torch_model(net: MTRNN):
+    """devdraw.torch.MTRNNModule in float32 holding a copy of devdraw's parameters."""
     import torch
-    import torch_reference as ref
+    from devdraw.torch import to_module
 
-    return ref.TorchMTRNN.from_numpy(case.preset, state, dtype=torch.float32)
+    return to_module(net, dtype=torch.float32)
 
 
 def _samples(run, repeats: int, per_sample: int) -> list[float]:
@@ -122,7 +124,7 @@ def bench_updates(case: Case, repeats: int, per_sample: int) -> dict[str, float]
 
     x = make_data(case).astype(np.float32)
     net = devdraw_net(case)
-    model = torch_model(case, net.state_dict())
+    model = torch_model(net)
     opt = torch.optim.Adam(model.parameters(), lr=LR, betas=BETAS, eps=1e-8)
     xt = torch.from_numpy(x)
     torch_losses: list[float] = []
@@ -162,7 +164,7 @@ def bench_recognition(n_iterations: int, repeats: int) -> dict[str, float]:
     x = make_data(case, seed=1).astype(np.float32)
     mask = np.array([0.0, 0.0, 1.0, 1.0], dtype=np.float32)  # joints unobserved, pen observed
     net = devdraw_net(case, n_sequences=CASES["a"].n_seq)
-    model = torch_model(case, net.state_dict())
+    model = torch_model(net)
     model.requires_grad_(False)
     xt = torch.from_numpy(x)
     mt = torch.from_numpy(mask)
@@ -216,7 +218,7 @@ def memory_probe(impl: str, case: Case) -> dict[str, float]:
         import torch
 
         torch.set_num_threads(N_THREADS)
-        model = torch_model(case, devdraw_net(case).state_dict())
+        model = torch_model(devdraw_net(case))
         opt = torch.optim.Adam(model.parameters(), lr=LR, betas=BETAS, eps=1e-8)
         xt = torch.from_numpy(x)
 
@@ -419,7 +421,7 @@ DRAWING_EIPL_TARGET = 50.0  # issue 11: wanted eipl-style torch / devdraw ratio 
 
 
 def drawing_case(case: Case) -> None:
-    """Paper 1's training size (a): devdraw's update against TorchMTRNN and an eipl-style
+    """Paper 1's training size (a): devdraw's update against MTRNNModule and an eipl-style
     ``BasicMTRNN`` eager loop of the same sizes, side by side in this process."""
     r = bench_updates(case, 7, 20)
     x = make_data(case).astype(np.float32)
@@ -430,10 +432,7 @@ def drawing_case(case: Case) -> None:
         f"  devdraw: {dd * 1e3:.3f} ms/update "
         f"(samples {r['devdraw_range'][0] * 1e3:.3f}-{r['devdraw_range'][1] * 1e3:.3f})"
     )
-    print(
-        f"  TorchMTRNN (tests/torch_reference.py): {r['torch_s'] * 1e3:.3f} ms/update "
-        f"-> {r['torch_s'] / dd:.1f}x devdraw"
-    )
+    print(f"  MTRNNModule (devdraw.torch): {r['torch_s'] * 1e3:.3f} ms/update -> {r['torch_s'] / dd:.1f}x devdraw")
     print(
         f"  eipl-style torch eager BasicMTRNN: {eipl * 1e3:.3f} ms/update -> {eipl / dd:.1f}x devdraw  "
         f"(target >= {DRAWING_EIPL_TARGET:g}x)"
@@ -456,7 +455,7 @@ def main(argv: list[str] | None = None) -> None:
         "--drawing-only",
         action="store_true",
         help=(
-            "only paper 1's training size (a), against TorchMTRNN and an eipl-style loop "
+            "only paper 1's training size (a), against MTRNNModule and an eipl-style loop "
             "(use --threads 1: one run per core)"
         ),
     )

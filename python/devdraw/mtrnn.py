@@ -27,7 +27,7 @@ from devdraw.io import PathLike, load_versioned_npz, remove_stale_temporaries, s
 from devdraw.optim import OptimizerSettings
 from devdraw.pool import default_workers
 
-__all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "Recognition"]
+__all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "MTRNNState", "Recognition", "VJP"]
 
 FORMAT = "devdraw.mtrnn"
 FORMAT_VERSION = 1
@@ -140,15 +140,46 @@ class MTRNNConfig:
 
 
 @dataclass(frozen=True)
+class MTRNNState:
+    """Where a run stands after emitting y_t: the internal states u(t) of the io layer
+    (``u_io`` (S, n_io); ``drawing`` only, (S, 0) in ``seq2seq``), the fast and slow context
+    (``u_fast`` (S, n_fast), ``u_slow`` (S, n_slow)), the output ``y`` = y_t (S, n) and ``t``.
+    :meth:`MTRNN.step` goes on from it."""
+
+    u_io: np.ndarray
+    u_fast: np.ndarray
+    u_slow: np.ndarray
+    y: np.ndarray
+    t: int
+
+    @property
+    def n_sequences(self) -> int:
+        return int(self.y.shape[0])
+
+
+@dataclass(frozen=True)
 class MTRNNOutput:
     """A forward pass: ``outputs`` (S, T, n) are y_0 … y_{T−1}; ``fast`` (S, T, n_fast) and
     ``slow`` (S, T, n_slow) the context activations c(t) of every step (for PCA); ``loss`` the
-    masked loss against the observed targets (0 when nothing is observed)."""
+    masked loss against the observed targets (0 when nothing is observed); ``state`` where the
+    run stands at t = T−1 (:meth:`MTRNN.step` goes on from it)."""
 
     outputs: np.ndarray
     fast: np.ndarray
     slow: np.ndarray
     loss: float
+    state: MTRNNState | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class VJP:
+    """:meth:`MTRNN.vjp`: the gradients of ``own`` × the masked loss + Σ upstream ⊙ y with
+    respect to the frames (``x``, shaped like them), every parameter (``parameters``, keyed like
+    :meth:`MTRNN.state_dict`) and the initial states the pass started from; ``loss`` the loss."""
+
+    loss: float
+    x: np.ndarray
+    parameters: dict[str, np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -315,6 +346,124 @@ class MTRNN:
                 raise ConfigError("give both u0_fast and u0_slow, or neither")
             u0 = self._flat(self._u0(u0_fast, u0_slow, n=batch.shape[0]))
         return self._output(batch, u0)
+
+    def vjp(
+        self,
+        x: np.ndarray,
+        upstream: np.ndarray | None = None,
+        *,
+        own: float = 1.0,
+        closed_loop: float | np.ndarray = 1.0,
+        mask: np.ndarray | None = None,
+        u0_fast: np.ndarray | None = None,
+        u0_slow: np.ndarray | None = None,
+    ) -> VJP:
+        """The exact gradients (BPTT) of ``own`` × the masked loss + Σ ``upstream`` ⊙ y, where y
+        (S, T, n) are the outputs of :meth:`forward` with the same arguments and ``upstream``
+        (S, T, n) is the gradient of some outer objective with respect to them (None: 0). The
+        frames ``x`` are differentiated on every path: as targets, as inputs, and (io start
+        ``observed``) through u_io(0). ``parameters["u0_fast"]``/``["u0_slow"]`` are the gradients
+        with respect to the initial states used: the network's own or the given ones. This is
+        what :mod:`devdraw.torch` calls to put the core inside a torch graph."""
+        batch = self._batch(x, mask, closed_loop)
+        u0 = None
+        if u0_fast is not None or u0_slow is not None:
+            if u0_fast is None or u0_slow is None:
+                raise ConfigError("give both u0_fast and u0_slow, or neither")
+            u0 = self._flat(self._u0(u0_fast, u0_slow, n=batch.shape[0]))
+        up = None
+        if upstream is not None:
+            g = real_array(upstream, "upstream")
+            if g.shape != batch.shape:
+                raise ShapeError(f"upstream must have the outputs' shape {batch.shape}, got {g.shape}")
+            up = self._flat(g)
+        weight = number(own, "own")
+        loss, grads, gx = self._net.vjp(batch, u0, weight, up)
+        return VJP(float(loss), np.asarray(gx).reshape(batch.shape), _unflatten(grads))
+
+    def initial_state(
+        self,
+        u0_fast: np.ndarray | None = None,
+        u0_slow: np.ndarray | None = None,
+        *,
+        x0: np.ndarray | None = None,
+        mask: np.ndarray | None = None,
+    ) -> MTRNNState:
+        """The state at t = 0 of a step-by-step run (an online control loop), from the
+        network's own initial states (every sequence) or given ones (S, n_fast), (S, n_slow),
+        with y_0 in ``state.y``. ``x0`` (S, n), and its ``mask``, matter only with io start
+        ``observed`` (u_io(0) = logit(x_0) where observed)."""
+        if (u0_fast is None) != (u0_slow is None):
+            raise ConfigError("give both u0_fast and u0_slow, or neither")
+        u0 = None
+        n = self.n_sequences
+        if u0_fast is not None and u0_slow is not None:
+            both = self._u0(u0_fast, u0_slow)
+            n = both.shape[0]
+            u0 = self._flat(both)
+        frame = self._frame(x0, n, mask, 1.0)
+        u, y = self._net.start(frame, u0)
+        return self._state(u, y, n, 0)
+
+    def step(
+        self,
+        x: np.ndarray | None,
+        state: MTRNNState,
+        *,
+        closed_loop: float | np.ndarray = 1.0,
+        mask: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, MTRNNState]:
+        """One step from ``state`` (at t): the input x̃_t mixes the frame ``x`` (S, n) = x_t with
+        the network's own y_t as :meth:`forward` does (``closed_loop`` r, ``mask`` (n,) or (S, n);
+        ``x=None``: free generation), and the network emits y_{t+1}. Returns ``(y_{t+1},
+        state at t + 1)``. ``initial_state`` then T−1 steps over frames x_0 … x_{T−2} give
+        :meth:`forward`'s outputs byte for byte (with the same ``n_threads``)."""
+        if not isinstance(state, MTRNNState):
+            raise ConfigError(f"state must be an MTRNNState, got {type(state).__name__}")
+        n = state.n_sequences
+        if x is None:
+            if mask is not None:
+                raise ConfigError("a mask needs the frame x it applies to")
+            mask = np.zeros(self.config.n_io)
+        frame = self._frame(x, n, mask, closed_loop)
+        c = self.config
+        u = np.concatenate([state.u_io, state.u_fast, state.u_slow], axis=1)
+        n_rec = (c.n_io if c.preset == "drawing" else 0) + c.n_context
+        if u.shape != (n, n_rec) or np.shape(state.y) != (n, c.n_io):
+            raise ShapeError(f"the state does not fit this network: u {u.shape}, y {np.shape(state.y)}")
+        u2, y2 = self._net.step(self._flat(u), self._flat(state.y), int(state.t), frame)
+        new = self._state(u2, y2, n, int(state.t) + 1)
+        return new.y, new
+
+    def _frame(
+        self, x: np.ndarray | None, n: int, mask: np.ndarray | None, closed_loop: float | np.ndarray
+    ) -> _core.BatchF64 | _core.BatchF32:
+        """One frame per sequence as a batch of one step (zeros, unobserved, when ``x`` is None)."""
+        w = self.config.n_io
+        if x is None:
+            return self._batch(np.zeros((n, 1, w)), np.zeros(w) if mask is None else mask, closed_loop)
+        f = real_array(x, "frame", dtype=None, allow_bool=False)
+        if f.shape != (n, w):
+            raise ShapeError(f"the frame must have shape ({n}, {w}), got {f.shape}")
+        m = None
+        if mask is not None:
+            m = real_array(mask, "mask", dtype=None)
+            if m.shape not in ((w,), (n, w)):
+                raise ShapeError(f"mask must have shape ({w},) or ({n}, {w}), got {m.shape}")
+            m = m if m.ndim == 1 else m[:, None, :]
+        return self._batch(f[:, None, :], m, closed_loop)
+
+    def _state(self, u: np.ndarray, y: np.ndarray, n: int, t: int) -> MTRNNState:
+        c = self.config
+        nio = c.n_io if c.preset == "drawing" else 0
+        u = np.asarray(u).reshape(n, nio + c.n_context)
+        return MTRNNState(
+            u[:, :nio].copy(),
+            u[:, nio : nio + c.n_fast].copy(),
+            u[:, nio + c.n_fast :].copy(),
+            np.asarray(y).reshape(n, c.n_io),
+            t,
+        )
 
     def generate(
         self,
@@ -581,14 +730,16 @@ class MTRNN:
         return np.concatenate([f, s], axis=1)
 
     def _output(self, batch: _core.BatchF64 | _core.BatchF32, u0: np.ndarray | None) -> MTRNNOutput:
-        loss, y, fast, slow = self._net.forward(batch, u0)
+        loss, y, fast, slow, u = self._net.forward(batch, u0)
         s, t, n = batch.shape
         c = self.config
+        outputs = np.asarray(y).reshape(s, t, n)
         return MTRNNOutput(
-            np.asarray(y).reshape(s, t, n),
+            outputs,
             np.asarray(fast).reshape(s, t, c.n_fast),
             np.asarray(slow).reshape(s, t, c.n_slow),
             float(loss),
+            self._state(u, outputs[:, -1].copy(), s, t - 1),
         )
 
     def __repr__(self) -> str:

@@ -301,7 +301,14 @@ macro_rules! bind {
                 let (loss, blocks, gx) = self
                     .with(py, |t| {
                         let v = t.net.vjp(&batch.inner, u0, own, up)?;
-                        let blocks = t.net.params().split_named(&v.weights, &v.u0)?;
+                        let n = batch.inner.shape().0;
+                        let blocks = if n == t.net.n_seq() {
+                            t.net.params().split_named(&v.weights, &v.u0)?
+                        } else {
+                            // Given initial states for another number of sequences.
+                            let p = t.net.params().with_u0(vec![0.0; v.u0.len()], n)?;
+                            p.split_named(&v.weights, &v.u0)?
+                        };
                         Ok((v.loss, blocks, v.x))
                     })?
                     .map_err(to_py)?;
