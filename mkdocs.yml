@@ -19,6 +19,7 @@ nav:
   - Tutorials:
       - An MTRNN on your own (N, T, D) array: tutorials/own-array.md
       - Recognise and generate: tutorials/recognise-and-generate.md
+      - The MTRNN in torch, step by step: tutorials/torch-and-stepping.md
   - Reference:
       - Architecture: architecture.md
       - The MTRNN: mtrnn.md
@@ -32,6 +33,7 @@ nav:
   - API:
       - devdraw: api/devdraw.md
       - devdraw.mtrnn: api/mtrnn.md
+      - devdraw.torch: api/torch.md
       - devdraw.arm: api/arm.md
       - devdraw.analysis: api/analysis.md
       - devdraw.stats: api/stats.md

@@ -152,8 +152,27 @@ class _Network(Generic[_F]):
     def loss_and_gradients(self, batch: BatchF64 | BatchF32) -> tuple[float, _Named[_F]]: ...
     def forward(
         self, batch: BatchF64 | BatchF32, u0: npt.NDArray[_F] | None = None
-    ) -> tuple[float, npt.NDArray[_F], npt.NDArray[_F], npt.NDArray[_F]]:
-        """(loss, outputs (S·T·n), fast (S·T·n_fast), slow (S·T·n_slow))."""
+    ) -> tuple[float, npt.NDArray[_F], npt.NDArray[_F], npt.NDArray[_F], npt.NDArray[_F]]:
+        """(loss, outputs (S·T·n), fast (S·T·n_fast), slow (S·T·n_slow), final states (S·n_rec))."""
+        ...
+    def vjp(
+        self,
+        batch: BatchF64 | BatchF32,
+        u0: npt.NDArray[_F] | None,
+        own: float,
+        upstream: npt.NDArray[_F] | None,
+    ) -> tuple[float, _Named[_F], npt.NDArray[_F]]:
+        """(loss, gradients by name, gradient of the frames (S·T·n)) of own × loss + Σ upstream ⊙ y."""
+        ...
+    def start(
+        self, frame: BatchF64 | BatchF32, u0: npt.NDArray[_F] | None = None
+    ) -> tuple[npt.NDArray[_F], npt.NDArray[_F]]:
+        """(u (S·n_rec), y (S·n)) at t = 0 of a step-by-step run."""
+        ...
+    def step(
+        self, u: npt.NDArray[_F], y: npt.NDArray[_F], t: int, frame: BatchF64 | BatchF32
+    ) -> tuple[npt.NDArray[_F], npt.NDArray[_F]]:
+        """(u, y) one step after the state (u, y) at t, fed frame."""
         ...
     def train(
         self, batch: BatchF64 | BatchF32, n_updates: int, optimizer: OptimizerSettings

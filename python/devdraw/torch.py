@@ -1,4 +1,4 @@
-"""devdraw's MTRNN inside torch (needs torch: ``pip install 'devdraw[viewpoint]'``).
+"""devdraw's MTRNN inside torch (needs torch: ``pip install 'devdraw[torch]'``).
 
 Two ways in, with the same parameters under docs/mtrnn.md's canonical names:
 
@@ -226,7 +226,7 @@ class _CoreFunction(torch.autograd.Function):
     """y = the core's forward pass; the backward is the core's vector-Jacobian product."""
 
     @staticmethod
-    def forward(  # type: ignore[override]
+    def forward(
         ctx: Any,
         net: MTRNN,
         names: tuple[str, ...],
@@ -242,7 +242,7 @@ class _CoreFunction(torch.autograd.Function):
         return torch.from_numpy(out.outputs.copy()).to(device=x.device, dtype=x.dtype)
 
     @staticmethod
-    def backward(ctx: Any, grad_y: torch.Tensor) -> tuple[Any, ...]:  # type: ignore[override]
+    def backward(ctx: Any, grad_y: torch.Tensor) -> tuple[Any, ...]:
         net, arrays = ctx.net, ctx.arrays
         _load(net, arrays)  # another forward may have run since
         v = net.vjp(
@@ -303,7 +303,7 @@ class CoreMTRNN(_Parameters):
         p = self._with_u0(u0_fast, u0_slow)
         names = tuple(p)
         options = {"closed_loop": closed_loop, "mask": None if mask is None else np.asarray(mask)}
-        return _CoreFunction.apply(self._net, names, options, x, *p.values())  # type: ignore[no-any-return]
+        return _CoreFunction.apply(self._net, names, options, x, *p.values())
 
     def loss(self, x: torch.Tensor, *, mask: np.ndarray | None = None, **kwargs: Any) -> torch.Tensor:
         """The masked loss (0-d) of the outputs on frames ``x``; ``kwargs`` as :meth:`forward`'s."""
