@@ -40,7 +40,6 @@ def _median_pair(a, b, repeats: int, per: int) -> tuple[float, float]:
 
 def bench_update(cfg, s: int, t: int, repeats: int, per: int) -> dict[str, float]:
     import torch
-
     from devdraw.torch import CoreMTRNN, to_module
 
     core = CoreMTRNN(cfg, s, seed=0, n_threads=1)
@@ -84,7 +83,6 @@ def bench_step(repeats: int, per: int) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> None:
     import torch
-
     from devdraw import MTRNNConfig, machine
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw import MTRNN, MTRNNConfig
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 from devdraw.mtrnn import MTRNNState
@@ -15,13 +14,13 @@ N = 3
 
 
 def _net(preset: str, n_seq: int, *, threads: int = 1, io_start: str = "zero", seed: int = 0) -> MTRNN:
-    cfg = (
-        MTRNNConfig.drawing(N, 6, 3, io_start=io_start) if preset == "drawing" else MTRNNConfig.seq2seq(N, 6, 3)
-    )
+    cfg = MTRNNConfig.drawing(N, 6, 3, io_start=io_start) if preset == "drawing" else MTRNNConfig.seq2seq(N, 6, 3)
     net = MTRNN(cfg, n_seq, seed=seed, n_threads=threads)
     rng = np.random.default_rng(seed + 1)
-    state = {k: rng.uniform(-0.9, 0.9, v.shape) if np.any(v) or k.startswith(("b_", "u0")) else v
-             for k, v in net.state_dict().items()}
+    state = {
+        k: rng.uniform(-0.9, 0.9, v.shape) if np.any(v) or k.startswith(("b_", "u0")) else v
+        for k, v in net.state_dict().items()
+    }
     net.load_state_dict(state)
     return net
 

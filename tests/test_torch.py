@@ -8,7 +8,6 @@ import pytest
 
 pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 import torch
-
 from devdraw import MTRNN, MTRNNConfig
 from devdraw.errors import ConfigError
 from devdraw.torch import CoreMTRNN, MTRNNModule, mtrnn_loss, to_module, to_mtrnn
