@@ -10,6 +10,7 @@ This module imports neither pymunk nor the simulation until a command runs, so t
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -88,9 +89,16 @@ def _dataset(args: argparse.Namespace) -> int:
     _check_sheet(args.sheet)
     n_tasks = len(args.objects) * len(args.actions) * len(args.positions) * args.recordings
     workers = args.workers if args.workers is not None else default_workers(n_tasks)
+    if args.format != "devdraw":
+        if Path(args.out).exists() and not args.overwrite:
+            raise ConfigError(f"{args.out} exists (--overwrite replaces it)")
+        if args.test_recordings >= args.recordings:
+            raise ConfigError(f"--test-recordings {args.test_recordings} leaves none of {args.recordings} to train on")
+    # Other formats are exported from devdraw's own folder, built beside the target and removed.
+    source = args.out if args.format == "devdraw" else Path(args.out).with_name(f".{Path(args.out).name}.source")
     started = time.perf_counter()
     ds = build_dataset(
-        args.out,
+        source,
         seed=args.seed,
         recordings=args.recordings,
         positions=args.positions,
@@ -98,7 +106,7 @@ def _dataset(args: argparse.Namespace) -> int:
         actions=args.actions,
         workers=workers,
         config=CycleConfig.of_world(args.world).quick_of() if args.quick else CycleConfig.of_world(args.world),
-        overwrite=args.overwrite,
+        overwrite=args.overwrite or args.format != "devdraw",
         progress=not args.no_progress,
     )
     elapsed = time.perf_counter() - started
@@ -108,6 +116,17 @@ def _dataset(args: argparse.Namespace) -> int:
         f"{len(ds)} instances x {len(ds.phases)} steps = {frames} frames in {elapsed:.1f} s "
         f"({1000 * elapsed / frames:.2f} ms a frame, {workers} worker(s)); {size / 1e9:.2f} GB at {ds.path}"
     )
+    if args.format != "devdraw":
+        from devdraw.viewpoint.world.export import export_dataset
+
+        try:
+            written = export_dataset(
+                ds, args.out, args.format, test_recordings=args.test_recordings, overwrite=args.overwrite
+            )
+        finally:
+            shutil.rmtree(source, ignore_errors=True)
+        n_test = len(ds.labels) // args.recordings * args.test_recordings
+        print(f"{args.format}: {len(ds) - n_test} train + {n_test} test recordings at {written}")
     if args.sheet:
         from devdraw.viewpoint.world.figures import contact_sheet
 
@@ -201,7 +220,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "each, and save them (images, joints, labels) in a folder. The content "
         "depends on the seed, not on the number of workers.",
     )
-    d.add_argument("--out", required=True, metavar="DIR", help="dataset folder to create")
+    d.add_argument(
+        "--out", required=True, metavar="PATH", help="dataset folder to create (a file with --format hdf5)"
+    )
     d.add_argument("--seed", type=non_negative_int, default=0)
     d.add_argument("--recordings", type=positive_int, default=5, help="recordings of each combination (default 5)")
     d.add_argument(
@@ -229,6 +250,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         choices=list(WORLD_NAMES),
         default="varied",
         help="varied (default: the demonstrator varies between recordings) or fixed (one demonstration replayed)",
+    )
+    d.add_argument(
+        "--format",
+        choices=["devdraw", "eipl", "hdf5"],
+        default="devdraw",
+        help="devdraw (default: a folder with a manifest), eipl (eipl's layout: train/ and test/ folders of .npy "
+        "and joint_bounds.npy) or hdf5 (one file; needs h5py)",
+    )
+    d.add_argument(
+        "--test-recordings",
+        type=non_negative_int,
+        default=1,
+        metavar="K",
+        help="eipl and hdf5: the last K recordings of each combination form the test split (default 1)",
     )
     d.add_argument("--overwrite", action="store_true", help="replace an existing dataset at DIR")
     d.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -22,9 +22,10 @@ from __future__ import annotations
 import os
 import shutil
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -419,6 +420,12 @@ class ViewpointDataset:
     def __iter__(self) -> Iterator[ViewpointInstance]:
         for i in range(len(self)):
             yield self[i]
+
+    @property
+    def arrays(self) -> Mapping[str, np.ndarray]:
+        """Every array by name (``images``, ``joints``, ``object_positions``, ``object_pixels``,
+        ``grasped``; the module's docstring gives shapes and units), memory-mapped read-only."""
+        return MappingProxyType(self._arrays)
 
     @property
     def images(self) -> np.ndarray:
