@@ -35,6 +35,8 @@ nav:
       - devdraw.mtrnn: api/mtrnn.md
       - devdraw.torch: api/torch.md
       - devdraw.arm: api/arm.md
+      - devdraw.envs: api/envs.md
+      - devdraw.formats: api/formats.md
       - devdraw.analysis: api/analysis.md
       - devdraw.stats: api/stats.md
       - devdraw.drawing: api/drawing.md

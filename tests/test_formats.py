@@ -7,7 +7,6 @@ import json
 
 import numpy as np
 import pytest
-
 from devdraw import formats
 from devdraw.errors import ConfigError
 

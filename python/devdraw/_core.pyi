@@ -71,6 +71,24 @@ class NaoArmCore:
         in_proximity (T,))."""
         ...
 
+_Frame = tuple[list[float], list[float], float, list[float], bool]
+
+class ArmRunCore:
+    """planar_arm::ArmRun: frames are (joints, pen, pen_height, reading (NaN when none), in_proximity)."""
+
+    def __init__(
+        self,
+        arm: NaoArmCore,
+        motor: MotorModelCore,
+        tablet: PenTabletCore,
+        seed: int,
+        start: tuple[float, float],
+    ) -> None: ...
+    def first(self) -> _Frame: ...
+    def step(self, target: tuple[float, float]) -> _Frame: ...
+    @property
+    def n_steps(self) -> int: ...
+
 class PenTabletCore:
     """planar_arm::PenTablet, centred on the tablet frame's origin (metres)."""
 

@@ -34,6 +34,8 @@ from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
 __all__ = [
     "DEFAULT_TABLET_CENTRE",
+    "ArmFrame",
+    "ArmRun",
     "Execution",
     "MotorModel",
     "NaoArm",
@@ -277,6 +279,43 @@ class Execution:
         return int(self.joints.shape[0])
 
 
+@dataclass(frozen=True)
+class ArmFrame:
+    """One frame of an :class:`ArmRun`: ``joints`` (2,) radians, ``pen`` (2,) the true pen tip
+    (m, tablet frame), ``pen_height`` (m), ``reading`` (2,) the tablet's (NaN when none),
+    ``in_proximity``."""
+
+    joints: np.ndarray
+    pen: np.ndarray
+    pen_height: float
+    reading: np.ndarray
+    in_proximity: bool
+
+
+def _frame(t: tuple[Any, ...]) -> ArmFrame:
+    joints, pen, height, reading, near = t
+    return ArmFrame(np.array(joints), np.array(pen), float(height), np.array(reading), bool(near))
+
+
+class ArmRun:
+    """The arm driven one joint target a frame (:meth:`NaoArm.run`): ``first`` is frame 0 (the
+    start pose), each :meth:`step` sends a target and returns the next frame. The same physics as
+    :meth:`NaoArm.execute`, which is a loop over it: the same seed gives the same frames."""
+
+    def __init__(self, core: Any) -> None:
+        self._core = core
+        self.first = _frame(core.first())
+
+    def step(self, target: npt.ArrayLike) -> ArmFrame:
+        """Sends the joint target (2,) radians (clipped into the limits) for one frame."""
+        return _frame(self._core.step(_pair(target, "target")))
+
+    @property
+    def n_steps(self) -> int:
+        """Targets sent so far."""
+        return int(self._core.n_steps)
+
+
 class NaoArm:
     """One NAO arm with a pen, as a planar 2R arm (ShoulderRoll, ElbowRoll).
 
@@ -422,6 +461,21 @@ class NaoArm:
             None if start is None else _pair(start, "start"),
         )
         return Execution(joints=joints, pen=pen, reading=reading, in_proximity=near, pen_height=height)
+
+    def run(
+        self,
+        start: npt.ArrayLike,
+        *,
+        motor: MotorModel | None = None,
+        tablet: PenTablet | None = None,
+        seed: int = 0,
+    ) -> ArmRun:
+        """The arm at the pose ``start`` (radians, clipped into the limits), to be driven one
+        target a frame (:class:`ArmRun`); ``motor``, ``tablet`` and ``seed`` as :meth:`execute`'s."""
+        motor = MotorModel() if motor is None else _check_type(motor, MotorModel, "motor")
+        tablet = PenTablet.default() if tablet is None else _check_type(tablet, PenTablet, "tablet")
+        seed = integer(seed, "seed", high=2**64 - 1)
+        return ArmRun(_core.ArmRunCore(self._core, motor._core, tablet._core, int(seed), _pair(start, "start")))
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as a plain JSON-able dict."""

@@ -2,9 +2,12 @@
 //! Arrays cross as (N, 2) float64; batching of leading dimensions is done in `devdraw/arm.py`.
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
-use planar_arm::{ArmError, MotorModel, NaoArm, PenTablet, Side, DEFAULT_TABLET_CENTRE};
+use planar_arm::{
+    ArmError, ArmRun, Frame, MotorModel, NaoArm, PenTablet, Side, DEFAULT_TABLET_CENTRE,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Mutex;
 
 use crate::errors::{raise, Kind};
 use crate::interrupt::Interrupt;
@@ -210,6 +213,56 @@ impl NaoArmCore {
     }
 }
 
+/// `ArmRunCore(arm, motor, tablet, seed, start)`: planar_arm::ArmRun, one target a frame.
+#[pyclass(frozen, name = "ArmRunCore", module = "devdraw._core")]
+struct ArmRunCore(Mutex<ArmRun>, Frame);
+
+/// (joints, pen, pen_height, reading (NaN, NaN when none), in_proximity) of a frame.
+type FrameTuple = ([f64; 2], [f64; 2], f64, [f64; 2], bool);
+
+fn frame_tuple(f: Frame) -> FrameTuple {
+    let reading = f.reading.unwrap_or([f64::NAN; 2]);
+    (f.joints, f.pen, f.pen_height, reading, f.reading.is_some())
+}
+
+#[pymethods]
+impl ArmRunCore {
+    #[new]
+    fn new(
+        arm: &NaoArmCore,
+        motor: &MotorModelCore,
+        tablet: &PenTabletCore,
+        seed: u64,
+        start: [f64; 2],
+    ) -> PyResult<Self> {
+        let (run, frame) =
+            ArmRun::start(&arm.0, &motor.0, &tablet.0, seed, start).map_err(to_py)?;
+        Ok(Self(Mutex::new(run), frame))
+    }
+
+    /// Frame 0, the start pose.
+    fn first(&self) -> FrameTuple {
+        frame_tuple(self.1)
+    }
+
+    /// Sends one target; returns the next frame.
+    fn step(&self, target: [f64; 2]) -> PyResult<FrameTuple> {
+        let mut run = self
+            .0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        run.step(target).map(frame_tuple).map_err(to_py)
+    }
+
+    #[getter]
+    fn n_steps(&self) -> u64 {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .n_steps()
+    }
+}
+
 /// `PenTabletCore(width, height, resolution, proximity_height)`: planar_arm::PenTablet.
 #[pyclass(frozen, name = "PenTabletCore", module = "devdraw._core")]
 struct PenTabletCore(PenTablet);
@@ -329,6 +382,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NaoArmCore>()?;
     m.add_class::<PenTabletCore>()?;
     m.add_class::<MotorModelCore>()?;
+    m.add_class::<ArmRunCore>()?;
     m.add_function(wrap_pyfunction!(motor_model_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(pen_tablet_defaults, m)?)?;
     m.add("DEFAULT_TABLET_CENTRE", DEFAULT_TABLET_CENTRE.to_vec())?;

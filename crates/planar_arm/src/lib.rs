@@ -64,5 +64,5 @@ pub mod tablet;
 
 pub use arm::{NaoArm, Side, DEFAULT_TABLET_CENTRE, MAX_REACH_SAMPLES};
 pub use error::ArmError;
-pub use motor::{Execution, MotorModel};
+pub use motor::{ArmRun, Execution, Frame, MotorModel};
 pub use tablet::PenTablet;

@@ -102,11 +102,120 @@ pub struct Execution {
     pub in_proximity: Vec<bool>,
 }
 
+/// One frame of a run: what the arm did and what the tablet read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Actual (ShoulderRoll, ElbowRoll), radians.
+    pub joints: [f64; 2],
+    /// True pen tip position in the tablet frame, metres.
+    pub pen: [f64; 2],
+    /// Pen tip height above the tablet surface, metres.
+    pub pen_height: f64,
+    /// The tablet's quantised reading, `None` when the pen is not in proximity.
+    pub reading: Option<[f64; 2]>,
+}
+
+/// A run of the arm through the motor model, one joint target at a time: the one copy of the
+/// motor's physics ([`NaoArm::execute`] is a loop over it). [`ArmRun::start`] gives frame 0 (the
+/// start pose, without joint noise); each [`ArmRun::step`] sends one target and gives the next
+/// frame. The same seed gives the same frames, stepped or executed whole.
+#[derive(Debug, Clone)]
+pub struct ArmRun {
+    arm: NaoArm,
+    motor: MotorModel,
+    tablet: PenTablet,
+    rng: Pcg64,
+    q: Vector2<f64>,
+    dt: f64,
+    step_max: f64,
+    follow: f64,
+    frames: u64,
+}
+
+impl ArmRun {
+    /// A run of `arm` through `motor` read by `tablet`, seeded by `seed`, from the pose `start`
+    /// (clamped into the limits); returns the run and its frame 0. Errors with `NonFinite` for
+    /// NaN/inf in `start` and `Config` for a bad motor model.
+    pub fn start(
+        arm: &NaoArm,
+        motor: &MotorModel,
+        tablet: &PenTablet,
+        seed: u64,
+        start: [f64; 2],
+    ) -> Result<(Self, Frame), ArmError> {
+        motor.validate()?;
+        check_finite(|| "start".into(), &start)?;
+        let dt = 1.0 / motor.fps;
+        let follow = if motor.lag > 0.0 {
+            1.0 - (-dt / motor.lag).exp()
+        } else {
+            1.0
+        };
+        let mut run = ArmRun {
+            arm: arm.clone(),
+            motor: *motor,
+            tablet: *tablet,
+            rng: Pcg64::seed_from_u64(seed),
+            q: arm.clamp(Vector2::from(start)),
+            dt,
+            step_max: motor.max_speed * dt,
+            follow,
+            frames: 0,
+        };
+        let frame = run.frame(0.0);
+        Ok((run, frame))
+    }
+
+    /// Sends the joint target `target` (radians; clamped into the limits) for one frame.
+    /// Errors with `NonFinite` for NaN/inf in it (the run is then unchanged).
+    pub fn step(&mut self, target: [f64; 2]) -> Result<Frame, ArmError> {
+        check_finite(|| format!("target of frame {}", self.frames + 1), &target)?;
+        let (arm, motor) = (&self.arm, &self.motor);
+        let target = arm.clamp(Vector2::from(target));
+        let smooth =
+            ((target - self.q) * self.follow).map(|d| d.clamp(-self.step_max, self.step_max));
+        let outward_speed = (arm.side().lateral() * smooth.x).max(0.0) / self.dt;
+        let roughness = (outward_speed / motor.roughness_speed).min(1.0);
+        let sd = motor.noise_sd.hypot(roughness * motor.outward_roughness_sd);
+        let noise = Vector2::new(gauss(&mut self.rng), gauss(&mut self.rng)) * sd;
+        let step = (smooth + noise).map(|d| d.clamp(-self.step_max, self.step_max));
+        self.q = arm.clamp(self.q + step);
+        self.frames += 1;
+        Ok(self.frame(roughness))
+    }
+
+    /// Frames given so far after frame 0.
+    pub fn n_steps(&self) -> u64 {
+        self.frames
+    }
+
+    /// The pen's bounce (its sd grows with the roughness of the step) and the reading at the
+    /// current pose.
+    fn frame(&mut self, roughness: f64) -> Frame {
+        let lift_sd = self
+            .motor
+            .lift_sd
+            .hypot(roughness * self.motor.outward_lift_sd);
+        let lift = (gauss(&mut self.rng) * lift_sd).abs();
+        let pen = self.arm.forward(self.q);
+        let reading = self
+            .tablet
+            .in_proximity(pen, lift)
+            .then(|| self.tablet.quantise(pen));
+        Frame {
+            joints: self.q.into(),
+            pen: pen.into(),
+            pen_height: lift,
+            reading: reading.map(Into::into),
+        }
+    }
+}
+
 impl NaoArm {
     /// Runs the joint-target trajectory `targets` (one (ShoulderRoll, ElbowRoll) per frame,
     /// radians; values outside the limits are clamped) through `motor`, and reads the pen on
-    /// `tablet`. `start` is the pose at frame 0 (default: the first target), clamped into the
-    /// limits. The same `seed` gives the same result.
+    /// `tablet`: an [`ArmRun`] from `start` (default: the first target) sent `targets[1..]`.
+    /// The same `seed` gives the same result.
     ///
     /// Errors with `Empty` for no frames, `NonFinite` for NaN/inf in targets or start, `Config`
     /// for a bad motor model.
@@ -123,9 +232,6 @@ impl NaoArm {
         for (i, t) in targets.iter().enumerate() {
             check_finite(|| format!("targets[{i}]"), t)?;
         }
-        let start = start.unwrap_or(*first);
-        check_finite(|| "start".into(), &start)?;
-
         let n = targets.len();
         let mut out = Execution {
             joints: Vec::with_capacity(n),
@@ -134,37 +240,17 @@ impl NaoArm {
             reading: Vec::with_capacity(n),
             in_proximity: Vec::with_capacity(n),
         };
-        let mut rng = Pcg64::seed_from_u64(seed);
-        let dt = 1.0 / motor.fps;
-        let step_max = motor.max_speed * dt;
-        let follow = if motor.lag > 0.0 {
-            1.0 - (-dt / motor.lag).exp()
-        } else {
-            1.0
+        let (mut run, frame0) = ArmRun::start(self, motor, tablet, seed, start.unwrap_or(*first))?;
+        let mut push = |f: Frame| {
+            out.joints.push(f.joints);
+            out.pen.push(f.pen);
+            out.pen_height.push(f.pen_height);
+            out.in_proximity.push(f.reading.is_some());
+            out.reading.push(f.reading);
         };
-        let lateral = self.side().lateral();
-        let mut q = self.clamp(Vector2::from(start));
-        for (t, target) in targets.iter().enumerate() {
-            let mut roughness = 0.0;
-            if t > 0 {
-                let target = self.clamp(Vector2::from(*target));
-                let smooth = ((target - q) * follow).map(|d| d.clamp(-step_max, step_max));
-                let outward_speed = (lateral * smooth.x).max(0.0) / dt;
-                roughness = (outward_speed / motor.roughness_speed).min(1.0);
-                let sd = motor.noise_sd.hypot(roughness * motor.outward_roughness_sd);
-                let noise = Vector2::new(gauss(&mut rng), gauss(&mut rng)) * sd;
-                let step = (smooth + noise).map(|d| d.clamp(-step_max, step_max));
-                q = self.clamp(q + step);
-            }
-            let lift_sd = motor.lift_sd.hypot(roughness * motor.outward_lift_sd);
-            let lift = (gauss(&mut rng) * lift_sd).abs();
-            let pen = self.forward(q);
-            let reading = tablet.in_proximity(pen, lift).then(|| tablet.quantise(pen));
-            out.joints.push(q.into());
-            out.pen.push(pen.into());
-            out.pen_height.push(lift);
-            out.in_proximity.push(reading.is_some());
-            out.reading.push(reading.map(Into::into));
+        push(frame0);
+        for target in &targets[1..] {
+            push(run.step(*target)?);
         }
         Ok(out)
     }
@@ -183,6 +269,30 @@ mod tests {
         (0..frames)
             .map(|i| [from + (to - from) * i as f64 / (frames - 1) as f64, elbow])
             .collect()
+    }
+
+    #[test]
+    fn stepping_gives_the_execution_frame_for_frame() {
+        let arm = NaoArm::new(Side::Left);
+        let targets = sweep(0.1, 1.2, 120, -0.9);
+        let (m, t) = (MotorModel::default(), PenTablet::default());
+        let whole = arm
+            .execute(&targets, &m, &t, 11, Some([0.3, -0.5]))
+            .expect("ok");
+        let (mut run, f0) = ArmRun::start(&arm, &m, &t, 11, [0.3, -0.5]).expect("start");
+        let mut frames = vec![f0];
+        for target in &targets[1..] {
+            frames.push(run.step(*target).expect("step"));
+        }
+        assert_eq!(run.n_steps(), 119);
+        for (k, f) in frames.iter().enumerate() {
+            assert_eq!(f.joints, whole.joints[k]);
+            assert_eq!(f.pen, whole.pen[k]);
+            assert_eq!(f.pen_height, whole.pen_height[k]);
+            assert_eq!(f.reading, whole.reading[k]);
+        }
+        assert!(run.step([f64::NAN, 0.0]).is_err());
+        assert_eq!(run.n_steps(), 119);
     }
 
     #[test]

@@ -220,9 +220,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "each, and save them (images, joints, labels) in a folder. The content "
         "depends on the seed, not on the number of workers.",
     )
-    d.add_argument(
-        "--out", required=True, metavar="PATH", help="dataset folder to create (a file with --format hdf5)"
-    )
+    d.add_argument("--out", required=True, metavar="PATH", help="dataset folder to create (a file with --format hdf5)")
     d.add_argument("--seed", type=non_negative_int, default=0)
     d.add_argument("--recordings", type=positive_int, default=5, help="recordings of each combination (default 5)")
     d.add_argument(

@@ -28,7 +28,6 @@ from devdraw.viewpoint.world.dataset import ViewpointDataset
 __all__ = ["split_by_recording", "export_dataset"]
 
 
-
 def split_by_recording(labels: list[dict], test_recordings: int = 1) -> np.ndarray:
     """(N,) int8: 1 for the last ``test_recordings`` recordings of each (object, action,
     position), 0 for the others."""
