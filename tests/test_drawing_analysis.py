@@ -72,3 +72,31 @@ def test_babbling_stats_agree_with_the_chain(fresh):
     assert 0.0 <= s.anticlockwise_turning_fraction <= 1.0 and s.total_turning_rad > 0
     lo, hi = np.deg2rad(np.asarray(s.joint_box_deg)).T
     assert np.all(b.commands >= lo - 1e-9) and np.all(b.commands <= hi + 1e-9)
+
+
+def test_the_direction_separation_has_an_exact_permutation_null():
+    from devdraw.drawing.analysis import direction_separation, separation_null
+
+    rng = np.random.default_rng(0)
+    group = np.array([True, False, True, False, True, False])
+    far = rng.normal(0, 0.01, (6, 8)) + np.where(group[:, None], 1.0, 0.0)
+    null, p = separation_null(far, group)
+    assert len(null) == 10 and p == 0.1  # the true split is the most separated of the ten
+    assert direction_separation(far, group) == null.max() and direction_separation(far, ~group) == null.max()
+    # relabelling the rows permutes the splits, not their values
+    order = rng.permutation(6)
+    null2, p2 = separation_null(far[order], group[order])
+    np.testing.assert_allclose(np.sort(null2), np.sort(null))
+    assert p2 == 0.1
+    # without structure the p-value is one of 0.1 … 1.0, uniform over many draws
+    ps = [separation_null(rng.normal(size=(6, 8)), group)[1] for _ in range(400)]
+    assert set(np.round(ps, 6)) <= {round(k / 10, 6) for k in range(1, 11)}
+    assert 0.05 < np.mean(np.isclose(ps, 0.1)) < 0.16
+
+
+def test_most_separated_counts_runs_against_chance():
+    from devdraw.drawing.report import _most_separated
+
+    assert _most_separated([0.1] * 10) == "10 of 10 (p = 1e-10)"
+    assert _most_separated([0.5, 1.0]) == "0 of 2 (p = 1)"
+    assert _most_separated([]) == "–"

@@ -126,6 +126,33 @@ def _rms_spread(points: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1))))
 
 
+def direction_separation(cs0: np.ndarray, group: np.ndarray) -> float:
+    """The distance between the mean of the rows of ``cs0`` in ``group`` and of the others, over
+    the two groups' mean RMS spread (> 1: the groups separate)."""
+    within = float(np.mean([_rms_spread(cs0[g]) for g in (group, ~group)]))
+    return float(np.linalg.norm(cs0[group].mean(0) - cs0[~group].mean(0)) / max(within, 1e-12))
+
+
+def separation_null(cs0: np.ndarray, group: np.ndarray) -> tuple[np.ndarray, float]:
+    """The exact permutation null of :func:`direction_separation`: its value for every way of
+    splitting the rows into two groups of the sizes of ``group`` (each split once: a split and
+    its complement are the same), and the p-value, the share of splits separating at least as
+    much as ``group`` (it is among them). Six shapes split 3 + 3 give 10 splits, so p ≥ 0.1."""
+    from itertools import combinations
+
+    n, k = len(cs0), int(np.sum(group))
+    splits = []
+    for c in combinations(range(n), k):
+        g = np.zeros(n, dtype=bool)
+        g[list(c)] = True
+        if 2 * k == n and not g[0]:
+            continue  # its complement, which contains row 0, is the same split
+        splits.append(g)
+    null = np.array([direction_separation(cs0, g) for g in splits])
+    observed = direction_separation(cs0, group)
+    return null, float(np.mean(null >= observed - 1e-12 * max(abs(observed), 1.0)))
+
+
 def cs_analysis(
     rounds: Sequence[RoundResult], net: MTRNN, x: np.ndarray, mask: np.ndarray, *, closed_loop: float, bins: int = 24
 ) -> CsAnalysis:
@@ -137,7 +164,9 @@ def cs_analysis(
     the six shapes' Cs0 of the last round (Fig. 7); babbling's c_slow(t) of every frame is projected
     on it and gridded with ``bins`` × ``bins`` cells (Fig. 8). ``direction_separation`` is the
     distance between the mean Cs0 of the clockwise and of the anticlockwise shapes over their mean
-    RMS spread (8-D; > 1: the directions separate), ``circle_pair_rank`` the rank of the
+    RMS spread (8-D; > 1: the directions separate) and ``direction_separation_p`` its exact
+    permutation p-value over the 10 ways to split the six shapes 3 + 3 (:func:`separation_null`;
+    0.1 when the directions are the most separated split, the smallest possible), ``circle_pair_rank`` the rank of the
     Circle(R)–Circle(L) distance among the 15 pairwise distances (1 = the closest pair).
     """
     last = rounds[-1]
@@ -171,13 +200,14 @@ def cs_analysis(
     }
     # Paper's Fig. 7 claims: clockwise and anticlockwise separate; the two circles lie close.
     is_r = np.array([nm.endswith("_R") for nm in names])
-    within = float(np.mean([_rms_spread(cs0[g]) for g in (is_r, ~is_r)]))
-    separation = float(np.linalg.norm(cs0[is_r].mean(0) - cs0[~is_r].mean(0)) / max(within, 1e-12))
+    separation = direction_separation(cs0, is_r)
+    _, separation_p = separation_null(cs0, is_r)
     pair = np.linalg.norm(cs0[:, None] - cs0[None], axis=-1)[np.triu_indices(len(names), 1)]
     circles = float(np.linalg.norm(cs0[names.index("circle_R")] - cs0[names.index("circle_L")]))
     return CsAnalysis(
         names=names,
         direction_separation=separation,
+        direction_separation_p=separation_p,
         circle_pair_rank=int(np.sum(pair < circles)) + 1,
         shape_scores=shape_scores,
         explained=[float(v) for v in pca.explained_variance_ratio_],

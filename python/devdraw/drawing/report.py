@@ -282,6 +282,17 @@ def clear_run_folder(out: str | os.PathLike[str]) -> None:
 _FIGURE_PREFIXES = ("fig4_", "fig5_", "fig7_", "fig8_", "errors_over_rounds", "table2_roundness")
 
 
+def _most_separated(ps: Sequence[float]) -> str:
+    """``k of n (binomial p)``: the runs whose clockwise/anticlockwise split of Cs0 is the most
+    separated of the 10 (exact permutation p = 0.1), and the one-sided binomial probability of at
+    least k under the null (each run independently 1 in 10)."""
+    if not ps:
+        return "–"
+    n, k = len(ps), sum(p <= 0.1 + 1e-9 for p in ps)
+    tail = sum(math.comb(n, j) * 0.1**j * 0.9 ** (n - j) for j in range(k, n + 1))
+    return f"{k} of {n} (p = {tail:.2g})"
+
+
 def _mean_sd(vals: Sequence[float | None], fmt: str = ".3f") -> str:
     """``mean ± sd`` (ddof = 1) of the finite values, or "–" if there is none."""
     a = np.array([np.nan if v is None else float(v) for v in vals])
@@ -425,15 +436,18 @@ def summary_markdown(results: Sequence[RunResult], *, extra: dict[str, Any] | No
         "## Babbling and Cs space",
         "",
         "| arm | pen on the tablet | anticlockwise share of babbling's turning | "
-        "CW/CCW separation of Cs0 | rank of the circle pair's Cs0 distance (1–15) |",
-        "|---|---|---|---|---|",
+        "CW/CCW separation of Cs0 | runs where CW/CCW is the most separated of the 10 splits (chance 10 %) | "
+        "rank of the circle pair's Cs0 distance (1–15) |",
+        "|---|---|---|---|---|---|",
     ]
     for arm, runs in by_arm(results):
         sep = _mean_sd([None if r.analysis is None else r.analysis.direction_separation for r in runs])
         rank = _mean_sd([None if r.analysis is None else r.analysis.circle_pair_rank for r in runs])
+        ps = [r.analysis.direction_separation_p for r in runs if r.analysis is not None]
         lines.append(
             f"| {arm} | {_mean_sd([r.babbling_stats.proximity_fraction for r in runs])} | "
-            f"{_mean_sd([r.babbling_stats.anticlockwise_turning_fraction for r in runs])} | {sep} | {rank} |"
+            f"{_mean_sd([r.babbling_stats.anticlockwise_turning_fraction for r in runs])} | {sep} | "
+            f"{_most_separated(ps)} | {rank} |"
         )
     stages = sorted({k for r in results for k in r.timings})
     if stages:

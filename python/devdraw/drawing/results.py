@@ -216,12 +216,13 @@ class CsAnalysis:
     ``names`` the shapes; ``shape_scores`` (6, 2) their Cs0 in the PCA plane, ``explained`` its two
     explained-variance ratios; ``babble_scores`` (S·T, 2) babbling's slow states and ``babble_cs0``
     (S, 2) its sequences' initial states in that plane; ``grid`` the occupancy of
-    ``babble_scores``; ``familiarity`` per shape; ``direction_separation`` and
-    ``circle_pair_rank`` Fig. 7's claims as numbers; ``cs0_by_round`` (6, n_slow) per round.
+    ``babble_scores``; ``familiarity`` per shape; ``direction_separation`` (with its exact
+    permutation p-value ``direction_separation_p``) and ``circle_pair_rank`` Fig. 7's claims as numbers; ``cs0_by_round`` (6, n_slow) per round.
     """
 
     names: list[str]
     direction_separation: float
+    direction_separation_p: float
     circle_pair_rank: int
     shape_scores: np.ndarray
     explained: list[float]
@@ -271,6 +272,7 @@ class RunResult:
             else {n: list(map(float, v)) for n, v in zip(a.names, a.shape_scores, strict=True)},
             "babbling_familiarity": None if a is None else {n: asdict(f) for n, f in a.familiarity.items()},
             "direction_separation": None if a is None else a.direction_separation,
+            "direction_separation_p": None if a is None else a.direction_separation_p,
             "circle_pair_rank": None if a is None else a.circle_pair_rank,
         }
         return {
