@@ -89,6 +89,9 @@ def test_rerun_recording_has_the_expected_entities(quick_run):
         assert entities[f"{root}/errors/{shape}/step5"] == 2
         assert entities[f"{root}/contexts/{shape}"] == 2
     assert entities["/drawing/table2"] == 1
+    from devdraw.viz import read_recording_views
+
+    assert read_recording_views(rrd) == 3  # the right arm's tablet and errors, Table II
 
 
 def test_bad_command_lines_are_rejected_when_parsed(tmp_path, capsys):

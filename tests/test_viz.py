@@ -155,8 +155,28 @@ def test_world_command_streams_a_cycle(tmp_path, capsys: pytest.CaptureFixture[s
         and entities["/joints/RElbowRoll"] == 110
         and entities["/world/room/ellipsoids"] == 110
     )
+    assert viz.read_recording_views(path) == 4  # the room, the camera, the joints, the phase
     with pytest.raises(SystemExit):
         main(["world", "--object", "duck"])
     with pytest.raises(SystemExit):
         main(["world", "--position", "360", "--quick"])
     assert "positional relation must lie in [0, 360)" in capsys.readouterr().err
+
+
+def test_a_layout_and_whole_series_in_one_call(tmp_path):
+    path = tmp_path / "layout.rrd"
+    with viz.Viewer("save", path=path) as v:
+        v.layout([("3d", "world", "room"), ("2d", "camera", "camera"), ("series", "joints", "joints")])
+        v.scalar_columns("joints/a", np.arange(7.0), seconds=np.arange(7) * 0.1)
+        v.scalar_columns("joints/b", np.ones((7, 3)))
+        with pytest.raises(devdraw.ShapeError):
+            v.scalar_columns("joints/c", np.ones((7, 3)), steps=np.arange(6))
+        with pytest.raises(devdraw.ConfigError, match="view kinds"):
+            v.layout([("4d", "x", "y")])
+    assert viz.read_recording_views(path) == 3
+    entities = viz.read_recording_entities(path)
+    assert entities["/joints/a"] == 7 and entities["/joints/b"] == 7
+    off = tmp_path / "plain.rrd"
+    with viz.Viewer("save", path=off) as v:
+        v.scalar("x", 1.0)
+    assert viz.read_recording_views(off) == 0

@@ -42,6 +42,7 @@ __all__ = [
     "add_rerun_argument",
     "viewer_from_arg",
     "read_recording_entities",
+    "read_recording_views",
     "matrix_to_quaternion",
 ]
 
@@ -227,6 +228,55 @@ class Viewer:
         if not self.enabled:
             return
         self._log(path, self._rr.Scalars(np.asarray(values, dtype=np.float64).reshape(-1)))
+
+    def scalar_columns(
+        self,
+        path: str,
+        values: npt.ArrayLike,
+        *,
+        timeline: str = "step",
+        steps: npt.ArrayLike | None = None,
+        seconds: npt.ArrayLike | None = None,
+    ) -> None:
+        """A whole recording's time series in one call (rerun's ``send_columns``): ``values``
+        (T,) or (T, k) (k series at one entity path) at steps ``steps`` (default 0 … T−1) of
+        ``timeline`` and, when given, at ``seconds`` on the duration timeline ``"time"``."""
+        if not self.enabled:
+            return
+        v = np.asarray(values, dtype=np.float64)
+        if v.ndim not in (1, 2) or len(v) == 0:
+            raise ShapeError(f"values must be (T,) or (T, k) with T >= 1, got {v.shape}")
+        rr = self._rr
+        seq = np.arange(len(v)) if steps is None else np.asarray(steps, dtype=np.int64)
+        if seq.shape != (len(v),):
+            raise ShapeError(f"steps must have shape ({len(v)},), got {seq.shape}")
+        indexes = [rr.TimeColumn(timeline, sequence=seq)]
+        if seconds is not None:
+            indexes.append(rr.TimeColumn("time", duration=np.asarray(seconds, dtype=np.float64)))
+        columns = rr.Scalars.columns(scalars=v)
+        if v.ndim == 2:
+            columns = columns.partition([v.shape[1]] * len(v))
+        rr.send_columns(path, indexes=indexes, columns=columns, recording=self._rec)
+
+    def layout(self, views: Sequence[tuple[str, str, str]]) -> None:
+        """Lays the viewer out (a rerun blueprint): ``views`` as (kind, entity path, title) with
+        kind ``"3d"``, ``"2d"``, ``"series"`` (time series) or ``"text"`` (a log), in a grid."""
+        if not self.enabled:
+            return
+        import rerun.blueprint as rrb
+
+        kinds = {
+            "3d": rrb.Spatial3DView,
+            "2d": rrb.Spatial2DView,
+            "series": rrb.TimeSeriesView,
+            "text": rrb.TextLogView,
+        }
+        unknown = sorted({k for k, _, _ in views} - set(kinds))
+        if unknown:
+            raise ConfigError(f"unknown view kinds {unknown}; expected {sorted(kinds)}")
+        panels = [kinds[k](origin=origin, name=title) for k, origin, title in views]
+        assert self._rec is not None
+        self._rec.send_blueprint(rrb.Blueprint(rrb.Grid(*panels), collapse_panels=True))
 
     def points2d(
         self, path: str, xy: np.ndarray, *, colors: npt.ArrayLike | None = None, radii: npt.ArrayLike | None = None
@@ -538,3 +588,18 @@ def read_recording_entities(path: str | os.PathLike[str]) -> dict[str, int]:
             continue
         counts[entity] = counts.get(entity, 0) + chunk.num_rows
     return counts
+
+
+def read_recording_views(path: str | os.PathLike[str]) -> int:
+    """How many views the layout saved with an ``.rrd`` recording holds (its blueprint's
+    ``/view/…`` entities; 0 without a layout)."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(os.fspath(path))
+    views: set[str] = set()
+    for store in reader.blueprints():
+        for chunk in reader.stream(store=store).to_chunks():
+            parts = chunk.entity_path.strip("/").split("/")
+            if len(parts) == 2 and parts[0] == "view":
+                views.add(parts[1])
+    return len(views)

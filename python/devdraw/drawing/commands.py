@@ -15,7 +15,7 @@ from pathlib import Path
 from devdraw.arguments import add_override_arguments, apply_override_arguments, bounded_int, positive_int, worker_count
 from devdraw.drawing.ablation import ABLATIONS, write_ablation
 from devdraw.drawing.config import OPTIMIZER_METHODS, SELF_MODELS, DrawingConfig
-from devdraw.drawing.replay import log_run, log_summary
+from devdraw.drawing.replay import log_layout, log_run, log_summary
 from devdraw.drawing.report import format_table2, table2
 from devdraw.drawing.results import RunResult
 from devdraw.drawing.runs import run_drawing
@@ -109,6 +109,7 @@ def main(args: argparse.Namespace) -> int:
     base = _config(args)
     out: Path = args.out or Path("runs") / time.strftime("drawing-%Y%m%d-%H%M%S")
     viewer = viewer_from_arg(args.rerun, application_id="devdraw-drawing", host=args.rerun_host)
+    log_layout(viewer, arms)
     try:
         t0 = time.perf_counter()
         results, _ = run_drawing(

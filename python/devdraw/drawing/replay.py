@@ -30,7 +30,7 @@ from devdraw.drawing.report import format_table2, table2
 from devdraw.drawing.results import RoundRecord, RunResult
 from devdraw.viz import Viewer
 
-__all__ = ["log_run", "log_summary"]
+__all__ = ["log_layout", "log_run", "log_summary"]
 
 _COLOURS = {"R": (31, 119, 180), "L": (255, 127, 14)}
 
@@ -82,10 +82,7 @@ def _log_round(v: Viewer, root: str, rec: RoundRecord, pca: PCA | None) -> None:
         if pca is not None:
             v.line_strips3d(f"{root}/contexts/{name}", [pca.transform(np.asarray(a.slow))], colors=[colour])
     for name, a in rec.arrays.items():
-        joints = np.asarray(a.joints)
-        for t in range(len(joints)):
-            v.set_time("step", t)
-            v.scalars(f"{root}/round{r}/{name}/joints", np.rad2deg(joints[t]))
+        v.scalar_columns(f"{root}/round{r}/{name}/joints", np.rad2deg(np.asarray(a.joints)))
 
 
 def log_run(viewer: Viewer, result: RunResult, *, live_babbling: bool = True) -> None:
@@ -99,6 +96,18 @@ def log_run(viewer: Viewer, result: RunResult, *, live_babbling: bool = True) ->
     pca = PCA(3).fit(slow_all) if slow_all.shape[0] >= 3 and slow_all.shape[1] >= 3 else None
     for rec in result.rounds:
         _log_round(viewer, root, rec, pca)
+
+
+def log_layout(viewer: Viewer, arms: Sequence[str]) -> None:
+    """The viewer's layout: per arm the tablet (its first seed: babbling, demonstrations,
+    executions) and its errors over rounds, and Table II."""
+    views = []
+    for arm in arms:
+        views += [
+            ("2d", f"drawing/{arm}/seed0", f"{arm} arm: the tablet (mm)"),
+            ("series", f"drawing/{arm}/seed0/errors", f"{arm} arm: errors (mm²)"),
+        ]
+    viewer.layout([*views, ("text", "drawing/table2", "Table II")])
 
 
 def log_summary(viewer: Viewer, results: Sequence[RunResult]) -> None:

@@ -217,7 +217,8 @@ class CsAnalysis:
     explained-variance ratios; ``babble_scores`` (S·T, 2) babbling's slow states and ``babble_cs0``
     (S, 2) its sequences' initial states in that plane; ``grid`` the occupancy of
     ``babble_scores``; ``familiarity`` per shape; ``direction_separation`` (with its exact
-    permutation p-value ``direction_separation_p``) and ``circle_pair_rank`` Fig. 7's claims as numbers; ``cs0_by_round`` (6, n_slow) per round.
+    permutation p-value ``direction_separation_p``) and ``circle_pair_rank`` Fig. 7's claims as
+    numbers; ``cs0_by_round`` (6, n_slow) per round.
     """
 
     names: list[str]

@@ -20,7 +20,15 @@ from devdraw.viewpoint.world.tasks import PHASES
 if TYPE_CHECKING:  # physics imports pymunk: only a cycle's producer needs it
     from devdraw.viewpoint.world.physics import Cycle
 
-__all__ = ["log_primitives", "log_cycle"]
+__all__ = ["LAYOUT", "log_primitives", "log_cycle"]
+
+LAYOUT: tuple[tuple[str, str, str], ...] = (
+    ("3d", "world", "the room"),
+    ("2d", "camera", "the robot's head camera"),
+    ("series", "joints", "joints (rad)"),
+    ("text", "phase", "phase"),
+)
+"""The viewer's panels for a cycle (:meth:`devdraw.viz.Viewer.layout`)."""
 
 # rerun's pinhole looks along +z with x right and y down; the NAO camera frame is forward, left, up
 _FLU_TO_RDF = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -86,6 +94,10 @@ def log_cycle(viewer: viz.Viewer, cycle: Cycle) -> None:
     fx = 0.5 * w / np.tan(0.5 * nao.CAMERA_HFOV)
     fy = 0.5 * h / np.tan(0.5 * nao.CAMERA_VFOV)
     images = cycle.images
+    viewer.layout(LAYOUT)
+    seconds = np.arange(len(cycle)) * cycle.config.step_seconds
+    for name, series in zip(robot.JOINT_NAMES, np.asarray(cycle.joints).T, strict=True):
+        viewer.scalar_columns(f"joints/{name}", series, seconds=seconds)  # the whole cycle at once
     last_phase = -1
     for k in range(len(cycle)):
         viewer.set_time("step", k)
@@ -93,8 +105,6 @@ def log_cycle(viewer: viz.Viewer, cycle: Cycle) -> None:
         if cycle.phases[k] != last_phase:
             last_phase = int(cycle.phases[k])
             viewer.text("phase", f"{PHASES[last_phase]} (step {k})")
-        for name, value in zip(robot.JOINT_NAMES, cycle.joints[k], strict=True):
-            viewer.scalar(f"joints/{name}", float(value))
         log_primitives(viewer, "world/room", cycle.scene(k).primitives)
         cam = cycle.camera(k)
         viewer.pinhole(
