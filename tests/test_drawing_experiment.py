@@ -345,3 +345,16 @@ def test_a_stage_called_before_the_one_it_needs_names_the_call_to_make_first():
         exp.association_check()
     exp.build_body()
     assert exp.region().radius > 0
+
+
+def test_the_paper_condition_is_the_papers_three_choices():
+    from devdraw.drawing.config import SGD_SETTINGS, DrawingConfig
+
+    base = DrawingConfig()
+    paper = base.paper_condition()
+    assert paper.recognition.start == "rest" and paper.recognition.command_lead == 0
+    assert paper.optimizer == SGD_SETTINGS["training"] and paper.retrain.optimizer == SGD_SETTINGS["training"]
+    assert paper.recognition.optimizer == SGD_SETTINGS["recognition"]
+    # everything else is the default's
+    assert paper.n_fast == base.n_fast and paper.recognition.hold_start == base.recognition.hold_start
+    assert paper.babbling == base.babbling and paper.recognition.initial_guess == base.recognition.initial_guess

@@ -56,6 +56,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="paper: paper 1's 20 fast units, 4,000 training updates, 500 recognition iterations (default); "
         "large: 40, 16,000 and 1,000 (drawings closer to the shown shapes, about 5x the time)",
     )
+    p.add_argument(
+        "--paper",
+        action="store_true",
+        help="paper 1's own condition: recognition from the pen only, no command lead, gradient descent "
+        "(the default deviates in these three, each justified in docs/deviations.md)",
+    )
     p.add_argument("--quick", action="store_true", help="a small configuration that finishes in seconds (for tests)")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/drawing-<time>)")
     add_rerun_argument(p)
@@ -83,7 +89,11 @@ def _config(args: argparse.Namespace) -> DrawingConfig:
         if args.quick:
             raise ConfigError("--quick has its own small self-model; it does not combine with --self-model")
         base = base.with_self_model(args.self_model)
-    if args.optimizer != "adam":
+    if args.paper:
+        if args.optimizer != "adam":
+            raise ConfigError("--paper sets paper 1's gradient descent itself; it does not combine with --optimizer")
+        base = base.paper_condition()
+    elif args.optimizer != "adam":
         base = base.with_optimizer(args.optimizer)
     base = base if args.rounds is None else replace(base, rounds=args.rounds)
     cfg = apply_override_arguments(base, args)

@@ -233,6 +233,15 @@ class DrawingConfig:
             retrain=replace(self.retrain, optimizer=chosen["training"]),
         )
 
+    def paper_condition(self) -> DrawingConfig:
+        """Paper 1's own system, as far as the paper specifies it: recognition from the shown pen
+        only (no joints observed at any frame: ``start="rest"``), each frame's joints sent at that
+        frame (no command lead) and paper 1's gradient descent everywhere (:meth:`with_optimizer`
+        ``"sgd"``). What the paper leaves open keeps devdraw's choice (the sizes, the time
+        constants, the io layer's start, recognition's initial guess; docs/deviations.md)."""
+        cfg = self.with_optimizer("sgd")
+        return replace(cfg, recognition=replace(cfg.recognition, start="rest", command_lead=0))
+
     @classmethod
     def quick(cls, **overrides: Any) -> DrawingConfig:
         """A small, fast configuration for tests and smoke runs (seconds, not minutes)."""
