@@ -16,6 +16,7 @@ CONFIGS = {
     "drawing": MTRNNConfig.drawing(3, 6, 3),
     "drawing-observed": MTRNNConfig.drawing(3, 6, 3, io_start="observed"),
     "drawing-no-bias": MTRNNConfig.drawing(3, 6, 3, bias=False),
+    "drawing-one-frame": MTRNNConfig.drawing(3, 6, 3, io_start="observed", io_input=True),
     "seq2seq": MTRNNConfig.seq2seq(3, 6, 3),
 }
 

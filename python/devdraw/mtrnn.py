@@ -60,6 +60,7 @@ class MTRNNConfig:
     tau_slow: float
     bias: bool = True
     io_start: str = "zero"
+    io_input: bool = False
 
     def __post_init__(self) -> None:
         if self.preset not in _PRESETS:
@@ -68,6 +69,10 @@ class MTRNNConfig:
             raise ConfigError(f"unknown io_start {self.io_start!r} (expected one of {_IO_STARTS})")
         if self.preset != "drawing" and self.io_start != "zero":
             raise ConfigError(f"io_start {self.io_start!r} needs the drawing preset (seq2seq has no io layer)")
+        if not isinstance(self.io_input, bool):
+            raise ConfigError(f"io_input must be True or False, got {self.io_input!r}")
+        if self.preset != "drawing" and self.io_input:
+            raise ConfigError("io_input needs the drawing preset (seq2seq has no io layer)")
         for name in ("n_io", "n_fast", "n_slow"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
@@ -90,10 +95,13 @@ class MTRNNConfig:
         *,
         bias: bool = True,
         io_start: str = "zero",
+        io_input: bool = False,
     ) -> MTRNNConfig:
-        """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani)."""
+        """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani). ``io_input``
+        also drives the io layer by the input (the block ``w_io_in``): the output y_t then sees the
+        frames up to t − 1 instead of t − 2 (docs/mtrnn.md)."""
         taus = number(tau_io, "tau_io"), number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow")
-        return cls("drawing", n_io, n_fast, n_slow, *taus, bool(bias), io_start)
+        return cls("drawing", n_io, n_fast, n_slow, *taus, bool(bias), io_start, bool(io_input))
 
     @classmethod
     def seq2seq(

@@ -26,7 +26,7 @@ import torch.nn.functional as F
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.mtrnn import MTRNN, MTRNNConfig
 
-__all__ = ["PARAM_NAMES", "MTRNNModule", "CoreMTRNN", "mtrnn_forward", "mtrnn_loss", "to_module", "to_mtrnn"]
+__all__ = ["PARAM_NAMES", "param_names", "MTRNNModule", "CoreMTRNN", "mtrnn_forward", "mtrnn_loss", "to_module", "to_mtrnn"]
 
 #: The canonical parameter names of each preset (the keys of ``MTRNN.state_dict()``).
 PARAM_NAMES: dict[str, tuple[str, ...]] = {
@@ -57,6 +57,12 @@ PARAM_NAMES: dict[str, tuple[str, ...]] = {
         "u0_slow",
     ),
 }
+
+def param_names(config: MTRNNConfig) -> tuple[str, ...]:
+    """The canonical parameter names of ``config`` (:data:`PARAM_NAMES`, and ``w_io_in`` with the
+    io layer driven by the input)."""
+    return PARAM_NAMES[config.preset] + (("w_io_in",) if config.io_input else ())
+
 
 _Ratio = float | np.ndarray | torch.Tensor
 _Mask = np.ndarray | torch.Tensor | None
@@ -119,7 +125,10 @@ def mtrnn_forward(
             fed = m[:, 0] if t == 1 else m[:, t - 1] * r
             x_in = y + fed * (x_prev - y)
         if drawing:
-            u_io = keep_io * u_io + F.linear(c_fast, p["w_io_fast"], p["b_io"]) / config.tau_io
+            drive_io = F.linear(c_fast, p["w_io_fast"], p["b_io"])
+            if config.io_input:
+                drive_io = drive_io + F.linear(x_in, p["w_io_in"])
+            u_io = keep_io * u_io + drive_io / config.tau_io
         drive_fast = (
             F.linear(x_in, w_in, p["b_fast"]) + F.linear(c_fast, p["w_fast_fast"]) + F.linear(c_slow, p["w_fast_slow"])
         )
@@ -154,7 +163,7 @@ class _Parameters(torch.nn.Module):
         if not isinstance(config, MTRNNConfig):
             raise ConfigError(f"config must be an MTRNNConfig, got {type(config).__name__}")
         self.config = config
-        for name in PARAM_NAMES[config.preset]:
+        for name in param_names(config):
             v = torch.tensor(np.asarray(values[name], dtype=np.float64), dtype=dtype)
             if name.startswith("b_") and not config.bias:
                 self.register_buffer(name, v)
@@ -163,7 +172,7 @@ class _Parameters(torch.nn.Module):
 
     def params(self) -> dict[str, torch.Tensor]:
         """The parameters (and bias buffers) by canonical name."""
-        return {name: getattr(self, name) for name in PARAM_NAMES[self.config.preset]}
+        return {name: getattr(self, name) for name in param_names(self.config)}
 
     def _with_u0(self, u0_fast: torch.Tensor | None, u0_slow: torch.Tensor | None) -> dict[str, torch.Tensor]:
         p = self.params()

@@ -51,6 +51,7 @@ fn config(c: &Bound<'_, PyAny>) -> PyResult<Config> {
         tau_slow: attr(c, "tau_slow")?,
         use_bias: attr(c, "bias")?,
         io_start: IoStart::from_name(&attr::<String>(c, "io_start")?).map_err(to_py)?,
+        io_input: attr(c, "io_input")?,
     })
 }
 

@@ -88,6 +88,9 @@ pub struct Config {
     pub use_bias: bool,
     /// Where the io layer's internal state starts (`drawing` only; `seq2seq` needs `Zero`).
     pub io_start: IoStart,
+    /// `drawing` only: the io layer is also driven by the input x̃_{t−1} (the block `w_io_in`), so
+    /// y_t sees the recorded frames up to t − 1 (a one-frame horizon) instead of t − 2.
+    pub io_input: bool,
 }
 
 impl Config {
@@ -103,6 +106,7 @@ impl Config {
             tau_slow: 70.0,
             use_bias: true,
             io_start: IoStart::Zero,
+            io_input: false,
         }
     }
 
@@ -118,6 +122,7 @@ impl Config {
             tau_slow: 64.0,
             use_bias: true,
             io_start: IoStart::Zero,
+            io_input: false,
         }
     }
 
@@ -140,6 +145,11 @@ impl Config {
         if self.preset == Preset::Seq2Seq && self.io_start != IoStart::Zero {
             return Err(MtrnnError::Config(
                 "io_start \"observed\" needs the drawing preset (seq2seq has no io layer)".into(),
+            ));
+        }
+        if self.preset == Preset::Seq2Seq && self.io_input {
+            return Err(MtrnnError::Config(
+                "io_input needs the drawing preset (seq2seq has no io layer)".into(),
             ));
         }
         let mut taus = vec![("tau_fast", self.tau_fast), ("tau_slow", self.tau_slow)];
@@ -344,7 +354,7 @@ impl Layout {
         let (fast, slow) = (self.rows_fast(), self.rows_slow());
         let (cx, cf, cs) = (self.cols_x(), self.cols_fast(), self.cols_slow());
         match self.config.preset {
-            Preset::Drawing => vec![
+            Preset::Drawing => [
                 w("w_io_fast", self.rows_io(), cf),
                 w("w_fast_io", fast, cx),
                 w("w_fast_fast", fast, cf),
@@ -354,7 +364,14 @@ impl Layout {
                 v("b_io", Tensor::B, self.rows_io()),
                 v("b_fast", Tensor::B, fast),
                 v("b_slow", Tensor::B, slow),
-            ],
+            ]
+            .into_iter()
+            .chain(
+                self.config
+                    .io_input
+                    .then(|| w("w_io_in", self.rows_io(), cx)),
+            )
+            .collect(),
             Preset::Seq2Seq => vec![
                 w("w_fast_in", fast, cx),
                 w("w_fast_fast", fast, cf),
@@ -380,7 +397,9 @@ impl Layout {
     pub fn zero_blocks(&self) -> Vec<((usize, usize), (usize, usize))> {
         let mut z = vec![(self.rows_slow(), self.cols_x())];
         if self.config.preset == Preset::Drawing {
-            z.push((self.rows_io(), self.cols_x()));
+            if !self.config.io_input {
+                z.push((self.rows_io(), self.cols_x()));
+            }
             z.push((self.rows_io(), self.cols_slow()));
         }
         z

@@ -61,7 +61,17 @@ fn modes() -> Vec<(Config, Option<Vec<f64>>, Vec<f64>, &'static str)> {
     }
     frame_mask[(2 * T) * N] = 0.0;
     let mut out = Vec::new();
-    for cfg in [Config::drawing(N, 5, 3), Config::seq2seq(N, 5, 3), observed] {
+    let one_frame = Config {
+        io_input: true,
+        io_start: IoStart::Observed,
+        ..Config::drawing(N, 5, 3)
+    };
+    for cfg in [
+        Config::drawing(N, 5, 3),
+        Config::seq2seq(N, 5, 3),
+        observed,
+        one_frame,
+    ] {
         out.push((cfg, None, vec![1.0], "teacher forcing"));
         out.push((cfg, None, vec![0.3], "r = 0.3"));
         out.push((cfg, None, vec![1.0, 0.0, 0.6], "r per dimension"));
@@ -75,7 +85,10 @@ fn modes() -> Vec<(Config, Option<Vec<f64>>, Vec<f64>, &'static str)> {
 fn the_vjp_matches_central_differences_in_every_mode() {
     let h = 1e-6;
     for (k, (cfg, mask, ratio, label)) in modes().into_iter().enumerate() {
-        let label = format!("{:?} {:?}, {label}", cfg.preset, cfg.io_start);
+        let label = format!(
+            "{:?} {:?} io_input {}, {label}",
+            cfg.preset, cfg.io_start, cfg.io_input
+        );
         let mut net = random_network(cfg, S, 7 + k as u64, 1);
         let x = frames(cfg.preset, S, T, 11 + k as u64);
         let g = uniform(S * T * N, -1.0, 1.0, 21 + k as u64);
@@ -270,4 +283,36 @@ fn a_state_that_does_not_fit_is_refused() {
     let two = Batch::new(&frames(Preset::Drawing, 2, 2, 1), (2, 2, N), None, &[1.0]).expect("two");
     let mut st = net.start(&f, None).expect("start");
     assert!(net.step(&mut st, &two).is_err());
+}
+
+#[test]
+fn the_io_input_gives_the_output_the_previous_frame() {
+    // With io_input the output y_1 depends on x_0 (a one-frame horizon); without it, not yet.
+    for (io_input, depends) in [(true, true), (false, false)] {
+        let cfg = Config {
+            io_input,
+            ..Config::drawing(N, 5, 3)
+        };
+        let mut net = random_network(cfg, 1, 2, 1);
+        let x = frames(Preset::Drawing, 1, 3, 8);
+        let mut x2 = x.clone();
+        x2[0] += 0.2;
+        let y = |net: &mut Network<f64>, x: &[f64]| {
+            net.forward(&Batch::new(x, (1, 3, N), None, &[1.0]).expect("b"), None)
+                .expect("f")
+                .outputs
+        };
+        let (a, b) = (y(&mut net, &x), y(&mut net, &x2));
+        assert_eq!(
+            a[N..2 * N] != b[N..2 * N],
+            depends,
+            "io_input {io_input}: y_1"
+        );
+        assert!(net.params().names().contains(&"w_io_in") == io_input);
+    }
+    let bad = Config {
+        io_input: true,
+        ..Config::seq2seq(N, 5, 3)
+    };
+    assert!(mtrnn::Layout::new(bad).is_err());
 }

@@ -177,7 +177,8 @@ class DrawingConfig:
     """Everything one run of paper 1 depends on.
 
     Network: the ``drawing`` preset with 4 io units, ``n_fast`` / ``n_slow`` context units and
-    time constants ``tau_*`` and io start ``io_start`` (see :class:`devdraw.mtrnn.MTRNNConfig`),
+    time constants ``tau_*``, io start ``io_start`` and ``io_input`` (the io layer also driven by
+    the input: a one-frame prediction horizon; see :class:`devdraw.mtrnn.MTRNNConfig`),
     trained on babbling with ``train_updates`` updates of ``optimizer`` (default Adam, rate 0.01)
     and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing). Demonstrations: the six
     shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of the largest disc the arm
@@ -200,6 +201,7 @@ class DrawingConfig:
     tau_fast: float = 5.0
     tau_slow: float = 70.0
     io_start: str = "observed"
+    io_input: bool = False
     train_updates: int = 4000
     optimizer: OptimizerSettings = field(default_factory=OptimizerSettings)
     train_closed_loop: float = 0.5

@@ -111,6 +111,7 @@ class DrawingExperiment:
             tau_fast=c.tau_fast,
             tau_slow=c.tau_slow,
             io_start=c.io_start,
+            io_input=c.io_input,
         )
         return MTRNN(cfg, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads, dtype=c.dtype)
 
