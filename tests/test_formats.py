@@ -97,3 +97,24 @@ def test_joint_bounds_and_shapes_are_checked(tmp_path):
     np.testing.assert_array_equal(formats.joint_bounds(np.array([[[1.0, np.nan], [3.0, 2.0]]])), [[1, 2], [3, 2]])
     with pytest.raises(Exception, match="recordings first"):
         formats.write_eipl(tmp_path / "x", {"joints": np.zeros((2, 3, 1))}, np.zeros(3), labels=[{}] * 3, meta={})
+
+
+def test_paper_1s_babbling_as_a_dataset(tmp_path):
+    from devdraw.drawing.config import DrawingConfig
+    from devdraw.drawing.experiment import DrawingExperiment
+
+    exp = DrawingExperiment(DrawingConfig.quick(seed=2))
+    exp.build_body()
+    bab = exp.babble()
+    root = bab.export(tmp_path / "babbling", "eipl", test_sequences=2)
+    joints, _, prox = bab.sequences()
+    np.testing.assert_array_equal(np.load(root / "train" / "joints.npy"), joints[:-2].astype(np.float32))
+    np.testing.assert_array_equal(np.load(root / "test" / "proximity.npy"), prox[-2:].astype(np.int8))
+    assert np.load(root / "joint_bounds.npy").shape == (2, 2)
+    h5py = pytest.importorskip("h5py")
+    path = bab.export(tmp_path / "babbling.h5", "hdf5")
+    with h5py.File(path, "r") as f:
+        np.testing.assert_array_equal(f["reading"][()], bab.sequences()[1].astype(np.float32))
+        assert f["split"][()].sum() == 0
+    with pytest.raises(ConfigError, match="format"):
+        bab.export(tmp_path / "x", "csv")

@@ -26,7 +26,16 @@ import torch.nn.functional as F
 from devdraw.errors import ConfigError, ShapeError
 from devdraw.mtrnn import MTRNN, MTRNNConfig
 
-__all__ = ["PARAM_NAMES", "param_names", "MTRNNModule", "CoreMTRNN", "mtrnn_forward", "mtrnn_loss", "to_module", "to_mtrnn"]
+__all__ = [
+    "PARAM_NAMES",
+    "param_names",
+    "MTRNNModule",
+    "CoreMTRNN",
+    "mtrnn_forward",
+    "mtrnn_loss",
+    "to_module",
+    "to_mtrnn",
+]
 
 #: The canonical parameter names of each preset (the keys of ``MTRNN.state_dict()``).
 PARAM_NAMES: dict[str, tuple[str, ...]] = {
@@ -57,6 +66,7 @@ PARAM_NAMES: dict[str, tuple[str, ...]] = {
         "u0_slow",
     ),
 }
+
 
 def param_names(config: MTRNNConfig) -> tuple[str, ...]:
     """The canonical parameter names of ``config`` (:data:`PARAM_NAMES`, and ``w_io_in`` with the

@@ -25,6 +25,7 @@ pen channels masked out (``mask = 0``), never dropped.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -32,6 +33,7 @@ from devdraw._checks import integer
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing.normalize import Normalizer
 from devdraw.errors import ConfigError
+from devdraw.io import PathLike
 from devdraw.seeds import derive_seed
 
 __all__ = ["BabblingConfig", "Babbling", "babble", "command_chain", "joint_box"]
@@ -116,6 +118,38 @@ class Babbling:
     def proximity_fraction(self) -> float:
         """Fraction of frames with a tablet reading."""
         return float(np.mean(self.in_proximity))
+
+    def export(self, out: PathLike, format: str, *, test_sequences: int = 0, overwrite: bool = False) -> Path:
+        """Writes the chain, cut into its sequences, as ``format`` (``"eipl"``: a folder in eipl's
+        layout; ``"hdf5"``: one file; :mod:`devdraw.formats`), the last ``test_sequences`` of them
+        as the test split. Streams (S, T, ·): ``joints`` float32 rad (ShoulderRoll, ElbowRoll),
+        ``commands`` float32 rad (the targets sent), ``pen`` float32 m (the true tip, tablet
+        frame), ``reading`` float32 m (NaN when out of proximity), ``proximity`` int8."""
+        from devdraw import formats
+
+        c = self.config
+        k = integer(test_sequences, "test_sequences", low=0, high=c.n_sequences - 1)
+        streams = {
+            "joints": self._cut(self.joints).astype(np.float32),
+            "commands": self._cut(self.commands).astype(np.float32),
+            "pen": self._cut(self.pen).astype(np.float32),
+            "reading": self._cut(self.reading).astype(np.float32),
+            "proximity": self._cut(self.in_proximity).astype(np.int8),
+        }
+        split = np.zeros(c.n_sequences, dtype=np.int8)
+        split[c.n_sequences - k :] = 1
+        labels = [{"sequence": i} for i in range(c.n_sequences)]
+        meta = {
+            "source": "devdraw.drawing.babbling",
+            "babbling": self.config.to_dict(),
+            "units": {"joints": "rad", "commands": "rad", "pen": "m", "reading": "m, NaN: no reading"},
+            "fps": 30,
+        }
+        if format == "eipl":
+            return formats.write_eipl(out, streams, split, labels=labels, meta=meta, overwrite=overwrite)
+        if format == "hdf5":
+            return formats.write_hdf5(out, streams, split, labels=labels, attrs=meta, overwrite=overwrite)
+        raise ConfigError(f"format must be 'eipl' or 'hdf5', got {format!r}")
 
 
 def joint_box(arm: NaoArm, config: BabblingConfig, tablet: PenTablet | None = None) -> np.ndarray:
