@@ -129,7 +129,7 @@ class Babbling:
 
         c = self.config
         k = integer(test_sequences, "test_sequences", low=0, high=c.n_sequences - 1)
-        streams = {
+        streams: dict[str, np.ndarray] = {
             "joints": self._cut(self.joints).astype(np.float32),
             "commands": self._cut(self.commands).astype(np.float32),
             "pen": self._cut(self.pen).astype(np.float32),
