@@ -50,7 +50,11 @@ fn objective(
     own * out.loss + out.outputs.iter().zip(g).map(|(y, g)| y * g).sum::<f64>()
 }
 
-fn modes() -> Vec<(Config, Option<Vec<f64>>, Vec<f64>, &'static str)> {
+/// A network configuration, its mask (none, per dimension, or per frame), its closed-loop ratio
+/// and a label.
+type Mode = (Config, Option<Vec<f64>>, Vec<f64>, &'static str);
+
+fn modes() -> Vec<Mode> {
     let observed = Config {
         io_start: IoStart::Observed,
         ..Config::drawing(N, 5, 3)

@@ -152,7 +152,7 @@ impl ArmRun {
             1.0
         };
         let mut run = ArmRun {
-            arm: arm.clone(),
+            arm: *arm,
             motor: *motor,
             tablet: *tablet,
             rng: Pcg64::seed_from_u64(seed),
