@@ -503,3 +503,59 @@ def test_recognition_matches_torch_adam_on_u0(preset: str, infer: str) -> None:
     np.testing.assert_allclose(np.asarray(got.history_), losses, rtol=RTOL)
     for name in params:  # the weights stay frozen
         np.testing.assert_array_equal(net.state_dict()[name], params[name], err_msg=name)
+
+
+# --- float32, the default of both experiments --------------------------------------------------
+
+#: float32's tolerances against the float64 reference, relative to each array's largest entry.
+#: Measured on a Zen 5 (AVX-512) over every case below: outputs and states 3.4e-7, gradients
+#: 9.2e-7; the bounds leave 20-30x for other CPUs' kernels. After 20 Adam updates or 50 recognition
+#: iterations the float32 run drifts further from float64's, so those are held to 1e-3.
+F32_OUTPUTS, F32_GRADIENTS, F32_TRAINED = 1e-5, 2e-5, 1e-3
+
+
+def _float32(net):
+    from devdraw import MTRNN
+
+    f32 = MTRNN(net.config, net.n_sequences, seed=0, dtype="float32")
+    f32.load_state_dict(net.state_dict())
+    return f32
+
+
+@pytest.mark.parametrize("option", OPTIONS)
+@pytest.mark.parametrize("preset", ref.PRESETS)
+def test_float32_parity_with_the_reference(preset: str, option: str) -> None:
+    """The float32 core against the float64 reference: outputs, loss and every gradient, both
+    presets, every closed-loop and mask option (the tolerances above)."""
+    params, x, taus, kw = _case(preset, option, 7)
+    net = _float32(_devdraw_net(preset, params, taus))
+    out = net.forward(x, **kw)
+    y, cf, cs = ref.reference_forward(preset, params, x, taus=taus, **kw)
+    for name, got, want in (("outputs", out.outputs, y), ("fast", out.fast, cf), ("slow", out.slow, cs)):
+        assert _rel_err(got, want) <= F32_OUTPUTS, f"{preset}/{option}: {name} {_rel_err(got, want):.2e}"
+    loss, grads = net.loss_and_gradients(x, **kw)
+    want_loss, want = ref.reference_loss_and_gradients(preset, params, x, taus=taus, **kw)
+    assert abs(loss - want_loss) <= F32_OUTPUTS * abs(want_loss)
+    bad = {k: _rel_err(grads[k], want[k]) for k in want if not _rel_err(grads[k], want[k]) <= F32_GRADIENTS}
+    assert not bad, f"{preset}/{option}: float32 gradient rel errors {bad}"
+
+
+@pytest.mark.parametrize("preset", ref.PRESETS)
+def test_float32_adam_and_recognition_follow_float64(preset: str) -> None:
+    """Twenty Adam updates and a recognition of 50 iterations in float32 stay with float64's
+    (parameters and recognised states within 1e-3 of their scale; the losses within 1 %)."""
+    params, x, taus, kw = _case(preset, "mask_per_dim_closed", 3)
+    f64 = _devdraw_net(preset, params, taus)
+    f32 = _float32(f64)
+    for net in (f64, f32):
+        net.fit(x, n_updates=20, optimizer="adam", lr=0.01, progress=False, **kw)
+    a, b = f64.state_dict(), f32.state_dict()
+    bad = {k: _rel_err(b[k], a[k]) for k in a if not _rel_err(b[k], a[k]) <= F32_TRAINED}
+    assert not bad, f"{preset}: parameters after Adam {bad}"
+    assert abs(f32.history_[-1] - f64.history_[-1]) <= 0.01 * f64.history_[-1]
+    mask = np.zeros(x.shape[2])
+    mask[-1] = 1.0  # recognise from the last channel alone, like paper 1's pen
+    r64 = f64.recognize(x[:2], mask=mask, n_iterations=50, progress=False)
+    r32 = f32.recognize(x[:2], mask=mask, n_iterations=50, progress=False)
+    assert _rel_err(r32.u0_slow, r64.u0_slow) <= F32_TRAINED and _rel_err(r32.u0_fast, r64.u0_fast) <= F32_TRAINED
+    assert abs(r32.loss - r64.loss) <= 0.01 * r64.loss
