@@ -25,7 +25,7 @@ pub const READOUT_BLOCK: usize = 32;
 
 /// What the backward pass differentiates: `own` × the masked loss plus Σ `ext` ⊙ y, with `ext`
 /// (when given) an upstream gradient of the outputs, sequence-major (S, T, n_io) over the whole
-/// batch. `Upstream::LOSS` is the loss alone.
+/// batch. [`Upstream::loss`] is the loss alone.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Upstream<'a, T> {
     pub own: T,
