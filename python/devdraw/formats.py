@@ -42,14 +42,23 @@ def joint_bounds(joints: np.ndarray) -> np.ndarray:
     return np.stack([np.nanmin(flat, axis=0), np.nanmax(flat, axis=0)]).astype(np.float32)
 
 
-def _check(streams: Mapping[str, np.ndarray], split: np.ndarray) -> int:
+def _checked(
+    out: PathLike, streams: Mapping[str, np.ndarray], split: np.ndarray, labels: list[Any], overwrite: bool
+) -> Path:
+    """The target path, after checking that every stream, ``split`` and ``labels`` have one row per
+    recording, ``split`` holds 0/1, and ``out`` is free (or ``overwrite``)."""
     n = len(split)
     for name, a in streams.items():
         if np.shape(a)[:1] != (n,):
             raise ShapeError(f"stream {name!r} has shape {np.shape(a)}: expected {n} recordings first")
     if not np.isin(split, (0, 1)).all():
         raise ConfigError("split must hold 0 (train) or 1 (test) per recording")
-    return n
+    if len(labels) != n:
+        raise ShapeError(f"{len(labels)} labels for {n} recordings")
+    target = Path(out)
+    if target.exists() and not overwrite:
+        raise ConfigError(f"{target} exists (pass overwrite=True to replace it)")
+    return target
 
 
 def write_eipl(
@@ -67,12 +76,7 @@ def write_eipl(
     ``labels`` one dict per recording, ``meta`` into ``labels.json``, ``joint_bounds.npy`` from
     the stream ``bounds_of``."""
     split = np.asarray(split)
-    n = _check(streams, split)
-    if len(labels) != n:
-        raise ShapeError(f"{len(labels)} labels for {n} recordings")
-    target = Path(out)
-    if target.exists() and not overwrite:
-        raise ConfigError(f"{target} exists (pass overwrite=True to replace it)")
+    target = _checked(out, streams, split, labels, overwrite)
     tmp = temporary_dir(target)
     try:
         np.save(tmp / "joint_bounds.npy", joint_bounds(streams[bounds_of]))
@@ -115,19 +119,14 @@ def write_hdf5(
     import json
 
     split = np.asarray(split, dtype=np.int8)
-    n = _check(streams, split)
-    if len(labels) != n:
-        raise ShapeError(f"{len(labels)} labels for {n} recordings")
-    target = Path(out)
-    if target.exists() and not overwrite:
-        raise ConfigError(f"{target} exists (pass overwrite=True to replace it)")
+    target = _checked(out, streams, split, labels, overwrite)
     tmp = target.with_name(f".{target.name}.tmp-{os.getpid()}")
     try:
         with h5py.File(tmp, "w") as f:
             for name, a in streams.items():
                 chunks = (1, 1, *a.shape[2:]) if a.ndim >= 4 else None
                 d = f.create_dataset(name, shape=a.shape, dtype=a.dtype, chunks=chunks)
-                for i in range(n):
+                for i in range(len(split)):
                     d[i] = a[i]
             f.create_dataset("split", data=split)
             g = f.create_group("labels")

@@ -348,11 +348,7 @@ class MTRNN:
         """Runs over ``x`` (S, T, n) from the network's own initial states, or from given
         ``u0_fast`` (S, n_fast) and ``u0_slow`` (S, n_slow)."""
         batch = self._batch(x, mask, closed_loop)
-        u0 = None
-        if u0_fast is not None or u0_slow is not None:
-            if u0_fast is None or u0_slow is None:
-                raise ConfigError("give both u0_fast and u0_slow, or neither")
-            u0 = self._flat(self._u0(u0_fast, u0_slow, n=batch.shape[0]))
+        u0 = self._given_u0(u0_fast, u0_slow, batch.shape[0])
         return self._output(batch, u0)
 
     def vjp(
@@ -374,11 +370,7 @@ class MTRNN:
         with respect to the initial states used: the network's own or the given ones. This is
         what :mod:`devdraw.torch` calls to put the core inside a torch graph."""
         batch = self._batch(x, mask, closed_loop)
-        u0 = None
-        if u0_fast is not None or u0_slow is not None:
-            if u0_fast is None or u0_slow is None:
-                raise ConfigError("give both u0_fast and u0_slow, or neither")
-            u0 = self._flat(self._u0(u0_fast, u0_slow, n=batch.shape[0]))
+        u0 = self._given_u0(u0_fast, u0_slow, batch.shape[0])
         up = None
         if upstream is not None:
             g = real_array(upstream, "upstream")
@@ -401,14 +393,8 @@ class MTRNN:
         network's own initial states (every sequence) or given ones (S, n_fast), (S, n_slow),
         with y_0 in ``state.y``. ``x0`` (S, n), and its ``mask``, matter only with io start
         ``observed`` (u_io(0) = logit(x_0) where observed)."""
-        if (u0_fast is None) != (u0_slow is None):
-            raise ConfigError("give both u0_fast and u0_slow, or neither")
-        u0 = None
-        n = self.n_sequences
-        if u0_fast is not None and u0_slow is not None:
-            both = self._u0(u0_fast, u0_slow)
-            n = both.shape[0]
-            u0 = self._flat(both)
+        n = self.n_sequences if u0_fast is None else np.shape(u0_fast)[0]
+        u0 = self._given_u0(u0_fast, u0_slow, n)
         frame = self._frame(x0, n, mask, 1.0)
         u, y = self._net.start(frame, u0)
         return self._state(u, y, n, 0)
@@ -722,6 +708,15 @@ class MTRNN:
         check_memory(
             f"a batch of shape {shape}", int(np.prod(shape[:2], dtype=object)) * per_step * self.dtype.itemsize
         )
+
+    def _given_u0(self, u0_fast: np.ndarray | None, u0_slow: np.ndarray | None, n: int) -> np.ndarray | None:
+        """Given initial states for ``n`` sequences as the core's flat (S · n_ctx) vector, or None
+        (the network's own) when neither is given."""
+        if u0_fast is None and u0_slow is None:
+            return None
+        if u0_fast is None or u0_slow is None:
+            raise ConfigError("give both u0_fast and u0_slow, or neither")
+        return self._flat(self._u0(u0_fast, u0_slow, n=n))
 
     def _u0(self, u0_fast: np.ndarray, u0_slow: np.ndarray, n: int | None = None) -> np.ndarray:
         c = self.config
