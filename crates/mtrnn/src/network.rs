@@ -1,6 +1,8 @@
 //! The network: parameters, optimiser state and reusable buffers, with the operations of
 //! paper 1 (training, recognition, generation/association) and paper 2 (seq2seq training).
 
+use std::borrow::Cow;
+
 use crate::config::{Config, Layout};
 use crate::data::Batch;
 use crate::engine::{start_chunk, step_chunk, Chunk, StepCols, Upstream};
@@ -343,14 +345,8 @@ impl<T: Real> Network<T> {
     /// given ones (n_ctx × S column-major). With a mask of zeros this is free generation; with
     /// some channels observed it is association.
     pub fn forward(&mut self, batch: &Batch<T>, u0: Option<Vec<T>>) -> Result<Outputs<T>> {
-        let owned;
-        let p = match u0 {
-            Some(u0) => {
-                owned = self.params.with_u0(u0, batch.n_seq)?;
-                &owned
-            }
-            None => &self.params,
-        };
+        let p = with_given_u0(&self.params, u0, batch.n_seq)?;
+        let p = &*p;
         self.check_batch(batch, p.n_seq())?;
         let loss = self.workspace.run(p, batch, self.n_threads, None)?;
         let lay = &p.layout;
@@ -385,14 +381,8 @@ impl<T: Real> Network<T> {
         own: T,
         upstream: Option<&[T]>,
     ) -> Result<Vjp<T>> {
-        let owned;
-        let p = match u0 {
-            Some(u0) => {
-                owned = self.params.with_u0(u0, batch.n_seq)?;
-                &owned
-            }
-            None => &self.params,
-        };
+        let p = with_given_u0(&self.params, u0, batch.n_seq)?;
+        let p = &*p;
         self.check_batch(batch, p.n_seq())?;
         if !own.is_finite() {
             return Err(MtrnnError::NonFinite(
@@ -440,14 +430,8 @@ impl<T: Real> Network<T> {
     /// `IoStart::Observed` (u_io(0) = logit(x_0) where observed); the number of sequences is
     /// the batch's.
     pub fn start(&self, frame0: &Batch<T>, u0: Option<Vec<T>>) -> Result<StepState<T>> {
-        let owned;
-        let p = match u0 {
-            Some(u0) => {
-                owned = self.params.with_u0(u0, frame0.n_seq)?;
-                &owned
-            }
-            None => &self.params,
-        };
+        let p = with_given_u0(&self.params, u0, frame0.n_seq)?;
+        let p = &*p;
         self.check_batch(frame0, p.n_seq())?;
         let lay = &p.layout;
         let s = frame0.n_seq;
@@ -622,6 +606,18 @@ impl<T: Real> Network<T> {
 
 /// The most threads a batch is split between.
 const MAX_THREADS: usize = 1024;
+
+/// `params` itself, or a copy with the given initial states (n_ctx × n_seq) in place of its own.
+fn with_given_u0<T: Real>(
+    params: &Params<T>,
+    u0: Option<Vec<T>>,
+    n_seq: usize,
+) -> Result<Cow<'_, Params<T>>> {
+    Ok(match u0 {
+        Some(u0) => Cow::Owned(params.with_u0(u0, n_seq)?),
+        None => Cow::Borrowed(params),
+    })
+}
 
 fn check_threads(n_threads: usize) -> Result<()> {
     if n_threads == 0 || n_threads > MAX_THREADS {
