@@ -173,7 +173,7 @@ def test_the_world_check_grips_on_the_true_plan_not_the_decided_one(monkeypatch)
     # a move-up demonstration whose generated joints are the move-side trajectory: decided wrong
     cycles = _cycles(["move-up"], [("chick", "move-side")])
     world = _FakeWorld()
-    monkeypatch.setattr(E, "execute_imitation", world)
+    monkeypatch.setattr(E.execution, "execute_imitation", world)
     (row,) = E.imitation_rows(cycles.frames.astype(np.float64), cycles, TINY_CYCLE)
     assert row.decided_action == "move-side" and not row.action_correct
     assert len(world.closed) == 2  # the generated joints, then the recorded ones
@@ -193,12 +193,16 @@ def test_a_diverging_execution_of_generated_joints_is_a_failure(monkeypatch):
     cycles = _cycles(["move-up"], [("chick", "move-up")])
     generated = cycles.frames.astype(np.float64).copy()
     generated[:, s0:, E.ARM_COLUMNS] *= 0.5
-    monkeypatch.setattr(E, "execute_imitation", _FakeWorld(diverge=[generated[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]]))
+    monkeypatch.setattr(
+        E.execution, "execute_imitation", _FakeWorld(diverge=[generated[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]])
+    )
     (row,) = E.imitation_rows(generated, cycles, TINY_CYCLE)
     assert row.world_motion == "diverged" and not row.world_correct and np.isnan(row.world_lift_m)
     assert row.reference_motion == "move-up" and row.reference_correct  # the recorded joints ran
     # the recorded joints diverging is not a failure of the imitation but an error
-    monkeypatch.setattr(E, "execute_imitation", _FakeWorld(diverge=[cycles.frames[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]]))
+    monkeypatch.setattr(
+        E.execution, "execute_imitation", _FakeWorld(diverge=[cycles.frames[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]])
+    )
     with pytest.raises(DivergenceError):
         E.imitation_rows(generated, cycles, TINY_CYCLE)
 
@@ -220,8 +224,8 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
             n, frames, phase_steps, observe_steps=observe_steps, sensor_steps=sensor_steps, closed_loop=closed_loop
         )
 
-    monkeypatch.setattr(E, "imitate", spy)
-    monkeypatch.setattr(E, "execute_imitation", _FakeWorld())
+    monkeypatch.setattr(E.controls, "imitate", spy)  # where control_imitation_rows looks it up
+    monkeypatch.setattr(E.execution, "execute_imitation", _FakeWorld())
     rows = E.control_imitation_rows(
         net, untrained, cycles, train_mean=mean, config=TINY_CYCLE, observe_steps=OBSERVE, closed_loop=0.5
     )

@@ -257,7 +257,7 @@ class _FakeWorld:
 
 
 def test_rows_and_summaries_carry_each_decision(monkeypatch):
-    monkeypatch.setattr(E, "execute_imitation", _FakeWorld())
+    monkeypatch.setattr(E.execution, "execute_imitation", _FakeWorld())
     images, labels = _recordings()
     train, held = cae_split_of(labels)
     vision = E.VisualDecider(_GreyDecoder(), E.VisualTemplates.of(images, labels, train, TINY_CYCLE.phase_steps))
