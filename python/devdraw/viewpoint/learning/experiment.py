@@ -28,8 +28,9 @@ where the file system allows, else copies) instead of computing them, and record
 --reuse RUN`` on the command line.
 
 What each stage computes lives elsewhere: the settings in :mod:`~.config`, training in
-:mod:`~.training`, the measures in :mod:`~.evaluation` and :mod:`~.analysis`, the typed results in
-:mod:`~.results`, the report in :mod:`~.report` and the pictures in :mod:`~.figures`.
+:mod:`~.training`, the measures in :mod:`~.evaluation` and :mod:`~.analysis` (run over a whole run
+by :mod:`~.evaluation_stage`), the typed results in :mod:`~.results`, the report in
+:mod:`~.report` and the pictures in :mod:`~.figures`.
 
 The imitation test starts each unseen cycle from the mean of the trained initial states, feeds
 every channel for ``observe`` (the demonstration and the hand-over by default) and then lets the
@@ -58,7 +59,7 @@ import shutil
 import time
 from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -76,21 +77,19 @@ from devdraw.io import (
     write_text,
 )
 from devdraw.machine import describe
-from devdraw.mtrnn import MTRNN, MTRNNOutput
+from devdraw.mtrnn import MTRNN
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
-from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
-from devdraw.viewpoint.learning.config import OBSERVE, UPSTREAM_STAGES, ViewpointConfig
-from devdraw.viewpoint.learning.figures import figure_arrays
+from devdraw.viewpoint.learning.config import UPSTREAM_STAGES, ViewpointConfig
+from devdraw.viewpoint.learning.evaluation_stage import evaluate_run
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
-from devdraw.viewpoint.learning.results import Evaluation, ImitationMode, ImitationRow, MTRNNTraining
+from devdraw.viewpoint.learning.results import Evaluation, MTRNNTraining
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences, shuffle_demonstrations
 from devdraw.viewpoint.learning.training import (
     cae_split,
     extract_features,
     mtrnn_split,
-    new_mtrnn,
     sensorimotor_frames,
     train_cae,
     train_mtrnn,
@@ -107,18 +106,6 @@ SPLITS: tuple[str, ...] = ("train", "test_trained", "test_untrained", "test_held
 trained combinations' test recordings, joins with at least one untrained combination (the other
 slots from the test recordings), joins of the held-out relations; joins of the validation
 recordings (only where there are any, see :func:`~.training.mtrnn_split`)."""
-
-
-class _ModeTest(NamedTuple):
-    """What the evaluation computed in one observation mode: its observed ``steps``, the
-    network's and the untrained control network's outputs, the network's rows and each control's."""
-
-    steps: int
-    sensors: int | None
-    out: MTRNNOutput
-    out0: MTRNNOutput
-    rows: list[ImitationRow]
-    control_rows: dict[str, list[ImitationRow]]
 
 
 class ViewpointExperiment:
@@ -450,106 +437,7 @@ class ViewpointExperiment:
         shuffled = self.mtrnn_shuffled()
         cae = self.cae()  # trained: loaded from cae.pt (its stage is done before the features)
         t0 = time.perf_counter()
-        r, ps = float(c.mtrnn.closed_loop), c.cycle.phase_steps
-        prediction, per_sequence = E.evaluate_prediction(net, seqs, closed_loop=r)
-        templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
-        vision = E.VisualDecider(cae, templates)
-        reference = E.reference_executions(
-            cycles, c.cycle
-        )  # the recorded joints: once for the network and every control
-        control = new_mtrnn(
-            cycles.frames.shape[2],
-            1,
-            c.mtrnn,
-            seed=derive_seed(c.seed, "mtrnn", "untrained control"),
-            n_threads=c.n_threads,
-        )
-        train_mean = E.training_mean(seqs["train"])
-        tests: dict[str, _ModeTest] = {}
-        for mode in (c.observe, *(m for m in OBSERVE if m != c.observe)):  # the main mode first
-            steps, sensors = c.observation_for(mode)
-            out = E.imitate(net, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
-            rows = E.imitation_rows(
-                np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference
-            )
-            out0 = E.imitate(control, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
-            control_rows = E.control_imitation_rows(
-                net,
-                control,
-                cycles,
-                train_mean=train_mean,
-                config=c.cycle,
-                observe_steps=steps,
-                sensor_steps=sensors,
-                closed_loop=r,
-                untrained_output=out0,
-                vision=vision,
-                reference=reference,
-                shuffled=shuffled,
-            )
-            tests[mode] = _ModeTest(steps, sensors, out, out0, rows, control_rows)
-        replicas = c.cycle.demonstrator is None  # the fixed world: a combination's recordings replay one demonstration
-        info = vision.info()  # every mode's decoding: the decision record each mode's summary carries
-        self.log(
-            f"visual decision: {info.decoded_images} images decoded in {info.decode_seconds:.1f} s "
-            f"({info.decoded_images / max(info.decode_seconds, 1e-9):.0f} images/s), "
-            f"compared in {info.compare_seconds:.1f} s"
-        )
-        modes = {
-            mode: ImitationMode(
-                mode,
-                E.evaluate_imitation(
-                    t.rows,
-                    phase_steps=ps,
-                    handover=c.cycle.handover,
-                    observe_steps=t.steps,
-                    sensor_steps=t.sensors,
-                    heldout_positions=c.heldout_positions,
-                    decision=info,
-                    recordings=c.mtrnn_recordings,
-                    replicas=replicas,
-                ),
-                {
-                    name: E.condition_summaries(rs, heldout_positions=c.heldout_positions, replicas=replicas)
-                    for name, rs in t.control_rows.items()
-                },
-            )
-            for mode, t in tests.items()
-        }
-        out, out0, rows = tests[c.observe].out, tests[c.observe].out0, tests[c.observe].rows
-        fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
-        probe_seed = derive_seed(c.seed, "probes")
-        states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
-        states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
-        first = modes.pop(c.observe)
-        result = Evaluation(
-            prediction,
-            first.imitation,
-            states,
-            states0,
-            closed_loop=r,
-            fig11_position=fig11_position,
-            controls=first.controls,
-            observe=c.observe,
-            other_modes=modes,
-        )
-        arrays = figure_arrays(
-            net,
-            out,
-            cycles,
-            ps,
-            closed_loop=r,
-            fig11_position=fig11_position,
-            fig11_indices=trajectories,
-            per_sequence=per_sequence,
-        )
-        arrays.update(
-            {
-                "decision_joint_distances": np.array([row.distances for row in rows]),
-                "decision_visual_distances": np.array([row.visual_distances for row in rows]),
-                "decision_keys": np.array([f"{o}/{a}" for o, a in first.imitation.keys]),
-            }
-        )
+        result, arrays, per_sequence, tests = evaluate_run(c, cycles, main, seqs, net, shuffled, cae, log=self.log)
         save_npz(self.out / "states.npz", arrays)
         self._write_prediction(seqs, per_sequence)
         for mode, t in tests.items():  # imitation.csv, imitation_controls.csv; the other mode's with its name
