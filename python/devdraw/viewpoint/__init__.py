@@ -30,7 +30,7 @@ if TYPE_CHECKING:
         unscale_images,
     )
     from devdraw.viewpoint.world.figures import contact_sheet
-    from devdraw.viewpoint.world.physics import Cycle, CycleConfig, PIDGains, simulate_cycle
+    from devdraw.viewpoint.world.physics import Cycle, CycleConfig, CycleRun, PIDGains, simulate_cycle
     from devdraw.viewpoint.world.robot import JOINT_NAMES, scale_joints, unscale_joints
     from devdraw.viewpoint.world.scene import OBJECTS
     from devdraw.viewpoint.world.tasks import (
@@ -46,7 +46,7 @@ _NAMES: dict[str, tuple[str, ...]] = {
     "scene": ("OBJECTS",),
     "tasks": ("ACTIONS", "PHASES", "PHASE_STEPS", "STEP_SECONDS", "TRAINED_POSITIONS", "HELD_OUT_POSITIONS"),
     "robot": ("JOINT_NAMES", "scale_joints", "unscale_joints"),
-    "physics": ("CycleConfig", "PIDGains", "Cycle", "simulate_cycle"),
+    "physics": ("CycleConfig", "PIDGains", "Cycle", "CycleRun", "simulate_cycle"),
     "dataset": (
         "scale_images",
         "unscale_images",
@@ -77,6 +77,7 @@ __all__ = [
     "CycleConfig",
     "PIDGains",
     "Cycle",
+    "CycleRun",
     "simulate_cycle",
     "build_dataset",
     "ViewpointDataset",

@@ -1,19 +1,17 @@
-"""Paper 2's world: contact physics (pymunk) in each phase's action plane, the neck PID, and one
-imitative interaction cycle with the robot's camera images.
+"""Paper 2's world: one imitative interaction cycle, stepped one recorded step at a time, with the
+neck PID and the robot's camera images.
 
-This is the only module of devdraw that imports pymunk (the ``viewpoint`` extra: without it,
-importing this module raises a one-line :class:`~devdraw.MissingExtraError`). Each phase's
-contacts run in a vertical plane (see :mod:`devdraw.viewpoint.world.tasks`): the table top is a
-static segment, the toy a dynamic convex polygon (its silhouette in the plane) under gravity with
-friction, and each hand a kinematic circle that follows its designed path. While a hand is closed
-and touches the toy, a grasp holds it: a pivot joint and a gear joint (a weld, with a finite force
-so the table still wins) between the toy and a kinematic grip that follows the hands. A hand off the
-plane (passing around, |w| > 1.5 cm) does not collide.
+:class:`CycleRun` runs a cycle's four phases (:mod:`~devdraw.viewpoint.world.contacts` simulates
+each phase's contacts): the demonstrator scripted by the combination and the recording, the
+robot's arms given one step ahead. :func:`simulate_cycle` is that loop fed the recording's arms,
+and the Gymnasium environment ``devdraw/Viewpoint-v0`` is the same loop fed an agent's actions.
 
 The neck PID turns the head so the toy's centroid (the centre of its bounding box) stays at the
 image centre: on the centroid's image offset, as horizontal and vertical angles, at 10 Hz,
 within HeadYaw's limits and HeadPitch's yaw-dependent limits (no integration while saturated).
-The world as a whole, its frames and its deviations from the paper: ``docs/world.md``.
+Importing this module needs pymunk (the ``viewpoint`` extra: without it, a one-line
+:class:`~devdraw.MissingExtraError`). The world as a whole, its frames and its deviations from
+the paper: ``docs/world.md``.
 """
 
 from __future__ import annotations
@@ -28,17 +26,21 @@ from typing import Any, Literal, overload
 import numpy as np
 
 from devdraw import nao
-from devdraw.errors import ConfigError, DivergenceError
-from devdraw.extras import require
+from devdraw.errors import ConfigError, NonFiniteError, ShapeError, StageError
 from devdraw.viewpoint.world import robot, tasks
+from devdraw.viewpoint.world.contacts import (
+    SAMPLES_PER_STEP,
+    PhaseContacts,
+    PhaseResult,
+    simulate_phase,
+    substep_targets,
+)
 from devdraw.viewpoint.world.demonstrator import FIXED_DEMONSTRATOR, WORLD_NAMES, Demonstrator, DemonstratorVariation
 from devdraw.viewpoint.world.render import BlobShadow, Camera, Primitive, Scene, render
 from devdraw.viewpoint.world.scene import (
     OBJECTS,
     ROBOT_WORKSPOT,
-    TABLE_CENTER,
     TABLE_HEIGHT,
-    TABLE_RADIUS,
     ObjectModel,
     demonstrator_pose,
     demonstrator_primitives,
@@ -50,13 +52,7 @@ from devdraw.viewpoint.world.scene import (
     rot_z,
     table_primitive,
 )
-from devdraw.viewpoint.world.tasks import PHASE_STEPS, STEP_SECONDS, HandTrack, Plane, Silhouette
-
-try:
-    import pymunk
-except ModuleNotFoundError:
-    require("pymunk", purpose="paper 2's world")  # raises the one-line MissingExtraError naming the extra
-    raise
+from devdraw.viewpoint.world.tasks import PHASE_STEPS, STEP_SECONDS, HandTrack, Plane
 
 __all__ = [
     "PIDGains",
@@ -65,6 +61,7 @@ __all__ = [
     "PhaseResult",
     "simulate_phase",
     "Cycle",
+    "CycleRun",
     "simulate_cycle",
     "cycle_seed",
     "GRASP_NONE",
@@ -75,23 +72,9 @@ __all__ = [
 GRASP_NONE, GRASP_DEMONSTRATOR, GRASP_ROBOT = 0, 1, 2
 """Who holds the toy during a step."""
 
-_GRAVITY = 9.81
-_W_TOLERANCE = 0.015  # a hand farther than this from the plane does not touch the toy
-_GRASP_TOLERANCE = 0.005  # a closed hand this close to the toy's outline grips it
-_GRASP_FORCE = 30.0  # N, the weld's strength (the toys weigh 40 g and 80 g)
-_GRASP_TORQUE = 2.0  # N m
-_SAMPLES_PER_STEP = 4  # PID updates per recorded step (10 Hz at 400 ms)
-_REST_DEPTH = 1e-4  # m: how far a toy resting on the table sinks into it (half the collision slop)
-_HAND_MASS = 1.0  # kg: a hand is much heavier than a toy
-_HAND_FORCE = 40.0  # N: how hard a hand can be pulled along its path
 MIN_VARIED_PHASE_STEPS = 8
 """The shortest phase a varied demonstrator performs: a shifted, sped-up 4-step passing can leave
 the hand no step to hold the toy (a dataset of such cycles diverged)."""
-
-
-def _without_gravity(body: pymunk.Body, gravity: pymunk.Vec2d, damping: float, dt: float) -> None:
-    """A hand's velocity update: held up by its arm, it feels no gravity."""
-    pymunk.Body.update_velocity(body, (0.0, 0.0), damping, dt)
 
 
 @dataclass(frozen=True)
@@ -139,8 +122,8 @@ class CycleConfig:
         object.__setattr__(self, "phase_steps", steps)
         if not (self.step_seconds > 0 and np.isfinite(self.step_seconds)):
             raise ConfigError(f"step_seconds must be positive, got {self.step_seconds}")
-        if int(self.substeps) < _SAMPLES_PER_STEP or int(self.substeps) % _SAMPLES_PER_STEP:
-            raise ConfigError(f"substeps must be a positive multiple of {_SAMPLES_PER_STEP}, got {self.substeps}")
+        if int(self.substeps) < SAMPLES_PER_STEP or int(self.substeps) % SAMPLES_PER_STEP:
+            raise ConfigError(f"substeps must be a positive multiple of {SAMPLES_PER_STEP}, got {self.substeps}")
         if not (self.noise_variance >= 0 and np.isfinite(self.noise_variance)):
             raise ConfigError(f"noise_variance must be >= 0, got {self.noise_variance}")
         if self.camera not in robot.CAMERAS:
@@ -232,230 +215,6 @@ runs that predate the varied world)."""
 assert tuple(WORLDS) == WORLD_NAMES, "demonstrator.WORLD_NAMES names the worlds defined here"
 
 
-# --- contact physics in one plane -----------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class PhaseResult:
-    """The toy through one phase: ``poses`` (n * k + 1, 3) its origin (u, v) in metres and its tilt
-    in radians in the plane at every PID sample (k per step, the last is the phase's end);
-    ``grasped`` (n,) bool, whether the hands held it at the end of each step."""
-
-    poses: np.ndarray
-    grasped: np.ndarray
-
-
-def _table_span(plane: Plane) -> tuple[float, float]:
-    """Where the plane's line crosses the round table, as (u_min, u_max)."""
-    c = np.array([TABLE_CENTER[0], TABLE_CENTER[1]])
-    o = plane.origin[:2] - c
-    e = plane.e_u[:2]
-    b = o @ e
-    disc = b * b - (o @ o - TABLE_RADIUS**2)
-    if disc <= 0:
-        raise ConfigError("an action plane misses the table")
-    s = math.sqrt(disc)
-    return -b - s, -b + s
-
-
-_NO_TOUCH = pymunk.ShapeFilter(mask=0)  # a hand off the plane
-_FREE = pymunk.ShapeFilter()
-_HELD = pymunk.ShapeFilter(group=1)  # the toy and the hands that hold it do not collide
-
-
-def _space(plane: Plane) -> pymunk.Space:
-    """An empty space under gravity holding the table top: a static segment where the plane's
-    line crosses the table (v = 0 is the table's surface)."""
-    space = pymunk.Space()
-    space.gravity = (0.0, -_GRAVITY)
-    space.iterations = 20
-    space.collision_slop = 2e-4
-    u0, u1 = _table_span(plane)
-    table = pymunk.Segment(space.static_body, (u0, -0.005), (u1, -0.005), 0.005)
-    table.friction = 0.8
-    space.add(table)
-    return space
-
-
-def _add_toy(
-    space: pymunk.Space, silhouette: Silhouette, mass: float, start: tuple[float, float, float]
-) -> tuple[pymunk.Body, pymunk.Poly]:
-    """The toy, a convex polygon of ``mass`` kg, at ``start`` (u, v, tilt); one starting on the
-    table starts at its resting depth, not above it."""
-    body = pymunk.Body()
-    toy = pymunk.Poly(body, [(float(p[0]), float(p[1])) for p in silhouette.hull])
-    toy.mass = mass
-    toy.friction = 0.7
-    v0 = float(start[1])
-    if v0 < -silhouette.bottom + 1e-3:
-        v0 = -silhouette.bottom - _REST_DEPTH
-    body.position = (float(start[0]), v0)
-    body.angle = float(start[2])
-    space.add(body, toy)
-    return body, toy
-
-
-@dataclass(frozen=True)
-class _Hand:
-    """A hand in the plane: a heavy ``body`` without gravity and its contact circle ``shape``,
-    pulled by a force-limited pivot to a kinematic ``target`` that moves along the hand's path
-    (so a squeeze against the table or the other hand stays bounded)."""
-
-    target: pymunk.Body
-    body: pymunk.Body
-    shape: pymunk.Circle
-
-
-def _add_hand(space: pymunk.Space, radius: float, start_uv: np.ndarray) -> _Hand:
-    target = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-    target.position = (float(start_uv[0]), float(start_uv[1]))
-    body = pymunk.Body(mass=_HAND_MASS, moment=float("inf"))
-    body.position = target.position
-    body.velocity_func = _without_gravity
-    shape = pymunk.Circle(body, radius)
-    shape.friction = 1.0
-    drive = pymunk.PivotJoint(target, body, (0.0, 0.0), (0.0, 0.0))
-    drive.max_force = _HAND_FORCE
-    drive.max_bias = 1.0
-    space.add(target, body, shape, drive)
-    return _Hand(target, body, shape)
-
-
-def _substep_targets(uvw: np.ndarray, substeps: int) -> np.ndarray:
-    """A path (n + 1, 3) at the step boundaries, linearly interpolated to the end of every
-    physics step: (n * substeps, 3)."""
-    frac = (np.arange(substeps) + 1.0) / substeps
-    seg = uvw[:-1, None, :] + frac[None, :, None] * (uvw[1:] - uvw[:-1])[:, None, :]
-    return seg.reshape(-1, 3)
-
-
-def _weld(space: pymunk.Space, grip: pymunk.Body, body: pymunk.Body) -> list[pymunk.Constraint]:
-    """Hold the toy to the grip: a pivot and a gear joint with finite force and torque."""
-    pivot = pymunk.PivotJoint(grip, body, body.position)
-    gear = pymunk.GearJoint(grip, body, body.angle - grip.angle, 1.0)
-    pivot.max_force = _GRASP_FORCE
-    gear.max_force = _GRASP_TORQUE
-    weld: list[pymunk.Constraint] = [pivot, gear]
-    space.add(*weld)
-    return weld
-
-
-class _Contacts:
-    """One phase's space and what changes in it while it runs: the hands' kinematic targets and
-    the grip (the hands' mean) follow their paths, a hand off the plane stops touching, and a weld
-    holds the toy while the hands grip it."""
-
-    def __init__(
-        self,
-        plane: Plane,
-        silhouette: Silhouette,
-        mass: float,
-        start: tuple[float, float, float],
-        hands: list[HandTrack],
-        substeps: int,
-    ) -> None:
-        self.space = _space(plane)
-        self.body, self.toy = _add_toy(self.space, silhouette, mass, start)
-        uvw = [plane.to_plane(h.positions) for h in hands]  # hand paths in plane coordinates
-        self.targets = [_substep_targets(c, substeps) for c in uvw]
-        self.hands = [_add_hand(self.space, h.radius, c[0]) for h, c in zip(hands, uvw, strict=True)]
-        self.grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        mean0 = np.mean([c[0, :2] for c in uvw], axis=0)
-        self.grip.position = (float(mean0[0]), float(mean0[1]))
-        self.space.add(self.grip)
-        self.grip_targets = np.mean(self.targets, axis=0)
-        self.filters: list[pymunk.ShapeFilter | None] = [None] * len(hands)
-        self.weld: list[pymunk.Constraint] = []
-
-    def pose(self) -> tuple[float, float, float]:
-        """The toy's (u, v, tilt), metres and radians."""
-        return (self.body.position.x, self.body.position.y, self.body.angle)
-
-    def drive(self, j: int, inv_dt: float) -> None:
-        """Aim the hands' targets and the grip at where they are at the end of physics step ``j``
-        (``inv_dt`` = 1 / its length, 1/s)."""
-        for i, hand in enumerate(self.hands):
-            tx, ty, tw = self.targets[i][j]
-            p = hand.target.position
-            hand.target.velocity = ((tx - p.x) * inv_dt, (ty - p.y) * inv_dt)
-            want = _HELD if self.weld else (_FREE if abs(tw) < _W_TOLERANCE else _NO_TOUCH)
-            if self.filters[i] is not want:
-                hand.shape.filter = want
-                self.filters[i] = want
-        g = self.grip.position
-        self.grip.velocity = ((self.grip_targets[j, 0] - g.x) * inv_dt, (self.grip_targets[j, 1] - g.y) * inv_dt)
-
-    def grasp_if_touching(self, j: int) -> None:
-        """Weld the toy to the grip if every hand is in the plane and on the toy's outline."""
-        touching = all(
-            abs(self.targets[i][j][2]) < _W_TOLERANCE
-            and self.toy.point_query(hand.body.position).distance <= hand.shape.radius + _GRASP_TOLERANCE
-            for i, hand in enumerate(self.hands)
-        )
-        if touching:
-            self.weld = _weld(self.space, self.grip, self.body)
-            self.toy.filter = _HELD
-            for i, hand in enumerate(self.hands):
-                hand.shape.filter = _HELD
-                self.filters[i] = _HELD
-
-    def release(self) -> None:
-        self.space.remove(*self.weld)
-        self.weld = []
-        self.toy.filter = _FREE
-
-
-def simulate_phase(
-    *,
-    silhouette: Silhouette,
-    mass: float,
-    plane: Plane,
-    start: tuple[float, float, float],
-    hands: list[HandTrack],
-    step_seconds: float,
-    substeps: int,
-    samples_per_step: int = _SAMPLES_PER_STEP,
-) -> PhaseResult:
-    """Simulate one phase's contacts in ``plane``.
-
-    ``silhouette``: the toy's outline in the plane (its frame); ``mass`` kg; ``start`` (u, v,
-    tilt) of the toy's origin, metres and radians; ``hands``: the hands of one actor (all must be
-    closed and touching to grip); ``substeps`` physics steps per recorded step of
-    ``step_seconds``, the toy's pose sampled ``samples_per_step`` times per step.
-    """
-    n = len(hands[0].closed)
-    if any(len(h.closed) != n for h in hands):
-        raise ConfigError("all hands of a phase need the same number of steps")
-    if substeps % samples_per_step:
-        raise ConfigError("substeps must be a multiple of samples_per_step")
-    dt = step_seconds / substeps
-    contacts = _Contacts(plane, silhouette, mass, start, hands, substeps)
-    poses = np.empty((n * samples_per_step + 1, 3))
-    poses[0] = contacts.pose()
-    grasped = np.zeros(n, dtype=bool)
-    every = substeps // samples_per_step
-    inv_dt = 1.0 / dt
-    i_sample = 1
-    for k in range(n):
-        closed = all(bool(h.closed[k]) for h in hands)
-        first_closed = closed and (k == 0 or not all(bool(h.closed[k - 1]) for h in hands))
-        if contacts.weld and not closed:
-            contacts.release()
-        for s in range(substeps):
-            j = k * substeps + s
-            contacts.drive(j, inv_dt)
-            if first_closed and not contacts.weld:
-                contacts.grasp_if_touching(j)
-            contacts.space.step(dt)
-            if (s + 1) % every == 0:
-                poses[i_sample] = contacts.pose()
-                i_sample += 1
-        grasped[k] = bool(contacts.weld)
-    if not np.all(np.isfinite(poses)) or np.any(np.abs(poses[:, :2] - poses[0, :2]) > 1.0):
-        raise DivergenceError("the contact simulation diverged (the toy left the table)")
-    return PhaseResult(poses=poses, grasped=grasped)
-
-
 # --- the neck PID -----------------------------------------------------------------------------------
 
 
@@ -484,6 +243,15 @@ class _Neck:
         cc, sc = math.cos(self.cam_pitch), math.sin(self.cam_pitch)
         x, z = cc * x - sc * z, sc * x + cc * z  # undo the camera's pitch
         return math.atan2(y, x), math.atan2(z, x)
+
+    def pixel(self, p: np.ndarray) -> tuple[float, float]:
+        """Where the world point ``p`` (3,) appears in the image with the head as it is now: (u
+        right, v down) pixels."""
+        w, h = nao.CAMERA_RESOLUTION
+        fx = 0.5 * w / math.tan(0.5 * nao.CAMERA_HFOV)
+        fy = 0.5 * h / math.tan(0.5 * nao.CAMERA_VFOV)
+        a_h, a_v = self.angles(p)
+        return (0.5 * w - fx * math.tan(a_h), 0.5 * h - fy * math.tan(a_v))
 
     def update(self, target: np.ndarray) -> None:
         """One PID step towards centring ``target`` (3,)."""
@@ -563,24 +331,19 @@ class Cycle:
 
     def camera(self, k: int) -> Camera:
         """The head camera at step ``k``."""
-        pose = robot.camera_pose(float(self.joints[k, 0]), float(self.joints[k, 1]), camera=self.config.camera)
-        w, h = nao.CAMERA_RESOLUTION
-        return Camera(pose.position, pose.rotation, int(w), int(h), nao.CAMERA_HFOV, nao.CAMERA_VFOV)
+        return _camera(self.joints[k, :2], self.config.camera)
 
     def scene(self, k: int) -> Scene:
         """Everything in the room at step ``k``, as renderer primitives."""
-        model = object_model(self.object)
-        prims: list[Primitive] = [table_primitive()]
-        prims += object_primitives(model, self.object_positions[k], self.object_rotations[k])
         stance = self.position + self.demonstrator.stance
-        pose = demonstrator_pose(stance, self.demonstrator_hands[k, 0], self.demonstrator_hands[k, 1])
-        prims += demonstrator_primitives(pose)
-        prims += robot_arm_primitives(self.robot_arm_points[k])
-        height = max(float(self.object_positions[k, 2]) - model.half_height - TABLE_HEIGHT, 0.0)
-        shadow = BlobShadow(
-            tuple(self.object_positions[k, :2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height)
+        return _scene(
+            object_model(self.object),
+            self.object_positions[k],
+            self.object_rotations[k],
+            stance,
+            self.demonstrator_hands[k],
+            self.robot_arm_points[k],
         )
-        return Scene(primitives=prims, shadows=[shadow])
 
     @functools.cached_property
     def robot_arm_points(self) -> np.ndarray:
@@ -599,11 +362,10 @@ class Cycle:
         return render(self.scene(k), self.camera(k))
 
 
-def _tilted(plane: Plane, tilt: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """Rotations (N, 3, 3): a toy turned by ``yaw`` (N,) about the vertical, then tilted by
-    ``tilt`` (N,) in the plane."""
-    n = plane.normal
-    return np.stack([rot_axis(n, float(t)) @ rot_z(float(y)) for t, y in zip(tilt, yaw, strict=True)])
+def _tilted(plane: Plane, tilt: float, yaw: float) -> np.ndarray:
+    """The rotation (3, 3) of a toy turned by ``yaw`` about the vertical, then tilted by ``tilt``
+    in the plane."""
+    return rot_axis(plane.normal, float(tilt)) @ rot_z(float(yaw))
 
 
 def _blend_yaw(a: float, b: float, s: np.ndarray) -> np.ndarray:
@@ -611,18 +373,8 @@ def _blend_yaw(a: float, b: float, s: np.ndarray) -> np.ndarray:
     return a + s * d
 
 
-def _noisy_arms(plan: tasks.RobotPlan, noise_variance: float, rng: np.random.Generator) -> np.ndarray:
-    """The designed arm joints (T + 1, 8) plus the augmentation noise, clipped into the joint
-    limits; the state after the cycle (not recorded) stays as designed."""
-    arms = plan.arms + rng.normal(0.0, math.sqrt(noise_variance), size=plan.arms.shape)
-    lim = robot.joint_limits()[2:]
-    arms = np.clip(arms, lim[:, 0], lim[:, 1])
-    arms[-1] = plan.arms[-1]
-    return arms
-
-
 def _robot_hands(arms: np.ndarray) -> np.ndarray:
-    """The robot's hand positions (T + 1, 2, 3) metres (left first) for arm joints (T + 1, 8)."""
+    """The robot's hand positions (N, 2, 3) metres (left first) for arm joints (N, 8)."""
     return np.stack(
         [
             robot.arm_points(arms[:, robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)[:, 3]
@@ -632,135 +384,304 @@ def _robot_hands(arms: np.ndarray) -> np.ndarray:
     )
 
 
-class _ToyPath:
-    """The toy through the phases of a cycle, phase after phase, at every PID sample: positions
-    (metres), rotations and who holds it."""
-
-    def __init__(self, model: ObjectModel, cfg: CycleConfig) -> None:
-        self.model = model
-        self.cfg = cfg
-        self.positions: list[np.ndarray] = []
-        self.rotations: list[np.ndarray] = []
-        self.grasped: list[np.ndarray] = []
-
-    def phase(
-        self, plane: Plane, sil: Silhouette, start_xyz: np.ndarray, tracks: list[HandTrack], yaw: np.ndarray, who: int
-    ) -> np.ndarray:
-        """Simulate a phase from the toy at ``start_xyz`` (3,) with the hands ``tracks`` of
-        ``who``, the toy turned by ``yaw`` (one per sample and the end); returns where it ends (3,)."""
-        start = plane.to_plane(start_xyz)
-        res = simulate_phase(
-            silhouette=sil,
-            mass=self.model.mass,
-            plane=plane,
-            start=(float(start[0]), max(float(start[1]), -sil.bottom), 0.0),
-            hands=tracks,
-            step_seconds=self.cfg.step_seconds,
-            substeps=self.cfg.substeps,
-        )
-        self.positions.append(plane.to_world(res.poses[:-1, :2]))
-        self.rotations.append(_tilted(plane, res.poses[:-1, 2], yaw[:-1]))
-        self.grasped.append(np.where(res.grasped, who, GRASP_NONE).astype(np.int8))
-        return plane.to_world(res.poses[-1, :2])
+def _scene(
+    model: ObjectModel, position: np.ndarray, rotation: np.ndarray, stance: float, hands: np.ndarray, arms: np.ndarray
+) -> Scene:
+    """Everything in the room: the toy at ``position`` (3,) turned by ``rotation`` (3, 3), the
+    demonstrator standing at ``stance`` degrees with its right and left hands at ``hands`` (2, 3),
+    the robot's arms at ``arms`` (2, 4, 3) (shoulders, elbows, wrists and hands, left arm first)."""
+    prims: list[Primitive] = [table_primitive()]
+    prims += object_primitives(model, position, rotation)
+    prims += demonstrator_primitives(demonstrator_pose(stance, hands[0], hands[1]))
+    prims += robot_arm_primitives(arms)
+    height = max(float(position[2]) - model.half_height - TABLE_HEIGHT, 0.0)
+    shadow = BlobShadow(tuple(position[:2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height))
+    return Scene(primitives=prims, shadows=[shadow])
 
 
-def _play_phases(
-    path: _ToyPath,
-    object_name: str,
-    action: str,
-    theta: float,
-    plan: tasks.RobotPlan,
-    hands_robot: np.ndarray,
-    who: Demonstrator,
-) -> np.ndarray:
-    """Run the four phases of a cycle into ``path``, the demonstrator performing as ``who``
-    (standing at ``theta`` + its stance); returns the demonstrator's right hand at every step
-    (T, 3) metres."""
-    model, cfg, k = path.model, path.cfg, _SAMPLES_PER_STEP
-    n_demo, n_pass, n_imit, n_back = cfg.phase_steps
-    stance = theta + who.stance
-    rest_right, _ = tasks.demonstrator_rest(stance)
-    yaw_designed = tasks.object_yaw_demonstration(stance)
-    yaw_demo = yaw_designed + who.toy_turn
-    yaw_robot = tasks.OBJECT_YAW_ROBOT
-    right_hand = []
-
-    # (i) demonstration
-    plane, track = tasks.demonstration_track(
-        model, action, stance, n_demo, performance=who.demonstration, toy_shift=who.toy_shift, toy_turn=who.toy_turn
-    )
-    sil = tasks.silhouette(model, yaw_demo, plane.e_u)
-    start = plane.to_world(np.array([0.0, -sil.bottom]))
-    end = path.phase(plane, sil, start, [track], np.full(n_demo * k + 1, yaw_demo), GRASP_DEMONSTRATOR)
-    right_hand.append(track.positions[:-1])
-
-    # (ii) the demonstrator passes the toy to the robot's spot: from where the demonstration left
-    # it, or (the canonical hand-over) from the toy's designed start, whatever the demonstration did
-    if cfg.handover == "canonical":
-        designed = tasks.demonstration_plane(stance)
-        sil0 = tasks.silhouette(model, yaw_designed, designed.e_u)
-        end, yaw_start = designed.to_world(np.array([0.0, -sil0.bottom])), yaw_designed
-    else:
-        yaw_start = yaw_demo
-    plane, track, carry = tasks.pass_track(
-        model, end, ROBOT_WORKSPOT, yaw_start, rest_right, n_pass, performance=who.pass_to_robot
-    )
-    sil = tasks.silhouette(model, yaw_start, plane.e_u)
-    yaw = _blend_yaw(yaw_start, yaw_robot, np.interp(np.arange(n_pass * k + 1) / k, np.arange(n_pass + 1), carry))
-    end = path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
-    right_hand.append(track.positions[:-1])
-
-    # (iii) the robot imitates with both hands, in its own plane through the toy
-    plane = Plane(origin=np.array([end[0], end[1], TABLE_HEIGHT]), e_u=np.array([0.0, 1.0, 0.0]))
-    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
-    s0 = n_demo + n_pass
-    robot_tracks = [
-        HandTrack(hands_robot[s0 : s0 + n_imit + 1, i], plan.closed, tasks.ROBOT_HAND_RADIUS) for i in range(2)
-    ]
-    end = path.phase(plane, sil, end, robot_tracks, np.full(n_imit * k + 1, yaw_robot), GRASP_ROBOT)
-    right_hand.append(np.repeat(rest_right[None], n_imit, axis=0))
-
-    # (iv) the demonstrator takes it back to their spot
-    spot = demonstrator_workspot(stance)
-    plane, track, carry = tasks.pass_track(model, end, spot, yaw_robot, rest_right, n_back, performance=who.pass_back)
-    sil = tasks.silhouette(model, yaw_robot, plane.e_u)
-    yaw = _blend_yaw(yaw_robot, yaw_designed, np.interp(np.arange(n_back * k + 1) / k, np.arange(n_back + 1), carry))
-    path.phase(plane, sil, end, [track], yaw, GRASP_DEMONSTRATOR)
-    right_hand.append(track.positions[:-1])
-    return np.concatenate(right_hand)
-
-
-def _follow(cfg: CycleConfig, centroid: np.ndarray, *, settle_at: tuple[int, ...] = (0,)) -> tuple[np.ndarray, _Neck]:
-    """The neck following the toy's centroid (T * k, 3), k PID samples a step, settled on the
-    toy's position beforehand at each step of ``settle_at`` (the starts of separately recorded
-    segments; the first is step 0): head joints (T, 2) radians at the start of every step, and
-    the neck."""
-    k = _SAMPLES_PER_STEP
-    total = len(centroid) // k
-    neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
-    head = np.empty((total, 2))
-    for i in range(total * k):
-        if i % k == 0 and i // k in settle_at:  # a new segment: a neck that remembers nothing before it
-            neck = _Neck(cfg.camera, cfg.pid, cfg.step_seconds / k)
-            neck.settle(centroid[i])
-        if i % k == 0:
-            head[i // k] = (neck.yaw, neck.pitch)
-        neck.update(centroid[i])
-    return head, neck
-
-
-def _image_points(neck: _Neck, head: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Where the world points (T, 3) appear in the image with the head at ``head`` (T, 2): (T, 2)
-    pixels, u right and v down."""
-    pixels = np.empty((len(points), 2))
+def _camera(head: np.ndarray, camera: str) -> Camera:
+    """The head camera with the head joints at ``head`` (2,) (yaw, pitch)."""
+    pose = robot.camera_pose(float(head[0]), float(head[1]), camera=camera)
     w, h = nao.CAMERA_RESOLUTION
-    fx = 0.5 * w / math.tan(0.5 * nao.CAMERA_HFOV)
-    fy = 0.5 * h / math.tan(0.5 * nao.CAMERA_VFOV)
-    for i in range(len(points)):
-        neck.yaw, neck.pitch = head[i]
-        a_h, a_v = neck.angles(points[i])
-        pixels[i] = (0.5 * w - fx * math.tan(a_h), 0.5 * h - fy * math.tan(a_v))
-    return pixels
+    return Camera(pose.position, pose.rotation, int(w), int(h), nao.CAMERA_HFOV, nao.CAMERA_VFOV)
+
+
+@dataclass
+class _Phase:
+    """The phase under way: its plane, its contacts, the toy's yaw at every PID sample, the
+    scripted hand's path (None in the robot's phase), and who holds the toy when it is held."""
+
+    index: int
+    plane: Plane
+    contacts: PhaseContacts
+    yaw: np.ndarray
+    track: HandTrack | None
+    targets: np.ndarray | None
+    holder: int
+
+
+class CycleRun:
+    """One imitative interaction cycle stepped one recorded step (400 ms) at a time: the
+    demonstrator scripted by the combination (``object``, ``action``, ``position``) and the
+    recording's demonstrator, the robot's arms given step by step.
+
+    After construction and after each :meth:`step`, :attr:`joints` (10,) and :attr:`image`
+    (120, 160, 3) uint8 (None without ``render_images``) are what the robot senses at the start of
+    step :attr:`k`; :meth:`step` takes the robot's eight arm joints at the end of that step
+    (radians, clipped into their limits) and whether its hands grip (it matters only in the
+    imitation phase, the one phase in which the robot's hands touch the toy). After
+    :attr:`total` steps :attr:`done` is True and :meth:`cycle` gives the recording.
+    :func:`simulate_cycle` is this loop fed :meth:`recording_arms` and the plan's grip, so a run
+    given the same arms and grip records the same cycle, bit for bit. The arguments are
+    :func:`simulate_cycle`'s; ``arms`` (8,) are the arm joints at the start (default: the
+    recording's, :meth:`recording_arms` ``[0]``).
+    """
+
+    def __init__(
+        self,
+        object: str,
+        action: str,
+        position: float,
+        *,
+        recording: int = 0,
+        seed: int = 0,
+        config: CycleConfig | None = None,
+        render_images: bool = True,
+        arms: np.ndarray | None = None,
+    ) -> None:
+        self.object, self.action = tasks.parse_object(object), tasks.parse_action(action)
+        self.position = tasks.parse_position(position)
+        self.config = cfg = config if config is not None else CycleConfig()
+        if int(recording) < 0:
+            raise ConfigError(f"recording must be >= 0, got {recording}")
+        self.recording, self.seed = int(recording), int(seed)
+        self._seq = cycle_seed(self.seed, self.object, self.action, self.position, self.recording)
+        demo_seq, pixel_seq = (
+            np.random.SeedSequence(self._seq.entropy, spawn_key=(*self._seq.spawn_key, i)) for i in (1, 2)
+        )
+        rng = np.random.default_rng(demo_seq)
+        self.demonstrator = FIXED_DEMONSTRATOR if cfg.demonstrator is None else cfg.demonstrator.draw(rng)
+        self._pixel_rng = np.random.default_rng(pixel_seq)
+        self.plan = tasks.robot_plan(self.object, self.action, cfg.phase_steps, cfg.handover)
+        self.render_images = bool(render_images)
+        self.model = object_model(self.object)
+        self.stance = self.position + self.demonstrator.stance
+        self._rest_right, self._rest_left = tasks.demonstrator_rest(self.stance)
+        self._yaw_designed = tasks.object_yaw_demonstration(self.stance)
+        self._settle_at = (0, cfg.phase_steps[0]) if cfg.handover == "canonical" else (0,)
+        self._limits = robot.joint_limits()[2:]
+        self.total = cfg.total_steps
+        self.k = 0
+        self._arms = self.recording_arms()[0] if arms is None else self._clip(arms)
+        self._record: dict[str, list[np.ndarray]] = {
+            name: []
+            for name in (
+                "joints",
+                "object_positions",
+                "object_rotations",
+                "object_pixels",
+                "hands",
+                "grasped",
+                "images",
+            )
+        }
+        self._phase = self._begin(0, np.zeros(3))
+        self._observe()
+
+    def recording_arms(self) -> np.ndarray:
+        """The robot's arms in this cycle's recording (T + 1, 8) radians at every step boundary: the
+        plan's joints plus the augmentation noise (variance ``config.noise_variance``, from the
+        recording's own stream), clipped into the joint limits; the state after the cycle (not
+        recorded) stays as designed."""
+        rng = np.random.default_rng(self._seq)
+        plan = self.plan
+        arms = plan.arms + rng.normal(0.0, math.sqrt(self.config.noise_variance), size=plan.arms.shape)
+        arms = np.clip(arms, self._limits[:, 0], self._limits[:, 1])
+        arms[-1] = plan.arms[-1]
+        return arms
+
+    def recording_grip(self) -> np.ndarray:
+        """Whether the robot's hands grip during each step of this cycle's recording (T,) bool:
+        the plan's grip in the imitation phase, open elsewhere."""
+        n_demo, n_pass, n_imit, _ = self.config.phase_steps
+        grip = np.zeros(self.total, dtype=bool)
+        grip[n_demo + n_pass : n_demo + n_pass + n_imit] = self.plan.closed
+        return grip
+
+    @property
+    def done(self) -> bool:
+        """Whether every step of the cycle has been taken."""
+        return self.k >= self.total
+
+    @property
+    def phase(self) -> int:
+        """The phase of step :attr:`k` (an index into :data:`~devdraw.viewpoint.world.tasks.PHASES`)."""
+        return self._phase.index
+
+    def _clip(self, arms: np.ndarray) -> np.ndarray:
+        a = np.asarray(arms, dtype=np.float64)
+        if a.shape != (8,):
+            raise ShapeError(f"the robot's arms are eight joints, got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise NonFiniteError("the robot's arm joints must be finite")
+        return np.clip(a, self._limits[:, 0], self._limits[:, 1])
+
+    def _begin(self, index: int, start_xyz: np.ndarray) -> _Phase:
+        """Start phase ``index`` with the toy at ``start_xyz`` (3,) (ignored by the demonstration,
+        which starts at the toy's designed spot, and by the canonical hand-over)."""
+        cfg, model, who, k = self.config, self.model, self.demonstrator, SAMPLES_PER_STEP
+        n = cfg.phase_steps[index]
+        yaw_robot = tasks.OBJECT_YAW_ROBOT
+        track: HandTrack | None
+        if index == 0:  # (i) the demonstration
+            yaw_demo = self._yaw_designed + who.toy_turn
+            plane, track = tasks.demonstration_track(
+                model,
+                self.action,
+                self.stance,
+                n,
+                performance=who.demonstration,
+                toy_shift=who.toy_shift,
+                toy_turn=who.toy_turn,
+            )
+            sil = tasks.silhouette(model, yaw_demo, plane.e_u)
+            start_xyz = plane.to_world(np.array([0.0, -sil.bottom]))
+            yaw = np.full(n * k + 1, yaw_demo)
+        elif index in (1, 3):  # (ii) passed to the robot's spot, (iv) taken back to the demonstrator's
+            if (
+                index == 1 and cfg.handover == "canonical"
+            ):  # from the toy's designed start, whatever the demonstration did
+                designed = tasks.demonstration_plane(self.stance)
+                sil0 = tasks.silhouette(model, self._yaw_designed, designed.e_u)
+                start_xyz, yaw_from = designed.to_world(np.array([0.0, -sil0.bottom])), self._yaw_designed
+            elif index == 1:
+                yaw_from = self._yaw_designed + who.toy_turn
+            else:
+                yaw_from = yaw_robot
+            spot, yaw_to = (
+                (ROBOT_WORKSPOT, yaw_robot) if index == 1 else (demonstrator_workspot(self.stance), self._yaw_designed)
+            )
+            performance = who.pass_to_robot if index == 1 else who.pass_back
+            plane, track, carry = tasks.pass_track(
+                model, start_xyz, spot, yaw_from, self._rest_right, n, performance=performance
+            )
+            sil = tasks.silhouette(model, yaw_from, plane.e_u)
+            yaw = _blend_yaw(yaw_from, yaw_to, np.interp(np.arange(n * k + 1) / k, np.arange(n + 1), carry))
+        else:  # (iii) the robot imitates with both hands, in its own plane through the toy
+            plane = Plane(origin=np.array([start_xyz[0], start_xyz[1], TABLE_HEIGHT]), e_u=np.array([0.0, 1.0, 0.0]))
+            sil = tasks.silhouette(model, yaw_robot, plane.e_u)
+            track, yaw = None, np.full(n * k + 1, yaw_robot)
+        start = plane.to_plane(start_xyz)
+        toy = (float(start[0]), max(float(start[1]), -sil.bottom), 0.0)
+        if track is not None:
+            uvw = plane.to_plane(track.positions)
+            targets, hands, radii = substep_targets(uvw, cfg.substeps), [uvw[0]], [track.radius]
+        else:  # the robot's hands from its arms now (as a pair of rows, as in every later step)
+            pair = _robot_hands(np.stack([self._arms, self._arms]))
+            targets, hands, radii = (
+                None,
+                [plane.to_plane(pair[:, i])[0] for i in range(2)],
+                [tasks.ROBOT_HAND_RADIUS] * 2,
+            )
+        contacts = PhaseContacts(
+            plane, sil, model.mass, toy, hands, radii, step_seconds=cfg.step_seconds, substeps=cfg.substeps
+        )
+        self._toy(plane, contacts.pose(), yaw[0])
+        holder = GRASP_ROBOT if track is None else GRASP_DEMONSTRATOR
+        return _Phase(index, plane, contacts, yaw, track, targets, holder)
+
+    def _toy(self, plane: Plane, pose: tuple[float, float, float] | np.ndarray, yaw: float) -> None:
+        """The toy now, from its pose in ``plane`` and its yaw."""
+        self._toy_position = plane.to_world(np.asarray(pose[:2], dtype=np.float64))
+        self._toy_rotation = _tilted(plane, pose[2], yaw)
+
+    def _observe(self) -> None:
+        """Record what the robot senses at the start of step :attr:`k`."""
+        if self.k in self._settle_at:  # a new segment: a neck that remembers nothing before it
+            self._neck = _Neck(self.config.camera, self.config.pid, self.config.step_seconds / SAMPLES_PER_STEP)
+            self._neck.settle(self._toy_position)
+        head = np.array([self._neck.yaw, self._neck.pitch])
+        self.joints = np.concatenate([head, self._arms])
+        ph = self._phase
+        j = self.k - sum(self.config.phase_steps[: ph.index])
+        right = ph.track.positions[j] if ph.track is not None else self._rest_right
+        hands = np.stack([right, self._rest_left])
+        rec = self._record
+        rec["joints"].append(self.joints)
+        rec["object_positions"].append(self._toy_position)
+        rec["object_rotations"].append(self._toy_rotation)
+        rec["object_pixels"].append(np.array(self._neck.pixel(self._toy_position)))
+        rec["hands"].append(hands)
+        self.image: np.ndarray | None = None
+        if self.render_images:
+            arm_points = np.stack(
+                [
+                    robot.arm_points(self._arms[robot.ARM_JOINTS[s].start - 2 : robot.ARM_JOINTS[s].stop - 2], s)
+                    for s in ("left", "right")
+                ]
+            )
+            image = render(
+                _scene(self.model, self._toy_position, self._toy_rotation, self.stance, hands, arm_points),
+                _camera(head, self.config.camera),
+            )
+            if self.config.pixel_noise > 0:
+                noisy = image + self._pixel_rng.normal(0.0, self.config.pixel_noise, size=image.shape)
+                image = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+            self.image = image
+            rec["images"].append(image)
+
+    def step(self, arms: np.ndarray, grip: bool = False) -> None:
+        """Take step :attr:`k`: the robot's arms move to ``arms`` (8,) radians by its end, its hands
+        gripping if ``grip``; the toy, the demonstrator and the neck move with them."""
+        if self.done:
+            raise StageError(f"the cycle is over after {self.total} steps: start a new CycleRun")
+        nxt = self._clip(arms)
+        ph, cfg = self._phase, self.config
+        first = sum(cfg.phase_steps[: ph.index])
+        j = self.k - first
+        if ph.targets is not None:
+            rows = slice(j * cfg.substeps, (j + 1) * cfg.substeps)
+            targets, closed = [ph.targets[rows]], bool(ph.track.closed[j])  # type: ignore[union-attr]
+        else:
+            pair = _robot_hands(np.stack([self._arms, nxt]))
+            targets = [substep_targets(ph.plane.to_plane(pair[:, i]), cfg.substeps) for i in range(2)]
+            closed = bool(grip)
+        self._neck.update(self._toy_position)
+        samples = ph.contacts.step(targets, closed)
+        for s in samples[:-1]:
+            self._neck.update(ph.plane.to_world(s[:2]))
+        self._record["grasped"].append(np.int8(ph.holder if ph.contacts.grasped else GRASP_NONE))
+        self._arms, self.k = nxt, self.k + 1
+        end = samples[-1]
+        if j + 1 == cfg.phase_steps[ph.index] and ph.index < 3:
+            self._phase = self._begin(ph.index + 1, ph.plane.to_world(end[:2]))
+        else:
+            self._toy(ph.plane, end, ph.yaw[(j + 1) * SAMPLES_PER_STEP])
+        if not self.done:
+            self._observe()
+
+    def cycle(self) -> Cycle:
+        """The recording of the whole cycle (:class:`Cycle`), once :attr:`done`."""
+        if not self.done:
+            raise StageError(f"the cycle has {self.total - self.k} steps to go: call step() until done")
+        rec = self._record
+        return Cycle(
+            object=self.object,
+            action=self.action,
+            position=self.position,
+            recording=self.recording,
+            seed=self.seed,
+            config=self.config,
+            joints=np.stack(rec["joints"]),
+            phases=np.repeat(np.arange(4, dtype=np.int8), self.config.phase_steps),
+            object_positions=np.stack(rec["object_positions"]),
+            object_rotations=np.stack(rec["object_rotations"]),
+            object_pixels=np.stack(rec["object_pixels"]),
+            demonstrator_hands=np.stack(rec["hands"]),
+            grasped=np.array(rec["grasped"], dtype=np.int8),
+            images=np.stack(rec["images"]) if self.render_images else None,
+            demonstrator=self.demonstrator,
+        )
 
 
 def simulate_cycle(
@@ -785,55 +706,11 @@ def simulate_cycle(
 
     With the canonical hand-over the demonstration and the rest of the cycle are recorded as two
     segments, as the paper recorded its phases: the passing starts from the toy's designed start,
-    and the neck settles on the toy at the start of each segment.
+    and the neck settles on the toy at the start of each segment. The cycle is stepped by
+    :class:`CycleRun`, the robot's arms its recording's (:meth:`CycleRun.recording_arms`).
     """
-    object_name = tasks.parse_object(object)
-    action = tasks.parse_action(action)
-    theta = tasks.parse_position(position)
-    cfg = config if config is not None else CycleConfig()
-    if int(recording) < 0:
-        raise ConfigError(f"recording must be >= 0, got {recording}")
-    seq = cycle_seed(seed, object_name, action, theta, int(recording))
-    rng = np.random.default_rng(seq)
-    demo_seq, pixel_seq = (np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, i)) for i in (1, 2))
-    who = FIXED_DEMONSTRATOR if cfg.demonstrator is None else cfg.demonstrator.draw(np.random.default_rng(demo_seq))
-    total, k = cfg.total_steps, _SAMPLES_PER_STEP
-
-    plan = tasks.robot_plan(object_name, action, cfg.phase_steps, cfg.handover)
-    arms = _noisy_arms(plan, cfg.noise_variance, rng)
-    path = _ToyPath(object_model(object_name), cfg)
-    right_hand = _play_phases(path, object_name, action, theta, plan, _robot_hands(arms), who)
-    pos_samples = np.concatenate(path.positions)  # (T * k, 3)
-    rot_samples = np.concatenate(path.rotations)
-    segments = (0, cfg.phase_steps[0]) if cfg.handover == "canonical" else (0,)
-    head, neck = _follow(cfg, pos_samples, settle_at=segments)  # the toy's origin is the centre of its bounding box
-    obj_pos = pos_samples[::k]
-    left = np.repeat(tasks.demonstrator_rest(theta + who.stance)[1][None], total, axis=0)
-    cycle = Cycle(
-        object=object_name,
-        action=action,
-        position=theta,
-        recording=int(recording),
-        seed=int(seed),
-        config=cfg,
-        joints=np.concatenate([head, arms[:total]], axis=1),
-        phases=np.repeat(np.arange(4, dtype=np.int8), cfg.phase_steps),
-        object_positions=obj_pos,
-        object_rotations=rot_samples[::k],
-        object_pixels=_image_points(neck, head, obj_pos),
-        demonstrator_hands=np.stack([right_hand, left], axis=1),
-        grasped=np.concatenate(path.grasped),
-        images=None,
-        demonstrator=who,
-    )
-    if render_images:
-        w, h = nao.CAMERA_RESOLUTION
-        images = np.empty((total, int(h), int(w), 3), dtype=np.uint8)
-        noise = np.random.default_rng(pixel_seq)
-        for i in range(total):
-            images[i] = cycle.render(i)
-            if cfg.pixel_noise > 0:
-                noisy = images[i] + noise.normal(0.0, cfg.pixel_noise, size=images[i].shape)
-                images[i] = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
-        cycle = dataclasses.replace(cycle, images=images)
-    return cycle
+    run = CycleRun(object, action, position, recording=recording, seed=seed, config=config, render_images=render_images)
+    arms, grip = run.recording_arms(), run.recording_grip()
+    for k in range(run.total):
+        run.step(arms[k + 1], bool(grip[k]))
+    return run.cycle()
