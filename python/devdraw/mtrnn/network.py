@@ -1,20 +1,12 @@
-"""The Python face of the Rust MTRNN (``crates/mtrnn``): configs, numpy in and out, progress, save/load.
-
-Shapes: a batch of sequences is ``x`` of shape ``(S, T, n)`` (sequences, steps, frame width). At step
-``t = 1 … T−1`` the network consumes ``x̃_{t−1}`` and emits ``y_t``, a prediction of ``x_t``; ``y_0``
-is the output of the initial state. ``closed_loop`` is the ratio r (scalar or one value per dimension;
-1 = teacher forcing, 0 = free generation); ``mask`` (``(n,)`` or ``(S, T, n)``, 0/1) marks observed
-entries: unobserved inputs are replaced by the network's own output and carry no loss. docs/mtrnn.md
-gives the exact equations and the loss.
-"""
+"""The network (:class:`MTRNN`): the Rust core's network behind numpy in and out — parameters,
+forward, vjp, step by step, generation, training, recognition — and its file (format
+``devdraw.mtrnn``, version 1)."""
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -24,181 +16,19 @@ from devdraw import _core
 from devdraw._checks import check_memory, integer, number, real_array
 from devdraw.errors import ConfigError, DevdrawError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, load_versioned_npz, remove_stale_temporaries, save_versioned_npz
+from devdraw.mtrnn.config import MTRNNConfig, _n_weights
+from devdraw.mtrnn.outputs import VJP, MTRNNOutput, MTRNNState, Recognition
 from devdraw.optim import OptimizerSettings
 from devdraw.pool import default_workers
 
-__all__ = ["MTRNNConfig", "MTRNN", "MTRNNOutput", "MTRNNState", "Recognition", "VJP"]
+__all__ = ["MTRNN", "FORMAT", "FORMAT_VERSION"]
 
 FORMAT = "devdraw.mtrnn"
 FORMAT_VERSION = 1
 _DTYPES = {"float64": np.float64, "float32": np.float32}
-_PRESETS = ("drawing", "seq2seq")
-_IO_STARTS = ("zero", "observed")
 _MAX_THREADS = 1024  # the core's limit (crates/mtrnn, MAX_THREADS)
 _MAX_SEED = 2**64 - 1  # the core's seeds are u64
 _MAX_ITERATIONS = 2**63 - 1
-
-
-@dataclass(frozen=True)
-class MTRNNConfig:
-    """Sizes and time constants of an MTRNN. Build it with :meth:`drawing` or :meth:`seq2seq`.
-
-    ``n_io`` is the frame width: io units for ``drawing``, inputs (= outputs) for ``seq2seq``.
-    ``tau_io`` is used by ``drawing`` only. ``bias=False`` keeps every bias at 0. ``io_start``
-    (``drawing`` only) is where the io layer's internal state starts: ``"zero"`` (paper 1's eq. 1,
-    u_io(0) = 0, so y_0 = 0.5) or ``"observed"`` (u_io(0) = logit(x_0) on the dimensions observed at
-    frame 0, x_0 clamped to [1e-6, 1 − 1e-6]; y_0 = x_0 there and the io layer integrates from the
-    current state).
-    """
-
-    preset: str
-    n_io: int
-    n_fast: int
-    n_slow: int
-    tau_io: float
-    tau_fast: float
-    tau_slow: float
-    bias: bool = True
-    io_start: str = "zero"
-    io_input: bool = False
-
-    def __post_init__(self) -> None:
-        if self.preset not in _PRESETS:
-            raise ConfigError(f"unknown preset {self.preset!r} (expected one of {_PRESETS})")
-        if self.io_start not in _IO_STARTS:
-            raise ConfigError(f"unknown io_start {self.io_start!r} (expected one of {_IO_STARTS})")
-        if self.preset != "drawing" and self.io_start != "zero":
-            raise ConfigError(f"io_start {self.io_start!r} needs the drawing preset (seq2seq has no io layer)")
-        if not isinstance(self.io_input, bool):
-            raise ConfigError(f"io_input must be True or False, got {self.io_input!r}")
-        if self.preset != "drawing" and self.io_input:
-            raise ConfigError("io_input needs the drawing preset (seq2seq has no io layer)")
-        for name in ("n_io", "n_fast", "n_slow"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ConfigError(f"{name} must be a positive integer, got {v!r}")
-        taus = ("tau_fast", "tau_slow") + (("tau_io",) if self.preset == "drawing" else ())
-        for name in taus:
-            v = number(getattr(self, name), name)
-            if not math.isfinite(v) or v < 1.0:
-                raise ConfigError(f"{name} must be a finite number ≥ 1, got {v}")
-
-    @classmethod
-    def drawing(
-        cls,
-        n_io: int,
-        n_fast: int,
-        n_slow: int,
-        tau_io: float = 2.0,
-        tau_fast: float = 5.0,
-        tau_slow: float = 70.0,
-        *,
-        bias: bool = True,
-        io_start: str = "zero",
-        io_input: bool = False,
-    ) -> MTRNNConfig:
-        """Paper 1's form: io, fast and slow leaky sigmoid layers (Yamashita–Tani). ``io_input``
-        also drives the io layer by the input (the block ``w_io_in``): the output y_t then sees the
-        frames up to t − 1 instead of t − 2 (docs/mtrnn.md)."""
-        taus = number(tau_io, "tau_io"), number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow")
-        return cls("drawing", n_io, n_fast, n_slow, *taus, bool(bias), io_start, bool(io_input))
-
-    @classmethod
-    def seq2seq(
-        cls,
-        n_in: int,
-        n_fast: int,
-        n_slow: int,
-        tau_fast: float = 2.0,
-        tau_slow: float = 64.0,
-        *,
-        bias: bool = True,
-    ) -> MTRNNConfig:
-        """Paper 2's form (eq. 4): inputs drive the fast layer, tanh, readout from the fast layer."""
-        return cls(
-            "seq2seq", n_in, n_fast, n_slow, 1.0, number(tau_fast, "tau_fast"), number(tau_slow, "tau_slow"), bool(bias)
-        )
-
-    @property
-    def n_in(self) -> int:
-        """Frame width (the name paper 2 uses)."""
-        return self.n_io
-
-    @property
-    def n_context(self) -> int:
-        """Fast plus slow units: the size of one sequence's initial state."""
-        return self.n_fast + self.n_slow
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> MTRNNConfig:
-        """The config :meth:`to_dict` wrote; missing or unknown keys raise :class:`devdraw.ConfigError`."""
-        if not isinstance(d, Mapping):
-            raise ConfigError(f"an MTRNN config must be a mapping, got {type(d).__name__}")
-        names = {f.name for f in fields(cls)}
-        required = {f.name for f in fields(cls) if f.default is MISSING}
-        unknown, missing = set(d) - names, required - set(d)
-        if unknown or missing:
-            raise ConfigError(
-                f"MTRNN config keys do not match: missing {sorted(missing)}, unknown {sorted(map(str, unknown))}"
-            )
-        return cls(**d)
-
-
-@dataclass(frozen=True)
-class MTRNNState:
-    """Where a run stands after emitting y_t: the internal states u(t) of the io layer
-    (``u_io`` (S, n_io); ``drawing`` only, (S, 0) in ``seq2seq``), the fast and slow context
-    (``u_fast`` (S, n_fast), ``u_slow`` (S, n_slow)), the output ``y`` = y_t (S, n) and ``t``.
-    :meth:`MTRNN.step` goes on from it."""
-
-    u_io: np.ndarray
-    u_fast: np.ndarray
-    u_slow: np.ndarray
-    y: np.ndarray
-    t: int
-
-    @property
-    def n_sequences(self) -> int:
-        return int(self.y.shape[0])
-
-
-@dataclass(frozen=True)
-class MTRNNOutput:
-    """A forward pass: ``outputs`` (S, T, n) are y_0 … y_{T−1}; ``fast`` (S, T, n_fast) and
-    ``slow`` (S, T, n_slow) the context activations c(t) of every step (for PCA); ``loss`` the
-    masked loss against the observed targets (0 when nothing is observed); ``state`` where the
-    run stands at t = T−1 (:meth:`MTRNN.step` goes on from it)."""
-
-    outputs: np.ndarray
-    fast: np.ndarray
-    slow: np.ndarray
-    loss: float
-    state: MTRNNState | None = field(default=None, repr=False)
-
-
-@dataclass(frozen=True)
-class VJP:
-    """:meth:`MTRNN.vjp`: the gradients of ``own`` × the masked loss + Σ upstream ⊙ y with
-    respect to the frames (``x``, shaped like them), every parameter (``parameters``, keyed like
-    :meth:`MTRNN.state_dict`) and the initial states the pass started from; ``loss`` the loss."""
-
-    loss: float
-    x: np.ndarray
-    parameters: dict[str, np.ndarray]
-
-
-@dataclass(frozen=True)
-class Recognition:
-    """Initial states inferred for new sequences: ``u0_fast`` (S, n_fast), ``u0_slow`` (S, n_slow),
-    ``loss`` at those states, ``history_`` the loss before each iteration."""
-
-    u0_fast: np.ndarray
-    u0_slow: np.ndarray
-    loss: float
-    history_: np.ndarray = field(repr=False)
 
 
 class MTRNN:
@@ -751,15 +581,6 @@ class MTRNN:
             f"MTRNN({c.preset}: io {c.n_io}, fast {c.n_fast} (τ {c.tau_fast:g}), slow {c.n_slow} "
             f"(τ {c.tau_slow:g}); {self.n_sequences} sequences; {self.dtype.name}; {self.n_updates_} updates)"
         )
-
-
-def _n_weights(c: MTRNNConfig) -> int:
-    """Weights and biases of a network of config ``c`` (docs/mtrnn.md's layout)."""
-    n_ctx = c.n_fast + c.n_slow
-    if c.preset == "drawing":
-        n_rec = c.n_io + n_ctx
-        return n_rec * (n_rec + 1)
-    return n_ctx * (c.n_io + n_ctx + 1) + c.n_io * (c.n_fast + 1)
 
 
 def _threads(n: Any) -> int:
