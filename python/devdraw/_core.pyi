@@ -10,6 +10,41 @@ from devdraw.optim import OptimizerSettings
 
 __version__: str
 
+# --- errors ---
+# Defined by crates/devdraw_py/src/errors.rs (with these docstrings; tests/test_errors.py keeps the
+# two equal), each with ``__module__ == "devdraw.errors"``, and re-exported by devdraw/errors.py.
+
+class DevdrawError(Exception):
+    """Base class of every error devdraw raises on purpose."""
+
+class ShapeError(DevdrawError, ValueError):
+    """An array has the wrong number of dimensions, the wrong sizes, or is empty."""
+
+class NonFiniteError(DevdrawError, ValueError):
+    """An input holds NaN or infinity."""
+
+class ConfigError(DevdrawError, ValueError):
+    """A setting is out of range (e.g. a time constant below 1) or an option is unknown."""
+
+class UnreachableError(DevdrawError, ValueError):
+    """A target lies outside what the arm can reach within its joint limits."""
+
+class DivergenceError(DevdrawError, FloatingPointError):
+    """Training or recognition produced NaN or infinity and was stopped."""
+
+class FormatError(DevdrawError, ValueError):
+    """A saved file is not a devdraw file, or has a format version this devdraw cannot read."""
+
+class StageError(DevdrawError, RuntimeError):
+    """A staged object's step was called before the step it needs (the message names the call to
+    make first)."""
+
+class MissingExtraError(DevdrawError, ImportError):
+    """A command or function needs an optional dependency that is not installed (the message names
+    the extra to install, e.g. ``pip install 'devdraw[viewpoint]'``)."""
+
+# --- end errors ---
+
 # --- nao ---
 # Every constant of planar_arm::nao by name: float, list[float] (vectors), list[int] (sizes),
 # dict[str, tuple[float, float]] (joint limits) or list[list[float]] (tables); devdraw/nao.py types each.

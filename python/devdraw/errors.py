@@ -2,10 +2,25 @@
 
 Every error devdraw raises on purpose is a :class:`DevdrawError`, so ``except devdraw.DevdrawError``
 catches them all, while ``except ValueError`` keeps working for code that does not know devdraw.
-The Rust extension raises these same classes (it looks them up here by name).
+
+The classes are defined by the Rust extension (``devdraw._core``, ``crates/devdraw_py/src/errors.rs``),
+which raises them itself, and re-exported here: this module is their home (their ``__module__``),
+so ``pickle`` finds them here, and the binding needs nothing from the package above it.
 """
 
 from __future__ import annotations
+
+from devdraw._core import (
+    ConfigError,
+    DevdrawError,
+    DivergenceError,
+    FormatError,
+    MissingExtraError,
+    NonFiniteError,
+    ShapeError,
+    StageError,
+    UnreachableError,
+)
 
 __all__ = [
     "DevdrawError",
@@ -18,41 +33,3 @@ __all__ = [
     "MissingExtraError",
     "StageError",
 ]
-
-
-class DevdrawError(Exception):
-    """Base class of every error devdraw raises on purpose."""
-
-
-class ShapeError(DevdrawError, ValueError):
-    """An array has the wrong number of dimensions, the wrong sizes, or is empty."""
-
-
-class NonFiniteError(DevdrawError, ValueError):
-    """An input holds NaN or infinity."""
-
-
-class ConfigError(DevdrawError, ValueError):
-    """A setting is out of range (e.g. a time constant below 1) or an option is unknown."""
-
-
-class UnreachableError(DevdrawError, ValueError):
-    """A target lies outside what the arm can reach within its joint limits."""
-
-
-class DivergenceError(DevdrawError, FloatingPointError):
-    """Training or recognition produced NaN or infinity and was stopped."""
-
-
-class FormatError(DevdrawError, ValueError):
-    """A saved file is not a devdraw file, or has a format version this devdraw cannot read."""
-
-
-class StageError(DevdrawError, RuntimeError):
-    """A staged object's step was called before the step it needs (the message names the call to
-    make first)."""
-
-
-class MissingExtraError(DevdrawError, ImportError):
-    """A command or function needs an optional dependency that is not installed (the message names
-    the extra to install, e.g. ``pip install 'devdraw[viewpoint]'``)."""
