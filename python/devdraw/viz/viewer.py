@@ -1,88 +1,32 @@
-"""Streaming to the rerun viewer: the one module of devdraw that imports rerun.
-
-A :class:`Viewer` is built from a mode: ``"off"`` (does nothing, cheaply), ``"save"`` (writes an
-``.rrd`` recording to a path), ``"spawn"`` (starts a viewer process and streams to it) or
-``"serve"`` (serves the recording over gRPC and a web viewer, on the loopback interface unless
-another ``host`` is asked for; prints the page a browser opens). Its methods
-log domain-free things at entity paths (``"camera/image"``, ``"joints/HeadYaw"``, ...) at the
-current time set with :meth:`Viewer.set_time`. Rotations are (3, 3) matrices (columns = the
-axes of the rotated frame); colours RGB(A) uint8 or floats in [0, 1].
-
-Commands add ``--rerun off|spawn|serve|save PATH`` with :func:`add_rerun_argument` and turn it
-into a viewer with :func:`viewer_from_arg`. A saved recording reads back with
-``rerun.chunk.RrdReader(path)`` (see :func:`read_recording_entities`).
-"""
+"""The :class:`Viewer`: a rerun recording stream in one of :data:`MODES`, or nothing, and what it
+logs (images, scalars, points, lines, boxes, ellipsoids, capsules, cylinders, a pinhole camera, text,
+the layout of the viewer's panels). rerun itself is imported only when a viewer is on."""
 
 from __future__ import annotations
 
-import argparse
-import importlib.util
 import os
-import socket
 import subprocess
-import sys
 import tempfile
-import time
 import urllib.parse
 from collections.abc import Sequence
 from types import TracebackType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from devdraw.errors import ConfigError, ShapeError
+from devdraw.viz.conversions import _colors, _z_to, matrix_to_quaternion
+from devdraw.viz.server import _check_free, _rerun_binary, _wait_for_port
 
 if TYPE_CHECKING:  # rerun is imported only when a viewer is on (start-up time)
     import rerun as rr
 
-__all__ = [
-    "MODES",
-    "Viewer",
-    "add_rerun_argument",
-    "viewer_from_arg",
-    "read_recording_entities",
-    "read_recording_views",
-    "matrix_to_quaternion",
-]
+__all__ = ["MODES", "Viewer"]
+
 
 MODES: tuple[str, ...] = ("off", "save", "spawn", "serve")
 """How a :class:`Viewer` streams."""
-
-
-def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternions (..., 4) as (x, y, z, w) of rotation matrices (..., 3, 3)."""
-    m = np.asarray(rotation, dtype=np.float64)
-    if m.shape[-2:] != (3, 3):
-        raise ShapeError(f"rotations must be (..., 3, 3), got {m.shape}")
-    flat = m.reshape(-1, 3, 3)
-    out = np.empty((len(flat), 4))
-    for i, r in enumerate(flat):
-        tr = r[0, 0] + r[1, 1] + r[2, 2]
-        if tr > 0:
-            s = 2.0 * np.sqrt(tr + 1.0)
-            q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
-        elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
-            s = 2.0 * np.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-            q = [0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s]
-        elif r[1, 1] > r[2, 2]:
-            s = 2.0 * np.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-            q = [(r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s]
-        else:
-            s = 2.0 * np.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-            q = [(r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s]
-        out[i] = np.asarray(q) / np.linalg.norm(q)
-    return out.reshape(*m.shape[:-2], 4)
-
-
-def _colors(colors: npt.ArrayLike | None) -> np.ndarray | None:
-    """Colours as uint8 (floats in [0, 1] are scaled to 0…255)."""
-    if colors is None:
-        return None
-    c = np.asarray(colors)
-    if c.dtype.kind == "f":
-        c = np.clip(np.rint(c * 255.0), 0, 255).astype(np.uint8)
-    return c
 
 
 class Viewer:
@@ -471,135 +415,3 @@ class Viewer:
         self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
         self.close()
-
-
-def _z_to(v: np.ndarray) -> np.ndarray:
-    """A rotation taking +z to the direction of ``v`` (3,)."""
-    n = float(np.linalg.norm(v))
-    if n < 1e-12:
-        return np.eye(3)
-    z = np.asarray(v, dtype=np.float64) / n
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.stack([x, np.cross(z, x), z], axis=1)
-
-
-def _rerun_binary() -> str:
-    """The rerun executable the rerun-sdk wheel bundles (``RERUN_CLI_PATH`` overrides it), run
-    directly: ``python -m rerun`` is a wrapper process that would outlive a terminate."""
-    if "RERUN_CLI_PATH" in os.environ:
-        return os.environ["RERUN_CLI_PATH"]
-    spec = importlib.util.find_spec("rerun_cli")
-    if spec is None or spec.origin is None:
-        raise ConfigError("rerun-sdk's rerun_cli package is missing: pip install rerun-sdk")
-    exe = os.path.join(os.path.dirname(spec.origin), "rerun" + (".exe" if sys.platform.startswith("win") else ""))
-    if not os.path.exists(exe):
-        raise ConfigError(f"the rerun executable is missing from the rerun-sdk install ({exe})")
-    return exe
-
-
-def _check_free(host: str, port: int) -> None:
-    """A :class:`ConfigError` when ``host:port`` is taken (by another rerun server, say)."""
-    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # a port in TIME_WAIT is free
-        try:
-            s.bind((host, port))
-        except OSError as e:
-            raise ConfigError(
-                f"port {port} on {host} is in use ({e.strerror}); is another rerun server running?"
-            ) from None
-
-
-def _wait_for_port(host: str, port: int, process: subprocess.Popen[bytes], *, timeout: float) -> bool:
-    """Whether something accepts TCP connections on ``host:port`` before ``timeout`` seconds
-    pass (False as soon as ``process`` has ended)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and process.poll() is None:
-        try:
-            with socket.create_connection((host, port), timeout=0.5):
-                return True
-        except OSError:
-            time.sleep(0.1)
-    return False
-
-
-class _RerunAction(argparse.Action):
-    def __call__(
-        self,
-        parser: argparse.ArgumentParser,
-        namespace: argparse.Namespace,
-        values: str | Sequence[Any] | None,
-        option_string: str | None = None,
-    ) -> None:
-        vals = list(values) if isinstance(values, list) else [values]
-        mode = vals[0]
-        if mode not in MODES:
-            parser.error(f"{option_string}: unknown mode {mode!r}; expected off, spawn, serve or save PATH")
-        if mode == "save" and len(vals) != 2:
-            parser.error(f"{option_string} save needs a PATH")
-        if mode != "save" and len(vals) != 1:
-            parser.error(f"{option_string} {mode} takes no PATH")
-        setattr(namespace, self.dest, tuple(vals))
-
-
-def add_rerun_argument(parser: argparse.ArgumentParser) -> None:
-    """Add ``--rerun off|spawn|serve|save PATH`` (default off) to a command's parser."""
-    parser.add_argument(
-        "--rerun",
-        nargs="+",
-        action=_RerunAction,
-        default=("off",),
-        metavar="MODE",
-        help=(
-            "stream to the rerun viewer: off (default), spawn, serve (a web viewer; prints its page), "
-            "or save PATH (.rrd)"
-        ),
-    )
-    parser.add_argument(
-        "--rerun-host",
-        default="127.0.0.1",
-        metavar="HOST",
-        help=(
-            "the address --rerun serve listens on "
-            "(default 127.0.0.1, this machine only; 0.0.0.0 shares it with the network)"
-        ),
-    )
-
-
-def viewer_from_arg(value: Sequence[str], *, application_id: str = "devdraw", host: str = "127.0.0.1") -> Viewer:
-    """The :class:`Viewer` for a parsed ``--rerun`` value, e.g. ``("save", "run.rrd")``, serving
-    on ``host`` (``--rerun-host``) in mode ``serve``."""
-    vals = list(value)
-    if not vals:
-        raise ConfigError("--rerun needs a mode")
-    return Viewer(vals[0], path=vals[1] if len(vals) > 1 else None, application_id=application_id, host=host)
-
-
-def read_recording_entities(path: str | os.PathLike[str]) -> dict[str, int]:
-    """Entity paths in a saved ``.rrd`` recording and how many rows each holds (rerun's
-    ``rerun.chunk.RrdReader``); rerun's own properties are left out."""
-    from rerun.chunk import RrdReader
-
-    counts: dict[str, int] = {}
-    for chunk in RrdReader(os.fspath(path)).stream().to_chunks():
-        entity = chunk.entity_path
-        if entity.startswith("/__"):
-            continue
-        counts[entity] = counts.get(entity, 0) + chunk.num_rows
-    return counts
-
-
-def read_recording_views(path: str | os.PathLike[str]) -> int:
-    """How many views the layout saved with an ``.rrd`` recording holds (its blueprint's
-    ``/view/…`` entities; 0 without a layout)."""
-    from rerun.chunk import RrdReader
-
-    reader = RrdReader(os.fspath(path))
-    views: set[str] = set()
-    for store in reader.blueprints():
-        for chunk in reader.stream(store=store).to_chunks():
-            parts = chunk.entity_path.strip("/").split("/")
-            if len(parts) == 2 and parts[0] == "view":
-                views.add(parts[1])
-    return len(views)
