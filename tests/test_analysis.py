@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from devdraw import ConfigError, NonFiniteError, ShapeError
+from devdraw import ConfigError, NonFiniteError, ShapeError, StageError
 from devdraw.analysis import PCA, occupancy_grid
 
 
@@ -42,18 +42,20 @@ def test_pca_is_deterministic_under_sign_flips_of_the_data_order():
 
 
 def test_pca_rejects_bad_input():
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"x must be 2-D \(samples, features\), got shape \(5,\)"):
         PCA(2).fit(np.zeros(5))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"x is empty \(shape \(0, 3\)\)"):
         PCA(2).fit(np.zeros((0, 3)))
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="x holds NaN or infinity"):
         PCA(2).fit(np.array([[0.0, np.nan], [1.0, 2.0], [3.0, 4.0]]))
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"n_components=4 exceeds min\(samples, features\) = 3"):
         PCA(4).fit(np.zeros((10, 3)))
-    with pytest.raises(ConfigError):
+    with pytest.raises(StageError, match=r"PCA: call fit\(x\) first"):
         PCA(2).transform(np.zeros((3, 3)))
+    with pytest.raises(StageError, match=r"PCA: call fit\(x\) first"):
+        PCA(2).inverse_transform(np.zeros((3, 2)))
     pca = PCA(1).fit(np.random.default_rng(0).standard_normal((5, 3)))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match="x has 4 features, the PCA was fitted on 3"):
         pca.transform(np.zeros((2, 4)))
 
 
@@ -67,9 +69,9 @@ def test_occupancy_grid_counts_and_lookup():
     np.testing.assert_allclose(g.frequency_at(pts), [2 / 3, 2 / 3, 1 / 3, 0.0])
     default = occupancy_grid(pts, bins=(4, 3))
     assert default.counts.shape == (4, 3) and default.n_outside == 0
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="extent must have x_max > x_min and y_max > y_min"):
         occupancy_grid(pts, extent=(1.0, 0.0, 0.0, 1.0))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"points must be \(N, 2\), got \(3, 3\)"):
         occupancy_grid(np.zeros((3, 3)))
 
 

@@ -1,5 +1,5 @@
 """Checks of user input shared by devdraw's Python boundary: arrays of real numbers, integers in a
-range, and sizes that would not fit in memory.
+range, sizes that would not fit in memory, and a staged object's step called before the one it needs.
 
 Each raises a :class:`~devdraw.DevdrawError` with a one-line message saying what was expected,
 before anything large is allocated or handed to the Rust core.
@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from devdraw.errors import ConfigError, DevdrawError, ShapeError
+from devdraw.errors import ConfigError, DevdrawError, ShapeError, StageError
 
-__all__ = ["real_array", "integer", "number", "memory_bytes", "check_memory"]
+__all__ = ["real_array", "integer", "number", "memory_bytes", "check_memory", "need_stage"]
 
 _REAL_KINDS = "iuf"  # signed and unsigned integers, floats of any width
 
@@ -87,3 +87,10 @@ def check_memory(what: str, n_bytes: int) -> None:
         raise ConfigError(
             f"{what} needs about {n_bytes / 2**30:.3g} GiB, more than this machine's {total / 2**30:.3g} GiB of memory"
         )
+
+
+def need_stage(done: bool, owner: str, call: str, *, alternative: str | None = None) -> None:
+    """A :class:`StageError` unless ``done``: a step of the staged object ``owner`` (its class's
+    name) needs ``call`` made first (or ``alternative``, e.g. ``run()``, which makes it too)."""
+    if not done:
+        raise StageError(f"{owner}: call {call} first" + (f" (or {alternative})" if alternative else ""))

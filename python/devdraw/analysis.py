@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from devdraw._checks import need_stage
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError
 
 __all__ = ["PCA", "occupancy_grid", "OccupancyGrid"]
@@ -36,7 +37,8 @@ class PCA:
     ``components_`` (n_components, features; orthonormal rows, ordered by explained variance),
     ``explained_variance_`` (n_components,; sample variance, ddof = 1) and
     ``explained_variance_ratio_`` (n_components,). Each component's sign is fixed so that its
-    largest-magnitude loading is positive, which makes the result deterministic.
+    largest-magnitude loading is positive, which makes the result deterministic. ``transform``
+    and ``inverse_transform`` before ``fit`` raise :class:`~devdraw.StageError`.
     """
 
     def __init__(self, n_components: int = 2) -> None:
@@ -88,8 +90,7 @@ class PCA:
         return b @ self.components_ + self.mean_
 
     def _check_fitted(self) -> None:
-        if not hasattr(self, "components_"):
-            raise ConfigError("this PCA is not fitted yet; call fit(x) first")
+        need_stage(hasattr(self, "components_"), "PCA", "fit(x)")
 
 
 @dataclass(frozen=True)

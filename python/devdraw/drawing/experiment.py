@@ -31,6 +31,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from devdraw._checks import need_stage
 from devdraw.arm import MotorModel, NaoArm, PenTablet
 from devdraw.drawing import analysis
 from devdraw.drawing.babbling import Babbling, babble, joint_box
@@ -39,7 +40,6 @@ from devdraw.drawing.imitation import DrawingAgent, RoundResult, incremental_imi
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.results import AssociationCheck, CsAnalysis, RoundRecord, RunResult
 from devdraw.drawing.shapes import SHAPES, Region, demonstrations, fit_to_arm
-from devdraw.errors import StageError
 from devdraw.mtrnn import MTRNN, MTRNNConfig
 from devdraw.seeds import derive_seed
 
@@ -254,8 +254,7 @@ class DrawingExperiment:
     def _need(self, attribute: str, call: str) -> None:
         """Raise :class:`~devdraw.StageError` naming ``call`` if the stage that sets ``attribute``
         has not run."""
-        if not hasattr(self, attribute):
-            raise StageError(f"DrawingExperiment: call {call} first (or run())")
+        need_stage(hasattr(self, attribute), "DrawingExperiment", call, alternative="run()")
 
     def _time(self, name: str, t0: float) -> None:
         self.timings_[name] = self.timings_.get(name, 0.0) + time.perf_counter() - t0
