@@ -109,32 +109,33 @@ def test_unreachable_targets_raise() -> None:
     # Within the links' span, but the right arm would have to cross far over the midline.
     with pytest.raises(UnreachableError, match="outside its joint limits"):
         arm.inverse(arm.shoulder + [0.05, 0.17])
-    with pytest.raises(ValueError):  # an UnreachableError is also a ValueError
+    # An UnreachableError is also a ValueError; the message names the row that cannot be reached.
+    with pytest.raises(ValueError, match=r"p\[1\]: pen target .* is out of the right arm's reach"):
         arm.inverse([[0.0, -0.06], [0.3, 0.0]])
     assert arm.reachable([[0.0, -0.06], [0.3, 0.0]]).tolist() == [True, False]
 
 
 def test_bad_input_raises() -> None:
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match='side must be "right" or "left", got "middle"'):
         NaoArm("middle")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match='side must be "right" or "left", got 1'):
         NaoArm(1)  # type: ignore[arg-type]
     arm = NaoArm()
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"q must have shape \(\.\.\., 2\), got \(4, 3\)"):
         arm.forward(np.zeros((4, 3)))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"p must have shape \(\.\.\., 2\), got \(\)"):
         arm.inverse(0.1)
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match=r"q\[1\] must be finite, got NaN"):
         arm.forward([[0.0, 0.5], [np.nan, 0.5]])
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match=r"p\[0\] must be finite, got inf"):
         arm.inverse([np.inf, 0.0])
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"pen_offset must be a pair of numbers, got shape \(3,\)"):
         NaoArm(pen_offset=(0.0, 0.0, 0.0))  # type: ignore[arg-type]
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="tablet width must be finite and > 0, got -1"):
         PenTablet(width=-1.0)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="max_speed must be finite and > 0, got 0"):
         MotorModel(max_speed=0.0)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="lag must be finite and >= 0, got NaN"):
         MotorModel(lag=float("nan"))
 
 
@@ -154,7 +155,7 @@ def test_tablet_quantises_and_reads_only_in_proximity() -> None:
     assert tab.contains(pen).tolist() == [True, False, False, True]
     reading, near = tab.read(pen)  # pen on the surface
     assert near.tolist() == [True, False, False, True]
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"height must be a number or have shape \(4,\), got \(3,\)"):
         tab.read(pen, height=np.zeros(3))
 
 
@@ -238,15 +239,15 @@ def test_roughness_is_larger_moving_away_from_the_body(arm: NaoArm) -> None:
 
 def test_execute_rejects_bad_targets() -> None:
     arm = NaoArm()
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"targets must have shape \(T, 2\) with T >= 1, got \(0, 2\)"):
         arm.execute(np.zeros((0, 2)))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"targets must have shape \(T, 2\) with T >= 1, got \(5, 3\)"):
         arm.execute(np.zeros((5, 3)))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"targets must have shape \(T, 2\) with T >= 1, got \(4,\)"):
         arm.execute(np.zeros(4))
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match=r"targets\[1\] must be finite, got NaN"):
         arm.execute(np.array([[0.0, 0.5], [np.nan, 0.5]]))
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="seed must be an integer from 0 to"):
         arm.execute(np.zeros((3, 2)), seed=-1)
 
 
@@ -268,9 +269,9 @@ def test_settings_round_trip_through_json() -> None:
     assert MotorModel.from_dict(json.loads(json.dumps(motor.to_dict()))) == motor
     tab = PenTablet(width=0.2, proximity_height=0.01)
     assert PenTablet.from_dict(json.loads(json.dumps(tab.to_dict()))).to_dict() == tab.to_dict()
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"unknown MotorModel settings \['speed'\]"):
         MotorModel.from_dict({"speed": 1.0})
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"unknown NaoArm settings \['colour'\]"):
         NaoArm.from_dict({"side": "right", "colour": "red"})
 
 

@@ -56,7 +56,7 @@ def test_paddings_are_derived_from_the_shapes():
     # The printed padding column cannot give the printed shapes: layer 1 would be 63 × 83.
     printed = torch.nn.Conv2d(3, 16, (4, 4), (2, 2), padding=(4, 4))
     assert printed(torch.zeros(1, 3, 120, 160)).shape[2:] == (63, 83)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"reaching 61 from 120 with kernel 4, stride 2 needs padding 4 ≥ the kernel"):
         CAEConfig(conv_shapes=((61, 80), (30, 40), (10, 10), (2, 2)))  # 120 px cannot give 61 with k4 s2
 
 
@@ -77,7 +77,7 @@ def test_slow_penalty_against_a_hand_computation():
     line = torch.arange(12.0).reshape(6, 2)
     assert float(slow_penalty(line, window=6, eta=1.0)) == pytest.approx(0.0, abs=1e-12)
     assert float(slow_penalty(torch.tensor(f), window=2, eta=1.0)) == 0.0
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="a batch of 8 frames does not split into windows of 3"):
         slow_penalty(torch.tensor(f), window=3, eta=1.0)
 
 
@@ -165,7 +165,7 @@ def test_state_dict_round_trip(tmp_path):
     np.testing.assert_array_equal(CAE.load(buf).encode(x[1]), a.encode(x[1]))
     with pytest.raises(FormatError, match="architecture"):
         CAE(CAEConfig.paper()).load_state_dict(state)
-    with pytest.raises(FormatError):
+    with pytest.raises(FormatError, match="not a devdraw CAE state"):
         c.load_state_dict({"format": "something else"})
 
 
@@ -200,7 +200,7 @@ def test_optimizer_settings():
     assert step_norm(1e-3) == pytest.approx(1e-3, rel=1e-3)
     with pytest.raises(ConfigError, match="initial states"):
         CAE(CAEConfig.tiny()).fit(x, optimizer=OptimizerSettings(lr_u0=0.1), **kw)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="the CAE's lr must be > 0, got 0.0"):
         CAE(CAEConfig.tiny()).fit(x, optimizer=OptimizerSettings(lr=0.0), **kw)
 
 
@@ -208,30 +208,30 @@ def test_clear_errors(tmp_path):
     cae = CAE(CAEConfig.tiny())
     with pytest.raises(ShapeError, match="24, 32, 3"):
         cae.encode(np.zeros((2, 120, 160, 3), dtype=np.uint8))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"training images must be recordings \(N, T, H, W, C\), got shape \(5,"):
         cae.fit(np.zeros((5, 24, 32, 3), dtype=np.uint8), n_updates=1, progress=False)  # frames, not recordings
     bad = np.zeros((1, 24, 32, 3), dtype=np.float32)
     bad[0, 0, 0, 0] = np.nan
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="images hold NaN or infinity"):
         cae.encode(bad)
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"features must end in a dimension of 4, got shape \(3, 5\)"):
         cae.decode(np.zeros((3, 5)))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match="images must be uint8 or float, got int64"):
         cae.encode(np.zeros((2, 24, 32, 3), dtype=np.int64))
     x = _tiny_recordings(1, 10)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"batch_size \(12\) must be a positive multiple of window \(5\)"):
         cae.fit(x, n_updates=1, batch_size=12, window=5, progress=False)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"window \(20\) is longer than the recordings \(10 frames\)"):
         cae.fit(x, n_updates=1, batch_size=20, window=20, progress=False)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="instances must be non-empty indices into 1 recordings"):
         cae.fit(x, n_updates=1, instances=[3], progress=False)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="seed must be an integer from 0 to"):
         CAE(seed=-1)
     if not torch.cuda.is_available():
         with pytest.raises(ConfigError, match="cuda"):
             CAE(CAEConfig.tiny(), device="cuda")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="device must be 'cpu' or 'cuda', got 'tpu'"):
         CAE(CAEConfig.tiny(), device="tpu")
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
-    with pytest.raises(FormatError):
+    with pytest.raises(FormatError, match="junk.pt is not a readable devdraw CAE file"):
         CAE.load(tmp_path / "junk.pt")

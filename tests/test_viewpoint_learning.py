@@ -58,9 +58,9 @@ def test_silhouette_against_a_hand_computation():
     # a singleton cluster scores 0; mixed-up clusters score below 0
     assert silhouette_samples(np.array([[0.0], [1.0], [9.0]]), [0, 0, 1])[2] == 0.0
     assert silhouette_score(x, ["a", "b", "a", "b"]) < 0
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="silhouette needs 2 to N-1 = 3 clusters, got 1"):
         silhouette_score(x, ["a"] * 4)
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match="2 labels for 4 samples"):
         silhouette_score(x, ["a", "b"])
 
 
@@ -77,9 +77,9 @@ def test_linear_probe_separates_what_is_separable_only():
     a = linear_probe_accuracy(x, y, seed=3)
     b = linear_probe_accuracy(x, y, seed=3)
     np.testing.assert_array_equal(a.fold_accuracies, b.fold_accuracies)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="classifier must be 'logistic' or 'centroid', got 'svm'"):
         linear_probe_accuracy(x, y, classifier="svm")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="a probe needs at least two different labels"):
         linear_probe_accuracy(x, ["a"] * 90)
 
 
@@ -143,7 +143,7 @@ def test_context_snapshots_index_the_phases():
         "pass_back_start": 14,
         "cycle_end": 15,
     }
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"robot_step must lie in \[0, 6\), got 6"):
         A.context_snapshots(out, ps, robot_step=6)
 
 
@@ -218,7 +218,7 @@ def test_prediction_errors_are_eq_5_6_per_sequence():
     assert stats["train"].errors.worst == pytest.approx(per_seq["train"].max()) and stats["train"].errors.n == 3
     assert stats["train"].hold_last_baseline.mean == pytest.approx(hold.mean())
     assert stats["train"].one_step.mean == pytest.approx(errs.mean())  # r = 1: the errors above
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"sequence frames have width 12, expected 20 \(10 joints \+ features\)"):
         train_mtrnn(seqs, settings=MTRNNSettings(n_updates=1), n_in=20)
 
 
@@ -259,10 +259,14 @@ def test_settings_and_their_optimizers():
     assert (paper.lr, paper.clip, paper.closed_loop, paper.n_updates, paper.n_fast) == (0.01, None, 1.0, 7, 9)
     assert MTRNNSettings.paper().optimizer.clip is None
     assert CAESettings().optimizer.lr == 0.001 and CAESettings().optimizer.method == "adam"
-    for bad in (dict(betas=(0.9, 1.5)), dict(clip=-1.0), dict(closed_loop=2.0)):
-        with pytest.raises(ConfigError):
+    for bad, message in (
+        (dict(betas=(0.9, 1.5)), r"betas must lie in \[0, 1\), got \(0.9, 1.5\)"),
+        (dict(clip=-1.0), "clip must be a finite number > 0, got -1.0"),
+        (dict(closed_loop=2.0), r"closed_loop must lie in \[0, 1\], got 2.0"),
+    ):
+        with pytest.raises(ConfigError, match=message):
             MTRNNSettings(**bad)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="lr must be > 0 and eta >= 0, got 0.0"):
         CAESettings(lr=0.0)
     cfg = ViewpointConfig.quick(seed=4)
     assert ViewpointConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
@@ -291,7 +295,7 @@ def test_execution_in_the_world_reproduces_the_recording():
             np.repeat(arms[:1], 41, axis=0), object="chick", start=cyc.object_positions[s0], closed=closed, config=cfg
         )
         assert still.motion == "none"
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"arm_joints must have shape \(41, 8\), got \(40, 8\)"):
         E.execute_imitation(arms[:-1], object="chick", start=cyc.object_positions[s0], closed=closed, config=cfg)
     assert (
         E.motion_of(0.05, 0.0) == "move-up"
@@ -321,7 +325,7 @@ def _parse(*argv: str):
 
 
 def test_command_line(capsys, tmp_path):
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit, match="^0$"):
         cli_main(["viewpoint", "--help"])
     assert "--quick" in capsys.readouterr().out
     for bad in (
@@ -333,7 +337,7 @@ def test_command_line(capsys, tmp_path):
         ["--mtrnn-clip", "off"],
         ["--seed", "-2"],
     ):
-        with pytest.raises(SystemExit) as e:
+        with pytest.raises(SystemExit, match="^2$") as e:
             cli_main(["viewpoint", "--quick", "--out", str(tmp_path / "r"), *bad])
         assert e.value.code == 2
         assert "error: argument" in capsys.readouterr().err  # refused by the parser, before anything runs
@@ -405,7 +409,7 @@ def test_the_medium_profile_keeps_the_papers_data_with_fewer_updates(capsys):
     cfg = config_from_args(_parse("--medium", "--mtrnn-paper", "--workers", "1"))
     assert cfg.mtrnn == MTRNNSettings.paper(medium.mtrnn) and cfg.mtrnn.n_updates == 2000 and cfg.cae == medium.cae
     for clash in (["--medium", "--quick"], ["--medium", "--full"]):
-        with pytest.raises(SystemExit) as e:
+        with pytest.raises(SystemExit, match="^2$") as e:
             _parse(*clash)
         assert e.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
 
@@ -741,7 +745,7 @@ def test_frames_and_features_must_fit(tiny_run):
     assert x.shape == (len(main), 24, 20) and np.abs(x).max() <= 1.0
     with pytest.raises(ShapeError, match="width 10"):
         sensorimotor_frames(main, f[..., :7], n_features=10)
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"features must have shape \(8, 24, F\) for this dataset, got \(7, 24, 10\)"):
         sensorimotor_frames(main, f[:-1])
     with pytest.raises(ShapeError, match="24, 32, 3|120, 160, 3"):
         exp.cae().encode(np.zeros((2, 60, 80, 3), dtype=np.uint8))
