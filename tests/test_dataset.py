@@ -45,7 +45,7 @@ def test_layout_shapes_dtypes_and_labels(small: ViewpointDataset) -> None:
     assert img.dtype == np.float32 and img.min() >= -1.0 and img.max() <= 1.0
     assert small.manifest["joint_names"] == list(JOINT_NAMES)
     assert small[-1].recording == 1 and small.select(position=150, recording=1) == [1]
-    with pytest.raises(IndexError):
+    with pytest.raises(IndexError, match="instance 4 out of range for 4 instances"):
         small[4]
 
 
@@ -53,7 +53,7 @@ def test_scaling_matches_the_paper() -> None:
     px = np.array([0, 127, 128, 255], dtype=np.uint8)
     np.testing.assert_allclose(scale_images(px), [-1.0, 127 / 127.5 - 1, 128 / 127.5 - 1, 1.0], atol=1e-7)
     np.testing.assert_array_equal(unscale_images(scale_images(np.arange(256, dtype=np.uint8))), np.arange(256))
-    with pytest.raises(devdraw.ShapeError):
+    with pytest.raises(devdraw.ShapeError, match="images must be uint8, got float64"):
         scale_images(np.zeros(3))
 
 
@@ -91,7 +91,7 @@ def test_default_workers_use_the_cores_but_no_more_than_the_recordings() -> None
 
 
 def test_format_checks_and_overwriting(small: ViewpointDataset, tmp_path) -> None:
-    with pytest.raises(devdraw.FormatError):
+    with pytest.raises(devdraw.FormatError, match="missing holds no manifest.json: not a devdraw dataset"):
         ViewpointDataset.load(tmp_path / "missing")
     ds = build_dataset(tmp_path / "d", seed=1, **{**SMALL, "recordings": 1, "positions": (180.0,)})
     with pytest.raises(devdraw.ConfigError, match="exists"):
@@ -112,15 +112,15 @@ def test_format_checks_and_overwriting(small: ViewpointDataset, tmp_path) -> Non
     with pytest.raises(devdraw.FormatError, match="malformed"):
         ViewpointDataset.load(ds.path)
     (ds.path / "manifest.json").write_text("{not json")
-    with pytest.raises(devdraw.FormatError):
+    with pytest.raises(devdraw.FormatError, match="manifest.json is not a readable JSON file"):
         ViewpointDataset.load(ds.path)
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine")
     with pytest.raises(devdraw.ConfigError, match="not a devdraw dataset"):
         build_dataset(tmp_path / "other", overwrite=True, **SMALL)
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match="unknown object 'duck'"):
         build_dataset(tmp_path / "x", objects=("duck",), **{k: v for k, v in SMALL.items() if k != "objects"})
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match=r"positional relation must lie in \[0, 360\) degrees, got 361.0"):
         build_dataset(tmp_path / "x", positions=(361.0,), **{k: v for k, v in SMALL.items() if k != "positions"})
 
 
@@ -175,7 +175,7 @@ def test_dataset_command(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
 def test_dataset_arguments_are_checked_as_they_are_parsed(
     tmp_path, bad: list[str], capsys: pytest.CaptureFixture[str]
 ) -> None:
-    with pytest.raises(SystemExit) as exc:
+    with pytest.raises(SystemExit, match="^2$") as exc:
         main(["dataset", "--out", str(tmp_path / "never"), "--quick", *bad])
     assert exc.value.code == 2 and bad[0] in capsys.readouterr().err
     assert not (tmp_path / "never").exists()

@@ -165,9 +165,9 @@ def test_agent_draws_any_trajectory_and_round_trips_through_save(experiment, tmp
     assert back.motor is not None and agent.motor is not None and back.motor.to_dict() == agent.motor.to_dict()
     assert back.recognition == agent.recognition
     (tmp_path / "junk.npz").write_bytes(b"not a file")
-    with pytest.raises(FormatError):
+    with pytest.raises(FormatError, match="junk.npz is not a readable devdraw.drawing.agent file"):
         DrawingAgent.load(tmp_path / "junk.npz")
-    with pytest.raises(FormatError):
+    with pytest.raises(FormatError, match="missing.npz does not exist"):
         DrawingAgent.load(tmp_path / "missing.npz")
 
 
@@ -175,11 +175,11 @@ def test_bad_input_gives_clear_errors(experiment):
     agent = experiment.agent_
     with pytest.raises(ShapeError, match="empty"):
         agent.draw(np.zeros((0, 2)))
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"a pen trajectory must be \(T, 2\) metres .*, got shape \(1, 10, 3\)"):
         agent.draw(np.zeros((10, 3)))
     bad = np.zeros((10, 2))
     bad[4, 1] = np.nan
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="pen trajectory holds NaN or infinity"):
         agent.draw(bad)
     with pytest.raises(ConfigError, match="known shapes"):
         agent.draw_all({"hexagon_R": np.zeros((10, 2))})
@@ -187,9 +187,9 @@ def test_bad_input_gives_clear_errors(experiment):
         DrawingExperiment(tiny(arm="middle")).run()
     with pytest.raises(ConfigError, match="arm"):
         run_drawing(arms=["middle"], seeds=1, base=tiny(), progress=False)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"unknown DrawingConfig settings: \['colour'\]"):
         DrawingConfig.from_dict({"arm": "right", "colour": "red"})
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"unknown recognition settings: \['rate'\]"):
         DrawingConfig.from_dict({"recognition": {"rate": 0.1}})
     with pytest.raises(ConfigError, match="rate"):
         replace(tiny(), recognition=RecognitionSettings(optimizer=OptimizerSettings(lr=0.0))).validate()
@@ -210,7 +210,7 @@ def test_config_round_trips_through_dict():
     assert {sgd.optimizer.method, sgd.retrain.optimizer.method, sgd.recognition.optimizer.method} == {"sgd"}
     assert sgd.optimizer.lr != sgd.optimizer.initial_state_lr  # separate rates α, β (eq. 4–5)
     assert replace(sgd, optimizer=d.optimizer, retrain=d.retrain, recognition=d.recognition) == d
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="optimizer must be one of adam, sgd, got 'rmsprop'"):
         d.with_optimizer("rmsprop")
 
 

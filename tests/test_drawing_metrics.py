@@ -111,17 +111,17 @@ def test_bad_paths_give_clear_errors():
     for fn in (metrics.roundness, metrics.enclosed_area, metrics.path_length):
         with pytest.raises(ShapeError, match="empty"):
             fn(np.zeros((0, 2)))
-        with pytest.raises(ShapeError):
+        with pytest.raises(ShapeError, match=r"path must have shape \(T, 2\), got \(5, 3\)"):
             fn(np.zeros((5, 3)))
         with pytest.raises(NonFiniteError, match="missing='drop'"):
             fn(np.array([[0.0, 0.0], [np.nan, 1.0], [1.0, 1.0]]))
     with pytest.raises(NonFiniteError, match="no finite"):
         metrics.roundness(np.full((4, 2), np.nan), missing="drop")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="missing must be 'raise' or 'drop', got 'ignore'"):
         metrics.roundness(polygon(4), missing="ignore")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="n_corners must be a positive integer, got 0"):
         metrics.corner_sharpness(polygon(4), 0)
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"drawn \(3, 2\) and reference \(4, 2\) must both be \(T, 2\)"):
         metrics.mse(np.zeros((3, 2)), np.zeros((4, 2)))
     # Dropping missing readings joins the rest.
     sq = densify(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]))
@@ -150,9 +150,9 @@ def test_medial_selection_handles_nan_ties_and_tiny_sets():
     np.testing.assert_array_equal(select_medial([0.7, 0.1], low=0.45, high=0.55), [0, 1])
     np.testing.assert_array_equal(select_medial([0.7, 0.1, 0.4, 0.5], low=0.0, high=0.25), [1])
     assert select_medial([np.nan, np.nan]).size == 0
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"errors must be 1-D \(n,\), got shape \(2, 2\)"):
         select_medial(np.zeros((2, 2)))
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="need 0 ≤ low < high ≤ 1, got low=0.6, high=0.5"):
         select_medial([0.1, 0.2], low=0.6, high=0.5)
 
 
@@ -178,7 +178,7 @@ def test_completeness_is_the_fraction_of_a_turn_swept_around_the_centre():
     with_gap = _arc(1.0).copy()
     with_gap[100:120] = np.nan
     assert completeness(with_gap, c, missing="drop") == pytest.approx(1.0)
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"centre must be a finite \(2,\) point, got \(3,\)"):
         completeness(_arc(1.0), (0.0, 0.0, 0.0))
 
 

@@ -117,19 +117,19 @@ def test_clear_errors():
     trained_only = [i for i in range(len(labels)) if i not in untrained_only]
     with pytest.raises(ConfigError, match="trained"):
         build_sequences(x[trained_only], [labels[i] for i in trained_only], split="mixed")
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"frames must be \(cycles, steps, width\) and non-empty, got shape \(12, 3\)"):
         build_sequences(x[0], labels[:1])
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match="39 labels for 40 cycles"):
         build_sequences(x, labels[:-1])
     bad = x.copy()
     bad[0, 0, 0] = np.nan
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="frames hold NaN or infinity"):
         build_sequences(bad, labels)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"hold must be a range \(min, max\) with 0 <= min <= max, got \(10, 5\)"):
         build_sequences(x, labels, hold=(10, 5))
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="split must be one of .*, got 'some'"):
         build_sequences(x, labels, split="some")
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="unknown object 'duck'"):
         build_sequences(x, [dict(labels[0], object="duck")] + labels[1:])
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"phases must have shape \(12,\), got \(13,\)"):
         build_sequences(x, labels, phases=np.zeros(T + 1))
