@@ -83,15 +83,15 @@ def test_names_and_bad_input():
     assert shapes.label("square_L") == "Square(L)"
     with pytest.raises(ConfigError, match="known shapes"):
         shapes.demonstration("hexagon_R", center=(0, 0), radius=1.0)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="unknown shape 'circle_X'"):
         shapes.demonstration("circle_X", center=(0, 0), radius=1.0)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="radius must be positive, got -1.0"):
         shapes.demonstration("circle_R", center=(0, 0), radius=-1.0)
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match="speed must be 'uniform' or 'human', got 'fast'"):
         shapes.demonstration("circle_R", center=(0, 0), radius=1.0, speed="fast")
-    with pytest.raises(ShapeError):
+    with pytest.raises(ShapeError, match=r"center must have shape \(2,\), got \(3,\)"):
         shapes.demonstration("circle_R", center=(0, 0, 0), radius=1.0)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="center, radius and noise must be finite"):
         shapes.demonstration("circle_R", center=(np.nan, 0), radius=1.0)
 
 

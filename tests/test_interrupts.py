@@ -43,7 +43,7 @@ def test_ctrl_c_stops_fit_within_a_second_and_the_history_matches_the_updates(tm
     timer = _interrupt_after(0.5)
     t0 = time.perf_counter()
     try:
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(KeyboardInterrupt, match="^$"):
             net.fit(x, n_updates=10**6, progress=False)
     finally:
         timer.cancel()
@@ -66,7 +66,7 @@ def test_ctrl_c_stops_a_long_recognition_and_leaves_the_network_as_it_was() -> N
     timer = _interrupt_after(0.5)
     t0 = time.perf_counter()
     try:
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(KeyboardInterrupt, match="^$"):
             net.recognize(x, n_iterations=10**6)
     finally:
         timer.cancel()
@@ -81,7 +81,7 @@ def test_a_divergence_mid_call_keeps_the_history_of_the_updates_it_took() -> Non
     # float after about 17 updates, inside one call into the core.
     net = MTRNN(MTRNNConfig.seq2seq(2, 6, 2), 2, seed=0)
     x = np.random.default_rng(0).uniform(-1, 1, (2, 30, 2))
-    with pytest.raises(devdraw.DivergenceError):
+    with pytest.raises(devdraw.DivergenceError, match=r"diverged: loss or gradient is not finite at update \d+ \("):
         net.fit(x, n_updates=50, lr=1e307, progress=False)  # no callback: the updates go in chunks
     assert 0 < net.n_updates_ < 50
     assert len(net.history_) == net.n_updates_
@@ -162,7 +162,7 @@ def test_ctrl_c_stops_cae_training_between_updates_and_it_resumes_as_if_never_st
         if k == 3:
             timers.append(_interrupt_after(0.005))
 
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt, match="^$"):
         cae.fit(x, n_updates=10**6, callback=after_three, **kw)
     timers[0].join()
     k = cae.n_updates_
@@ -183,7 +183,7 @@ def test_ctrl_c_stops_a_long_reach_fraction() -> None:
     timer = _interrupt_after(0.3)
     t0 = time.perf_counter()
     try:
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(KeyboardInterrupt, match="^$"):
             arm.reach_fraction(tablet, samples=10_000)  # 10^8 grid points: tens of seconds
     finally:
         timer.cancel()

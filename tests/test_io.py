@@ -6,6 +6,7 @@ import io
 import json
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -50,9 +51,9 @@ def test_an_exception_while_writing_keeps_the_old_file_and_leaves_no_temporary(t
 def test_an_interrupt_is_cleaned_up_too_and_a_new_file_is_not_created(tmp_path: Path) -> None:
     def interrupted(f: io.BufferedIOBase) -> None:
         f.write(b"x")
-        raise KeyboardInterrupt
+        raise KeyboardInterrupt("Ctrl-C while writing")
 
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt, match="Ctrl-C while writing"):
         atomic_write(tmp_path / "b.bin", interrupted, binary=True)
     assert os.listdir(tmp_path) == []
 
@@ -97,10 +98,10 @@ def test_json_round_trip_and_bad_json(tmp_path: Path) -> None:
     write_json(tmp_path / "o.json", obj)
     assert read_json(tmp_path / "o.json") == {"x": [1.0, 2.5], "n": -3, "bad": None}
     (tmp_path / "broken.json").write_text('{"x": [1, 2')
-    with pytest.raises(FormatError):
+    with pytest.raises(FormatError, match=r"broken\.json is not a readable JSON file: "):
         read_json(tmp_path / "broken.json")
     (tmp_path / "latin.json").write_bytes(b'"\xff"')
-    with pytest.raises(FormatError):
+    with pytest.raises(FormatError, match=r"latin\.json is not a readable JSON file: "):
         read_json(tmp_path / "latin.json")
 
 
@@ -147,7 +148,7 @@ def test_versioned_npz_round_trips_through_a_path_and_a_file_object(tmp_path: Pa
     _check(*load_versioned_npz(buf, format="devdraw.test", version=3))
     with open(tmp_path / "v.npz", "rb") as f:
         _check(*load_versioned_npz(f, format="devdraw.test", version=3))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="'meta' is reserved for the file's metadata"):
         save_versioned_npz(buf, {"meta": np.zeros(1)}, format="devdraw.test", version=3)
 
 
@@ -197,10 +198,18 @@ def _bad_files(tmp_path: Path) -> dict[str, Path]:
 )
 def test_anything_but_a_readable_file_of_this_format_and_version_is_a_format_error(tmp_path: Path, name: str) -> None:
     path = _bad_files(tmp_path)[name]
-    with pytest.raises(FormatError):
+    unreadable = re.escape(path.name) + r" is not a readable devdraw\.test file: "
+    message = {
+        "foreign": r"foreign\.npz is not a devdraw\.test file \(no devdraw metadata\)",
+        "no_json": r"no_json\.npz is not a devdraw\.test file \(no devdraw metadata\)",
+        "other_format": r"other_format\.npz is not a devdraw\.test file \(format 'devdraw\.other'\)",
+        "other_version": r"other_version\.npz has devdraw\.test format version 4; this devdraw reads version 3",
+        "missing": r"missing\.npz does not exist",
+    }.get(name, unreadable)
+    with pytest.raises(FormatError, match=message):
         load_versioned_npz(path, format="devdraw.test", version=3)
     if path.exists():
-        with open(path, "rb") as f, pytest.raises(FormatError):
+        with open(path, "rb") as f, pytest.raises(FormatError, match=message):
             load_versioned_npz(f, format="devdraw.test", version=3)
 
 

@@ -93,7 +93,7 @@ def test_bad_modes_are_clear_errors(tmp_path) -> None:
     with pytest.raises(devdraw.ConfigError, match="only used"):
         viz.Viewer("spawn", path=tmp_path / "x.rrd")
     v = viz.Viewer("save", path=tmp_path / "t.rrd")
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match="set_time needs exactly one of step or seconds"):
         v.set_time("step")
     v.close()
 
@@ -105,7 +105,7 @@ def test_rerun_argument() -> None:
     assert parser.parse_args(["--rerun", "save", "a.rrd"]).rerun == ("save", "a.rrd")
     assert parser.parse_args(["--rerun", "spawn"]).rerun == ("spawn",)
     for bad in (["--rerun", "save"], ["--rerun", "loud"], ["--rerun", "serve", "x"]):
-        with pytest.raises(SystemExit):
+        with pytest.raises(SystemExit, match="^2$"):
             parser.parse_args(bad)
     assert viz.viewer_from_arg(("off",)).mode == "off"
 
@@ -156,9 +156,9 @@ def test_world_command_streams_a_cycle(tmp_path, capsys: pytest.CaptureFixture[s
         and entities["/world/room/ellipsoids"] == 110
     )
     assert viz.read_recording_views(path) == 4  # the room, the camera, the joints, the phase
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit, match="^2$"):
         main(["world", "--object", "duck"])
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit, match="^2$"):
         main(["world", "--position", "360", "--quick"])
     assert "positional relation must lie in [0, 360)" in capsys.readouterr().err
 
@@ -169,7 +169,7 @@ def test_a_layout_and_whole_series_in_one_call(tmp_path):
         v.layout([("3d", "world", "room"), ("2d", "camera", "camera"), ("series", "joints", "joints")])
         v.scalar_columns("joints/a", np.arange(7.0), seconds=np.arange(7) * 0.1)
         v.scalar_columns("joints/b", np.ones((7, 3)))
-        with pytest.raises(devdraw.ShapeError):
+        with pytest.raises(devdraw.ShapeError, match=r"steps must have shape \(7,\), got \(6,\)"):
             v.scalar_columns("joints/c", np.ones((7, 3)), steps=np.arange(6))
         with pytest.raises(devdraw.ConfigError, match="view kinds"):
             v.layout([("4d", "x", "y")])

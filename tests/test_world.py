@@ -67,7 +67,7 @@ def test_arm_ik_recovers_reachable_hands() -> None:
     hands = robot.arm_points(q, "left")[:, 3]
     sol = robot.arm_ik(hands, "left", rest=np.array([0.6, 0.1, -0.5, -1.0]))
     np.testing.assert_allclose(robot.arm_points(sol, "left")[:, 3], hands, atol=1e-4)
-    with pytest.raises(devdraw.UnreachableError):
+    with pytest.raises(devdraw.UnreachableError, match=r"left hand cannot reach \[0\.5, 0\.1, 0\.1\] m within"):
         robot.arm_ik(np.array([[0.5, 0.1, 0.1]]), "left", rest=np.zeros(4))
 
 
@@ -82,7 +82,7 @@ def test_camera_pose_and_joint_scaling() -> None:
     np.testing.assert_allclose(robot.scale_joints(lim[:, 1]), 1.0)
     q = np.random.default_rng(0).uniform(lim[:, 0], lim[:, 1], (5, 10))
     np.testing.assert_allclose(robot.unscale_joints(robot.scale_joints(q, dtype=np.float64)), q)
-    with pytest.raises(devdraw.ShapeError):
+    with pytest.raises(devdraw.ShapeError, match=r"must end in a dimension of 10 joints, got shape \(9,\)"):
         robot.scale_joints(np.zeros(9))
 
 
@@ -302,7 +302,7 @@ def test_config_round_trips_and_quick_takes_overrides() -> None:
     c = world.CycleConfig.quick(camera="top", noise_variance=2e-4)
     assert c.phase_steps == (40, 15, 40, 15) and c.camera == "top" and c.noise_variance == 2e-4
     assert world.CycleConfig.from_dict(json.loads(json.dumps(c.to_dict()))) == c
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match="unknown camera 'nose'"):
         world.CycleConfig.quick(camera="nose")
 
 
@@ -352,10 +352,10 @@ def test_bad_input_gives_clear_errors() -> None:
     for bad in (-1.0, 360.0, 400.0, float("nan"), "north"):
         with pytest.raises(devdraw.ConfigError, match="positional relation"):
             world.simulate_cycle("chick", "move-up", bad)
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match=r"phase_steps must be four counts of at least 4 steps, got \(160,"):
         world.CycleConfig(phase_steps=(160, 60, 160))
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match="unknown camera 'nose'"):
         world.CycleConfig(camera="nose")
-    with pytest.raises(devdraw.ConfigError):
+    with pytest.raises(devdraw.ConfigError, match="recording must be >= 0, got -1"):
         world.simulate_cycle("chick", "move-up", 180.0, recording=-1)
     assert tasks.parse_object("Watering_Can") == "watering-can"
