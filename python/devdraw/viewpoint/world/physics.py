@@ -434,7 +434,9 @@ class CycleRun:
     :func:`simulate_cycle` is this loop fed :meth:`recording_arms` and the plan's grip, so a run
     given the same arms and grip records the same cycle, bit for bit. The arguments are
     :func:`simulate_cycle`'s; ``arms`` (8,) are the arm joints at the start (default: the
-    recording's, :meth:`recording_arms` ``[0]``).
+    recording's, :meth:`recording_arms` ``[0]``); with ``final_frame`` the last step also senses
+    the state after the cycle (not part of the recording). :attr:`imitation_path` is the toy's
+    (u, v, tilt) in the robot's plane at every PID sample of the imitation phase so far.
     """
 
     def __init__(
@@ -448,6 +450,7 @@ class CycleRun:
         config: CycleConfig | None = None,
         render_images: bool = True,
         arms: np.ndarray | None = None,
+        final_frame: bool = False,
     ) -> None:
         self.object, self.action = tasks.parse_object(object), tasks.parse_action(action)
         self.position = tasks.parse_position(position)
@@ -463,7 +466,8 @@ class CycleRun:
         self.demonstrator = FIXED_DEMONSTRATOR if cfg.demonstrator is None else cfg.demonstrator.draw(rng)
         self._pixel_rng = np.random.default_rng(pixel_seq)
         self.plan = tasks.robot_plan(self.object, self.action, cfg.phase_steps, cfg.handover)
-        self.render_images = bool(render_images)
+        self.render_images, self.final_frame = bool(render_images), bool(final_frame)
+        self.imitation_path: list[tuple[float, float, float]] = []
         self.model = object_model(self.object)
         self.stance = self.position + self.demonstrator.stance
         self._rest_right, self._rest_left = tasks.demonstrator_rest(self.stance)
@@ -586,6 +590,8 @@ class CycleRun:
         contacts = PhaseContacts(
             plane, sil, model.mass, toy, hands, radii, step_seconds=cfg.step_seconds, substeps=cfg.substeps
         )
+        if track is None:
+            self.imitation_path.append(contacts.pose())
         self._toy(plane, contacts.pose(), yaw[0])
         holder = GRASP_ROBOT if track is None else GRASP_DEMONSTRATOR
         return _Phase(index, plane, contacts, yaw, track, targets, holder)
@@ -648,23 +654,25 @@ class CycleRun:
             closed = bool(grip)
         self._neck.update(self._toy_position)
         samples = ph.contacts.step(targets, closed)
+        if ph.track is None:
+            self.imitation_path += [(float(p[0]), float(p[1]), float(p[2])) for p in samples]
         for s in samples[:-1]:
             self._neck.update(ph.plane.to_world(s[:2]))
-        self._record["grasped"].append(np.int8(ph.holder if ph.contacts.grasped else GRASP_NONE))
+        self._record["grasped"].append(np.array(ph.holder if ph.contacts.grasped else GRASP_NONE, dtype=np.int8))
         self._arms, self.k = nxt, self.k + 1
         end = samples[-1]
         if j + 1 == cfg.phase_steps[ph.index] and ph.index < 3:
             self._phase = self._begin(ph.index + 1, ph.plane.to_world(end[:2]))
         else:
             self._toy(ph.plane, end, ph.yaw[(j + 1) * SAMPLES_PER_STEP])
-        if not self.done:
+        if not self.done or self.final_frame:
             self._observe()
 
     def cycle(self) -> Cycle:
         """The recording of the whole cycle (:class:`Cycle`), once :attr:`done`."""
         if not self.done:
             raise StageError(f"the cycle has {self.total - self.k} steps to go: call step() until done")
-        rec = self._record
+        rec = {name: rows[: self.total] for name, rows in self._record.items()}
         return Cycle(
             object=self.object,
             action=self.action,
