@@ -1212,7 +1212,8 @@ def test_bad_input_gives_a_clear_devdraw_error(bad: Case, given: Given, tmp_path
     arg = tmp_path if bad.setup is None else bad.setup(given, tmp_path)
     before = _files(tmp_path)
     t0 = time.perf_counter()
-    with pytest.raises(BaseException) as caught:  # BaseException: pyo3's PanicException is one
+    # BaseException: pyo3's PanicException is one. The message must match the case's keyword.
+    with pytest.raises(BaseException, match=re.compile(bad.match, re.IGNORECASE)) as caught:
         bad.call(given, arg)
     elapsed = time.perf_counter() - t0
     err = caught.value
@@ -1220,7 +1221,6 @@ def test_bad_input_gives_a_clear_devdraw_error(bad: Case, given: Given, tmp_path
         f"expected {bad.error.__name__}, got {type(err).__module__}.{type(err).__name__}: {err}"
     )
     message = str(err)
-    assert re.search(bad.match, message, re.IGNORECASE), message
     assert "\n" not in message, f"the message is not one line: {message!r}"
     assert _files(tmp_path) == before, "a file was left behind"
     assert elapsed < SECONDS, f"took {elapsed:.1f} s to refuse"
@@ -1240,7 +1240,7 @@ def test_saving_over_a_folder_leaves_no_temporary_file(what: str, given: Given, 
     target = tmp_path / "target"
     (target / "inside").mkdir(parents=True)
     obj = {"mtrnn": lambda: given.net, "agent": lambda: given.agent, "cae": lambda: given.cae}[what]()
-    with pytest.raises(IsADirectoryError):
+    with pytest.raises(IsADirectoryError, match="Is a directory"):
         obj.save(target)
     assert _files(tmp_path) == {"target", "target/inside"}
 

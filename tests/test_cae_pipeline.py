@@ -68,17 +68,17 @@ def test_worker_errors_propagate_and_ctrl_c_leaves_no_worker():
     x = _tiny_recordings().astype(np.float32) / 127.5 - 1.0
     x[2, 3, 0, 0, 0] = np.nan  # only some batches hold it: the error comes from the worker mid-run
     cae = CAE(CAEConfig.tiny(), seed=0)
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="images hold NaN or infinity"):
         cae.fit(x, n_updates=200, **KW)
     assert not _workers()
 
     def interrupt(k: int, _loss: float) -> bool:
         if k == 3:
-            raise KeyboardInterrupt
+            raise KeyboardInterrupt("Ctrl-C at update 3")
         return False
 
     cae = CAE(CAEConfig.tiny(), seed=0)
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt, match="Ctrl-C at update 3"):
         cae.fit(_tiny_recordings(), n_updates=50, callback=interrupt, **KW)
     assert cae.n_updates_ == 3 and not _workers()
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import types
 
@@ -52,7 +53,7 @@ def test_debug_shows_the_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_other_errors_are_not_swallowed(monkeypatch: pytest.MonkeyPatch) -> None:
     # A bug is not bad input: it must surface with its traceback.
     _fake_commands(monkeypatch, ZeroDivisionError("bug"))
-    with pytest.raises(ZeroDivisionError):
+    with pytest.raises(ZeroDivisionError, match="^bug$"):
         cli.main(["boom"])
 
 
@@ -72,25 +73,25 @@ def test_bad_numbers_are_refused_at_parse_time(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], value: str
 ) -> None:
     _fake_commands(monkeypatch, None)
-    with pytest.raises(SystemExit) as e:
+    with pytest.raises(SystemExit, match="^2$") as e:
         cli.main(["boom", "--n", value])
     assert e.value.code == 2
     assert "expected an integer ≥ 1" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
-    ("parse", "good", "bad"),
+    ("parse", "good", "bad", "expected"),
     [
-        (cli.non_negative_int, ["0", "7"], ["-1", "2.0"]),
-        (cli.positive_float, ["0.5", "3"], ["0", "-1", "nan", "inf"]),
-        (cli.fraction, ["0", "0.5", "1"], ["-0.1", "1.01", "nan"]),
+        (cli.non_negative_int, ["0", "7"], ["-1", "2.0"], "expected an integer ≥ 0"),
+        (cli.positive_float, ["0.5", "3"], ["0", "-1", "nan", "inf"], "expected a number > 0"),
+        (cli.fraction, ["0", "0.5", "1"], ["-0.1", "1.01", "nan"], r"expected a number in \[0, 1\]"),
     ],
 )
-def test_argument_types(parse, good: list[str], bad: list[str]) -> None:
+def test_argument_types(parse, good: list[str], bad: list[str], expected: str) -> None:
     for g in good:
         parse(g)
     for b in bad:
-        with pytest.raises(argparse.ArgumentTypeError):
+        with pytest.raises(argparse.ArgumentTypeError, match=rf"^{expected}, got '{re.escape(b)}'$"):
             parse(b)
 
 

@@ -102,15 +102,15 @@ def test_pen_uniform_babbling_stays_on_the_tablet(arm):
 
 
 def test_bad_babbling_settings(arm):
-    for bad in (
-        BabblingConfig(speed=0.0),
-        BabblingConfig(distribution="gauss"),
-        BabblingConfig(box="room"),
-        BabblingConfig(n_sequences=0),
-        BabblingConfig(margin=0.6),
-        BabblingConfig(pause=-1),
+    for bad, message in (
+        (BabblingConfig(speed=0.0), r"babbling speed must be positive \(rad/s\), got 0.0"),
+        (BabblingConfig(distribution="gauss"), "babbling distribution must be 'joint' or 'pen', got 'gauss'"),
+        (BabblingConfig(box="room"), "babbling box must be 'tablet' or 'limits', got 'room'"),
+        (BabblingConfig(n_sequences=0), "need n_sequences ≥ 1 and n_steps ≥ 2, got 0, 100"),
+        (BabblingConfig(margin=0.6), r"babbling margin must lie in \[0, 0.5\), got 0.6"),
+        (BabblingConfig(pause=-1), "babbling pause must be an integer ≥ 0, got -1"),
     ):
-        with pytest.raises(ConfigError):
+        with pytest.raises(ConfigError, match=message):
             babble(arm, bad)
 
 
@@ -121,7 +121,7 @@ def test_normalizer_round_trip_and_errors():
     np.testing.assert_allclose(n.inverse(n.transform(x)), x)
     assert Normalizer.from_dict(n.to_dict()) == n
     assert n.channels(slice(1, 2)) == Normalizer(np.array([-1.0]), np.array([1.0]))
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"every high must exceed its low: low=\[1\.\], high=\[0\.\]"):
         Normalizer(np.array([1.0]), np.array([0.0]))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"last axis must have 2 channels, got shape \(3, 3\)"):
         n.transform(np.zeros((3, 3)))

@@ -106,7 +106,7 @@ def test_bad_command_lines_are_rejected_when_parsed(tmp_path, capsys):
         ["--rerun", "spawn", "x.rrd"],
         ["--self-model", "huge"],
     ):
-        with pytest.raises(SystemExit) as e:
+        with pytest.raises(SystemExit, match="^2$") as e:
             main(["drawing", "--quick", "--out", str(tmp_path), *bad])
         assert e.value.code == 2, bad
         assert bad[0] in capsys.readouterr().err

@@ -215,11 +215,24 @@ def test_load_rejects_foreign_corrupt_and_truncated_files(tmp_path) -> None:
     np.savez(tmp_path / "v2.npz", **{**data, "meta": np.array(json.dumps({**meta, "version": 2}))})
     np.savez(tmp_path / "no_config.npz", **{**data, "meta": np.array(json.dumps({**meta, "config": None}))})
     np.savez(tmp_path / "bad_shape.npz", **{**data, "opt/m_w": np.zeros(3)})
-    names = ["other", "junk", "empty", "truncated", "corrupt", "no_param", "v2", "no_config", "bad_shape", "missing"]
-    for name in names:
-        with pytest.raises(devdraw.FormatError):
+    unreadable = "is not a readable devdraw.mtrnn file: "
+    inconsistent = "is not a consistent devdraw MTRNN file: "
+    messages = {
+        "other": r"is not a devdraw\.mtrnn file \(no devdraw metadata\)",
+        "junk": unreadable,
+        "empty": unreadable,
+        "truncated": unreadable,
+        "corrupt": unreadable,
+        "no_param": inconsistent + r"state_dict keys do not match the drawing preset: missing \['u0_slow'\]",
+        "v2": r"has devdraw\.mtrnn format version 2; this devdraw reads version 1",
+        "no_config": inconsistent + "an MTRNN config must be a mapping, got NoneType",
+        "bad_shape": inconsistent + "shape error: optimizer moments must all be empty or come in pairs",
+        "missing": "does not exist",
+    }
+    for name, message in messages.items():
+        with pytest.raises(devdraw.FormatError, match=rf"{name}\.npz {message}"):
             MTRNN.load(tmp_path / f"{name}.npz")
-    with pytest.raises(devdraw.FormatError):
+    with pytest.raises(devdraw.FormatError, match="the file " + unreadable):
         MTRNN.load(io.BytesIO(good[:100]))
 
 
@@ -231,17 +244,29 @@ def test_set_initial_states_grows_the_table() -> None:
 
 
 @pytest.mark.parametrize(
-    "make, error",
+    "make, error, message",
     [
-        (lambda: MTRNNConfig.drawing(4, 20, 8, tau_slow=0.5), devdraw.ConfigError),
-        (lambda: MTRNNConfig.seq2seq(4, 0, 8), devdraw.ConfigError),
-        (lambda: MTRNNConfig("lstm", 1, 1, 1, 1.0, 1.0, 1.0), devdraw.ConfigError),
-        (lambda: MTRNN(MTRNNConfig.drawing(2, 3, 2), 2, dtype="float16"), devdraw.ConfigError),
-        (lambda: MTRNN(MTRNNConfig.drawing(2, 3, 2), 0), devdraw.ConfigError),
+        (
+            lambda: MTRNNConfig.drawing(4, 20, 8, tau_slow=0.5),
+            devdraw.ConfigError,
+            "tau_slow must be a finite number ≥ 1, got 0.5",
+        ),
+        (lambda: MTRNNConfig.seq2seq(4, 0, 8), devdraw.ConfigError, "n_fast must be a positive integer, got 0"),
+        (lambda: MTRNNConfig("lstm", 1, 1, 1, 1.0, 1.0, 1.0), devdraw.ConfigError, "unknown preset 'lstm'"),
+        (
+            lambda: MTRNN(MTRNNConfig.drawing(2, 3, 2), 2, dtype="float16"),
+            devdraw.ConfigError,
+            "dtype must be 'float64' or 'float32', got 'float16'",
+        ),
+        (
+            lambda: MTRNN(MTRNNConfig.drawing(2, 3, 2), 0),
+            devdraw.ConfigError,
+            "n_sequences must be a positive integer, got 0",
+        ),
     ],
 )
-def test_bad_configs(make, error) -> None:
-    with pytest.raises(error):
+def test_bad_configs(make, error, message) -> None:
+    with pytest.raises(error, match=message):
         make()
 
 
@@ -251,35 +276,112 @@ def small() -> MTRNN:
 
 
 @pytest.mark.parametrize(
-    "call, error",
+    "call, error, message",
     [
-        (lambda n: n.loss_and_gradients(np.zeros((2, 5))), devdraw.ShapeError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 3))), devdraw.ShapeError),
-        (lambda n: n.loss_and_gradients(np.zeros((3, 5, 2))), devdraw.ShapeError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 0, 2))), devdraw.ShapeError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 1, 2))), devdraw.ShapeError),
-        (lambda n: n.loss_and_gradients(np.full((2, 5, 2), np.nan)), devdraw.NonFiniteError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.array([0.5, 1.0])), devdraw.ConfigError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.zeros(3)), devdraw.ShapeError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.zeros(2)), devdraw.ConfigError),
-        (lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), closed_loop=1.5), devdraw.ConfigError),
-        (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer="rmsprop", progress=False), devdraw.ConfigError),
-        (lambda n: n.fit(np.zeros((2, 5, 2)), lr=-1.0, progress=False), devdraw.ConfigError),
-        (lambda n: n.recognize(np.zeros((1, 5, 2)), infer="fast"), devdraw.ConfigError),
-        (lambda n: n.generate(np.zeros((1, 3)), np.zeros((1, 3)), 5), devdraw.ShapeError),
-        (lambda n: n.load_state_dict({"w_io_fast": np.zeros((2, 3))}), devdraw.ConfigError),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 5))),
+            devdraw.ShapeError,
+            r"sequences must be an array of shape \(S, T, n\), got 2 dimensions",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 5, 3))),
+            devdraw.ShapeError,
+            r"frames must have 2 dimensions, got shape \(2, 5, 3\)",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((3, 5, 2))),
+            devdraw.ShapeError,
+            "the batch has 3 sequences but there are 2 initial states",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 0, 2))),
+            devdraw.ShapeError,
+            r"sequences must not be empty, got shape \(2, 0, 2\)",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 1, 2))),
+            devdraw.ShapeError,
+            r"a loss needs sequences of at least 2 steps",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.full((2, 5, 2), np.nan)),
+            devdraw.NonFiniteError,
+            "sequence 0, step 0, dimension 0 is NaN and not masked out",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.array([0.5, 1.0])),
+            devdraw.ConfigError,
+            "mask values must be 0 or 1, found 0.5",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.zeros(3)),
+            devdraw.ShapeError,
+            r"mask must have shape \(2,\) or \(2, 5, 2\), got \(3,\)",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), mask=np.zeros(2)),
+            devdraw.ConfigError,
+            "the mask observes no target in frames 1…T−1",
+        ),
+        (
+            lambda n: n.loss_and_gradients(np.zeros((2, 5, 2)), closed_loop=1.5),
+            devdraw.ConfigError,
+            r"closed-loop ratio must lie in \[0, 1\], got 1.5",
+        ),
+        (
+            lambda n: n.fit(np.zeros((2, 5, 2)), optimizer="rmsprop", progress=False),
+            devdraw.ConfigError,
+            "optimizer must be one of adam, sgd, got 'rmsprop'",
+        ),
+        (
+            lambda n: n.fit(np.zeros((2, 5, 2)), lr=-1.0, progress=False),
+            devdraw.ConfigError,
+            "lr must be a finite number ≥ 0, got -1.0",
+        ),
+        (
+            lambda n: n.recognize(np.zeros((1, 5, 2)), infer="fast"),
+            devdraw.ConfigError,
+            'infer must be "both" or "slow", got "fast"',
+        ),
+        (
+            lambda n: n.generate(np.zeros((1, 3)), np.zeros((1, 3)), 5),
+            devdraw.ShapeError,
+            r"u0_slow must have shape \(S, 2\), got \(1, 3\)",
+        ),
+        (
+            lambda n: n.load_state_dict({"w_io_fast": np.zeros((2, 3))}),
+            devdraw.ConfigError,
+            r"state_dict keys do not match the drawing preset: missing \['b_fast'",
+        ),
         (
             lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=OptimizerSettings(), lr=0.1, progress=False),
             devdraw.ConfigError,
+            r"give either OptimizerSettings or the keywords \['lr'\], not both",
         ),
-        (lambda n: n.recognize(np.zeros((1, 5, 2)), optimizer=OptimizerSettings(), clip=1.0), devdraw.ConfigError),
-        (lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=0.01, progress=False), devdraw.ConfigError),
-        (lambda n: n.fit(np.zeros((2, 5, 2)), betas=(0.9, 1.0), progress=False), devdraw.ConfigError),
-        (lambda n: setattr(n, "n_threads", 0), devdraw.ConfigError),
+        (
+            lambda n: n.recognize(np.zeros((1, 5, 2)), optimizer=OptimizerSettings(), clip=1.0),
+            devdraw.ConfigError,
+            r"give either OptimizerSettings or the keywords \['clip'\], not both",
+        ),
+        (
+            lambda n: n.fit(np.zeros((2, 5, 2)), optimizer=0.01, progress=False),
+            devdraw.ConfigError,
+            "optimizer must be a method name or an OptimizerSettings, got float",
+        ),
+        (
+            lambda n: n.fit(np.zeros((2, 5, 2)), betas=(0.9, 1.0), progress=False),
+            devdraw.ConfigError,
+            r"betas must lie in \[0, 1\), got \(0.9, 1.0\)",
+        ),
+        (
+            lambda n: setattr(n, "n_threads", 0),
+            devdraw.ConfigError,
+            "n_threads must be an integer from 1 to 1024, got 0",
+        ),
     ],
 )
-def test_bad_input_raises_devdraw_errors_that_are_value_errors(small: MTRNN, call, error) -> None:
-    with pytest.raises(error) as info:
+def test_bad_input_raises_devdraw_errors_that_are_value_errors(small: MTRNN, call, error, message) -> None:
+    with pytest.raises(error, match=message) as info:
         call(small)
     assert isinstance(info.value, devdraw.DevdrawError) and isinstance(info.value, ValueError)
 

@@ -103,7 +103,7 @@ def test_bad_states_and_frames_are_one_line_errors():
     with pytest.raises(ShapeError, match="does not fit"):
         net.step(np.zeros((2, N)), bad)
     nan = MTRNNState(state.u_io, state.u_fast, state.u_slow, np.full_like(state.y, np.nan), 1)
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="non-finite input: the state holds NaN or infinite values"):
         net.step(np.zeros((2, N)), nan)
     with pytest.raises(ConfigError, match="both"):
         net.initial_state(np.zeros((2, 6)))

@@ -31,12 +31,15 @@ def test_a_failed_load_state_dict_leaves_the_network_as_it_was(preset: str) -> N
     before, updates, history = net.state_dict(), net.n_updates_, net.history_.copy()
     other = MTRNN(make(3, 8, 2), 6, seed=1).state_dict()  # another table of initial states: 6 rows
     names = list(other)
-    for broken in (
-        {**other, names[-1]: np.zeros((1, 1))},  # the last key has a wrong shape
-        {**other, names[0]: np.full_like(other[names[0]], np.nan)},  # the first holds NaN
-        {**other, "u0_slow": other["u0_slow"][:5]},  # row counts that disagree
+    for broken, message in (
+        # the last key has a wrong shape
+        ({**other, names[-1]: np.zeros((1, 1))}, rf"{names[-1]} must have shape .*, got \(1, 1\)"),
+        # the first holds NaN
+        ({**other, names[0]: np.full_like(other[names[0]], np.nan)}, f"{names[0]} holds NaN"),
+        # row counts that disagree
+        ({**other, "u0_slow": other["u0_slow"][:5]}, r"u0_slow must have shape \(6, 2\), got \(5, 2\)"),
     ):
-        with pytest.raises(devdraw.DevdrawError):
+        with pytest.raises(devdraw.DevdrawError, match=message):
             net.load_state_dict(broken)
         for k, v in net.state_dict().items():
             np.testing.assert_array_equal(v, before[k])
@@ -72,7 +75,7 @@ def test_a_float64_value_beyond_float32s_range_is_refused_before_anything_change
     before = net.state_dict()
     for name in (next(iter(before)), "u0_slow"):
         big = {**{k: v.astype(np.float64) for k, v in before.items()}, name: np.full(before[name].shape, 1e39)}
-        with pytest.raises(devdraw.NonFiniteError):
+        with pytest.raises(devdraw.NonFiniteError, match=r"values beyond ±3\.4e\+38 would be infinite in this float32"):
             net.load_state_dict(big)
         for k, v in net.state_dict().items():
             np.testing.assert_array_equal(v, before[k])

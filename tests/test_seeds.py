@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import re
 
 import numpy as np
 import pytest
@@ -54,13 +55,14 @@ def test_derived_generators_are_independent_streams() -> None:
 
 @pytest.mark.parametrize("seed", [-1, 1.5, "3", None, True, np.bool_(False)])
 def test_bad_root_seeds_raise(seed: object) -> None:
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=rf"^seed must be a non-negative integer, got {re.escape(repr(seed))}$"):
         derive_seed(seed, "a")  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("name", [-1, 2.0, None, True, b"a", ("a",)])
 def test_bad_names_raise(name: object) -> None:
-    with pytest.raises(ConfigError):
+    expected = "integer seed names must be non-negative" if name == -1 else "seed names are strings or integers"
+    with pytest.raises(ConfigError, match=rf"^{expected}, got {re.escape(repr(name))}$"):
         derive_seed(0, name)  # type: ignore[arg-type]
 
 

@@ -75,17 +75,17 @@ def test_wilson_interval_closed_form() -> None:
 
 
 @pytest.mark.parametrize(
-    "call",
+    "call, message",
     [
-        lambda: t_quantile(1.0, 3),
-        lambda: t_cdf(0.0, 0.0),
-        lambda: wilson_interval(3, 2),
-        lambda: mean_interval([1.0, float("inf")]),
-        lambda: mean_interval([1.0], level=1.5),
+        (lambda: t_quantile(1.0, 3), "a quantile needs 0 < p < 1, got 1.0"),
+        (lambda: t_cdf(0.0, 0.0), "degrees of freedom must be positive, got 0.0"),
+        (lambda: wilson_interval(3, 2), r"successes \(3\) cannot exceed n \(2\)"),
+        (lambda: mean_interval([1.0, float("inf")]), "values holds an infinite value"),
+        (lambda: mean_interval([1.0], level=1.5), r"level must lie in \(0, 1\), got 1.5"),
     ],
 )
-def test_bad_inputs_are_config_errors(call) -> None:
-    with pytest.raises(ConfigError):
+def test_bad_inputs_are_config_errors(call, message) -> None:
+    with pytest.raises(ConfigError, match=message):
         call()
 
 

@@ -203,7 +203,7 @@ def test_a_diverging_execution_of_generated_joints_is_a_failure(monkeypatch):
     monkeypatch.setattr(
         E.execution, "execute_imitation", _FakeWorld(diverge=[cycles.frames[0, s0 : s0 + ni + 1, E.ARM_COLUMNS]])
     )
-    with pytest.raises(DivergenceError):
+    with pytest.raises(DivergenceError, match=r"the contact simulation diverged \(the toy left the table\)"):
         E.imitation_rows(generated, cycles, TINY_CYCLE)
 
 

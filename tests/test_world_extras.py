@@ -95,5 +95,5 @@ def test_the_package_names_resolve_lazily(name: str) -> None:
     assert name in vp.__all__ and name in dir(vp)
     value = getattr(vp, name)
     assert getattr(sys.modules[vp._HOMES[name]], name) is value
-    with pytest.raises(AttributeError):
+    with pytest.raises(AttributeError, match="module 'devdraw.viewpoint' has no attribute 'not_a_name'"):
         vp.not_a_name  # noqa: B018

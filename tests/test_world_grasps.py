@@ -79,7 +79,7 @@ def test_grasps_check_their_fields() -> None:
         dataclasses.replace(ok, approach_height=-0.01)
     with pytest.raises(devdraw.ConfigError, match="approach_height"):
         dataclasses.replace(tasks.GRASPS["chick"], approach_height=0.02)
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match="'mappingproxy' object does not support item assignment"):
         tasks.GRASPS["chick"] = ok  # type: ignore[index]
 
 
