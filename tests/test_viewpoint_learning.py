@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
-from devdraw import ConfigError, ShapeError
+from devdraw import ConfigError, ShapeError, StageError
 from devdraw.analysis import PCA, linear_probe_accuracy, silhouette_samples, silhouette_score
 from devdraw.cli import build_parser
 from devdraw.cli import main as cli_main
@@ -432,6 +432,16 @@ def test_the_learning_layer_imports_without_torch():
     assert r.returncode == 0, r.stderr
     assert "MISSING paper 2's CAE needs torch" in r.stdout and "pip install 'devdraw[viewpoint]'" in r.stdout
     assert "HELP 0" in r.stdout and "--mtrnn-paper" in r.stdout
+
+
+def test_figures_and_summary_before_the_evaluation_name_the_call_to_make_first(tmp_path):
+    exp = ViewpointExperiment(ViewpointConfig.quick(), tmp_path / "run", progress=False, log=None)
+    first = r"ViewpointExperiment: call evaluation\(\) first \(or run\(\)\)"
+    with pytest.raises(StageError, match=first):
+        exp.figures()
+    with pytest.raises(StageError, match=first):
+        exp.summary()
+    assert not (tmp_path / "run").exists()  # refused before anything is written
 
 
 # --- end to end (slow) -------------------------------------------------------------------------------

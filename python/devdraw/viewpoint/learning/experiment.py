@@ -63,6 +63,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from devdraw._checks import need_stage
 from devdraw._core import __version__
 from devdraw.errors import ConfigError
 from devdraw.io import (
@@ -469,12 +470,14 @@ class ViewpointExperiment:
         )
 
     def figures(self) -> list[Path]:
-        """Writes the PNG figures into ``figures/``."""
+        """Writes the PNG figures into ``figures/`` (from the evaluation's files: a
+        :class:`~devdraw.StageError` before the evaluation stage has run)."""
         from devdraw.viewpoint.learning import figures as LF
 
         folder = self.out / "figures"
         if self.done("figures"):
             return sorted(folder.glob("*.png"))
+        self._need_evaluation()
         t0 = time.perf_counter()
         paths = LF.write_all(self.out, folder, phase_steps=self.config.cycle.phase_steps)
         write_text(folder / "done", "\n".join(p.name for p in paths))
@@ -547,5 +550,12 @@ class ViewpointExperiment:
         write_json(path, timings)
 
     def summary(self) -> Summary:
-        """The paper's numbers beside this run's (from the files of the run folder)."""
+        """The paper's numbers beside this run's (from the files of the run folder; a
+        :class:`~devdraw.StageError` before the evaluation stage has run)."""
+        self._need_evaluation()
         return Summary.read(self.out, profile=self.config.profile)
+
+    def _need_evaluation(self) -> None:
+        """The figures and the summary read the files the evaluation writes, and do not compute
+        them: a :class:`~devdraw.StageError` naming the call to make first when they are missing."""
+        need_stage(self.done("evaluation"), "ViewpointExperiment", "evaluation()", alternative="run()")
