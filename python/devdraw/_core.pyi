@@ -63,9 +63,7 @@ def pen_tablet_defaults() -> dict[str, float]: ...
 class NaoArmCore:
     """planar_arm::NaoArm; arrays are (N, 2) float64 (radians / metres, tablet frame)."""
 
-    def __init__(
-        self, side: str, pen_offset: tuple[float, float], tablet_centre: tuple[float, float]
-    ) -> None: ...
+    def __init__(self, side: str, pen_offset: tuple[float, float], tablet_centre: tuple[float, float]) -> None: ...
     @property
     def side(self) -> str: ...
     @property
@@ -127,9 +125,7 @@ class ArmRunCore:
 class PenTabletCore:
     """planar_arm::PenTablet, centred on the tablet frame's origin (metres)."""
 
-    def __init__(
-        self, width: float, height: float, resolution: float, proximity_height: float
-    ) -> None: ...
+    def __init__(self, width: float, height: float, resolution: float, proximity_height: float) -> None: ...
     @property
     def x_range(self) -> tuple[float, float]: ...
     @property
@@ -228,7 +224,11 @@ class _Network(Generic[_F]):
         """(u, y) one step after the state (u, y) at t, fed frame."""
         ...
     def train(
-        self, batch: BatchF64 | BatchF32, n_updates: int, optimizer: OptimizerSettings
+        self,
+        batch: BatchF64 | BatchF32,
+        n_updates: int,
+        optimizer: OptimizerSettings,
+        shared_initial_state: bool = False,
     ) -> list[float]: ...
     def recognize(
         self,

@@ -359,12 +359,16 @@ macro_rules! bind {
             /// returns the loss before each. Every update's loss joins the history as it is
             /// taken, so a divergence or a Ctrl-C (checked between updates: the pending
             /// `KeyboardInterrupt` is raised here) leaves the history matching the updates.
+            /// With `shared_initial_state` every sequence starts from one initial state, trained
+            /// as one parameter (it starts at the sequences' mean).
+            #[pyo3(signature = (batch, n_updates, optimizer, shared_initial_state=false))]
             fn train(
                 &self,
                 py: Python<'_>,
                 batch: &$batch,
                 n_updates: usize,
                 optimizer: &Bound<'_, PyAny>,
+                shared_initial_state: bool,
             ) -> PyResult<Vec<f64>> {
                 let s = self::optimizer(optimizer)?;
                 let mut interrupt = Interrupt::new();
@@ -374,7 +378,10 @@ macro_rules! bind {
                         &batch.inner,
                         n_updates,
                         &s,
-                        Trainable::ALL,
+                        Trainable {
+                            shared_u0: shared_initial_state,
+                            ..Trainable::ALL
+                        },
                         &mut t.history,
                         || interrupt.pending(),
                     );

@@ -525,6 +525,11 @@ impl<T: Real> Network<T> {
         mut stop: impl FnMut() -> bool,
     ) -> Result<usize> {
         self.check_loss_batch(batch, self.params.n_seq())?;
+        let n_ctx = self.params.layout().n_ctx;
+        let shared = trainable.shared_u0 && self.params.n_seq() > 1;
+        if shared {
+            share_mean(n_ctx, &mut self.params.u0);
+        }
         for k in 0..n_updates {
             if stop() {
                 return Ok(k);
@@ -538,9 +543,17 @@ impl<T: Real> Network<T> {
             )?;
             check_finite(&g, self.optimizer.step() + 1, k)?;
             mask_groups(self.params.layout(), &mut g, trainable);
+            if shared {
+                // the shared state's gradient in the first column, none in the others, so the
+                // clipping norm and Adam's moments see the one parameter once
+                sum_into_first(n_ctx, &mut g.u0);
+            }
             let Params { weights, u0, .. } = &mut self.params;
             self.optimizer
                 .apply(settings, weights, u0, &mut g.weights, &mut g.u0)?;
+            if shared {
+                copy_first(n_ctx, u0);
+            }
             losses.push(g.loss);
         }
         Ok(n_updates)
@@ -667,6 +680,37 @@ fn check_finite<T: Real>(g: &Gradients<T>, step: u64, k: usize) -> Result<()> {
 }
 
 /// Zeroes the gradient of the groups that are not trained.
+/// Every column (n_ctx each) of `u0` set to the columns' mean.
+fn share_mean<T: Real>(n_ctx: usize, u0: &mut [T]) {
+    let n = u0.len() / n_ctx;
+    let mut mean = vec![T::zero(); n_ctx];
+    for col in u0.chunks_exact(n_ctx) {
+        mean.iter_mut().zip(col).for_each(|(m, &v)| *m += v);
+    }
+    let scale = T::of(1.0 / n as f64);
+    mean.iter_mut().for_each(|m| *m *= scale);
+    u0.chunks_exact_mut(n_ctx)
+        .for_each(|col| col.copy_from_slice(&mean));
+}
+
+/// The sum of the columns (n_ctx each) of `g` in its first column, zeros in the others.
+fn sum_into_first<T: Real>(n_ctx: usize, g: &mut [T]) {
+    let (first, rest) = g.split_at_mut(n_ctx);
+    for col in rest.chunks_exact_mut(n_ctx) {
+        first.iter_mut().zip(col.iter_mut()).for_each(|(f, v)| {
+            *f += *v;
+            *v = T::zero();
+        });
+    }
+}
+
+/// Every column (n_ctx each) of `u0` set to its first.
+fn copy_first<T: Real>(n_ctx: usize, u0: &mut [T]) {
+    let (first, rest) = u0.split_at_mut(n_ctx);
+    rest.chunks_exact_mut(n_ctx)
+        .for_each(|col| col.copy_from_slice(first));
+}
+
 fn mask_groups<T: Real>(lay: &Layout, g: &mut Gradients<T>, trainable: Trainable) {
     if !trainable.weights {
         g.weights.iter_mut().for_each(|v| *v = T::zero());

@@ -126,14 +126,18 @@ pub struct Trainable {
     pub u0_fast: bool,
     /// Initial states of the slow context.
     pub u0_slow: bool,
+    /// One initial state shared by every sequence: training starts every sequence from the
+    /// states' mean and moves them as one parameter (its gradient the sum of the sequences').
+    pub shared_u0: bool,
 }
 
 impl Trainable {
-    /// Everything (training).
+    /// Everything (training), each sequence its own initial states.
     pub const ALL: Trainable = Trainable {
         weights: true,
         u0_fast: true,
         u0_slow: true,
+        shared_u0: false,
     };
 }
 
@@ -164,6 +168,7 @@ impl Inferred {
             weights: false,
             u0_fast: self == Inferred::FastAndSlow,
             u0_slow: true,
+            shared_u0: false,
         }
     }
 }

@@ -140,3 +140,49 @@ fn mismatched_batches_are_rejected() {
         Err(MtrnnError::Config(_))
     ));
 }
+
+#[test]
+fn a_shared_initial_state_is_one_parameter_whose_gradient_is_the_sequences_sum() {
+    let (s, n_ctx) = (4, 12 + 3);
+    let b = Batch::new(&waves(s, 30), (s, 30, 2), None, &[1.0]).expect("batch");
+    let mut net = Network::<f64>::new(Config::drawing(2, 12, 3), s, 0, 1).expect("net");
+    let u0: Vec<f64> = (0..s * n_ctx)
+        .map(|i| 0.1 * ((i * 7 % 11) as f64 - 5.0))
+        .collect();
+    net.set_initial_states(u0.clone(), s).expect("u0");
+    // the expected first update, by hand: every sequence from the mean state, which moves by
+    // lr times the sum of the sequences' gradients (plain gradient descent, no clipping)
+    let mean: Vec<f64> = (0..n_ctx)
+        .map(|r| (0..s).map(|j| u0[j * n_ctx + r]).sum::<f64>() / s as f64)
+        .collect();
+    let mut by_hand = Network::<f64>::new(Config::drawing(2, 12, 3), s, 0, 1).expect("net");
+    by_hand.set_initial_states(mean.repeat(s), s).expect("u0");
+    let g = by_hand.loss_and_gradients(&b).expect("gradients");
+    let lr = 0.05;
+    let expected: Vec<f64> = (0..n_ctx)
+        .map(|r| mean[r] - lr * (0..s).map(|j| g.u0[j * n_ctx + r]).sum::<f64>())
+        .collect();
+    let sgd = OptimizerSettings::new(Method::Sgd, lr, lr, None).expect("settings");
+    let shared = Trainable {
+        shared_u0: true,
+        ..Trainable::ALL
+    };
+    net.train(&b, 1, &sgd, shared).expect("train");
+    for j in 0..s {
+        let col = &net.params().u0()[j * n_ctx..(j + 1) * n_ctx];
+        for r in 0..n_ctx {
+            assert!(
+                (col[r] - expected[r]).abs() < 1e-13,
+                "sequence {j}, unit {r}: {} vs {}",
+                col[r],
+                expected[r]
+            );
+        }
+    }
+    // and it stays one state through Adam with clipping
+    net.train(&b, 20, &adam(0.02), shared).expect("train");
+    let first = net.params().u0()[..n_ctx].to_vec();
+    for j in 1..s {
+        assert_eq!(&net.params().u0()[j * n_ctx..(j + 1) * n_ctx], &first[..]);
+    }
+}

@@ -336,6 +336,7 @@ class MTRNN:
         callback: Callable[[int, float], bool | None] | None = None,
         checkpoint: PathLike | None = None,
         checkpoint_every: int = 1000,
+        shared_initial_state: bool = False,
     ) -> MTRNN:
         """Trains weights and initial states on ``x`` (S, T, n), S = ``n_sequences``, for
         ``n_updates`` MORE full-batch updates (on top of the :attr:`n_updates_` already taken;
@@ -349,7 +350,9 @@ class MTRNN:
         ``checkpoint`` the network is saved there atomically every ``checkpoint_every`` updates and
         at the end; ``MTRNN.load`` then resumes (optimiser moments included). Appends the loss
         before each update to ``history_``. Raises :class:`devdraw.DivergenceError` on NaN/inf,
-        with the parameters of the last finite update kept. Returns self."""
+        with the parameters of the last finite update kept. With ``shared_initial_state`` every
+        sequence starts from one initial state, trained as one parameter (its gradient the sum of
+        the sequences'; it starts at the mean of the sequences' states). Returns self."""
         if isinstance(n_updates, bool) or not isinstance(n_updates, (int, np.integer)) or n_updates < 0:
             raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
         integer(checkpoint_every, "checkpoint_every", low=1)
@@ -363,7 +366,7 @@ class MTRNN:
             while done < n_updates:
                 k = min(chunk, n_updates - done, checkpoint_every - since_ckpt if checkpoint else n_updates)
                 t0 = time.perf_counter()
-                got = self._net.train(batch, k, settings)  # the history grows in the core
+                got = self._net.train(batch, k, settings, bool(shared_initial_state))  # the history grows in the core
                 elapsed = time.perf_counter() - t0
                 done, since_ckpt = done + k, since_ckpt + k
                 # Aim for a progress refresh (and a chance to interrupt) about every 0.2 s.
