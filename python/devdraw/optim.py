@@ -8,10 +8,11 @@ it as one struct (``mtrnn::OptimizerSettings``), never as positional numbers.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, ClassVar
 
 from devdraw._checks import number
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 
 __all__ = ["OptimizerSettings", "METHODS"]
@@ -29,7 +30,7 @@ def _finite_positive(name: str, v: float, *, allow_zero: bool = False) -> float:
 
 
 @dataclass(frozen=True)
-class OptimizerSettings:
+class OptimizerSettings(Codec):
     """``method`` ``"adam"`` or ``"sgd"``; ``lr`` the rate of the weights (and biases), ``lr_u0``
     the rate of the initial states (``None``: the same as ``lr``); Adam's ``betas`` and ``eps``;
     ``clip`` rescales the whole gradient to at most that global L2 norm (``None``: no clipping).
@@ -41,6 +42,8 @@ class OptimizerSettings:
     betas: tuple[float, float] = (0.9, 0.99)
     eps: float = 1e-8
     clip: float | None = None
+
+    _codec_name: ClassVar[str] = "optimizer"
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -68,19 +71,3 @@ class OptimizerSettings:
     def with_(self, **changes: Any) -> OptimizerSettings:
         """A copy with ``changes`` (checked again)."""
         return replace(self, **changes)
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["betas"] = list(self.betas)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> OptimizerSettings:
-        known = {"method", "lr", "lr_u0", "betas", "eps", "clip"}
-        unknown = set(d) - known
-        if unknown:
-            raise ConfigError(f"unknown optimizer settings: {sorted(unknown)}")
-        d = dict(d)
-        if "betas" in d:
-            d["betas"] = tuple(d["betas"])
-        return cls(**d)

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from devdraw._checks import integer, number
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 
 __all__ = [
@@ -117,7 +117,7 @@ def _finite(values: Sequence[float] | np.ndarray, name: str) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class MeanInterval:
+class MeanInterval(Codec):
     """``mean`` and ``sd`` (ddof 1) of the ``n`` finite values, and the Student-t interval
     [``low``, ``high``] of the mean at ``level`` (NaN bounds when n < 2; all NaN when n = 0)."""
 
@@ -127,10 +127,6 @@ class MeanInterval:
     low: float
     high: float
     level: float = 0.95
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data."""
-        return asdict(self)
 
 
 def mean_interval(values: Sequence[float] | np.ndarray, *, level: float = 0.95) -> MeanInterval:
@@ -151,7 +147,7 @@ def mean_interval(values: Sequence[float] | np.ndarray, *, level: float = 0.95) 
 
 
 @dataclass(frozen=True)
-class WelchTest:
+class WelchTest(Codec):
     """Welch's test of mean(a) = mean(b): ``difference`` mean(a) − mean(b), statistic ``t``,
     Welch–Satterthwaite ``df``, two-sided ``p``, and the sample sizes (NaN where undefined)."""
 
@@ -161,10 +157,6 @@ class WelchTest:
     p: float
     n_a: int
     n_b: int
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data."""
-        return asdict(self)
 
 
 def welch_test(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray) -> WelchTest:

@@ -24,13 +24,14 @@ pen channels masked out (``mask = 0``), never dropped.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from devdraw._checks import integer
 from devdraw.arm import MotorModel, NaoArm, PenTablet
+from devdraw.codec import Codec
 from devdraw.drawing.normalize import Normalizer
 from devdraw.errors import ConfigError
 from devdraw.io import PathLike
@@ -40,7 +41,7 @@ __all__ = ["BabblingConfig", "Babbling", "babble", "command_chain", "joint_box"]
 
 
 @dataclass(frozen=True)
-class BabblingConfig:
+class BabblingConfig(Codec):
     """Settings of body babbling; see the module docstring."""
 
     n_sequences: int = 80
@@ -64,10 +65,6 @@ class BabblingConfig:
         if not 0.0 <= self.margin < 0.5:
             raise ConfigError(f"babbling margin must lie in [0, 0.5), got {self.margin}")
         integer(self.pause, "babbling pause", low=0)
-
-    def to_dict(self) -> dict[str, object]:
-        """The settings as a plain dict."""
-        return asdict(self)
 
 
 @dataclass

@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, ClassVar
 
 import numpy as np
 
 from devdraw._checks import integer, number
 from devdraw.arm import MotorModel, NaoArm, PenTablet
+from devdraw.codec import Codec
 from devdraw.drawing.babbling import BabblingConfig
 from devdraw.drawing.shapes import DEMO_STARTS
 from devdraw.errors import ConfigError
@@ -83,7 +84,7 @@ def _settings_from_dict(cls: type, d: Mapping[str, Any], what: str) -> dict[str,
 
 
 @dataclass(frozen=True)
-class RecognitionSettings:
+class RecognitionSettings(Codec):
     """Step 2: ``n_iterations`` steps of ``optimizer`` (default Adam, rate 0.1) on the initial
     states (``infer`` "both" or "slow"; the rate is the optimiser's initial-state rate);
     ``closed_loop`` is the ratio of the shown pen fed as input after frame 0 (0 = the network's own
@@ -107,6 +108,15 @@ class RecognitionSettings:
     initial_guess: str = "nearest"
     command_lead: int = 1
 
+    _codec_name: ClassVar[str] = "recognition"
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # settings written before command_lead existed (agents and run folders of before
+        # docs/deviations.md D1.9) ran without a lead: a missing command_lead reads as 0, so they
+        # keep drawing as they did
+        return {**d, "command_lead": d.get("command_lead", 0)}
+
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
         integer(self.n_iterations, "recognition's n_iterations", low=1)
@@ -127,22 +137,9 @@ class RecognitionSettings:
             raise ConfigError(f"initial_guess must be 'mean' or 'nearest', got {self.initial_guess!r}")
         integer(self.command_lead, "command_lead", low=0)
 
-    def to_dict(self) -> dict[str, Any]:
-        """The settings as plain data (the optimiser as a dict)."""
-        return {**asdict(self), "optimizer": self.optimizer.to_dict()}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> RecognitionSettings:
-        """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`.
-        Settings written before ``command_lead`` existed ran without a lead, so a missing
-        ``command_lead`` reads as 0 (a saved agent or run folder keeps drawing as it did)."""
-        kw = _settings_from_dict(cls, d, "recognition")
-        kw.setdefault("command_lead", 0)
-        return cls(**kw)
-
 
 @dataclass(frozen=True)
-class RetrainSettings:
+class RetrainSettings(Codec):
     """Step 6: ``n_updates`` updates of ``optimizer`` (default Adam, rate 0.01) on babbling + kept
     experiences, with the training ``closed_loop`` ratio; experiences with rank fractions in
     [``low``, ``high``] are kept; ``accumulate`` keeps the experiences of earlier rounds in the
@@ -155,6 +152,8 @@ class RetrainSettings:
     high: float = 5.0 / 6.0
     accumulate: bool = True
 
+    _codec_name: ClassVar[str] = "retrain"
+
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings this step cannot use."""
         if int(self.n_updates) < 0:
@@ -162,18 +161,9 @@ class RetrainSettings:
         if not 0.0 <= self.low <= self.high <= 1.0:
             raise ConfigError(f"need 0 ≤ low ≤ high ≤ 1 for the kept rank fractions, got {self.low}, {self.high}")
 
-    def to_dict(self) -> dict[str, Any]:
-        """The settings as plain data (the optimiser as a dict)."""
-        return {**asdict(self), "optimizer": self.optimizer.to_dict()}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> RetrainSettings:
-        """The settings :meth:`to_dict` wrote; unknown keys raise :class:`~devdraw.ConfigError`."""
-        return cls(**_settings_from_dict(cls, d, "retrain"))
-
 
 @dataclass(frozen=True)
-class DrawingConfig:
+class DrawingConfig(Codec):
     """Everything one run of paper 1 depends on.
 
     Network: the ``drawing`` preset with 4 io units, ``n_fast`` / ``n_slow`` context units and
@@ -219,6 +209,8 @@ class DrawingConfig:
     tablet: dict[str, float] = field(default_factory=dict)
     n_threads: int = 1
     dtype: str = "float32"
+
+    _codec_name: ClassVar[str] = "DrawingConfig"
 
     def with_optimizer(self, method: str) -> DrawingConfig:
         """This configuration with every optimiser of the run (training, recognition,
@@ -313,32 +305,3 @@ class DrawingConfig:
         return PenTablet.from_dict(self.tablet) if self.tablet else PenTablet.default()
 
     # --- plain data ------------------------------------------------------------------------------
-
-    def to_dict(self) -> dict[str, Any]:
-        """The settings as plain data (nested dicts and lists; JSON-ready)."""
-        d = asdict(self)
-        d["pen_offset"] = list(self.pen_offset)
-        d["optimizer"] = self.optimizer.to_dict()
-        d["recognition"] = self.recognition.to_dict()
-        d["retrain"] = self.retrain.to_dict()
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> DrawingConfig:
-        """The configuration :meth:`to_dict` wrote; missing keys take the defaults, unknown ones
-        raise :class:`~devdraw.ConfigError`."""
-        kw = dict(d)
-        unknown = set(kw) - {f.name for f in fields(cls)}
-        if unknown:
-            raise ConfigError(f"unknown DrawingConfig settings: {sorted(unknown)}")
-        if "babbling" in kw:
-            kw["babbling"] = BabblingConfig(**kw["babbling"])
-        if "optimizer" in kw:
-            kw["optimizer"] = OptimizerSettings.from_dict(dict(kw["optimizer"]))
-        if "recognition" in kw:
-            kw["recognition"] = RecognitionSettings.from_dict(kw["recognition"])
-        if "retrain" in kw:
-            kw["retrain"] = RetrainSettings.from_dict(kw["retrain"])
-        if "pen_offset" in kw:
-            kw["pen_offset"] = tuple(kw["pen_offset"])
-        return cls(**kw)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from devdraw.analysis import OccupancyGrid
+from devdraw.codec import Codec
 from devdraw.drawing.config import DrawingConfig
 from devdraw.drawing.imitation import Attempt, RoundResult
 from devdraw.drawing.shapes import Region
@@ -37,7 +38,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class Score:
+class Score(Codec):
     """One attempt's scalar measures: ``recognition_loss`` (network units²), Step 5's
     ``error_prediction_mm2`` (reading vs the MTRNN's prediction) and ``error_demonstration_mm2``
     (reading vs the shown path), ``chamfer_mm``, ``roundness`` (4πS/L²), ``completeness``
@@ -85,10 +86,6 @@ class Score:
     def rms_demonstration_mm(self) -> float:
         """The time-aligned RMS distance (mm) of the drawing from the shown path."""
         return math.sqrt(self.error_demonstration_mm2) if self.error_demonstration_mm2 >= 0 else float("nan")
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data, as results.json holds it."""
-        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -157,7 +154,7 @@ class RoundRecord:
 
 
 @dataclass(frozen=True)
-class BabblingStats:
+class BabblingStats(Codec):
     """Babbling's measures: ``proximity_fraction`` (frames with a reading), ``n_targets`` (random
     targets reached), ``anticlockwise_turning_fraction`` and ``total_turning_rad`` of its pen
     paths, ``joint_box_deg`` (2, 2) the box its targets were drawn from ([min, max] per joint)."""
@@ -167,10 +164,6 @@ class BabblingStats:
     anticlockwise_turning_fraction: float
     total_turning_rad: float
     joint_box_deg: list[list[float]]
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data, as results.json holds it."""
-        return asdict(self)
 
 
 @dataclass(frozen=True)

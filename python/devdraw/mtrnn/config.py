@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import MISSING, asdict, dataclass, fields
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
 from devdraw._checks import number
+from devdraw.codec import Codec, from_dict
 from devdraw.errors import ConfigError
 
 __all__ = ["MTRNNConfig"]
@@ -20,7 +21,7 @@ _IO_STARTS = ("zero", "observed")
 
 
 @dataclass(frozen=True)
-class MTRNNConfig:
+class MTRNNConfig(Codec):
     """Sizes and time constants of an MTRNN. Build it with :meth:`drawing` or :meth:`seq2seq`.
 
     ``n_io`` is the frame width: io units for ``drawing``, inputs (= outputs) for ``seq2seq``.
@@ -109,22 +110,15 @@ class MTRNNConfig:
         """Fast plus slow units: the size of one sequence's initial state."""
         return self.n_fast + self.n_slow
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+    _codec_name: ClassVar[str] = "MTRNN config"
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> MTRNNConfig:
-        """The config :meth:`to_dict` wrote; missing or unknown keys raise :class:`devdraw.ConfigError`."""
+        """The config :meth:`to_dict` wrote (:mod:`devdraw.codec`); missing or unknown keys raise
+        :class:`devdraw.ConfigError`."""
         if not isinstance(d, Mapping):
             raise ConfigError(f"an MTRNN config must be a mapping, got {type(d).__name__}")
-        names = {f.name for f in fields(cls)}
-        required = {f.name for f in fields(cls) if f.default is MISSING}
-        unknown, missing = set(d) - names, required - set(d)
-        if unknown or missing:
-            raise ConfigError(
-                f"MTRNN config keys do not match: missing {sorted(missing)}, unknown {sorted(map(str, unknown))}"
-            )
-        return cls(**d)
+        return from_dict(cls, d)
 
 
 def _n_weights(c: MTRNNConfig) -> int:

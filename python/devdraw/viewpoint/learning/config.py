@@ -14,9 +14,10 @@ same code. A run folder's ``config.json`` is :meth:`ViewpointConfig.to_dict`.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, UPSTREAM_STAGES
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
@@ -46,7 +47,7 @@ UPSTREAM_KEYS: tuple[str, ...] = (
 
 
 @dataclass(frozen=True)
-class ViewpointConfig:
+class ViewpointConfig(Codec):
     """Everything a run depends on.
 
     ``cycle``: the world's cycle (phase lengths, noise); ``recordings`` per (object, action,
@@ -96,6 +97,12 @@ class ViewpointConfig:
     device: str = "cpu"
     n_threads: int = 2
     workers: int = 1
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # config.json of runs made before the recording split has no ``mtrnn_recordings``: their
+        # MTRNN trained on every recording ("all"; results/viewpoint-full/before-issue-10 and older)
+        return {"mtrnn_recordings": "all", **d}
 
     def __post_init__(self) -> None:
         if self.profile not in PROFILES:
@@ -217,29 +224,6 @@ class ViewpointConfig:
         if observe == "fair":
             return ps[0], ps[0] + ps[1]
         return (ps[0] if observe == "demonstration" else ps[0] + ps[1]), None
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["cycle"] = self.cycle.to_dict()
-        d["cae"] = self.cae.to_dict()
-        d["mtrnn"] = self.mtrnn.to_dict()
-        d["hold"] = list(self.hold)
-        d["heldout_positions"] = list(self.heldout_positions)
-        d["positions"] = list(self.positions)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ViewpointConfig:
-        """Inverse of :meth:`to_dict`."""
-        d = dict(d)
-        d["cycle"] = CycleConfig.from_dict(d["cycle"])
-        d["cae"] = CAESettings.from_dict(d["cae"])
-        d["mtrnn"] = MTRNNSettings.from_dict(d["mtrnn"])
-        d["hold"] = tuple(d["hold"])
-        d["heldout_positions"] = tuple(d["heldout_positions"])
-        d["positions"] = tuple(d["positions"])
-        d.setdefault("mtrnn_recordings", "all")  # written before the recording split: every recording trained
-        return cls(**d)
 
     def upstream(self) -> dict[str, Any]:
         """The part of :meth:`to_dict` that :data:`UPSTREAM_STAGES` depend on (:data:`UPSTREAM_KEYS`):

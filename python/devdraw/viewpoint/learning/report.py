@@ -9,11 +9,11 @@ The summary is read from the run folder's files (``cae.json``, ``evaluation.json
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from devdraw.codec import OMIT_EMPTY, Codec
 from devdraw.io import PathLike, read_json
 from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS, STAGES
@@ -56,7 +56,7 @@ _STATE_CLAIMS: tuple[tuple[str, str], ...] = (
 
 
 @dataclass(frozen=True)
-class Summary:
+class Summary(Codec):
     """A run's results beside the paper's: ``profile``, ``paper`` (:data:`PAPER`), the CAE's
     reconstruction (``cae``), the ``evaluation``, the ``timings`` (seconds per stage, summed over
     invocations) and the MTRNN's training (``mtrnn``; None before it finished); ``reused``: the
@@ -68,7 +68,25 @@ class Summary:
     evaluation: Evaluation
     timings: dict[str, float]
     mtrnn: MTRNNTraining | None
-    reused: dict[str, str] = field(default_factory=dict)
+    reused: dict[str, str] = field(default_factory=dict, metadata=OMIT_EMPTY)  # not written while empty
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # summary.json's ``control_verdicts`` and ``claims`` are recomputed from the evaluation, not
+        # read; ``mtrnn`` is written {} before the MTRNN finished; every summary.json so far
+        d = {k: v for k, v in d.items() if k not in ("control_verdicts", "claims")}
+        return {"paper": dict(PAPER), "timings": {}, **d, "mtrnn": d.get("mtrnn") or None}
+
+    def _layout(self, d: dict[str, Any]) -> dict[str, Any]:
+        """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
+        beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls),
+        and ``claims``, paper 2's claims judged on this run alone (:func:`~.claims.judge`)."""
+        judged = {
+            "control_verdicts": self.evaluation.control_verdicts(),
+            "claims": [v.to_dict() for v in judge([self])],
+        }
+        head = {k: d.pop(k) for k in ("profile", "paper", "cae", "evaluation")}
+        return {**head, **judged, **d, "mtrnn": d["mtrnn"] or {}}
 
     @classmethod
     def read(cls, run: PathLike, *, profile: str) -> Summary:
@@ -86,37 +104,6 @@ class Summary:
             mt,
             reused,
         )
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Summary:
-        """Inverse of :meth:`to_dict` (``summary.json``; its ``control_verdicts`` and ``claims`` are
-        recomputed from the evaluation, not read)."""
-        mt = d.get("mtrnn") or None
-        return cls(
-            str(d["profile"]),
-            dict(d.get("paper", PAPER)),
-            CAEMetrics.from_dict(d["cae"]),
-            Evaluation.from_dict(d["evaluation"]),
-            dict(d.get("timings", {})),
-            None if mt is None else MTRNNTraining.from_dict(mt),
-            dict(d.get("reused", {})),
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
-        beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls),
-        and ``claims``, paper 2's claims judged on this run alone (:func:`~.claims.judge`)."""
-        return {
-            "profile": self.profile,
-            "paper": dict(self.paper),
-            "cae": self.cae.to_dict(),
-            "evaluation": self.evaluation.to_dict(),
-            "control_verdicts": self.evaluation.control_verdicts(),
-            "claims": [v.to_dict() for v in judge([self])],
-            "timings": dict(self.timings),
-            "mtrnn": {} if self.mtrnn is None else self.mtrnn.to_dict(),
-            **({"reused": dict(self.reused)} if self.reused else {}),
-        }
 
 
 def _f(v: float | None, fmt: str = ".4f") -> str:

@@ -11,9 +11,10 @@ what a run folder's ``config.json`` records.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 from devdraw.optim import OptimizerSettings
 
@@ -29,7 +30,7 @@ reconstructed as well as float32 but the imitation's action accuracy fell by 0â€
 
 
 @dataclass(frozen=True)
-class CAESettings:
+class CAESettings(Codec):
     """CAE training (section 3.3.1): ``n_updates`` Adam updates (7,500 in the paper) of
     ``batch_size`` images (200) in windows of ``window`` consecutive frames, rate ``lr``,
     ``betas``, slow-penalty strength ``eta`` (1e-5); ``checkpoint_every`` updates;
@@ -67,19 +68,9 @@ class CAESettings:
         """Adam with ``lr`` and ``betas``, no clipping."""
         return OptimizerSettings(method="adam", lr=float(self.lr), betas=self.betas)
 
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["betas"] = list(self.betas)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> CAESettings:
-        """Inverse of :meth:`to_dict`."""
-        return cls(**{**d, "betas": tuple(d["betas"])})
-
 
 @dataclass(frozen=True)
-class MTRNNSettings:
+class MTRNNSettings(Codec):
     """MTRNN training (section 3.3.2): the ``seq2seq`` preset with ``n_fast`` (180) units of
     ``tau_fast`` (2) and ``n_slow`` (20) of ``tau_slow`` (64); ``n_updates`` (10,000) full-batch
     Adam updates with ``betas`` (0.9, 0.99), rate ``lr``; ``clip`` a gradient-norm limit;
@@ -125,13 +116,3 @@ class MTRNNSettings:
     def optimizer(self) -> OptimizerSettings:
         """Adam with ``lr``, ``betas`` and ``clip`` (weights and initial states at one rate)."""
         return OptimizerSettings(method="adam", lr=float(self.lr), betas=self.betas, clip=self.clip)
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["betas"] = list(self.betas)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> MTRNNSettings:
-        """Inverse of :meth:`to_dict`."""
-        return cls(**{**d, "betas": tuple(d["betas"])})

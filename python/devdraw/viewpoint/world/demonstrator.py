@@ -15,12 +15,12 @@ shows, so the variation carries no label.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import asdict, dataclass
-from typing import Any
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 
 __all__ = [
@@ -116,7 +116,7 @@ FIXED_DEMONSTRATOR = Demonstrator()
 
 
 @dataclass(frozen=True)
-class DemonstratorVariation:
+class DemonstratorVariation(Codec):
     """How far a recording's demonstrator may differ from the designed one (uniform ranges
     ``±`` each half-width, or ``[lo, hi]``); the reasons for each range are in ``docs/world.md``.
 
@@ -135,6 +135,8 @@ class DemonstratorVariation:
     toy_shift: float = 0.01
     toy_turn: float = 10.0
     stance: float = 3.0
+
+    _codec_name: ClassVar[str] = "demonstrator-variation"
 
     def __post_init__(self) -> None:
         speed = (float(self.speed[0]), float(self.speed[1]))
@@ -169,19 +171,3 @@ class DemonstratorVariation:
         turn = float(np.deg2rad(rng.uniform(-self.toy_turn, self.toy_turn)))
         stance = float(rng.uniform(-self.stance, self.stance))
         return Demonstrator(demo, passing, back, (float(shift[0]), float(shift[1])), turn, stance)
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready description."""
-        d = asdict(self)
-        d["speed"], d["amplitude"] = list(self.speed), list(self.amplitude)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> DemonstratorVariation:
-        """Inverse of :meth:`to_dict`."""
-        known = {f for f in cls.__dataclass_fields__}
-        extra = set(d) - known
-        if extra:
-            raise ConfigError(f"unknown demonstrator-variation keys: {', '.join(sorted(extra))}")
-        values: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
-        return cls(**values)

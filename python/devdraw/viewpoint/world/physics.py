@@ -26,6 +26,7 @@ from typing import Any, Literal, overload
 import numpy as np
 
 from devdraw import nao
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError, StageError
 from devdraw.viewpoint.world import robot, tasks
 from devdraw.viewpoint.world.contacts import (
@@ -78,7 +79,7 @@ the hand no step to hold the toy (a dataset of such cycles diverged)."""
 
 
 @dataclass(frozen=True)
-class PIDGains:
+class PIDGains(Codec):
     """Neck PID gains on the angular image offset: ``kp`` 1/s, ``ki`` 1/s^2, ``kd`` (dimensionless);
     ``max_speed`` rad/s limits each head joint's speed."""
 
@@ -89,7 +90,7 @@ class PIDGains:
 
 
 @dataclass(frozen=True)
-class CycleConfig:
+class CycleConfig(Codec):
     """How a cycle is simulated.
 
     ``phase_steps``: steps of (demonstration, pass_to_robot, imitation, pass_back);
@@ -114,6 +115,12 @@ class CycleConfig:
     demonstrator: DemonstratorVariation | None = field(default_factory=DemonstratorVariation)
     handover: str = "canonical"
     pixel_noise: float = 2.0
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # config.json of runs made before the demonstrator varied has none of the world's keys: it
+        # describes the fixed world (results/viewpoint-full/before-issue-10 and older)
+        return {**WORLDS["fixed"], **d}
 
     def __post_init__(self) -> None:
         steps = tuple(int(s) for s in self.phase_steps)
@@ -170,37 +177,6 @@ class CycleConfig:
     def total_steps(self) -> int:
         """Steps in one cycle."""
         return sum(self.phase_steps)
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready description."""
-        return {
-            "phase_steps": list(self.phase_steps),
-            "step_seconds": self.step_seconds,
-            "substeps": self.substeps,
-            "noise_variance": self.noise_variance,
-            "camera": self.camera,
-            "pid": {"kp": self.pid.kp, "ki": self.pid.ki, "kd": self.pid.kd, "max_speed": self.pid.max_speed},
-            "demonstrator": None if self.demonstrator is None else self.demonstrator.to_dict(),
-            "handover": self.handover,
-            "pixel_noise": self.pixel_noise,
-        }
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> CycleConfig:
-        """Inverse of :meth:`to_dict`; a description without the world's keys (written before the
-        demonstrator varied) is the fixed world."""
-        demo = d.get("demonstrator")
-        return cls(
-            demonstrator=None if demo is None else DemonstratorVariation.from_dict(demo),
-            handover=str(d.get("handover", "continuous")),
-            pixel_noise=float(d.get("pixel_noise", 0.0)),
-            phase_steps=tuple(d["phase_steps"]),  # checked and made ints by __post_init__
-            step_seconds=float(d["step_seconds"]),
-            substeps=int(d["substeps"]),
-            noise_variance=float(d["noise_variance"]),
-            camera=str(d["camera"]),
-            pid=PIDGains(**d["pid"]),
-        )
 
 
 WORLDS: Mapping[str, Mapping[str, Any]] = {

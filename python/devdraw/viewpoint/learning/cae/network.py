@@ -39,9 +39,10 @@ ReLUs); any :class:`~devdraw.optim.OptimizerSettings` may be given.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -50,6 +51,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from devdraw._checks import integer
+from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 
 __all__ = ["CAEConfig", "CAENetwork", "slow_penalty"]
@@ -76,7 +78,7 @@ def _ints(v: Any, name: str) -> tuple[int, ...]:
 
 
 @dataclass(frozen=True)
-class CAEConfig:
+class CAEConfig(Codec):
     """The autoencoder's architecture: Table 1 by default (:meth:`paper`).
 
     ``image_shape`` (height, width, channels) of the input; per convolution ``i``:
@@ -92,6 +94,15 @@ class CAEConfig:
     strides: tuple[Pair, ...] = ((2, 2), (2, 2), (3, 4), (5, 5))
     hidden: int = 250
     n_features: int = 10
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # a checkpoint's architecture is read whole: every CAE checkpoint holds all seven entries, so
+        # a missing one means the dict is not a CAE's (not the defaults)
+        missing = [f.name for f in dataclasses.fields(cls) if f.name not in d]
+        if missing:
+            raise ConfigError(f"not a CAE architecture: missing {missing}")
+        return d
 
     def __post_init__(self) -> None:
         shape = _ints(self.image_shape, "image_shape")
@@ -178,36 +189,6 @@ class CAEConfig:
         for a, b in zip(shapes[::-1][:-1], shapes[::-1][1:], strict=True):
             rows.append(("deconv", a, b))
         return rows
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready (lists for tuples)."""
-        d = asdict(self)
-        return {
-            k: (
-                list(map(list, v))
-                if isinstance(v, tuple) and v and isinstance(v[0], tuple)
-                else list(v)
-                if isinstance(v, tuple)
-                else v
-            )
-            for k, v in d.items()
-        }
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> CAEConfig:
-        """Inverse of :meth:`to_dict`; a missing or ill-typed entry raises :class:`~devdraw.ConfigError`."""
-        try:
-            return cls(
-                image_shape=d["image_shape"],
-                conv_channels=d["conv_channels"],
-                conv_shapes=tuple(_pair(x, "conv_shapes") for x in d["conv_shapes"]),
-                kernels=tuple(_pair(x, "kernels") for x in d["kernels"]),
-                strides=tuple(_pair(x, "strides") for x in d["strides"]),
-                hidden=d["hidden"],
-                n_features=d["n_features"],
-            )
-        except (KeyError, TypeError) as e:
-            raise ConfigError(f"not a CAE architecture: {type(e).__name__} {e}") from None
 
 
 class _Conv(nn.Module):

@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from devdraw.codec import OMIT_EMPTY, OMIT_NONE, Codec
 from devdraw.errors import ConfigError
 from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning.results.imitation import CONDITIONS, ConditionSummary, Imitation
@@ -86,7 +87,7 @@ def control_verdicts(
 
 
 @dataclass(frozen=True)
-class ImitationMode:
+class ImitationMode(Codec):
     """The imitation test in one observation mode (``observe``:
     :data:`~devdraw.viewpoint.learning.config.OBSERVE`, ``"demonstration"`` or
     ``"pass_to_robot"``): the network's :class:`Imitation` and each control's condition summaries
@@ -100,24 +101,9 @@ class ImitationMode:
         """:func:`control_verdicts` of this mode."""
         return control_verdicts(self.imitation, self.controls)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "observe": self.observe,
-            "imitation": self.imitation.to_dict(),
-            "controls": _controls_to_dict(self.controls),
-        }
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> ImitationMode:
-        return cls(
-            observe=str(d["observe"]),
-            imitation=Imitation.from_dict(d["imitation"]),
-            controls=_controls_from_dict(d.get("controls", {})),
-        )
-
 
 @dataclass(frozen=True)
-class Evaluation:
+class Evaluation(Codec):
     """``evaluation.json``: ``prediction`` per sequence split, the ``imitation`` test, the internal
     ``states`` of the trained network and the same measures of an untrained one fed the same inputs
     (``states_untrained_network``), the ``closed_loop`` ratio r the network ran with, the
@@ -136,9 +122,21 @@ class Evaluation:
     states_untrained_network: StateMeasures
     closed_loop: float
     fig11_position: float
-    controls: dict[str, dict[str, ConditionSummary]] = field(default_factory=dict)
-    observe: str | None = None
-    other_modes: dict[str, ImitationMode] = field(default_factory=dict)
+    # not written while empty / None: files from before the controls, the observation modes
+    controls: dict[str, dict[str, ConditionSummary]] = field(default_factory=dict, metadata=OMIT_EMPTY)
+    observe: str | None = field(default=None, metadata=OMIT_NONE)
+    other_modes: dict[str, ImitationMode] = field(default_factory=dict, metadata=OMIT_EMPTY)
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # evaluation.json keeps ``fig11_position`` among the states (every file so far)
+        states = dict(d["states"])
+        return {**d, "states": states, "fig11_position": states.pop("fig11_position")}
+
+    def _layout(self, d: dict[str, Any]) -> dict[str, Any]:
+        # ``fig11_position`` written among the states (see _upgrade)
+        d["states"] = {**d["states"], "fig11_position": d.pop("fig11_position")}
+        return d
 
     def __post_init__(self) -> None:
         if self.observe is not None and self.observe in self.other_modes:
@@ -160,33 +158,3 @@ class Evaluation:
         """Every observation mode this evaluation ran the imitation test in, the main one first."""
         main = self.main_mode()
         return {main.observe: main, **self.other_modes}
-
-    def to_dict(self) -> dict[str, Any]:
-        d: dict[str, Any] = {
-            "prediction": {k: v.to_dict() for k, v in self.prediction.items()},
-            "imitation": self.imitation.to_dict(),
-            "states": {**self.states.to_dict(), "fig11_position": self.fig11_position},
-            "states_untrained_network": self.states_untrained_network.to_dict(),
-            "closed_loop": self.closed_loop,
-        }
-        if self.controls:
-            d["controls"] = _controls_to_dict(self.controls)
-        if self.observe is not None:
-            d["observe"] = self.observe
-        if self.other_modes:
-            d["other_modes"] = {k: m.to_dict() for k, m in self.other_modes.items()}
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Evaluation:
-        return cls(
-            prediction={k: SplitPrediction.from_dict(v) for k, v in d["prediction"].items()},
-            imitation=Imitation.from_dict(d["imitation"]),
-            states=StateMeasures.from_dict(d["states"]),
-            states_untrained_network=StateMeasures.from_dict(d["states_untrained_network"]),
-            closed_loop=float(d["closed_loop"]),
-            fig11_position=float(d["states"]["fig11_position"]),
-            controls=_controls_from_dict(d.get("controls", {})),
-            observe=str(d["observe"]) if "observe" in d else None,
-            other_modes={k: ImitationMode.from_dict(v) for k, v in d.get("other_modes", {}).items()},
-        )

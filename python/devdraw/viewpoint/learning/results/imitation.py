@@ -8,15 +8,15 @@ modality of :data:`MODALITIES` and its demonstrations for the cluster bootstrap,
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field, fields
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
+from devdraw.codec import OMIT_EMPTY, OMIT_NONE, Codec
 from devdraw.errors import ConfigError
 from devdraw.stats import cluster_bootstrap_interval
-from devdraw.viewpoint.learning.results._json import _num
 
 __all__ = [
     "CONDITIONS",
@@ -127,7 +127,7 @@ class ImitationRow:
 
 
 @dataclass(frozen=True)
-class DecisionSummary:
+class DecisionSummary(Codec):
     """One modality's decisions with a margin over a condition's cycles: the fractions right
     (``action_accuracy``, ``object_accuracy``; an undecided cycle counts as not right) and
     undecided (``action_undecided``, ``object_undecided``)."""
@@ -150,16 +150,9 @@ class DecisionSummary:
             object_undecided=sum(d[1] == UNDECIDED for d in decided) / n,
         )
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> DecisionSummary:
-        return cls(**{f.name: _num(d[f.name]) for f in fields(cls)})
-
 
 @dataclass(frozen=True)
-class ConditionSummary:
+class ConditionSummary(Codec):
     """The imitation test over the ``n`` cycles of one condition: fractions right (``action``,
     ``object``, ``both``), the toy moved as demonstrated (``world_success``; with the recorded
     joints ``reference_world_success``), the recorded joints classified right, the mean
@@ -179,9 +172,10 @@ class ConditionSummary:
     recorded_action_accuracy: float
     recorded_object_accuracy: float
     imitation_mse: float
-    per_relation_action_accuracy: dict[str, float] | None = None
-    decisions: dict[str, DecisionSummary] = field(default_factory=dict)
-    demonstrations: list[list[int]] | None = None
+    # not written while None / empty: files from before them do not have them
+    per_relation_action_accuracy: dict[str, float] | None = field(default=None, metadata=OMIT_NONE)
+    decisions: dict[str, DecisionSummary] = field(default_factory=dict, metadata=OMIT_EMPTY)
+    demonstrations: list[list[int]] | None = field(default=None, metadata=OMIT_NONE)
 
     @property
     def n_demonstrations(self) -> int | None:
@@ -223,43 +217,6 @@ class ConditionSummary:
             demonstrations=_demonstrations(rows, replicas=replicas),
         )
 
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        if self.per_relation_action_accuracy is None:
-            del d["per_relation_action_accuracy"]
-        if self.decisions:
-            d["decisions"] = {m: s.to_dict() for m, s in self.decisions.items()}
-        else:
-            del d["decisions"]
-        if self.demonstrations is None:
-            del d["demonstrations"]
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> ConditionSummary:
-        per = d.get("per_relation_action_accuracy")
-        return cls(
-            n=int(d["n"]),
-            **{
-                k: _num(d[k])
-                for k in (
-                    "action_accuracy",
-                    "object_accuracy",
-                    "both_accuracy",
-                    "world_success",
-                    "reference_world_success",
-                    "recorded_action_accuracy",
-                    "recorded_object_accuracy",
-                    "imitation_mse",
-                )
-            },
-            per_relation_action_accuracy=None if per is None else {k: _num(v) for k, v in per.items()},
-            decisions={m: DecisionSummary.from_dict(v) for m, v in d.get("decisions", {}).items()},
-            demonstrations=None
-            if d.get("demonstrations") is None
-            else [[int(x) for x in c] for c in d["demonstrations"]],
-        )
-
 
 def demonstration_interval(summaries: Sequence[ConditionSummary], measure: str) -> tuple[float, float, int] | None:
     """The cluster bootstrap 95 % interval (:func:`~devdraw.stats.cluster_bootstrap_interval`) of
@@ -293,7 +250,7 @@ def _demonstrations(rows: Sequence[ImitationRow], *, replicas: bool) -> list[lis
 
 
 @dataclass(frozen=True)
-class DecisionInfo:
+class DecisionInfo(Codec):
     """How the imitation's decisions with a margin were made: ``ratio`` (a factor is decided only
     when its nearest candidate is nearer than ``ratio`` × the nearest with another value of it),
     the visual decision's ``visual_stride`` (every how many steps of the imitation phase it
@@ -310,24 +267,9 @@ class DecisionInfo:
     decode_seconds: float
     compare_seconds: float
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> DecisionInfo:
-        return cls(
-            ratio=float(d["ratio"]),
-            visual_stride=int(d["visual_stride"]),
-            visual_steps=int(d["visual_steps"]),
-            template_cycles={k: int(v) for k, v in d["template_cycles"].items()},
-            decoded_images=int(d["decoded_images"]),
-            decode_seconds=float(d["decode_seconds"]),
-            compare_seconds=float(d["compare_seconds"]),
-        )
-
 
 @dataclass(frozen=True)
-class Imitation:
+class Imitation(Codec):
     """The imitation test: the designed trajectories' ``keys`` ((object, action), the order of
     :attr:`ImitationRow.distances`), ``observe_steps``, the ``chance`` levels, the
     ``designed_separation`` (MSE between every two designed trajectories over the imitation), a
@@ -353,38 +295,25 @@ class Imitation:
     recordings: str = "all"
     sensor_steps: int | None = None
 
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # evaluation.json writes each condition's summary under the condition's name (every file so
+        # far; the codec's ``conditions`` gathers them); files from before ``world_grip`` was recorded
+        # gripped on the decided trajectory's schedule ("decided")
+        conditions = {c: d.pop(c) for c in CONDITIONS if c in d}
+        return {"world_grip": "decided", **d, "conditions": conditions}
+
+    def _layout(self, d: dict[str, Any]) -> dict[str, Any]:
+        # the written order: keys … designed_separation, world_grip, recordings, the conditions by
+        # name, then decision and sensor_steps where there are (None: not written; see _upgrade)
+        tail = {k: d.pop(k) for k in ("decision", "sensor_steps") if d.get(k) is not None}
+        conditions = d.pop("conditions")
+        d.pop("decision", None), d.pop("sensor_steps", None)
+        world_grip, recordings = d.pop("world_grip"), d.pop("recordings")
+        return {**d, "world_grip": world_grip, "recordings": recordings, **conditions, **tail}
+
     def __post_init__(self) -> None:
         if self.world_grip not in WORLD_GRIPS:
             raise ConfigError(f"world_grip must be one of {', '.join(WORLD_GRIPS)}, got {self.world_grip!r}")
         if self.recordings not in ("split", "all"):
             raise ConfigError(f"recordings must be 'split' or 'all', got {self.recordings!r}")
-
-    def to_dict(self) -> dict[str, Any]:
-        d: dict[str, Any] = {
-            "keys": [list(k) for k in self.keys],
-            "observe_steps": self.observe_steps,
-            "chance": dict(self.chance),
-            "designed_separation": dict(self.designed_separation),
-            "world_grip": self.world_grip,
-            "recordings": self.recordings,
-            **{name: c.to_dict() for name, c in self.conditions.items()},
-        }
-        if self.decision is not None:
-            d["decision"] = self.decision.to_dict()
-        if self.sensor_steps is not None:
-            d["sensor_steps"] = self.sensor_steps
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Imitation:
-        return cls(
-            keys=[(str(k[0]), str(k[1])) for k in d["keys"]],
-            observe_steps=int(d["observe_steps"]),
-            chance={k: float(v) for k, v in d["chance"].items()},
-            designed_separation={k: _num(v) for k, v in d["designed_separation"].items()},
-            conditions={c: ConditionSummary.from_dict(d[c]) for c in CONDITIONS if c in d},
-            world_grip=str(d.get("world_grip", "decided")),
-            decision=DecisionInfo.from_dict(d["decision"]) if "decision" in d else None,
-            recordings=str(d.get("recordings", "all")),
-            sensor_steps=None if d.get("sensor_steps") is None else int(d["sensor_steps"]),
-        )

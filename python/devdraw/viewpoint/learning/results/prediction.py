@@ -4,19 +4,18 @@ baseline beside them."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from devdraw.viewpoint.learning.results._json import _num
+from devdraw.codec import Codec
 
 __all__ = ["PredictionStats", "SplitPrediction"]
 
 
 @dataclass(frozen=True)
-class PredictionStats:
+class PredictionStats(Codec):
     """Per-sequence errors summarised: ``mean``, ``worst`` (the paper's measure), ``best``, ``n``."""
 
     mean: float
@@ -30,16 +29,9 @@ class PredictionStats:
         a = np.asarray(errors, dtype=np.float64)
         return cls(float(a.mean()), float(a.max()), float(a.min()), int(a.size))
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> PredictionStats:
-        return cls(_num(d["mean"]), _num(d["worst"]), _num(d["best"]), int(d["n"]))
-
 
 @dataclass(frozen=True)
-class SplitPrediction:
+class SplitPrediction(Codec):
     """One split's prediction errors: ``errors`` with the training's input mix r, ``one_step`` fed
     the recorded frames (r = 1), and the ``hold_last_baseline`` x̂_t = x_(t−1)."""
 
@@ -47,17 +39,13 @@ class SplitPrediction:
     one_step: PredictionStats
     hold_last_baseline: PredictionStats
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            **self.errors.to_dict(),
-            "one_step": self.one_step.to_dict(),
-            "hold_last_baseline": self.hold_last_baseline.to_dict(),
-        }
-
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> SplitPrediction:
-        return cls(
-            PredictionStats.from_dict(d),
-            PredictionStats.from_dict(d["one_step"]),
-            PredictionStats.from_dict(d["hold_last_baseline"]),
-        )
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # evaluation.json writes ``errors``' numbers at the split's top level, beside ``one_step``
+        # and ``hold_last_baseline`` (every evaluation.json so far)
+        rest = {k: v for k, v in d.items() if k in ("one_step", "hold_last_baseline")}
+        return {"errors": {k: v for k, v in d.items() if k not in rest}, **rest}
+
+    def _layout(self, d: dict[str, Any]) -> dict[str, Any]:
+        # ``errors`` flattened into the split (see _upgrade)
+        return {**d.pop("errors"), **d}
