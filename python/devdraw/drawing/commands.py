@@ -42,7 +42,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     p.add_argument("--arm", choices=["right", "left", "both"], default="both", help="which arm(s) draw (default both)")
     p.add_argument("--seeds", type=bounded_int(1, MAX_SEEDS), default=5, help="seeds per arm (default 5)")
-    p.add_argument("--rounds", type=positive_int, default=None, help="imitation rounds (default 3; 2 with --quick)")
+    p.add_argument(
+        "--rounds",
+        type=positive_int,
+        default=None,
+        help=f"imitation rounds (default {DrawingConfig().rounds}; {DrawingConfig.quick().rounds} with --quick)",
+    )
     p.add_argument(
         "--optimizer",
         choices=list(OPTIMIZER_METHODS),

@@ -27,11 +27,13 @@ from devdraw.arguments import (
 )
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, STAGES
-from devdraw.viewpoint.learning.settings import PRECISIONS, MTRNNSettings
+from devdraw.viewpoint.learning.settings import PRECISIONS, CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.config import ViewpointConfig
+
+_CAE, _MTRNN = CAESettings(), MTRNNSettings()  # the defaults the help names: each written once, in settings.py
 
 __all__ = ["register", "main", "claims_main", "claim_groups", "log_imitations"]
 
@@ -73,14 +75,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--cae-lr",
         type=positive_float,
         default=None,
-        help="override the CAE's Adam rate (default 0.001; the paper's 0.01 collapses)",
+        help=f"override the CAE's Adam rate (default {_CAE.lr:g}; the paper's 0.01 collapses)",
     )
     p.add_argument(
         "--cae-precision",
         choices=PRECISIONS,
         default=None,
-        help="the CAE's convolutions: float32 (default), auto (bfloat16 where the CPU has AMX or AVX-512-BF16: "
-        "about 1.5x faster there), bfloat16",
+        help=f"the CAE's convolutions (default {_CAE.precision}): float32, auto (bfloat16 where the CPU has AMX or "
+        "AVX-512-BF16: about 1.5x faster there), bfloat16",
     )
     p.add_argument(
         "--mtrnn-updates", type=non_negative_int, default=None, help="override the MTRNN's number of updates"
@@ -89,20 +91,21 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--closed-loop",
         type=fraction,
         default=None,
-        help="MTRNN training ratio r (default 1 = teacher forcing, chosen on validation data)",
+        help=f"MTRNN training ratio r (default {_MTRNN.closed_loop:g}; 1 = teacher forcing, chosen on validation data)",
     )
-    p.add_argument("--mtrnn-lr", type=positive_float, default=None, help="MTRNN Adam rate (default 0.002)")
+    p.add_argument("--mtrnn-lr", type=positive_float, default=None, help=f"MTRNN Adam rate (default {_MTRNN.lr:g})")
     p.add_argument(
         "--mtrnn-clip",
         type=_clip,
         default=None,
         metavar="NORM|none",
-        help="MTRNN gradient-norm clipping (default 0.02; none: no clipping, as the paper)",
+        help=f"MTRNN gradient-norm clipping (default {_MTRNN.clip if _MTRNN.clip is not None else 'none'}; "
+        "none: no clipping, as the paper)",
     )
     p.add_argument(
         "--mtrnn-paper",
         action="store_true",
-        help="the paper's MTRNN training exactly: teacher forcing, Adam 0.01, no clipping",
+        help=f"the paper's MTRNN training exactly: teacher forcing, Adam {MTRNNSettings.paper().lr:g}, no clipping",
     )
     p.add_argument(
         "--shuffled-control",
