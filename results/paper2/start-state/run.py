@@ -1,18 +1,23 @@
 """Where the imitation test starts the network: the mean of the learned initial states (the
 evaluation's default) against a warm-up, a trained cycle and a hold observed before the test cycle
-(as three of a training sequence's four slots start), on a finished run folder. The choice is made
-on the validation recordings (the recordings of the trained combinations kept back for choosing
-settings); the other conditions are reported, never used to choose.
+(as three of a training sequence's four slots start), and, with ``--shared``, against a network
+trained with one initial state shared by every training sequence (``MTRNN.fit(...,
+shared_initial_state=True)``: same settings, same initial weights, checkpointed in
+``mtrnn_shared.npz`` beside the run's own network, resumable), started from that state. The choice
+is made on the validation recordings (the recordings of the trained combinations kept back for
+choosing settings); the other conditions are reported, never used to choose.
 
-Rule, written before it was run: the warm-up is adopted if its action accuracy on the validation
-recordings, in the fair mode, exceeds the mean state's by at least one recording in ten; on a tie
-or less the mean state stays. The warm-up cycle: the first training recording (in the dataset's
-order) of the trained combination (chick, move-side) at 120°, observed in full, then a hold of the
-middle training hold length (its last frame repeated). Also reported: how many distinct arm
-motions each start state performs (the nearest designed trajectory), the "one action whatever it
-is shown" collapse.
+Rule, written before it was run: a start other than the mean state is adopted if its action
+accuracy on the validation recordings, in the fair mode, exceeds the mean state's by at least one
+recording in ten (the higher of them if both do); on a tie or less the mean state stays. (The
+shared state's condition and its place in this rule were written on 2026-12-24, before any network
+with a shared state had been trained.) The warm-up cycle: the first training recording (in the
+dataset's order) of the trained combination (chick, move-side) at 120°, observed in full, then a
+hold of the middle training hold length (its last frame repeated). Also reported: how many
+distinct arm motions each start performs (the nearest designed trajectory), the "one action
+whatever it is shown" collapse.
 
-    python results/paper2/start-state/run.py RUN_FOLDER
+    python results/paper2/start-state/run.py RUN_FOLDER [--shared]
 
 Writes start_state.json in RUN_FOLDER and beside this file (named after the run folder).
 """
@@ -28,16 +33,45 @@ from pathlib import Path
 import numpy as np
 from devdraw.io import read_json
 from devdraw.machine import one_line
+from devdraw.mtrnn import MTRNN
+from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.experiment import ViewpointExperiment
-from devdraw.viewpoint.learning.training import cae_split, mtrnn_split
+from devdraw.viewpoint.learning.training import cae_split, mtrnn_split, new_mtrnn
 
-MARGIN = 0.10  # the warm-up must beat the mean state on validation by a tenth of the recordings
+MARGIN = 0.10  # another start must beat the mean state on validation by a tenth of the recordings
+
+
+def shared_network(exp: ViewpointExperiment, run: Path) -> MTRNN:
+    """The run's MTRNN trained again from the same initial weights with one initial state shared
+    by every training sequence (resumes from ``mtrnn_shared.npz``)."""
+    cfg, ckpt = exp.config, run / "mtrnn_shared.npz"
+    seqs = exp.sequences()["train"]
+    s = cfg.mtrnn
+    if ckpt.exists():
+        net = MTRNN.load(ckpt, n_threads=cfg.n_threads)
+    else:
+        net = new_mtrnn(seqs.x.shape[2], len(seqs), s, seed=derive_seed(cfg.seed, "mtrnn"), n_threads=cfg.n_threads)
+    todo = int(s.n_updates) - net.n_updates_
+    if todo > 0:
+        net.fit(
+            seqs.x,
+            mask=seqs.mask,
+            closed_loop=float(s.closed_loop),
+            n_updates=todo,
+            optimizer=s.optimizer,
+            progress=False,
+            checkpoint=ckpt,
+            checkpoint_every=int(s.checkpoint_every),
+            shared_initial_state=True,
+        )
+    return net
 
 
 def main() -> None:
     run = Path(sys.argv[1])
+    shared = "--shared" in sys.argv[2:]
     cfg = ViewpointConfig.from_dict(read_json(run / "config.json"))
     exp = ViewpointExperiment(cfg, run, progress=False, log=None)
     t0 = time.perf_counter()
@@ -68,8 +102,11 @@ def main() -> None:
         "warmup_hold_steps": hold,
         "mode": "fair",
     }
-    for name, w in (("mean initial state", None), ("warm-up", warmup)):
-        out = E.imitate(net, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r, warmup=w)
+    starts: list[tuple[str, object, np.ndarray | None]] = [("mean initial state", net, None), ("warm-up", net, warmup)]
+    if shared:
+        starts.append(("shared initial state", shared_network(exp, run), None))
+    for name, network, w in starts:
+        out = E.imitate(network, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r, warmup=w)
         rows = E.imitation_rows(
             np.asarray(out.outputs, dtype=np.float64), cycles, cfg.cycle, vision=vision, reference=reference
         )
@@ -87,13 +124,13 @@ def main() -> None:
         ]
         motions = collections.Counter(f"{row.decided_object}/{row.decided_action}" for row in test)
         result[name] = {"conditions": per, "decided_trajectories_in_test_cycles": dict(motions)}
-    val = [result[k]["conditions"].get("validation") for k in ("mean initial state", "warm-up")]  # type: ignore[index]
-    if val[0] is None:
+    val = {name: result[name]["conditions"].get("validation") for name, _, _ in starts}  # type: ignore[index]
+    if val["mean initial state"] is None:
         result["chosen_on_validation"] = "none: the run has no validation recordings"
     else:
-        result["chosen_on_validation"] = (
-            "warm-up" if val[1]["action"] >= val[0]["action"] + MARGIN else "mean initial state"
-        )
+        base = val["mean initial state"]["action"]
+        better = {k: v["action"] for k, v in val.items() if k != "mean initial state" and v["action"] >= base + MARGIN}
+        result["chosen_on_validation"] = max(better, key=better.__getitem__) if better else "mean initial state"
     result["seconds"] = round(time.perf_counter() - t0, 1)
     text = json.dumps(result, indent=2, default=str) + "\n"
     (run / "start_state.json").write_text(text)
