@@ -23,9 +23,9 @@ from devdraw.io import jsonable, read_json
 from devdraw.mtrnn import MTRNNConfig
 from devdraw.optim import OptimizerSettings
 from devdraw.stats import MeanInterval, WelchTest
+from support import REPO_ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
-RESULTS = ROOT / "results"
+RESULTS = REPO_ROOT / "results"
 
 try:  # paper 2's types need its extra (pymunk, torch) only for the world and the CAE
     from devdraw.viewpoint.learning.config import ViewpointConfig

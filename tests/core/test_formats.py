@@ -12,11 +12,11 @@ from devdraw.errors import ConfigError
 
 pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.cli import main
-from devdraw.viewpoint import CycleConfig, ViewpointDataset, build_dataset
+from devdraw.viewpoint import ViewpointDataset, build_dataset
 from devdraw.viewpoint.world.export import export_dataset, split_by_recording
+from support.viewpoint import SHORT_CYCLE
 
-TINY = CycleConfig(phase_steps=(16, 8, 16, 8))
-SMALL = dict(config=TINY, recordings=3, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",))
+SMALL = dict(config=SHORT_CYCLE, recordings=3, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",))
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""devdraw's MTRNN against an independent torch autograd reference (tests/torch_reference.py).
+"""devdraw's MTRNN against an independent torch autograd reference (tests/support/torch_reference.py).
 
 The first half checks the reference itself (torch.autograd.gradcheck, hand-derived tiny cases,
 its teacher-forcing and unmasked shortcuts against the general rule). The second half checks
@@ -17,7 +17,7 @@ import pytest
 
 pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 import torch
-import torch_reference as ref
+from support import torch_reference as ref
 
 RTOL = 1e-9
 

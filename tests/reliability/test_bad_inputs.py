@@ -26,7 +26,6 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-import devdraw
 import numpy as np
 import pytest
 from devdraw import (
@@ -45,6 +44,7 @@ from devdraw.drawing import metrics, shapes
 from devdraw.drawing.config import RecognitionSettings
 from devdraw.drawing.imitation import DrawingAgent
 from devdraw.drawing.normalize import Normalizer
+from support import PACKAGE_PARENT
 
 HAS_VIEWPOINT = all(importlib.util.find_spec(m) is not None for m in ("torch", "pymunk"))
 HUGE = 10**12  # rows, steps or points: more memory than any machine has, in any dtype
@@ -1252,7 +1252,7 @@ def _cli_env() -> dict[str, str]:
     """This process's environment with the devdraw under test first on the path (the source tree
     in a checkout, site-packages after ``pip install``)."""
     env = dict(os.environ)
-    src = str(Path(devdraw.__file__).resolve().parents[1])
+    src = str(PACKAGE_PARENT)
     env["PYTHONPATH"] = os.pathsep.join([src, *filter(None, [env.get("PYTHONPATH")])])
     env.pop("DEVDRAW_DEBUG", None)
     return env

@@ -2,7 +2,7 @@
 
 ``devdraw.torch.mtrnn_forward`` computes docs/mtrnn.md's equations in torch ops, a plain Python
 loop over time steps, with autograd for the gradients: an implementation independent of the Rust
-core's forward pass and BPTT, which tests/test_mtrnn_parity.py checks against each other. These
+core's forward pass and BPTT, which tests/core/test_mtrnn_parity.py checks against each other. These
 helpers name a network by preset, sizes and time constants (a dict ``{"io", "fast", "slow"}``) as
 the tests do, and take and return numpy arrays keyed by docs/mtrnn.md's canonical names.
 """

@@ -14,7 +14,6 @@ import textwrap
 import time
 from pathlib import Path
 
-import devdraw
 import numpy as np
 import pytest
 from devdraw.cli import main as cli_main
@@ -24,6 +23,7 @@ from devdraw.sweep import LocalBackend, load_spec, parse_spec, run_sweep
 from devdraw.sweep.experiments import experiment
 from devdraw.sweep.runner import _waves, result_path
 from devdraw.sweep.spec import merge
+from support import PACKAGE_PARENT, REPO_ROOT
 
 # Paper 1's quick profile cut to a fraction of a second per run: the sweep's machinery, not a result.
 TINY = textwrap.dedent("""
@@ -146,11 +146,22 @@ def test_every_configuration_is_checked_before_anything_runs(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def local_sweep(tmp_path_factory):
+def _local_sweep_once(tmp_path_factory):
+    """The failing spec swept once with the local backend, for the whole module; tests take it
+    through ``local_sweep``."""
     tmp = tmp_path_factory.mktemp("sweep")
     spec = _spec(FAILING, tmp)
     outcome = run_sweep(spec, tmp / "out", backend=LocalBackend(2), progress=False, log=None)
     return spec, tmp / "out", outcome
+
+
+@pytest.fixture
+def local_sweep(_local_sweep_once, copy_of):
+    """(spec, results folder, outcome) of the module's sweep, the folder a copy of its own for each
+    test: a test that sweeps again (resuming, reporting, choosing, a changed results file) writes
+    its summary, failures and choice there, not where the next test reads."""
+    spec, out, outcome = _local_sweep_once
+    return spec, copy_of(out), outcome
 
 
 def test_the_aggregate_is_the_single_runs_statistics(local_sweep):
@@ -323,7 +334,7 @@ def test_a_killed_sweep_resumes_and_ends_as_an_uninterrupted_one(tmp_path):
     spec_path = tmp_path / "kill.toml"
     spec_path.write_text(text)
     # The devdraw under test: the source tree in a checkout, site-packages after `pip install` (CI).
-    env = {**os.environ, "PYTHONPATH": str(Path(devdraw.__file__).resolve().parents[1])}
+    env = {**os.environ, "PYTHONPATH": str(PACKAGE_PARENT)}
     cmd = [
         sys.executable,
         "-m",
@@ -413,13 +424,13 @@ def test_dry_run_lists_the_cells(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "8 runs of drawing" in out and "first prediction free [arm=left]" in out and "shared" not in out
     pytest.importorskip("pymunk")
-    assert cli_main(["sweep", str(Path(__file__).parents[1] / "examples" / "paper2-settings.toml"), "--dry-run"]) == 0
+    assert cli_main(["sweep", str(REPO_ROOT / "examples" / "paper2-settings.toml"), "--dry-run"]) == 0
     out = capsys.readouterr().out
     assert "8 runs of viewpoint" in out and "computed 1 time(s) and shared" in out  # one seed, one CAE for the 8 cells
 
 
 def test_examples_parse_and_their_configurations_check():
-    root = Path(__file__).parents[1] / "examples"
+    root = REPO_ROOT / "examples"
     specs = sorted(root.glob("*.toml"))
     assert specs
     for p in specs:

@@ -116,8 +116,7 @@ def test_world_serve_is_private_and_its_page_shows_the_recording_in_chromium(tmp
             except OSError:
                 time.sleep(0.2)
         assert pages, "Chromium's DevTools endpoint did not come up"
-        sys.path.insert(0, str(Path(__file__).parent))
-        from cdp import DevTools
+        from support.cdp import DevTools
 
         page = DevTools(next(p for p in pages if p["type"] == "page")["webSocketDebuggerUrl"])
         page.send("Page.enable")

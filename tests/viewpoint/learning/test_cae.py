@@ -18,6 +18,7 @@ from devdraw import ConfigError, FormatError, NonFiniteError, ShapeError  # noqa
 from devdraw.optim import OptimizerSettings  # noqa: E402
 from devdraw.viewpoint.learning.cae import CAE, CAEConfig, CAENetwork, slow_penalty  # noqa: E402
 from devdraw.viewpoint.learning.settings import CAESettings  # noqa: E402
+from support.viewpoint import tiny_recordings  # noqa: E402
 
 ADAM_003 = OptimizerSettings(lr=0.003)
 
@@ -81,20 +82,8 @@ def test_slow_penalty_against_a_hand_computation():
         slow_penalty(torch.tensor(f), window=3, eta=1.0)
 
 
-def _tiny_recordings(n: int = 3, t: int = 20, seed: int = 0) -> np.ndarray:
-    """Recordings (n, t, 24, 32, 3) uint8: a bright square drifting across a dark field."""
-    rng = np.random.default_rng(seed)
-    x = np.full((n, t, 24, 32, 3), 30, dtype=np.uint8)
-    for i in range(n):
-        r0, c0 = rng.integers(0, 14), rng.integers(0, 10)
-        for k in range(t):
-            r, c = r0 + (k * (i + 1)) % 10, c0 + k % 14
-            x[i, k, r : r + 6, c : c + 8] = (220, 180 - 40 * i, 60 + 60 * i)
-    return x
-
-
 def test_tiny_training_learns_and_is_deterministic(tmp_path):
-    x = _tiny_recordings()
+    x = tiny_recordings()
     a = CAE(CAEConfig.tiny(), seed=1).fit(x, n_updates=60, batch_size=20, window=5, optimizer=ADAM_003, progress=False)
     assert a.history_.shape == (60,) and a.n_updates_ == 60
     assert a.mse_history_[-10:].mean() < 0.7 * a.mse_history_[:5].mean()
@@ -116,7 +105,7 @@ def test_tiny_training_learns_and_is_deterministic(tmp_path):
 
 
 def test_checkpoint_resume_gives_the_uninterrupted_run(tmp_path):
-    x = _tiny_recordings()
+    x = tiny_recordings()
     kw = dict(batch_size=10, window=5, optimizer=ADAM_003, progress=False)
     whole = CAE(CAEConfig.tiny(), seed=4).fit(x, n_updates=8, **kw)
     ckpt = tmp_path / "cae.pt"
@@ -139,7 +128,7 @@ def test_checkpoint_resume_gives_the_uninterrupted_run(tmp_path):
 
 
 def test_state_dict_round_trip(tmp_path):
-    x = _tiny_recordings()
+    x = tiny_recordings()
     kw = dict(batch_size=10, window=5, optimizer=ADAM_003, progress=False)
     a = CAE(CAEConfig.tiny(), seed=4).fit(x, n_updates=5, **kw)
     state = a.state_dict()
@@ -170,7 +159,7 @@ def test_state_dict_round_trip(tmp_path):
 
 
 def test_optimizer_settings():
-    x = _tiny_recordings()
+    x = tiny_recordings()
     kw = dict(n_updates=4, batch_size=10, window=5, progress=False)
     # the default rate is CAESettings' 0.001, not the paper's 0.01 that kills this network's ReLUs
     default = CAE(CAEConfig.tiny(), seed=4).fit(x, **kw)
@@ -218,7 +207,7 @@ def test_clear_errors(tmp_path):
         cae.decode(np.zeros((3, 5)))
     with pytest.raises(ShapeError, match="images must be uint8 or float, got int64"):
         cae.encode(np.zeros((2, 24, 32, 3), dtype=np.int64))
-    x = _tiny_recordings(1, 10)
+    x = tiny_recordings(1, 10)
     with pytest.raises(ConfigError, match=r"batch_size \(12\) must be a positive multiple of window \(5\)"):
         cae.fit(x, n_updates=1, batch_size=12, window=5, progress=False)
     with pytest.raises(ConfigError, match=r"window \(20\) is longer than the recordings \(10 frames\)"):

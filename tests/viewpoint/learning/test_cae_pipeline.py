@@ -17,7 +17,7 @@ torch = pytest.importorskip("torch")  # the viewpoint extra
 
 from devdraw import NonFiniteError  # noqa: E402
 from devdraw.viewpoint.learning.cae import CAE, CAEConfig  # noqa: E402
-from test_cae import _tiny_recordings  # noqa: E402
+from support.viewpoint import tiny_recordings  # noqa: E402
 
 KW = dict(batch_size=10, window=5, progress=False)
 
@@ -31,7 +31,7 @@ def _weights(cae: CAE) -> list[torch.Tensor]:
 
 
 def test_prefetch_gives_the_synchronous_results_bit_for_bit():
-    x = _tiny_recordings()
+    x = tiny_recordings()
     a = CAE(CAEConfig.tiny(), seed=5, precision="float32").fit(x, n_updates=12, prefetch=True, **KW)
     b = CAE(CAEConfig.tiny(), seed=5, precision="float32").fit(x, n_updates=12, prefetch=False, **KW)
     np.testing.assert_array_equal(a.history_, b.history_)
@@ -41,7 +41,7 @@ def test_prefetch_gives_the_synchronous_results_bit_for_bit():
 
 
 def test_the_conversion_is_the_torch_one_of_before():
-    x = _tiny_recordings(1, 10)[0]
+    x = tiny_recordings(1, 10)[0]
     old = torch.from_numpy(np.array(x, copy=True)).float().mul_(1.0 / 127.5).sub_(1.0)
     new = torch.from_numpy(CAE._host_batch(x))
     assert new.dtype == torch.float32 and torch.equal(old, new)
@@ -50,7 +50,7 @@ def test_the_conversion_is_the_torch_one_of_before():
 
 
 def test_early_stop_and_checkpoint_keep_the_trained_batches_sampler(tmp_path):
-    x = _tiny_recordings()
+    x = tiny_recordings()
     whole = CAE(CAEConfig.tiny(), seed=4, precision="float32").fit(x, n_updates=9, prefetch=False, **KW)
     part = CAE(CAEConfig.tiny(), seed=4, precision="float32")
     part.fit(x, n_updates=9, checkpoint=tmp_path / "c.pt", checkpoint_every=2, callback=lambda k, _l: k == 5, **KW)
@@ -65,7 +65,7 @@ def test_early_stop_and_checkpoint_keep_the_trained_batches_sampler(tmp_path):
 
 
 def test_worker_errors_propagate_and_ctrl_c_leaves_no_worker():
-    x = _tiny_recordings().astype(np.float32) / 127.5 - 1.0
+    x = tiny_recordings().astype(np.float32) / 127.5 - 1.0
     x[2, 3, 0, 0, 0] = np.nan  # only some batches hold it: the error comes from the worker mid-run
     cae = CAE(CAEConfig.tiny(), seed=0)
     with pytest.raises(NonFiniteError, match="images hold NaN or infinity"):
@@ -79,12 +79,12 @@ def test_worker_errors_propagate_and_ctrl_c_leaves_no_worker():
 
     cae = CAE(CAEConfig.tiny(), seed=0)
     with pytest.raises(KeyboardInterrupt, match="Ctrl-C at update 3"):
-        cae.fit(_tiny_recordings(), n_updates=50, callback=interrupt, **KW)
+        cae.fit(tiny_recordings(), n_updates=50, callback=interrupt, **KW)
     assert cae.n_updates_ == 3 and not _workers()
 
 
 def test_the_data_wait_is_recorded():
-    x = _tiny_recordings()
+    x = tiny_recordings()
     cae = CAE(CAEConfig.tiny(), seed=0).fit(x, n_updates=6, **KW)
     s = cae.stats
     assert 0.0 < s["data_wait_seconds"] < s["train_seconds"]

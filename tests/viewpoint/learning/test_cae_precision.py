@@ -16,7 +16,7 @@ from devdraw import ConfigError  # noqa: E402
 from devdraw.machine import cpu_flags  # noqa: E402
 from devdraw.viewpoint.learning.cae import CAE, CAEConfig, cpu_has_fast_bf16, resolve_precision  # noqa: E402
 from devdraw.viewpoint.learning.settings import CAESettings  # noqa: E402
-from test_cae import _tiny_recordings  # noqa: E402
+from support.viewpoint import tiny_recordings  # noqa: E402
 
 CPU = torch.device("cpu")
 needs_bf16 = pytest.mark.skipif(not cpu_has_fast_bf16(), reason="the CPU has neither AMX nor AVX-512-BF16")
@@ -45,7 +45,7 @@ def test_detection_agrees_with_proc_cpuinfo():
 
 
 def test_bf16_runs_the_convolutions_only():
-    x = _tiny_recordings()
+    x = tiny_recordings()
     cae = CAE(CAEConfig.tiny(), seed=0, precision="bfloat16")
     seen: list[torch.dtype] = []
     hooks = [m.conv.register_forward_hook(lambda _m, _i, out: seen.append(out.dtype)) for m in cae.network.enc]
@@ -68,7 +68,7 @@ def test_bf16_runs_the_convolutions_only():
 
 
 def test_the_precision_used_is_recorded(tmp_path):
-    x = _tiny_recordings()
+    x = tiny_recordings()
     kw = dict(batch_size=10, window=5, progress=False)
     a = CAE(CAEConfig.tiny(), seed=0, precision="float32").fit(x, n_updates=2, **kw)
     assert a.stats["precision"] == a.stats["train_precision"] == "float32"
@@ -99,7 +99,7 @@ BF16_REL_TOL = 0.04
 @needs_bf16
 @pytest.mark.parametrize("seed", [0, 3])
 def test_bf16_training_matches_float32_quality(seed):
-    x = _tiny_recordings(4, 30, seed=3)
+    x = tiny_recordings(4, 30, seed=3)
     kw = dict(n_updates=200, batch_size=20, window=5, progress=False)
     f32 = CAE(CAEConfig.tiny(), seed=seed, precision="float32").fit(x, **kw)
     b16 = CAE(CAEConfig.tiny(), seed=seed, precision="bfloat16").fit(x, **kw)

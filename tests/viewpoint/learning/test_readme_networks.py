@@ -8,13 +8,12 @@ import csv
 import io
 import os
 import re
-from pathlib import Path
 
 import pytest
+from support import REPO_ROOT as ROOT
 
 pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 
-ROOT = Path(__file__).resolve().parents[1]
 SECTION = "### Paper 2's trained networks"
 
 

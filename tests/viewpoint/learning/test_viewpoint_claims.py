@@ -29,7 +29,8 @@ from devdraw.viewpoint.learning.results import (
     SplitPrediction,
     StateMeasures,
 )
-from viewpoint_results import condition_summary
+from support import REPO_ROOT
+from support.viewpoint import condition_summary
 
 
 def _states(
@@ -370,11 +371,7 @@ def _contains(big: object, small: object, where: str = "") -> None:
 def test_the_committed_medium_runs_load_and_are_judged():
     """The summaries the medium sweep committed (results/sweeps/paper2-medium) read back through
     Summary.from_dict unchanged, and every claim gets a verdict on them."""
-    files = sorted(
-        (Path(__file__).resolve().parents[1] / "results" / "sweeps" / "paper2-medium").glob(
-            "runs/*/*/seed*/summary.json"
-        )
-    )
+    files = sorted((REPO_ROOT / "results" / "sweeps" / "paper2-medium").glob("runs/*/*/seed*/summary.json"))
     if not files:
         pytest.skip("no committed medium runs in this checkout")
     for f in files:
@@ -509,7 +506,7 @@ def test_the_fair_mode_alone_decides_and_the_other_modes_are_reported_beside_it(
 def test_the_committed_verdicts_are_what_the_code_judges_on_the_committed_runs():
     """results/paper2-claims.json records each group's runs and verdicts: judged again from those
     runs' committed summary.json by today's rules, every verdict, number and reason is the same."""
-    root = Path(__file__).resolve().parents[1]
+    root = REPO_ROOT
     committed = json.loads((root / "results" / "paper2-claims.json").read_text())
     assert committed, "no committed verdicts"
     for label, group in committed.items():

@@ -19,28 +19,17 @@ from devdraw.mtrnn import MTRNNOutput
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
 from devdraw.viewpoint.learning.results import (
-    CAEMetrics,
     ConditionSummary,
-    Dispersion,
     Evaluation,
     Imitation,
-    PredictionStats,
-    ReconstructionStats,
-    Separation,
-    SplitPrediction,
-    StateMeasures,
     beats_controls,
 )
 from devdraw.viewpoint.learning.sequences import build_sequences, shuffle_demonstrations
 from devdraw.viewpoint.learning.settings import MTRNNSettings
 from devdraw.viewpoint.learning.training import new_mtrnn
 from devdraw.viewpoint.world import tasks
-from devdraw.viewpoint.world.physics import CycleConfig
-from viewpoint_results import condition_summary
+from support.viewpoint import TINY_CYCLE, cae_metrics, condition_summary, prediction, state_measures
 
-TINY_CYCLE = CycleConfig(
-    phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0
-)  # 24 steps, too short for a varied demonstrator
 OBSERVE = 12  # the demonstration and the passing
 
 
@@ -309,10 +298,7 @@ def test_the_network_beats_the_controls_only_with_its_interval_above_every_contr
 
 
 def _evaluation(controls: dict[str, dict[str, ConditionSummary]]) -> Evaluation:
-    sep = Separation(0.5, 1.0, 0.25, 40.0)
-    states = StateMeasures(sep, 0.5, sep, sep, sep, sep, sep, sep, sep, sep, sep, Dispersion(1.0, 2.0, 3.0, 4.0, 2.0))
-    p = PredictionStats(0.002, 0.003, 0.001, 20)
-    prediction = {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
+    states = state_measures()
     # Wilson 95 %: 20/20 [0.84, 1], 18/20 [0.70, 0.97], 12/20 [0.39, 0.78]
     conditions = {
         "trained_combination": condition_summary(1.0, 0.9),
@@ -326,7 +312,7 @@ def _evaluation(controls: dict[str, dict[str, ConditionSummary]]) -> Evaluation:
         conditions=conditions,
         world_grip="true_plan",
     )
-    return Evaluation(prediction, imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
+    return Evaluation(prediction(), imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
 
 
 CONTROLS = {
@@ -368,19 +354,7 @@ def test_evaluations_round_trip_with_and_without_controls():
 
 
 def _report(evaluation: Evaluation, profile: str = "medium") -> Summary:
-    g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
-    cae = CAEMetrics(
-        n_updates=1500,
-        train_seconds=900.0,
-        train_images_per_s=300.0,
-        lr=0.001,
-        lr_note="x",
-        final_train_mse=0.01,
-        frame_stride=4,
-        groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
-        encode_images_per_s=1000.0,
-    )
-    return Summary(profile, dict(PAPER), cae, evaluation, {}, None)
+    return Summary(profile, dict(PAPER), cae_metrics(), evaluation, {}, None)
 
 
 def test_the_report_sets_the_network_beside_each_control():

@@ -18,27 +18,17 @@ from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
 from devdraw.viewpoint.learning.results import (
     UNDECIDED,
-    CAEMetrics,
     ConditionSummary,
     DecisionInfo,
     DecisionSummary,
-    Dispersion,
     Evaluation,
     Imitation,
     ImitationRow,
-    PredictionStats,
-    ReconstructionStats,
-    Separation,
-    SplitPrediction,
-    StateMeasures,
     beats_controls,
 )
 from devdraw.viewpoint.learning.training import cae_split
-from devdraw.viewpoint.world.physics import CycleConfig
+from support.viewpoint import TINY_CYCLE, cae_metrics, condition_summary, prediction, state_measures
 
-TINY_CYCLE = CycleConfig(
-    phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0
-)  # 24 steps, too short for a varied demonstrator; the imitation is steps 12-19
 KEYS = [("chick", "move-side"), ("chick", "move-up"), ("watering-can", "move-side"), ("watering-can", "move-up")]
 
 
@@ -298,18 +288,7 @@ def test_rows_and_summaries_carry_each_decision(monkeypatch):
 def _summary(
     action: float, object: float, decisions: dict[str, DecisionSummary] | None = None, n: int = 20
 ) -> ConditionSummary:
-    return ConditionSummary(
-        n=n,
-        action_accuracy=action,
-        object_accuracy=object,
-        both_accuracy=action * object,
-        world_success=0.5,
-        reference_world_success=1.0,
-        recorded_action_accuracy=1.0,
-        recorded_object_accuracy=1.0,
-        imitation_mse=0.01,
-        decisions=decisions or {},
-    )
+    return condition_summary(action, object, n=n, decisions=decisions)
 
 
 def _decisions(joint: float, vision: float, combined: float) -> dict[str, DecisionSummary]:
@@ -332,10 +311,7 @@ INFO = DecisionInfo(
 
 
 def _evaluation(decisions: bool) -> Evaluation:
-    sep = Separation(0.5, 1.0, 0.25, 40.0)
-    states = StateMeasures(sep, 0.5, sep, sep, sep, sep, sep, sep, sep, sep, sep, Dispersion(1.0, 2.0, 3.0, 4.0, 2.0))
-    p = PredictionStats(0.002, 0.003, 0.001, 20)
-    prediction = {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
+    states = state_measures()
     d = _decisions(0.9, 0.8, 0.75) if decisions else None
     conditions = {"trained_combination": _summary(1.0, 0.9, d), "heldout_relation": _summary(0.7, 0.5, d)}
     imitation = Imitation(
@@ -352,7 +328,7 @@ def _evaluation(decisions: bool) -> Evaluation:
         "vision_removed": {"trained_combination": _summary(0.6, 0.5, c)},
         "untrained_network": {"trained_combination": _summary(0.5, 0.5, c)},
     }
-    return Evaluation(prediction, imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
+    return Evaluation(prediction(), imitation, states, states, closed_loop=0.5, fig11_position=120.0, controls=controls)
 
 
 def test_evaluations_round_trip_with_and_without_the_decisions():
@@ -415,19 +391,7 @@ def test_the_verdict_reads_the_combined_decision_where_there_is_one():
 
 
 def _report(evaluation: Evaluation) -> str:
-    g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
-    cae = CAEMetrics(
-        n_updates=1500,
-        train_seconds=900.0,
-        train_images_per_s=300.0,
-        lr=0.001,
-        lr_note="x",
-        final_train_mse=0.01,
-        frame_stride=4,
-        groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
-        encode_images_per_s=1000.0,
-    )
-    return format_table(Summary("medium", dict(PAPER), cae, evaluation, {}, None))
+    return format_table(Summary("medium", dict(PAPER), cae_metrics(), evaluation, {}, None))
 
 
 def test_the_report_shows_each_decision_per_condition():

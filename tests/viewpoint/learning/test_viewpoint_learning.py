@@ -11,9 +11,7 @@ import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
-import devdraw
 import numpy as np
 import pytest
 
@@ -38,11 +36,8 @@ from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.learning.training import cae_split, new_mtrnn, sensorimotor_frames, train_mtrnn
 from devdraw.viewpoint.world import tasks
 from devdraw.viewpoint.world.physics import CycleConfig
-
-TINY_CYCLE = CycleConfig(
-    phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0
-)  # 24 steps, too short for a varied demonstrator: the paper's motions, fast
-
+from support import PACKAGE_PARENT
+from support.viewpoint import TINY_CYCLE
 
 # --- analysis -------------------------------------------------------------------------------------
 
@@ -427,7 +422,7 @@ def test_the_learning_layer_imports_without_torch():
         "try:\n    main(['viewpoint', '--help'])\nexcept SystemExit as e:\n    print('HELP', e.code)\n"
     )
     # The devdraw under test: the source tree in a checkout, site-packages after `pip install` (CI).
-    env = {"PYTHONPATH": str(Path(devdraw.__file__).resolve().parents[1]), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": str(PACKAGE_PARENT), "PATH": "/usr/bin:/bin"}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "MISSING paper 2's CAE needs torch" in r.stdout and "pip install 'devdraw[viewpoint]'" in r.stdout
@@ -448,10 +443,10 @@ def test_figures_and_summary_before_the_evaluation_name_the_call_to_make_first(t
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory: pytest.TempPathFactory):
+def _tiny_run_once(tmp_path_factory: pytest.TempPathFactory):
     """A whole run at toy size: 2 relations (120°, 150°: each of the four object × action pairs is
     trained at one of them and untrained at the other) + 165° held out; the Table-1 CAE for a few
-    updates; a small MTRNN."""
+    updates; a small MTRNN. Run once for the module; tests take it through ``tiny_run``."""
     cfg = ViewpointConfig(
         profile="custom",
         seed=3,
@@ -470,6 +465,15 @@ def tiny_run(tmp_path_factory: pytest.TempPathFactory):
     )
     exp = ViewpointExperiment(cfg, tmp_path_factory.mktemp("vp") / "run", progress=False, log=None)
     return exp, exp.run()
+
+
+@pytest.fixture
+def tiny_run(_tiny_run_once, copy_of):
+    """(experiment, summary) of the module's tiny run, the experiment over a copy of the run folder
+    of its own for each test: a test that resumes, redoes a stage, rewrites a file or lends the
+    run's stages to another run changes its copy, not what the next test reads."""
+    exp, summary = _tiny_run_once
+    return ViewpointExperiment(exp.config, copy_of(exp.out), progress=False, log=None), summary
 
 
 @pytest.mark.slow

@@ -11,13 +11,13 @@ import pytest
 
 pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 from devdraw.cli import main
-from devdraw.viewpoint import JOINT_NAMES, CycleConfig, ViewpointDataset, build_dataset, scale_images, unscale_images
+from devdraw.viewpoint import JOINT_NAMES, ViewpointDataset, build_dataset, scale_images, unscale_images
 from devdraw.viewpoint.world import robot
 from devdraw.viewpoint.world.dataset import FORMAT_NAME, default_workers
+from support.viewpoint import SHORT_CYCLE
 
-TINY = CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
 SMALL = dict(
-    config=TINY, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False
+    config=SHORT_CYCLE, recordings=2, positions=(150.0, 210.0), objects=("chick",), actions=("move-up",), progress=False
 )
 
 
@@ -40,7 +40,7 @@ def test_layout_shapes_dtypes_and_labels(small: ViewpointDataset) -> None:
     np.testing.assert_allclose(robot.unscale_joints(inst.joints), inst.joint_angles, atol=1e-5)
     assert inst.phase_names[0] == "demonstration" and inst.phase_names[-1] == "pass_back"
     assert [int((inst.phases == i).sum()) for i in range(4)] == [16, 8, 16, 8]
-    assert small.config == TINY
+    assert small.config == SHORT_CYCLE
     img = inst.scaled_images()
     assert img.dtype == np.float32 and img.min() >= -1.0 and img.max() <= 1.0
     assert small.manifest["joint_names"] == list(JOINT_NAMES)

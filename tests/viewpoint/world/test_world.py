@@ -19,9 +19,9 @@ from devdraw.viewpoint.world import physics as world
 from devdraw.viewpoint.world import robot, scene, tasks
 from devdraw.viewpoint.world.render import Box, Camera, Capsule, Cylinder, Disk, Ellipsoid, Scene, render
 from devdraw.viewpoint.world.stream import log_primitives
+from support.viewpoint import SHORT_CYCLE
 
 QUICK = world.CycleConfig.quick()
-TINY = world.CycleConfig(phase_steps=(16, 8, 16, 8))  # 48 steps: the same motions, fast
 W, H = nao.CAMERA_RESOLUTION
 
 
@@ -131,7 +131,7 @@ def test_nearer_surface_occludes_and_every_primitive_draws() -> None:
 
 
 def test_every_kind_of_primitive_streams_to_rerun(tmp_path) -> None:
-    c = world.simulate_cycle("watering-can", "move-up", 180.0, config=TINY, render_images=False)
+    c = world.simulate_cycle("watering-can", "move-up", 180.0, config=SHORT_CYCLE, render_images=False)
     path = tmp_path / "scene.rrd"
     with viz.Viewer("save", path=path) as viewer:
         log_primitives(viewer, "room", c.scene(0).primitives)  # a toy of cylinders and capsules, a person
@@ -320,15 +320,18 @@ def test_arm_noise_has_the_configured_variance() -> None:
 
 
 def test_same_seed_same_cycle() -> None:
-    a = world.simulate_cycle("chick", "move-up", 195.0, config=TINY, seed=3)
-    world.simulate_cycle("watering-can", "move-side", 150.0, config=TINY, seed=3, render_images=False)  # in between
-    b = world.simulate_cycle("chick", "move-up", 195.0, config=TINY, seed=3)
+    a = world.simulate_cycle("chick", "move-up", 195.0, config=SHORT_CYCLE, seed=3)
+    # another cycle in between
+    world.simulate_cycle("watering-can", "move-side", 150.0, config=SHORT_CYCLE, seed=3, render_images=False)
+    b = world.simulate_cycle("chick", "move-up", 195.0, config=SHORT_CYCLE, seed=3)
     assert a.images is not None and b.images is not None
     np.testing.assert_array_equal(a.images, b.images)
     np.testing.assert_array_equal(a.joints, b.joints)
     np.testing.assert_array_equal(a.object_positions, b.object_positions)
     for other in ({"recording": 1}, {"seed": 4}):
-        c = world.simulate_cycle("chick", "move-up", 195.0, config=TINY, render_images=False, **{"seed": 3, **other})
+        c = world.simulate_cycle(
+            "chick", "move-up", 195.0, config=SHORT_CYCLE, render_images=False, **{"seed": 3, **other}
+        )
         assert not np.array_equal(a.joints[:, 2:], c.joints[:, 2:])
 
 

@@ -7,21 +7,17 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
-import devdraw
 import pytest
+from support import PACKAGE_PARENT
 
-# Where the devdraw under test was imported from: the source tree (with a built extension) in a
-# development checkout, site-packages after `pip install` (as in CI, whose source tree has no extension).
-PYTHON_DIR = Path(devdraw.__file__).resolve().parents[1]
 HINT = "pip install 'devdraw[viewpoint]'"
 
 
 def _run(code: str, *, block_pymunk: bool = True) -> subprocess.CompletedProcess[str]:
     """Run ``code`` in a new interpreter; with ``block_pymunk``, as if pymunk were not installed."""
     prelude = "sys.modules['pymunk'] = None  # import pymunk now raises ModuleNotFoundError\n" if block_pymunk else ""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(PYTHON_DIR), os.environ.get("PYTHONPATH", "")])}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(PACKAGE_PARENT), os.environ.get("PYTHONPATH", "")])}
     return subprocess.run(
         [sys.executable, "-c", "import sys\n" + prelude + code], capture_output=True, text=True, env=env, timeout=120
     )
