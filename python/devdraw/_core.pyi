@@ -11,7 +11,7 @@ from devdraw.optim import OptimizerSettings
 __version__: str
 
 # --- errors ---
-# Defined by crates/devdraw_py/src/errors.rs (with these docstrings; tests/test_errors.py keeps the
+# Defined by crates/devdraw_py/src/errors.rs (with these docstrings; tests/core/test_errors.py keeps the
 # two equal), each with ``__module__ == "devdraw.errors"``, and re-exported by devdraw/errors.py.
 
 class DevdrawError(Exception):
