@@ -27,6 +27,7 @@ nav:
       - "Paper 1: drawing": drawing.md
       - "Paper 2: the world": world.md
       - "Paper 2: the viewpoint experiment": viewpoint.md
+      - "Paper 2: the trained networks": trained-networks.md
       - Sweeps: sweep.md
       - Reliability: reliability.md
       - Deviations from the papers: deviations.md

@@ -1,5 +1,5 @@
-"""README's snippet that loads a committed paper-2 network runs and prints what README shows (the
-decisions the committed run recorded in its imitation.csv)."""
+"""docs/trained-networks.md's snippet that loads a committed paper-2 network runs and prints what
+the page shows (the decisions the committed run recorded in its imitation.csv)."""
 
 from __future__ import annotations
 
@@ -14,25 +14,24 @@ from support import REPO_ROOT as ROOT
 
 pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 
-SECTION = "### Paper 2's trained networks"
+PAGE = "docs/trained-networks.md"
 
 
 def _blocks() -> tuple[str, str]:
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text[text.index(SECTION) :]
+    section = (ROOT / PAGE).read_text(encoding="utf-8")
     code = re.search(r"```python\n(.*?)```", section, re.DOTALL)
     shown = re.search(r"```text\n(.*?)```", section, re.DOTALL)
-    assert code and shown, "README's section lost its code or its output"
+    assert code and shown, f"{PAGE} lost its code or its output"
     return code.group(1), shown.group(1)
 
 
-def test_the_readme_snippet_reproduces_the_committed_decisions():
+def test_the_pages_snippet_reproduces_the_committed_decisions():
     code, shown = _blocks()
     out, here = io.StringIO(), os.getcwd()
     os.chdir(ROOT)  # the snippet reads results/ from a clone's root
     try:
         with contextlib.redirect_stdout(out):
-            exec(compile(code, "README.md", "exec"), {"__name__": "__main__"})
+            exec(compile(code, PAGE, "exec"), {"__name__": "__main__"})
     finally:
         os.chdir(here)
     assert out.getvalue() == shown
