@@ -38,7 +38,7 @@ from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.experiment import ViewpointExperiment
-from devdraw.viewpoint.learning.training import cae_split, mtrnn_split, new_mtrnn
+from devdraw.viewpoint.learning.training import cae_split, mtrnn_split, train_mtrnn
 
 MARGIN = 0.10  # another start must beat the mean state on validation by a tenth of the recordings
 
@@ -46,27 +46,16 @@ MARGIN = 0.10  # another start must beat the mean state on validation by a tenth
 def shared_network(exp: ViewpointExperiment, run: Path) -> MTRNN:
     """The run's MTRNN trained again from the same initial weights with one initial state shared
     by every training sequence (resumes from ``mtrnn_shared.npz``)."""
-    cfg, ckpt = exp.config, run / "mtrnn_shared.npz"
-    seqs = exp.sequences()["train"]
-    s = cfg.mtrnn
-    if ckpt.exists():
-        net = MTRNN.load(ckpt, n_threads=cfg.n_threads)
-    else:
-        net = new_mtrnn(seqs.x.shape[2], len(seqs), s, seed=derive_seed(cfg.seed, "mtrnn"), n_threads=cfg.n_threads)
-    todo = int(s.n_updates) - net.n_updates_
-    if todo > 0:
-        net.fit(
-            seqs.x,
-            mask=seqs.mask,
-            closed_loop=float(s.closed_loop),
-            n_updates=todo,
-            optimizer=s.optimizer,
-            progress=False,
-            checkpoint=ckpt,
-            checkpoint_every=int(s.checkpoint_every),
-            shared_initial_state=True,
-        )
-    return net
+    cfg = exp.config
+    return train_mtrnn(
+        exp.sequences()["train"],
+        settings=cfg.mtrnn,
+        seed=derive_seed(cfg.seed, "mtrnn"),
+        n_threads=cfg.n_threads,
+        checkpoint=run / "mtrnn_shared.npz",
+        progress=False,
+        shared_initial_state=True,
+    )
 
 
 def main() -> None:

@@ -207,11 +207,14 @@ def train_mtrnn(
     checkpoint: PathLike | None = None,
     progress: bool = True,
     n_in: int | None = None,
+    shared_initial_state: bool = False,
 ) -> MTRNN:
     """Trains (or resumes from ``checkpoint``) the MTRNN on ``sequences`` (their frames and
     per-frame padding mask) up to ``settings.n_updates`` updates. ``n_in``, if given, is the
     frame width expected (10 joints + the features); other widths raise
-    :class:`~devdraw.ShapeError`. Returns the network, saved at ``checkpoint`` when given."""
+    :class:`~devdraw.ShapeError`. With ``shared_initial_state`` every sequence starts from one
+    trained initial state (:meth:`devdraw.MTRNN.fit`). Returns the network, saved at
+    ``checkpoint`` when given."""
     s = settings or MTRNNSettings()
     width = sequences.x.shape[2]
     if n_in is not None and width != int(n_in):
@@ -237,6 +240,7 @@ def train_mtrnn(
             progress=progress,
             checkpoint=checkpoint,
             checkpoint_every=int(s.checkpoint_every),
+            shared_initial_state=shared_initial_state,
         )
     elif checkpoint is not None and not Path(checkpoint).exists():
         net.save(checkpoint)
