@@ -1,32 +1,27 @@
-"""Paper 2's world: one imitative interaction cycle, stepped one recorded step at a time, with the
-neck PID and the robot's camera images.
+"""Paper 2's world: one imitative interaction cycle, stepped one recorded step at a time.
 
 :class:`CycleRun` runs a cycle's four phases (:mod:`~devdraw.viewpoint.world.contacts` simulates
 each phase's contacts): the demonstrator scripted by the combination and the recording, the
-robot's arms given one step ahead. :func:`simulate_cycle` is that loop fed the recording's arms,
-and the Gymnasium environment ``devdraw/Viewpoint-v0`` is the same loop fed an agent's actions.
+robot's arms given one step ahead, the neck PID turning the head and the camera rendering what it
+sees. :func:`simulate_cycle` is that loop fed the recording's arms, and the Gymnasium environment
+``devdraw/Viewpoint-v0`` is the same loop fed an agent's actions.
 
-The neck PID turns the head so the toy's centroid (the centre of its bounding box) stays at the
-image centre: on the centroid's image offset, as horizontal and vertical angles, at 10 Hz,
-within HeadYaw's limits and HeadPitch's yaw-dependent limits (no integration while saturated).
-Importing this module needs pymunk (the ``viewpoint`` extra: without it, a one-line
-:class:`~devdraw.MissingExtraError`). The world as a whole, its frames and its deviations from
-the paper: ``docs/world.md``.
+One module per idea, every name of :data:`__all__` importable from here:
+:mod:`~devdraw.viewpoint.world.cycle_config` (how a cycle is simulated, :class:`CycleConfig`, and
+the named worlds), :mod:`~devdraw.viewpoint.world.cycle` (the recorded :class:`Cycle`, its seed,
+and what the head camera sees of the room), :mod:`~devdraw.viewpoint.world.neck` (the neck PID)
+and this module (the stepped cycle). Importing this module needs pymunk (the ``viewpoint`` extra:
+without it, a one-line :class:`~devdraw.MissingExtraError`). The world as a whole, its frames and
+its deviations from the paper: ``docs/world.md``.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import functools
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any, Literal, overload
+from dataclasses import dataclass
 
 import numpy as np
 
-from devdraw import nao
-from devdraw.codec import Codec
 from devdraw.errors import ConfigError, NonFiniteError, ShapeError, StageError
 from devdraw.viewpoint.world import robot, tasks
 from devdraw.viewpoint.world.contacts import (
@@ -36,24 +31,29 @@ from devdraw.viewpoint.world.contacts import (
     simulate_phase,
     substep_targets,
 )
-from devdraw.viewpoint.world.demonstrator import FIXED_DEMONSTRATOR, WORLD_NAMES, Demonstrator, DemonstratorVariation
-from devdraw.viewpoint.world.render import BlobShadow, Camera, Primitive, Scene, render
+from devdraw.viewpoint.world.cycle import (
+    GRASP_DEMONSTRATOR,
+    GRASP_NONE,
+    GRASP_ROBOT,
+    Cycle,
+    cycle_seed,
+    head_camera,
+    room_scene,
+)
+from devdraw.viewpoint.world.cycle_config import MIN_VARIED_PHASE_STEPS as MIN_VARIED_PHASE_STEPS
+from devdraw.viewpoint.world.cycle_config import WORLDS, CycleConfig, PIDGains
+from devdraw.viewpoint.world.demonstrator import FIXED_DEMONSTRATOR
+from devdraw.viewpoint.world.neck import Neck
+from devdraw.viewpoint.world.render import render
 from devdraw.viewpoint.world.scene import (
-    OBJECTS,
     ROBOT_WORKSPOT,
     TABLE_HEIGHT,
-    ObjectModel,
-    demonstrator_pose,
-    demonstrator_primitives,
     demonstrator_workspot,
     object_model,
-    object_primitives,
-    robot_arm_primitives,
     rot_axis,
     rot_z,
-    table_primitive,
 )
-from devdraw.viewpoint.world.tasks import PHASE_STEPS, STEP_SECONDS, HandTrack, Plane
+from devdraw.viewpoint.world.tasks import HandTrack, Plane
 
 __all__ = [
     "PIDGains",
@@ -69,273 +69,6 @@ __all__ = [
     "GRASP_DEMONSTRATOR",
     "GRASP_ROBOT",
 ]
-
-GRASP_NONE, GRASP_DEMONSTRATOR, GRASP_ROBOT = 0, 1, 2
-"""Who holds the toy during a step."""
-
-MIN_VARIED_PHASE_STEPS = 8
-"""The shortest phase a varied demonstrator performs: a shifted, sped-up 4-step passing can leave
-the hand no step to hold the toy (a dataset of such cycles diverged)."""
-
-
-@dataclass(frozen=True)
-class PIDGains(Codec):
-    """Neck PID gains on the angular image offset: ``kp`` 1/s, ``ki`` 1/s^2, ``kd`` (dimensionless);
-    ``max_speed`` rad/s limits each head joint's speed."""
-
-    kp: float = 6.0
-    ki: float = 2.0
-    kd: float = 0.1
-    max_speed: float = 2.0
-
-
-@dataclass(frozen=True)
-class CycleConfig(Codec):
-    """How a cycle is simulated.
-
-    ``phase_steps``: steps of (demonstration, pass_to_robot, imitation, pass_back);
-    ``step_seconds``: the recording period; ``substeps``: physics steps per recorded step;
-    ``noise_variance``: variance (rad^2) of the Gaussian noise added to every planned arm joint
-    at every step (the paper's augmentation, 1e-4); ``camera``: ``"bottom"`` (the mouth camera,
-    as in the paper) or ``"top"``; ``pid``: the neck's gains; ``demonstrator``: how each
-    recording's demonstrator varies (:class:`~devdraw.viewpoint.world.demonstrator.DemonstratorVariation`),
-    or None for a demonstrator who performs every recording as designed; ``handover``: how the
-    demonstration joins the passing (:data:`~devdraw.viewpoint.world.tasks.HANDOVERS`);
-    ``pixel_noise``: the standard deviation of the camera's Gaussian pixel noise, grey levels of
-    255. The defaults are the varied world; :data:`WORLDS` names it and the fixed world of the
-    earlier runs (which a config file without these keys describes).
-    """
-
-    phase_steps: tuple[int, int, int, int] = PHASE_STEPS
-    step_seconds: float = STEP_SECONDS
-    substeps: int = 20
-    noise_variance: float = 1e-4
-    camera: str = "bottom"
-    pid: PIDGains = field(default_factory=PIDGains)
-    demonstrator: DemonstratorVariation | None = field(default_factory=DemonstratorVariation)
-    handover: str = "canonical"
-    pixel_noise: float = 2.0
-
-    @classmethod
-    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
-        # config.json of runs made before the demonstrator varied has none of the world's keys: it
-        # describes the fixed world (results/viewpoint-full/before-issue-10 and older)
-        return {**WORLDS["fixed"], **d}
-
-    def __post_init__(self) -> None:
-        steps = tuple(int(s) for s in self.phase_steps)
-        if len(steps) != 4 or min(steps) < 4:
-            raise ConfigError(f"phase_steps must be four counts of at least 4 steps, got {self.phase_steps}")
-        object.__setattr__(self, "phase_steps", steps)
-        if not (self.step_seconds > 0 and np.isfinite(self.step_seconds)):
-            raise ConfigError(f"step_seconds must be positive, got {self.step_seconds}")
-        if int(self.substeps) < SAMPLES_PER_STEP or int(self.substeps) % SAMPLES_PER_STEP:
-            raise ConfigError(f"substeps must be a positive multiple of {SAMPLES_PER_STEP}, got {self.substeps}")
-        if not (self.noise_variance >= 0 and np.isfinite(self.noise_variance)):
-            raise ConfigError(f"noise_variance must be >= 0, got {self.noise_variance}")
-        if self.camera not in robot.CAMERAS:
-            raise ConfigError(f"unknown camera {self.camera!r}; expected one of {robot.CAMERAS}")
-        if self.demonstrator is not None and min(steps) < MIN_VARIED_PHASE_STEPS:
-            raise ConfigError(
-                f"a varied demonstrator needs phases of at least {MIN_VARIED_PHASE_STEPS} steps (its timing varies by "
-                f"fractions of a phase), got {steps}; use demonstrator=None for shorter cycles"
-            )
-        if self.handover not in tasks.HANDOVERS:
-            raise ConfigError(f"handover must be one of {', '.join(tasks.HANDOVERS)}, got {self.handover!r}")
-        if not (np.isfinite(self.pixel_noise) and 0.0 <= self.pixel_noise <= 64.0):
-            raise ConfigError(f"pixel_noise must lie in [0, 64] grey levels, got {self.pixel_noise}")
-
-    @classmethod
-    def of_world(cls, world: str, **overrides: Any) -> CycleConfig:
-        """The cycle of a named world (:data:`WORLDS`), with ``overrides``."""
-        if world not in WORLDS:
-            raise ConfigError(f"unknown world {world!r}; expected one of {', '.join(WORLDS)}")
-        return dataclasses.replace(cls(**WORLDS[world]), **overrides)
-
-    @property
-    def world(self) -> str:
-        """The name of this cycle's world (:data:`WORLDS`), or ``"custom"``."""
-        for name, fields in WORLDS.items():
-            if all(
-                getattr(self, k) == getattr(CycleConfig(**fields), k)
-                for k in ("demonstrator", "handover", "pixel_noise")
-            ):
-                return name
-        return "custom"
-
-    @classmethod
-    def quick(cls, **overrides: Any) -> CycleConfig:
-        """A short cycle (40 + 15 + 40 + 15 steps, the same motions four times faster) for tests;
-        ``overrides`` set other fields (e.g. ``camera="top"``)."""
-        return dataclasses.replace(cls(phase_steps=(40, 15, 40, 15)), **overrides)
-
-    def quick_of(self) -> CycleConfig:
-        """This cycle's world with the quick phases (:meth:`quick`)."""
-        return dataclasses.replace(self, phase_steps=CycleConfig.quick().phase_steps)
-
-    @property
-    def total_steps(self) -> int:
-        """Steps in one cycle."""
-        return sum(self.phase_steps)
-
-
-WORLDS: Mapping[str, Mapping[str, Any]] = {
-    "varied": {},
-    "fixed": {"demonstrator": None, "handover": "continuous", "pixel_noise": 0.0},
-}
-"""The named worlds, as the :class:`CycleConfig` fields that differ from its defaults: ``varied``
-(the default: a demonstrator who varies from recording to recording, the canonical hand-over,
-pixel noise) and ``fixed`` (one designed demonstration replayed by every recording, the passing
-continuing from where the demonstration left the toy, no pixel noise: the world of the committed
-runs that predate the varied world)."""
-assert tuple(WORLDS) == WORLD_NAMES, "demonstrator.WORLD_NAMES names the worlds defined here"
-
-
-# --- the neck PID -----------------------------------------------------------------------------------
-
-
-class _Neck:
-    """Projects a point into the head camera and runs the PID, with plain floats (it runs often)."""
-
-    def __init__(self, camera: str, gains: PIDGains, dt: float) -> None:
-        offset = nao.BOTTOM_CAMERA_POSITION if camera == "bottom" else nao.TOP_CAMERA_POSITION
-        self.offset = tuple(float(x) for x in offset)
-        self.cam_pitch = float(nao.BOTTOM_CAMERA_PITCH if camera == "bottom" else nao.TOP_CAMERA_PITCH)
-        self.gains = gains
-        self.dt = dt
-        self.yaw = 0.0
-        self.pitch = 0.0
-        self.integral = [0.0, 0.0]
-        self.previous: list[float] | None = None
-
-    def angles(self, p: np.ndarray) -> tuple[float, float]:
-        """Horizontal and vertical angles (left and up positive) of a world point in the camera."""
-        x, y, z = float(p[0]), float(p[1]), float(p[2]) - nao.NECK_OFFSET_Z
-        cy, sy = math.cos(self.yaw), math.sin(self.yaw)
-        x, y = cy * x + sy * y, -sy * x + cy * y  # undo HeadYaw
-        cp, sp = math.cos(self.pitch), math.sin(self.pitch)
-        x, z = cp * x - sp * z, sp * x + cp * z  # undo HeadPitch (about y)
-        x, y, z = x - self.offset[0], y - self.offset[1], z - self.offset[2]
-        cc, sc = math.cos(self.cam_pitch), math.sin(self.cam_pitch)
-        x, z = cc * x - sc * z, sc * x + cc * z  # undo the camera's pitch
-        return math.atan2(y, x), math.atan2(z, x)
-
-    def pixel(self, p: np.ndarray) -> tuple[float, float]:
-        """Where the world point ``p`` (3,) appears in the image with the head as it is now: (u
-        right, v down) pixels."""
-        w, h = nao.CAMERA_RESOLUTION
-        fx = 0.5 * w / math.tan(0.5 * nao.CAMERA_HFOV)
-        fy = 0.5 * h / math.tan(0.5 * nao.CAMERA_VFOV)
-        a_h, a_v = self.angles(p)
-        return (0.5 * w - fx * math.tan(a_h), 0.5 * h - fy * math.tan(a_v))
-
-    def update(self, target: np.ndarray) -> None:
-        """One PID step towards centring ``target`` (3,)."""
-        g = self.gains
-        e = self.angles(target)
-        d = [0.0, 0.0] if self.previous is None else [(e[i] - self.previous[i]) / self.dt for i in range(2)]
-        self.previous = [e[0], e[1]]
-        rate = []
-        for i in range(2):
-            r = g.kp * e[i] + g.ki * (self.integral[i] + e[i] * self.dt) + g.kd * d[i]
-            rate.append(max(-g.max_speed, min(g.max_speed, r)))
-        yaw = self.yaw + rate[0] * self.dt
-        pitch = self.pitch - rate[1] * self.dt  # the object above the centre: look up (pitch down)
-        cy, cp = robot.clamp_head(yaw, pitch)
-        if cy == yaw:
-            self.integral[0] += e[0] * self.dt
-        if cp == pitch:
-            self.integral[1] += e[1] * self.dt
-        self.yaw, self.pitch = cy, cp
-
-    def settle(self, target: np.ndarray, iterations: int = 200) -> None:
-        """Run the PID on a still target until it has settled; then forget its history."""
-        for _ in range(iterations):
-            self.update(target)
-        self.integral = [0.0, 0.0]
-        self.previous = None
-
-
-# --- one cycle -------------------------------------------------------------------------------------
-
-
-def cycle_seed(seed: int, object_name: str, action: str, position: float, recording: int) -> np.random.SeedSequence:
-    """The seed sequence of one recording: it depends on the combination, not on what else is built."""
-    return np.random.SeedSequence(
-        [
-            int(seed),
-            OBJECTS.index(object_name),
-            tasks.ACTIONS.index(action),
-            int(round(position * 1000)),
-            int(recording),
-        ]
-    )
-
-
-@dataclass(frozen=True)
-class Cycle:
-    """One simulated imitative interaction cycle (T steps).
-
-    ``joints`` (T, 10) float64 radians in :data:`~devdraw.viewpoint.world.robot.JOINT_NAMES` order;
-    ``phases`` (T,) int8 index into :data:`~devdraw.viewpoint.world.tasks.PHASES`; ``images`` (T, 120,
-    160, 3) uint8 RGB from the head camera, or None if not rendered; ``object_positions`` (T, 3)
-    and ``object_rotations`` (T, 3, 3): the toy's origin (metres) and orientation;
-    ``object_pixels`` (T, 2): where its centroid appears in the image (u right, v down, pixels);
-    ``demonstrator_hands`` (T, 2, 3): the demonstrator's right and left hands (metres);
-    ``grasped`` (T,) int8: GRASP_NONE, GRASP_DEMONSTRATOR or GRASP_ROBOT; ``demonstrator``: how
-    this recording's demonstrator performed (its stance is where the body is drawn).
-    """
-
-    object: str
-    action: str
-    position: float
-    recording: int
-    seed: int
-    config: CycleConfig
-    joints: np.ndarray
-    phases: np.ndarray
-    object_positions: np.ndarray
-    object_rotations: np.ndarray
-    object_pixels: np.ndarray
-    demonstrator_hands: np.ndarray
-    grasped: np.ndarray
-    images: np.ndarray | None
-    demonstrator: Demonstrator = FIXED_DEMONSTRATOR
-
-    def __len__(self) -> int:
-        return len(self.joints)
-
-    def camera(self, k: int) -> Camera:
-        """The head camera at step ``k``."""
-        return _camera(self.joints[k, :2], self.config.camera)
-
-    def scene(self, k: int) -> Scene:
-        """Everything in the room at step ``k``, as renderer primitives."""
-        stance = self.position + self.demonstrator.stance
-        return _scene(
-            object_model(self.object),
-            self.object_positions[k],
-            self.object_rotations[k],
-            stance,
-            self.demonstrator_hands[k],
-            self.robot_arm_points[k],
-        )
-
-    @functools.cached_property
-    def robot_arm_points(self) -> np.ndarray:
-        """The robot's shoulders, elbows, wrists and hands, (T, 2, 4, 3) metres (left arm first)."""
-        return np.stack([robot.arm_points(self.joints[:, robot.ARM_JOINTS[s]], s) for s in ("left", "right")], axis=1)
-
-    @overload
-    def render(self, k: int, *, return_labels: Literal[False] = False) -> np.ndarray: ...
-    @overload
-    def render(self, k: int, *, return_labels: Literal[True]) -> tuple[np.ndarray, np.ndarray]: ...
-    def render(self, k: int, *, return_labels: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-        """Render step ``k``: the image (120, 160, 3) uint8, with ``return_labels`` also the labels
-        (120, 160) int16 (see :func:`devdraw.viewpoint.world.render.render`)."""
-        if return_labels:
-            return render(self.scene(k), self.camera(k), return_labels=True)
-        return render(self.scene(k), self.camera(k))
 
 
 def _tilted(plane: Plane, tilt: float, yaw: float) -> np.ndarray:
@@ -358,28 +91,6 @@ def _robot_hands(arms: np.ndarray) -> np.ndarray:
         ],
         axis=1,
     )
-
-
-def _scene(
-    model: ObjectModel, position: np.ndarray, rotation: np.ndarray, stance: float, hands: np.ndarray, arms: np.ndarray
-) -> Scene:
-    """Everything in the room: the toy at ``position`` (3,) turned by ``rotation`` (3, 3), the
-    demonstrator standing at ``stance`` degrees with its right and left hands at ``hands`` (2, 3),
-    the robot's arms at ``arms`` (2, 4, 3) (shoulders, elbows, wrists and hands, left arm first)."""
-    prims: list[Primitive] = [table_primitive()]
-    prims += object_primitives(model, position, rotation)
-    prims += demonstrator_primitives(demonstrator_pose(stance, hands[0], hands[1]))
-    prims += robot_arm_primitives(arms)
-    height = max(float(position[2]) - model.half_height - TABLE_HEIGHT, 0.0)
-    shadow = BlobShadow(tuple(position[:2]), 0.035 * (1.0 + 4.0 * height), 0.45 / (1.0 + 20.0 * height))
-    return Scene(primitives=prims, shadows=[shadow])
-
-
-def _camera(head: np.ndarray, camera: str) -> Camera:
-    """The head camera with the head joints at ``head`` (2,) (yaw, pitch)."""
-    pose = robot.camera_pose(float(head[0]), float(head[1]), camera=camera)
-    w, h = nao.CAMERA_RESOLUTION
-    return Camera(pose.position, pose.rotation, int(w), int(h), nao.CAMERA_HFOV, nao.CAMERA_VFOV)
 
 
 @dataclass
@@ -580,7 +291,7 @@ class CycleRun:
     def _observe(self) -> None:
         """Record what the robot senses at the start of step :attr:`k`."""
         if self.k in self._settle_at:  # a new segment: a neck that remembers nothing before it
-            self._neck = _Neck(self.config.camera, self.config.pid, self.config.step_seconds / SAMPLES_PER_STEP)
+            self._neck = Neck(self.config.camera, self.config.pid, self.config.step_seconds / SAMPLES_PER_STEP)
             self._neck.settle(self._toy_position)
         head = np.array([self._neck.yaw, self._neck.pitch])
         self.joints = np.concatenate([head, self._arms])
@@ -603,8 +314,8 @@ class CycleRun:
                 ]
             )
             image = render(
-                _scene(self.model, self._toy_position, self._toy_rotation, self.stance, hands, arm_points),
-                _camera(head, self.config.camera),
+                room_scene(self.model, self._toy_position, self._toy_rotation, self.stance, hands, arm_points),
+                head_camera(head, self.config.camera),
             )
             if self.config.pixel_noise > 0:
                 noisy = image + self._pixel_rng.normal(0.0, self.config.pixel_noise, size=image.shape)
