@@ -1,12 +1,13 @@
 """The network (:class:`MTRNN`): the Rust core's network behind numpy in and out — parameters,
 forward, vjp, step by step, generation, training, recognition — and its file (format
-``devdraw.mtrnn``, version 1)."""
+``devdraw.mtrnn``, version 1). The checked conversions between numpy and the core that every method
+goes through are its base class's (:class:`~devdraw.mtrnn.conversions.CoreConversions`)."""
 
 from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -17,6 +18,7 @@ from devdraw._checks import check_memory, integer, number, real_array
 from devdraw.errors import ConfigError, DevdrawError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, load_versioned_npz, remove_stale_temporaries, save_versioned_npz
 from devdraw.mtrnn.config import MTRNNConfig, _n_weights
+from devdraw.mtrnn.conversions import CoreConversions, thread_count, unflatten
 from devdraw.mtrnn.outputs import VJP, MTRNNOutput, MTRNNState, Recognition
 from devdraw.optim import OptimizerSettings
 from devdraw.pool import default_workers
@@ -26,12 +28,11 @@ __all__ = ["MTRNN", "FORMAT", "FORMAT_VERSION"]
 FORMAT = "devdraw.mtrnn"
 FORMAT_VERSION = 1
 _DTYPES = {"float64": np.float64, "float32": np.float32}
-_MAX_THREADS = 1024  # the core's limit (crates/mtrnn, MAX_THREADS)
 _MAX_SEED = 2**64 - 1  # the core's seeds are u64
 _MAX_ITERATIONS = 2**63 - 1
 
 
-class MTRNN:
+class MTRNN(CoreConversions):
     """A Multiple Timescales RNN with one learnable initial state per training sequence.
 
     ``MTRNN(config, n_sequences, *, seed=0, dtype="float64", n_threads=None)`` initialises the
@@ -58,7 +59,7 @@ class MTRNN:
         self.config = config
         self.seed = integer(seed, "seed", high=_MAX_SEED)
         self.dtype = np.dtype(_DTYPES[str(dtype)])
-        threads = default_workers() if n_threads is None else _threads(n_threads)
+        threads = default_workers() if n_threads is None else thread_count(n_threads)
         check_memory(
             f"a {config.preset} network of {config.n_io}/{config.n_fast}/{config.n_slow} units "
             f"and {n_sequences} sequences",
@@ -81,7 +82,7 @@ class MTRNN:
 
     @n_threads.setter
     def n_threads(self, n: int) -> None:
-        self._net.n_threads = _threads(n)
+        self._net.n_threads = thread_count(n)
 
     @property
     def n_updates_(self) -> int:
@@ -102,7 +103,7 @@ class MTRNN:
         """Parameters keyed by docs/mtrnn.md's canonical names (this preset's subset): matrices
         (to, from), biases (n,), ``u0_fast`` (S, n_fast) and ``u0_slow`` (S, n_slow), row s
         belonging to sequence s. Returns copies."""
-        return _unflatten(self._net.state())
+        return unflatten(self._net.state())
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
         """Sets every parameter from ``state`` (the keys of :meth:`state_dict`, exact shapes).
@@ -164,7 +165,7 @@ class MTRNN:
         """docs/mtrnn.md's masked loss of ``x`` (S, T, n), S = ``n_sequences``, and its exact gradient
         (BPTT through the closed loop) keyed like :meth:`state_dict`."""
         loss, grads = self._net.loss_and_gradients(self._batch(x, mask, closed_loop))
-        return loss, _unflatten(grads)
+        return loss, unflatten(grads)
 
     def forward(
         self,
@@ -209,7 +210,7 @@ class MTRNN:
             up = self._flat(g)
         weight = number(own, "own")
         loss, grads, gx = self._net.vjp(batch, u0, weight, up)
-        return VJP(float(loss), np.asarray(gx).reshape(batch.shape), _unflatten(grads))
+        return VJP(float(loss), np.asarray(gx).reshape(batch.shape), unflatten(grads))
 
     def initial_state(
         self,
@@ -258,36 +259,6 @@ class MTRNN:
         u2, y2 = self._net.step(self._flat(u), self._flat(state.y), int(state.t), frame)
         new = self._state(u2, y2, n, int(state.t) + 1)
         return new.y, new
-
-    def _frame(
-        self, x: np.ndarray | None, n: int, mask: np.ndarray | None, closed_loop: float | np.ndarray
-    ) -> _core.BatchF64 | _core.BatchF32:
-        """One frame per sequence as a batch of one step (zeros, unobserved, when ``x`` is None)."""
-        w = self.config.n_io
-        if x is None:
-            return self._batch(np.zeros((n, 1, w)), np.zeros(w) if mask is None else mask, closed_loop)
-        f = real_array(x, "frame", dtype=None, allow_bool=False)
-        if f.shape != (n, w):
-            raise ShapeError(f"the frame must have shape ({n}, {w}), got {f.shape}")
-        m = None
-        if mask is not None:
-            m = real_array(mask, "mask", dtype=None)
-            if m.shape not in ((w,), (n, w)):
-                raise ShapeError(f"mask must have shape ({w},) or ({n}, {w}), got {m.shape}")
-            m = m if m.ndim == 1 else m[:, None, :]
-        return self._batch(f[:, None, :], m, closed_loop)
-
-    def _state(self, u: np.ndarray, y: np.ndarray, n: int, t: int) -> MTRNNState:
-        c = self.config
-        nio = c.n_io if c.preset == "drawing" else 0
-        u = np.asarray(u).reshape(n, nio + c.n_context)
-        return MTRNNState(
-            u[:, :nio].copy(),
-            u[:, nio : nio + c.n_fast].copy(),
-            u[:, nio + c.n_fast :].copy(),
-            np.asarray(y).reshape(n, c.n_io),
-            t,
-        )
 
     def generate(
         self,
@@ -488,116 +459,12 @@ class MTRNN:
             raise FormatError(f"{name} is not a consistent devdraw MTRNN file: {e}") from e
         return net
 
-    # ----------------------------------------------------------------- helpers
-
-    def _set(self, name: str, v: np.ndarray) -> None:
-        v2 = v.reshape(-1, 1) if v.ndim == 1 else v
-        self._net.set(name, self._flat(v2), (v2.shape[0], v2.shape[1]))
-
-    def _flat(self, a: np.ndarray) -> np.ndarray:
-        src = np.asarray(a)
-        with np.errstate(over="ignore"):  # float64 beyond float32's range: checked below
-            flat = np.ascontiguousarray(src, dtype=self.dtype).reshape(-1)
-        if src.dtype.kind == "f" and src.dtype.itemsize > flat.dtype.itemsize:
-            inf = np.isinf(flat)
-            if inf.any() and np.isfinite(src.reshape(-1)[inf]).any():
-                top = np.finfo(np.float32 if self.dtype == np.float32 else np.float64).max
-                raise NonFiniteError(f"values beyond ±{top:.3g} would be infinite in this {self.dtype} network")
-        return flat
-
-    def _sequences(self, x: np.ndarray) -> np.ndarray:
-        x = real_array(x, "sequences", dtype=None, allow_bool=False)
-        if x.ndim != 3:
-            raise ShapeError(f"sequences must be an array of shape (S, T, n), got {x.ndim} dimensions {x.shape}")
-        if x.shape[2] != self.config.n_io:
-            raise ShapeError(f"frames must have {self.config.n_io} dimensions, got shape {x.shape}")
-        if 0 in x.shape:
-            raise ShapeError(f"sequences must not be empty, got shape {x.shape}")
-        return x
-
-    def _batch(
-        self, x: np.ndarray, mask: np.ndarray | None, closed_loop: float | np.ndarray
-    ) -> _core.BatchF64 | _core.BatchF32:
-        x = self._sequences(x)
-        n = x.shape[2]
-        flat_mask = None
-        if mask is not None:
-            m = real_array(mask, "mask", dtype=None)
-            if m.shape not in ((n,), x.shape):
-                raise ShapeError(f"mask must have shape ({n},) or {x.shape}, got {m.shape}")
-            flat_mask = self._flat(m)
-        r = real_array(closed_loop, "closed_loop (a number in [0, 1], or one per dimension)", error=ConfigError)
-        if r.shape not in ((), (n,)):
-            raise ShapeError(f"closed_loop must be a scalar or have shape ({n},), got {r.shape}")
-        self._check_batch_memory(x.shape)
-        cls = _core.BatchF64 if self.dtype == np.float64 else _core.BatchF32
-        return cls(self._flat(x), x.shape, flat_mask, self._flat(r))
-
-    def _check_batch_memory(self, shape: tuple[int, ...]) -> None:
-        """A :class:`ConfigError` when the core's buffers for a pass over a batch of ``shape``
-        (inputs, outputs, errors and states of every step) would not fit in memory."""
-        c = self.config
-        per_step = 2 * (c.n_io + c.n_context) + c.n_io + (c.n_io if c.preset == "drawing" else 0) + c.n_context
-        check_memory(
-            f"a batch of shape {shape}", int(np.prod(shape[:2], dtype=object)) * per_step * self.dtype.itemsize
-        )
-
-    def _given_u0(self, u0_fast: np.ndarray | None, u0_slow: np.ndarray | None, n: int) -> np.ndarray | None:
-        """Given initial states for ``n`` sequences as the core's flat (S · n_ctx) vector, or None
-        (the network's own) when neither is given."""
-        if u0_fast is None and u0_slow is None:
-            return None
-        if u0_fast is None or u0_slow is None:
-            raise ConfigError("give both u0_fast and u0_slow, or neither")
-        return self._flat(self._u0(u0_fast, u0_slow, n=n))
-
-    def _u0(self, u0_fast: np.ndarray, u0_slow: np.ndarray, n: int | None = None) -> np.ndarray:
-        c = self.config
-        f, s = real_array(u0_fast, "u0_fast"), real_array(u0_slow, "u0_slow")
-        if f.ndim != 2 or f.shape[1] != c.n_fast:
-            raise ShapeError(f"u0_fast must have shape (S, {c.n_fast}), got {f.shape}")
-        if s.ndim != 2 or s.shape[1] != c.n_slow:
-            raise ShapeError(f"u0_slow must have shape (S, {c.n_slow}), got {s.shape}")
-        if f.shape[0] != s.shape[0] or f.shape[0] == 0:
-            raise ShapeError(f"u0_fast and u0_slow need the same, non-zero number of rows: {f.shape}, {s.shape}")
-        if n is not None and f.shape[0] != n:
-            raise ShapeError(f"initial states have {f.shape[0]} rows for {n} sequences")
-        check_memory(f"{f.shape[0]} initial states", 2 * f.shape[0] * c.n_context * 8)
-        return np.concatenate([f, s], axis=1)
-
-    def _output(self, batch: _core.BatchF64 | _core.BatchF32, u0: np.ndarray | None) -> MTRNNOutput:
-        loss, y, fast, slow, u = self._net.forward(batch, u0)
-        s, t, n = batch.shape
-        c = self.config
-        outputs = np.asarray(y).reshape(s, t, n)
-        return MTRNNOutput(
-            outputs,
-            np.asarray(fast).reshape(s, t, c.n_fast),
-            np.asarray(slow).reshape(s, t, c.n_slow),
-            float(loss),
-            self._state(u, outputs[:, -1].copy(), s, t - 1),
-        )
-
     def __repr__(self) -> str:
         c = self.config
         return (
             f"MTRNN({c.preset}: io {c.n_io}, fast {c.n_fast} (τ {c.tau_fast:g}), slow {c.n_slow} "
             f"(τ {c.tau_slow:g}); {self.n_sequences} sequences; {self.dtype.name}; {self.n_updates_} updates)"
         )
-
-
-def _threads(n: Any) -> int:
-    """A thread count checked the way the core will (an integer from 1 to its limit)."""
-    return integer(n, "n_threads", low=1, high=_MAX_THREADS)
-
-
-def _unflatten(named: Mapping[str, tuple[np.ndarray, tuple[int, int]]]) -> dict[str, np.ndarray]:
-    """The core's ``{name: (flat values, (rows, cols))}`` as arrays: biases (rows,), others (rows, cols)."""
-    out = {}
-    for name, (values, (r, c)) in named.items():
-        a = np.asarray(values)
-        out[name] = a.reshape(r) if name.startswith("b_") else a.reshape(r, c)
-    return out
 
 
 def _optimizer_settings(
