@@ -70,7 +70,7 @@ def add_override_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="KEY=VALUE",
         action="append",
         default=[],
-        help="one setting by its dotted name, e.g. --set recognition.hold_start=5 or --set mtrnn.clip=none "
+        help="one setting by its dotted name, e.g. --set recognition.hold_start=5 or --set mtrnn.optimizer.clip=none "
         "(a TOML value; 'none' is no value); applied last, may repeat",
     )
 

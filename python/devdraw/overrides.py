@@ -5,9 +5,9 @@ Every place that changes settings goes through :func:`merge`: a single run's ``-
 ``grid`` and ``variants`` (``devdraw.sweep``), and paper 1's ablations
 (:data:`devdraw.drawing.ablation.ABLATIONS`). So a new field of a configuration dataclass is
 settable from all of them at once, under its own name (``recognition.hold_start``,
-``mtrnn.clip``). A mapping over a dataclass field merges into it key by key; a list over a tuple
+``mtrnn.optimizer.clip``). A mapping over a dataclass field merges into it key by key; a list over a tuple
 field becomes a tuple; the value ``"none"`` (any case) is None, since TOML has no null (e.g.
-``--set mtrnn.clip=none``: no clipping). An unknown name is a :class:`~devdraw.ConfigError` that
+``--set mtrnn.optimizer.clip=none``: no clipping). An unknown name is a :class:`~devdraw.ConfigError` that
 lists the valid ones.
 """
 
@@ -97,7 +97,7 @@ def from_assignments(assignments: Iterable[str]) -> dict[str, Any]:
     for a in assignments:
         key, sep, text = str(a).partition("=")
         if not sep or not key.strip():
-            raise ConfigError(f"--set expects KEY=VALUE (e.g. mtrnn.lr=0.002), got {a!r}")
+            raise ConfigError(f"--set expects KEY=VALUE (e.g. mtrnn.optimizer.lr=0.002), got {a!r}")
         flat[key.strip()] = _parse(text.strip())
     return nested(flat)
 

@@ -3,6 +3,7 @@ run's --config file and --set assignments, a sweep spec and an ablation alike.""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -29,15 +30,19 @@ def test_none_is_expressible_and_lists_become_tuples() -> None:
     pytest.importorskip("pymunk", reason="needs the viewpoint extra")
     from devdraw.viewpoint.learning.config import ViewpointConfig
 
-    cfg = merge(ViewpointConfig.quick(), {"mtrnn": {"clip": "none"}, "heldout_positions": [135, 165]})
-    assert cfg.mtrnn.clip is None and cfg.heldout_positions == (135.0, 165.0)
+    cfg = merge(ViewpointConfig.quick(), {"mtrnn": {"optimizer": {"clip": "none"}}, "heldout_positions": [135, 165]})
+    assert cfg.mtrnn.optimizer.clip is None and cfg.heldout_positions == (135.0, 165.0)
 
 
 def test_assignments_and_files_parse_to_the_same_nested_table(tmp_path) -> None:
     got = from_assignments(
-        ["recognition.hold_start=5", "recognition.initial_guess=mean", "rounds=2", "mtrnn.clip=none"]
+        ["recognition.hold_start=5", "recognition.initial_guess=mean", "rounds=2", "mtrnn.optimizer.clip=none"]
     )
-    assert got == {"recognition": {"hold_start": 5, "initial_guess": "mean"}, "rounds": 2, "mtrnn": {"clip": "none"}}
+    assert got == {
+        "recognition": {"hold_start": 5, "initial_guess": "mean"},
+        "rounds": 2,
+        "mtrnn": {"optimizer": {"clip": "none"}},
+    }
     toml = tmp_path / "c.toml"
     toml.write_text('rounds = 2\n"recognition.initial_guess" = "mean"\n[recognition]\nhold_start = 5\n')
     assert read_file(toml) == {"rounds": 2, "recognition": {"hold_start": 5, "initial_guess": "mean"}}
@@ -71,3 +76,33 @@ def test_ablations_go_through_the_same_merge() -> None:
     base = DrawingConfig()
     for name, ov in ABLATIONS.items():
         assert apply_overrides(base, ov) == merge(base, ov), name
+
+
+def test_a_new_setting_reaches_every_override_path(tmp_path) -> None:
+    """``babbling.turning_bias`` was added to :class:`BabblingConfig` and nowhere else: it is
+    settable by ``--set``, by a ``--config`` file, by a sweep spec's base, grid and variants, and
+    by an ablation, and each path gives the same configuration."""
+    from devdraw.drawing.commands import _config
+    from devdraw.sweep import parse_spec
+    from devdraw.sweep.experiments import experiment
+
+    want = DrawingConfig.quick(babbling=dataclasses.replace(DrawingConfig.quick().babbling, turning_bias=0.5))
+    by_set = _config(build_parser().parse_args(["drawing", "--quick", "--set", "babbling.turning_bias=0.5"]))
+    (tmp_path / "c.toml").write_text("[babbling]\nturning_bias = 0.5\n")
+    by_file = _config(build_parser().parse_args(["drawing", "--quick", "--config", str(tmp_path / "c.toml")]))
+    by_ablation = apply_overrides(DrawingConfig.quick(), {"babbling": {"turning_bias": 0.5}})
+    assert by_set == by_file == by_ablation == want
+
+    def configs(**tables: object) -> list[DrawingConfig]:
+        spec = parse_spec({"experiment": "drawing", "profile": "quick", "seeds": 1, **tables})
+        return [experiment("drawing").config(spec, r) for r in spec.runs()]
+
+    for by_base in configs(base={"babbling": {"turning_bias": 0.5}}):  # one run per arm
+        assert dataclasses.replace(by_base, seed=want.seed, arm=want.arm) == want
+    swept = configs(
+        grid={"babbling.turning_bias": [0.0, 0.5]},
+        variants=[{"name": "paper"}, {"name": "mirror", "overrides": {"babbling": {"turning_bias": -1.0}}}],
+    )
+    assert sorted({c.babbling.turning_bias for c in swept}) == [-1.0, 0.0, 0.5]
+    with pytest.raises(ConfigError, match=r"turning_bias must lie in \[-1, 1\], got 2"):
+        _config(build_parser().parse_args(["drawing", "--quick", "--set", "babbling.turning_bias=2"]))

@@ -229,12 +229,24 @@ def test_committed_run_files_load(path: Path) -> None:
         _assert_kept(d, jsonable(value.to_dict()), skip=("claims", "control_verdicts"))
 
 
+GATHERED = {
+    **dict.fromkeys(("lr", "betas", "clip"), "optimizer"),
+    **dict.fromkeys(("n_fast", "n_slow", "tau_io", "tau_fast", "tau_slow", "io_start", "io_input"), "network"),
+}
+"""The settings older files hold flat and the config tree gathers into a group (the MTRNN's and
+the CAE's ``optimizer``, the MTRNN's ``network``)."""
+
+
 def _assert_kept(old: Any, new: Any, skip: tuple[str, ...], where: str = "") -> None:
     if isinstance(old, dict):
         assert isinstance(new, dict), where
         for k, v in old.items():
-            if k not in skip:
-                assert k in new, f"{where}.{k} dropped"
-                _assert_kept(v, new[k], skip, f"{where}.{k}")
+            if k in skip:
+                continue
+            if k not in new and isinstance(new.get(GATHERED.get(k, "")), dict):
+                _assert_kept(v, new[GATHERED[k]][k], skip, f"{where}.{GATHERED[k]}.{k}")  # moved into its group
+                continue
+            assert k in new, f"{where}.{k} dropped"
+            _assert_kept(v, new[k], skip, f"{where}.{k}")
     else:
         assert old == new or (isinstance(old, (int, float)) and old == pytest.approx(new)), where

@@ -217,10 +217,15 @@ def test_config_round_trips_through_dict():
 def test_the_self_models_change_size_training_and_recognition_only():
     d = DrawingConfig()
     assert d.with_self_model("paper") == d  # the defaults are paper 1's network (20 fast, 8 slow units)
-    assert (d.n_fast, d.n_slow) == (20, 8)
+    assert (d.network.n_fast, d.network.n_slow) == (20, 8)
     big = d.with_self_model("large")
-    assert (big.n_fast, big.n_slow, big.train_updates, big.recognition.n_iterations) == (40, 8, 16000, 1000)
-    assert replace(big, n_fast=d.n_fast, train_updates=d.train_updates, recognition=d.recognition) == d
+    assert (big.network.n_fast, big.network.n_slow, big.train_updates, big.recognition.n_iterations) == (
+        40,
+        8,
+        16000,
+        1000,
+    )
+    assert replace(big, network=d.network, train_updates=d.train_updates, recognition=d.recognition) == d
     assert big.with_self_model("paper") == d
     sgd_big = d.with_optimizer("sgd").with_self_model("large")
     assert sgd_big.optimizer.method == "sgd" and sgd_big.recognition.optimizer.method == "sgd"
@@ -356,5 +361,5 @@ def test_the_paper_condition_is_the_papers_three_choices():
     assert paper.optimizer == SGD_SETTINGS["training"] and paper.retrain.optimizer == SGD_SETTINGS["training"]
     assert paper.recognition.optimizer == SGD_SETTINGS["recognition"]
     # everything else is the default's
-    assert paper.n_fast == base.n_fast and paper.recognition.hold_start == base.recognition.hold_start
+    assert paper.network == base.network and paper.recognition.hold_start == base.recognition.hold_start
     assert paper.babbling == base.babbling and paper.recognition.initial_guess == base.recognition.initial_guess

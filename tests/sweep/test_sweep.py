@@ -458,7 +458,7 @@ VIEWPOINT_TINY = textwrap.dedent("""
     heldout_recordings = 1
     heldout_positions = [165.0]
     cae = { n_updates = 6, batch_size = 8, window = 4, checkpoint_every = 3 }
-    mtrnn = { n_fast = 30, n_slow = 6, tau_slow = 16.0, n_updates = 100, checkpoint_every = 50 }
+    mtrnn = { network = { n_fast = 30, n_slow = 6, tau_slow = 16.0 }, n_updates = 100, checkpoint_every = 50 }
     n_sequences = 8
     n_test_sequences = 3
     hold = [2, 6]
@@ -471,8 +471,8 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
     pytest.importorskip("torch")
     spec = _spec(VIEWPOINT_TINY, tmp_path, "vp")
     cfg = experiment("viewpoint").config(spec, spec.runs()[0])
-    assert cfg.cycle.phase_steps == (8, 4, 8, 4) and cfg.positions == (120.0, 150.0) and cfg.mtrnn.n_fast == 30
-    assert cfg.mtrnn.tau_fast == type(cfg.mtrnn)().tau_fast  # a table merges key by key
+    assert cfg.cycle.phase_steps == (8, 4, 8, 4) and cfg.positions == (120.0, 150.0) and cfg.mtrnn.network.n_fast == 30
+    assert cfg.mtrnn.network.tau_fast == type(cfg.mtrnn)().network.tau_fast  # a table merges key by key
     out = tmp_path / "out"
     first = run_sweep(spec, out, backend=LocalBackend(1), progress=False, log=None)
     assert first.finished == 1 and not first.failed
@@ -510,7 +510,10 @@ def test_a_viewpoint_sweep_runs_the_staged_run_and_redoes_only_the_evaluation(tm
     for text, needle in (
         (VIEWPOINT_TINY + "n_threads = 4\n", "set by the sweep"),
         (VIEWPOINT_TINY.replace("recordings = 1", "recording = 1"), "unknown setting"),
-        (VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"), "unknown setting mtrnn.n_fats; mtrnn has"),
+        (
+            VIEWPOINT_TINY.replace("n_fast = 30", "n_fats = 30"),
+            "unknown setting mtrnn.network.n_fats; mtrnn.network has",
+        ),
     ):
         bad = _spec(text, tmp_path, "bad")
         with pytest.raises(ConfigError, match=needle):

@@ -58,8 +58,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--self-model",
         choices=list(SELF_MODELS),
         default="paper",
-        help="paper: paper 1's 20 fast units, 4,000 training updates, 500 recognition iterations (default); "
-        "large: 40, 16,000 and 1,000 (drawings closer to the shown shapes, about 5x the time)",
+        help="paper: paper 1's {} fast units, {:,} training updates, {:,} recognition iterations (default); "
+        "large: {}, {:,} and {:,} (drawings closer to the shown shapes, about 5x the time)".format(
+            *_self_model_sizes("paper"), *_self_model_sizes("large")
+        ),
     )
     p.add_argument(
         "--paper",
@@ -86,6 +88,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_override_arguments(p)
     p.set_defaults(func=main)
+
+
+def _self_model_sizes(size: str) -> tuple[int, int, int]:
+    """The fast units, training updates and recognition iterations of the self-model ``size``."""
+    c = DrawingConfig().with_self_model(size)
+    return c.network.n_fast, c.train_updates, c.recognition.n_iterations
 
 
 def _config(args: argparse.Namespace) -> DrawingConfig:

@@ -11,8 +11,7 @@ what a run folder's ``results.json`` holds).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -23,7 +22,9 @@ from devdraw.codec import Codec
 from devdraw.drawing.babbling import BabblingConfig
 from devdraw.drawing.shapes import DEMO_STARTS
 from devdraw.errors import ConfigError
+from devdraw.mtrnn.config import MTRNNConfig
 from devdraw.optim import OptimizerSettings
+from devdraw.overrides import merge
 
 __all__ = [
     "ARMS",
@@ -41,12 +42,20 @@ SGD_LR = 20.0
 SGD_LR_U0 = 300.0
 """Paper 1's β (initial states) for plain gradient descent, chosen here."""
 
-SELF_MODELS: dict[str, dict[str, int]] = {
-    "paper": {"n_fast": 20, "train_updates": 4000, "n_iterations": 500},
-    "large": {"n_fast": 40, "train_updates": 16000, "n_iterations": 1000},
+SELF_MODELS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "large": {"network": {"n_fast": 40}, "train_updates": 16000, "recognition": {"n_iterations": 1000}},
 }
-"""The self-models a run can use (:meth:`DrawingConfig.with_self_model`): fast units, training
-updates and recognition iterations; "paper" is the default configuration's."""
+"""The self-models a run can use (:meth:`DrawingConfig.with_self_model`), as overrides of the
+fast units, the training updates and the recognition iterations; "paper" is the default
+configuration's (paper 1's network)."""
+
+N_IO = 4
+"""The drawing network's frame: the two arm joints and the pen's two coordinates."""
+
+_FLAT_NETWORK = ("n_fast", "n_slow", "tau_io", "tau_fast", "tau_slow", "io_start", "io_input")
+"""The network's settings that files written before the config tree hold flat in the run's
+config (:meth:`DrawingConfig._upgrade` gathers them into ``network``)."""
 
 ARMS: tuple[str, ...] = ("right", "left")
 """The arms that draw, in the order reports list them."""
@@ -70,17 +79,6 @@ SGD_SETTINGS: dict[str, OptimizerSettings] = {
 """Paper 1's plain gradient descent (eq. 4–5): rate α for the weights and β for the initial
 states (the paper gives no values; these were chosen on the babbling loss of validation seeds,
 see docs/drawing.md)."""
-
-
-def _settings_from_dict(cls: type, d: Mapping[str, Any], what: str) -> dict[str, Any]:
-    """``d`` as keyword arguments of ``cls``, its ``optimizer`` entry turned into settings."""
-    kw = dict(d)
-    unknown = set(kw) - {f.name for f in fields(cls)}
-    if unknown:
-        raise ConfigError(f"unknown {what} settings: {sorted(unknown)}")
-    if isinstance(kw.get("optimizer"), Mapping):
-        kw["optimizer"] = OptimizerSettings.from_dict(dict(kw["optimizer"]))
-    return kw
 
 
 @dataclass(frozen=True)
@@ -166,9 +164,10 @@ class RetrainSettings(Codec):
 class DrawingConfig(Codec):
     """Everything one run of paper 1 depends on.
 
-    Network: the ``drawing`` preset with 4 io units, ``n_fast`` / ``n_slow`` context units and
-    time constants ``tau_*``, io start ``io_start`` and ``io_input`` (the io layer also driven by
-    the input: a one-frame prediction horizon; see :class:`devdraw.mtrnn.MTRNNConfig`),
+    Network: ``network``, an :class:`devdraw.mtrnn.MTRNNConfig` of the ``drawing`` preset
+    (:data:`N_IO` io units; paper 1's 20 fast and 8 slow context units of time constants 5 and 70,
+    io units of 2; the io layer starting from the observed frame, ``io_start="observed"``;
+    ``io_input`` drives the io layer by the input too: a one-frame prediction horizon),
     trained on babbling with ``train_updates`` updates of ``optimizer`` (default Adam, rate 0.01)
     and closed-loop ratio ``train_closed_loop`` (1 = teacher forcing). Demonstrations: the six
     shapes, ``demo_steps`` frames, sized to ``shape_scale`` × the radius of the largest disc the arm
@@ -185,13 +184,7 @@ class DrawingConfig(Codec):
     arm: str = "right"
     seed: int = 0
     babbling: BabblingConfig = field(default_factory=BabblingConfig)
-    n_fast: int = 20
-    n_slow: int = 8
-    tau_io: float = 2.0
-    tau_fast: float = 5.0
-    tau_slow: float = 70.0
-    io_start: str = "observed"
-    io_input: bool = False
+    network: MTRNNConfig = MTRNNConfig.drawing(N_IO, 20, 8, io_start="observed")
     train_updates: int = 4000
     optimizer: OptimizerSettings = field(default_factory=OptimizerSettings)
     train_closed_loop: float = 0.5
@@ -257,13 +250,13 @@ class DrawingConfig(Codec):
         settings are kept."""
         if size not in SELF_MODELS:
             raise ConfigError(f"self-model must be one of {', '.join(SELF_MODELS)}, got {size!r}")
-        m = SELF_MODELS[size]
-        return replace(
-            self,
-            n_fast=m["n_fast"],
-            train_updates=m["train_updates"],
-            recognition=replace(self.recognition, n_iterations=m["n_iterations"]),
-        )
+        d = DrawingConfig()
+        defaults = {  # what a self-model sets, at the default configuration's values
+            "network": {"n_fast": d.network.n_fast},
+            "train_updates": d.train_updates,
+            "recognition": {"n_iterations": d.recognition.n_iterations},
+        }
+        return merge(merge(self, defaults), SELF_MODELS[size])
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings no run can use."""
@@ -280,8 +273,10 @@ class DrawingConfig(Codec):
             raise ConfigError(f"dtype must be 'float64' or 'float32', got {self.dtype!r}")
         if self.demo_start not in DEMO_STARTS:
             raise ConfigError(f"demo_start must be one of {', '.join(DEMO_STARTS)}, got {self.demo_start!r}")
-        if self.io_start not in ("zero", "observed"):
-            raise ConfigError(f"io_start must be 'zero' or 'observed', got {self.io_start!r}")
+        if not isinstance(self.network, MTRNNConfig) or self.network.preset != "drawing":
+            raise ConfigError(f"paper 1's network must be a drawing-preset MTRNNConfig, got {self.network!r}")
+        if self.network.n_io != N_IO:
+            raise ConfigError(f"network.n_io must be {N_IO} (two joints and the pen's x, y), got {self.network.n_io}")
         if self.joint_scaling not in ("limits", "babbling"):
             raise ConfigError(f"joint_scaling must be 'limits' or 'babbling', got {self.joint_scaling!r}")
         if not (math.isfinite(self.shape_scale) and 0.0 < self.shape_scale <= 1.0):
@@ -304,4 +299,13 @@ class DrawingConfig(Codec):
         """The pen tablet: the default one with ``tablet``'s overrides."""
         return PenTablet.from_dict(self.tablet) if self.tablet else PenTablet.default()
 
-    # --- plain data ------------------------------------------------------------------------------
+    # --- files ----------------------------------------------------------------------------------
+
+    @classmethod
+    def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
+        # a run folder's config written before the config tree: the network's settings flat
+        flat = {k: d[k] for k in _FLAT_NETWORK if k in d}
+        if not flat or "network" in d:
+            return d
+        rest = {k: v for k, v in d.items() if k not in flat}
+        return {**rest, "network": {**cls().network.to_dict(), **flat}}

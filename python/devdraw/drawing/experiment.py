@@ -40,7 +40,7 @@ from devdraw.drawing.imitation import DrawingAgent, RoundResult, incremental_imi
 from devdraw.drawing.normalize import Normalizer
 from devdraw.drawing.results import AssociationCheck, CsAnalysis, RoundRecord, RunResult
 from devdraw.drawing.shapes import SHAPES, Region, demonstrations, fit_to_arm
-from devdraw.mtrnn import MTRNN, MTRNNConfig
+from devdraw.mtrnn import MTRNN
 from devdraw.seeds import derive_seed
 
 __all__ = ["DrawingExperiment"]
@@ -103,17 +103,9 @@ class DrawingExperiment:
         """An untrained drawing-preset MTRNN with ``n_sequences`` initial states, initialised by
         ``seed`` (default the run's seed)."""
         c = self.config
-        cfg = MTRNNConfig.drawing(
-            n_io=4,
-            n_fast=c.n_fast,
-            n_slow=c.n_slow,
-            tau_io=c.tau_io,
-            tau_fast=c.tau_fast,
-            tau_slow=c.tau_slow,
-            io_start=c.io_start,
-            io_input=c.io_input,
+        return MTRNN(
+            c.network, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads, dtype=c.dtype
         )
-        return MTRNN(cfg, n_sequences, seed=c.seed if seed is None else seed, n_threads=c.n_threads, dtype=c.dtype)
 
     def train_self_model(self, *, progress: bool = False) -> DrawingAgent:
         """Phase 1 training: the MTRNN learns babbling (sets ``agent_``, ``x_``, ``mask_``,

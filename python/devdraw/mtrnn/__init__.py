@@ -9,7 +9,8 @@ gives the exact equations and the loss.
 
 One module per idea: :mod:`~devdraw.mtrnn.config` (:class:`MTRNNConfig`), :mod:`~devdraw.mtrnn.outputs`
 (what the network returns: :class:`MTRNNOutput`, :class:`MTRNNState`, :class:`VJP`,
-:class:`Recognition`) and :mod:`~devdraw.mtrnn.network` (:class:`MTRNN` and its file). Every name of
+:class:`Recognition`), :mod:`~devdraw.mtrnn.conversions` (the checked numpy ⇄ core conversions,
+:class:`MTRNN`'s base) and :mod:`~devdraw.mtrnn.network` (:class:`MTRNN` and its file). Every name of
 :data:`__all__` is importable from here.
 """
 

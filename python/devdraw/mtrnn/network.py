@@ -30,6 +30,9 @@ FORMAT_VERSION = 1
 _DTYPES = {"float64": np.float64, "float32": np.float32}
 _MAX_SEED = 2**64 - 1  # the core's seeds are u64
 _MAX_ITERATIONS = 2**63 - 1
+RECOGNITION_LR = 0.05
+""":meth:`MTRNN.recognize`'s rate when it is given a method name without ``lr`` (the initial
+states only, so a larger step than training's default)."""
 
 
 class MTRNN(CoreConversions):
@@ -314,8 +317,9 @@ class MTRNN(CoreConversions):
         optimiser moments carry over, so ``fit(k)`` twice equals ``fit(2k)`` once).
         ``optimizer`` is an :class:`~devdraw.optim.OptimizerSettings`, or a method name
         (``"adam"``: paper 2, or ``"sgd"``: paper 1 eq. 4–5) completed by the keywords ``lr``
-        (weights; default 0.01), ``lr_u0`` (initial states; default ``lr``), ``betas`` (default
-        (0.9, 0.99)), ``eps`` (1e-8) and ``clip`` (global gradient-norm cap; default none);
+        (weights), ``lr_u0`` (initial states; default ``lr``), ``betas``, ``eps`` and ``clip``
+        (global gradient-norm cap), each defaulting to :class:`~devdraw.optim.OptimizerSettings`'s
+        (0.01, ``lr``, (0.9, 0.99), 1e-8, none);
         giving those keywords with an ``OptimizerSettings`` is a :class:`devdraw.ConfigError`.
         ``callback(update, loss)`` runs after every update; returning True stops early. With
         ``checkpoint`` the network is saved there atomically every ``checkpoint_every`` updates and
@@ -328,7 +332,7 @@ class MTRNN(CoreConversions):
             raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
         integer(checkpoint_every, "checkpoint_every", low=1)
         batch = self._batch(x, mask, closed_loop)
-        settings = _optimizer_settings(optimizer, lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip, default_lr=0.01)
+        settings = _optimizer_settings(optimizer, lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip)
         if checkpoint:
             remove_stale_temporaries(Path(checkpoint).parent)
         bar = _progress(n_updates, "training", progress)
@@ -380,7 +384,7 @@ class MTRNN(CoreConversions):
         ``infer``: ``"both"`` (fast and slow) or ``"slow"`` (fast kept at ``u0_fast``). Starts from
         ``u0_fast``/``u0_slow`` (default zeros) and runs ``n_iterations`` updates of the
         optimiser: an :class:`~devdraw.optim.OptimizerSettings` (whose ``initial_state_lr`` is the
-        rate), or a method name completed by ``lr`` (default 0.05), ``betas``, ``eps`` and
+        rate), or a method name completed by ``lr`` (default ``RECOGNITION_LR``, 0.05), ``betas``, ``eps`` and
         ``clip`` as in :meth:`fit`. Recognition is one call into the core with an optimiser state
         of its own (so Adam's moments persist across iterations and the network's are untouched);
         with ``progress`` the bar completes when that call returns."""
@@ -391,7 +395,9 @@ class MTRNN(CoreConversions):
         f0 = np.zeros((s, c.n_fast)) if u0_fast is None else u0_fast
         s0 = np.zeros((s, c.n_slow)) if u0_slow is None else u0_slow
         u0 = self._flat(self._u0(f0, s0, n=s))
-        settings = _optimizer_settings(optimizer, lr=lr, lr_u0=None, betas=betas, eps=eps, clip=clip, default_lr=0.05)
+        settings = _optimizer_settings(
+            optimizer, lr=lr, lr_u0=None, betas=betas, eps=eps, clip=clip, default_lr=RECOGNITION_LR
+        )
         # One call: Adam's moments live in the core for the whole recognition.
         bar = _progress(n_iterations, "recognition", progress)
         try:
@@ -475,9 +481,10 @@ def _optimizer_settings(
     betas: tuple[float, float] | None,
     eps: float | None,
     clip: float | None,
-    default_lr: float,
+    default_lr: float | None = None,
 ) -> OptimizerSettings:
-    """``optimizer`` itself, or the settings named by a method and the keywords (None: default)."""
+    """``optimizer`` itself, or the settings named by a method and the keywords (None: the
+    :class:`~devdraw.optim.OptimizerSettings` defaults; ``default_lr`` replaces its rate's)."""
     given: dict[str, Any] = {
         k: v for k, v in dict(lr=lr, lr_u0=lr_u0, betas=betas, eps=eps, clip=clip).items() if v is not None
     }
@@ -487,7 +494,8 @@ def _optimizer_settings(
         return optimizer
     if not isinstance(optimizer, str):
         raise ConfigError(f"optimizer must be a method name or an OptimizerSettings, got {type(optimizer).__name__}")
-    return OptimizerSettings(optimizer, lr=default_lr).with_(**given)
+    base = OptimizerSettings(optimizer) if default_lr is None else OptimizerSettings(optimizer, lr=default_lr)
+    return base.with_(**given)
 
 
 def _progress(total: int, desc: str, enabled: bool) -> Any:

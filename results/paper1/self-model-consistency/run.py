@@ -32,7 +32,8 @@ def rms_mm(a: np.ndarray, b: np.ndarray, where: np.ndarray) -> float:
 
 
 def measure(seed: int, arm: str, n_fast: int) -> dict:
-    exp = DrawingExperiment(DrawingConfig(seed=seed, arm=arm, n_fast=n_fast))
+    base = DrawingConfig()
+    exp = DrawingExperiment(DrawingConfig(seed=seed, arm=arm, network=replace(base.network, n_fast=n_fast)))
     agent = exp.train_self_model()
     norm, net, fk = agent.normalizer, agent.net, exp.arm_.forward
     sd = net.state_dict()

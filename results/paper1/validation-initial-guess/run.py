@@ -10,8 +10,8 @@ from devdraw.drawing.ablation import write_ablation
 variants = {
     "baseline": {},
     "nearest initial guess": {"recognition": {"initial_guess": "nearest"}},
-    "n_fast 40": {"n_fast": 40},
-    "n_fast 40 + nearest": {"n_fast": 40, "recognition": {"initial_guess": "nearest"}},
+    "n_fast 40": {"network": {"n_fast": 40}},
+    "n_fast 40 + nearest": {"network": {"n_fast": 40}, "recognition": {"initial_guess": "nearest"}},
 }
 if __name__ == "__main__":
     times = {}

@@ -9,8 +9,8 @@ from devdraw.drawing.ablation import write_ablation
 
 VARIANTS = {
     "baseline": {},
-    "io_input": {"io_input": True},
-    "io_input, 40 fast units": {"io_input": True, "n_fast": 40},
+    "io_input": {"network": {"io_input": True}},
+    "io_input, 40 fast units": {"network": {"io_input": True, "n_fast": 40}},
 }
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ default), 1 and 1.5, one process; each variant's wall time is its ``wall_time_s`
 
 from devdraw.drawing.ablation import write_ablation
 
-VARIANTS = {"baseline": {}, "tau_io 1": {"tau_io": 1.0}, "tau_io 1.5": {"tau_io": 1.5}}
+VARIANTS = {"baseline": {}, "tau_io 1": {"network": {"tau_io": 1.0}}, "tau_io 1.5": {"network": {"tau_io": 1.5}}}
 
 if __name__ == "__main__":
     print(

@@ -163,7 +163,7 @@ def test_optimizer_settings():
     kw = dict(n_updates=4, batch_size=10, window=5, progress=False)
     # the default rate is CAESettings' 0.001, not the paper's 0.01 that kills this network's ReLUs
     default = CAE(CAEConfig.tiny(), seed=4).fit(x, **kw)
-    assert default.state_dict()["optimizer_settings"]["lr"] == CAESettings().lr == 0.001
+    assert default.state_dict()["optimizer_settings"]["lr"] == CAESettings().optimizer.lr == 0.001
     explicit = CAE(CAEConfig.tiny(), seed=4).fit(x, optimizer=CAESettings().optimizer, **kw)
     np.testing.assert_array_equal(default.history_, explicit.history_)
     sgd = CAE(CAEConfig.tiny(), seed=4).fit(x, optimizer=OptimizerSettings(method="sgd", lr=0.05), **kw)

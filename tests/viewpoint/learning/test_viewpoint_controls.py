@@ -15,7 +15,7 @@ pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'de
 from devdraw import ConfigError, ShapeError
 from devdraw.errors import DivergenceError
 from devdraw.io import jsonable
-from devdraw.mtrnn import MTRNNOutput
+from devdraw.mtrnn import MTRNNConfig, MTRNNOutput
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
 from devdraw.viewpoint.learning.results import (
@@ -201,8 +201,8 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     mean while observed; the untrained network runs on the unaltered cycles; every control's rows
     are scored against the recorded cycles."""
     cycles = _cycles(["move-side", "move-up"], [("chick", "move-side"), ("chick", "move-up")])
-    settings = MTRNNSettings(n_fast=8, n_slow=3)
-    net, untrained = new_mtrnn(14, 2, settings, seed=0), new_mtrnn(14, 1, settings, seed=1)
+    settings = MTRNNSettings(network=MTRNNConfig.seq2seq(14, 8, 3))
+    net, untrained = new_mtrnn(2, settings, seed=0), new_mtrnn(1, settings, seed=1)
     mean = np.linspace(-0.5, 0.5, 14)
     fed: list[tuple[object, np.ndarray]] = []
     real_imitate = E.imitate
@@ -251,7 +251,7 @@ def test_each_control_runs_through_the_same_imitation_test(monkeypatch):
     assert isinstance(out0, MTRNNOutput)
     # the shuffled-demonstration network, where given, runs on the unaltered cycles
     fed.clear()
-    shuffled = new_mtrnn(14, 2, settings, seed=2)
+    shuffled = new_mtrnn(2, settings, seed=2)
     with_shuffled = E.control_imitation_rows(
         net,
         untrained,

@@ -26,7 +26,7 @@ def test_the_mtrnn_estimate_scales_with_the_updates_left(tmp_path: Path) -> None
     (e,) = estimate_remaining(c, tmp_path, done)
     assert e.stage == "mtrnn" and e.seconds > 0 and "× 400 updates" in e.basis
     # A checkpoint that has taken 300 of the 400 updates leaves a quarter of the work.
-    net = new_mtrnn(20, 4, c.mtrnn, seed=0, n_threads=c.n_threads)
+    net = new_mtrnn(4, c.mtrnn, seed=0, n_threads=c.n_threads)
     net.fit(np.zeros((4, 30, 20)), n_updates=300, progress=False)
     net.save(tmp_path / "mtrnn.npz")
     (rest,) = estimate_remaining(c, tmp_path, done)

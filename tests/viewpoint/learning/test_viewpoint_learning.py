@@ -21,7 +21,9 @@ from devdraw.analysis import PCA, linear_probe_accuracy, silhouette_samples, sil
 from devdraw.cli import build_parser
 from devdraw.cli import main as cli_main
 from devdraw.io import jsonable
-from devdraw.mtrnn import MTRNNOutput
+from devdraw.mtrnn import MTRNNConfig, MTRNNOutput
+from devdraw.optim import OptimizerSettings
+from devdraw.overrides import merge
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import analysis as A
@@ -196,7 +198,7 @@ def test_prediction_errors_are_eq_5_6_per_sequence():
         ]
     ]
     seqs = build_sequences(x, labels, n_sequences=3, tasks_per_sequence=2, hold=(1, 4), seed=0)
-    net = new_mtrnn(12, 3, MTRNNSettings(n_fast=8, n_slow=3), seed=0)
+    net = new_mtrnn(3, MTRNNSettings(network=MTRNNConfig.seq2seq(12, 8, 3)), seed=0)
     errs = E.prediction_errors(net, seqs, trained=True)
     for s in range(3):
         n = int(seqs.lengths[s])
@@ -213,8 +215,10 @@ def test_prediction_errors_are_eq_5_6_per_sequence():
     assert stats["train"].errors.worst == pytest.approx(per_seq["train"].max()) and stats["train"].errors.n == 3
     assert stats["train"].hold_last_baseline.mean == pytest.approx(hold.mean())
     assert stats["train"].one_step.mean == pytest.approx(errs.mean())  # r = 1: the errors above
-    with pytest.raises(ShapeError, match=r"sequence frames have width 12, expected 20 \(10 joints \+ features\)"):
-        train_mtrnn(seqs, settings=MTRNNSettings(n_updates=1), n_in=20)
+    with pytest.raises(
+        ShapeError, match=r"sequence frames have width 12, but the network \(mtrnn.network.n_io\) takes 20"
+    ):
+        train_mtrnn(seqs, settings=MTRNNSettings(n_updates=1))
 
 
 def test_mtrnn_learns_far_beyond_its_baselines():
@@ -222,11 +226,16 @@ def test_mtrnn_learns_far_beyond_its_baselines():
     the same network untrained: margins of 3.5× and 6× over what five seeds give, so kernel-level
     float differences cannot decide the verdict, while a training that learns nothing fails it."""
     seqs = _synthetic_sequences()
-    s = MTRNNSettings(n_fast=24, n_slow=4, tau_slow=8.0, n_updates=300, lr=0.01, clip=None, closed_loop=1.0)
+    s = MTRNNSettings(
+        network=MTRNNConfig.seq2seq(12, 24, 4, tau_slow=8.0),
+        optimizer=OptimizerSettings(lr=0.01),
+        n_updates=300,
+        closed_loop=1.0,
+    )
     net = train_mtrnn(seqs, settings=s, seed=0, progress=False)
     assert net.n_updates_ == 300
     trained = E.prediction_errors(net, seqs, trained=True).mean()
-    untrained = E.prediction_errors(new_mtrnn(12, len(seqs), s, seed=0), seqs, trained=True).mean()
+    untrained = E.prediction_errors(new_mtrnn(len(seqs), s, seed=0), seqs, trained=True).mean()
     hold_last = E.hold_last_errors(seqs).mean()
     assert trained < 0.25 * hold_last  # five seeds: 0.03-0.07
     assert trained < 0.1 * untrained  # five seeds: 0.007-0.017
@@ -234,14 +243,13 @@ def test_mtrnn_learns_far_beyond_its_baselines():
 
 def test_mtrnn_training_is_deterministic_and_resumes(tmp_path):
     seqs = _synthetic_sequences(1)
-    s = MTRNNSettings(n_fast=12, n_slow=4, n_updates=30, checkpoint_every=10)
+    small = MTRNNConfig.seq2seq(12, 12, 4)
+    s = MTRNNSettings(network=small, n_updates=30, checkpoint_every=10)
     a = train_mtrnn(seqs, settings=s, seed=5, progress=False)
     b = train_mtrnn(seqs, settings=s, seed=5, progress=False)
     np.testing.assert_array_equal(a.history_, b.history_)
     ckpt = tmp_path / "m.npz"
-    train_mtrnn(
-        seqs, settings=MTRNNSettings(n_fast=12, n_slow=4, n_updates=10), seed=5, checkpoint=ckpt, progress=False
-    )
+    train_mtrnn(seqs, settings=MTRNNSettings(network=small, n_updates=10), seed=5, checkpoint=ckpt, progress=False)
     c = train_mtrnn(seqs, settings=s, seed=5, checkpoint=ckpt, progress=False)
     assert c.n_updates_ == 30
     np.testing.assert_allclose(c.history_, a.history_, rtol=1e-6)
@@ -250,19 +258,22 @@ def test_mtrnn_training_is_deterministic_and_resumes(tmp_path):
 def test_settings_and_their_optimizers():
     d = MTRNNSettings()
     assert (d.closed_loop, d.optimizer.lr, d.optimizer.clip) == (1.0, 0.002, 0.02)  # chosen on validation (D2.9)
-    paper = MTRNNSettings.paper(MTRNNSettings(n_updates=7, n_fast=9))
-    assert (paper.lr, paper.clip, paper.closed_loop, paper.n_updates, paper.n_fast) == (0.01, None, 1.0, 7, 9)
+    nine = MTRNNConfig.seq2seq(20, 9, 20)
+    paper = MTRNNSettings.paper(MTRNNSettings(n_updates=7, network=nine))
+    assert (paper.optimizer, paper.closed_loop, paper.n_updates, paper.network) == (OptimizerSettings(), 1.0, 7, nine)
+    assert MTRNNSettings.paper().optimizer.lr == 0.01 == OptimizerSettings().lr  # the paper's alpha, written once
     assert MTRNNSettings.paper().optimizer.clip is None
     assert CAESettings().optimizer.lr == 0.001 and CAESettings().optimizer.method == "adam"
     for bad, message in (
-        (dict(betas=(0.9, 1.5)), r"betas must lie in \[0, 1\), got \(0.9, 1.5\)"),
-        (dict(clip=-1.0), "clip must be a finite number > 0, got -1.0"),
-        (dict(closed_loop=2.0), r"closed_loop must lie in \[0, 1\], got 2.0"),
+        ({"optimizer": {"betas": [0.9, 1.5]}}, r"betas must lie in \[0, 1\), got \(0.9, 1.5\)"),
+        ({"optimizer": {"clip": -1.0}}, "clip must be a finite number > 0, got -1.0"),
+        ({"closed_loop": 2.0}, r"closed_loop must lie in \[0, 1\], got 2.0"),
+        ({"network": {"preset": "drawing"}}, "paper 2's network must be a seq2seq MTRNNConfig"),
     ):
         with pytest.raises(ConfigError, match=message):
-            MTRNNSettings(**bad)
-    with pytest.raises(ConfigError, match="lr must be > 0 and eta >= 0, got 0.0"):
-        CAESettings(lr=0.0)
+            merge(MTRNNSettings(), bad)
+    with pytest.raises(ConfigError, match="the CAE's lr must be > 0 and eta >= 0, got 0.0"):
+        CAESettings(optimizer=OptimizerSettings(lr=0.0))
     cfg = ViewpointConfig.quick(seed=4)
     assert ViewpointConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
 
@@ -341,9 +352,11 @@ def test_command_line(capsys, tmp_path):
     cfg = config_from_args(_parse("--quick", "--mtrnn-paper", "--mtrnn-updates", "9", "--seed", "3"))
     assert cfg.mtrnn == MTRNNSettings.paper(quick.mtrnn, n_updates=9) and cfg.seed == 3 and cfg.cae == quick.cae
     assert cfg.shuffled_control and not config_from_args(_parse("--quick", "--no-shuffled-control")).shuffled_control
-    assert config_from_args(_parse("--quick", "--mtrnn-clip", "none")).mtrnn.clip is None
+    assert config_from_args(_parse("--quick", "--mtrnn-clip", "none")).mtrnn.optimizer.clip is None
     cfg = config_from_args(_parse("--quick", "--closed-loop", "1", "--mtrnn-lr", "0.002", "--mtrnn-clip", "0.5"))
-    assert cfg.mtrnn == dataclasses.replace(quick.mtrnn, closed_loop=1.0, lr=0.002, clip=0.5)
+    assert cfg.mtrnn == dataclasses.replace(
+        quick.mtrnn, closed_loop=1.0, optimizer=quick.mtrnn.optimizer.with_(lr=0.002, clip=0.5)
+    )
     with pytest.raises(ConfigError, match="shuffled_control"):
         ViewpointConfig.quick(shuffled_control="yes")
     # a folder holding another run: one line on stderr, exit code 2 (devdraw.cli reports it)
@@ -456,7 +469,7 @@ def _tiny_run_once(tmp_path_factory: pytest.TempPathFactory):
         heldout_recordings=1,
         heldout_positions=(165.0,),
         cae=CAESettings(n_updates=6, batch_size=8, window=4, checkpoint_every=3),
-        mtrnn=MTRNNSettings(n_fast=30, n_slow=6, tau_slow=16.0, n_updates=400, checkpoint_every=200),
+        mtrnn=MTRNNSettings(network=MTRNNConfig.seq2seq(20, 30, 6, tau_slow=16.0), n_updates=400, checkpoint_every=200),
         n_sequences=8,
         n_test_sequences=3,
         hold=(2, 6),
@@ -491,7 +504,7 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     assert train.errors.mean < 0.75 * train.hold_last_baseline.mean  # 0.46-0.54
     seqs = exp.sequences()["train"]
     untrained = E.prediction_errors(
-        new_mtrnn(20, len(seqs), exp.config.mtrnn, seed=123), seqs, closed_loop=0.5, trained=True
+        new_mtrnn(len(seqs), exp.config.mtrnn, seed=123), seqs, closed_loop=0.5, trained=True
     )
     assert train.errors.mean < 0.1 * untrained.mean()  # 0.017-0.037
     # the imitation, generated closed loop after the passing, against the untrained network and the mean frame
@@ -500,7 +513,7 @@ def test_tiny_run_learns_and_imitates_far_beyond_its_baselines(tiny_run):
     ps = TINY_CYCLE.phase_steps
     imit = slice(ps[0] + ps[1], ps[0] + ps[1] + ps[2])
     err = np.mean((generated[:, imit] - frames[:, imit]) ** 2)
-    control = new_mtrnn(20, 1, exp.config.mtrnn, seed=123)
+    control = new_mtrnn(1, exp.config.mtrnn, seed=123)
     err0 = np.mean((E.imitate(control, frames, ps, closed_loop=0.5).outputs[:, imit] - frames[:, imit]) ** 2)
     assert err < 0.25 * err0  # 0.06-0.14
     assert err < 0.6 * np.mean((frames.mean(axis=(0, 1)) - frames[:, imit]) ** 2)  # 0.15-0.33
@@ -578,7 +591,6 @@ def test_tiny_run_controls_are_each_controls_imitation_test(tiny_run):
     main, held = exp.dataset()
     cycles = E.EvaluationCycles.of(main, held, *exp.features())
     untrained = new_mtrnn(
-        cycles.frames.shape[2],
         1,
         c.mtrnn,
         seed=derive_seed(c.seed, "mtrnn", "untrained control"),

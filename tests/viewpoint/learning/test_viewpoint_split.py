@@ -135,6 +135,7 @@ def test_a_run_with_three_recordings_keeps_the_validation_and_test_recordings_ou
     pytest.importorskip("torch")
     import csv
 
+    from devdraw.mtrnn import MTRNNConfig
     from devdraw.viewpoint.learning.experiment import ViewpointExperiment
     from devdraw.viewpoint.learning.report import format_table
     from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
@@ -149,7 +150,7 @@ def test_a_run_with_three_recordings_keeps_the_validation_and_test_recordings_ou
         heldout_recordings=1,
         heldout_positions=(165.0,),
         cae=CAESettings(n_updates=4, batch_size=8, window=4, checkpoint_every=2),
-        mtrnn=MTRNNSettings(n_fast=20, n_slow=4, tau_slow=16.0, n_updates=60, checkpoint_every=30),
+        mtrnn=MTRNNSettings(network=MTRNNConfig.seq2seq(20, 20, 4, tau_slow=16.0), n_updates=60, checkpoint_every=30),
         n_sequences=6,
         n_test_sequences=3,
         hold=(2, 4),
@@ -186,10 +187,10 @@ def test_a_run_with_three_recordings_keeps_the_validation_and_test_recordings_ou
 def test_the_quick_profile_scales_the_slow_time_constant_with_its_cycle():
     quick, full = ViewpointConfig.quick(), ViewpointConfig.full()
     ratio = sum(quick.cycle.phase_steps) / sum(full.cycle.phase_steps)
-    assert quick.mtrnn.tau_slow == pytest.approx(full.mtrnn.tau_slow * ratio) == 16.0
+    assert quick.mtrnn.network.tau_slow == pytest.approx(full.mtrnn.network.tau_slow * ratio) == 16.0
     # the slow context relaxes as far in the quick pass-back as in the paper's
     back_q, back_f = quick.cycle.phase_steps[3], full.cycle.phase_steps[3]
-    assert 1 - (1 - 1 / quick.mtrnn.tau_slow) ** back_q == pytest.approx(
-        1 - (1 - 1 / full.mtrnn.tau_slow) ** back_f, abs=0.02
+    assert 1 - (1 - 1 / quick.mtrnn.network.tau_slow) ** back_q == pytest.approx(
+        1 - (1 - 1 / full.mtrnn.network.tau_slow) ** back_f, abs=0.02
     )
-    assert quick.mtrnn.tau_fast == full.mtrnn.tau_fast
+    assert quick.mtrnn.network.tau_fast == full.mtrnn.network.tau_fast

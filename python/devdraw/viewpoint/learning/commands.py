@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--cae-lr",
         type=positive_float,
         default=None,
-        help=f"override the CAE's Adam rate (default {_CAE.lr:g}; the paper's 0.01 collapses)",
+        help=f"override the CAE's Adam rate (default {_CAE.optimizer.lr:g}; the paper's 0.01 collapses)",
     )
     p.add_argument(
         "--cae-precision",
@@ -93,19 +93,22 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=None,
         help=f"MTRNN training ratio r (default {_MTRNN.closed_loop:g}; 1 = teacher forcing, chosen on validation data)",
     )
-    p.add_argument("--mtrnn-lr", type=positive_float, default=None, help=f"MTRNN Adam rate (default {_MTRNN.lr:g})")
+    p.add_argument(
+        "--mtrnn-lr", type=positive_float, default=None, help=f"MTRNN Adam rate (default {_MTRNN.optimizer.lr:g})"
+    )
     p.add_argument(
         "--mtrnn-clip",
         type=_clip,
         default=None,
         metavar="NORM|none",
-        help=f"MTRNN gradient-norm clipping (default {_MTRNN.clip if _MTRNN.clip is not None else 'none'}; "
+        help=f"MTRNN gradient-norm clipping (default {_MTRNN.optimizer.clip or 'none'}; "
         "none: no clipping, as the paper)",
     )
     p.add_argument(
         "--mtrnn-paper",
         action="store_true",
-        help=f"the paper's MTRNN training exactly: teacher forcing, Adam {MTRNNSettings.paper().lr:g}, no clipping",
+        help="the paper's MTRNN training exactly: teacher forcing, "
+        f"Adam {MTRNNSettings.paper().optimizer.lr:g}, no clipping",
     )
     p.add_argument(
         "--shuffled-control",
@@ -185,13 +188,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _mtrnn_settings(base: MTRNNSettings, args: argparse.Namespace) -> MTRNNSettings:
     mt = MTRNNSettings.paper(base) if args.mtrnn_paper else base
     if args.mtrnn_lr is not None:
-        mt = replace(mt, lr=args.mtrnn_lr)
+        mt = replace(mt, optimizer=mt.optimizer.with_(lr=args.mtrnn_lr))
     if args.mtrnn_updates is not None:
         mt = replace(mt, n_updates=args.mtrnn_updates)
     if args.closed_loop is not None:
         mt = replace(mt, closed_loop=args.closed_loop)
     if args.mtrnn_clip is not None:
-        mt = replace(mt, clip=None if args.mtrnn_clip == "none" else args.mtrnn_clip)
+        mt = replace(mt, optimizer=mt.optimizer.with_(clip=None if args.mtrnn_clip == "none" else args.mtrnn_clip))
     return mt
 
 
@@ -234,7 +237,7 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     if args.cae_updates is not None:
         cae = replace(cae, n_updates=args.cae_updates)
     if args.cae_lr is not None:
-        cae = replace(cae, lr=args.cae_lr)
+        cae = replace(cae, optimizer=cae.optimizer.with_(lr=args.cae_lr))
     if args.cae_precision is not None:
         cae = replace(cae, precision=args.cae_precision)
     return apply_override_arguments(replace(cfg, cae=cae, mtrnn=_mtrnn_settings(cfg.mtrnn, args), **over), args)

@@ -33,6 +33,8 @@ PROFILES: tuple[str, ...] = ("quick", "medium", "full", "custom")
 QUICK_TIME_SCALE = sum(CycleConfig.quick().phase_steps) / sum(CycleConfig().phase_steps)
 """The quick profile's cycle length over the paper's (:meth:`CycleConfig.quick`: 110 / 440)."""
 
+_NETWORK = MTRNNSettings().network  # the paper's network, which the quick profile rescales
+
 UPSTREAM_KEYS: tuple[str, ...] = (
     "seed",
     "cycle",
@@ -185,7 +187,9 @@ class ViewpointConfig(Codec):
             heldout_recordings=1,
             cae=CAESettings(n_updates=160, batch_size=40, window=10, checkpoint_every=40),
             mtrnn=MTRNNSettings(
-                tau_slow=MTRNNSettings().tau_slow * QUICK_TIME_SCALE, n_updates=2000, checkpoint_every=250
+                network=replace(_NETWORK, tau_slow=_NETWORK.tau_slow * QUICK_TIME_SCALE),
+                n_updates=2000,
+                checkpoint_every=250,
             ),
             n_sequences=24,
             n_test_sequences=12,

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from devdraw.viewpoint.learning.config import ViewpointConfig
-from devdraw.viewpoint.learning.training import N_JOINTS, new_mtrnn
+from devdraw.viewpoint.learning.training import new_mtrnn
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS
 
@@ -123,11 +123,8 @@ def _mtrnn(c: ViewpointConfig, out: Path, stages: list[str]) -> list[StageEstima
     s = c.mtrnn
     cycle = sum(c.cycle.phase_steps)
     n_steps = c.tasks_per_sequence * cycle + (c.tasks_per_sequence - 1) * int(round(np.mean(c.hold)))
-    from devdraw.viewpoint.learning.cae import CAEConfig  # torch: the viewpoint extra
-
-    n_in = N_JOINTS + CAEConfig.paper().n_features  # the frames sensorimotor_frames builds
-    x = np.random.default_rng(0).uniform(-0.5, 0.5, (c.n_sequences, n_steps, n_in))
-    net = new_mtrnn(n_in, c.n_sequences, s, seed=0, n_threads=c.n_threads)
+    x = np.random.default_rng(0).uniform(-0.5, 0.5, (c.n_sequences, n_steps, s.network.n_in))
+    net = new_mtrnn(c.n_sequences, s, seed=0, n_threads=c.n_threads)
     per_update = _timed(
         lambda: net.fit(x, n_updates=1, optimizer=s.optimizer, closed_loop=s.closed_loop, progress=False), repeats=2
     )

@@ -76,7 +76,6 @@ def evaluate_run(
     vision = E.VisualDecider(cae, templates)
     reference = E.reference_executions(cycles, c.cycle)  # the recorded joints: once for the network and every control
     control = new_mtrnn(
-        cycles.frames.shape[2],
         1,
         c.mtrnn,
         seed=derive_seed(c.seed, "mtrnn", "untrained control"),

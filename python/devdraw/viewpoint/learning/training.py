@@ -25,7 +25,7 @@ import numpy as np
 
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike
-from devdraw.mtrnn import MTRNN, MTRNNConfig
+from devdraw.mtrnn import MTRNN
 from devdraw.viewpoint.learning.sequences import SequenceSet, combination_key, is_trained
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.dataset import ViewpointDataset
@@ -187,15 +187,11 @@ def sensorimotor_frames(
     return np.concatenate([joints, f.astype(np.float32)], axis=2)
 
 
-def new_mtrnn(
-    n_in: int, n_sequences: int, settings: MTRNNSettings | None = None, *, seed: int = 0, n_threads: int = 2
-) -> MTRNN:
-    """An untrained ``seq2seq`` MTRNN of ``settings``' sizes for frames of width ``n_in``."""
+def new_mtrnn(n_sequences: int, settings: MTRNNSettings | None = None, *, seed: int = 0, n_threads: int = 2) -> MTRNN:
+    """An untrained MTRNN of ``settings.network`` (default :class:`MTRNNSettings`'s) with
+    ``n_sequences`` initial states."""
     s = settings or MTRNNSettings()
-    cfg = MTRNNConfig.seq2seq(
-        int(n_in), int(s.n_fast), int(s.n_slow), tau_fast=float(s.tau_fast), tau_slow=float(s.tau_slow)
-    )
-    return MTRNN(cfg, int(n_sequences), seed=seed, dtype=s.dtype, n_threads=n_threads)
+    return MTRNN(s.network, int(n_sequences), seed=seed, dtype=s.dtype, n_threads=n_threads)
 
 
 def train_mtrnn(
@@ -206,19 +202,20 @@ def train_mtrnn(
     n_threads: int = 2,
     checkpoint: PathLike | None = None,
     progress: bool = True,
-    n_in: int | None = None,
     shared_initial_state: bool = False,
 ) -> MTRNN:
     """Trains (or resumes from ``checkpoint``) the MTRNN on ``sequences`` (their frames and
-    per-frame padding mask) up to ``settings.n_updates`` updates. ``n_in``, if given, is the
-    frame width expected (10 joints + the features); other widths raise
-    :class:`~devdraw.ShapeError`. With ``shared_initial_state`` every sequence starts from one
-    trained initial state (:meth:`devdraw.MTRNN.fit`). Returns the network, saved at
+    per-frame padding mask) up to ``settings.n_updates`` updates; frames of another width than
+    the network's inputs raise :class:`~devdraw.ShapeError`. With ``shared_initial_state`` every
+    sequence starts from one trained initial state (:meth:`devdraw.MTRNN.fit`). Returns the network, saved at
     ``checkpoint`` when given."""
     s = settings or MTRNNSettings()
     width = sequences.x.shape[2]
-    if n_in is not None and width != int(n_in):
-        raise ShapeError(f"sequence frames have width {width}, expected {n_in} (10 joints + features)")
+    if width != s.network.n_in:
+        raise ShapeError(
+            f"sequence frames have width {width}, but the network (mtrnn.network.n_io) takes {s.network.n_in}"
+            f" ({N_JOINTS} joints + features)"
+        )
     if width <= N_JOINTS:
         raise ShapeError(f"frames must hold the {N_JOINTS} joints and at least one visual feature, got width {width}")
     if checkpoint is not None and Path(checkpoint).exists():
@@ -228,7 +225,7 @@ def train_mtrnn(
                 f"{checkpoint} holds an MTRNN for other sequences ({net.config.n_in} wide, {net.n_sequences} sequences)"
             )
     else:
-        net = new_mtrnn(width, len(sequences), s, seed=seed, n_threads=n_threads)
+        net = new_mtrnn(len(sequences), s, seed=seed, n_threads=n_threads)
     todo = int(s.n_updates) - net.n_updates_  # MTRNN.fit takes that many more
     if todo > 0:
         net.fit(

@@ -68,12 +68,12 @@ def cae_metrics(
         n_updates=cae.n_updates_,
         train_seconds=cae.seconds_,
         train_images_per_s=settings.batch_size * len(cae.history_) / max(cae.seconds_, 1e-9),
-        lr=settings.lr,
+        lr=settings.optimizer.lr,
         lr_note=(
             "the paper's alpha = 0.01 collapsed to the mean image (constant features) in our "
             "tests; this run used the lr above"
         )
-        if settings.lr != 0.01
+        if settings.optimizer.lr != 0.01
         else "paper's alpha",
         final_train_mse=float(cae.mse_history_[-1]) if len(cae.mse_history_) else None,
         frame_stride=st,
