@@ -49,6 +49,35 @@ def test_a_pause_holds_each_reached_target_and_changes_nothing_else(arm):
         assert len(at) == 5 and np.all(np.diff(at) == 1)
 
 
+def _turns(arm: NaoArm, targets: np.ndarray) -> np.ndarray:
+    """+1 where the pen, arriving at a target, turns left (anticlockwise) to the next one, −1 right."""
+    pen = np.asarray(arm.forward(targets), dtype=np.float64)
+    a, b = pen[1:-1] - pen[:-2], pen[2:] - pen[1:-1]
+    return np.sign(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+
+
+def test_a_turning_bias_turns_the_pen_its_way_and_zero_is_the_papers_chain(arm):
+    """b = 0 is the paper's chain to the bit; b = ±1 turns the pen left (right) at every target
+    where a random target allows it; b = 0.5 at about 3 in 4; the speed and the targets' box are
+    unchanged."""
+    cfg = BabblingConfig(n_sequences=20, n_steps=100, speed=0.6)
+    paper, t_paper = command_chain(arm, cfg, fps=30.0, seed=3)
+    same, t_same = command_chain(arm, BabblingConfig(n_sequences=20, n_steps=100, speed=0.6, turning_bias=0.0), seed=3)
+    np.testing.assert_array_equal(same, paper)
+    np.testing.assert_array_equal(t_same, t_paper)
+    assert abs(np.mean(_turns(arm, t_paper) > 0) - 0.5) < 0.12  # the paper's: no preference (seeds 0-4: 0.45-0.64)
+    box = joint_box(arm, cfg, PenTablet.default())
+    for b, lo, hi in ((1.0, 0.97, 1.0), (-1.0, 0.0, 0.03), (0.5, 0.62, 0.88)):
+        commands, targets = command_chain(
+            arm, BabblingConfig(n_sequences=20, n_steps=100, speed=0.6, turning_bias=b), seed=3
+        )
+        left = np.mean(_turns(arm, targets) > 0)
+        assert lo <= left <= hi, (b, left)
+        assert np.all(targets >= box[:, 0] - 1e-12) and np.all(targets <= box[:, 1] + 1e-12)
+        step = np.linalg.norm(np.diff(commands, axis=0), axis=1)
+        assert np.all(step <= 0.6 / 30 + 1e-12) and np.median(step) == pytest.approx(0.6 / 30, rel=1e-9)
+
+
 def test_joint_box_covers_the_tablet_part_of_the_limits(arm):
     tablet = PenTablet.default()
     box = joint_box(arm, BabblingConfig(box="tablet"), tablet)
@@ -109,6 +138,7 @@ def test_bad_babbling_settings(arm):
         (BabblingConfig(n_sequences=0), "need n_sequences ≥ 1 and n_steps ≥ 2, got 0, 100"),
         (BabblingConfig(margin=0.6), r"babbling margin must lie in \[0, 0.5\), got 0.6"),
         (BabblingConfig(pause=-1), "babbling pause must be an integer ≥ 0, got -1"),
+        (BabblingConfig(turning_bias=1.5), r"babbling turning_bias must lie in \[-1, 1\], got 1.5"),
     ):
         with pytest.raises(ConfigError, match=message):
             babble(arm, bad)

@@ -20,6 +20,13 @@ explores the canvas evenly).
 
 The tablet gives no reading when the pen is out of proximity; those frames are kept, with the
 pen channels masked out (``mask = 0``), never dropped.
+
+The paper's babbling is time-reversible: a chain played backwards is as likely as forwards, so
+it cannot prefer a turning direction. ``turning_bias`` b ≠ 0 (an experiment, not a default) makes
+it prefer one: at each target reached, the next target is taken from the random ones so that the
+pen turns anticlockwise (to the left of its heading on the tablet) with probability (1 + b) / 2,
+clockwise otherwise; the experience bias paper 1 §VI-B proposes as the cause of its shapes'
+direction effect. b = 0 draws exactly the paper's chain (no extra random numbers).
 """
 
 from __future__ import annotations
@@ -51,6 +58,7 @@ class BabblingConfig(Codec):
     box: str = "tablet"
     margin: float = 0.0
     pause: int = 0
+    turning_bias: float = 0.0
 
     def validate(self) -> None:
         """Raises :class:`~devdraw.ConfigError` for settings babbling cannot use."""
@@ -65,6 +73,8 @@ class BabblingConfig(Codec):
         if not 0.0 <= self.margin < 0.5:
             raise ConfigError(f"babbling margin must lie in [0, 0.5), got {self.margin}")
         integer(self.pause, "babbling pause", low=0)
+        if not (np.isfinite(self.turning_bias) and -1.0 <= self.turning_bias <= 1.0):
+            raise ConfigError(f"babbling turning_bias must lie in [-1, 1], got {self.turning_bias}")
 
 
 @dataclass
@@ -195,7 +205,9 @@ def command_chain(
 
     Starts at the first random target and moves at ``config.speed`` rad/s towards each next one;
     with ``config.pause`` = k > 0 the command stops at each target it reaches and stays there k
-    more frames before it sets off for the next (0, the paper's way: it goes on at once).
+    more frames before it sets off for the next (0, the paper's way: it goes on at once). With
+    ``config.turning_bias`` ≠ 0 each next target is chosen to turn the pen as the module docstring
+    says.
     """
     config.validate()
     rng = np.random.default_rng(seed)
@@ -220,6 +232,10 @@ def command_chain(
         while remaining > 0:
             if k >= len(pool):
                 pool = np.vstack([pool, _random_targets(arm, config, rng, len(pool), box, tablet)])
+            if config.turning_bias and len(used) >= 2 and np.array_equal(q, used[-1]):  # at a target: pick the next
+                if len(pool) - k < 16:  # enough random targets to choose from
+                    pool = np.vstack([pool, _random_targets(arm, config, rng, len(pool), box, tablet)])
+                pool = _turn(arm, pool, k, used[-2], q, rng.random() < (1.0 + config.turning_bias) / 2.0)
             d = pool[k] - q
             dist = float(np.linalg.norm(d))
             if dist <= remaining:
@@ -235,6 +251,20 @@ def command_chain(
                 remaining = 0.0
     commands = np.clip(commands, lim[:, 0], lim[:, 1])
     return commands, np.asarray(used)
+
+
+def _turn(arm: NaoArm, pool: np.ndarray, k: int, previous: np.ndarray, q: np.ndarray, left: bool) -> np.ndarray:
+    """``pool`` with its first target from index ``k`` on that turns the pen, arriving at ``q``
+    from ``previous``, to the left (``left``) or to the right moved to index ``k`` (the order of
+    the others kept); unchanged if none does."""
+    pen = np.asarray(arm.forward(np.vstack([previous, q, pool[k:]])), dtype=np.float64)
+    heading, ahead = pen[1] - pen[0], pen[2:] - pen[1]
+    cross = heading[0] * ahead[:, 1] - heading[1] * ahead[:, 0]
+    hits = np.flatnonzero(cross > 0 if left else cross < 0)
+    if len(hits) == 0 or hits[0] == 0:
+        return pool
+    j = k + int(hits[0])
+    return np.vstack([pool[:k], pool[j : j + 1], np.delete(pool[k:], hits[0], axis=0)])
 
 
 def babble(
