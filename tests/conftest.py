@@ -16,8 +16,12 @@ from __future__ import annotations
 import shutil
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeVar
 
 import pytest
+from support import fingerprint
+
+T = TypeVar("T")
 
 
 @pytest.fixture
@@ -33,3 +37,21 @@ def copy_of(tmp_path: Path) -> Callable[[Path], Path]:
         return dest
 
     return copy
+
+
+@pytest.fixture
+def unchanged(request: pytest.FixtureRequest) -> Callable[[Any], Any]:
+    """``unchanged(value)``: ``value`` (what a module-scoped fixture built once), checked after
+    the test to hold exactly what it held before (:func:`support.fingerprint`), so that no test
+    changes what the module's later tests read; a test that does fails in its teardown."""
+
+    def guard(value: T) -> T:
+        before = fingerprint(value)
+
+        def check() -> None:
+            assert fingerprint(value) == before, f"{request.node.name} changed a module-scoped fixture"
+
+        request.addfinalizer(check)
+        return value
+
+    return guard

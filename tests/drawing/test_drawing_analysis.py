@@ -42,9 +42,15 @@ def test_turning_ignores_gaps_rests_and_straight_lines():
 
 
 @pytest.fixture(scope="module")
-def fresh() -> tuple[NaoArm, PenTablet, Babbling]:
+def shared_fresh() -> tuple[NaoArm, PenTablet, Babbling]:
     arm, tablet = NaoArm("right"), PenTablet.default()
     return arm, tablet, babble(arm, BabblingConfig(n_sequences=10, n_steps=60), tablet=tablet, seed=4)
+
+
+@pytest.fixture
+def fresh(shared_fresh: tuple[NaoArm, PenTablet, Babbling], unchanged) -> tuple[NaoArm, PenTablet, Babbling]:
+    """The module's ``shared_fresh``, which no test may change (checked after each test)."""
+    return unchanged(shared_fresh)
 
 
 def test_association_data_observes_the_pen_and_only_the_start_pose(fresh):

@@ -43,10 +43,16 @@ def same_scores(a: Score, b: Score) -> bool:
 
 
 @pytest.fixture(scope="module")
-def experiment() -> DrawingExperiment:
+def shared_experiment() -> DrawingExperiment:
     exp = DrawingExperiment(tiny(arm="right", seed=3))
     exp.run()
     return exp
+
+
+@pytest.fixture
+def experiment(shared_experiment: DrawingExperiment, unchanged) -> DrawingExperiment:
+    """The module's one finished run, which no test may change (checked after each test)."""
+    return unchanged(shared_experiment)
 
 
 def test_quick_run_gives_finite_errors_for_every_shape_and_round(experiment):

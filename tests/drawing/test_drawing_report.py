@@ -20,7 +20,7 @@ from devdraw.io import jsonable
 
 
 @pytest.fixture(scope="module")
-def runs() -> list[RunResult]:
+def shared_runs() -> list[RunResult]:
     """Two tiny runs of the right arm (seeds 0 and 1) and one of the left."""
     base = DrawingConfig.quick(
         babbling=BabblingConfig(n_sequences=8, n_steps=60),
@@ -30,6 +30,12 @@ def runs() -> list[RunResult]:
         demo_steps=60,
     )
     return [DrawingExperiment(replace(base, arm=a, seed=s)).run() for a, s in (("right", 0), ("right", 1), ("left", 0))]
+
+
+@pytest.fixture
+def runs(shared_runs: list[RunResult], unchanged) -> list[RunResult]:
+    """The module's ``shared_runs``, which no test may change (checked after each test)."""
+    return unchanged(shared_runs)
 
 
 def test_table2_cells_are_mean_and_sample_sd():

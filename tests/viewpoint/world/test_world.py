@@ -26,7 +26,7 @@ W, H = nao.CAMERA_RESOLUTION
 
 
 @pytest.fixture(scope="module")
-def cycles() -> dict:
+def shared_cycles() -> dict:
     """Quick cycles without images for every object x action at 180 degrees, plus one at 120."""
     out = {}
     for obj in scene.OBJECTS:
@@ -36,6 +36,12 @@ def cycles() -> dict:
         "chick", "move-side", 120.0, config=QUICK, render_images=False
     )
     return out
+
+
+@pytest.fixture
+def cycles(shared_cycles: dict, unchanged) -> dict:
+    """The module's ``shared_cycles``, which no test may change (checked after each test)."""
+    return unchanged(shared_cycles)
 
 
 # --- kinematics --------------------------------------------------------------------------------
