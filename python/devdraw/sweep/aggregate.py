@@ -23,6 +23,7 @@ from devdraw.io import write_csv, write_json, write_text
 from devdraw.stats import MeanInterval, WelchTest, mean_interval, welch_test
 from devdraw.sweep.experiments import experiment
 from devdraw.sweep.spec import RunSpec, SweepSpec, cell_key
+from devdraw.sweep.tables import fmt_interval
 
 __all__ = ["CellStats", "Aggregate", "aggregate", "choose", "write_aggregate", "summary_markdown"]
 
@@ -161,11 +162,12 @@ def aggregate(
         for (name, value), g in groups.items()
     ]
     tests: dict[str, dict[str, WelchTest]] = {}
-    if spec.experiment == "drawing":
+    if exp.paired is not None:  # the experiment's two metrics compared by Welch's test in each cell
+        first, second = exp.paired
         for c in cells:
-            cw, acw = c.values.get("clockwise roundness"), c.values.get("anticlockwise roundness")
-            if cw is not None and acw is not None:
-                tests.setdefault(c.name, {})[str(c.split)] = welch_test(cw, acw)
+            a, b = c.values.get(first), c.values.get(second)
+            if a is not None and b is not None:
+                tests.setdefault(c.name, {})[str(c.split)] = welch_test(a, b)
     pending = (
         sum(1 for r in runs if r.key not in records and r.key not in (failures or {})) if spec.choose is not None else 0
     )
@@ -218,17 +220,10 @@ def choose(spec: SweepSpec, cells: Sequence[CellStats]) -> dict[str, Any] | None
     }
 
 
-def _fmt(s: MeanInterval, digits: int = 3) -> str:
-    if s.n == 0:
-        return "–"
-    if s.n == 1:
-        return f"{s.mean:.{digits}g} (n 1)"
-    return f"{s.mean:.{digits}g} ± {s.sd:.2g} [{s.low:.{digits}g}, {s.high:.{digits}g}] (n {s.n})"
-
-
 def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) -> str:
-    """The table as markdown: for drawing Table II first (with the paper's values and Welch's
-    tests), then every metric per cell as mean ± sd [95 % interval] (n), then the failed runs."""
+    """The table as markdown: the experiment's headline table first (paper 1's Table II with the
+    paper's values and Welch's tests), then every metric per cell as mean ± sd [95 % interval]
+    (n), then the failed runs."""
     extra = dict(extra or {})
     lines = [f"# Sweep {agg.name}: {agg.experiment}, profile {agg.profile}", ""]
     if "machine" in extra:
@@ -239,29 +234,9 @@ def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) 
     if agg.profile == "quick":
         lines.append("\nA quick profile is a smoke test: its numbers are not paper 1's or paper 2's experiment.")
     lines.append("")
-    if agg.experiment == "drawing":
-        from devdraw.drawing.report import PAPER_TABLE2
-
-        lines += [
-            "## Table II — roundness of the drawn circles, final round",
-            "",
-            "mean ± sd [95 % interval] (n scored); Welch's test clockwise vs anticlockwise per arm",
-            "",
-            "| cell | arm | clockwise | anticlockwise | Welch t, p | paper cw / acw |",
-            "|---|---|---|---|---|---|",
-        ]
-        for c in agg.cells:
-            if "clockwise roundness" not in c.stats:
-                continue
-            t = agg.tests.get(c.name, {}).get(str(c.split))
-            welch = f"{t.t:.2f}, {t.p:.3g}" if t is not None and math.isfinite(t.p) else "–"
-            paper = PAPER_TABLE2.get(str(c.split), {})
-            lines.append(
-                f"| {c.name} | {c.split} | {_fmt(c.stats['clockwise roundness'])} | "
-                f"{_fmt(c.stats['anticlockwise roundness'])} | "
-                f"{welch} | {paper.get('clockwise', math.nan):.3f} / {paper.get('anticlockwise', math.nan):.3f} |"
-            )
-        lines.append("")
+    exp = experiment(agg.experiment)
+    if exp.headline is not None:
+        lines += exp.headline(agg)
     lines += ["## Every metric", "", "mean ± sd [95 % interval] (n finite values) over seeds", ""]
     head = (
         "| metric | "
@@ -270,7 +245,7 @@ def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) 
     )
     lines += [head, "|---|" + "---|" * len(agg.cells)]
     for m in agg.metrics:
-        lines.append(f"| {m} | " + " | ".join(_fmt(c.stats[m]) for c in agg.cells) + " |")
+        lines.append(f"| {m} | " + " | ".join(fmt_interval(c.stats[m]) for c in agg.cells) + " |")
     if agg.choice is not None:
         ch = agg.choice
         lines += [
@@ -283,8 +258,8 @@ def summary_markdown(agg: Aggregate, *, extra: Mapping[str, Any] | None = None) 
             "",
         ]
         lines += [f"- {n}: {v:.4g}" for n, v in ch["scores"].items()]
-        if agg.experiment == "drawing":
-            lines += ["", "Choose on validation seeds and report other seeds: a choice is not a result."]
+        if exp.choice_note:
+            lines += ["", exp.choice_note]
     elif agg.choice_pending:
         lines += [
             "",
@@ -337,34 +312,12 @@ def _plots(agg: Aggregate, out: Path) -> list[str]:
         written.append(name)
 
     names = list(dict.fromkeys(c.name for c in agg.cells))
-    if agg.experiment == "drawing" and "clockwise roundness" in agg.metrics:
-        from devdraw.drawing.report import PAPER_TABLE2
-
-        bars = [(arm, d) for arm in ("right", "left") for d in ("clockwise", "anticlockwise")]
-        fig, ax = plt.subplots(figsize=(max(5.0, 1.6 * len(names) + 2), 3.6))
-        width = 0.8 / len(bars)
-        for j, (arm, d) in enumerate(bars):
-            xs, ms, lo, hi = [], [], [], []
-            for i, n in enumerate(names):
-                try:
-                    s = agg.cell(n, arm).stats[f"{d} roundness"]
-                except KeyError:
-                    continue
-                xs.append(i + (j - (len(bars) - 1) / 2) * width)
-                ms.append(s.mean)
-                lo.append(s.mean - s.low if math.isfinite(s.low) else 0.0)
-                hi.append(s.high - s.mean if math.isfinite(s.high) else 0.0)
-            if xs:
-                ax.bar(xs, ms, width, yerr=[lo, hi], capsize=2, label=f"{arm} arm, {d}", color=f"C{j}")
-                ax.scatter(xs, [PAPER_TABLE2[arm][d]] * len(xs), marker="_", s=120, color="k", zorder=3)
-        ax.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=8)
-        ax.set_ylabel("roundness 4πS/L² (final round)")
-        ax.set_ylim(0, 1.2)
-        ax.set_yticks([0, 0.2, 0.4, 0.6, 0.8, 1.0])
-        ax.set_title(f"Table II per cell, mean and 95 % interval over seeds (black: paper) — {agg.name}", fontsize=9)
-        ax.legend(fontsize=7, loc="upper center", ncol=4, frameon=False)
-        fig.tight_layout()
-        save(fig, "table2.png")
+    headline = experiment(agg.experiment).headline_figure
+    if headline is not None:
+        file_name, draw = headline
+        fig = draw(agg, plt)
+        if fig is not None:
+            save(fig, file_name)
     metrics = agg.metrics[:12]
     cols = min(3, len(metrics))
     rows = int(math.ceil(len(metrics) / cols))

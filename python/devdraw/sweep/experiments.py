@@ -36,7 +36,8 @@ import numpy as np
 from devdraw.errors import ConfigError
 from devdraw.overrides import merge
 from devdraw.sweep.spec import RunSpec, SweepSpec
-from devdraw.viewpoint.learning import UPSTREAM_STAGES  # constants only: imports neither the world nor torch
+from devdraw.sweep.tables import table2_figure, table2_markdown
+from devdraw.viewpoint.learning import STAGES, UPSTREAM_STAGES  # constants only: neither the world nor torch
 
 __all__ = ["Experiment", "EXPERIMENT_TYPES", "experiment"]
 
@@ -52,7 +53,11 @@ class Experiment:
     them, judges the paper's claims on the results of one cell's runs and returns the verdicts as
     (Markdown, JSON-ready list); ``upstream_key(config)``, where runs can share their first stages
     (``upstream_stages``), names what those stages depend on: runs with the same key share them
-    (``execute``'s ``upstream`` folder)."""
+    (``execute``'s ``upstream`` folder); ``stages`` the stages a run can be asked to redo (none: a
+    run is always run whole); ``check_metrics(names)`` refuses metric names the experiment cannot
+    give before anything runs; ``paired`` two metrics each cell compares by Welch's test;
+    ``headline(agg)`` the summary's first table (Markdown lines) and ``headline_figure`` its file
+    name and ``draw(agg, plt)``; ``choice_note`` a line the summary adds under a choice."""
 
     name: str
     config: Callable[[SweepSpec, RunSpec], Any]
@@ -63,6 +68,12 @@ class Experiment:
     claims: Callable[[Sequence[Mapping[str, Any]]], tuple[str, list[dict[str, Any]]]] | None = None
     upstream_key: Callable[[Any], str] | None = None
     upstream_stages: tuple[str, ...] = ()
+    stages: tuple[str, ...] = ()
+    check_metrics: Callable[[Sequence[str]], None] | None = None
+    paired: tuple[str, str] | None = None
+    headline: Callable[[Any], list[str]] | None = None
+    headline_figure: tuple[str, Callable[[Any, Any], Any]] | None = None
+    choice_note: str = ""
 
 
 # --- paper 1 ----------------------------------------------------------------------------------------
@@ -82,6 +93,15 @@ DRAWING_METRICS: tuple[str, ...] = (
 circle_L anticlockwise) in the final round and in round 0, the median over the six shapes of the
 final round's time-aligned RMS error to the shown path, the same over the two circles, and the
 largest start jump of the final round."""
+
+
+def _drawing_check_metrics(names: Sequence[str]) -> None:
+    bad = [m for m in names if m not in DRAWING_METRICS and "." not in m]
+    if bad:
+        raise ConfigError(
+            f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
+            "or '<shape>.<measure>' (final round), 'round 0 <shape>.<measure>'"
+        )
 
 
 def _drawing_config(spec: SweepSpec, run: RunSpec) -> Any:
@@ -264,7 +284,19 @@ def _viewpoint_claims(results: Sequence[Mapping[str, Any]]) -> tuple[str, list[d
 
 
 EXPERIMENT_TYPES: dict[str, Experiment] = {
-    "drawing": Experiment("drawing", _drawing_config, _drawing_execute, _drawing_metrics, DRAWING_METRICS, split="arm"),
+    "drawing": Experiment(
+        "drawing",
+        _drawing_config,
+        _drawing_execute,
+        _drawing_metrics,
+        DRAWING_METRICS,
+        split="arm",
+        check_metrics=_drawing_check_metrics,
+        paired=("clockwise roundness", "anticlockwise roundness"),
+        headline=table2_markdown,
+        headline_figure=("table2.png", table2_figure),
+        choice_note="Choose on validation seeds and report other seeds: a choice is not a result.",
+    ),
     "viewpoint": Experiment(
         "viewpoint",
         _viewpoint_config,
@@ -274,6 +306,7 @@ EXPERIMENT_TYPES: dict[str, Experiment] = {
         claims=_viewpoint_claims,
         upstream_key=_viewpoint_upstream_key,
         upstream_stages=UPSTREAM_STAGES,
+        stages=STAGES,
     ),
 }
 """The experiments a sweep can run, by the spec's ``experiment``."""

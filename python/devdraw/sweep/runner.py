@@ -41,7 +41,7 @@ from devdraw.errors import ConfigError
 from devdraw.io import jsonable, read_json, remove_stale_temporaries, write_csv, write_json, write_text
 from devdraw.sweep.aggregate import Aggregate, aggregate, write_aggregate
 from devdraw.sweep.backends import Failure, LocalBackend, RayBackend
-from devdraw.sweep.experiments import DRAWING_METRICS, Experiment, experiment
+from devdraw.sweep.experiments import Experiment, experiment
 from devdraw.sweep.spec import RunSpec, SweepSpec, cell_key
 
 __all__ = ["SweepOutcome", "run_sweep", "execute_run", "config_record", "result_path"]
@@ -215,28 +215,20 @@ def run_sweep(
     rewrites their results; nothing they finished is redone."""
     say: Callable[[str], object] = log or (lambda _s: None)
     exp: Experiment = experiment(spec.experiment)
-    if (redo or refresh) and spec.experiment != "viewpoint":
-        raise ConfigError("only viewpoint runs have stages to redo or refresh; a drawing run is always run whole")
+    if (redo or refresh) and not exp.stages:
+        raise ConfigError(f"{exp.name} runs have no stages to redo or refresh: a {exp.name} run is always run whole")
     if refresh and (redo or report_only):
         raise ConfigError("--refresh computes only the missing stages: it goes with neither --redo nor --report")
-    if redo:
-        from devdraw.viewpoint.learning import STAGES
-
-        bad = [s for s in redo if s not in STAGES]
-        if bad:
-            raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(STAGES)}")
+    bad = [s for s in redo if s not in exp.stages]
+    if bad:
+        raise ConfigError(f"unknown stage(s) {bad}; stages are {', '.join(exp.stages)}")
     out = Path(out)
     _check_folder(out)
     runs = spec.runs()
     configs = [exp.config(spec, r) for r in runs]  # every configuration is checked before anything runs
     named = [*spec.metrics, *([spec.choose.metric] if spec.choose is not None else [])]
-    if named and exp.name == "drawing":
-        bad = [m for m in named if m not in DRAWING_METRICS and "." not in m]
-        if bad:
-            raise ConfigError(
-                f"unknown drawing metrics {bad}; the built-in ones are {', '.join(DRAWING_METRICS)}, "
-                "or '<shape>.<measure>' (final round), 'round 0 <shape>.<measure>'"
-            )
+    if named and exp.check_metrics is not None:
+        exp.check_metrics(named)
     storage_dir = Path(storage) if storage is not None else out / "runs"
     out.mkdir(parents=True, exist_ok=True)
     (out / "results").mkdir(exist_ok=True)
