@@ -377,11 +377,11 @@ def test_the_committed_medium_runs_load_and_are_judged():
     for f in files:
         d = json.loads(f.read_text())
         s = Summary.from_dict(d)
-        once = jsonable(s.to_dict())
-        assert jsonable(Summary.from_dict(once).to_dict()) == once
+        once = jsonable(C.summary_file(s))
+        assert jsonable(C.summary_file(Summary.from_dict(once))) == once
         _contains(
             once, {k: v for k, v in d.items() if k != "claims"}
-        )  # what the file had, unchanged (newer fields added)
+        )  # what the file had, unchanged (newer fields added; the claims judged again)
         verdicts = C.judge([s])
         assert len(verdicts) == len(C.CLAIMS) and all(v.verdict in C.VERDICTS for v in verdicts)
         # a medium run measures every claim; files from before the principal-component planes lack Fig. 8's

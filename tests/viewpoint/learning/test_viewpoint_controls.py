@@ -17,6 +17,7 @@ from devdraw.errors import DivergenceError
 from devdraw.io import jsonable
 from devdraw.mtrnn import MTRNNConfig, MTRNNOutput
 from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.learning.claims import summary_file
 from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
 from devdraw.viewpoint.learning.results import (
     ConditionSummary,
@@ -377,7 +378,7 @@ def test_the_report_sets_the_network_beside_each_control():
     assert "medium run" in text and "not the paper's experiment" in text and "0.0141" not in text
     plain = format_table(_report(_evaluation({}), profile="full"))
     assert "Controls:" not in plain and "0.0141" in plain
-    assert _report(_evaluation(CONTROLS)).to_dict()["control_verdicts"]["trained_combination"] == {
+    assert summary_file(_report(_evaluation(CONTROLS)))["control_verdicts"]["trained_combination"] == {
         "action": True,
         "object": True,
     }

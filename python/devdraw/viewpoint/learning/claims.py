@@ -82,6 +82,7 @@ class Summary(Protocol):
     def cae(self) -> CAEMetrics: ...
     @property
     def evaluation(self) -> Evaluation: ...
+    def to_dict(self) -> dict[str, Any]: ...
 
 
 __all__ = [
@@ -91,6 +92,7 @@ __all__ = [
     "CLAIMS",
     "judge",
     "claims_markdown",
+    "summary_file",
     "verdict_matrix",
     "TESTABLE_PROFILES",
 ]
@@ -588,3 +590,18 @@ def verdict_matrix(columns: Mapping[str, Sequence[ClaimVerdict]]) -> str:
         ]
         lines.append(f"| {c.paper} | {c.source} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def summary_file(summary: Summary) -> dict[str, Any]:
+    """``summary.json``: the run's :class:`~.report.Summary` (plain data) with, after its
+    evaluation, ``control_verdicts`` (per condition and measure whether the network beats every
+    control, :meth:`~.results.Evaluation.control_verdicts`; empty without controls) and
+    ``claims``, paper 2's claims judged on this run alone (:func:`judge`). Reading the file back
+    (:meth:`Summary.from_dict`) drops both: they are recomputed from the evaluation."""
+    d = summary.to_dict()
+    head = {k: d.pop(k) for k in ("profile", "paper", "cae", "evaluation")}
+    judged = {
+        "control_verdicts": summary.evaluation.control_verdicts(),
+        "claims": [v.to_dict() for v in judge([summary])],
+    }
+    return {**head, **judged, **d}

@@ -82,6 +82,7 @@ from devdraw.mtrnn import MTRNN
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.learning.claims import claims_markdown, judge, summary_file
 from devdraw.viewpoint.learning.config import UPSTREAM_STAGES, ViewpointConfig
 from devdraw.viewpoint.learning.evaluation_stage import evaluate_run
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
@@ -528,10 +529,16 @@ class ViewpointExperiment:
             )
         self._write_timings(time.perf_counter() - t_all)
         summary = self.summary()
-        write_json(self.out / "summary.json", summary.to_dict())
+        write_json(self.out / "summary.json", summary_file(summary))
         write_text(
             self.out / "summary.md",
-            summary_markdown(summary, seed=self.config.seed, machine=describe().one_line(), version=__version__),
+            summary_markdown(
+                summary,
+                seed=self.config.seed,
+                machine=describe().one_line(),
+                version=__version__,
+                claims=claims_markdown(judge([summary]), title="Paper 2's claims on this run alone"),
+            ),
         )
         return summary
 

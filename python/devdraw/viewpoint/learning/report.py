@@ -3,7 +3,8 @@
 
 The summary is read from the run folder's files (``cae.json``, ``evaluation.json``,
 ``timings.json``, ``mtrnn.done``), so a finished run reports without recomputing anything;
-``summary.json`` is :meth:`Summary.to_dict`.
+``summary.json`` is :meth:`Summary.to_dict` with the claims judged on the run
+(:func:`devdraw.viewpoint.learning.claims.summary_file`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ from devdraw.codec import OMIT_EMPTY, Codec
 from devdraw.io import PathLike, read_json
 from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS, STAGES
-from devdraw.viewpoint.learning.claims import claims_markdown, judge
 from devdraw.viewpoint.learning.results import (
     CAEMetrics,
     ConditionSummary,
@@ -78,15 +78,8 @@ class Summary(Codec):
         return {"paper": dict(PAPER), "timings": {}, **d, "mtrnn": d.get("mtrnn") or None}
 
     def _layout(self, d: dict[str, Any]) -> dict[str, Any]:
-        """``summary.json``: with ``control_verdicts``, per condition and measure whether the network
-        beats every control (:meth:`~.results.Evaluation.control_verdicts`; empty without controls),
-        and ``claims``, paper 2's claims judged on this run alone (:func:`~.claims.judge`)."""
-        judged = {
-            "control_verdicts": self.evaluation.control_verdicts(),
-            "claims": [v.to_dict() for v in judge([self])],
-        }
-        head = {k: d.pop(k) for k in ("profile", "paper", "cae", "evaluation")}
-        return {**head, **judged, **d, "mtrnn": d["mtrnn"] or {}}
+        # plain data: the judged claims are added by claims.summary_file, which writes summary.json
+        return {**d, "mtrnn": d["mtrnn"] or {}}
 
     @classmethod
     def read(cls, run: PathLike, *, profile: str) -> Summary:
@@ -434,12 +427,12 @@ def format_table(summary: Summary) -> str:
     return "\n".join(lines + _state_lines(summary) + ["", time_line])
 
 
-def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str) -> str:
+def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str, claims: str) -> str:
     """``summary.md``: :func:`format_table` with the run's profile, seed, software and the
-    machine of the invocation that finished it, then paper 2's claims judged on this run alone
-    (:func:`~.claims.judge`; one seed: a cell of several seeds is judged by ``devdraw sweep``)
-    (stage times are summed over invocations: a run resumed on another machine says so in
-    ``timings.json``, not here)."""
+    machine of the invocation that finished it, then ``claims``, paper 2's claims judged on this
+    run alone as Markdown (:func:`~.claims.judge` and :func:`~.claims.claims_markdown`; one seed:
+    a cell of several seeds is judged by ``devdraw sweep``) (stage times are summed over
+    invocations: a run resumed on another machine says so in ``timings.json``, not here)."""
     t = summary.timings
     stages = ", ".join(f"{k} {_clock(v)}" for k, v in t.items() if k in STAGES)
     total = sum(v for k, v in t.items() if k in STAGES)
@@ -465,7 +458,7 @@ def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str)
             format_table(summary),
             "```",
             "",
-            claims_markdown(judge([summary]), title="Paper 2's claims on this run alone"),
+            claims,
         ]
     )
 
