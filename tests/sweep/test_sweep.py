@@ -424,9 +424,11 @@ def test_dry_run_lists_the_cells(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "8 runs of drawing" in out and "first prediction free [arm=left]" in out and "shared" not in out
     pytest.importorskip("pymunk")
-    assert cli_main(["sweep", str(REPO_ROOT / "examples" / "paper2-settings.toml"), "--dry-run"]) == 0
-    out = capsys.readouterr().out
-    assert "8 runs of viewpoint" in out and "computed 1 time(s) and shared" in out  # one seed, one CAE for the 8 cells
+    for name in ("paper2-settings.toml", "paper2-settings-varied.toml"):
+        assert cli_main(["sweep", str(REPO_ROOT / "examples" / name), "--dry-run"]) == 0
+        out = capsys.readouterr().out
+        assert "8 runs of viewpoint" in out and "computed 1 time(s) and shared" in out  # one seed, one CAE
+    assert "mtrnn.optimizer.clip=none" in out  # "none" in a grid is no clipping
 
 
 def test_examples_parse_and_their_configurations_check():
