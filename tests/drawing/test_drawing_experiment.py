@@ -207,6 +207,13 @@ def test_config_round_trips_through_dict():
         retrain=RetrainSettings(optimizer=OptimizerSettings(clip=1.0)),
     )
     assert DrawingConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+    # a config written before the config tree held the network's settings flat; it loads into
+    # ``network``, a key it lacks taking the default
+    flat = {k: v for k, v in cfg.to_dict().items() if k != "network"}
+    old = {**flat, "n_fast": 40, "n_slow": 8, "tau_io": 2.0, "tau_fast": 5.0, "tau_slow": 70.0, "io_start": "zero"}
+    assert DrawingConfig.from_dict(old) == replace(cfg, network=replace(cfg.network, n_fast=40, io_start="zero"))
+    with pytest.raises(ConfigError, match=r"network.n_io must be 4"):
+        replace(cfg, network=replace(cfg.network, n_io=5)).validate()
     # The defaults (docs/deviations.md D1.1): Adam at 0.01 for training and retraining, 0.1 for recognition.
     d = DrawingConfig()
     assert d.optimizer == d.retrain.optimizer == OptimizerSettings(method="adam", lr=0.01)
