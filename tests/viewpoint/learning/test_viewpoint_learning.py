@@ -256,6 +256,11 @@ def test_mtrnn_training_is_deterministic_and_resumes(tmp_path):
 
 
 def test_settings_and_their_optimizers():
+    from devdraw.viewpoint.learning.cae import CAEConfig
+    from devdraw.viewpoint.learning.settings import FRAME_WIDTH
+    from devdraw.viewpoint.learning.training import N_JOINTS
+
+    assert MTRNNSettings().network.n_in == FRAME_WIDTH == N_JOINTS + CAEConfig.paper().n_features
     d = MTRNNSettings()
     assert (d.closed_loop, d.optimizer.lr, d.optimizer.clip) == (1.0, 0.002, 0.02)  # chosen on validation (D2.9)
     nine = MTRNNConfig.seq2seq(20, 9, 20)

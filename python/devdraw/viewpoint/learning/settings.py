@@ -18,7 +18,7 @@ from devdraw.errors import ConfigError
 from devdraw.mtrnn.config import MTRNNConfig
 from devdraw.optim import OptimizerSettings
 
-__all__ = ["CAESettings", "MTRNNSettings", "PRECISIONS"]
+__all__ = ["CAESettings", "MTRNNSettings", "PRECISIONS", "FRAME_WIDTH"]
 
 PRECISIONS: tuple[str, ...] = ("float32", "auto", "bfloat16")
 """The CAE's precision settings: ``"float32"`` (the default), ``"auto"`` (bfloat16 autocast of the
