@@ -86,9 +86,18 @@ print(sorted(m for m in sys.modules if m == "pymunk" or m.startswith("devdraw.vi
 
 @pytest.mark.parametrize("name", ["simulate_cycle", "OBJECTS", "ViewpointDataset"])
 def test_the_package_names_resolve_lazily(name: str) -> None:
+    import importlib.util
+
     import devdraw.viewpoint as vp
+    from devdraw.errors import MissingExtraError
 
     assert name in vp.__all__ and name in dir(vp)
+    if name != "OBJECTS" and importlib.util.find_spec("pymunk") is None:  # a core-only install
+        with pytest.raises(
+            MissingExtraError, match=r"needs pymunk, which is not installed: pip install 'devdraw\[viewpoint\]'"
+        ):
+            getattr(vp, name)
+        return
     value = getattr(vp, name)
     assert getattr(sys.modules[vp._HOMES[name]], name) is value
     with pytest.raises(AttributeError, match="module 'devdraw.viewpoint' has no attribute 'not_a_name'"):
