@@ -417,17 +417,23 @@ def test_devdraw_claims_pools_the_runs_of_a_group_and_refuses_bad_groups(tmp_pat
             _run(),
             {"profile": "medium", "seed": seed, "mtrnn": {"lr": 0.002}},
         )
+    # the same settings in the config tree's layout (a run made after it) pool with the flat ones
+    from devdraw.viewpoint.learning.settings import MTRNNSettings
+
+    tree = MTRNNSettings.from_dict({"lr": 0.002}).to_dict()
+    assert "lr" not in tree and tree["optimizer"]["lr"] == 0.002
+    _write_run(tmp_path / "sweep" / "cell" / "seed2", _run(), {"profile": "medium", "seed": 2, "mtrnn": tree})
     other = _write_run(tmp_path / "other", _run(), {"profile": "medium", "seed": 2, "mtrnn": {"lr": 0.01}})
     single = _write_run(tmp_path / "single", _run(states=_states(0.1)))
     (tmp_path / "empty").mkdir()
     out = tmp_path / "claims.md"
     assert main(["claims", f"cell={tmp_path / 'sweep'}", str(single), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "| claim | paper | cell (2 runs) | single (1 run) |" in printed
+    assert "| claim | paper | cell (3 runs) | single (1 run) |" in printed
     d = json.loads(out.with_suffix(".json").read_text())
-    assert list(d) == ["cell", "single"] and len(d["cell"]["runs"]) == 2
-    assert all(v["n_runs"] == 2 for v in d["cell"]["verdicts"])
-    assert "### cell (2 run(s))" in out.read_text()
+    assert list(d) == ["cell", "single"] and len(d["cell"]["runs"]) == 3
+    assert all(v["n_runs"] == 3 for v in d["cell"]["verdicts"])
+    assert "### cell (3 run(s))" in out.read_text()
     for args, message in (
         (["claims", str(tmp_path / "empty")], "no finished viewpoint run"),
         (["claims", str(tmp_path / "nowhere")], "no such folder"),

@@ -305,15 +305,26 @@ _PER_RUN = frozenset({"seed", *RUNTIME_KEYS})
 """Settings the runs of one group may differ in: the seed, and what does not change a run's numbers."""
 
 
+def _settings_of(run: Path) -> dict[str, Any]:
+    """``run``'s config.json in today's layout: the training settings of a file written before the
+    config tree (flat rates, sizes and time constants) gathered into their groups, so that a run
+    is compared by what it ran with, not by how its file was written (no world needed)."""
+    from devdraw.io import read_json
+
+    d = read_json(run / "config.json")
+    for key, cls in (("mtrnn", MTRNNSettings), ("cae", CAESettings)):
+        if isinstance(d.get(key), dict):
+            d[key] = cls.from_dict(d[key]).to_dict()
+    return d
+
+
 def _same_settings(label: str, runs: list[Path]) -> None:
     """A :class:`~devdraw.ConfigError` unless every run of a group has the first run's settings,
     apart from :data:`_PER_RUN` (a setting only some runs' config.json has, one added since, is
     not compared): a group pools the seeds of one setting, never two settings."""
-    from devdraw.io import read_json
-
-    first = read_json(runs[0] / "config.json")
+    first = _settings_of(runs[0])
     for r in runs[1:]:
-        other = read_json(r / "config.json")
+        other = _settings_of(r)
         differ = sorted(k for k in set(first) & set(other) - _PER_RUN if first[k] != other[k])
         if differ:
             raise ConfigError(
