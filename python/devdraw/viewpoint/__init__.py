@@ -20,6 +20,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from devdraw.viewpoint.world.cycle_config import CycleConfig, PIDGains
     from devdraw.viewpoint.world.dataset import (
         FORMAT_NAME,
         FORMAT_VERSION,
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
         unscale_images,
     )
     from devdraw.viewpoint.world.figures import contact_sheet
-    from devdraw.viewpoint.world.physics import Cycle, CycleConfig, CycleRun, PIDGains, simulate_cycle
+    from devdraw.viewpoint.world.physics import Cycle, CycleRun, simulate_cycle
     from devdraw.viewpoint.world.robot import JOINT_NAMES, scale_joints, unscale_joints
     from devdraw.viewpoint.world.scene import OBJECTS
     from devdraw.viewpoint.world.tasks import (
@@ -46,7 +47,8 @@ _NAMES: dict[str, tuple[str, ...]] = {
     "scene": ("OBJECTS",),
     "tasks": ("ACTIONS", "PHASES", "PHASE_STEPS", "STEP_SECONDS", "TRAINED_POSITIONS", "HELD_OUT_POSITIONS"),
     "robot": ("JOINT_NAMES", "scale_joints", "unscale_joints"),
-    "physics": ("CycleConfig", "PIDGains", "Cycle", "CycleRun", "simulate_cycle"),
+    "cycle_config": ("CycleConfig", "PIDGains"),
+    "physics": ("Cycle", "CycleRun", "simulate_cycle"),
     "dataset": (
         "scale_images",
         "unscale_images",

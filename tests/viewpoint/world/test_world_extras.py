@@ -9,7 +9,7 @@ import subprocess
 import sys
 
 import pytest
-from support import PACKAGE_PARENT
+from support import PACKAGE_PARENT, REPO_ROOT
 
 HINT = "pip install 'devdraw[viewpoint]'"
 
@@ -47,6 +47,23 @@ print(json.dumps(out))
     for name, message in messages.items():
         assert message is not None, f"{name}: no MissingExtraError"
         assert "\n" not in message and "pymunk" in message and HINT in message, message
+
+
+def test_a_run_config_decodes_without_pymunk_or_torch() -> None:
+    """A run folder's config.json is plain data: devdraw claims compares runs by their decoded
+    configs with neither extra installed."""
+    r = _run(
+        f"""
+sys.modules['torch'] = None
+from devdraw.io import read_json
+from devdraw.viewpoint.learning.config import ViewpointConfig
+cfg = ViewpointConfig.from_dict(read_json({str(REPO_ROOT / "results/paper2/full-varied/seed1/config.json")!r}))
+loaded = sys.modules.get("pymunk") is not None
+print(cfg.cycle.demonstrator is not None, cfg.mtrnn.optimizer.lr, loaded)
+"""
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["True", "0.002", "False"]
 
 
 def test_cli_starts_and_the_world_commands_fail_in_one_line() -> None:

@@ -165,7 +165,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         description=(
             "Judges paper 2's claims (devdraw.viewpoint.learning.claims, rules fixed in advance) on each GROUP of "
             "finished viewpoint run folders, the runs of a group pooled (its seeds of the same settings), and prints "
-            "the verdicts side by side. Reads only the runs' summary.json; needs no extra."
+            "the verdicts side by side. Reads only the runs' summary.json and config.json; needs no extra."
         ),
     )
     c.add_argument(
@@ -228,7 +228,7 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
     if args.observe is not None:
         over["observe"] = args.observe
     if args.world is not None:
-        from devdraw.viewpoint.world.physics import CycleConfig
+        from devdraw.viewpoint.world.cycle_config import CycleConfig
 
         over["cycle"] = CycleConfig.of_world(args.world, phase_steps=cfg.cycle.phase_steps)
     if args.shuffled_control is not None:
@@ -306,26 +306,23 @@ _PER_RUN = frozenset({"seed", *RUNTIME_KEYS})
 
 
 def _settings_of(run: Path) -> dict[str, Any]:
-    """``run``'s config.json in today's layout: the training settings of a file written before the
-    config tree (flat rates, sizes and time constants) gathered into their groups, so that a run
-    is compared by what it ran with, not by how its file was written (no world needed)."""
-    from devdraw.io import read_json
+    """What ``run`` ran with, as a run folder compares itself to a config
+    (:meth:`~devdraw.viewpoint.learning.config.ViewpointConfig.runtime_free` of its decoded
+    ``config.json``: an older file's layout upgraded, a key it lacks at its meaning then); the
+    config is plain data, so this needs no extra."""
+    from devdraw.io import jsonable, read_json
+    from devdraw.viewpoint.learning.config import ViewpointConfig
 
-    d = read_json(run / "config.json")
-    for key, cls in (("mtrnn", MTRNNSettings), ("cae", CAESettings)):
-        if isinstance(d.get(key), dict):
-            d[key] = cls.from_dict(d[key]).to_dict()
-    return d
+    return jsonable(ViewpointConfig.from_dict(read_json(run / "config.json")).runtime_free())
 
 
 def _same_settings(label: str, runs: list[Path]) -> None:
     """A :class:`~devdraw.ConfigError` unless every run of a group has the first run's settings,
-    apart from :data:`_PER_RUN` (a setting only some runs' config.json has, one added since, is
-    not compared): a group pools the seeds of one setting, never two settings."""
+    apart from :data:`_PER_RUN`: a group pools the seeds of one setting, never two settings."""
     first = _settings_of(runs[0])
     for r in runs[1:]:
         other = _settings_of(r)
-        differ = sorted(k for k in set(first) & set(other) - _PER_RUN if first[k] != other[k])
+        differ = sorted(k for k in (set(first) | set(other)) - _PER_RUN if first.get(k) != other.get(k))
         if differ:
             raise ConfigError(
                 f"{label}: {r} differs from {runs[0]} in {', '.join(differ)}; give each setting its own group"

@@ -21,7 +21,7 @@ from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, UPSTREAM_STAGES
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
-from devdraw.viewpoint.world.physics import CycleConfig
+from devdraw.viewpoint.world.cycle_config import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS, HELD_OUT_POSITIONS, TRAINED_POSITIONS
 

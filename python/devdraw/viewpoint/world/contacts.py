@@ -25,6 +25,7 @@ import numpy as np
 
 from devdraw.errors import ConfigError, DivergenceError
 from devdraw.extras import require
+from devdraw.viewpoint.world.names import SAMPLES_PER_STEP
 from devdraw.viewpoint.world.scene import TABLE_CENTER, TABLE_RADIUS
 from devdraw.viewpoint.world.tasks import HandTrack, Plane, Silhouette
 
@@ -35,10 +36,6 @@ except ModuleNotFoundError:
     raise
 
 __all__ = ["SAMPLES_PER_STEP", "PhaseContacts", "PhaseResult", "simulate_phase", "substep_targets"]
-
-SAMPLES_PER_STEP = 4
-"""The toy's pose is sampled (and the neck's PID runs) this many times per recorded step (10 Hz at
-400 ms)."""
 
 _GRAVITY = 9.81
 _W_TOLERANCE = 0.015  # a hand farther than this from the plane does not touch the toy

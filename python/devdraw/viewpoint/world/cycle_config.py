@@ -1,8 +1,8 @@
 """How a cycle of paper 2's world is simulated: :class:`CycleConfig` (the phases' steps, the
 recording period, the physics substeps, the arm noise, the camera, the neck's :class:`PIDGains`,
 the demonstrator's variation, the hand-over, the pixel noise), and the named worlds
-(:data:`WORLDS`). Importing this module needs pymunk (through
-:data:`~devdraw.viewpoint.world.contacts.SAMPLES_PER_STEP`; the ``viewpoint`` extra)."""
+(:data:`WORLDS`). Plain data: importing it needs no pymunk, so a run's ``config.json`` is read
+without the ``viewpoint`` extra."""
 
 from __future__ import annotations
 
@@ -16,9 +16,8 @@ import numpy as np
 from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.world import robot, tasks
-from devdraw.viewpoint.world.contacts import SAMPLES_PER_STEP
 from devdraw.viewpoint.world.demonstrator import WORLD_NAMES, DemonstratorVariation
-from devdraw.viewpoint.world.names import PHASE_STEPS, STEP_SECONDS
+from devdraw.viewpoint.world.names import PHASE_STEPS, SAMPLES_PER_STEP, STEP_SECONDS
 
 __all__ = ["MIN_VARIED_PHASE_STEPS", "PIDGains", "CycleConfig", "WORLDS"]
 

@@ -1,5 +1,5 @@
 """The names and numbers of paper 2's imitative interaction cycle (section 3.1): its actions,
-phases, steps per phase and recording period, the positional relations trained and held out, and
+phases, steps per phase, recording period and PID samples per step, the positional relations trained and held out, and
 the parsers of a toy's, an action's and a relation's name."""
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ __all__ = [
     "PHASES",
     "PHASE_STEPS",
     "STEP_SECONDS",
+    "SAMPLES_PER_STEP",
     "TRAINED_POSITIONS",
     "HELD_OUT_POSITIONS",
     "parse_object",
@@ -29,6 +30,9 @@ PHASE_STEPS: tuple[int, int, int, int] = (160, 60, 160, 60)
 """Steps per phase in the paper (440 in all)."""
 STEP_SECONDS = 0.4
 """Sampling period of joints and images, seconds (400 ms in the paper)."""
+SAMPLES_PER_STEP = 4
+"""The toy's pose is sampled (and the neck's PID runs) this many times per recorded step (10 Hz at
+400 ms)."""
 TRAINED_POSITIONS: tuple[float, ...] = (120.0, 150.0, 180.0, 210.0, 240.0)
 """The paper's positional relations, degrees (180 = face to face)."""
 HELD_OUT_POSITIONS: tuple[float, ...] = (135.0, 165.0, 195.0, 225.0)
