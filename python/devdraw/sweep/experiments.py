@@ -217,7 +217,7 @@ def _viewpoint_config(spec: SweepSpec, run: RunSpec) -> Any:
 
         if world not in WORLD_NAMES:
             raise ConfigError(f"world must be one of {', '.join(WORLD_NAMES)}, got {world!r}")
-        from devdraw.viewpoint.world.physics import CycleConfig
+        from devdraw.viewpoint.world.cycle_config import CycleConfig
 
         cfg = replace(cfg, cycle=CycleConfig.of_world(world, phase_steps=cfg.cycle.phase_steps))
     for k in ("seed", "n_threads", "device", "workers"):
