@@ -5,7 +5,6 @@
 from __future__ import annotations
 
 import json
-import textwrap
 
 import pytest
 
@@ -13,22 +12,9 @@ pytest.importorskip("pymunk", reason="needs the viewpoint extra: pip install 'de
 pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 
 from devdraw.cli import main as cli_main  # noqa: E402
+from support.viewpoint import TINY_RUN_TOML  # noqa: E402
 
-TINY = textwrap.dedent("""
-    profile = "custom"
-    cycle = { phase_steps = [8, 4, 8, 4], demonstrator = "none" }
-    recordings = 1
-    positions = [120.0, 150.0]
-    heldout_recordings = 1
-    heldout_positions = [165.0]
-    cae = { n_updates = 6, batch_size = 8, window = 4, checkpoint_every = 3 }
-    mtrnn = { network = { n_fast = 30, n_slow = 6, tau_slow = 16.0 }, n_updates = 60, checkpoint_every = 30 }
-    n_sequences = 8
-    n_test_sequences = 3
-    hold = [2, 6]
-    feature_stride = 3
-    shuffled_control = false
-""")
+TINY = TINY_RUN_TOML + "shuffled_control = false\n"
 
 
 @pytest.mark.slow

@@ -1,9 +1,8 @@
 """Paper 2's hand-made inputs and typed results, shared by the tests of its world, dataset, CAE,
-evaluation, controls, decisions and claims: short cycles, tiny recordings, and results whose
-numbers are known.
+evaluation, controls, decisions, claims, command line and sweeps: short cycles, the settings of a
+tiny run, tiny recordings, and results whose numbers are known.
 
-Importing this module needs pymunk (the viewpoint extra, for the world's ``CycleConfig``): a test
-module imports it after its ``pytest.importorskip("pymunk", ...)``.
+Plain data: importing this module needs neither pymunk nor torch (running what it describes does).
 """
 
 from __future__ import annotations
@@ -20,11 +19,12 @@ from devdraw.viewpoint.learning.results import (
     SplitPrediction,
     StateMeasures,
 )
-from devdraw.viewpoint.world.physics import CycleConfig
+from devdraw.viewpoint.world.cycle_config import CycleConfig
 
 __all__ = [
     "SHORT_CYCLE",
     "TINY_CYCLE",
+    "TINY_RUN_TOML",
     "cae_metrics",
     "condition_summary",
     "prediction",
@@ -38,6 +38,23 @@ SHORT_CYCLE = CycleConfig(phase_steps=(16, 8, 16, 8))
 #: 24 steps, too short for a varied demonstrator: the paper's motions, fast, without pixel noise
 #: (the learning tests' cycles; the imitation is steps 12-19).
 TINY_CYCLE = CycleConfig(phase_steps=(8, 4, 8, 4), demonstrator=None, pixel_noise=0.0)
+
+#: A whole viewpoint run in seconds, as the body of a TOML table (a ``--config`` file, a sweep
+#: spec's ``[base]``): 24-step cycles, two trained relations and one held out, a few updates.
+TINY_RUN_TOML = """\
+profile = "custom"
+cycle = { phase_steps = [8, 4, 8, 4], demonstrator = "none" }
+recordings = 1
+positions = [120.0, 150.0]
+heldout_recordings = 1
+heldout_positions = [165.0]
+cae = { n_updates = 6, batch_size = 8, window = 4, checkpoint_every = 3 }
+mtrnn = { network = { n_fast = 30, n_slow = 6, tau_slow = 16.0 }, n_updates = 100, checkpoint_every = 50 }
+n_sequences = 8
+n_test_sequences = 3
+hold = [2, 6]
+feature_stride = 3
+"""
 
 
 def tiny_recordings(n: int = 3, t: int = 20, seed: int = 0) -> np.ndarray:
@@ -87,8 +104,9 @@ def prediction() -> dict[str, SplitPrediction]:
     return {k: SplitPrediction(p, p, p) for k in ("train", "test_trained", "test_untrained", "test_heldout")}
 
 
-def cae_metrics() -> CAEMetrics:
-    """A medium-sized CAE's training record (1,500 updates, the same reconstruction in every group)."""
+def cae_metrics(groups: dict[str, ReconstructionStats] | None = None) -> CAEMetrics:
+    """A medium-sized CAE's training record (1,500 updates), with ``groups`` its reconstruction per
+    group (default the same in every group)."""
     g = ReconstructionStats(0.01, 0.02, 0.015, 100, 0.12)
     return CAEMetrics(
         n_updates=1500,
@@ -98,6 +116,6 @@ def cae_metrics() -> CAEMetrics:
         lr_note="x",
         final_train_mse=0.01,
         frame_stride=4,
-        groups={"trained": g, "untrained_recording": g, "heldout_relation": g},
+        groups=groups if groups is not None else {"trained": g, "untrained_recording": g, "heldout_relation": g},
         encode_images_per_s=1000.0,
     )

@@ -24,6 +24,7 @@ from devdraw.sweep.experiments import experiment
 from devdraw.sweep.runner import _waves, result_path
 from devdraw.sweep.spec import merge
 from support import PACKAGE_PARENT, REPO_ROOT
+from support.viewpoint import TINY_RUN_TOML
 
 # Paper 1's quick profile cut to a fraction of a second per run: the sweep's machinery, not a result.
 TINY = textwrap.dedent("""
@@ -446,26 +447,17 @@ def test_examples_parse_and_their_configurations_check():
 
 # --- paper 2 ---------------------------------------------------------------------------------------
 
-VIEWPOINT_TINY = textwrap.dedent("""
+VIEWPOINT_TINY = (
+    textwrap.dedent("""
     name = "vp-tiny"
     experiment = "viewpoint"
     profile = "quick"
     seeds = [3]
 
     [base]
-    profile = "custom"
-    cycle = { phase_steps = [8, 4, 8, 4], demonstrator = "none" }
-    recordings = 1
-    positions = [120.0, 150.0]
-    heldout_recordings = 1
-    heldout_positions = [165.0]
-    cae = { n_updates = 6, batch_size = 8, window = 4, checkpoint_every = 3 }
-    mtrnn = { network = { n_fast = 30, n_slow = 6, tau_slow = 16.0 }, n_updates = 100, checkpoint_every = 50 }
-    n_sequences = 8
-    n_test_sequences = 3
-    hold = [2, 6]
-    feature_stride = 3
 """)
+    + TINY_RUN_TOML
+)
 
 
 @pytest.mark.slow

@@ -17,7 +17,6 @@ from devdraw.viewpoint.learning import claims as C
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.report import PAPER, Summary, format_table
 from devdraw.viewpoint.learning.results import (
-    CAEMetrics,
     ConditionSummary,
     Dispersion,
     Evaluation,
@@ -30,7 +29,7 @@ from devdraw.viewpoint.learning.results import (
     StateMeasures,
 )
 from support import REPO_ROOT
-from support.viewpoint import condition_summary
+from support.viewpoint import cae_metrics, condition_summary
 
 
 def _states(
@@ -118,18 +117,7 @@ def _run(
         "trained": ReconstructionStats(t / 2, t * 2, t, 100, b),
         "untrained_recording": ReconstructionStats(u / 2, u * 2, u, 100, b),
     }
-    metrics = CAEMetrics(
-        n_updates=1500,
-        train_seconds=900.0,
-        train_images_per_s=300.0,
-        lr=0.001,
-        lr_note="x",
-        final_train_mse=0.01,
-        frame_stride=4,
-        groups=groups,
-        encode_images_per_s=1000.0,
-    )
-    return Summary(profile, dict(PAPER), metrics, ev, {}, None)
+    return Summary(profile, dict(PAPER), cae_metrics(groups), ev, {}, None)
 
 
 def _verdicts(*runs: Summary) -> dict[str, C.ClaimVerdict]:
