@@ -7,7 +7,7 @@ One factor at a time around the default (4,000 Adam updates at rate 0.01, closed
 20 fast units), each on the seed's own babbling (80 × 100 frames, paper 1's phase 1):
 
 - ``4k``: the default; ``4k decay``, ``16k decay``, ``64k decay``: 4,000 / 16,000 / 64,000
-  updates with the rate decaying from 0.01 to 0.001 in eight equal steps (Adam's moments carried
+  updates with the rate decaying from 0.01 to 0.001 in eight geometric steps (Adam's moments carried
   from one step to the next: one schedule, ``MTRNN.fit`` called once per step);
 - ``16k decay, r = 0 / 0.25 / 0.75``: the closed-loop ratio of training (1 is teacher forcing;
   the default 0.5);
@@ -72,7 +72,7 @@ def train(exp: DrawingExperiment, updates: int, decay: bool = True, r: float = 0
 
 def measure_network(exp: DrawingExperiment, net) -> dict[str, float]:  # noqa: ANN001
     norm, fk, x, m = exp.normalizer(), exp.arm_.forward, exp.x_, exp.mask_
-    joints, reading, _ = exp.babbling_.sequences()
+    _, reading, _ = exp.babbling_.sequences()
     seen = m[..., 2] > 0
     seen[:, :2] = False
     sd = net.state_dict()
@@ -113,6 +113,15 @@ def measure_linear(exp: DrawingExperiment) -> dict[str, float]:
     }
 
 
+def prepared(config: DrawingConfig) -> DrawingExperiment:
+    """An experiment of ``config`` with its body, its babbling and its training frames, untrained."""
+    exp = DrawingExperiment(config)
+    exp.build_body()
+    exp.babble()
+    exp.x_, exp.mask_ = exp.babbling_.dataset(exp.normalizer())
+    return exp
+
+
 def main() -> None:
     arm, path = sys.argv[1], sys.argv[2]
     out: dict = {"arm": arm, "seeds": list(SEEDS), "machine": one_line(), "cells": {}, "linear": {}}
@@ -125,20 +134,14 @@ def main() -> None:
         done = [c for c in CELLS if str(seed) in out["cells"].get(c, {})]
         if len(done) == len(CELLS):
             continue
-        exp = DrawingExperiment(DrawingConfig(seed=seed, arm=arm))
-        exp.build_body()
-        exp.babble()
-        exp.x_, exp.mask_ = exp.babbling_.dataset(exp.normalizer())
+        exp = prepared(DrawingConfig(seed=seed, arm=arm))
         out["linear"][str(seed)] = measure_linear(exp)
         for name, c in CELLS.items():
             if name in done:
                 continue
             e = exp
             if "n_fast" in c:
-                e = DrawingExperiment(replace(exp.config, network=replace(base.network, n_fast=c["n_fast"])))
-                e.build_body()
-                e.babble()
-                e.x_, e.mask_ = e.babbling_.dataset(e.normalizer())
+                e = prepared(replace(exp.config, network=replace(base.network, n_fast=c["n_fast"])))
             t0 = time.perf_counter()
             net = train(e, c["updates"], c.get("decay", True), c.get("r", 0.5))
             res = {**measure_network(e, net), "train_s": time.perf_counter() - t0}

@@ -35,7 +35,7 @@ FRAME_WIDTH = 20
 world's joints and :meth:`CAEConfig.paper`'s features)."""
 
 
-def _old_groups(cls: type, d: dict[str, Any], network: MTRNNConfig | None) -> dict[str, Any]:
+def _old_groups(cls: type, d: dict[str, Any], *, network: bool) -> dict[str, Any]:
     """A settings dict written before the config tree (flat ``lr``, ``betas``, ``clip`` and, for
     the MTRNN, flat sizes and time constants) in the tree's layout: the flat keys gathered into
     ``optimizer`` (and ``network``), a key the old file lacks taking the value the old default had,
@@ -45,10 +45,10 @@ def _old_groups(cls: type, d: dict[str, Any], network: MTRNNConfig | None) -> di
     flat_opt = {k: out.pop(k) for k in ("lr", "betas", "clip") if k in out}
     if flat_opt and "optimizer" not in out:
         out["optimizer"] = {**defaults.optimizer.to_dict(), **flat_opt}
-    if network is not None:
+    if network:
         flat_net = {k: out.pop(k) for k in ("n_fast", "n_slow", "tau_fast", "tau_slow") if k in out}
         if flat_net and "network" not in out:
-            out["network"] = {**network.to_dict(), **flat_net}
+            out["network"] = {**defaults.network.to_dict(), **flat_net}
     return out
 
 
@@ -77,7 +77,7 @@ class CAESettings(Codec):
     @classmethod
     def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
         # config.json written before the config tree: flat lr and betas
-        return _old_groups(cls, d, None)
+        return _old_groups(cls, d, network=False)
 
     def __post_init__(self) -> None:
         if self.precision not in PRECISIONS:
@@ -126,7 +126,7 @@ class MTRNNSettings(Codec):
     @classmethod
     def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
         # config.json written before the config tree: flat sizes, time constants, lr, betas, clip
-        return _old_groups(cls, d, cls().network)
+        return _old_groups(cls, d, network=True)
 
     def __post_init__(self) -> None:
         if int(self.n_updates) < 0 or int(self.checkpoint_every) < 1:
