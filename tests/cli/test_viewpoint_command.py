@@ -61,3 +61,22 @@ def test_a_run_its_estimate_a_redo_and_a_reuse_through_the_command_line(tmp_path
     reused = json.loads((second / "reused.json").read_text())
     assert {"dataset", "cae", "features"} <= set(reused) and all(v == str(first.resolve()) for v in reused.values())
     assert json.loads((second / "config.json").read_text())["mtrnn"]["optimizer"]["clip"] is None
+
+
+@pytest.mark.slow
+def test_a_baseline_network_goes_through_the_same_stages_and_evaluation(tmp_path, capsys):
+    spec = tmp_path / "tiny.toml"
+    spec.write_text(TINY)
+    run = tmp_path / "lstm"
+    args = ["viewpoint", "--quick", "--config", str(spec), "--out", str(run), "--model", "lstm", "--no-progress"]
+    assert cli_main([*args, "--workers", "1"]) == 0
+    capsys.readouterr()
+    assert json.loads((run / "config.json").read_text())["model"] == "lstm"
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["model"] == "lstm" and summary["claims"]
+    assert "LSTM" in (run / "summary.md").read_text().splitlines()[0]
+    from devdraw.viewpoint.learning.gated import GatedRNN
+
+    net = GatedRNN.load(run / "mtrnn.npz")  # the network's file is the gated network's format
+    assert net.config.kind == "lstm" and net.n_updates_ == 100
+    assert (run / "imitation_controls.csv").read_text().count("untrained_network") > 0

@@ -110,6 +110,13 @@ class MTRNNConfig(Codec):
         """Fast plus slow units: the size of one sequence's initial state."""
         return self.n_fast + self.n_slow
 
+    @property
+    def n_weights(self) -> int:
+        """Weights and biases, initial states not counted, as docs/mtrnn.md lays them out (for
+        ``seq2seq`` that counts the slow units' input block, which stays 0: 47,820 for paper 2's
+        network, 47,420 of them connected)."""
+        return _n_weights(self)
+
     _codec_name: ClassVar[str] = "MTRNN config"
 
     @classmethod

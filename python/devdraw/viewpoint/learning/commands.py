@@ -27,6 +27,7 @@ from devdraw.arguments import (
 )
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, STAGES
+from devdraw.viewpoint.learning.models import MODELS
 from devdraw.viewpoint.learning.settings import PRECISIONS, CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.demonstrator import WORLD_NAMES
 
@@ -109,6 +110,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="store_true",
         help="the paper's MTRNN training exactly: teacher forcing, "
         f"Adam {MTRNNSettings.paper().optimizer.lr:g}, no clipping",
+    )
+    p.add_argument(
+        "--model",
+        choices=list(MODELS),
+        default=None,
+        help="the recurrent network: mtrnn (default, the paper's), or a baseline its section 5 names, on the same "
+        "sequences with the same optimiser and evaluation: ctrnn (the MTRNN with one timescale, Rust), lstm or "
+        "gru (torch, sized to the MTRNN's weights; several times slower per update on a CPU)",
     )
     p.add_argument(
         "--shuffled-control",
@@ -233,6 +242,8 @@ def config_from_args(args: argparse.Namespace) -> ViewpointConfig:
         over["cycle"] = CycleConfig.of_world(args.world, phase_steps=cfg.cycle.phase_steps)
     if args.shuffled_control is not None:
         over["shuffled_control"] = args.shuffled_control
+    if args.model is not None:
+        over["model"] = args.model
     cae = cfg.cae
     if args.cae_updates is not None:
         cae = replace(cae, n_updates=args.cae_updates)

@@ -20,6 +20,7 @@ from typing import Any
 from devdraw.codec import Codec
 from devdraw.errors import ConfigError
 from devdraw.viewpoint.learning import OBSERVE, RUNTIME_KEYS, UPSTREAM_STAGES
+from devdraw.viewpoint.learning.models import MODELS
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.cycle_config import CycleConfig
 from devdraw.viewpoint.world.scene import OBJECTS
@@ -70,6 +71,9 @@ class ViewpointConfig(Codec):
     (:func:`~devdraw.viewpoint.learning.training.mtrnn_split`): ``"split"`` (default) all but the
     last two, the second last kept back for validation and the last for the test's new recordings;
     ``"all"`` every recording (runs from before the split: their config.json has no such key);
+    ``model``: the recurrent network trained on the sequences (:data:`~.models.MODELS`:
+    ``"mtrnn"``, the paper's, by default; ``"ctrnn"``, ``"lstm"`` or ``"gru"``, the networks its
+    section 5 names, with ``mtrnn``'s optimiser settings and the same evaluation);
     ``shuffled_control``: also train the control network of the ``demonstration_shuffled``
     control, on the same training sequences with their demonstrations shuffled between cycles
     (:func:`~devdraw.viewpoint.learning.sequences.shuffle_demonstrations`; a second MTRNN training,
@@ -87,6 +91,7 @@ class ViewpointConfig(Codec):
     heldout_positions: tuple[float, ...] = HELD_OUT_POSITIONS
     cae: CAESettings = field(default_factory=CAESettings)
     mtrnn: MTRNNSettings = field(default_factory=MTRNNSettings)
+    model: str = "mtrnn"
     n_sequences: int = 100
     n_test_sequences: int = 20
     tasks_per_sequence: int = 4
@@ -126,6 +131,8 @@ class ViewpointConfig(Codec):
         ):
             if int(getattr(self, name)) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.model not in MODELS:
+            raise ConfigError(f"model must be one of {', '.join(MODELS)}, got {self.model!r}")
         if self.mtrnn_recordings not in ("split", "all"):
             raise ConfigError(f"mtrnn_recordings must be 'split' or 'all', got {self.mtrnn_recordings!r}")
         if not isinstance(self.shuffled_control, bool):

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from devdraw.viewpoint.learning.config import ViewpointConfig
-from devdraw.viewpoint.learning.training import new_mtrnn
+from devdraw.viewpoint.learning.models import load_network, new_network
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS
 
@@ -116,22 +116,20 @@ def _cae(c: ViewpointConfig, out: Path, *, train: bool, encode: bool) -> list[St
 
 
 def _mtrnn(c: ViewpointConfig, out: Path, stages: list[str]) -> list[StageEstimate]:
-    """The MTRNN trainings ``stages`` (``mtrnn``, ``mtrnn_shuffled``: the same sizes and updates,
-    each resuming from its own checkpoint), from one timed update."""
-    from devdraw.mtrnn import MTRNN
-
+    """The trainings ``stages`` of the config's ``model`` (``mtrnn``, ``mtrnn_shuffled``: the same
+    sizes and updates, each resuming from its own checkpoint), from one timed update."""
     s = c.mtrnn
     cycle = sum(c.cycle.phase_steps)
     n_steps = c.tasks_per_sequence * cycle + (c.tasks_per_sequence - 1) * int(round(np.mean(c.hold)))
     x = np.random.default_rng(0).uniform(-0.5, 0.5, (c.n_sequences, n_steps, s.network.n_in))
-    net = new_mtrnn(c.n_sequences, s, seed=0, n_threads=c.n_threads)
+    net = new_network(c.model, c.n_sequences, s, seed=0, n_threads=c.n_threads, device=c.device)
     per_update = _timed(
         lambda: net.fit(x, n_updates=1, optimizer=s.optimizer, closed_loop=s.closed_loop, progress=False), repeats=2
     )
     found = []
     for stage in stages:
         ckpt = out / f"{stage}.npz"
-        todo = max(0, int(s.n_updates) - (MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0))
+        todo = max(0, int(s.n_updates) - (load_network(c.model, ckpt).n_updates_ if ckpt.exists() else 0))
         found.append(
             StageEstimate(
                 stage,

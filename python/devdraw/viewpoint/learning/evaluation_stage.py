@@ -12,15 +12,16 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from devdraw.mtrnn import MTRNN, MTRNNOutput
+from devdraw.mtrnn import MTRNNOutput
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import OBSERVE, ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
+from devdraw.viewpoint.learning.models import SequenceNetwork, new_network
 from devdraw.viewpoint.learning.results import Evaluation, ImitationMode, ImitationRow
 from devdraw.viewpoint.learning.sequences import SequenceSet
-from devdraw.viewpoint.learning.training import cae_split, new_mtrnn
+from devdraw.viewpoint.learning.training import cae_split
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 
 if TYPE_CHECKING:
@@ -58,8 +59,8 @@ def evaluate_run(
     cycles: E.EvaluationCycles,
     main: ViewpointDataset,
     seqs: Mapping[str, SequenceSet],
-    net: MTRNN,
-    shuffled: MTRNN | None,
+    net: SequenceNetwork,
+    shuffled: SequenceNetwork | None,
     cae: CAE,
     *,
     log: Callable[[str], object],
@@ -75,11 +76,13 @@ def evaluate_run(
     templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
     vision = E.VisualDecider(cae, templates)
     reference = E.reference_executions(cycles, c.cycle)  # the recorded joints: once for the network and every control
-    control = new_mtrnn(
+    control = new_network(
+        c.model,
         1,
         c.mtrnn,
         seed=derive_seed(c.seed, "mtrnn", "untrained control"),
         n_threads=c.n_threads,
+        device=c.device,
     )
     train_mean = E.training_mean(seqs["train"])
     tests: dict[str, _ModeTest] = {}

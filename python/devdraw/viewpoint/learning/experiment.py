@@ -78,13 +78,13 @@ from devdraw.io import (
     write_text,
 )
 from devdraw.machine import describe
-from devdraw.mtrnn import MTRNN
 from devdraw.seeds import derive_seed
 from devdraw.viewpoint.learning import STAGES
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.claims import claims_markdown, judge, summary_file
 from devdraw.viewpoint.learning.config import UPSTREAM_STAGES, ViewpointConfig
 from devdraw.viewpoint.learning.evaluation_stage import evaluate_run
+from devdraw.viewpoint.learning.models import MODEL_LABELS, SequenceNetwork, load_network
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
 from devdraw.viewpoint.learning.results import Evaluation, MTRNNTraining
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences, shuffle_demonstrations
@@ -364,11 +364,11 @@ class ViewpointExperiment:
         )
         return self._draw("train", x, main, c.n_sequences, "trained", train)
 
-    def mtrnn(self) -> MTRNN:
-        """The trained MTRNN (resumes from ``mtrnn.npz``)."""
+    def mtrnn(self) -> SequenceNetwork:
+        """The trained network (the config's ``model``: the MTRNN by default; resumes from ``mtrnn.npz``)."""
         return self._train_mtrnn("mtrnn", lambda: self.sequences()["train"])
 
-    def mtrnn_shuffled(self) -> MTRNN | None:
+    def mtrnn_shuffled(self) -> SequenceNetwork | None:
         """The shuffled-demonstration control network (resumes from ``mtrnn_shuffled.npz``): the
         real network's settings and initial weights, trained on
         :meth:`shuffled_training_sequences`. None where the config's ``shuffled_control`` is off."""
@@ -376,17 +376,17 @@ class ViewpointExperiment:
             return None
         return self._train_mtrnn("mtrnn_shuffled", self.shuffled_training_sequences)
 
-    def _train_mtrnn(self, name: str, training_set: Callable[[], SequenceSet]) -> MTRNN:
-        """Stage ``name``: an MTRNN of the config's settings from the initial weights of
+    def _train_mtrnn(self, name: str, training_set: Callable[[], SequenceSet]) -> SequenceNetwork:
+        """Stage ``name``: a network of the config's ``model`` and settings from the initial weights of
         ``derive_seed(s, "mtrnn")``, trained on ``training_set()``, checkpointed in ``<name>.npz``;
         ``<name>.done`` holds its :class:`~.results.MTRNNTraining` when it reached its updates."""
         c = self.config
         ckpt = self.out / f"{name}.npz"
         if self.done(name):
-            return MTRNN.load(ckpt, n_threads=c.n_threads)
+            return load_network(c.model, ckpt, n_threads=c.n_threads, device=c.device)
         seqs = training_set()
         t0 = time.perf_counter()
-        before = MTRNN.load(ckpt).n_updates_ if ckpt.exists() else 0
+        before = load_network(c.model, ckpt).n_updates_ if ckpt.exists() else 0
         net = train_mtrnn(
             seqs,
             settings=c.mtrnn,
@@ -394,6 +394,8 @@ class ViewpointExperiment:
             n_threads=c.n_threads,
             checkpoint=ckpt,
             progress=self.progress,
+            model=c.model,
+            device=c.device,
         )
         seconds = time.perf_counter() - t0
         self._timed(name, t0)
@@ -405,7 +407,7 @@ class ViewpointExperiment:
         )
         if net.n_updates_ >= c.mtrnn.n_updates:
             write_json(self.out / f"{name}.done", info.to_dict())
-        label = "MTRNN" if name == "mtrnn" else "shuffled-demonstration control MTRNN"
+        label = MODEL_LABELS[c.model] + ("" if name == "mtrnn" else " (shuffled-demonstration control)")
         self.log(
             f"{label}: {net.n_updates_} updates, final loss {info.final_loss:.5f}, "
             f"{info.seconds_per_update:.3f} s/update"
@@ -480,7 +482,7 @@ class ViewpointExperiment:
             return sorted(folder.glob("*.png"))
         self._need_evaluation()
         t0 = time.perf_counter()
-        paths = LF.write_all(self.out, folder, phase_steps=self.config.cycle.phase_steps)
+        paths = LF.write_all(self.out, folder, phase_steps=self.config.cycle.phase_steps, model=self.config.model)
         write_text(folder / "done", "\n".join(p.name for p in paths))
         self._timed("figures", t0)
         return paths
@@ -560,7 +562,7 @@ class ViewpointExperiment:
         """The paper's numbers beside this run's (from the files of the run folder; a
         :class:`~devdraw.StageError` before the evaluation stage has run)."""
         self._need_evaluation()
-        return Summary.read(self.out, profile=self.config.profile)
+        return Summary.read(self.out, profile=self.config.profile, model=self.config.model)
 
     def _need_evaluation(self) -> None:
         """The figures and the summary read the files the evaluation writes, and do not compute

@@ -18,9 +18,10 @@ import numpy as np
 
 from devdraw.analysis import PCA
 from devdraw.io import PathLike, atomic_write, read_json
-from devdraw.mtrnn import MTRNN, MTRNNOutput
+from devdraw.mtrnn import MTRNNOutput
 from devdraw.viewpoint.learning.analysis import context_snapshots, trajectory_marks
 from devdraw.viewpoint.learning.evaluation import EvaluationCycles, mean_initial_state
+from devdraw.viewpoint.learning.models import SequenceNetwork, load_network
 from devdraw.viewpoint.learning.results import (
     CONDITIONS,
     CAEMetrics,
@@ -72,7 +73,7 @@ _COMBO_COLOURS = {
 
 
 def figure_arrays(
-    net: MTRNN,
+    net: SequenceNetwork,
     out: MTRNNOutput,
     cycles: EvaluationCycles,
     phase_steps: Sequence[int],
@@ -466,8 +467,9 @@ def imitation_figure(imitation: Imitation) -> Figure:
     return fig
 
 
-def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int]) -> list[Path]:
-    """Every figure of the run folder ``run`` into ``folder``; returns the paths."""
+def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int], model: str = "mtrnn") -> list[Path]:
+    """Every figure of the run folder ``run`` (whose network is a ``model``,
+    :data:`~.models.MODELS`) into ``folder``; returns the paths."""
     from devdraw.viewpoint.learning.cae import CAE  # the checkpoint is a torch file: read its histories through the CAE
 
     run, folder = Path(run), Path(folder)
@@ -479,7 +481,7 @@ def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int]) ->
     with np.load(run / "states.npz") as f:
         s = {k: f[k] for k in f.files}
     cae = CAE.load(run / "cae.pt")
-    net = MTRNN.load(run / "mtrnn.npz")
+    net = load_network(model, run / "mtrnn.npz")
     ps = [int(p) for p in phase_steps]
     robot_start = ps[0] + ps[1]
     trained = s["trained_combination"]

@@ -18,6 +18,7 @@ from devdraw.codec import OMIT_EMPTY, Codec
 from devdraw.io import PathLike, read_json
 from devdraw.stats import wilson_interval
 from devdraw.viewpoint.learning import OBSERVE_LABELS, STAGES
+from devdraw.viewpoint.learning.models import MODEL_LABELS
 from devdraw.viewpoint.learning.results import (
     CAEMetrics,
     ConditionSummary,
@@ -60,7 +61,9 @@ class Summary(Codec):
     """A run's results beside the paper's: ``profile``, ``paper`` (:data:`PAPER`), the CAE's
     reconstruction (``cae``), the ``evaluation``, the ``timings`` (seconds per stage, summed over
     invocations) and the MTRNN's training (``mtrnn``; None before it finished); ``reused``: the
-    stages taken from another run, and its folder (``reused.json``; their times are that run's)."""
+    stages taken from another run, and its folder (``reused.json``; their times are that run's);
+    ``model``: the network trained in the MTRNN's place (:data:`~.models.MODELS`; ``"mtrnn"``: the
+    paper's)."""
 
     profile: str
     paper: dict[str, float]
@@ -69,21 +72,23 @@ class Summary(Codec):
     timings: dict[str, float]
     mtrnn: MTRNNTraining | None
     reused: dict[str, str] = field(default_factory=dict, metadata=OMIT_EMPTY)  # not written while empty
+    model: str = "mtrnn"
 
     @classmethod
     def _upgrade(cls, d: dict[str, Any]) -> dict[str, Any]:
         # summary.json's ``control_verdicts`` and ``claims`` are recomputed from the evaluation, not
         # read; ``mtrnn`` is written {} before the MTRNN finished; every summary.json so far
         d = {k: v for k, v in d.items() if k not in ("control_verdicts", "claims")}
-        return {"paper": dict(PAPER), "timings": {}, **d, "mtrnn": d.get("mtrnn") or None}
+        return {"paper": dict(PAPER), "timings": {}, "model": "mtrnn", **d, "mtrnn": d.get("mtrnn") or None}
 
     def _layout(self, d: dict[str, Any]) -> dict[str, Any]:
         # plain data: the judged claims are added by claims.summary_file, which writes summary.json
         return {**d, "mtrnn": d["mtrnn"] or {}}
 
     @classmethod
-    def read(cls, run: PathLike, *, profile: str) -> Summary:
-        """The summary of the run folder ``run`` (its CAE and evaluation stages done)."""
+    def read(cls, run: PathLike, *, profile: str, model: str = "mtrnn") -> Summary:
+        """The summary of the run folder ``run`` (its CAE and evaluation stages done), whose
+        network is a ``model`` (:data:`~.models.MODELS`)."""
         run = Path(run)
         timings = read_json(run / "timings.json") if (run / "timings.json").exists() else {}
         mt = MTRNNTraining.from_dict(read_json(run / "mtrnn.done")) if (run / "mtrnn.done").exists() else None
@@ -96,6 +101,7 @@ class Summary(Codec):
             timings,
             mt,
             reused,
+            model,
         )
 
 
@@ -404,7 +410,8 @@ def format_table(summary: Summary) -> str:
     """The paper's numbers beside devdraw's, as text: the CAE, the MTRNN's prediction, the
     imitation test and its controls (when the run has them), the internal states, and the time
     the stages took."""
-    head = [f"Paper 2 — {summary.profile} profile", ""]
+    network = "" if summary.model == "mtrnn" else f", the {MODEL_LABELS[summary.model]} in the MTRNN's place"
+    head = [f"Paper 2 — {summary.profile} profile{network}", ""]
     if not beside_paper(summary):
         head += [
             f"A {_NOT_THE_PAPER.get(summary.profile, 'run with custom settings')}, not the paper's experiment: "
@@ -417,7 +424,11 @@ def format_table(summary: Summary) -> str:
         "Time: "
         + ", ".join(f"{k} {v:.0f} s" for k, v in t.items() if k in STAGES)
         + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
-        + (f"; MTRNN {summary.mtrnn.seconds_per_update:.3f} s/update" if summary.mtrnn is not None else "")
+        + (
+            f"; {MODEL_LABELS[summary.model]} {summary.mtrnn.seconds_per_update:.3f} s/update"
+            if summary.mtrnn is not None
+            else ""
+        )
     )
     lines = head + _cae_lines(summary) + _prediction_lines(summary) + [""] + _imitation_lines(summary) + [""]
     controls = _control_lines(summary)
@@ -438,7 +449,8 @@ def summary_markdown(summary: Summary, *, seed: int, machine: str, version: str,
     total = sum(v for k, v in t.items() if k in STAGES)
     return "\n".join(
         [
-            f"# devdraw viewpoint: {summary.profile} profile, seed {seed}",
+            f"# devdraw viewpoint: {summary.profile} profile, seed {seed}"
+            + ("" if summary.model == "mtrnn" else f", {MODEL_LABELS[summary.model]}"),
             "",
             f"Finished on {machine}; devdraw {version}.",
             "",

@@ -7,7 +7,7 @@
 - :func:`sensorimotor_frames`: joints scaled to [−1, 1] beside the features, (N, T, 20).
 - :func:`train_mtrnn`: the Rust MTRNN's ``seq2seq`` preset (fast 180, τ 2; slow 20, τ 64) on
   joined sequences, Adam (:class:`~devdraw.viewpoint.learning.settings.MTRNNSettings`), with
-  checkpoints and resume.
+  checkpoints and resume; or, with ``model``, one of the networks :mod:`~.models` sets beside it.
 
 The settings (:class:`CAESettings`, :class:`MTRNNSettings`) live in
 :mod:`devdraw.viewpoint.learning.settings` and are re-exported here. Only
@@ -26,6 +26,7 @@ import numpy as np
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike
 from devdraw.mtrnn import MTRNN
+from devdraw.viewpoint.learning.models import SequenceNetwork, load_network, new_network
 from devdraw.viewpoint.learning.sequences import SequenceSet, combination_key, is_trained
 from devdraw.viewpoint.learning.settings import CAESettings, MTRNNSettings
 from devdraw.viewpoint.world.dataset import ViewpointDataset
@@ -203,12 +204,15 @@ def train_mtrnn(
     checkpoint: PathLike | None = None,
     progress: bool = True,
     shared_initial_state: bool = False,
-) -> MTRNN:
-    """Trains (or resumes from ``checkpoint``) the MTRNN on ``sequences`` (their frames and
-    per-frame padding mask) up to ``settings.n_updates`` updates; frames of another width than
-    the network's inputs raise :class:`~devdraw.ShapeError`. With ``shared_initial_state`` every
-    sequence starts from one trained initial state (:meth:`devdraw.MTRNN.fit`). Returns the network, saved at
-    ``checkpoint`` when given."""
+    model: str = "mtrnn",
+    device: str = "cpu",
+) -> SequenceNetwork:
+    """Trains (or resumes from ``checkpoint``) the ``model`` (:data:`~.models.MODELS`: the MTRNN
+    by default) on ``sequences`` (their frames and per-frame padding mask) up to
+    ``settings.n_updates`` updates of ``settings.optimizer``; frames of another width than the
+    network's inputs raise :class:`~devdraw.ShapeError`. With ``shared_initial_state`` every
+    sequence starts from one trained initial state (:meth:`devdraw.MTRNN.fit`). ``device``: where
+    a gated network trains. Returns the network, saved at ``checkpoint`` when given."""
     s = settings or MTRNNSettings()
     width = sequences.x.shape[2]
     if width != s.network.n_in:
@@ -218,15 +222,18 @@ def train_mtrnn(
         )
     if width <= N_JOINTS:
         raise ShapeError(f"frames must hold the {N_JOINTS} joints and at least one visual feature, got width {width}")
+    net: SequenceNetwork
     if checkpoint is not None and Path(checkpoint).exists():
-        net = MTRNN.load(checkpoint, n_threads=n_threads)
-        if net.config.n_in != width or net.n_sequences != len(sequences):
+        net = load_network(model, checkpoint, n_threads=n_threads, device=device)
+        states = {len(sequences), 1} if shared_initial_state else {len(sequences)}  # a gated network shares one
+        if net.config.n_in != width or net.n_sequences not in states:
             raise FormatError(
-                f"{checkpoint} holds an MTRNN for other sequences ({net.config.n_in} wide, {net.n_sequences} sequences)"
+                f"{checkpoint} holds a network for other sequences"
+                f" ({net.config.n_in} wide, {net.n_sequences} sequences)"
             )
     else:
-        net = new_mtrnn(len(sequences), s, seed=seed, n_threads=n_threads)
-    todo = int(s.n_updates) - net.n_updates_  # MTRNN.fit takes that many more
+        net = new_network(model, len(sequences), s, seed=seed, n_threads=n_threads, device=device)
+    todo = int(s.n_updates) - net.n_updates_  # fit takes that many more
     if todo > 0:
         net.fit(
             sequences.x,

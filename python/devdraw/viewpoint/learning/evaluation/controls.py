@@ -13,11 +13,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from devdraw.errors import ConfigError, ShapeError
-from devdraw.mtrnn import MTRNN, MTRNNOutput
+from devdraw.mtrnn import MTRNNOutput
 from devdraw.viewpoint.learning.evaluation.cycles import HEAD_COLUMNS, VISION_COLUMNS, EvaluationCycles
 from devdraw.viewpoint.learning.evaluation.execution import Execution, reference_executions
 from devdraw.viewpoint.learning.evaluation.imitation import imitate, imitation_rows
 from devdraw.viewpoint.learning.evaluation.visual import VisualDecider
+from devdraw.viewpoint.learning.models import SequenceNetwork
 from devdraw.viewpoint.learning.results import ImitationRow
 from devdraw.viewpoint.learning.sequences import SequenceSet
 from devdraw.viewpoint.world.physics import CycleConfig
@@ -89,8 +90,8 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
 
 
 def control_imitation_rows(
-    net: MTRNN,
-    untrained: MTRNN,
+    net: SequenceNetwork,
+    untrained: SequenceNetwork,
     cycles: EvaluationCycles,
     *,
     train_mean: np.ndarray,
@@ -100,7 +101,7 @@ def control_imitation_rows(
     untrained_output: MTRNNOutput | None = None,
     vision: VisualDecider | None = None,
     reference: Sequence[Execution] | None = None,
-    shuffled: MTRNN | None = None,
+    shuffled: SequenceNetwork | None = None,
     sensor_steps: int | None = None,
 ) -> dict[str, list[ImitationRow]]:
     """Each control of :data:`CONTROLS` run through the real network's imitation test: the same

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from devdraw.errors import ConfigError, ShapeError
-from devdraw.mtrnn import MTRNN, MTRNNOutput
+from devdraw.mtrnn import MTRNNOutput
 from devdraw.viewpoint.learning.evaluation.cycles import ARM_COLUMNS, EvaluationCycles, phase_bounds
 from devdraw.viewpoint.learning.evaluation.decisions import (
     CHANCE,
@@ -37,6 +37,7 @@ from devdraw.viewpoint.learning.evaluation.execution import (
 )
 from devdraw.viewpoint.learning.evaluation.prediction import mean_initial_state
 from devdraw.viewpoint.learning.evaluation.visual import VisualDecider
+from devdraw.viewpoint.learning.models import SequenceNetwork
 from devdraw.viewpoint.learning.results import (
     CONDITIONS,
     ConditionSummary,
@@ -71,7 +72,7 @@ def observation_mask(
 
 
 def imitate(
-    net: MTRNN,
+    net: SequenceNetwork,
     frames: np.ndarray,
     phase_steps: Sequence[int],
     *,

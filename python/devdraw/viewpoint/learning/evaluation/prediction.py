@@ -14,14 +14,14 @@ from collections.abc import Mapping
 import numpy as np
 
 from devdraw.errors import ShapeError
-from devdraw.mtrnn import MTRNN
+from devdraw.viewpoint.learning.models import SequenceNetwork
 from devdraw.viewpoint.learning.results import PredictionStats, SplitPrediction
 from devdraw.viewpoint.learning.sequences import SequenceSet
 
 __all__ = ["mean_initial_state", "prediction_errors", "hold_last_errors", "evaluate_prediction"]
 
 
-def mean_initial_state(net: MTRNN, n: int) -> tuple[np.ndarray, np.ndarray]:
+def mean_initial_state(net: SequenceNetwork, n: int) -> tuple[np.ndarray, np.ndarray]:
     """(u0_fast (n, n_fast), u0_slow (n, n_slow)): the mean of the trained sequences' initial
     states, repeated — where a new sequence starts."""
     sd = net.state_dict()
@@ -37,7 +37,7 @@ def _per_sequence_mse(y: np.ndarray, x: np.ndarray, mask: np.ndarray) -> np.ndar
 
 
 def prediction_errors(
-    net: MTRNN,
+    net: SequenceNetwork,
     sequences: SequenceSet,
     *,
     closed_loop: float | np.ndarray = 1.0,
@@ -64,7 +64,7 @@ def hold_last_errors(sequences: SequenceSet) -> np.ndarray:
 
 
 def evaluate_prediction(
-    net: MTRNN, sequences: Mapping[str, SequenceSet], *, closed_loop: float
+    net: SequenceNetwork, sequences: Mapping[str, SequenceSet], *, closed_loop: float
 ) -> tuple[dict[str, SplitPrediction], dict[str, np.ndarray]]:
     """Eq. 5–6 for every split of ``sequences`` (``"train"`` from its learned initial states, the
     others from the mean one) with the ratio ``closed_loop``, with r = 1 and for hold-last: (the
