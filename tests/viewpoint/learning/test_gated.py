@@ -9,7 +9,7 @@ import pytest
 
 torch = pytest.importorskip("torch", reason="needs the viewpoint extra: pip install 'devdraw[viewpoint]'")
 
-from devdraw import ConfigError, MTRNN  # noqa: E402
+from devdraw import MTRNN, ConfigError  # noqa: E402
 from devdraw.optim import OptimizerSettings  # noqa: E402
 from devdraw.viewpoint.learning.gated import GatedConfig, GatedRNN, hidden_for_weights  # noqa: E402
 from devdraw.viewpoint.learning.models import gated_config, network_config, new_network  # noqa: E402

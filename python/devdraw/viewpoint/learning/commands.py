@@ -62,7 +62,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument(
         "--out", type=Path, default=None, metavar="DIR", help="run folder (default runs/viewpoint-<profile>)"
     )
-    p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE trains (default cpu)")
+    p.add_argument(
+        "--device", choices=["cpu", "cuda"], default="cpu", help="where the CAE and a gated --model train (default cpu)"
+    )
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--threads", type=worker_count, default=2, help="CPU threads for torch and the MTRNN (default 2)")
     p.add_argument(
