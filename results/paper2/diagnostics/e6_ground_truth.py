@@ -1,0 +1,152 @@
+"""E6: ground-truth features in the CAE's place. Does the MTRNN compose unseen combinations when
+its visual input is the scene's state instead of the CAE's ten features?
+
+The ten visual features of every frame are replaced by
+  O1: the toy's position in the world (x, y, z), its pixel position in the robot's camera (u, v)
+      and the grasp state (held by the demonstrator, held by the robot: two ±0.9 channels) — 7;
+  O2: O1 and the object's one-hot (2) and cos/sin of the demonstrator's relation (2) — 11;
+each channel scaled to [−0.9, 0.9] by its range over the trained relations' recordings. The
+MTRNN (the run's settings, inputs 10 joints + the new width) trains on the sequences drawn as the
+run draws them (the same seeds, cycles and holds) for ``--updates`` updates (default 2,000, the
+budget of ``examples/paper2-baselines.toml``, so its MTRNN run of the same seed, with the CAE's
+features, is the reference), and is tested in the fair mode (head and the new features observed
+through the passing, arms through the demonstration), the action decided from the generated arm
+joints (the nearest designed trajectory, as every run's ``action_accuracy``; the visual decision
+needs the CAE and is not made).
+
+Reading, written before the numbers (the issue's): O1 composes (untrained combinations above the
+CAE-feature reference and chance) and O2 does not: salient object/relation codes cause the
+shortcut. Both compose: the CAE is the bottleneck. Neither: the MTRNN's objective.
+
+    python results/paper2/diagnostics/e6_ground_truth.py RUN_FOLDER OUT_FOLDER [--variant o1|o2] [--updates N]
+
+RUN_FOLDER: a finished varied-world run (its dataset, CAE and config); OUT_FOLDER is made (its
+stages resume). Writes OUT_FOLDER/e6.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from devdraw.io import link_or_copy, read_json, save_npz, write_json
+from devdraw.machine import one_line
+from devdraw.mtrnn import MTRNNConfig
+from devdraw.stats import cluster_bootstrap_interval
+from devdraw.viewpoint.learning import evaluation as E
+from devdraw.viewpoint.learning.config import ViewpointConfig
+from devdraw.viewpoint.learning.experiment import ViewpointExperiment
+from devdraw.viewpoint.learning.training import mtrnn_split
+from devdraw.viewpoint.world.dataset import ViewpointDataset
+from devdraw.viewpoint.world.scene import OBJECTS
+
+VARIANTS = ("o1", "o2")
+
+
+def raw_truth(ds: ViewpointDataset, variant: str) -> np.ndarray:
+    """(N, T, F) the scene's state per frame, unscaled."""
+    a = ds.arrays
+    pos = np.asarray(a["object_positions"], dtype=np.float64)
+    pix = np.asarray(a["object_pixels"], dtype=np.float64)
+    g = np.asarray(a["grasped"])
+    held = np.stack([g == 1, g == 2], axis=-1).astype(np.float64)
+    parts = [pos, pix, held]
+    if variant == "o2":
+        n, t = g.shape
+        obj = np.zeros((n, t, len(OBJECTS)))
+        rel = np.zeros((n, t, 2))
+        for i, lab in enumerate(ds.labels):
+            obj[i, :, OBJECTS.index(lab["object"])] = 1.0
+            th = np.deg2rad(float(lab["position"]))
+            rel[i] = (np.cos(th), np.sin(th))
+        parts += [obj, rel]
+    return np.concatenate(parts, axis=-1)
+
+
+def scaled(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    span = np.where(hi > lo, hi - lo, 1.0)
+    return (-0.9 + 1.8 * (x - lo) / span).astype(np.float32)
+
+
+def rate(hits: list[bool]) -> dict[str, float]:
+    if not hits:
+        return {"n": 0}
+    lo, hi = cluster_bootstrap_interval([int(h) for h in hits], [1] * len(hits))
+    return {"n": len(hits), "rate": float(np.mean(hits)), "low": lo, "high": hi}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("run", type=Path)
+    p.add_argument("out", type=Path)
+    p.add_argument("--variant", choices=VARIANTS, default="o1")
+    p.add_argument("--updates", type=int, default=2000)
+    p.add_argument("--threads", type=int, default=2)
+    args = p.parse_args()
+    run, out = args.run, args.out
+    base = ViewpointConfig.from_dict(read_json(run / "config.json"))
+    main_ds, held_ds = ViewpointDataset.load(run / "dataset"), ViewpointDataset.load(run / "dataset_heldout")
+    t_main, t_held = raw_truth(main_ds, args.variant), raw_truth(held_ds, args.variant)
+    lo, hi = t_main.reshape(-1, t_main.shape[-1]).min(0), t_main.reshape(-1, t_main.shape[-1]).max(0)
+    f_main, f_held = scaled(t_main, lo, hi), scaled(t_held, lo, hi)
+    width = f_main.shape[-1]
+    net = base.mtrnn.network
+    cfg = replace(
+        base,
+        profile="custom",
+        shuffled_control=False,
+        n_threads=args.threads,
+        mtrnn=replace(
+            base.mtrnn,
+            n_updates=args.updates,
+            network=MTRNNConfig.seq2seq(
+                10 + width, net.n_fast, net.n_slow, tau_fast=net.tau_fast, tau_slow=net.tau_slow
+            ),
+        ),
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    for f in ("dataset", "dataset_heldout", "cae.pt", "cae.done", "cae.json", "cae_examples.npz"):
+        if not (out / f).exists():
+            link_or_copy(run / f, out / f)
+    if not (out / "features.npz").exists():  # the ground truth in the features' place: the stage is done
+        save_npz(out / "features.npz", {"main": f_main, "heldout": f_held})
+    exp = ViewpointExperiment(cfg, out, progress=False)
+    exp._check_config()
+    t0 = time.perf_counter()
+    network = exp.mtrnn()
+    train_s = time.perf_counter() - t0
+    cycles = E.EvaluationCycles.of(
+        main_ds, held_ds, f_main, f_held, roles=mtrnn_split(main_ds, policy=cfg.mtrnn_recordings)
+    )
+    steps, sensors = cfg.observation_for("fair")
+    ps = cfg.cycle.phase_steps
+    gen = E.imitate(
+        network, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=cfg.mtrnn.closed_loop
+    )
+    decided = E.classify_robot_action(np.asarray(gen.outputs, dtype=np.float64), ps, handover=cfg.cycle.handover)
+    conditions: dict[str, list[bool]] = {}
+    for i, cond in enumerate(cycles.conditions):
+        conditions.setdefault(str(cond), []).append(decided.actions[i] == cycles.labels[i]["action"])
+    result = {
+        "experiment": "E6",
+        "variant": args.variant,
+        "width": width,
+        "run": str(run),
+        "seed": base.seed,
+        "updates": args.updates,
+        "training_seconds_this_invocation": train_s,
+        "final_loss": float(network.history_[-1]),
+        "action_accuracy_fair": {k: rate(v) for k, v in conditions.items()},
+        "reference": "the MTRNN of the same seed and budget with the CAE's features: results/paper2/baselines/",
+        "machine": one_line(),
+    }
+    write_json(out / "e6.json", result)
+    print(json.dumps({k: v for k, v in result.items() if k != "machine"}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
