@@ -9,7 +9,7 @@ and condition (10,000 resamples, seeded). The rule, written before the numbers
 difference's 95 % interval holds 0; it is "worse" or "better" when the interval lies below or
 above 0.
 
-    python results/paper2/baselines/aggregate.py [RUNS_ROOT]   (default /work/runs/baselines)
+    python results/paper2/baselines/aggregate.py [RUNS_ROOT]   (default runs/baselines)
 
 Copies each finished run's small files to results/paper2/baselines/<model>/seed<k>/ and writes
 baselines.json and baselines.md here.
@@ -62,7 +62,7 @@ def paired(diffs: dict[int, np.ndarray], n_resamples: int = 10_000) -> tuple[flo
 
 
 def main() -> None:
-    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("/work/runs/baselines")
+    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/baselines")
     done: dict[str, dict[int, Path]] = {}
     for m in MODELS:
         for run in sorted((root / m).glob("seed*")):

@@ -8,7 +8,7 @@ The ten visual features of every frame are replaced by
 each channel scaled to [−0.9, 0.9] by its range over the trained relations' recordings. The
 MTRNN (the run's settings, inputs 10 joints + the new width) trains on the sequences drawn as the
 run draws them (the same seeds, cycles and holds) for ``--updates`` updates (default 2,000, the
-budget of ``examples/paper2-baselines.toml``, so its MTRNN run of the same seed, with the CAE's
+budget of ``examples/paper2-baselines.sh``, so its MTRNN run of the same seed, with the CAE's
 features, is the reference), and is tested in the fair mode (head and the new features observed
 through the passing, arms through the demonstration), the action decided from the generated arm
 joints (the nearest designed trajectory, as every run's ``action_accuracy``; the visual decision
