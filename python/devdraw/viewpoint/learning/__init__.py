@@ -1,10 +1,11 @@
 """Paper 2's learning: the CAE (cae), the training sequences (sequences), the training settings
 (settings) and training (training), the run's config (config), the evaluation (evaluation), the
 internal-state analyses (analysis), the typed results (results), the report (report), the figures
-(figures), and the staged, resumable experiment that runs them (experiment); ``devdraw viewpoint``
-(commands).
+(figures), the networks a run can train in the MTRNN's place (models, gated), and the staged,
+resumable experiment that runs them (experiment); ``devdraw viewpoint`` (commands).
 
-Only :mod:`~devdraw.viewpoint.learning.cae` imports torch (the ``viewpoint`` extra)."""
+Only :mod:`~devdraw.viewpoint.learning.cae` and :mod:`~devdraw.viewpoint.learning.gated` (the
+LSTM and GRU baselines) import torch (the ``viewpoint`` extra)."""
 
 STAGES: tuple[str, ...] = (
     "dataset",

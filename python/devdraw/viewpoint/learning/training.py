@@ -11,8 +11,9 @@
 
 The settings (:class:`CAESettings`, :class:`MTRNNSettings`) live in
 :mod:`devdraw.viewpoint.learning.settings` and are re-exported here. Only
-:mod:`devdraw.viewpoint.learning.cae` imports torch; this module reaches it through that class
-(a missing torch is a one-line :class:`~devdraw.MissingExtraError` there).
+:mod:`devdraw.viewpoint.learning.cae` and :mod:`~devdraw.viewpoint.learning.gated` import torch;
+this module reaches them through their classes (a missing torch is a one-line
+:class:`~devdraw.MissingExtraError` there).
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Paper 2's convolutional autoencoder (section 2.3, Table 1): camera images → 10 visual features → images.
 
-With :mod:`devdraw.torch`, the only modules of devdraw that import torch (the ``viewpoint``
+With :mod:`devdraw.torch` and :mod:`~devdraw.viewpoint.learning.gated` (the LSTM and GRU
+baselines), the only modules of devdraw that import torch (the ``viewpoint``
 extra; without it, importing this package raises :class:`~devdraw.errors.MissingExtraError`).
 One module per idea:
 
