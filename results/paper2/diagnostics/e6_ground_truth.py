@@ -36,13 +36,13 @@ import numpy as np
 from devdraw.io import link_or_copy, read_json, save_npz, write_json
 from devdraw.machine import one_line
 from devdraw.mtrnn import MTRNNConfig
-from devdraw.stats import cluster_bootstrap_interval
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import ViewpointConfig
 from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 from devdraw.viewpoint.learning.training import mtrnn_split
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.scene import OBJECTS
+from network import rate  # the diagnostics' rate with its cluster-bootstrap interval (beside this file)
 
 VARIANTS = ("o1", "o2")
 
@@ -70,13 +70,6 @@ def raw_truth(ds: ViewpointDataset, variant: str) -> np.ndarray:
 def scaled(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     span = np.where(hi > lo, hi - lo, 1.0)
     return (-0.9 + 1.8 * (x - lo) / span).astype(np.float32)
-
-
-def rate(hits: list[bool]) -> dict[str, float]:
-    if not hits:
-        return {"n": 0}
-    lo, hi = cluster_bootstrap_interval([int(h) for h in hits], [1] * len(hits))
-    return {"n": len(hits), "rate": float(np.mean(hits)), "low": lo, "high": hi}
 
 
 def main() -> None:
