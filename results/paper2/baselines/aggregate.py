@@ -73,13 +73,19 @@ def main() -> None:
                 for f in SMALL:
                     if (run / f).exists():
                         shutil.copy2(run / f, dest / f)
+    # per network, seed and condition: each cycle's action right or wrong (imitation.csv, read once)
+    correct = {
+        m: {
+            seed: {c: [r["action_correct"] == "True" for r in rs if r["condition"] == c] for c in CONDITIONS}
+            for seed, rs in ((seed, rows(run)) for seed, run in runs.items())
+        }
+        for m, runs in done.items()
+    }
     table: dict[str, dict[str, dict[str, float]]] = {}
     for m, runs in done.items():
         table[m] = {}
         for cond in CONDITIONS:
-            hits: list[int] = []
-            for run in runs.values():
-                hits += [r["action_correct"] == "True" for r in rows(run) if r["condition"] == cond]
+            hits = [h for seed in runs for h in correct[m][seed][cond]]
             if not hits:
                 continue
             lo, hi = cluster_bootstrap_interval([int(h) for h in hits], [1] * len(hits))
@@ -94,8 +100,7 @@ def main() -> None:
             if m != "mtrnn" and common:
                 diffs = {}
                 for seed in common:
-                    a = [r["action_correct"] == "True" for r in rows(runs[seed]) if r["condition"] == cond]
-                    b = [r["action_correct"] == "True" for r in rows(done["mtrnn"][seed]) if r["condition"] == cond]
+                    a, b = correct[m][seed][cond], correct["mtrnn"][seed][cond]
                     diffs[seed] = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
                 mean, dlo, dhi = paired(diffs)
                 verdict = "matches" if dlo <= 0 <= dhi else ("worse" if dhi < 0 else "better")

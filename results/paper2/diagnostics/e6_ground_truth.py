@@ -11,8 +11,8 @@ run draws them (the same seeds, cycles and holds) for ``--updates`` updates (def
 budget of ``examples/paper2-baselines.sh``, so its MTRNN run of the same seed, with the CAE's
 features, is the reference), and is tested in the fair mode (head and the new features observed
 through the passing, arms through the demonstration), the action decided from the generated arm
-joints (the nearest designed trajectory, as every run's ``action_accuracy``; the visual decision
-needs the CAE and is not made).
+joints by the evaluation's own rows (``evaluation.imitation_rows``: the nearest designed
+trajectory, as every run's ``action_accuracy``; the visual decision needs the CAE and is not made).
 
 Reading, written before the numbers (the issue's): O1 composes (untrained combinations above the
 CAE-feature reference and chance) and O2 does not: salient object/relation codes cause the
@@ -120,10 +120,11 @@ def main() -> None:
     gen = E.imitate(
         network, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=cfg.mtrnn.closed_loop
     )
-    decided = E.classify_robot_action(np.asarray(gen.outputs, dtype=np.float64), ps, handover=cfg.cycle.handover)
+    # the evaluation's own rows without the visual decision (it needs the CAE's features)
+    rows = E.imitation_rows(np.asarray(gen.outputs, dtype=np.float64), cycles, cfg.cycle)
     conditions: dict[str, list[bool]] = {}
-    for i, cond in enumerate(cycles.conditions):
-        conditions.setdefault(str(cond), []).append(decided.actions[i] == cycles.labels[i]["action"])
+    for row in rows:
+        conditions.setdefault(row.condition, []).append(row.action_correct)
     result = {
         "experiment": "E6",
         "variant": args.variant,

@@ -118,11 +118,12 @@ def test_training_resumes_from_its_file_as_if_never_stopped(kind, tmp_path):
     assert whole.history_[-1] < 0.5 * whole.history_[0]  # and it learns
 
 
-def test_a_shared_initial_state_is_one_state_trained_for_every_sequence():
+def test_a_shared_initial_state_is_refused_in_one_line():
     x = np.random.default_rng(0).uniform(-0.5, 0.5, (3, 10, 2)).astype(np.float32)
     net = GatedRNN(GatedConfig("lstm", 2, 4), 3, seed=0)
-    net.fit(x, n_updates=3, progress=False, shared_initial_state=True)
-    assert net.n_sequences == 1 and net.state_dict()["u0_fast"].shape == (1, 4)
+    with pytest.raises(ConfigError, match="one initial state per sequence") as e:
+        net.fit(x, n_updates=3, progress=False, shared_initial_state=True)
+    assert "\n" not in str(e.value) and net.n_updates_ == 0
 
 
 def test_the_baselines_are_sized_to_the_mtrnn_s_weights():
@@ -150,8 +151,7 @@ def test_the_ctrnn_is_the_mtrnn_with_one_timescale():
 
 
 def test_a_config_names_its_model_and_refuses_an_unknown_one_in_one_line():
-    pytest.importorskip("pymunk", reason="needs the viewpoint extra")
-    from devdraw.viewpoint.learning.config import ViewpointConfig
+    from devdraw.viewpoint.learning.config import ViewpointConfig  # decodes without pymunk
 
     assert ViewpointConfig().model == "mtrnn"
     old = ViewpointConfig.quick().to_dict()

@@ -13,7 +13,7 @@ LSTM's cell state c (the GRU has one state: both are h), and :meth:`GatedRNN.sta
 initial states as ``u0_fast`` (h) and ``u0_slow`` (c; the GRU's h again).
 
 :func:`hidden_for_weights` sizes the cell so that its weights and biases number about the MTRNN's
-(:attr:`~devdraw.mtrnn.MTRNNConfig.n_weights`): 96 LSTM or 112 GRU units for paper 2's 180 + 20.
+(:attr:`~devdraw.mtrnn.MTRNNConfig.n_weights`): 97 LSTM or 113 GRU units for paper 2's 180 + 20.
 
 Training with teacher forcing (r = 1) on sequences padded at their end — paper 2's — runs torch's
 fused ``nn.LSTM`` / ``nn.GRU`` over the whole sequence (exact: a padded step comes after every
@@ -115,14 +115,11 @@ class GatedRNN:
         self._cell = cell_type(config.n_in, config.n_hidden)
         for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"):  # the step-by-step cell shares the weights
             setattr(self._cell, name, getattr(self._rnn, f"{name}_l0"))
-        h = config.n_hidden
-        self._h0 = nn.Parameter(torch.zeros(int(n_sequences), h))
-        self._c0 = nn.Parameter(torch.zeros(int(n_sequences), h)) if config.kind == "lstm" else None
         self._rnn.to(self.device)
         self._readout.to(self.device)
-        self._h0.data = self._h0.data.to(self.device)
-        if self._c0 is not None:
-            self._c0.data = self._c0.data.to(self.device)
+        shape, dev = (int(n_sequences), config.n_hidden), self.device
+        self._h0 = nn.Parameter(torch.zeros(shape, device=dev))
+        self._c0 = nn.Parameter(torch.zeros(shape, device=dev)) if config.kind == "lstm" else None
         self._opt: torch.optim.Optimizer | None = None
         self._opt_settings: OptimizerSettings | None = None
         self._history: list[float] = []
@@ -213,7 +210,7 @@ class GatedRNN:
             h = self._tensor(u0_fast, (n, hid), "u0_fast")  # type: ignore[arg-type]
             c = self._tensor(u0_slow, (n, hid), "u0_slow") if self._c0 is not None else None  # type: ignore[arg-type]
         else:
-            if n != self.n_sequences and self.n_sequences != 1:
+            if n != self.n_sequences:
                 raise ShapeError(f"{n} sequences for a network with {self.n_sequences} initial states")
             h = self._h0.expand(n, -1)
             c = None if self._c0 is None else self._c0.expand(n, -1)
@@ -310,8 +307,9 @@ class GatedRNN:
         :class:`~devdraw.optim.OptimizerSettings`'s Adam), as :meth:`devdraw.MTRNN.fit` does (the
         loss before each update in ``history_``; checkpoints at ``checkpoint`` every
         ``checkpoint_every`` updates and at the end; a NaN or infinite loss raises
-        :class:`devdraw.DivergenceError` with the last finite parameters kept). With
-        ``shared_initial_state`` the sequences start from one trained state (the mean of theirs)."""
+        :class:`devdraw.DivergenceError` with the last finite parameters kept).
+        ``shared_initial_state`` (one state for every sequence, as the MTRNN can train) is not
+        built for the gated networks and raises :class:`devdraw.ConfigError`."""
         if isinstance(n_updates, bool) or int(n_updates) < 0:
             raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
         if int(checkpoint_every) < 1:
@@ -319,9 +317,9 @@ class GatedRNN:
         settings = optimizer or OptimizerSettings()
         torch.set_num_threads(self.n_threads)
         xt, mt, rt = self._inputs(x, mask, closed_loop)
-        if shared_initial_state and self.n_sequences != 1:
-            self._share_initial_state()
-        if self.n_sequences not in (1, xt.shape[0]):
+        if shared_initial_state:
+            raise ConfigError("the gated networks train one initial state per sequence (no shared_initial_state)")
+        if self.n_sequences != xt.shape[0]:
             raise ShapeError(f"{xt.shape[0]} sequences for a network with {self.n_sequences} initial states")
         fused = bool(torch.all(rt == 1)) and _padded_at_end(mt)
         opt = self._optimizer(settings)
@@ -370,14 +368,6 @@ class GatedRNN:
         if checkpoint:
             self.save(checkpoint)
         return self
-
-    def _share_initial_state(self) -> None:
-        """One initial state for every sequence: the mean of the present ones (optimiser restarts)."""
-        with torch.no_grad():
-            self._h0 = nn.Parameter(self._h0.mean(0, keepdim=True))
-            if self._c0 is not None:
-                self._c0 = nn.Parameter(self._c0.mean(0, keepdim=True))
-        self._opt = None
 
     # --- files ------------------------------------------------------------------------------------
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -191,9 +191,8 @@ def sensorimotor_frames(
 
 def new_mtrnn(n_sequences: int, settings: MTRNNSettings | None = None, *, seed: int = 0, n_threads: int = 2) -> MTRNN:
     """An untrained MTRNN of ``settings.network`` (default :class:`MTRNNSettings`'s) with
-    ``n_sequences`` initial states."""
-    s = settings or MTRNNSettings()
-    return MTRNN(s.network, int(n_sequences), seed=seed, dtype=s.dtype, n_threads=n_threads)
+    ``n_sequences`` initial states (:func:`~.models.new_network` for the MTRNN)."""
+    return cast(MTRNN, new_network("mtrnn", n_sequences, settings, seed=seed, n_threads=n_threads))
 
 
 def train_mtrnn(
@@ -226,8 +225,7 @@ def train_mtrnn(
     net: SequenceNetwork
     if checkpoint is not None and Path(checkpoint).exists():
         net = load_network(model, checkpoint, n_threads=n_threads, device=device)
-        states = {len(sequences), 1} if shared_initial_state else {len(sequences)}  # a gated network shares one
-        if net.config.n_in != width or net.n_sequences not in states:
+        if net.config.n_in != width or net.n_sequences != len(sequences):
             raise FormatError(
                 f"{checkpoint} holds a network for other sequences"
                 f" ({net.config.n_in} wide, {net.n_sequences} sequences)"
