@@ -104,7 +104,8 @@ class MTRNNSettings(Codec):
     clip 0.02 (the paper: α = 0.01, no clipping). They were chosen, with teacher forcing (r = 1,
     the paper's), on validation data: the closed-loop imitation of validation recordings the
     MTRNN did not train on, over r ∈ {1, 0.5} × α ∈ {0.01, 0.002} × clip ∈ {0.02, none}, medium
-    profile, seed 100, never reported (``examples/paper2-settings.toml``, docs/deviations.md D2.9).
+    profile, seed 100, never reported (``examples/paper2-settings.toml``, docs/deviations.md D2.9),
+    and chosen again in the varied world with the fair mode (``examples/paper2-settings-varied.toml``).
     The earlier default r = 0.5 was chosen on the reported accuracy (D2.9 gives its history); it
     ranked sixth of the eight cells. :meth:`paper` gives the paper's r = 1, α = 0.01, no clipping.
     """
