@@ -19,6 +19,13 @@ CAE-feature reference and chance) and O2 does not: salient object/relation codes
 shortcut. Both compose: the CAE is the bottleneck. Neither: the MTRNN's objective.
 
     python results/paper2/diagnostics/e6_ground_truth.py RUN_FOLDER OUT_FOLDER [--variant o1|o2] [--updates N]
+        [--reference REFERENCE_RUN]
+
+Beside the accuracies, whether the network generates designed actions at all (``generation``, per
+condition: how many cycles the margin decision of the arm joints decides, how many of those
+rightly, and the imitation MSE over the robot's phase), and the same of REFERENCE_RUN's
+``imitation.csv`` (the CAE-feature MTRNN of the same seed and budget) when given: an accuracy
+below chance with nothing decided is no imitation, inverted or not.
 
 RUN_FOLDER: a finished varied-world run (its dataset, CAE and config); OUT_FOLDER is made (its
 stages resume). Writes OUT_FOLDER/e6.json.
@@ -27,8 +34,9 @@ stages resume). Writes OUT_FOLDER/e6.json.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
-import time
+from collections import Counter
 from dataclasses import replace
 from pathlib import Path
 
@@ -72,6 +80,24 @@ def scaled(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return (-0.9 + 1.8 * (x - lo) / span).astype(np.float32)
 
 
+def generation(rows: list[dict]) -> dict[str, dict[str, float]]:
+    """Per condition of ``rows`` (``imitation.csv``'s rows, read back or as written): cycles, how
+    many the arm joints' margin decision decides and rightly, the mean imitation MSE, and the
+    nearest designed trajectory's action against the shown one (``"shown -> decided"``: counts)."""
+    out: dict[str, dict[str, float]] = {}
+    for cond in sorted({str(r["condition"]) for r in rows}):
+        rs = [r for r in rows if str(r["condition"]) == cond]
+        decided = [r for r in rs if str(r["joint_action"]) != "undecided"]
+        out[cond] = {
+            "n": len(rs),
+            "margin_decided": len(decided),
+            "margin_correct": sum(str(r["joint_action"]) == str(r["action"]) for r in decided),
+            "imitation_mse": float(np.mean([float(r["imitation_mse"]) for r in rs])),
+            "nearest": dict(Counter(f"{r['action']} -> {r['decided_action']}" for r in rs)),
+        }
+    return out
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("run", type=Path)
@@ -79,6 +105,7 @@ def main() -> None:
     p.add_argument("--variant", choices=VARIANTS, default="o1")
     p.add_argument("--updates", type=int, default=2000)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--reference", type=Path, default=None, help="a run folder whose imitation.csv to set beside")
     args = p.parse_args()
     run, out = args.run, args.out
     base = ViewpointConfig.from_dict(read_json(run / "config.json"))
@@ -109,9 +136,7 @@ def main() -> None:
         save_npz(out / "features.npz", {"main": f_main, "heldout": f_held})
     exp = ViewpointExperiment(cfg, out, progress=False)
     exp._check_config()
-    t0 = time.perf_counter()
     network = exp.mtrnn()
-    train_s = time.perf_counter() - t0
     cycles = E.EvaluationCycles.of(
         main_ds, held_ds, f_main, f_held, roles=mtrnn_split(main_ds, policy=cfg.mtrnn_recordings)
     )
@@ -125,6 +150,10 @@ def main() -> None:
     conditions: dict[str, list[bool]] = {}
     for row in rows:
         conditions.setdefault(row.condition, []).append(row.action_correct)
+    reference = None
+    if args.reference is not None:
+        with (args.reference / "imitation.csv").open(newline="") as fh:
+            reference = generation(list(csv.DictReader(fh)))
     result = {
         "experiment": "E6",
         "variant": args.variant,
@@ -132,10 +161,12 @@ def main() -> None:
         "run": str(run),
         "seed": base.seed,
         "updates": args.updates,
-        "training_seconds_this_invocation": train_s,
+        "training_seconds": read_json(out / "timings.json")["mtrnn"],  # the stage's own, over its invocations
         "final_loss": float(network.history_[-1]),
         "action_accuracy_fair": {k: rate(v) for k, v in conditions.items()},
-        "reference": "the MTRNN of the same seed and budget with the CAE's features: results/paper2/baselines/",
+        "generation": generation([row.csv_row() for row in rows]),
+        "reference": str(args.reference) if args.reference else None,
+        "reference_generation": reference,
         "machine": one_line(),
     }
     write_json(out / "e6.json", result)

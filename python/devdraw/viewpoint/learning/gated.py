@@ -310,6 +310,8 @@ class GatedRNN:
         :class:`devdraw.DivergenceError` with the last finite parameters kept).
         ``shared_initial_state`` (one state for every sequence, as the MTRNN can train) is not
         built for the gated networks and raises :class:`devdraw.ConfigError`."""
+        if shared_initial_state:
+            raise ConfigError("the gated networks train one initial state per sequence (no shared_initial_state)")
         if isinstance(n_updates, bool) or int(n_updates) < 0:
             raise ConfigError(f"n_updates must be a non-negative integer, got {n_updates!r}")
         if int(checkpoint_every) < 1:
@@ -317,8 +319,6 @@ class GatedRNN:
         settings = optimizer or OptimizerSettings()
         torch.set_num_threads(self.n_threads)
         xt, mt, rt = self._inputs(x, mask, closed_loop)
-        if shared_initial_state:
-            raise ConfigError("the gated networks train one initial state per sequence (no shared_initial_state)")
         if self.n_sequences != xt.shape[0]:
             raise ShapeError(f"{xt.shape[0]} sequences for a network with {self.n_sequences} initial states")
         fused = bool(torch.all(rt == 1)) and _padded_at_end(mt)
