@@ -52,7 +52,9 @@ from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.scene import OBJECTS
 from network import rate  # the diagnostics' rate with its cluster-bootstrap interval (beside this file)
 
-VARIANTS = ("o1", "o2")
+VARIANTS = ("o1", "o2", "cae")
+"""``cae``: the run's own CAE features, the reference retrained by this script at the same settings
+(for ``--closed-loop`` below 1, where no run of ``../baselines/`` is the reference)."""
 
 
 def raw_truth(ds: ViewpointDataset, variant: str) -> np.ndarray:
@@ -105,14 +107,25 @@ def main() -> None:
     p.add_argument("--variant", choices=VARIANTS, default="o1")
     p.add_argument("--updates", type=int, default=2000)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument(
+        "--closed-loop",
+        type=float,
+        default=None,
+        help="the training's closed-loop ratio r (default the run's, 1: teacher forcing)",
+    )
     p.add_argument("--reference", type=Path, default=None, help="a run folder whose imitation.csv to set beside")
     args = p.parse_args()
     run, out = args.run, args.out
     base = ViewpointConfig.from_dict(read_json(run / "config.json"))
     main_ds, held_ds = ViewpointDataset.load(run / "dataset"), ViewpointDataset.load(run / "dataset_heldout")
-    t_main, t_held = raw_truth(main_ds, args.variant), raw_truth(held_ds, args.variant)
-    lo, hi = t_main.reshape(-1, t_main.shape[-1]).min(0), t_main.reshape(-1, t_main.shape[-1]).max(0)
-    f_main, f_held = scaled(t_main, lo, hi), scaled(t_held, lo, hi)
+    if args.variant == "cae":
+        with np.load(run / "features.npz") as z:
+            f_main, f_held = z["main"], z["heldout"]
+    else:
+        t_main, t_held = raw_truth(main_ds, args.variant), raw_truth(held_ds, args.variant)
+        lo, hi = t_main.reshape(-1, t_main.shape[-1]).min(0), t_main.reshape(-1, t_main.shape[-1]).max(0)
+        f_main, f_held = scaled(t_main, lo, hi), scaled(t_held, lo, hi)
+    r = base.mtrnn.closed_loop if args.closed_loop is None else args.closed_loop
     width = f_main.shape[-1]
     net = base.mtrnn.network
     cfg = replace(
@@ -123,6 +136,7 @@ def main() -> None:
         mtrnn=replace(
             base.mtrnn,
             n_updates=args.updates,
+            closed_loop=r,
             network=MTRNNConfig.seq2seq(
                 10 + width, net.n_fast, net.n_slow, tau_fast=net.tau_fast, tau_slow=net.tau_slow
             ),
@@ -161,6 +175,7 @@ def main() -> None:
         "run": str(run),
         "seed": base.seed,
         "updates": args.updates,
+        "closed_loop": cfg.mtrnn.closed_loop,
         "training_seconds": read_json(out / "timings.json")["mtrnn"],  # the stage's own, over its invocations
         "final_loss": float(network.history_[-1]),
         "action_accuracy_fair": {k: rate(v) for k, v in conditions.items()},
