@@ -18,8 +18,12 @@ Reading, written before the numbers (the issue's): O1 composes (untrained combin
 CAE-feature reference and chance) and O2 does not: salient object/relation codes cause the
 shortcut. Both compose: the CAE is the bottleneck. Neither: the MTRNN's objective.
 
-    python results/paper2/diagnostics/e6_ground_truth.py RUN_FOLDER OUT_FOLDER [--variant o1|o2] [--updates N]
-        [--reference REFERENCE_RUN]
+    python results/paper2/diagnostics/e6_ground_truth.py RUN_FOLDER OUT_FOLDER [--variant o1|o2|cae] [--updates N]
+        [--closed-loop R] [--reference REFERENCE_RUN]
+
+``--closed-loop R`` trains (and tests) with the closed-loop ratio R instead of the run's (teacher
+forcing, R = 1); ``--variant cae`` keeps the run's CAE features, so that a network trained by this
+script at the same R is the reference (at R = 1 the MTRNN of ``../baselines/`` is).
 
 Beside the accuracies, whether the network generates designed actions at all (``generation``, per
 condition: how many cycles the margin decision of the arm joints decides, how many of those
