@@ -18,8 +18,8 @@ Reading, written before the numbers (the issue's): O1 composes (untrained combin
 CAE-feature reference and chance) and O2 does not: salient object/relation codes cause the
 shortcut. Both compose: the CAE is the bottleneck. Neither: the MTRNN's objective.
 
-    python results/paper2/diagnostics/e6_ground_truth.py RUN_FOLDER OUT_FOLDER [--variant o1|o2|cae] [--updates N]
-        [--closed-loop R] [--reference REFERENCE_RUN]
+    python results/paper2/diagnostics/e6_ground_truth.py RUN_FOLDER OUT_FOLDER [--variant o1|o2|cae|cae_codes]
+        [--updates N] [--closed-loop R] [--reference REFERENCE_RUN]
 
 ``--closed-loop R`` trains (and tests) with the closed-loop ratio R instead of the run's (teacher
 forcing, R = 1); ``--variant cae`` keeps the run's CAE features, so that a network trained by this
@@ -40,6 +40,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
@@ -56,9 +57,13 @@ from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.scene import OBJECTS
 from network import rate  # the diagnostics' rate with its cluster-bootstrap interval (beside this file)
 
-VARIANTS = ("o1", "o2", "cae")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "baselines"))
+from aggregate import paired  # noqa: E402  (the baseline study's paired bootstrap of per-cycle differences)
+
+VARIANTS = ("o1", "o2", "cae", "cae_codes")
 """``cae``: the run's own CAE features, the reference retrained by this script at the same settings
-(for ``--closed-loop`` below 1, where no run of ``../baselines/`` is the reference)."""
+(for ``--closed-loop`` below 1, where no run of ``../baselines/`` is the reference); ``cae_codes``:
+the CAE's features and O2's object and relation codes (14 channels), the body's image kept."""
 
 
 def raw_truth(ds: ViewpointDataset, variant: str) -> np.ndarray:
@@ -70,15 +75,20 @@ def raw_truth(ds: ViewpointDataset, variant: str) -> np.ndarray:
     held = np.stack([g == 1, g == 2], axis=-1).astype(np.float64)
     parts = [pos, pix, held]
     if variant == "o2":
-        n, t = g.shape
-        obj = np.zeros((n, t, len(OBJECTS)))
-        rel = np.zeros((n, t, 2))
-        for i, lab in enumerate(ds.labels):
-            obj[i, :, OBJECTS.index(lab["object"])] = 1.0
-            th = np.deg2rad(float(lab["position"]))
-            rel[i] = (np.cos(th), np.sin(th))
-        parts += [obj, rel]
+        parts.append(codes(ds))
     return np.concatenate(parts, axis=-1)
+
+
+def codes(ds: ViewpointDataset) -> np.ndarray:
+    """(N, T, 4) the object's one-hot and cos/sin of the demonstrator's relation, unscaled."""
+    n, t = np.asarray(ds.arrays["grasped"]).shape
+    obj = np.zeros((n, t, len(OBJECTS)))
+    rel = np.zeros((n, t, 2))
+    for i, lab in enumerate(ds.labels):
+        obj[i, :, OBJECTS.index(lab["object"])] = 1.0
+        th = np.deg2rad(float(lab["position"]))
+        rel[i] = (np.cos(th), np.sin(th))
+    return np.concatenate([obj, rel], axis=-1)
 
 
 def scaled(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -104,6 +114,27 @@ def generation(rows: list[dict]) -> dict[str, dict[str, float]]:
     return out
 
 
+def paired_differences(rows: list, ref_rows: list[dict]) -> dict[str, dict[str, float]]:
+    """Per condition: this network's action accuracy minus the reference's on the same cycles (the
+    same recordings in the same order; checked), with the paired bootstrap interval over cycles."""
+    out: dict[str, dict[str, float]] = {}
+    for cond in sorted({row.condition for row in rows}):
+        mine = [row for row in rows if row.condition == cond]
+        theirs = [r for r in ref_rows if r["condition"] == cond]
+        keys = [(row.csv_row()["object"], row.csv_row()["action"], float(row.csv_row()["position"])) for row in mine]
+        if keys != [(r["object"], r["action"], float(r["position"])) for r in theirs]:
+            raise SystemExit(f"the reference's {cond} cycles are not this run's")
+        d = np.array(
+            [
+                float(row.action_correct) - float(r["action_correct"] == "True")
+                for row, r in zip(mine, theirs, strict=True)
+            ]
+        )
+        mean, lo, hi = paired({0: d})
+        out[cond] = {"n": len(d), "diff": mean, "low": lo, "high": hi}
+    return out
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("run", type=Path)
@@ -122,9 +153,14 @@ def main() -> None:
     run, out = args.run, args.out
     base = ViewpointConfig.from_dict(read_json(run / "config.json"))
     main_ds, held_ds = ViewpointDataset.load(run / "dataset"), ViewpointDataset.load(run / "dataset_heldout")
-    if args.variant == "cae":
+    if args.variant in ("cae", "cae_codes"):
         with np.load(run / "features.npz") as z:
             f_main, f_held = z["main"], z["heldout"]
+        if args.variant == "cae_codes":
+            c_main, c_held = codes(main_ds), codes(held_ds)
+            lo, hi = c_main.reshape(-1, 4).min(0), c_main.reshape(-1, 4).max(0)
+            f_main = np.concatenate([f_main, scaled(c_main, lo, hi)], axis=-1)
+            f_held = np.concatenate([f_held, scaled(c_held, lo, hi)], axis=-1)
     else:
         t_main, t_held = raw_truth(main_ds, args.variant), raw_truth(held_ds, args.variant)
         lo, hi = t_main.reshape(-1, t_main.shape[-1]).min(0), t_main.reshape(-1, t_main.shape[-1]).max(0)
@@ -168,10 +204,12 @@ def main() -> None:
     conditions: dict[str, list[bool]] = {}
     for row in rows:
         conditions.setdefault(row.condition, []).append(row.action_correct)
-    reference = None
+    reference = differences = None
     if args.reference is not None:
         with (args.reference / "imitation.csv").open(newline="") as fh:
-            reference = generation(list(csv.DictReader(fh)))
+            ref_rows = list(csv.DictReader(fh))
+        reference = generation(ref_rows)
+        differences = paired_differences(rows, ref_rows)
     result = {
         "experiment": "E6",
         "variant": args.variant,
@@ -186,6 +224,7 @@ def main() -> None:
         "generation": generation([row.csv_row() for row in rows]),
         "reference": str(args.reference) if args.reference else None,
         "reference_generation": reference,
+        "difference_to_reference": differences,
         "machine": one_line(),
     }
     write_json(out / "e6.json", result)
