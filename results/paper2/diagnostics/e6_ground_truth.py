@@ -32,7 +32,7 @@ rightly, and the imitation MSE over the robot's phase), and the same of REFERENC
 below chance with nothing decided is no imitation, inverted or not.
 
 RUN_FOLDER: a finished varied-world run (its dataset, CAE and config); OUT_FOLDER is made (its
-stages resume). Writes OUT_FOLDER/e6.json.
+stages resume). Writes OUT_FOLDER/e6.json and the per-cycle rows, OUT_FOLDER/imitation_e6.csv.
 """
 
 from __future__ import annotations
@@ -228,6 +228,11 @@ def main() -> None:
         "machine": one_line(),
     }
     write_json(out / "e6.json", result)
+    with (out / "imitation_e6.csv").open("w", newline="") as fh:  # the per-cycle rows, for pooling seeds
+        table = [row.csv_row() for row in rows]
+        writer = csv.DictWriter(fh, fieldnames=list(table[0]))
+        writer.writeheader()
+        writer.writerows(table)
     print(json.dumps({k: v for k, v in result.items() if k != "machine"}, indent=1))
 
 
