@@ -40,7 +40,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import sys
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
@@ -55,10 +54,8 @@ from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 from devdraw.viewpoint.learning.training import mtrnn_split
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.scene import OBJECTS
+from e6c_pool import paired_table  # the paired difference to a reference per condition (beside this file)
 from network import rate  # the diagnostics' rate with its cluster-bootstrap interval (beside this file)
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "baselines"))
-from aggregate import paired  # noqa: E402  (the baseline study's paired bootstrap of per-cycle differences)
 
 VARIANTS = ("o1", "o2", "cae", "cae_codes")
 """``cae``: the run's own CAE features, the reference retrained by this script at the same settings
@@ -111,27 +108,6 @@ def generation(rows: list[dict]) -> dict[str, dict[str, float]]:
             "imitation_mse": float(np.mean([float(r["imitation_mse"]) for r in rs])),
             "nearest": dict(Counter(f"{r['action']} -> {r['decided_action']}" for r in rs)),
         }
-    return out
-
-
-def paired_differences(rows: list, ref_rows: list[dict]) -> dict[str, dict[str, float]]:
-    """Per condition: this network's action accuracy minus the reference's on the same cycles (the
-    same recordings in the same order; checked), with the paired bootstrap interval over cycles."""
-    out: dict[str, dict[str, float]] = {}
-    for cond in sorted({row.condition for row in rows}):
-        mine = [row for row in rows if row.condition == cond]
-        theirs = [r for r in ref_rows if r["condition"] == cond]
-        keys = [(row.csv_row()["object"], row.csv_row()["action"], float(row.csv_row()["position"])) for row in mine]
-        if keys != [(r["object"], r["action"], float(r["position"])) for r in theirs]:
-            raise SystemExit(f"the reference's {cond} cycles are not this run's")
-        d = np.array(
-            [
-                float(row.action_correct) - float(r["action_correct"] == "True")
-                for row, r in zip(mine, theirs, strict=True)
-            ]
-        )
-        mean, lo, hi = paired({0: d})
-        out[cond] = {"n": len(d), "diff": mean, "low": lo, "high": hi}
     return out
 
 
@@ -209,7 +185,7 @@ def main() -> None:
         with (args.reference / "imitation.csv").open(newline="") as fh:
             ref_rows = list(csv.DictReader(fh))
         reference = generation(ref_rows)
-        differences = paired_differences(rows, ref_rows)
+        differences = paired_table({0: ([row.csv_row() for row in rows], ref_rows)})
     result = {
         "experiment": "E6",
         "variant": args.variant,

@@ -29,8 +29,40 @@ def read(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(fh))
 
 
-def key(r: dict[str, str]) -> tuple[str, str, float]:
-    return r["object"], r["action"], float(r["position"])
+def key(r: dict) -> tuple[str, str, float]:
+    return str(r["object"]), str(r["action"]), float(r["position"])
+
+
+def paired_table(runs: dict[int, tuple[list[dict], list[dict]]]) -> dict[str, dict]:
+    """Per condition, pooled over ``runs`` (seed -> (this network's rows, the reference's rows), as
+    ``imitation.csv`` writes them, read back or as ``csv_row()`` gives them): cycles, seeds, both
+    action accuracies and the paired difference with its bootstrap interval (cycles resampled
+    within each seed). The two sides' cycles must be the same, in the same order."""
+    conditions = sorted({str(r["condition"]) for rows, _ in runs.values() for r in rows})
+    table = {}
+    for cond in conditions:
+        diffs, mine_rate, ref_rate = {}, [], []
+        for seed, (rows, ref) in runs.items():
+            a = [r for r in rows if str(r["condition"]) == cond]
+            b = [r for r in ref if str(r["condition"]) == cond]
+            if [key(r) for r in a] != [key(r) for r in b]:
+                raise SystemExit(f"seed {seed}: the reference's {cond} cycles are not this run's")
+            ca = np.array([str(r["action_correct"]) == "True" for r in a], dtype=float)
+            cb = np.array([str(r["action_correct"]) == "True" for r in b], dtype=float)
+            diffs[seed] = ca - cb
+            mine_rate.append(ca)
+            ref_rate.append(cb)
+        mean, lo, hi = paired(diffs)
+        table[cond] = {
+            "n": int(sum(len(d) for d in diffs.values())),
+            "seeds": sorted(diffs),
+            "network": float(np.concatenate(mine_rate).mean()),
+            "reference": float(np.concatenate(ref_rate).mean()),
+            "diff": mean,
+            "low": lo,
+            "high": hi,
+        }
+    return table
 
 
 def main() -> None:
@@ -40,30 +72,7 @@ def main() -> None:
         seed, folders = arg.split("=", 1)
         mine, ref = folders.split(":", 1)
         runs[int(seed)] = (read(Path(mine) / "imitation_e6.csv"), read(Path(ref) / "imitation.csv"))
-    conditions = sorted({r["condition"] for rows, _ in runs.values() for r in rows})
-    table = {}
-    for cond in conditions:
-        diffs, mine_rate, ref_rate = {}, [], []
-        for seed, (rows, ref) in runs.items():
-            a = [r for r in rows if r["condition"] == cond]
-            b = [r for r in ref if r["condition"] == cond]
-            if [key(r) for r in a] != [key(r) for r in b]:
-                raise SystemExit(f"seed {seed}: the reference's {cond} cycles are not this run's")
-            ca = np.array([r["action_correct"] == "True" for r in a], dtype=float)
-            cb = np.array([r["action_correct"] == "True" for r in b], dtype=float)
-            diffs[seed] = ca - cb
-            mine_rate.append(ca)
-            ref_rate.append(cb)
-        mean, lo, hi = paired(diffs)
-        table[cond] = {
-            "n": int(sum(len(d) for d in diffs.values())),
-            "seeds": sorted(diffs),
-            "cae_codes": float(np.concatenate(mine_rate).mean()),
-            "reference": float(np.concatenate(ref_rate).mean()),
-            "diff": mean,
-            "low": lo,
-            "high": hi,
-        }
+    table = paired_table(runs)
     write_json(out, {"action_accuracy_fair": table, "machine": one_line()})
     print(json.dumps(table, indent=1))
 
