@@ -28,7 +28,7 @@ from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 from devdraw.viewpoint.learning.training import mtrnn_split
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 
-GROUPS = {"head": slice(0, 2), "arms": E.ARM_COLUMNS, "vision": slice(10, None)}
+GROUPS = {"head": E.HEAD_COLUMNS, "arms": E.ARM_COLUMNS, "vision": E.VISION_COLUMNS}
 
 
 def errors(y: np.ndarray, x: np.ndarray, start: int, stop: int) -> dict[str, float]:
