@@ -24,6 +24,7 @@ import numpy as np
 from devdraw.io import write_json
 from devdraw.machine import one_line
 from devdraw.stats import cluster_bootstrap_interval
+from devdraw.sweep.spec import slug
 
 VARIANTS = ("both", "variation alone", "hand-over alone")
 CONDITIONS = ("trained_combination", "validation", "untrained_combination", "heldout_relation")
@@ -79,7 +80,7 @@ def main() -> None:
     sweep, out = Path(sys.argv[1]), Path(sys.argv[2])
     runs: dict[str, dict] = {}
     for v in VARIANTS:
-        folder = sweep / "runs" / v / "default" / "seed0"
+        folder = sweep / "runs" / slug(v) / "default" / "seed0"
         cfg = json.loads((folder / "config.json").read_text())
         replicas = cfg["cycle"].get("demonstrator") is None
         main_rows = rows(folder / "imitation.csv")
