@@ -15,7 +15,6 @@ combinations.
 
 from __future__ import annotations
 
-import csv
 import json
 import sys
 from pathlib import Path
@@ -25,19 +24,11 @@ from devdraw.io import write_json
 from devdraw.machine import one_line
 from devdraw.stats import cluster_bootstrap_interval
 from devdraw.sweep.spec import slug
+from e6c_pool import key as combination  # beside this file: a row's (object, action, relation),
+from e6c_pool import paired, read  # the paired bootstrap over units, imitation.csv's rows read back
 
 VARIANTS = ("both", "variation alone", "hand-over alone")
 CONDITIONS = ("trained_combination", "validation", "untrained_combination", "heldout_relation")
-N_RESAMPLES = 10_000
-
-
-def rows(path: Path) -> list[dict[str, str]]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
-def combination(r: dict[str, str]) -> tuple[str, str, float]:
-    return r["object"], r["action"], float(r["position"])
 
 
 def accuracy(cycles: list[dict[str, str]], replicas: bool) -> dict[str, float | int] | None:
@@ -68,12 +59,9 @@ def paired_by_combination(a: list[dict[str, str]], b: list[dict[str, str]]) -> d
     pa, pb = per(a), per(b)
     if set(pa) != set(pb):
         raise SystemExit("the two runs' combinations differ")
-    keys = sorted(pa)
-    d = np.array([pa[k] - pb[k] for k in keys])
-    rng = np.random.default_rng(0)
-    means = d[rng.integers(0, d.size, size=(N_RESAMPLES, d.size))].mean(axis=1)
-    lo, hi = np.quantile(means, [0.025, 0.975])
-    return {"diff": float(d.mean()), "low": float(lo), "high": float(hi), "combinations": int(d.size)}
+    d = np.array([pa[k] - pb[k] for k in sorted(pa)])
+    mean, lo, hi = paired({0: d})  # the combinations are the units resampled
+    return {"diff": mean, "low": lo, "high": hi, "combinations": int(d.size)}
 
 
 def main() -> None:
@@ -83,8 +71,8 @@ def main() -> None:
         folder = sweep / "runs" / slug(v) / "default" / "seed0"
         cfg = json.loads((folder / "config.json").read_text())
         replicas = cfg["cycle"].get("demonstrator") is None
-        main_rows = rows(folder / "imitation.csv")
-        shuffled = [r for r in rows(folder / "imitation_controls.csv") if r["control"] == "demonstration_shuffled"]
+        main_rows = read(folder / "imitation.csv")
+        shuffled = [r for r in read(folder / "imitation_controls.csv") if r["control"] == "demonstration_shuffled"]
         runs[v] = {
             "world": "fixed" if replicas else "varied",
             "handover": cfg["cycle"].get("handover", "continuous"),

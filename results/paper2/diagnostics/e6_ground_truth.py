@@ -38,14 +38,13 @@ stages resume). Writes OUT_FOLDER/e6.json and the per-cycle rows, OUT_FOLDER/imi
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from devdraw.io import link_or_copy, read_json, save_npz, write_json
+from devdraw.io import link_or_copy, read_json, save_npz, write_csv, write_json
 from devdraw.machine import one_line
 from devdraw.mtrnn import MTRNNConfig
 from devdraw.viewpoint.learning import evaluation as E
@@ -54,7 +53,7 @@ from devdraw.viewpoint.learning.experiment import ViewpointExperiment
 from devdraw.viewpoint.learning.training import mtrnn_split
 from devdraw.viewpoint.world.dataset import ViewpointDataset
 from devdraw.viewpoint.world.scene import OBJECTS
-from e6c_pool import paired_table  # the paired difference to a reference per condition (beside this file)
+from e6c_pool import paired_table, read  # the paired difference to a reference per condition (beside this file)
 from network import rate  # the diagnostics' rate with its cluster-bootstrap interval (beside this file)
 
 VARIANTS = ("o1", "o2", "cae", "cae_codes")
@@ -180,12 +179,12 @@ def main() -> None:
     conditions: dict[str, list[bool]] = {}
     for row in rows:
         conditions.setdefault(row.condition, []).append(row.action_correct)
+    table = [row.csv_row() for row in rows]  # as imitation.csv writes them
     reference = differences = None
     if args.reference is not None:
-        with (args.reference / "imitation.csv").open(newline="") as fh:
-            ref_rows = list(csv.DictReader(fh))
+        ref_rows = read(args.reference / "imitation.csv")
         reference = generation(ref_rows)
-        differences = paired_table({0: ([row.csv_row() for row in rows], ref_rows)})
+        differences = paired_table({base.seed: (table, ref_rows)})
     result = {
         "experiment": "E6",
         "variant": args.variant,
@@ -197,18 +196,14 @@ def main() -> None:
         "training_seconds": read_json(out / "timings.json")["mtrnn"],  # the stage's own, over its invocations
         "final_loss": float(network.history_[-1]),
         "action_accuracy_fair": {k: rate(v) for k, v in conditions.items()},
-        "generation": generation([row.csv_row() for row in rows]),
+        "generation": generation(table),
         "reference": str(args.reference) if args.reference else None,
         "reference_generation": reference,
         "difference_to_reference": differences,
         "machine": one_line(),
     }
     write_json(out / "e6.json", result)
-    with (out / "imitation_e6.csv").open("w", newline="") as fh:  # the per-cycle rows, for pooling seeds
-        table = [row.csv_row() for row in rows]
-        writer = csv.DictWriter(fh, fieldnames=list(table[0]))
-        writer.writeheader()
-        writer.writerows(table)
+    write_csv(out / "imitation_e6.csv", table)  # the per-cycle rows, for pooling seeds; imitation.csv's format
     print(json.dumps({k: v for k, v in result.items() if k != "machine"}, indent=1))
 
 
