@@ -27,14 +27,14 @@ def main() -> None:
     p.add_argument("--quick", action="store_true", help="8 sequences x 460 steps, 3 samples")
     args = p.parse_args()
     from devdraw.machine import one_line
-    from devdraw.viewpoint.learning.models import MODEL_LABELS, MODELS, new_network
+    from devdraw.viewpoint.learning.models import MODEL_LABELS, TRAINED, new_network
     from devdraw.viewpoint.learning.settings import MTRNNSettings
 
     s, t, samples = (8, 460, 3) if args.quick else (100, 1842, 5)
     settings = MTRNNSettings()
     x = np.random.default_rng(0).uniform(-0.8, 0.8, (s, t, settings.network.n_in)).astype(np.float32)
-    nets = {m: new_network(m, s, settings, seed=0, n_threads=1) for m in MODELS}
-    times: dict[str, list[float]] = {m: [] for m in MODELS}
+    nets = {m: new_network(m, s, settings, seed=0, n_threads=1) for m in TRAINED}
+    times: dict[str, list[float]] = {m: [] for m in TRAINED}
     for k in range(samples + 1):
         for m, net in nets.items():
             t0 = time.process_time()
@@ -43,7 +43,7 @@ def main() -> None:
                 times[m].append(time.process_time() - t0)
     ref = statistics.median(times["mtrnn"])
     print(f"one training update, {s} sequences x {t} steps, float32, one thread; {one_line()}")
-    for m in MODELS:
+    for m in TRAINED:
         med = statistics.median(times[m])
         print(f"  {MODEL_LABELS[m]:6s} {med:8.3f} s  ({med / ref:5.2f} x the MTRNN's)")
 

@@ -80,3 +80,30 @@ def test_a_baseline_network_goes_through_the_same_stages_and_evaluation(tmp_path
     net = GatedRNN.load(run / "mtrnn.npz")  # the network's file is the gated network's format
     assert net.config.kind == "lstm" and net.n_updates_ == 100
     assert (run / "imitation_controls.csv").read_text().count("untrained_network") > 0
+
+
+@pytest.mark.slow
+def test_the_nearest_neighbour_recaller_goes_through_the_same_evaluation_without_training(tmp_path, capsys):
+    spec = tmp_path / "tiny.toml"
+    spec.write_text(TINY_RUN_TOML)  # with the shuffled-demonstration control: a second recaller
+    run = tmp_path / "nearest"
+    args = ["viewpoint", "--quick", "--config", str(spec), "--out", str(run), "--model", "nearest", "--no-progress"]
+    assert cli_main([*args, "--workers", "1"]) == 0
+    capsys.readouterr()
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["model"] == "nearest" and "nearest neighbour" in (run / "summary.md").read_text().splitlines()[0]
+    from devdraw.viewpoint.learning.nearest import NearestRecall
+
+    held = NearestRecall.load(run / "mtrnn.npz").n_sequences
+    assert held == NearestRecall.load(run / "mtrnn_shuffled.npz").n_sequences >= 2
+    assert json.loads((run / "mtrnn.done").read_text())["n_updates"] == 0
+    controls = (run / "imitation_controls.csv").read_text()
+    assert "untrained_network" not in controls and "demonstration_shuffled" in controls and "vision_removed" in controls
+    verdicts = {c["key"]: c["verdict"] for c in summary["claims"]}
+    assert verdicts["prediction_untrained_combinations"] == "not testable here"  # it does not predict
+    assert verdicts["fig8_slow_action"] == "not testable here"  # it has no states
+    states = json.loads((run / "evaluation.json").read_text())["states"]
+    assert isinstance(states["fig5_features_robot_start_object"]["silhouette"], float)  # the CAE's features: measured
+    assert states["fig9_slow_robot_start_object"]["silhouette"] is None  # no states: not measured (NaN)
+    figures = {p.name for p in (run / "figures").glob("*.png")}
+    assert "imitation_accuracy.png" in figures and not any(f.startswith(("fig7", "fig11")) for f in figures)

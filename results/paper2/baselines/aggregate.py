@@ -1,5 +1,6 @@
-"""The baseline study's table: each network's fair-mode action accuracy per condition, pooled over
-the seeds that finished, and its paired difference to the MTRNN of the same seed and budget.
+"""The baseline studies' tables: each model's fair-mode action and object accuracy per condition,
+pooled over the seeds that finished, and its paired difference to the MTRNN of the same seed and
+budget.
 
 Every network of a seed is tested on the same evaluation cycles (the same recordings, features and
 order), so the difference is paired cycle by cycle; in the varied world each recording is a
@@ -9,18 +10,20 @@ and condition (10,000 resamples, seeded). The rule, written before the numbers
 difference's 95 % interval holds 0; it is "worse" or "better" when the interval lies below or
 above 0.
 
-    python results/paper2/baselines/aggregate.py [RUNS_ROOT]   (default runs/baselines)
+    python results/paper2/baselines/aggregate.py [RUNS_ROOT] [--into SUBDIR]
 
-Copies each finished run's small files to results/paper2/baselines/<model>/seed<k>/ and writes
-baselines.json and baselines.md here.
+RUNS_ROOT (default runs/baselines) holds <model>/seed<k>/ (the 2,000-update study of
+examples/paper2-baselines.sh) or a sweep's model-<model>/seed<k>/ (the medium study:
+runs/sweep-paper2-baselines-medium/runs/baseline). Copies each finished run's small files to
+results/paper2/baselines/[SUBDIR/]<model>/seed<k>/ and writes baselines.json and baselines.md there.
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +31,9 @@ from devdraw.machine import one_line
 from devdraw.stats import cluster_bootstrap_interval
 
 HERE = Path(__file__).parent
-MODELS = ("mtrnn", "ctrnn", "lstm", "gru")
-LABELS = {"mtrnn": "MTRNN", "ctrnn": "CTRNN", "lstm": "LSTM", "gru": "GRU"}
+MODELS = ("mtrnn", "ctrnn", "lstm", "gru", "nearest")
+LABELS = {"mtrnn": "MTRNN", "ctrnn": "CTRNN", "lstm": "LSTM", "gru": "GRU", "nearest": "nearest neighbour"}
+MEASURES = ("action", "object")
 CONDITIONS = ("validation", "trained_combination", "untrained_combination", "heldout_relation")
 SMALL = (
     "summary.json",
@@ -62,25 +66,48 @@ def paired(diffs: dict[int, np.ndarray], n_resamples: int = 10_000) -> tuple[flo
 
 
 def main() -> None:
-    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("runs/baselines")
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("root", nargs="?", default="runs/baselines", type=Path)
+    p.add_argument("--into", default="", help="a folder under this one for the copies and tables")
+    args = p.parse_args()
+    root, here = args.root, HERE / args.into
+    sweep = any(root.glob("model-*"))  # a sweep's folders are model-<model>
     done: dict[str, dict[int, Path]] = {}
     for m in MODELS:
-        for run in sorted((root / m).glob("seed*")):
+        for run in sorted((root / (f"model-{m}" if sweep else m)).glob("seed*")):
             if (run / "summary.json").exists():
                 done.setdefault(m, {})[int(run.name.removeprefix("seed"))] = run
-                dest = HERE / m / run.name
+                dest = here / m / run.name
                 dest.mkdir(parents=True, exist_ok=True)
                 for f in SMALL:
                     if (run / f).exists():
                         shutil.copy2(run / f, dest / f)
-    # per network, seed and condition: each cycle's action right or wrong (imitation.csv, read once)
-    correct = {
-        m: {
-            seed: {c: [r["action_correct"] == "True" for r in rs if r["condition"] == c] for c in CONDITIONS}
-            for seed, rs in ((seed, rows(run)) for seed, run in runs.items())
+    # per model, seed, measure and condition: each cycle right or wrong (imitation.csv, read once)
+    read = {m: {seed: rows(run) for seed, run in runs.items()} for m, runs in done.items()}
+    out: dict[str, object] = {"machine": one_line(), "runs": {m: sorted(r) for m, r in done.items()}}
+    lines: list[str] = []
+    for measure in MEASURES:
+        correct = {
+            m: {
+                seed: {c: [r[f"{measure}_correct"] == "True" for r in rs if r["condition"] == c] for c in CONDITIONS}
+                for seed, rs in by_seed.items()
+            }
+            for m, by_seed in read.items()
         }
-        for m, runs in done.items()
-    }
+        table = _table(done, correct)
+        out[f"{measure}_accuracy_fair"] = table
+        lines += [f"### {measure} accuracy", "", *_markdown(done, table), ""]
+    here.mkdir(parents=True, exist_ok=True)
+    (here / "baselines.json").write_text(json.dumps(out, indent=1) + "\n")
+    (here / "baselines.md").write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+def _table(
+    done: dict[str, dict[int, Path]], correct: dict[str, dict[int, dict[str, list[bool]]]]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """Per model and condition: the pooled rate with its interval and, for a baseline, the paired
+    difference to the MTRNN of the same seeds with the rule's verdict."""
     table: dict[str, dict[str, dict[str, float]]] = {}
     for m, runs in done.items():
         table[m] = {}
@@ -108,10 +135,12 @@ def main() -> None:
                     {"diff": mean, "diff_low": dlo, "diff_high": dhi, "paired_seeds": len(common), "verdict": verdict}
                 )
             table[m][cond] = entry
-    out = {"machine": one_line(), "runs": {m: sorted(r) for m, r in done.items()}, "action_accuracy_fair": table}
-    (HERE / "baselines.json").write_text(json.dumps(out, indent=1) + "\n")
+    return table
+
+
+def _markdown(done: dict[str, dict[int, Path]], table: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     lines = [
-        "| network | seeds | " + " | ".join(c.replace("_", " ") for c in CONDITIONS) + " |",
+        "| model | seeds | " + " | ".join(c.replace("_", " ") for c in CONDITIONS) + " |",
         "|---|---|" + "---|" * len(CONDITIONS),
     ]
     for m in MODELS:
@@ -130,8 +159,7 @@ def main() -> None:
                 )
             cells.append(cell)
         lines.append(f"| {LABELS[m]} | {', '.join(str(s) for s in sorted(done[m]))} | " + " | ".join(cells) + " |")
-    (HERE / "baselines.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    return lines
 
 
 if __name__ == "__main__":

@@ -70,12 +70,13 @@ def separation(
     dimensions of variance), and the accuracy of a (at most) ``folds``-fold logistic probe with the
     majority-class chance level, its folds keeping each of ``groups`` (N,) whole where given (the
     combinations: no recording of a combination is tested against another recording of it). NaN
-    everywhere when there are fewer than two classes or no class has two states; the probe NaN when
-    a class has fewer than two groups."""
+    everywhere when there are fewer than two classes or no class has two states, or the states have
+    no dimension (a model without internal state); the probe NaN when a class has fewer than two
+    groups."""
     x = np.asarray(x, dtype=np.float64)
     lab = list(labels)
     n_classes = len(set(lab))
-    if n_classes < 2 or n_classes >= len(lab):
+    if n_classes < 2 or n_classes >= len(lab) or (x.ndim == 2 and x.shape[1] == 0):
         return Separation(math.nan, math.nan, math.nan, float(len(lab)))
     keys = np.array([repr(v) for v in lab])
     if groups is None:
@@ -100,8 +101,11 @@ def heldout_neighbours(
     trained_x: np.ndarray, trained_pos: Sequence[float], heldout_x: np.ndarray, heldout_pos: Sequence[float]
 ) -> float:
     """The fraction of held-out-relation states (e.g. 135°) whose nearest trained-relation centroid
-    is one of its two neighbours (120° or 150°): do unseen viewpoints fall between the seen ones?"""
+    is one of its two neighbours (120° or 150°): do unseen viewpoints fall between the seen ones?
+    NaN for states of no dimension."""
     tx, hx = np.asarray(trained_x, dtype=np.float64), np.asarray(heldout_x, dtype=np.float64)
+    if tx.ndim == 2 and tx.shape[1] == 0:
+        return float("nan")
     tp = np.asarray(trained_pos, dtype=np.float64)
     rel = np.unique(tp)
     cent = np.stack([tx[tp == r].mean(axis=0) for r in rel])
@@ -115,8 +119,10 @@ def heldout_neighbours(
 
 
 def dispersion(states: np.ndarray) -> float:
-    """Mean pairwise Euclidean distance between the rows of ``states`` (M, d)."""
+    """Mean pairwise Euclidean distance between the rows of ``states`` (M, d); NaN for d = 0."""
     s = np.asarray(states, dtype=np.float64)
+    if s.ndim == 2 and s.shape[1] == 0:
+        return float("nan")
     if len(s) < 2:
         return 0.0
     d = np.sqrt(np.sum((s[:, None] - s[None]) ** 2, axis=-1))

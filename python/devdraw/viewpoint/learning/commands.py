@@ -119,7 +119,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=None,
         help="the recurrent network: mtrnn (default, the paper's), or a baseline its section 5 names, on the same "
         "sequences with the same optimiser and evaluation: ctrnn (the MTRNN with one timescale, Rust), lstm or "
-        "gru (torch, sized to the MTRNN's weights; several times slower per update on a CPU)",
+        "gru (torch, sized to the MTRNN's weights; several times slower per update on a CPU); or nearest, no "
+        "network: the training cycle nearest to the observed frames, generated whole (a prototype recaller)",
     )
     p.add_argument(
         "--shuffled-control",

@@ -73,7 +73,8 @@ class ViewpointConfig(Codec):
     ``"all"`` every recording (runs from before the split: their config.json has no such key);
     ``model``: the recurrent network trained on the sequences (:data:`~.models.MODELS`:
     ``"mtrnn"``, the paper's, by default; ``"ctrnn"``, ``"lstm"`` or ``"gru"``, the networks its
-    section 5 names, with ``mtrnn``'s optimiser settings and the same evaluation);
+    section 5 names, with ``mtrnn``'s optimiser settings and the same evaluation; ``"nearest"``,
+    the nearest-neighbour recaller of the training cycles, :mod:`~.nearest`);
     ``shuffled_control``: also train the control network of the ``demonstration_shuffled``
     control, on the same training sequences with their demonstrations shuffled between cycles
     (:func:`~devdraw.viewpoint.learning.sequences.shuffle_demonstrations`; a second MTRNN training,

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from devdraw.viewpoint.learning.config import ViewpointConfig
-from devdraw.viewpoint.learning.models import load_network, new_network
+from devdraw.viewpoint.learning.models import TRAINED, load_network, new_network
 from devdraw.viewpoint.world.scene import OBJECTS
 from devdraw.viewpoint.world.tasks import ACTIONS
 
@@ -150,7 +150,7 @@ def estimate_remaining(config: ViewpointConfig, out: Path, done: dict[str, bool]
     if not (done["cae"] and done["features"]):
         found += _cae(config, out, train=not done["cae"], encode=not done["features"])
     trainings = [s for s in ("mtrnn", "mtrnn_shuffled") if not done[s]]
-    if trainings:
+    if trainings and config.model in TRAINED:  # the nearest-neighbour recaller is not trained: no cost to speak of
         found += _mtrnn(config, out, trainings)
     return found
 

@@ -18,7 +18,7 @@ from devdraw.viewpoint.learning import analysis as A
 from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.config import OBSERVE, ViewpointConfig
 from devdraw.viewpoint.learning.figures import figure_arrays
-from devdraw.viewpoint.learning.models import SequenceNetwork, new_network
+from devdraw.viewpoint.learning.models import TRAINED, SequenceNetwork, new_network
 from devdraw.viewpoint.learning.results import Evaluation, ImitationMode, ImitationRow
 from devdraw.viewpoint.learning.sequences import SequenceSet
 from devdraw.viewpoint.learning.training import cae_split
@@ -32,12 +32,13 @@ __all__ = ["EvaluationOutputs", "evaluate_run"]
 
 class _ModeTest(NamedTuple):
     """What the evaluation computed in one observation mode: its observed ``steps``, the
-    network's and the untrained control network's outputs, the network's rows and each control's."""
+    network's and the untrained control network's outputs (None for a model with no untrained
+    form), the network's rows and each control's."""
 
     steps: int
     sensors: int | None
     out: MTRNNOutput
-    out0: MTRNNOutput
+    out0: MTRNNOutput | None
     rows: list[ImitationRow]
     control_rows: dict[str, list[ImitationRow]]
 
@@ -69,20 +70,28 @@ def evaluate_run(
     ``cycles`` the evaluated cycles of both datasets, ``main`` the trained relations' dataset (its
     CAE training recordings make the visual templates), ``seqs`` the sequence sets, ``net`` the
     trained network, ``shuffled`` the shuffled-demonstration control (None where the config has
-    none), ``cae`` the trained CAE; ``log`` takes the visual decision's timing line."""
+    none), ``cae`` the trained CAE; ``log`` takes the visual decision's timing line. For the
+    ``nearest`` model (:mod:`~.nearest`: no prediction, no internal state, no untrained form) the
+    prediction errors and the state measures other than Fig. 5's features are NaN and the
+    untrained-network control is left out."""
     c = config
     r, ps = float(c.mtrnn.closed_loop), c.cycle.phase_steps
-    prediction, per_sequence = E.evaluate_prediction(net, seqs, closed_loop=r)
+    trained_model = c.model in TRAINED
+    prediction, per_sequence = E.evaluate_prediction(net if trained_model else None, seqs, closed_loop=r)
     templates = E.VisualTemplates.of(main.images, main.labels, cae_split(main)[0], ps, stride=c.visual_stride)
     vision = E.VisualDecider(cae, templates)
     reference = E.reference_executions(cycles, c.cycle)  # the recorded joints: once for the network and every control
-    control = new_network(
-        c.model,
-        1,
-        c.mtrnn,
-        seed=derive_seed(c.seed, "mtrnn", "untrained control"),
-        n_threads=c.n_threads,
-        device=c.device,
+    control = (
+        new_network(
+            c.model,
+            1,
+            c.mtrnn,
+            seed=derive_seed(c.seed, "mtrnn", "untrained control"),
+            n_threads=c.n_threads,
+            device=c.device,
+        )
+        if trained_model
+        else None
     )
     train_mean = E.training_mean(seqs["train"])
     tests: dict[str, _ModeTest] = {}
@@ -92,7 +101,11 @@ def evaluate_run(
         rows = E.imitation_rows(
             np.asarray(out.outputs, dtype=np.float64), cycles, c.cycle, vision=vision, reference=reference
         )
-        out0 = E.imitate(control, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
+        out0 = (
+            None
+            if control is None
+            else E.imitate(control, cycles.frames, ps, observe_steps=steps, sensor_steps=sensors, closed_loop=r)
+        )
         control_rows = E.control_imitation_rows(
             net,
             control,
@@ -140,7 +153,8 @@ def evaluate_run(
     fig11_position, trajectories = A.fig11_cycles(cycles, c.positions)
     probe_seed = derive_seed(c.seed, "probes")
     states = A.state_measures(out, cycles, ps, trajectories=trajectories, seed=probe_seed)
-    states0 = A.state_measures(out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
+    # no untrained form: its "untrained" states are the model's own, of no dimension (NaN measures)
+    states0 = A.state_measures(out if out0 is None else out0, cycles, ps, trajectories=trajectories, seed=probe_seed)
     first = modes.pop(c.observe)
     result = Evaluation(
         prediction,

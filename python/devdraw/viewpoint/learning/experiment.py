@@ -10,7 +10,7 @@ resume from their checkpoints), so an interrupted run picks up where it stopped:
       cae.pt                      the CAE, its optimiser and sampler (checkpoint → resume)
       features.npz  cae.json      the 10 features of every frame; reconstruction errors
       sequences.npz               training and test sequences (4 cycles joined by holds)
-      mtrnn.npz                   the MTRNN (checkpoint → resume)
+      mtrnn.npz                   the MTRNN (checkpoint → resume); the config's other model in its place
       mtrnn_shuffled.npz          the control MTRNN trained on shuffled demonstrations (likewise)
       evaluation.json  states.npz prediction errors, imitation and its controls, internal states
       imitation.csv  prediction.csv  imitation_controls.csv
@@ -55,6 +55,7 @@ Seeds: every random stream of a run comes from its root seed s and a name
 
 from __future__ import annotations
 
+import math
 import shutil
 import time
 from collections.abc import Callable, Collection, Sequence
@@ -84,7 +85,8 @@ from devdraw.viewpoint.learning import evaluation as E
 from devdraw.viewpoint.learning.claims import claims_markdown, judge, summary_file
 from devdraw.viewpoint.learning.config import UPSTREAM_STAGES, ViewpointConfig
 from devdraw.viewpoint.learning.evaluation_stage import evaluate_run
-from devdraw.viewpoint.learning.models import MODEL_LABELS, SequenceNetwork, load_network
+from devdraw.viewpoint.learning.models import MODEL_LABELS, TRAINED, SequenceNetwork, load_network
+from devdraw.viewpoint.learning.nearest import NearestRecall
 from devdraw.viewpoint.learning.report import Summary, summary_markdown
 from devdraw.viewpoint.learning.results import Evaluation, MTRNNTraining
 from devdraw.viewpoint.learning.sequences import SequenceSet, build_sequences, shuffle_demonstrations
@@ -352,17 +354,27 @@ class ViewpointExperiment:
         """The training sequences with the demonstrations shuffled between the training cycles
         (:func:`~.sequences.shuffle_demonstrations`): the same cycles, holds and order as the
         ``train`` set of :meth:`sequences`; only each cycle's demonstration phase comes from another."""
+        main, _ = self.dataset()
+        x, train = self._training_cycles(shuffled=True)
+        return self._draw("train", x, main, self.config.n_sequences, "trained", train)
+
+    def _training_cycles(self, *, shuffled: bool) -> tuple[np.ndarray, list[int]]:
+        """(The frames of every cycle of the trained relations' dataset, the indices of the ones the
+        network trains on); with ``shuffled`` their demonstrations shuffled between those cycles,
+        as the shuffled-demonstration control trains on them."""
         c = self.config
         main, _ = self.dataset()
         f_main, _ = self.features()
         train = mtrnn_split(main, policy=c.mtrnn_recordings)["train"]
-        x = shuffle_demonstrations(
-            sensorimotor_frames(main, f_main),
-            train,
-            demo_steps=c.cycle.phase_steps[0],
-            seed=derive_seed(c.seed, "sequences", "train", "shuffled demonstrations"),
-        )
-        return self._draw("train", x, main, c.n_sequences, "trained", train)
+        x = sensorimotor_frames(main, f_main)
+        if shuffled:
+            x = shuffle_demonstrations(
+                x,
+                train,
+                demo_steps=c.cycle.phase_steps[0],
+                seed=derive_seed(c.seed, "sequences", "train", "shuffled demonstrations"),
+            )
+        return x, train
 
     def mtrnn(self) -> SequenceNetwork:
         """The trained network (the config's ``model``: the MTRNN by default; resumes from ``mtrnn.npz``)."""
@@ -379,11 +391,14 @@ class ViewpointExperiment:
     def _train_mtrnn(self, name: str, training_set: Callable[[], SequenceSet]) -> SequenceNetwork:
         """Stage ``name``: a network of the config's ``model`` and settings from the initial weights of
         ``derive_seed(s, "mtrnn")``, trained on ``training_set()``, checkpointed in ``<name>.npz``;
-        ``<name>.done`` holds its :class:`~.results.MTRNNTraining` when it reached its updates."""
+        ``<name>.done`` holds its :class:`~.results.MTRNNTraining` when it reached its updates.
+        The ``nearest`` model is made from the training cycles instead (:meth:`_recaller`)."""
         c = self.config
         ckpt = self.out / f"{name}.npz"
         if self.done(name):
             return load_network(c.model, ckpt, n_threads=c.n_threads, device=c.device)
+        if c.model not in TRAINED:
+            return self._recaller(name)
         seqs = training_set()
         t0 = time.perf_counter()
         before = load_network(c.model, ckpt).n_updates_ if ckpt.exists() else 0
@@ -412,6 +427,22 @@ class ViewpointExperiment:
             f"{label}: {net.n_updates_} updates, final loss {info.final_loss:.5f}, "
             f"{info.seconds_per_update:.3f} s/update"
         )
+        return net
+
+    def _recaller(self, name: str) -> SequenceNetwork:
+        """Stage ``name`` of the ``nearest`` model: the recaller of the training cycles (for
+        ``mtrnn_shuffled``, of those cycles with their demonstrations shuffled), in ``<name>.npz``."""
+        t0 = time.perf_counter()
+        x, train = self._training_cycles(shuffled=name == "mtrnn_shuffled")
+        net = NearestRecall(x[train])
+        net.save(self.out / f"{name}.npz")
+        self._timed(name, t0)
+        info = MTRNNTraining(
+            n_updates=0, seconds_this_session=time.perf_counter() - t0, seconds_per_update=0.0, final_loss=math.nan
+        )
+        write_json(self.out / f"{name}.done", info.to_dict())
+        label = MODEL_LABELS["nearest"] + ("" if name == "mtrnn" else " (shuffled-demonstration control)")
+        self.log(f"{label}: {net.n_sequences} training cycles held")
         return net
 
     def evaluation(self) -> Evaluation:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -469,7 +469,8 @@ def imitation_figure(imitation: Imitation) -> Figure:
 
 def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int], model: str = "mtrnn") -> list[Path]:
     """Every figure of the run folder ``run`` (whose network is a ``model``,
-    :data:`~.models.MODELS`) into ``folder``; returns the paths."""
+    :data:`~.models.MODELS`) into ``folder``; returns the paths. A model without internal states
+    (the nearest-neighbour recaller) has no Figs. 7–11."""
     from devdraw.viewpoint.learning.cae import CAE  # the checkpoint is a torch file: read its histories through the CAE
 
     run, folder = Path(run), Path(folder)
@@ -486,7 +487,6 @@ def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int], mo
     robot_start = ps[0] + ps[1]
     trained = s["trained_combination"]
     on = s["on_trained_relations"]
-    fig11_names = [f"{s['action'][i]}/{s['object'][i]}" for i in s["fig11_indices"]]
     paths = [
         save(reconstruction_figure(examples, cae_metrics), folder / "fig4_cae_reconstructions.png"),
         save(
@@ -504,6 +504,24 @@ def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int], mo
             ),
             folder / "fig6_prediction.png",
         ),
+    ]
+    if s["fast_demo_end"].shape[1] > 0:
+        paths += _state_figures(s, st, ps, trained, folder)
+    paths += [
+        save(
+            learning_curves_figure(cae.mse_history_, cae.penalty_history_, net.history_), folder / "learning_curves.png"
+        ),
+        save(imitation_figure(ev.imitation), folder / "imitation_accuracy.png"),
+    ]
+    return paths
+
+
+def _state_figures(
+    s: Mapping[str, Any], st: StateMeasures, ps: Sequence[int], trained: np.ndarray, folder: Path
+) -> list[Path]:
+    """Figs. 7–11 of ``write_all``: the network's states (``states.npz``'s arrays ``s``)."""
+    fig11_names = [f"{s['action'][i]}/{s['object'][i]}" for i in s["fig11_indices"]]
+    return [
         save(fast_positions_figure(s["fast_demo_end"], s["position"], trained, st), folder / "fig7_fast_demo_end.png"),
         save(
             slow_demo_end_figure(s["slow_demo_end"], s["action"], s["object"], trained, st),
@@ -543,9 +561,4 @@ def write_all(run: PathLike, folder: PathLike, *, phase_steps: Sequence[int], mo
             ),
             folder / "fig11_slow_trajectories.png",
         ),
-        save(
-            learning_curves_figure(cae.mse_history_, cae.penalty_history_, net.history_), folder / "learning_curves.png"
-        ),
-        save(imitation_figure(ev.imitation), folder / "imitation_accuracy.png"),
     ]
-    return paths

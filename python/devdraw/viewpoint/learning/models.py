@@ -11,6 +11,9 @@ sequences, with the same optimiser settings, evaluation and controls.
 - ``"lstm"``, ``"gru"``: :class:`~devdraw.viewpoint.learning.gated.GatedRNN` in torch (the paper:
   an LSTM "will yield similar results"), sized to the MTRNN's weights (97 and 113 units for paper
   2's network; :func:`~devdraw.viewpoint.learning.gated.hidden_for_weights`).
+- ``"nearest"``: :class:`~devdraw.viewpoint.learning.nearest.NearestRecall`, no network: the
+  training cycle nearest to the observed frames, generated whole (a prototype recaller, issue 26).
+  It is made from the training cycles, not trained (:data:`TRAINED`), and has no internal state.
 
 :class:`SequenceNetwork` is what the evaluation asks of any of them; :func:`new_network` and
 :func:`load_network` make and read one. Only the gated networks need torch (imported when one is
@@ -33,13 +36,31 @@ from devdraw.viewpoint.learning.settings import MTRNNSettings
 if TYPE_CHECKING:
     from devdraw.viewpoint.learning.gated import GatedConfig
 
-__all__ = ["MODELS", "MODEL_LABELS", "SequenceNetwork", "network_config", "gated_config", "new_network", "load_network"]
+__all__ = [
+    "MODELS",
+    "TRAINED",
+    "MODEL_LABELS",
+    "SequenceNetwork",
+    "network_config",
+    "gated_config",
+    "new_network",
+    "load_network",
+]
 
-MODELS: tuple[str, ...] = ("mtrnn", "ctrnn", "lstm", "gru")
-"""The networks a run can train (see the module's text)."""
+MODELS: tuple[str, ...] = ("mtrnn", "ctrnn", "lstm", "gru", "nearest")
+"""The models a run can put in the MTRNN's place (see the module's text)."""
 
-MODEL_LABELS: dict[str, str] = {"mtrnn": "MTRNN", "ctrnn": "CTRNN", "lstm": "LSTM", "gru": "GRU"}
-"""How reports name each network."""
+TRAINED: tuple[str, ...] = ("mtrnn", "ctrnn", "lstm", "gru")
+"""The models that are networks trained on the sequences (``"nearest"`` is made from the cycles)."""
+
+MODEL_LABELS: dict[str, str] = {
+    "mtrnn": "MTRNN",
+    "ctrnn": "CTRNN",
+    "lstm": "LSTM",
+    "gru": "GRU",
+    "nearest": "nearest neighbour",
+}
+"""How reports name each model."""
 
 
 class SequenceNetwork(Protocol):
@@ -121,11 +142,14 @@ def new_network(
     n_threads: int = 2,
     device: str = "cpu",
 ) -> SequenceNetwork:
-    """An untrained ``model`` (:data:`MODELS`) for ``settings`` (default :class:`MTRNNSettings`'s)
+    """An untrained ``model`` (:data:`TRAINED`) for ``settings`` (default :class:`MTRNNSettings`'s)
     with ``n_sequences`` initial states, its weights drawn from ``seed``. ``device``: where a
-    gated network runs (``"cpu"`` | ``"cuda"``; the Rust networks run on the CPU)."""
+    gated network runs (``"cpu"`` | ``"cuda"``; the Rust networks run on the CPU). ``"nearest"``
+    has no untrained form (:class:`~devdraw.ConfigError`)."""
     s = settings or MTRNNSettings()
-    if _check(model) in ("mtrnn", "ctrnn"):
+    if _check(model) == "nearest":
+        raise ConfigError("the nearest-neighbour recaller has no untrained form: it is made from the training cycles")
+    if model in ("mtrnn", "ctrnn"):
         ns = network_config(model, s)
         return MTRNN(ns.network, int(n_sequences), seed=seed, dtype=ns.dtype, n_threads=n_threads)
     from devdraw.viewpoint.learning.gated import GatedRNN
@@ -137,6 +161,10 @@ def load_network(model: str, path: PathLike, *, n_threads: int = 2, device: str 
     """The ``model`` saved at ``path`` (a file of another kind is a :class:`~devdraw.FormatError`)."""
     if _check(model) in ("mtrnn", "ctrnn"):
         return MTRNN.load(path, n_threads=n_threads)
+    if model == "nearest":
+        from devdraw.viewpoint.learning.nearest import NearestRecall
+
+        return NearestRecall.load(path)
     from devdraw.viewpoint.learning.gated import GatedRNN
 
     return GatedRNN.load(path, n_threads=n_threads, device=device)

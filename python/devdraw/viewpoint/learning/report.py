@@ -426,7 +426,7 @@ def format_table(summary: Summary) -> str:
         + f"; CAE {summary.cae.train_images_per_s:.1f} images/s"
         + (
             f"; {MODEL_LABELS[summary.model]} {summary.mtrnn.seconds_per_update:.3f} s/update"
-            if summary.mtrnn is not None
+            if summary.mtrnn is not None and summary.mtrnn.n_updates > 0
             else ""
         )
     )

@@ -91,7 +91,7 @@ def control_frames(name: str, frames: np.ndarray, mean: np.ndarray, *, observe_s
 
 def control_imitation_rows(
     net: SequenceNetwork,
-    untrained: SequenceNetwork,
+    untrained: SequenceNetwork | None,
     cycles: EvaluationCycles,
     *,
     train_mean: np.ndarray,
@@ -110,7 +110,8 @@ def control_imitation_rows(
     check (:func:`imitation_rows`, scored against the unaltered recorded cycles). The input controls
     feed the trained ``net`` the cycles of :func:`control_frames` (``train_mean`` from
     :func:`training_mean` of the training sequences); ``untrained_network`` runs ``untrained``
-    (``untrained_output``: its imitation, when already computed); ``demonstration_shuffled`` runs
+    (``untrained_output``: its imitation, when already computed; left out where both are None:
+    the nearest-neighbour recaller has no untrained form); ``demonstration_shuffled`` runs
     ``shuffled`` on the unaltered cycles (left out where ``shuffled`` is None); ``vision``: the
     visual decision the real network's rows had (:func:`imitation_rows`); ``reference``: the
     recorded joints' executions (:func:`reference_executions`, computed once here when not given).
@@ -130,10 +131,10 @@ def control_imitation_rows(
                 closed_loop=closed_loop,
             )
         elif name == "untrained_network":
-            out = (
-                untrained_output
-                if untrained_output is not None
-                else imitate(
+            if untrained_output is not None:
+                out = untrained_output
+            elif untrained is not None:
+                out = imitate(
                     untrained,
                     cycles.frames,
                     config.phase_steps,
@@ -141,7 +142,8 @@ def control_imitation_rows(
                     sensor_steps=sensor_steps,
                     closed_loop=closed_loop,
                 )
-            )
+            else:
+                continue
         else:
             removed = observe_steps if sensor_steps is None else sensor_steps  # head and vision: observed so long
             x = control_frames(name, cycles.frames, train_mean, observe_steps=removed)

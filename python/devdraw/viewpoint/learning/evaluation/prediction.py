@@ -64,17 +64,21 @@ def hold_last_errors(sequences: SequenceSet) -> np.ndarray:
 
 
 def evaluate_prediction(
-    net: SequenceNetwork, sequences: Mapping[str, SequenceSet], *, closed_loop: float
+    net: SequenceNetwork | None, sequences: Mapping[str, SequenceSet], *, closed_loop: float
 ) -> tuple[dict[str, SplitPrediction], dict[str, np.ndarray]]:
     """Eq. 5–6 for every split of ``sequences`` (``"train"`` from its learned initial states, the
     others from the mean one) with the ratio ``closed_loop``, with r = 1 and for hold-last: (the
-    summaries, the per-sequence errors (S,) with ``closed_loop``)."""
+    summaries, the per-sequence errors (S,) with ``closed_loop``). ``net`` None (a model that does
+    not predict, the nearest-neighbour recaller): the network's errors NaN, hold-last's measured."""
     summaries: dict[str, SplitPrediction] = {}
     per_sequence: dict[str, np.ndarray] = {}
     for name, s in sequences.items():
         trained = name == "train"
-        e = prediction_errors(net, s, closed_loop=closed_loop, trained=trained)
-        e1 = e if closed_loop == 1.0 else prediction_errors(net, s, closed_loop=1.0, trained=trained)
+        if net is None:
+            e = e1 = np.full(len(s), np.nan)
+        else:
+            e = prediction_errors(net, s, closed_loop=closed_loop, trained=trained)
+            e1 = e if closed_loop == 1.0 else prediction_errors(net, s, closed_loop=1.0, trained=trained)
         per_sequence[name] = e
         summaries[name] = SplitPrediction(
             PredictionStats.of(e), PredictionStats.of(e1), PredictionStats.of(hold_last_errors(s))
