@@ -10,12 +10,14 @@ and condition (10,000 resamples, seeded). The rule, written before the numbers
 difference's 95 % interval holds 0; it is "worse" or "better" when the interval lies below or
 above 0.
 
-    python results/paper2/baselines/aggregate.py [RUNS_ROOT] [--into SUBDIR]
+    python results/paper2/baselines/aggregate.py [RUNS_ROOT] [--into SUBDIR] [--mtrnn FOLDER]
 
 RUNS_ROOT (default runs/baselines) holds <model>/seed<k>/ (the 2,000-update study of
 examples/paper2-baselines.sh) or a sweep's model-<model>/seed<k>/ (the medium study:
 runs/sweep-paper2-baselines-medium/runs/baseline). Copies each finished run's small files to
 results/paper2/baselines/[SUBDIR/]<model>/seed<k>/ and writes baselines.json and baselines.md there.
+--mtrnn FOLDER: the MTRNN's runs are FOLDER/seed<k>/ instead, those of the seeds the other models
+ran (the full profile's: a committed results/paper2/full-varied/, whose files are not copied again).
 """
 
 from __future__ import annotations
@@ -69,19 +71,30 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("root", nargs="?", default="runs/baselines", type=Path)
     p.add_argument("--into", default="", help="a folder under this one for the copies and tables")
+    p.add_argument("--mtrnn", type=Path, default=None, help="the MTRNN's runs (seed<k>/), not copied")
     args = p.parse_args()
     root, here = args.root, HERE / args.into
     sweep = any(root.glob("model-*"))  # a sweep's folders are model-<model>
     done: dict[str, dict[int, Path]] = {}
     for m in MODELS:
-        for run in sorted((root / (f"model-{m}" if sweep else m)).glob("seed*")):
+        folder = root / (f"model-{m}" if sweep else m)
+        if m == "mtrnn" and args.mtrnn is not None:
+            folder = args.mtrnn
+        for run in sorted(folder.glob("seed*")):
             if (run / "summary.json").exists():
                 done.setdefault(m, {})[int(run.name.removeprefix("seed"))] = run
+                if m == "mtrnn" and args.mtrnn is not None:
+                    continue
                 dest = here / m / run.name
                 dest.mkdir(parents=True, exist_ok=True)
                 for f in SMALL:
+                    if f == "mtrnn.npz" and m == "nearest":
+                        continue  # the recaller's training cycles: the run's features and joints again
                     if (run / f).exists():
                         shutil.copy2(run / f, dest / f)
+    if args.mtrnn is not None:  # the reference's seeds that the study ran, no others
+        ran = {k for m, runs in done.items() if m != "mtrnn" for k in runs}
+        done["mtrnn"] = {k: v for k, v in done.get("mtrnn", {}).items() if k in ran}
     # per model, seed, measure and condition: each cycle right or wrong (imitation.csv, read once)
     read = {m: {seed: rows(run) for seed, run in runs.items()} for m, runs in done.items()}
     out: dict[str, object] = {"machine": one_line(), "runs": {m: sorted(r) for m, r in done.items()}}
