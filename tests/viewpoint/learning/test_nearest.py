@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.viewpoint.learning.evaluation import observation_mask
 from devdraw.viewpoint.learning.models import MODELS, TRAINED, load_network, new_network
@@ -24,9 +23,7 @@ def test_the_distance_is_the_mean_squared_difference_over_the_observed_entries()
     idx, d = NearestRecall(mem).recall(x, mask)
     for b in range(len(x)):
         for k in range(len(mem)):
-            num = sum(
-                mask[b, t, i] * (x[b, t, i] - float(mem[k, t, i])) ** 2 for t in range(9) for i in range(4)
-            )
+            num = sum(mask[b, t, i] * (x[b, t, i] - float(mem[k, t, i])) ** 2 for t in range(9) for i in range(4))
             assert d[b, k] == pytest.approx(num / mask[b].sum(), rel=1e-9, abs=1e-12)
     assert list(idx) == [int(np.argmin(d[b])) for b in range(len(x))]
 
