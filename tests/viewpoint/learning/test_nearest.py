@@ -90,3 +90,14 @@ def test_bad_input_is_refused_in_one_line():
     assert "nearest" in MODELS and "nearest" not in TRAINED
     with pytest.raises(ConfigError, match="no untrained form"):
         new_network("nearest", 1)
+
+
+def test_states_of_no_dimension_have_no_separation_spread_or_neighbours():
+    from devdraw.viewpoint.learning.analysis import dispersion, heldout_neighbours, separation
+
+    empty = np.zeros((6, 0))
+    sep = separation(empty, ["a", "b"] * 3)
+    assert np.isnan(sep.silhouette) and np.isnan(sep.probe_accuracy) and sep.n == 6
+    assert np.isnan(dispersion(empty))
+    assert np.isnan(heldout_neighbours(empty, [120.0, 150.0] * 3, np.zeros((2, 0)), [135.0, 135.0]))
+    assert not np.isnan(separation(np.eye(6)[:, :2] + np.arange(6)[:, None] % 2, ["a", "b"] * 3).silhouette)
