@@ -112,6 +112,7 @@ def main() -> None:
         lines += [f"### {measure} accuracy", "", *_markdown(done, table), ""]
     here.mkdir(parents=True, exist_ok=True)
     (here / "baselines.json").write_text(json.dumps(out, indent=1) + "\n")
+    _figure(out, here / "baselines.png")
     (here / "baselines.md").write_text("\n".join(lines))
     print("\n".join(lines))
 
@@ -149,6 +150,42 @@ def _table(
                 )
             table[m][cond] = entry
     return table
+
+
+def _figure(out: dict[str, object], path: Path) -> None:
+    """baselines.png: each model's pooled accuracy per condition with its interval, the action
+    beside the object, chance dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    for ax, measure in zip(axes, MEASURES, strict=True):
+        table = out[f"{measure}_accuracy_fair"]
+        assert isinstance(table, dict)
+        models = [m for m in MODELS if m in table]
+        width = 0.8 / max(len(models), 1)
+        for j, m in enumerate(models):
+            xs, ys, lo, hi = [], [], [], []
+            for k, c in enumerate(CONDITIONS):
+                e = table[m].get(c)
+                if e is not None:
+                    xs.append(k + (j - (len(models) - 1) / 2) * width)
+                    ys.append(100 * e["rate"])
+                    lo.append(100 * (e["rate"] - e["low"]))
+                    hi.append(100 * (e["high"] - e["rate"]))
+            ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=LABELS[m], color=f"C{MODELS.index(m)}")
+        ax.axhline(50, ls="--", lw=0.8, color="grey")
+        ax.set_xticks(range(len(CONDITIONS)), [c.replace("_", "\n") for c in CONDITIONS], fontsize=7)
+        ax.set_title(f"{measure} performed / named (fair mode)", fontsize=9)
+        ax.set_ylim(0, 105)
+    axes[0].set_ylabel("% of demonstrations (95 % interval)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="lower center", ncol=len(MODELS), frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def _markdown(done: dict[str, dict[int, Path]], table: dict[str, dict[str, dict[str, float]]]) -> list[str]:
