@@ -99,6 +99,7 @@ def main() -> None:
     read = {m: {seed: rows(run) for seed, run in runs.items()} for m, runs in done.items()}
     out: dict[str, object] = {"machine": one_line(), "runs": {m: sorted(r) for m, r in done.items()}}
     lines: list[str] = []
+    tables: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
     for measure in MEASURES:
         correct = {
             m: {
@@ -107,12 +108,12 @@ def main() -> None:
             }
             for m, by_seed in read.items()
         }
-        table = _table(done, correct)
+        table = tables[measure] = _table(done, correct)
         out[f"{measure}_accuracy_fair"] = table
         lines += [f"### {measure} accuracy", "", *_markdown(done, table), ""]
     here.mkdir(parents=True, exist_ok=True)
     (here / "baselines.json").write_text(json.dumps(out, indent=1) + "\n")
-    _figure(out, here / "baselines.png")
+    _figure(tables, here / "baselines.png")
     (here / "baselines.md").write_text("\n".join(lines))
     print("\n".join(lines))
 
@@ -152,7 +153,7 @@ def _table(
     return table
 
 
-def _figure(out: dict[str, object], path: Path) -> None:
+def _figure(tables: dict[str, dict[str, dict[str, dict[str, float]]]], path: Path) -> None:
     """baselines.png: each model's pooled accuracy per condition with its interval, the action
     beside the object, chance dashed."""
     import matplotlib
@@ -162,8 +163,7 @@ def _figure(out: dict[str, object], path: Path) -> None:
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
     for ax, measure in zip(axes, MEASURES, strict=True):
-        table = out[f"{measure}_accuracy_fair"]
-        assert isinstance(table, dict)
+        table = tables[measure]
         models = [m for m in MODELS if m in table]
         width = 0.8 / max(len(models), 1)
         for j, m in enumerate(models):

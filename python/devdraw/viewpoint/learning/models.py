@@ -12,7 +12,7 @@ sequences, with the same optimiser settings, evaluation and controls.
   an LSTM "will yield similar results"), sized to the MTRNN's weights (97 and 113 units for paper
   2's network; :func:`~devdraw.viewpoint.learning.gated.hidden_for_weights`).
 - ``"nearest"``: :class:`~devdraw.viewpoint.learning.nearest.NearestRecall`, no network: the
-  training cycle nearest to the observed frames, generated whole (a prototype recaller, issue 26).
+  training cycle nearest to the observed frames, generated whole (a prototype recaller).
   It is made from the training cycles, not trained (:data:`TRAINED`), and has no internal state.
 
 :class:`SequenceNetwork` is what the evaluation asks of any of them; :func:`new_network` and

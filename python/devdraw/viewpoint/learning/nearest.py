@@ -2,8 +2,8 @@
 prototype recaller that holds the training cycles and, given a cycle's observed frames, generates
 the whole training cycle nearest to them.
 
-It answers one question of issue 26: if it imitates as the MTRNN does, the MTRNN may be recalling
-its training prototypes rather than composing what it saw. It has the evaluation's interface
+It answers one question: if it imitates as the MTRNN does, the MTRNN may be recalling its training
+prototypes rather than composing what it saw. It has the evaluation's interface
 (:class:`~.models.SequenceNetwork`'s forward pass, initial states, file) and no internal state,
 so a run of it is judged on the imitation test and its input controls; the prediction error and
 the claims about the network's states are not measured for it (``not testable here`` in
@@ -28,6 +28,7 @@ from typing import Any, BinaryIO, NoReturn
 
 import numpy as np
 
+from devdraw._checks import real_array
 from devdraw.errors import ConfigError, FormatError, NonFiniteError, ShapeError
 from devdraw.io import PathLike, load_versioned_npz, save_versioned_npz
 from devdraw.mtrnn import MTRNNOutput
@@ -50,16 +51,12 @@ class NearestRecall:
     """A nearest-neighbour recaller of the cycles ``memory`` (K, L, n), K ≥ 1 (see the module's text)."""
 
     def __init__(self, memory: np.ndarray) -> None:
-        m = np.asarray(memory)
+        m = real_array(memory, "memory", dtype=np.float32)
         if m.ndim != 3 or 0 in m.shape:
             raise ShapeError(f"memory must be (cycles, steps, width) and non-empty, got shape {m.shape}")
-        if not np.issubdtype(m.dtype, np.number) or np.iscomplexobj(m):
-            raise ShapeError(f"memory must hold real numbers, got dtype {m.dtype}")
-        m = np.ascontiguousarray(m, dtype=np.float32)
         if not np.all(np.isfinite(m)):
             raise NonFiniteError("memory holds NaN or infinity")
-        self._memory = m
-        self._flat = m.reshape(len(m), -1).astype(np.float64)
+        self._memory = np.ascontiguousarray(m)
 
     @property
     def memory(self) -> np.ndarray:
@@ -96,24 +93,7 @@ class NearestRecall:
         """For cycles ``x`` (B, T, n), T ≤ the stored cycles' length, observed where ``mask``
         (broadcastable to x; None: everything) is non-zero: (the index of the nearest stored cycle
         (B,), the distances d (B, K))."""
-        xa = np.asarray(x, dtype=np.float64)
-        c = self.config
-        if xa.ndim != 3 or xa.shape[2] != c.n_in or not 1 <= xa.shape[1] <= c.n_steps:
-            raise ShapeError(
-                f"cycles must be (B, T, {c.n_in}) with 1 <= T <= {c.n_steps} (the stored cycles' steps), "
-                f"got shape {xa.shape}"
-            )
-        if not np.all(np.isfinite(xa)):
-            raise NonFiniteError("cycles hold NaN or infinity")
-        m = _observed(mask, xa.shape)
-        t = xa.shape[1]
-        flat_m = m.reshape(len(xa), -1)
-        flat_x = (xa * m).reshape(len(xa), -1)
-        mem = self._flat.reshape(self.n_sequences, c.n_steps, c.n_in)[:, :t].reshape(self.n_sequences, -1)
-        # Σ m (x − M)² = Σ m x² − 2 Σ (m x) M + Σ m M², as products over the stored cycles
-        sq = (flat_x * xa.reshape(len(xa), -1)).sum(axis=1, keepdims=True) - 2.0 * flat_x @ mem.T + flat_m @ (mem**2).T
-        d = np.maximum(sq, 0.0) / np.maximum(flat_m.sum(axis=1, keepdims=True), 1.0)
-        return np.argmin(d, axis=1), d
+        return self._nearest(*self._checked(x, mask))
 
     def forward(
         self,
@@ -127,14 +107,43 @@ class NearestRecall:
         """The nearest stored cycle's frames for each cycle of ``x`` (B, T, n) observed where
         ``mask`` is non-zero (``outputs`` (B, T, n); ``fast`` and ``slow`` of width 0; ``loss``
         the mean squared difference to ``x`` over the observed entries of steps t ≥ 1)."""
-        idx, _ = self.recall(x, mask)
-        t = np.asarray(x).shape[1]
+        xa, m = self._checked(x, mask)
+        idx, _ = self._nearest(xa, m)
+        b, t = xa.shape[:2]
         y = self._memory[idx, :t]
-        xa = np.asarray(x, dtype=np.float64)
-        m = _observed(mask, xa.shape)[:, 1:]
-        err = float((m * (y[:, 1:] - xa[:, 1:]) ** 2).sum() / max(float(m.sum()), 1.0))
-        empty = np.zeros((len(y), t, 0), dtype=np.float32)
+        err = float((m[:, 1:] * (y[:, 1:] - xa[:, 1:]) ** 2).sum() / max(float(m[:, 1:].sum()), 1.0))
+        empty = np.zeros((b, t, 0), dtype=np.float32)
         return MTRNNOutput(outputs=y, fast=empty, slow=empty.copy(), loss=err)
+
+    def _checked(self, x: np.ndarray, mask: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """``x`` as float64 cycles this recaller can compare, and ``mask`` broadcast to them."""
+        xa = real_array(x, "cycles")
+        c = self.config
+        if xa.ndim != 3 or xa.shape[2] != c.n_in or not 1 <= xa.shape[1] <= c.n_steps:
+            raise ShapeError(
+                f"cycles must be (B, T, {c.n_in}) with 1 <= T <= {c.n_steps} (the stored cycles' steps), "
+                f"got shape {xa.shape}"
+            )
+        if not np.all(np.isfinite(xa)):
+            raise NonFiniteError("cycles hold NaN or infinity")
+        if mask is None:
+            return xa, np.ones(xa.shape)
+        m = real_array(mask, "mask")
+        try:
+            return xa, np.broadcast_to(m, xa.shape)
+        except ValueError:
+            raise ShapeError(f"mask of shape {m.shape} does not fit cycles of shape {xa.shape}") from None
+
+    def _nearest(self, xa: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`recall` on checked cycles ``xa`` and their broadcast mask ``m``."""
+        b, t = xa.shape[:2]
+        mem = self._memory[:, :t].reshape(self.n_sequences, -1).astype(np.float64)
+        flat_m = m.reshape(b, -1)
+        flat_mx = (xa * m).reshape(b, -1)
+        # Σ m (x − M)² = Σ m x² − 2 Σ (m x) M + Σ m M², as products over the stored cycles
+        sq = (flat_mx * xa.reshape(b, -1)).sum(axis=1, keepdims=True) - 2.0 * flat_mx @ mem.T + flat_m @ (mem**2).T
+        d = np.maximum(sq, 0.0) / np.maximum(flat_m.sum(axis=1, keepdims=True), 1.0)
+        return np.argmin(d, axis=1), d
 
     def fit(self, x: np.ndarray, **kwargs: Any) -> NoReturn:
         """Not available: a recaller is made from its cycles (``NearestRecall(memory)``), not trained."""
@@ -157,14 +166,3 @@ class NearestRecall:
             return cls(data["memory"])
         except (ShapeError, NonFiniteError) as e:
             raise FormatError(f"{name}: {e}") from None
-
-
-def _observed(mask: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
-    """``mask`` as float64 broadcast to ``shape`` (None: everything observed)."""
-    if mask is None:
-        return np.ones(shape)
-    m = np.asarray(mask, dtype=np.float64)
-    try:
-        return np.broadcast_to(m, shape)
-    except ValueError:
-        raise ShapeError(f"mask of shape {m.shape} does not fit cycles of shape {shape}") from None
