@@ -15,7 +15,9 @@ above 0.
 RUNS_ROOT (default runs/baselines) holds <model>/seed<k>/ (the 2,000-update study of
 examples/paper2-baselines.sh) or a sweep's model-<model>/seed<k>/ (the medium study:
 runs/sweep-paper2-baselines-medium/runs/baseline). Copies each finished run's small files to
-results/paper2/baselines/[SUBDIR/]<model>/seed<k>/ and writes baselines.json and baselines.md there.
+results/paper2/baselines/[SUBDIR/]<model>/seed<k>/ and writes baselines.json and baselines.md there;
+RUNS_ROOT may be that folder itself (results/paper2/baselines/medium: the tables of every committed
+run, whichever machine ran it).
 --mtrnn FOLDER: the MTRNN's runs are FOLDER/seed<k>/ instead, those of the seeds the other models
 ran (the full profile's: a committed results/paper2/full-varied/, whose files are not copied again).
 """
@@ -86,6 +88,8 @@ def main() -> None:
                 if m == "mtrnn" and args.mtrnn is not None:
                     continue
                 dest = here / m / run.name
+                if dest.resolve() == run.resolve():
+                    continue  # the committed copies themselves (RUNS_ROOT is this folder)
                 dest.mkdir(parents=True, exist_ok=True)
                 for f in SMALL:
                     if f == "mtrnn.npz" and m == "nearest":
