@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 RECORDINGS = ("dataset", "dataset_heldout")
-LEFT_OUT = {*RECORDINGS, "sequences.npz", "states.npz", "figures"}  # all made again from the recordings
+LEFT_OUT = {"sequences.npz", "states.npz"}  # made again from the recordings, as the folders are
 RECORD = "carry.json"
 
 
@@ -55,13 +55,13 @@ def pack(run: Path, dest: Path) -> None:
         shutil.rmtree(dest)
     dest.mkdir(parents=True)
     for p in sorted(run.iterdir()):
-        if p.name in LEFT_OUT or p.name.startswith("."):
+        if p.is_dir() or p.name in LEFT_OUT or p.name.startswith("."):  # folders: the recordings, figures
             continue
         if p.name == "cae.pt":
             state = torch.load(p, map_location="cpu", weights_only=True)
             state["optimizer"], state["optimizer_settings"] = None, None
             torch.save(state, dest / p.name)
-        elif p.is_file():
+        else:
             shutil.copy2(p, dest / p.name)
     (dest / RECORD).write_text(json.dumps({"recordings": digests(run)}, indent=1) + "\n")
     size = sum(f.stat().st_size for f in dest.iterdir())
